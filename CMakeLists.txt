@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.25)
+project(juggler VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(JUGGLER_BUILD_TESTS "Build the tests" ON)
+option(JUGGLER_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(Simbody REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings are fatal for project code; third-party headers come in as SYSTEM through imported targets.
+add_library(juggler_warnings INTERFACE)
+target_compile_options(juggler_warnings INTERFACE -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror)
+
+add_subdirectory(hal)
+add_subdirectory(rt_core)
+add_subdirectory(sim_backend)
+add_subdirectory(cfg)
+add_subdirectory(app)
+if(JUGGLER_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(JUGGLER_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

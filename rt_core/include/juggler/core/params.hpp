@@ -1,0 +1,72 @@
+#pragma once
+// Tuning parameters of the control core, filled from the config (keys in README.md).
+#include <Eigen/Core>
+
+#include <cstdint>
+
+namespace juggler::core {
+
+/// Which z law the juggle law runs.
+enum class LawMode : std::uint8_t {
+  kPaper,      ///< the paper's equations exactly (eq. 1-3, taper, cap, Algorithm 1)
+  kRegulated,  ///< the paper's equations plus apex-height and paddle-height regulation
+};
+
+/// The paper's constants (names as in the paper) and what `kRegulated` adds.
+struct LawParams {
+  LawMode mode = LawMode::kRegulated;
+  double Kp = 5.0;       ///< eq. (1) xy position gain (1/s)
+  double Kv = 1.0;       ///< eq. (1) xy velocity gain
+  double l = 1.8;        ///< eq. (1) z log-mirror gain (m/s)
+  double s = 2.0;        ///< cap on the paddle z speed (m/s)
+  double c = 0.5;        ///< eq. (2) bowl curvature
+  double K_theta = 5.0;  ///< tilt-rate gain (1/s)
+  double r = 0.5;        ///< Algorithm 1 alpha numerator
+  double m = 10.0;       ///< Algorithm 1 alpha slope (s/m)
+  Eigen::Vector2d center{0.88, 0.0};  ///< the juggling axis in the base frame (m)
+  // --- kRegulated only ---
+  double apex_height_m = 0.5;   ///< target ball apex above the paddle's home height (m)
+  double K_apex = 1.0;          ///< apex-error gain on the impact speed (1/s)
+  double Kz = 4.0;              ///< paddle-height hold gain toward the home height (1/s)
+  double K_tilt_v = 0.0;        ///< lateral-velocity term in the tilt target (rad s/m)
+  double max_tilt_rad = 0.35;   ///< clamp on the tilt target
+};
+
+/// Differential IK and joint limits.
+struct IkParams {
+  double damping = 0.02;            ///< damped least squares lambda at full manipulability
+  double damping_max = 0.2;         ///< lambda near a singularity
+  double manipulability_min = 0.005;  ///< below this, damping ramps up to damping_max
+  double K_null = 2.0;              ///< nullspace pull toward the home pose (1/s)
+  double position_margin_rad = 0.0349066;  ///< stay this far (2 deg) inside the position limits
+  double velocity_scale = 0.95;     ///< use this fraction of each joint velocity limit
+  double acceleration_scale = 1.0;  ///< use this fraction of each joint acceleration limit
+};
+
+/// Ball estimator (Kalman filter with gravity and quadratic drag).
+struct EstimatorParams {
+  double gravity_mps2 = 9.81;
+  double drag_per_m = 0.0;          ///< k in a_drag = -k |v| v (1/m)
+  double restitution = 0.85;        ///< ball-paddle restitution assumed at an impact
+  double ball_radius_m = 0.02;
+  double process_accel_sigma = 0.5;  ///< white acceleration noise (m/s^2)
+  double min_sigma_m = 2e-4;        ///< floor on an observation's sigma
+  double gate_chi2 = 16.27;         ///< Mahalanobis gate (3 dof, 99.9 %)
+  double lost_after_s = 0.25;       ///< no accepted observation for this long: lost
+  int reinit_after_rejections = 4;  ///< consecutive gated samples before a re-initialisation
+  double impact_velocity_sigma = 0.3;  ///< velocity uncertainty added at a predicted impact
+};
+
+/// Supervisor and homing.
+struct SupervisorParams {
+  double homing_speed_scale = 0.25;    ///< homing uses this fraction of each velocity limit
+  double homing_tolerance_rad = 0.005;
+  double ball_lost_timeout_s = 0.25;   ///< estimator lost this long in JUGGLING: BALL_LOST
+  double hold_duration_s = 0.5;        ///< HOLD ramps to rest over this, then STOP
+  double max_tracking_error_rad = 0.2; ///< |q_measured - q_commanded| beyond this is a fault
+  double arm_timeout_s = 0.05;         ///< no state for this long: fault
+  double drop_height_m = 0.5;          ///< ball this far below the paddle's home height: dropped
+  double drop_radius_m = 0.8;          ///< ball this far from the axis: dropped
+};
+
+}  // namespace juggler::core

@@ -1,0 +1,1 @@
+#include "juggler/sim/scenario.hpp"

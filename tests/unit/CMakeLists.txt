@@ -1,0 +1,3 @@
+add_subdirectory(rt_core)
+add_subdirectory(cfg)
+add_subdirectory(sim_backend)
