@@ -1,7 +1,22 @@
 # Simbody plant, camera model, in-process HAL backend and lock-step clock.
-# (sources listed by the sim_backend work; see src/)
-file(GLOB JUGGLER_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(juggler_sim STATIC ${JUGGLER_SIM_SOURCES})
+
+# Simbody 3.7's headers do not compile as C++20 (its index types' comparison operators become
+# ambiguous with C++20's reversed operator candidates), so the one translation unit that
+# includes them is built as C++17. Its interface (plant.hpp) is plain C++17/Eigen.
+add_library(juggler_sim_simbody OBJECT src/plant.cpp)
+set_target_properties(juggler_sim_simbody PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON
+  POSITION_INDEPENDENT_CODE ON)
+target_include_directories(juggler_sim_simbody PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(juggler_sim_simbody PUBLIC juggler_hal juggler_core
+  PRIVATE SimTKsimbody SimTKmath SimTKcommon juggler_warnings)
+
+add_library(juggler_sim STATIC
+  src/backend.cpp
+  src/contact.cpp
+  src/sim_arm.cpp
+  src/sim_camera.cpp
+  $<TARGET_OBJECTS:juggler_sim_simbody>
+)
 target_include_directories(juggler_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(juggler_sim PUBLIC juggler_hal juggler_core SimTKsimbody SimTKmath SimTKcommon
-  PRIVATE juggler_warnings)
+target_link_libraries(juggler_sim PUBLIC juggler_hal juggler_core
+  PRIVATE SimTKsimbody SimTKmath SimTKcommon juggler_warnings)

@@ -1,1 +1,5 @@
-# closed-loop tests
+# Closed-loop tests: the real plant and the real core, 60 s of simulated time each.
+add_executable(closed_loop_test closed_loop_test.cpp)
+target_link_libraries(closed_loop_test PRIVATE juggler_app GTest::gtest GTest::gtest_main juggler_warnings)
+target_compile_definitions(closed_loop_test PRIVATE JUGGLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(closed_loop_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 900)

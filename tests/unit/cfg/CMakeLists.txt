@@ -1,1 +1,13 @@
 # tests for cfg
+juggler_add_gtest(juggler_cfg_tests SOURCES config_test.cpp malformed_test.cpp LIBS juggler_cfg)
+
+# The real binary on every malformed fixture: exit status 64 (EX_USAGE), one line on stderr.
+if(TARGET juggler)
+  file(GLOB JUGGLER_CFG_MALFORMED CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/malformed/*.yaml)
+  foreach(fixture IN LISTS JUGGLER_CFG_MALFORMED)
+    get_filename_component(name ${fixture} NAME_WE)
+    add_test(NAME CfgCheckConfigExit.${name}
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_config_exit.sh $<TARGET_FILE:juggler> ${fixture})
+    set_tests_properties(CfgCheckConfigExit.${name} PROPERTIES LABELS unit)
+  endforeach()
+endif()

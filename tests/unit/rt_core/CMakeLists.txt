@@ -1,1 +1,6 @@
 # tests for rt_core
+juggler_add_gtest(estimator_test SOURCES estimator_test.cpp LIBS juggler_core)
+juggler_add_gtest(law_test SOURCES law_test.cpp LIBS juggler_core)
+juggler_add_gtest(ik_test SOURCES ik_test.cpp LIBS juggler_core juggler_cfg)
+juggler_add_gtest(supervisor_test SOURCES supervisor_test.cpp LIBS juggler_core)
+juggler_add_gtest(allocation_test SOURCES allocation_test.cpp LIBS juggler_core juggler_cfg)

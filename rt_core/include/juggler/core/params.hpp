@@ -28,7 +28,7 @@ struct LawParams {
   double apex_height_m = 0.5;   ///< target ball apex above the paddle's home height (m)
   double K_apex = 1.0;          ///< apex-error gain on the impact speed (1/s)
   double Kz = 4.0;              ///< paddle-height hold gain toward the home height (1/s)
-  double K_tilt_v = 0.0;        ///< lateral-velocity term in the tilt target (rad s/m)
+  double K_tilt_v = 0.05;       ///< lateral-velocity term in the tilt target (rad s/m)
   double max_tilt_rad = 0.35;   ///< clamp on the tilt target
 };
 
@@ -54,7 +54,7 @@ struct EstimatorParams {
   double gate_chi2 = 16.27;         ///< Mahalanobis gate (3 dof, 99.9 %)
   double lost_after_s = 0.25;       ///< no accepted observation for this long: lost
   int reinit_after_rejections = 4;  ///< consecutive gated samples before a re-initialisation
-  double impact_velocity_sigma = 0.3;  ///< velocity uncertainty added at a predicted impact
+  double impact_velocity_sigma = 0.2;  ///< velocity uncertainty added at a predicted impact (m/s)
 };
 
 /// Supervisor and homing.

@@ -11,23 +11,42 @@ struct BallParams {
   Eigen::Vector3d start_velocity_mps{0.0, 0.0, 0.0};
   double radius_m = 0.02;
   double mass_kg = 0.0027;
+  /// Coefficient of restitution of a ball-paddle impact (rebound / impact normal speed, 0..1).
+  /// The contact damping is derived from it, so it holds for every impact speed.
   double restitution = 0.85;
   double drag_coefficient = 0.47;   ///< dimensionless Cd of the sphere; 0 turns drag off
   double air_density_kgpm3 = 1.2;
 };
 
 struct CameraParams {
+  /// Capture rate (Hz). Captures happen at plant step times, so at most one per plant period.
   double rate_hz = 200.0;
-  double latency_s = 0.010;
+  double latency_s = 0.010;          ///< capture to delivery (s); 0 delivers in the same cycle
   double noise_m = 0.0015;           ///< one-sigma Gaussian noise per axis
   double dropout_probability = 0.01;
 };
 
 struct PlantParams {
+  /// Simbody's error-controlled explicit integrators. Both take one internal step per 1 ms
+  /// period away from impacts; RK3 evaluates the dynamics three times per step, RK2 twice
+  /// (about 25 % less time per step, same measured restitution and drag).
+  enum class Integrator : std::uint8_t { kRungeKutta3, kRungeKutta2 };
+  Integrator integrator = Integrator::kRungeKutta3;
+  /// Relative accuracy of the integrator's error control.
   double integrator_accuracy = 1e-3;
-  double contact_stiffness_npm = 1.0e5;  ///< ball-paddle normal stiffness (N/m)
-  double servo_bandwidth_hz = 8.0;       ///< joint servo natural frequency
+  /// Ball-paddle normal stiffness (N/m). With the default 2.7 g ball an impact lasts about
+  /// 0.5 ms and a 4.5 m/s impact penetrates about 0.7 mm.
+  double contact_stiffness_npm = 1.0e5;
+  /// Joint servo natural frequency (Hz). The servo is computed-torque with feed-forward, so the
+  /// bandwidth sets the rejection of disturbances (impacts, saturation), not the lag.
+  double servo_bandwidth_hz = 30.0;
   double servo_damping_ratio = 1.0;
+  /// Servo update rate (Hz): the torque is recomputed this often and held in between, at least
+  /// once per plant period.
+  double servo_rate_hz = 1000.0;
+  /// A ball-paddle contact that begins less than this after the previous one ended counts as
+  /// the same hit (s).
+  double hit_debounce_s = 0.005;
 };
 
 struct Scenario {

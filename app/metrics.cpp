@@ -1,0 +1,185 @@
+#include "metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <sstream>
+
+namespace juggler::app {
+namespace {
+
+constexpr double kDropBelowHome_m = 0.5;   // the definition of a drop
+constexpr double kDropRadius_m = 0.8;
+
+double percentile(std::vector<std::int64_t> v, double p) {
+  if (v.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return static_cast<double>(v[k]);
+}
+
+std::string number(double x) {
+  if (!std::isfinite(x)) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", x);
+  return buf;
+}
+
+}  // namespace
+
+MetricsRecorder::MetricsRecorder(const core::RobotModel& model, double period_s, double axis_x,
+                                 double axis_y, double paddle_home_z_m, double settle_s,
+                                 std::size_t expected_cycles)
+    : model_(model),
+      period_s_(period_s),
+      axis_x_(axis_x),
+      axis_y_(axis_y),
+      home_z_(paddle_home_z_m),
+      settle_s_(settle_s) {
+  step_ns_.reserve(expected_cycles);
+}
+
+bool MetricsRecorder::add(const MetricSample& s) {
+  Summary& m = summary_;
+  m.sim_time_s = s.t_s;
+  if (s.core_step_ns > 0) step_ns_.push_back(s.core_step_ns);
+
+  const double lateral = std::hypot(s.ball_m.x() - axis_x_, s.ball_m.y() - axis_y_);
+  if (s.hits > m.hits) {
+    last_lateral_m_ = lateral;
+    if (s.t_s >= settle_s_) lateral_.push_back(lateral);
+    if (flight_start_s_ >= settle_s_) apex_.push_back(flight_max_z_ - home_z_);
+    flight_start_s_ = s.t_s;
+    flight_max_z_ = s.ball_m.z();
+    m.hits = s.hits;
+  } else {
+    flight_max_z_ = std::max(flight_max_z_, s.ball_m.z());
+  }
+
+  if (s.command_sent) {
+    bool violation = false;
+    for (int i = 0; i < core::kJoints; ++i) {
+      const core::Joint& j = model_.joints[static_cast<std::size_t>(i)];
+      const double ratio = std::abs(s.qd_cmd[i]) / j.qd_max_rad_s;
+      m.max_joint_velocity_ratio = std::max(m.max_joint_velocity_ratio, ratio);
+      violation |= s.q_cmd[i] < j.q_min_rad || s.q_cmd[i] > j.q_max_rad || ratio > 1.0 + 1e-9;
+      if (have_prev_) {
+        const double accel = std::abs(s.qd_cmd[i] - qd_prev_[i]) / period_s_;
+        violation |= accel > j.qdd_max_rad_s2 * (1.0 + 1e-6);
+      }
+      violation |= !std::isfinite(s.q_cmd[i]) || !std::isfinite(s.qd_cmd[i]);
+    }
+    if (violation) ++m.limit_violations;
+    qd_prev_ = s.qd_cmd;
+    have_prev_ = true;
+  }
+  for (int i = 0; i < core::kJoints; ++i) {
+    const double ratio =
+        std::abs(s.qd_measured[i]) / model_.joints[static_cast<std::size_t>(i)].qd_max_rad_s;
+    m.max_measured_joint_velocity_ratio = std::max(m.max_measured_joint_velocity_ratio, ratio);
+  }
+
+  if (!m.dropped && (s.ball_m.z() < home_z_ - kDropBelowHome_m || lateral > kDropRadius_m)) {
+    m.dropped = true;
+    m.time_to_drop_s = s.t_s;
+    return true;
+  }
+  return false;
+}
+
+double MetricsRecorder::lateral_rms_so_far() const noexcept {
+  if (lateral_.empty()) return 0.0;
+  double sq = 0.0;
+  for (double d : lateral_) sq += d * d;
+  return std::sqrt(sq / static_cast<double>(lateral_.size()));
+}
+
+Summary MetricsRecorder::finish(double wall_time_s) const {
+  Summary m = summary_;
+  m.wall_time_s = wall_time_s;
+  m.real_time_factor = wall_time_s > 0.0 ? m.sim_time_s / wall_time_s : 0.0;
+  m.lateral_samples = lateral_.size();
+  m.lateral_rms_m = lateral_rms_so_far();
+  m.lateral_max_m = lateral_.empty() ? 0.0 : *std::max_element(lateral_.begin(), lateral_.end());
+  m.apex_samples = apex_.size();
+  if (!apex_.empty()) {
+    const double n = static_cast<double>(apex_.size());
+    const double mean = std::accumulate(apex_.begin(), apex_.end(), 0.0) / n;
+    double var = 0.0;
+    for (double a : apex_) var += (a - mean) * (a - mean);
+    m.apex_height_mean_m = mean;
+    m.apex_height_std_m = std::sqrt(var / n);
+  }
+  m.core_step_ns_median = percentile(step_ns_, 0.5);
+  m.core_step_ns_p99 = percentile(step_ns_, 0.99);
+  m.core_step_ns_max =
+      step_ns_.empty() ? 0.0 : static_cast<double>(*std::max_element(step_ns_.begin(), step_ns_.end()));
+  return m;
+}
+
+std::string to_json(const Summary& s) {
+  std::ostringstream o;
+  o << "{\n";
+  o << "  \"sim_time_s\": " << number(s.sim_time_s) << ",\n";
+  o << "  \"wall_time_s\": " << number(s.wall_time_s) << ",\n";
+  o << "  \"real_time_factor\": " << number(s.real_time_factor) << ",\n";
+  o << "  \"hits\": " << s.hits << ",\n";
+  o << "  \"dropped\": " << (s.dropped ? "true" : "false") << ",\n";
+  o << "  \"time_to_drop_s\": " << (s.dropped ? number(s.time_to_drop_s) : "null") << ",\n";
+  o << "  \"apex_height_mean_m\": " << number(s.apex_height_mean_m) << ",\n";
+  o << "  \"apex_height_std_m\": " << number(s.apex_height_std_m) << ",\n";
+  o << "  \"lateral_rms_m\": " << number(s.lateral_rms_m) << ",\n";
+  o << "  \"lateral_max_m\": " << number(s.lateral_max_m) << ",\n";
+  o << "  \"max_joint_velocity_ratio\": " << number(s.max_joint_velocity_ratio) << ",\n";
+  o << "  \"limit_violations\": " << s.limit_violations << ",\n";
+  o << "  \"core_step_ns_median\": " << number(s.core_step_ns_median) << ",\n";
+  o << "  \"core_step_ns_p99\": " << number(s.core_step_ns_p99) << ",\n";
+  o << "  \"core_step_ns_max\": " << number(s.core_step_ns_max) << ",\n";
+  o << "  \"rt_heap_allocations\": " << s.rt_heap_allocations << ",\n";
+  o << "  \"faults\": {";
+  bool first = true;
+  for (const auto& [kind, n] : s.faults) {
+    o << (first ? "" : ", ") << '"' << kind << "\": " << n;
+    first = false;
+  }
+  o << "},\n";
+  o << "  \"apex_samples\": " << s.apex_samples << ",\n";
+  o << "  \"lateral_samples\": " << s.lateral_samples << ",\n";
+  o << "  \"max_measured_joint_velocity_ratio\": " << number(s.max_measured_joint_velocity_ratio) << ",\n";
+  for (const auto& [key, v] : s.extra) o << "  \"" << key << "\": " << number(v) << ",\n";
+  o << "  \"final_mode\": \"" << s.final_mode << "\"\n";
+  o << "}\n";
+  return o.str();
+}
+
+std::string to_text(const Summary& s) {
+  std::uint64_t faults = 0;
+  for (const auto& [kind, n] : s.faults) faults += n;
+  char buf[1024];
+  std::snprintf(
+      buf, sizeof buf,
+      "%s after %.1f s simulated (%.1f s wall, %.1fx real time), final mode %s\n"
+      "  hits %llu; apex %.3f +- %.3f m above the paddle's home (%zu flights after 10 s)\n"
+      "  lateral distance from the axis at hits after 10 s: rms %.4f m, max %.4f m (%zu hits)\n"
+      "  joint speed peak %.0f %% of its limit (commanded), %.0f %% (measured); %llu limit "
+      "violations\n"
+      "  core step %.2f us median, %.2f us p99, %.2f us max; %llu heap allocations in the loop; "
+      "%llu faults\n",
+      s.dropped ? "DROPPED" : "Juggling held", s.dropped ? s.time_to_drop_s : s.sim_time_s,
+      s.wall_time_s, s.real_time_factor, s.final_mode.c_str(),
+      static_cast<unsigned long long>(s.hits), s.apex_height_mean_m, s.apex_height_std_m,
+      s.apex_samples, s.lateral_rms_m, s.lateral_max_m, s.lateral_samples,
+      100.0 * s.max_joint_velocity_ratio, 100.0 * s.max_measured_joint_velocity_ratio,
+      static_cast<unsigned long long>(s.limit_violations), s.core_step_ns_median * 1e-3,
+      s.core_step_ns_p99 * 1e-3, s.core_step_ns_max * 1e-3,
+      static_cast<unsigned long long>(s.rt_heap_allocations),
+      static_cast<unsigned long long>(faults));
+  std::string out = buf;
+  for (const auto& [kind, n] : s.faults) {
+    if (n > 0) out += "  fault " + kind + ": " + std::to_string(n) + "\n";
+  }
+  return out;
+}
+
+}  // namespace juggler::app

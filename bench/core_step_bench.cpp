@@ -1,0 +1,86 @@
+// One full core step, and its parts, on the default iiwa 7 set-up, while juggling.
+// Run: build/release/bin/core_step_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+
+#include "fake_hal.hpp"
+#include "juggler/cfg/config.hpp"
+#include "juggler/core/executive.hpp"
+
+namespace juggler::core {
+namespace {
+
+RobotModel iiwa7() { return cfg::load_robot_model(JUGGLER_SOURCE_DIR "/cfg/robots/iiwa7.yaml"); }
+
+// The executive in JUGGLING: a ball bouncing on a plane through the paddle's home height, the arm
+// following the commands exactly. Each benchmark iteration is one cycle; only `compute` is timed.
+void BM_CoreStep(benchmark::State& st) {
+  const RobotModel model = iiwa7();
+  testing::FakeClock clock;
+  testing::FakeArm arm(clock, 1'000'000, hal::Vec7::from(model.q_home_rad));
+  testing::FakeBall ball(clock, 0.9, 0.03, 1.0, 0.22);
+  ExecutiveParams params;
+  Executive exec(model, params, arm, ball, clock, nullptr);
+  exec.activate();
+  for (int k = 0; k < 500; ++k) (void)exec.cycle();
+  if (exec.mode() != Mode::kJuggling) st.SkipWithError("executive did not reach JUGGLING");
+  std::array<hal::BallObservation, 8> obs{};
+  hal::ArmState state{};
+  for (auto _ : st) {
+    (void)arm.await_state(state, 0);
+    const int n = ball.poll(obs);
+    const auto t0 = std::chrono::steady_clock::now();
+    const hal::ArmCommand cmd =
+        exec.compute(state, std::span<const hal::BallObservation>(obs.data(), static_cast<std::size_t>(n)));
+    const auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(cmd);
+    (void)arm.send(cmd);
+    st.SetIterationTime(std::chrono::duration<double>(t1 - t0).count());
+  }
+  st.counters["juggling"] = exec.mode() == Mode::kJuggling ? 1.0 : 0.0;
+}
+BENCHMARK(BM_CoreStep)->UseManualTime()->Iterations(20000);
+
+void BM_Kinematics(benchmark::State& st) {
+  const RobotModel model = iiwa7();
+  const Kinematics kin(model);
+  PaddleKinematics pk;
+  Vec7 q = model.q_home_rad;
+  for (auto _ : st) {
+    q[0] += 1e-6;
+    kin.paddle(q, pk);
+    benchmark::DoNotOptimize(pk);
+  }
+}
+BENCHMARK(BM_Kinematics);
+
+void BM_IkSolve(benchmark::State& st) {
+  const RobotModel model = iiwa7();
+  const Kinematics kin(model);
+  const DifferentialIk ik(model, IkParams{});
+  PaddleKinematics pk;
+  kin.paddle(model.q_home_rad, pk);
+  Vec5 task;
+  task << 0.1, -0.1, 1.0, 0.2, -0.1;
+  for (auto _ : st) {
+    task[0] += 1e-9;
+    benchmark::DoNotOptimize(ik.solve(task, pk.J, model.q_home_rad));
+  }
+}
+BENCHMARK(BM_IkSolve);
+
+void BM_Law(benchmark::State& st) {
+  LawParams p;
+  LawInput in{{0.9, 0.02, 0.8}, {0.05, 0.0, -2.0}, {0.88, 0.0, 0.2}, Vec3::UnitZ(), Vec3::Zero(), 0.2};
+  for (auto _ : st) {
+    in.ball_position_m.z() += 1e-9;
+    benchmark::DoNotOptimize(paddle_twist(p, in, BallModel{}));
+  }
+}
+BENCHMARK(BM_Law);
+
+}  // namespace
+}  // namespace juggler::core
+
+BENCHMARK_MAIN();

@@ -1,0 +1,47 @@
+# The default deployment: the Simbody plant and a simulated camera in-process, in lock-step with the
+# controller (laptops, CI). Every key, its unit and its range: README.md. Other configs start from
+# this one with `base: <path to this file>` and change what differs.
+deployment: sim
+seed: 1                        # seeds the camera's noise and dropouts: same seed, same run
+
+robot:
+  model: iiwa7                 # cfg/robots/iiwa7.yaml, or a path to a model file
+
+control:
+  period_s: 0.001              # the arm's send period, which paces the loop (s)
+  duration_s: 60               # simulated time to run (s); --duration overrides
+
+# A regulation table-tennis ball (40 mm, 2.7 g), released at rest above the paddle.
+scenario:
+  ball:
+    start_position: [1.05, 0.15, 1.0]   # in the robot base frame (m)
+    start_velocity: [0.0, 0.0, 0.0]     # (m/s)
+    radius_m: 0.02
+    mass_kg: 0.0027
+    restitution: 0.85                   # ball on paddle
+    drag_coefficient: 0.47              # sphere Cd (air density 1.2 kg/m^3 by default)
+
+# The simulated ball tracker.
+camera:
+  rate_hz: 200                 # frames per second
+  latency_s: 0.010             # capture to delivery (s)
+  noise_m: 0.0015              # one-sigma position noise per axis (m)
+  dropout_probability: 0.01    # chance a frame is lost
+
+# The juggle law: the paper's constants, with the paper's names (Beveridge & Shubert).
+law:
+  Kp: 5.0                      # eq. (1) xy position gain (1/s)
+  Kv: 1.0                      # eq. (1) xy velocity gain
+  l: 1.8                       # eq. (1) z log-mirror gain (m/s)
+  s: 2.0                       # cap on the paddle z speed (m/s)
+  c: 0.5                       # eq. (2) bowl curvature
+  K_theta: 5.0                 # tilt-rate gain (1/s)
+  r: 0.5                       # Algorithm 1 alpha numerator
+  m: 10.0                      # Algorithm 1 alpha slope (s/m)
+  center: [0.88, 0.0]          # the juggling axis in the base frame (m)
+
+# The ball estimator's model of the ball above.
+estimator:
+  drag_per_m: 0.1312           # k = 0.5 rho Cd pi r^2 / m = 0.5*1.2*0.47*pi*0.02^2/0.0027 (1/m)
+  restitution: 0.85
+  ball_radius_m: 0.02          # (m)

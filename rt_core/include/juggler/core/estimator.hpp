@@ -1,0 +1,148 @@
+#pragma once
+// Ball state estimator: a Kalman filter on [p, v] with gravity and quadratic air drag, fed by the
+// tracker's timestamped positions, latency compensated to the cycle time, and predicting paddle
+// impacts (the velocity jump) instead of letting the filter smear them.
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <span>
+
+#include "juggler/core/params.hpp"
+#include "juggler/core/robot_model.hpp"
+#include "juggler/hal/types.hpp"
+
+namespace juggler::core {
+
+enum class EstimatorHealth : std::uint8_t {
+  kNoTrack,   ///< no velocity yet: fewer than two observations since reset, loss or a restart
+  kTracking,  ///< observations arriving at about the tracker's rate
+  kCoasting,  ///< none accepted for more than 3 nominal gaps: running on the model alone
+  kLost,      ///< none accepted for `lost_after_s`: still predicting, but do not trust it
+};
+
+/// Where the paddle is at the cycle time `now`, world (robot base) frame. The estimator
+/// extrapolates it linearly in time (`position_m + velocity_mps * (t - now)`).
+/// `radius_m <= 0` means no paddle: no impacts are predicted.
+struct PaddleState {
+  Vec3 position_m = Vec3::Zero();  ///< centre of the paddle's mid-plane (m)
+  Vec3 normal = Vec3::UnitZ();     ///< striking-face normal (unit)
+  Vec3 velocity_mps = Vec3::Zero();
+  double radius_m = 0.0;
+  double half_thickness_m = 0.0;  ///< the face is this far from `position_m` along `normal`
+};
+
+/// The ball at the cycle time, world frame.
+struct BallEstimate {
+  hal::Nanos stamp = 0;  ///< the time the estimate is for (the `now` passed to update)
+  Vec3 position_m = Vec3::Zero();
+  Vec3 velocity_mps = Vec3::Zero();
+  double position_sigma_m = 0.0;    ///< sqrt of the largest eigenvalue of the position covariance
+  double velocity_sigma_mps = 0.0;  ///< same for velocity; infinite while there is no track
+  EstimatorHealth health = EstimatorHealth::kNoTrack;
+  hal::Nanos last_observation_stamp = 0;  ///< capture stamp of the last accepted observation
+  bool impact_since_last_cycle = false;   ///< this estimate includes a newly predicted impact
+};
+
+/// Every observation passed to `update` lands in exactly one of the first five counters.
+struct EstimatorCounters {
+  /// Fused, or taken as a track's first sample (the outliers a re-initialisation starts from
+  /// stay counted as outliers).
+  std::uint32_t accepted = 0;
+  std::uint32_t rejected_outlier = 0;       ///< failed the Mahalanobis gate (`gate_chi2`)
+  std::uint32_t rejected_out_of_order = 0;  ///< older than the last accepted, or after `now`
+  std::uint32_t rejected_duplicate = 0;     ///< same stamp or same seq as the last accepted
+  std::uint32_t rejected_non_finite = 0;    ///< non-finite position or sigma, or sigma < 0
+  std::uint32_t impacts = 0;  ///< paddle impacts predicted, each counted once when first seen
+  /// Tracks restarted after the first: after `reinit_after_rejections` consecutive outliers
+  /// (from the two latest of them), or with fresh samples after the track was lost.
+  std::uint32_t reinitialisations = 0;
+};
+
+class BallEstimator {
+ public:
+  explicit BallEstimator(const EstimatorParams& params) noexcept;
+
+  /// Forgets the track (health kNoTrack) and zeroes the counters.
+  void reset() noexcept;
+
+  /// Fuses `observations` in capture-stamp order (the batch may arrive in any order; each is
+  /// fused only if it is newer than the last accepted one), then writes to `out` the estimate
+  /// predicted to `now`. The prediction to `now` leaves the filter at the last observation's
+  /// time. `paddle` is the paddle at `now`. Control thread; no allocation, no clock, O(n^2) in
+  /// the batch size (a handful).
+  void update(std::span<const hal::BallObservation> observations, const PaddleState& paddle,
+              hal::Nanos now, BallEstimate& out) noexcept;
+
+  [[nodiscard]] const EstimatorCounters& counters() const noexcept { return counters_; }
+
+ private:
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+  /// The paddle face as a plane moving linearly; times in seconds relative to `now`.
+  struct Face {
+    Vec3 point_m;  // a point on the striking face at `now`
+    Vec3 n;
+    Vec3 v_mps;
+    double reach_m;  // paddle radius plus ball radius
+    bool present;
+  };
+  /// Contact times found during one prediction (bounded, which also ends any chatter).
+  struct Contacts {
+    static constexpr int kMax = 4;
+    hal::Nanos t[kMax];
+    int n = 0;
+  };
+
+  void fuse(const hal::BallObservation& z, const Face& face, hal::Nanos now) noexcept;
+  /// Starts a track from the spare sample and `z` if they are close enough in time, else keeps
+  /// `z` as the spare.
+  void begin(const hal::BallObservation& z) noexcept;
+  void start_track(const hal::BallObservation& a, const hal::BallObservation& b) noexcept;
+  void accept(const hal::BallObservation& z, hal::Nanos now) noexcept;
+  void note_impacts(const Contacts& c) noexcept;
+  void predict(Vec6& x, Mat6& P, hal::Nanos t0, hal::Nanos t1, const Face& face, hal::Nanos now,
+               Contacts& contacts) const noexcept;
+  [[nodiscard]] Vec6 rk4(const Vec6& x, double h_s) const noexcept;
+  [[nodiscard]] Vec6 deriv(const Vec6& x) const noexcept;
+  void propagate_covariance(Mat6& P, const Vec6& x, double h_s) const noexcept;
+  [[nodiscard]] double process_noise_density() const noexcept;
+  [[nodiscard]] double sigma_of(const hal::BallObservation& z) const noexcept;
+  [[nodiscard]] EstimatorHealth health(hal::Nanos now) const noexcept;
+
+  EstimatorParams params_;
+  EstimatorCounters counters_{};
+
+  // The filter: state [p, v] and covariance at time t_ (the last fused capture stamp).
+  bool tracking_ = false;
+  bool lost_ = false;
+  bool started_before_ = false;
+  Vec6 x_ = Vec6::Zero();
+  Mat6 P_ = Mat6::Identity();
+  hal::Nanos t_ = 0;
+
+  // The prediction to the previous `now`, carried on while no observation changes the filter,
+  // so a cycle predicts over one cycle, not over all the time since the last observation.
+  bool ahead_valid_ = false;
+  Vec6 x_ahead_ = Vec6::Zero();
+  Mat6 P_ahead_ = Mat6::Identity();
+  hal::Nanos t_ahead_ = 0;
+
+  // The last accepted observation, for ordering and duplicate checks and for health.
+  bool have_last_ = false;
+  hal::Nanos last_stamp_ = 0;
+  std::uint32_t last_seq_ = 0;
+  hal::Nanos last_accept_now_ = 0;  // cycle time at which it was accepted
+  double gap_s_ = 0.0;              // nominal time between observations, smoothed
+
+  // A sample not in the filter: a new track's first sample, or the latest consecutive outlier.
+  bool spare_valid_ = false;
+  hal::BallObservation spare_{};
+  int consecutive_rejections_ = 0;
+
+  bool have_reported_impact_ = false;
+  hal::Nanos reported_impact_ = 0;  // contact time of the latest impact reported
+  bool impact_this_cycle_ = false;
+};
+
+}  // namespace juggler::core

@@ -1,0 +1,92 @@
+#pragma once
+// The fixed-rate executive: one control cycle, paced by the arm.
+//
+//   await_state -> poll ball -> estimate -> law -> IK -> limits -> supervisor -> send -> record
+#include <array>
+#include <span>
+
+#include "juggler/core/estimator.hpp"
+#include "juggler/core/ik.hpp"
+#include "juggler/core/kinematics.hpp"
+#include "juggler/core/law.hpp"
+#include "juggler/core/params.hpp"
+#include "juggler/core/supervisor.hpp"
+#include "juggler/core/telemetry.hpp"
+#include "juggler/hal/interfaces.hpp"
+
+namespace juggler::core {
+
+struct ExecutiveParams {
+  double period_s = 0.001;
+  LawParams law;
+  IkParams ik;
+  EstimatorParams estimator;
+  SupervisorParams supervisor;
+};
+
+enum class CycleOutcome : std::uint8_t {
+  kRunning,  ///< go on
+  kEnded,    ///< the arm backend has shut down (end of a simulation)
+  kStopped,  ///< the supervisor reached STOP
+};
+
+class Executive {
+ public:
+  /// Start-up only. `sink` may be null. The references must outlive the executive.
+  Executive(const RobotModel& model, const ExecutiveParams& params, hal::Arm& arm,
+            hal::BallSource& ball, const hal::Clock& clock, CycleSink* sink) noexcept;
+
+  /// Resets estimator, supervisor and command history; the next cycle starts in CONNECTING.
+  void activate() noexcept;
+
+  /// Runs one cycle. Loop thread only; allocation-free; blocks only inside `Arm::await_state`.
+  [[nodiscard]] CycleOutcome cycle() noexcept;
+
+  /// The core step alone (estimator, law, IK, limits, supervisor) for one state and the
+  /// observations that came with it. Also fills `last_record()`. Allocation-free.
+  [[nodiscard]] hal::ArmCommand compute(const hal::ArmState& state,
+                                        std::span<const hal::BallObservation> observations) noexcept;
+
+  [[nodiscard]] Mode mode() const noexcept { return supervisor_.mode(); }
+  [[nodiscard]] const FaultSet& faults() const noexcept { return supervisor_.faults(); }
+  [[nodiscard]] const Supervisor& supervisor() const noexcept { return supervisor_; }
+  [[nodiscard]] const BallEstimator& estimator() const noexcept { return estimator_; }
+  [[nodiscard]] const BallEstimate& estimate() const noexcept { return estimate_; }
+  [[nodiscard]] const CycleRecord& last_record() const noexcept { return record_; }
+  [[nodiscard]] const JointLimiter& limiter() const noexcept { return limiter_; }
+  /// The paddle centre's height at the home pose (m).
+  [[nodiscard]] double paddle_home_z() const noexcept { return paddle_home_z_; }
+  /// Cycles whose command left a limit flag set (velocity, acceleration or position scaling).
+  [[nodiscard]] std::uint64_t limited_cycles() const noexcept { return limited_cycles_; }
+  [[nodiscard]] std::uint64_t timeouts() const noexcept { return timeouts_; }
+
+ private:
+  Vec7 homing_velocity() const noexcept;
+
+  ExecutiveParams params_;
+  RobotModel model_;
+  Kinematics kinematics_;
+  DifferentialIk ik_;
+  JointLimiter limiter_;
+  BallEstimator estimator_;
+  Supervisor supervisor_;
+  BallModel ball_model_;
+  hal::Arm& arm_;
+  hal::BallSource& ball_;
+  const hal::Clock& clock_;
+  CycleSink* sink_;
+
+  std::array<hal::BallObservation, 64> observations_{};
+  hal::ArmState state_{};
+  Vec7 q_cmd_ = Vec7::Zero();
+  Vec7 qd_cmd_ = Vec7::Zero();
+  bool have_command_ = false;
+  hal::Nanos last_state_stamp_ = 0;
+  BallEstimate estimate_{};
+  CycleRecord record_{};
+  double paddle_home_z_ = 0.0;
+  std::uint64_t limited_cycles_ = 0;
+  std::uint64_t timeouts_ = 0;
+};
+
+}  // namespace juggler::core

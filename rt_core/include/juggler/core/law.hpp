@@ -1,0 +1,96 @@
+#pragma once
+// The juggle law of Beveridge & Shubert, "Robotic Juggling" (MIT 6.881): each equation a small pure
+// function named after the paper, and `paddle_twist`, which composes them into the paddle's 5-D task
+// velocity. The paper's frame: robot base, z up; the paddle frame coincides with it at home.
+#include <Eigen/Core>
+
+#include "juggler/core/params.hpp"
+#include "juggler/core/robot_model.hpp"
+
+namespace juggler::core {
+
+using Vec2 = Eigen::Vector2d;
+using Vec5 = Eigen::Matrix<double, 5, 1>;
+
+namespace law {
+
+/// sign(x) with sign(0) = 0, as the paper's sign().
+[[nodiscard]] double sgn(double x) noexcept;
+
+/// Eq. (1), xy: the first-order mirror v_xy = Kp (p_B - p_P) + Kv (v_B - v_P).
+[[nodiscard]] Vec2 eq1_xy(double Kp, double Kv, const Vec2& p_ball, const Vec2& p_paddle,
+                          const Vec2& v_ball, const Vec2& v_paddle) noexcept;
+
+/// Eq. (1), xy, solved for v_P = v_xy: the fixed point (Kp (p_B - p_P) + Kv v_B) / (1 + Kv).
+/// Used when v_P is the command being computed rather than a measurement (see docs/tuning.md).
+[[nodiscard]] Vec2 eq1_xy_implicit(double Kp, double Kv, const Vec2& p_ball, const Vec2& p_paddle,
+                                   const Vec2& v_ball) noexcept;
+
+/// Eq. (1), z: the logarithmic mirror vz = -l sign(vz_B) ln(|vz_B| + 1).
+[[nodiscard]] double eq1_z(double l, double vz_ball) noexcept;
+
+/// Eq. (2): bowl = c (1 - cos(p_B - center)), element-wise.
+[[nodiscard]] Vec2 eq2_bowl(double c, const Vec2& offset) noexcept;
+
+/// Eq. (3): [theta_y, theta_x] = arctan(bowl / (p_B - center)) * [-1, 1].
+/// Returns (theta_x, theta_y) = (roll, pitch) targets; 0 on the axis (the limit of bowl/offset).
+[[nodiscard]] Vec2 eq3_tilt_target(double c, const Vec2& offset) noexcept;
+
+/// The z taper: max(1 - dx^2 - dy^2, 0), multiplied into vz.
+[[nodiscard]] double z_taper(const Vec2& offset) noexcept;
+
+/// The cap: sign(v) min(|v|, s).
+[[nodiscard]] double z_cap(double vz, double s) noexcept;
+
+/// Algorithm 1's multiplier alpha = r / (m |v_B| + 1), element-wise (x, y).
+[[nodiscard]] Vec2 alpha(double r, double m, const Vec2& v_ball) noexcept;
+
+/// Algorithm 1 (LimitAccel): scales the tilt target of an axis by that axis' alpha when the ball
+/// moves toward the centre along it. `theta` is (theta_x, theta_y); theta_y belongs to the x axis.
+[[nodiscard]] Vec2 limit_accel(const Vec2& theta, const Vec2& offset, const Vec2& v_ball, double r,
+                               double m) noexcept;
+
+/// The proportional tilt-rate control omega = K_theta (theta_des - theta), (x, y) components.
+[[nodiscard]] Vec2 tilt_rate(double K_theta, const Vec2& theta_des, const Vec2& theta) noexcept;
+
+/// The paddle's current (roll, pitch) = (theta_x, theta_y) from its face normal, independent of
+/// the free rotation about the normal: n = Ry(theta_y) Rx(theta_x) z.
+[[nodiscard]] Vec2 tilt_of_normal(const Vec3& normal) noexcept;
+
+}  // namespace law
+
+/// What the law sees each cycle.
+struct LawInput {
+  Vec3 ball_position_m;
+  Vec3 ball_velocity_mps;
+  Vec3 paddle_position_m;
+  Vec3 paddle_normal;        ///< unit face normal, world frame
+  Vec3 paddle_velocity_mps;  ///< measured (paper mode) linear velocity of the paddle centre
+  double paddle_home_z_m;    ///< the paddle's height at the home pose
+};
+
+/// The paddle's 5-D task velocity: linear (x, y, z) m/s and angular (x, y) rad/s, world frame.
+struct PaddleTwist {
+  Vec5 task = Vec5::Zero();
+  Vec2 theta_des = Vec2::Zero();  ///< tilt target after Algorithm 1 (roll, pitch)
+  double l_effective = 0.0;       ///< the mirror gain used this cycle
+};
+
+/// The ball as the law's apex regulation models it (`LawMode::kRegulated` only).
+struct BallModel {
+  double gravity_mps2 = 9.81;
+  double drag_per_m = 0.0;   ///< k in a = -k |v| v
+  double restitution = 0.85;
+  double radius_m = 0.02;
+};
+
+/// Composes the equations into the paddle command.
+[[nodiscard]] PaddleTwist paddle_twist(const LawParams& p, const LawInput& in,
+                                       const BallModel& ball) noexcept;
+
+/// Launch speed that carries a ball to `height_m` above the launch point against gravity and
+/// quadratic drag a = -k |v| v.
+[[nodiscard]] double launch_speed_for_apex(double height_m, double gravity_mps2,
+                                           double drag_per_m) noexcept;
+
+}  // namespace juggler::core

@@ -1,0 +1,93 @@
+#pragma once
+// The supervisor: the core's mode machine and its latched, counted faults.
+//
+//   CONNECTING -> HOMING -> WAITING_FOR_BALL -> JUGGLING <-> BALL_LOST
+//   any fault -> HOLD (decelerate to rest) -> STOP (frozen; only a restart leaves it)
+#include <array>
+#include <cstdint>
+
+namespace juggler::core {
+
+enum class Mode : std::uint8_t {
+  kConnecting,
+  kHoming,
+  kWaitingForBall,
+  kJuggling,
+  kBallLost,
+  kHold,
+  kStop,
+};
+[[nodiscard]] const char* to_string(Mode m) noexcept;
+
+enum class Fault : std::uint8_t {
+  kArmTimeout,        ///< no state from the arm within its deadline
+  kArmError,          ///< the arm backend reported a transport error
+  kSessionLost,       ///< the robot left COMMANDING_ACTIVE while we were commanding
+  kSafetyStop,        ///< the robot reported a safety or emergency stop
+  kCommandRejected,   ///< the arm refused a command (e.g. a sequence mismatch)
+  kNonFiniteState,    ///< the arm's state held a NaN or infinity
+  kNonFiniteCommand,  ///< the core computed a non-finite command (replaced by a hold)
+  kCommandOutsideLimits,  ///< a command outside a joint limit reached the last check
+  kTrackingError,     ///< measured joints too far from the commanded ones
+  kBallSourceError,   ///< the ball tracker reported a transport error
+  kCount,
+};
+inline constexpr std::size_t kFaultKinds = static_cast<std::size_t>(Fault::kCount);
+[[nodiscard]] const char* to_string(Fault f) noexcept;
+
+/// Faults latch (a bit per kind) and count every occurrence.
+struct FaultSet {
+  std::array<std::uint32_t, kFaultKinds> count{};
+  std::uint32_t latched = 0;
+
+  void raise(Fault f) noexcept {
+    const auto i = static_cast<std::size_t>(f);
+    ++count[i];
+    latched |= 1u << i;
+  }
+  [[nodiscard]] bool any() const noexcept { return latched != 0; }
+  [[nodiscard]] bool has(Fault f) const noexcept {
+    return (latched >> static_cast<std::size_t>(f)) & 1u;
+  }
+  [[nodiscard]] std::uint32_t total() const noexcept {
+    std::uint32_t n = 0;
+    for (auto c : count) n += c;
+    return n;
+  }
+};
+
+/// What the supervisor looks at each cycle.
+struct SupervisorInputs {
+  bool commanding_active = false;  ///< the robot's session takes commands
+  bool at_home = false;            ///< the command has settled at the home pose
+  bool ball_tracked = false;       ///< the estimator has a fresh, healthy track
+  bool ball_in_play = false;       ///< the ball is above the paddle and within reach
+  bool ball_dropped = false;       ///< below the drop height or outside the drop radius
+  bool at_rest = false;            ///< the command's joint velocity is zero
+  double dt_s = 0.0;
+};
+
+class Supervisor {
+ public:
+  Supervisor() noexcept = default;
+
+  void reset() noexcept;
+  /// Records a fault; the next `update` moves to HOLD. Any thread that owns the loop.
+  void raise(Fault f) noexcept { faults_.raise(f); }
+  /// Advances the mode machine by one cycle and returns the mode to act in.
+  Mode update(const SupervisorInputs& in, double hold_duration_s, double ball_lost_timeout_s) noexcept;
+
+  [[nodiscard]] Mode mode() const noexcept { return mode_; }
+  [[nodiscard]] const FaultSet& faults() const noexcept { return faults_; }
+  /// Times the ball has been lost in play.
+  [[nodiscard]] std::uint32_t balls_lost() const noexcept { return balls_lost_; }
+
+ private:
+  Mode mode_ = Mode::kConnecting;
+  FaultSet faults_;
+  double in_hold_s_ = 0.0;
+  double untracked_s_ = 0.0;
+  std::uint32_t balls_lost_ = 0;
+};
+
+}  // namespace juggler::core

@@ -1,0 +1,332 @@
+#include "juggler/core/estimator.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+
+namespace juggler::core {
+namespace {
+
+using Mat6x3 = Eigen::Matrix<double, 6, 3>;
+
+constexpr double kMaxStep_s = 0.005;  // RK4 with drag: sub-micrometre over a 5 ms step
+constexpr double kGapsBeforeCoasting = 3.0;
+constexpr double kGapSmoothing = 0.1;  // EMA weight of one new inter-observation gap
+// Later re-predictions of one impact (from newer data, a newer paddle state) land within this
+// of the first; two real impacts this close would be chatter of a ball at rest on the paddle.
+constexpr hal::Nanos kSameImpactWindow_ns = 50'000'000;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double sqrt_largest_eigenvalue(const Mat3& block) noexcept {
+  Eigen::SelfAdjointEigenSolver<Mat3> es;
+  es.computeDirect(block, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+}
+
+bool valid(const hal::BallObservation& z) noexcept {
+  return z.position.map().allFinite() && std::isfinite(z.sigma_m) && z.sigma_m >= 0.0F;
+}
+
+}  // namespace
+
+BallEstimator::BallEstimator(const EstimatorParams& params) noexcept : params_(params) {}
+
+void BallEstimator::reset() noexcept { *this = BallEstimator(params_); }
+
+double BallEstimator::sigma_of(const hal::BallObservation& z) const noexcept {
+  return std::max(static_cast<double>(z.sigma_m), params_.min_sigma_m);
+}
+
+double BallEstimator::process_noise_density() const noexcept {
+  // process_accel_sigma is sigma_a of the discrete white-noise acceleration model at the
+  // tracker's sample period T; as a continuous density q = sigma_a^2 T the covariance no
+  // longer depends on how a gap is cut into integration steps.
+  return params_.process_accel_sigma * params_.process_accel_sigma * gap_s_;
+}
+
+BallEstimator::Vec6 BallEstimator::deriv(const Vec6& x) const noexcept {
+  const Vec3 v = x.tail<3>();
+  Vec6 dx;
+  dx.head<3>() = v;
+  dx.tail<3>() = -params_.gravity_mps2 * Vec3::UnitZ() - params_.drag_per_m * v.norm() * v;
+  return dx;
+}
+
+BallEstimator::Vec6 BallEstimator::rk4(const Vec6& x, double h) const noexcept {
+  const Vec6 k1 = deriv(x);
+  const Vec6 k2 = deriv(x + 0.5 * h * k1);
+  const Vec6 k3 = deriv(x + 0.5 * h * k2);
+  const Vec6 k4 = deriv(x + h * k3);
+  return x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+void BallEstimator::propagate_covariance(Mat6& P, const Vec6& x, double h) const noexcept {
+  // F = exp(A h) to second order, A = [0 I; 0 D], D = d(-k|v|v)/dv = -k (|v| I + v v^T / |v|).
+  const Vec3 v = x.tail<3>();
+  const double speed = v.norm();
+  Mat3 D = Mat3::Zero();
+  if (speed > 0.0) D = -params_.drag_per_m * (speed * Mat3::Identity() + v * v.transpose() / speed);
+  Mat6 F = Mat6::Identity();
+  F.topRightCorner<3, 3>() = h * Mat3::Identity() + 0.5 * h * h * D;
+  F.bottomRightCorner<3, 3>() = Mat3::Identity() + h * D + 0.5 * h * h * D * D;
+  const double q = process_noise_density();
+  Mat6 Q = Mat6::Zero();
+  Q.topLeftCorner<3, 3>().diagonal().setConstant(q * h * h * h / 3.0);
+  Q.topRightCorner<3, 3>().diagonal().setConstant(q * h * h / 2.0);
+  Q.bottomLeftCorner<3, 3>().diagonal().setConstant(q * h * h / 2.0);
+  Q.bottomRightCorner<3, 3>().diagonal().setConstant(q * h);
+  P = F * P * F.transpose() + Q;
+}
+
+void BallEstimator::predict(Vec6& x, Mat6& P, hal::Nanos t0, hal::Nanos t1, const Face& face,
+                            hal::Nanos now, Contacts& contacts) const noexcept {
+  const double r = params_.ball_radius_m;
+  const double t0_rel_s = hal::to_seconds(t0 - now);  // the paddle is extrapolated from `now`
+  const double total_s = hal::to_seconds(t1 - t0);
+  // Ball centre relative to the (moving) face, tau seconds after t0.
+  auto from_face = [&](const Vec6& s, double tau) -> Vec3 {
+    return s.head<3>() - face.point_m - face.v_mps * (t0_rel_s + tau);
+  };
+  double tau = 0.0;
+  while (total_s - tau > 1e-12) {
+    double h = std::min(kMaxStep_s, total_s - tau);
+    Vec6 next = rk4(x, h);
+    bool impact = false;
+    if (face.present && contacts.n < Contacts::kMax) {
+      const double d0 = from_face(x, tau).dot(face.n);
+      const double d1 = from_face(next, tau + h).dot(face.n);
+      if (d0 >= r && d1 < r) {
+        const double frac = (d0 - r) / (d0 - d1);  // contact inside this step, linearly
+        const Vec6 at = rk4(x, frac * h);
+        const Vec3 rel = from_face(at, tau + frac * h);
+        const Vec3 lateral = rel - rel.dot(face.n) * face.n;
+        const bool approaching = (at.tail<3>() - face.v_mps).dot(face.n) < 0.0;
+        if (approaching && lateral.norm() <= face.reach_m) {
+          h *= frac;
+          next = at;
+          impact = true;
+        }
+      }
+    }
+    propagate_covariance(P, x, h);
+    x = next;
+    tau += h;
+    if (impact) {
+      // Impact map on the velocity relative to the paddle: v_n' = -e v_n, tangential kept.
+      const Mat3 M = Mat3::Identity() - (1.0 + params_.restitution) * face.n * face.n.transpose();
+      x.tail<3>() = face.v_mps + M * (x.tail<3>() - face.v_mps);
+      P.rightCols<3>() = (P.rightCols<3>() * M.transpose()).eval();
+      P.bottomRows<3>() = (M * P.bottomRows<3>()).eval();
+      P.bottomRightCorner<3, 3>().diagonal().array() +=
+          params_.impact_velocity_sigma * params_.impact_velocity_sigma;
+      contacts.t[contacts.n++] = t0 + hal::to_nanos(tau);
+    }
+  }
+}
+
+void BallEstimator::note_impacts(const Contacts& c) noexcept {
+  for (int i = 0; i < c.n; ++i) {
+    if (have_reported_impact_ && c.t[i] <= reported_impact_ + kSameImpactWindow_ns) {
+      reported_impact_ = std::max(reported_impact_, c.t[i]);
+      continue;
+    }
+    have_reported_impact_ = true;
+    reported_impact_ = c.t[i];
+    impact_this_cycle_ = true;
+    ++counters_.impacts;
+  }
+}
+
+void BallEstimator::accept(const hal::BallObservation& z, hal::Nanos now) noexcept {
+  have_last_ = true;
+  last_stamp_ = z.capture_stamp;
+  last_seq_ = z.seq;
+  last_accept_now_ = now;
+}
+
+void BallEstimator::start_track(const hal::BallObservation& a,
+                                const hal::BallObservation& b) noexcept {
+  // Finite difference a -> b; it is the velocity at the midpoint, so add half a step of
+  // acceleration to get it at b. Its covariance follows from the two measurement noises.
+  const double dt = hal::to_seconds(b.capture_stamp - a.capture_stamp);
+  const double Ra = sigma_of(a) * sigma_of(a);
+  const double Rb = sigma_of(b) * sigma_of(b);
+  const Vec3 v_mid = (b.position.map() - a.position.map()) / dt;
+  Vec6 mid;
+  mid << b.position.map(), v_mid;
+  x_.head<3>() = b.position.map();
+  x_.tail<3>() = v_mid + 0.5 * dt * deriv(mid).tail<3>();
+  if (gap_s_ <= 0.0) gap_s_ = dt;
+  const double q = process_noise_density();
+  P_.setZero();
+  P_.topLeftCorner<3, 3>().diagonal().setConstant(Rb);
+  P_.topRightCorner<3, 3>().diagonal().setConstant(Rb / dt);
+  P_.bottomLeftCorner<3, 3>().diagonal().setConstant(Rb / dt);
+  P_.bottomRightCorner<3, 3>().diagonal().setConstant((Ra + Rb) / (dt * dt) + q * dt);
+  t_ = b.capture_stamp;
+  ahead_valid_ = false;
+  if (started_before_) ++counters_.reinitialisations;
+  started_before_ = true;
+  tracking_ = true;
+  lost_ = false;
+  spare_valid_ = false;
+  consecutive_rejections_ = 0;
+}
+
+void BallEstimator::begin(const hal::BallObservation& z) noexcept {
+  const bool pair = spare_valid_ && z.capture_stamp > spare_.capture_stamp &&
+                    z.capture_stamp - spare_.capture_stamp <= hal::to_nanos(params_.lost_after_s);
+  if (pair) {
+    start_track(spare_, z);
+  } else {
+    spare_ = z;
+    spare_valid_ = true;
+  }
+}
+
+void BallEstimator::fuse(const hal::BallObservation& z, const Face& face, hal::Nanos now) noexcept {
+  if (!valid(z)) {
+    ++counters_.rejected_non_finite;
+    return;
+  }
+  if (z.capture_stamp > now || (have_last_ && z.capture_stamp < last_stamp_)) {
+    ++counters_.rejected_out_of_order;
+    return;
+  }
+  if (have_last_ && (z.capture_stamp == last_stamp_ || z.seq == last_seq_)) {
+    ++counters_.rejected_duplicate;
+    return;
+  }
+  if (lost_) {  // whatever the filter coasted to is stale: start afresh
+    tracking_ = false;
+    lost_ = false;
+    spare_valid_ = false;
+  }
+  if (!tracking_) {
+    begin(z);
+    ++counters_.accepted;
+    accept(z, now);
+    return;
+  }
+
+  Vec6 x = x_;
+  Mat6 P = P_;
+  Contacts contacts;
+  predict(x, P, t_, z.capture_stamp, face, now, contacts);
+  const Vec3 y = z.position.map() - x.head<3>();  // innovation
+  const Mat3 R = sigma_of(z) * sigma_of(z) * Mat3::Identity();
+  const Mat3 S = P.topLeftCorner<3, 3>() + R;
+  const Eigen::LLT<Mat3> S_llt(S);
+  const double d2 = y.dot(S_llt.solve(y));  // squared Mahalanobis distance
+  if (!(d2 <= params_.gate_chi2)) {
+    ++counters_.rejected_outlier;
+    if (++consecutive_rejections_ >= params_.reinit_after_rejections) {
+      // The ball really is elsewhere (or another ball is tracked): restart from the outliers.
+      tracking_ = false;
+      begin(z);
+      accept(z, now);
+    } else {
+      spare_ = z;
+      spare_valid_ = true;
+    }
+    return;
+  }
+
+  // Kalman update, H = [I 0]; Joseph form keeps P symmetric positive definite.
+  const Mat6x3 K = S_llt.solve(P.topRows<3>()).transpose();
+  x += K * y;
+  Mat6 I_KH = Mat6::Identity();
+  I_KH.leftCols<3>() -= K;
+  P = I_KH * P * I_KH.transpose() + K * R * K.transpose();
+  if (!x.allFinite() || !P.allFinite()) {  // must never happen; start over from this sample
+    tracking_ = false;
+    spare_valid_ = false;
+    begin(z);
+  } else {
+    const double gap_s = hal::to_seconds(z.capture_stamp - t_);
+    gap_s_ += kGapSmoothing * (std::min(gap_s, 2.0 * gap_s_) - gap_s_);  // dropouts barely count
+    x_ = x;
+    P_ = P;
+    t_ = z.capture_stamp;
+    ahead_valid_ = false;
+    note_impacts(contacts);
+    consecutive_rejections_ = 0;
+    spare_valid_ = false;
+  }
+  ++counters_.accepted;
+  accept(z, now);
+}
+
+EstimatorHealth BallEstimator::health(hal::Nanos now) const noexcept {
+  if (!tracking_) return EstimatorHealth::kNoTrack;
+  // Ages count from the cycle an observation was accepted in, so the tracker's latency is
+  // not mistaken for missing samples.
+  const double age_s = hal::to_seconds(now - last_accept_now_);
+  if (age_s > params_.lost_after_s) return EstimatorHealth::kLost;
+  if (age_s > kGapsBeforeCoasting * gap_s_) return EstimatorHealth::kCoasting;
+  return EstimatorHealth::kTracking;
+}
+
+void BallEstimator::update(std::span<const hal::BallObservation> observations,
+                           const PaddleState& paddle, hal::Nanos now, BallEstimate& out) noexcept {
+  impact_this_cycle_ = false;
+  const Vec3 n = paddle.normal.normalized();
+  const Face face{paddle.position_m + paddle.half_thickness_m * n, n, paddle.velocity_mps,
+                  paddle.radius_m + params_.ball_radius_m, paddle.radius_m > 0.0 && n.norm() > 0.5};
+
+  // Visit the batch in (capture_stamp, index) order without sorting a copy.
+  const std::size_t count = observations.size();
+  std::size_t prev = count;
+  for (std::size_t k = 0; k < count; ++k) {
+    std::size_t best = count;
+    for (std::size_t i = 0; i < count; ++i) {
+      const hal::Nanos ti = observations[i].capture_stamp;
+      const bool after_prev = prev == count || ti > observations[prev].capture_stamp ||
+                              (ti == observations[prev].capture_stamp && i > prev);
+      const bool before_best = best == count || ti < observations[best].capture_stamp;
+      if (after_prev && before_best) best = i;
+    }
+    fuse(observations[best], face, now);
+    prev = best;
+  }
+
+  const EstimatorHealth h = health(now);
+  out.stamp = now;
+  out.health = h;
+  out.last_observation_stamp = last_stamp_;
+  if (!tracking_) {
+    out.position_m = spare_valid_ ? Vec3(spare_.position.map()) : Vec3::Zero();
+    out.velocity_mps.setZero();
+    out.position_sigma_m = spare_valid_ ? sigma_of(spare_) : kInf;
+    out.velocity_sigma_mps = kInf;
+    out.impact_since_last_cycle = false;
+    return;
+  }
+
+  if (!ahead_valid_ || now < t_ahead_) {
+    x_ahead_ = x_;
+    P_ahead_ = P_;
+    t_ahead_ = t_;
+  }
+  Contacts contacts;
+  if (now > t_ahead_) {
+    predict(x_ahead_, P_ahead_, t_ahead_, now, face, now, contacts);
+    t_ahead_ = now;
+  }
+  ahead_valid_ = true;
+  note_impacts(contacts);
+  lost_ = h == EstimatorHealth::kLost;  // the next observation starts a new track
+  const Vec6& x = x_ahead_;
+  const Mat6& P = P_ahead_;
+  out.position_m = x.head<3>();
+  out.velocity_mps = x.tail<3>();
+  out.position_sigma_m = sqrt_largest_eigenvalue(P.topLeftCorner<3, 3>());
+  out.velocity_sigma_mps = sqrt_largest_eigenvalue(P.bottomRightCorner<3, 3>());
+  out.impact_since_last_cycle = impact_this_cycle_;
+}
+
+}  // namespace juggler::core

@@ -1,0 +1,127 @@
+#include "juggler/core/law.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace juggler::core {
+namespace law {
+
+double sgn(double x) noexcept { return static_cast<double>((x > 0.0) - (x < 0.0)); }
+
+Vec2 eq1_xy(double Kp, double Kv, const Vec2& p_ball, const Vec2& p_paddle, const Vec2& v_ball,
+            const Vec2& v_paddle) noexcept {
+  return Kp * (p_ball - p_paddle) + Kv * (v_ball - v_paddle);
+}
+
+Vec2 eq1_xy_implicit(double Kp, double Kv, const Vec2& p_ball, const Vec2& p_paddle,
+                     const Vec2& v_ball) noexcept {
+  return (Kp * (p_ball - p_paddle) + Kv * v_ball) / (1.0 + Kv);
+}
+
+double eq1_z(double l, double vz_ball) noexcept {
+  return -l * sgn(vz_ball) * std::log(std::abs(vz_ball) + 1.0);
+}
+
+Vec2 eq2_bowl(double c, const Vec2& offset) noexcept {
+  return c * (Vec2::Ones() - offset.array().cos().matrix());
+}
+
+Vec2 eq3_tilt_target(double c, const Vec2& offset) noexcept {
+  // bowl/offset = c (1 - cos d)/d = 2c sin^2(d/2)/d, which is finite and 0 at d = 0.
+  Vec2 slope;
+  for (int i = 0; i < 2; ++i) {
+    const double d = offset[i];
+    const double half = std::sin(0.5 * d);
+    slope[i] = std::abs(d) < 1e-12 ? 0.0 : 2.0 * c * half * half / d;
+  }
+  const double theta_y = -std::atan(slope.x());  // an x offset pitches the paddle
+  const double theta_x = std::atan(slope.y());   // a y offset rolls it
+  return {theta_x, theta_y};
+}
+
+double z_taper(const Vec2& offset) noexcept { return std::max(1.0 - offset.squaredNorm(), 0.0); }
+
+double z_cap(double vz, double s) noexcept { return sgn(vz) * std::min(std::abs(vz), s); }
+
+Vec2 alpha(double r, double m, const Vec2& v_ball) noexcept {
+  return (r / (m * v_ball.array().abs() + 1.0)).matrix();
+}
+
+Vec2 limit_accel(const Vec2& theta, const Vec2& offset, const Vec2& v_ball, double r,
+                 double m) noexcept {
+  const Vec2 a = alpha(r, m, v_ball);
+  Vec2 out = theta;
+  if (sgn(v_ball.x()) != sgn(offset.x())) out.y() = a.x() * theta.y();  // theta_y: the x axis
+  if (sgn(v_ball.y()) != sgn(offset.y())) out.x() = a.y() * theta.x();  // theta_x: the y axis
+  return out;
+}
+
+Vec2 tilt_rate(double K_theta, const Vec2& theta_des, const Vec2& theta) noexcept {
+  return K_theta * (theta_des - theta);
+}
+
+Vec2 tilt_of_normal(const Vec3& normal) noexcept {
+  const Vec3 n = normal.normalized();
+  return {std::asin(std::clamp(-n.y(), -1.0, 1.0)), std::atan2(n.x(), n.z())};
+}
+
+}  // namespace law
+
+double launch_speed_for_apex(double height_m, double gravity_mps2, double drag_per_m) noexcept {
+  const double h = std::max(height_m, 0.0);
+  if (drag_per_m <= 1e-9) return std::sqrt(2.0 * gravity_mps2 * h);
+  // Rising against v' = -g - k v^2 reaches h = ln(1 + k v0^2 / g) / (2k).
+  return std::sqrt(gravity_mps2 / drag_per_m * std::expm1(2.0 * drag_per_m * h));
+}
+
+namespace {
+
+// The mirror gain that makes eq. (1)'s z term reach the paddle speed the apex target needs at the
+// coming impact: u = (v_out - e v_in) / (1 + e), reached when the ball arrives at v_in.
+double regulated_mirror_gain(const LawParams& p, const LawInput& in, const BallModel& ball) {
+  const double z_hit = in.paddle_position_m.z() + ball.radius_m;
+  const double drop = std::max(in.ball_position_m.z() - z_hit, 0.0);
+  const double vz = in.ball_velocity_mps.z();
+  const double v_in = std::sqrt(vz * vz + 2.0 * ball.gravity_mps2 * drop);
+  const double climb = in.paddle_home_z_m + ball.radius_m + p.apex_height_m - z_hit;
+  const double v_out = launch_speed_for_apex(climb, ball.gravity_mps2, ball.drag_per_m);
+  const double u = (v_out - ball.restitution * v_in) / (1.0 + ball.restitution);
+  const double ln = std::log(v_in + 1.0);
+  if (ln < 1e-6) return 0.0;
+  return std::clamp(u / ln, -p.l, p.l);
+}
+
+}  // namespace
+
+PaddleTwist paddle_twist(const LawParams& p, const LawInput& in, const BallModel& ball) noexcept {
+  PaddleTwist out;
+  const Vec2 pb = in.ball_position_m.head<2>();
+  const Vec2 vb = in.ball_velocity_mps.head<2>();
+  const Vec2 pp = in.paddle_position_m.head<2>();
+  const Vec2 offset = pb - p.center;
+  const double vzb = in.ball_velocity_mps.z();
+  const bool regulated = p.mode == LawMode::kRegulated;
+
+  const Vec2 v_xy = regulated ? law::eq1_xy_implicit(p.Kp, p.Kv, pb, pp, vb)
+                              : law::eq1_xy(p.Kp, p.Kv, pb, pp, vb, in.paddle_velocity_mps.head<2>());
+
+  out.l_effective = regulated ? regulated_mirror_gain(p, in, ball) : p.l;
+  double vz = law::eq1_z(out.l_effective, vzb) * law::z_taper(offset);
+  // The paper's paddle height is never regulated and drifts; hold it while the ball rises.
+  if (regulated && vzb > 0.0) vz += p.Kz * (in.paddle_home_z_m - in.paddle_position_m.z());
+  vz = law::z_cap(vz, p.s);
+
+  Vec2 theta_des = law::limit_accel(law::eq3_tilt_target(p.c, offset), offset, vb, p.r, p.m);
+  if (regulated) {
+    // Lateral damping: tilt against the ball's xy velocity (roll pushes -y, pitch pushes +x).
+    theta_des += p.K_tilt_v * Vec2(vb.y(), -vb.x());
+    theta_des = theta_des.cwiseMax(-p.max_tilt_rad).cwiseMin(p.max_tilt_rad);
+  }
+  out.theta_des = theta_des;
+  const Vec2 omega = law::tilt_rate(p.K_theta, theta_des, law::tilt_of_normal(in.paddle_normal));
+
+  out.task << v_xy, vz, omega;
+  return out;
+}
+
+}  // namespace juggler::core

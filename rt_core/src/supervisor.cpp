@@ -1,0 +1,76 @@
+#include "juggler/core/supervisor.hpp"
+
+namespace juggler::core {
+
+const char* to_string(Mode m) noexcept {
+  switch (m) {
+    case Mode::kConnecting: return "CONNECTING";
+    case Mode::kHoming: return "HOMING";
+    case Mode::kWaitingForBall: return "WAITING_FOR_BALL";
+    case Mode::kJuggling: return "JUGGLING";
+    case Mode::kBallLost: return "BALL_LOST";
+    case Mode::kHold: return "HOLD";
+    case Mode::kStop: return "STOP";
+  }
+  return "?";
+}
+
+const char* to_string(Fault f) noexcept {
+  switch (f) {
+    case Fault::kArmTimeout: return "arm_timeout";
+    case Fault::kArmError: return "arm_error";
+    case Fault::kSessionLost: return "session_lost";
+    case Fault::kSafetyStop: return "safety_stop";
+    case Fault::kCommandRejected: return "command_rejected";
+    case Fault::kNonFiniteState: return "non_finite_state";
+    case Fault::kNonFiniteCommand: return "non_finite_command";
+    case Fault::kCommandOutsideLimits: return "command_outside_limits";
+    case Fault::kTrackingError: return "tracking_error";
+    case Fault::kBallSourceError: return "ball_source_error";
+    case Fault::kCount: break;
+  }
+  return "?";
+}
+
+void Supervisor::reset() noexcept { *this = Supervisor{}; }
+
+Mode Supervisor::update(const SupervisorInputs& in, double hold_duration_s,
+                        double ball_lost_timeout_s) noexcept {
+  if (faults_.any() && mode_ != Mode::kHold && mode_ != Mode::kStop) {
+    mode_ = Mode::kHold;
+    in_hold_s_ = 0.0;
+  }
+  switch (mode_) {
+    case Mode::kConnecting:
+      if (in.commanding_active) mode_ = Mode::kHoming;
+      break;
+    case Mode::kHoming:
+      if (in.at_home) mode_ = Mode::kWaitingForBall;
+      break;
+    case Mode::kWaitingForBall:
+      if (in.ball_tracked && in.ball_in_play && !in.ball_dropped) {
+        mode_ = Mode::kJuggling;
+        untracked_s_ = 0.0;
+      }
+      break;
+    case Mode::kJuggling:
+      untracked_s_ = in.ball_tracked ? 0.0 : untracked_s_ + in.dt_s;
+      if (in.ball_dropped || untracked_s_ > ball_lost_timeout_s) {
+        mode_ = Mode::kBallLost;
+        ++balls_lost_;
+      }
+      break;
+    case Mode::kBallLost:
+      if (in.at_home) mode_ = Mode::kWaitingForBall;
+      break;
+    case Mode::kHold:
+      in_hold_s_ += in.dt_s;
+      if (in.at_rest && in_hold_s_ >= hold_duration_s) mode_ = Mode::kStop;
+      break;
+    case Mode::kStop:
+      break;
+  }
+  return mode_;
+}
+
+}  // namespace juggler::core

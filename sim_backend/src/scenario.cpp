@@ -1,1 +1,0 @@
-#include "juggler/sim/scenario.hpp"

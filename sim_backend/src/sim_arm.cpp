@@ -1,0 +1,64 @@
+#include "juggler/sim/sim_arm.hpp"
+
+#include <exception>
+
+namespace juggler::sim {
+
+SimArm::SimArm(Plant& plant, SimClock& clock, SimCamera* camera, hal::Nanos end_ns) noexcept
+    : plant_(plant), clock_(clock), camera_(camera), end_ns_(end_ns), q_cmd_(plant.q_command()) {}
+
+hal::Status SimArm::await_state(hal::ArmState& out, hal::Nanos /*deadline*/) noexcept {
+  if (shutdown_) return hal::Status::kShutdown;
+  if (started_) {
+    if (end_ns_ >= 0 && plant_.time_ns() >= end_ns_) {
+      shutdown_ = true;
+      return hal::Status::kShutdown;
+    }
+    if (!command_fresh_) ++stats_.held;
+    command_fresh_ = false;
+    plant_.set_command(q_cmd_);
+    try {
+      plant_.step();
+    } catch (const std::exception&) {
+      shutdown_ = true;
+      return hal::Status::kError;
+    }
+  }
+  started_ = true;
+  clock_.set(plant_.time_ns());
+  if (camera_ != nullptr) camera_->on_step(plant_.time_ns(), plant_.truth().ball_position_m);
+  ++seq_;
+  ++stats_.states;
+  fill(out);
+  return hal::Status::kOk;
+}
+
+hal::Status SimArm::send(const hal::ArmCommand& cmd) noexcept {
+  if (!started_ || shutdown_ || cmd.reflected_seq != seq_) {
+    ++stats_.rejected_seq;
+    return hal::Status::kRejected;
+  }
+  const auto q = cmd.q.map();
+  if (!q.allFinite()) {
+    ++stats_.rejected_nonfinite;
+    return hal::Status::kRejected;
+  }
+  q_cmd_ = q;
+  command_fresh_ = true;
+  ++stats_.commands;
+  return hal::Status::kOk;
+}
+
+void SimArm::fill(hal::ArmState& out) const noexcept {
+  out.stamp = plant_.time_ns();
+  out.seq = seq_;
+  out.q.map() = plant_.q();
+  out.tau_measured.map() = plant_.tau();
+  out.tau_external = hal::Vec7::zero();
+  out.q_commanded.map() = plant_.q_command();
+  out.session = hal::SessionState::kCommandingActive;
+  out.quality = hal::ConnectionQuality::kExcellent;
+  out.safety = hal::SafetyState::kNormal;
+}
+
+}  // namespace juggler::sim

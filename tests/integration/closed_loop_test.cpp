@@ -1,0 +1,65 @@
+// Closed-loop juggling in simulation, 60 s of simulated time each: the real Simbody plant, the
+// camera model and the control core, exactly as `juggler --config cfg/sim.yaml` runs them.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "juggler/cfg/config.hpp"
+#include "run.hpp"
+
+namespace juggler::app {
+namespace {
+
+struct Case {
+  const char* name;
+  const char* config;  // relative to the source tree
+  std::vector<std::string> overrides;
+};
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+
+class ClosedLoop : public ::testing::TestWithParam<Case> {};
+
+TEST_P(ClosedLoop, JugglesSixtySecondsInsideTheLimits) {
+  const Case& c = GetParam();
+  const cfg::Config config =
+      cfg::load_config(std::string(JUGGLER_SOURCE_DIR "/") + c.config, c.overrides);
+  RunOptions options;
+  options.duration_s = 60.0;
+  options.progress = false;
+  const RunResult r = run_simulation(config, options);
+  const Summary& s = r.summary;
+  std::printf("%s", to_text(s).c_str());
+  RecordProperty("hits", static_cast<int>(s.hits));
+  RecordProperty("lateral_rms_mm", static_cast<int>(s.lateral_rms_m * 1000.0));
+  EXPECT_FALSE(s.dropped) << "dropped at " << s.time_to_drop_s << " s";
+  EXPECT_NEAR(s.sim_time_s, 60.0, 0.01);
+  EXPECT_EQ(s.limit_violations, 0u);
+  EXPECT_EQ(s.rt_heap_allocations, 0u);
+  EXPECT_LE(s.lateral_rms_m, 0.05);
+  EXPECT_GT(s.lateral_samples, 50u);  // it really juggled after the first 10 s
+  EXPECT_GT(s.apex_samples, 50u);
+  EXPECT_EQ(r.exit_status, kExitOk);
+  for (const auto& [kind, n] : s.faults) EXPECT_EQ(n, 0u) << kind;
+}
+
+std::vector<std::string> start(const char* xyz) {
+  return {std::string("scenario.ball.start_position=") + xyz};
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    DefaultScenario, ClosedLoop,
+    ::testing::Values(Case{"centre", "cfg/sim.yaml", start("[0.88, 0.0, 1.0]")},
+                      Case{"paper_start", "cfg/sim.yaml", start("[1.05, 0.15, 1.0]")},
+                      Case{"near_left_high", "cfg/sim.yaml", start("[0.70, -0.20, 1.2]")},
+                      Case{"far_right_low", "cfg/sim.yaml", start("[1.10, -0.25, 0.9]")},
+                      Case{"centre_left", "cfg/sim.yaml", start("[0.88, 0.30, 1.1]")},
+                      Case{"iiwa14_centre", "cfg/sim.yaml",
+                           {"robot.model=iiwa14", "scenario.ball.start_position=[0.88, 0.0, 1.0]"}},
+                      Case{"paper_scenario", "cfg/scenarios/paper.yaml", {}}),
+    [](const ::testing::TestParamInfo<Case>& p) { return std::string(p.param.name); });
+
+}  // namespace
+}  // namespace juggler::app

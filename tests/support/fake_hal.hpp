@@ -1,0 +1,98 @@
+#pragma once
+// Test-only HAL backends: an arm that follows its commands exactly and a scripted ball source.
+#include <cmath>
+#include <limits>
+
+#include "juggler/hal/interfaces.hpp"
+
+namespace juggler::testing {
+
+class FakeClock final : public hal::Clock {
+ public:
+  hal::Nanos now() const noexcept override { return t; }
+  hal::Nanos t = 0;
+};
+
+/// Follows each command exactly, one period later. Knobs turn faults on.
+class FakeArm final : public hal::Arm {
+ public:
+  FakeArm(FakeClock& clock, hal::Nanos period, const hal::Vec7& q0) : clock_(clock), period_(period) {
+    state_ = {};
+    state_.q = q0;
+    state_.q_commanded = q0;
+    state_.session = hal::SessionState::kCommandingActive;
+    state_.quality = hal::ConnectionQuality::kExcellent;
+    state_.safety = hal::SafetyState::kNormal;
+  }
+  hal::Status await_state(hal::ArmState& out, hal::Nanos) noexcept override {
+    clock_.t += period_;
+    if (timeout_next) {
+      timeout_next = false;
+      return hal::Status::kTimeout;
+    }
+    ++state_.seq;
+    state_.stamp = clock_.t;
+    state_.q = state_.q_commanded;
+    out = state_;
+    if (nan_next) {
+      out.q[2] = std::numeric_limits<double>::quiet_NaN();
+      nan_next = false;
+    }
+    return hal::Status::kOk;
+  }
+  hal::Status send(const hal::ArmCommand& cmd) noexcept override {
+    ++sent;
+    if (cmd.reflected_seq != state_.seq) return hal::Status::kRejected;
+    state_.q_commanded = cmd.q;
+    last = cmd;
+    return hal::Status::kOk;
+  }
+  hal::Nanos period() const noexcept override { return period_; }
+
+  bool timeout_next = false;
+  bool nan_next = false;
+  long sent = 0;
+  hal::ArmCommand last{};
+
+ private:
+  FakeClock& clock_;
+  hal::Nanos period_;
+  hal::ArmState state_{};
+};
+
+/// A ball dropped above the paddle, observed at `rate` while `visible`, bouncing elastically off
+/// the plane z = floor so that it stays in play.
+class FakeBall final : public hal::BallSource {
+ public:
+  FakeBall(const FakeClock& clock, double x, double y, double z, double floor_z)
+      : clock_(clock), p_{x, y, z}, floor_(floor_z) {}
+  int poll(std::span<hal::BallObservation> out) noexcept override {
+    const double t = hal::to_seconds(clock_.now());
+    // Integrate the true ball up to now.
+    while (t_ + 1e-4 <= t) {
+      v_z_ -= 9.81 * 1e-4;
+      p_[2] += v_z_ * 1e-4;
+      if (p_[2] < floor_ && v_z_ < 0) v_z_ = -v_z_;
+      t_ += 1e-4;
+    }
+    if (!visible || out.empty() || t < next_) return 0;
+    next_ += 0.005;
+    out[0].capture_stamp = clock_.now();
+    out[0].seq = ++seq_;
+    out[0].position = hal::Vec3::from(Eigen::Vector3d(p_[0], p_[1], p_[2]));
+    out[0].sigma_m = 0.0015f;
+    return 1;
+  }
+  bool visible = true;
+
+ private:
+  const FakeClock& clock_;
+  double p_[3];
+  double floor_;
+  double v_z_ = 0.0;
+  double t_ = 0.0;
+  double next_ = 0.0;
+  std::uint32_t seq_ = 0;
+};
+
+}  // namespace juggler::testing

@@ -1,0 +1,48 @@
+# Every optional key, each set away from its default (config_test.cpp checks where each one lands).
+base: ../../../cfg/sim.yaml
+deployment: sim
+control:
+  duration_s: 12.5
+law:
+  mode: paper
+  apex_height_m: 0.6
+  K_apex: 1.1
+  Kz: 4.1
+  K_tilt_v: 0.2
+  max_tilt_rad: 0.3
+ik:
+  damping: 0.03
+  damping_max: 0.25
+  manipulability_min: 0.006
+  K_null: 2.5
+  position_margin_rad: 0.05
+  velocity_scale: 0.9
+  acceleration_scale: 0.8
+estimator:
+  gravity_mps2: 9.8
+  process_accel_sigma: 0.6
+  min_sigma_m: 0.0003
+  gate_chi2: 11.3
+  lost_after_s: 0.3
+  reinit_after_rejections: 5
+  impact_velocity_sigma: 0.4
+supervisor:
+  homing_speed_scale: 0.3
+  homing_tolerance_rad: 0.006
+  ball_lost_timeout_s: 0.35
+  hold_duration_s: 0.6
+  max_tracking_error_rad: 0.25
+  arm_timeout_s: 0.06
+  drop_height_m: 0.55
+  drop_radius_m: 0.85
+scenario:
+  ball:
+    air_density_kgpm3: 1.1
+  plant:
+    integrator: runge_kutta2
+    integrator_accuracy: 0.002
+    contact_stiffness_npm: 2.0e5
+    servo_bandwidth_hz: 25
+    servo_damping_ratio: 0.9
+    servo_rate_hz: 2000
+    hit_debounce_s: 0.004

@@ -1,0 +1,342 @@
+// The shipped configs and robot models load with the values they write; `--set` overrides and
+// `base:` merging work and are validated like the files.
+#include "juggler/cfg/config.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace juggler::cfg {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+std::string source(const std::string& relative) {
+  return std::string(JUGGLER_SOURCE_DIR) + "/" + relative;
+}
+
+// The message of the ConfigError that `load` throws, or "" when it throws none.
+template <class Load>
+std::string error_of(Load&& load) {
+  try {
+    load();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A fresh directory for one test's files.
+fs::path scratch_dir() {
+  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path dir = fs::temp_directory_path() / "juggler_cfg_tests" /
+                       std::to_string(::getpid()) /
+                       (std::string(test->test_suite_name()) + "." + test->name());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string write(const fs::path& file, const std::string& text) {
+  fs::create_directories(file.parent_path());
+  std::ofstream(file) << text;
+  return file.string();
+}
+
+TEST(CfgShipped, SimYamlHoldsTheDefaultDeployment) {
+  const Config c = load_config(source("cfg/sim.yaml"));
+  EXPECT_EQ(c.file, source("cfg/sim.yaml"));
+  EXPECT_EQ(c.deployment, "sim");
+  EXPECT_EQ(c.scenario.seed, 1U);
+  EXPECT_EQ(c.robot_model, "iiwa7");
+  EXPECT_EQ(c.robot_model_file, source("cfg/robots/iiwa7.yaml"));
+  EXPECT_EQ(c.robot.name, "iiwa7");
+  EXPECT_DOUBLE_EQ(c.control_period_s, 0.001);
+  EXPECT_DOUBLE_EQ(c.duration_s, 60.0);
+
+  EXPECT_EQ(c.law.mode, core::LawMode::kRegulated);  // not written: the default
+  EXPECT_DOUBLE_EQ(c.law.Kp, 5.0);
+  EXPECT_DOUBLE_EQ(c.law.Kv, 1.0);
+  EXPECT_DOUBLE_EQ(c.law.l, 1.8);
+  EXPECT_DOUBLE_EQ(c.law.s, 2.0);
+  EXPECT_DOUBLE_EQ(c.law.c, 0.5);
+  EXPECT_DOUBLE_EQ(c.law.K_theta, 5.0);
+  EXPECT_DOUBLE_EQ(c.law.r, 0.5);
+  EXPECT_DOUBLE_EQ(c.law.m, 10.0);
+  EXPECT_EQ(c.law.center, Eigen::Vector2d(0.88, 0.0));
+
+  const sim::BallParams& ball = c.scenario.ball;
+  EXPECT_EQ(ball.start_position_m, Eigen::Vector3d(1.05, 0.15, 1.0));
+  EXPECT_EQ(ball.start_velocity_mps, Eigen::Vector3d::Zero());
+  EXPECT_DOUBLE_EQ(ball.radius_m, 0.02);
+  EXPECT_DOUBLE_EQ(ball.mass_kg, 0.0027);
+  EXPECT_DOUBLE_EQ(ball.restitution, 0.85);
+  EXPECT_DOUBLE_EQ(ball.drag_coefficient, 0.47);
+  EXPECT_DOUBLE_EQ(ball.air_density_kgpm3, 1.2);
+
+  EXPECT_DOUBLE_EQ(c.scenario.camera.rate_hz, 200.0);
+  EXPECT_DOUBLE_EQ(c.scenario.camera.latency_s, 0.010);
+  EXPECT_DOUBLE_EQ(c.scenario.camera.noise_m, 0.0015);
+  EXPECT_DOUBLE_EQ(c.scenario.camera.dropout_probability, 0.01);
+
+  // The estimator's model matches the simulated ball.
+  EXPECT_NEAR(c.estimator.drag_per_m, sim::drag_per_m(ball), 1e-4);
+  EXPECT_DOUBLE_EQ(c.estimator.restitution, ball.restitution);
+  EXPECT_DOUBLE_EQ(c.estimator.ball_radius_m, ball.radius_m);
+  // Sections not written keep the structs' defaults.
+  EXPECT_DOUBLE_EQ(c.ik.velocity_scale, core::IkParams{}.velocity_scale);
+  EXPECT_DOUBLE_EQ(c.supervisor.hold_duration_s, core::SupervisorParams{}.hold_duration_s);
+  EXPECT_DOUBLE_EQ(c.scenario.plant.servo_bandwidth_hz, sim::PlantParams{}.servo_bandwidth_hz);
+}
+
+TEST(CfgShipped, PaperScenarioChangesOnlyWhatItWrites) {
+  const Config sim = load_config(source("cfg/sim.yaml"));
+  const Config c = load_config(source("cfg/scenarios/paper.yaml"));
+  EXPECT_EQ(c.robot_model_file, source("cfg/robots/iiwa7.yaml"));
+  EXPECT_DOUBLE_EQ(c.scenario.ball.radius_m, 0.05);
+  EXPECT_DOUBLE_EQ(c.scenario.ball.mass_kg, 0.005);
+  EXPECT_DOUBLE_EQ(c.scenario.ball.drag_coefficient, 0.0);
+  EXPECT_EQ(c.scenario.ball.start_position_m, Eigen::Vector3d(1.05, 0.15, 1.0));
+  EXPECT_EQ(c.scenario.ball.start_velocity_mps, Eigen::Vector3d::Zero());
+  EXPECT_DOUBLE_EQ(c.scenario.camera.rate_hz, 20.0);
+  EXPECT_DOUBLE_EQ(c.scenario.camera.latency_s, 0.0);
+  EXPECT_DOUBLE_EQ(c.scenario.camera.noise_m, 0.0);
+  EXPECT_DOUBLE_EQ(c.scenario.camera.dropout_probability, 0.0);
+  EXPECT_DOUBLE_EQ(c.estimator.ball_radius_m, 0.05);
+  EXPECT_DOUBLE_EQ(c.estimator.drag_per_m, 0.0);
+  // Inherited from sim.yaml, key by key inside the merged sections.
+  EXPECT_DOUBLE_EQ(c.scenario.ball.restitution, sim.scenario.ball.restitution);
+  EXPECT_DOUBLE_EQ(c.estimator.restitution, sim.estimator.restitution);
+  EXPECT_DOUBLE_EQ(c.control_period_s, 0.001);
+  EXPECT_DOUBLE_EQ(c.law.Kp, sim.law.Kp);
+  EXPECT_EQ(c.law.center, sim.law.center);
+  EXPECT_EQ(c.scenario.seed, sim.scenario.seed);
+}
+
+TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
+  const Config c = load_config(source("tests/unit/cfg/all_keys.yaml"));
+  EXPECT_DOUBLE_EQ(c.duration_s, 12.5);
+  EXPECT_EQ(c.law.mode, core::LawMode::kPaper);
+  EXPECT_DOUBLE_EQ(c.law.apex_height_m, 0.6);
+  EXPECT_DOUBLE_EQ(c.law.K_apex, 1.1);
+  EXPECT_DOUBLE_EQ(c.law.Kz, 4.1);
+  EXPECT_DOUBLE_EQ(c.law.K_tilt_v, 0.2);
+  EXPECT_DOUBLE_EQ(c.law.max_tilt_rad, 0.3);
+  EXPECT_DOUBLE_EQ(c.ik.damping, 0.03);
+  EXPECT_DOUBLE_EQ(c.ik.damping_max, 0.25);
+  EXPECT_DOUBLE_EQ(c.ik.manipulability_min, 0.006);
+  EXPECT_DOUBLE_EQ(c.ik.K_null, 2.5);
+  EXPECT_DOUBLE_EQ(c.ik.position_margin_rad, 0.05);
+  EXPECT_DOUBLE_EQ(c.ik.velocity_scale, 0.9);
+  EXPECT_DOUBLE_EQ(c.ik.acceleration_scale, 0.8);
+  EXPECT_DOUBLE_EQ(c.estimator.gravity_mps2, 9.8);
+  EXPECT_DOUBLE_EQ(c.estimator.process_accel_sigma, 0.6);
+  EXPECT_DOUBLE_EQ(c.estimator.min_sigma_m, 0.0003);
+  EXPECT_DOUBLE_EQ(c.estimator.gate_chi2, 11.3);
+  EXPECT_DOUBLE_EQ(c.estimator.lost_after_s, 0.3);
+  EXPECT_EQ(c.estimator.reinit_after_rejections, 5);
+  EXPECT_DOUBLE_EQ(c.estimator.impact_velocity_sigma, 0.4);
+  EXPECT_DOUBLE_EQ(c.supervisor.homing_speed_scale, 0.3);
+  EXPECT_DOUBLE_EQ(c.supervisor.homing_tolerance_rad, 0.006);
+  EXPECT_DOUBLE_EQ(c.supervisor.ball_lost_timeout_s, 0.35);
+  EXPECT_DOUBLE_EQ(c.supervisor.hold_duration_s, 0.6);
+  EXPECT_DOUBLE_EQ(c.supervisor.max_tracking_error_rad, 0.25);
+  EXPECT_DOUBLE_EQ(c.supervisor.arm_timeout_s, 0.06);
+  EXPECT_DOUBLE_EQ(c.supervisor.drop_height_m, 0.55);
+  EXPECT_DOUBLE_EQ(c.supervisor.drop_radius_m, 0.85);
+  EXPECT_DOUBLE_EQ(c.scenario.ball.air_density_kgpm3, 1.1);
+  const sim::PlantParams& plant = c.scenario.plant;
+  EXPECT_EQ(plant.integrator, sim::PlantParams::Integrator::kRungeKutta2);
+  EXPECT_DOUBLE_EQ(plant.integrator_accuracy, 0.002);
+  EXPECT_DOUBLE_EQ(plant.contact_stiffness_npm, 2.0e5);
+  EXPECT_DOUBLE_EQ(plant.servo_bandwidth_hz, 25.0);
+  EXPECT_DOUBLE_EQ(plant.servo_damping_ratio, 0.9);
+  EXPECT_DOUBLE_EQ(plant.servo_rate_hz, 2000.0);
+  EXPECT_DOUBLE_EQ(plant.hit_debounce_s, 0.004);
+}
+
+TEST(CfgRobotModel, Iiwa7LimitsAreConvertedToRadians) {
+  const core::RobotModel m = load_robot_model(source("cfg/robots/iiwa7.yaml"));
+  EXPECT_EQ(m.name, "iiwa7");
+  const double position_deg[] = {170, 120, 170, 120, 170, 120, 175};
+  const double velocity_deg_s[] = {98, 98, 100, 130, 140, 180, 180};
+  for (std::size_t i = 0; i < m.joints.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_DOUBLE_EQ(m.joints[i].q_min_rad, -position_deg[i] * kDeg);
+    EXPECT_DOUBLE_EQ(m.joints[i].q_max_rad, position_deg[i] * kDeg);
+    EXPECT_DOUBLE_EQ(m.joints[i].qd_max_rad_s, velocity_deg_s[i] * kDeg);
+    EXPECT_EQ(m.joints[i].axis, core::Vec3::UnitZ());
+  }
+  EXPECT_DOUBLE_EQ(m.joints[0].qdd_max_rad_s2, 8.57);  // already rad/s^2
+  EXPECT_DOUBLE_EQ(m.joints[6].qdd_max_rad_s2, 15.72);
+  EXPECT_DOUBLE_EQ(m.joints[0].tau_max_nm, 176.0);
+  EXPECT_EQ(m.joints[1].origin_xyz_m, core::Vec3(0.0, 0.0, 0.183));
+  EXPECT_EQ(m.joints[1].origin_rpy_rad, core::Vec3(std::numbers::pi / 2, 0.0, -std::numbers::pi));
+  EXPECT_DOUBLE_EQ(m.joints[0].link.mass_kg, 2.7025);
+  EXPECT_EQ(m.joints[0].link.com_m, core::Vec3(0.0, -0.0347, 0.113));
+  EXPECT_EQ(m.joints[0].link.principal_inertia_kgm2, core::Vec3(0.0171, 0.0163, 0.006));
+  EXPECT_DOUBLE_EQ(m.base.mass_kg, 3.863);
+  EXPECT_DOUBLE_EQ(m.flange_offset_m, 0.045);
+  core::Vec7 home;
+  home << 0.0, std::numbers::pi / 3, 0.0, -std::numbers::pi / 2, 0.0, -std::numbers::pi / 3, 0.0;
+  EXPECT_TRUE(m.q_home_rad.isApprox(home, 1e-15));
+}
+
+TEST(CfgRobotModel, PaddleMountIsTheFilesTransform) {
+  const core::Paddle p = load_robot_model(source("cfg/robots/iiwa7.yaml")).paddle;
+  EXPECT_DOUBLE_EQ(p.radius_m, 0.175);
+  EXPECT_DOUBLE_EQ(p.thickness_m, 0.01);
+  EXPECT_DOUBLE_EQ(p.mass_kg, 0.1);
+  EXPECT_EQ(p.L7_T_paddle.translation(), core::Vec3(0.0, 0.0, 0.25));
+  EXPECT_TRUE(
+      p.L7_T_paddle.linear().isApprox(core::rpy_to_matrix({0.0, -std::numbers::pi / 2, 0.0})));
+  // As the file says: the face normal (paddle z) along link-7 -x, paddle x along link-7 z.
+  EXPECT_TRUE((p.L7_T_paddle.linear() * core::Vec3::UnitZ()).isApprox(-core::Vec3::UnitX()));
+  EXPECT_TRUE((p.L7_T_paddle.linear() * core::Vec3::UnitX()).isApprox(core::Vec3::UnitZ()));
+}
+
+TEST(CfgRobotModel, Iiwa14Loads) {
+  const core::RobotModel m = load_robot_model(source("cfg/robots/iiwa14.yaml"));
+  EXPECT_EQ(m.name, "iiwa14");
+  EXPECT_DOUBLE_EQ(m.joints[0].qd_max_rad_s, 85 * kDeg);
+  EXPECT_DOUBLE_EQ(m.joints[0].tau_max_nm, 320.0);
+  EXPECT_EQ(m.joints[1].origin_xyz_m, core::Vec3(0.0, 0.0, 0.2025));
+  EXPECT_EQ(load_config(source("cfg/sim.yaml"), {"robot.model=iiwa14"}).robot.name, "iiwa14");
+}
+
+// One defect edited into a copy of iiwa7.yaml.
+struct ModelDefect {
+  const char* find;
+  const char* replace;
+  int line_delta;  ///< the error's line minus the line of `find`; -1: line 0
+  const char* key;
+  const char* phrase;
+};
+
+TEST(CfgRobotModel, RejectsBrokenModelFiles) {
+  const ModelDefect defects[] = {
+      {"position_limit_deg: 170", "position_limit_deg: -170", 0, "joints[0].position_limit_deg",
+       "expected a number in (0, 180], got -170"},
+      {"axis: [0, 0, 1]", "axis: [0, 0, 0.5]", 0, "joints[0].axis", "expected a unit vector"},
+      {"torque_limit_nm: 176", "torque_limit_nm: 176\n    torque_limit: 1", 1,
+       "joints[0].torque_limit", "unknown key (did you mean torque_limit_nm?)"},
+      {"flange_offset_m: 0.045", "", -1, "flange_offset_m", "missing required key"},
+      {"inertia_kgm2: [0.02, 0.02, 0.02]", "inertia_kgm2: [0.02, 0.02, 0.05]", 0,
+       "base.inertia_kgm2", "at most the sum of the other two"},
+      {"home_q_rad: [0.0,", "home_q_rad: [3.0,", 0, "home_q_rad[0]", "inside the joint's limits"},
+      {"joints:\n", "joints:\n  - name: A0\n", 0, "joints",
+       "expected a list of 7 joints, got a list of 8 items"},
+  };
+  std::ifstream in(source("cfg/robots/iiwa7.yaml"));
+  const std::string original{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const fs::path dir = scratch_dir();
+  for (const ModelDefect& d : defects) {
+    SCOPED_TRACE(d.key);
+    std::string text = original;
+    const std::size_t at = text.find(d.find);
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, std::string_view(d.find).size(), d.replace);
+    const auto find_line =
+        static_cast<int>(
+            std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n')) +
+        1;
+    const int line = d.line_delta < 0 ? 0 : find_line + d.line_delta;
+    const std::string file = write(dir / "model.yaml", text);
+    const std::string error = error_of([&] { (void)load_robot_model(file); });
+    EXPECT_EQ(error.rfind(file + ":" + std::to_string(line) + ": " + d.key + ": ", 0), 0U) << error;
+    EXPECT_NE(error.find(d.phrase), std::string::npos) << error;
+  }
+}
+
+TEST(CfgOverride, AppliesYamlValuesOverTheFile) {
+  const Config c = load_config(
+      source("cfg/sim.yaml"), {"law.center=[0.9,0]", "camera.rate_hz=50", "law.mode=paper",
+                               "seed=7", "law.Kp=1", "law.Kp=2", "scenario.ball={radius_m: 0.03}"});
+  EXPECT_EQ(c.law.center, Eigen::Vector2d(0.9, 0.0));
+  EXPECT_DOUBLE_EQ(c.scenario.camera.rate_hz, 50.0);
+  EXPECT_EQ(c.law.mode, core::LawMode::kPaper);
+  EXPECT_EQ(c.scenario.seed, 7U);
+  EXPECT_DOUBLE_EQ(c.law.Kp, 2.0);                    // the later override wins
+  EXPECT_DOUBLE_EQ(c.scenario.ball.radius_m, 0.03);   // a map merges key by key ...
+  EXPECT_DOUBLE_EQ(c.scenario.ball.mass_kg, 0.0027);  // ... keeping the file's other keys
+}
+
+TEST(CfgOverride, ResolvesModelPathsFromTheMainConfig) {
+  const Config c =
+      load_config(source("cfg/scenarios/paper.yaml"), {"robot.model=../robots/iiwa14.yaml"});
+  EXPECT_EQ(c.robot_model_file, source("cfg/robots/iiwa14.yaml"));
+}
+
+TEST(CfgOverride, IsValidatedLikeTheFile) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"law.kp=3", "--set:0: law.kp: unknown key (did you mean Kp?)"},
+      {"law.Kp=-1", "--set:0: law.Kp: expected a number >= 0, got -1"},
+      {"law.Kp=fast", "--set:0: law.Kp: expected a number >= 0, got fast"},
+      {"law.center=[0.9]",
+       "--set:0: law.center: expected a list of 2 numbers, got a list of 1 item"},
+      {"law.Kp.x=1", "--set:0: law.Kp: expected a number >= 0, got a map"},
+      {"law.Kp", "--set:0: law.Kp: expected key.path=value, got no '='"},
+      {"law..Kp=1", "--set:0: law..Kp=1: expected key.path=value, got an empty key name"},
+      {"law.center=[0.9,", "--set:0: law.center: expected a YAML value, got [0.9,"},
+      {"robot.model=iiwa99",
+       "--set:0: robot.model: expected one of iiwa14, iiwa7, or a model file"},
+      {"seed=\"3\"", "--set:0: seed: expected an integer >= 0, got the string \"3\""},
+  };
+  for (const auto& [assignment_text, expected] : cases) {
+    const std::string assignment = assignment_text;
+    const std::string error =
+        error_of([&] { (void)load_config(source("cfg/sim.yaml"), {assignment}); });
+    EXPECT_EQ(error.rfind(expected, 0), 0U) << assignment << " gave: " << error;
+    EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  }
+}
+
+TEST(CfgBase, ChainsResolvingEachBaseFromItsOwnFile) {
+  const fs::path dir = scratch_dir();
+  write(dir / "lab" / "middle.yaml",
+        "base: " + source("cfg/sim.yaml") +
+            "\nscenario:\n  ball:\n    start_position: [1.0, 0.0, 1.5]\n"
+            "law:\n  Kp: 3.0\n");
+  const std::string top = write(dir / "top.yaml", "base: lab/middle.yaml\nlaw:\n  Kv: 2.0\n");
+  const Config c = load_config(top);
+  EXPECT_EQ(c.file, top);
+  EXPECT_EQ(c.scenario.ball.start_position_m, Eigen::Vector3d(1.0, 0.0, 1.5));  // lists replace
+  EXPECT_DOUBLE_EQ(c.scenario.ball.radius_m, 0.02);
+  EXPECT_DOUBLE_EQ(c.law.Kp, 3.0);
+  EXPECT_DOUBLE_EQ(c.law.Kv, 2.0);
+  EXPECT_DOUBLE_EQ(c.law.l, 1.8);
+  EXPECT_EQ(c.robot_model_file,
+            source("cfg/robots/iiwa7.yaml"));  // next to sim.yaml, which wrote it
+}
+
+TEST(CfgBase, ErrorsNameTheFileAndLineThatWroteTheKey) {
+  const fs::path dir = scratch_dir();
+  const std::string middle =
+      write(dir / "middle.yaml", "base: " + source("cfg/sim.yaml") + "\n\nlaw:\n  Kv: -2.0\n");
+  const std::string top = write(dir / "top.yaml", "base: middle.yaml\nlaw:\n  Kp: 3.0\n");
+  EXPECT_EQ(error_of([&] { (void)load_config(top); }),
+            middle + ":4: law.Kv: expected a number >= 0, got -2.0");
+  // Written again on top, the key is reported there.
+  write(dir / "top.yaml", "base: middle.yaml\nlaw:\n  Kv: -3.0\n");
+  EXPECT_EQ(error_of([&] { (void)load_config(top); }),
+            top + ":3: law.Kv: expected a number >= 0, got -3.0");
+}
+
+TEST(CfgFile, UnreadableFileIsOneLineError) {
+  const std::string missing = source("cfg/no_such_config.yaml");
+  EXPECT_EQ(
+      error_of([&] { (void)load_config(missing); }),
+      missing + ":0: file: expected a readable YAML file, got " + missing + " (no such file)");
+  EXPECT_NE(error_of([&] { (void)load_robot_model(source("cfg")); }).find("not a regular file"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace juggler::cfg

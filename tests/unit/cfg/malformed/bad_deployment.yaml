@@ -1,0 +1,3 @@
+# A deployment that does not exist yet.
+base: ../../../../cfg/sim.yaml
+deployment: lab

@@ -1,0 +1,4 @@
+# A misspelt law mode.
+base: ../../../../cfg/sim.yaml
+law:
+  mode: papr

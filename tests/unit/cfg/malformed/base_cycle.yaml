@@ -1,0 +1,2 @@
+# A file that is its own base.
+base: base_cycle.yaml

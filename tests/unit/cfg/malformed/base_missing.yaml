@@ -1,0 +1,2 @@
+# A base file that does not exist.
+base: ../../../../cfg/nope.yaml

@@ -1,0 +1,2 @@
+# base takes one path.
+base: [../../../../cfg/sim.yaml]

@@ -1,0 +1,4 @@
+# The same key twice.
+base: ../../../../cfg/sim.yaml
+seed: 2
+seed: 3

@@ -1,0 +1,3 @@
+# Seeds are integers.
+base: ../../../../cfg/sim.yaml
+seed: 1.5

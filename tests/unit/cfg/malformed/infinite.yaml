@@ -1,0 +1,4 @@
+# A non-finite gain.
+base: ../../../../cfg/sim.yaml
+law:
+  Kp: .inf

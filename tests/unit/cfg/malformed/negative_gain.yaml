@@ -1,0 +1,4 @@
+# A negative velocity gain.
+base: ../../../../cfg/sim.yaml
+law:
+  Kv: -1

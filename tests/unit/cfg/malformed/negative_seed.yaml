@@ -1,0 +1,3 @@
+# Seeds are non-negative integers.
+base: ../../../../cfg/sim.yaml
+seed: -1

@@ -1,0 +1,5 @@
+# Helper of inherited_defect.yaml: a negative ball radius.
+base: ../../../../../cfg/sim.yaml
+scenario:
+  ball:
+    radius_m: -0.02

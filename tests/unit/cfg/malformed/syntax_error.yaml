@@ -1,0 +1,5 @@
+# An unclosed flow map.
+base: ../../../../cfg/sim.yaml
+law: {Kp: 5.0, Kv: 1.0
+camera:
+  rate_hz: 200

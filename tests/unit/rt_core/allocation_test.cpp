@@ -1,0 +1,69 @@
+// The control loop allocates nothing after activation: 10,000+ full cycles through juggling,
+// ball lost, and the fault path (HOLD, STOP), under a malloc-counting guard.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "fake_hal.hpp"  // tests/support
+#include "juggler/cfg/config.hpp"
+#include "juggler/core/alloc_guard.hpp"
+#include "juggler/core/executive.hpp"
+
+namespace juggler::core {
+namespace {
+
+TEST(AllocGuard, SeesAnAllocation) {
+  ASSERT_TRUE(alloc::hooked());
+  EXPECT_TRUE(alloc::self_test());
+  const std::uint64_t before = alloc::count();
+  {
+    alloc::Scope scope;
+    std::vector<int> v(100);  // operator new -> malloc
+    v[3] = 1;
+  }
+  EXPECT_GE(alloc::count(), before + 1);
+  // Outside a scope nothing is counted.
+  const std::uint64_t outside = alloc::count();
+  std::vector<int> w(100);
+  w[1] = 2;
+  EXPECT_EQ(alloc::count(), outside);
+}
+
+TEST(Executive, AllocatesNothingOverTenThousandCyclesIncludingFaultPaths) {
+  const RobotModel model = cfg::load_robot_model(JUGGLER_SOURCE_DIR "/cfg/robots/iiwa7.yaml");
+  testing::FakeClock clock;
+  testing::FakeArm arm(clock, 1'000'000, hal::Vec7::from(model.q_home_rad));
+  testing::FakeBall ball(clock, 0.9, 0.02, 1.0, 0.25);
+  ExecutiveParams params;
+  Executive exec(model, params, arm, ball, clock, nullptr);
+  exec.activate();
+
+  bool saw_juggling = false, saw_lost = false, saw_hold = false, saw_stop = false;
+  const std::uint64_t before = alloc::count();
+  {
+    alloc::Scope everything;  // the fakes too: the whole loop iteration is counted
+    for (int k = 0; k < 12000; ++k) {
+      if (k == 4000) ball.visible = false;     // ball lost
+      if (k == 6000) ball.visible = true;      // comes back
+      if (k == 9000) arm.timeout_next = true;  // a late packet (counted, not a fault yet)
+      if (k == 10000) arm.nan_next = true;     // a corrupt state: fault -> HOLD -> STOP
+      const CycleOutcome out = exec.cycle();
+      saw_juggling |= exec.mode() == Mode::kJuggling;
+      saw_lost |= exec.mode() == Mode::kBallLost;
+      saw_hold |= exec.mode() == Mode::kHold;
+      saw_stop |= exec.mode() == Mode::kStop;
+      (void)out;
+    }
+  }
+  EXPECT_EQ(alloc::count() - before, 0u);
+  EXPECT_TRUE(saw_juggling);
+  EXPECT_TRUE(saw_lost);
+  EXPECT_TRUE(saw_hold);
+  EXPECT_TRUE(saw_stop);
+  EXPECT_EQ(exec.faults().count[static_cast<std::size_t>(Fault::kNonFiniteState)], 1u);
+  EXPECT_EQ(exec.timeouts(), 1u);
+  EXPECT_TRUE(arm.last.q.map().allFinite());
+}
+
+}  // namespace
+}  // namespace juggler::core

@@ -1,0 +1,138 @@
+// Differential IK and the joint limiter: accuracy away from singularities, bounded near them,
+// and commands that are always finite and inside every limit.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "juggler/cfg/config.hpp"
+#include "juggler/core/ik.hpp"
+
+namespace juggler::core {
+namespace {
+
+RobotModel iiwa7() { return cfg::load_robot_model(JUGGLER_SOURCE_DIR "/cfg/robots/iiwa7.yaml"); }
+
+Eigen::Matrix<double, 5, kJoints> rows5(const Jacobian& J) {
+  Eigen::Matrix<double, 5, kJoints> J5;
+  J5 << J.topRows<5>();
+  return J5;
+}
+
+TEST(DifferentialIk, RealisesTheTaskAtHome) {
+  const RobotModel m = iiwa7();
+  IkParams p;
+  const DifferentialIk ik(m, p);
+  const Kinematics kin(m);
+  PaddleKinematics pk;
+  kin.paddle(m.q_home_rad, pk);
+  Vec5 task;
+  task << 0.3, -0.2, 1.0, 0.5, -0.4;
+  const Vec7 qd = ik.solve(task, pk.J, m.q_home_rad);
+  EXPECT_LT((rows5(pk.J) * qd - task).norm() / task.norm(), 0.01);
+}
+
+TEST(DifferentialIk, NullspaceMovesTowardHomeWithoutMovingThePaddle) {
+  const RobotModel m = iiwa7();
+  const DifferentialIk ik(m, IkParams{});
+  const Kinematics kin(m);
+  Vec7 q = m.q_home_rad;
+  q[0] += 0.2;
+  q[2] -= 0.3;
+  PaddleKinematics pk;
+  kin.paddle(q, pk);
+  const Vec7 qd = ik.solve(Vec5::Zero(), pk.J, q);
+  EXPECT_LT((rows5(pk.J) * qd).norm(), 1e-2 * qd.norm());
+  EXPECT_LT((q + 0.01 * qd - m.q_home_rad).norm(), (q - m.q_home_rad).norm());
+}
+
+TEST(DifferentialIk, StaysBoundedNearASingularity) {
+  const RobotModel m = iiwa7();
+  const DifferentialIk ik(m, IkParams{});
+  const Kinematics kin(m);
+  Vec7 q = Vec7::Zero();  // arm stretched straight up, elbow bent by a hair
+  q[1] = 0.002;
+  q[3] = -0.004;
+  PaddleKinematics pk;
+  kin.paddle(q, pk);
+  EXPECT_LT(DifferentialIk::manipulability(pk.J), IkParams{}.manipulability_min);
+  Vec5 task;
+  task << 0.0, 0.0, 1.0, 0.0, 0.0;  // along the stretched arm: almost out of reach
+  const Vec7 qd = ik.solve(task, pk.J, q);
+  EXPECT_TRUE(qd.allFinite());
+  EXPECT_LT(qd.norm(), 20.0);
+  // The undamped pseudo-inverse of the paper's code asks for far more.
+  const auto J5 = rows5(pk.J);
+  const Vec7 pinv = J5.transpose() * (J5 * J5.transpose()).inverse() * task;
+  EXPECT_GT(pinv.norm(), 10.0 * qd.norm());
+}
+
+TEST(JointLimiter, ScalesTheWholeVectorToTheVelocityLimit) {
+  const RobotModel m = iiwa7();
+  IkParams p;
+  const JointLimiter lim(m, p);
+  Vec7 qd_des = Vec7::Constant(10.0);
+  qd_des[3] = -5.0;
+  Vec7 qd_prev = qd_des * 0.999;  // no acceleration limiting in this step
+  const Vec7 qd_prev_scaled = qd_prev.cwiseProduct(Vec7::Ones());
+  const double s = (lim.velocity_limits().cwiseQuotient(qd_des.cwiseAbs())).minCoeff();
+  const LimitedCommand out = lim.apply(m.q_home_rad, s * qd_prev_scaled, qd_des, 0.001);
+  EXPECT_TRUE(out.flags & kLimitVelocity);
+  // Direction kept: out.qd is parallel to qd_des.
+  EXPECT_NEAR(out.qd_rad_s.normalized().dot(qd_des.normalized()), 1.0, 1e-9);
+  EXPECT_TRUE((out.qd_rad_s.cwiseAbs().array() <= lim.velocity_limits().array() + 1e-12).all());
+}
+
+TEST(JointLimiter, LimitsAccelerationAlongTheLine) {
+  const RobotModel m = iiwa7();
+  const JointLimiter lim(m, IkParams{});
+  const Vec7 qd_des = Vec7::Constant(1.0);
+  const LimitedCommand out = lim.apply(m.q_home_rad, Vec7::Zero(), qd_des, 0.001);
+  EXPECT_TRUE(out.flags & kLimitAcceleration);
+  const Vec7 accel = out.qd_rad_s / 0.001;
+  EXPECT_TRUE((accel.cwiseAbs().array() <= lim.acceleration_limits().array() + 1e-9).all());
+  EXPECT_NEAR(out.qd_rad_s.normalized().dot(qd_des.normalized()), 1.0, 1e-9);
+}
+
+TEST(JointLimiter, BrakesBeforeThePositionLimitWithTheMargin) {
+  const RobotModel m = iiwa7();
+  IkParams p;
+  const JointLimiter lim(m, p);
+  Vec7 q = m.q_home_rad;
+  Vec7 qd = Vec7::Zero();
+  Vec7 qd_des = Vec7::Zero();
+  qd_des[1] = 10.0;  // drive A2 into its +120 deg limit
+  double peak = q[1];
+  for (int k = 0; k < 5000; ++k) {
+    const LimitedCommand out = lim.apply(q, qd, qd_des, 0.001);
+    q = out.q_rad;
+    qd = out.qd_rad_s;
+    peak = std::max(peak, q[1]);
+  }
+  EXPECT_LE(peak, m.joints[1].q_max_rad - p.position_margin_rad + 1e-9);
+  EXPECT_GT(peak, m.joints[1].q_max_rad - p.position_margin_rad - 1e-3);  // it does get there
+  EXPECT_NEAR(qd[1], 0.0, 1e-9);
+}
+
+TEST(JointLimiter, EveryCommandIsFiniteAndInsideTheLimits) {
+  const RobotModel m = iiwa7();
+  const JointLimiter lim(m, IkParams{});
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> big(-100.0, 100.0);
+  Vec7 q = m.q_home_rad;
+  Vec7 qd = Vec7::Zero();
+  for (int k = 0; k < 20000; ++k) {
+    Vec7 qd_des;
+    for (int i = 0; i < kJoints; ++i) qd_des[i] = big(rng);
+    if (k % 97 == 0) qd_des[k % kJoints] = std::numeric_limits<double>::quiet_NaN();
+    if (k % 89 == 0) qd_des[(k + 3) % kJoints] = std::numeric_limits<double>::infinity();
+    const LimitedCommand out = lim.apply(q, qd, qd_des, 0.001);
+    ASSERT_TRUE(out.q_rad.allFinite() && out.qd_rad_s.allFinite());
+    ASSERT_TRUE(lim.inside_position_limits(out.q_rad));
+    ASSERT_TRUE((out.qd_rad_s.cwiseAbs().array() <= lim.velocity_limits().array() + 1e-9).all());
+    q = out.q_rad;
+    qd = out.qd_rad_s;
+  }
+}
+
+}  // namespace
+}  // namespace juggler::core

@@ -1,0 +1,136 @@
+// Each equation of the paper against values computed by hand (python's math module).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "juggler/core/law.hpp"
+
+namespace juggler::core {
+namespace {
+
+constexpr double kTol = 1e-12;
+
+TEST(Law, Eq1XyIsFirstOrderMirror) {
+  // Kp (p_B - p_P) + Kv (v_B - v_P) = 5 (0.1, -0.2) + 1 (0.3 - 0.1, 0 - 0.4)
+  const Vec2 v = law::eq1_xy(5.0, 1.0, {1.0, 0.0}, {0.9, 0.2}, {0.3, 0.0}, {0.1, 0.4});
+  EXPECT_NEAR(v.x(), 0.7, kTol);
+  EXPECT_NEAR(v.y(), -1.4, kTol);
+}
+
+TEST(Law, Eq1XyImplicitIsFixedPointOfEq1) {
+  const Vec2 pb{1.0, 0.0}, pp{0.9, 0.2}, vb{0.3, -0.1};
+  const Vec2 v = law::eq1_xy_implicit(5.0, 1.0, pb, pp, vb);
+  // Feeding the result back as the paddle velocity reproduces it.
+  const Vec2 again = law::eq1_xy(5.0, 1.0, pb, pp, vb, v);
+  EXPECT_NEAR((v - again).norm(), 0.0, kTol);
+  EXPECT_NEAR(v.x(), (0.5 + 0.3) / 2.0, kTol);
+}
+
+TEST(Law, Eq1ZIsLogarithmicMirror) {
+  EXPECT_NEAR(law::eq1_z(1.8, -3.0), 2.495329850015803, kTol);  // falling ball: paddle rises
+  EXPECT_NEAR(law::eq1_z(1.8, 3.0), -2.495329850015803, kTol);
+  EXPECT_EQ(law::eq1_z(1.8, 0.0), 0.0);
+}
+
+TEST(Law, Eq2BowlIsOneMinusCosine) {
+  const Vec2 b = law::eq2_bowl(0.5, {0.2, -0.1});
+  EXPECT_NEAR(b.x(), 0.009966711079379187, kTol);
+  EXPECT_NEAR(b.y(), 0.0024979173609870897, kTol);
+}
+
+TEST(Law, Eq3TiltTargetPointsTowardTheAxis) {
+  const Vec2 theta = law::eq3_tilt_target(0.5, {0.2, -0.1});  // (theta_x, theta_y)
+  EXPECT_NEAR(theta.y(), -0.049792364815885844, kTol);  // +x offset: pitch negative
+  EXPECT_NEAR(theta.x(), -0.024973980226327738, kTol);  // -y offset: roll negative
+  const Vec2 on_axis = law::eq3_tilt_target(0.5, {0.0, 0.0});
+  EXPECT_EQ(on_axis.x(), 0.0);
+  EXPECT_EQ(on_axis.y(), 0.0);
+}
+
+TEST(Law, ZTaperClampsAtZero) {
+  EXPECT_NEAR(law::z_taper({0.3, 0.4}), 0.75, kTol);
+  EXPECT_EQ(law::z_taper({1.0, 0.5}), 0.0);  // the paper's max(., 0); its code went negative
+}
+
+TEST(Law, ZCapKeepsSign) {
+  EXPECT_EQ(law::z_cap(3.0, 2.0), 2.0);
+  EXPECT_EQ(law::z_cap(-3.0, 2.0), -2.0);
+  EXPECT_EQ(law::z_cap(1.0, 2.0), 1.0);
+}
+
+TEST(Law, AlphaIsRealNotTruncated) {
+  const Vec2 a = law::alpha(0.5, 10.0, {0.1, -0.2});
+  EXPECT_NEAR(a.x(), 0.25, kTol);  // the original code stored this in an int array: 0
+  EXPECT_NEAR(a.y(), 0.5 / 3.0, kTol);
+}
+
+TEST(Law, Algorithm1ScalesOnlyTheAxisMovingTowardTheCentre) {
+  // x: ball at +0.2 moving -x (toward the axis) -> theta_y scaled by alpha_x = 0.25.
+  // y: ball at +0.1 moving +y (away) -> theta_x unchanged.
+  const Vec2 out = law::limit_accel({0.1, -0.2}, {0.2, 0.1}, {-0.1, 0.2}, 0.5, 10.0);
+  EXPECT_NEAR(out.y(), -0.05, kTol);
+  EXPECT_NEAR(out.x(), 0.1, kTol);
+}
+
+TEST(Law, TiltRateIsProportional) {
+  const Vec2 w = law::tilt_rate(5.0, {0.1, 0.2}, {0.05, 0.1});
+  EXPECT_NEAR(w.x(), 0.25, kTol);
+  EXPECT_NEAR(w.y(), 0.5, kTol);
+}
+
+TEST(Law, TiltOfNormalInvertsTheTiltConvention) {
+  const double tx = 0.1, ty = -0.2;
+  const Vec3 n = (Eigen::AngleAxisd(ty, Vec3::UnitY()) * Eigen::AngleAxisd(tx, Vec3::UnitX())) *
+                 Vec3::UnitZ();
+  const Vec2 t = law::tilt_of_normal(n);
+  EXPECT_NEAR(t.x(), tx, 1e-12);
+  EXPECT_NEAR(t.y(), ty, 1e-12);
+}
+
+TEST(Law, LaunchSpeedForApex) {
+  EXPECT_NEAR(launch_speed_for_apex(0.5, 9.81, 0.0), 3.132091952673165, 1e-12);  // sqrt(2 g h)
+  EXPECT_NEAR(launch_speed_for_apex(0.5, 9.81, 0.1312), 3.2376886600249546, 1e-12);
+}
+
+LawInput centred_input() {
+  LawInput in;
+  in.ball_position_m = {0.88, 0.0, 0.8};
+  in.ball_velocity_mps = {0.0, 0.0, -2.0};
+  in.paddle_position_m = {0.88, 0.0, 0.2};
+  in.paddle_normal = Vec3::UnitZ();
+  in.paddle_velocity_mps = Vec3::Zero();
+  in.paddle_home_z_m = 0.2;
+  return in;
+}
+
+TEST(PaddleTwist, PaperModeComposesTheEquations) {
+  LawParams p;
+  p.mode = LawMode::kPaper;
+  LawInput in = centred_input();
+  in.ball_position_m.x() = 1.08;  // 0.2 m off the axis in +x
+  in.ball_velocity_mps = {0.1, 0.0, -3.0};
+  const PaddleTwist t = paddle_twist(p, in, BallModel{});
+  const Vec2 offset{0.2, 0.0};
+  EXPECT_NEAR(t.task[0], 5.0 * 0.2 + 1.0 * 0.1, kTol);
+  EXPECT_NEAR(t.task[2], law::z_cap(law::eq1_z(1.8, -3.0) * law::z_taper(offset), 2.0), kTol);
+  // Moving away from the axis: Algorithm 1 leaves the pitch target alone.
+  EXPECT_NEAR(t.theta_des.y(), law::eq3_tilt_target(0.5, offset).y(), kTol);
+  EXPECT_NEAR(t.task[4], 5.0 * t.theta_des.y(), kTol);
+  EXPECT_NEAR(t.task[3], 0.0, kTol);
+}
+
+TEST(PaddleTwist, RegulatedModeHitsForTheApexTarget) {
+  LawParams p;  // regulated by default
+  const BallModel ball{9.81, 0.0, 0.85, 0.02};
+  LawInput in = centred_input();
+  const PaddleTwist t = paddle_twist(p, in, ball);
+  // The ball arrives at v_in = sqrt(2^2 + 2 g 0.58); the paddle then must move at
+  // u = (v_out - e v_in) / (1 + e) with v_out = sqrt(2 g 0.5).
+  const double v_in = std::sqrt(4.0 + 2.0 * 9.81 * 0.58);
+  const double u = (std::sqrt(2.0 * 9.81 * 0.5) - 0.85 * v_in) / 1.85;
+  EXPECT_NEAR(t.l_effective * std::log(v_in + 1.0), u, 1e-12);
+  EXPECT_NEAR(t.task[2], law::eq1_z(t.l_effective, -2.0), 1e-12);
+}
+
+}  // namespace
+}  // namespace juggler::core

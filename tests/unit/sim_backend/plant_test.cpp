@@ -1,0 +1,339 @@
+// The Simbody plant: restitution, drag, the joint servo, determinism and step time.
+#include "juggler/sim/plant.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <ctime>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "juggler/core/kinematics.hpp"
+#include "test_model.hpp"
+
+namespace juggler::sim {
+namespace {
+
+constexpr double kG = 9.81;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kPeriod = 0.001;
+
+const core::RobotModel& iiwa7() {
+  static const core::RobotModel m = test::load_model("iiwa7");
+  return m;
+}
+
+Eigen::Vector3d paddle_centre_at_home() {
+  core::PaddleKinematics k;
+  core::Kinematics(iiwa7()).paddle(iiwa7().q_home_rad, k);
+  return k.W_T_paddle.translation();
+}
+
+struct Bounce {
+  double v_in = 0.0;   // ball speed at first touch (world frame)
+  double v_out = 0.0;  // ball speed at release (world frame)
+  double rel_in = 0.0;   // normal speed relative to the paddle, as the plant measured it
+  double rel_out = 0.0;
+  double paddle_recoil_mps = 0.0;  // largest paddle speed after the hit
+  double max_penetration_m = 0.0;
+  double min_centre_height_m = 1e9;  // lowest ball centre above the paddle centre
+  std::uint64_t hits_after_rebound = 0;
+};
+
+/// Drops the ball (no drag) onto the paddle held at home so that it arrives at `v_impact`;
+/// runs until it is back on its way up and clear.
+Bounce drop(double restitution, double v_impact,
+            PlantParams::Integrator integrator = PlantParams::Integrator::kRungeKutta3) {
+  Scenario sc;
+  sc.plant.integrator = integrator;
+  sc.ball.drag_coefficient = 0.0;
+  sc.ball.restitution = restitution;
+  const Eigen::Vector3d c = paddle_centre_at_home();
+  const double touch_z = c.z() + 0.5 * iiwa7().paddle.thickness_m + sc.ball.radius_m;
+  sc.ball.start_position_m = Eigen::Vector3d(c.x() + 0.01, c.y() - 0.02, touch_z + v_impact * v_impact / (2 * kG));
+  Plant plant(iiwa7(), sc, kPeriod, iiwa7().q_home_rad);
+  Bounce b;
+  double gap_pre = 0.0, vz_pre = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    plant.step();
+    const Truth& t = plant.truth();
+    b.max_penetration_m = std::max(b.max_penetration_m, t.penetration_m);
+    b.min_centre_height_m = std::min(b.min_centre_height_m, t.ball_position_m.z() - c.z());
+    b.paddle_recoil_mps = std::max(b.paddle_recoil_mps, t.paddle_velocity_mps.norm());
+    if (t.hits == 0) {
+      gap_pre = -t.penetration_m;
+      vz_pre = t.ball_velocity_mps.z();
+    } else if (!t.in_contact) {
+      // Energy (no drag) carries the speeds from the sampled steps to the touch height.
+      b.v_in = std::sqrt(vz_pre * vz_pre + 2 * kG * gap_pre);
+      const double vz = t.ball_velocity_mps.z();
+      b.v_out = std::sqrt(vz * vz + 2 * kG * (-t.penetration_m));
+      EXPECT_GT(vz, 0.0);
+      b.rel_in = t.impact_speed_mps;
+      b.rel_out = t.rebound_speed_mps;
+      b.hits_after_rebound = t.hits;
+      break;
+    }
+  }
+  return b;
+}
+
+TEST(SimPlant, RestitutionMatchesConfigAcrossImpactSpeeds) {
+  for (const auto integrator : {PlantParams::Integrator::kRungeKutta3, PlantParams::Integrator::kRungeKutta2}) {
+    for (double e : {0.85, 0.6}) {
+      for (double v : {2.0, 3.0, 4.5}) {
+        const Bounce b = drop(e, v, integrator);
+        const double relative = b.rel_out / b.rel_in;
+        const double world = b.v_out / b.v_in;
+        std::printf("[ restitution %s ] e %.2f impact %.3f m/s: relative %.4f (%.3f -> %.3f m/s), "
+                    "ball only %.4f, paddle recoil %.3f m/s, max penetration %.2f mm\n",
+                    integrator == PlantParams::Integrator::kRungeKutta3 ? "rk3" : "rk2", e, b.v_in,
+                    relative, b.rel_in, b.rel_out, world, b.paddle_recoil_mps,
+                    b.max_penetration_m * 1e3);
+        EXPECT_NEAR(b.v_in, v, 0.01);
+        // The configured restitution is that of the contact: relative to the paddle, which
+        // recoils (the wrist is light), so the ball alone comes back a little slower.
+        EXPECT_NEAR(relative, e, 0.03) << "e " << e << " v " << v;
+        EXPECT_LT(world, relative);
+        EXPECT_NEAR(world, e, 0.06) << "e " << e << " v " << v;
+        EXPECT_EQ(b.hits_after_rebound, 1u);
+        // Never through: the centre stays above the face, the overlap stays small.
+        EXPECT_GT(b.min_centre_height_m, 0.5 * iiwa7().paddle.thickness_m);
+        EXPECT_LT(b.max_penetration_m, 0.003);
+      }
+    }
+  }
+}
+
+TEST(SimPlant, EveryBounceCountsOnce) {
+  Scenario sc;
+  sc.ball.drag_coefficient = 0.0;
+  const Eigen::Vector3d c = paddle_centre_at_home();
+  sc.ball.start_position_m = c + Eigen::Vector3d(0.0, 0.0, 0.5);
+  Plant plant(iiwa7(), sc, kPeriod, iiwa7().q_home_rad);
+  int rebounds = 0;  // downward-to-upward velocity reversals
+  double vz_prev = 0.0;
+  for (int k = 0; k < 4000 && rebounds < 5; ++k) {
+    plant.step();
+    const double vz = plant.truth().ball_velocity_mps.z();
+    if (vz_prev < 0.0 && vz > 0.0 && !plant.truth().in_contact) ++rebounds;
+    if (!plant.truth().in_contact) vz_prev = vz;
+    ASSERT_GT(plant.truth().ball_position_m.z(), c.z());
+  }
+  EXPECT_EQ(rebounds, 5);
+  EXPECT_EQ(plant.truth().hits, 5u);
+}
+
+TEST(SimPlant, FreeFallMatchesAnalyticQuadraticDrag) {
+  Scenario sc;
+  sc.ball.drag_coefficient = 0.47;
+  sc.ball.start_position_m = Eigen::Vector3d(-1.0, -1.0, 30.0);  // far from the arm
+  Plant plant(iiwa7(), sc, kPeriod, iiwa7().q_home_rad);
+  const double k = drag_per_m(sc.ball);
+  const double vt = std::sqrt(kG / k);  // terminal speed
+  double worst_z = 0.0, worst_v = 0.0;
+  for (int n = 1; n <= 2000; ++n) {
+    plant.step();
+    const double t = n * kPeriod;
+    const double v = -vt * std::tanh(kG * t / vt);
+    const double z = 30.0 - vt * vt / kG * std::log(std::cosh(kG * t / vt));
+    worst_z = std::max(worst_z, std::abs(plant.truth().ball_position_m.z() - z));
+    worst_v = std::max(worst_v, std::abs(plant.truth().ball_velocity_mps.z() - v));
+  }
+  std::printf("[ drag ] vt %.3f m/s; after 2 s v %.4f m/s (vacuum %.4f); worst |dz| %.2e m, "
+              "|dv| %.2e m/s\n",
+              vt, plant.truth().ball_velocity_mps.z(), -kG * 2.0, worst_z, worst_v);
+  EXPECT_LT(worst_z, 1e-5);
+  EXPECT_LT(worst_v, 1e-5);
+  EXPECT_NEAR(plant.truth().ball_position_m.x(), -1.0, 1e-12);
+}
+
+TEST(SimPlant, HoldsHomeAgainstGravity) {
+  Scenario sc;
+  sc.ball.start_position_m = Eigen::Vector3d(-1.0, -1.0, 30.0);  // out of the way
+  Plant plant(iiwa7(), sc, kPeriod, iiwa7().q_home_rad);
+  double drift = 0.0;
+  for (int n = 0; n < 2000; ++n) {
+    plant.set_command(iiwa7().q_home_rad);
+    plant.step();
+    drift = std::max(drift, (plant.q() - iiwa7().q_home_rad).cwiseAbs().maxCoeff());
+  }
+  std::printf("[ servo hold ] max drift over 2 s %.2e rad; tau A2 %.2f N m, A4 %.2f N m\n", drift,
+              plant.tau()[1], plant.tau()[3]);
+  EXPECT_LT(drift, 1e-3);
+  EXPECT_GT(std::abs(plant.tau()[1]), 1.0);  // it really is holding the arm up
+}
+
+TEST(SimPlant, HoldsHomeThroughBallImpacts) {
+  Scenario sc;
+  sc.ball.start_position_m = paddle_centre_at_home() + Eigen::Vector3d(0.03, 0.05, 1.0);
+  Plant plant(iiwa7(), sc, kPeriod, iiwa7().q_home_rad);
+  double drift = 0.0;
+  int worst_joint = 0;
+  for (int n = 0; n < 3000; ++n) {
+    plant.step();
+    int j = 0;
+    const double d = (plant.q() - iiwa7().q_home_rad).cwiseAbs().maxCoeff(&j);
+    if (d > drift) {
+      drift = d;
+      worst_joint = j;
+    }
+  }
+  std::printf("[ servo hold ] max deviation over 3 s with %llu impacts from 1 m: %.2e rad (A%d)\n",
+              static_cast<unsigned long long>(plant.truth().hits), drift, worst_joint + 1);
+  EXPECT_GE(plant.truth().hits, 3u);
+  // An off-centre hit spins the light wrist (the model files carry no motor inertia, which on
+  // the real arm is reflected through the gears and dwarfs the link's), so A7 gives a little.
+  EXPECT_LT(drift, 3e-3);
+}
+
+TEST(SimPlant, RejectsABadPeriodOrModel) {
+  EXPECT_THROW(Plant(iiwa7(), Scenario{}, 0.0, iiwa7().q_home_rad), std::invalid_argument);
+  core::RobotModel m = iiwa7();
+  m.joints[3].link.mass_kg = 0.0;
+  EXPECT_THROW(Plant(m, Scenario{}, kPeriod, m.q_home_rad), std::invalid_argument);
+}
+
+void expect_within_torque_limits(const Plant& plant) {
+  for (int i = 0; i < core::kJoints; ++i) {
+    ASSERT_LE(std::abs(plant.tau()[i]), iiwa7().joints[static_cast<std::size_t>(i)].tau_max_nm + 1e-9)
+        << "joint " << i;
+  }
+}
+
+TEST(SimPlant, ServoSettlesAfterAStepWithinTorqueLimits) {
+  Scenario sc;
+  sc.ball.start_position_m = Eigen::Vector3d(-1.0, -1.0, 30.0);
+  Plant plant(iiwa7(), sc, kPeriod, iiwa7().q_home_rad);
+  core::Vec7 target = iiwa7().q_home_rad;
+  target += core::Vec7::Constant(0.1);
+  bool saturated = false;
+  for (int n = 0; n < 500; ++n) {
+    plant.set_command(target);
+    plant.step();
+    expect_within_torque_limits(plant);
+    for (int i = 0; i < core::kJoints; ++i) {
+      saturated |= std::abs(plant.tau()[i]) >= iiwa7().joints[static_cast<std::size_t>(i)].tau_max_nm - 1e-9;
+    }
+  }
+  const double err = (plant.q() - target).cwiseAbs().maxCoeff();
+  std::printf("[ servo step ] 0.1 rad on every joint: error after 0.5 s %.2e rad (saturated: %s)\n",
+              err, saturated ? "yes" : "no");
+  EXPECT_TRUE(saturated);  // a step is a torque-limited move, as on the real arm
+  EXPECT_LT(err, 1e-4);
+}
+
+TEST(SimPlant, ServoTracksJugglingSpeedMotionTightly) {
+  Scenario sc;
+  sc.ball.start_position_m = Eigen::Vector3d(-1.0, -1.0, 30.0);
+  Plant plant(iiwa7(), sc, kPeriod, iiwa7().q_home_rad);
+  // Every joint at once: 0.25 rad amplitude at 1.5 Hz, i.e. up to 1.2 rad/s and 11 rad/s^2 (the
+  // acceleration limits of A1-A3 are 8.6-8.7; this is a hard test).
+  const double A = 0.25, w = 2 * kPi * 1.5;
+  // The command sent for time t is the position to reach at t, one period after it was sent.
+  double worst = 0.0;
+  for (int n = 1; n <= 2000; ++n) {
+    const double t = n * kPeriod;
+    const core::Vec7 cmd = iiwa7().q_home_rad + core::Vec7::Constant(A * (1 - std::cos(w * t)));
+    plant.set_command(cmd);
+    plant.step();
+    expect_within_torque_limits(plant);
+    worst = std::max(worst, (plant.q() - cmd).cwiseAbs().maxCoeff());
+  }
+  std::printf("[ servo track ] max |q(t) - q_cmd(t)| %.2e rad\n", worst);
+  EXPECT_LT(worst, 1e-3);
+}
+
+TEST(SimPlant, LongerPeriodsKeepAOneKilohertzServo) {
+  // FRI also runs at 2, 5 and 10 ms: the servo still updates every 1 ms, along the line
+  // between commands.
+  Scenario sc;
+  sc.ball.start_position_m = Eigen::Vector3d(-1.0, -1.0, 30.0);
+  constexpr double kLong = 0.005;
+  Plant plant(iiwa7(), sc, kLong, iiwa7().q_home_rad);
+  EXPECT_EQ(plant.period_ns(), 5'000'000);
+  double worst = 0.0;
+  for (int n = 1; n <= 400; ++n) {
+    const double t = n * kLong;
+    const core::Vec7 cmd = iiwa7().q_home_rad + core::Vec7::Constant(0.25 * (1 - std::cos(2 * kPi * t)));
+    plant.set_command(cmd);
+    plant.step();
+    EXPECT_EQ(plant.time_ns(), n * 5'000'000);
+    worst = std::max(worst, (plant.q() - cmd).cwiseAbs().maxCoeff());
+  }
+  std::printf("[ servo track 5 ms ] max |q(t) - q_cmd(t)| %.2e rad\n", worst);
+  EXPECT_LT(worst, 2e-3);
+}
+
+/// A busy run: the arm moving, the ball bouncing on the paddle.
+struct BusyRun {
+  std::vector<double> trace;
+  double us_per_step = 0.0;      // wall
+  double cpu_us_per_step = 0.0;  // this thread's CPU time
+  PlantStats stats;
+  std::uint64_t hits = 0;
+};
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+BusyRun busy_run(int steps, PlantParams::Integrator integrator = PlantParams::Integrator::kRungeKutta3) {
+  Scenario sc;
+  sc.plant.integrator = integrator;
+  sc.ball.drag_coefficient = 0.47;
+  sc.ball.restitution = 0.95;  // keeps it bouncing about twice a second, as when juggling
+  sc.ball.start_position_m = paddle_centre_at_home() + Eigen::Vector3d(0.0, 0.0, 0.45);
+  Plant plant(iiwa7(), sc, kPeriod, iiwa7().q_home_rad);
+  BusyRun run;
+  run.trace.reserve(static_cast<std::size_t>(steps) * 10);
+  const double c0 = thread_cpu_s();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int n = 1; n <= steps; ++n) {
+    const double t = n * kPeriod;
+    // The paddle swings a few cm sideways under the (frictionless) ball, level, and the wrist
+    // rolls a little.
+    core::Vec7 cmd = iiwa7().q_home_rad;
+    cmd[0] += 0.05 * std::sin(2 * kPi * 0.7 * t);
+    cmd[6] += 0.02 * std::sin(2 * kPi * 1.3 * t);
+    plant.set_command(cmd);
+    plant.step();
+    for (int i = 0; i < core::kJoints; ++i) run.trace.push_back(plant.q()[i]);
+    for (int i = 0; i < 3; ++i) run.trace.push_back(plant.truth().ball_position_m[i]);
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  run.us_per_step = std::chrono::duration<double, std::micro>(t1 - t0).count() / steps;
+  run.cpu_us_per_step = (thread_cpu_s() - c0) * 1e6 / steps;
+  run.stats = plant.stats();
+  run.hits = plant.truth().hits;
+  return run;
+}
+
+TEST(SimPlant, SameInputsGiveABitIdenticalTrajectory) {
+  const BusyRun a = busy_run(1500);
+  const BusyRun b = busy_run(1500);
+  EXPECT_GE(a.hits, 1u);
+  ASSERT_EQ(a.trace.size(), b.trace.size());
+  EXPECT_TRUE(a.trace == b.trace);
+}
+
+TEST(SimPlant, StepTimeIsReported) {
+  for (const auto integrator : {PlantParams::Integrator::kRungeKutta3, PlantParams::Integrator::kRungeKutta2}) {
+    const BusyRun r = busy_run(3000, integrator);
+    std::printf("[ step time %s ] %.1f us CPU (%.1f us wall) per 1 ms step over 3 s with motion and "
+                "%llu bounces; %.2f internal steps (%.2f attempted, %.2f evaluations) per period\n",
+                integrator == PlantParams::Integrator::kRungeKutta3 ? "rk3" : "rk2",
+                r.cpu_us_per_step, r.us_per_step, static_cast<unsigned long long>(r.hits),
+                static_cast<double>(r.stats.internal_steps) / static_cast<double>(r.stats.steps),
+                static_cast<double>(r.stats.attempted_steps) / static_cast<double>(r.stats.steps),
+                static_cast<double>(r.stats.realizations) / static_cast<double>(r.stats.steps));
+    EXPECT_GE(r.hits, 5u);
+    EXPECT_LT(r.cpu_us_per_step, 1000.0);  // at least real time even on a loaded machine
+  }
+}
+
+}  // namespace
+}  // namespace juggler::sim
