@@ -20,6 +20,9 @@ scenario:
     mass_kg: 0.0027
     restitution: 0.85                   # ball on paddle
     drag_coefficient: 0.47              # sphere Cd (air density 1.2 kg/m^3 by default)
+  plant:
+    integrator: runge_kutta2            # Simbody's error-controlled RK2 (runge_kutta3: slower)
+    integrator_accuracy: 0.001
 
 # The simulated ball tracker.
 camera:
@@ -39,6 +42,13 @@ law:
   r: 0.5                       # Algorithm 1 alpha numerator
   m: 10.0                      # Algorithm 1 alpha slope (s/m)
   center: [0.88, 0.0]          # the juggling axis in the base frame (m)
+  # What `regulated` adds to the paper's law (docs/tuning.md); `mode: paper` runs the paper's
+  # equations alone.
+  mode: regulated
+  apex_height_m: 0.5           # target ball apex above the paddle's home height (m)
+  Kz: 4.0                      # paddle-height hold while the ball rises (1/s)
+  K_tilt_v: 0.05               # lateral damping: tilt against the ball's xy velocity (rad s/m)
+  max_tilt_rad: 0.35           # clamp on the tilt target (rad)
 
 # The ball estimator's model of the ball above.
 estimator:

@@ -84,7 +84,6 @@ void read_law(Map& m, core::LawParams& p) {
   m.required("m", p.m, kNonNegative);  // Algorithm 1
   m.required("center", p.center);
   m.optional("apex_height_m", p.apex_height_m, up_to(5.0));
-  m.optional("K_apex", p.K_apex, kNonNegative);
   m.optional("Kz", p.Kz, kNonNegative);
   m.optional("K_tilt_v", p.K_tilt_v, kNonNegative);
   m.optional("max_tilt_rad", p.max_tilt_rad,

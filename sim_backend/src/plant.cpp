@@ -276,8 +276,15 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
              const core::Vec7& q_initial_rad)
     : impl_(std::make_unique<Impl>()), period_ns_(checked_period_ns(period_s)) {
   check_model(model);
-  if (!(scenario.ball.radius_m > 0.0) || !(scenario.ball.mass_kg > 0.0)) {
-    throw std::invalid_argument("sim::Plant: the ball needs a positive radius and mass");
+  const PlantParams& pp = scenario.plant;
+  if (!(scenario.ball.radius_m > 0.0) || !(scenario.ball.mass_kg > 0.0) ||
+      !(scenario.ball.restitution >= 0.0 && scenario.ball.restitution <= 1.0) ||
+      !(scenario.ball.drag_coefficient >= 0.0) || !(pp.contact_stiffness_npm > 0.0) ||
+      !(pp.integrator_accuracy > 0.0) || !(pp.servo_bandwidth_hz > 0.0) ||
+      !(pp.servo_damping_ratio > 0.0) || !(pp.servo_rate_hz > 0.0) || !(pp.hit_debounce_s >= 0.0)) {
+    throw std::invalid_argument(
+        "sim::Plant: needs a ball with positive radius and mass, restitution in [0, 1], drag >= 0, "
+        "and positive contact stiffness, integrator accuracy, servo bandwidth, damping and rate");
   }
   Impl& m = *impl_;
   m.period_s = static_cast<double>(period_ns_) * 1e-9;
@@ -337,8 +344,7 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
   const double k = scenario.plant.contact_stiffness_npm;
   m.damping_ratio = damping_ratio_for_restitution(b.restitution);
   const double c = 2.0 * m.damping_ratio * std::sqrt(k * b.mass_kg);  // the paddle side is ~inf mass
-  const double drag_nspm =
-      0.5 * b.air_density_kgpm3 * b.drag_coefficient * kPi * b.radius_m * b.radius_m;
+  const double drag_nspm = drag_per_m(b) * b.mass_kg;  // F = -drag_nspm |v| v
   SimTK::Force::Custom(m.forces, new BallForces(m.contact, drag_nspm, k, c));
 
   const double w = 2.0 * kPi * scenario.plant.servo_bandwidth_hz;

@@ -6,7 +6,6 @@ control:
 law:
   mode: paper
   apex_height_m: 0.6
-  K_apex: 1.1
   Kz: 4.1
   K_tilt_v: 0.2
   max_tilt_rad: 0.3

@@ -125,7 +125,6 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_DOUBLE_EQ(c.duration_s, 12.5);
   EXPECT_EQ(c.law.mode, core::LawMode::kPaper);
   EXPECT_DOUBLE_EQ(c.law.apex_height_m, 0.6);
-  EXPECT_DOUBLE_EQ(c.law.K_apex, 1.1);
   EXPECT_DOUBLE_EQ(c.law.Kz, 4.1);
   EXPECT_DOUBLE_EQ(c.law.K_tilt_v, 0.2);
   EXPECT_DOUBLE_EQ(c.law.max_tilt_rad, 0.3);

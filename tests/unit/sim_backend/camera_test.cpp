@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "juggler/sim/sim_clock.hpp"
@@ -24,27 +25,34 @@ struct Delivery {
   hal::BallObservation obs;
 };
 
-/// Runs the camera for `seconds`, polling every step (a small span, to exercise queuing).
-std::vector<Delivery> run(const CameraParams& p, std::uint64_t seed, double seconds,
-                          SimCamera** keep = nullptr) {
-  static SimClock clock;
-  clock.set(0);
-  static std::unique_ptr<SimCamera> cam;
-  cam = std::make_unique<SimCamera>(p, seed, clock);
-  std::vector<Delivery> out;
+struct CameraRun {
+  std::vector<Delivery> deliveries;
+  CameraStats stats;
+};
+
+/// Runs the camera for `seconds` at 1 kHz, polling every step into a small span (so several
+/// polls may be needed, exercising the queue), and records when each sample came out.
+CameraRun run_camera(const CameraParams& p, std::uint64_t seed, double seconds) {
+  SimClock clock;
+  SimCamera cam(p, seed, clock);
+  CameraRun out;
   std::array<hal::BallObservation, 2> buf{};
   const auto steps = static_cast<hal::Nanos>(seconds * 1000.0);
   for (hal::Nanos k = 0; k <= steps; ++k) {
     const hal::Nanos t = k * kPeriodNs;
     clock.set(t);
-    cam->on_step(t, ball_at(t));
+    cam.on_step(t, ball_at(t));
     int n = 0;
-    while ((n = cam->poll(buf)) > 0) {
-      for (int i = 0; i < n; ++i) out.push_back({t, buf[static_cast<std::size_t>(i)]});
+    while ((n = cam.poll(buf)) > 0) {
+      for (int i = 0; i < n; ++i) out.deliveries.push_back({t, buf[static_cast<std::size_t>(i)]});
     }
   }
-  if (keep != nullptr) *keep = cam.get();
+  out.stats = cam.stats();
   return out;
+}
+
+std::vector<Delivery> run(const CameraParams& p, std::uint64_t seed, double seconds) {
+  return run_camera(p, seed, seconds).deliveries;
 }
 
 TEST(SimCamera, CapturesAtItsRateWithFixedLatency) {
@@ -103,9 +111,9 @@ TEST(SimCamera, NoiseHasTheConfiguredSigma) {
 TEST(SimCamera, DropoutsLeaveSeqGapsAtTheConfiguredRate) {
   CameraParams p;
   p.dropout_probability = 0.1;
-  SimCamera* cam = nullptr;
-  const auto d = run(p, 3, 100.0, &cam);
-  const CameraStats& st = cam->stats();
+  const CameraRun r = run_camera(p, 3, 100.0);
+  const std::vector<Delivery>& d = r.deliveries;
+  const CameraStats& st = r.stats;
   const double fraction = static_cast<double>(st.dropped) / static_cast<double>(st.captures);
   EXPECT_NEAR(fraction, 0.1, 0.01);
   std::uint64_t gaps = 0;

@@ -125,6 +125,20 @@ TEST(SimPlant, EveryBounceCountsOnce) {
   EXPECT_EQ(plant.truth().hits, 5u);
 }
 
+TEST(SimPlant, ResetBallServesANewBallNow) {
+  Scenario sc;
+  sc.ball.drag_coefficient = 0.0;
+  Plant plant(iiwa7(), sc, kPeriod, iiwa7().q_home_rad);
+  for (int n = 0; n < 100; ++n) plant.step();
+  const Eigen::Vector3d p(0.9, 0.1, 1.5), v(0.0, 0.5, 1.0);
+  plant.reset_ball(p, v);
+  EXPECT_EQ(plant.truth().ball_position_m, p);
+  EXPECT_EQ(plant.truth().ball_velocity_mps, v);
+  plant.step();
+  EXPECT_EQ(plant.time_ns(), 101'000'000);
+  EXPECT_NEAR(plant.truth().ball_position_m.z(), p.z() + v.z() * kPeriod - 0.5 * kG * kPeriod * kPeriod, 1e-12);
+}
+
 TEST(SimPlant, FreeFallMatchesAnalyticQuadraticDrag) {
   Scenario sc;
   sc.ball.drag_coefficient = 0.47;

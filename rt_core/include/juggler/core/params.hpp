@@ -26,7 +26,6 @@ struct LawParams {
   Eigen::Vector2d center{0.88, 0.0};  ///< the juggling axis in the base frame (m)
   // --- kRegulated only ---
   double apex_height_m = 0.5;   ///< target ball apex above the paddle's home height (m)
-  double K_apex = 1.0;          ///< apex-error gain on the impact speed (1/s)
   double Kz = 4.0;              ///< paddle-height hold gain toward the home height (1/s)
   double K_tilt_v = 0.05;       ///< lateral-velocity term in the tilt target (rad s/m)
   double max_tilt_rad = 0.35;   ///< clamp on the tilt target

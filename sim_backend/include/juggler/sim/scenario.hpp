@@ -29,9 +29,10 @@ struct CameraParams {
 struct PlantParams {
   /// Simbody's error-controlled explicit integrators. Both take one internal step per 1 ms
   /// period away from impacts; RK3 evaluates the dynamics three times per step, RK2 twice
-  /// (about 25 % less time per step, same measured restitution and drag).
+  /// (about 25 % less time per step, same measured restitution and drag). RK2 is the default:
+  /// with RK3 the closed loop runs below 10x real time on one core here (docs/results.md).
   enum class Integrator : std::uint8_t { kRungeKutta3, kRungeKutta2 };
-  Integrator integrator = Integrator::kRungeKutta3;
+  Integrator integrator = Integrator::kRungeKutta2;
   /// Relative accuracy of the integrator's error control.
   double integrator_accuracy = 1e-3;
   /// Ball-paddle normal stiffness (N/m). With the default 2.7 g ball an impact lasts about

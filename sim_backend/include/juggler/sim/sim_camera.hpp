@@ -23,7 +23,8 @@ struct CameraStats {
 
 class SimCamera final : public hal::BallSource {
  public:
-  /// Samples in flight at most; with the default 200 Hz and 10 ms that is 2.
+  /// Samples the delivery queue holds (in flight or not yet polled); 200 Hz with 10 ms latency
+  /// keeps two in flight, so this covers about five seconds without a poll.
   static constexpr std::size_t kCapacity = 1024;
 
   /// `clock` gives "now" for delivery; it must outlive the camera. Seeded from `seed`

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The `juggler` binary as a user runs it: summary JSON fields, CSV and plot, exit statuses.
+# usage: cli_test.sh JUGGLER SOURCE_DIR WORK_DIR
+set -u
+juggler=$1; src=$2; work=$3
+rm -rf "$work"; mkdir -p "$work"
+fail=0
+check() {  # check NAME EXPECTED_STATUS ACTUAL_STATUS
+  if [ "$2" != "$3" ]; then echo "FAIL $1: exit $3, expected $2"; fail=1; else echo "ok   $1"; fi
+}
+
+"$juggler" --config "$src/cfg/sim.yaml" --duration 3 --quiet --summary "$work/s.json" --log "$work/log" > "$work/out.txt" 2> "$work/err.txt"
+check "short run exits 0" 0 $?
+for key in sim_time_s wall_time_s real_time_factor hits dropped time_to_drop_s apex_height_mean_m \
+           apex_height_std_m lateral_rms_m lateral_max_m max_joint_velocity_ratio limit_violations \
+           core_step_ns_median core_step_ns_p99 core_step_ns_max rt_heap_allocations faults; do
+  grep -q "\"$key\":" "$work/s.json" || { echo "FAIL summary lacks $key"; fail=1; }
+done
+grep -q '"dropped": false' "$work/s.json" || { echo "FAIL summary says dropped"; fail=1; }
+grep -q '"time_to_drop_s": null' "$work/s.json" || { echo "FAIL time_to_drop_s not null"; fail=1; }
+grep -q '"rt_heap_allocations": 0' "$work/s.json" || { echo "FAIL heap allocations in the loop"; fail=1; }
+[ -s "$work/log/juggle.png" ] && head -c 8 "$work/log/juggle.png" | grep -q PNG || { echo "FAIL no PNG plot"; fail=1; }
+rows=$(wc -l < "$work/log/telemetry.csv")
+[ "$rows" -ge 3000 ] || { echo "FAIL telemetry has $rows rows, expected >= 3001"; fail=1; }
+grep -q "Juggling held" "$work/out.txt" || { echo "FAIL no human summary"; fail=1; }
+
+"$juggler" --config "$src/cfg/sim.yaml" --duration 3 --quiet --set 'scenario.ball.start_position=[1.9, 0.0, 1.0]' --summary "$work/drop.json" > /dev/null 2>&1
+check "a ball out of reach is a drop: exit 1" 1 $?
+grep -q '"dropped": true' "$work/drop.json" || { echo "FAIL drop not in summary"; fail=1; }
+
+"$juggler" --config "$src/cfg/sim.yaml" --duration 3 --quiet --set supervisor.max_tracking_error_rad=0.000001 --summary "$work/fault.json" > /dev/null 2>&1
+check "a fault ends in HOLD then STOP: exit 2" 2 $?
+grep -q '"tracking_error": [1-9]' "$work/fault.json" || { echo "FAIL tracking_error not counted"; fail=1; }
+grep -q '"final_mode": "STOP"' "$work/fault.json" || { echo "FAIL did not reach STOP"; fail=1; }
+
+"$juggler" --bogus > /dev/null 2>&1
+check "unknown flag: exit 64" 64 $?
+"$juggler" > /dev/null 2>&1
+check "no config: exit 64" 64 $?
+"$juggler" --config "$work/none.yaml" > /dev/null 2>&1
+check "missing config file: exit 64" 64 $?
+"$juggler" --config "$src/cfg/sim.yaml" --set law.Kp=fast > /dev/null 2> "$work/set.txt"
+check "bad --set: exit 64" 64 $?
+[ "$(wc -l < "$work/set.txt")" -eq 1 ] || { echo "FAIL bad --set printed more than one line"; fail=1; }
+"$juggler" --help > /dev/null 2>&1
+check "--help: exit 0" 0 $?
+"$juggler" --check-config "$src/cfg/scenarios/paper.yaml" > /dev/null 2>&1
+check "--check-config paper.yaml: exit 0" 0 $?
+
+[ $fail -eq 0 ] && echo "cli_test: all checks passed"
+exit $fail
