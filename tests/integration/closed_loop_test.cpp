@@ -61,5 +61,20 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"paper_scenario", "cfg/scenarios/paper.yaml", {}}),
     [](const ::testing::TestParamInfo<Case>& p) { return std::string(p.param.name); });
 
+TEST(ClosedLoopDeterminism, SameSeedSameRunOtherSeedOtherRun) {
+  const std::string file = JUGGLER_SOURCE_DIR "/cfg/sim.yaml";
+  RunOptions options;
+  options.duration_s = 15.0;
+  options.progress = false;
+  const Summary a = run_simulation(cfg::load_config(file, {"seed=3"}), options).summary;
+  const Summary b = run_simulation(cfg::load_config(file, {"seed=3"}), options).summary;
+  const Summary c = run_simulation(cfg::load_config(file, {"seed=4"}), options).summary;
+  EXPECT_EQ(a.hits, b.hits);
+  EXPECT_EQ(a.lateral_rms_m, b.lateral_rms_m);  // bit-identical
+  EXPECT_EQ(a.apex_height_mean_m, b.apex_height_mean_m);
+  EXPECT_EQ(a.max_joint_velocity_ratio, b.max_joint_velocity_ratio);
+  EXPECT_NE(a.lateral_rms_m, c.lateral_rms_m);  // the seed drives the camera noise
+}
+
 }  // namespace
 }  // namespace juggler::app

@@ -26,6 +26,10 @@ class FakeArm final : public hal::Arm {
   }
   hal::Status await_state(hal::ArmState& out, hal::Nanos) noexcept override {
     clock_.t += period_;
+    if (timeouts > 0) {
+      --timeouts;
+      return hal::Status::kTimeout;
+    }
     if (timeout_next) {
       timeout_next = false;
       return hal::Status::kTimeout;
@@ -33,6 +37,9 @@ class FakeArm final : public hal::Arm {
     ++state_.seq;
     state_.stamp = clock_.t;
     state_.q = state_.q_commanded;
+    state_.q[0] += lag_rad;  // a servo that does not follow
+    state_.session = session;
+    state_.safety = safety;
     out = state_;
     if (nan_next) {
       out.q[2] = std::numeric_limits<double>::quiet_NaN();
@@ -50,7 +57,11 @@ class FakeArm final : public hal::Arm {
   hal::Nanos period() const noexcept override { return period_; }
 
   bool timeout_next = false;
+  int timeouts = 0;  ///< this many timeouts in a row
   bool nan_next = false;
+  double lag_rad = 0.0;
+  hal::SessionState session = hal::SessionState::kCommandingActive;
+  hal::SafetyState safety = hal::SafetyState::kNormal;
   long sent = 0;
   hal::ArmCommand last{};
 

@@ -1,0 +1,152 @@
+// The executive's reactions: homing, and each fault kind reaching HOLD then STOP with commands
+// that stay finite and inside the limits.
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "fake_hal.hpp"  // tests/support
+#include "juggler/cfg/config.hpp"
+#include "juggler/core/executive.hpp"
+
+namespace juggler::core {
+namespace {
+
+constexpr hal::Nanos kPeriod = 1'000'000;
+constexpr double kDt = 1e-3;
+
+RobotModel iiwa7() { return cfg::load_robot_model(JUGGLER_SOURCE_DIR "/cfg/robots/iiwa7.yaml"); }
+
+struct Rig {
+  explicit Rig(const Vec7& q0, double ball_x = 0.9)
+      : model(iiwa7()),
+        arm(clock, kPeriod, hal::Vec7::from(q0)),
+        ball(clock, ball_x, 0.02, 1.0, 0.22),
+        exec(model, params, arm, ball, clock, nullptr) {
+    exec.activate();
+  }
+  // Runs until `done` or `max_cycles`, checking every command; returns the cycles run.
+  int run(int max_cycles, const std::function<bool()>& done = [] { return false; }) {
+    const JointLimiter& lim = exec.limiter();
+    for (int k = 0; k < max_cycles; ++k) {
+      (void)exec.cycle();
+      const Vec7 q = arm.last.q.map();
+      const Vec7 qd = exec.last_record().qd_cmd.map();
+      EXPECT_TRUE(q.allFinite());
+      EXPECT_TRUE(lim.inside_position_limits(q));
+      EXPECT_TRUE((qd.cwiseAbs().array() <= lim.velocity_limits().array() + 1e-9).all());
+      EXPECT_TRUE(((qd - qd_prev).cwiseAbs().array() <=
+                   lim.acceleration_limits().array() * kDt + 1e-9)
+                      .all())
+          << "cycle " << k;
+      qd_prev = qd;
+      if (done()) return k + 1;
+    }
+    return max_cycles;
+  }
+  std::size_t count(Fault f) const { return exec.faults().count[static_cast<std::size_t>(f)]; }
+
+  RobotModel model;
+  ExecutiveParams params;
+  testing::FakeClock clock;
+  testing::FakeArm arm;
+  testing::FakeBall ball;
+  Executive exec;
+  Vec7 qd_prev = Vec7::Zero();
+};
+
+TEST(Executive, HomesSmoothlyInsideTheLimitsThenWaitsForTheBall) {
+  Vec7 q0 = iiwa7().q_home_rad;
+  q0[0] += 0.4;
+  q0[3] -= 0.3;
+  q0[5] += 0.5;
+  Rig rig(q0, /*ball_x=*/5.0);  // a ball far out of reach: it never comes into play
+  EXPECT_EQ(rig.exec.mode(), Mode::kConnecting);
+  const int cycles = rig.run(20000, [&] { return rig.exec.mode() == Mode::kWaitingForBall; });
+  EXPECT_EQ(rig.exec.mode(), Mode::kWaitingForBall);
+  EXPECT_GT(cycles, 300);  // limited: 0.5 rad cannot be covered in a blink
+  EXPECT_LT(cycles, 10000);
+  EXPECT_LT((rig.arm.last.q.map() - rig.model.q_home_rad).cwiseAbs().maxCoeff(), 0.005);
+  EXPECT_FALSE(rig.exec.faults().any());
+}
+
+TEST(Executive, JugglesAFakeBallWithoutFaults) {
+  Rig rig(iiwa7().q_home_rad);
+  rig.run(3000);
+  EXPECT_EQ(rig.exec.mode(), Mode::kJuggling);
+  EXPECT_FALSE(rig.exec.faults().any());
+}
+
+void expect_hold_then_stop(Rig& rig, Fault f) {
+  const int to_hold = rig.run(50, [&] { return rig.exec.mode() == Mode::kHold; });
+  EXPECT_EQ(rig.exec.mode(), Mode::kHold) << to_string(f);
+  EXPECT_LE(to_hold, 2);
+  EXPECT_GE(rig.count(f), 1u) << to_string(f);
+  const int to_stop = rig.run(5000, [&] { return rig.exec.mode() == Mode::kStop; });
+  EXPECT_EQ(rig.exec.mode(), Mode::kStop) << to_string(f);
+  EXPECT_GE(to_stop * kDt, rig.params.supervisor.hold_duration_s - 2 * kDt);
+  // Frozen in STOP: the command no longer moves.
+  const Vec7 q_stop = rig.arm.last.q.map();
+  rig.run(100);
+  EXPECT_EQ((rig.arm.last.q.map() - q_stop).norm(), 0.0);
+}
+
+TEST(Executive, NonFiniteStateHoldsThenStops) {
+  Rig rig(iiwa7().q_home_rad);
+  rig.run(1000);
+  ASSERT_EQ(rig.exec.mode(), Mode::kJuggling);
+  rig.arm.nan_next = true;
+  expect_hold_then_stop(rig, Fault::kNonFiniteState);
+}
+
+TEST(Executive, SessionLossHoldsThenStops) {
+  Rig rig(iiwa7().q_home_rad);
+  rig.run(1000);
+  rig.arm.session = hal::SessionState::kMonitoringReady;
+  expect_hold_then_stop(rig, Fault::kSessionLost);
+}
+
+TEST(Executive, SafetyStopHoldsThenStops) {
+  Rig rig(iiwa7().q_home_rad);
+  rig.run(1000);
+  rig.arm.safety = hal::SafetyState::kSafetyStop;
+  expect_hold_then_stop(rig, Fault::kSafetyStop);
+}
+
+TEST(Executive, TrackingErrorHoldsThenStops) {
+  Rig rig(iiwa7().q_home_rad);
+  rig.run(1000);
+  rig.arm.lag_rad = 0.3;  // the arm no longer follows
+  expect_hold_then_stop(rig, Fault::kTrackingError);
+}
+
+TEST(Executive, ArmSilenceBeyondTheTimeoutHoldsThenStops) {
+  Rig rig(iiwa7().q_home_rad);
+  rig.run(1000);
+  const auto ms = static_cast<int>(rig.params.supervisor.arm_timeout_s * 1000.0);
+  rig.arm.timeouts = ms / 2;  // shorter than the timeout: tolerated
+  rig.run(ms / 2 + 5);
+  EXPECT_FALSE(rig.exec.faults().any());
+  EXPECT_EQ(rig.exec.timeouts(), static_cast<std::uint64_t>(ms / 2));
+  rig.arm.timeouts = ms + 5;  // longer: a fault
+  rig.run(ms + 5);
+  EXPECT_GE(rig.count(Fault::kArmTimeout), 1u);
+  expect_hold_then_stop(rig, Fault::kArmTimeout);
+}
+
+TEST(Executive, BallLostGoesHomeAndWaits) {
+  Rig rig(iiwa7().q_home_rad);
+  rig.run(1000);
+  ASSERT_EQ(rig.exec.mode(), Mode::kJuggling);
+  rig.ball.visible = false;
+  const int lost = rig.run(2000, [&] { return rig.exec.mode() == Mode::kBallLost; });
+  EXPECT_EQ(rig.exec.mode(), Mode::kBallLost);
+  // Stale for the timeout (after a few missing frames make the track stale).
+  EXPECT_NEAR(lost * kDt, rig.params.supervisor.ball_lost_timeout_s, 0.05);
+  rig.run(5000, [&] { return rig.exec.mode() == Mode::kWaitingForBall; });
+  EXPECT_EQ(rig.exec.mode(), Mode::kWaitingForBall);
+  EXPECT_EQ(rig.exec.supervisor().balls_lost(), 1u);
+  EXPECT_FALSE(rig.exec.faults().any());
+}
+
+}  // namespace
+}  // namespace juggler::core
