@@ -156,26 +156,37 @@ std::string to_json(const Summary& s) {
 std::string to_text(const Summary& s) {
   std::uint64_t faults = 0;
   for (const auto& [kind, n] : s.faults) faults += n;
-  char buf[1024];
-  std::snprintf(
-      buf, sizeof buf,
-      "%s after %.1f s simulated (%.1f s wall, %.1fx real time), final mode %s\n"
-      "  hits %llu; apex %.3f +- %.3f m above the paddle's home (%zu flights after 10 s)\n"
-      "  lateral distance from the axis at hits after 10 s: rms %.4f m, max %.4f m (%zu hits)\n"
-      "  joint speed peak %.0f %% of its limit (commanded), %.0f %% (measured); %llu limit "
-      "violations\n"
-      "  core step %.2f us median, %.2f us p99, %.2f us max; %llu heap allocations in the loop; "
-      "%llu faults\n",
-      s.dropped ? "DROPPED" : "Juggling held", s.dropped ? s.time_to_drop_s : s.sim_time_s,
-      s.wall_time_s, s.real_time_factor, s.final_mode.c_str(),
-      static_cast<unsigned long long>(s.hits), s.apex_height_mean_m, s.apex_height_std_m,
-      s.apex_samples, s.lateral_rms_m, s.lateral_max_m, s.lateral_samples,
-      100.0 * s.max_joint_velocity_ratio, 100.0 * s.max_measured_joint_velocity_ratio,
-      static_cast<unsigned long long>(s.limit_violations), s.core_step_ns_median * 1e-3,
-      s.core_step_ns_p99 * 1e-3, s.core_step_ns_max * 1e-3,
-      static_cast<unsigned long long>(s.rt_heap_allocations),
-      static_cast<unsigned long long>(faults));
-  std::string out = buf;
+  char buf[512];
+  std::string out;
+  std::snprintf(buf, sizeof buf, "%s after %.1f s simulated (%.1f s wall, %.1fx real time), final mode %s\n",
+                s.dropped ? "DROPPED" : "Juggling held", s.dropped ? s.time_to_drop_s : s.sim_time_s,
+                s.wall_time_s, s.real_time_factor, s.final_mode.c_str());
+  out += buf;
+  std::snprintf(buf, sizeof buf, "  hits %llu", static_cast<unsigned long long>(s.hits));
+  out += buf;
+  if (s.apex_samples > 0) {
+    std::snprintf(buf, sizeof buf, "; apex %.3f +- %.3f m above the paddle's home (%zu flights after 10 s)\n",
+                  s.apex_height_mean_m, s.apex_height_std_m, s.apex_samples);
+  } else {
+    std::snprintf(buf, sizeof buf, "; no flight after the first 10 s to score yet\n");
+  }
+  out += buf;
+  if (s.lateral_samples > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "  lateral distance from the axis at hits after 10 s: rms %.4f m, max %.4f m (%zu hits)\n",
+                  s.lateral_rms_m, s.lateral_max_m, s.lateral_samples);
+    out += buf;
+  }
+  std::snprintf(buf, sizeof buf,
+                "  joint speed peak %.0f %% of its limit (commanded), %.0f %% (measured); %llu limit violations\n",
+                100.0 * s.max_joint_velocity_ratio, 100.0 * s.max_measured_joint_velocity_ratio,
+                static_cast<unsigned long long>(s.limit_violations));
+  out += buf;
+  std::snprintf(buf, sizeof buf,
+                "  core step %.2f us median, %.2f us p99, %.2f us max; %llu heap allocations in the loop; %llu faults\n",
+                s.core_step_ns_median * 1e-3, s.core_step_ns_p99 * 1e-3, s.core_step_ns_max * 1e-3,
+                static_cast<unsigned long long>(s.rt_heap_allocations), static_cast<unsigned long long>(faults));
+  out += buf;
   for (const auto& [kind, n] : s.faults) {
     if (n > 0) out += "  fault " + kind + ": " + std::to_string(n) + "\n";
   }

@@ -31,7 +31,9 @@ bool self_test() noexcept {
   const std::uint64_t before = count();
   {
     Scope scope;
-    void* volatile p = std::malloc(64);
+    // Through a volatile pointer: the optimiser may otherwise elide a malloc/free pair.
+    void* (*volatile allocate)(std::size_t) = std::malloc;
+    void* volatile p = allocate(64);
     std::free(p);
   }
   return count() == before + 1;

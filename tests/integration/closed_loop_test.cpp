@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "juggler/cfg/config.hpp"
+#include "juggler/core/alloc_guard.hpp"
 #include "run.hpp"
 
 namespace juggler::app {
@@ -38,6 +39,7 @@ TEST_P(ClosedLoop, JugglesSixtySecondsInsideTheLimits) {
   EXPECT_NEAR(s.sim_time_s, 60.0, 0.01);
   EXPECT_EQ(s.limit_violations, 0u);
   EXPECT_EQ(s.rt_heap_allocations, 0u);
+  EXPECT_TRUE(core::alloc::hooked() && core::alloc::self_test());  // the 0 above is not vacuous
   EXPECT_LE(s.lateral_rms_m, 0.05);
   EXPECT_GT(s.lateral_samples, 50u);  // it really juggled after the first 10 s
   EXPECT_GT(s.apex_samples, 50u);
