@@ -20,3 +20,7 @@ camera:
 estimator:
   ball_radius_m: 0.05          # (m)
   drag_per_m: 0.0              # (1/m)
+
+# The law stays `regulated` from ../sim.yaml: the paper's equations plus apex regulation, paddle
+# height hold and lateral damping. The paper's equations alone (`--set law.mode=paper`) drop this
+# ball after about 5 s on this plant, whose ball keeps 85 % of its speed at impact (docs/tuning.md).
