@@ -13,7 +13,6 @@ target_link_libraries(juggler_sim_simbody PUBLIC juggler_hal juggler_core
 add_library(juggler_sim STATIC
   src/backend.cpp
   src/contact.cpp
-  src/inverse_dynamics.cpp
   src/sim_arm.cpp
   src/sim_camera.cpp
   $<TARGET_OBJECTS:juggler_sim_simbody>

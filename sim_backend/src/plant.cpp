@@ -9,11 +9,11 @@
 #include <string>
 
 #include "juggler/sim/contact.hpp"
-#include "juggler/sim/inverse_dynamics.hpp"
 
 namespace juggler::sim {
 namespace {
 
+constexpr double kGravity_mps2 = 9.81;
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::size_t kN = static_cast<std::size_t>(core::kJoints);
 
@@ -37,10 +37,20 @@ Eigen::Isometry3d to_eigen(const SimTK::Transform& X) {
   return T;
 }
 
-SimTK::MassProperties mass_properties(const LinkInertia& link) {
-  const Eigen::Matrix3d& I_o = link.I_origin_kgm2;
+/// Inertia (kg m^2) about the body origin, in body axes, of a body with mass m, centre of mass c
+/// and principal inertia diag(I_c) about c along axes rotated by R from the body axes.
+Eigen::Matrix3d inertia_about_origin(double m, const Eigen::Vector3d& c,
+                                     const Eigen::Matrix3d& R, const Eigen::Vector3d& I_c) {
+  const Eigen::Matrix3d rotated = R * I_c.asDiagonal() * R.transpose();
+  const Eigen::Matrix3d shift = m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+  const Eigen::Matrix3d I = rotated + shift;
+  return 0.5 * (I + I.transpose());
+}
+
+SimTK::MassProperties mass_properties(double m, const Eigen::Vector3d& com,
+                                      const Eigen::Matrix3d& I_o) {
   const SimTK::Inertia I(I_o(0, 0), I_o(1, 1), I_o(2, 2), I_o(0, 1), I_o(0, 2), I_o(1, 2));
-  return SimTK::MassProperties(link.mass_kg, to_simtk(link.com_m), I);
+  return SimTK::MassProperties(m, to_simtk(com), I);
 }
 
 /// The position controller's reference across one period: a straight line from q0 at t0 with
@@ -53,42 +63,56 @@ struct ServoSegment {
 };
 
 /// The robot's own joint position controller, a digital servo: at each servo tick it computes
-/// torque (our recursive Newton-Euler inverse dynamics with gravity, the same model as the
-/// Simbody arm) for a critically damped PD error law plus the feed-forward acceleration, clamps
-/// it to each joint's limit and holds it until the next tick. It does not know about the ball:
-/// contact forces are disturbances to it, as on the real arm. Holding the torque (instead of
-/// evaluating the law at every integrator stage) leaves the ODE smooth within a tick.
+/// torque (Simbody's inverse dynamics with gravity) for a critically damped PD error law plus
+/// the feed-forward acceleration, clamps it to each joint's limit and holds it until the next
+/// tick. It does not know about the ball: contact forces are disturbances to it, as on the real
+/// arm. Holding the torque (instead of evaluating the law at every integrator stage) keeps the
+/// inverse dynamics out of the integrator's inner loop and leaves the ODE smooth within a tick.
 class ServoLaw {
  public:
-  ServoLaw(const core::RobotModel& model, const std::array<SimTK::MobilizedBody::Pin, kN>& pins,
+  ServoLaw(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::Force::Gravity& gravity,
+           const std::array<SimTK::MobilizedBody::Pin, kN>& pins,
            const std::array<double, kN>& tau_max, double kp, double kd)
-      : id_(model), pins_(pins), tau_max_(tau_max), kp_(kp), kd_(kd) {}
+      : matter_(matter), gravity_(gravity), pins_(pins), tau_max_(tau_max), kp_(kp), kd_(kd) {}
 
-  /// Torques for `state` (any stage from Model up: only its q, u and time are read) against
-  /// `seg`, clamped. No allocation.
-  void torques(const SimTK::State& state, const ServoSegment& seg, std::array<double, kN>& tau) const {
+  /// Sizes the scratch vectors once the topology is known.
+  void bind(const std::array<int, kN>& u_index, int nu) {
+    u_index_ = u_index;
+    udot_.resize(nu);
+    udot_ = 0.0;
+    residual_.resize(nu);
+    residual_ = 0.0;
+  }
+
+  /// Torques for `state` (realized to Velocity) against `seg`, clamped.
+  void torques(const SimTK::State& state, const ServoSegment& seg, std::array<double, kN>& tau) {
     const double s = state.getTime() - seg.t0_s;
-    core::Vec7 q, u, udot, residual;
     for (std::size_t j = 0; j < kN; ++j) {
-      const int i = static_cast<int>(j);
-      q[i] = pins_[j].getOneQ(state, SimTK::MobilizerQIndex(0));
-      u[i] = pins_[j].getOneU(state, SimTK::MobilizerUIndex(0));
-      const double e = seg.q0[j] + seg.v[j] * s - q[i];
-      const double edot = seg.v[j] - u[i];
-      udot[i] = seg.a[j] + kp_ * e + kd_ * edot;
+      const double q = pins_[j].getOneQ(state, SimTK::MobilizerQIndex(0));
+      const double u = pins_[j].getOneU(state, SimTK::MobilizerUIndex(0));
+      const double e = seg.q0[j] + seg.v[j] * s - q;
+      const double edot = seg.v[j] - u;
+      udot_[u_index_[j]] = seg.a[j] + kp_ * e + kd_ * edot;
     }
-    id_.torques(q, u, udot, residual);
+    matter_.calcResidualForceIgnoringConstraints(state, no_mobility_forces_,
+                                                 gravity_.getBodyForces(state), udot_, residual_);
     for (std::size_t j = 0; j < kN; ++j) {
-      tau[j] = std::clamp(residual[static_cast<int>(j)], -tau_max_[j], tau_max_[j]);
+      tau[j] = std::clamp(residual_[u_index_[j]], -tau_max_[j], tau_max_[j]);
     }
   }
 
  private:
-  InverseDynamics id_;
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  SimTK::Force::Gravity gravity_;
   std::array<SimTK::MobilizedBody::Pin, kN> pins_;
+  std::array<int, kN> u_index_{};
   std::array<double, kN> tau_max_;
   double kp_;
   double kd_;
+  // Scratch for the inverse dynamics, sized once so the law allocates nothing itself.
+  SimTK::Vector udot_;
+  SimTK::Vector residual_;
+  SimTK::Vector no_mobility_forces_;
 };
 
 /// Applies the servo's held joint torques. They live outside the State: whoever changes them
@@ -269,12 +293,26 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
   // The arm: each joint a pin about its axis. Simbody pins turn about the z axis shared by the
   // joint's F (parent) and M (child) frames, so both are rotated by R_align (z -> axis); the child
   // link frame then turns about `axis` by q, as in the model.
-  // The paddle disk, welded to link 7, is lumped into link 7's mass properties.
   SimTK::MobilizedBody parent = m.matter.Ground();
   const core::Paddle& paddle = model.paddle;
-  const std::array<LinkInertia, kN> links = plant_link_inertias(model);
   for (std::size_t j = 0; j < kN; ++j) {
     const core::Joint& joint = model.joints[j];
+    Eigen::Vector3d com = joint.link.com_m;
+    double mass = joint.link.mass_kg;
+    Eigen::Matrix3d I_o = inertia_about_origin(mass, com, Eigen::Matrix3d::Identity(),
+                                               joint.link.principal_inertia_kgm2);
+    if (j == kN - 1) {
+      // The paddle disk, welded to link 7, lumped into it.
+      const double r = paddle.radius_m;
+      const double t = paddle.thickness_m;
+      const double mp = paddle.mass_kg;
+      const Eigen::Vector3d I_disk(mp * (3 * r * r + t * t) / 12.0, mp * (3 * r * r + t * t) / 12.0,
+                                   mp * r * r / 2.0);
+      const Eigen::Vector3d p = paddle.L7_T_paddle.translation();
+      I_o += inertia_about_origin(mp, p, paddle.L7_T_paddle.linear(), I_disk);
+      com = (mass * com + mp * p) / (mass + mp);
+      mass += mp;
+    }
     const Eigen::Vector3d& rpy = joint.origin_rpy_rad;
     const SimTK::Rotation R_PJ(SimTK::SpaceRotationSequence, rpy.x(), SimTK::XAxis, rpy.y(),
                                SimTK::YAxis, rpy.z(), SimTK::ZAxis);
@@ -283,7 +321,7 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
         Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix());
     const SimTK::Transform X_PF(R_PJ * R_align, to_simtk(joint.origin_xyz_m));
     const SimTK::Transform X_BM(R_align, SimTK::Vec3(0));
-    m.pins[j] = SimTK::MobilizedBody::Pin(parent, X_PF, SimTK::Body::Rigid(mass_properties(links[j])), X_BM);
+    m.pins[j] = SimTK::MobilizedBody::Pin(parent, X_PF, SimTK::Body::Rigid(mass_properties(mass, com, I_o)), X_BM);
     parent = m.pins[j];
   }
 
@@ -312,7 +350,7 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
   const double w = 2.0 * kPi * scenario.plant.servo_bandwidth_hz;
   std::array<double, kN> tau_max{};
   for (std::size_t j = 0; j < kN; ++j) tau_max[j] = model.joints[j].tau_max_nm;
-  m.servo = std::make_unique<ServoLaw>(model, m.pins, tau_max, w * w,
+  m.servo = std::make_unique<ServoLaw>(m.matter, m.gravity, m.pins, tau_max, w * w,
                                        2.0 * scenario.plant.servo_damping_ratio * w);
   SimTK::Force::Custom(m.forces, new HeldJointTorques(m.u_index, m.tau_held));
   m.servo_ticks = std::max(1, static_cast<int>(std::ceil(m.period_s * scenario.plant.servo_rate_hz - 1e-9)));
@@ -320,6 +358,7 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
   m.system.realizeTopology();
   SimTK::State state = m.system.getDefaultState();
   for (std::size_t j = 0; j < kN; ++j) m.u_index[j] = m.pins[j].getFirstUIndex(state);
+  m.servo->bind(m.u_index, state.getNU());
 
   for (std::size_t j = 0; j < kN; ++j) {
     m.pins[j].setOneQ(state, SimTK::MobilizerQIndex(0), q_initial_rad[static_cast<int>(j)]);
@@ -343,6 +382,7 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
   m.integ->setReturnEveryInternalStep(true);
   m.integ->setInitialStepSize(m.period_s);
   // The torque that holds the initial pose, so the state at t = 0 reports it.
+  m.system.realize(state, SimTK::Stage::Velocity);
   m.servo->torques(state, m.segment, m.tau_held);
   m.integ->initialize(state);
   m.track_contact(m.integ->getState());
@@ -375,7 +415,9 @@ void Plant::step() {
           tick + 1 == m.servo_ticks
               ? t_end
               : m.segment.t0_s + m.period_s * static_cast<double>(tick + 1) / m.servo_ticks;
-      m.servo->torques(m.integ->getState(), m.segment, m.tau_held);
+      const SimTK::State& s = m.integ->getState();
+      m.system.realize(s, SimTK::Stage::Velocity);
+      m.servo->torques(s, m.segment, m.tau_held);
       // The held torque lives outside the State: the cached forces and derivatives are stale.
       m.integ->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
       while (m.integ->getTime() < t_tick_end) {
@@ -457,26 +499,6 @@ core::PaddleKinematics Plant::simbody_paddle_kinematics(const core::Vec7& q_rad)
     }
   }
   return out;
-}
-
-core::Vec7 Plant::simbody_inverse_dynamics(const core::Vec7& q_rad, const core::Vec7& qdot_rad_s,
-                                           const core::Vec7& qdd_rad_s2) const {
-  const Impl& m = *impl_;
-  SimTK::State s = m.integ->getState();
-  SimTK::Vector udot(s.getNU(), 0.0);
-  for (std::size_t j = 0; j < kN; ++j) {
-    const int i = static_cast<int>(j);
-    m.pins[j].setOneQ(s, SimTK::MobilizerQIndex(0), q_rad[i]);
-    m.pins[j].setOneU(s, SimTK::MobilizerUIndex(0), qdot_rad_s[i]);
-    udot[m.u_index[j]] = qdd_rad_s2[i];
-  }
-  m.system.realize(s, SimTK::Stage::Velocity);
-  SimTK::Vector residual;
-  m.matter.calcResidualForceIgnoringConstraints(s, SimTK::Vector(), m.gravity.getBodyForces(s),
-                                                udot, residual);
-  core::Vec7 tau;
-  for (std::size_t j = 0; j < kN; ++j) tau[static_cast<int>(j)] = residual[m.u_index[j]];
-  return tau;
 }
 
 }  // namespace juggler::sim

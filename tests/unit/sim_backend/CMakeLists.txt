@@ -2,7 +2,6 @@
 juggler_add_gtest(juggler_sim_backend_tests
   SOURCES
     kinematics_test.cpp
-    inverse_dynamics_test.cpp
     contact_test.cpp
     plant_test.cpp
     camera_test.cpp

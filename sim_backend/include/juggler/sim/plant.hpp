@@ -85,13 +85,6 @@ class Plant {
   /// core's kinematics against. Does not disturb the simulation. Allocates.
   [[nodiscard]] core::PaddleKinematics simbody_paddle_kinematics(const core::Vec7& q_rad) const;
 
-  /// Joint torques (N m) from Simbody's inverse dynamics of the arm at (`q_rad`, `qdot_rad_s`)
-  /// for the accelerations `qdd_rad_s2`, with gravity and no other force, on a scratch state: to
-  /// check the servo's `InverseDynamics` against. Does not disturb the simulation. Allocates.
-  [[nodiscard]] core::Vec7 simbody_inverse_dynamics(const core::Vec7& q_rad,
-                                                    const core::Vec7& qdot_rad_s,
-                                                    const core::Vec7& qdd_rad_s2) const;
-
  private:
   struct Impl;
   void refresh_outputs();
