@@ -30,7 +30,7 @@ struct PlantParams {
   /// Simbody's error-controlled explicit integrators. Both take one internal step per 1 ms
   /// period away from impacts; RK3 evaluates the dynamics three times per step, RK2 twice
   /// (about 25 % less time per step, same measured restitution and drag). RK2 is the default:
-  /// with RK3 the closed loop runs below 10x real time on one core here (docs/results.md).
+  /// RK3 costs a third more and drops below 10x real time on a loaded machine (docs/results.md).
   enum class Integrator : std::uint8_t { kRungeKutta3, kRungeKutta2 };
   Integrator integrator = Integrator::kRungeKutta2;
   /// Relative accuracy of the integrator's error control.
