@@ -148,6 +148,7 @@ std::string to_json(const Summary& s) {
   o << "  \"lateral_samples\": " << s.lateral_samples << ",\n";
   o << "  \"max_measured_joint_velocity_ratio\": " << number(s.max_measured_joint_velocity_ratio) << ",\n";
   for (const auto& [key, v] : s.extra) o << "  \"" << key << "\": " << number(v) << ",\n";
+  o << "  \"interrupted\": " << (s.interrupted ? "true" : "false") << ",\n";
   o << "  \"final_mode\": \"" << s.final_mode << "\"\n";
   o << "}\n";
   return o.str();
@@ -159,7 +160,7 @@ std::string to_text(const Summary& s) {
   char buf[512];
   std::string out;
   std::snprintf(buf, sizeof buf, "%s after %.1f s simulated (%.1f s wall, %.1fx real time), final mode %s\n",
-                s.dropped ? "DROPPED" : "Juggling held", s.dropped ? s.time_to_drop_s : s.sim_time_s,
+                s.dropped ? "DROPPED" : (s.interrupted ? "Interrupted; juggling held" : "Juggling held"), s.dropped ? s.time_to_drop_s : s.sim_time_s,
                 s.wall_time_s, s.real_time_factor, s.final_mode.c_str());
   out += buf;
   std::snprintf(buf, sizeof buf, "  hits %llu", static_cast<unsigned long long>(s.hits));

@@ -44,6 +44,7 @@ struct Summary {
   std::map<std::string, std::uint64_t> faults;   ///< count by fault kind (all kinds listed)
   std::map<std::string, double> extra;           ///< further figures (estimator counters, ...)
   std::string final_mode;
+  bool interrupted = false;  ///< ended early by SIGINT / SIGTERM
 };
 
 /// Accumulates the summary cycle by cycle. Not for the real-time thread (it stores samples).

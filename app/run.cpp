@@ -2,6 +2,9 @@
 
 #include <unistd.h>
 
+#include <atomic>
+#include <csignal>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +21,10 @@ namespace {
 constexpr double kSettle_s = 10.0;          // hits and flights count after this (README)
 constexpr double kProgressWall_s = 0.5;     // terminal refresh
 constexpr double kProgressSimNoTty_s = 10.0;
+
+// Ctrl-C (SIGINT) or SIGTERM ends the run at the next cycle boundary, with the summary and logs.
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted.store(true); }
 
 core::ExecutiveParams executive_params(const cfg::Config& c) {
   core::ExecutiveParams p;
@@ -59,13 +66,16 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
   const bool tty = options.progress && isatty(STDERR_FILENO) != 0;
   const hal::Nanos end_ns = hal::to_nanos(options.duration_s);
 
+  g_interrupted.store(false);
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
   executive.activate();
   const std::uint64_t allocations_before = core::alloc::count();
   const auto wall0 = std::chrono::steady_clock::now();
   auto next_draw = wall0;
   double next_line_s = kProgressSimNoTty_s;
   core::CycleOutcome outcome = core::CycleOutcome::kRunning;
-  while (backend.plant.time_ns() < end_ns) {
+  while (backend.plant.time_ns() < end_ns && !g_interrupted.load(std::memory_order_relaxed)) {
     outcome = executive.cycle();
     if (outcome != core::CycleOutcome::kRunning) break;
     const core::CycleRecord& rec = executive.last_record();
@@ -107,6 +117,8 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (tty) std::fputc('\n', stderr);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
 
   RunResult result;
   result.summary = metrics.finish(wall_s);
@@ -116,6 +128,7 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
     sum.faults[core::to_string(static_cast<core::Fault>(k))] = executive.faults().count[k];
   }
   sum.final_mode = core::to_string(executive.mode());
+  sum.interrupted = g_interrupted.load();
   const core::EstimatorCounters& ec = executive.estimator().counters();
   sum.extra["estimator_accepted"] = ec.accepted;
   sum.extra["estimator_rejected_outlier"] = ec.rejected_outlier;
@@ -140,6 +153,8 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
 
   if (sum.dropped) {
     result.exit_status = kExitDropped;
+  } else if (sum.interrupted) {
+    result.exit_status = kExitInterrupted;
   } else if (executive.faults().any() || outcome == core::CycleOutcome::kStopped) {
     result.exit_status = kExitFault;
   }

@@ -16,7 +16,7 @@ struct RunOptions {
 };
 
 /// Exit statuses of `juggler`.
-enum ExitStatus : int { kExitOk = 0, kExitDropped = 1, kExitFault = 2 };
+enum ExitStatus : int { kExitOk = 0, kExitDropped = 1, kExitFault = 2, kExitInterrupted = 130 };
 
 struct RunResult {
   Summary summary;

@@ -33,6 +33,14 @@ check "a fault ends in HOLD then STOP: exit 2" 2 $?
 grep -q '"tracking_error": [1-9]' "$work/fault.json" || { echo "FAIL tracking_error not counted"; fail=1; }
 grep -q '"final_mode": "STOP"' "$work/fault.json" || { echo "FAIL did not reach STOP"; fail=1; }
 
+"$juggler" --config "$src/cfg/sim.yaml" --duration 600 --quiet --summary "$work/int.json" > /dev/null 2>&1 &
+pid=$!
+sleep 1
+kill -INT $pid
+wait $pid
+check "Ctrl-C ends the run with its summary: exit 130" 130 $?
+grep -q '"interrupted": true' "$work/int.json" || { echo "FAIL interrupted run wrote no summary"; fail=1; }
+
 "$juggler" --bogus > /dev/null 2>&1
 check "unknown flag: exit 64" 64 $?
 "$juggler" > /dev/null 2>&1
