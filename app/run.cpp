@@ -78,7 +78,7 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
   while (backend.plant.time_ns() < end_ns && !g_interrupted.load(std::memory_order_relaxed)) {
     outcome = executive.cycle();
     if (outcome != core::CycleOutcome::kRunning) break;
-    const core::CycleRecord& rec = executive.last_record();
+    const hal::CycleRecord& rec = executive.last_record();
     const sim::Truth& truth = backend.plant.truth();
     MetricSample s;
     s.t_s = hal::to_seconds(backend.plant.time_ns());

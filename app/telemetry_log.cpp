@@ -52,7 +52,7 @@ void TelemetryLog::drain() {
     bool any = false;
     while (ring_->pop(r)) {
       any = true;
-      const core::CycleRecord& c = r.cycle;
+      const hal::CycleRecord& c = r.cycle;
       std::fprintf(file_,
                    "%.4f,%u,%u,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%llu,%.4f,"
                    "%.4f,%u,%.4f,%lld",

@@ -7,14 +7,14 @@
 #include <string>
 #include <thread>
 
-#include "juggler/core/telemetry.hpp"
+#include "juggler/hal/telemetry.hpp"
 #include "juggler/hal/spsc_ring.hpp"
 
 namespace juggler::app {
 
 /// One CSV row: the core's cycle plus what only the simulation knows.
 struct LogRow {
-  core::CycleRecord cycle;
+  hal::CycleRecord cycle;
   hal::Vec3 ball_true;       ///< true ball centre (m)
   double lateral_true_m;     ///< true horizontal distance from the axis (m)
   double qd_ratio_cmd;       ///< max over joints of |qd_cmd| / limit

@@ -20,7 +20,7 @@ std::int64_t steady_ns() noexcept {
 }  // namespace
 
 Executive::Executive(const RobotModel& model, const ExecutiveParams& params, hal::Arm& arm,
-                     hal::BallSource& ball, const hal::Clock& clock, CycleSink* sink) noexcept
+                     hal::BallSource& ball, const hal::Clock& clock, hal::TelemetrySink* sink) noexcept
     : params_(params),
       model_(model),
       kinematics_(model_),

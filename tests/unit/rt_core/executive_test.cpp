@@ -148,5 +148,32 @@ TEST(Executive, BallLostGoesHomeAndWaits) {
   EXPECT_FALSE(rig.exec.faults().any());
 }
 
+class CountingSink final : public hal::TelemetrySink {
+ public:
+  void record(const hal::CycleRecord& c) noexcept override {
+    ++cycles;
+    last = c;
+  }
+  int cycles = 0;
+  hal::CycleRecord last{};
+};
+
+TEST(Executive, HandsEveryAnsweredCycleToTheTelemetrySink) {
+  const RobotModel model = iiwa7();
+  testing::FakeClock clock;
+  testing::FakeArm arm(clock, kPeriod, hal::Vec7::from(model.q_home_rad));
+  testing::FakeBall ball(clock, 0.9, 0.02, 1.0, 0.22);
+  CountingSink sink;
+  Executive exec(model, ExecutiveParams{}, arm, ball, clock, &sink);
+  exec.activate();
+  for (int k = 0; k < 500; ++k) (void)exec.cycle();
+  arm.timeout_next = true;  // a cycle without a state records nothing
+  (void)exec.cycle();
+  EXPECT_EQ(sink.cycles, 500);
+  EXPECT_EQ(sink.last.seq, 500u);
+  EXPECT_EQ(sink.last.mode, static_cast<std::uint8_t>(exec.mode()));
+  EXPECT_EQ(sink.last.q_cmd.map(), arm.last.q.map());
+}
+
 }  // namespace
 }  // namespace juggler::core

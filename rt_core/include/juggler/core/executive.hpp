@@ -11,7 +11,7 @@
 #include "juggler/core/law.hpp"
 #include "juggler/core/params.hpp"
 #include "juggler/core/supervisor.hpp"
-#include "juggler/core/telemetry.hpp"
+#include "juggler/hal/telemetry.hpp"
 #include "juggler/hal/interfaces.hpp"
 
 namespace juggler::core {
@@ -34,7 +34,7 @@ class Executive {
  public:
   /// Start-up only. `sink` may be null. The references must outlive the executive.
   Executive(const RobotModel& model, const ExecutiveParams& params, hal::Arm& arm,
-            hal::BallSource& ball, const hal::Clock& clock, CycleSink* sink) noexcept;
+            hal::BallSource& ball, const hal::Clock& clock, hal::TelemetrySink* sink) noexcept;
 
   /// Resets estimator, supervisor and command history; the next cycle starts in CONNECTING.
   void activate() noexcept;
@@ -52,7 +52,7 @@ class Executive {
   [[nodiscard]] const Supervisor& supervisor() const noexcept { return supervisor_; }
   [[nodiscard]] const BallEstimator& estimator() const noexcept { return estimator_; }
   [[nodiscard]] const BallEstimate& estimate() const noexcept { return estimate_; }
-  [[nodiscard]] const CycleRecord& last_record() const noexcept { return record_; }
+  [[nodiscard]] const hal::CycleRecord& last_record() const noexcept { return record_; }
   [[nodiscard]] const JointLimiter& limiter() const noexcept { return limiter_; }
   /// The paddle centre's height at the home pose (m).
   [[nodiscard]] double paddle_home_z() const noexcept { return paddle_home_z_; }
@@ -74,7 +74,7 @@ class Executive {
   hal::Arm& arm_;
   hal::BallSource& ball_;
   const hal::Clock& clock_;
-  CycleSink* sink_;
+  hal::TelemetrySink* sink_;
 
   std::array<hal::BallObservation, 64> observations_{};
   hal::ArmState state_{};
@@ -83,7 +83,7 @@ class Executive {
   bool have_command_ = false;
   hal::Nanos last_state_stamp_ = 0;
   BallEstimate estimate_{};
-  CycleRecord record_{};
+  hal::CycleRecord record_{};
   double paddle_home_z_ = 0.0;
   std::uint64_t limited_cycles_ = 0;
   std::uint64_t timeouts_ = 0;

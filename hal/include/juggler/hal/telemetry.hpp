@@ -1,0 +1,41 @@
+#pragma once
+// One control cycle as telemetry sees it, and the sink it leaves the loop through (the HAL's
+// telemetry service: CSV files in `sim`, later a DDS topic).
+#include <cstdint>
+#include <type_traits>
+
+#include "juggler/hal/types.hpp"
+
+namespace juggler::hal {
+
+struct CycleRecord {
+  Nanos stamp;                ///< the arm state's time
+  std::uint32_t seq;          ///< the arm state's sequence counter
+  std::uint8_t mode;          ///< juggler::core::Mode
+  std::uint8_t health;        ///< juggler::core::EstimatorHealth
+  std::uint8_t limit_flags;   ///< juggler::core::LimitFlags of this command
+  std::uint8_t observations;  ///< ball observations received this cycle
+  Vec7 q;                     ///< measured joints (rad)
+  Vec7 q_cmd;                 ///< commanded joints (rad)
+  Vec7 qd_cmd;                ///< commanded joint velocity (rad/s)
+  Vec3 paddle_position;       ///< paddle centre at the measured joints (m)
+  Vec3 paddle_normal;
+  Vec3 ball_position;         ///< estimate at `stamp` (m)
+  Vec3 ball_velocity;         ///< estimate at `stamp` (m/s)
+  Vec<5> task;                ///< the law's paddle twist (m/s, rad/s)
+  double l_effective;         ///< mirror gain used
+  std::int64_t compute_ns;    ///< wall time of estimator + law + IK + limits + supervisor
+  std::uint32_t impacts;      ///< impacts the estimator predicted so far
+  std::uint32_t faults;       ///< latched fault bits
+};
+static_assert(std::is_trivially_copyable_v<CycleRecord>);
+
+/// Where cycles go. `record` is called from the loop thread once per cycle, `noexcept`; it must
+/// not block or allocate (push into a lock-free ring such as `SpscRing` and drain elsewhere).
+class TelemetrySink {
+ public:
+  virtual ~TelemetrySink() = default;
+  virtual void record(const CycleRecord& cycle) noexcept = 0;
+};
+
+}  // namespace juggler::hal
