@@ -9,7 +9,7 @@ namespace juggler::core {
 /// Which z law the juggle law runs.
 enum class LawMode : std::uint8_t {
   kPaper,      ///< the paper's equations exactly (eq. 1-3, taper, cap, Algorithm 1)
-  kRegulated,  ///< the paper's equations plus apex-height and paddle-height regulation
+  kRegulated,  ///< the paper's equations plus apex regulation, height hold, lateral damping
 };
 
 /// The paper's constants (names as in the paper) and what `kRegulated` adds.
@@ -48,7 +48,7 @@ struct EstimatorParams {
   double drag_per_m = 0.0;          ///< k in a_drag = -k |v| v (1/m)
   double restitution = 0.85;        ///< ball-paddle restitution assumed at an impact
   double ball_radius_m = 0.02;
-  double process_accel_sigma = 0.5;  ///< white acceleration noise (m/s^2)
+  double process_accel_sigma = 0.5;  ///< white acceleration noise per sample gap (m/s^2)
   double min_sigma_m = 2e-4;        ///< floor on an observation's sigma
   double gate_chi2 = 16.27;         ///< Mahalanobis gate (3 dof, 99.9 %)
   double lost_after_s = 0.25;       ///< no accepted observation for this long: lost
