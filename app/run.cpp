@@ -26,16 +26,6 @@ constexpr double kProgressSimNoTty_s = 10.0;
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_interrupt(int) { g_interrupted.store(true); }
 
-core::ExecutiveParams executive_params(const cfg::Config& c) {
-  core::ExecutiveParams p;
-  p.period_s = c.control_period_s;
-  p.law = c.law;
-  p.ik = c.ik;
-  p.estimator = c.estimator;
-  p.supervisor = c.supervisor;
-  return p;
-}
-
 double max_ratio(const core::Vec7& qd, const core::RobotModel& m) {
   double r = 0.0;
   for (int i = 0; i < core::kJoints; ++i) {
@@ -54,7 +44,7 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
   const std::unique_ptr<sim::SimBackend> world =
       sim::make_backend(robot, config.scenario, config.control_period_s);
   sim::SimBackend& backend = *world;
-  core::Executive executive(robot, executive_params(config), backend.arm, backend.camera,
+  core::Executive executive(robot, cfg::executive_params(config), backend.arm, backend.camera,
                             backend.clock, nullptr);
 
   std::unique_ptr<TelemetryLog> log;

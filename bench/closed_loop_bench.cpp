@@ -16,17 +16,13 @@ constexpr double kSimSecondsPerIteration = 5.0;
 
 cfg::Config default_config() { return cfg::load_config(JUGGLER_SOURCE_DIR "/cfg/sim.yaml"); }
 
-core::ExecutiveParams params_of(const cfg::Config& c) {
-  return {c.control_period_s, c.law, c.ik, c.estimator, c.supervisor};
-}
-
 // Each iteration: a fresh world, 5 s of juggling from the paper's start.
 void BM_ClosedLoop(benchmark::State& st) {
   const cfg::Config c = default_config();
   double sim_s = 0.0, wall_s = 0.0;
   for (auto _ : st) {
     auto world = sim::make_backend(c.robot, c.scenario, c.control_period_s);
-    core::Executive exec(c.robot, params_of(c), world->arm, world->camera, world->clock, nullptr);
+    core::Executive exec(c.robot, cfg::executive_params(c), world->arm, world->camera, world->clock, nullptr);
     exec.activate();
     const hal::Nanos end = hal::to_nanos(kSimSecondsPerIteration);
     const auto t0 = std::chrono::steady_clock::now();

@@ -5,13 +5,13 @@
 #include <chrono>
 
 #include "fake_hal.hpp"
-#include "juggler/cfg/config.hpp"
+#include "shipped_model.hpp"  // tests/support
 #include "juggler/core/executive.hpp"
 
 namespace juggler::core {
 namespace {
 
-RobotModel iiwa7() { return cfg::load_robot_model(JUGGLER_SOURCE_DIR "/cfg/robots/iiwa7.yaml"); }
+RobotModel iiwa7() { return testing::shipped_model("iiwa7"); }
 
 // The executive in JUGGLING: a ball bouncing on a plane through the paddle's home height, the arm
 // following the commands exactly. Each benchmark iteration is one cycle; only `compute` is timed.

@@ -135,8 +135,9 @@ hal::ArmCommand Executive::compute(const hal::ArmState& state,
       break;
   }
 
-  LimitedCommand limited = limiter_.apply(q_cmd_, qd_cmd_, qd_des, dt);
-  if (mode == Mode::kConnecting) limited = {q_cmd_, Vec7::Zero(), kLimitNone};
+  LimitedCommand limited = mode == Mode::kConnecting
+                               ? LimitedCommand{q_cmd_, Vec7::Zero(), kLimitNone}
+                               : limiter_.apply(q_cmd_, qd_cmd_, qd_des, dt);
   // The last check before a command leaves: finite and inside every joint limit, always on.
   if (!limited.q_rad.allFinite() || !limited.qd_rad_s.allFinite()) {
     supervisor_.raise(Fault::kNonFiniteCommand);

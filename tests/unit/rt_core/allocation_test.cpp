@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "fake_hal.hpp"  // tests/support
-#include "juggler/cfg/config.hpp"
+#include "shipped_model.hpp"  // tests/support
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/core/executive.hpp"
 
@@ -30,7 +30,7 @@ TEST(AllocGuard, SeesAnAllocation) {
 }
 
 TEST(Executive, AllocatesNothingOverTenThousandCyclesIncludingFaultPaths) {
-  const RobotModel model = cfg::load_robot_model(JUGGLER_SOURCE_DIR "/cfg/robots/iiwa7.yaml");
+  const RobotModel model = testing::shipped_model("iiwa7");
   testing::FakeClock clock;
   testing::FakeArm arm(clock, 1'000'000, hal::Vec7::from(model.q_home_rad));
   testing::FakeBall ball(clock, 0.9, 0.02, 1.0, 0.25);

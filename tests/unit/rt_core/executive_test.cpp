@@ -5,7 +5,7 @@
 #include <functional>
 
 #include "fake_hal.hpp"  // tests/support
-#include "juggler/cfg/config.hpp"
+#include "shipped_model.hpp"  // tests/support
 #include "juggler/core/executive.hpp"
 
 namespace juggler::core {
@@ -14,7 +14,7 @@ namespace {
 constexpr hal::Nanos kPeriod = 1'000'000;
 constexpr double kDt = 1e-3;
 
-RobotModel iiwa7() { return cfg::load_robot_model(JUGGLER_SOURCE_DIR "/cfg/robots/iiwa7.yaml"); }
+RobotModel iiwa7() { return testing::shipped_model("iiwa7"); }
 
 struct Rig {
   explicit Rig(const Vec7& q0, double ball_x = 0.9)

@@ -4,13 +4,13 @@
 
 #include <random>
 
-#include "juggler/cfg/config.hpp"
+#include "shipped_model.hpp"  // tests/support
 #include "juggler/core/ik.hpp"
 
 namespace juggler::core {
 namespace {
 
-RobotModel iiwa7() { return cfg::load_robot_model(JUGGLER_SOURCE_DIR "/cfg/robots/iiwa7.yaml"); }
+RobotModel iiwa7() { return testing::shipped_model("iiwa7"); }
 
 Eigen::Matrix<double, 5, kJoints> rows5(const Jacobian& J) {
   Eigen::Matrix<double, 5, kJoints> J5;

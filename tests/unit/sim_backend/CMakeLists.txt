@@ -6,4 +6,4 @@ juggler_add_gtest(juggler_sim_backend_tests
     plant_test.cpp
     camera_test.cpp
     sim_arm_test.cpp
-  LIBS juggler_sim juggler_core yaml-cpp)
+  LIBS juggler_sim juggler_core juggler_cfg)

@@ -7,13 +7,13 @@
 
 #include "juggler/core/kinematics.hpp"
 #include "juggler/sim/plant.hpp"
-#include "test_model.hpp"
+#include "shipped_model.hpp"  // tests/support
 
 namespace juggler::sim {
 namespace {
 
 void expect_core_matches_simbody(const std::string& robot) {
-  const core::RobotModel model = test::load_model(robot);
+  const core::RobotModel model = testing::shipped_model(robot);
   const Plant plant(model, Scenario{}, 0.001, model.q_home_rad);
   const core::Kinematics kin(model);
   std::mt19937_64 rng(42);
@@ -45,7 +45,7 @@ TEST(SimKinematics, CoreMatchesSimbodyIiwa7) { expect_core_matches_simbody("iiwa
 TEST(SimKinematics, CoreMatchesSimbodyIiwa14) { expect_core_matches_simbody("iiwa14"); }
 
 TEST(SimKinematics, HomePosePutsIiwa7PaddleAtPaperStartFaceUp) {
-  const core::RobotModel model = test::load_model("iiwa7");
+  const core::RobotModel model = testing::shipped_model("iiwa7");
   const Plant plant(model, Scenario{}, 0.001, model.q_home_rad);
   const Eigen::Isometry3d& T = plant.truth().W_T_paddle;
   const Eigen::Vector3d p = T.translation();

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "juggler/core/kinematics.hpp"
-#include "test_model.hpp"
+#include "shipped_model.hpp"  // tests/support
 
 namespace juggler::sim {
 namespace {
@@ -20,7 +20,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kPeriod = 0.001;
 
 const core::RobotModel& iiwa7() {
-  static const core::RobotModel m = test::load_model("iiwa7");
+  static const core::RobotModel m = testing::shipped_model("iiwa7");
   return m;
 }
 

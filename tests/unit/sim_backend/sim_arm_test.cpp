@@ -6,13 +6,13 @@
 #include <array>
 #include <limits>
 
-#include "test_model.hpp"
+#include "shipped_model.hpp"  // tests/support
 
 namespace juggler::sim {
 namespace {
 
 const core::RobotModel& iiwa7() {
-  static const core::RobotModel m = test::load_model("iiwa7");
+  static const core::RobotModel m = testing::shipped_model("iiwa7");
   return m;
 }
 

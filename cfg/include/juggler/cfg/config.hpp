@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "juggler/core/executive.hpp"
 #include "juggler/core/params.hpp"
 #include "juggler/core/robot_model.hpp"
 #include "juggler/sim/scenario.hpp"
@@ -34,6 +35,11 @@ struct Config {
   core::SupervisorParams supervisor;
   sim::Scenario scenario;          ///< ball, camera, plant, seed
 };
+
+/// The control core's share of a config.
+[[nodiscard]] inline core::ExecutiveParams executive_params(const Config& c) {
+  return {c.control_period_s, c.law, c.ik, c.estimator, c.supervisor};
+}
 
 /// Loads `path`, applies each `key.path=value` override (value parsed as YAML), validates
 /// everything and resolves the robot model. Throws ConfigError.
