@@ -2,6 +2,7 @@
 // validates the config, wires the backend the config names, runs, reports.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -23,7 +24,16 @@ int main(int argc, char** argv) {
   auto* check_opt =
       cli.add_option("--check-config", check_file, "validate a config file and exit");
   cli.add_option("--duration", duration, "simulated seconds to run (default control.duration_s)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(
+          [](const std::string& text) -> std::string {
+            // CLI11's own range check prints the upper bound as 1.797...e308.
+            double v = 0.0;
+            if (!CLI::detail::lexical_cast(text, v) || !(v > 0.0) || !std::isfinite(v)) {
+              return "must be a finite number > 0, got " + text;
+            }
+            return {};
+          },
+          "> 0"));
   cli.add_option("--seed", seed, "random seed (overrides `seed`)");
   cli.add_option("--set", overrides, "override a config key: key.path=value (value is YAML)")
       ->allow_extra_args(false);

@@ -58,21 +58,12 @@ bool MetricsRecorder::add(const MetricSample& s) {
   }
 
   if (s.command_sent) {
-    bool violation = false;
+    // Limit violations are the command-stream monitor's count (run.cpp), not recomputed here.
     for (int i = 0; i < core::kJoints; ++i) {
       const core::Joint& j = model_.joints[static_cast<std::size_t>(i)];
-      const double ratio = std::abs(s.qd_cmd[i]) / j.qd_max_rad_s;
-      m.max_joint_velocity_ratio = std::max(m.max_joint_velocity_ratio, ratio);
-      violation |= s.q_cmd[i] < j.q_min_rad || s.q_cmd[i] > j.q_max_rad || ratio > 1.0 + 1e-9;
-      if (have_prev_) {
-        const double accel = std::abs(s.qd_cmd[i] - qd_prev_[i]) / period_s_;
-        violation |= accel > j.qdd_max_rad_s2 * (1.0 + 1e-6);
-      }
-      violation |= !std::isfinite(s.q_cmd[i]) || !std::isfinite(s.qd_cmd[i]);
+      m.max_joint_velocity_ratio =
+          std::max(m.max_joint_velocity_ratio, std::abs(s.qd_cmd[i]) / j.qd_max_rad_s);
     }
-    if (violation) ++m.limit_violations;
-    qd_prev_ = s.qd_cmd;
-    have_prev_ = true;
   }
   for (int i = 0; i < core::kJoints; ++i) {
     const double ratio =
@@ -137,6 +128,7 @@ std::string to_json(const Summary& s) {
   o << "  \"core_step_ns_p99\": " << number(s.core_step_ns_p99) << ",\n";
   o << "  \"core_step_ns_max\": " << number(s.core_step_ns_max) << ",\n";
   o << "  \"rt_heap_allocations\": " << s.rt_heap_allocations << ",\n";
+  o << "  \"plant_heap_allocations\": " << s.plant_heap_allocations << ",\n";
   o << "  \"faults\": {";
   bool first = true;
   for (const auto& [kind, n] : s.faults) {
@@ -184,9 +176,12 @@ std::string to_text(const Summary& s) {
                 static_cast<unsigned long long>(s.limit_violations));
   out += buf;
   std::snprintf(buf, sizeof buf,
-                "  core step %.2f us median, %.2f us p99, %.2f us max; %llu heap allocations in the loop; %llu faults\n",
+                "  core step %.2f us median, %.2f us p99, %.2f us max; %llu heap allocations in the loop "
+                "(%llu in the plant, apart); %llu faults\n",
                 s.core_step_ns_median * 1e-3, s.core_step_ns_p99 * 1e-3, s.core_step_ns_max * 1e-3,
-                static_cast<unsigned long long>(s.rt_heap_allocations), static_cast<unsigned long long>(faults));
+                static_cast<unsigned long long>(s.rt_heap_allocations),
+                static_cast<unsigned long long>(s.plant_heap_allocations),
+                static_cast<unsigned long long>(faults));
   out += buf;
   for (const auto& [kind, n] : s.faults) {
     if (n > 0) out += "  fault " + kind + ": " + std::to_string(n) + "\n";

@@ -36,11 +36,12 @@ struct Summary {
   std::size_t lateral_samples = 0;
   double max_joint_velocity_ratio = 0.0;
   double max_measured_joint_velocity_ratio = 0.0;
-  std::uint64_t limit_violations = 0;
+  std::uint64_t limit_violations = 0;  ///< the command-stream monitor's count (Executive)
   double core_step_ns_median = 0.0;
   double core_step_ns_p99 = 0.0;
   double core_step_ns_max = 0.0;
-  std::uint64_t rt_heap_allocations = 0;
+  std::uint64_t rt_heap_allocations = 0;     ///< whole cycles, core and drivers (must be 0)
+  std::uint64_t plant_heap_allocations = 0;  ///< the sim plant's own, counted apart
   std::map<std::string, std::uint64_t> faults;   ///< count by fault kind (all kinds listed)
   std::map<std::string, double> extra;           ///< further figures (estimator counters, ...)
   std::string final_mode;

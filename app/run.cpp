@@ -61,6 +61,7 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
   std::signal(SIGTERM, on_interrupt);
   executive.activate();
   const std::uint64_t allocations_before = core::alloc::count();
+  const std::uint64_t plant_allocations_before = core::alloc::exempt_count();
   const auto wall0 = std::chrono::steady_clock::now();
   auto next_draw = wall0;
   double next_line_s = kProgressSimNoTty_s;
@@ -113,7 +114,16 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
   RunResult result;
   result.summary = metrics.finish(wall_s);
   Summary& sum = result.summary;
+  // Executive::cycle counts the whole cycle (await_state to record); the plant exempts itself.
   sum.rt_heap_allocations = core::alloc::count() - allocations_before;
+  sum.plant_heap_allocations = core::alloc::exempt_count() - plant_allocations_before;
+  sum.limit_violations = executive.limit_violations();
+  const core::MonitorCounters& mc = executive.monitor().counters();
+  sum.extra["monitor_checked"] = static_cast<double>(mc.checked);
+  sum.extra["monitor_position"] = static_cast<double>(mc.position);
+  sum.extra["monitor_velocity"] = static_cast<double>(mc.velocity);
+  sum.extra["monitor_acceleration"] = static_cast<double>(mc.acceleration);
+  sum.extra["monitor_non_finite"] = static_cast<double>(mc.non_finite);
   for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
     sum.faults[core::to_string(static_cast<core::Fault>(k))] = executive.faults().count[k];
   }

@@ -31,11 +31,12 @@ void BM_CoreStep(benchmark::State& st) {
     (void)arm.await_state(state, 0);
     const int n = ball.poll(obs);
     const auto t0 = std::chrono::steady_clock::now();
-    const hal::ArmCommand cmd =
-        exec.compute(state, std::span<const hal::BallObservation>(obs.data(), static_cast<std::size_t>(n)));
+    hal::ArmCommand cmd{};
+    const bool have = exec.compute(
+        state, std::span<const hal::BallObservation>(obs.data(), static_cast<std::size_t>(n)), cmd);
     const auto t1 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(cmd);
-    (void)arm.send(cmd);
+    if (have) (void)arm.send(cmd);
     st.SetIterationTime(std::chrono::duration<double>(t1 - t0).count());
   }
   st.counters["juggling"] = exec.mode() == Mode::kJuggling ? 1.0 : 0.0;

@@ -6,6 +6,7 @@ add_library(juggler_core STATIC
   src/kinematics.cpp
   src/estimator.cpp
   src/law.cpp
+  src/monitor.cpp
   src/supervisor.cpp
 )
 target_include_directories(juggler_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -91,8 +91,9 @@ void read_law(Map& m, core::LawParams& p) {
 }
 
 void read_ik(Map& m, core::IkParams& p) {
-  m.optional("damping", p.damping, closed(0.0, 1.0));
-  m.optional("damping_max", p.damping_max, closed(0.0, 1.0));
+  // damping > 0 keeps J J^T + damping^2 I positive definite at every pose: no singular solve.
+  m.optional("damping", p.damping, kFraction);
+  m.optional("damping_max", p.damping_max, kFraction);
   m.optional("manipulability_min", p.manipulability_min, up_to(1.0));
   m.optional("K_null", p.K_null, kNonNegative);
   m.optional("position_margin_rad", p.position_margin_rad, closed(0.0, 0.5));

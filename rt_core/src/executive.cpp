@@ -22,10 +22,12 @@ std::int64_t steady_ns() noexcept {
 Executive::Executive(const RobotModel& model, const ExecutiveParams& params, hal::Arm& arm,
                      hal::BallSource& ball, const hal::Clock& clock, hal::TelemetrySink* sink) noexcept
     : params_(params),
+      period_s_(hal::to_seconds(arm.period())),
       model_(model),
       kinematics_(model_),
       ik_(model_, params.ik),
       limiter_(model_, params.ik),
+      monitor_(model_, params.ik, period_s_),
       estimator_(params.estimator),
       ball_model_{params.estimator.gravity_mps2, params.estimator.drag_per_m,
                   params.estimator.restitution, params.estimator.ball_radius_m},
@@ -39,6 +41,8 @@ Executive::Executive(const RobotModel& model, const ExecutiveParams& params, hal
 }
 
 void Executive::activate() noexcept {
+  period_s_ = hal::to_seconds(arm_.period());
+  monitor_ = CommandMonitor(model_, params_.ik, period_s_);
   estimator_.reset();
   supervisor_.reset();
   have_command_ = false;
@@ -64,27 +68,42 @@ Vec7 Executive::homing_velocity() const noexcept {
   return gain * e;
 }
 
-hal::ArmCommand Executive::compute(const hal::ArmState& state,
-                                   std::span<const hal::BallObservation> observations) noexcept {
-  const double dt = params_.period_s;
+LimitedCommand Executive::brake() const noexcept {
+  return limiter_.apply(q_cmd_, qd_cmd_, Vec7::Zero(), period_s_);
+}
+
+bool Executive::compute(const hal::ArmState& state,
+                        std::span<const hal::BallObservation> observations,
+                        hal::ArmCommand& command) noexcept {
+  const double dt = period_s_;
   const SupervisorParams& sp = params_.supervisor;
+  const bool commanding = state.session == hal::SessionState::kCommandingActive;
+  const Vec7 q_robot = state.q_commanded.map();  // the robot interpolator's own position
   Vec7 q = state.q.map();
-  if (!q.allFinite()) {
-    supervisor_.raise(Fault::kNonFiniteState);
-    q = have_command_ ? q_cmd_ : model_.q_home_rad;
-  }
-  if (!have_command_) {
-    q_cmd_ = q;
+  const bool q_finite = q.allFinite();
+  if (!q_finite) supervisor_.raise(Fault::kNonFiniteState);
+
+  // Until a command has been sent, the robot's own commanded position is the reference: every
+  // fallback brakes from there, so nothing is ever commanded far from where the robot is.
+  const Mode before = supervisor_.mode();
+  if (!have_command_ || before == Mode::kConnecting) {
+    const Vec7 reference = q_robot.allFinite() ? q_robot : q;
+    if (!reference.allFinite()) {
+      supervisor_.raise(Fault::kNonFiniteState);
+      return false;
+    }
+    q_cmd_ = reference;
     qd_cmd_.setZero();
     have_command_ = true;
+    monitor_.reset(q_cmd_);
   }
-  const Mode before = supervisor_.mode();
-  const bool commanding = state.session == hal::SessionState::kCommandingActive;
+  if (!q_finite) q = q_cmd_;  // kinematics from the last command; the supervisor is holding
+
   const bool engaged = before == Mode::kHoming || before == Mode::kWaitingForBall ||
                        before == Mode::kJuggling || before == Mode::kBallLost;
   if (state.safety != hal::SafetyState::kNormal) supervisor_.raise(Fault::kSafetyStop);
   if (engaged && !commanding) supervisor_.raise(Fault::kSessionLost);
-  if (engaged && (q - q_cmd_).cwiseAbs().maxCoeff() > sp.max_tracking_error_rad) {
+  if (engaged && q_finite && (q - q_cmd_).cwiseAbs().maxCoeff() > sp.max_tracking_error_rad) {
     supervisor_.raise(Fault::kTrackingError);
   }
 
@@ -96,15 +115,19 @@ hal::ArmCommand Executive::compute(const hal::ArmState& state,
   const PaddleState paddle{paddle_p, paddle_n, paddle_v, model_.paddle.radius_m,
                            0.5 * model_.paddle.thickness_m};
   estimator_.update(observations, paddle, state.stamp, estimate_);
+  const bool estimate_finite =
+      estimate_.position_m.allFinite() && estimate_.velocity_mps.allFinite();
+  if (!estimate_finite) supervisor_.raise(Fault::kNonFiniteEstimate);
 
   const Vec2 offset = estimate_.position_m.head<2>() - params_.law.center;
-  const bool seen = estimate_.health == EstimatorHealth::kTracking ||
-                    estimate_.health == EstimatorHealth::kCoasting;
+  const bool seen = estimate_finite && (estimate_.health == EstimatorHealth::kTracking ||
+                                        estimate_.health == EstimatorHealth::kCoasting);
   SupervisorInputs in;
   in.commanding_active = commanding;
   in.at_home = (model_.q_home_rad - q_cmd_).cwiseAbs().maxCoeff() < sp.homing_tolerance_rad;
-  in.ball_tracked = estimate_.health == EstimatorHealth::kTracking;
-  in.ball_in_play = estimate_.position_m.z() > paddle_p.z() && offset.norm() < sp.drop_radius_m;
+  in.ball_tracked = estimate_finite && estimate_.health == EstimatorHealth::kTracking;
+  in.ball_in_play = estimate_finite && estimate_.position_m.z() > paddle_p.z() &&
+                    offset.norm() < sp.drop_radius_m;
   in.ball_dropped = seen && (estimate_.position_m.z() < paddle_home_z_ - sp.drop_height_m ||
                              offset.norm() > sp.drop_radius_m);
   in.at_rest = qd_cmd_.cwiseAbs().maxCoeff() < 1e-9;
@@ -115,8 +138,6 @@ hal::ArmCommand Executive::compute(const hal::ArmState& state,
   PaddleTwist twist;
   switch (mode) {
     case Mode::kConnecting:
-      q_cmd_ = q;  // follow the robot until it takes commands
-      qd_cmd_.setZero();
       break;
     case Mode::kHoming:
     case Mode::kWaitingForBall:
@@ -127,34 +148,51 @@ hal::ArmCommand Executive::compute(const hal::ArmState& state,
       const LawInput law_in{estimate_.position_m, estimate_.velocity_mps, paddle_p, paddle_n,
                             paddle_v, paddle_home_z_};
       twist = paddle_twist(params_.law, law_in, ball_model_);
-      qd_des = ik_.solve(twist.task, pk.J, q);
+      if (twist.task.allFinite()) qd_des = ik_.solve(twist.task, pk.J, q);
+      if (!twist.task.allFinite() || !qd_des.allFinite()) {
+        supervisor_.raise(Fault::kNonFiniteCommand);  // brake this cycle; HOLD from the next
+        qd_des.setZero();
+      }
       break;
     }
     case Mode::kHold:
     case Mode::kStop:
-      break;
+      break;  // brake to rest within the limits, from the last command sent
   }
 
-  LimitedCommand limited = mode == Mode::kConnecting
-                               ? LimitedCommand{q_cmd_, Vec7::Zero(), kLimitNone}
-                               : limiter_.apply(q_cmd_, qd_cmd_, qd_des, dt);
-  // The last check before a command leaves: finite and inside every joint limit, always on.
-  if (!limited.q_rad.allFinite() || !limited.qd_rad_s.allFinite()) {
-    supervisor_.raise(Fault::kNonFiniteCommand);
-    limited = {q_cmd_, Vec7::Zero(), kLimitNonFinite};
+  LimitedCommand limited;
+  if (mode == Mode::kConnecting) {
+    limited = {q_cmd_, Vec7::Zero(), kLimitNone};  // answer with the robot's own position
+  } else {
+    limited = limiter_.apply(q_cmd_, qd_cmd_, qd_des, dt);
+    if (!limited.q_rad.allFinite() || !limited.qd_rad_s.allFinite() ||
+        (limited.flags & kLimitNonFinite) != 0) {
+      supervisor_.raise(Fault::kNonFiniteCommand);
+      limited = brake();
+      if (!limited.q_rad.allFinite()) limited = {q_cmd_, Vec7::Zero(), kLimitNonFinite};
+    }
+    if ((limited.flags & kLimitOverrun) != 0) supervisor_.raise(Fault::kLimitOverrun);
   }
   if (!limiter_.inside_position_limits(limited.q_rad)) {
-    supervisor_.raise(Fault::kCommandOutsideLimits);
-    limited.q_rad = q_cmd_;
-    limited.qd_rad_s.setZero();
+    supervisor_.raise(Fault::kCommandOutsideLimits);  // reported; never answered with a jump
   }
   if (limited.flags != kLimitNone) ++limited_cycles_;
-  q_cmd_ = limited.q_rad;
-  qd_cmd_ = limited.qd_rad_s;
 
-  hal::ArmCommand cmd;
-  cmd.reflected_seq = state.seq;
-  cmd.q.map() = q_cmd_;
+  // The last stage: the monitor re-checks the stream the arm receives (while the session takes
+  // commands) and replaces a bad command by its own braking step.
+  Vec7 sent = limited.q_rad;
+  if (commanding) {
+    if (monitor_.check(limited.q_rad, sent) != kMonitorOk) {
+      supervisor_.raise(Fault::kCommandStreamViolation);
+    }
+  } else {
+    monitor_.reset(sent);  // not in effect on the robot: the history restarts at rest here
+  }
+  qd_cmd_ = sent == limited.q_rad ? limited.qd_rad_s : Vec7((sent - q_cmd_) / dt);
+  q_cmd_ = sent;
+
+  command.reflected_seq = state.seq;
+  command.q.map() = q_cmd_;
 
   record_.stamp = state.stamp;
   record_.seq = state.seq;
@@ -162,7 +200,7 @@ hal::ArmCommand Executive::compute(const hal::ArmState& state,
   record_.health = static_cast<std::uint8_t>(estimate_.health);
   record_.limit_flags = limited.flags;
   record_.observations = static_cast<std::uint8_t>(std::min<std::size_t>(observations.size(), 255));
-  record_.q.map() = q;
+  record_.q.map() = state.q.map();
   record_.q_cmd.map() = q_cmd_;
   record_.qd_cmd.map() = qd_cmd_;
   record_.paddle_position.map() = paddle_p;
@@ -173,14 +211,14 @@ hal::ArmCommand Executive::compute(const hal::ArmState& state,
   record_.l_effective = twist.l_effective;
   record_.impacts = estimator_.counters().impacts;
   record_.faults = supervisor_.faults().latched;
-  return cmd;
+  return true;
 }
 
 CycleOutcome Executive::cycle() noexcept {
-  const hal::Nanos period_ns = hal::to_nanos(params_.period_s);
+  alloc::Scope no_heap_from_here;  // the whole cycle is counted; must stay zero after activation
+  const hal::Nanos period_ns = arm_.period();
   const hal::Status arrived = arm_.await_state(state_, clock_.now() + 2 * period_ns);
   if (arrived == hal::Status::kShutdown) return CycleOutcome::kEnded;
-  alloc::Scope no_heap_from_here;  // counted; must stay zero after activation
 
   if (arrived != hal::Status::kOk) {
     ++timeouts_;
@@ -198,12 +236,13 @@ CycleOutcome Executive::cycle() noexcept {
     n = 0;
   }
   const std::int64_t t0 = steady_ns();
-  const hal::ArmCommand cmd =
-      compute(state_, std::span<const hal::BallObservation>(observations_.data(),
-                                                            static_cast<std::size_t>(n)));
+  hal::ArmCommand cmd;
+  const bool have = compute(
+      state_, std::span<const hal::BallObservation>(observations_.data(), static_cast<std::size_t>(n)),
+      cmd);
   record_.compute_ns = steady_ns() - t0;
-  if (arm_.send(cmd) == hal::Status::kRejected) supervisor_.raise(Fault::kCommandRejected);
-  if (sink_ != nullptr) sink_->record(record_);
+  if (have && arm_.send(cmd) == hal::Status::kRejected) supervisor_.raise(Fault::kCommandRejected);
+  if (sink_ != nullptr && have) sink_->record(record_);
   return supervisor_.mode() == Mode::kStop ? CycleOutcome::kStopped : CycleOutcome::kRunning;
 }
 

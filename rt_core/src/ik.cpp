@@ -19,6 +19,9 @@ Jacobian5 task_jacobian(const Jacobian& J) noexcept {
   return J5;
 }
 
+// An empty intersection by less than this fraction of one step's velocity change is rounding.
+constexpr double kOverrunTolerance = 1e-9;
+
 }  // namespace
 
 DifferentialIk::DifferentialIk(const RobotModel& model, const IkParams& params) noexcept
@@ -62,6 +65,20 @@ bool JointLimiter::inside_position_limits(const Vec7& q_rad) const noexcept {
   return (q_rad.array() >= q_min_.array()).all() && (q_rad.array() <= q_max_.array()).all();
 }
 
+double JointLimiter::braking_speed(double room, double qdd_max, double dt_s) noexcept {
+  // Moving at v this step and then braking by d = qdd_max T per step covers
+  //   f(v) = T * sum_{j=0..n} (v - j d) = T ((n+1) v - d n (n+1) / 2),  n = floor(v / d),
+  // which is increasing in v; at v = n d it is T d n (n+1) / 2. Invert it piece by piece.
+  if (!(room > 0.0)) return 0.0;
+  const double d = qdd_max * dt_s;
+  const double unit = dt_s * d;  // f(n d) = unit * n (n+1) / 2
+  double n = std::floor((std::sqrt(1.0 + 8.0 * room / unit) - 1.0) / 2.0);
+  if (n > 0.0 && unit * n * (n + 1.0) / 2.0 > room) n -= 1.0;       // rounding, either way
+  if (unit * (n + 1.0) * (n + 2.0) / 2.0 <= room) n += 1.0;
+  const double v = room / (dt_s * (n + 1.0)) + d * n / 2.0;
+  return v * (1.0 - 1e-12);  // stay a hair inside: the monitor re-checks with its own arithmetic
+}
+
 LimitedCommand JointLimiter::apply(const Vec7& q_prev, const Vec7& qd_prev, const Vec7& qd_des_in,
                                    double dt_s) const noexcept {
   LimitedCommand out;
@@ -71,14 +88,16 @@ LimitedCommand JointLimiter::apply(const Vec7& q_prev, const Vec7& qd_prev, cons
     out.flags |= kLimitNonFinite;
   }
 
-  // Per-joint bounds from the position limits: never cross the margin within a step, and never
-  // move so fast toward it that the acceleration limit could not stop the joint in time.
-  Vec7 lo, hi;
+  // Per joint: the velocity box from the velocity limit and the discrete braking bound toward each
+  // side of the band (0 on a side the joint is already beyond: never further out), and the
+  // acceleration window around the last velocity.
+  Vec7 lo, hi, acc_lo, acc_hi;
   for (int i = 0; i < kJoints; ++i) {
-    const double room_hi = std::max(q_hi_[i] - q_prev[i], 0.0);
-    const double room_lo = std::max(q_prev[i] - q_lo_[i], 0.0);
-    hi[i] = std::min({qd_max_[i], room_hi / dt_s, std::sqrt(2.0 * qdd_max_[i] * room_hi)});
-    lo[i] = -std::min({qd_max_[i], room_lo / dt_s, std::sqrt(2.0 * qdd_max_[i] * room_lo)});
+    hi[i] = std::min(qd_max_[i], braking_speed(q_hi_[i] - q_prev[i], qdd_max_[i], dt_s));
+    lo[i] = -std::min(qd_max_[i], braking_speed(q_prev[i] - q_lo_[i], qdd_max_[i], dt_s));
+    const double dmax = qdd_max_[i] * dt_s;
+    acc_lo[i] = qd_prev[i] - dmax;
+    acc_hi[i] = qd_prev[i] + dmax;
   }
 
   // Velocity: scale the whole vector into the box [lo, hi] (the box always holds 0).
@@ -92,8 +111,7 @@ LimitedCommand JointLimiter::apply(const Vec7& q_prev, const Vec7& qd_prev, cons
     out.flags |= kLimitVelocity;
   }
 
-  // Acceleration: move from the last velocity toward the target along the straight line; the box
-  // is convex, so the result stays inside it when the last velocity was.
+  // Acceleration: move from the last velocity toward the target along the straight line.
   const Vec7 delta = qd_des - qd_prev;
   double step = 1.0;
   for (int i = 0; i < kJoints; ++i) {
@@ -103,20 +121,31 @@ LimitedCommand JointLimiter::apply(const Vec7& q_prev, const Vec7& qd_prev, cons
   if (step < 1.0) out.flags |= kLimitAcceleration;
   Vec7 qd = qd_prev + step * delta;
 
-  // The box moves with q; position safety wins over the acceleration limit.
+  // The box shrinks as a joint nears a bound, so the line may leave it: clamp that joint into the
+  // box and the acceleration window together. The invariant keeps their intersection non-empty;
+  // where it is empty, the acceleration limit wins and the margin gives.
   for (int i = 0; i < kJoints; ++i) {
-    if (qd[i] > hi[i] || qd[i] < lo[i]) {
-      qd[i] = std::clamp(qd[i], lo[i], hi[i]);
-      out.flags |= kLimitPosition;
+    const double a = std::max(lo[i], acc_lo[i]);
+    const double b = std::min(hi[i], acc_hi[i]);
+    if (a <= b + kOverrunTolerance * qdd_max_[i] * dt_s) {  // rounding is not an overrun
+      if (a > b) {
+        qd[i] = acc_lo[i] > hi[i] ? acc_lo[i] : acc_hi[i];
+        out.flags |= kLimitPosition;
+      } else if (qd[i] > b || qd[i] < a) {
+        qd[i] = std::clamp(qd[i], a, b);
+        out.flags |= kLimitPosition;
+      }
+    } else {
+      qd[i] = acc_lo[i] > hi[i] ? acc_lo[i] : acc_hi[i];  // brake as hard as allowed
+      out.flags |= kLimitOverrun;
     }
   }
-  if (!qd.allFinite()) {
+  if (!qd.allFinite()) {  // only from a non-finite q_prev or qd_prev: nothing safe to derive
     qd.setZero();
     out.flags |= kLimitNonFinite;
   }
   out.qd_rad_s = qd;
-  out.q_rad = (q_prev + qd * dt_s).cwiseMax(q_lo_.cwiseMin(q_prev)).cwiseMin(q_hi_.cwiseMax(q_prev));
-  out.q_rad = out.q_rad.cwiseMax(q_min_).cwiseMin(q_max_);
+  out.q_rad = q_prev + qd * dt_s;
   return out;
 }
 

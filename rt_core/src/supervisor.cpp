@@ -27,6 +27,9 @@ const char* to_string(Fault f) noexcept {
     case Fault::kCommandOutsideLimits: return "command_outside_limits";
     case Fault::kTrackingError: return "tracking_error";
     case Fault::kBallSourceError: return "ball_source_error";
+    case Fault::kNonFiniteEstimate: return "non_finite_estimate";
+    case Fault::kLimitOverrun: return "limit_overrun";
+    case Fault::kCommandStreamViolation: return "command_stream_violation";
     case Fault::kCount: break;
   }
   return "?";

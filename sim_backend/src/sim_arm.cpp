@@ -2,6 +2,8 @@
 
 #include <exception>
 
+#include "juggler/core/alloc_guard.hpp"
+
 namespace juggler::sim {
 
 SimArm::SimArm(Plant& plant, SimClock& clock, SimCamera* camera, hal::Nanos end_ns) noexcept
@@ -17,6 +19,9 @@ hal::Status SimArm::await_state(hal::ArmState& out, hal::Nanos /*deadline*/) noe
     if (!command_fresh_) ++stats_.held;
     command_fresh_ = false;
     plant_.set_command(q_cmd_);
+    // Simbody allocates inside a step: counted apart (`plant_heap_allocations`), so the loop's
+    // count means exactly the core and the drivers.
+    core::alloc::Exempt plant_allocates;
     try {
       plant_.step();
     } catch (const std::exception&) {

@@ -71,6 +71,7 @@ const Malformed kCases[] = {
     {"inherited_defect.yaml", "parts/negative_radius.yaml", 5, "scenario.ball.radius_m",
      "expected a number in [0.005, 0.2], got -0.02"},
     {"damping_order.yaml", "", 4, "ik.damping", "expected at most ik.damping_max (0.2), got 0.5"},
+    {"zero_damping.yaml", "", 4, "ik.damping", "expected a number in (0, 1], got 0"},
 };
 
 void PrintTo(const Malformed& c, std::ostream* out) { *out << c.fixture; }

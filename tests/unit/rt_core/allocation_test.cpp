@@ -2,6 +2,9 @@
 // ball lost, and the fault path (HOLD, STOP), under a malloc-counting guard.
 #include <gtest/gtest.h>
 
+#include <cerrno>
+#include <cstdint>
+#include <cstdlib>
 #include <vector>
 
 #include "fake_hal.hpp"  // tests/support
@@ -11,6 +14,48 @@
 
 namespace juggler::core {
 namespace {
+
+TEST(AllocGuard, SeesEveryInterposedAllocator) {
+  // One probe per entry point: removing any single interposer (or the sanitizer hook) fails here.
+  ASSERT_TRUE(alloc::hooked());
+  for (std::size_t i = 0; i < alloc::kAllocators; ++i) {
+    const auto a = static_cast<alloc::Allocator>(i);
+    EXPECT_TRUE(alloc::self_test(a)) << alloc::to_string(a) << " was not counted";
+  }
+  EXPECT_TRUE(alloc::self_test());
+}
+
+TEST(AllocGuard, ExemptScopeCountsApart) {
+  const std::uint64_t before = alloc::count();
+  const std::uint64_t exempt_before = alloc::exempt_count();
+  {
+    alloc::Scope scope;
+    {
+      alloc::Exempt plant;
+      std::vector<int> v(100);
+      v[1] = 1;
+    }
+    std::vector<int> w(10);
+    w[1] = 1;
+  }
+  EXPECT_EQ(alloc::count(), before + 1);
+  EXPECT_EQ(alloc::exempt_count(), exempt_before + 1);
+}
+
+TEST(AllocGuard, AlignedAllocatorsFollowPosixOnABadAlignment) {
+  void* p = reinterpret_cast<void*>(0x1);
+  void* (*volatile aligned)(std::size_t, std::size_t) = ::aligned_alloc;
+  int (*volatile posix)(void**, std::size_t, std::size_t) = ::posix_memalign;
+  EXPECT_EQ(posix(&p, 3, 64), EINVAL);          // not a power of two
+  EXPECT_EQ(posix(&p, sizeof(void*) / 2, 64), EINVAL);  // not a multiple of sizeof(void*)
+  EXPECT_EQ(p, reinterpret_cast<void*>(0x1));   // left alone on failure
+  ASSERT_EQ(posix(&p, 64, 64), 0);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % 64, 0u);
+  std::free(p);
+  errno = 0;
+  EXPECT_EQ(aligned(3, 64), nullptr);
+  EXPECT_EQ(errno, EINVAL);
+}
 
 TEST(AllocGuard, SeesAnAllocation) {
   ASSERT_TRUE(alloc::hooked());

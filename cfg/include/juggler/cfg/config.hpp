@@ -38,7 +38,7 @@ struct Config {
 
 /// The control core's share of a config.
 [[nodiscard]] inline core::ExecutiveParams executive_params(const Config& c) {
-  return {c.control_period_s, c.law, c.ik, c.estimator, c.supervisor};
+  return {c.law, c.ik, c.estimator, c.supervisor};
 }
 
 /// Loads `path`, applies each `key.path=value` override (value parsed as YAML), validates

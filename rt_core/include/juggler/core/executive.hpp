@@ -1,7 +1,10 @@
 #pragma once
 // The fixed-rate executive: one control cycle, paced by the arm.
 //
-//   await_state -> poll ball -> estimate -> law -> IK -> limits -> supervisor -> send -> record
+//   await_state -> poll ball -> estimate -> law -> IK -> limits -> supervisor -> monitor -> send
+//   -> record
+//
+// The period is the arm's (`Arm::period()`); nothing else holds a copy.
 #include <array>
 #include <span>
 
@@ -9,6 +12,7 @@
 #include "juggler/core/ik.hpp"
 #include "juggler/core/kinematics.hpp"
 #include "juggler/core/law.hpp"
+#include "juggler/core/monitor.hpp"
 #include "juggler/core/params.hpp"
 #include "juggler/core/supervisor.hpp"
 #include "juggler/hal/telemetry.hpp"
@@ -17,7 +21,6 @@
 namespace juggler::core {
 
 struct ExecutiveParams {
-  double period_s = 0.001;
   LawParams law;
   IkParams ik;
   EstimatorParams estimator;
@@ -36,16 +39,23 @@ class Executive {
   Executive(const RobotModel& model, const ExecutiveParams& params, hal::Arm& arm,
             hal::BallSource& ball, const hal::Clock& clock, hal::TelemetrySink* sink) noexcept;
 
-  /// Resets estimator, supervisor and command history; the next cycle starts in CONNECTING.
+  /// Resets estimator, supervisor and command history and reads the arm's period; the next
+  /// cycle starts in CONNECTING.
   void activate() noexcept;
 
   /// Runs one cycle. Loop thread only; allocation-free; blocks only inside `Arm::await_state`.
+  /// The whole cycle (await_state, poll, compute, send, record) runs inside an allocation-count
+  /// scope (see alloc_guard.hpp); backends that allocate by design (the Simbody plant) exempt
+  /// themselves and are counted apart.
   [[nodiscard]] CycleOutcome cycle() noexcept;
 
-  /// The core step alone (estimator, law, IK, limits, supervisor) for one state and the
-  /// observations that came with it. Also fills `last_record()`. Allocation-free.
-  [[nodiscard]] hal::ArmCommand compute(const hal::ArmState& state,
-                                        std::span<const hal::BallObservation> observations) noexcept;
+  /// The core step alone (estimator, law, IK, limits, supervisor, monitor) for one state and the
+  /// observations that came with it. Also fills `last_record()`. Allocation-free. Returns false
+  /// (and no command) only when no finite reference position exists at all: neither a command
+  /// sent before nor the robot's commanded or measured position (the robot then holds by itself).
+  [[nodiscard]] bool compute(const hal::ArmState& state,
+                             std::span<const hal::BallObservation> observations,
+                             hal::ArmCommand& command) noexcept;
 
   [[nodiscard]] Mode mode() const noexcept { return supervisor_.mode(); }
   [[nodiscard]] const FaultSet& faults() const noexcept { return supervisor_.faults(); }
@@ -54,6 +64,15 @@ class Executive {
   [[nodiscard]] const BallEstimate& estimate() const noexcept { return estimate_; }
   [[nodiscard]] const hal::CycleRecord& last_record() const noexcept { return record_; }
   [[nodiscard]] const JointLimiter& limiter() const noexcept { return limiter_; }
+  [[nodiscard]] const CommandMonitor& monitor() const noexcept { return monitor_; }
+  /// Commands the monitor caught outside a limit (and replaced by its braking step).
+  [[nodiscard]] std::uint64_t limit_violations() const noexcept {
+    return monitor_.counters().violations;
+  }
+  [[nodiscard]] double period_s() const noexcept { return period_s_; }
+  /// Tests only: swaps in another limiter (e.g. a deliberately broken one) while the monitor keeps
+  /// the configured limits.
+  void replace_limiter_for_test(const JointLimiter& limiter) noexcept { limiter_ = limiter; }
   /// The paddle centre's height at the home pose (m).
   [[nodiscard]] double paddle_home_z() const noexcept { return paddle_home_z_; }
   /// Cycles whose command left a limit flag set (velocity, acceleration or position scaling).
@@ -62,12 +81,15 @@ class Executive {
 
  private:
   Vec7 homing_velocity() const noexcept;
+  LimitedCommand brake() const noexcept;
 
   ExecutiveParams params_;
+  double period_s_;
   RobotModel model_;
   Kinematics kinematics_;
   DifferentialIk ik_;
   JointLimiter limiter_;
+  CommandMonitor monitor_;
   BallEstimator estimator_;
   Supervisor supervisor_;
   BallModel ball_model_;
@@ -78,9 +100,9 @@ class Executive {
 
   std::array<hal::BallObservation, 64> observations_{};
   hal::ArmState state_{};
-  Vec7 q_cmd_ = Vec7::Zero();
-  Vec7 qd_cmd_ = Vec7::Zero();
-  bool have_command_ = false;
+  Vec7 q_cmd_ = Vec7::Zero();   // the last command sent
+  Vec7 qd_cmd_ = Vec7::Zero();  // its velocity, (q[k] - q[k-1]) / T
+  bool have_command_ = false;   // q_cmd_ holds a command (or the robot's position at rest)
   hal::Nanos last_state_stamp_ = 0;
   BallEstimate estimate_{};
   hal::CycleRecord record_{};

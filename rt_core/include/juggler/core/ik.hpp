@@ -32,30 +32,49 @@ enum LimitFlags : std::uint8_t {
   kLimitAcceleration = 1 << 1,
   kLimitPosition = 1 << 2,
   kLimitNonFinite = 1 << 3,
+  /// No velocity satisfied the acceleration limit and the braking bound together (the state was
+  /// already beyond its braking box): the joint brakes at the acceleration limit and the position
+  /// margin gives. The executive raises `Fault::kLimitOverrun`.
+  kLimitOverrun = 1 << 4,
 };
 
 struct LimitedCommand {
-  Vec7 q_rad;      ///< next joint position command
-  Vec7 qd_rad_s;   ///< the joint velocity it implies
+  Vec7 q_rad;      ///< next joint position command q[k]
+  Vec7 qd_rad_s;   ///< (q[k] - q[k-1]) / T
   std::uint8_t flags = kLimitNone;
 };
 
-/// Joint position, velocity and acceleration limits. Velocity and acceleration scale the whole
-/// joint vector (the paddle keeps its direction of motion); position limits, with a margin and a
-/// braking distance, bound each joint. The result is always finite and inside every limit.
+/// Joint limits for a sequence of position commands sent every T seconds.
+///
+/// With q[k-1] = `q_prev` and v[k-1] = (q[k-1] - q[k-2]) / T = `qd_prev`, the command it returns
+/// satisfies, for every joint, whenever the previous command did (the invariant):
+///   |v[k]| <= qd_max,   |v[k] - v[k-1]| / T <= qdd_max,
+///   q[k] inside [q_min + margin, q_max - margin], and from q[k] the discrete braking sequence
+///   (velocity reduced by qdd_max T each step) stops inside that band too.
+/// Velocity and acceleration scale the whole vector (the paddle keeps its direction of motion);
+/// the position bounds act per joint. A state outside the invariant (moving toward a bound it can
+/// no longer brake for) keeps the acceleration limit and sets `kLimitOverrun`; a command outside
+/// the band never moves further out.
 class JointLimiter {
  public:
   JointLimiter(const RobotModel& model, const IkParams& params) noexcept;
 
   /// From the last command (`q_prev`, `qd_prev`) toward joint velocity `qd_des` over `dt_s`.
+  /// A non-finite `qd_des` is treated as a request to brake (and flagged `kLimitNonFinite`).
   [[nodiscard]] LimitedCommand apply(const Vec7& q_prev, const Vec7& qd_prev, const Vec7& qd_des,
                                      double dt_s) const noexcept;
+
+  /// Largest speed toward a bound `room` away (>= 0) from which the discrete braking sequence at
+  /// deceleration `qdd_max` and period `dt_s`, this step included, travels at most `room`.
+  [[nodiscard]] static double braking_speed(double room, double qdd_max, double dt_s) noexcept;
 
   /// True if `q_rad` lies inside the hard position limits (no margin).
   [[nodiscard]] bool inside_position_limits(const Vec7& q_rad) const noexcept;
 
   [[nodiscard]] const Vec7& velocity_limits() const noexcept { return qd_max_; }
   [[nodiscard]] const Vec7& acceleration_limits() const noexcept { return qdd_max_; }
+  [[nodiscard]] const Vec7& lower_band() const noexcept { return q_lo_; }
+  [[nodiscard]] const Vec7& upper_band() const noexcept { return q_hi_; }
 
  private:
   Vec7 q_min_, q_max_;        // hard limits

@@ -26,10 +26,13 @@ enum class Fault : std::uint8_t {
   kSafetyStop,        ///< the robot reported a safety or emergency stop
   kCommandRejected,   ///< the arm refused a command (e.g. a sequence mismatch)
   kNonFiniteState,    ///< the arm's state held a NaN or infinity
-  kNonFiniteCommand,  ///< the core computed a non-finite command (replaced by a hold)
+  kNonFiniteCommand,  ///< the law, IK or limiter produced a NaN or infinity (the arm brakes)
   kCommandOutsideLimits,  ///< a command outside a joint limit reached the last check
   kTrackingError,     ///< measured joints too far from the commanded ones
   kBallSourceError,   ///< the ball tracker reported a transport error
+  kNonFiniteEstimate, ///< the ball estimator produced a NaN or infinity
+  kLimitOverrun,      ///< a joint could not brake for its position band in time (the margin gave)
+  kCommandStreamViolation,  ///< the monitor caught a command outside a limit (and replaced it)
   kCount,
 };
 inline constexpr std::size_t kFaultKinds = static_cast<std::size_t>(Fault::kCount);
