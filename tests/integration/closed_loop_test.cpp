@@ -37,8 +37,11 @@ TEST_P(ClosedLoop, JugglesSixtySecondsInsideTheLimits) {
   RecordProperty("lateral_rms_mm", static_cast<int>(s.lateral_rms_m * 1000.0));
   EXPECT_FALSE(s.dropped) << "dropped at " << s.time_to_drop_s << " s";
   EXPECT_NEAR(s.sim_time_s, 60.0, 0.01);
-  EXPECT_EQ(s.limit_violations, 0u);
+  EXPECT_EQ(s.limit_violations, 0u);  // the command-stream monitor's count
+  EXPECT_GE(s.extra.at("monitor_checked"), 59'000.0);  // ... over every command sent
+  // Counted over whole cycles (await_state to record); the plant's own are apart and many.
   EXPECT_EQ(s.rt_heap_allocations, 0u);
+  EXPECT_GT(s.plant_heap_allocations, 1000u);
   EXPECT_TRUE(core::alloc::hooked() && core::alloc::self_test());  // the 0 above is not vacuous
   EXPECT_LE(s.lateral_rms_m, 0.05);
   EXPECT_GT(s.lateral_samples, 50u);  // it really juggled after the first 10 s
