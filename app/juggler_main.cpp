@@ -1,82 +1,8 @@
-// juggler: the paddle-juggling controller. Composition root: parses the command line, loads and
-// validates the config, wires the backend the config names, runs, reports.
-#include <CLI/CLI.hpp>
-
-#include <cstdio>
-#include <fstream>
-#include <iostream>
-#include <string>
-#include <vector>
-
-#include "juggler/cfg/config.hpp"
-#include "run.hpp"
+// juggler: the paddle-juggling controller. Composition root: the command line (cli.cpp) over the
+// deployments this program can run (deployments.cpp).
+#include "cli.hpp"
+#include "deployments.hpp"
 
 int main(int argc, char** argv) {
-  using namespace juggler;
-  CLI::App cli{"juggler: KUKA LBR iiwa paddle-juggling controller (see README.md)"};
-  std::string config_file, check_file, summary_file, log_dir;
-  std::optional<double> duration;
-  std::optional<std::uint64_t> seed;
-  std::vector<std::string> overrides;
-  bool quiet = false;
-  auto* config_opt = cli.add_option("--config", config_file, "config file (YAML)");
-  auto* check_opt =
-      cli.add_option("--check-config", check_file, "validate a config file and exit");
-  cli.add_option("--duration", duration, "simulated seconds to run (default control.duration_s)")
-      ->check(CLI::PositiveNumber);
-  cli.add_option("--seed", seed, "random seed (overrides `seed`)");
-  cli.add_option("--set", overrides, "override a config key: key.path=value (value is YAML)")
-      ->allow_extra_args(false);
-  cli.add_option("--summary", summary_file, "write the run summary as JSON to this file");
-  cli.add_option("--log", log_dir, "write CSV telemetry and a PNG plot into this directory");
-  cli.add_flag("--quiet", quiet, "no progress display");
-  config_opt->excludes(check_opt);
-  try {
-    cli.parse(argc, argv);
-    if (config_file.empty() && check_file.empty()) {
-      throw CLI::RequiredError("--config or --check-config");
-    }
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return cli.exit(e);  // --help
-    std::fprintf(stderr, "juggler: %s (try --help)\n", e.what());
-    return cfg::kExitUsage;
-  }
-
-  cfg::Config config;
-  try {
-    std::vector<std::string> all = overrides;
-    if (seed) all.push_back("seed=" + std::to_string(*seed));
-    config = cfg::load_config(check_file.empty() ? config_file : check_file, all);
-  } catch (const cfg::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return cfg::kExitUsage;
-  }
-  if (!check_file.empty()) {
-    std::printf("%s: ok (robot %s from %s, deployment %s)\n", check_file.c_str(),
-                config.robot.name.c_str(), config.robot_model_file.c_str(),
-                config.deployment.c_str());
-    return 0;
-  }
-
-  app::RunOptions options;
-  options.duration_s = duration.value_or(config.duration_s);
-  options.log_dir = log_dir;
-  options.summary_json = summary_file;
-  options.progress = !quiet;
-  try {
-    const app::RunResult result = app::run_simulation(config, options);
-    std::cout << app::to_text(result.summary);
-    if (!summary_file.empty()) {
-      std::ofstream out(summary_file);
-      out << app::to_json(result.summary);
-      if (!out) {
-        std::fprintf(stderr, "juggler: cannot write %s\n", summary_file.c_str());
-        return app::kExitFault;
-      }
-    }
-    return result.exit_status;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "juggler: %s\n", e.what());
-    return app::kExitFault;
-  }
+  return juggler::app::juggler_main(argc, argv, juggler::app::standard_deployments());
 }

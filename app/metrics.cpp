@@ -121,6 +121,8 @@ Summary MetricsRecorder::finish(double wall_time_s) const {
 std::string to_json(const Summary& s) {
   std::ostringstream o;
   o << "{\n";
+  o << "  \"deployment\": \"" << s.deployment << "\",\n";
+  o << "  \"scored_from\": \"" << (s.scored_from_truth ? "ground_truth" : "estimate") << "\",\n";
   o << "  \"sim_time_s\": " << number(s.sim_time_s) << ",\n";
   o << "  \"wall_time_s\": " << number(s.wall_time_s) << ",\n";
   o << "  \"real_time_factor\": " << number(s.real_time_factor) << ",\n";
@@ -159,10 +161,15 @@ std::string to_text(const Summary& s) {
   for (const auto& [kind, n] : s.faults) faults += n;
   char buf[512];
   std::string out;
-  std::snprintf(buf, sizeof buf, "%s after %.1f s simulated (%.1f s wall, %.1fx real time), final mode %s\n",
+  std::snprintf(buf, sizeof buf, "%s after %.1f s %s (%.1f s wall, %.1fx real time), final mode %s\n",
                 s.dropped ? "DROPPED" : (s.interrupted ? "Interrupted; juggling held" : "Juggling held"), s.dropped ? s.time_to_drop_s : s.sim_time_s,
+                s.simulated_time ? "simulated" : "on the arm's clock",
                 s.wall_time_s, s.real_time_factor, s.final_mode.c_str());
   out += buf;
+  if (!s.scored_from_truth) {
+    out += "  scored from the estimate: deployment " + s.deployment +
+           " has no ground truth (ball, hits and measured speed are the estimator's)\n";
+  }
   std::snprintf(buf, sizeof buf, "  hits %llu", static_cast<unsigned long long>(s.hits));
   out += buf;
   if (s.apex_samples > 0) {

@@ -9,11 +9,12 @@
 
 namespace juggler::app {
 
-/// One cycle as the metrics see it (simulation truth plus the command that left the core).
+/// One cycle as the metrics see it: the ball, hits and measured joint speed (the world's truth in
+/// simulation, else the estimate and the measured joints), and the command that left the core.
 struct MetricSample {
   double t_s = 0.0;
-  core::Vec3 ball_m = core::Vec3::Zero();  ///< true ball centre
-  std::uint64_t hits = 0;                  ///< ball-paddle impacts so far
+  core::Vec3 ball_m = core::Vec3::Zero();  ///< ball centre (true, or the estimate)
+  std::uint64_t hits = 0;                  ///< ball-paddle impacts so far (true, or estimated)
   core::Vec7 q_cmd = core::Vec7::Zero();
   core::Vec7 qd_cmd = core::Vec7::Zero();
   core::Vec7 qd_measured = core::Vec7::Zero();
@@ -22,6 +23,11 @@ struct MetricSample {
 };
 
 struct Summary {
+  std::string deployment = "sim";
+  /// True: the ball and hit figures come from the world's ground truth (simulation). False: from
+  /// the ball estimator (no ground truth in `hil` / `lab`), labelled so in the summary.
+  bool scored_from_truth = true;
+  bool simulated_time = true;  ///< `sim_time_s` is simulated time (else the HAL clock's)
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   double real_time_factor = 0.0;

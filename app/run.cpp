@@ -3,16 +3,17 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <csignal>
-
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <exception>
 #include <memory>
+#include <optional>
 
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/core/executive.hpp"
-#include "juggler/sim/backend.hpp"
+#include "telemetry.hpp"
 #include "telemetry_log.hpp"
 
 namespace juggler::app {
@@ -26,66 +27,153 @@ constexpr double kProgressSimNoTty_s = 10.0;
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_interrupt(int) { g_interrupted.store(true); }
 
-double max_ratio(const core::Vec7& qd, const core::RobotModel& m) {
-  double r = 0.0;
-  for (int i = 0; i < core::kJoints; ++i) {
-    r = std::max(r, std::abs(qd[i]) / m.joints[static_cast<std::size_t>(i)].qd_max_rad_s);
+// One line: a backend's message may hold newlines.
+std::string one_line(std::string text) {
+  for (char& c : text) {
+    if (c == '\n' || c == '\r') c = ' ';
   }
-  return r;
+  return text;
+}
+
+// Runs one lifecycle step of the deployment, turning its exception into a LifecycleError that
+// names the backend and the step.
+template <class Step>
+void lifecycle(const hal::Deployment& d, const char* step, Step&& run_step) {
+  try {
+    run_step();
+  } catch (const std::exception& e) {
+    throw LifecycleError(std::string(d.backend()) + ": " + step + " failed: " + one_line(e.what()));
+  }
+}
+
+// Deactivates what was activated, best effort; returns the first failure ("" if none).
+std::string deactivate_all(hal::Deployment& d) {
+  std::string first;
+  for (hal::Lifecycle* part : {static_cast<hal::Lifecycle*>(&d.ball()),
+                               static_cast<hal::Lifecycle*>(&d.arm())}) {
+    try {
+      part->deactivate();
+    } catch (const std::exception& e) {
+      if (first.empty()) {
+        first = std::string(d.backend()) + ": deactivate failed: " + one_line(e.what());
+      }
+    }
+  }
+  return first;
 }
 
 }  // namespace
 
-RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
-  if (config.deployment != "sim") {
-    throw std::runtime_error("deployment '" + config.deployment + "' is not available yet");
+RunResult run(const cfg::Config& config, const cfg::DeploymentRegistry& deployments,
+              const RunOptions& options) {
+  const cfg::DeploymentEntry* entry = deployments.find(config.deployment);
+  if (entry == nullptr || !entry->make) {
+    throw LifecycleError(config.deployment + ": build failed: this program cannot run deployment " +
+                         config.deployment);
   }
+  std::unique_ptr<hal::Deployment> deployment;
+  try {
+    deployment = entry->make(config);
+  } catch (const std::exception& e) {
+    throw LifecycleError(config.deployment + ": build failed: " + one_line(e.what()));
+  }
+  return run_deployment(config, *deployment, options);
+}
+
+RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
+                         const RunOptions& options) {
   const core::RobotModel& robot = config.robot;
-  const std::unique_ptr<sim::SimBackend> world =
-      sim::make_backend(robot, config.scenario, config.control_period_s);
-  sim::SimBackend& backend = *world;
-  core::Executive executive(robot, cfg::executive_params(config), backend.arm, backend.camera,
-                            backend.clock, nullptr);
+  hal::Arm& arm = deployment.arm();
+  hal::BallSource& ball = deployment.ball();
+  const hal::Clock& clock = deployment.clock();
+  const hal::GroundTruthView* truth = deployment.ground_truth();
 
-  std::unique_ptr<TelemetryLog> log;
-  if (!options.log_dir.empty()) log = std::make_unique<TelemetryLog>(options.log_dir);
+  lifecycle(deployment, "configure", [&] {
+    try {
+      arm.configure();
+      ball.configure();
+    } catch (...) {
+      (void)deactivate_all(deployment);
+      throw;
+    }
+  });
+  // The period is the arm's, fixed once it is configured; nothing else keeps a copy.
+  const hal::Nanos period_ns = arm.period();
+  if (period_ns <= 0) {
+    throw LifecycleError(std::string(deployment.backend()) +
+                         ": configure failed: the arm reports no send period");
+  }
+  const double period_s = hal::to_seconds(period_ns);
 
-  const auto cycles = static_cast<std::size_t>(options.duration_s / config.control_period_s) + 2;
-  MetricsRecorder metrics(robot, config.control_period_s, config.law.center.x(),
-                          config.law.center.y(), executive.paddle_home_z(), kSettle_s, cycles);
+  core::ExecutiveParams params = cfg::executive_params(config);
+  params.period_s = period_s;  // until the executive reads Arm::period() itself (issue 5)
+
+  // Telemetry leaves the loop through the sink into a ring, drained by an ordinary thread.
+  TelemetryPipeline telemetry(truth, deployment.simulated_time() ? TelemetryMode::kLossless
+                                                                 : TelemetryMode::kDropWhenFull);
+  std::optional<TelemetryLog> log;
+  if (!options.log_dir.empty()) {
+    log.emplace(options.log_dir, robot, config.law.center.x(), config.law.center.y(), period_s);
+    telemetry.add(*log);
+  }
+  for (hal::TelemetryConsumer* c : deployment.telemetry_consumers()) telemetry.add(*c);
+  for (hal::TelemetryConsumer* c : options.telemetry) telemetry.add(*c);
+
+  core::Executive executive(robot, params, arm, ball, clock, &telemetry);
+
+  const auto cycles = static_cast<std::size_t>(options.duration_s / period_s) + 2;
+  MetricsRecorder metrics(robot, period_s, config.law.center.x(), config.law.center.y(),
+                          executive.paddle_home_z(), kSettle_s, cycles);
   const bool tty = options.progress && isatty(STDERR_FILENO) != 0;
-  const hal::Nanos end_ns = hal::to_nanos(options.duration_s);
+  const hal::Nanos duration_ns = hal::to_nanos(options.duration_s);
+
+  lifecycle(deployment, "activate", [&] {
+    try {
+      arm.activate();
+      ball.activate();
+    } catch (...) {
+      (void)deactivate_all(deployment);
+      throw;
+    }
+  });
+  telemetry.start();
 
   g_interrupted.store(false);
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
   executive.activate();
+  const hal::Nanos t_start = clock.now();
   const std::uint64_t allocations_before = core::alloc::count();
   const auto wall0 = std::chrono::steady_clock::now();
   auto next_draw = wall0;
   double next_line_s = kProgressSimNoTty_s;
   core::CycleOutcome outcome = core::CycleOutcome::kRunning;
-  while (backend.plant.time_ns() < end_ns && !g_interrupted.load(std::memory_order_relaxed)) {
+  hal::GroundTruth world{};
+  hal::Vec7 q_prev{};
+  bool have_q_prev = false;
+  while (clock.now() - t_start < duration_ns && !g_interrupted.load(std::memory_order_relaxed)) {
     outcome = executive.cycle();
     if (outcome != core::CycleOutcome::kRunning) break;
     const hal::CycleRecord& rec = executive.last_record();
-    const sim::Truth& truth = backend.plant.truth();
     MetricSample s;
-    s.t_s = hal::to_seconds(backend.plant.time_ns());
-    s.ball_m = truth.ball_position_m;
-    s.hits = truth.hits;
+    s.t_s = hal::to_seconds(clock.now() - t_start);
+    if (truth != nullptr) {
+      truth->read(world);
+      s.ball_m = world.ball_position_m.map();
+      s.hits = world.hits;
+      s.qd_measured = world.qd_measured_rad_s.map();
+    } else {
+      // No ground truth (a real or emulated arm): score from the estimate, and say so.
+      s.ball_m = rec.ball_position.map();
+      s.hits = rec.impacts;
+      if (have_q_prev) s.qd_measured = (rec.q.map() - q_prev.map()) / period_s;
+      q_prev = rec.q;
+      have_q_prev = true;
+    }
     s.q_cmd = rec.q_cmd.map();
     s.qd_cmd = rec.qd_cmd.map();
-    s.qd_measured = backend.plant.qdot();
     s.core_step_ns = rec.compute_ns;
     const bool dropped = metrics.add(s);
-    if (log) {
-      LogRow row{rec, hal::Vec3::from(truth.ball_position_m),
-                 std::hypot(truth.ball_position_m.x() - config.law.center.x(),
-                            truth.ball_position_m.y() - config.law.center.y()),
-                 max_ratio(s.qd_cmd, robot), max_ratio(s.qd_measured, robot), truth.hits};
-      log->push(row, true);
-    }
     if (options.progress) {
       const auto now = std::chrono::steady_clock::now();
       if (tty && now >= next_draw) {
@@ -106,14 +194,20 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const std::uint64_t loop_allocations = core::alloc::count() - allocations_before;
   if (tty) std::fputc('\n', stderr);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  const std::string deactivate_error = deactivate_all(deployment);
+  telemetry.stop();
 
   RunResult result;
   result.summary = metrics.finish(wall_s);
   Summary& sum = result.summary;
-  sum.rt_heap_allocations = core::alloc::count() - allocations_before;
+  sum.deployment = std::string(deployment.backend());
+  sum.scored_from_truth = truth != nullptr;
+  sum.simulated_time = deployment.simulated_time();
+  sum.rt_heap_allocations = loop_allocations;
   for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
     sum.faults[core::to_string(static_cast<core::Fault>(k))] = executive.faults().count[k];
   }
@@ -128,17 +222,23 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
   sum.extra["balls_lost"] = executive.supervisor().balls_lost();
   sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
   sum.extra["alloc_guard_active"] = core::alloc::hooked() ? 1.0 : 0.0;
+  sum.extra["telemetry_recorded"] = static_cast<double>(telemetry.recorded());
+  sum.extra["telemetry_dropped"] = static_cast<double>(telemetry.dropped());
+  for (const auto& [key, value] : deployment.statistics()) sum.extra[key] = value;
 
+  if (telemetry.dropped() > 0) {
+    std::fprintf(stderr, "juggler: %llu telemetry rows were dropped (the writer fell behind)\n",
+                 static_cast<unsigned long long>(telemetry.dropped()));
+  }
+  if (const std::string error = telemetry.consumer_error(); !error.empty()) {
+    std::fprintf(stderr, "juggler: telemetry: %s\n", one_line(error).c_str());
+  }
   if (log) {
-    const std::uint64_t rows = log->close();
-    if (log->dropped() > 0) {
-      std::fprintf(stderr, "juggler: %llu telemetry rows were dropped\n",
-                   static_cast<unsigned long long>(log->dropped()));
-    }
     const std::string png = options.log_dir + "/juggle.png";
-    plot(log->csv_path(), png, executive.paddle_home_z());
+    plot(log->csv_path(), png, executive.paddle_home_z(), log->had_truth());
     std::fprintf(stderr, "juggler: wrote %llu rows to %s and the plot %s\n",
-                 static_cast<unsigned long long>(rows), log->csv_path().c_str(), png.c_str());
+                 static_cast<unsigned long long>(log->rows()), log->csv_path().c_str(),
+                 png.c_str());
   }
 
   if (sum.dropped) {
@@ -147,6 +247,10 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
     result.exit_status = kExitInterrupted;
   } else if (executive.faults().any() || outcome == core::CycleOutcome::kStopped) {
     result.exit_status = kExitFault;
+  }
+  if (!deactivate_error.empty()) {
+    std::fprintf(stderr, "juggler: %s\n", deactivate_error.c_str());
+    if (result.exit_status == kExitOk) result.exit_status = kExitFault;
   }
   return result;
 }

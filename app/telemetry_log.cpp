@@ -1,6 +1,9 @@
 #include "telemetry_log.hpp"
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
+#include <limits>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -8,7 +11,9 @@
 
 namespace juggler::app {
 
-TelemetryLog::TelemetryLog(const std::string& dir) : ring_(std::make_unique<Ring>()) {
+TelemetryLog::TelemetryLog(const std::string& dir, const core::RobotModel& model,
+                           double axis_x_m, double axis_y_m, double period_s)
+    : model_(model), axis_x_m_(axis_x_m), axis_y_m_(axis_y_m), period_s_(period_s) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create log directory " + dir + ": " + ec.message());
@@ -24,55 +29,65 @@ TelemetryLog::TelemetryLog(const std::string& dir) : ring_(std::make_unique<Ring
   for (int i = 1; i <= 7; ++i) std::fprintf(file_, ",q%d", i);
   for (int i = 1; i <= 7; ++i) std::fprintf(file_, ",q_cmd%d", i);
   std::fputc('\n', file_);
-  writer_ = std::thread([this] { drain(); });
 }
 
 TelemetryLog::~TelemetryLog() {
-  if (writer_.joinable()) close();
+  if (file_ != nullptr) std::fclose(file_);
 }
 
-void TelemetryLog::push(const LogRow& row, bool lossless) noexcept {
-  while (!ring_->push(row) && lossless) std::this_thread::yield();
-}
-
-std::uint64_t TelemetryLog::close() {
-  stop_.store(true);
-  if (writer_.joinable()) writer_.join();
-  if (file_ != nullptr) {
-    std::fclose(file_);
-    file_ = nullptr;
+double TelemetryLog::max_ratio(const hal::Vec7& qd) const noexcept {
+  double r = 0.0;
+  for (std::size_t i = 0; i < model_.joints.size(); ++i) {
+    r = std::max(r, std::abs(qd[i]) / model_.joints[i].qd_max_rad_s);
   }
-  return written_;
+  return r;
 }
 
-void TelemetryLog::drain() {
-  LogRow r;
-  for (;;) {
-    const bool stopping = stop_.load();
-    bool any = false;
-    while (ring_->pop(r)) {
-      any = true;
-      const hal::CycleRecord& c = r.cycle;
-      std::fprintf(file_,
-                   "%.4f,%u,%u,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%llu,%.4f,"
-                   "%.4f,%u,%.4f,%lld",
-                   hal::to_seconds(c.stamp), c.mode, c.health, r.ball_true[0], r.ball_true[1],
-                   r.ball_true[2], c.ball_position[0], c.ball_position[1], c.ball_position[2],
-                   c.ball_velocity[2], c.paddle_position[0], c.paddle_position[1],
-                   c.paddle_position[2], r.lateral_true_m, static_cast<unsigned long long>(r.hits),
-                   r.qd_ratio_cmd, r.qd_ratio_measured, c.limit_flags, c.l_effective,
-                   static_cast<long long>(c.compute_ns));
-      for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.5f", c.q[static_cast<std::size_t>(i)]);
-      for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.5f", c.q_cmd[static_cast<std::size_t>(i)]);
-      std::fputc('\n', file_);
-      ++written_;
-    }
-    if (stopping && !any) break;
-    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+void TelemetryLog::consume(const hal::TelemetryRow& r) {
+  if (file_ == nullptr) return;
+  const hal::CycleRecord& c = r.cycle;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  hal::Vec3 ball_true{{nan, nan, nan}};
+  double lateral_true_m =
+      std::hypot(c.ball_position[0] - axis_x_m_, c.ball_position[1] - axis_y_m_);
+  std::uint64_t hits = c.impacts;
+  hal::Vec7 qd_measured = hal::Vec7::zero();
+  if (r.has_truth) {
+    had_truth_ = true;
+    ball_true = r.truth.ball_position_m;
+    lateral_true_m = std::hypot(ball_true[0] - axis_x_m_, ball_true[1] - axis_y_m_);
+    hits = r.truth.hits;
+    qd_measured = r.truth.qd_measured_rad_s;
+  } else if (have_prev_) {
+    qd_measured.map() = (c.q.map() - q_prev_.map()) / period_s_;
   }
+  q_prev_ = c.q;
+  have_prev_ = true;
+  const double qd_ratio_cmd = max_ratio(c.qd_cmd);
+  const double qd_ratio_measured = max_ratio(qd_measured);
+  std::fprintf(file_,
+               "%.4f,%u,%u,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%llu,%.4f,"
+               "%.4f,%u,%.4f,%lld",
+               hal::to_seconds(c.stamp), c.mode, c.health, ball_true[0], ball_true[1],
+               ball_true[2], c.ball_position[0], c.ball_position[1], c.ball_position[2],
+               c.ball_velocity[2], c.paddle_position[0], c.paddle_position[1],
+               c.paddle_position[2], lateral_true_m, static_cast<unsigned long long>(hits),
+               qd_ratio_cmd, qd_ratio_measured, c.limit_flags, c.l_effective,
+               static_cast<long long>(c.compute_ns));
+  for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.5f", c.q[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.5f", c.q_cmd[static_cast<std::size_t>(i)]);
+  std::fputc('\n', file_);
+  ++written_;
 }
 
-void plot(const std::string& csv, const std::string& png, double paddle_home_z_m) {
+void TelemetryLog::finish() {
+  if (file_ == nullptr) return;
+  const bool ok = std::fclose(file_) == 0;
+  file_ = nullptr;
+  if (!ok) throw std::runtime_error("cannot write " + csv_path_ + ": " + std::strerror(errno));
+}
+
+void plot(const std::string& csv, const std::string& png, double paddle_home_z_m, bool truth) {
   const std::string script = png + ".gp";
   {
     std::ofstream gp(script);
@@ -83,11 +98,13 @@ void plot(const std::string& csv, const std::string& png, double paddle_home_z_m
        << "set multiplot layout 3,1 title 'juggler: " << csv << "'\n"
        << "set grid\n"
        << "set ylabel 'height (m)'\n"
-       << "plot '" << csv << "' every 5 using 1:6 with lines lw 1 title 'ball z (true)', "
+       << "plot '" << csv << "' every 5 using 1:" << (truth ? "6" : "9")
+       << " with lines lw 1 title '" << (truth ? "ball z (true)" : "ball z (estimate)") << "', "
        << "'' every 5 using 1:13 with lines lw 1 title 'paddle z', " << paddle_home_z_m
        << " with lines dt 2 lc 'gray' title 'paddle home'\n"
        << "set ylabel 'distance from axis (m)'\n"
-       << "plot '" << csv << "' every 5 using 1:14 with lines lw 1 title 'ball lateral (true)'\n"
+       << "plot '" << csv << "' every 5 using 1:14 with lines lw 1 title 'ball lateral "
+       << (truth ? "(true)" : "(estimate)") << "'\n"
        << "set ylabel 'joint speed / limit'\n"
        << "set xlabel 'time (s)'\n"
        << "set yrange [0:1.05]\n"

@@ -1,57 +1,58 @@
 #pragma once
-// Telemetry to disk: the loop pushes rows into a lock-free ring; a writer thread drains it into
-// CSV. `plot` turns the CSV into a PNG with gnuplot.
-#include <atomic>
+// Telemetry to disk: a consumer on the telemetry drain thread writes one CSV row per cycle.
+// `plot` turns the CSV into a PNG with gnuplot.
+#include <cstdint>
 #include <cstdio>
-#include <memory>
 #include <string>
-#include <thread>
 
-#include "juggler/hal/telemetry.hpp"
-#include "juggler/hal/spsc_ring.hpp"
+#include "juggler/core/robot_model.hpp"
+#include "juggler/hal/deployment.hpp"
 
 namespace juggler::app {
 
-/// One CSV row: the core's cycle plus what only the simulation knows.
-struct LogRow {
-  hal::CycleRecord cycle;
-  hal::Vec3 ball_true;       ///< true ball centre (m)
-  double lateral_true_m;     ///< true horizontal distance from the axis (m)
-  double qd_ratio_cmd;       ///< max over joints of |qd_cmd| / limit
-  double qd_ratio_measured;  ///< max over joints of |qd| / limit
-  std::uint64_t hits;
-};
-
-class TelemetryLog {
+/// DIR/telemetry.csv. The `ball_*` columns are the true ball in simulation and `nan` without
+/// ground truth; `lateral_m` is the true ball's distance from the axis in simulation and the
+/// estimate's otherwise; `hits` counts the plant's contacts in simulation and the
+/// estimator's predicted impacts otherwise; `qd_ratio_measured` is the plant's joint speed in
+/// simulation and the finite difference of the measured joints otherwise.
+class TelemetryLog final : public hal::TelemetryConsumer {
  public:
-  /// Opens DIR/telemetry.csv (creating DIR) and starts the writer. Throws std::runtime_error.
-  explicit TelemetryLog(const std::string& dir);
-  ~TelemetryLog();
+  /// Opens DIR/telemetry.csv (creating DIR) and writes the header. `axis_x_m`, `axis_y_m`: the
+  /// juggling axis; `period_s`: the arm's period. Throws std::runtime_error.
+  TelemetryLog(const std::string& dir, const core::RobotModel& model, double axis_x_m,
+               double axis_y_m, double period_s);
+  ~TelemetryLog() override;
   TelemetryLog(const TelemetryLog&) = delete;
   TelemetryLog& operator=(const TelemetryLog&) = delete;
 
-  /// Producer side. In `lossless` mode (simulation) waits for room instead of dropping.
-  void push(const LogRow& row, bool lossless) noexcept;
-  /// Stops the writer after it has drained every row; returns rows written.
-  std::uint64_t close();
-  [[nodiscard]] std::uint64_t dropped() const noexcept { return ring_->dropped(); }
+  /// Drain thread.
+  void consume(const hal::TelemetryRow& row) override;
+  /// Drain thread: flushes and closes the file.
+  void finish() override;
+
+  /// Rows written (read after the pipeline stopped).
+  [[nodiscard]] std::uint64_t rows() const noexcept { return written_; }
+  /// True when the rows carried the world's truth.
+  [[nodiscard]] bool had_truth() const noexcept { return had_truth_; }
   [[nodiscard]] const std::string& csv_path() const noexcept { return csv_path_; }
 
  private:
-  void drain();
+  [[nodiscard]] double max_ratio(const hal::Vec7& qd) const noexcept;
 
-  using Ring = hal::SpscRing<LogRow, 1u << 14>;
-  std::unique_ptr<Ring> ring_;
+  core::RobotModel model_;
+  double axis_x_m_, axis_y_m_, period_s_;
   std::string csv_path_;
   std::FILE* file_ = nullptr;
-  std::atomic<bool> stop_{false};
   std::uint64_t written_ = 0;
-  std::thread writer_;
+  bool had_truth_ = false;
+  bool have_prev_ = false;
+  hal::Vec7 q_prev_{};
 };
 
 /// Writes DIR/juggle.png (ball and paddle height, lateral distance from the axis, joint speed as
-/// a fraction of its limit, against time) from `csv`, through gnuplot. Throws std::runtime_error
-/// with gnuplot's complaint when it fails.
-void plot(const std::string& csv, const std::string& png, double paddle_home_z_m);
+/// a fraction of its limit, against time) from `csv`, through gnuplot. `truth`: the CSV has the
+/// true ball (else the plot shows the estimate). Throws std::runtime_error with gnuplot's
+/// complaint when it fails.
+void plot(const std::string& csv, const std::string& png, double paddle_home_z_m, bool truth = true);
 
 }  // namespace juggler::app

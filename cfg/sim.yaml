@@ -8,11 +8,12 @@ robot:
   model: iiwa7                 # cfg/robots/iiwa7.yaml, or a path to a model file
 
 control:
-  period_s: 0.001              # the arm's send period, which paces the loop (s)
-  duration_s: 60               # simulated time to run (s); --duration overrides
+  duration_s: 60               # time to run (s; simulated in sim); --duration overrides
 
-# A regulation table-tennis ball (40 mm, 2.7 g), released at rest above the paddle.
-scenario:
+# The sim deployment's own section (sim_backend reads it): the simulated arm, ball and camera.
+sim:
+  period_s: 0.001              # the simulated arm's send period, which paces the loop (s)
+  # A regulation table-tennis ball (40 mm, 2.7 g), released at rest above the paddle.
   ball:
     start_position: [1.05, 0.15, 1.0]   # in the robot base frame (m)
     start_velocity: [0.0, 0.0, 0.0]     # (m/s)
@@ -23,13 +24,12 @@ scenario:
   plant:
     integrator: runge_kutta2            # Simbody's error-controlled RK2 (runge_kutta3: slower)
     integrator_accuracy: 0.001
-
-# The simulated ball tracker.
-camera:
-  rate_hz: 200                 # frames per second
-  latency_s: 0.010             # capture to delivery (s)
-  noise_m: 0.0015              # one-sigma position noise per axis (m)
-  dropout_probability: 0.01    # chance a frame is lost
+  # The simulated ball tracker.
+  camera:
+    rate_hz: 200                 # frames per second
+    latency_s: 0.010             # capture to delivery (s)
+    noise_m: 0.0015              # one-sigma position noise per axis (m)
+    dropout_probability: 0.01    # chance a frame is lost
 
 # The juggle law: the paper's constants, with the paper's names (Beveridge & Shubert).
 law:

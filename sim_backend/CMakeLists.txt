@@ -1,4 +1,11 @@
-# Simbody plant, camera model, in-process HAL backend and lock-step clock.
+# Simbody plant, camera model, in-process HAL backend and lock-step clock; the `sim` deployment.
+
+# The `sim:` config section reader, without Simbody: programs and tests that only validate
+# configs link this alone.
+add_library(juggler_sim_config STATIC src/sim_config.cpp)
+target_include_directories(juggler_sim_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(juggler_sim_config PUBLIC juggler_cfg juggler_hal Eigen3::Eigen
+  PRIVATE juggler_warnings)
 
 # Simbody 3.7's headers do not compile as C++20 (its index types' comparison operators become
 # ambiguous with C++20's reversed operator candidates), so the one translation unit that
@@ -13,10 +20,11 @@ target_link_libraries(juggler_sim_simbody PUBLIC juggler_hal juggler_core
 add_library(juggler_sim STATIC
   src/backend.cpp
   src/contact.cpp
+  src/deployment.cpp
   src/sim_arm.cpp
   src/sim_camera.cpp
   $<TARGET_OBJECTS:juggler_sim_simbody>
 )
 target_include_directories(juggler_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(juggler_sim PUBLIC juggler_hal juggler_core
+target_link_libraries(juggler_sim PUBLIC juggler_hal juggler_core juggler_sim_config
   PRIVATE SimTKsimbody SimTKmath SimTKcommon juggler_warnings)

@@ -2,20 +2,19 @@
 # state at 20 Hz in place of a camera. Everything else as in the default deployment.
 base: ../sim.yaml
 
-scenario:
+sim:
   ball:
     start_position: [1.05, 0.15, 1.0]   # in the robot base frame (m)
     start_velocity: [0.0, 0.0, 0.0]     # (m/s)
     radius_m: 0.05
     mass_kg: 0.005
     drag_coefficient: 0.0               # no air drag
-
-# Perfect ball state: no latency, noise or dropouts.
-camera:
-  rate_hz: 20                  # (Hz)
-  latency_s: 0.0               # (s)
-  noise_m: 0.0                 # (m)
-  dropout_probability: 0.0
+  # Perfect ball state: no latency, noise or dropouts.
+  camera:
+    rate_hz: 20                  # (Hz)
+    latency_s: 0.0               # (s)
+    noise_m: 0.0                 # (m)
+    dropout_probability: 0.0
 
 estimator:
   ball_radius_m: 0.05          # (m)

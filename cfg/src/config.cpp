@@ -5,26 +5,18 @@
 #include <filesystem>
 #include <numbers>
 
-#include "tree.hpp"
+#include "juggler/cfg/tree.hpp"
 
 namespace juggler::cfg {
 namespace {
 
 namespace fs = std::filesystem;
-using detail::closed;
-using detail::kFraction;
-using detail::kNonNegative;
-using detail::kPositive;
-using detail::kProbability;
-using detail::Map;
-using detail::Presence;
-using detail::Tree;
-using detail::up_to;
 
-std::string shipped_models() {
+std::string shipped_models(const std::string& data_dir) {
   std::vector<std::string> names;
   std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(fs::path(default_config_dir()) / "robots", ec)) {
+  if (data_dir.empty()) return "";
+  for (const auto& entry : fs::directory_iterator(fs::path(data_dir) / "robots", ec)) {
     if (entry.path().extension() == ".yaml") names.push_back(entry.path().stem().string());
   }
   std::ranges::sort(names);
@@ -34,37 +26,39 @@ std::string shipped_models() {
 }
 
 // `robot.model`: a bare name is looked up next to the file that wrote it (the main config for a
-// `--set`), then one folder up, then in the shipped configs; a path is relative to that file.
+// `--set`), then one folder up, then in the data directory; a path is relative to that file.
 void read_robot_model(const Tree& value, const std::string& config_file, Config& cfg) {
-  detail::convert(value, "robot.model", cfg.robot_model);
+  convert(value, "robot.model", cfg.robot_model);
   const std::string& name = cfg.robot_model;
   const fs::path dir =
-      fs::path(value.origin.file == detail::kOverrideFile ? config_file : value.origin.file)
+      fs::path(value.origin.file == kOverrideFile ? config_file : value.origin.file)
           .parent_path();
   const bool is_path = name.find('/') != std::string::npos || name.ends_with(".yaml");
-  const std::vector<fs::path> candidates =
-      is_path ? std::vector<fs::path>{dir / name}
-              : std::vector<fs::path>{dir / "robots" / (name + ".yaml"),
-                                      dir / ".." / "robots" / (name + ".yaml"),
-                                      fs::path(default_config_dir()) / "robots" / (name + ".yaml")};
+  std::vector<fs::path> candidates;
+  if (is_path) {
+    candidates = {dir / name};
+  } else {
+    candidates = {dir / "robots" / (name + ".yaml"), dir / ".." / "robots" / (name + ".yaml")};
+    if (!cfg.data_dir.empty()) candidates.push_back(fs::path(cfg.data_dir) / "robots" / (name + ".yaml"));
+  }
   const auto found = std::ranges::find_if(candidates, [](const fs::path& p) {
     std::error_code ec;
     return fs::is_regular_file(p, ec);
   });
   if (found == candidates.end()) {
     if (is_path) {
-      detail::fail(value.origin, "robot.model",
+      fail(value.origin, "robot.model",
                    "expected a readable model file, got " + name + " (no file " +
                        candidates.front().lexically_normal().string() + ")");
     }
-    detail::fail(value.origin, "robot.model",
-                 "expected one of " + shipped_models() + "or a model file path, got " +
-                     detail::describe(value));
+    fail(value.origin, "robot.model",
+                 "expected one of " + shipped_models(cfg.data_dir) + "or a model file path, got " +
+                     describe(value));
   }
   cfg.robot_model_file = found->lexically_normal().string();
   cfg.robot = load_robot_model(cfg.robot_model_file);
   if (!is_path && cfg.robot.name != name) {
-    detail::fail(
+    fail(
         value.origin, "robot.model",
         "expected " + cfg.robot_model_file + " to define " + name + ", got name " + cfg.robot.name);
   }
@@ -99,9 +93,9 @@ void read_ik(Map& m, core::IkParams& p) {
   m.optional("velocity_scale", p.velocity_scale, kFraction);
   m.optional("acceleration_scale", p.acceleration_scale, kFraction);
   if (p.damping > p.damping_max) {
-    detail::fail(m.where("damping"), "ik.damping",
-                 "expected at most ik.damping_max (" + detail::number_text(p.damping_max) +
-                     "), got " + detail::number_text(p.damping));
+    fail(m.where("damping"), "ik.damping",
+                 "expected at most ik.damping_max (" + number_text(p.damping_max) +
+                     "), got " + number_text(p.damping));
   }
 }
 
@@ -129,66 +123,88 @@ void read_supervisor(Map& m, core::SupervisorParams& p) {
   m.optional("drop_radius_m", p.drop_radius_m, up_to(5.0));
 }
 
-void read_ball(Map& m, sim::BallParams& p) {
-  m.required("start_position", p.start_position_m);
-  m.required("start_velocity", p.start_velocity_mps);
-  m.required("radius_m", p.radius_m, closed(0.005, 0.2));
-  m.required("mass_kg", p.mass_kg, closed(0.0005, 1.0));
-  m.required("restitution", p.restitution, kFraction);
-  m.required("drag_coefficient", p.drag_coefficient, closed(0.0, 2.0));
-  m.optional("air_density_kgpm3", p.air_density_kgpm3, closed(0.0, 2.0));
-}
-
-void read_plant(Map& m, sim::PlantParams& p) {
-  using Integrator = sim::PlantParams::Integrator;
-  m.choice("integrator", p.integrator,
-           {{"runge_kutta3", Integrator::kRungeKutta3}, {"runge_kutta2", Integrator::kRungeKutta2}},
-           Presence::kOptional);
-  m.optional("integrator_accuracy", p.integrator_accuracy, up_to(0.1));
-  m.optional("contact_stiffness_npm", p.contact_stiffness_npm, up_to(1e9));
-  m.optional("servo_bandwidth_hz", p.servo_bandwidth_hz, up_to(100.0));
-  m.optional("servo_damping_ratio", p.servo_damping_ratio, up_to(5.0));
-  m.optional("servo_rate_hz", p.servo_rate_hz, up_to(1e5));
-  m.optional("hit_debounce_s", p.hit_debounce_s, closed(0.0, 0.1));
-}
-
-void read_camera(Map& m, sim::CameraParams& p) {
-  m.required("rate_hz", p.rate_hz, closed(1.0, 2000.0));
-  m.required("latency_s", p.latency_s, closed(0.0, 0.5));
-  m.required("noise_m", p.noise_m, closed(0.0, 0.1));
-  m.required("dropout_probability", p.dropout_probability, kProbability);
-}
-
 }  // namespace
 
-Config load_config(const std::string& path, const std::vector<std::string>& overrides) {
-  Tree root = detail::load_with_base(path);
-  for (const std::string& assignment : overrides) detail::apply_override(root, assignment);
+void DeploymentRegistry::add(DeploymentEntry entry) {
+  if (entry.name.empty() || !entry.read) {
+    throw std::invalid_argument("a deployment needs a name and a section reader");
+  }
+  const std::string name = entry.name;
+  if (!entries_.emplace(name, std::move(entry)).second) {
+    throw std::invalid_argument("deployment " + name + " registered twice");
+  }
+}
+
+const DeploymentEntry* DeploymentRegistry::find(const std::string& name) const {
+  const auto it = entries_.find(name);
+  return it == entries_.end() ? nullptr : &it->second;
+}
+
+std::vector<std::string> DeploymentRegistry::names() const {
+  std::vector<std::string> out;
+  for (const auto& entry : entries_) out.push_back(entry.first);
+  return out;
+}
+
+Config load_config(const std::string& path, const std::vector<std::string>& overrides,
+                   const DeploymentRegistry& deployments, const LoadOptions& options) {
+  Tree root = load_with_base(path);
+  for (const std::string& assignment : overrides) apply_override(root, assignment);
 
   Config cfg;
   cfg.file = path;
+  cfg.data_dir = resolve_data_dir(options.data_dir);
   Map top(root, "");
-  top.choice("deployment", cfg.deployment, {{"sim", "sim"}}, Presence::kOptional);
-  top.required("seed", cfg.scenario.seed, kNonNegative);
+  if (const Tree* value = top.take("deployment", Presence::kOptional)) {
+    const std::vector<std::string> names = deployments.names();
+    const std::vector<std::string_view> options_text(names.begin(), names.end());
+    cfg.deployment = names[choose(*value, "deployment", options_text)];
+    cfg.deployment_origin = value->origin;
+  } else {
+    cfg.deployment_origin = root.origin;
+    if (deployments.find(cfg.deployment) == nullptr) {
+      fail(root.origin, "deployment", "missing required key (no default deployment here)");
+    }
+  }
+  top.required("seed", cfg.seed, kNonNegative);
   top.section("robot", [&](Map& m) {
     if (const Tree* model = m.take("model", Presence::kRequired)) {
       read_robot_model(*model, path, cfg);
     }
   });
   top.section("control", [&](Map& m) {
-    m.required("period_s", cfg.control_period_s, closed(0.0001, 0.1));
+    if (const Tree* moved = m.take("period_s", Presence::kOptional)) {
+      fail(moved->origin, "control.period_s",
+           "expected the period in the deployment's section (it is the arm's send period: "
+           "sim.period_s for sim), got it under control");
+    }
     m.optional("duration_s", cfg.duration_s, kPositive);
   });
   top.section("law", [&](Map& m) { read_law(m, cfg.law); });
   top.section("ik", [&](Map& m) { read_ik(m, cfg.ik); });
   top.section("estimator", [&](Map& m) { read_estimator(m, cfg.estimator); });
   top.section("supervisor", [&](Map& m) { read_supervisor(m, cfg.supervisor); });
-  top.section("scenario", [&](Map& m) {
-    m.section("ball", [&](Map& ball) { read_ball(ball, cfg.scenario.ball); });
-    m.section("plant", [&](Map& plant) { read_plant(plant, cfg.scenario.plant); });
+  // Sections that moved into the sim section when backends came to own their sections.
+  for (const auto& [old_key, new_keys] :
+       {std::pair{"scenario", "sim.ball and sim.plant"}, std::pair{"camera", "sim.camera"}}) {
+    if (const Tree* moved = top.take(old_key, Presence::kOptional)) {
+      fail(moved->origin, old_key,
+           std::string("expected ") + new_keys + " (the section moved into the sim section), got " +
+               old_key + " at the top level");
+    }
+  }
+  // The other deployments' sections may stay (a config that bases on another); only the chosen
+  // one is read.
+  for (const std::string& name : deployments.names()) {
+    if (name != cfg.deployment) (void)top.take(name, Presence::kOptional);
+  }
+  top.section(cfg.deployment, [&](Map& m) {
+    cfg.backend = deployments.find(cfg.deployment)->read(m, cfg);
   });
-  top.section("camera", [&](Map& m) { read_camera(m, cfg.scenario.camera); });
   top.done();
+  if (cfg.backend == nullptr) {
+    throw std::logic_error("deployment " + cfg.deployment + ": its reader returned nothing");
+  }
   return cfg;
 }
 

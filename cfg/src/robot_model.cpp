@@ -3,17 +3,11 @@
 #include <numbers>
 
 #include "juggler/cfg/config.hpp"
-#include "tree.hpp"
+#include "juggler/cfg/tree.hpp"
 
 namespace juggler::cfg {
 namespace {
 
-using detail::closed;
-using detail::Map;
-using detail::number_text;
-using detail::Presence;
-using detail::Tree;
-using detail::up_to;
 
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
@@ -24,7 +18,7 @@ void read_inertial(Map& m, core::Inertial& body) {
   // Principal moments of a real body satisfy the triangle inequality (the plant rejects others).
   const core::Vec3& I = body.principal_inertia_kgm2;
   if (I.x() + I.y() < I.z() || I.y() + I.z() < I.x() || I.z() + I.x() < I.y()) {
-    detail::fail(m.where("inertia_kgm2"), m.path_of("inertia_kgm2"),
+    fail(m.where("inertia_kgm2"), m.path_of("inertia_kgm2"),
                  "expected principal moments with each at most the sum of the other two, got [" +
                      number_text(I.x()) + ", " + number_text(I.y()) + ", " + number_text(I.z()) +
                      "]");
@@ -39,7 +33,7 @@ void read_joint(Map& m, core::Joint& joint) {
              closed(-2 * std::numbers::pi, 2 * std::numbers::pi));
   m.required("axis", joint.axis, closed(-1.0, 1.0));
   if (std::abs(joint.axis.norm() - 1.0) > 1e-6) {
-    detail::fail(m.where("axis"), m.path_of("axis"),
+    fail(m.where("axis"), m.path_of("axis"),
                  "expected a unit vector, got one of length " + number_text(joint.axis.norm()));
   }
   double limit_deg = 0.0;
@@ -70,13 +64,13 @@ void read_paddle(Map& m, core::Paddle& paddle) {
 }  // namespace
 
 core::RobotModel load_robot_model(const std::string& model_file) {
-  const Tree root = detail::read_yaml(model_file, {model_file, 0}, "model file");
+  const Tree root = read_yaml(model_file, {model_file, 0}, "model file");
   core::RobotModel model;
   Map m(root, "");
   m.required("name", model.name);
   m.section("base", [&](Map& base) { read_inertial(base, model.base); });
   if (const Tree* joints = m.take("joints", Presence::kRequired)) {
-    const auto& items = detail::expect_list(*joints, "joints", model.joints.size(), "joints");
+    const auto& items = expect_list(*joints, "joints", model.joints.size(), "joints");
     for (std::size_t i = 0; i < items.size(); ++i) {
       Map joint(items[i], "joints[" + std::to_string(i) + "]");
       read_joint(joint, model.joints[i]);
@@ -90,7 +84,7 @@ core::RobotModel load_robot_model(const std::string& model_file) {
   for (int i = 0; i < core::kJoints; ++i) {
     const core::Joint& joint = model.joints[static_cast<std::size_t>(i)];
     if (model.q_home_rad[i] < joint.q_min_rad || model.q_home_rad[i] > joint.q_max_rad) {
-      detail::fail(m.where("home_q_rad"), "home_q_rad[" + std::to_string(i) + "]",
+      fail(m.where("home_q_rad"), "home_q_rad[" + std::to_string(i) + "]",
                    "expected a number inside the joint's limits [" + number_text(joint.q_min_rad) +
                        ", " + number_text(joint.q_max_rad) + "], got " +
                        number_text(model.q_home_rad[i]));

@@ -1,4 +1,4 @@
-#include "tree.hpp"
+#include "juggler/cfg/tree.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -12,7 +12,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace juggler::cfg::detail {
+namespace juggler::cfg {
 namespace {
 
 namespace fs = std::filesystem;
@@ -364,4 +364,4 @@ void Map::done() const {
   if (missing_) fail(origin_, *missing_, "missing required key");
 }
 
-}  // namespace juggler::cfg::detail
+}  // namespace juggler::cfg

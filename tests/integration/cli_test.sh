@@ -24,7 +24,7 @@ rows=$(wc -l < "$work/log/telemetry.csv")
 [ "$rows" -ge 3000 ] || { echo "FAIL telemetry has $rows rows, expected >= 3001"; fail=1; }
 grep -q "Juggling held" "$work/out.txt" || { echo "FAIL no human summary"; fail=1; }
 
-"$juggler" --config "$src/cfg/sim.yaml" --duration 3 --quiet --set 'scenario.ball.start_position=[1.9, 0.0, 1.0]' --summary "$work/drop.json" > /dev/null 2>&1
+"$juggler" --config "$src/cfg/sim.yaml" --duration 3 --quiet --set 'sim.ball.start_position=[1.9, 0.0, 1.0]' --summary "$work/drop.json" > /dev/null 2>&1
 check "a ball out of reach is a drop: exit 1" 1 $?
 grep -q '"dropped": true' "$work/drop.json" || { echo "FAIL drop not in summary"; fail=1; }
 

@@ -8,6 +8,7 @@
 
 #include "juggler/cfg/config.hpp"
 #include "juggler/core/alloc_guard.hpp"
+#include "deployments.hpp"
 #include "run.hpp"
 
 namespace juggler::app {
@@ -25,12 +26,13 @@ class ClosedLoop : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ClosedLoop, JugglesSixtySecondsInsideTheLimits) {
   const Case& c = GetParam();
+  const cfg::DeploymentRegistry deployments = standard_deployments();
   const cfg::Config config =
-      cfg::load_config(std::string(JUGGLER_SOURCE_DIR "/") + c.config, c.overrides);
+      cfg::load_config(std::string(JUGGLER_SOURCE_DIR "/") + c.config, c.overrides, deployments);
   RunOptions options;
   options.duration_s = 60.0;
   options.progress = false;
-  const RunResult r = run_simulation(config, options);
+  const RunResult r = run(config, deployments, options);
   const Summary& s = r.summary;
   std::printf("%s", to_text(s).c_str());
   RecordProperty("hits", static_cast<int>(s.hits));
@@ -48,7 +50,7 @@ TEST_P(ClosedLoop, JugglesSixtySecondsInsideTheLimits) {
 }
 
 std::vector<std::string> start(const char* xyz) {
-  return {std::string("scenario.ball.start_position=") + xyz};
+  return {std::string("sim.ball.start_position=") + xyz};
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -59,7 +61,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"far_right_low", "cfg/sim.yaml", start("[1.10, -0.25, 0.9]")},
                       Case{"centre_left", "cfg/sim.yaml", start("[0.88, 0.30, 1.1]")},
                       Case{"iiwa14_centre", "cfg/sim.yaml",
-                           {"robot.model=iiwa14", "scenario.ball.start_position=[0.88, 0.0, 1.0]"}},
+                           {"robot.model=iiwa14", "sim.ball.start_position=[0.88, 0.0, 1.0]"}},
                       Case{"paper_scenario", "cfg/scenarios/paper.yaml", {}}),
     [](const ::testing::TestParamInfo<Case>& p) { return std::string(p.param.name); });
 
@@ -68,9 +70,10 @@ TEST(ClosedLoopDeterminism, SameSeedSameRunOtherSeedOtherRun) {
   RunOptions options;
   options.duration_s = 15.0;
   options.progress = false;
-  const Summary a = run_simulation(cfg::load_config(file, {"seed=3"}), options).summary;
-  const Summary b = run_simulation(cfg::load_config(file, {"seed=3"}), options).summary;
-  const Summary c = run_simulation(cfg::load_config(file, {"seed=4"}), options).summary;
+  const cfg::DeploymentRegistry d = standard_deployments();
+  const Summary a = run(cfg::load_config(file, {"seed=3"}, d), d, options).summary;
+  const Summary b = run(cfg::load_config(file, {"seed=3"}, d), d, options).summary;
+  const Summary c = run(cfg::load_config(file, {"seed=4"}, d), d, options).summary;
   EXPECT_EQ(a.hits, b.hits);
   EXPECT_EQ(a.lateral_rms_m, b.lateral_rms_m);  // bit-identical
   EXPECT_EQ(a.apex_height_mean_m, b.apex_height_mean_m);

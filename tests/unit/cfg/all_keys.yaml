@@ -34,7 +34,7 @@ supervisor:
   arm_timeout_s: 0.06
   drop_height_m: 0.55
   drop_radius_m: 0.85
-scenario:
+sim:
   ball:
     air_density_kgpm3: 1.1
   plant:

@@ -1,6 +1,7 @@
 // The shipped configs and robot models load with the values they write; `--set` overrides and
 // `base:` merging work and are validated like the files.
 #include "juggler/cfg/config.hpp"
+#include "sim_registry.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -16,10 +17,15 @@ namespace juggler::cfg {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::sim_of;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 std::string source(const std::string& relative) {
   return std::string(JUGGLER_SOURCE_DIR) + "/" + relative;
+}
+
+Config load(const std::string& path, const std::vector<std::string>& overrides = {}) {
+  return load_config(path, overrides, testing::sim_registry());
 }
 
 // The message of the ConfigError that `load` throws, or "" when it throws none.
@@ -51,14 +57,14 @@ std::string write(const fs::path& file, const std::string& text) {
 }
 
 TEST(CfgShipped, SimYamlHoldsTheDefaultDeployment) {
-  const Config c = load_config(source("cfg/sim.yaml"));
+  const Config c = load(source("cfg/sim.yaml"));
   EXPECT_EQ(c.file, source("cfg/sim.yaml"));
   EXPECT_EQ(c.deployment, "sim");
-  EXPECT_EQ(c.scenario.seed, 1U);
+  EXPECT_EQ(sim_of(c).scenario.seed, 1U);
   EXPECT_EQ(c.robot_model, "iiwa7");
   EXPECT_EQ(c.robot_model_file, source("cfg/robots/iiwa7.yaml"));
   EXPECT_EQ(c.robot.name, "iiwa7");
-  EXPECT_DOUBLE_EQ(c.control_period_s, 0.001);
+  EXPECT_DOUBLE_EQ(sim_of(c).period_s, 0.001);
   EXPECT_DOUBLE_EQ(c.duration_s, 60.0);
 
   EXPECT_EQ(c.law.mode, core::LawMode::kRegulated);  // not written: the default
@@ -72,7 +78,7 @@ TEST(CfgShipped, SimYamlHoldsTheDefaultDeployment) {
   EXPECT_DOUBLE_EQ(c.law.m, 10.0);
   EXPECT_EQ(c.law.center, Eigen::Vector2d(0.88, 0.0));
 
-  const sim::BallParams& ball = c.scenario.ball;
+  const sim::BallParams& ball = sim_of(c).scenario.ball;
   EXPECT_EQ(ball.start_position_m, Eigen::Vector3d(1.05, 0.15, 1.0));
   EXPECT_EQ(ball.start_velocity_mps, Eigen::Vector3d::Zero());
   EXPECT_DOUBLE_EQ(ball.radius_m, 0.02);
@@ -81,10 +87,10 @@ TEST(CfgShipped, SimYamlHoldsTheDefaultDeployment) {
   EXPECT_DOUBLE_EQ(ball.drag_coefficient, 0.47);
   EXPECT_DOUBLE_EQ(ball.air_density_kgpm3, 1.2);
 
-  EXPECT_DOUBLE_EQ(c.scenario.camera.rate_hz, 200.0);
-  EXPECT_DOUBLE_EQ(c.scenario.camera.latency_s, 0.010);
-  EXPECT_DOUBLE_EQ(c.scenario.camera.noise_m, 0.0015);
-  EXPECT_DOUBLE_EQ(c.scenario.camera.dropout_probability, 0.01);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.camera.rate_hz, 200.0);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.camera.latency_s, 0.010);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.camera.noise_m, 0.0015);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.camera.dropout_probability, 0.01);
 
   // The estimator's model matches the simulated ball.
   EXPECT_NEAR(c.estimator.drag_per_m, sim::drag_per_m(ball), 1e-4);
@@ -93,35 +99,35 @@ TEST(CfgShipped, SimYamlHoldsTheDefaultDeployment) {
   // Sections not written keep the structs' defaults.
   EXPECT_DOUBLE_EQ(c.ik.velocity_scale, core::IkParams{}.velocity_scale);
   EXPECT_DOUBLE_EQ(c.supervisor.hold_duration_s, core::SupervisorParams{}.hold_duration_s);
-  EXPECT_DOUBLE_EQ(c.scenario.plant.servo_bandwidth_hz, sim::PlantParams{}.servo_bandwidth_hz);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.plant.servo_bandwidth_hz, sim::PlantParams{}.servo_bandwidth_hz);
 }
 
 TEST(CfgShipped, PaperScenarioChangesOnlyWhatItWrites) {
-  const Config sim = load_config(source("cfg/sim.yaml"));
-  const Config c = load_config(source("cfg/scenarios/paper.yaml"));
+  const Config sim = load(source("cfg/sim.yaml"));
+  const Config c = load(source("cfg/scenarios/paper.yaml"));
   EXPECT_EQ(c.robot_model_file, source("cfg/robots/iiwa7.yaml"));
-  EXPECT_DOUBLE_EQ(c.scenario.ball.radius_m, 0.05);
-  EXPECT_DOUBLE_EQ(c.scenario.ball.mass_kg, 0.005);
-  EXPECT_DOUBLE_EQ(c.scenario.ball.drag_coefficient, 0.0);
-  EXPECT_EQ(c.scenario.ball.start_position_m, Eigen::Vector3d(1.05, 0.15, 1.0));
-  EXPECT_EQ(c.scenario.ball.start_velocity_mps, Eigen::Vector3d::Zero());
-  EXPECT_DOUBLE_EQ(c.scenario.camera.rate_hz, 20.0);
-  EXPECT_DOUBLE_EQ(c.scenario.camera.latency_s, 0.0);
-  EXPECT_DOUBLE_EQ(c.scenario.camera.noise_m, 0.0);
-  EXPECT_DOUBLE_EQ(c.scenario.camera.dropout_probability, 0.0);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.radius_m, 0.05);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.mass_kg, 0.005);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.drag_coefficient, 0.0);
+  EXPECT_EQ(sim_of(c).scenario.ball.start_position_m, Eigen::Vector3d(1.05, 0.15, 1.0));
+  EXPECT_EQ(sim_of(c).scenario.ball.start_velocity_mps, Eigen::Vector3d::Zero());
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.camera.rate_hz, 20.0);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.camera.latency_s, 0.0);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.camera.noise_m, 0.0);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.camera.dropout_probability, 0.0);
   EXPECT_DOUBLE_EQ(c.estimator.ball_radius_m, 0.05);
   EXPECT_DOUBLE_EQ(c.estimator.drag_per_m, 0.0);
   // Inherited from sim.yaml, key by key inside the merged sections.
-  EXPECT_DOUBLE_EQ(c.scenario.ball.restitution, sim.scenario.ball.restitution);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.restitution, sim_of(sim).scenario.ball.restitution);
   EXPECT_DOUBLE_EQ(c.estimator.restitution, sim.estimator.restitution);
-  EXPECT_DOUBLE_EQ(c.control_period_s, 0.001);
+  EXPECT_DOUBLE_EQ(sim_of(c).period_s, 0.001);
   EXPECT_DOUBLE_EQ(c.law.Kp, sim.law.Kp);
   EXPECT_EQ(c.law.center, sim.law.center);
-  EXPECT_EQ(c.scenario.seed, sim.scenario.seed);
+  EXPECT_EQ(sim_of(c).scenario.seed, sim_of(sim).scenario.seed);
 }
 
 TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
-  const Config c = load_config(source("tests/unit/cfg/all_keys.yaml"));
+  const Config c = load(source("tests/unit/cfg/all_keys.yaml"));
   EXPECT_DOUBLE_EQ(c.duration_s, 12.5);
   EXPECT_EQ(c.law.mode, core::LawMode::kPaper);
   EXPECT_DOUBLE_EQ(c.law.apex_height_m, 0.6);
@@ -150,8 +156,8 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_DOUBLE_EQ(c.supervisor.arm_timeout_s, 0.06);
   EXPECT_DOUBLE_EQ(c.supervisor.drop_height_m, 0.55);
   EXPECT_DOUBLE_EQ(c.supervisor.drop_radius_m, 0.85);
-  EXPECT_DOUBLE_EQ(c.scenario.ball.air_density_kgpm3, 1.1);
-  const sim::PlantParams& plant = c.scenario.plant;
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.air_density_kgpm3, 1.1);
+  const sim::PlantParams& plant = sim_of(c).scenario.plant;
   EXPECT_EQ(plant.integrator, sim::PlantParams::Integrator::kRungeKutta2);
   EXPECT_DOUBLE_EQ(plant.integrator_accuracy, 0.002);
   EXPECT_DOUBLE_EQ(plant.contact_stiffness_npm, 2.0e5);
@@ -207,7 +213,7 @@ TEST(CfgRobotModel, Iiwa14Loads) {
   EXPECT_DOUBLE_EQ(m.joints[0].qd_max_rad_s, 85 * kDeg);
   EXPECT_DOUBLE_EQ(m.joints[0].tau_max_nm, 320.0);
   EXPECT_EQ(m.joints[1].origin_xyz_m, core::Vec3(0.0, 0.0, 0.2025));
-  EXPECT_EQ(load_config(source("cfg/sim.yaml"), {"robot.model=iiwa14"}).robot.name, "iiwa14");
+  EXPECT_EQ(load(source("cfg/sim.yaml"), {"robot.model=iiwa14"}).robot.name, "iiwa14");
 }
 
 // One defect edited into a copy of iiwa7.yaml.
@@ -255,21 +261,21 @@ TEST(CfgRobotModel, RejectsBrokenModelFiles) {
 }
 
 TEST(CfgOverride, AppliesYamlValuesOverTheFile) {
-  const Config c = load_config(
-      source("cfg/sim.yaml"), {"law.center=[0.9,0]", "camera.rate_hz=50", "law.mode=paper",
-                               "seed=7", "law.Kp=1", "law.Kp=2", "scenario.ball={radius_m: 0.03}"});
+  const Config c = load(
+      source("cfg/sim.yaml"), {"law.center=[0.9,0]", "sim.camera.rate_hz=50", "law.mode=paper",
+                               "seed=7", "law.Kp=1", "law.Kp=2", "sim.ball={radius_m: 0.03}"});
   EXPECT_EQ(c.law.center, Eigen::Vector2d(0.9, 0.0));
-  EXPECT_DOUBLE_EQ(c.scenario.camera.rate_hz, 50.0);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.camera.rate_hz, 50.0);
   EXPECT_EQ(c.law.mode, core::LawMode::kPaper);
-  EXPECT_EQ(c.scenario.seed, 7U);
+  EXPECT_EQ(sim_of(c).scenario.seed, 7U);
   EXPECT_DOUBLE_EQ(c.law.Kp, 2.0);                    // the later override wins
-  EXPECT_DOUBLE_EQ(c.scenario.ball.radius_m, 0.03);   // a map merges key by key ...
-  EXPECT_DOUBLE_EQ(c.scenario.ball.mass_kg, 0.0027);  // ... keeping the file's other keys
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.radius_m, 0.03);   // a map merges key by key ...
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.mass_kg, 0.0027);  // ... keeping the file's other keys
 }
 
 TEST(CfgOverride, ResolvesModelPathsFromTheMainConfig) {
   const Config c =
-      load_config(source("cfg/scenarios/paper.yaml"), {"robot.model=../robots/iiwa14.yaml"});
+      load(source("cfg/scenarios/paper.yaml"), {"robot.model=../robots/iiwa14.yaml"});
   EXPECT_EQ(c.robot_model_file, source("cfg/robots/iiwa14.yaml"));
 }
 
@@ -291,7 +297,7 @@ TEST(CfgOverride, IsValidatedLikeTheFile) {
   for (const auto& [assignment_text, expected] : cases) {
     const std::string assignment = assignment_text;
     const std::string error =
-        error_of([&] { (void)load_config(source("cfg/sim.yaml"), {assignment}); });
+        error_of([&] { (void)load(source("cfg/sim.yaml"), {assignment}); });
     EXPECT_EQ(error.rfind(expected, 0), 0U) << assignment << " gave: " << error;
     EXPECT_EQ(error.find('\n'), std::string::npos) << error;
   }
@@ -301,13 +307,13 @@ TEST(CfgBase, ChainsResolvingEachBaseFromItsOwnFile) {
   const fs::path dir = scratch_dir();
   write(dir / "lab" / "middle.yaml",
         "base: " + source("cfg/sim.yaml") +
-            "\nscenario:\n  ball:\n    start_position: [1.0, 0.0, 1.5]\n"
+            "\nsim:\n  ball:\n    start_position: [1.0, 0.0, 1.5]\n"
             "law:\n  Kp: 3.0\n");
   const std::string top = write(dir / "top.yaml", "base: lab/middle.yaml\nlaw:\n  Kv: 2.0\n");
-  const Config c = load_config(top);
+  const Config c = load(top);
   EXPECT_EQ(c.file, top);
-  EXPECT_EQ(c.scenario.ball.start_position_m, Eigen::Vector3d(1.0, 0.0, 1.5));  // lists replace
-  EXPECT_DOUBLE_EQ(c.scenario.ball.radius_m, 0.02);
+  EXPECT_EQ(sim_of(c).scenario.ball.start_position_m, Eigen::Vector3d(1.0, 0.0, 1.5));  // lists replace
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.radius_m, 0.02);
   EXPECT_DOUBLE_EQ(c.law.Kp, 3.0);
   EXPECT_DOUBLE_EQ(c.law.Kv, 2.0);
   EXPECT_DOUBLE_EQ(c.law.l, 1.8);
@@ -320,18 +326,18 @@ TEST(CfgBase, ErrorsNameTheFileAndLineThatWroteTheKey) {
   const std::string middle =
       write(dir / "middle.yaml", "base: " + source("cfg/sim.yaml") + "\n\nlaw:\n  Kv: -2.0\n");
   const std::string top = write(dir / "top.yaml", "base: middle.yaml\nlaw:\n  Kp: 3.0\n");
-  EXPECT_EQ(error_of([&] { (void)load_config(top); }),
+  EXPECT_EQ(error_of([&] { (void)load(top); }),
             middle + ":4: law.Kv: expected a number >= 0, got -2.0");
   // Written again on top, the key is reported there.
   write(dir / "top.yaml", "base: middle.yaml\nlaw:\n  Kv: -3.0\n");
-  EXPECT_EQ(error_of([&] { (void)load_config(top); }),
+  EXPECT_EQ(error_of([&] { (void)load(top); }),
             top + ":3: law.Kv: expected a number >= 0, got -3.0");
 }
 
 TEST(CfgFile, UnreadableFileIsOneLineError) {
   const std::string missing = source("cfg/no_such_config.yaml");
   EXPECT_EQ(
-      error_of([&] { (void)load_config(missing); }),
+      error_of([&] { (void)load(missing); }),
       missing + ":0: file: expected a readable YAML file, got " + missing + " (no such file)");
   EXPECT_NE(error_of([&] { (void)load_robot_model(source("cfg")); }).find("not a regular file"),
             std::string::npos);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "juggler/cfg/config.hpp"
+#include "sim_registry.hpp"
 
 namespace juggler::cfg {
 namespace {
@@ -27,26 +28,27 @@ struct Malformed {
 const Malformed kCases[] = {
     {"unknown_key.yaml", "", 4, "law.kp",
      "unknown key (did you mean Kp?); expected one of mode, Kp, Kv"},
-    {"unknown_section.yaml", "", 3, "cameras", "unknown key (did you mean camera?)"},
+    {"unknown_section.yaml", "", 4, "sim.cameras", "unknown key (did you mean camera?)"},
+    {"unknown_top_section.yaml", "", 3, "estimater", "unknown key (did you mean estimator?)"},
     {"misplaced_key.yaml", "", 4, "supervisor.gate_chi2",
      "unknown key; expected one of homing_speed_scale"},
-    {"string_for_number.yaml", "", 4, "control.period_s",
+    {"string_for_number.yaml", "", 4, "sim.period_s",
      "expected a number in [0.0001, 0.1], got fast"},
-    {"quoted_number.yaml", "", 4, "camera.rate_hz",
+    {"quoted_number.yaml", "", 4, "sim.camera.rate_hz",
      "expected a number in [1, 2000], got the string \"200\""},
     {"scalar_for_list.yaml", "", 4, "law.center", "expected a list of 2 numbers, got 0.88"},
-    {"list_wrong_length.yaml", "", 5, "scenario.ball.start_position",
+    {"list_wrong_length.yaml", "", 5, "sim.ball.start_position",
      "expected a list of 3 numbers, got a list of 2 items"},
-    {"list_for_number.yaml", "", 4, "camera.rate_hz",
+    {"list_for_number.yaml", "", 4, "sim.camera.rate_hz",
      "expected a number in [1, 2000], got a list of 1 item"},
     {"infinite.yaml", "", 4, "law.Kp", "expected a finite number >= 0, got .inf"},
-    {"nan_in_list.yaml", "", 5, "scenario.ball.start_velocity[1]",
+    {"nan_in_list.yaml", "", 5, "sim.ball.start_velocity[1]",
      "expected a finite number, got .nan"},
-    {"period_out_of_range.yaml", "", 4, "control.period_s",
+    {"period_out_of_range.yaml", "", 4, "sim.period_s",
      "expected a number in [0.0001, 0.1], got 0.5"},
     {"negative_gain.yaml", "", 4, "law.Kv", "expected a number >= 0, got -1"},
     {"zero_speed_cap.yaml", "", 4, "law.s", "expected a number > 0, got 0"},
-    {"dropout_certain.yaml", "", 4, "camera.dropout_probability",
+    {"dropout_certain.yaml", "", 4, "sim.camera.dropout_probability",
      "expected a number in [0, 1), got 1"},
     {"negative_seed.yaml", "", 3, "seed", "expected an integer >= 0, got -1"},
     {"fractional_seed.yaml", "", 3, "seed", "expected an integer >= 0, got 1.5"},
@@ -60,15 +62,19 @@ const Malformed kCases[] = {
     {"syntax_error.yaml", "", 4, "YAML",
      "expected valid YAML syntax, got end of map flow not found"},
     {"bad_mode.yaml", "", 4, "law.mode", "expected one of paper, regulated, got papr"},
-    {"bad_deployment.yaml", "", 3, "deployment", "expected one of sim, got lab"},
+    {"bad_deployment.yaml", "", 3, "deployment", "expected one of sim, got moon"},
+    {"old_period_key.yaml", "", 4, "control.period_s",
+     "expected the period in the deployment's section (it is the arm's send period: sim.period_s"},
+    {"old_camera_section.yaml", "", 3, "camera",
+     "expected sim.camera (the section moved into the sim section), got camera at the top level"},
     {"duplicate_key.yaml", "", 4, "seed", "expected each key once, got it again (first at line 3)"},
     {"base_missing.yaml", "", 2, "base", "expected a readable YAML file"},
     {"base_cycle.yaml", "", 2, "base", "got a cycle back to"},
     {"base_not_string.yaml", "", 2, "base", "expected a string, got a list of 1 item"},
-    {"section_not_map.yaml", "", 3, "camera", "expected a map, got 200"},
+    {"section_not_map.yaml", "", 4, "sim.camera", "expected a map, got 200"},
     {"null_section.yaml", "", 3, "law", "expected a map, got null"},
     {"empty_file.yaml", "", 0, "YAML", "expected a map of keys, got null"},
-    {"inherited_defect.yaml", "parts/negative_radius.yaml", 5, "scenario.ball.radius_m",
+    {"inherited_defect.yaml", "parts/negative_radius.yaml", 5, "sim.ball.radius_m",
      "expected a number in [0.005, 0.2], got -0.02"},
     {"damping_order.yaml", "", 4, "ik.damping", "expected at most ik.damping_max (0.2), got 0.5"},
 };
@@ -82,7 +88,7 @@ TEST_P(CfgMalformed, ThrowsOneLineNamingFileLineKeyAndExpectation) {
   const std::string fixture = kDir + c.fixture;
   std::string error;
   try {
-    (void)load_config(fixture);
+    (void)load_config(fixture, {}, testing::sim_registry());
   } catch (const ConfigError& e) {
     error = e.what();
   }

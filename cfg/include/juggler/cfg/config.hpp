@@ -1,55 +1,136 @@
 #pragma once
 // The validated configuration of one `juggler` run. Start-up only: loading allocates and throws.
-#include <stdexcept>
+//
+// juggler_cfg reads the part every deployment shares (deployment, seed, robot, control, law, ik,
+// estimator, supervisor). Each backend owns one top-level section named after its deployment
+// (`sim:`, later `hil:`, `lab:`) and registers a reader for it and a factory (`DeploymentEntry`);
+// juggler_cfg knows no backend.
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "juggler/cfg/tree.hpp"
 #include "juggler/core/executive.hpp"
 #include "juggler/core/params.hpp"
 #include "juggler/core/robot_model.hpp"
-#include "juggler/sim/scenario.hpp"
+#include "juggler/hal/deployment.hpp"
 
 namespace juggler::cfg {
 
-/// A config that cannot be used. `what()` is one line for the operator:
-/// `FILE:LINE: KEY: expected ..., got ...` (LINE is 1-based; 0 when the key is missing).
-class ConfigError : public std::runtime_error {
+/// A backend's validated section. Each backend derives its own settings type from it.
+class BackendSettings {
  public:
-  using std::runtime_error::runtime_error;
+  virtual ~BackendSettings() = default;
 };
-
-/// Exit status for a usage or config error (BSD sysexits EX_USAGE).
-inline constexpr int kExitUsage = 64;
 
 struct Config {
   std::string file;                ///< the config file as given
-  std::string deployment = "sim";  ///< only `sim` exists so far
+  std::string deployment = "sim";  ///< `deployment:`, one of the registered deployments
+  Origin deployment_origin;        ///< where `deployment:` was written
+  std::string data_dir;            ///< the data directory used ("" when none was found)
   std::string robot_model;         ///< `robot.model` as written (name or path)
   std::string robot_model_file;    ///< the model file it resolved to
   core::RobotModel robot;
-  double control_period_s = 0.001;
+  std::uint64_t seed = 1;          ///< `seed`: seeds whatever the backend randomises
   double duration_s = 60.0;        ///< `control.duration_s`; `--duration` overrides
   core::LawParams law;
   core::IkParams ik;
   core::EstimatorParams estimator;
   core::SupervisorParams supervisor;
-  sim::Scenario scenario;          ///< ball, camera, plant, seed
+  /// The deployment's section as its backend read it (never null after load_config).
+  std::shared_ptr<const BackendSettings> backend;
 };
 
-/// The control core's share of a config.
-[[nodiscard]] inline core::ExecutiveParams executive_params(const Config& c) {
-  return {c.control_period_s, c.law, c.ik, c.estimator, c.supervisor};
+/// One deployment a backend provides.
+struct DeploymentEntry {
+  std::string name;  ///< the `deployment:` value and the key of its section
+  /// Reads and validates the backend's section. `section` is the map at key `name` (absent: an
+  /// empty map, so its required keys are reported missing); `common` is everything else, already
+  /// read. Start-up only; throws ConfigError. Reads nothing but config files.
+  std::function<std::shared_ptr<const BackendSettings>(Map& section, const Config& common)> read;
+  /// Builds the deployment from a config whose `backend` this entry's `read` returned. Allocates;
+  /// opens no connection (that is `configure`). Throws std::runtime_error. May be empty in a
+  /// program that only validates configs.
+  std::function<std::unique_ptr<hal::Deployment>(const Config& config)> make;
+};
+
+/// The deployments a program can run: a map from `deployment:` name to entry.
+class DeploymentRegistry {
+ public:
+  /// Adds `entry`. Throws std::invalid_argument for an empty or repeated name or a missing reader.
+  void add(DeploymentEntry entry);
+  /// The entry called `name`, or nullptr.
+  [[nodiscard]] const DeploymentEntry* find(const std::string& name) const;
+  /// Registered names, sorted.
+  [[nodiscard]] std::vector<std::string> names() const;
+
+ private:
+  std::map<std::string, DeploymentEntry> entries_;
+};
+
+/// The section settings of `config` as the backend's type. Throws std::logic_error if the config
+/// was read by another backend.
+template <class Settings>
+[[nodiscard]] const Settings& backend_settings(const Config& config) {
+  const auto* s = dynamic_cast<const Settings*>(config.backend.get());
+  if (s == nullptr) throw std::logic_error("config section read by another backend");
+  return *s;
 }
 
-/// Loads `path`, applies each `key.path=value` override (value parsed as YAML), validates
-/// everything and resolves the robot model. Throws ConfigError.
-[[nodiscard]] Config load_config(const std::string& path,
-                                 const std::vector<std::string>& overrides = {});
+/// The control core's share of a config. The period is not in it: it is the arm's
+/// (`hal::Arm::period()`), so the composition root sets it from the arm it built.
+[[nodiscard]] inline core::ExecutiveParams executive_params(const Config& c) {
+  core::ExecutiveParams p;
+  p.law = c.law;
+  p.ik = c.ik;
+  p.estimator = c.estimator;
+  p.supervisor = c.supervisor;
+  return p;
+}
+
+struct LoadOptions {
+  /// The data directory (robot model files and other shipped data); "" resolves it with
+  /// `resolve_data_dir("")`.
+  std::string data_dir;
+};
+
+/// Loads `path`, applies each `key.path=value` override (value parsed as YAML), validates the
+/// common part, resolves the robot model, picks the deployment from `deployments` (an unknown
+/// one is a ConfigError at the `deployment:` key) and has its backend read its section. Throws
+/// ConfigError.
+[[nodiscard]] Config load_config(const std::string& path, const std::vector<std::string>& overrides,
+                                 const DeploymentRegistry& deployments,
+                                 const LoadOptions& options = {});
 
 /// Reads a robot model file (cfg/robots/*.yaml). Throws ConfigError.
 [[nodiscard]] core::RobotModel load_robot_model(const std::string& model_file);
 
-/// Directory of the shipped configs, baked in at build time (the source tree's cfg/).
-[[nodiscard]] std::string default_config_dir();
+// ---- Data files -------------------------------------------------------------------------------
+// Robot model files and other data ship in a data directory, found at run time (never through a
+// path baked in at build time), first of:
+//   1. the configured directory (`--data-dir DIR`), which must exist;
+//   2. $JUGGLER_DATA_DIR, when set and not empty, which must exist;
+//   3. <directory of the running executable>/../share/juggler, when it exists. An installed
+//      `bin/juggler` finds `share/juggler/`; in a build tree, CMake copies cfg/'s data to
+//      build/<preset>/share/juggler/ beside build/<preset>/bin/.
+// None found: "" (bare robot names then resolve only next to the config file).
+
+/// Environment variable naming the data directory.
+inline constexpr const char* kDataDirEnv = "JUGGLER_DATA_DIR";
+
+/// The directory of the running executable (from /proc/self/exe), "" if unknown.
+[[nodiscard]] std::string executable_dir();
+
+/// The binary-relative data directory for an executable in `exe_dir`: `exe_dir/../share/juggler`,
+/// normalised (whether or not it exists).
+[[nodiscard]] std::string data_dir_beside(const std::string& exe_dir);
+
+/// Applies the rule above. `configured` is `--data-dir` ("" when not given). Throws ConfigError
+/// (`--data-dir:0: data_dir: ...` or `$JUGGLER_DATA_DIR:0: ...`) for a configured directory that
+/// does not exist.
+[[nodiscard]] std::string resolve_data_dir(const std::string& configured);
 
 }  // namespace juggler::cfg

@@ -28,6 +28,12 @@ class SpscRing {
     return true;
   }
 
+  /// Producer only. True when a push now would drop (a lossless producer waits on this).
+  [[nodiscard]] bool full() const noexcept {
+    return head_.load(std::memory_order_relaxed) - tail_.load(std::memory_order_acquire) ==
+           Capacity;
+  }
+
   /// Consumer only. Returns false when empty.
   bool pop(T& out) noexcept {
     const std::size_t tail = tail_.load(std::memory_order_relaxed);

@@ -1,3 +1,3 @@
-# A deployment that does not exist yet.
+# A deployment no backend provides.
 base: ../../../../cfg/sim.yaml
-deployment: lab
+deployment: moon

@@ -1,4 +1,4 @@
 # A camera that drops every frame.
 base: ../../../../cfg/sim.yaml
-camera:
-  dropout_probability: 1
+sim:
+  camera: {dropout_probability: 1}

@@ -1,4 +1,4 @@
 # A list where a number is expected.
 base: ../../../../cfg/sim.yaml
-camera:
-  rate_hz: [200]
+sim:
+  camera: {rate_hz: [200]}

@@ -1,5 +1,5 @@
 # A position with two coordinates.
 base: ../../../../cfg/sim.yaml
-scenario:
+sim:
   ball:
     start_position: [1.05, 0.15]

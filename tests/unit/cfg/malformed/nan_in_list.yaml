@@ -1,5 +1,5 @@
 # A non-finite list item.
 base: ../../../../cfg/sim.yaml
-scenario:
+sim:
   ball:
     start_velocity: [0.0, .nan, 0.0]

@@ -1,4 +1,4 @@
 # A control period of half a second.
 base: ../../../../cfg/sim.yaml
-control:
+sim:
   period_s: 0.5

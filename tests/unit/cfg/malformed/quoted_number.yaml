@@ -1,4 +1,4 @@
 # A quoted number is a string.
 base: ../../../../cfg/sim.yaml
-camera:
-  rate_hz: "200"
+sim:
+  camera: {rate_hz: "200"}

@@ -1,3 +1,4 @@
 # A number where the camera section is expected.
 base: ../../../../cfg/sim.yaml
-camera: 200
+sim:
+  camera: 200

@@ -1,4 +1,4 @@
 # A word where a number is expected.
 base: ../../../../cfg/sim.yaml
-control:
+sim:
   period_s: fast

@@ -1,5 +1,6 @@
 # An unclosed flow map.
 base: ../../../../cfg/sim.yaml
 law: {Kp: 5.0, Kv: 1.0
-camera:
-  rate_hz: 200
+sim:
+  camera:
+    rate_hz: 200

@@ -1,4 +1,5 @@
-# A misspelt top-level section.
+# A misspelt section of the sim deployment.
 base: ../../../../cfg/sim.yaml
-cameras:
-  rate_hz: 100
+sim:
+  cameras:
+    rate_hz: 100

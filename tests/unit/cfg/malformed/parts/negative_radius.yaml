@@ -1,5 +1,5 @@
 # Helper of inherited_defect.yaml: a negative ball radius.
 base: ../../../../../cfg/sim.yaml
-scenario:
+sim:
   ball:
     radius_m: -0.02

@@ -1,6 +1,8 @@
 #pragma once
-// Internal to juggler_cfg: a YAML tree that remembers the file and line of every key, the loader
-// that follows `base:` and deep-merges, `--set` overrides, and the typed readers the schemas use.
+// The strict YAML reader every config schema uses (the common config in juggler_cfg, each
+// backend's own section, the emulator's config): a YAML tree that remembers the file and line of
+// every key, the loader that follows `base:` and deep-merges, `--set` overrides, and typed readers
+// whose errors are one line, `FILE:LINE: KEY: expected ..., got ...`.
 // Start-up only: everything here allocates and throws ConfigError.
 #include <Eigen/Core>
 #include <cstddef>
@@ -8,15 +10,24 @@
 #include <initializer_list>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
-#include "juggler/cfg/config.hpp"
+namespace juggler::cfg {
 
-namespace juggler::cfg::detail {
+/// A config that cannot be used. `what()` is one line for the operator:
+/// `FILE:LINE: KEY: expected ..., got ...` (LINE is 1-based; 0 when the key is missing).
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Exit status for a usage or config error (BSD sysexits EX_USAGE).
+inline constexpr int kExitUsage = 64;
 
 /// The FILE of an error in a `--set` override.
 inline constexpr std::string_view kOverrideFile = "--set";
@@ -187,4 +198,4 @@ class Map {
   std::optional<std::string> missing_;  ///< the first missing required key
 };
 
-}  // namespace juggler::cfg::detail
+}  // namespace juggler::cfg
