@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <optional>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -341,6 +343,82 @@ TEST(CfgFile, UnreadableFileIsOneLineError) {
       missing + ":0: file: expected a readable YAML file, got " + missing + " (no such file)");
   EXPECT_NE(error_of([&] { (void)load_robot_model(source("cfg")); }).find("not a regular file"),
             std::string::npos);
+}
+
+// ---- The data directory: configured, else $JUGGLER_DATA_DIR, else beside the binary ----------
+
+// Sets or clears an environment variable for one scope.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    if (value != nullptr) {
+      ::setenv(name, value, 1);
+    } else {
+      ::unsetenv(name);
+    }
+  }
+  ~ScopedEnv() {
+    if (old_) {
+      ::setenv(name_, old_->c_str(), 1);
+    } else {
+      ::unsetenv(name_);
+    }
+  }
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+TEST(CfgDataDir, FoundBesideTheBinaryWithoutConfiguration) {
+  const ScopedEnv no_env(kDataDirEnv, nullptr);
+  // This test binary is in build/<preset>/bin; the build copies cfg/'s data beside it.
+  const std::string exe_dir = executable_dir();
+  ASSERT_FALSE(exe_dir.empty());
+  EXPECT_EQ(fs::path(exe_dir).filename(), "bin");
+  const std::string beside = data_dir_beside(exe_dir);
+  EXPECT_EQ(beside, (fs::path(exe_dir).parent_path() / "share" / "juggler").string());
+  EXPECT_EQ(resolve_data_dir(""), beside);
+  EXPECT_TRUE(fs::is_regular_file(fs::path(beside) / "robots" / "iiwa7.yaml"));
+  EXPECT_EQ(data_dir_beside("/opt/juggler/bin"), "/opt/juggler/share/juggler");
+}
+
+TEST(CfgDataDir, ConfiguredDirectoryWinsOverEnvironmentAndBinary) {
+  const fs::path dir = scratch_dir();
+  fs::create_directories(dir / "configured" / "robots");
+  fs::create_directories(dir / "env" / "robots");
+  {
+    const ScopedEnv env(kDataDirEnv, (dir / "env").c_str());
+    EXPECT_EQ(resolve_data_dir((dir / "configured").string()), (dir / "configured").string());
+    EXPECT_EQ(resolve_data_dir(""), (dir / "env").string());
+    EXPECT_EQ(error_of([&] { (void)resolve_data_dir((dir / "nope").string()); }),
+              "--data-dir:0: data_dir: expected an existing directory, got " +
+                  (dir / "nope").string() + " (no such directory)");
+  }
+  const ScopedEnv bad_env(kDataDirEnv, (dir / "nope").c_str());
+  EXPECT_EQ(error_of([&] { (void)resolve_data_dir(""); }).rfind("$JUGGLER_DATA_DIR:0: data_dir: ", 0),
+            0U);
+}
+
+TEST(CfgDataDir, BareRobotNamesResolveInTheDataDirectory) {
+  const fs::path dir = scratch_dir();
+  // A data directory whose iiwa7 is a copy of the shipped one.
+  fs::create_directories(dir / "data" / "robots");
+  fs::copy_file(source("cfg/robots/iiwa7.yaml"), dir / "data" / "robots" / "iiwa7.yaml");
+  // A config with no robots/ folder near it: the name can only come from a data directory.
+  const std::string file = write(dir / "elsewhere" / "c.yaml",
+                                 "base: " + source("cfg/sim.yaml") + "\nrobot:\n  model: iiwa7\n");
+  LoadOptions options;
+  options.data_dir = (dir / "data").string();
+  const Config c = load_config(file, {}, testing::sim_registry(), options);
+  EXPECT_EQ(c.data_dir, (dir / "data").string());
+  EXPECT_EQ(c.robot_model_file, (dir / "data" / "robots" / "iiwa7.yaml").string());
+  // Without one configured, the binary's data directory (a copy of cfg/, not the source tree).
+  const ScopedEnv no_env(kDataDirEnv, nullptr);
+  const Config beside = load(file);
+  EXPECT_EQ(beside.robot_model_file,
+            (fs::path(data_dir_beside(executable_dir())) / "robots" / "iiwa7.yaml").string());
 }
 
 }  // namespace

@@ -1,0 +1,317 @@
+// The composition root: deployments are picked by `deployment:` through the registry, their
+// lifecycle is driven and its failures are one line naming the backend, telemetry reaches every
+// consumer through the sink, and a deployment without ground truth is scored from the estimate.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli.hpp"
+#include "deployments.hpp"
+#include "fake_hal.hpp"
+#include "juggler/cfg/config.hpp"
+#include "juggler/sim/deployment.hpp"
+#include "run.hpp"
+#include "telemetry.hpp"
+
+namespace juggler::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSimYaml = JUGGLER_SOURCE_DIR "/cfg/sim.yaml";
+
+fs::path scratch_dir() {
+  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path dir = fs::temp_directory_path() / "juggler_app_tests" / std::to_string(::getpid()) /
+                       (std::string(test->test_suite_name()) + "." + test->name());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string write(const fs::path& file, const std::string& text) {
+  std::ofstream(file) << text;
+  return file.string();
+}
+
+// ---- A tiny backend registered only here: the test rig ------------------------------------------
+// `rig: {fail_at: configure|activate|never}`; its arm is the test FakeArm (follows commands
+// exactly), its ball the scripted FakeBall, its clock the fake clock. No ground truth.
+
+struct RigSettings final : cfg::BackendSettings {
+  std::string fail_at = "never";
+};
+
+struct RigLog {
+  int configured = 0, activated = 0, deactivated = 0;
+};
+RigLog g_rig;
+
+class RigArm final : public hal::Arm {
+ public:
+  RigArm(testing::FakeClock& clock, const hal::Vec7& q0, std::string fail_at)
+      : inner_(clock, 1'000'000, q0), fail_at_(std::move(fail_at)) {}
+  void configure() override {
+    if (fail_at_ == "configure") {
+      throw std::runtime_error("no controller answers at 192.0.2.1:30200\n(timed out after 1 s)");
+    }
+    ++g_rig.configured;
+  }
+  void activate() override {
+    if (fail_at_ == "activate") throw std::runtime_error("the controller refused commanding");
+    ++g_rig.activated;
+  }
+  void deactivate() override { ++g_rig.deactivated; }
+  hal::Status await_state(hal::ArmState& out, hal::Nanos deadline) noexcept override {
+    return inner_.await_state(out, deadline);
+  }
+  hal::Status send(const hal::ArmCommand& cmd) noexcept override { return inner_.send(cmd); }
+  hal::Nanos period() const noexcept override { return inner_.period(); }
+
+ private:
+  testing::FakeArm inner_;
+  std::string fail_at_;
+};
+
+class RigDeployment final : public hal::Deployment {
+ public:
+  RigDeployment(const core::RobotModel& model, const RigSettings& s)
+      : arm_(clock_, hal::Vec7::from(model.q_home_rad), s.fail_at),
+        ball_(clock_, 0.88, 0.0, 1.0, 0.2) {}
+  std::string_view backend() const noexcept override { return "rig"; }
+  hal::Arm& arm() noexcept override { return arm_; }
+  hal::BallSource& ball() noexcept override { return ball_; }
+  const hal::Clock& clock() const noexcept override { return clock_; }
+  std::vector<std::pair<std::string, double>> statistics() const override {
+    return {{"rig_figure", 42.0}};
+  }
+
+ private:
+  testing::FakeClock clock_;
+  RigArm arm_;
+  testing::FakeBall ball_;
+};
+
+cfg::DeploymentRegistry registry_with_rig() {
+  cfg::DeploymentRegistry registry = standard_deployments();
+  registry.add({"rig",
+                [](cfg::Map& section, const cfg::Config&) {
+                  auto s = std::make_shared<RigSettings>();
+                  section.choice("fail_at", s->fail_at,
+                                 {{"configure", "configure"}, {"activate", "activate"},
+                                  {"never", "never"}},
+                                 cfg::Presence::kOptional);
+                  return std::shared_ptr<const cfg::BackendSettings>(s);
+                },
+                [](const cfg::Config& c) -> std::unique_ptr<hal::Deployment> {
+                  return std::make_unique<RigDeployment>(c.robot,
+                                                         cfg::backend_settings<RigSettings>(c));
+                }});
+  return registry;
+}
+
+// Runs the command line; returns the exit status and what went to stderr.
+struct CliResult {
+  int status;
+  std::string err;
+};
+CliResult run_cli(std::vector<std::string> args, const cfg::DeploymentRegistry& registry) {
+  args.insert(args.begin(), "juggler");
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  ::testing::internal::CaptureStderr();
+  ::testing::internal::CaptureStdout();
+  const int status = juggler_main(static_cast<int>(argv.size()), argv.data(), registry);
+  (void)::testing::internal::GetCapturedStdout();
+  return {status, ::testing::internal::GetCapturedStderr()};
+}
+
+// ---- Tests ----------------------------------------------------------------------------------------
+
+TEST(Composition, UnknownDeploymentIsOneLineConfigErrorAtItsKey) {
+  const fs::path dir = scratch_dir();
+  const std::string file = write(dir / "moon.yaml", "base: " + kSimYaml + "\n\ndeployment: moon\n");
+  const CliResult r = run_cli({"--config", file}, standard_deployments());
+  EXPECT_EQ(r.status, cfg::kExitUsage);
+  EXPECT_EQ(r.err, file + ":3: deployment: expected one of sim, got moon\n");
+  // hil and lab are not registered until their drivers land: rejected the same way.
+  const std::string lab = write(dir / "lab.yaml", "base: " + kSimYaml + "\ndeployment: lab\n");
+  EXPECT_EQ(run_cli({"--check-config", lab}, standard_deployments()).status, cfg::kExitUsage);
+}
+
+TEST(Composition, RegistryPicksTheBackendAndItsSectionIsValidated) {
+  const cfg::DeploymentRegistry registry = registry_with_rig();
+  EXPECT_EQ(registry.names(), (std::vector<std::string>{"rig", "sim"}));
+  const fs::path dir = scratch_dir();
+  // The sim section inherited from sim.yaml may stay; only the chosen deployment's is read.
+  const std::string file = write(dir / "rig.yaml", "base: " + kSimYaml +
+                                                       "\ndeployment: rig\nrig:\n  fail_at: sometimes\n");
+  const CliResult r = run_cli({"--check-config", file}, registry);
+  EXPECT_EQ(r.status, cfg::kExitUsage);
+  EXPECT_EQ(r.err, file + ":4: rig.fail_at: expected one of configure, activate, never, got sometimes\n");
+  EXPECT_THROW(
+      { cfg::DeploymentRegistry twice = registry_with_rig(); twice.add(sim::deployment_entry()); },
+      std::invalid_argument);
+}
+
+TEST(Composition, LifecycleFailureIsOneLineNamingTheBackendAndExitsTwo) {
+  const cfg::DeploymentRegistry registry = registry_with_rig();
+  const fs::path dir = scratch_dir();
+  for (const char* step : {"configure", "activate"}) {
+    SCOPED_TRACE(step);
+    g_rig = {};
+    const std::string file = write(dir / "rig.yaml", "base: " + kSimYaml +
+                                                         "\ndeployment: rig\nrig: {fail_at: " +
+                                                         step + "}\n");
+    const CliResult r = run_cli({"--config", file, "--quiet"}, registry);
+    EXPECT_EQ(r.status, kExitFault);
+    const std::string expected =
+        std::string(step) == "configure"
+            ? "juggler: rig: configure failed: no controller answers at 192.0.2.1:30200 (timed "
+              "out after 1 s)\n"
+            : "juggler: rig: activate failed: the controller refused commanding\n";
+    EXPECT_EQ(r.err, expected);
+    EXPECT_EQ(g_rig.activated, 0);
+    EXPECT_GE(g_rig.deactivated, 1);  // what was brought up is brought down
+  }
+}
+
+TEST(Composition, WithoutGroundTruthTheRunIsScoredFromTheEstimate) {
+  const cfg::DeploymentRegistry registry = registry_with_rig();
+  const fs::path dir = scratch_dir();
+  g_rig = {};
+  const std::string file =
+      write(dir / "rig.yaml", "base: " + kSimYaml + "\ndeployment: rig\n");
+  const cfg::Config config = cfg::load_config(file, {}, registry);
+  RunOptions options;
+  options.duration_s = 3.0;
+  options.progress = false;
+  options.log_dir = (dir / "log").string();
+  const RunResult r = run(config, registry, options);
+  EXPECT_EQ(g_rig.configured, 1);
+  EXPECT_EQ(g_rig.activated, 1);
+  EXPECT_EQ(g_rig.deactivated, 1);
+  EXPECT_EQ(r.summary.deployment, "rig");
+  EXPECT_FALSE(r.summary.scored_from_truth);
+  EXPECT_NE(to_text(r.summary).find("scored from the estimate"), std::string::npos);
+  EXPECT_NE(to_json(r.summary).find("\"scored_from\": \"estimate\""), std::string::npos);
+  EXPECT_NEAR(r.summary.sim_time_s, 3.0, 0.002);       // the run's length is the HAL clock's
+  EXPECT_GT(r.summary.hits, 0U);                       // the estimator's impacts
+  EXPECT_EQ(r.summary.extra.at("rig_figure"), 42.0);   // the backend's own statistics
+  EXPECT_EQ(r.summary.extra.at("telemetry_dropped"), 0.0);
+  // The CSV has no true ball: those columns are nan.
+  std::ifstream csv(dir / "log" / "telemetry.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  EXPECT_NE(row.find(",nan,nan,nan,"), std::string::npos) << row;
+}
+
+// Counts rows on the drain thread and checks they are every cycle, in order.
+class CycleCounter final : public hal::TelemetryConsumer {
+ public:
+  void consume(const hal::TelemetryRow& row) override {
+    if (rows > 0 && row.cycle.seq != last_seq + 1) ++gaps;
+    if (!row.has_truth || row.truth.stamp != row.cycle.stamp) ++without_truth;
+    last_seq = row.cycle.seq;
+    ++rows;
+  }
+  void finish() override { finished = true; }
+  std::uint64_t rows = 0, gaps = 0, without_truth = 0;
+  std::uint32_t last_seq = 0;
+  bool finished = false;
+};
+
+TEST(Composition, TelemetrySinkReceivesEveryCycleInSimulation) {
+  const cfg::DeploymentRegistry registry = standard_deployments();
+  const cfg::Config config = cfg::load_config(kSimYaml, {}, registry);
+  CycleCounter counter;
+  RunOptions options;
+  options.duration_s = 2.0;
+  options.progress = false;
+  options.telemetry = {&counter};
+  const RunResult r = run(config, registry, options);
+  EXPECT_TRUE(counter.finished);
+  EXPECT_EQ(counter.rows, 2001U);  // the state at t = 0 and one per 1 ms period up to 2 s
+  EXPECT_EQ(static_cast<double>(counter.rows), r.summary.extra.at("telemetry_recorded"));
+  EXPECT_EQ(counter.gaps, 0U);
+  EXPECT_EQ(counter.without_truth, 0U);  // each row carries the plant's truth at its state
+  EXPECT_EQ(r.summary.extra.at("telemetry_dropped"), 0.0);
+}
+
+// The pipeline alone, with a consumer held up on its first row.
+class HeldConsumer final : public hal::TelemetryConsumer {
+ public:
+  void consume(const hal::TelemetryRow& row) override {
+    if (rows++ == 0) {
+      first_seen.store(true);
+      while (!release.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    if (row.cycle.seq != expected_seq++) ++out_of_order;
+  }
+  std::atomic<bool> first_seen{false}, release{false};
+  std::uint64_t rows = 0, out_of_order = 0;
+  std::uint32_t expected_seq = 0;
+};
+
+TEST(TelemetryPipeline, LosslessWaitsForRoomAndLosesNothing) {
+  constexpr std::size_t kRows = TelemetryPipeline::kCapacity + 500;
+  TelemetryPipeline pipeline(nullptr, TelemetryMode::kLossless);
+  HeldConsumer consumer;
+  pipeline.add(consumer);
+  pipeline.start();
+  std::atomic<std::size_t> pushed{0};
+  std::thread loop([&] {
+    hal::CycleRecord rec{};
+    for (std::size_t i = 0; i < kRows; ++i) {
+      rec.seq = static_cast<std::uint32_t>(i);
+      pipeline.record(rec);
+      pushed.store(i + 1);
+    }
+  });
+  while (!consumer.first_seen.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  // The consumer holds row 0: the ring fills and the producer waits at row 1 + capacity.
+  for (int i = 0; i < 2000 && pushed.load() < 1 + TelemetryPipeline::kCapacity; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(pushed.load(), 1 + TelemetryPipeline::kCapacity);
+  consumer.release.store(true);
+  loop.join();
+  pipeline.stop();
+  EXPECT_EQ(consumer.rows, kRows);
+  EXPECT_EQ(consumer.out_of_order, 0U);
+  EXPECT_EQ(pipeline.dropped(), 0U);
+}
+
+TEST(TelemetryPipeline, RealTimeModeNeverWaitsAndCountsDrops) {
+  constexpr std::size_t kRows = TelemetryPipeline::kCapacity + 500;
+  TelemetryPipeline pipeline(nullptr, TelemetryMode::kDropWhenFull);
+  HeldConsumer consumer;
+  pipeline.add(consumer);
+  pipeline.start();
+  hal::CycleRecord rec{};
+  pipeline.record(rec);  // row 0, which the consumer holds
+  while (!consumer.first_seen.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  for (std::size_t i = 1; i < kRows; ++i) {
+    rec.seq = static_cast<std::uint32_t>(i);
+    pipeline.record(rec);  // returns at once even though nothing drains
+  }
+  EXPECT_EQ(pipeline.dropped(), kRows - 1 - TelemetryPipeline::kCapacity);
+  consumer.release.store(true);
+  pipeline.stop();
+  EXPECT_EQ(consumer.rows, 1 + TelemetryPipeline::kCapacity);
+  EXPECT_EQ(pipeline.recorded(), kRows);
+}
+
+}  // namespace
+}  // namespace juggler::app
