@@ -51,9 +51,15 @@ void read_robot_model(const Tree& value, const std::string& config_file, Config&
                    "expected a readable model file, got " + name + " (no file " +
                        candidates.front().lexically_normal().string() + ")");
     }
+    const std::string models = shipped_models(cfg.data_dir);
+    if (models.empty()) {
+      fail(value.origin, "robot.model",
+           "expected a model file path (no data directory with robots/ was found: --data-dir, $" +
+               std::string(kDataDirEnv) + " or <bindir>/../share/juggler), got " +
+               describe(value));
+    }
     fail(value.origin, "robot.model",
-                 "expected one of " + shipped_models(cfg.data_dir) + "or a model file path, got " +
-                     describe(value));
+         "expected one of " + models + "or a model file path, got " + describe(value));
   }
   cfg.robot_model_file = found->lexically_normal().string();
   cfg.robot = load_robot_model(cfg.robot_model_file);

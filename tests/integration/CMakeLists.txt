@@ -9,3 +9,9 @@ add_test(NAME JugglerCli.SummaryLogPlotAndExitStatuses
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
 set_tests_properties(JugglerCli.SummaryLogPlotAndExitStatuses PROPERTIES LABELS integration TIMEOUT 300)
+
+# Data files beside the installed binary, in $JUGGLER_DATA_DIR or --data-dir; never the source tree.
+add_test(NAME JugglerDataDir.InstalledBinaryEnvironmentAndOption
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/data_dir_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/data_dir_work)
+set_tests_properties(JugglerDataDir.InstalledBinaryEnvironmentAndOption PROPERTIES LABELS integration TIMEOUT 120)

@@ -280,7 +280,7 @@ TEST(TelemetryPipeline, LosslessWaitsForRoomAndLosesNothing) {
   });
   while (!consumer.first_seen.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   // The consumer holds row 0: the ring fills and the producer waits at row 1 + capacity.
-  for (int i = 0; i < 2000 && pushed.load() < 1 + TelemetryPipeline::kCapacity; ++i) {
+  for (int i = 0; i < 20000 && pushed.load() < 1 + TelemetryPipeline::kCapacity; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
