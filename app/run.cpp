@@ -13,6 +13,7 @@
 
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/core/executive.hpp"
+#include "realtime.hpp"
 #include "telemetry.hpp"
 #include "telemetry_log.hpp"
 
@@ -127,6 +128,20 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   const bool tty = options.progress && isatty(STDERR_FILENO) != 0;
   const hal::Nanos duration_ns = hal::to_nanos(options.duration_s);
 
+  // Ordinary threads first: threads started under the real-time scope would inherit it.
+  telemetry.start();
+  std::optional<RealtimeScope> realtime;
+  if (!deployment.simulated_time()) {  // in simulated time the loop is an ordinary thread
+    try {
+      realtime.emplace(config.realtime);
+    } catch (const std::exception& e) {
+      (void)deactivate_all(deployment);
+      throw LifecycleError(std::string("realtime: ") + one_line(e.what()));
+    }
+    for (const std::string& warning : realtime->warnings()) {
+      std::fprintf(stderr, "juggler: realtime: %s\n", warning.c_str());
+    }
+  }
   lifecycle(deployment, "activate", [&] {
     try {
       arm.activate();
@@ -136,7 +151,6 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
       throw;
     }
   });
-  telemetry.start();
 
   g_interrupted.store(false);
   std::signal(SIGINT, on_interrupt);
@@ -199,6 +213,8 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   const std::string deactivate_error = deactivate_all(deployment);
+  const bool ran_fifo = realtime && realtime->fifo();
+  realtime.reset();
   telemetry.stop();
 
   RunResult result;
@@ -222,6 +238,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   sum.extra["balls_lost"] = executive.supervisor().balls_lost();
   sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
   sum.extra["alloc_guard_active"] = core::alloc::hooked() ? 1.0 : 0.0;
+  sum.extra["realtime_fifo"] = ran_fifo ? 1.0 : 0.0;
   sum.extra["telemetry_recorded"] = static_cast<double>(telemetry.recorded());
   sum.extra["telemetry_dropped"] = static_cast<double>(telemetry.dropped());
   for (const auto& [key, value] : deployment.statistics()) sum.extra[key] = value;

@@ -190,6 +190,15 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
   top.section("ik", [&](Map& m) { read_ik(m, cfg.ik); });
   top.section("estimator", [&](Map& m) { read_estimator(m, cfg.estimator); });
   top.section("supervisor", [&](Map& m) { read_supervisor(m, cfg.supervisor); });
+  top.section("realtime", [&](Map& m) {
+    using Mode = RealtimeSettings::Mode;
+    m.choice("mode", cfg.realtime.mode,
+             {{"off", Mode::kOff}, {"try", Mode::kTry}, {"enforce", Mode::kEnforce}},
+             Presence::kOptional);
+    m.optional("priority", cfg.realtime.priority, closed(1, 99));
+    m.optional("cpu", cfg.realtime.cpu, closed(-1, 1023));
+    m.optional("lock_memory", cfg.realtime.lock_memory);
+  });
   // Sections that moved into the sim section when backends came to own their sections.
   for (const auto& [old_key, new_keys] :
        {std::pair{"scenario", "sim.ball and sim.plant"}, std::pair{"camera", "sim.camera"}}) {

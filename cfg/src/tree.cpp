@@ -303,6 +303,14 @@ void convert(const Tree& value, const std::string& key, std::string& out) {
   out = value.text;
 }
 
+void convert(const Tree& value, const std::string& key, bool& out, const Range& /*range*/) {
+  if (value.kind == Kind::kScalar && !value.quoted && (value.text == "true" || value.text == "false")) {
+    out = value.text == "true";
+    return;
+  }
+  fail(value.origin, key, "expected true or false, got " + describe(value));
+}
+
 const std::vector<Tree>& expect_list(const Tree& value, const std::string& key, std::size_t n,
                                      std::string_view noun) {
   if (value.kind != Kind::kList || value.items.size() != n) {

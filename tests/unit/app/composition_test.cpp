@@ -2,6 +2,8 @@
 // lifecycle is driven and its failures are one line naming the backend, telemetry reaches every
 // consumer through the sink, and a deployment without ground truth is scored from the estimate.
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -9,6 +11,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -214,6 +217,38 @@ TEST(Composition, WithoutGroundTruthTheRunIsScoredFromTheEstimate) {
   std::getline(csv, header);
   std::getline(csv, row);
   EXPECT_NE(row.find(",nan,nan,nan,"), std::string::npos) << row;
+}
+
+TEST(Composition, RealtimeTryWarnsAndRunsEnforceRefusesWithOneLine) {
+  const cfg::DeploymentRegistry registry = registry_with_rig();
+  const fs::path dir = scratch_dir();
+  const std::string base = "base: " + kSimYaml + "\ndeployment: rig\n";
+  // try: what the machine does not allow is a warning, one line each, and the run goes on.
+  const std::string try_file = write(
+      dir / "try.yaml", base + "realtime: {mode: try, priority: 1, cpu: 0, lock_memory: false}\n");
+  const CliResult tried = run_cli({"--config", try_file, "--quiet", "--duration", "0.2"}, registry);
+  EXPECT_EQ(tried.status, kExitOk) << tried.err;
+  std::istringstream lines(tried.err);
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_EQ(line.rfind("juggler: realtime: cannot ", 0), 0U) << line;
+  }
+  int policy = 0;
+  sched_param param{};
+  (void)pthread_getschedparam(pthread_self(), &policy, &param);
+  EXPECT_EQ(policy, SCHED_OTHER);  // restored after the run
+  // enforce: a setting that cannot be applied stops the program before anything moves (a CPU this
+  // machine does not have fails for every user, privileged or not).
+  g_rig = {};
+  const std::string enforce_file = write(
+      dir / "enforce.yaml", base + "realtime: {mode: enforce, cpu: 1023, lock_memory: false}\n");
+  const CliResult refused = run_cli({"--config", enforce_file, "--quiet"}, registry);
+  EXPECT_EQ(refused.status, kExitFault);
+  EXPECT_EQ(refused.err, "juggler: realtime: cannot pin the loop thread to CPU 1023: Invalid argument\n");
+  EXPECT_EQ(g_rig.configured, 1);
+  EXPECT_EQ(g_rig.activated, 0);
+  EXPECT_GE(g_rig.deactivated, 1);
+  (void)pthread_getschedparam(pthread_self(), &policy, &param);
+  EXPECT_EQ(policy, SCHED_OTHER);
 }
 
 // Counts rows on the drain thread and checks they are every cycle, in order.

@@ -45,3 +45,8 @@ sim:
     servo_damping_ratio: 0.9
     servo_rate_hz: 2000
     hit_debounce_s: 0.004
+realtime:
+  mode: enforce
+  priority: 80
+  cpu: 1
+  lock_memory: false

@@ -102,6 +102,7 @@ TEST(CfgShipped, SimYamlHoldsTheDefaultDeployment) {
   EXPECT_DOUBLE_EQ(c.ik.velocity_scale, core::IkParams{}.velocity_scale);
   EXPECT_DOUBLE_EQ(c.supervisor.hold_duration_s, core::SupervisorParams{}.hold_duration_s);
   EXPECT_DOUBLE_EQ(sim_of(c).scenario.plant.servo_bandwidth_hz, sim::PlantParams{}.servo_bandwidth_hz);
+  EXPECT_EQ(c.realtime.mode, RealtimeSettings::Mode::kOff);
 }
 
 TEST(CfgShipped, PaperScenarioChangesOnlyWhatItWrites) {
@@ -167,6 +168,10 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_DOUBLE_EQ(plant.servo_damping_ratio, 0.9);
   EXPECT_DOUBLE_EQ(plant.servo_rate_hz, 2000.0);
   EXPECT_DOUBLE_EQ(plant.hit_debounce_s, 0.004);
+  EXPECT_EQ(c.realtime.mode, RealtimeSettings::Mode::kEnforce);
+  EXPECT_EQ(c.realtime.priority, 80);
+  EXPECT_EQ(c.realtime.cpu, 1);
+  EXPECT_FALSE(c.realtime.lock_memory);
 }
 
 TEST(CfgRobotModel, Iiwa7LimitsAreConvertedToRadians) {

@@ -77,6 +77,9 @@ const Malformed kCases[] = {
     {"inherited_defect.yaml", "parts/negative_radius.yaml", 5, "sim.ball.radius_m",
      "expected a number in [0.005, 0.2], got -0.02"},
     {"damping_order.yaml", "", 4, "ik.damping", "expected at most ik.damping_max (0.2), got 0.5"},
+    {"realtime_priority.yaml", "", 4, "realtime.priority", "expected an integer in [1, 99], got 100"},
+    {"not_a_bool.yaml", "", 4, "realtime.lock_memory",
+     "expected true or false, got the string \"yes\""},
 };
 
 void PrintTo(const Malformed& c, std::ostream* out) { *out << c.fixture; }

@@ -26,6 +26,20 @@ class BackendSettings {
   virtual ~BackendSettings() = default;
 };
 
+/// `realtime:` how the loop thread runs outside simulated time (after libfranka's
+/// enforce/ignore). In `sim` it is ignored: the loop is an ordinary thread running as fast as it can.
+struct RealtimeSettings {
+  enum class Mode : std::uint8_t {
+    kOff,     ///< an ordinary thread (the default)
+    kTry,     ///< apply what the machine allows, warn about the rest
+    kEnforce  ///< every setting or no run (exit 2)
+  };
+  Mode mode = Mode::kOff;
+  int priority = 90;        ///< SCHED_FIFO priority of the loop thread, [1, 99]
+  int cpu = -1;             ///< pin the loop thread to this CPU; -1: no pinning
+  bool lock_memory = true;  ///< mlockall(MCL_CURRENT | MCL_FUTURE) and a pre-faulted stack
+};
+
 struct Config {
   std::string file;                ///< the config file as given
   std::string deployment = "sim";  ///< `deployment:`, one of the registered deployments
@@ -40,6 +54,7 @@ struct Config {
   core::IkParams ik;
   core::EstimatorParams estimator;
   core::SupervisorParams supervisor;
+  RealtimeSettings realtime;
   /// The deployment's section as its backend read it (never null after load_config).
   std::shared_ptr<const BackendSettings> backend;
 };

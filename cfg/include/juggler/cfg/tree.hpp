@@ -108,6 +108,8 @@ void convert(const Tree& value, const std::string& key, double& out, const Range
 void convert(const Tree& value, const std::string& key, int& out, const Range& range);
 void convert(const Tree& value, const std::string& key, std::uint64_t& out, const Range& range);
 void convert(const Tree& value, const std::string& key, std::string& out);
+/// `true` or `false` (plain scalars; `range` is not used).
+void convert(const Tree& value, const std::string& key, bool& out, const Range& range);
 /// The items of a list of exactly `n`, else fails ("expected a list of 3 numbers, ...").
 const std::vector<Tree>& expect_list(const Tree& value, const std::string& key, std::size_t n,
                                      std::string_view noun);

@@ -1,0 +1,39 @@
+#pragma once
+// Real-time settings for the loop thread (config `realtime:`): SCHED_FIFO, CPU pinning,
+// mlockall and a pre-faulted stack. Start-up and shutdown only.
+#include <string>
+#include <vector>
+
+#include "juggler/cfg/config.hpp"
+
+namespace juggler::app {
+
+/// Applies `settings` to the calling thread (the loop thread) for its lifetime, and restores the
+/// previous scheduling policy, CPU affinity and memory locking when destroyed. Threads created
+/// while it is alive inherit the policy and affinity, so start ordinary threads (the telemetry
+/// drain) before. Mode off: does nothing. Mode try: a setting that fails is skipped and described
+/// in `warnings()`. Mode enforce: throws std::runtime_error (one line) on the first failure, after
+/// undoing what it applied.
+class RealtimeScope {
+ public:
+  explicit RealtimeScope(const cfg::RealtimeSettings& settings);
+  ~RealtimeScope();
+  RealtimeScope(const RealtimeScope&) = delete;
+  RealtimeScope& operator=(const RealtimeScope&) = delete;
+
+  [[nodiscard]] const std::vector<std::string>& warnings() const noexcept { return warnings_; }
+  /// True when the thread runs SCHED_FIFO now.
+  [[nodiscard]] bool fifo() const noexcept { return fifo_; }
+
+ private:
+  void failed(const cfg::RealtimeSettings& settings, const std::string& what);
+  void restore() noexcept;
+
+  std::vector<std::string> warnings_;
+  bool fifo_ = false, pinned_ = false, locked_ = false;
+  int old_policy_ = 0;
+  int old_priority_ = 0;
+  std::vector<unsigned char> old_affinity_;  // a cpu_set_t's bytes
+};
+
+}  // namespace juggler::app

@@ -1,0 +1,4 @@
+# A switch takes true or false.
+base: ../../../../cfg/sim.yaml
+realtime:
+  lock_memory: "yes"
