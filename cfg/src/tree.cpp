@@ -1,4 +1,4 @@
-#include "tree.hpp"
+#include "juggler/cfg/tree.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -12,7 +12,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace juggler::cfg::detail {
+namespace juggler::cfg {
 namespace {
 
 namespace fs = std::filesystem;
@@ -303,6 +303,14 @@ void convert(const Tree& value, const std::string& key, std::string& out) {
   out = value.text;
 }
 
+void convert(const Tree& value, const std::string& key, bool& out, const Range& /*range*/) {
+  if (value.kind == Kind::kScalar && !value.quoted && (value.text == "true" || value.text == "false")) {
+    out = value.text == "true";
+    return;
+  }
+  fail(value.origin, key, "expected true or false, got " + describe(value));
+}
+
 const std::vector<Tree>& expect_list(const Tree& value, const std::string& key, std::size_t n,
                                      std::string_view noun) {
   if (value.kind != Kind::kList || value.items.size() != n) {
@@ -364,4 +372,4 @@ void Map::done() const {
   if (missing_) fail(origin_, *missing_, "missing required key");
 }
 
-}  // namespace juggler::cfg::detail
+}  // namespace juggler::cfg
