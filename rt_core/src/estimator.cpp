@@ -20,6 +20,12 @@ constexpr double kGapSmoothing = 0.1;  // EMA weight of one new inter-observatio
 // of the first; two real impacts this close would be chatter of a ball at rest on the paddle.
 constexpr hal::Nanos kSameImpactWindow_ns = 50'000'000;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// A track does not start with the ball this close to the paddle face (plus what it covers).
+constexpr double kNearFaceMargin_m = 0.01;
+// A seq that drops to below kSeqNearZero, or by more than kSeqFarBack, means the tracker
+// restarted; a smaller step back is reordering.
+constexpr std::uint32_t kSeqNearZero = 8;
+constexpr std::uint32_t kSeqFarBack = 1000;
 
 double sqrt_largest_eigenvalue(const Mat3& block) noexcept {
   Eigen::SelfAdjointEigenSolver<Mat3> es;
@@ -141,75 +147,195 @@ void BallEstimator::note_impacts(const Contacts& c) noexcept {
   }
 }
 
+void BallEstimator::Samples::push(const hal::BallObservation& s, hal::Nanos max_gap_ns) noexcept {
+  if (n > 0 && (s.capture_stamp <= z[n - 1].capture_stamp ||
+                s.capture_stamp - z[n - 1].capture_stamp > max_gap_ns)) {
+    n = 0;
+  }
+  if (n == kMax) drop_oldest();
+  z[n++] = s;
+}
+
+void BallEstimator::Samples::drop_oldest() noexcept {
+  for (int i = 1; i < n; ++i) z[i - 1] = z[i];
+  if (n > 0) --n;
+}
+
 void BallEstimator::accept(const hal::BallObservation& z, hal::Nanos now) noexcept {
   have_last_ = true;
   last_stamp_ = z.capture_stamp;
   last_seq_ = z.seq;
   last_accept_now_ = now;
+  const double age_s = hal::to_seconds(now - z.capture_stamp);
+  age_s_ = have_age_ ? age_s_ + kGapSmoothing * (age_s - age_s_) : age_s;
+  have_age_ = true;
 }
 
-void BallEstimator::start_track(const hal::BallObservation& a,
-                                const hal::BallObservation& b) noexcept {
-  // Finite difference a -> b; it is the velocity at the midpoint, so add half a step of
-  // acceleration to get it at b. Its covariance follows from the two measurement noises.
-  const double dt = hal::to_seconds(b.capture_stamp - a.capture_stamp);
-  const double Ra = sigma_of(a) * sigma_of(a);
-  const double Rb = sigma_of(b) * sigma_of(b);
-  const Vec3 v_mid = (b.position.map() - a.position.map()) / dt;
+bool BallEstimator::free_flight(const Samples& s, const Face& face, hal::Nanos now) const noexcept {
+  const hal::BallObservation& a = s.z[0];
+  const hal::BallObservation& b = s.z[1];
+  const hal::BallObservation& c = s.z[2];
+  const double h1 = hal::to_seconds(b.capture_stamp - a.capture_stamp);
+  const double h2 = hal::to_seconds(c.capture_stamp - b.capture_stamp);
+  const double T = h1 + h2;
+  const Vec3 pa = a.position.map(), pb = b.position.map(), pc = c.position.map();
+  // The middle sample against the curve through the outer two at constant acceleration (the
+  // model's, at the chord velocity): p(t_b) = chord - a h1 h2 / 2.
   Vec6 mid;
-  mid << b.position.map(), v_mid;
-  x_.head<3>() = b.position.map();
-  x_.tail<3>() = v_mid + 0.5 * dt * deriv(mid).tail<3>();
-  if (gap_s_ <= 0.0) gap_s_ = dt;
+  mid << pb, (pc - pa) / T;
+  const Vec3 acc = deriv(mid).tail<3>();
+  const Vec3 r = pb - ((h2 * pa + h1 * pc) / T - 0.5 * h1 * h2 * acc);
+  const double sa = sigma_of(a), sb = sigma_of(b), sc = sigma_of(c);
+  const double q = 0.5 * params_.process_accel_sigma * h1 * h2;
+  const double var = sb * sb + (h2 / T) * (h2 / T) * sa * sa + (h1 / T) * (h1 / T) * sc * sc + q * q;
+  if (!(r.squaredNorm() / var <= params_.gate_chi2)) return false;
+  if (!face.present) return true;
+  // Near the face an impact between the samples could hide in the noise: wait until the ball
+  // is clear of it by the distance it covers toward the face over the triple.
+  const double u1 = ((pb - pa) / h1 - face.v_mps).dot(face.n);
+  const double u2 = ((pc - pb) / h2 - face.v_mps).dot(face.n);
+  const double near_m = std::max(std::abs(u1), std::abs(u2)) * T + kNearFaceMargin_m;
+  for (const hal::BallObservation& z : s.z) {
+    const Vec3 rel = z.position.map() - face.point_m -
+                     face.v_mps * hal::to_seconds(z.capture_stamp - now);
+    const double d = rel.dot(face.n) - params_.ball_radius_m;
+    const Vec3 lateral = rel - rel.dot(face.n) * face.n;
+    if (std::abs(d) < near_m && lateral.norm() <= face.reach_m) return false;
+  }
+  return true;
+}
+
+void BallEstimator::start_track(const Samples& s) noexcept {
+  // The velocity at c of the constant-acceleration curve through a and c (the widest baseline);
+  // its covariance follows from the two measurement noises.
+  const hal::BallObservation& a = s.z[0];
+  const hal::BallObservation& c = s.z[2];
+  const double T = hal::to_seconds(c.capture_stamp - a.capture_stamp);
+  const double Ra = sigma_of(a) * sigma_of(a);
+  const double Rc = sigma_of(c) * sigma_of(c);
+  const Vec3 v_mid = (c.position.map() - a.position.map()) / T;
+  Vec6 mid;
+  mid << c.position.map(), v_mid;
+  x_.head<3>() = c.position.map();
+  x_.tail<3>() = v_mid + 0.5 * T * deriv(mid).tail<3>();
+  if (gap_s_ <= 0.0) gap_s_ = 0.5 * T;
   const double q = process_noise_density();
   P_.setZero();
-  P_.topLeftCorner<3, 3>().diagonal().setConstant(Rb);
-  P_.topRightCorner<3, 3>().diagonal().setConstant(Rb / dt);
-  P_.bottomLeftCorner<3, 3>().diagonal().setConstant(Rb / dt);
-  P_.bottomRightCorner<3, 3>().diagonal().setConstant((Ra + Rb) / (dt * dt) + q * dt);
-  t_ = b.capture_stamp;
+  P_.topLeftCorner<3, 3>().diagonal().setConstant(Rc);
+  P_.topRightCorner<3, 3>().diagonal().setConstant(Rc / T);
+  P_.bottomLeftCorner<3, 3>().diagonal().setConstant(Rc / T);
+  P_.bottomRightCorner<3, 3>().diagonal().setConstant((Ra + Rc) / (T * T) + q * T);
+  t_ = c.capture_stamp;
   ahead_valid_ = false;
   if (started_before_) ++counters_.reinitialisations;
   started_before_ = true;
   tracking_ = true;
   lost_ = false;
-  spare_valid_ = false;
+  reacquiring_ = false;
+  candidates_.n = 0;
   consecutive_rejections_ = 0;
 }
 
-void BallEstimator::begin(const hal::BallObservation& z) noexcept {
-  const bool pair = spare_valid_ && z.capture_stamp > spare_.capture_stamp &&
-                    z.capture_stamp - spare_.capture_stamp <= hal::to_nanos(params_.lost_after_s);
-  if (pair) {
-    start_track(spare_, z);
+void BallEstimator::try_start(const Face& face, hal::Nanos now) noexcept {
+  if (candidates_.n < Samples::kMax) return;
+  if (free_flight(candidates_, face, now)) {
+    start_track(candidates_);
   } else {
-    spare_ = z;
-    spare_valid_ = true;
+    candidates_.drop_oldest();
   }
 }
 
-void BallEstimator::fuse(const hal::BallObservation& z, const Face& face, hal::Nanos now) noexcept {
-  if (!valid(z)) {
+unsigned BallEstimator::breaks(const hal::BallObservation& z, hal::Nanos now) const noexcept {
+  unsigned why = 0;
+  if (z.capture_stamp > now) why |= kFuture;
+  if (!have_last_) return why;
+  if (z.capture_stamp < last_stamp_) why |= kOlder;
+  const std::uint32_t behind = last_seq_ - z.seq;  // modulo 2^32: seq may wrap
+  if (behind != 0 && behind < 0x80000000U && (z.seq < kSeqNearZero || behind > kSeqFarBack)) {
+    why |= kSeqRestart;
+  }
+  return why;
+}
+
+bool BallEstimator::chain(const hal::BallObservation& z, unsigned why, const Face& face,
+                          hal::Nanos now) noexcept {
+  const hal::BallObservation* prev = restart_.n > 0 ? &restart_.z[restart_.n - 1] : nullptr;
+  const bool consistent = prev != nullptr && why == restart_why_ &&
+                          z.capture_stamp > prev->capture_stamp &&
+                          z.capture_stamp - prev->capture_stamp <=
+                              hal::to_nanos(params_.lost_after_s) &&
+                          z.seq - prev->seq - 1U < kSeqFarBack;  // seq increasing
+  if (!consistent) {
+    restart_.n = 0;
+    restart_count_ = 0;
+    restart_why_ = why;
+  }
+  if (restart_.n == Samples::kMax) restart_.drop_oldest();
+  restart_.z[restart_.n++] = z;
+  ++restart_count_;
+  const int needed = (why & kSeqRestart) != 0U ? 2 : std::max(params_.restart_after_regressions, 2);
+  if (restart_count_ < needed) return false;
+
+  // Confirmed: the stream restarted. If its stamps are implausible for `now`, move them (and
+  // every later one) so the newest is as old as the tracker's latency has been.
+  ++counters_.track_restarts;
+  const hal::Nanos age_ns = now - z.capture_stamp;
+  if (age_ns < 0 || age_ns > hal::to_nanos(params_.lost_after_s)) {
+    const hal::Nanos shift = now - hal::to_nanos(have_age_ ? age_s_ : 0.0) - z.capture_stamp;
+    stamp_offset_ns_ += shift;
+    for (int i = 0; i < restart_.n; ++i) restart_.z[i].capture_stamp += shift;
+  }
+  tracking_ = false;
+  lost_ = false;
+  ahead_valid_ = false;
+  consecutive_rejections_ = 0;
+  reacquiring_ = true;
+  reacquiring_since_ = now;
+  candidates_.n = 0;
+  const hal::Nanos max_gap = hal::to_nanos(params_.init_max_gap_s);
+  for (int i = 0; i < restart_.n; ++i) candidates_.push(restart_.z[i], max_gap);
+  const hal::BallObservation newest = restart_.z[restart_.n - 1];
+  restart_.n = 0;
+  restart_count_ = 0;
+  have_age_ = false;  // the new stream's latency is learned afresh
+  accept(newest, now);
+  try_start(face, now);
+  return true;
+}
+
+void BallEstimator::fuse(const hal::BallObservation& raw, const Face& face,
+                         hal::Nanos now) noexcept {
+  if (!valid(raw)) {
     ++counters_.rejected_non_finite;
     return;
   }
-  if (z.capture_stamp > now || (have_last_ && z.capture_stamp < last_stamp_)) {
-    ++counters_.rejected_out_of_order;
+  hal::BallObservation z = raw;
+  z.capture_stamp += stamp_offset_ns_;
+  if (const unsigned why = breaks(z, now); why != 0U) {
+    if (chain(z, why, face, now)) {
+      ++counters_.accepted;
+    } else {
+      ++counters_.rejected_out_of_order;
+    }
     return;
   }
   if (have_last_ && (z.capture_stamp == last_stamp_ || z.seq == last_seq_)) {
     ++counters_.rejected_duplicate;
     return;
   }
+  restart_.n = 0;  // the stream goes on: whatever discontinuity was seen was a lone one
+  restart_count_ = 0;
+  const hal::Nanos max_gap = hal::to_nanos(params_.init_max_gap_s);
   if (lost_) {  // whatever the filter coasted to is stale: start afresh
     tracking_ = false;
     lost_ = false;
-    spare_valid_ = false;
+    candidates_.n = 0;
   }
   if (!tracking_) {
-    begin(z);
     ++counters_.accepted;
     accept(z, now);
+    candidates_.push(z, max_gap);
+    try_start(face, now);
     return;
   }
 
@@ -224,14 +350,12 @@ void BallEstimator::fuse(const hal::BallObservation& z, const Face& face, hal::N
   const double d2 = y.dot(S_llt.solve(y));  // squared Mahalanobis distance
   if (!(d2 <= params_.gate_chi2)) {
     ++counters_.rejected_outlier;
+    candidates_.push(z, max_gap);
     if (++consecutive_rejections_ >= params_.reinit_after_rejections) {
       // The ball really is elsewhere (or another ball is tracked): restart from the outliers.
       tracking_ = false;
-      begin(z);
       accept(z, now);
-    } else {
-      spare_ = z;
-      spare_valid_ = true;
+      try_start(face, now);
     }
     return;
   }
@@ -244,8 +368,8 @@ void BallEstimator::fuse(const hal::BallObservation& z, const Face& face, hal::N
   P = I_KH * P * I_KH.transpose() + K * R * K.transpose();
   if (!x.allFinite() || !P.allFinite()) {  // must never happen; start over from this sample
     tracking_ = false;
-    spare_valid_ = false;
-    begin(z);
+    candidates_.n = 0;
+    candidates_.push(z, max_gap);
   } else {
     const double gap_s = hal::to_seconds(z.capture_stamp - t_);
     gap_s_ += kGapSmoothing * (std::min(gap_s, 2.0 * gap_s_) - gap_s_);  // dropouts barely count
@@ -255,14 +379,18 @@ void BallEstimator::fuse(const hal::BallObservation& z, const Face& face, hal::N
     ahead_valid_ = false;
     note_impacts(contacts);
     consecutive_rejections_ = 0;
-    spare_valid_ = false;
+    candidates_.n = 0;
   }
   ++counters_.accepted;
   accept(z, now);
 }
 
 EstimatorHealth BallEstimator::health(hal::Nanos now) const noexcept {
-  if (!tracking_) return EstimatorHealth::kNoTrack;
+  if (restart_count_ >= 2) return EstimatorHealth::kReacquiring;
+  if (!tracking_) {
+    const bool recent = now - reacquiring_since_ <= hal::to_nanos(params_.lost_after_s);
+    return reacquiring_ && recent ? EstimatorHealth::kReacquiring : EstimatorHealth::kNoTrack;
+  }
   // Ages count from the cycle an observation was accepted in, so the tracker's latency is
   // not mistaken for missing samples.
   const double age_s = hal::to_seconds(now - last_accept_now_);
@@ -299,9 +427,11 @@ void BallEstimator::update(std::span<const hal::BallObservation> observations,
   out.health = h;
   out.last_observation_stamp = last_stamp_;
   if (!tracking_) {
-    out.position_m = spare_valid_ ? Vec3(spare_.position.map()) : Vec3::Zero();
+    const bool have = candidates_.n > 0;
+    const hal::BallObservation& latest = candidates_.z[have ? candidates_.n - 1 : 0];
+    out.position_m = have ? Vec3(latest.position.map()) : Vec3::Zero();
     out.velocity_mps.setZero();
-    out.position_sigma_m = spare_valid_ ? sigma_of(spare_) : kInf;
+    out.position_sigma_m = have ? sigma_of(latest) : kInf;
     out.velocity_sigma_mps = kInf;
     out.impact_since_last_cycle = false;
     return;

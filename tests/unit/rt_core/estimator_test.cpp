@@ -261,7 +261,7 @@ TEST(BallEstimator, TracksNoisyFlightWithinMillimetresAtNow) {
     const FlightLog run = fly(f, est);
     const Nanos start = first_tracking(run);
     ASSERT_GE(start, 0);
-    EXPECT_LE(start, 20 * kMs) << "two samples plus latency";
+    EXPECT_LE(start, 25 * kMs) << "three samples plus latency";
     const Errors e = errors_between(run, start + 100 * kMs, run.cycles.back().now);
     p_sq += e.p_rms * e.p_rms * e.n;
     v_sq += e.v_rms * e.v_rms * e.n;
@@ -512,12 +512,15 @@ TEST(BallEstimator, HealthGoesNoTrackTrackingCoastingLost) {
   EXPECT_LT((out.position_m - ballistic(0.8)).norm(), 0.05);
   EXPECT_GT(out.position_sigma_m, 0.01);
 
-  // A new track after loss, counted as a re-initialisation.
+  // A new track after loss (from three samples), counted as a re-initialisation.
   const BallObservation z1 = obs(900 * kMs, 500, Vec3(1, 0, 1)),
-                        z2 = obs(905 * kMs, 501, Vec3(1, 0, 1));
+                        z2 = obs(905 * kMs, 501, Vec3(1, 0, 1)),
+                        z3 = obs(910 * kMs, 502, Vec3(1, 0, 1));
   est.update({&z1, 1}, PaddleState{}, 910 * kMs, out);
   EXPECT_EQ(out.health, EstimatorHealth::kNoTrack);
   est.update({&z2, 1}, PaddleState{}, 915 * kMs, out);
+  EXPECT_EQ(out.health, EstimatorHealth::kNoTrack);
+  est.update({&z3, 1}, PaddleState{}, 920 * kMs, out);
   EXPECT_EQ(out.health, EstimatorHealth::kTracking);
   EXPECT_EQ(est.counters().reinitialisations, 1U);
 

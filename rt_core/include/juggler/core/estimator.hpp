@@ -2,6 +2,24 @@
 // Ball state estimator: a Kalman filter on [p, v] with gravity and quadratic air drag, fed by the
 // tracker's timestamped positions, latency compensated to the cycle time, and predicting paddle
 // impacts (the velocity jump) instead of letting the filter smear them.
+//
+// Starting a track: from three consecutive accepted samples, each gap at most `init_max_gap_s`,
+// that agree with free flight (the middle one within `gate_chi2` of the curve through the outer
+// two under gravity and drag) and none of which is near the paddle face (within the distance the
+// ball covers toward it over the triple, plus 1 cm, and inside its rim): so a track never starts
+// from samples that straddle an impact. The velocity comes from the outer two.
+//
+// Tracker restarts and clock steps: a sample older than the last accepted one, or captured after
+// `now`, or whose `seq` jumped back (to below 8, or by more than 1000) is rejected as out of
+// order. Such samples that are consistent among themselves (stamps and seq increasing, gaps at
+// most `lost_after_s`, the same kind of discontinuity) form a restart chain; when it reaches
+// `restart_after_regressions` samples (2 if the seq restarted) the estimator drops the track,
+// counts a track restart and starts a new track from the chain (health kReacquiring meanwhile).
+// If the new stamps are implausible for `now` (captured after it, or more than `lost_after_s`
+// before it) the estimator shifts every later stamp by one offset so that the newest sample's
+// age equals the tracker latency learned so far: from then on stamps (and
+// `last_observation_stamp`) are on the corrected time base. A lone out-of-order sample is only
+// rejected.
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -18,6 +36,9 @@ enum class EstimatorHealth : std::uint8_t {
   kTracking,  ///< observations arriving at about the tracker's rate
   kCoasting,  ///< none accepted for more than 3 nominal gaps: running on the model alone
   kLost,      ///< none accepted for `lost_after_s`: still predicting, but do not trust it
+  /// The tracker restarted or its clock stepped: a restart is being confirmed (the old track is
+  /// about to be dropped) or the new track has not started yet. Do not trust the estimate.
+  kReacquiring,
 };
 
 /// Where the paddle is at the cycle time `now`, world (robot base) frame. The estimator
@@ -49,13 +70,18 @@ struct EstimatorCounters {
   /// stay counted as outliers).
   std::uint32_t accepted = 0;
   std::uint32_t rejected_outlier = 0;       ///< failed the Mahalanobis gate (`gate_chi2`)
-  std::uint32_t rejected_out_of_order = 0;  ///< older than the last accepted, or after `now`
+  /// Older than the last accepted, after `now`, or its seq jumped back (see the file comment);
+  /// the samples of a restart chain stay counted here, except the one that confirms the restart.
+  std::uint32_t rejected_out_of_order = 0;
   std::uint32_t rejected_duplicate = 0;     ///< same stamp or same seq as the last accepted
   std::uint32_t rejected_non_finite = 0;    ///< non-finite position or sigma, or sigma < 0
   std::uint32_t impacts = 0;  ///< paddle impacts predicted, each counted once when first seen
-  /// Tracks restarted after the first: after `reinit_after_rejections` consecutive outliers
-  /// (from the two latest of them), or with fresh samples after the track was lost.
+  /// Tracks started after the first: after `reinit_after_rejections` consecutive outliers
+  /// (from the latest of them), with fresh samples after the track was lost, or after a track
+  /// restart.
   std::uint32_t reinitialisations = 0;
+  /// Tracker restarts or clock steps detected (a confirmed restart chain, see the file comment).
+  std::uint32_t track_restarts = 0;
 };
 
 class BallEstimator {
@@ -94,11 +120,29 @@ class BallEstimator {
     int n = 0;
   };
 
+  /// Up to three samples, oldest first, each gap at most `init_max_gap_s`.
+  struct Samples {
+    static constexpr int kMax = 3;
+    hal::BallObservation z[kMax];
+    int n = 0;
+    void push(const hal::BallObservation& s, hal::Nanos max_gap_ns) noexcept;
+    void drop_oldest() noexcept;
+  };
+  /// Why a sample is discontinuous with the accepted stream (bit set).
+  enum Break : unsigned { kOlder = 1U, kFuture = 2U, kSeqRestart = 4U };
+
   void fuse(const hal::BallObservation& z, const Face& face, hal::Nanos now) noexcept;
-  /// Starts a track from the spare sample and `z` if they are close enough in time, else keeps
-  /// `z` as the spare.
-  void begin(const hal::BallObservation& z) noexcept;
-  void start_track(const hal::BallObservation& a, const hal::BallObservation& b) noexcept;
+  /// Returns the Break bits of `z` (stamp already on the estimator's time base); 0 = continuous.
+  [[nodiscard]] unsigned breaks(const hal::BallObservation& z, hal::Nanos now) const noexcept;
+  /// Adds a discontinuous sample to the restart chain; true if it confirmed a restart (then the
+  /// track is re-initialised from the chain and `z` is accepted).
+  bool chain(const hal::BallObservation& z, unsigned why, const Face& face,
+             hal::Nanos now) noexcept;
+  /// Starts a track if the three candidate samples allow it (see the file comment).
+  void try_start(const Face& face, hal::Nanos now) noexcept;
+  [[nodiscard]] bool free_flight(const Samples& s, const Face& face,
+                                 hal::Nanos now) const noexcept;
+  void start_track(const Samples& s) noexcept;
   void accept(const hal::BallObservation& z, hal::Nanos now) noexcept;
   void note_impacts(const Contacts& c) noexcept;
   void predict(Vec6& x, Mat6& P, hal::Nanos t0, hal::Nanos t1, const Face& face, hal::Nanos now,
@@ -134,11 +178,21 @@ class BallEstimator {
   std::uint32_t last_seq_ = 0;
   hal::Nanos last_accept_now_ = 0;  // cycle time at which it was accepted
   double gap_s_ = 0.0;              // nominal time between observations, smoothed
+  bool have_age_ = false;
+  double age_s_ = 0.0;  // capture-to-acceptance age of accepted samples (tracker latency), smoothed
 
-  // A sample not in the filter: a new track's first sample, or the latest consecutive outlier.
-  bool spare_valid_ = false;
-  hal::BallObservation spare_{};
+  // Samples not in the filter: a new track's first ones, or the latest consecutive outliers.
+  Samples candidates_;
   int consecutive_rejections_ = 0;
+
+  // Restart detection: consecutive consistent discontinuous samples (the latest three), and the
+  // offset that maps the tracker's stamps onto the time base of `now` after a clock step.
+  Samples restart_;
+  int restart_count_ = 0;
+  unsigned restart_why_ = 0;
+  hal::Nanos stamp_offset_ns_ = 0;
+  bool reacquiring_ = false;
+  hal::Nanos reacquiring_since_ = 0;
 
   bool have_reported_impact_ = false;
   hal::Nanos reported_impact_ = 0;  // contact time of the latest impact reported

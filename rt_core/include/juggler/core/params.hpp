@@ -54,6 +54,10 @@ struct EstimatorParams {
   double lost_after_s = 0.25;       ///< no accepted observation for this long: lost
   int reinit_after_rejections = 4;  ///< consecutive gated samples before a re-initialisation
   double impact_velocity_sigma = 0.2;  ///< velocity uncertainty added at a predicted impact (m/s)
+  double init_max_gap_s = 0.06;     ///< longest gap between the three samples a track starts from
+  /// Consecutive consistent samples older than the last accepted (or after `now`) that confirm a
+  /// tracker restart or clock step (2 suffice when the seq restarted too).
+  int restart_after_regressions = 3;
 };
 
 /// Supervisor and homing.
