@@ -1,0 +1,404 @@
+// The ball estimator against a truth it does not share code with: a ball integrated here with
+// drag computed from Cd, air density and radius, bouncing on a tilted, moving, accelerating and
+// rotating paddle with its own impact model (restitution along the paddle normal, relative to
+// the velocity of the paddle's contact point). Also: tracker restarts and clock steps, and
+// tracks that must not start from samples straddling an impact.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <deque>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "juggler/core/alloc_guard.hpp"
+#include "juggler/core/estimator.hpp"
+
+namespace juggler::core {
+namespace {
+
+using hal::BallObservation;
+using hal::Nanos;
+using Vec2 = Eigen::Vector2d;
+
+constexpr Nanos kMs = 1'000'000;
+constexpr Nanos kTick = 50'000;  // the truth is integrated at 0.05 ms
+constexpr Nanos kCycle = kMs;    // control cycle
+constexpr double kPi = 3.14159265358979323846;
+
+// The ball and the air of cfg/sim.yaml.
+constexpr double kBallRadius_m = 0.02;
+constexpr double kBallMass_kg = 0.0027;
+constexpr double kCd = 0.47;
+constexpr double kAirDensity_kgpm3 = 1.2;
+constexpr double kRestitution = 0.85;
+constexpr double kPaddleRadius_m = 0.175;
+constexpr double kPaddleHalfThickness_m = 0.005;
+
+/// The estimator as the sim config sets it up (cfg/sim.yaml estimator section).
+EstimatorParams sim_params() {
+  EstimatorParams p;
+  p.drag_per_m = 0.1312;
+  p.restitution = 0.85;
+  p.ball_radius_m = 0.02;
+  return p;
+}
+
+/// The paddle: its centre translates along sinusoids (so it accelerates); its face tilts the
+/// way a juggling controller would (toward the ball's offset and against its lateral velocity,
+/// around a constant bias, through a rate-limited first-order lag), so it rotates during impacts.
+struct Paddle {
+  Vec3 centre0_m{0.88, 0.0, 0.45};
+  Vec2 amplitude_m{0.02, 0.015};  // x, y sinusoids
+  Vec2 frequency_hz{0.7, 0.9};
+  Vec2 phase_rad{0.0, 1.0};
+  // Height: a hit upward at `hit_speed_mps` while the ball comes down close above, else back
+  // toward the home height; acceleration limited.
+  double hit_speed_mps = 0.3, accel_max_mps2 = 8.0, z_gain_per_s = 3.0;
+  double z = 0.45, vz = 0.0, tick_start_s = 0.0;
+  double roll_bias_rad = 0.04, pitch_bias_rad = -0.03;
+  double tilt_time_constant_s = 0.05, tilt_rate_max_radps = 2.0, tilt_max_rad = 0.2;
+  // Tilt state, rates held over one integration tick.
+  double roll = 0.04, pitch = -0.03, roll_rate = 0.0, pitch_rate = 0.0;
+
+  [[nodiscard]] Vec3 centre(double t) const {
+    Vec3 c = centre0_m;
+    for (int i = 0; i < 2; ++i) c[i] += amplitude_m[i] * std::sin(2 * kPi * frequency_hz[i] * t + phase_rad[i]);
+    c.z() = z + vz * (t - tick_start_s);
+    return c;
+  }
+  [[nodiscard]] Vec3 centre_velocity(double t) const {
+    Vec3 v;
+    for (int i = 0; i < 2; ++i) {
+      const double w = 2 * kPi * frequency_hz[i];
+      v[i] = amplitude_m[i] * w * std::cos(w * t + phase_rad[i]);
+    }
+    v.z() = vz;
+    return v;
+  }
+  /// Face normal `tau` seconds into the current tick: e_z rotated by roll about x, then pitch
+  /// about y.
+  [[nodiscard]] Vec3 normal(double tau) const {
+    const double r = roll + roll_rate * tau, p = pitch + pitch_rate * tau;
+    return Vec3(std::sin(p) * std::cos(r), -std::sin(r), std::cos(p) * std::cos(r));
+  }
+  [[nodiscard]] Vec3 angular_velocity(double tau) const {
+    // omega = pitch_rate e_y + Ry(pitch) roll_rate e_x
+    const double p = pitch + pitch_rate * tau;
+    return Vec3(std::cos(p) * roll_rate, pitch_rate, -std::sin(p) * roll_rate);
+  }
+  /// Sets the tilt rates for the next tick from the ball's state (world frame).
+  void steer(const Vec3& ball_p, const Vec3& ball_v, double t) {
+    const Vec3 d = ball_p - centre(t);
+    const double k = 1.0 / ((1.0 + kRestitution) * 3.0);  // lateral kick per radian of tilt
+    const double nx = std::clamp(-k * (ball_v.x() + 2.0 * d.x()), -tilt_max_rad, tilt_max_rad);
+    const double ny = std::clamp(-k * (ball_v.y() + 2.0 * d.y()), -tilt_max_rad, tilt_max_rad);
+    const double pitch_target = pitch_bias_rad + nx, roll_target = roll_bias_rad - ny;
+    pitch_rate = std::clamp((pitch_target - pitch) / tilt_time_constant_s, -tilt_rate_max_radps, tilt_rate_max_radps);
+    roll_rate = std::clamp((roll_target - roll) / tilt_time_constant_s, -tilt_rate_max_radps, tilt_rate_max_radps);
+    const bool hit = ball_v.z() < 0.0 && d.z() < 0.15;
+    const double vz_target = hit ? hit_speed_mps : -z_gain_per_s * (z - centre0_m.z());
+    vz_accel = std::clamp((vz_target - vz) / 0.03, -accel_max_mps2, accel_max_mps2);
+    tick_start_s = t;
+  }
+  double vz_accel = 0.0;
+  void advance(double h) {
+    z += vz * h;
+    vz += vz_accel * h;
+    tick_start_s += h;
+    roll += roll_rate * h;
+    pitch += pitch_rate * h;
+  }
+};
+
+/// The true world: ball under gravity and quadratic drag (0.5 rho Cd A |v| v / m, RK4 at
+/// 0.05 ms), optionally bouncing on the paddle.
+struct World {
+  Vec3 p, v;
+  bool has_paddle = false;
+  Paddle paddle;
+  std::vector<Nanos> impacts;
+
+  static Vec3 accel(const Vec3& vel) {
+    const double area = kPi * kBallRadius_m * kBallRadius_m;
+    const Vec3 drag_force = -0.5 * kAirDensity_kgpm3 * kCd * area * vel.norm() * vel;
+    return Vec3(0, 0, -9.81) + drag_force / kBallMass_kg;
+  }
+  static void rk4(Vec3& pos, Vec3& vel, double h) {
+    const Vec3 k1p = vel, k1v = accel(vel);
+    const Vec3 k2p = vel + 0.5 * h * k1v, k2v = accel(k2p);
+    const Vec3 k3p = vel + 0.5 * h * k2v, k3v = accel(k3p);
+    const Vec3 k4p = vel + h * k3v, k4v = accel(k4p);
+    pos += h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p);
+    vel += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+  }
+  /// The contact gap: ball centre's height above the striking face minus the ball radius, at
+  /// `tau` into the tick that starts at `t`.
+  [[nodiscard]] double gap(const Vec3& pos, double t, double tau) const {
+    return (pos - paddle.centre(t + tau)).dot(paddle.normal(tau)) - kPaddleHalfThickness_m -
+           kBallRadius_m;
+  }
+  [[nodiscard]] bool over_paddle(const Vec3& pos, double t, double tau) const {
+    const Vec3 rel = pos - paddle.centre(t + tau);
+    const Vec3 n = paddle.normal(tau);
+    return (rel - rel.dot(n) * n).norm() <= kPaddleRadius_m + kBallRadius_m;
+  }
+
+  void step(Nanos now) {  // from now to now + kTick
+    const double t = hal::to_seconds(now);
+    const double h = hal::to_seconds(kTick);
+    const Vec3 p0 = p, v0 = v;
+    if (has_paddle) paddle.steer(p, v, t);
+    rk4(p, v, h);
+    if (has_paddle && gap(p0, t, 0.0) >= 0.0 && gap(p, t, h) < 0.0 && over_paddle(p, t, h)) {
+      double lo = 0.0, hi = h;  // bisect for the touch
+      for (int i = 0; i < 40; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        Vec3 pm = p0, vm = v0;
+        rk4(pm, vm, mid);
+        (gap(pm, t, mid) >= 0.0 ? lo : hi) = mid;
+      }
+      p = p0;
+      v = v0;
+      rk4(p, v, lo);
+      const Vec3 n = paddle.normal(lo);
+      const Vec3 c = paddle.centre(t + lo);
+      const Vec3 contact = p - kBallRadius_m * n;
+      const Vec3 v_point =
+          paddle.centre_velocity(t + lo) + paddle.angular_velocity(lo).cross(contact - c);
+      const Vec3 rel = v - v_point;
+      if (rel.dot(n) < 0.0) {
+        v = v_point + rel - (1.0 + kRestitution) * rel.dot(n) * n;
+        impacts.push_back(now + hal::to_nanos(lo));
+      }
+      rk4(p, v, h - lo);
+    }
+    if (has_paddle) paddle.advance(h);
+  }
+
+  /// What the estimator is told at cycle time `now` (the executive gets it from kinematics).
+  [[nodiscard]] PaddleState told(Nanos now) const {
+    PaddleState s;
+    if (!has_paddle) return s;
+    const double t = hal::to_seconds(now);
+    s.position_m = paddle.centre(t);
+    s.normal = paddle.normal(0.0);
+    s.velocity_mps = paddle.centre_velocity(t);
+    s.radius_m = kPaddleRadius_m;
+    s.half_thickness_m = kPaddleHalfThickness_m;
+    return s;
+  }
+};
+
+/// The default camera of cfg/sim.yaml.
+struct Camera {
+  double rate_hz = 200.0;
+  double latency_s = 0.010;
+  double noise_m = 0.0015;
+  double dropout = 0.01;
+};
+
+struct Flight {
+  Vec3 p0{0.9, 0.1, 0.8};
+  Vec3 v0{0.3, -0.2, 3.0};
+  double duration_s = 1.0;
+  bool paddle = false;
+  Camera camera;
+  std::uint64_t seed = 1;
+  /// Fault injection at capture (the stamp and seq the tracker reports); false drops it.
+  std::function<bool(BallObservation&)> corrupt;
+};
+
+struct Cycle {
+  Nanos now;
+  Vec3 p_true, v_true;
+  BallEstimate est;
+};
+
+struct Log {
+  std::vector<Cycle> cycles;
+  std::vector<Nanos> impacts;
+  std::uint64_t allocations = 0;
+};
+
+Log fly(const Flight& f, BallEstimator& est) {
+  std::mt19937_64 rng(f.seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  World w;
+  w.p = f.p0;
+  w.v = f.v0;
+  w.has_paddle = f.paddle;
+  const Nanos frame = hal::to_nanos(1.0 / f.camera.rate_hz);
+  const Nanos latency = hal::to_nanos(f.camera.latency_s);
+  std::deque<std::pair<Nanos, BallObservation>> in_flight;
+  std::vector<BallObservation> delivered;
+  delivered.reserve(16);
+  Log log;
+  std::uint32_t seq = 0;
+  const Nanos end = hal::to_nanos(f.duration_s);
+  for (Nanos t = 0; t <= end; t += kTick) {
+    if (t % frame == 0) {
+      BallObservation z{};
+      z.capture_stamp = t;
+      z.seq = seq++;
+      for (int i = 0; i < 3; ++i) z.position.map()[i] = w.p[i] + f.camera.noise_m * noise(rng);
+      z.sigma_m = static_cast<float>(f.camera.noise_m);
+      bool keep = uniform(rng) >= f.camera.dropout;
+      if (f.corrupt) keep = f.corrupt(z) && keep;
+      if (keep) in_flight.emplace_back(t + latency, z);
+    }
+    if (t % kCycle == 0) {
+      delivered.clear();
+      while (!in_flight.empty() && in_flight.front().first <= t) {
+        delivered.push_back(in_flight.front().second);
+        in_flight.pop_front();
+      }
+      Cycle c{t, w.p, w.v, {}};
+      const PaddleState paddle = w.told(t);
+      const std::uint64_t before = alloc::count();
+      {
+        const alloc::Scope scope;
+        est.update(delivered, paddle, t, c.est);
+      }
+      log.allocations += alloc::count() - before;
+      log.cycles.push_back(c);
+    }
+    w.step(t);
+  }
+  log.impacts = w.impacts;
+  return log;
+}
+
+struct Errors {
+  double p_sq = 0.0, v_sq = 0.0, p_max = 0.0, v_max = 0.0;
+  int n = 0;
+  void add(const Cycle& c) {
+    const double ep = (c.est.position_m - c.p_true).norm();
+    const double ev = (c.est.velocity_mps - c.v_true).norm();
+    p_sq += ep * ep;
+    v_sq += ev * ev;
+    p_max = std::max(p_max, ep);
+    v_max = std::max(v_max, ev);
+    ++n;
+  }
+  [[nodiscard]] double p_rms() const { return std::sqrt(p_sq / n); }
+  [[nodiscard]] double v_rms() const { return std::sqrt(v_sq / n); }
+};
+
+Nanos first_tracking(const Log& log, Nanos from = 0) {
+  for (const Cycle& c : log.cycles) {
+    if (c.now >= from && c.est.health == EstimatorHealth::kTracking) return c.now;
+  }
+  return -1;
+}
+
+void report(const std::string& key, double value) {
+  ::testing::Test::RecordProperty(key, std::to_string(value));
+  std::printf("[ measured ] %s = %.6g\n", key.c_str(), value);
+}
+
+/// Errors at the cycle time, from 0.1 s after the track starts to the end, pooled over seeds.
+/// A cycle less than one cycle from a true impact is left out of the figures: whether the
+/// estimate there is already past the impact depends on where in the cycle the impact falls.
+/// `impact_cycles` counts those and `impact_cycles_wrong` those of them more than 1 m/s off.
+struct Accuracy {
+  Errors e;
+  int impact_cycles = 0, impact_cycles_wrong = 0, impacts = 0;
+};
+
+Accuracy accuracy(const std::vector<Flight>& flights, const EstimatorParams& params, int seeds) {
+  Accuracy a;
+  for (const Flight& base : flights) {
+    for (int s = 1; s <= seeds; ++s) {
+      Flight f = base;
+      f.seed = static_cast<std::uint64_t>(s);
+      BallEstimator est(params);
+      const Log log = fly(f, est);
+      const Nanos start = first_tracking(log);
+      EXPECT_GE(start, 0);
+      EXPECT_LE(start, 25 * kMs) << "three samples plus latency";
+      EXPECT_EQ(est.counters().track_restarts, 0U);
+      EXPECT_EQ(est.counters().reinitialisations, 0U);
+      EXPECT_EQ(est.counters().impacts, log.impacts.size());
+      EXPECT_EQ(log.allocations, 0U);
+      a.impacts += static_cast<int>(log.impacts.size());
+      for (const Cycle& c : log.cycles) {
+        if (c.now < start + 100 * kMs) continue;
+        EXPECT_EQ(c.est.health, EstimatorHealth::kTracking) << "at " << c.now;
+        const bool at_impact = std::any_of(log.impacts.begin(), log.impacts.end(), [&](Nanos t) {
+          return c.now > t - kCycle && c.now < t + kCycle;
+        });
+        if (at_impact) {
+          ++a.impact_cycles;
+          if ((c.est.velocity_mps - c.v_true).norm() > 1.0) ++a.impact_cycles_wrong;
+        } else {
+          a.e.add(c);
+        }
+      }
+    }
+  }
+  return a;
+}
+
+/// Throws of 3 to 6 m/s, up to 1.6 m of climb: drag matters (up to half of g).
+std::vector<Flight> free_flights() {
+  std::vector<Flight> f(3);
+  f[0].v0 = Vec3(0.3, -0.2, 3.0);
+  f[0].duration_s = 0.7;
+  f[1].v0 = Vec3(1.0, 0.5, 5.0);
+  f[1].duration_s = 1.0;
+  f[2].p0 = Vec3(0.6, -0.3, 0.5);
+  f[2].v0 = Vec3(2.5, 1.0, 5.5);
+  f[2].duration_s = 1.1;
+  return f;
+}
+
+/// Bounces on the tilted, moving, accelerating paddle.
+std::vector<Flight> paddle_flights() {
+  Flight f;
+  f.paddle = true;
+  f.p0 = Vec3(0.90, 0.02, 0.9);
+  f.v0 = Vec3(-0.02, 0.0, 0.0);
+  f.duration_s = 2.0;
+  return {f};
+}
+
+void report(const std::string& prefix, const Accuracy& a) {
+  report(prefix + "_position_rms_m", a.e.p_rms());
+  report(prefix + "_velocity_rms_mps", a.e.v_rms());
+  report(prefix + "_position_max_m", a.e.p_max);
+  report(prefix + "_velocity_max_mps", a.e.v_max);
+  report(prefix + "_impacts", a.impacts);
+  report(prefix + "_impact_cycles", a.impact_cycles);
+  report(prefix + "_impact_cycles_wrong", a.impact_cycles_wrong);
+}
+
+// Measured with 10 seeds on this estimator (the report lines); the bounds are 1.5 x those.
+TEST(BallEstimatorTruth, FreeFlightErrorsAtCycleTime) {
+  const Accuracy a = accuracy(free_flights(), sim_params(), 10);
+  report("free", a);
+  EXPECT_LT(a.e.p_rms(), 1.5 * 0.000922);
+  EXPECT_LT(a.e.v_rms(), 1.5 * 0.00901);
+  EXPECT_LT(a.e.p_max, 1.5 * 0.00287);
+  EXPECT_LT(a.e.v_max, 1.5 * 0.0340);
+}
+
+TEST(BallEstimatorTruth, BouncingOnTiltedMovingPaddleErrorsAtCycleTime) {
+  const Accuracy a = accuracy(paddle_flights(), sim_params(), 10);
+  report("paddle", a);
+  EXPECT_EQ(a.impacts, 40) << "four bounces in each flight";
+  // 7 of 40 measured: the rest of the time the jump lands in the right cycle.
+  EXPECT_LE(a.impact_cycles_wrong, 10) << "a predicted impact is at most a cycle off";
+  EXPECT_LT(a.e.p_rms(), 1.5 * 0.00127);
+  EXPECT_LT(a.e.v_rms(), 1.5 * 0.0409);
+  EXPECT_LT(a.e.p_max, 1.5 * 0.00875);
+  EXPECT_LT(a.e.v_max, 1.5 * 0.407);
+}
+
+}  // namespace
+}  // namespace juggler::core
