@@ -26,6 +26,9 @@ constexpr double kNearFaceMargin_m = 0.01;
 // restarted; a smaller step back is reordering.
 constexpr std::uint32_t kSeqNearZero = 8;
 constexpr std::uint32_t kSeqFarBack = 1000;
+// After a restart, a stream whose latency seems to have changed by more than this has had its
+// clock stepped: its stamps are moved back onto the latency learned before.
+constexpr double kLatencyStepTolerance_s = 0.02;
 
 double sqrt_largest_eigenvalue(const Mat3& block) noexcept {
   Eigen::SelfAdjointEigenSolver<Mat3> es;
@@ -279,8 +282,10 @@ bool BallEstimator::chain(const hal::BallObservation& z, unsigned why, const Fac
   // Confirmed: the stream restarted. If its stamps are implausible for `now`, move them (and
   // every later one) so the newest is as old as the tracker's latency has been.
   ++counters_.track_restarts;
-  const hal::Nanos age_ns = now - z.capture_stamp;
-  if (age_ns < 0 || age_ns > hal::to_nanos(params_.lost_after_s)) {
+  const double age_s = hal::to_seconds(now - z.capture_stamp);
+  const bool stepped = have_age_ ? std::abs(age_s - age_s_) > kLatencyStepTolerance_s
+                                 : age_s < 0.0 || age_s > params_.lost_after_s;
+  if (stepped) {
     const hal::Nanos shift = now - hal::to_nanos(have_age_ ? age_s_ : 0.0) - z.capture_stamp;
     stamp_offset_ns_ += shift;
     for (int i = 0; i < restart_.n; ++i) restart_.z[i].capture_stamp += shift;

@@ -378,6 +378,10 @@ void report(const std::string& prefix, const Accuracy& a) {
   report(prefix + "_impact_cycles_wrong", a.impact_cycles_wrong);
 }
 
+// The bounds of BouncingOnTiltedMovingPaddleErrorsAtCycleTime on the largest errors.
+constexpr double kPaddlePositionMaxBound_m = 1.5 * 0.00875;
+constexpr double kPaddleVelocityMaxBound_mps = 1.5 * 0.407;
+
 // Measured with 10 seeds on this estimator (the report lines); the bounds are 1.5 x those.
 TEST(BallEstimatorTruth, FreeFlightErrorsAtCycleTime) {
   const Accuracy a = accuracy(free_flights(), sim_params(), 10);
@@ -396,8 +400,170 @@ TEST(BallEstimatorTruth, BouncingOnTiltedMovingPaddleErrorsAtCycleTime) {
   EXPECT_LE(a.impact_cycles_wrong, 10) << "a predicted impact is at most a cycle off";
   EXPECT_LT(a.e.p_rms(), 1.5 * 0.00127);
   EXPECT_LT(a.e.v_rms(), 1.5 * 0.0409);
-  EXPECT_LT(a.e.p_max, 1.5 * 0.00875);
-  EXPECT_LT(a.e.v_max, 1.5 * 0.407);
+  EXPECT_LT(a.e.p_max, kPaddlePositionMaxBound_m);
+  EXPECT_LT(a.e.v_max, kPaddleVelocityMaxBound_mps);
+}
+
+bool near_impact(const Log& log, Nanos now) {
+  return std::any_of(log.impacts.begin(), log.impacts.end(),
+                     [&](Nanos t) { return now > t - kCycle && now < t + kCycle; });
+}
+
+/// The tracker restarts at capture time `at`: from then on it reports stamps shifted by
+/// `shift` (and seq from 0 if `seq_restarts`).
+struct Restart {
+  const char* name;
+  Nanos shift;
+  bool seq_restarts;
+};
+
+/// Recovery time: from the restart to the first cycle from which, to the end of the flight,
+/// health is kTracking and the errors are inside the bounds of uninterrupted tracking on the
+/// same flights (cycles next to an impact aside). -1 if never.
+Nanos recovery(const Log& log, Nanos at) {
+  Nanos recovered = -1;
+  for (const Cycle& c : log.cycles) {
+    if (c.now < at || near_impact(log, c.now)) continue;
+    const bool good = c.est.health == EstimatorHealth::kTracking &&
+                      (c.est.position_m - c.p_true).norm() < kPaddlePositionMaxBound_m &&
+                      (c.est.velocity_mps - c.v_true).norm() < kPaddleVelocityMaxBound_mps;
+    if (!good) {
+      recovered = -1;
+    } else if (recovered < 0) {
+      recovered = c.now;
+    }
+  }
+  return recovered < 0 ? -1 : recovered - at;
+}
+
+// Acceptance 4: a tracker restart mid-flight (seq and stamps start over) is recovered within
+// 0.5 s; so are clock steps either way and a seq restart on a continuous clock.
+TEST(BallEstimatorTruth, RecoversFromTrackerRestartMidFlight) {
+  const Nanos at = 700 * kMs;  // the ball on its way down to the second bounce (0.85 s)
+  const Restart cases[] = {
+      {"restart_stamps_back_5s_seq_0", -5'000 * kMs, true},
+      {"restart_stamps_forward_5s_seq_0", 5'000 * kMs, true},
+      {"clock_step_back_5s", -5'000 * kMs, false},
+      {"clock_step_back_40ms", -40 * kMs, false},
+      {"clock_step_forward_2s", 2'000 * kMs, false},
+      {"seq_restart_same_clock", 0, true},
+  };
+  for (const Restart& r : cases) {
+    Nanos worst = 0;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      Flight f = paddle_flights()[0];
+      f.duration_s = 1.6;
+      f.seed = seed;
+      std::uint32_t seq_at = 0;
+      bool first = true;
+      f.corrupt = [&](BallObservation& z) {
+        if (z.capture_stamp < at) return true;
+        if (first) seq_at = z.seq;
+        first = false;
+        z.capture_stamp += r.shift;
+        if (r.seq_restarts) z.seq -= seq_at;
+        return true;
+      };
+      BallEstimator est(sim_params());
+      const Log log = fly(f, est);
+      const Nanos t = recovery(log, at);
+      EXPECT_GE(t, 0) << r.name << " seed " << seed;
+      EXPECT_LE(t, 500 * kMs) << r.name << " seed " << seed;
+      worst = std::max(worst, t);
+      EXPECT_EQ(est.counters().track_restarts, 1U) << r.name;
+      EXPECT_EQ(est.counters().reinitialisations, 1U) << r.name;
+      EXPECT_EQ(est.counters().impacts, log.impacts.size()) << r.name;
+      EXPECT_EQ(log.allocations, 0U);
+      bool reacquiring_seen = false;
+      for (const Cycle& c : log.cycles) {
+        if (c.now < at) {
+          EXPECT_NE(c.est.health, EstimatorHealth::kReacquiring);
+        } else if (c.now < at + 100 * kMs) {
+          reacquiring_seen |= c.est.health == EstimatorHealth::kReacquiring;
+        }
+      }
+      EXPECT_TRUE(reacquiring_seen) << r.name;
+    }
+    report(std::string(r.name) + "_worst_recovery_s", hal::to_seconds(worst));
+  }
+}
+
+TEST(BallEstimatorTruth, LoneOutOfOrderSamplesDoNotRestartTheTrack) {
+  // Every 50th frame is reported 12 ms early (older than the last accepted one), every 70th
+  // with seq 0: each is rejected, nothing restarts.
+  Flight f = paddle_flights()[0];
+  f.corrupt = [](BallObservation& z) {
+    if (z.seq % 50 == 49) z.capture_stamp -= 12 * kMs;
+    if (z.seq % 70 == 69) z.seq = 0;
+    return true;
+  };
+  BallEstimator est(sim_params());
+  const Log log = fly(f, est);
+  EXPECT_EQ(est.counters().track_restarts, 0U);
+  EXPECT_EQ(est.counters().reinitialisations, 0U);
+  EXPECT_GE(est.counters().rejected_out_of_order, 6U);
+  const Nanos start = first_tracking(log);
+  for (const Cycle& c : log.cycles) {
+    if (c.now < start + 100 * kMs) continue;
+    EXPECT_EQ(c.est.health, EstimatorHealth::kTracking) << "at " << c.now;
+  }
+}
+
+/// Worst velocity error while kTracking, cycles next to an impact aside.
+double worst_tracking_velocity_error(const Log& log) {
+  double worst = 0.0;
+  for (const Cycle& c : log.cycles) {
+    if (c.est.health != EstimatorHealth::kTracking || near_impact(log, c.now)) continue;
+    worst = std::max(worst, (c.est.velocity_mps - c.v_true).norm());
+  }
+  return worst;
+}
+
+TEST(BallEstimatorTruth, NoTrackStartsFromSamplesAcrossAnImpact) {
+  const Flight base = paddle_flights()[0];
+  Nanos impact = 0;
+  {
+    BallEstimator est(sim_params());
+    impact = fly(base, est).impacts.at(0);
+  }
+  // One frame 0.1 s before the first bounce, then nothing until 0.12 s after it (within
+  // `lost_after_s` of each other).
+  {
+    Flight f = base;
+    f.duration_s = 0.6;
+    f.corrupt = [&](BallObservation& z) {
+      const Nanos t = z.capture_stamp;
+      return (t >= impact - 100 * kMs && t < impact - 95 * kMs) || t >= impact + 120 * kMs;
+    };
+    BallEstimator est(sim_params());
+    const Log log = fly(f, est);
+    const double worst = worst_tracking_velocity_error(log);
+    report("long_gap_worst_velocity_error_mps", worst);
+    // Measured 0.426 (a fresh track's own noise); a track started across the bounce is off by
+    // the bounce's velocity jump, about 5 m/s.
+    EXPECT_LT(worst, 1.5 * 0.426);
+    EXPECT_GE(first_tracking(log), impact + 120 * kMs + 10 * kMs + 10 * kMs) << "three new samples";
+  }
+  // Samples from just before the bounce on, at every phase of the frame clock, several seeds.
+  double worst = 0.0;
+  Nanos latest_start = 0;
+  for (Nanos from = impact - 20 * kMs; from <= impact + 5 * kMs; from += kMs / 2) {
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      Flight f = base;
+      f.duration_s = 0.6;
+      f.seed = seed;
+      f.corrupt = [&](BallObservation& z) { return z.capture_stamp >= from; };
+      BallEstimator est(sim_params());
+      const Log log = fly(f, est);
+      worst = std::max(worst, worst_tracking_velocity_error(log));
+      latest_start = std::max(latest_start, first_tracking(log) - impact);
+      EXPECT_EQ(est.counters().reinitialisations, 0U) << "from " << from << " seed " << seed;
+    }
+  }
+  report("across_impact_worst_velocity_error_mps", worst);
+  report("across_impact_latest_track_start_after_impact_s", hal::to_seconds(latest_start));
+  EXPECT_LT(worst, 1.5 * 0.462);  // measured 0.462
+  EXPECT_LE(latest_start, 60 * kMs);  // measured 40 ms
 }
 
 }  // namespace

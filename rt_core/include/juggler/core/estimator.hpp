@@ -15,11 +15,11 @@
 // most `lost_after_s`, the same kind of discontinuity) form a restart chain; when it reaches
 // `restart_after_regressions` samples (2 if the seq restarted) the estimator drops the track,
 // counts a track restart and starts a new track from the chain (health kReacquiring meanwhile).
-// If the new stamps are implausible for `now` (captured after it, or more than `lost_after_s`
-// before it) the estimator shifts every later stamp by one offset so that the newest sample's
-// age equals the tracker latency learned so far: from then on stamps (and
-// `last_observation_stamp`) are on the corrected time base. A lone out-of-order sample is only
-// rejected.
+// If the new stream's latency (`now` minus the newest stamp) differs from the latency learned so
+// far by more than 20 ms, its clock stepped: the estimator shifts that and every later stamp by
+// one offset so that the newest sample is as old as the learned latency (from then on stamps
+// and `last_observation_stamp` are on the corrected time base); a smaller difference is taken
+// as the truth. A lone out-of-order sample is only rejected.
 #include <Eigen/Core>
 
 #include <cstdint>
