@@ -116,6 +116,8 @@ void read_estimator(Map& m, core::EstimatorParams& p) {
   m.optional("lost_after_s", p.lost_after_s, up_to(10.0));
   m.optional("reinit_after_rejections", p.reinit_after_rejections, closed(1, 1000));
   m.optional("impact_velocity_sigma", p.impact_velocity_sigma, closed(0.0, 10.0));
+  m.optional("init_max_gap_s", p.init_max_gap_s, closed(0.001, 1.0));
+  m.optional("restart_after_regressions", p.restart_after_regressions, closed(2, 1000));
 }
 
 void read_supervisor(Map& m, core::SupervisorParams& p) {

@@ -190,11 +190,13 @@ bool BallEstimator::free_flight(const Samples& s, const Face& face, hal::Nanos n
   const Vec3 r = pb - ((h2 * pa + h1 * pc) / T - 0.5 * h1 * h2 * acc);
   const double sa = sigma_of(a), sb = sigma_of(b), sc = sigma_of(c);
   const double q = 0.5 * params_.process_accel_sigma * h1 * h2;
-  const double var = sb * sb + (h2 / T) * (h2 / T) * sa * sa + (h1 / T) * (h1 / T) * sc * sc + q * q;
+  const double wa = h2 / T, wc = h1 / T;  // weights of the outer samples in the chord
+  const double var = sb * sb + wa * wa * sa * sa + wc * wc * sc * sc + q * q;
   if (!(r.squaredNorm() / var <= params_.gate_chi2)) return false;
   if (!face.present) return true;
   // Near the face an impact between the samples could hide in the noise: wait until the ball
-  // is clear of it by the distance it covers toward the face over the triple.
+  // is clear of it by the distance it covers toward the face over the triple (conservative:
+  // one gap would do in theory, but lets a fresh track start half a metre per second off).
   const double u1 = ((pb - pa) / h1 - face.v_mps).dot(face.n);
   const double u2 = ((pc - pb) / h2 - face.v_mps).dot(face.n);
   const double near_m = std::max(std::abs(u1), std::abs(u2)) * T + kNearFaceMargin_m;

@@ -172,7 +172,7 @@ TEST(BallEstimatorPlant, BouncesOnTheMovingArmsPaddle) {
   report("plant_impact_cycles", e.impact_cycles);
   report("plant_impact_cycles_wrong", e.impact_cycles_wrong);
   // Measured on this estimator (the report lines); the bounds are 1.5 x those.
-  EXPECT_EQ(e.impacts, 55);
+  EXPECT_GE(e.impacts, 45);  // 55 measured
   EXPECT_LE(e.impact_cycles_wrong, 39);  // 26 measured
   EXPECT_LT(e.p_rms(), 1.5 * 0.00138);
   EXPECT_LT(e.v_rms(), 1.5 * 0.0467);

@@ -67,7 +67,9 @@ struct Paddle {
 
   [[nodiscard]] Vec3 centre(double t) const {
     Vec3 c = centre0_m;
-    for (int i = 0; i < 2; ++i) c[i] += amplitude_m[i] * std::sin(2 * kPi * frequency_hz[i] * t + phase_rad[i]);
+    for (int i = 0; i < 2; ++i) {
+      c[i] += amplitude_m[i] * std::sin(2 * kPi * frequency_hz[i] * t + phase_rad[i]);
+    }
     c.z() = z + vz * (t - tick_start_s);
     return c;
   }
@@ -98,8 +100,9 @@ struct Paddle {
     const double nx = std::clamp(-k * (ball_v.x() + 2.0 * d.x()), -tilt_max_rad, tilt_max_rad);
     const double ny = std::clamp(-k * (ball_v.y() + 2.0 * d.y()), -tilt_max_rad, tilt_max_rad);
     const double pitch_target = pitch_bias_rad + nx, roll_target = roll_bias_rad - ny;
-    pitch_rate = std::clamp((pitch_target - pitch) / tilt_time_constant_s, -tilt_rate_max_radps, tilt_rate_max_radps);
-    roll_rate = std::clamp((roll_target - roll) / tilt_time_constant_s, -tilt_rate_max_radps, tilt_rate_max_radps);
+    const double w_max = tilt_rate_max_radps;
+    pitch_rate = std::clamp((pitch_target - pitch) / tilt_time_constant_s, -w_max, w_max);
+    roll_rate = std::clamp((roll_target - roll) / tilt_time_constant_s, -w_max, w_max);
     const bool hit = ball_v.z() < 0.0 && d.z() < 0.15;
     const double vz_target = hit ? hit_speed_mps : -z_gain_per_s * (z - centre0_m.z());
     vz_accel = std::clamp((vz_target - vz) / 0.03, -accel_max_mps2, accel_max_mps2);

@@ -5,9 +5,10 @@
 //
 // Starting a track: from three consecutive accepted samples, each gap at most `init_max_gap_s`,
 // that agree with free flight (the middle one within `gate_chi2` of the curve through the outer
-// two under gravity and drag) and none of which is near the paddle face (within the distance the
-// ball covers toward it over the triple, plus 1 cm, and inside its rim): so a track never starts
-// from samples that straddle an impact. The velocity comes from the outer two.
+// two under gravity and drag) and none of which is near the paddle face (inside its rim and
+// within the distance the ball covers toward it over the triple, plus 1 cm): so a track never
+// starts from samples that straddle an impact. The velocity comes from the outer two. A ball
+// lying on the paddle therefore gets no track until it leaves it.
 //
 // Tracker restarts and clock steps: a sample older than the last accepted one, or captured after
 // `now`, or whose `seq` jumped back (to below 8, or by more than 1000) is rejected as out of
