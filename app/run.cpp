@@ -245,6 +245,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   sum.extra["estimator_rejected_out_of_order"] = ec.rejected_out_of_order;
   sum.extra["estimator_impacts"] = ec.impacts;
   sum.extra["estimator_reinitialisations"] = ec.reinitialisations;
+  sum.extra["estimator_track_restarts"] = ec.track_restarts;
   sum.extra["balls_lost"] = executive.supervisor().balls_lost();
   sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
   sum.extra["alloc_guard_active"] = core::alloc::hooked() ? 1.0 : 0.0;
