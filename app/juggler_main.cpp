@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "juggler/cfg/config.hpp"
+#include "replay.hpp"
 #include "run.hpp"
 
 int main(int argc, char** argv) {
@@ -31,9 +32,15 @@ int main(int argc, char** argv) {
   cli.add_option("--log", log_dir, "write CSV telemetry and a PNG plot into this directory");
   cli.add_flag("--quiet", quiet, "no progress display");
   config_opt->excludes(check_opt);
+  std::string replay_dir, replay_config;
+  CLI::App* replay = cli.add_subcommand(
+      "replay", "rewrite DIR/replay.html from DIR/telemetry.csv and DIR/run.json");
+  replay->add_option("DIR", replay_dir, "a directory written by --log")->required();
+  replay->add_option("--config", replay_config, "take the robot and the axis from this config "
+                                                "instead of DIR/run.json");
   try {
     cli.parse(argc, argv);
-    if (config_file.empty() && check_file.empty()) {
+    if (config_file.empty() && check_file.empty() && !replay->parsed()) {
       throw CLI::RequiredError("--config or --check-config");
     }
   } catch (const CLI::ParseError& e) {
@@ -41,6 +48,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "juggler: %s (try --help)\n", e.what());
     return cfg::kExitUsage;
   }
+
+  if (replay->parsed()) return app::replay_command(replay_dir, replay_config);
 
   cfg::Config config;
   try {

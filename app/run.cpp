@@ -13,6 +13,7 @@
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/core/executive.hpp"
 #include "juggler/sim/backend.hpp"
+#include "replay.hpp"
 #include "telemetry_log.hpp"
 
 namespace juggler::app {
@@ -129,6 +130,7 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
   sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
   sum.extra["alloc_guard_active"] = core::alloc::hooked() ? 1.0 : 0.0;
 
+  bool replay_written = true;
   if (log) {
     const std::uint64_t rows = log->close();
     if (log->dropped() > 0) {
@@ -139,6 +141,7 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
     plot(log->csv_path(), png, executive.paddle_home_z());
     std::fprintf(stderr, "juggler: wrote %llu rows to %s and the plot %s\n",
                  static_cast<unsigned long long>(rows), log->csv_path().c_str(), png.c_str());
+    replay_written = write_replay(options.log_dir, config);
   }
 
   if (sum.dropped) {
@@ -148,6 +151,7 @@ RunResult run_simulation(const cfg::Config& config, const RunOptions& options) {
   } else if (executive.faults().any() || outcome == core::CycleOutcome::kStopped) {
     result.exit_status = kExitFault;
   }
+  if (!replay_written && result.exit_status == kExitOk) result.exit_status = kExitFault;
   return result;
 }
 

@@ -23,6 +23,7 @@ TelemetryLog::TelemetryLog(const std::string& dir) : ring_(std::make_unique<Ring
       file_);
   for (int i = 1; i <= 7; ++i) std::fprintf(file_, ",q%d", i);
   for (int i = 1; i <= 7; ++i) std::fprintf(file_, ",q_cmd%d", i);
+  std::fputs(",faults,est_impacts,obs_x,obs_y,obs_z", file_);  // obs_*: nan when none arrived
   std::fputc('\n', file_);
   writer_ = std::thread([this] { drain(); });
 }
@@ -53,17 +54,23 @@ void TelemetryLog::drain() {
     while (ring_->pop(r)) {
       any = true;
       const hal::CycleRecord& c = r.cycle;
+      // Every float with 12 significant digits, so the command stream can be re-checked from
+      // the file (q_cmd against the limits, paddle position against the kinematics).
       std::fprintf(file_,
-                   "%.4f,%u,%u,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%llu,%.4f,"
-                   "%.4f,%u,%.4f,%lld",
+                   "%.12g,%u,%u,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,"
+                   "%llu,%.12g,%.12g,%u,%.12g,%lld",
                    hal::to_seconds(c.stamp), c.mode, c.health, r.ball_true[0], r.ball_true[1],
                    r.ball_true[2], c.ball_position[0], c.ball_position[1], c.ball_position[2],
                    c.ball_velocity[2], c.paddle_position[0], c.paddle_position[1],
                    c.paddle_position[2], r.lateral_true_m, static_cast<unsigned long long>(r.hits),
                    r.qd_ratio_cmd, r.qd_ratio_measured, c.limit_flags, c.l_effective,
                    static_cast<long long>(c.compute_ns));
-      for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.5f", c.q[static_cast<std::size_t>(i)]);
-      for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.5f", c.q_cmd[static_cast<std::size_t>(i)]);
+      for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.12g", c.q[static_cast<std::size_t>(i)]);
+      for (int i = 0; i < 7; ++i) {
+        std::fprintf(file_, ",%.12g", c.q_cmd[static_cast<std::size_t>(i)]);
+      }
+      std::fprintf(file_, ",%u,%u,%.12g,%.12g,%.12g", c.faults, c.impacts, c.observation[0],
+                   c.observation[1], c.observation[2]);
       std::fputc('\n', file_);
       ++written_;
     }

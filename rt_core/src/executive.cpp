@@ -169,6 +169,8 @@ hal::ArmCommand Executive::compute(const hal::ArmState& state,
   record_.paddle_normal.map() = paddle_n;
   record_.ball_position.map() = estimate_.position_m;
   record_.ball_velocity.map() = estimate_.velocity_mps;
+  record_.observation.map().setConstant(std::nan(""));
+  if (!observations.empty()) record_.observation = observations.back().position;
   record_.task.map() = twist.task;
   record_.l_effective = twist.l_effective;
   record_.impacts = estimator_.counters().impacts;

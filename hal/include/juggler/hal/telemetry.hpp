@@ -22,6 +22,7 @@ struct CycleRecord {
   Vec3 paddle_normal;
   Vec3 ball_position;         ///< estimate at `stamp` (m)
   Vec3 ball_velocity;         ///< estimate at `stamp` (m/s)
+  Vec3 observation;           ///< newest ball observation received this cycle (m); NaN if none
   Vec<5> task;                ///< the law's paddle twist (m/s, rad/s)
   double l_effective;         ///< mirror gain used
   std::int64_t compute_ns;    ///< wall time of estimator + law + IK + limits + supervisor
