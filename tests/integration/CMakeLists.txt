@@ -9,3 +9,11 @@ add_test(NAME JugglerCli.SummaryLogPlotAndExitStatuses
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
 set_tests_properties(JugglerCli.SummaryLogPlotAndExitStatuses PROPERTIES LABELS integration TIMEOUT 300)
+
+# The 3D replay page in headless Chromium with its networking blocked (a 6 s run; about 30 s).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME JugglerReplay.PageDrawsTheTelemetryOffline
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.py $<TARGET_FILE:juggler>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/replay_work)
+set_tests_properties(JugglerReplay.PageDrawsTheTelemetryOffline PROPERTIES
+  LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
