@@ -443,8 +443,12 @@ ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) 
     }
     if (keep) {
       emit(row);
-      // Frames fall on a 60 Hz grid; the extra frames for events do not shift it.
-      if (t >= next_t) next_t = t + frame_dt - 0.5 * scene.control_period_s;
+      // Frames fall on a 60 Hz grid (the first row at or after each grid time); the extra
+      // frames for events do not shift it; a gap in the telemetry restarts it.
+      if (t >= next_t) {
+        next_t = have_prev ? next_t + frame_dt : t + frame_dt;
+        if (next_t <= t) next_t = t + frame_dt;
+      }
     }
     prev_kept = keep;
     prev.swap(row);

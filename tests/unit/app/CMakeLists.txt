@@ -1,0 +1,1 @@
+juggler_add_gtest(replay_test SOURCES replay_test.cpp LIBS juggler_app)
