@@ -19,6 +19,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 import chromium_cdp  # noqa: E402
@@ -145,6 +146,19 @@ def test_simulated_run(juggler, src, work, network_note):
         check(worst_ball < TOL_M, f"ball drawn within 1 mm of the true ball "
                                   f"(worst {worst_ball * 1e3:.4f} mm)")
         check(all(r["ballSource"] == "truth" for r in results), "the ball is drawn from ground truth")
+
+        # The controls: the speed slider spans 0.1x..4x, the scrub bar jumps, play advances.
+        speeds = b.evaluate("[0, 500, 1000].map(v => { const s = document.getElementById('speed');"
+                            " s.value = String(v); s.dispatchEvent(new Event('input'));"
+                            " return window.__replay.speed(); })")
+        check([round(v, 3) for v in speeds] == [0.1, 1.0, 4.0], f"speed slider: {speeds}")
+        half = b.evaluate("(() => { const s = document.getElementById('scrub'); s.value = '50000';"
+                          " s.dispatchEvent(new Event('input')); return window.__replay.now(); })()")
+        check(abs(half - (times[0] + times[-1]) / 2) < 0.01, f"scrub to the middle: t {half:.3f}")
+        b.evaluate("window.__replay.seek(window.__replay.t0); window.__replay.play(4)")
+        time.sleep(1.0)
+        played = b.evaluate("window.__replay.pause(); window.__replay.now() - window.__replay.t0")
+        check(1.0 < played < 8.0, f"1 s of play at 4x advanced {played:.2f} s of the run")
 
         # Screenshot of a juggling moment with the ball in flight.
         flying = [r for r in rows if r["mode"] == "3" and
