@@ -11,6 +11,7 @@ usage: replay_test.py JUGGLER SOURCE_DIR WORK_DIR
    rebuilds the page from it and run.json, and the page draws the ball from the estimate and the
    raw observations as dots.
 3. Without three.js the run still writes its CSV, and says in one line why there is no page.
+4. `juggler replay DIR --config FILE` rebuilds a directory that has no run.json.
 """
 import csv
 import json
@@ -249,6 +250,23 @@ def test_without_three_js(juggler, src, work, hil):
           f"juggler replay of a directory without a run: exit 2 ({run.stderr.strip()})")
 
 
+def test_replay_with_config(juggler, src, sim_log, work):
+    d = os.path.join(work, "noscene")
+    os.makedirs(d)
+    shutil.copy(os.path.join(sim_log, "telemetry.csv"), d)
+    run = subprocess.run([juggler, "replay", d], capture_output=True, text=True)
+    check(run.returncode == 2, f"juggler replay without run.json: exit 2 ({run.stderr.strip()})")
+    run = subprocess.run([juggler, "replay", d, "--config", os.path.join(src, "cfg", "sim.yaml")],
+                         capture_output=True, text=True)
+    with open(os.path.join(d, "run.json")) as f, open(os.path.join(sim_log, "run.json")) as g:
+        same_robot = json.load(f)["robot"] == json.load(g)["robot"]
+    check(run.returncode == 0 and os.path.exists(os.path.join(d, "replay.html")) and same_robot,
+          "juggler replay DIR --config FILE writes the page and the same run.json scene")
+    run = subprocess.run([juggler, "replay", d, "--config", os.path.join(work, "none.yaml")],
+                         capture_output=True, text=True)
+    check(run.returncode == 64, f"juggler replay with a bad config: exit 64 ({run.returncode})")
+
+
 def main():
     note = chromium_cdp.isolate_network(sys.argv)
     juggler, src, work = sys.argv[1:4]
@@ -258,6 +276,7 @@ def main():
     sim_log = test_simulated_run(juggler, src, work, note)
     hil = test_without_ground_truth(juggler, sim_log, work)
     test_without_three_js(juggler, src, work, hil)
+    test_replay_with_config(juggler, src, sim_log, work)
     if failures:
         print(f"{len(failures)} check(s) failed", flush=True)
         return 1
