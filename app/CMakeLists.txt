@@ -5,10 +5,13 @@ target_link_libraries(juggler_app PUBLIC juggler_core juggler_sim juggler_cfg Th
   PRIVATE juggler_warnings)
 
 # The 3D replay page (replay.html): the page's template is compiled into the binary.
-file(READ ${CMAKE_CURRENT_SOURCE_DIR}/replay_page.html JUGGLER_REPLAY_PAGE)
-configure_file(replay_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/replay_page.cpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/replay_page.html)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/replay_page.cpp
+  COMMAND ${CMAKE_COMMAND} -DPAGE=${CMAKE_CURRENT_SOURCE_DIR}/replay_page.html
+          -DTEMPLATE=${CMAKE_CURRENT_SOURCE_DIR}/replay_page.cpp.in
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/replay_page.cpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_replay_page.cmake
+  DEPENDS replay_page.html replay_page.cpp.in embed_replay_page.cmake
+  COMMENT "Embedding the replay page")
 target_sources(juggler_app PRIVATE replay.cpp ${CMAKE_CURRENT_BINARY_DIR}/replay_page.cpp)
 target_link_libraries(juggler_app PRIVATE yaml-cpp)
 
