@@ -119,11 +119,17 @@ class Browser:
             f"--user-data-dir={self.profile}", url]
         self.log = open(os.path.join(self.profile, "chromium.log"), "w+")
         self.proc = subprocess.Popen(args, stdout=self.log, stderr=subprocess.STDOUT)
+        try:
+            self._attach()
+        except BaseException:
+            self.close()
+            raise
+
+    def _attach(self):
         port_file = os.path.join(self.profile, "DevToolsActivePort")
         deadline = time.time() + 60
         while not (os.path.exists(port_file) and open(port_file).read().count("\n") >= 1):
             if self.proc.poll() is not None or time.time() > deadline:
-                self.close()
                 raise RuntimeError("chromium did not start its DevTools server")
             time.sleep(0.1)
         port = int(open(port_file).read().split("\n")[0])
@@ -134,7 +140,6 @@ class Browser:
                     ws_url = target["webSocketDebuggerUrl"]
             time.sleep(0.1)
         if ws_url is None:
-            self.close()
             raise RuntimeError("chromium opened no page")
         self.ws = WebSocket(ws_url)
         self.next_id = 0
