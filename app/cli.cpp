@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "replay.hpp"
 #include "run.hpp"
 
 namespace juggler::app {
@@ -47,9 +48,15 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
                  "<bindir>/../share/juggler");
   cli.add_flag("--quiet", quiet, "no progress display");
   config_opt->excludes(check_opt);
+  std::string replay_dir, replay_config;
+  CLI::App* replay = cli.add_subcommand(
+      "replay", "rewrite DIR/replay.html from DIR/telemetry.csv and DIR/run.json");
+  replay->add_option("DIR", replay_dir, "a directory written by --log")->required();
+  replay->add_option("--config", replay_config, "take the robot and the axis from this config "
+                                                "instead of DIR/run.json");
   try {
     cli.parse(argc, argv);
-    if (config_file.empty() && check_file.empty()) {
+    if (config_file.empty() && check_file.empty() && !replay->parsed()) {
       throw CLI::RequiredError("--config or --check-config");
     }
   } catch (const CLI::ParseError& e) {
@@ -57,6 +64,8 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
     std::fprintf(stderr, "juggler: %s (try --help)\n", e.what());
     return cfg::kExitUsage;
   }
+
+  if (replay->parsed()) return replay_command(replay_dir, replay_config, deployments);
 
   cfg::Config config;
   try {

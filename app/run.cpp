@@ -15,6 +15,7 @@
 #include "juggler/core/executive.hpp"
 #include "realtime.hpp"
 #include "telemetry.hpp"
+#include "replay.hpp"
 #include "telemetry_log.hpp"
 
 namespace juggler::app {
@@ -261,12 +262,14 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   if (const std::string error = telemetry.consumer_error(); !error.empty()) {
     std::fprintf(stderr, "juggler: telemetry: %s\n", one_line(error).c_str());
   }
+  bool replay_written = true;
   if (log) {
     const std::string png = options.log_dir + "/juggle.png";
     plot(log->csv_path(), png, executive.paddle_home_z(), log->had_truth());
     std::fprintf(stderr, "juggler: wrote %llu rows to %s and the plot %s\n",
                  static_cast<unsigned long long>(log->rows()), log->csv_path().c_str(),
                  png.c_str());
+    replay_written = write_replay(options.log_dir, config, period_s);
   }
 
   if (sum.dropped) {
@@ -280,6 +283,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
     std::fprintf(stderr, "juggler: %s\n", deactivate_error.c_str());
     if (result.exit_status == kExitOk) result.exit_status = kExitFault;
   }
+  if (!replay_written && result.exit_status == kExitOk) result.exit_status = kExitFault;
   return result;
 }
 

@@ -15,3 +15,10 @@ add_test(NAME JugglerDataDir.InstalledBinaryEnvironmentAndOption
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/data_dir_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/data_dir_work)
 set_tests_properties(JugglerDataDir.InstalledBinaryEnvironmentAndOption PROPERTIES LABELS integration TIMEOUT 120)
+# The 3D replay page in headless Chromium with its networking blocked (a 6 s run; about 30 s).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME JugglerReplay.PageDrawsTheTelemetryOffline
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.py $<TARGET_FILE:juggler>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/replay_work)
+set_tests_properties(JugglerReplay.PageDrawsTheTelemetryOffline PROPERTIES
+  LABELS integration RUN_SERIAL TRUE TIMEOUT 300)

@@ -1,2 +1,3 @@
 # tests for app (the composition root)
 juggler_add_gtest(juggler_app_tests SOURCES composition_test.cpp LIBS juggler_app)
+juggler_add_gtest(replay_test SOURCES replay_test.cpp LIBS juggler_app)
