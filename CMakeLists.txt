@@ -23,6 +23,9 @@ target_compile_options(juggler_warnings INTERFACE -Wall -Wextra -Wpedantic -Wcon
 add_subdirectory(hal)
 add_subdirectory(rt_core)
 add_subdirectory(sim_backend)
+# The drivers' generated code (nanopb, idlc) is C.
+enable_language(C)
+add_subdirectory(drivers)
 add_subdirectory(cfg)
 add_subdirectory(app)
 if(JUGGLER_BUILD_TESTS)

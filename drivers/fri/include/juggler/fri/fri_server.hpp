@@ -1,0 +1,209 @@
+#pragma once
+// The robot side of FRI 1.x, for juggler-emulator (and the client's tests): plays a Sunrise
+// controller running an FRI joint-position overlay.
+//
+// No thread of its own. The caller (the emulator's real-time loop) calls, every send period:
+//   server.poll_answers();              // drain the client's answers to earlier messages
+//   server.send_monitor(snapshot);      // evaluate the last period, update quality and session,
+//                                       // send the next monitoring message
+//   plant.servo_to(server.commanded_position());
+// Session: IDLE (before open) -> MONITORING_WAIT (quality below GOOD) -> MONITORING_READY ->
+// COMMANDING_WAIT (overlay started; the client must answer with the interpolator's position) ->
+// COMMANDING_ACTIVE (the client's positions are followed). Quality from answer latency, jitter and
+// loss over a sliding window (thresholds: QualityThresholds, README). Commanding ends on a quality
+// drop below GOOD, on `answer_timeout_periods` periods without a valid answer, and on the
+// "illegal axis delta" safety stop (a command beyond a joint's position, velocity or acceleration
+// limit), which latches until reset_safety_stop().
+//
+// Everything is noexcept and allocation-free after open(); one thread. Not thread-safe.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "juggler/fri/codec.hpp"
+#include "juggler/fri/framing.hpp"
+#include "juggler/fri/latency_histogram.hpp"
+#include "juggler/fri/udp.hpp"
+#include "juggler/hal/interfaces.hpp"
+
+namespace juggler::fri {
+
+/// Our quality model (KUKA publishes none). Over the last `window` periods: `miss` = fraction of
+/// periods without a valid answer before the next message went out; `latency` = mean answer
+/// latency of the on-time answers, `jitter` = their standard deviation, both as fractions of the
+/// send period. A level is reached when all three are at or below its bounds.
+struct QualityThresholds {
+  int window = 100;                  ///< periods
+  int min_samples = 20;              ///< periods before anything above POOR
+  double excellent_miss = 0.02, excellent_latency = 0.3, excellent_jitter = 0.15;
+  double good_miss = 0.20, good_latency = 0.6, good_jitter = 0.3;
+  double fair_miss = 0.40;
+  /// Consecutive periods without a valid answer that drop quality to POOR at once.
+  int poor_after_consecutive_misses = 5;
+};
+inline constexpr QualityThresholds kDefaultQualityThresholds{};
+
+struct FriServerParams {
+  std::string local_address = "127.0.0.1";
+  std::uint16_t local_port = 30200;     ///< the controller's own port (0: ephemeral, tests)
+  std::string client_address = "127.0.0.1";
+  std::uint16_t client_port = 30200;
+  int n_joints = kMaxJoints;
+  std::uint32_t send_period_ms = 1;
+  Framing framing = Framing::kFri1Bare;
+  QualityThresholds quality{};
+  /// Start the overlay (MONITORING_READY -> COMMANDING_WAIT) as soon as quality allows, as an FRI
+  /// application that calls the overlay right after opening the session does.
+  bool auto_start_commanding = true;
+  /// Consecutive consistent answers in COMMANDING_WAIT before COMMANDING_ACTIVE.
+  int commanding_wait_periods = 20;
+  /// In COMMANDING_WAIT an answer is consistent when within this of the interpolator's position.
+  double wait_tolerance_rad = 1e-6;
+  /// Periods without a valid answer that end commanding (-> MONITORING_READY/WAIT).
+  int answer_timeout_periods = 5;
+
+  // "Illegal axis delta": per-joint limits a command must respect in COMMANDING_ACTIVE.
+  Joints q_min_rad{};
+  Joints q_max_rad{};
+  Joints qd_max_rad_s{};
+  Joints qdd_max_rad_s2{};
+  /// Slack on the velocity and acceleration limits (1.5 = 50 %), for the finite differences of a
+  /// stream whose answers are timed by another machine.
+  double delta_slack = 1.5;
+};
+
+/// What the emulated robot measures this period.
+struct RobotSnapshot {
+  Joints q{};             ///< measured joint positions (rad)
+  Joints tau{};           ///< measured torques (N m)
+  Joints tau_external{};  ///< estimated external torques (N m)
+  hal::Nanos stamp_ns = 0;  ///< robot time of the sample (sent as sec + nanosec)
+};
+
+/// Hooks for fault injection (the emulator's): see every datagram before it goes out or is decoded.
+class WireTap {
+ public:
+  virtual ~WireTap() = default;
+  /// An outgoing monitoring datagram. Return true to send it now; false when dropped or kept to
+  /// send later with FriServer::send_raw(). Must not block or allocate.
+  virtual bool outgoing(std::span<const std::uint8_t> datagram) noexcept = 0;
+  /// A received datagram before decoding; may change the bytes. Return false to drop it.
+  virtual bool incoming(std::span<std::uint8_t> datagram) noexcept = 0;
+};
+
+struct FriServerCounters {
+  RejectCounters rejected;              ///< answers dropped, by reason (incl. kWrongSource)
+  std::uint64_t sent = 0;               ///< monitoring messages sent (after the tap)
+  std::uint64_t send_errors = 0;
+  std::uint64_t answers = 0;            ///< valid answers
+  std::uint64_t on_time = 0;            ///< answers to the newest message before the next went out
+  std::uint64_t late = 0;               ///< answers to an older message
+  std::uint64_t missing = 0;            ///< periods that ended without a valid answer
+  std::uint64_t duplicate = 0;          ///< a second answer to the same message
+  std::uint64_t unknown_seq = 0;        ///< reflected counter never sent (or too old)
+  std::uint64_t inconsistent_wait = 0;  ///< COMMANDING_WAIT answers away from the interpolator
+  std::uint64_t no_position = 0;        ///< commanding answers without a joint position
+  std::uint64_t illegal_axis_delta = 0; ///< safety stops
+  std::uint64_t commanding_entered = 0;
+  std::uint64_t commanding_left = 0;    ///< for any reason
+  std::uint64_t left_on_timeout = 0;
+  std::uint64_t left_on_quality = 0;
+};
+
+class FriServer {
+ public:
+  /// `clock` must outlive the server and advance in real time.
+  FriServer(FriServerParams params, const hal::Clock& clock);
+
+  /// Binds the socket and starts the session at MONITORING_WAIT, the interpolator at `q0`.
+  /// Throws std::runtime_error.
+  void open(const Joints& q0);
+  /// Ends the session (IDLE, nothing sent).
+  void close() noexcept;
+
+  /// Ends the last period (quality, session), then sends the next monitoring message.
+  /// Returns kOk, kShutdown when not open, kError when the datagram could not be sent.
+  [[nodiscard]] hal::Status send_monitor(const RobotSnapshot& snapshot) noexcept;
+  /// Drains the socket, checks every answer; returns the number of valid answers.
+  int poll_answers() noexcept;
+  /// Sends bytes as they are (a datagram a WireTap held back).
+  [[nodiscard]] hal::Status send_raw(std::span<const std::uint8_t> datagram) noexcept;
+
+  /// The overlay's start and stop (the robot application's side).
+  void start_commanding() noexcept { commanding_requested_ = true; }
+  void stop_commanding() noexcept;
+  /// Clears a latched "illegal axis delta" stop.
+  void reset_safety_stop() noexcept { safety_ = Safety::kNormal; }
+  void set_wire_tap(WireTap* tap) noexcept { tap_ = tap; }
+
+  [[nodiscard]] Session session() const noexcept { return session_; }
+  [[nodiscard]] Quality quality() const noexcept { return quality_; }
+  [[nodiscard]] Safety safety() const noexcept { return safety_; }
+  /// The interpolator's position: the last accepted command while commanding, else held.
+  [[nodiscard]] const Joints& commanded_position() const noexcept { return ipo_q_; }
+  /// Answer latency of on-time answers (send of the message to receive of its answer).
+  [[nodiscard]] const LatencyHistogram& answer_latency() const noexcept { return latency_; }
+  [[nodiscard]] const FriServerCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] Endpoint local_endpoint() const noexcept { return socket_.local(); }
+  /// Window statistics behind the quality (for logs and tests).
+  struct LinkStats {
+    double miss = 1.0, latency = 0.0, jitter = 0.0;  ///< fractions as in QualityThresholds
+    int samples = 0;
+    int consecutive_misses = 0;
+  };
+  [[nodiscard]] const LinkStats& link_stats() const noexcept { return stats_; }
+
+ private:
+  struct Sample {
+    bool answered = false;
+    double latency = 0.0;  // fraction of the period
+  };
+  void end_period() noexcept;
+  void update_quality() noexcept;
+  void update_session() noexcept;
+  void leave_commanding() noexcept;
+  void handle_answer(const CommandMsg& c, hal::Nanos receive_ns) noexcept;
+  [[nodiscard]] bool axis_delta_ok(const Joints& q) const noexcept;
+
+  FriServerParams params_;
+  const hal::Clock& clock_;
+  hal::Nanos period_ns_;
+  Endpoint client_{};
+  UdpSocket socket_;
+  WireTap* tap_ = nullptr;
+  bool open_ = false;
+
+  Session session_ = Session::kIdle;
+  Quality quality_ = Quality::kPoor;
+  Safety safety_ = Safety::kNormal;
+  bool commanding_requested_ = false;
+  int wait_consistent_ = 0;
+  int periods_without_answer_ = 0;
+
+  std::uint32_t seq_ = 0;               // the next message's counter
+  std::uint32_t last_sent_seq_ = 0;
+  hal::Nanos last_sent_ns_ = 0;
+  bool have_sent_ = false;
+  bool answered_current_ = false;
+  double current_latency_ = 0.0;
+  std::uint32_t last_client_seq_ = 0;
+
+  Joints ipo_q_{};
+  Joints prev_cmd_{};                   // the last two accepted commands, for the delta check
+  Joints prev2_cmd_{};
+  int accepted_in_active_ = 0;
+  hal::Nanos prev_cmd_ns_ = 0;
+  hal::Nanos prev2_cmd_ns_ = 0;
+
+  std::array<Sample, 1000> window_{};   // ring of the last `quality.window` (<= 1000) periods
+  int window_next_ = 0;
+  int window_filled_ = 0;
+  LinkStats stats_{};
+  LatencyHistogram latency_;
+  FriServerCounters counters_;
+  std::array<std::uint8_t, kMaxDatagramBytes + 1> rx_{};
+  std::array<std::uint8_t, kMaxDatagramBytes> tx_{};
+};
+
+}  // namespace juggler::fri

@@ -1,0 +1,54 @@
+#pragma once
+// A non-blocking IPv4 UDP socket, the transport under the FRI client and server.
+// open/close may throw std::runtime_error; the rest is noexcept, allocation-free, one thread.
+#include <netinet/in.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "juggler/hal/types.hpp"
+
+namespace juggler::fri {
+
+/// An IPv4 endpoint in network form.
+struct Endpoint {
+  std::uint32_t address_be = 0;  ///< network byte order; 0 = any
+  std::uint16_t port = 0;        ///< host byte order; 0 = any (as a filter) / ephemeral (to bind)
+  [[nodiscard]] bool operator==(const Endpoint&) const = default;
+};
+/// Parses a dotted IPv4 address ("127.0.0.1", "0.0.0.0"). Throws std::invalid_argument.
+[[nodiscard]] Endpoint make_endpoint(const std::string& address, std::uint16_t port);
+
+class UdpSocket {
+ public:
+  UdpSocket() = default;
+  ~UdpSocket();
+  UdpSocket(const UdpSocket&) = delete;
+  UdpSocket& operator=(const UdpSocket&) = delete;
+
+  /// Creates the socket and binds it to `local` (port 0: the kernel picks one). Throws on failure.
+  void open(const Endpoint& local);
+  void close() noexcept;
+  [[nodiscard]] bool is_open() const noexcept { return fd_ >= 0; }
+  /// The bound local endpoint (after open; the chosen port when bound to 0).
+  [[nodiscard]] Endpoint local() const noexcept { return local_; }
+
+  enum class Io : std::uint8_t { kOk, kWouldBlock, kError };
+  /// Reads one datagram if one is waiting. `size` gets its length; a datagram longer than `buf`
+  /// is reported with `truncated` set (its length clipped to buf.size()).
+  [[nodiscard]] Io receive(std::span<std::uint8_t> buf, std::size_t& size, Endpoint& from,
+                           bool& truncated) noexcept;
+  /// Sends one datagram.
+  [[nodiscard]] Io send_to(std::span<const std::uint8_t> bytes, const Endpoint& to) noexcept;
+  /// Waits until a datagram is readable or `timeout_ns` passed (<= 0: just checks).
+  /// Returns true when readable.
+  [[nodiscard]] bool wait_readable(hal::Nanos timeout_ns) noexcept;
+
+ private:
+  int fd_ = -1;
+  Endpoint local_{};
+};
+
+}  // namespace juggler::fri
