@@ -26,6 +26,8 @@ set_target_properties(juggler_fri_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(juggler_fri STATIC
   src/codec.cpp
   src/framing.cpp
+  src/fri_client.cpp
+  src/fri_server.cpp
   src/time_sync.cpp
   src/udp.cpp)
 target_include_directories(juggler_fri PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

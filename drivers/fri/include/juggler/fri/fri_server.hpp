@@ -131,7 +131,7 @@ class FriServer {
   [[nodiscard]] hal::Status send_raw(std::span<const std::uint8_t> datagram) noexcept;
 
   /// The overlay's start and stop (the robot application's side).
-  void start_commanding() noexcept { commanding_requested_ = true; }
+  void start_commanding() noexcept { commanding_enabled_ = true; }
   void stop_commanding() noexcept;
   /// Clears a latched "illegal axis delta" stop.
   void reset_safety_stop() noexcept { safety_ = Safety::kNormal; }
@@ -177,7 +177,6 @@ class FriServer {
   Session session_ = Session::kIdle;
   Quality quality_ = Quality::kPoor;
   Safety safety_ = Safety::kNormal;
-  bool commanding_requested_ = false;
   int wait_consistent_ = 0;
   int periods_without_answer_ = 0;
 
@@ -190,11 +189,11 @@ class FriServer {
   std::uint32_t last_client_seq_ = 0;
 
   Joints ipo_q_{};
-  Joints prev_cmd_{};                   // the last two accepted commands, for the delta check
-  Joints prev2_cmd_{};
+  Joints prev_cmd_{};                   // the accepted command before ipo_q_, for the delta check
   int accepted_in_active_ = 0;
-  hal::Nanos prev_cmd_ns_ = 0;
-  hal::Nanos prev2_cmd_ns_ = 0;
+  std::uint32_t ipo_seq_ = 0;           // reflected counters of ipo_q_ and prev_cmd_
+  std::uint32_t prev_cmd_seq_ = 0;
+  bool commanding_enabled_ = false;     // overlay running (auto start or start_commanding)
 
   std::array<Sample, 1000> window_{};   // ring of the last `quality.window` (<= 1000) periods
   int window_next_ = 0;

@@ -1,0 +1,343 @@
+// Robot side of FRI 1.x for the emulator. See fri_server.hpp and drivers/fri/README.md.
+#include "juggler/fri/fri_server.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+namespace juggler::fri {
+
+FriServer::FriServer(FriServerParams params, const hal::Clock& clock)
+    : params_(std::move(params)),
+      clock_(clock),
+      period_ns_(static_cast<hal::Nanos>(params_.send_period_ms) * 1'000'000) {}
+
+void FriServer::open(const Joints& q0) {
+  const int n = params_.n_joints;
+  if (n < 1 || n > kMaxJoints) throw std::runtime_error("fri server: n_joints out of range");
+  if (params_.send_period_ms == 0) throw std::runtime_error("fri server: send_period_ms is 0");
+  const auto& qt = params_.quality;
+  if (qt.window < 1 || qt.window > static_cast<int>(window_.size()) || qt.min_samples < 1 ||
+      qt.min_samples > qt.window) {
+    throw std::runtime_error("fri server: quality window out of range");
+  }
+  for (int i = 0; i < n; ++i) {
+    const auto j = static_cast<std::size_t>(i);
+    if (!(params_.q_min_rad[j] < params_.q_max_rad[j]) || !(params_.qd_max_rad_s[j] > 0) ||
+        !(params_.qdd_max_rad_s2[j] > 0)) {
+      throw std::runtime_error("fri server: joint " + std::to_string(i + 1) +
+                               " needs q_min < q_max and positive velocity/acceleration limits");
+    }
+  }
+  client_ = make_endpoint(params_.client_address, params_.client_port);
+  socket_.open(make_endpoint(params_.local_address, params_.local_port));
+  open_ = true;
+  session_ = Session::kMonitoringWait;
+  quality_ = Quality::kPoor;
+  safety_ = Safety::kNormal;
+  commanding_enabled_ = params_.auto_start_commanding;
+  ipo_q_ = q0;
+  prev_cmd_ = q0;
+  have_sent_ = false;
+  answered_current_ = false;
+  window_next_ = window_filled_ = 0;
+  periods_without_answer_ = 0;
+  stats_ = {};
+}
+
+void FriServer::close() noexcept {
+  socket_.close();
+  open_ = false;
+  session_ = Session::kIdle;
+}
+
+void FriServer::stop_commanding() noexcept {
+  commanding_enabled_ = false;
+  if (session_ == Session::kCommandingWait || session_ == Session::kCommandingActive) {
+    leave_commanding();
+  }
+}
+
+void FriServer::leave_commanding() noexcept {
+  ++counters_.commanding_left;
+  session_ = quality_ >= Quality::kGood ? Session::kMonitoringReady : Session::kMonitoringWait;
+  wait_consistent_ = 0;
+}
+
+void FriServer::end_period() noexcept {
+  const int window = params_.quality.window;
+  window_[static_cast<std::size_t>(window_next_)] = Sample{answered_current_, current_latency_};
+  window_next_ = (window_next_ + 1) % window;
+  if (window_filled_ < window) ++window_filled_;
+  if (answered_current_) {
+    periods_without_answer_ = 0;
+  } else {
+    ++counters_.missing;
+    ++periods_without_answer_;
+  }
+}
+
+void FriServer::update_quality() noexcept {
+  const auto& t = params_.quality;
+  int answered = 0;
+  double sum = 0.0, sum2 = 0.0;
+  for (int i = 0; i < window_filled_; ++i) {
+    const Sample& s = window_[static_cast<std::size_t>(i)];
+    if (!s.answered) continue;
+    ++answered;
+    sum += s.latency;
+    sum2 += s.latency * s.latency;
+  }
+  stats_.samples = window_filled_;
+  stats_.consecutive_misses = periods_without_answer_;
+  stats_.miss = window_filled_ > 0
+                    ? 1.0 - static_cast<double>(answered) / static_cast<double>(window_filled_)
+                    : 1.0;
+  stats_.latency = answered > 0 ? sum / answered : 0.0;
+  const double var = answered > 0 ? sum2 / answered - stats_.latency * stats_.latency : 0.0;
+  stats_.jitter = var > 0.0 ? std::sqrt(var) : 0.0;
+
+  if (window_filled_ < t.min_samples || periods_without_answer_ >= t.poor_after_consecutive_misses) {
+    quality_ = Quality::kPoor;
+  } else if (stats_.miss <= t.excellent_miss && stats_.latency <= t.excellent_latency &&
+             stats_.jitter <= t.excellent_jitter) {
+    quality_ = Quality::kExcellent;
+  } else if (stats_.miss <= t.good_miss && stats_.latency <= t.good_latency &&
+             stats_.jitter <= t.good_jitter) {
+    quality_ = Quality::kGood;
+  } else if (stats_.miss <= t.fair_miss) {
+    quality_ = Quality::kFair;
+  } else {
+    quality_ = Quality::kPoor;
+  }
+}
+
+void FriServer::update_session() noexcept {
+  const bool good = quality_ >= Quality::kGood;
+  switch (session_) {
+    case Session::kIdle: break;
+    case Session::kMonitoringWait:
+      if (good) session_ = Session::kMonitoringReady;
+      break;
+    case Session::kMonitoringReady:
+      if (!good) {
+        session_ = Session::kMonitoringWait;
+      } else if (commanding_enabled_ && safety_ == Safety::kNormal) {
+        session_ = Session::kCommandingWait;
+        wait_consistent_ = 0;
+      }
+      break;
+    case Session::kCommandingWait:
+    case Session::kCommandingActive:
+      if (periods_without_answer_ >= params_.answer_timeout_periods) {
+        ++counters_.left_on_timeout;
+        leave_commanding();
+      } else if (!good) {
+        ++counters_.left_on_quality;
+        leave_commanding();
+      } else if (session_ == Session::kCommandingWait &&
+                 wait_consistent_ >= params_.commanding_wait_periods) {
+        session_ = Session::kCommandingActive;
+        ++counters_.commanding_entered;
+        accepted_in_active_ = 0;
+        prev_cmd_ = ipo_q_;
+      }
+      break;
+  }
+}
+
+hal::Status FriServer::send_monitor(const RobotSnapshot& snap) noexcept {
+  if (!open_) return hal::Status::kShutdown;
+  if (have_sent_) end_period();
+  update_quality();
+  update_session();
+
+  const int n = params_.n_joints;
+  const bool commanding = session_ == Session::kCommandingActive;
+  MonitorMsg m;
+  m.seq = seq_++;
+  m.reflected_seq = last_client_seq_;
+  m.n_joints = n;
+  m.has_robot_info = true;
+  m.has_safety = true;
+  m.safety = safety_;
+  m.has_operation_mode = true;
+  m.operation_mode = OperationMode::kAutomatic;
+  m.n_drive_states = n;
+  for (auto& d : m.drive_state) d = DriveState::kActive;
+  m.has_control_mode = true;
+  m.control_mode = ControlMode::kPosition;
+  m.has_connection_info = true;
+  m.session = session_;
+  m.quality = quality_;
+  m.has_send_period = true;
+  m.send_period_ms = params_.send_period_ms;
+  m.has_receive_multiplier = true;
+  m.receive_multiplier = 1;
+  m.has_q_measured = true;
+  m.q_measured = snap.q;
+  m.has_tau_measured = true;
+  m.tau_measured = snap.tau;
+  m.has_tau_external = true;
+  m.tau_external = snap.tau_external;
+  m.has_q_commanded = true;
+  m.q_commanded = ipo_q_;
+  m.has_tau_commanded = true;
+  m.tau_commanded = snap.tau;
+  const hal::Nanos stamp = snap.stamp_ns < 0 ? 0 : snap.stamp_ns;
+  m.has_stamp = true;
+  m.stamp_sec = static_cast<std::uint32_t>(stamp / hal::kNanosPerSecond);
+  m.stamp_nanosec = static_cast<std::uint32_t>(stamp % hal::kNanosPerSecond);
+  m.has_ipo = true;
+  m.has_ipo_q = true;
+  m.ipo_q = ipo_q_;
+  m.has_client_command_mode = true;
+  m.client_command_mode = ClientCommandMode::kPosition;
+  m.has_overlay_type = true;
+  m.overlay_type = OverlayType::kJoint;
+  m.has_tracking_performance = true;
+  m.tracking_performance = commanding ? 1.0 : 0.0;
+
+  const auto region = message_region(params_.framing, tx_);
+  const EncodeResult enc = encode_monitor(m, region);
+  std::size_t size = enc.status == EncodeStatus::kOk ? frame(params_.framing, tx_, enc.size) : 0;
+  last_sent_seq_ = m.seq;
+  last_sent_ns_ = clock_.now();
+  have_sent_ = true;
+  answered_current_ = false;
+  current_latency_ = 0.0;
+  if (size == 0) {
+    ++counters_.send_errors;
+    return hal::Status::kError;
+  }
+  const std::span<const std::uint8_t> datagram(tx_.data(), size);
+  if (tap_ != nullptr && !tap_->outgoing(datagram)) return hal::Status::kOk;
+  return send_raw(datagram);
+}
+
+hal::Status FriServer::send_raw(std::span<const std::uint8_t> datagram) noexcept {
+  if (!open_) return hal::Status::kShutdown;
+  if (socket_.send_to(datagram, client_) != UdpSocket::Io::kOk) {
+    ++counters_.send_errors;
+    return hal::Status::kError;
+  }
+  ++counters_.sent;
+  return hal::Status::kOk;
+}
+
+int FriServer::poll_answers() noexcept {
+  if (!open_) return 0;
+  int valid = 0;
+  for (;;) {
+    std::size_t size = 0;
+    Endpoint from{};
+    bool truncated = false;
+    if (socket_.receive(rx_, size, from, truncated) != UdpSocket::Io::kOk) break;
+    const hal::Nanos receive_ns = clock_.now();
+    if (from.address_be != client_.address_be || (client_.port != 0 && from.port != client_.port)) {
+      counters_.rejected.count(Reject::kWrongSource);
+      continue;
+    }
+    if (truncated) {
+      counters_.rejected.count(Reject::kTooLong);
+      continue;
+    }
+    const std::span<std::uint8_t> bytes(rx_.data(), size);
+    if (tap_ != nullptr && !tap_->incoming(bytes)) continue;
+    const auto frame = unframe(params_.framing, bytes);
+    if (frame.reject != Reject::kNone) {
+      counters_.rejected.count(frame.reject);
+      continue;
+    }
+    CommandMsg c;
+    const Reject r = decode_command(frame.message, c, params_.n_joints);
+    if (r != Reject::kNone) {
+      counters_.rejected.count(r);
+      continue;
+    }
+    ++valid;
+    handle_answer(c, receive_ns);
+  }
+  return valid;
+}
+
+bool FriServer::axis_delta_ok(const Joints& q) const noexcept {
+  const double period_s = static_cast<double>(params_.send_period_ms) * 1e-3;
+  const auto steps = static_cast<std::int32_t>(last_sent_seq_ - ipo_seq_);
+  const double dt = period_s * (steps > 0 ? steps : 1);
+  const auto prev_steps = static_cast<std::int32_t>(ipo_seq_ - prev_cmd_seq_);
+  const double dt_prev = period_s * (prev_steps > 0 ? prev_steps : 1);
+  const double slack = params_.delta_slack;
+  for (int i = 0; i < params_.n_joints; ++i) {
+    const auto j = static_cast<std::size_t>(i);
+    if (!(q[j] >= params_.q_min_rad[j] && q[j] <= params_.q_max_rad[j])) return false;
+    const double v = (q[j] - ipo_q_[j]) / dt;
+    // Entering COMMANDING_ACTIVE the interpolator is at rest.
+    const double v_prev = accepted_in_active_ > 0 ? (ipo_q_[j] - prev_cmd_[j]) / dt_prev : 0.0;
+    if (std::abs(v) > params_.qd_max_rad_s[j] * slack) return false;
+    if (std::abs(v - v_prev) / dt > params_.qdd_max_rad_s2[j] * slack) return false;
+  }
+  return true;
+}
+
+void FriServer::handle_answer(const CommandMsg& c, hal::Nanos receive_ns) noexcept {
+  ++counters_.answers;
+  last_client_seq_ = c.seq;
+  if (!have_sent_) {
+    ++counters_.unknown_seq;
+    return;
+  }
+  if (c.reflected_seq != last_sent_seq_) {
+    const auto behind = static_cast<std::int32_t>(last_sent_seq_ - c.reflected_seq);
+    if (behind > 0 && behind <= params_.quality.window) {
+      ++counters_.late;
+    } else {
+      ++counters_.unknown_seq;
+    }
+    return;
+  }
+  if (answered_current_) {
+    ++counters_.duplicate;
+    return;
+  }
+  answered_current_ = true;
+  ++counters_.on_time;
+  const hal::Nanos latency = receive_ns - last_sent_ns_;
+  latency_.add(latency);
+  current_latency_ = static_cast<double>(latency) / static_cast<double>(period_ns_);
+
+  const int n = params_.n_joints;
+  if (session_ == Session::kCommandingWait) {
+    bool consistent = c.has_joint_position;
+    for (int i = 0; consistent && i < n; ++i) {
+      const auto j = static_cast<std::size_t>(i);
+      consistent = std::abs(c.q[j] - ipo_q_[j]) <= params_.wait_tolerance_rad;
+    }
+    if (consistent) {
+      ++wait_consistent_;
+    } else {
+      ++counters_.inconsistent_wait;
+      wait_consistent_ = 0;
+    }
+    ipo_seq_ = c.reflected_seq;
+    prev_cmd_seq_ = c.reflected_seq;
+  } else if (session_ == Session::kCommandingActive) {
+    if (!c.has_joint_position) {
+      ++counters_.no_position;
+      return;
+    }
+    if (!axis_delta_ok(c.q)) {
+      ++counters_.illegal_axis_delta;
+      safety_ = Safety::kStopLevel1;
+      leave_commanding();
+      return;
+    }
+    prev_cmd_ = ipo_q_;
+    prev_cmd_seq_ = ipo_seq_;
+    ipo_q_ = c.q;
+    ipo_seq_ = c.reflected_seq;
+    ++accepted_in_active_;
+  }
+}
+
+}  // namespace juggler::fri
