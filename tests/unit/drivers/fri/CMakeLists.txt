@@ -1,0 +1,17 @@
+# tests for drivers/fri
+# Codec, framing, time sync, histogram: no sockets, may run in parallel.
+juggler_add_gtest(juggler_fri_codec_tests
+  SOURCES
+    codec_test.cpp
+    framing_test.cpp
+    time_sync_test.cpp
+  LIBS juggler_fri)
+
+# Client and server over real UDP on loopback (ephemeral ports): serial, so their timing is not
+# disturbed by other tests.
+add_executable(juggler_fri_socket_tests fri_client_test.cpp fri_server_test.cpp)
+target_include_directories(juggler_fri_socket_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(juggler_fri_socket_tests PRIVATE juggler_fri GTest::gtest GTest::gtest_main
+                      juggler_warnings)
+gtest_discover_tests(juggler_fri_socket_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS unit RUN_SERIAL TRUE)
