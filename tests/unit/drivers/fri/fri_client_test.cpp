@@ -1,1 +1,405 @@
+// FriClient against a scripted controller over real UDP on loopback: one test per client rule.
+#include "juggler/fri/fri_client.hpp"
 
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "scripted_controller.hpp"
+
+namespace juggler::fri {
+namespace {
+
+using testing::JumpClock;
+using testing::kHome;
+using testing::make_monitor;
+using testing::offset;
+using testing::ScriptedController;
+using testing::to_vec;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+FriClientParams test_params(std::uint16_t controller_port) {
+  FriClientParams p;
+  p.local_address = "127.0.0.1";
+  p.local_port = 0;
+  p.controller_address = "127.0.0.1";
+  p.controller_port = controller_port;
+  p.send_period_s = 0.005;
+  // Rules not under test get values no scheduling hiccup reaches; their own tests set them.
+  p.startup_guard_s = 0.0;
+  p.command_expiry_s = 10.0;
+  const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
+  for (std::size_t i = 0; i < 7; ++i) {
+    p.q_min_rad[i] = -lim[i] * kDeg;
+    p.q_max_rad[i] = lim[i] * kDeg;
+  }
+  return p;
+}
+
+class FriClientTest : public ::testing::Test {
+ protected:
+  void start(const std::function<void(FriClientParams&)>& tweak = nullptr) {
+    FriClientParams p = test_params(ctl.port());
+    if (tweak) tweak(p);
+    client = std::make_unique<FriClient>(p, clock);
+    client->configure();
+    client->activate();
+    ctl.connect(client->local_endpoint().port);
+  }
+  /// A loop that commands `q` in answer to every state.
+  static ScriptedController::Loop command(const Joints& q) {
+    return [q](const hal::ArmState& s) { return hal::ArmCommand{s.seq, to_vec(q)}; };
+  }
+  static ScriptedController::Check position_is(const Joints& q) {
+    return [q](const CommandMsg& c) {
+      ASSERT_TRUE(c.has_joint_position);
+      for (std::size_t i = 0; i < 7; ++i) EXPECT_DOUBLE_EQ(c.q[i], q[i]) << "joint " << i;
+    };
+  }
+  static void no_position(const CommandMsg& c) { EXPECT_FALSE(c.has_joint_position); }
+
+  JumpClock clock;
+  ScriptedController ctl;
+  std::unique_ptr<FriClient> client;
+};
+
+const Joints kTarget = offset(kHome, 0.01);
+
+TEST_F(FriClientTest, DefaultsFollowDrakeIiwaDriver) {
+  const FriClientParams p;
+  EXPECT_EQ(p.local_port, 30200);
+  EXPECT_DOUBLE_EQ(p.startup_guard_s, 0.25);
+  EXPECT_DOUBLE_EQ(p.clamp_margin_rad, 1.0 * kDeg);
+  EXPECT_DOUBLE_EQ(p.command_expiry_s, 0.05);
+  EXPECT_EQ(p.tau_external_trip_Nm, (Joints{60, 60, 60, 30, 12, 12, 6}));
+}
+
+TEST_F(FriClientTest, EchoesSequenceCounterInEveryAnswer) {
+  start();
+  for (std::uint32_t s = 10; s < 15; ++s) {
+    ctl.expect("ready " + std::to_string(s), make_monitor(s, Session::kMonitoringReady), nullptr,
+               [s](const CommandMsg& c) {
+                 EXPECT_EQ(c.reflected_seq, s);
+                 EXPECT_EQ(c.seq, s - 10);  // the client's own counter from 0
+               });
+  }
+  ctl.run(*client, clock);
+  EXPECT_EQ(client->counters().answers, 5u);
+  EXPECT_EQ(client->counters().missed, 0u);
+}
+
+TEST_F(FriClientTest, SendsHeaderOnlyWhileMonitoringAndNothingInIdle) {
+  start();
+  ctl.expect_silence("idle", make_monitor(1, Session::kIdle), command(kTarget));
+  ctl.expect("monitoring wait", make_monitor(2, Session::kMonitoringWait), command(kTarget),
+             no_position);
+  ctl.expect("monitoring ready", make_monitor(3, Session::kMonitoringReady), command(kTarget),
+             no_position);
+  ctl.run(*client, clock);
+  EXPECT_EQ(ctl.last_send, hal::Status::kOk);
+}
+
+TEST_F(FriClientTest, AnswersInterpolatorPositionInCommandingWait) {
+  start();
+  const Joints ipo = offset(kHome, -0.2);
+  ctl.expect("commanding wait", make_monitor(1, Session::kCommandingWait, Quality::kGood, ipo),
+             command(kTarget), position_is(ipo));
+  ctl.run(*client, clock);
+  EXPECT_EQ(ctl.last_state.session, hal::SessionState::kCommandingWait);
+}
+
+TEST_F(FriClientTest, AppliesCommandsOnlyInCommandingActive) {
+  start();
+  ctl.expect("ready", make_monitor(1, Session::kMonitoringReady), command(kTarget), no_position);
+  ctl.expect("wait", make_monitor(2, Session::kCommandingWait), command(kTarget), position_is(kHome));
+  ctl.expect("active", make_monitor(3, Session::kCommandingActive), command(kTarget),
+             position_is(kTarget));
+  ctl.run(*client, clock);
+  EXPECT_EQ(ctl.last_state.session, hal::SessionState::kCommandingActive);
+  EXPECT_EQ(ctl.last_state.safety, hal::SafetyState::kNormal);
+}
+
+TEST_F(FriClientTest, HoldsInterpolatorPositionDuringStartupGuard) {
+  start([](FriClientParams& p) { p.startup_guard_s = 2.0; });
+  ctl.expect("first entry", make_monitor(1, Session::kCommandingActive), command(kTarget),
+             position_is(kHome));
+  ctl.run(*client, clock);
+  EXPECT_EQ(ctl.last_state.session, hal::SessionState::kCommandingWait) << "guard reports WAIT";
+  clock.jump(2.5);
+  ctl.expect("after the guard", make_monitor(2, Session::kCommandingActive), command(kTarget),
+             position_is(kTarget));
+  ctl.run(*client, clock);
+  EXPECT_EQ(ctl.last_state.session, hal::SessionState::kCommandingActive);
+  EXPECT_EQ(client->counters().guard_holds, 1u);
+}
+
+TEST_F(FriClientTest, ClampsToLimitsMinusMargin) {
+  start();
+  Joints wild = kHome;
+  wild[0] = 3.5;   // beyond +170 deg
+  wild[3] = -2.5;  // beyond -120 deg
+  Joints expect = wild;
+  expect[0] = 169.0 * kDeg;
+  expect[3] = -119.0 * kDeg;
+  ctl.expect("active", make_monitor(1, Session::kCommandingActive), command(wild), [&](const CommandMsg& c) {
+    EXPECT_NEAR(c.q[0], expect[0], 1e-12);
+    EXPECT_NEAR(c.q[3], expect[3], 1e-12);
+    EXPECT_DOUBLE_EQ(c.q[1], wild[1]);
+  });
+  ctl.run(*client, clock);
+  EXPECT_EQ(client->counters().clamped, 1u);
+}
+
+TEST_F(FriClientTest, EntersHoldWhenCommandsExpire) {
+  start([](FriClientParams& p) { p.command_expiry_s = 1.0; });
+  const Joints later = offset(kHome, 0.02);
+  ctl.expect("fresh", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.expect("expired: the loop answers 1.5 s after the state",
+             make_monitor(2, Session::kCommandingActive),
+             [&](const hal::ArmState& s) {
+               clock.jump(1.5);
+               return hal::ArmCommand{s.seq, to_vec(later)};
+             },
+             position_is(kTarget));
+  ctl.expect("fresh again", make_monitor(3, Session::kCommandingActive), command(later),
+             position_is(later));
+  ctl.run(*client, clock);
+  EXPECT_EQ(client->counters().expired_holds, 1u);
+  EXPECT_EQ(client->counters().late, 1u);
+}
+
+TEST_F(FriClientTest, DoesNotMoveAfterReentryUntilRearmed) {
+  start();
+  const Joints reentry_ipo = offset(kHome, 0.05);
+  const Joints moved = offset(kHome, 0.06);
+  ctl.expect("active", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.expect("dropped out", make_monitor(2, Session::kMonitoringReady), command(kTarget), no_position);
+  ctl.expect("re-entered", make_monitor(3, Session::kCommandingActive, Quality::kGood, reentry_ipo),
+             command(moved), position_is(reentry_ipo));
+  ctl.expect("still inhibited", make_monitor(4, Session::kCommandingActive, Quality::kGood, reentry_ipo),
+             command(moved), position_is(reentry_ipo));
+  ctl.run(*client, clock);
+  EXPECT_TRUE(client->inhibited());
+  EXPECT_EQ(ctl.last_state.safety, hal::SafetyState::kSafetyStop);
+  EXPECT_EQ(client->counters().faults[static_cast<std::size_t>(ClientFault::kSessionLost)], 1u);
+  EXPECT_EQ(client->counters().inhibit_holds, 2u);
+
+  ctl.expect("re-armed on purpose", make_monitor(5, Session::kCommandingActive, Quality::kGood, reentry_ipo),
+             [&](const hal::ArmState& s) {
+               client->rearm();
+               return hal::ArmCommand{s.seq, to_vec(moved)};
+             },
+             position_is(moved));
+  ctl.expect("normal again", make_monitor(6, Session::kCommandingActive, Quality::kGood, moved),
+             command(moved), position_is(moved));
+  ctl.run(*client, clock);
+  EXPECT_FALSE(client->inhibited());
+  EXPECT_EQ(ctl.last_state.safety, hal::SafetyState::kNormal);
+}
+
+TEST_F(FriClientTest, TripsOnExternalTorqueAndHolds) {
+  start();
+  MonitorMsg bump = make_monitor(2, Session::kCommandingActive);
+  bump.tau_external[5] = -12.5;  // A6 trips at 12 N m
+  MonitorMsg calm = make_monitor(3, Session::kCommandingActive);
+  calm.tau_external[5] = 11.0;
+  ctl.expect("normal", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.expect("bump", bump, command(offset(kHome, 0.03)), position_is(kTarget));
+  ctl.expect("calm but latched", calm, command(offset(kHome, 0.03)), position_is(kTarget));
+  ctl.run(*client, clock);
+  EXPECT_TRUE(client->fault_latched(ClientFault::kExternalTorque));
+  EXPECT_EQ(client->counters().faults[static_cast<std::size_t>(ClientFault::kExternalTorque)], 1u);
+  EXPECT_EQ(ctl.last_state.safety, hal::SafetyState::kSafetyStop);
+  MonitorMsg calm2 = calm;
+  calm2.seq = 4;
+  ctl.expect("rearmed", calm2,
+             [&](const hal::ArmState& s) {
+               client->rearm();
+               return hal::ArmCommand{s.seq, to_vec(offset(kHome, 0.011))};
+             },
+             position_is(offset(kHome, 0.011)));
+  ctl.run(*client, clock);
+  EXPECT_FALSE(client->fault_latched(ClientFault::kExternalTorque));
+}
+
+TEST_F(FriClientTest, QualityBelowGoodWhileCommandingIsAFault) {
+  start();
+  ctl.expect("excellent", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.expect("fair", make_monitor(2, Session::kCommandingActive, Quality::kFair),
+             command(offset(kHome, 0.02)), position_is(kTarget));
+  ctl.run(*client, clock);
+  EXPECT_TRUE(client->fault_latched(ClientFault::kQualityLow));
+  EXPECT_EQ(ctl.last_state.quality, hal::ConnectionQuality::kFair);
+  EXPECT_EQ(ctl.last_state.safety, hal::SafetyState::kSafetyStop);
+}
+
+TEST_F(FriClientTest, RobotSafetyStopWhileCommandingIsAFault) {
+  start();
+  MonitorMsg stop = make_monitor(2, Session::kCommandingActive);
+  stop.safety = Safety::kStopLevel0;
+  ctl.expect("normal", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.expect("stop 0", stop, command(offset(kHome, 0.02)), position_is(kTarget));
+  ctl.run(*client, clock);
+  EXPECT_TRUE(client->fault_latched(ClientFault::kRobotSafety));
+  EXPECT_EQ(ctl.last_state.safety, hal::SafetyState::kEmergencyStop);
+}
+
+TEST_F(FriClientTest, RejectsWrongReflectedSeqAndNonFiniteCommandsWithAHold) {
+  start();
+  ctl.expect("normal", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.expect("wrong seq", make_monitor(2, Session::kCommandingActive),
+             [](const hal::ArmState& s) { return hal::ArmCommand{s.seq + 1, to_vec(offset(kHome, 0.5))}; },
+             position_is(kTarget));
+  ctl.run(*client, clock);
+  EXPECT_EQ(ctl.last_send, hal::Status::kRejected);
+  EXPECT_EQ(client->counters().wrong_reflected_seq, 1u);
+  Joints nan = kTarget;
+  nan[2] = std::numeric_limits<double>::quiet_NaN();
+  ctl.expect("nan", make_monitor(3, Session::kCommandingActive), command(nan), position_is(kTarget));
+  ctl.run(*client, clock);
+  EXPECT_EQ(ctl.last_send, hal::Status::kRejected);
+  EXPECT_TRUE(client->fault_latched(ClientFault::kNonFiniteCommand));
+  // Nothing left to answer: a second send for the same state is refused and sends nothing.
+  EXPECT_EQ(client->send(hal::ArmCommand{3, to_vec(kTarget)}), hal::Status::kRejected);
+}
+
+TEST_F(FriClientTest, DeactivatedClientHolds) {
+  start();
+  ctl.expect("active", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.run(*client, clock);
+  client->deactivate();
+  ctl.expect("deactivated", make_monitor(2, Session::kCommandingActive), command(kHome), position_is(kTarget));
+  ctl.run(*client, clock);
+}
+
+TEST_F(FriClientTest, AcceptsOnlyTheConfiguredController) {
+  start();
+  UdpSocket intruder;
+  intruder.open(make_endpoint("127.0.0.1", 0));
+  const auto bytes = ctl.bytes_of(make_monitor(1, Session::kCommandingActive));
+  ASSERT_EQ(intruder.send_to(bytes, client->local_endpoint()), UdpSocket::Io::kOk);
+  hal::ArmState s{};
+  EXPECT_EQ(client->await_state(s, clock.now() + 30'000'000), hal::Status::kTimeout);
+  EXPECT_EQ(client->counters().rejected[Reject::kWrongSource], 1u);
+  EXPECT_EQ(client->counters().delivered, 0u);
+  ctl.expect("the controller", make_monitor(2, Session::kMonitoringReady), nullptr, no_position);
+  ctl.run(*client, clock);
+}
+
+TEST_F(FriClientTest, DropsMalformedDatagramsAndCountsThemByReason) {
+  start();
+  const auto good = ctl.bytes_of(make_monitor(1, Session::kCommandingActive));
+  auto truncated = good;
+  truncated.resize(good.size() / 2);
+  std::vector<std::uint8_t> oversized(1600, 0x08);
+  MonitorMsg wrong_id_msg = make_monitor(1, Session::kCommandingActive);
+  auto wrong_id = ctl.bytes_of(wrong_id_msg);
+  ASSERT_EQ(wrong_id[2], 0x08);  // header { messageIdentifier varint ... }
+  wrong_id[3] ^= 0x01;           // its lowest bits
+  auto corrupt = good;
+  corrupt[0] = 0x07;  // field 0 with the reserved wire type 7
+  MonitorMsg six = make_monitor(1, Session::kCommandingActive);
+  six.n_joints = 6;
+  auto six_joints = ctl.bytes_of(six);
+  for (const auto* b : {&truncated, &oversized, &wrong_id, &corrupt, &six_joints}) ctl.send_bytes(*b);
+  hal::ArmState s{};
+  EXPECT_EQ(client->await_state(s, clock.now() + 30'000'000), hal::Status::kTimeout);
+  const RejectCounters& r = client->counters().rejected;
+  EXPECT_EQ(r[Reject::kTooLong], 1u);
+  EXPECT_EQ(r[Reject::kWrongIdentifier], 1u);
+  EXPECT_EQ(r[Reject::kWrongJointCount], 1u);
+  EXPECT_EQ(r[Reject::kParseError], 2u) << "truncated and corrupt";
+  EXPECT_EQ(r.total(), 5u);
+  EXPECT_EQ(client->counters().delivered, 0u);
+  ctl.expect("a good one", make_monitor(2, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.run(*client, clock);
+}
+
+TEST_F(FriClientTest, KeepsNewestStateAndCountsStaleDuplicateReordered) {
+  start();
+  ctl.send(make_monitor(5, Session::kMonitoringReady));
+  ctl.send(make_monitor(7, Session::kMonitoringReady));
+  ctl.send(make_monitor(6, Session::kMonitoringReady));
+  ctl.send(make_monitor(7, Session::kMonitoringReady));
+  hal::ArmState s{};
+  ASSERT_EQ(client->await_state(s, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
+  EXPECT_EQ(s.seq, 7u);
+  EXPECT_EQ(client->counters().stale, 1u);
+  EXPECT_EQ(client->counters().reordered, 1u);
+  EXPECT_EQ(client->counters().duplicate, 1u);
+  EXPECT_EQ(client->counters().missed, 1u) << "seq 5 is never answered";
+  ASSERT_EQ(client->send(hal::ArmCommand{7, s.q}), hal::Status::kOk);
+  const auto a = ctl.receive(hal::kNanosPerSecond);
+  ASSERT_TRUE(a.has_value());
+  EXPECT_EQ(a->reflected_seq, 7u);
+  // Nothing newer: the next wait times out, however many duplicates of 7 arrive.
+  ctl.send(make_monitor(7, Session::kMonitoringReady));
+  EXPECT_EQ(client->await_state(s, clock.now() + 20'000'000), hal::Status::kTimeout);
+  EXPECT_EQ(client->counters().duplicate, 2u);
+}
+
+TEST_F(FriClientTest, TimesOutAtTheDeadlineWithoutAState) {
+  start();
+  hal::ArmState s{};
+  const hal::Nanos t0 = clock.now();
+  EXPECT_EQ(client->await_state(s, t0 + 30'000'000), hal::Status::kTimeout);
+  EXPECT_GE(clock.now() - t0, 30'000'000) << "returned before the deadline";
+}
+
+TEST_F(FriClientTest, CountsLateAnswersAndMeasuresRoundTrip) {
+  start();
+  ctl.expect("prompt", make_monitor(1, Session::kMonitoringReady), nullptr, no_position);
+  ctl.expect("late: 20 ms after a 5 ms period", make_monitor(2, Session::kMonitoringReady),
+             [&](const hal::ArmState& s) {
+               clock.jump(0.020);
+               return hal::ArmCommand{s.seq, s.q};
+             },
+             no_position);
+  ctl.run(*client, clock);
+  EXPECT_EQ(client->counters().late, 1u);
+  EXPECT_EQ(client->round_trip().count(), 2u);
+  EXPECT_GE(client->round_trip().max_ns(), 20'000'000);
+  // One unanswered state followed by a newer one counts as missed.
+  ctl.send(make_monitor(3, Session::kMonitoringReady));
+  hal::ArmState s{};
+  ASSERT_EQ(client->await_state(s, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
+  ctl.expect("after a missed answer", make_monitor(4, Session::kMonitoringReady), nullptr, no_position);
+  ctl.run(*client, clock);
+  EXPECT_EQ(client->counters().missed, 1u);
+}
+
+TEST_F(FriClientTest, MapsControllerTimeOntoTheHalClock) {
+  start();
+  ctl.expect("first", make_monitor(1, Session::kMonitoringReady), nullptr, no_position);
+  ctl.run(*client, clock);
+  const hal::ArmState first = ctl.last_state;
+  const hal::Nanos after_first = clock.now();
+  clock.jump(0.005);  // the robot stamps advance 5 ms per seq
+  ctl.expect("second", make_monitor(2, Session::kMonitoringReady), nullptr, no_position);
+  ctl.run(*client, clock);
+  const hal::ArmState second = ctl.last_state;
+  EXPECT_LE(first.stamp, after_first);
+  EXPECT_LE(second.stamp, clock.now());
+  // The mapped stamps follow the robot's 5 ms step, not the receive jitter (the offset only
+  // ever moves down toward the fastest delivery).
+  EXPECT_NEAR(static_cast<double>(second.stamp - first.stamp), 5e6, 5e3);
+  EXPECT_TRUE(client->time_sync().valid());
+}
+
+TEST(FriClientConfig, RefusesEmptyLimitsAndBadAddresses) {
+  testing::JumpClock clock;
+  FriClientParams p = test_params(30999);
+  p.q_max_rad[2] = p.q_min_rad[2];
+  FriClient a(p, clock);
+  EXPECT_THROW(a.configure(), std::runtime_error);
+  p = test_params(30999);
+  p.controller_address = "not-an-address";
+  FriClient b(p, clock);
+  EXPECT_THROW(b.configure(), std::exception);
+}
+
+}  // namespace
+}  // namespace juggler::fri
