@@ -149,13 +149,14 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
       std::size_t size = 0;
       Endpoint from{};
       bool truncated = false;
-      const auto io = socket_.receive(rx_, size, from, truncated);
+      hal::Nanos age_ns = 0;
+      const auto io = socket_.receive(rx_, size, from, truncated, age_ns);
       if (io == UdpSocket::Io::kWouldBlock) break;
       if (io == UdpSocket::Io::kError) {
         ++counters_.receive_errors;
         return hal::Status::kError;
       }
-      const hal::Nanos receive_ns = clock_.now();
+      const hal::Nanos receive_ns = clock_.now() - age_ns;
       if (from.address_be != controller_.address_be ||
           (controller_.port != 0 && from.port != controller_.port)) {
         counters_.rejected.count(Reject::kWrongSource);

@@ -1,6 +1,7 @@
 // Robot side of FRI 1.x for the emulator. See fri_server.hpp and drivers/fri/README.md.
 #include "juggler/fri/fri_server.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -79,23 +80,31 @@ void FriServer::end_period() noexcept {
 
 void FriServer::update_quality() noexcept {
   const auto& t = params_.quality;
+  // Median and 90th percentile rather than mean and deviation: one slow answer (a cold cache, a
+  // page fault) must not mark a whole window as jittery.
   int answered = 0;
-  double sum = 0.0, sum2 = 0.0;
   for (int i = 0; i < window_filled_; ++i) {
     const Sample& s = window_[static_cast<std::size_t>(i)];
-    if (!s.answered) continue;
-    ++answered;
-    sum += s.latency;
-    sum2 += s.latency * s.latency;
+    if (s.answered) scratch_[static_cast<std::size_t>(answered++)] = s.latency;
   }
   stats_.samples = window_filled_;
   stats_.consecutive_misses = periods_without_answer_;
   stats_.miss = window_filled_ > 0
                     ? 1.0 - static_cast<double>(answered) / static_cast<double>(window_filled_)
                     : 1.0;
-  stats_.latency = answered > 0 ? sum / answered : 0.0;
-  const double var = answered > 0 ? sum2 / answered - stats_.latency * stats_.latency : 0.0;
-  stats_.jitter = var > 0.0 ? std::sqrt(var) : 0.0;
+  stats_.latency = 0.0;
+  stats_.jitter = 0.0;
+  if (answered > 0) {
+    const auto begin = scratch_.begin();
+    const auto end = begin + answered;
+    const auto mid = begin + answered / 2;
+    std::nth_element(begin, mid, end);
+    stats_.latency = *mid;
+    const auto p90 = begin + (answered * 9) / 10;
+    std::nth_element(begin, p90, end);
+    stats_.jitter = *p90 - stats_.latency;
+    if (stats_.jitter < 0.0) stats_.jitter = 0.0;
+  }
 
   if (window_filled_ < t.min_samples || periods_without_answer_ >= t.poor_after_consecutive_misses) {
     quality_ = Quality::kPoor;
@@ -232,8 +241,9 @@ int FriServer::poll_answers() noexcept {
     std::size_t size = 0;
     Endpoint from{};
     bool truncated = false;
-    if (socket_.receive(rx_, size, from, truncated) != UdpSocket::Io::kOk) break;
-    const hal::Nanos receive_ns = clock_.now();
+      hal::Nanos age_ns = 0;
+    if (socket_.receive(rx_, size, from, truncated, age_ns) != UdpSocket::Io::kOk) break;
+    const hal::Nanos receive_ns = clock_.now() - age_ns;
     if (from.address_be != client_.address_be || (client_.port != 0 && from.port != client_.port)) {
       counters_.rejected.count(Reject::kWrongSource);
       continue;

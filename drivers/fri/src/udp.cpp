@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -39,6 +40,9 @@ void UdpSocket::open(const Endpoint& local) {
     throw std::runtime_error("UDP bind " + std::string(text) + ":" + std::to_string(local.port) +
                              ": " + std::strerror(err));
   }
+  const int on = 1;
+  // Kernel receive stamps (CLOCK_REALTIME) on every datagram; see receive().
+  (void)::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
   socklen_t len = sizeof sa;
   ::getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len);
   local_ = Endpoint{sa.sin_addr.s_addr, ntohs(sa.sin_port)};
@@ -51,17 +55,37 @@ void UdpSocket::close() noexcept {
 }
 
 UdpSocket::Io UdpSocket::receive(std::span<std::uint8_t> buf, std::size_t& size, Endpoint& from,
-                                 bool& truncated) noexcept {
+                                 bool& truncated, hal::Nanos& age_ns) noexcept {
   sockaddr_in sa{};
-  socklen_t len = sizeof sa;
+  iovec iov{buf.data(), buf.size()};
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+  msghdr msg{};
+  msg.msg_name = &sa;
+  msg.msg_namelen = sizeof sa;
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  msg.msg_control = control;
+  msg.msg_controllen = sizeof control;
   // MSG_TRUNC: the return value is the datagram's real length, so oversize is detected.
-  const ssize_t n = ::recvfrom(fd_, buf.data(), buf.size(), MSG_TRUNC,
-                               reinterpret_cast<sockaddr*>(&sa), &len);
+  const ssize_t n = ::recvmsg(fd_, &msg, MSG_TRUNC);
   if (n < 0) {
     if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return Io::kWouldBlock;
     // ECONNREFUSED: an ICMP port-unreachable for an earlier send; not a receive fault.
     if (errno == ECONNREFUSED) return Io::kWouldBlock;
     return Io::kError;
+  }
+  age_ns = 0;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+      timespec stamp{};
+      std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
+      timespec now{};
+      clock_gettime(CLOCK_REALTIME, &now);
+      const hal::Nanos age = (static_cast<hal::Nanos>(now.tv_sec) - stamp.tv_sec) * hal::kNanosPerSecond +
+                             (now.tv_nsec - stamp.tv_nsec);
+      // A realtime clock step would show as a negative or huge age: ignore it then.
+      age_ns = (age > 0 && age < hal::kNanosPerSecond) ? age : 0;
+    }
   }
   truncated = static_cast<std::size_t>(n) > buf.size();
   size = truncated ? buf.size() : static_cast<std::size_t>(n);

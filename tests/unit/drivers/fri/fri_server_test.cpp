@@ -1,1 +1,319 @@
+// FriServer (the emulator's robot side) against the real FriClient over loopback UDP.
+// Most tests run lock-step in one thread (server sends, client answers, server polls), so every
+// period is one call and the outcome does not depend on scheduling; one test runs the server on
+// its own thread at a real 10 ms period.
+#include "juggler/fri/fri_server.hpp"
 
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "juggler/fri/fri_client.hpp"
+#include "juggler/fri/steady_clock.hpp"
+#include "scripted_controller.hpp"
+
+namespace juggler::fri {
+namespace {
+
+using testing::kHome;
+using testing::offset;
+using testing::to_vec;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+FriServerParams server_params(std::uint32_t period_ms) {
+  FriServerParams p;
+  p.local_address = "127.0.0.1";
+  p.local_port = 0;
+  p.client_address = "127.0.0.1";
+  p.client_port = 0;  // the client's ephemeral port: filter on the address only
+  p.send_period_ms = period_ms;
+  const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
+  const double vel[7] = {98, 98, 100, 130, 140, 180, 180};
+  for (std::size_t i = 0; i < 7; ++i) {
+    p.q_min_rad[i] = -lim[i] * kDeg;
+    p.q_max_rad[i] = lim[i] * kDeg;
+    p.qd_max_rad_s[i] = vel[i] * kDeg;
+    p.qdd_max_rad_s2[i] = 10.0;
+  }
+  return p;
+}
+
+FriClientParams client_params(std::uint16_t server_port, std::uint32_t period_ms) {
+  FriClientParams p;
+  p.local_address = "127.0.0.1";
+  p.local_port = 0;
+  p.controller_address = "127.0.0.1";
+  p.controller_port = server_port;
+  p.send_period_s = period_ms * 1e-3;
+  p.startup_guard_s = 0.0;
+  p.command_expiry_s = 10.0;
+  const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
+  for (std::size_t i = 0; i < 7; ++i) {
+    p.q_min_rad[i] = -lim[i] * kDeg;
+    p.q_max_rad[i] = lim[i] * kDeg;
+  }
+  return p;
+}
+
+/// Lock-step harness: each period() is one send period of the robot.
+class LockStep : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // The client accepts the server's address on any port (its port is ephemeral); the server
+    // is told the client's ephemeral port.
+    client = std::make_unique<FriClient>(client_params(0, 2), clock);
+    client->configure();
+    client->activate();
+    FriServerParams p = server_params(2);
+    p.client_port = client->local_endpoint().port;
+    server = std::make_unique<FriServer>(p, clock);
+    server->open(kHome);
+  }
+
+  /// One robot period. `answer` false: the client does not answer this one.
+  /// Returns the state the client delivered (session as the client reports it).
+  hal::ArmState period(const std::function<Joints(const hal::ArmState&)>& loop, bool answer = true) {
+    server->poll_answers();
+    RobotSnapshot snap;
+    snap.q = server->commanded_position();  // a perfect servo
+    snap.stamp_ns = static_cast<hal::Nanos>(++ticks) * 2'000'000;
+    EXPECT_EQ(server->send_monitor(snap), hal::Status::kOk);
+    hal::ArmState s{};
+    EXPECT_EQ(client->await_state(s, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
+    if (answer) {
+      const Joints q = loop ? loop(s) : Joints{};
+      hal::ArmCommand cmd{s.seq, loop ? to_vec(q) : s.q_commanded};
+      (void)client->send(cmd);
+    }
+    server->poll_answers();
+    return s;
+  }
+  /// Runs periods until the server reaches `target` (at most `max` periods); returns how many.
+  int run_until(Session target, int max, const std::function<Joints(const hal::ArmState&)>& loop = nullptr) {
+    for (int k = 1; k <= max; ++k) {
+      period(loop);
+      if (server->session() == target) return k;
+    }
+    return -1;
+  }
+
+  SteadyClock clock;
+  std::unique_ptr<FriServer> server;
+  std::unique_ptr<FriClient> client;
+  int ticks = 0;
+};
+
+TEST_F(LockStep, SessionReachesCommandingActive) {
+  EXPECT_EQ(server->session(), Session::kMonitoringWait);
+  const int k = run_until(Session::kCommandingActive, 200);
+  ASSERT_GT(k, 0) << "never reached COMMANDING_ACTIVE";
+  // min_samples periods to leave POOR, then commanding_wait_periods consistent answers.
+  EXPECT_GE(k, kDefaultQualityThresholds.min_samples + 20);
+  EXPECT_GE(server->quality(), Quality::kGood);
+  EXPECT_EQ(server->counters().inconsistent_wait, 0u);
+  EXPECT_EQ(server->counters().commanding_entered, 1u);
+  // The client sees it one message later, and its commands move the interpolator.
+  const hal::ArmState s = period(nullptr);
+  EXPECT_EQ(s.session, hal::SessionState::kCommandingActive);
+  for (int i = 0; i < 50; ++i) {
+    period([](const hal::ArmState& st) {
+      Joints q{};
+      for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j] + 1e-5;  // 0.005 rad/s
+      return q;
+    });
+  }
+  EXPECT_NEAR(server->commanded_position()[0], kHome[0] + 50e-5, 2e-5);
+  EXPECT_EQ(server->counters().illegal_axis_delta, 0u);
+  EXPECT_EQ(server->safety(), Safety::kNormal);
+  EXPECT_EQ(client->counters().rejected.total(), 0u);
+  EXPECT_EQ(server->counters().rejected.total(), 0u);
+}
+
+TEST_F(LockStep, QualityDropsAndCommandingEndsOnLateAnswers) {
+  ASSERT_GT(run_until(Session::kCommandingActive, 200), 0);
+  // From now on the client answers each message only after the next one went out.
+  bool left = false;
+  Quality worst = Quality::kExcellent;
+  hal::ArmState pending{};
+  bool have_pending = false;
+  for (int k = 0; k < 200 && !left; ++k) {
+    server->poll_answers();
+    RobotSnapshot snap;
+    snap.q = server->commanded_position();
+    ASSERT_EQ(server->send_monitor(snap), hal::Status::kOk);
+    if (have_pending) (void)client->send(hal::ArmCommand{pending.seq, pending.q_commanded});
+    ASSERT_EQ(client->await_state(pending, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
+    have_pending = true;
+    worst = std::min(worst, server->quality());
+    left = server->session() != Session::kCommandingActive;
+  }
+  server->poll_answers();
+  EXPECT_TRUE(left);
+  EXPECT_LT(worst, Quality::kGood);
+  EXPECT_GE(server->counters().commanding_left, 1u);
+  EXPECT_GE(server->counters().missing, 5u);
+  EXPECT_GE(server->counters().late, 4u);
+  // The client sees the session end and latches it as a fault.
+  const hal::ArmState s = period(nullptr);
+  EXPECT_NE(s.session, hal::SessionState::kCommandingActive);
+  EXPECT_TRUE(client->fault_latched(ClientFault::kSessionLost) ||
+              client->fault_latched(ClientFault::kQualityLow));
+}
+
+TEST_F(LockStep, LeavesCommandingWhenAnswersStopAndHoldsPosition) {
+  ASSERT_GT(run_until(Session::kCommandingActive, 200), 0);
+  const Joints held = server->commanded_position();
+  int periods = 0;
+  while (server->session() == Session::kCommandingActive && periods < 100) {
+    period(nullptr, /*answer=*/false);
+    ++periods;
+  }
+  EXPECT_EQ(server->session() == Session::kMonitoringReady ||
+                server->session() == Session::kMonitoringWait,
+            true);
+  // answer_timeout_periods periods without an answer (or quality POOR at the same count).
+  EXPECT_LE(periods, FriServerParams{}.answer_timeout_periods + 1);
+  EXPECT_EQ(server->counters().left_on_timeout + server->counters().left_on_quality, 1u);
+  EXPECT_EQ(server->commanded_position(), held);
+}
+
+TEST_F(LockStep, ReentryAfterRecoveryDoesNotMoveTheArmUntilRearmed) {
+  ASSERT_GT(run_until(Session::kCommandingActive, 200), 0);
+  for (int i = 0; i < 10; ++i) period(nullptr, false);  // an outage: commanding ends
+  ASSERT_NE(server->session(), Session::kCommandingActive);
+  // The link recovers; the overlay restarts by itself (auto_start_commanding).
+  const auto move = [](const hal::ArmState& st) {
+    Joints q{};
+    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j] + 1e-5;
+    return q;
+  };
+  ASSERT_GT(run_until(Session::kCommandingActive, 300, move), 0);
+  const Joints at_reentry = server->commanded_position();
+  for (int i = 0; i < 30; ++i) period(move);
+  EXPECT_EQ(server->commanded_position(), at_reentry) << "moved without rearm()";
+  EXPECT_TRUE(client->inhibited());
+  client->rearm();
+  for (int i = 0; i < 30; ++i) period(move);
+  EXPECT_NEAR(server->commanded_position()[0], at_reentry[0] + 30e-5, 2e-5);
+  EXPECT_EQ(server->counters().illegal_axis_delta, 0u);
+}
+
+TEST_F(LockStep, IllegalAxisDeltaStopsTheRobot) {
+  ASSERT_GT(run_until(Session::kCommandingActive, 200), 0);
+  const Joints before = server->commanded_position();
+  period([](const hal::ArmState& st) {
+    Joints q{};
+    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j];
+    q[3] += 0.05;  // 25 rad/s in one 2 ms period
+    return q;
+  });
+  EXPECT_EQ(server->counters().illegal_axis_delta, 1u);
+  EXPECT_EQ(server->safety(), Safety::kStopLevel1);
+  EXPECT_NE(server->session(), Session::kCommandingActive);
+  EXPECT_EQ(server->commanded_position(), before);
+  // The client sees the stop in the next message and reports it through the HAL.
+  const hal::ArmState s = period(nullptr);
+  EXPECT_EQ(s.safety, hal::SafetyState::kSafetyStop);
+  // Latched: no re-entry until reset.
+  for (int i = 0; i < 60; ++i) period(nullptr);
+  EXPECT_NE(server->session(), Session::kCommandingActive);
+  server->reset_safety_stop();
+  EXPECT_GT(run_until(Session::kCommandingActive, 100), 0);
+}
+
+TEST_F(LockStep, AccelerationLimitIsChecked) {
+  ASSERT_GT(run_until(Session::kCommandingActive, 200), 0);
+  // 1e-3 rad in one 2 ms period from rest: 0.5 rad/s (legal), but 250 rad/s^2 (> 10 * 1.5).
+  period([](const hal::ArmState& st) {
+    Joints q{};
+    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j];
+    q[0] += 1e-3;
+    return q;
+  });
+  EXPECT_EQ(server->counters().illegal_axis_delta, 1u);
+}
+
+TEST_F(LockStep, DropsAnswersFromWrongSourceAndMalformedOnes) {
+  UdpSocket intruder;
+  intruder.open(make_endpoint("127.0.0.1", 0));
+  CommandMsg c;
+  std::array<std::uint8_t, 256> buf{};
+  const EncodeResult r = encode_command(c, buf);
+  ASSERT_EQ(r.status, EncodeStatus::kOk);
+  ASSERT_EQ(intruder.send_to(std::span<const std::uint8_t>(buf.data(), r.size), server->local_endpoint()),
+            UdpSocket::Io::kOk);
+  EXPECT_EQ(server->poll_answers(), 0);
+  EXPECT_EQ(server->counters().rejected[Reject::kWrongSource], 1u);
+}
+
+class DropEveryOther final : public WireTap {
+ public:
+  bool outgoing(std::span<const std::uint8_t>) noexcept override { return (++n % 2) == 0; }
+  bool incoming(std::span<std::uint8_t>) noexcept override { return true; }
+  int n = 0;
+};
+
+TEST_F(LockStep, WireTapSeesAndCanDropOutgoingDatagrams) {
+  DropEveryOther tap;
+  server->set_wire_tap(&tap);
+  for (int i = 0; i < 10; ++i) {
+    server->poll_answers();
+    RobotSnapshot snap;
+    snap.q = kHome;
+    ASSERT_EQ(server->send_monitor(snap), hal::Status::kOk);
+  }
+  EXPECT_EQ(tap.n, 10);
+  EXPECT_EQ(server->counters().sent, 5u);
+}
+
+// The server on its own thread at a real 10 ms period, the client in this thread's loop.
+TEST(FriClientServer, ThreadedSessionReachesCommandingActiveAtARealPeriod) {
+  SteadyClock clock;
+  FriClient client(client_params(0, 10), clock);
+  client.configure();
+  client.activate();
+  FriServerParams sp = server_params(10);
+  sp.client_port = client.local_endpoint().port;
+  FriServer server(sp, clock);
+  server.open(kHome);
+
+  std::atomic<bool> stop{false};
+  std::thread robot([&] {
+    auto next = std::chrono::steady_clock::now();
+    while (!stop.load()) {
+      server.poll_answers();
+      RobotSnapshot snap;
+      snap.q = server.commanded_position();
+      (void)server.send_monitor(snap);
+      next += std::chrono::milliseconds(10);
+      std::this_thread::sleep_until(next);
+    }
+  });
+  bool client_saw_active = false;
+  const hal::Nanos give_up = clock.now() + 10 * hal::kNanosPerSecond;
+  while (clock.now() < give_up && !client_saw_active) {
+    hal::ArmState s{};
+    if (client.await_state(s, clock.now() + 100'000'000) != hal::Status::kOk) continue;
+    (void)client.send(hal::ArmCommand{s.seq, s.q_commanded});
+    client_saw_active = s.session == hal::SessionState::kCommandingActive;
+  }
+  stop = true;
+  robot.join();
+  EXPECT_TRUE(client_saw_active) << "server session " << int(server.session()) << " quality "
+                                 << int(server.quality()) << " sent " << server.counters().sent
+                                 << " on time " << server.counters().on_time << " missing "
+                                 << server.counters().missing << " late " << server.counters().late
+                                 << "; client delivered " << client.counters().delivered
+                                 << " answers " << client.counters().answers << " rejected "
+                                 << client.counters().rejected.total();
+  EXPECT_EQ(server.counters().illegal_axis_delta, 0u);
+  EXPECT_GT(server.counters().on_time, 40u);
+  EXPECT_GT(client.round_trip().count(), 40u);
+}
+
+}  // namespace
+}  // namespace juggler::fri

@@ -150,8 +150,9 @@ class ScriptedController {
     std::size_t size = 0;
     Endpoint from{};
     bool truncated = false;
+    hal::Nanos age_ns = 0;
     if (timeout_ns > 0) (void)socket_.wait_readable(timeout_ns);
-    if (socket_.receive(buf, size, from, truncated) != UdpSocket::Io::kOk) return std::nullopt;
+    if (socket_.receive(buf, size, from, truncated, age_ns) != UdpSocket::Io::kOk) return std::nullopt;
     CommandMsg c;
     const Reject r = decode_command(std::span<const std::uint8_t>(buf.data(), size), c);
     EXPECT_EQ(r, Reject::kNone) << to_string(r);

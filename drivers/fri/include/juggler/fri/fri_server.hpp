@@ -30,9 +30,9 @@
 namespace juggler::fri {
 
 /// Our quality model (KUKA publishes none). Over the last `window` periods: `miss` = fraction of
-/// periods without a valid answer before the next message went out; `latency` = mean answer
-/// latency of the on-time answers, `jitter` = their standard deviation, both as fractions of the
-/// send period. A level is reached when all three are at or below its bounds.
+/// periods without a valid answer before the next message went out; `latency` = median answer
+/// latency of the on-time answers, `jitter` = their 90th percentile minus the median, both as
+/// fractions of the send period. A level is reached when all three are at or below its bounds.
 struct QualityThresholds {
   int window = 100;                  ///< periods
   int min_samples = 20;              ///< periods before anything above POOR
@@ -196,6 +196,7 @@ class FriServer {
   bool commanding_enabled_ = false;     // overlay running (auto start or start_commanding)
 
   std::array<Sample, 1000> window_{};   // ring of the last `quality.window` (<= 1000) periods
+  std::array<double, 1000> scratch_{};  // latencies for the quantiles
   int window_next_ = 0;
   int window_filled_ = 0;
   LinkStats stats_{};

@@ -37,9 +37,11 @@ class UdpSocket {
 
   enum class Io : std::uint8_t { kOk, kWouldBlock, kError };
   /// Reads one datagram if one is waiting. `size` gets its length; a datagram longer than `buf`
-  /// is reported with `truncated` set (its length clipped to buf.size()).
+  /// is reported with `truncated` set (its length clipped to buf.size()). `age_ns` gets how long
+  /// ago the kernel received it (from its SO_TIMESTAMPNS stamp; 0 if none), so a caller that
+  /// polls once per period still learns the arrival time: arrival = clock.now() - age_ns.
   [[nodiscard]] Io receive(std::span<std::uint8_t> buf, std::size_t& size, Endpoint& from,
-                           bool& truncated) noexcept;
+                           bool& truncated, hal::Nanos& age_ns) noexcept;
   /// Sends one datagram.
   [[nodiscard]] Io send_to(std::span<const std::uint8_t> bytes, const Endpoint& to) noexcept;
   /// Waits until a datagram is readable or `timeout_ns` passed (<= 0: just checks).
