@@ -4,6 +4,7 @@
 #include <climits>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include "fri.pb.h"
 #include <pb_decode.h>
@@ -94,9 +95,19 @@ Reject check_vector(bool present, const DoubleSink& sink, int expected) {
   return Reject::kNone;
 }
 
+// nanopb stores whatever number arrived in a C enum field; in C++ loading a value outside the
+// enum's range is undefined, so read the raw bytes before checking.
 template <typename E>
-bool enum_in(int value, E max) {
-  return value >= 0 && value <= static_cast<int>(max);
+long long raw(const E& e) {
+  std::underlying_type_t<E> v{};
+  std::memcpy(&v, &e, sizeof v);
+  return static_cast<long long>(v);
+}
+
+template <typename E>
+bool enum_in(const E& e, E max) {
+  const long long v = raw(e);
+  return v >= 0 && v <= static_cast<long long>(max);
 }
 
 EncodeResult finish(bool ok, const pb_ostream_t& stream) {

@@ -11,7 +11,7 @@ juggler_add_gtest(juggler_fri_codec_tests
 # disturbed by other tests.
 add_executable(juggler_fri_socket_tests fri_client_test.cpp fri_server_test.cpp)
 target_include_directories(juggler_fri_socket_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
-target_link_libraries(juggler_fri_socket_tests PRIVATE juggler_fri GTest::gtest GTest::gtest_main
+target_link_libraries(juggler_fri_socket_tests PRIVATE juggler_fri juggler_core GTest::gtest GTest::gtest_main
                       juggler_warnings)
 gtest_discover_tests(juggler_fri_socket_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS unit RUN_SERIAL TRUE)
