@@ -5,8 +5,8 @@
 // (rise_per_s), which follows a clock drift of up to that rate. The drift itself is estimated from
 // the offset's change over a long baseline, for diagnostics.
 //
-// Our own design after the idea of drake-iiwa-driver's time-sync filter (a one-sided filter on the
-// host-robot difference); not its code. Loop thread only; noexcept, no heap.
+// Our own design (drake-iiwa-driver also filters the host-robot offset; its code was not read).
+// Loop thread only; noexcept, no heap.
 #include <cstdint>
 
 #include "juggler/hal/types.hpp"

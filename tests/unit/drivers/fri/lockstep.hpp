@@ -1,0 +1,101 @@
+#pragma once
+// Lock-step harness for FriServer against FriClient over loopback UDP: one thread, each period()
+// is one send period (server sends, client answers, server polls).
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <memory>
+
+#include "juggler/fri/fri_client.hpp"
+#include "juggler/fri/fri_server.hpp"
+#include "juggler/fri/steady_clock.hpp"
+#include "scripted_controller.hpp"
+
+namespace juggler::fri::testing {
+
+inline constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+inline FriServerParams server_params(std::uint32_t period_ms) {
+  FriServerParams p;
+  p.local_address = "127.0.0.1";
+  p.local_port = 0;
+  p.client_address = "127.0.0.1";
+  p.client_port = 0;  // the client's ephemeral port: filter on the address only
+  p.send_period_ms = period_ms;
+  const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
+  const double vel[7] = {98, 98, 100, 130, 140, 180, 180};
+  for (std::size_t i = 0; i < 7; ++i) {
+    p.q_min_rad[i] = -lim[i] * kDeg;
+    p.q_max_rad[i] = lim[i] * kDeg;
+    p.qd_max_rad_s[i] = vel[i] * kDeg;
+    p.qdd_max_rad_s2[i] = 10.0;
+  }
+  return p;
+}
+
+inline FriClientParams client_params(std::uint16_t server_port, std::uint32_t period_ms) {
+  FriClientParams p;
+  p.local_address = "127.0.0.1";
+  p.local_port = 0;
+  p.controller_address = "127.0.0.1";
+  p.controller_port = server_port;
+  p.send_period_s = period_ms * 1e-3;
+  p.startup_guard_s = 0.0;
+  p.command_expiry_s = 10.0;
+  const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
+  for (std::size_t i = 0; i < 7; ++i) {
+    p.q_min_rad[i] = -lim[i] * kDeg;
+    p.q_max_rad[i] = lim[i] * kDeg;
+  }
+  return p;
+}
+
+/// Lock-step harness: each period() is one send period of the robot.
+class LockStep : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // The client accepts the server's address on any port (its port is ephemeral); the server
+    // is told the client's ephemeral port.
+    client = std::make_unique<FriClient>(client_params(0, 2), clock);
+    client->configure();
+    client->activate();
+    FriServerParams p = server_params(2);
+    p.client_port = client->local_endpoint().port;
+    server = std::make_unique<FriServer>(p, clock);
+    server->open(kHome);
+  }
+
+  /// One robot period. `answer` false: the client does not answer this one.
+  /// Returns the state the client delivered (session as the client reports it).
+  hal::ArmState period(const std::function<Joints(const hal::ArmState&)>& loop, bool answer = true) {
+    server->poll_answers();
+    RobotSnapshot snap;
+    snap.q = server->commanded_position();  // a perfect servo
+    snap.stamp_ns = static_cast<hal::Nanos>(++ticks) * 2'000'000;
+    EXPECT_EQ(server->send_monitor(snap), hal::Status::kOk);
+    hal::ArmState s{};
+    EXPECT_EQ(client->await_state(s, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
+    if (answer) {
+      const Joints q = loop ? loop(s) : Joints{};
+      hal::ArmCommand cmd{s.seq, loop ? to_vec(q) : s.q_commanded};
+      (void)client->send(cmd);
+    }
+    server->poll_answers();
+    return s;
+  }
+  /// Runs periods until the server reaches `target` (at most `max` periods); returns how many.
+  int run_until(Session target, int max, const std::function<Joints(const hal::ArmState&)>& loop = nullptr) {
+    for (int k = 1; k <= max; ++k) {
+      period(loop);
+      if (server->session() == target) return k;
+    }
+    return -1;
+  }
+
+  SteadyClock clock;
+  std::unique_ptr<FriServer> server;
+  std::unique_ptr<FriClient> client;
+  int ticks = 0;
+};
+
+}  // namespace juggler::fri::testing
