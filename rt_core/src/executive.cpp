@@ -226,7 +226,8 @@ CycleOutcome Executive::cycle() noexcept {
     ++timeouts_;
     if (arrived == hal::Status::kError) supervisor_.raise(Fault::kArmError);
     if (hal::to_seconds(clock_.now() - last_state_stamp_) > params_.supervisor.arm_timeout_s) {
-      supervisor_.raise(Fault::kArmTimeout);
+      if (!supervisor_.faults().has(Fault::kArmTimeout)) supervisor_.raise(Fault::kArmTimeout);
+      supervisor_.arm_lost();
     }
     return supervisor_.mode() == Mode::kStop ? CycleOutcome::kStopped : CycleOutcome::kRunning;
   }

@@ -119,7 +119,9 @@ TEST(Executive, TrackingErrorHoldsThenStops) {
   expect_hold_then_stop(rig, Fault::kTrackingError);
 }
 
-TEST(Executive, ArmSilenceBeyondTheTimeoutHoldsThenStops) {
+TEST(Executive, ArmSilenceBeyondTheTimeoutStopsAtOnce) {
+  // A silent arm cannot be sent anything, so there is nothing left to brake (the robot holds by
+  // itself when commands stop): the timeout goes straight to STOP and the loop ends.
   Rig rig(iiwa7().q_home_rad);
   rig.run(1000);
   const auto ms = static_cast<int>(rig.params.supervisor.arm_timeout_s * 1000.0);
@@ -127,10 +129,19 @@ TEST(Executive, ArmSilenceBeyondTheTimeoutHoldsThenStops) {
   rig.run(ms / 2 + 5);
   EXPECT_FALSE(rig.exec.faults().any());
   EXPECT_EQ(rig.exec.timeouts(), static_cast<std::uint64_t>(ms / 2));
-  rig.arm.timeouts = ms + 5;  // longer: a fault
-  rig.run(ms + 5);
-  EXPECT_GE(rig.count(Fault::kArmTimeout), 1u);
-  expect_hold_then_stop(rig, Fault::kArmTimeout);
+  const Vec7 q_last = rig.arm.last.q.map();
+  rig.arm.timeouts = 100 * ms;  // the robot is gone
+  int cycles = 0;
+  CycleOutcome out = CycleOutcome::kRunning;
+  while (out == CycleOutcome::kRunning && cycles < 10 * ms) {
+    out = rig.exec.cycle();
+    ++cycles;
+  }
+  EXPECT_EQ(out, CycleOutcome::kStopped);
+  EXPECT_EQ(rig.exec.mode(), Mode::kStop);
+  EXPECT_EQ(rig.count(Fault::kArmTimeout), 1u);
+  EXPECT_LE(cycles, ms + 2);  // within the timeout and a cycle
+  EXPECT_EQ(rig.arm.last.q.map(), q_last);  // nothing was sent meanwhile
 }
 
 TEST(Executive, BallLostGoesHomeAndWaits) {

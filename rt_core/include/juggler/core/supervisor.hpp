@@ -3,6 +3,7 @@
 //
 //   CONNECTING -> HOMING -> WAITING_FOR_BALL -> JUGGLING <-> BALL_LOST
 //   any fault -> HOLD (decelerate to rest) -> STOP (frozen; only a restart leaves it)
+//   arm silent past its timeout -> STOP (nothing can be sent, so nothing to brake)
 #include <array>
 #include <cstdint>
 
@@ -77,6 +78,9 @@ class Supervisor {
   void reset() noexcept;
   /// Records a fault; the next `update` moves to HOLD. Any thread that owns the loop.
   void raise(Fault f) noexcept { faults_.raise(f); }
+  /// The arm has been silent past its timeout: nothing can be sent, so nothing is left to brake
+  /// (the robot holds by itself when commands stop). Goes straight to STOP.
+  void arm_lost() noexcept { mode_ = Mode::kStop; }
   /// Advances the mode machine by one cycle and returns the mode to act in.
   Mode update(const SupervisorInputs& in, double hold_duration_s, double ball_lost_timeout_s) noexcept;
 
