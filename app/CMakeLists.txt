@@ -6,3 +6,4 @@ target_link_libraries(juggler_app PUBLIC juggler_core juggler_sim juggler_cfg Th
 
 add_executable(juggler juggler_main.cpp)
 target_link_libraries(juggler PRIVATE juggler_app CLI11::CLI11 juggler_warnings)
+add_subdirectory(emulator)

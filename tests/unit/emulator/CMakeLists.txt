@@ -1,0 +1,7 @@
+# tests for the emulator's own parts (app/emulator)
+juggler_add_gtest(juggler_emulator_tests
+  SOURCES
+    link_faults_test.cpp
+    ball_faults_test.cpp
+    rt_pacer_test.cpp
+  LIBS juggler_emu)
