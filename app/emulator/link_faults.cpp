@@ -65,6 +65,15 @@ hal::Nanos LinkImpairment::next_release_ns() const noexcept {
   return i == kNone ? std::numeric_limits<hal::Nanos>::max() : slots_[i].release_ns;
 }
 
+void LinkImpairment::corrupt_bytes(std::span<std::uint8_t> bytes) noexcept {
+  if (bytes.empty()) return;
+  for (int k = 0; k < params_.corrupt_bytes; ++k) {
+    const auto at = static_cast<std::size_t>(rng_.below(bytes.size()));
+    const auto flip = static_cast<std::uint8_t>(1 + rng_.below(255));
+    bytes[at] = static_cast<std::uint8_t>(bytes[at] ^ flip);
+  }
+}
+
 void LinkImpairment::enqueue(std::span<const std::uint8_t> datagram, hal::Nanos release_ns,
                              bool corrupt) noexcept {
   if (in_flight_ == kCapacity) {
@@ -78,22 +87,11 @@ void LinkImpairment::enqueue(std::span<const std::uint8_t> datagram, hal::Nanos 
   s.order = next_order_++;
   s.size = static_cast<std::uint16_t>(std::min(datagram.size(), kMaxDatagram));
   std::memcpy(s.bytes.data(), datagram.data(), s.size);
-  if (corrupt && s.size > 0) {
-    for (int k = 0; k < params_.corrupt_bytes; ++k) {
-      const auto at = static_cast<std::size_t>(rng_.below(s.size));
-      const auto flip = static_cast<std::uint8_t>(1 + rng_.below(255));
-      s.bytes[at] = static_cast<std::uint8_t>(s.bytes[at] ^ flip);
-    }
-  }
+  if (corrupt) corrupt_bytes(std::span<std::uint8_t>(s.bytes.data(), s.size));
   ++in_flight_;
 }
 
-void LinkImpairment::submit(std::span<const std::uint8_t> datagram, hal::Nanos now_ns) noexcept {
-  ++stats_.submitted;
-  if (transparent_) {
-    enqueue(datagram, now_ns, false);
-    return;
-  }
+LinkImpairment::Fate LinkImpairment::decide(hal::Nanos now_ns) noexcept {
   // Draw every number for every datagram, whatever the outcome, so that changing one knob does
   // not reshuffle the others' decisions.
   const bool random_loss = rng_.chance(params_.drop_probability);
@@ -104,9 +102,11 @@ void LinkImpairment::submit(std::span<const std::uint8_t> datagram, hal::Nanos n
   const bool reorder = rng_.chance(params_.reorder_probability);
   const bool corrupt = rng_.chance(params_.corrupt_probability);
 
+  Fate fate;
   if (in_outage(now_ns)) {
     ++stats_.dropped_outage;
-    return;
+    fate.lost = true;
+    return fate;
   }
   if (!bad_state_ && burst_begins) {
     bad_state_ = true;
@@ -115,24 +115,50 @@ void LinkImpairment::submit(std::span<const std::uint8_t> datagram, hal::Nanos n
   if (bad_state_) {
     ++stats_.dropped_burst;
     if (burst_ends) bad_state_ = false;
-    return;
+    fate.lost = true;
+    return fate;
   }
   if (random_loss) {
     ++stats_.dropped_random;
-    return;
+    fate.lost = true;
+    return fate;
   }
-  hal::Nanos delay_ns = hal::to_nanos(params_.delay_s + jitter * params_.jitter_s);
+  fate.delay_ns = hal::to_nanos(params_.delay_s + jitter * params_.jitter_s);
   if (reorder) {
-    delay_ns += hal::to_nanos(params_.reorder_hold_s);
+    fate.delay_ns += hal::to_nanos(params_.reorder_hold_s);
     ++stats_.reordered;
   }
-  if (delay_ns > 0) ++stats_.delayed;
+  if (fate.delay_ns > 0) ++stats_.delayed;
+  fate.corrupt = corrupt;
   if (corrupt) ++stats_.corrupted;
-  enqueue(datagram, now_ns + delay_ns, corrupt);
-  if (duplicate) {
-    ++stats_.duplicated;
-    enqueue(datagram, now_ns + delay_ns, corrupt);
+  fate.duplicate = duplicate;
+  if (duplicate) ++stats_.duplicated;
+  return fate;
+}
+
+void LinkImpairment::submit(std::span<const std::uint8_t> datagram, hal::Nanos now_ns) noexcept {
+  ++stats_.submitted;
+  if (transparent_) {
+    enqueue(datagram, now_ns, false);
+    return;
   }
+  const Fate fate = decide(now_ns);
+  if (fate.lost) return;
+  enqueue(datagram, now_ns + fate.delay_ns, fate.corrupt);
+  if (fate.duplicate) enqueue(datagram, now_ns + fate.delay_ns, fate.corrupt);
+}
+
+bool LinkImpairment::pass_in_place(std::span<std::uint8_t> datagram, hal::Nanos now_ns) noexcept {
+  ++stats_.submitted;
+  if (transparent_) {
+    ++stats_.delivered;
+    return true;
+  }
+  const Fate fate = decide(now_ns);
+  if (fate.lost) return false;
+  if (fate.corrupt) corrupt_bytes(datagram);
+  ++stats_.delivered;
+  return true;
 }
 
 }  // namespace juggler::emu

@@ -80,6 +80,17 @@ class LinkImpairment {
   /// truncated to it. Never blocks or allocates.
   void submit(std::span<const std::uint8_t> datagram, hal::Nanos now_ns) noexcept;
 
+  /// For a path where datagrams cannot be held back (the FRI server's receive side): decides loss
+  /// (random, burst, outage) and corruption now and corrupts `datagram` in place. Returns false
+  /// when the datagram is lost. Delay, jitter, duplicates and reordering need a queue and do not
+  /// apply here (`supports_in_place` says whether the params ask for any). Counted like submit.
+  [[nodiscard]] bool pass_in_place(std::span<std::uint8_t> datagram, hal::Nanos now_ns) noexcept;
+  /// False when the params ask for delay, jitter, duplicates or reordering.
+  [[nodiscard]] static bool supports_in_place(const LinkFaultParams& p) noexcept {
+    return p.delay_s == 0.0 && p.jitter_s == 0.0 && p.duplicate_probability == 0.0 &&
+           p.reorder_probability == 0.0;
+  }
+
   /// Hands every queued datagram whose release time is at or before `now_ns` to
   /// `deliver(std::span<const std::uint8_t>)`, earliest first (ties in submit order). Returns how
   /// many were delivered. Never allocates.
@@ -118,6 +129,14 @@ class LinkImpairment {
     bool used = false;
     std::array<std::uint8_t, kMaxDatagram> bytes{};
   };
+  struct Fate {
+    bool lost = false;
+    bool duplicate = false;
+    bool corrupt = false;
+    hal::Nanos delay_ns = 0;
+  };
+  [[nodiscard]] Fate decide(hal::Nanos now_ns) noexcept;
+  void corrupt_bytes(std::span<std::uint8_t> bytes) noexcept;
   [[nodiscard]] bool in_outage(hal::Nanos t_ns) const noexcept;
   [[nodiscard]] std::size_t earliest() const noexcept;
   void enqueue(std::span<const std::uint8_t> datagram, hal::Nanos release_ns, bool corrupt) noexcept;

@@ -250,3 +250,38 @@ TEST(LinkImpairment, RejectsBadParameters) {
 
 }  // namespace
 }  // namespace juggler::emu
+
+namespace juggler::emu {
+namespace {
+
+TEST(LinkImpairment, InPlaceModeLosesAndCorruptsAtTheSameRates) {
+  LinkFaultParams p;
+  p.drop_probability = 0.05;
+  p.corrupt_probability = 0.1;
+  p.outage_at_s = 1.0;
+  p.outage_s = 0.5;
+  ASSERT_TRUE(LinkImpairment::supports_in_place(p));
+  LinkImpairment link(p, 17);
+  int passed = 0, corrupted = 0, passed_in_outage = 0;
+  for (std::uint32_t k = 0; k < 20'000; ++k) {
+    auto d = datagram(k);
+    const auto clean = d;
+    const hal::Nanos t = static_cast<hal::Nanos>(k) * kPeriodNs;
+    if (link.pass_in_place(d, t)) {
+      ++passed;
+      corrupted += d != clean ? 1 : 0;
+      passed_in_outage += (t >= 1'000'000'000 && t < 1'500'000'000) ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(passed_in_outage, 0);
+  EXPECT_EQ(link.stats().dropped_outage, 500u);
+  EXPECT_NEAR(passed / 19'500.0, 0.95, 0.01);
+  EXPECT_NEAR(static_cast<double>(corrupted) / passed, 0.1, 0.015);
+  EXPECT_EQ(link.stats().corrupted, static_cast<std::uint64_t>(corrupted));
+
+  p.jitter_s = 0.001;
+  EXPECT_FALSE(LinkImpairment::supports_in_place(p));
+}
+
+}  // namespace
+}  // namespace juggler::emu
