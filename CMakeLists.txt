@@ -23,6 +23,7 @@ target_compile_options(juggler_warnings INTERFACE -Wall -Wextra -Wpedantic -Wcon
 add_subdirectory(hal)
 add_subdirectory(rt_core)
 add_subdirectory(sim_backend)
+add_subdirectory(drivers)
 add_subdirectory(cfg)
 add_subdirectory(app)
 if(JUGGLER_BUILD_TESTS)

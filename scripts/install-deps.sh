@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libsimbody-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox
+  cyclonedds-dev cyclonedds-tools
 )
 
 missing=()

@@ -1,0 +1,112 @@
+#include "juggler/dds/ball_source.hpp"
+
+#include <dds/dds.h>
+
+#include <ctime>
+#include <stdexcept>
+
+#include "juggler/dds/wire/ball.h"
+#include "domain.hpp"
+
+namespace juggler::dds {
+
+struct DdsBallSource::Buffers {
+  juggler_dds_wire_BallObservation samples[kTakeBatch];
+  void* ptrs[kTakeBatch];
+  dds_sample_info_t infos[kTakeBatch];
+};
+
+Nanos MonotonicClock::now() const noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<Nanos>(ts.tv_sec) * hal::kNanosPerSecond + ts.tv_nsec;
+}
+
+DdsBallSource::DdsBallSource(const DdsParams& params, const hal::Clock& clock)
+    : params_(params), clock_(clock), filter_(params.check) {}
+
+DdsBallSource::~DdsBallSource() { teardown(); }
+
+void DdsBallSource::configure() {
+  teardown();
+  if (params_.reader_depth == 0) throw std::runtime_error("dds: reader_depth must be at least 1");
+  buffers_ = new Buffers{};
+  for (std::size_t i = 0; i < kTakeBatch; ++i) buffers_->ptrs[i] = &buffers_->samples[i];
+  filter_ = SampleFilter(params_.check);
+  try {
+    detail::acquire_domain(params_.domain_id, load_cyclone_config(params_));
+    domain_held_ = true;
+    participant_ = detail::check(dds_create_participant(params_.domain_id, nullptr, nullptr),
+                                 "dds_create_participant");
+    topic_ = detail::check(dds_create_topic(participant_, &juggler_dds_wire_BallObservation_desc,
+                                            params_.ball_topic.c_str(), nullptr, nullptr),
+                           "dds_create_topic (ball)");
+    dds_qos_t* qos = dds_create_qos();
+    dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, static_cast<int32_t>(params_.reader_depth));
+    dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+    reader_ = dds_create_reader(participant_, topic_, qos, nullptr);
+    dds_delete_qos(qos);
+    detail::check(reader_, "dds_create_reader (ball)");
+  } catch (...) {
+    teardown();
+    throw;
+  }
+}
+
+void DdsBallSource::deactivate() { teardown(); }
+
+void DdsBallSource::teardown() noexcept {
+  if (participant_ > 0) dds_delete(participant_);
+  participant_ = topic_ = reader_ = 0;
+  if (domain_held_) detail::release_domain(params_.domain_id);
+  domain_held_ = false;
+  delete buffers_;
+  buffers_ = nullptr;
+}
+
+std::uint32_t DdsBallSource::matched_writers() const noexcept {
+  dds_subscription_matched_status_t st{};
+  if (reader_ <= 0 || dds_get_subscription_matched_status(reader_, &st) < 0) return 0;
+  return st.current_count;
+}
+
+int DdsBallSource::poll(std::span<hal::BallObservation> out) noexcept {
+  if (reader_ <= 0 || buffers_ == nullptr) return -1;
+  int written = 0;
+  // Take at most what fits: the rest stays in the reader's history for the next poll (up to its
+  // depth; beyond that keep-last drops the oldest, which is what a tracker stream wants).
+  while (static_cast<std::size_t>(written) < out.size()) {
+    const std::size_t room = out.size() - static_cast<std::size_t>(written);
+    const std::size_t want = room < kTakeBatch ? room : kTakeBatch;
+    const dds_return_t n = dds_take(reader_, buffers_->ptrs, buffers_->infos, want,
+                                    static_cast<uint32_t>(want));
+    if (n < 0) return -1;
+    if (n == 0) break;
+    const Nanos receive_ns = clock_.now();
+    for (dds_return_t i = 0; i < n; ++i) {
+      const dds_sample_info_t& info = buffers_->infos[i];
+      if (!info.valid_data) {
+        filter_.note_invalid();
+        continue;
+      }
+      const juggler_dds_wire_BallObservation& w = buffers_->samples[i];
+      const RawBallSample raw{w.tracker_id, w.capture_ns, w.seq,
+                              {w.position_m[0], w.position_m[1], w.position_m[2]}, w.sigma_m};
+      hal::BallObservation obs{};
+      if (accepted(filter_.process(raw, receive_ns, obs))) {
+        // Oldest first across trackers: insert by capture time (the batch is small).
+        int k = written++;
+        while (k > 0 && out[static_cast<std::size_t>(k - 1)].capture_stamp > obs.capture_stamp) {
+          out[static_cast<std::size_t>(k)] = out[static_cast<std::size_t>(k - 1)];
+          --k;
+        }
+        out[static_cast<std::size_t>(k)] = obs;
+      }
+    }
+    if (static_cast<std::size_t>(n) < want) break;
+  }
+  return written;
+}
+
+}  // namespace juggler::dds

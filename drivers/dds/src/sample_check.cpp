@@ -1,0 +1,185 @@
+#include "juggler/dds/sample_check.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace juggler::dds {
+
+const char* to_string(Verdict v) noexcept {
+  switch (v) {
+    case Verdict::kAccepted: return "accepted";
+    case Verdict::kRestart: return "restart";
+    case Verdict::kNonFinite: return "non_finite";
+    case Verdict::kImplausible: return "implausible";
+    case Verdict::kStale: return "stale";
+    case Verdict::kFuture: return "future";
+    case Verdict::kDuplicate: return "duplicate";
+    case Verdict::kOutOfOrder: return "out_of_order";
+    case Verdict::kStampBackwards: return "stamp_backwards";
+    case Verdict::kTooManyTrackers: return "too_many_trackers";
+    case Verdict::kCount: break;
+  }
+  return "?";
+}
+
+namespace {
+// Saturating arithmetic: stamps come from the wire and may be anything.
+Nanos sat_sub(Nanos a, Nanos b) noexcept {
+  Nanos r;
+  if (__builtin_sub_overflow(a, b, &r)) return b < 0 ? std::numeric_limits<Nanos>::max()
+                                                     : std::numeric_limits<Nanos>::min();
+  return r;
+}
+Nanos sat_add(Nanos a, Nanos b) noexcept {
+  Nanos r;
+  if (__builtin_add_overflow(a, b, &r)) return b > 0 ? std::numeric_limits<Nanos>::max()
+                                                     : std::numeric_limits<Nanos>::min();
+  return r;
+}
+}  // namespace
+
+void ClockMapper::observe(Nanos capture_ns, Nanos receive_ns, double max_drift_ppm) noexcept {
+  const Nanos d = sat_sub(receive_ns, capture_ns);
+  if (!locked) {
+    locked = true;
+    offset_ns = first_offset_ns = d;
+    first_receive_ns = last_receive_ns = receive_ns;
+    return;
+  }
+  // Let the estimate creep up at the largest drift we follow, then take any new minimum at once.
+  const Nanos elapsed = receive_ns > last_receive_ns ? receive_ns - last_receive_ns : 0;
+  const double rise = static_cast<double>(elapsed) * max_drift_ppm * 1e-6;
+  const Nanos rise_ns = rise < 9e18 ? static_cast<Nanos>(rise) : std::numeric_limits<Nanos>::max();
+  const Nanos ceiling = sat_add(offset_ns, rise_ns);
+  offset_ns = d < ceiling ? d : ceiling;
+  if (receive_ns > last_receive_ns) last_receive_ns = receive_ns;
+}
+
+double ClockMapper::drift_ppm() const noexcept {
+  const Nanos span = last_receive_ns - first_receive_ns;
+  if (!locked || span < hal::kNanosPerSecond) return 0.0;
+  return static_cast<double>(sat_sub(offset_ns, first_offset_ns)) / static_cast<double>(span) * 1e6;
+}
+
+CheckResult check_sample(const TrackState& track, const RawBallSample& s, Nanos receive_ns,
+                         const SampleCheckParams& p) noexcept {
+  CheckResult r{Verdict::kAccepted, track, {}, 0};
+  auto reject = [&](Verdict v) {
+    r.verdict = v;
+    r.next = track;
+    return r;
+  };
+
+  const bool finite = std::isfinite(s.position_m[0]) && std::isfinite(s.position_m[1]) &&
+                      std::isfinite(s.position_m[2]) && std::isfinite(s.sigma_m);
+  if (!finite) return reject(Verdict::kNonFinite);
+  for (double x : s.position_m) {
+    if (std::abs(x) > p.max_abs_position_m) return reject(Verdict::kImplausible);
+  }
+  if (!(s.sigma_m > 0.0f) || static_cast<double>(s.sigma_m) > p.max_sigma_m) {
+    return reject(Verdict::kImplausible);
+  }
+
+  TrackState& next = r.next;
+  if (!track.active) {
+    next = TrackState{};
+    next.active = true;
+    next.tracker_id = s.tracker_id;
+  } else {
+    // Serial-number arithmetic: the counter may wrap.
+    const auto step = static_cast<std::int32_t>(s.seq - track.last_seq);
+    if (step == 0) return reject(Verdict::kDuplicate);
+    if (step < 0) {
+      const std::uint32_t back = track.last_seq - s.seq;
+      const Nanos quiet = sat_sub(receive_ns, track.last_accept_receive_ns);
+      if (back < p.restart_min_jump && quiet < p.restart_gap_ns) return reject(Verdict::kOutOfOrder);
+      // The tracker started over: forget its sequence and clock and let the estimator re-initialise.
+      r.verdict = Verdict::kRestart;
+      next = TrackState{};
+      next.active = true;
+      next.tracker_id = s.tracker_id;
+    } else if (s.capture_ns < track.last_capture_ns) {
+      return reject(Verdict::kStampBackwards);
+    }
+  }
+
+  Nanos capture_hal = s.capture_ns;
+  if (p.clock == TrackerClock::kEstimate) {
+    ClockMapper mapper = next.clock;
+    mapper.observe(s.capture_ns, receive_ns, p.max_drift_ppm);
+    capture_hal = mapper.to_hal(s.capture_ns);
+    next.clock = mapper;
+  }
+  r.age_ns = sat_sub(receive_ns, capture_hal);
+  if (r.age_ns > p.max_age_ns) {
+    // The clock estimate keeps what it learnt only from a sample that is used: a stale one must
+    // not move it (it can only raise the estimate, and slowly, but it would still be wrong).
+    const Nanos age = r.age_ns;
+    r = reject(Verdict::kStale);
+    r.age_ns = age;
+    return r;
+  }
+  if (r.age_ns < -p.future_tolerance_ns) {
+    const Nanos age = r.age_ns;
+    r = reject(Verdict::kFuture);
+    r.age_ns = age;
+    return r;
+  }
+
+  next.last_seq = s.seq;
+  next.last_capture_ns = s.capture_ns;
+  next.last_accept_receive_ns = receive_ns;
+  r.obs.capture_stamp = capture_hal;
+  r.obs.seq = s.seq;
+  for (int i = 0; i < 3; ++i) r.obs.position.v[i] = s.position_m[i];
+  r.obs.sigma_m = s.sigma_m;
+  return r;
+}
+
+std::uint64_t SampleCounters::rejected() const noexcept {
+  std::uint64_t n = 0;
+  for (std::size_t i = 0; i < by_verdict.size(); ++i) {
+    if (!accepted(static_cast<Verdict>(i))) n += by_verdict[i];
+  }
+  return n;
+}
+
+const TrackState* SampleFilter::track(std::uint32_t tracker_id) const noexcept {
+  for (const TrackState& t : tracks_) {
+    if (t.active && t.tracker_id == tracker_id) return &t;
+  }
+  return nullptr;
+}
+
+Verdict SampleFilter::process(const RawBallSample& sample, Nanos receive_ns,
+                              hal::BallObservation& out) noexcept {
+  TrackState* slot = nullptr;
+  TrackState* free_slot = nullptr;
+  for (TrackState& t : tracks_) {
+    if (t.active && t.tracker_id == sample.tracker_id) {
+      slot = &t;
+      break;
+    }
+    if (!t.active && free_slot == nullptr) free_slot = &t;
+  }
+  Verdict v;
+  if (slot == nullptr && free_slot == nullptr) {
+    v = Verdict::kTooManyTrackers;
+  } else {
+    static const TrackState kUnseen{};
+    const CheckResult r = check_sample(slot ? *slot : kUnseen, sample, receive_ns, params_);
+    v = r.verdict;
+    if (accepted(v)) {
+      if (slot == nullptr) ++counters_.new_tracks;
+      *(slot ? slot : free_slot) = r.next;
+      out = r.obs;
+      counters_.last_raw_capture_ns = sample.capture_ns;
+      counters_.last_receive_ns = receive_ns;
+      counters_.last_age_ns = r.age_ns;
+    }
+  }
+  ++counters_.by_verdict[static_cast<std::size_t>(v)];
+  return v;
+}
+
+}  // namespace juggler::dds

@@ -1,0 +1,89 @@
+#include "juggler/dds/state_publisher.hpp"
+
+#include <dds/dds.h>
+
+#include <stdexcept>
+
+#include "domain.hpp"
+#include "juggler/dds/wire/juggler_state.h"
+
+namespace juggler::dds {
+
+DdsStatePublisher::DdsStatePublisher(const DdsParams& params) : params_(params) {}
+DdsStatePublisher::~DdsStatePublisher() { shutdown(); }
+
+void DdsStatePublisher::configure() {
+  shutdown();
+  try {
+    detail::acquire_domain(params_.domain_id, load_cyclone_config(params_));
+    domain_held_ = true;
+    participant_ = detail::check(dds_create_participant(params_.domain_id, nullptr, nullptr),
+                                 "dds_create_participant");
+    topic_ = detail::check(dds_create_topic(participant_, &juggler_dds_wire_JugglerState_desc,
+                                            params_.state_topic.c_str(), nullptr, nullptr),
+                           "dds_create_topic (state)");
+    dds_qos_t* qos = dds_create_qos();
+    // Reliable so a monitor sees every cycle it can; max_blocking_time 0 so a slow reader makes a
+    // write fail (counted) instead of stalling the telemetry thread.
+    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, 0);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 64);
+    dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+    writer_ = dds_create_writer(participant_, topic_, qos, nullptr);
+    dds_delete_qos(qos);
+    detail::check(writer_, "dds_create_writer (state)");
+    juggler_dds_wire_JugglerState key{};
+    dds_instance_handle_t ih = 0;  // keyless: one instance; registering it saves the write path's lookup
+    detail::check(dds_register_instance(writer_, &ih, &key), "dds_register_instance (state)");
+  } catch (...) {
+    shutdown();
+    throw;
+  }
+}
+
+void DdsStatePublisher::shutdown() noexcept {
+  if (participant_ > 0) dds_delete(participant_);
+  participant_ = topic_ = writer_ = 0;
+  if (domain_held_) detail::release_domain(params_.domain_id);
+  domain_held_ = false;
+}
+
+void DdsStatePublisher::publish(const hal::CycleRecord& c) noexcept {
+  if (writer_ <= 0) {
+    ++failed_;
+    return;
+  }
+  juggler_dds_wire_JugglerState w{};
+  w.stamp_ns = c.stamp;
+  w.seq = c.seq;
+  w.mode = c.mode;
+  w.estimator_health = c.health;
+  w.limit_flags = c.limit_flags;
+  w.observations = c.observations;
+  for (int i = 0; i < 3; ++i) {
+    w.ball_position_m[i] = c.ball_position.v[i];
+    w.ball_velocity_mps[i] = c.ball_velocity.v[i];
+    w.paddle_position_m[i] = c.paddle_position.v[i];
+    w.paddle_normal[i] = c.paddle_normal.v[i];
+  }
+  for (int j = 0; j < hal::kJoints; ++j) {
+    w.q_rad[j] = c.q.v[j];
+    w.q_cmd_rad[j] = c.q_cmd.v[j];
+    w.qd_cmd_rad_s[j] = c.qd_cmd.v[j];
+  }
+  w.impacts = c.impacts;
+  w.fault_bits = c.faults;
+  w.compute_ns = c.compute_ns;
+  if (dds_write(writer_, &w) < 0) {
+    ++failed_;
+    return;
+  }
+  ++published_;
+}
+
+std::uint32_t DdsStatePublisher::matched_readers() const noexcept {
+  dds_publication_matched_status_t st{};
+  if (writer_ <= 0 || dds_get_publication_matched_status(writer_, &st) < 0) return 0;
+  return st.current_count;
+}
+
+}  // namespace juggler::dds
