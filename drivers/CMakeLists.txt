@@ -5,3 +5,7 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
   add_subdirectory(dds)
 endif()
+# The hil and lab deployments' factory needs both.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt AND TARGET juggler_fri AND TARGET juggler_dds)
+  add_subdirectory(hil)
+endif()

@@ -1,10 +1,23 @@
-# The emulator's own parts (fault injection, real-time pacing, the emulated world); its
-# robot-side protocol is drivers/fri (FriServer).
-add_library(juggler_emu STATIC
+# The emulator's own parts (fault injection, real-time pacing, the emulated world, its config and
+# run); its robot-side protocol is drivers/fri (FriServer).
+add_library(juggler_emu_faults STATIC
   ball_faults.cpp
   link_faults.cpp
   rt_pacer.cpp
-  world.cpp
 )
-target_include_directories(juggler_emu PUBLIC ${PROJECT_SOURCE_DIR}/app)
-target_link_libraries(juggler_emu PUBLIC juggler_hal juggler_core juggler_sim PRIVATE juggler_warnings)
+target_include_directories(juggler_emu_faults PUBLIC ${PROJECT_SOURCE_DIR}/app)
+target_link_libraries(juggler_emu_faults PUBLIC juggler_hal PRIVATE juggler_warnings)
+
+if(TARGET juggler_fri AND TARGET juggler_dds)
+  add_library(juggler_emu STATIC
+    emulator.cpp
+    emulator_config.cpp
+    fri_tap.cpp
+    world.cpp
+  )
+  target_link_libraries(juggler_emu PUBLIC juggler_emu_faults juggler_core juggler_sim juggler_sim_config
+    juggler_cfg juggler_fri juggler_dds juggler_hil_config Threads::Threads PRIVATE juggler_warnings)
+
+  add_executable(juggler-emulator ${PROJECT_SOURCE_DIR}/app/emulator_main.cpp)
+  target_link_libraries(juggler-emulator PRIVATE juggler_emu CLI11::CLI11 juggler_warnings)
+endif()

@@ -4,4 +4,4 @@ juggler_add_gtest(juggler_emulator_tests
     link_faults_test.cpp
     ball_faults_test.cpp
     rt_pacer_test.cpp
-  LIBS juggler_emu)
+  LIBS juggler_emu_faults)

@@ -1,0 +1,329 @@
+#include "emulator/emulator.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "emulator/ball_faults.hpp"
+#include "emulator/fri_tap.hpp"
+#include "emulator/rt_pacer.hpp"
+#include "emulator/world.hpp"
+#include "juggler/dds/ball_publisher.hpp"
+#include "juggler/fri/fri_server.hpp"
+#include "juggler/fri/steady_clock.hpp"
+
+namespace juggler::emu {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) { g_stop.store(true); }
+
+constexpr const char* kSessionNames[] = {"IDLE", "MONITORING_WAIT", "MONITORING_READY",
+                                         "COMMANDING_WAIT", "COMMANDING_ACTIVE"};
+constexpr const char* kQualityNames[] = {"POOR", "FAIR", "GOOD", "EXCELLENT"};
+const char* name(fri::Session s) { return kSessionNames[static_cast<int>(s)]; }
+const char* name(fri::Quality q) { return kQualityNames[static_cast<int>(q)]; }
+
+void setup_realtime(const RealtimeSettings& rt) {
+  using Mode = RealtimeSettings::Mode;
+  if (rt.mode == Mode::kIgnore) return;
+  std::string problem;
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) problem = std::string("mlockall: ") + std::strerror(errno);
+  sched_param sp{};
+  sp.sched_priority = rt.priority;
+  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); e != 0) {
+    problem += (problem.empty() ? "" : "; ") + std::string("SCHED_FIFO: ") + std::strerror(e);
+  }
+  if (rt.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(static_cast<unsigned>(rt.cpu), &set);
+    if (const int e = pthread_setaffinity_np(pthread_self(), sizeof set, &set); e != 0) {
+      problem += (problem.empty() ? "" : "; ") + std::string("CPU pinning: ") + std::strerror(e);
+    }
+  }
+  if (problem.empty()) return;
+  if (rt.mode == Mode::kEnforce) throw std::runtime_error("realtime (enforce): " + problem);
+  std::fprintf(stderr, "juggler-emulator: realtime (try): %s; running as an ordinary thread\n",
+               problem.c_str());
+}
+
+fri::Joints to_joints(const Eigen::Matrix<double, 7, 1>& v) {
+  fri::Joints j{};
+  for (int i = 0; i < 7; ++i) j[static_cast<std::size_t>(i)] = v[i];
+  return j;
+}
+
+core::Vec7 to_vec(const fri::Joints& j) {
+  core::Vec7 v;
+  for (int i = 0; i < 7; ++i) v[i] = j[static_cast<std::size_t>(i)];
+  return v;
+}
+
+}  // namespace
+
+EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions& options) {
+  const hal::Nanos period_ns = static_cast<hal::Nanos>(config.fri.send_period_ms) * 1'000'000;
+  fri::SteadyClock clock;
+  World world(config.robot, config.world.scenario, period_ns);
+  fri::FriServer server(config.fri, clock);
+  FriTap tap(config.fri_to_client, config.fri_to_robot, config.seed, clock);
+  if (!tap.transparent()) server.set_wire_tap(&tap);
+  BallFaults ball_faults(config.ball_faults, config.seed * 31 + 7);
+
+  std::unique_ptr<dds::DdsBallPublisher> publisher;
+  if (config.dds_enabled) {
+    publisher = std::make_unique<dds::DdsBallPublisher>(config.dds);
+    publisher->configure();
+  }
+  server.open(to_joints(config.robot.q_home_rad));
+  setup_realtime(config.realtime);
+
+  g_stop.store(false);
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+
+  EmulatorSummary sum;
+  const double period_s = hal::to_seconds(period_ns);
+  const hal::Nanos poll_ns = hal::to_nanos(config.poll_interval_s);
+  const hal::Nanos end_ns = options.duration_s > 0.0 ? hal::to_nanos(options.duration_s) : -1;
+  const sim::BallParams& ball = config.world.scenario.ball;
+  bool ball_released = config.ball_release_after_s < 0.0;
+  if (ball_released) sum.ball_released_s = 0.0;
+  hal::Nanos release_at_ns = -1;
+
+  RealTimePacer pacer(period_ns);
+  const hal::Nanos start_ns = pacer.start();
+  tap.attach(server, start_ns);
+  fri::Session session = server.session();
+  fri::Quality quality = server.quality();
+  std::array<hal::BallObservation, 16> balls{};
+  std::uint64_t ball_published = 0, ball_publish_failed = 0, ball_held_back = 0;
+  bool failed = false;
+
+  auto run_s = [&](hal::Nanos mono) { return hal::to_seconds(mono - start_ns); };
+  for (;;) {
+    const hal::Nanos deadline = pacer.next_deadline_ns();
+    if (g_stop.load(std::memory_order_relaxed)) {
+      sum.interrupted = true;
+      break;
+    }
+    if (end_ns >= 0 && deadline - start_ns > end_ns) break;
+    // Until the deadline: take answers as they arrive (the quality model times them) and send
+    // held-back monitoring messages when due.
+    for (;;) {
+      (void)server.poll_answers();
+      (void)tap.release();
+      const hal::Nanos now = clock.now();
+      if (now >= deadline) break;
+      const hal::Nanos wake = std::min({deadline, tap.next_release_ns(), now + poll_ns});
+      sleep_until_ns(wake);
+    }
+    (void)pacer.wait();
+    (void)server.poll_answers();
+    (void)tap.release();
+
+    // The robot's sample: the plant now, stamped with this deadline on CLOCK_MONOTONIC.
+    fri::RobotSnapshot snapshot;
+    snapshot.q = to_joints(world.plant().q());
+    snapshot.tau = to_joints(world.plant().tau());
+    snapshot.stamp_ns = deadline;
+    if (server.send_monitor(snapshot) == hal::Status::kError) {
+      // One failed send is the link's problem (counted by the server), not the emulator's.
+    }
+    const fri::Session now_session = server.session();
+    const fri::Quality now_quality = server.quality();
+    const double t = run_s(deadline);
+    if (now_session != session) {
+      sum.events.push_back({t, hal::to_seconds(deadline), name(session), name(now_session), name(now_quality)});
+      if (!options.quiet) {
+        std::fprintf(stderr, "juggler-emulator: t %8.3f s  %s -> %s (quality %s)\n", t,
+                     name(session), name(now_session), name(now_quality));
+      }
+      if (now_session == fri::Session::kCommandingActive && sum.first_commanding_active_s < 0.0) {
+        sum.first_commanding_active_s = t;
+        if (!ball_released) release_at_ns = deadline + hal::to_nanos(config.ball_release_after_s);
+      }
+      session = now_session;
+    }
+    quality = now_quality;
+    sum.time_in_session_s[static_cast<int>(session)] += period_s;
+    sum.time_in_quality_s[static_cast<int>(quality)] += period_s;
+
+    // The plant follows the interpolator (the client's command while commanding, else held).
+    try {
+      if (!ball_released && release_at_ns >= 0 && deadline >= release_at_ns) {
+        ball_released = true;
+        sum.ball_released_s = t;
+        if (!options.quiet) std::fprintf(stderr, "juggler-emulator: t %8.3f s  ball released\n", t);
+      }
+      if (!ball_released) world.hold_ball(ball.start_position_m, ball.start_velocity_mps);
+      world.step(to_vec(server.commanded_position()));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "juggler-emulator: the plant failed: %s\n", e.what());
+      failed = true;
+      break;
+    }
+
+    // The tracker: camera samples due now, through the ball faults, onto CLOCK_MONOTONIC (plant
+    // time p corresponds to start + period + p + the missed periods so far).
+    const hal::Nanos plant_to_mono = start_ns + period_ns +
+                                     static_cast<hal::Nanos>(pacer.stats().missed) * period_ns;
+    const int n = world.poll_ball(balls);
+    for (int i = 0; i < n; ++i) {
+      hal::BallObservation obs = balls[static_cast<std::size_t>(i)];
+      if (!ball_released) {
+        ++ball_held_back;
+        continue;
+      }
+      if (!ball_faults.apply(obs)) continue;
+      if (!publisher) continue;
+      dds::RawBallSample sample{};
+      sample.capture_ns = obs.capture_stamp + plant_to_mono;
+      sample.seq = obs.seq;
+      for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position[static_cast<std::size_t>(k)];
+      sample.sigma_m = obs.sigma_m;
+      if (publisher->publish(sample)) {
+        ++ball_published;
+      } else {
+        ++ball_publish_failed;
+      }
+    }
+  }
+  const hal::Nanos stop_ns = clock.now();
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  server.close();
+  if (publisher) publisher->shutdown();
+
+  const PacerStats& ps = pacer.stats();
+  sum.run_time_s = hal::to_seconds(stop_ns - start_ns);
+  sum.periods = ps.periods;
+  sum.missed_periods = ps.missed;
+  sum.wake_late_mean_us = ps.periods > 0 ? static_cast<double>(ps.late_sum_ns) * 1e-3 / static_cast<double>(ps.periods) : 0.0;
+  sum.wake_late_max_us = static_cast<double>(ps.late_max_ns) * 1e-3;
+  sum.commanding_active_s = sum.time_in_session_s[static_cast<int>(fri::Session::kCommandingActive)];
+  sum.final_session = name(session);
+  sum.final_quality = name(quality);
+
+  const fri::FriServerCounters& c = server.counters();
+  sum.illegal_axis_delta = c.illegal_axis_delta;
+  auto add = [&sum](std::string key, double v) { sum.counters.emplace_back(std::move(key), v); };
+  add("fri_sent", static_cast<double>(c.sent));
+  add("fri_answers", static_cast<double>(c.answers));
+  add("fri_answers_on_time", static_cast<double>(c.on_time));
+  add("fri_answers_late", static_cast<double>(c.late));
+  add("fri_answers_missing", static_cast<double>(c.missing));
+  add("fri_answers_duplicate", static_cast<double>(c.duplicate));
+  add("fri_answers_unknown_seq", static_cast<double>(c.unknown_seq));
+  add("fri_inconsistent_wait", static_cast<double>(c.inconsistent_wait));
+  add("fri_no_position", static_cast<double>(c.no_position));
+  add("fri_illegal_axis_delta", static_cast<double>(c.illegal_axis_delta));
+  add("fri_commanding_entered", static_cast<double>(c.commanding_entered));
+  add("fri_commanding_left", static_cast<double>(c.commanding_left));
+  add("fri_left_on_timeout", static_cast<double>(c.left_on_timeout));
+  add("fri_left_on_quality", static_cast<double>(c.left_on_quality));
+  add("fri_send_errors", static_cast<double>(c.send_errors));
+  for (std::size_t r = 1; r < fri::kRejectCount; ++r) {
+    add(std::string("fri_rejected_") + fri::to_string(static_cast<fri::Reject>(r)),
+        static_cast<double>(c.rejected.by_reason[r]));
+  }
+  const fri::LatencyHistogram& lat = server.answer_latency();
+  add("fri_answer_latency_median_us", static_cast<double>(lat.median_ns()) * 1e-3);
+  add("fri_answer_latency_p99_us", static_cast<double>(lat.p99_ns()) * 1e-3);
+  add("fri_answer_latency_max_us", static_cast<double>(lat.max_ns()) * 1e-3);
+  auto add_link = [&add](const std::string& p, const LinkFaultStats& s) {
+    add(p + "dropped_random", static_cast<double>(s.dropped_random));
+    add(p + "dropped_burst", static_cast<double>(s.dropped_burst));
+    add(p + "bursts", static_cast<double>(s.bursts));
+    add(p + "dropped_outage", static_cast<double>(s.dropped_outage));
+    add(p + "dropped_overflow", static_cast<double>(s.dropped_overflow));
+    add(p + "duplicated", static_cast<double>(s.duplicated));
+    add(p + "reordered", static_cast<double>(s.reordered));
+    add(p + "corrupted", static_cast<double>(s.corrupted));
+    add(p + "delayed", static_cast<double>(s.delayed));
+  };
+  add_link("fault_to_client_", tap.to_client_stats());
+  add_link("fault_to_robot_", tap.to_robot_stats());
+  const BallFaultStats& bf = ball_faults.stats();
+  add("fault_ball_suppressed_outage", static_cast<double>(bf.suppressed_outage));
+  add("fault_ball_stuck", static_cast<double>(bf.stuck));
+  add("fault_ball_outliers", static_cast<double>(bf.outliers));
+  add("fault_ball_backwards", static_cast<double>(bf.backwards));
+  add("fault_ball_restarts", static_cast<double>(bf.restarts));
+  add("ball_published", static_cast<double>(ball_published));
+  add("ball_publish_failed", static_cast<double>(ball_publish_failed));
+  add("ball_held_back", static_cast<double>(ball_held_back));
+  add("camera_captures", static_cast<double>(world.camera_stats().captures));
+  add("camera_dropouts", static_cast<double>(world.camera_stats().dropped));
+  add("plant_hits", static_cast<double>(world.plant().truth().hits));
+  add("ball_height_m", world.plant().truth().ball_position_m.z());
+  if (failed) throw std::runtime_error("the plant failed (see above)");
+  return sum;
+}
+
+std::string to_text(const EmulatorSummary& s) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(3);
+  o << "juggler-emulator summary\n"
+    << "  run time              " << s.run_time_s << " s, " << s.periods << " periods, "
+    << s.missed_periods << " missed; wake-up late mean " << s.wake_late_mean_us << " us, max "
+    << s.wake_late_max_us << " us\n"
+    << "  COMMANDING_ACTIVE     " << s.commanding_active_s << " s (first at "
+    << s.first_commanding_active_s << " s)\n"
+    << "  illegal axis delta    " << s.illegal_axis_delta << " safety stops\n"
+    << "  final session         " << s.final_session << ", quality " << s.final_quality << "\n"
+    << "  time in quality       POOR " << s.time_in_quality_s[0] << " s, FAIR "
+    << s.time_in_quality_s[1] << " s, GOOD " << s.time_in_quality_s[2] << " s, EXCELLENT "
+    << s.time_in_quality_s[3] << " s\n"
+    << "  ball released at      " << s.ball_released_s << " s\n";
+  for (const auto& [key, v] : s.counters) {
+    if (v != 0.0) o << "  " << key << std::string(key.size() < 36 ? 36 - key.size() : 1, ' ') << v << "\n";
+  }
+  o << "  session changes       " << s.events.size() << (s.interrupted ? " (stopped by a signal)" : "") << "\n";
+  return o.str();
+}
+
+std::string to_json(const EmulatorSummary& s) {
+  std::ostringstream o;
+  o.precision(9);
+  o << "{\n  \"run_time_s\": " << s.run_time_s << ",\n  \"periods\": " << s.periods
+    << ",\n  \"missed_periods\": " << s.missed_periods
+    << ",\n  \"wake_late_mean_us\": " << s.wake_late_mean_us
+    << ",\n  \"wake_late_max_us\": " << s.wake_late_max_us
+    << ",\n  \"commanding_active_s\": " << s.commanding_active_s
+    << ",\n  \"first_commanding_active_s\": " << s.first_commanding_active_s
+    << ",\n  \"ball_released_s\": " << s.ball_released_s
+    << ",\n  \"illegal_axis_delta\": " << s.illegal_axis_delta
+    << ",\n  \"final_session\": \"" << s.final_session << "\",\n  \"final_quality\": \""
+    << s.final_quality << "\",\n  \"interrupted\": " << (s.interrupted ? "true" : "false")
+    << ",\n  \"time_in_session_s\": {";
+  for (int i = 0; i < 5; ++i) o << (i ? ", " : "") << "\"" << kSessionNames[i] << "\": " << s.time_in_session_s[i];
+  o << "},\n  \"time_in_quality_s\": {";
+  for (int i = 0; i < 4; ++i) o << (i ? ", " : "") << "\"" << kQualityNames[i] << "\": " << s.time_in_quality_s[i];
+  o << "},\n  \"counters\": {";
+  for (std::size_t i = 0; i < s.counters.size(); ++i) {
+    o << (i ? ", " : "") << "\n    \"" << s.counters[i].first << "\": " << s.counters[i].second;
+  }
+  o << "\n  },\n  \"events\": [";
+  for (std::size_t i = 0; i < s.events.size(); ++i) {
+    const SessionEvent& e = s.events[i];
+    o << (i ? "," : "") << "\n    {\"t_s\": " << e.t_s << ", \"monotonic_s\": " << e.monotonic_s
+      << ", \"from\": \"" << e.from << "\", \"to\": \"" << e.to << "\", \"quality\": \"" << e.quality << "\"}";
+  }
+  o << "\n  ]\n}\n";
+  return o.str();
+}
+
+}  // namespace juggler::emu

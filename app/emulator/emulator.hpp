@@ -1,0 +1,57 @@
+#pragma once
+// One `juggler-emulator` run: plays a Sunrise controller running an FRI joint-position overlay
+// (FriServer) over a Simbody plant stepped in real time, and the ball tracker (the camera model
+// published over DDS), with the configured fault injection.
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "emulator/emulator_config.hpp"
+
+namespace juggler::emu {
+
+struct EmulatorOptions {
+  double duration_s = 0.0;   ///< 0: until SIGINT or SIGTERM
+  bool quiet = false;        ///< no session events on stderr
+};
+
+/// A session state change as the emulator saw it.
+struct SessionEvent {
+  double t_s;           ///< seconds into the run
+  double monotonic_s;   ///< CLOCK_MONOTONIC (s), to compare with other processes
+  std::string from, to;
+  std::string quality;  ///< the quality at the change
+};
+
+struct EmulatorSummary {
+  double run_time_s = 0.0;                 ///< wall time of the loop
+  std::uint64_t periods = 0;               ///< send periods served
+  std::uint64_t missed_periods = 0;        ///< deadlines the loop was a whole period late for
+  double wake_late_mean_us = 0.0, wake_late_max_us = 0.0;
+  double time_in_session_s[5] = {};        ///< by fri::Session
+  double time_in_quality_s[4] = {};        ///< by fri::Quality
+  double commanding_active_s = 0.0;
+  double first_commanding_active_s = -1.0; ///< run time of the first entry (-1: never)
+  double ball_released_s = -1.0;
+  std::string final_session, final_quality;
+  std::vector<SessionEvent> events;
+  std::vector<std::pair<std::string, double>> counters;  ///< server, faults, ball, camera
+  std::uint64_t illegal_axis_delta = 0;
+  bool interrupted = false;
+};
+
+/// Exit statuses of `juggler-emulator`.
+enum EmulatorExit : int {
+  kEmuOk = 0,          ///< ran to its end (duration or SIGINT/SIGTERM), no safety stop
+  kEmuSafetyStop = 3,  ///< the "illegal axis delta" stop fired at least once
+  kEmuFailure = 2,     ///< a run-time failure (socket, DDS, plant)
+};
+
+/// Runs until the duration or a signal. Throws std::runtime_error for start-up failures.
+[[nodiscard]] EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions& options);
+
+[[nodiscard]] std::string to_text(const EmulatorSummary& s);
+[[nodiscard]] std::string to_json(const EmulatorSummary& s);
+
+}  // namespace juggler::emu

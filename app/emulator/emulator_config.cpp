@@ -1,0 +1,212 @@
+// The emulator's config schema (README.md lists every key).
+#include "emulator/emulator_config.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "juggler/cfg/config.hpp"
+#include "juggler/cfg/tree.hpp"
+#include "juggler/hil/hil_config.hpp"
+
+namespace juggler::emu {
+namespace {
+
+namespace fs = std::filesystem;
+using cfg::closed;
+using cfg::kNonNegative;
+using cfg::kPositive;
+using cfg::kProbability;
+using cfg::Map;
+using cfg::Presence;
+using cfg::Tree;
+using cfg::up_to;
+
+constexpr cfg::Range kUnit = closed(0.0, 1.0);
+
+std::string dir_of(const Tree& value, const std::string& config_file) {
+  return fs::path(value.origin.file == cfg::kOverrideFile ? config_file : value.origin.file)
+      .parent_path()
+      .string();
+}
+
+void read_robot(const Tree& value, const std::string& config_file, const std::string& data_dir,
+                EmulatorConfig& c) {
+  cfg::convert(value, "robot.model", c.robot_model);
+  const std::string& name = c.robot_model;
+  const fs::path dir = dir_of(value, config_file);
+  const bool is_path = name.find('/') != std::string::npos || name.ends_with(".yaml");
+  std::vector<fs::path> candidates;
+  if (is_path) {
+    candidates = {dir / name};
+  } else {
+    candidates = {dir / "robots" / (name + ".yaml"), dir / ".." / "robots" / (name + ".yaml")};
+    if (!data_dir.empty()) candidates.push_back(fs::path(data_dir) / "robots" / (name + ".yaml"));
+  }
+  for (const fs::path& p : candidates) {
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec)) {
+      c.robot_model_file = p.lexically_normal().string();
+      c.robot = cfg::load_robot_model(c.robot_model_file);
+      return;
+    }
+  }
+  cfg::fail(value.origin, "robot.model",
+            "expected a shipped robot name or a model file path, got " + cfg::describe(value) +
+                " (no file " + candidates.front().lexically_normal().string() + ")");
+}
+
+void read_link(Map& m, LinkFaultParams& p) {
+  m.optional("drop_probability", p.drop_probability, kUnit);
+  m.optional("burst_probability", p.burst_probability, kUnit);
+  m.optional("burst_length", p.burst_length, closed(1.0, 1e6));
+  m.optional("delay_s", p.delay_s, closed(0.0, 10.0));
+  m.optional("jitter_s", p.jitter_s, closed(0.0, 10.0));
+  m.optional("duplicate_probability", p.duplicate_probability, kUnit);
+  m.optional("reorder_probability", p.reorder_probability, kUnit);
+  m.optional("reorder_hold_s", p.reorder_hold_s, closed(0.0, 10.0));
+  m.optional("corrupt_probability", p.corrupt_probability, kUnit);
+  m.optional("corrupt_bytes", p.corrupt_bytes, closed(1, 1500));
+  m.optional("outage_at_s", p.outage_at_s, closed(-1.0, 1e6));
+  m.optional("outage_s", p.outage_s, closed(0.0, 1e6));
+}
+
+void read_ball_faults(Map& m, BallFaultParams& p) {
+  m.optional("outage_at_s", p.outage_at_s, closed(-1.0, 1e6));
+  m.optional("outage_s", p.outage_s, closed(0.0, 1e6));
+  m.optional("stuck_at_s", p.stuck_at_s, closed(-1.0, 1e6));
+  m.optional("stuck_s", p.stuck_s, closed(0.0, 1e6));
+  m.optional("outlier_probability", p.outlier_probability, kUnit);
+  m.optional("outlier_m", p.outlier_m, closed(0.0, 100.0));
+  m.optional("backwards_at_s", p.backwards_at_s, closed(-1.0, 1e6));
+  m.optional("backwards_s", p.backwards_s, closed(0.0, 100.0));
+  m.optional("restart_at_s", p.restart_at_s, closed(-1.0, 1e6));
+}
+
+void read_port(Map& m, std::string_view key, std::uint16_t& out, Presence presence) {
+  int port = out;
+  if (presence == Presence::kRequired) {
+    m.required(key, port, closed(1, 65535));
+  } else {
+    m.optional(key, port, closed(1, 65535));
+  }
+  out = static_cast<std::uint16_t>(port);
+}
+
+void read_quality(Map& m, fri::QualityThresholds& q) {
+  m.optional("window", q.window, closed(10, 1000));
+  m.optional("min_samples", q.min_samples, closed(1, 1000));
+  m.optional("excellent_miss", q.excellent_miss, kUnit);
+  m.optional("excellent_latency", q.excellent_latency, kPositive);
+  m.optional("excellent_jitter", q.excellent_jitter, kPositive);
+  m.optional("good_miss", q.good_miss, kUnit);
+  m.optional("good_latency", q.good_latency, kPositive);
+  m.optional("good_jitter", q.good_jitter, kPositive);
+  m.optional("fair_miss", q.fair_miss, kUnit);
+  m.optional("poor_after_consecutive_misses", q.poor_after_consecutive_misses, closed(1, 1000));
+  if (q.min_samples > q.window) {
+    cfg::fail(m.where("min_samples"), m.path_of("min_samples"),
+              "expected at most fri.quality.window (" + std::to_string(q.window) + "), got " +
+                  std::to_string(q.min_samples));
+  }
+}
+
+void read_fri(Map& m, fri::FriServerParams& p) {
+  m.optional("address", p.local_address);
+  read_port(m, "port", p.local_port, Presence::kOptional);
+  m.optional("client_address", p.client_address);
+  read_port(m, "client_port", p.client_port, Presence::kOptional);
+  for (const auto& [key, addr] : {std::pair{"address", &p.local_address},
+                                  std::pair{"client_address", &p.client_address}}) {
+    try {
+      (void)fri::make_endpoint(*addr, 0);
+    } catch (const std::exception&) {
+      cfg::fail(m.where(key), m.path_of(key), "expected a dotted IPv4 address, got " + *addr);
+    }
+  }
+  m.choice("framing", p.framing,
+           {{"fri1", fri::Framing::kFri1Bare}, {"fri2", fri::Framing::kFri2LengthCrc}},
+           Presence::kOptional);
+  hil::read_bool(m, "auto_start_commanding", p.auto_start_commanding);
+  m.optional("commanding_wait_periods", p.commanding_wait_periods, closed(1, 100000));
+  m.optional("wait_tolerance_rad", p.wait_tolerance_rad, closed(0.0, 0.1));
+  m.optional("answer_timeout_periods", p.answer_timeout_periods, closed(1, 100000));
+  m.optional("delta_slack", p.delta_slack, closed(1.0, 10.0));
+  m.section("quality", [&](Map& q) { read_quality(q, p.quality); });
+}
+
+void read_realtime(Map& m, RealtimeSettings& r) {
+  using Mode = RealtimeSettings::Mode;
+  m.choice("mode", r.mode, {{"ignore", Mode::kIgnore}, {"try", Mode::kTry}, {"enforce", Mode::kEnforce}},
+           Presence::kOptional);
+  m.optional("priority", r.priority, closed(1, 99));
+  m.optional("cpu", r.cpu, closed(-1, 1023));
+}
+
+}  // namespace
+
+EmulatorConfig load_emulator_config(const std::string& path,
+                                    const std::vector<std::string>& overrides,
+                                    const std::string& data_dir) {
+  Tree root = cfg::load_with_base(path);
+  for (const std::string& assignment : overrides) cfg::apply_override(root, assignment);
+
+  EmulatorConfig c;
+  c.file = path;
+  Map top(root, "");
+  top.required("seed", c.seed, kNonNegative);
+  top.section("robot", [&](Map& m) {
+    if (const Tree* model = m.take("model", Presence::kRequired)) read_robot(*model, path, data_dir, c);
+  });
+  top.section("run", [&](Map& m) {
+    m.optional("duration_s", c.duration_s, kNonNegative);
+    m.optional("poll_interval_s", c.poll_interval_s, closed(1e-5, 0.01));
+    m.optional("ball_release_after_s", c.ball_release_after_s, closed(-1.0, 1e6));
+  });
+  top.section("realtime", [&](Map& m) { read_realtime(m, c.realtime); });
+  top.section("sim", [&](Map& m) {
+    sim::read_section(m, c.world);
+    const double ms = c.world.period_s * 1000.0;
+    const double whole = std::round(ms);
+    if (std::abs(ms - whole) > 1e-9 || !(whole == 1 || whole == 2 || whole == 5 || whole == 10)) {
+      cfg::fail(m.where("period_s"), "sim.period_s",
+                "expected an FRI send period of 0.001, 0.002, 0.005 or 0.01 s, got " +
+                    cfg::number_text(c.world.period_s));
+    }
+    c.fri.send_period_ms = static_cast<std::uint32_t>(whole);
+  });
+  c.world.scenario.seed = c.seed;
+  top.section("fri", [&](Map& m) { read_fri(m, c.fri); });
+  top.section("dds", [&](Map& m) {
+    hil::read_bool(m, "enabled", c.dds_enabled);
+    hil::read_dds_section(m, path, data_dir, c.dds);
+  });
+  top.section("faults", [&](Map& m) {
+    m.section("fri", [&](Map& f) {
+      f.section("to_client", [&](Map& d) { read_link(d, c.fri_to_client); });
+      f.section("to_robot", [&](Map& d) {
+        read_link(d, c.fri_to_robot);
+        if (!LinkImpairment::supports_in_place(c.fri_to_robot)) {
+          cfg::fail(f.where("to_robot"), "faults.fri.to_robot",
+                    "expected only loss, bursts, outage and corruption (delay, jitter, duplicates "
+                    "and reordering: faults.fri.to_client), got one of those");
+        }
+      });
+    });
+    m.section("ball", [&](Map& b) { read_ball_faults(b, c.ball_faults); });
+  });
+  top.done();
+
+  // The joint limits the "illegal axis delta" check holds commands to.
+  c.fri.n_joints = core::kJoints;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(core::kJoints); ++i) {
+    const core::Joint& j = c.robot.joints[i];
+    c.fri.q_min_rad[i] = j.q_min_rad;
+    c.fri.q_max_rad[i] = j.q_max_rad;
+    c.fri.qd_max_rad_s[i] = j.qd_max_rad_s;
+    c.fri.qdd_max_rad_s2[i] = j.qdd_max_rad_s2;
+  }
+  return c;
+}
+
+}  // namespace juggler::emu

@@ -1,0 +1,60 @@
+#pragma once
+// The validated configuration of one `juggler-emulator` run (cfg/emulator.yaml; every key in
+// README.md). Start-up only: loading allocates and throws cfg::ConfigError.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "emulator/ball_faults.hpp"
+#include "emulator/link_faults.hpp"
+#include "juggler/core/robot_model.hpp"
+#include "juggler/dds/params.hpp"
+#include "juggler/fri/fri_server.hpp"
+#include "juggler/sim/sim_config.hpp"
+
+namespace juggler::emu {
+
+/// The emulator loop's scheduling (after libfranka's realtime setting).
+struct RealtimeSettings {
+  enum class Mode : std::uint8_t {
+    kIgnore,   ///< an ordinary thread (CI, laptops)
+    kTry,      ///< SCHED_FIFO and mlockall when permitted, else a warning and on
+    kEnforce,  ///< SCHED_FIFO and mlockall or the run does not start
+  };
+  Mode mode = Mode::kIgnore;
+  int priority = 80;  ///< SCHED_FIFO priority (1..99)
+  int cpu = -1;       ///< pin the loop to this CPU; -1: no pinning
+};
+
+struct EmulatorConfig {
+  std::string file;
+  std::uint64_t seed = 1;           ///< `seed`: camera noise and dropouts, fault draws
+  std::string robot_model;          ///< `robot.model` as written
+  std::string robot_model_file;
+  core::RobotModel robot;
+  double duration_s = 0.0;          ///< `run.duration_s`; 0: until SIGINT or SIGTERM
+  /// `run.poll_interval_s`: between send periods the loop looks for answers this often, so the
+  /// answer latency the quality model sees is measured to about this (plus the wake-up latency).
+  double poll_interval_s = 0.0001;
+  /// `run.ball_release_after_s`: the ball is held at its start (and not seen by the tracker)
+  /// until this long after the session first reaches COMMANDING_ACTIVE; < 0 releases it at once.
+  double ball_release_after_s = 1.0;
+  sim::SimSettings world;           ///< `sim:` as in cfg/sim.yaml; `period_s` is the FRI send period
+  fri::FriServerParams fri;         ///< `fri:`; the joint limits come from the robot model
+  bool dds_enabled = true;          ///< `dds.enabled`
+  dds::DdsParams dds;               ///< `dds:` (the publisher's side)
+  LinkFaultParams fri_to_client;    ///< `faults.fri.to_client`
+  LinkFaultParams fri_to_robot;     ///< `faults.fri.to_robot` (loss, bursts, outage, corruption)
+  BallFaultParams ball_faults;      ///< `faults.ball`
+  RealtimeSettings realtime;        ///< `realtime:`
+};
+
+/// Loads `path` (with `base:`), applies `key.path=value` overrides, validates everything and
+/// resolves the robot model (a bare name next to the file, one folder up, then in `data_dir`'s
+/// robots/) and the DDS XML (relative to the file that names it, then `data_dir`). Throws
+/// cfg::ConfigError `FILE:LINE: KEY: expected ..., got ...`.
+[[nodiscard]] EmulatorConfig load_emulator_config(const std::string& path,
+                                                  const std::vector<std::string>& overrides,
+                                                  const std::string& data_dir);
+
+}  // namespace juggler::emu

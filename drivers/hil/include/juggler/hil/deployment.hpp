@@ -1,0 +1,45 @@
+#pragma once
+// The `hil` and `lab` deployments' factory: the FRI client as the arm, the DDS ball source, the
+// steady clock (CLOCK_MONOTONIC). hil talks to juggler-emulator, lab to a real Sunrise
+// controller; the code is the same, only the config differs.
+#include <memory>
+#include <string>
+
+#include "juggler/dds/ball_source.hpp"
+#include "juggler/fri/fri_client.hpp"
+#include "juggler/fri/steady_clock.hpp"
+#include "juggler/hal/deployment.hpp"
+#include "juggler/hil/hil_config.hpp"
+
+namespace juggler::hil {
+
+class HilDeployment final : public hal::Deployment {
+ public:
+  /// Builds the client and the source; opens nothing (their configure() does). Throws
+  /// std::runtime_error for bad parameters.
+  HilDeployment(std::string name, const HilSettings& settings);
+
+  [[nodiscard]] std::string_view backend() const noexcept override { return name_; }
+  [[nodiscard]] hal::Arm& arm() noexcept override { return arm_; }
+  [[nodiscard]] hal::BallSource& ball() noexcept override { return ball_; }
+  [[nodiscard]] const hal::Clock& clock() const noexcept override { return clock_; }
+  /// FRI round trip (median, p99, max, us), answers late and missed, datagrams rejected by
+  /// reason, stale / duplicate / reordered states, client faults, the DDS sample verdicts and the
+  /// age of the last ball sample.
+  [[nodiscard]] std::vector<std::pair<std::string, double>> statistics() const override;
+
+  [[nodiscard]] fri::FriClient& fri_client() noexcept { return arm_; }
+  [[nodiscard]] dds::DdsBallSource& ball_source() noexcept { return ball_; }
+
+ private:
+  std::string name_;
+  fri::SteadyClock clock_;
+  fri::FriClient arm_;
+  dds::DdsBallSource ball_;
+};
+
+/// The registry entries: section reader and factory.
+[[nodiscard]] cfg::DeploymentEntry hil_deployment_entry();
+[[nodiscard]] cfg::DeploymentEntry lab_deployment_entry();
+
+}  // namespace juggler::hil

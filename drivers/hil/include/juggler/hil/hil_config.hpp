@@ -1,0 +1,48 @@
+#pragma once
+// The `hil` and `lab` deployments' config section: the FRI client and the DDS ball source.
+//   hil:                      (or lab:)
+//     fri: {local_address, local_port, controller_address, controller_port, send_period_s,
+//           framing, startup_guard_s, clamp_margin_rad, command_expiry_s, tau_external_trip_Nm}
+//     dds: {domain, config, interface, ball_topic, state_topic, reader_depth, max_age_s,
+//           future_tolerance_s, max_abs_position_m, max_sigma_m, restart_min_jump,
+//           restart_gap_s, tracker_clock, max_drift_ppm}
+// The joint limits of the client's clamp come from the robot model. Start-up only; throws
+// cfg::ConfigError.
+#include <string>
+#include <string_view>
+
+#include "juggler/cfg/config.hpp"
+#include "juggler/cfg/tree.hpp"
+#include "juggler/dds/params.hpp"
+#include "juggler/fri/fri_client.hpp"
+
+namespace juggler::hil {
+
+inline constexpr const char* kHilName = "hil";
+inline constexpr const char* kLabName = "lab";
+
+/// The validated `hil:` (or `lab:`) section.
+struct HilSettings final : cfg::BackendSettings {
+  fri::FriClientParams fri;
+  dds::DdsParams dds;
+};
+
+/// Reads an optional `true`/`false` key.
+void read_bool(cfg::Map& m, std::string_view key, bool& out);
+
+/// Reads the keys of a `dds:` map into `out`. `config` (the Cyclone XML) is resolved relative to
+/// the file that wrote it, then to `data_dir`; it must exist.
+void read_dds_section(cfg::Map& m, const std::string& config_file, const std::string& data_dir,
+                      dds::DdsParams& out);
+
+/// Reads the keys of the client's `fri:` map into `out`.
+void read_fri_client_section(cfg::Map& m, fri::FriClientParams& out);
+
+/// Reads a whole `hil:` / `lab:` section; joint limits from `common.robot`.
+void read_section(cfg::Map& section, const cfg::Config& common, HilSettings& out);
+
+/// The registry's entries with their readers only (no factory): for config checks.
+[[nodiscard]] cfg::DeploymentEntry hil_section_entry();
+[[nodiscard]] cfg::DeploymentEntry lab_section_entry();
+
+}  // namespace juggler::hil

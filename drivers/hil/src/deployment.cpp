@@ -1,0 +1,61 @@
+#include "juggler/hil/deployment.hpp"
+
+namespace juggler::hil {
+namespace {
+
+std::unique_ptr<hal::Deployment> make(const std::string& name, const cfg::Config& config) {
+  return std::make_unique<HilDeployment>(name, cfg::backend_settings<HilSettings>(config));
+}
+
+double us(hal::Nanos ns) { return static_cast<double>(ns) * 1e-3; }
+
+}  // namespace
+
+HilDeployment::HilDeployment(std::string name, const HilSettings& settings)
+    : name_(std::move(name)), arm_(settings.fri, clock_), ball_(settings.dds, clock_) {}
+
+std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
+  std::vector<std::pair<std::string, double>> s;
+  const fri::FriClientCounters& c = arm_.counters();
+  const fri::LatencyHistogram& rt = arm_.round_trip();
+  s.emplace_back("fri_round_trip_median_us", us(rt.median_ns()));
+  s.emplace_back("fri_round_trip_p99_us", us(rt.p99_ns()));
+  s.emplace_back("fri_round_trip_max_us", us(rt.max_ns()));
+  s.emplace_back("fri_states_received", static_cast<double>(c.received));
+  s.emplace_back("fri_answers", static_cast<double>(c.answers));
+  s.emplace_back("fri_answers_late", static_cast<double>(c.late));
+  s.emplace_back("fri_answers_missed", static_cast<double>(c.missed));
+  s.emplace_back("fri_states_stale", static_cast<double>(c.stale));
+  s.emplace_back("fri_states_duplicate", static_cast<double>(c.duplicate));
+  s.emplace_back("fri_states_reordered", static_cast<double>(c.reordered));
+  s.emplace_back("fri_period_mismatch", static_cast<double>(c.period_mismatch));
+  for (std::size_t r = 1; r < fri::kRejectCount; ++r) {
+    s.emplace_back(std::string("fri_rejected_") + fri::to_string(static_cast<fri::Reject>(r)),
+                   static_cast<double>(c.rejected.by_reason[r]));
+  }
+  for (std::size_t f = 0; f < fri::kClientFaultCount; ++f) {
+    s.emplace_back(std::string("fri_fault_") + fri::to_string(static_cast<fri::ClientFault>(f)),
+                   static_cast<double>(c.faults[f]));
+  }
+  const dds::SampleCounters& d = ball_.counters();
+  for (std::size_t v = 0; v < static_cast<std::size_t>(dds::Verdict::kCount); ++v) {
+    s.emplace_back(std::string("dds_ball_") + dds::to_string(static_cast<dds::Verdict>(v)),
+                   static_cast<double>(d.by_verdict[v]));
+  }
+  s.emplace_back("dds_ball_last_age_us", us(d.last_age_ns));
+  return s;
+}
+
+cfg::DeploymentEntry hil_deployment_entry() {
+  cfg::DeploymentEntry e = hil_section_entry();
+  e.make = [](const cfg::Config& config) { return make(kHilName, config); };
+  return e;
+}
+
+cfg::DeploymentEntry lab_deployment_entry() {
+  cfg::DeploymentEntry e = lab_section_entry();
+  e.make = [](const cfg::Config& config) { return make(kLabName, config); };
+  return e;
+}
+
+}  // namespace juggler::hil

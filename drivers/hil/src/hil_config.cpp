@@ -1,0 +1,135 @@
+// The `hil:` / `lab:` section schema (README.md lists every key).
+#include "juggler/hil/hil_config.hpp"
+
+#include <filesystem>
+
+namespace juggler::hil {
+namespace {
+
+namespace fs = std::filesystem;
+using cfg::closed;
+using cfg::kPositive;
+using cfg::Map;
+using cfg::Presence;
+using cfg::up_to;
+
+void read_port(Map& m, std::string_view key, std::uint16_t& out, int lo) {
+  int port = out;
+  m.optional(key, port, closed(lo, 65535));
+  out = static_cast<std::uint16_t>(port);
+}
+
+void check_address(Map& m, std::string_view key, const std::string& address) {
+  try {
+    (void)fri::make_endpoint(address, 0);
+  } catch (const std::exception&) {
+    cfg::fail(m.where(key), m.path_of(key), "expected a dotted IPv4 address, got " + address);
+  }
+}
+
+std::shared_ptr<const cfg::BackendSettings> read_settings(Map& section, const cfg::Config& common) {
+  auto settings = std::make_shared<HilSettings>();
+  read_section(section, common, *settings);
+  return settings;
+}
+
+}  // namespace
+
+void read_bool(Map& m, std::string_view key, bool& out) {
+  m.choice(key, out, {{"true", true}, {"false", false}}, Presence::kOptional);
+}
+
+void read_dds_section(Map& m, const std::string& config_file, const std::string& data_dir,
+                      dds::DdsParams& p) {
+  int domain = static_cast<int>(p.domain_id);
+  m.optional("domain", domain, closed(0, 232));
+  p.domain_id = static_cast<std::uint32_t>(domain);
+  if (const cfg::Tree* xml = m.take("config", Presence::kOptional)) {
+    std::string name;
+    cfg::convert(*xml, m.path_of("config"), name);
+    const fs::path dir =
+        fs::path(xml->origin.file == cfg::kOverrideFile ? config_file : xml->origin.file).parent_path();
+    std::vector<fs::path> candidates{fs::path(name).is_absolute() ? fs::path(name) : dir / name};
+    if (!data_dir.empty() && !fs::path(name).is_absolute()) candidates.push_back(fs::path(data_dir) / name);
+    bool found = false;
+    for (const fs::path& c : candidates) {
+      std::error_code ec;
+      if (fs::is_regular_file(c, ec)) {
+        p.config_path = c.lexically_normal().string();
+        found = true;
+        break;
+      }
+    }
+    if (!found) {
+      cfg::fail(xml->origin, m.path_of("config"),
+                "expected a readable Cyclone XML file, got " + name + " (no file " +
+                    candidates.front().lexically_normal().string() + ")");
+    }
+  }
+  m.optional("interface", p.network_interface);
+  m.optional("ball_topic", p.ball_topic);
+  m.optional("state_topic", p.state_topic);
+  for (const auto& [key, topic] : {std::pair{"ball_topic", &p.ball_topic}, std::pair{"state_topic", &p.state_topic}}) {
+    if (topic->empty()) cfg::fail(m.where(key), m.path_of(key), "expected a topic name, got an empty string");
+  }
+  int depth = static_cast<int>(p.reader_depth);
+  m.optional("reader_depth", depth, closed(1, 10000));
+  p.reader_depth = static_cast<std::uint32_t>(depth);
+  int tracker = static_cast<int>(p.tracker_id);
+  m.optional("tracker_id", tracker, closed(0, 1 << 30));
+  p.tracker_id = static_cast<std::uint32_t>(tracker);
+  double max_age_s = hal::to_seconds(p.check.max_age_ns);
+  m.optional("max_age_s", max_age_s, up_to(10.0));
+  p.check.max_age_ns = hal::to_nanos(max_age_s);
+  double future_s = hal::to_seconds(p.check.future_tolerance_ns);
+  m.optional("future_tolerance_s", future_s, closed(0.0, 10.0));
+  p.check.future_tolerance_ns = hal::to_nanos(future_s);
+  m.optional("max_abs_position_m", p.check.max_abs_position_m, up_to(1000.0));
+  m.optional("max_sigma_m", p.check.max_sigma_m, up_to(100.0));
+  int jump = static_cast<int>(p.check.restart_min_jump);
+  m.optional("restart_min_jump", jump, closed(1, 1 << 30));
+  p.check.restart_min_jump = static_cast<std::uint32_t>(jump);
+  double gap_s = hal::to_seconds(p.check.restart_gap_ns);
+  m.optional("restart_gap_s", gap_s, up_to(1000.0));
+  p.check.restart_gap_ns = hal::to_nanos(gap_s);
+  m.choice("tracker_clock", p.check.clock,
+           {{"same_as_hal", dds::TrackerClock::kSameAsHal}, {"estimate", dds::TrackerClock::kEstimate}},
+           Presence::kOptional);
+  m.optional("max_drift_ppm", p.check.max_drift_ppm, closed(0.0, 1e5));
+}
+
+void read_fri_client_section(Map& m, fri::FriClientParams& p) {
+  m.optional("local_address", p.local_address);
+  check_address(m, "local_address", p.local_address);
+  read_port(m, "local_port", p.local_port, 0);
+  m.required("controller_address", p.controller_address);
+  check_address(m, "controller_address", p.controller_address);
+  read_port(m, "controller_port", p.controller_port, 0);
+  m.required("send_period_s", p.send_period_s, closed(0.001, 0.1));
+  m.choice("framing", p.framing,
+           {{"fri1", fri::Framing::kFri1Bare}, {"fri2", fri::Framing::kFri2LengthCrc}},
+           Presence::kOptional);
+  m.optional("startup_guard_s", p.startup_guard_s, closed(0.0, 10.0));
+  m.optional("clamp_margin_rad", p.clamp_margin_rad, closed(0.0, 0.5));
+  m.optional("command_expiry_s", p.command_expiry_s, up_to(1.0));
+  if (const cfg::Tree* trip = m.take("tau_external_trip_Nm", Presence::kOptional)) {
+    Eigen::Matrix<double, core::kJoints, 1> v;
+    cfg::convert(*trip, m.path_of("tau_external_trip_Nm"), v, kPositive);
+    for (int i = 0; i < core::kJoints; ++i) p.tau_external_trip_Nm[static_cast<std::size_t>(i)] = v[i];
+  }
+}
+
+void read_section(Map& section, const cfg::Config& common, HilSettings& out) {
+  section.section("fri", [&](Map& m) { read_fri_client_section(m, out.fri); });
+  section.section("dds", [&](Map& m) { read_dds_section(m, common.file, common.data_dir, out.dds); });
+  out.fri.n_joints = core::kJoints;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(core::kJoints); ++i) {
+    out.fri.q_min_rad[i] = common.robot.joints[i].q_min_rad;
+    out.fri.q_max_rad[i] = common.robot.joints[i].q_max_rad;
+  }
+}
+
+cfg::DeploymentEntry hil_section_entry() { return {kHilName, read_settings, nullptr}; }
+cfg::DeploymentEntry lab_section_entry() { return {kLabName, read_settings, nullptr}; }
+
+}  // namespace juggler::hil
