@@ -1,8 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Cyclone DDS 0.10 on loopback only: interface lo, no multicast, the one peer 127.0.0.1.
-     The juggler replaces ${JUGGLER_DDS_INTERFACE:-lo} with the YAML's dds.interface; other tools
-     (ddsperf, via CYCLONEDDS_URI=file://...) get Cyclone's own expansion: the environment
-     variable JUGGLER_DDS_INTERFACE, or lo. -->
+     The juggler puts the YAML's dds.interface in place of the interface placeholder below; other
+     tools (ddsperf, via CYCLONEDDS_URI=file://...) get Cyclone's own shell-style expansion: the
+     environment variable JUGGLER_DDS_INTERFACE, or lo when it is unset. -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
     <General>

@@ -48,6 +48,10 @@ void DdsBallSource::configure() {
     reader_ = dds_create_reader(participant_, topic_, qos, nullptr);
     dds_delete_qos(qos);
     detail::check(reader_, "dds_create_reader (ball)");
+    waitset_ = detail::check(dds_create_waitset(participant_), "dds_create_waitset");
+    const dds_entity_t cond = detail::check(
+        dds_create_readcondition(reader_, DDS_ANY_STATE), "dds_create_readcondition");
+    detail::check(dds_waitset_attach(waitset_, cond, 0), "dds_waitset_attach");
   } catch (...) {
     teardown();
     throw;
@@ -58,11 +62,16 @@ void DdsBallSource::deactivate() { teardown(); }
 
 void DdsBallSource::teardown() noexcept {
   if (participant_ > 0) dds_delete(participant_);
-  participant_ = topic_ = reader_ = 0;
+  participant_ = topic_ = reader_ = waitset_ = 0;
   if (domain_held_) detail::release_domain(params_.domain_id);
   domain_held_ = false;
   delete buffers_;
   buffers_ = nullptr;
+}
+
+bool DdsBallSource::wait(Nanos timeout_ns) noexcept {
+  if (waitset_ <= 0) return false;
+  return dds_waitset_wait(waitset_, nullptr, 0, timeout_ns) > 0;
 }
 
 std::uint32_t DdsBallSource::matched_writers() const noexcept {

@@ -55,6 +55,8 @@ void ClockMapper::observe(Nanos capture_ns, Nanos receive_ns, double max_drift_p
   if (receive_ns > last_receive_ns) last_receive_ns = receive_ns;
 }
 
+Nanos ClockMapper::to_hal(Nanos capture_ns) const noexcept { return sat_add(capture_ns, offset_ns); }
+
 double ClockMapper::drift_ppm() const noexcept {
   const Nanos span = last_receive_ns - first_receive_ns;
   if (!locked || span < hal::kNanosPerSecond) return 0.0;

@@ -39,6 +39,10 @@ class DdsBallSource final : public hal::BallSource {
   /// Loop thread only; never blocks, never allocates.
   [[nodiscard]] int poll(std::span<hal::BallObservation> out) noexcept override;
 
+  /// Blocks until a sample is waiting in the reader or `timeout_ns` passes; true if one is.
+  /// NOT for the control loop (it blocks): for tools, benchmarks and non-real-time consumers.
+  [[nodiscard]] bool wait(Nanos timeout_ns) noexcept;
+
   /// Counters by verdict and diagnostics. Read from the loop thread (or after it stopped).
   [[nodiscard]] const SampleCounters& counters() const noexcept { return filter_.counters(); }
   [[nodiscard]] const SampleFilter& filter() const noexcept { return filter_; }
@@ -54,6 +58,7 @@ class DdsBallSource final : public hal::BallSource {
   std::int32_t participant_ = 0;  // dds_entity_t
   std::int32_t topic_ = 0;
   std::int32_t reader_ = 0;
+  std::int32_t waitset_ = 0;
   bool domain_held_ = false;
   // Preallocated take buffers; their types are opaque here (see ball_source.cpp).
   struct Buffers;

@@ -80,7 +80,8 @@ struct ClockMapper {
 
   /// Feeds one (capture stamp, receive time) pair.
   void observe(Nanos capture_ns, Nanos receive_ns, double max_drift_ppm) noexcept;
-  [[nodiscard]] Nanos to_hal(Nanos capture_ns) const noexcept { return capture_ns + offset_ns; }
+  /// capture + offset, saturated (stamps from the wire may be anything).
+  [[nodiscard]] Nanos to_hal(Nanos capture_ns) const noexcept;
   /// Mean drift of the offset since lock (ppm; positive: the tracker clock runs slow), 0 before 1 s.
   [[nodiscard]] double drift_ppm() const noexcept;
 };

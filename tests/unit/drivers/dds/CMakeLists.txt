@@ -1,0 +1,10 @@
+# tests for drivers/dds. The DDS tests use real Cyclone participants on loopback and run serially
+# (they share the machine's loopback DDS traffic and wait on real time).
+juggler_add_gtest(dds_sample_check_test SOURCES sample_check_test.cpp LIBS juggler_dds_check)
+
+add_executable(dds_loopback_test dds_loopback_test.cpp)
+target_link_libraries(dds_loopback_test PRIVATE juggler_dds juggler_core yaml-cpp
+  GTest::gtest GTest::gtest_main juggler_warnings)
+target_compile_definitions(dds_loopback_test PRIVATE JUGGLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(dds_loopback_test DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS "unit;dds" RUN_SERIAL TRUE TIMEOUT 120)
