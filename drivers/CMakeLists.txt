@@ -6,6 +6,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
   add_subdirectory(dds)
 endif()
 # The hil and lab deployments' factory needs both.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt AND TARGET juggler_fri AND TARGET juggler_dds)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt AND TARGET juggler_fri AND TARGET juggler_dds
+   AND EXISTS ${PROJECT_SOURCE_DIR}/cfg/include/juggler/cfg/tree.hpp)
   add_subdirectory(hil)
 endif()

@@ -8,7 +8,9 @@ add_library(juggler_emu_faults STATIC
 target_include_directories(juggler_emu_faults PUBLIC ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(juggler_emu_faults PUBLIC juggler_hal PRIVATE juggler_warnings)
 
-if(TARGET juggler_fri AND TARGET juggler_dds)
+# The program needs the drivers, the hil section readers and the composition root's public cfg
+# tree reader and sim section (until those land, only the fault layers build).
+if(TARGET juggler_fri AND TARGET juggler_dds AND TARGET juggler_hil_config AND TARGET juggler_sim_config)
   add_library(juggler_emu STATIC
     emulator.cpp
     emulator_config.cpp

@@ -1,9 +1,5 @@
 #include "emulator/emulator.hpp"
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
-
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -35,25 +31,9 @@ const char* name(fri::Session s) { return kSessionNames[static_cast<int>(s)]; }
 const char* name(fri::Quality q) { return kQualityNames[static_cast<int>(q)]; }
 
 void setup_realtime(const RealtimeSettings& rt) {
-  using Mode = RealtimeSettings::Mode;
-  if (rt.mode == Mode::kIgnore) return;
-  std::string problem;
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) problem = std::string("mlockall: ") + std::strerror(errno);
-  sched_param sp{};
-  sp.sched_priority = rt.priority;
-  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); e != 0) {
-    problem += (problem.empty() ? "" : "; ") + std::string("SCHED_FIFO: ") + std::strerror(e);
-  }
-  if (rt.cpu >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(static_cast<unsigned>(rt.cpu), &set);
-    if (const int e = pthread_setaffinity_np(pthread_self(), sizeof set, &set); e != 0) {
-      problem += (problem.empty() ? "" : "; ") + std::string("CPU pinning: ") + std::strerror(e);
-    }
-  }
+  const std::string problem = hil::apply_realtime(rt);
   if (problem.empty()) return;
-  if (rt.mode == Mode::kEnforce) throw std::runtime_error("realtime (enforce): " + problem);
+  if (rt.mode == RealtimeSettings::Mode::kEnforce) throw std::runtime_error("realtime (enforce): " + problem);
   std::fprintf(stderr, "juggler-emulator: realtime (try): %s; running as an ordinary thread\n",
                problem.c_str());
 }
@@ -162,12 +142,14 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
 
     // The plant follows the interpolator (the client's command while commanding, else held).
     try {
+      // Until it is released the ball falls unseen beside the paddle; at the release it is put
+      // back at its start (one integrator restart).
       if (!ball_released && release_at_ns >= 0 && deadline >= release_at_ns) {
         ball_released = true;
         sum.ball_released_s = t;
+        world.place_ball(ball.start_position_m, ball.start_velocity_mps);
         if (!options.quiet) std::fprintf(stderr, "juggler-emulator: t %8.3f s  ball released\n", t);
       }
-      if (!ball_released) world.hold_ball(ball.start_position_m, ball.start_velocity_mps);
       world.step(to_vec(server.commanded_position()));
     } catch (const std::exception& e) {
       std::fprintf(stderr, "juggler-emulator: the plant failed: %s\n", e.what());

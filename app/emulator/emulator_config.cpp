@@ -135,14 +135,6 @@ void read_fri(Map& m, fri::FriServerParams& p) {
   m.section("quality", [&](Map& q) { read_quality(q, p.quality); });
 }
 
-void read_realtime(Map& m, RealtimeSettings& r) {
-  using Mode = RealtimeSettings::Mode;
-  m.choice("mode", r.mode, {{"ignore", Mode::kIgnore}, {"try", Mode::kTry}, {"enforce", Mode::kEnforce}},
-           Presence::kOptional);
-  m.optional("priority", r.priority, closed(1, 99));
-  m.optional("cpu", r.cpu, closed(-1, 1023));
-}
-
 }  // namespace
 
 EmulatorConfig load_emulator_config(const std::string& path,
@@ -163,7 +155,7 @@ EmulatorConfig load_emulator_config(const std::string& path,
     m.optional("poll_interval_s", c.poll_interval_s, closed(1e-5, 0.01));
     m.optional("ball_release_after_s", c.ball_release_after_s, closed(-1.0, 1e6));
   });
-  top.section("realtime", [&](Map& m) { read_realtime(m, c.realtime); });
+  top.section("realtime", [&](Map& m) { hil::read_realtime_section(m, c.realtime); });
   top.section("sim", [&](Map& m) {
     sim::read_section(m, c.world);
     const double ms = c.world.period_s * 1000.0;

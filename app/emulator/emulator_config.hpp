@@ -10,21 +10,12 @@
 #include "juggler/core/robot_model.hpp"
 #include "juggler/dds/params.hpp"
 #include "juggler/fri/fri_server.hpp"
+#include "juggler/hil/realtime.hpp"
 #include "juggler/sim/sim_config.hpp"
 
 namespace juggler::emu {
 
-/// The emulator loop's scheduling (after libfranka's realtime setting).
-struct RealtimeSettings {
-  enum class Mode : std::uint8_t {
-    kIgnore,   ///< an ordinary thread (CI, laptops)
-    kTry,      ///< SCHED_FIFO and mlockall when permitted, else a warning and on
-    kEnforce,  ///< SCHED_FIFO and mlockall or the run does not start
-  };
-  Mode mode = Mode::kIgnore;
-  int priority = 80;  ///< SCHED_FIFO priority (1..99)
-  int cpu = -1;       ///< pin the loop to this CPU; -1: no pinning
-};
+using RealtimeSettings = hil::RealtimeSettings;
 
 struct EmulatorConfig {
   std::string file;

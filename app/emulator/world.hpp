@@ -22,9 +22,9 @@ class World {
   /// sample. Throws std::runtime_error if Simbody fails.
   void step(const core::Vec7& q_cmd_rad);
 
-  /// Puts the ball at `position_m` with `velocity_mps`, now (holds it there when called every
-  /// period before `step`). Restarts the integrator; start-up phase only.
-  void hold_ball(const Eigen::Vector3d& position_m, const Eigen::Vector3d& velocity_mps) {
+  /// Puts the ball at `position_m` with `velocity_mps`, now. Restarts the integrator (costly:
+  /// not every period).
+  void place_ball(const Eigen::Vector3d& position_m, const Eigen::Vector3d& velocity_mps) {
     plant_.reset_ball(position_m, velocity_mps);
   }
 

@@ -1,6 +1,6 @@
 # The hil and lab deployments: the FRI client and the DDS ball source behind one factory.
 # juggler_hil_config: the section reader; juggler_hil: the factory.
-add_library(juggler_hil_config STATIC src/hil_config.cpp)
+add_library(juggler_hil_config STATIC src/hil_config.cpp src/realtime.cpp)
 target_include_directories(juggler_hil_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(juggler_hil_config PUBLIC juggler_cfg juggler_fri juggler_dds PRIVATE juggler_warnings)
 

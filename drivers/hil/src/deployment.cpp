@@ -1,5 +1,7 @@
 #include "juggler/hil/deployment.hpp"
 
+#include <cstdio>
+
 namespace juggler::hil {
 namespace {
 
@@ -11,8 +13,30 @@ double us(hal::Nanos ns) { return static_cast<double>(ns) * 1e-3; }
 
 }  // namespace
 
+hal::Status RealtimeArm::await_state(hal::ArmState& out, hal::Nanos deadline) noexcept {
+  if (!tried_) {
+    tried_ = true;
+    if (settings_.mode != RealtimeSettings::Mode::kIgnore) {
+      // Once, before the first real-time period: the report may block on stderr.
+      const std::string problem = apply_realtime(settings_);
+      applied_ok_ = problem.empty();
+      if (!applied_ok_) {
+        const bool enforce = settings_.mode == RealtimeSettings::Mode::kEnforce;
+        std::fprintf(stderr, "hil: realtime (%s): %s%s\n", enforce ? "enforce" : "try",
+                     problem.c_str(), enforce ? "" : "; running as an ordinary thread");
+        failed_ = enforce;
+      }
+    }
+  }
+  if (failed_) return hal::Status::kError;
+  return inner_.await_state(out, deadline);
+}
+
 HilDeployment::HilDeployment(std::string name, const HilSettings& settings)
-    : name_(std::move(name)), arm_(settings.fri, clock_), ball_(settings.dds, clock_) {}
+    : name_(std::move(name)),
+      arm_(settings.fri, clock_),
+      loop_arm_(arm_, settings.realtime),
+      ball_(settings.dds, clock_) {}
 
 std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
   std::vector<std::pair<std::string, double>> s;
@@ -43,6 +67,7 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
                    static_cast<double>(d.by_verdict[v]));
   }
   s.emplace_back("dds_ball_last_age_us", us(d.last_age_ns));
+  s.emplace_back("realtime_applied", loop_arm_.realtime_applied() ? 1.0 : 0.0);
   return s;
 }
 

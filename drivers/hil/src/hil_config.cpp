@@ -122,6 +122,7 @@ void read_fri_client_section(Map& m, fri::FriClientParams& p) {
 void read_section(Map& section, const cfg::Config& common, HilSettings& out) {
   section.section("fri", [&](Map& m) { read_fri_client_section(m, out.fri); });
   section.section("dds", [&](Map& m) { read_dds_section(m, common.file, common.data_dir, out.dds); });
+  section.section("realtime", [&](Map& m) { read_realtime_section(m, out.realtime); });
   out.fri.n_joints = core::kJoints;
   for (std::size_t i = 0; i < static_cast<std::size_t>(core::kJoints); ++i) {
     out.fri.q_min_rad[i] = common.robot.joints[i].q_min_rad;

@@ -6,6 +6,7 @@
 //     dds: {domain, config, interface, ball_topic, state_topic, reader_depth, max_age_s,
 //           future_tolerance_s, max_abs_position_m, max_sigma_m, restart_min_jump,
 //           restart_gap_s, tracker_clock, max_drift_ppm}
+//     realtime: {mode, priority, cpu}   the control loop's thread (applied at its first cycle)
 // The joint limits of the client's clamp come from the robot model. Start-up only; throws
 // cfg::ConfigError.
 #include <string>
@@ -15,6 +16,7 @@
 #include "juggler/cfg/tree.hpp"
 #include "juggler/dds/params.hpp"
 #include "juggler/fri/fri_client.hpp"
+#include "juggler/hil/realtime.hpp"
 
 namespace juggler::hil {
 
@@ -25,6 +27,7 @@ inline constexpr const char* kLabName = "lab";
 struct HilSettings final : cfg::BackendSettings {
   fri::FriClientParams fri;
   dds::DdsParams dds;
+  RealtimeSettings realtime;
 };
 
 /// Reads an optional `true`/`false` key.

@@ -1,0 +1,70 @@
+# juggler-emulator: plays the robot side of a `deployment: hil` run on this machine -- a KUKA
+# Sunrise controller running an FRI joint-position overlay (our FriServer) over a Simbody plant
+# stepped in real time, and the ball tracker (the camera model) publishing over Cyclone DDS.
+# Pair it with `juggler --config cfg/hil-dds.yaml`. Every key: README.md ("juggler-emulator").
+seed: 1                        # camera noise and dropouts, fault-injection draws
+
+robot:
+  model: iiwa7                 # the arm the plant simulates (cfg/robots/), as in the juggler's config
+
+run:
+  duration_s: 0                # 0: serve until SIGINT/SIGTERM; --duration overrides
+  poll_interval_s: 0.0001      # how often answers are looked for between send periods (s)
+  ball_release_after_s: 1.0    # the ball is held (unseen) until this long after COMMANDING_ACTIVE
+
+realtime:
+  mode: try                    # ignore | try | enforce (SCHED_FIFO + mlockall)
+  priority: 80
+  cpu: -1                      # pin the loop to a CPU; -1: no pinning
+
+# The simulated world, the same section as cfg/sim.yaml's. Its period is the FRI send period
+# (0.001, 0.002, 0.005 or 0.01 s); the juggler's hil.fri.send_period_s must match it.
+sim:
+  period_s: 0.001
+  ball:
+    start_position: [1.05, 0.15, 1.0]   # in the robot base frame (m)
+    start_velocity: [0.0, 0.0, 0.0]     # (m/s)
+    radius_m: 0.02
+    mass_kg: 0.0027
+    restitution: 0.85
+    drag_coefficient: 0.47
+  plant:
+    integrator: runge_kutta2
+    integrator_accuracy: 0.001
+  camera:
+    rate_hz: 200
+    latency_s: 0.010
+    noise_m: 0.0015
+    dropout_probability: 0.01
+
+# The robot controller's FRI endpoint.
+fri:
+  address: 127.0.0.1           # the controller's own address and port
+  port: 30201
+  client_address: 127.0.0.1    # the FRI client (juggler) it sends to
+  client_port: 30200
+  framing: fri1                # fri1 (Sunrise 1.x: bare message) or fri2 (length + CRC-32)
+  auto_start_commanding: true  # start the overlay once quality allows
+  commanding_wait_periods: 20  # consistent COMMANDING_WAIT answers before COMMANDING_ACTIVE
+  answer_timeout_periods: 5    # periods without a valid answer that end commanding
+  delta_slack: 1.5             # slack on the velocity/acceleration limits of the axis-delta check
+  quality:                     # our quality model (KUKA's is not public): docs/protocol.md
+    window: 100
+    min_samples: 20
+
+# The tracker's side of the ball topic (the juggler's hil.dds must match domain and topic).
+dds:
+  enabled: true
+  domain: 0
+  config: dds/loopback.xml     # Cyclone XML, relative to this file
+  interface: lo
+  ball_topic: juggler/ball
+  tracker_id: 1
+
+# Seeded fault injection, all off here; turn knobs with --set, e.g.
+#   --set faults.fri.to_client.drop_probability=0.05 --set faults.ball.outage_at_s=10
+faults:
+  fri:
+    to_client: {}              # robot -> client: drop/burst/delay/jitter/duplicate/reorder/corrupt/outage
+    to_robot: {}               # client -> robot: drop/burst/corrupt/outage
+  ball: {}                     # outage, stuck, outliers, backwards stamps, tracker restart

@@ -1,0 +1,26 @@
+# The juggler against juggler-emulator on this machine: the FRI-like arm over UDP on loopback and
+# the ball over Cyclone DDS on loopback. Start `juggler-emulator --config cfg/emulator.yaml` first
+# (README.md, "Hardware in the loop"). The law, IK, estimator and supervisor are cfg/sim.yaml's.
+base: sim.yaml
+deployment: hil
+
+control:
+  duration_s: 60               # wall-clock seconds to run; --duration overrides
+
+hil:
+  fri:
+    local_address: 127.0.0.1   # where this client listens (KUKA's default port 30200)
+    local_port: 30200
+    controller_address: 127.0.0.1   # the emulator (fri.address/port in cfg/emulator.yaml)
+    controller_port: 30201
+    send_period_s: 0.001       # must be the controller's send period (emulator: sim.period_s)
+    framing: fri1
+  dds:
+    domain: 0
+    config: dds/loopback.xml   # Cyclone XML, relative to this file
+    interface: lo
+    ball_topic: juggler/ball
+    tracker_clock: same_as_hal # the emulator stamps captures with CLOCK_MONOTONIC, like our HAL clock
+  realtime:
+    mode: try                  # SCHED_FIFO + mlockall where permitted (the emulator: realtime.mode)
+    priority: 80
