@@ -40,3 +40,7 @@ target_link_libraries(juggler_dds PUBLIC juggler_hal juggler_dds_types PRIVATE y
 add_library(juggler_dds_check STATIC src/sample_check.cpp)
 target_include_directories(juggler_dds_check PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(juggler_dds_check PUBLIC juggler_hal PRIVATE juggler_warnings)
+
+# The ball topic from the command line: interoperability tests between processes, the latency bench.
+add_executable(juggler-dds-ball tools/dds_ball_tool.cpp)
+target_link_libraries(juggler-dds-ball PRIVATE juggler_dds CLI11::CLI11 juggler_warnings)

@@ -1,0 +1,92 @@
+// Two processes over real loopback UDP (not Cyclone's in-process shortcut): our reader against the
+// juggler-dds-ball tool publishing from another process, and the other way round.
+#include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <string>
+#include <vector>
+
+#include "juggler/dds/ball_publisher.hpp"
+#include "juggler/dds/ball_source.hpp"
+#include "support.hpp"
+
+extern char** environ;
+
+namespace juggler::dds {
+namespace {
+
+using testing::eventually;
+using testing::loopback_params;
+
+pid_t spawn(std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
+  DdsParams p = loopback_params("interop_in");
+  MonotonicClock clock;
+  DdsBallSource source(p, clock);  // kEstimate: the tool stamps 77 s ahead of our clock
+  source.configure();
+  const Nanos started = clock.now();
+  const pid_t pid = spawn({JUGGLER_DDS_BALL_TOOL, "pub", "--config", p.config_path, "--topic",
+                           p.ball_topic, "--count", "200", "--period-us", "2000", "--tracker", "9",
+                           "--clock-offset-s", "77", "--timeout-s", "20"});
+  ASSERT_GT(pid, 0);
+  std::vector<hal::BallObservation> got;
+  hal::BallObservation buf[16];
+  int exit_code = -1;
+  eventually([&] {
+    const int n = source.poll(buf);
+    EXPECT_GE(n, 0);
+    for (int i = 0; i < n; ++i) {
+      got.push_back(buf[i]);
+      EXPECT_LE(buf[i].capture_stamp, clock.now());
+      EXPECT_GE(buf[i].capture_stamp, started);  // mapped back from 77 s ahead
+    }
+    return got.size() >= 200;
+  }, 30.0);
+  exit_code = wait_exit(pid);
+  EXPECT_EQ(exit_code, 0);
+  // Best effort over loopback: allow a few losses on a loaded machine, never disorder.
+  EXPECT_GE(got.size(), 190u);
+  for (std::size_t i = 1; i < got.size(); ++i) {
+    EXPECT_GT(got[i].seq, got[i - 1].seq);
+    EXPECT_GT(got[i].capture_stamp, got[i - 1].capture_stamp);
+  }
+  EXPECT_EQ(source.counters().rejected(), 0u);
+  ASSERT_NE(source.filter().track(9), nullptr);
+  // The tool is gone, and discovery says so (its participant's goodbye travels reliably).
+  EXPECT_TRUE(eventually([&] { return source.matched_writers() == 0; }, 10.0));
+}
+
+TEST(DdsInterop, PublisherReachesAReaderInAnotherProcess) {
+  DdsParams p = loopback_params("interop_out");
+  const pid_t pid = spawn({JUGGLER_DDS_BALL_TOOL, "sub", "--config", p.config_path, "--topic",
+                           p.ball_topic, "--expect", "150", "--timeout-s", "30"});
+  ASSERT_GT(pid, 0);
+  DdsBallPublisher publisher(p);
+  publisher.configure();
+  ASSERT_TRUE(eventually([&] { return publisher.matched_readers() >= 1; }, 20.0));
+  MonotonicClock clock;
+  // More than the reader expects, paced, so a loss or two on a loaded machine does not matter.
+  for (std::uint32_t k = 0; k < 300; ++k) {
+    ASSERT_TRUE(publisher.publish(RawBallSample{0, clock.now(), k, {0.9, 0.0, 1.0}, 0.002f}));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  EXPECT_EQ(wait_exit(pid), 0);
+}
+
+}  // namespace
+}  // namespace juggler::dds
