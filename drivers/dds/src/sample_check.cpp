@@ -9,6 +9,7 @@ const char* to_string(Verdict v) noexcept {
   switch (v) {
     case Verdict::kAccepted: return "accepted";
     case Verdict::kRestart: return "restart";
+    case Verdict::kClockSync: return "clock_sync";
     case Verdict::kNonFinite: return "non_finite";
     case Verdict::kImplausible: return "implausible";
     case Verdict::kStale: return "stale";
@@ -65,10 +66,11 @@ double ClockMapper::drift_ppm() const noexcept {
 
 CheckResult check_sample(const TrackState& track, const RawBallSample& s, Nanos receive_ns,
                          const SampleCheckParams& p) noexcept {
-  CheckResult r{Verdict::kAccepted, track, {}, 0};
+  CheckResult r{Verdict::kAccepted, track, {}, 0, false};
   auto reject = [&](Verdict v) {
     r.verdict = v;
     r.next = track;
+    r.restart = false;  // a rejected sample changes nothing, a restart included
     return r;
   };
 
@@ -83,10 +85,12 @@ CheckResult check_sample(const TrackState& track, const RawBallSample& s, Nanos 
   }
 
   TrackState& next = r.next;
+  const bool estimate = p.clock == TrackerClock::kEstimate;
   if (!track.active) {
     next = TrackState{};
     next.active = true;
     next.tracker_id = s.tracker_id;
+    next.sync_left = estimate ? p.clock_sync_samples : 0;
   } else {
     // Serial-number arithmetic: the counter may wrap.
     const auto step = static_cast<std::int32_t>(s.seq - track.last_seq);
@@ -97,16 +101,18 @@ CheckResult check_sample(const TrackState& track, const RawBallSample& s, Nanos 
       if (back < p.restart_min_jump && quiet < p.restart_gap_ns) return reject(Verdict::kOutOfOrder);
       // The tracker started over: forget its sequence and clock and let the estimator re-initialise.
       r.verdict = Verdict::kRestart;
+      r.restart = true;
       next = TrackState{};
       next.active = true;
       next.tracker_id = s.tracker_id;
+      next.sync_left = estimate ? p.clock_sync_samples : 0;
     } else if (s.capture_ns < track.last_capture_ns) {
       return reject(Verdict::kStampBackwards);
     }
   }
 
   Nanos capture_hal = s.capture_ns;
-  if (p.clock == TrackerClock::kEstimate) {
+  if (estimate) {
     ClockMapper mapper = next.clock;
     mapper.observe(s.capture_ns, receive_ns, p.max_drift_ppm);
     capture_hal = mapper.to_hal(s.capture_ns);
@@ -128,6 +134,12 @@ CheckResult check_sample(const TrackState& track, const RawBallSample& s, Nanos 
     return r;
   }
 
+  // Held back while the clock locks; only samples received at distinct times count, since a
+  // batch taken in one poll shares one receive time and teaches the minimum nothing new.
+  if (next.sync_left > 0) {
+    if (!track.active || r.restart || receive_ns != track.last_accept_receive_ns) --next.sync_left;
+    r.verdict = Verdict::kClockSync;
+  }
   next.last_seq = s.seq;
   next.last_capture_ns = s.capture_ns;
   next.last_accept_receive_ns = receive_ns;
@@ -141,7 +153,8 @@ CheckResult check_sample(const TrackState& track, const RawBallSample& s, Nanos 
 std::uint64_t SampleCounters::rejected() const noexcept {
   std::uint64_t n = 0;
   for (std::size_t i = 0; i < by_verdict.size(); ++i) {
-    if (!accepted(static_cast<Verdict>(i))) n += by_verdict[i];
+    const auto v = static_cast<Verdict>(i);
+    if (!updates_track(v)) n += by_verdict[i];
   }
   return n;
 }
@@ -171,9 +184,12 @@ Verdict SampleFilter::process(const RawBallSample& sample, Nanos receive_ns,
     static const TrackState kUnseen{};
     const CheckResult r = check_sample(slot ? *slot : kUnseen, sample, receive_ns, params_);
     v = r.verdict;
-    if (accepted(v)) {
+    if (r.restart) ++counters_.restarts;
+    if (updates_track(v)) {
       if (slot == nullptr) ++counters_.new_tracks;
       *(slot ? slot : free_slot) = r.next;
+    }
+    if (accepted(v)) {
       out = r.obs;
       counters_.last_raw_capture_ns = sample.capture_ns;
       counters_.last_receive_ns = receive_ns;

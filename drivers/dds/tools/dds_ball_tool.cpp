@@ -106,6 +106,9 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "pub: no reader matched within %.1f s\n", timeout_s);
         return 1;
       }
+      // The writer can see the reader before the reader has seen the writer; best-effort samples
+      // sent in between are dropped. Give discovery both ways a moment.
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
       const auto offset = static_cast<Nanos>(clock_offset_s * 1e9);
       const auto period = std::chrono::nanoseconds(static_cast<Nanos>(period_us * 1e3));
       auto next = std::chrono::steady_clock::now();

@@ -47,7 +47,7 @@ TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
   std::vector<hal::BallObservation> got;
   hal::BallObservation buf[16];
   int exit_code = -1;
-  eventually([&] {
+  auto drain = [&] {
     const int n = source.poll(buf);
     EXPECT_GE(n, 0);
     for (int i = 0; i < n; ++i) {
@@ -55,12 +55,23 @@ TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
       EXPECT_LE(buf[i].capture_stamp, clock.now());
       EXPECT_GE(buf[i].capture_stamp, started);  // mapped back from 77 s ahead
     }
-    return got.size() >= 200;
-  }, 30.0);
-  exit_code = wait_exit(pid);
+  };
+  // Until the publisher has finished (it exits ~100 ms after its last sample).
+  ASSERT_TRUE(eventually([&] {
+    drain();
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) != pid) return false;
+    exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return true;
+  }, 30.0));
+  drain();
   EXPECT_EQ(exit_code, 0);
   // Best effort over loopback: allow a few losses on a loaded machine, never disorder.
-  EXPECT_GE(got.size(), 190u);
+  // 8 held back while the clock locks; a few lost at most.
+  EXPECT_GE(got.size(), 180u);
+  // Samples taken in one poll count as one reception: 8 or a few more.
+  EXPECT_GE(source.counters().count(Verdict::kClockSync), 8u);
+  EXPECT_LE(source.counters().count(Verdict::kClockSync), 20u);
   for (std::size_t i = 1; i < got.size(); ++i) {
     EXPECT_GT(got[i].seq, got[i - 1].seq);
     EXPECT_GT(got[i].capture_stamp, got[i - 1].capture_stamp);
@@ -74,13 +85,15 @@ TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
 TEST(DdsInterop, PublisherReachesAReaderInAnotherProcess) {
   DdsParams p = loopback_params("interop_out");
   const pid_t pid = spawn({JUGGLER_DDS_BALL_TOOL, "sub", "--config", p.config_path, "--topic",
-                           p.ball_topic, "--expect", "150", "--timeout-s", "30"});
+                           p.ball_topic, "--expect", "280", "--timeout-s", "30"});
   ASSERT_GT(pid, 0);
   DdsBallPublisher publisher(p);
   publisher.configure();
   ASSERT_TRUE(eventually([&] { return publisher.matched_readers() >= 1; }, 20.0));
+  // Matched here does not yet mean matched there (best effort drops what the reader cannot place).
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   MonotonicClock clock;
-  // More than the reader expects, paced, so a loss or two on a loaded machine does not matter.
+  // A few more than the reader expects, paced, so a loss or two on a loaded machine does not matter.
   for (std::uint32_t k = 0; k < 300; ++k) {
     ASSERT_TRUE(publisher.publish(RawBallSample{0, clock.now(), k, {0.9, 0.0, 1.0}, 0.002f}));
     std::this_thread::sleep_for(std::chrono::milliseconds(2));

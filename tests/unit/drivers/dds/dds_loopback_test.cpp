@@ -73,19 +73,27 @@ TEST(DdsBallSource, DeliversPublishedSamplesInOrderMappedOntoTheHalClock) {
     true_capture.push_back(t);
     pair.send_and_poll(ball(k, t + tracker_ahead_ns), got);
     const Nanos after_poll = pair.clock.now();
-    ASSERT_EQ(got.size(), k + 1u);
+    if (k < 8) {  // held back while the clock estimate locks (clock_sync_samples)
+      ASSERT_EQ(got.size(), 0u);
+      continue;
+    }
+    ASSERT_EQ(got.size(), k - 7u);
     // Never before the true capture time (the offset is a minimum over real delays), never after
     // it was received.
     EXPECT_GE(got.back().capture_stamp, t) << k;
     EXPECT_LE(got.back().capture_stamp, after_poll) << k;
   }
-  for (std::uint32_t k = 0; k < 50; ++k) {
-    EXPECT_EQ(got[k].seq, k);
-    EXPECT_DOUBLE_EQ(got[k].position[0], 0.88 + 0.001 * k);
-    EXPECT_FLOAT_EQ(got[k].sigma_m, 0.003f);
+  for (std::uint32_t k = 8; k < 50; ++k) {
+    EXPECT_EQ(got[k - 8].seq, k);
+    EXPECT_DOUBLE_EQ(got[k - 8].position[0], 0.88 + 0.001 * k);
+    EXPECT_FLOAT_EQ(got[k - 8].sigma_m, 0.003f);
+    if (k > 8) {
+      EXPECT_GT(got[k - 8].capture_stamp, got[k - 9].capture_stamp);
+    }
   }
   const SampleCounters& c = pair.source.counters();
-  EXPECT_EQ(c.count(Verdict::kAccepted), 50u);
+  EXPECT_EQ(c.count(Verdict::kAccepted), 42u);
+  EXPECT_EQ(c.count(Verdict::kClockSync), 8u);
   EXPECT_EQ(c.rejected(), 0u);
   EXPECT_EQ(c.new_tracks, 1u);
   ASSERT_NE(pair.source.filter().track(3), nullptr);  // the publisher's tracker id came through
@@ -127,6 +135,7 @@ TEST(DdsBallSource, RejectsAndCountsBadSamplesArrivingOverDds) {
 
 TEST(DdsBallSource, DetectsATrackerRestartAndPassesItOn) {
   DdsParams p = loopback_params("restart");
+  p.check.clock_sync_samples = 0;  // pass every sample, so the restart itself comes through
   MonotonicClock clock;
   DdsBallSource source(p, clock);
   source.configure();
@@ -157,6 +166,7 @@ TEST(DdsBallSource, DetectsATrackerRestartAndPassesItOn) {
   for (std::uint32_t k = 0; k < 5; ++k) ASSERT_TRUE(second.publish(ball(k, clock.now())));
   ASSERT_TRUE(drain(205));
   EXPECT_EQ(source.counters().count(Verdict::kRestart), 1u);
+  EXPECT_EQ(source.counters().restarts, 1u);
   EXPECT_EQ(source.counters().rejected(), 0u);
   EXPECT_EQ(got[200].seq, 0u);
   EXPECT_EQ(got[204].seq, 4u);
@@ -166,7 +176,9 @@ TEST(DdsBallSource, DetectsATrackerRestartAndPassesItOn) {
 TEST(DdsBallSource, PollAllocatesNothing) {
   ASSERT_TRUE(core::alloc::hooked());
   ASSERT_TRUE(core::alloc::self_test());  // the guard counts, so a 0 below is not vacuous
-  Pair pair(loopback_params("alloc"));
+  DdsParams p = loopback_params("alloc");
+  p.check.clock_sync_samples = 0;  // every sample passes, so `received` counts each one
+  Pair pair(p);
   hal::BallObservation buf[8];
   std::size_t received = 0;
   std::uint64_t polls = 0;

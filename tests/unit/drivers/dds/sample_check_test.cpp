@@ -152,8 +152,12 @@ TEST(ClockMapping, MapsAForeignClockByItsOffsetAndFlagsADelayedSampleStale) {
   for (int k = 0; k < 100; ++k) {
     const Nanos hal_capture = 1000 * kMs + k * 10 * kMs;
     const Nanos rx = hal_capture + latency[k % 5];
-    ASSERT_EQ(f.process(sample(static_cast<std::uint32_t>(k), hal_capture + tracker_minus_hal), rx, obs),
-              Verdict::kAccepted);
+    const Verdict v = f.process(sample(static_cast<std::uint32_t>(k), hal_capture + tracker_minus_hal), rx, obs);
+    if (k < 8) {  // held back while the clock locks (clock_sync_samples)
+      ASSERT_EQ(v, Verdict::kClockSync) << k;
+      continue;
+    }
+    ASSERT_EQ(v, Verdict::kAccepted) << k;
     // Mapped onto the HAL clock: late by at most the minimum latency seen so far, never early.
     EXPECT_GE(obs.capture_stamp, hal_capture) << k;
     EXPECT_LE(obs.capture_stamp, hal_capture + 80'000) << k;
@@ -186,8 +190,8 @@ TEST(ClockMapping, FollowsDriftInBothDirections) {
     for (int k = 0; k < 6000; ++k) {
       const Nanos hal_capture = 1000 * kMs + k * 10 * kMs;
       const auto tracker = static_cast<Nanos>(static_cast<double>(hal_capture) * (1.0 - drift_ppm * 1e-6));
-      ASSERT_TRUE(accepted(f.process(sample(static_cast<std::uint32_t>(k), tracker),
-                                     hal_capture + 60'000, obs)));
+      ASSERT_TRUE(updates_track(f.process(sample(static_cast<std::uint32_t>(k), tracker),
+                                          hal_capture + 60'000, obs)));
       if (k > 100) worst = std::max(worst, std::abs(obs.capture_stamp - (hal_capture + 60'000)));
     }
     // Slow tracker clock: the estimate climbs at up to 200 ppm, so it stays within one step
@@ -202,13 +206,42 @@ TEST(ClockMapping, ARestartRelocksTheClock) {
   hal::BallObservation obs{};
   for (std::uint32_t k = 0; k < 200; ++k) {
     ASSERT_EQ(f.process(sample(k, k * 10 * kMs), 1000 * kMs + k * 10 * kMs + 60'000, obs),
-              Verdict::kAccepted);
+              k < 8 ? Verdict::kClockSync : Verdict::kAccepted);
   }
   // The tracker restarted with its clock reset to 0 as well: without relocking every sample
-  // would look 3 s old.
-  EXPECT_EQ(f.process(sample(0, 0), 3000 * kMs, obs), Verdict::kRestart);
-  EXPECT_EQ(obs.capture_stamp, 3000 * kMs);
-  EXPECT_EQ(f.process(sample(1, 10 * kMs), 3010 * kMs, obs), Verdict::kAccepted);
+  // would look 3 s old. The new lock holds the first 8 back again.
+  EXPECT_EQ(f.process(sample(0, 0), 3000 * kMs, obs), Verdict::kClockSync);
+  EXPECT_EQ(f.counters().restarts, 1u);
+  for (std::uint32_t k = 1; k < 8; ++k) {
+    EXPECT_EQ(f.process(sample(k, k * 10 * kMs), 3000 * kMs + k * 10 * kMs, obs), Verdict::kClockSync);
+  }
+  EXPECT_EQ(f.process(sample(8, 80 * kMs), 3080 * kMs, obs), Verdict::kAccepted);
+  EXPECT_EQ(obs.capture_stamp, 3080 * kMs);
+  EXPECT_EQ(f.counters().rejected(), 0u);
+  EXPECT_EQ(f.counters().count(Verdict::kClockSync), 16u);
+}
+
+TEST(ClockMapping, ABatchAtStartDoesNotMakeTwoSamplesShareAStamp) {
+  SampleFilter f(SampleCheckParams{});
+  hal::BallObservation obs{};
+  // Tracker at 500 Hz; the first 12 samples arrive in one poll after a 30 ms stall, then each in
+  // the next 1 ms poll after it was taken (60 us transport).
+  Nanos last = std::numeric_limits<Nanos>::min();
+  int accepted_n = 0;
+  for (int k = 0; k < 100; ++k) {
+    const Nanos cap = 2 * k * kMs;
+    const Nanos rx = k < 12 ? 30 * kMs : ((cap + 60'000) / kMs + 1) * kMs;
+    const Verdict v = f.process(sample(static_cast<std::uint32_t>(k), cap + 777), rx, obs);
+    ASSERT_TRUE(updates_track(v)) << k;
+    if (v != Verdict::kAccepted) continue;
+    ++accepted_n;
+    EXPECT_GT(obs.capture_stamp, last) << k;
+    EXPECT_LE(obs.capture_stamp, rx) << k;
+    EXPECT_EQ(obs.capture_stamp, cap + kMs) << k;  // the offset settled on the 1 ms poll delay
+    last = obs.capture_stamp;
+  }
+  // The batch counts as one reception: 7 more distinct ones before anything passes.
+  EXPECT_EQ(accepted_n, 100 - 12 - 7);
 }
 
 TEST(SampleCheck, PureFunctionLeavesTheTrackUnchangedOnReject) {

@@ -28,6 +28,7 @@ struct RawBallSample {
 enum class Verdict : std::uint8_t {
   kAccepted,          ///< passed every check
   kRestart,           ///< passed; the tracker started over (sequence jumped back): track reset
+  kClockSync,         ///< good, but held back: the track's clock estimate is still locking
   kNonFinite,         ///< NaN or infinity in the position or sigma
   kImplausible,       ///< outside the workspace box, sigma <= 0 or above the limit
   kStale,             ///< older than `max_age_ns` when received (on the HAL clock)
@@ -41,6 +42,10 @@ enum class Verdict : std::uint8_t {
 [[nodiscard]] const char* to_string(Verdict v) noexcept;
 [[nodiscard]] constexpr bool accepted(Verdict v) noexcept {
   return v == Verdict::kAccepted || v == Verdict::kRestart;
+}
+/// True for verdicts that update the track (accepted ones and clock-sync ones).
+[[nodiscard]] constexpr bool updates_track(Verdict v) noexcept {
+  return accepted(v) || v == Verdict::kClockSync;
 }
 
 /// How the tracker's capture stamps relate to the HAL clock.
@@ -61,6 +66,11 @@ struct SampleCheckParams {
   TrackerClock clock = TrackerClock::kEstimate;
   /// How fast the offset estimate may rise (ppm of elapsed time): the largest drift followed.
   double max_drift_ppm = 200.0;
+  /// kEstimate only: a new (or restarted) track's samples only train the clock estimate until
+  /// samples have arrived at this many distinct receive times. The first sample alone fixes the
+  /// offset at its own latency and every faster one after it lowers the offset; until it settles,
+  /// samples taken in one poll would map to the same HAL time. 0 passes every sample at once.
+  std::uint32_t clock_sync_samples = 8;
 };
 
 /// Maps a tracker's stamps onto the HAL clock: hal = capture + offset.
@@ -92,7 +102,8 @@ struct TrackState {
   std::uint32_t tracker_id = 0;
   std::uint32_t last_seq = 0;            ///< newest accepted sequence number
   Nanos last_capture_ns = 0;             ///< its capture stamp (tracker clock)
-  Nanos last_accept_receive_ns = 0;      ///< HAL time it was received
+  Nanos last_accept_receive_ns = 0;      ///< HAL time it was received (accepted or clock sync)
+  std::uint32_t sync_left = 0;           ///< samples still to hold back while the clock locks
   ClockMapper clock;
 };
 
@@ -101,12 +112,15 @@ struct CheckResult {
   TrackState next;              ///< the track after this sample (unchanged when rejected)
   hal::BallObservation obs;     ///< the sample on the HAL clock; meaningful when accepted
   Nanos age_ns;                 ///< receive time minus mapped capture time (0 when not computed)
+  bool restart;                 ///< this sample showed the tracker restarted (track reset)
 };
 
 /// The check, pure: given a track's state (inactive for a tracker never seen), one sample and the
 /// HAL time it was received, says whether to pass it on and what the track becomes.
 /// Rules, in order: finite -> plausible -> sequence (duplicate, out of order, restart, stamp going
-/// backwards) -> clock mapping -> stale / future.
+/// backwards) -> clock mapping -> stale / future -> held back while the clock locks (kEstimate).
+/// A restart on a sample held back for clock sync sets `restart` with verdict kClockSync; a
+/// rejected sample never sets it (the track stays as it was).
 [[nodiscard]] CheckResult check_sample(const TrackState& track, const RawBallSample& sample,
                                        Nanos receive_ns, const SampleCheckParams& params) noexcept;
 
@@ -115,12 +129,14 @@ struct SampleCounters {
   std::array<std::uint64_t, static_cast<std::size_t>(Verdict::kCount)> by_verdict{};
   std::uint64_t invalid = 0;       ///< DDS samples without data (dispose / unregister notices)
   std::uint64_t new_tracks = 0;    ///< tracker ids seen for the first time (their first sample)
+  std::uint64_t restarts = 0;      ///< tracker restarts detected (passed on or held for clock sync)
   Nanos last_raw_capture_ns = 0;   ///< raw tracker stamp of the newest accepted sample
   Nanos last_receive_ns = 0;       ///< its receive time (HAL clock)
   Nanos last_age_ns = 0;           ///< its age at receipt (HAL clock)
   [[nodiscard]] std::uint64_t count(Verdict v) const noexcept {
     return by_verdict[static_cast<std::size_t>(v)];
   }
+  /// Samples dropped as bad data (every verdict but accepted, restart and clock sync).
   [[nodiscard]] std::uint64_t rejected() const noexcept;
 };
 
