@@ -9,6 +9,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(JUGGLER_BUILD_TESTS "Build the tests" ON)
 option(JUGGLER_BUILD_BENCH "Build the benchmarks" ON)
+option(JUGGLER_BUILD_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
