@@ -13,9 +13,10 @@ run:
   ball_release_after_s: 1.0    # the ball is held (unseen) until this long after COMMANDING_ACTIVE
 
 realtime:
-  mode: try                    # ignore | try | enforce (SCHED_FIFO + mlockall)
+  mode: try                    # off | try | enforce: SCHED_FIFO (+ mlockall), as the juggler's
   priority: 80
   cpu: -1                      # pin the loop to a CPU; -1: no pinning
+  lock_memory: true
 
 # The simulated world, the same section as cfg/sim.yaml's. Its period is the FRI send period
 # (0.001, 0.002, 0.005 or 0.01 s); the juggler's hil.fri.send_period_s must match it.

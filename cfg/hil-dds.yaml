@@ -7,6 +7,10 @@ deployment: hil
 control:
   duration_s: 60               # wall-clock seconds to run; --duration overrides
 
+realtime:
+  mode: try                    # SCHED_FIFO + mlockall where the machine allows (CI may not)
+  priority: 80
+
 hil:
   fri:
     local_address: 127.0.0.1   # where this client listens (KUKA's default port 30200)
@@ -21,6 +25,3 @@ hil:
     interface: lo
     ball_topic: juggler/ball
     tracker_clock: same_as_hal # the emulator stamps captures with CLOCK_MONOTONIC, like our HAL clock
-  realtime:
-    mode: try                  # SCHED_FIFO + mlockall where permitted (the emulator: realtime.mode)
-    priority: 80

@@ -11,6 +11,12 @@ deployment: lab
 control:
   duration_s: 60
 
+realtime:
+  mode: enforce                     # the loop must get SCHED_FIFO and locked memory on the real arm
+  priority: 90                      # drake-iiwa-driver's choice
+  cpu: 1                            # an isolated core (isolcpus=1) on the real-time PC
+  lock_memory: true
+
 lab:
   fri:
     local_address: 192.170.10.1     # this PC's address on the KONI network (KUKA's usual subnet)
@@ -28,7 +34,3 @@ lab:
     interface: eth1                 # the NIC facing the tracker
     ball_topic: juggler/ball
     tracker_clock: estimate         # the tracker has its own clock: map stamps by offset and drift
-  realtime:
-    mode: enforce                   # the loop must get SCHED_FIFO and locked memory on the real arm
-    priority: 90                    # drake-iiwa-driver's choice
-    cpu: 1                          # an isolated core (isolcpus=1) on the real-time PC

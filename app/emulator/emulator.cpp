@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -14,6 +15,7 @@
 #include "emulator/fri_tap.hpp"
 #include "emulator/rt_pacer.hpp"
 #include "emulator/world.hpp"
+#include "realtime.hpp"
 #include "juggler/dds/ball_publisher.hpp"
 #include "juggler/fri/fri_server.hpp"
 #include "juggler/fri/steady_clock.hpp"
@@ -29,14 +31,6 @@ constexpr const char* kSessionNames[] = {"IDLE", "MONITORING_WAIT", "MONITORING_
 constexpr const char* kQualityNames[] = {"POOR", "FAIR", "GOOD", "EXCELLENT"};
 const char* name(fri::Session s) { return kSessionNames[static_cast<int>(s)]; }
 const char* name(fri::Quality q) { return kQualityNames[static_cast<int>(q)]; }
-
-void setup_realtime(const RealtimeSettings& rt) {
-  const std::string problem = hil::apply_realtime(rt);
-  if (problem.empty()) return;
-  if (rt.mode == RealtimeSettings::Mode::kEnforce) throw std::runtime_error("realtime (enforce): " + problem);
-  std::fprintf(stderr, "juggler-emulator: realtime (try): %s; running as an ordinary thread\n",
-               problem.c_str());
-}
 
 fri::Joints to_joints(const Eigen::Matrix<double, 7, 1>& v) {
   fri::Joints j{};
@@ -67,7 +61,12 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
     publisher->configure();
   }
   server.open(to_joints(config.robot.q_home_rad));
-  setup_realtime(config.realtime);
+  // The loop thread runs real-time from here (DDS's threads, created above, stay ordinary).
+  std::optional<app::RealtimeScope> realtime;
+  realtime.emplace(config.realtime);
+  for (const std::string& warning : realtime->warnings()) {
+    std::fprintf(stderr, "juggler-emulator: realtime: %s\n", warning.c_str());
+  }
 
   g_stop.store(false);
   std::signal(SIGINT, on_stop_signal);
@@ -185,6 +184,7 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   const hal::Nanos stop_ns = clock.now();
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  realtime.reset();
   server.close();
   if (publisher) publisher->shutdown();
 

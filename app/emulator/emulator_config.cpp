@@ -127,7 +127,7 @@ void read_fri(Map& m, fri::FriServerParams& p) {
   m.choice("framing", p.framing,
            {{"fri1", fri::Framing::kFri1Bare}, {"fri2", fri::Framing::kFri2LengthCrc}},
            Presence::kOptional);
-  hil::read_bool(m, "auto_start_commanding", p.auto_start_commanding);
+  m.optional("auto_start_commanding", p.auto_start_commanding);
   m.optional("commanding_wait_periods", p.commanding_wait_periods, closed(1, 100000));
   m.optional("wait_tolerance_rad", p.wait_tolerance_rad, closed(0.0, 0.1));
   m.optional("answer_timeout_periods", p.answer_timeout_periods, closed(1, 100000));
@@ -155,7 +155,14 @@ EmulatorConfig load_emulator_config(const std::string& path,
     m.optional("poll_interval_s", c.poll_interval_s, closed(1e-5, 0.01));
     m.optional("ball_release_after_s", c.ball_release_after_s, closed(-1.0, 1e6));
   });
-  top.section("realtime", [&](Map& m) { hil::read_realtime_section(m, c.realtime); });
+  top.section("realtime", [&](Map& m) {
+    using Mode = cfg::RealtimeSettings::Mode;
+    m.choice("mode", c.realtime.mode, {{"off", Mode::kOff}, {"try", Mode::kTry}, {"enforce", Mode::kEnforce}},
+             Presence::kOptional);
+    m.optional("priority", c.realtime.priority, closed(1, 99));
+    m.optional("cpu", c.realtime.cpu, closed(-1, 1023));
+    m.optional("lock_memory", c.realtime.lock_memory);
+  });
   top.section("sim", [&](Map& m) {
     sim::read_section(m, c.world);
     const double ms = c.world.period_s * 1000.0;
@@ -170,7 +177,7 @@ EmulatorConfig load_emulator_config(const std::string& path,
   c.world.scenario.seed = c.seed;
   top.section("fri", [&](Map& m) { read_fri(m, c.fri); });
   top.section("dds", [&](Map& m) {
-    hil::read_bool(m, "enabled", c.dds_enabled);
+    m.optional("enabled", c.dds_enabled);
     hil::read_dds_section(m, path, data_dir, c.dds);
   });
   top.section("faults", [&](Map& m) {

@@ -9,13 +9,11 @@
 #include "emulator/link_faults.hpp"
 #include "juggler/core/robot_model.hpp"
 #include "juggler/dds/params.hpp"
+#include "juggler/cfg/config.hpp"
 #include "juggler/fri/fri_server.hpp"
-#include "juggler/hil/realtime.hpp"
 #include "juggler/sim/sim_config.hpp"
 
 namespace juggler::emu {
-
-using RealtimeSettings = hil::RealtimeSettings;
 
 struct EmulatorConfig {
   std::string file;
@@ -37,7 +35,7 @@ struct EmulatorConfig {
   LinkFaultParams fri_to_client;    ///< `faults.fri.to_client`
   LinkFaultParams fri_to_robot;     ///< `faults.fri.to_robot` (loss, bursts, outage, corruption)
   BallFaultParams ball_faults;      ///< `faults.ball`
-  RealtimeSettings realtime;        ///< `realtime:`
+  cfg::RealtimeSettings realtime;   ///< `realtime:`, the keys of the juggler's (README)
 };
 
 /// Loads `path` (with `base:`), applies `key.path=value` overrides, validates everything and

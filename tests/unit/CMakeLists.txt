@@ -1,6 +1,7 @@
 add_subdirectory(rt_core)
 add_subdirectory(cfg)
 add_subdirectory(sim_backend)
+add_subdirectory(app)
 add_subdirectory(emulator)
 add_subdirectory(drivers)
 if(TARGET juggler_dds)

@@ -35,10 +35,6 @@ std::shared_ptr<const cfg::BackendSettings> read_settings(Map& section, const cf
 
 }  // namespace
 
-void read_bool(Map& m, std::string_view key, bool& out) {
-  m.choice(key, out, {{"true", true}, {"false", false}}, Presence::kOptional);
-}
-
 void read_dds_section(Map& m, const std::string& config_file, const std::string& data_dir,
                       dds::DdsParams& p) {
   int domain = static_cast<int>(p.domain_id);
@@ -122,7 +118,6 @@ void read_fri_client_section(Map& m, fri::FriClientParams& p) {
 void read_section(Map& section, const cfg::Config& common, HilSettings& out) {
   section.section("fri", [&](Map& m) { read_fri_client_section(m, out.fri); });
   section.section("dds", [&](Map& m) { read_dds_section(m, common.file, common.data_dir, out.dds); });
-  section.section("realtime", [&](Map& m) { read_realtime_section(m, out.realtime); });
   out.fri.n_joints = core::kJoints;
   for (std::size_t i = 0; i < static_cast<std::size_t>(core::kJoints); ++i) {
     out.fri.q_min_rad[i] = common.robot.joints[i].q_min_rad;

@@ -34,7 +34,7 @@ supervisor:
   arm_timeout_s: 0.06
   drop_height_m: 0.55
   drop_radius_m: 0.85
-scenario:
+sim:
   ball:
     air_density_kgpm3: 1.1
   plant:
@@ -45,3 +45,8 @@ scenario:
     servo_damping_ratio: 0.9
     servo_rate_hz: 2000
     hit_debounce_s: 0.004
+realtime:
+  mode: enforce
+  priority: 80
+  cpu: 1
+  lock_memory: false
