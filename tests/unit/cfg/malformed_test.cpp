@@ -80,6 +80,7 @@ const Malformed kCases[] = {
     {"realtime_priority.yaml", "", 4, "realtime.priority", "expected an integer in [1, 99], got 100"},
     {"not_a_bool.yaml", "", 4, "realtime.lock_memory",
      "expected true or false, got the string \"yes\""},
+    {"zero_damping.yaml", "", 4, "ik.damping", "expected a number in (0, 1], got 0"},
 };
 
 void PrintTo(const Malformed& c, std::ostream* out) { *out << c.fixture; }
