@@ -106,7 +106,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   }
   const double period_s = hal::to_seconds(period_ns);
 
-  core::ExecutiveParams params = cfg::executive_params(config);
+  const core::ExecutiveParams params = cfg::executive_params(config);
 
   // Telemetry leaves the loop through the sink into a ring, drained by an ordinary thread.
   TelemetryPipeline telemetry(truth, deployment.simulated_time() ? TelemetryMode::kLossless
@@ -209,6 +209,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const std::uint64_t loop_allocations = core::alloc::count() - allocations_before;
+  const std::uint64_t plant_allocations = core::alloc::exempt_count() - plant_allocations_before;
   if (tty) std::fputc('\n', stderr);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
@@ -223,9 +224,9 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   sum.deployment = std::string(deployment.backend());
   sum.scored_from_truth = truth != nullptr;
   sum.simulated_time = deployment.simulated_time();
-  sum.rt_heap_allocations = loop_allocations;
   // Executive::cycle counts the whole cycle (await_state to record); the plant exempts itself.
-  sum.plant_heap_allocations = core::alloc::exempt_count() - plant_allocations_before;
+  sum.rt_heap_allocations = loop_allocations;
+  sum.plant_heap_allocations = plant_allocations;
   sum.limit_violations = executive.limit_violations();
   const core::MonitorCounters& mc = executive.monitor().counters();
   sum.extra["monitor_checked"] = static_cast<double>(mc.checked);

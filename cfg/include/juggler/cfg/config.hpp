@@ -96,14 +96,9 @@ template <class Settings>
 }
 
 /// The control core's share of a config. The period is not in it: it is the arm's
-/// (`hal::Arm::period()`), so the composition root sets it from the arm it built.
+/// (`hal::Arm::period()`), which the executive reads.
 [[nodiscard]] inline core::ExecutiveParams executive_params(const Config& c) {
-  core::ExecutiveParams p;
-  p.law = c.law;
-  p.ik = c.ik;
-  p.estimator = c.estimator;
-  p.supervisor = c.supervisor;
-  return p;
+  return {c.law, c.ik, c.estimator, c.supervisor};
 }
 
 struct LoadOptions {
