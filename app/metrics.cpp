@@ -46,7 +46,9 @@ bool MetricsRecorder::add(const MetricSample& s) {
   if (s.core_step_ns > 0) step_ns_.push_back(s.core_step_ns);
 
   const double lateral = std::hypot(s.ball_m.x() - axis_x_, s.ball_m.y() - axis_y_);
-  if (s.hits > m.hits) {
+  if (!s.ball_known) {
+    // nothing to score about the ball this cycle
+  } else if (s.hits > m.hits) {
     last_lateral_m_ = lateral;
     if (s.t_s >= settle_s_) lateral_.push_back(lateral);
     if (flight_start_s_ >= settle_s_) apex_.push_back(flight_max_z_ - home_z_);
@@ -71,7 +73,8 @@ bool MetricsRecorder::add(const MetricSample& s) {
     m.max_measured_joint_velocity_ratio = std::max(m.max_measured_joint_velocity_ratio, ratio);
   }
 
-  if (!m.dropped && (s.ball_m.z() < home_z_ - kDropBelowHome_m || lateral > kDropRadius_m)) {
+  if (s.ball_known && !m.dropped &&
+      (s.ball_m.z() < home_z_ - kDropBelowHome_m || lateral > kDropRadius_m)) {
     m.dropped = true;
     m.time_to_drop_s = s.t_s;
     return true;

@@ -20,6 +20,9 @@ struct MetricSample {
   core::Vec7 qd_measured = core::Vec7::Zero();
   std::int64_t core_step_ns = 0;
   bool command_sent = true;  ///< false for a cycle without a command (e.g. an arm timeout)
+  /// False when `ball_m` says nothing (scored from the estimate before it has a track): the ball
+  /// figures and the drop check skip the sample.
+  bool ball_known = true;
 };
 
 struct Summary {

@@ -179,6 +179,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
     } else {
       // No ground truth (a real or emulated arm): score from the estimate, and say so.
       s.ball_m = rec.ball_position.map();
+      s.ball_known = rec.health != static_cast<std::uint8_t>(core::EstimatorHealth::kNoTrack);
       s.hits = rec.impacts;
       if (have_q_prev) s.qd_measured = (rec.q.map() - q_prev.map()) / period_s;
       q_prev = rec.q;

@@ -196,10 +196,15 @@ def case_outage_30ms(run):
         check(jug["final_mode"] == "STOP", f"final mode {jug['final_mode']} (expected STOP)")
 
 
+# The kill cases keep the ball out of play (held by the emulator) so that they test the session's
+# reaction alone, with the arm commanded and at rest.
+NO_BALL = ["run.ball_release_after_s=1000"]
+
+
 def case_kill_juggler(run):
-    run.start_emulator()
+    run.start_emulator(NO_BALL)
     run.start_juggler(30)
-    time.sleep(7.0)
+    time.sleep(3.0)
     check(run.jug.poll() is None, f"the juggler ended early: {run.tail('juggler.out')}")
     killed = time.monotonic()
     run.jug.send_signal(signal.SIGKILL)
@@ -209,7 +214,8 @@ def case_kill_juggler(run):
     emu = run.summary("emulator")
     spans = commanding_spans(emu)
     print(f"  emulator events {[(round(e['t_s'], 3), e['to']) for e in emu['events']]}")
-    check(len(spans) >= 1 and spans[-1][1] is not None, "the emulator never left COMMANDING_ACTIVE")
+    check(len(spans) == 1, f"expected one COMMANDING_ACTIVE span before the kill, got {spans}")
+    check(spans[-1][1] is not None, "the emulator never left COMMANDING_ACTIVE")
     reaction = spans[-1][1] - killed
     timeout_s = 5 * 0.001  # fri.answer_timeout_periods x the send period
     print(f"  left COMMANDING_ACTIVE {reaction * 1000:.1f} ms after the kill (timeout {timeout_s * 1000:.0f} ms)")
@@ -223,9 +229,9 @@ def case_kill_juggler(run):
 
 
 def case_kill_emulator(run):
-    run.start_emulator()
+    run.start_emulator(NO_BALL)
     run.start_juggler(30)
-    time.sleep(7.0)
+    time.sleep(3.0)
     check(run.jug.poll() is None, f"the juggler ended early: {run.tail('juggler.out')}")
     killed = time.monotonic()
     run.emu.send_signal(signal.SIGKILL)
