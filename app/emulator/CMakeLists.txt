@@ -23,3 +23,6 @@ if(TARGET juggler_fri AND TARGET juggler_dds AND TARGET juggler_hil_config AND T
   add_executable(juggler-emulator ${PROJECT_SOURCE_DIR}/app/emulator_main.cpp)
   target_link_libraries(juggler-emulator PRIVATE juggler_emu CLI11::CLI11 juggler_warnings)
 endif()
+if(TARGET juggler-emulator)
+  install(TARGETS juggler-emulator RUNTIME DESTINATION bin)
+endif()
