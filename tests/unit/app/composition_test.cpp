@@ -145,15 +145,15 @@ TEST(Composition, UnknownDeploymentIsOneLineConfigErrorAtItsKey) {
   const std::string file = write(dir / "moon.yaml", "base: " + kSimYaml + "\n\ndeployment: moon\n");
   const CliResult r = run_cli({"--config", file}, standard_deployments());
   EXPECT_EQ(r.status, cfg::kExitUsage);
-  EXPECT_EQ(r.err, file + ":3: deployment: expected one of sim, got moon\n");
-  // hil and lab are not registered until their drivers land: rejected the same way.
+  EXPECT_EQ(r.err, file + ":3: deployment: expected one of hil, lab, sim, got moon\n");
+  // lab is registered, so a lab config without its section fails at the section's required keys.
   const std::string lab = write(dir / "lab.yaml", "base: " + kSimYaml + "\ndeployment: lab\n");
   EXPECT_EQ(run_cli({"--check-config", lab}, standard_deployments()).status, cfg::kExitUsage);
 }
 
 TEST(Composition, RegistryPicksTheBackendAndItsSectionIsValidated) {
   const cfg::DeploymentRegistry registry = registry_with_rig();
-  EXPECT_EQ(registry.names(), (std::vector<std::string>{"rig", "sim"}));
+  EXPECT_EQ(registry.names(), (std::vector<std::string>{"hil", "lab", "rig", "sim"}));
   const fs::path dir = scratch_dir();
   // The sim section inherited from sim.yaml may stay; only the chosen deployment's is read.
   const std::string file = write(dir / "rig.yaml", "base: " + kSimYaml +
