@@ -8,7 +8,7 @@ target_link_libraries(juggler_app_core PUBLIC juggler_core juggler_cfg Threads::
   PRIVATE CLI11::CLI11 juggler_warnings)
 
 add_library(juggler_app STATIC deployments.cpp)
-target_link_libraries(juggler_app PUBLIC juggler_app_core juggler_sim PRIVATE juggler_warnings)
+target_link_libraries(juggler_app PUBLIC juggler_app_core juggler_sim juggler_hil PRIVATE juggler_warnings)
 
 # The 3D replay page (replay.html): the page's template is compiled into the binary.
 add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/replay_page.cpp
@@ -24,3 +24,4 @@ target_link_libraries(juggler_app_core PRIVATE yaml-cpp)
 add_executable(juggler juggler_main.cpp)
 target_link_libraries(juggler PRIVATE juggler_app juggler_warnings)
 install(TARGETS juggler RUNTIME DESTINATION bin)
+add_subdirectory(emulator)

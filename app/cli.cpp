@@ -27,7 +27,8 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   auto* config_opt = cli.add_option("--config", config_file, "config file (YAML)");
   auto* check_opt =
       cli.add_option("--check-config", check_file, "validate a config file and exit");
-  cli.add_option("--duration", duration, "seconds to run on the HAL clock, simulated in sim (default control.duration_s)")
+  cli.add_option("--duration", duration,
+                 "seconds to run on the HAL clock, simulated in sim (default control.duration_s)")
       ->check(CLI::Validator(
           [](const std::string& text) -> std::string {
             // CLI11's own range check prints the upper bound as 1.797...e308.

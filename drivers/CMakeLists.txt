@@ -1,5 +1,12 @@
-# Drivers for the hil and lab deployments. Each folder is optional while branches land.
-add_subdirectory(fri)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds)
+# Drivers: each folder is optional so branches can land one at a time.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fri/CMakeLists.txt)
+  add_subdirectory(fri)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
   add_subdirectory(dds)
+endif()
+# The hil and lab deployments' factory needs both.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt AND TARGET juggler_fri AND TARGET juggler_dds
+   AND EXISTS ${PROJECT_SOURCE_DIR}/cfg/include/juggler/cfg/tree.hpp)
+  add_subdirectory(hil)
 endif()

@@ -10,6 +10,7 @@ packages=(
   gnuplot-nox
   python3 chromium libjs-three
   nanopb libnanopb-dev python3-protobuf clang libclang-rt-14-dev  # drivers/fri; fuzz preset
+  cyclonedds-dev cyclonedds-tools
 )
 
 missing=()

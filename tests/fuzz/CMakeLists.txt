@@ -18,3 +18,5 @@ if(NOT JUGGLER_BUILD_FUZZ)
   add_executable(juggler_fuzz_make_seeds EXCLUDE_FROM_ALL make_seeds.cpp)
   target_link_libraries(juggler_fuzz_make_seeds PRIVATE juggler_fri)
 endif()
+# The DDS sample check fuzz target (dds branch).
+include(${CMAKE_CURRENT_SOURCE_DIR}/dds.cmake)
