@@ -5,6 +5,8 @@
 # keep last 1), ~48-byte samples, waitset triggering at both ends, a domain of its own.
 # Rounds alternate ddsperf / ours so both see the same machine load. Each side reports per-second
 # percentiles; both are pooled the same way (mean of per-second p50 and p99 weighted by count).
+# ddsperf prints HALF the round trip ((now - ping's source timestamp) / 2, see its process_pong):
+# its figures are doubled here so both columns are full round trips.
 #
 # usage: bench/dds_latency.sh [build_dir=build/release] [seconds_per_round=5] [rounds=2]
 set -euo pipefail
@@ -40,9 +42,9 @@ for r in $(seq 1 "$rounds"); do
   wait "${pids[-1]}" || true
 done
 
-python3 - "$out" "$rounds" <<'PY'
+python3 - "$out" "$rounds" "$secs" <<'PY'
 import re, sys, glob, os
-out, rounds = sys.argv[1], int(sys.argv[2])
+out, rounds, secs = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 def pool(rows):
     n = sum(c for _, _, c in rows)
     if n == 0:
@@ -52,7 +54,7 @@ dp, ours = [], []
 for f in sorted(glob.glob(os.path.join(out, 'ddsperf_ping_*.txt'))):
     for line in open(f):
         m = re.search(r'size \d+ .* 50% ([\d.]+)us .* 99% ([\d.]+)us .* cnt (\d+)', line)
-        if m: dp.append((float(m[1]), float(m[2]), int(m[3])))
+        if m: dp.append((2 * float(m[1]), 2 * float(m[2]), int(m[3])))  # half RTT -> RTT
 for f in sorted(glob.glob(os.path.join(out, 'our_ping_*.txt'))):
     for line in open(f):
         m = re.match(r'second rtt_us p50 ([\d.]+) p90 [\d.]+ p99 ([\d.]+) max [\d.]+ cnt (\d+)', line)
@@ -61,9 +63,9 @@ lost = sum(int(m[1]) for f in glob.glob(os.path.join(out, 'our_ping_*.txt'))
            for m in [re.search(r'^lost (\d+)', open(f).read(), re.M)] if m)
 d50, d99, dn = pool(dp)
 o50, o99, on = pool(ours)
-print(f"DDS ball round trip on loopback, {rounds} rounds, per-second percentiles pooled")
+print(f"DDS ball round trip (RTT) on loopback, {rounds} rounds of {secs} s, per-second percentiles pooled")
 print(f"{'':28s} {'p50 (us)':>10s} {'p99 (us)':>10s} {'round trips':>12s}")
-print(f"{'ddsperf ping/pong':28s} {d50:10.1f} {d99:10.1f} {dn:12d}")
+print(f"{'ddsperf ping/pong (x2)':28s} {d50:10.1f} {d99:10.1f} {dn:12d}")
 print(f"{'juggler-dds-ball ping/pong':28s} {o50:10.1f} {o99:10.1f} {on:12d}")
 print(f"{'ratio ours / ddsperf':28s} {o50 / d50:10.2f} {o99 / d99:10.2f}")
 print(f"our lost pings: {lost}")

@@ -1,6 +1,4 @@
 add_subdirectory(rt_core)
 add_subdirectory(cfg)
 add_subdirectory(sim_backend)
-if(TARGET juggler_dds)
-  add_subdirectory(drivers/dds)
-endif()
+add_subdirectory(drivers)
