@@ -7,7 +7,7 @@ target_link_libraries(dds_loopback_test PRIVATE juggler_dds juggler_core yaml-cp
   GTest::gtest GTest::gtest_main juggler_warnings)
 target_compile_definitions(dds_loopback_test PRIVATE JUGGLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(dds_loopback_test DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS "unit;dds" RUN_SERIAL TRUE TIMEOUT 120)
+  PROPERTIES LABELS unit RUN_SERIAL TRUE TIMEOUT 120)
 
 add_executable(dds_interop_test dds_interop_test.cpp)
 target_link_libraries(dds_interop_test PRIVATE juggler_dds GTest::gtest GTest::gtest_main juggler_warnings)
@@ -15,4 +15,4 @@ target_compile_definitions(dds_interop_test PRIVATE JUGGLER_SOURCE_DIR="${PROJEC
   JUGGLER_DDS_BALL_TOOL="$<TARGET_FILE:juggler-dds-ball>")
 add_dependencies(dds_interop_test juggler-dds-ball)
 gtest_discover_tests(dds_interop_test DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS "unit;dds" RUN_SERIAL TRUE TIMEOUT 120)
+  PROPERTIES LABELS unit RUN_SERIAL TRUE TIMEOUT 120)
