@@ -2,7 +2,8 @@
 // become a parameter set and a stream of samples with receive times; the filter must never crash
 // or overflow (UBSan) and every accepted sample must satisfy the rules, checked here:
 // finite and inside the box, sigma in (0, max], age in [-future tolerance, max age], per tracker a
-// forward sequence and a non-decreasing raw stamp unless it is a restart; the counters add up;
+// forward sequence, a non-decreasing raw stamp and (estimated clock) a strictly increasing mapped
+// stamp unless it is a restart; the counters add up;
 // check_sample is pure (same input, same output).
 #include <cmath>
 #include <cstdint>
@@ -42,6 +43,9 @@ struct Last {
   std::uint32_t seq;
   Nanos raw;
 };
+struct Passed {
+  Nanos hal;
+};
 
 }  // namespace
 
@@ -59,6 +63,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   Nanos receive = 1'000'000'000;
   std::map<std::uint32_t, Last> last;
+  std::map<std::uint32_t, Passed> passed;  // per tracker, since its last restart
   std::uint64_t processed = 0;
   // Per sample: tracker (1), receive advance (4), seq (4), capture (8), position (24), sigma (4).
   for (;;) {
@@ -108,7 +113,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const Nanos age = filter.counters().last_age_ns;
       require(age <= params.max_age_ns && age >= -params.future_tolerance_ns);
       if (params.clock == TrackerClock::kSameAsHal) require(obs.capture_stamp == s.capture_ns);
+      // Passed samples of a track have strictly increasing HAL stamps (estimated clock).
+      auto it = passed.find(s.tracker_id);
+      if (params.clock == TrackerClock::kEstimate && it != passed.end() && !restarted) {
+        require(obs.capture_stamp > it->second.hal);
+      }
+      passed[s.tracker_id] = Passed{obs.capture_stamp};
     }
+    if (restarted && !juggler::dds::accepted(v)) passed.erase(s.tracker_id);
   }
   std::uint64_t sum = 0;
   for (auto c : filter.counters().by_verdict) sum += c;

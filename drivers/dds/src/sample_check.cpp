@@ -10,6 +10,7 @@ const char* to_string(Verdict v) noexcept {
     case Verdict::kAccepted: return "accepted";
     case Verdict::kRestart: return "restart";
     case Verdict::kClockSync: return "clock_sync";
+    case Verdict::kClockStep: return "clock_step";
     case Verdict::kNonFinite: return "non_finite";
     case Verdict::kImplausible: return "implausible";
     case Verdict::kStale: return "stale";
@@ -139,6 +140,13 @@ CheckResult check_sample(const TrackState& track, const RawBallSample& s, Nanos 
   if (next.sync_left > 0) {
     if (!track.active || r.restart || receive_ns != track.last_accept_receive_ns) --next.sync_left;
     r.verdict = Verdict::kClockSync;
+  } else if (next.passed_any && capture_hal <= next.last_passed_hal_ns) {
+    // The offset estimate just fell by more than the time between two samples (the earlier
+    // ones were mapped late). Keep what the estimate learnt, pass nothing that would go back.
+    r.verdict = Verdict::kClockStep;
+  } else {
+    next.passed_any = true;
+    next.last_passed_hal_ns = capture_hal;
   }
   next.last_seq = s.seq;
   next.last_capture_ns = s.capture_ns;

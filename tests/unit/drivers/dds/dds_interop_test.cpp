@@ -36,6 +36,10 @@ int wait_exit(pid_t pid) {
 
 TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
   DdsParams p = loopback_params("interop_in");
+  // This test is about the wire between processes, not staleness: on a loaded machine this
+  // process may stall for 100 ms; keep such samples (age limit 2 s, history 512).
+  p.check.max_age_ns = 2 * hal::kNanosPerSecond;
+  p.reader_depth = 512;
   MonotonicClock clock;
   DdsBallSource source(p, clock);  // kEstimate: the tool stamps 77 s ahead of our clock
   source.configure();
@@ -67,8 +71,8 @@ TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
   drain();
   EXPECT_EQ(exit_code, 0);
   // Best effort over loopback: allow a few losses on a loaded machine, never disorder.
-  // 8 held back while the clock locks; a few lost at most.
-  EXPECT_GE(got.size(), 180u);
+  // 8 (or a few more) held back while the clock locks, maybe some after a clock step; a few lost.
+  EXPECT_GE(got.size(), 170u);
   // Samples taken in one poll count as one reception: 8 or a few more.
   EXPECT_GE(source.counters().count(Verdict::kClockSync), 8u);
   EXPECT_LE(source.counters().count(Verdict::kClockSync), 20u);

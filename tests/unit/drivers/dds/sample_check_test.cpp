@@ -244,6 +244,27 @@ TEST(ClockMapping, ABatchAtStartDoesNotMakeTwoSamplesShareAStamp) {
   EXPECT_EQ(accepted_n, 100 - 12 - 7);
 }
 
+TEST(ClockMapping, HoldsBackASampleThatAClockStepWouldMapBeforeTheLastOne) {
+  SampleCheckParams p;
+  p.clock_sync_samples = 2;
+  SampleFilter f(p);
+  hal::BallObservation obs{};
+  // Locked while the transport was slow (20 ms); samples 10 ms apart.
+  EXPECT_EQ(f.process(sample(0, 0), 1020 * kMs, obs), Verdict::kClockSync);
+  EXPECT_EQ(f.process(sample(1, 10 * kMs), 1030 * kMs, obs), Verdict::kClockSync);
+  ASSERT_EQ(f.process(sample(2, 20 * kMs), 1040 * kMs, obs), Verdict::kAccepted);
+  EXPECT_EQ(obs.capture_stamp, 1040 * kMs);
+  // Sample 3 comes in the same poll as sample 2: it shows the offset is 10 ms smaller, as much
+  // as the spacing, so it would map onto the very stamp sample 2 was passed on with.
+  EXPECT_EQ(f.process(sample(3, 30 * kMs), 1040 * kMs, obs), Verdict::kClockStep);
+  EXPECT_EQ(f.track(1)->clock.offset_ns, 1010 * kMs);  // learnt all the same
+  EXPECT_EQ(f.track(1)->last_seq, 3u);
+  ASSERT_EQ(f.process(sample(4, 50 * kMs), 1050 * kMs + 60'000, obs), Verdict::kAccepted);
+  EXPECT_EQ(obs.capture_stamp, 1050 * kMs + 60'000);
+  EXPECT_EQ(f.counters().count(Verdict::kClockStep), 1u);
+  EXPECT_EQ(f.counters().rejected(), 0u);
+}
+
 TEST(SampleCheck, PureFunctionLeavesTheTrackUnchangedOnReject) {
   TrackState t;
   t.active = true;

@@ -29,6 +29,8 @@ enum class Verdict : std::uint8_t {
   kAccepted,          ///< passed every check
   kRestart,           ///< passed; the tracker started over (sequence jumped back): track reset
   kClockSync,         ///< good, but held back: the track's clock estimate is still locking
+  kClockStep,         ///< good, but held back: the clock estimate fell so far that this sample
+                      ///< would map to or before the last one passed on (stamps stay increasing)
   kNonFinite,         ///< NaN or infinity in the position or sigma
   kImplausible,       ///< outside the workspace box, sigma <= 0 or above the limit
   kStale,             ///< older than `max_age_ns` when received (on the HAL clock)
@@ -45,7 +47,7 @@ enum class Verdict : std::uint8_t {
 }
 /// True for verdicts that update the track (accepted ones and clock-sync ones).
 [[nodiscard]] constexpr bool updates_track(Verdict v) noexcept {
-  return accepted(v) || v == Verdict::kClockSync;
+  return accepted(v) || v == Verdict::kClockSync || v == Verdict::kClockStep;
 }
 
 /// How the tracker's capture stamps relate to the HAL clock.
@@ -104,6 +106,8 @@ struct TrackState {
   Nanos last_capture_ns = 0;             ///< its capture stamp (tracker clock)
   Nanos last_accept_receive_ns = 0;      ///< HAL time it was received (accepted or clock sync)
   std::uint32_t sync_left = 0;           ///< samples still to hold back while the clock locks
+  bool passed_any = false;               ///< a sample of this track was passed on since (re)start
+  Nanos last_passed_hal_ns = 0;          ///< mapped stamp of the last one passed on
   ClockMapper clock;
 };
 
@@ -118,7 +122,9 @@ struct CheckResult {
 /// The check, pure: given a track's state (inactive for a tracker never seen), one sample and the
 /// HAL time it was received, says whether to pass it on and what the track becomes.
 /// Rules, in order: finite -> plausible -> sequence (duplicate, out of order, restart, stamp going
-/// backwards) -> clock mapping -> stale / future -> held back while the clock locks (kEstimate).
+/// backwards) -> clock mapping -> stale / future -> held back while the clock locks (kEstimate)
+/// -> held back if its mapped stamp is not after the last one passed on (kEstimate): passed
+/// samples of a track have strictly increasing HAL stamps.
 /// A restart on a sample held back for clock sync sets `restart` with verdict kClockSync; a
 /// rejected sample never sets it (the track stays as it was).
 [[nodiscard]] CheckResult check_sample(const TrackState& track, const RawBallSample& sample,
@@ -136,7 +142,7 @@ struct SampleCounters {
   [[nodiscard]] std::uint64_t count(Verdict v) const noexcept {
     return by_verdict[static_cast<std::size_t>(v)];
   }
-  /// Samples dropped as bad data (every verdict but accepted, restart and clock sync).
+  /// Samples dropped as bad data (every verdict but accepted, restart, clock sync and step).
   [[nodiscard]] std::uint64_t rejected() const noexcept;
 };
 
