@@ -71,11 +71,14 @@ TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
   drain();
   EXPECT_EQ(exit_code, 0);
   // Best effort over loopback: allow a few losses on a loaded machine, never disorder.
-  // 8 (or a few more) held back while the clock locks, maybe some after a clock step; a few lost.
-  EXPECT_GE(got.size(), 170u);
-  // Samples taken in one poll count as one reception: 8 or a few more.
-  EXPECT_GE(source.counters().count(Verdict::kClockSync), 8u);
-  EXPECT_LE(source.counters().count(Verdict::kClockSync), 20u);
+  // Some held back while the clock locks (8 distinct receptions; more samples when this process
+  // was slow and took them in batches) or after a clock step; a few lost at most.
+  const SampleCounters& c = source.counters();
+  EXPECT_EQ(got.size(), c.count(Verdict::kAccepted));
+  EXPECT_GE(c.count(Verdict::kAccepted) + c.count(Verdict::kClockSync) + c.count(Verdict::kClockStep),
+            190u);
+  EXPECT_GE(got.size(), 100u);
+  EXPECT_GE(c.count(Verdict::kClockSync), 8u);
   for (std::size_t i = 1; i < got.size(); ++i) {
     EXPECT_GT(got[i].seq, got[i - 1].seq);
     EXPECT_GT(got[i].capture_stamp, got[i - 1].capture_stamp);

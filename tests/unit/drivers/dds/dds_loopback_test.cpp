@@ -135,7 +135,9 @@ TEST(DdsBallSource, RejectsAndCountsBadSamplesArrivingOverDds) {
 
 TEST(DdsBallSource, DetectsATrackerRestartAndPassesItOn) {
   DdsParams p = loopback_params("restart");
-  p.check.clock_sync_samples = 0;  // pass every sample, so the restart itself comes through
+  // The tracker stamps with our clock: every sample passes at once, the restart itself included
+  // (with an estimated clock, samples written back to back may be held for clock sync or step).
+  p.check.clock = TrackerClock::kSameAsHal;
   MonotonicClock clock;
   DdsBallSource source(p, clock);
   source.configure();
@@ -176,9 +178,7 @@ TEST(DdsBallSource, DetectsATrackerRestartAndPassesItOn) {
 TEST(DdsBallSource, PollAllocatesNothing) {
   ASSERT_TRUE(core::alloc::hooked());
   ASSERT_TRUE(core::alloc::self_test());  // the guard counts, so a 0 below is not vacuous
-  DdsParams p = loopback_params("alloc");
-  p.check.clock_sync_samples = 0;  // every sample passes, so `received` counts each one
-  Pair pair(p);
+  Pair pair(loopback_params("alloc"));  // estimated clock: the mapping runs too
   hal::BallObservation buf[8];
   std::size_t received = 0;
   std::uint64_t polls = 0;
@@ -193,7 +193,7 @@ TEST(DdsBallSource, PollAllocatesNothing) {
       }
       ++polls;
       received += static_cast<std::size_t>(n > 0 ? n : 0);
-      return received == k + 1;
+      return pair.processed() == k + 1;
     }, 5.0);
     ASSERT_TRUE(ok) << k;
   }
@@ -203,7 +203,10 @@ TEST(DdsBallSource, PollAllocatesNothing) {
     EXPECT_EQ(pair.source.poll(buf), 0);
   }
   EXPECT_EQ(core::alloc::count() - before, 0u);
-  EXPECT_EQ(received, 300u);
+  // All but those held back for the clock lock (and any clock step) came out of poll().
+  EXPECT_EQ(received, pair.source.counters().count(Verdict::kAccepted));
+  EXPECT_GE(received, 250u);
+  EXPECT_EQ(pair.source.counters().rejected(), 0u);
   EXPECT_GE(polls, 300u);
 }
 
