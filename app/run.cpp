@@ -279,6 +279,15 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
     result.exit_status = kExitInterrupted;
   } else if (executive.faults().any() || outcome == core::CycleOutcome::kStopped) {
     result.exit_status = kExitFault;
+    // One line for the operator: which faults stopped the arm, in the order of their kinds.
+    std::string reason;
+    for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
+      if (executive.faults().count[k] == 0) continue;
+      reason += (reason.empty() ? "" : ", ") +
+                std::string(core::to_string(static_cast<core::Fault>(k)));
+    }
+    std::fprintf(stderr, "juggler: stopped in %s: %s\n", core::to_string(executive.mode()),
+                 reason.empty() ? "the backend ended the session" : reason.c_str());
   }
   if (!deactivate_error.empty()) {
     std::fprintf(stderr, "juggler: %s\n", deactivate_error.c_str());

@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-60}
-targets=(fri_monitor fri_command)
+targets=(fri_monitor fri_command dds_sample)
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j 2 --target "${targets[@]/#/juggler_fuzz_}"
 artifacts=build/fuzz/artifacts
@@ -19,7 +19,7 @@ for t in "${targets[@]}"; do
   echo "=== fuzz $t for ${seconds}s"
   mkdir -p "$work/$t"
   build/fuzz/bin/juggler_fuzz_"$t" "$work/$t" "tests/fuzz/corpus/$t" \
-    -max_total_time="$seconds" -max_len=1600 -timeout=10 -rss_limit_mb=1024 \
+    -max_total_time="$seconds" -max_len=4096 -timeout=10 -rss_limit_mb=1024 \
     -artifact_prefix="$artifacts/$t-" -print_final_stats=1 2>&1 | tail -n 25
   # pipefail makes a crashing target fail the script here.
 done

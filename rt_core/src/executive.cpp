@@ -186,7 +186,9 @@ bool Executive::compute(const hal::ArmState& state,
       supervisor_.raise(Fault::kCommandStreamViolation);
     }
   } else {
-    monitor_.reset(sent);  // not in effect on the robot: the history restarts at rest here
+    // Not in effect on the robot (it holds its own position): recorded, not checked, so that the
+    // stream is judged across a re-entry into COMMANDING_ACTIVE with its real velocity.
+    monitor_.record(sent);
   }
   qd_cmd_ = sent == limited.q_rad ? limited.qd_rad_s : Vec7((sent - q_cmd_) / dt);
   q_cmd_ = sent;

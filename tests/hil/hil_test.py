@@ -146,7 +146,10 @@ def assert_juggled(run, rc, emu_rc, duration_s):
     # COMMANDING_ACTIVE throughout: one span, left only after the juggler had ended.
     check(len(spans) == 1, f"the session left COMMANDING_ACTIVE during the run: {spans}")
     enter, leave = spans[0]
-    check(leave is None or leave >= run.jug_end - 0.05,
+    # The juggler's loop ends at its duration; the process then writes its summary and shuts down
+    # (tens of ms), during which it answers nothing and the emulator leaves commanding after five
+    # periods. So "throughout" is: until at most 0.5 s before the juggler process exited.
+    check(leave is None or leave >= run.jug_end - 0.5,
           f"COMMANDING_ACTIVE ended {run.jug_end - leave:.3f} s before the juggler did")
     check(emu["commanding_active_s"] >= duration_s - 1.5,
           f"only {emu['commanding_active_s']:.2f} s in COMMANDING_ACTIVE")

@@ -285,7 +285,11 @@ bool FriServer::axis_delta_ok(const Joints& q) const noexcept {
     // Entering COMMANDING_ACTIVE the interpolator is at rest.
     const double v_prev = accepted_in_active_ > 0 ? (ipo_q_[j] - prev_cmd_[j]) / dt_prev : 0.0;
     if (std::abs(v) > params_.qd_max_rad_s[j] * slack) return false;
-    if (std::abs(v - v_prev) / dt > params_.qdd_max_rad_s2[j] * slack) return false;
+    // The acceleration is judged only over consecutive answers: after a skipped message (two
+    // monitoring messages reached the client together and it answered the newer one), one
+    // command's step spread over two periods is no acceleration of the client's stream.
+    const bool consecutive = steps == 1 && (accepted_in_active_ == 0 || prev_steps == 1);
+    if (consecutive && std::abs(v - v_prev) / dt > params_.qdd_max_rad_s2[j] * slack) return false;
   }
   return true;
 }

@@ -35,7 +35,8 @@ struct MonitorCounters {
   std::uint64_t velocity = 0;
   std::uint64_t acceleration = 0;
   std::uint64_t non_finite = 0;
-  std::uint64_t resets = 0;         ///< history restarts (activation, a session not commanding)
+  std::uint64_t resets = 0;         ///< history restarts (activation, CONNECTING)
+  std::uint64_t unchecked = 0;      ///< commands recorded unchecked (session not commanding)
 };
 
 class CommandMonitor {
@@ -46,6 +47,14 @@ class CommandMonitor {
   /// Restarts the history: the robot is taken to be at rest at `q_robot_rad` (its own commanded
   /// position), so the next command is checked against it.
   void reset(const Vec7& q_robot_rad) noexcept;
+  /// Appends `q_rad` to the history without checking it: a command sent while the robot's session
+  /// does not take commands (the robot holds its own position meanwhile). The stream's continuity
+  /// is then judged from the first command that takes effect again.
+  void record(const Vec7& q_rad) noexcept {
+    q2_ = q1_;
+    q1_ = q_rad;
+    ++counters_.unchecked;
+  }
   /// True once `reset` has given it a history.
   [[nodiscard]] bool primed() const noexcept { return primed_; }
 
