@@ -12,6 +12,12 @@
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/core/executive.hpp"
 
+#if defined(__SANITIZE_ADDRESS__)
+// Under ASan the sanitizer's allocator stands in for the guard's interposers; by default it aborts
+// on a bad alignment. Ask it for the POSIX behaviour (EINVAL / nullptr) that the test checks.
+extern "C" const char* __asan_default_options() { return "allocator_may_return_null=1"; }
+#endif
+
 namespace juggler::core {
 namespace {
 
