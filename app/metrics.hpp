@@ -87,8 +87,6 @@ class MetricsRecorder {
   double flight_start_s_ = -1.0;
   double flight_max_z_ = -1e9;
   double last_lateral_m_ = 0.0;
-  core::Vec7 qd_prev_ = core::Vec7::Zero();
-  bool have_prev_ = false;
 };
 
 /// The summary as JSON (fields as in the README).
