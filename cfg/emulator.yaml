@@ -47,11 +47,12 @@ fri:
   framing: fri1                # fri1 (Sunrise 1.x: bare message) or fri2 (length + CRC-32)
   auto_start_commanding: true  # start the overlay once quality allows
   commanding_wait_periods: 20  # consistent COMMANDING_WAIT answers before COMMANDING_ACTIVE
-  answer_timeout_periods: 5    # periods without a valid answer that end commanding
+  answer_timeout_s: 0.02       # silence (no valid answer) that ends commanding
   delta_slack: 1.5             # slack on the velocity/acceleration limits of the axis-delta check
   quality:                     # our quality model (KUKA's is not public): docs/protocol.md
-    window: 100
+    window: 200
     min_samples: 20
+    poor_after_silence_s: 0.02 # silence that drops quality to POOR at once
 
 # The tracker's side of the ball topic (the juggler's hil.dds must match domain and topic).
 dds:

@@ -124,10 +124,16 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
     const fri::Quality now_quality = server.quality();
     const double t = run_s(deadline);
     if (now_session != session) {
-      sum.events.push_back({t, hal::to_seconds(deadline), name(session), name(now_session), name(now_quality)});
+      const fri::FriServer::LinkStats& ls = server.link_stats();
+      sum.events.push_back({t, hal::to_seconds(deadline), name(session), name(now_session),
+                            name(now_quality), ls.miss, ls.latency, ls.jitter,
+                            ls.consecutive_misses});
       if (!options.quiet) {
-        std::fprintf(stderr, "juggler-emulator: t %8.3f s  %s -> %s (quality %s)\n", t,
-                     name(session), name(now_session), name(now_quality));
+        std::fprintf(stderr,
+                     "juggler-emulator: t %8.3f s  %s -> %s (quality %s: miss %.2f, latency "
+                     "%.2f, jitter %.2f of the period, %d consecutive misses)\n",
+                     t, name(session), name(now_session), name(now_quality), ls.miss, ls.latency,
+                     ls.jitter, ls.consecutive_misses);
       }
       if (now_session == fri::Session::kCommandingActive && sum.first_commanding_active_s < 0.0) {
         sum.first_commanding_active_s = t;
@@ -302,7 +308,10 @@ std::string to_json(const EmulatorSummary& s) {
   for (std::size_t i = 0; i < s.events.size(); ++i) {
     const SessionEvent& e = s.events[i];
     o << (i ? "," : "") << "\n    {\"t_s\": " << e.t_s << ", \"monotonic_s\": " << e.monotonic_s
-      << ", \"from\": \"" << e.from << "\", \"to\": \"" << e.to << "\", \"quality\": \"" << e.quality << "\"}";
+      << ", \"from\": \"" << e.from << "\", \"to\": \"" << e.to << "\", \"quality\": \"" << e.quality
+      << "\", \"miss\": " << e.miss << ", \"latency\": " << e.latency
+      << ", \"jitter\": " << e.jitter << ", \"consecutive_misses\": " << e.consecutive_misses
+      << "}";
   }
   o << "\n  ]\n}\n";
   return o.str();

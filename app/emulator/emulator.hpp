@@ -22,6 +22,8 @@ struct SessionEvent {
   double monotonic_s;   ///< CLOCK_MONOTONIC (s), to compare with other processes
   std::string from, to;
   std::string quality;  ///< the quality at the change
+  double miss = 0.0, latency = 0.0, jitter = 0.0;  ///< the window's statistics then (fractions)
+  int consecutive_misses = 0;
 };
 
 struct EmulatorSummary {

@@ -103,7 +103,7 @@ void read_quality(Map& m, fri::QualityThresholds& q) {
   m.optional("good_latency", q.good_latency, kPositive);
   m.optional("good_jitter", q.good_jitter, kPositive);
   m.optional("fair_miss", q.fair_miss, kUnit);
-  m.optional("poor_after_consecutive_misses", q.poor_after_consecutive_misses, closed(1, 1000));
+  m.optional("poor_after_silence_s", q.poor_after_silence_s, closed(0.001, 10.0));
   if (q.min_samples > q.window) {
     cfg::fail(m.where("min_samples"), m.path_of("min_samples"),
               "expected at most fri.quality.window (" + std::to_string(q.window) + "), got " +
@@ -130,7 +130,7 @@ void read_fri(Map& m, fri::FriServerParams& p) {
   m.optional("auto_start_commanding", p.auto_start_commanding);
   m.optional("commanding_wait_periods", p.commanding_wait_periods, closed(1, 100000));
   m.optional("wait_tolerance_rad", p.wait_tolerance_rad, closed(0.0, 0.1));
-  m.optional("answer_timeout_periods", p.answer_timeout_periods, closed(1, 100000));
+  m.optional("answer_timeout_s", p.answer_timeout_s, closed(0.001, 10.0));
   m.optional("delta_slack", p.delta_slack, closed(1.0, 10.0));
   m.section("quality", [&](Map& q) { read_quality(q, p.quality); });
 }

@@ -220,7 +220,7 @@ def case_kill_juggler(run):
     check(len(spans) == 1, f"expected one COMMANDING_ACTIVE span before the kill, got {spans}")
     check(spans[-1][1] is not None, "the emulator never left COMMANDING_ACTIVE")
     reaction = spans[-1][1] - killed
-    timeout_s = 5 * 0.001  # fri.answer_timeout_periods x the send period
+    timeout_s = 0.020  # fri.answer_timeout_s (cfg/emulator.yaml)
     print(f"  left COMMANDING_ACTIVE {reaction * 1000:.1f} ms after the kill (timeout {timeout_s * 1000:.0f} ms)")
     check(0.0 <= reaction <= timeout_s + 0.1, f"left commanding {reaction:.3f} s after the kill")
     check(emu["final_session"] in ("MONITORING_WAIT", "MONITORING_READY"),

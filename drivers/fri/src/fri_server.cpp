@@ -22,6 +22,15 @@ void FriServer::open(const Joints& q0) {
       qt.min_samples > qt.window) {
     throw std::runtime_error("fri server: quality window out of range");
   }
+  const double period_s = static_cast<double>(params_.send_period_ms) * 1e-3;
+  auto periods_of = [period_s](double silence_s, const char* what) {
+    if (!(silence_s > 0.0 && silence_s <= 10.0)) {
+      throw std::runtime_error(std::string("fri server: ") + what + " must be in (0, 10] s");
+    }
+    return std::max(1, static_cast<int>(std::lround(silence_s / period_s)));
+  };
+  poor_after_periods_ = periods_of(qt.poor_after_silence_s, "quality.poor_after_silence_s");
+  timeout_periods_ = periods_of(params_.answer_timeout_s, "answer_timeout_s");
   for (int i = 0; i < n; ++i) {
     const auto j = static_cast<std::size_t>(i);
     if (!(params_.q_min_rad[j] < params_.q_max_rad[j]) || !(params_.qd_max_rad_s[j] > 0) ||
@@ -106,7 +115,7 @@ void FriServer::update_quality() noexcept {
     if (stats_.jitter < 0.0) stats_.jitter = 0.0;
   }
 
-  if (window_filled_ < t.min_samples || periods_without_answer_ >= t.poor_after_consecutive_misses) {
+  if (window_filled_ < t.min_samples || periods_without_answer_ >= poor_after_periods_) {
     quality_ = Quality::kPoor;
   } else if (stats_.miss <= t.excellent_miss && stats_.latency <= t.excellent_latency &&
              stats_.jitter <= t.excellent_jitter) {
@@ -138,7 +147,7 @@ void FriServer::update_session() noexcept {
       break;
     case Session::kCommandingWait:
     case Session::kCommandingActive:
-      if (periods_without_answer_ >= params_.answer_timeout_periods) {
+      if (periods_without_answer_ >= timeout_periods_) {
         ++counters_.left_on_timeout;
         leave_commanding();
       } else if (!good) {

@@ -11,7 +11,7 @@
 // COMMANDING_WAIT (overlay started; the client must answer with the interpolator's position) ->
 // COMMANDING_ACTIVE (the client's positions are followed). Quality from answer latency, jitter and
 // loss over a sliding window (thresholds: QualityThresholds, README). Commanding ends on a quality
-// drop below GOOD, on `answer_timeout_periods` periods without a valid answer, and on the
+// drop below GOOD, on `answer_timeout_s` without a valid answer, and on the
 // "illegal axis delta" safety stop (a command beyond a joint's position, velocity or acceleration
 // limit), which latches until reset_safety_stop().
 //
@@ -34,13 +34,19 @@ namespace juggler::fri {
 /// latency of the on-time answers, `jitter` = their 90th percentile minus the median, both as
 /// fractions of the send period. A level is reached when all three are at or below its bounds.
 struct QualityThresholds {
-  int window = 100;                  ///< periods
+  int window = 200;                  ///< periods
   int min_samples = 20;              ///< periods before anything above POOR
   double excellent_miss = 0.02, excellent_latency = 0.3, excellent_jitter = 0.15;
-  double good_miss = 0.20, good_latency = 0.6, good_jitter = 0.3;
-  double fair_miss = 0.40;
-  /// Consecutive periods without a valid answer that drop quality to POOR at once.
-  int poor_after_consecutive_misses = 5;
+  /// GOOD tolerates 30 % misses over the window: 5 % random loss each way plus a loaded client's
+  /// own misses is about 12 % (σ 2.3 % over 200 periods), so a lossy but live link stays GOOD;
+  /// a client that answers fewer than 70 % of the messages does not.
+  double good_miss = 0.30, good_latency = 0.6, good_jitter = 0.3;
+  double fair_miss = 0.50;
+  /// Silence (no valid answer for this long, rounded to whole periods, at least one) that drops
+  /// quality to POOR at once. In seconds, not periods: 20 ms rides through the millisecond stalls
+  /// of a shared machine and through random loss (at 10 % misses, 20 in a row at 1 ms is 1e-20),
+  /// and still ends commanding well inside the client's 50 ms command expiry.
+  double poor_after_silence_s = 0.020;
 };
 inline constexpr QualityThresholds kDefaultQualityThresholds{};
 
@@ -60,8 +66,9 @@ struct FriServerParams {
   int commanding_wait_periods = 20;
   /// In COMMANDING_WAIT an answer is consistent when within this of the interpolator's position.
   double wait_tolerance_rad = 1e-6;
-  /// Periods without a valid answer that end commanding (-> MONITORING_READY/WAIT).
-  int answer_timeout_periods = 5;
+  /// Silence (no valid answer for this long, rounded to whole periods, at least one) that ends
+  /// commanding (-> MONITORING_READY/WAIT).
+  double answer_timeout_s = 0.020;
 
   // "Illegal axis delta": per-joint limits a command must respect in COMMANDING_ACTIVE.
   Joints q_min_rad{};
@@ -179,6 +186,8 @@ class FriServer {
   Safety safety_ = Safety::kNormal;
   int wait_consistent_ = 0;
   int periods_without_answer_ = 0;
+  int poor_after_periods_ = 1;          // the two silences in whole periods (open())
+  int timeout_periods_ = 1;
 
   std::uint32_t seq_ = 0;               // the next message's counter
   std::uint32_t last_sent_seq_ = 0;
