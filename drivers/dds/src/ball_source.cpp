@@ -10,6 +10,16 @@
 
 namespace juggler::dds {
 
+namespace {
+// Read, not take: a taken sample's buffer goes back to Cyclone's serdata pool from the taking
+// thread, and the first time that thread's share of the pool fills (after 256 samples) Cyclone
+// mallocs a 2056-byte magazine inside dds_take -- in the control loop. Samples only read stay in
+// the reader's keep-last history, and Cyclone frees them in its receive thread when newer ones
+// push them out; the loop reads each sample once (NOT_READ) and never frees one.
+constexpr std::uint32_t kUnreadMask =
+    DDS_NOT_READ_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ANY_INSTANCE_STATE;
+}  // namespace
+
 struct DdsBallSource::Buffers {
   juggler_dds_wire_BallObservation samples[kTakeBatch];
   void* ptrs[kTakeBatch];
@@ -50,7 +60,7 @@ void DdsBallSource::configure() {
     detail::check(reader_, "dds_create_reader (ball)");
     waitset_ = detail::check(dds_create_waitset(participant_), "dds_create_waitset");
     const dds_entity_t cond = detail::check(
-        dds_create_readcondition(reader_, DDS_ANY_STATE), "dds_create_readcondition");
+        dds_create_readcondition(reader_, kUnreadMask), "dds_create_readcondition");
     detail::check(dds_waitset_attach(waitset_, cond, 0), "dds_waitset_attach");
   } catch (...) {
     teardown();
@@ -88,8 +98,8 @@ int DdsBallSource::poll(std::span<hal::BallObservation> out) noexcept {
   while (static_cast<std::size_t>(written) < out.size()) {
     const std::size_t room = out.size() - static_cast<std::size_t>(written);
     const std::size_t want = room < kTakeBatch ? room : kTakeBatch;
-    const dds_return_t n = dds_take(reader_, buffers_->ptrs, buffers_->infos, want,
-                                    static_cast<uint32_t>(want));
+    const dds_return_t n = dds_read_mask(reader_, buffers_->ptrs, buffers_->infos, want,
+                                         static_cast<uint32_t>(want), kUnreadMask);
     if (n < 0) return -1;
     if (n == 0) break;
     const Nanos receive_ns = clock_.now();

@@ -10,7 +10,7 @@ gtest_discover_tests(dds_loopback_test DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS unit RUN_SERIAL TRUE TIMEOUT 120)
 
 add_executable(dds_interop_test dds_interop_test.cpp)
-target_link_libraries(dds_interop_test PRIVATE juggler_dds GTest::gtest GTest::gtest_main juggler_warnings)
+target_link_libraries(dds_interop_test PRIVATE juggler_dds juggler_core GTest::gtest GTest::gtest_main juggler_warnings)
 target_compile_definitions(dds_interop_test PRIVATE JUGGLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   JUGGLER_DDS_BALL_TOOL="$<TARGET_FILE:juggler-dds-ball>")
 add_dependencies(dds_interop_test juggler-dds-ball)

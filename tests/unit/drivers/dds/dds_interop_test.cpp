@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "juggler/core/alloc_guard.hpp"
 #include "juggler/dds/ball_publisher.hpp"
 #include "juggler/dds/ball_source.hpp"
 #include "support.hpp"
@@ -89,6 +90,41 @@ TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
   EXPECT_TRUE(eventually([&] { return source.matched_writers() == 0; }, 10.0));
 }
 
+// Samples from another process arrive as serialised data in Cyclone's receive thread; taking them
+// returns their buffers to Cyclone's pool from the taking thread. Counted over every poll.
+TEST(DdsInterop, PollOfSamplesFromAnotherProcessAllocatesNothing) {
+  ASSERT_TRUE(core::alloc::self_test());
+  DdsParams p = loopback_params("interop_alloc");
+  p.check.max_age_ns = 2 * hal::kNanosPerSecond;
+  p.reader_depth = 512;
+  MonotonicClock clock;
+  DdsBallSource source(p, clock);
+  source.configure();
+  const pid_t pid = spawn({JUGGLER_DDS_BALL_TOOL, "pub", "--config", p.config_path, "--topic",
+                           p.ball_topic, "--count", "1500", "--period-us", "1000", "--tracker", "9",
+                           "--timeout-s", "20"});
+  ASSERT_GT(pid, 0);
+  hal::BallObservation buf[16];
+  std::uint64_t allocations = 0;
+  std::size_t taken = 0;
+  ASSERT_TRUE(eventually([&] {
+    const std::uint64_t before = core::alloc::count();
+    int n;
+    {
+      core::alloc::Scope scope;
+      n = source.poll(buf);
+    }
+    // Before the fix, one 2056-byte magazine of Cyclone's serdata pool at the 258th sample taken,
+    // and one more when the publisher went away.
+    allocations += core::alloc::count() - before;
+    taken += static_cast<std::size_t>(n > 0 ? n : 0);
+    int status = 0;
+    return waitpid(pid, &status, WNOHANG) == pid;
+  }, 30.0));
+  EXPECT_GE(taken, 1000u);
+  EXPECT_EQ(allocations, 0u);
+}
+
 TEST(DdsInterop, PublisherReachesAReaderInAnotherProcess) {
   DdsParams p = loopback_params("interop_out");
   const pid_t pid = spawn({JUGGLER_DDS_BALL_TOOL, "sub", "--config", p.config_path, "--topic",
@@ -100,8 +136,9 @@ TEST(DdsInterop, PublisherReachesAReaderInAnotherProcess) {
   // Matched here does not yet mean matched there (best effort drops what the reader cannot place).
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   MonotonicClock clock;
-  // A few more than the reader expects, paced, so a loss or two on a loaded machine does not matter.
-  for (std::uint32_t k = 0; k < 300; ++k) {
+  // More than the reader expects, paced, so a few losses, or samples held back while its clock
+  // re-locks after a stall on a loaded machine, do not matter.
+  for (std::uint32_t k = 0; k < 330; ++k) {
     ASSERT_TRUE(publisher.publish(RawBallSample{0, clock.now(), k, {0.9, 0.0, 1.0}, 0.002f}));
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
