@@ -196,6 +196,36 @@ std::string to_text(const Summary& s) {
   for (const auto& [kind, n] : s.faults) {
     if (n > 0) out += "  fault " + kind + ": " + std::to_string(n) + "\n";
   }
+  // The drivers' link figures (deployments with an FRI arm and a DDS ball source).
+  const auto figure = [&s](const char* key) {
+    const auto it = s.extra.find(key);
+    return it == s.extra.end() ? std::nan("") : it->second;
+  };
+  if (s.extra.count("fri_round_trip_median_us") > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "  FRI round trip %.0f us median, %.0f us p99, %.0f us max; answers late %.0f, "
+                  "missed %.0f\n",
+                  figure("fri_round_trip_median_us"), figure("fri_round_trip_p99_us"),
+                  figure("fri_round_trip_max_us"), figure("fri_answers_late"),
+                  figure("fri_answers_missed"));
+    out += buf;
+    std::string rejected;
+    const std::string prefix = "fri_rejected_";
+    for (const auto& [key, n] : s.extra) {
+      if (key.rfind(prefix, 0) == 0 && n > 0) {
+        rejected += (rejected.empty() ? "" : ", ") + key.substr(prefix.size()) + " " +
+                    std::to_string(static_cast<unsigned long long>(n));
+      }
+    }
+    out += "  FRI datagrams rejected: " + (rejected.empty() ? std::string("none") : rejected) + "\n";
+  }
+  if (s.extra.count("ball_sample_age_median_us") > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "  ball samples: age at receipt %.0f us median, %.0f us p99; %.0f accepted\n",
+                  figure("ball_sample_age_median_us"), figure("ball_sample_age_p99_us"),
+                  figure("dds_ball_accepted"));
+    out += buf;
+  }
   return out;
 }
 

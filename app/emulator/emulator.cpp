@@ -226,7 +226,7 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
     add(std::string("fri_rejected_") + fri::to_string(static_cast<fri::Reject>(r)),
         static_cast<double>(c.rejected.by_reason[r]));
   }
-  const fri::LatencyHistogram& lat = server.answer_latency();
+  const hal::LatencyHistogram& lat = server.answer_latency();
   add("fri_answer_latency_median_us", static_cast<double>(lat.median_ns()) * 1e-3);
   add("fri_answer_latency_p99_us", static_cast<double>(lat.p99_ns()) * 1e-3);
   add("fri_answer_latency_max_us", static_cast<double>(lat.max_ns()) * 1e-3);

@@ -202,6 +202,7 @@ Verdict SampleFilter::process(const RawBallSample& sample, Nanos receive_ns,
       counters_.last_raw_capture_ns = sample.capture_ns;
       counters_.last_receive_ns = receive_ns;
       counters_.last_age_ns = r.age_ns;
+      counters_.age.add(r.age_ns);
     }
   }
   ++counters_.by_verdict[static_cast<std::size_t>(v)];

@@ -20,7 +20,7 @@ HilDeployment::HilDeployment(std::string name, const HilSettings& settings)
 std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
   std::vector<std::pair<std::string, double>> s;
   const fri::FriClientCounters& c = arm_.counters();
-  const fri::LatencyHistogram& rt = arm_.round_trip();
+  const hal::LatencyHistogram& rt = arm_.round_trip();
   s.emplace_back("fri_round_trip_median_us", us(rt.median_ns()));
   s.emplace_back("fri_round_trip_p99_us", us(rt.p99_ns()));
   s.emplace_back("fri_round_trip_max_us", us(rt.max_ns()));
@@ -46,6 +46,10 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
                    static_cast<double>(d.by_verdict[v]));
   }
   s.emplace_back("dds_ball_last_age_us", us(d.last_age_ns));
+  // Capture to receipt, on the HAL clock: the camera's latency plus the transport's.
+  s.emplace_back("ball_sample_age_median_us", us(d.age.median_ns()));
+  s.emplace_back("ball_sample_age_p99_us", us(d.age.p99_ns()));
+  s.emplace_back("ball_sample_age_max_us", us(d.age.max_ns()));
   return s;
 }
 

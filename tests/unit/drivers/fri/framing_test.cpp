@@ -5,7 +5,7 @@
 #include <array>
 #include <cstring>
 
-#include "juggler/fri/latency_histogram.hpp"
+#include "juggler/hal/latency_histogram.hpp"
 
 namespace juggler::fri {
 namespace {
@@ -48,7 +48,7 @@ TEST(FriFraming, Fri2LengthAndCrcRoundTripAndRejectCorruption) {
 }
 
 TEST(LatencyHistogram, ReportsMedianP99AndMaxFromBins) {
-  LatencyHistogram h;
+  hal::LatencyHistogram h;
   EXPECT_EQ(h.median_ns(), 0);
   for (int i = 1; i <= 100; ++i) h.add(i * 1'000);  // 1..100 us
   h.add(5'000'000);                                // one 5 ms outlier

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "juggler/hal/latency_histogram.hpp"
 #include "juggler/hal/types.hpp"
 
 namespace juggler::dds {
@@ -139,6 +140,7 @@ struct SampleCounters {
   Nanos last_raw_capture_ns = 0;   ///< raw tracker stamp of the newest accepted sample
   Nanos last_receive_ns = 0;       ///< its receive time (HAL clock)
   Nanos last_age_ns = 0;           ///< its age at receipt (HAL clock)
+  hal::LatencyHistogram age;       ///< age at receipt of every accepted sample (HAL clock)
   [[nodiscard]] std::uint64_t count(Verdict v) const noexcept {
     return by_verdict[static_cast<std::size_t>(v)];
   }

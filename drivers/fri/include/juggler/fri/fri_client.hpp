@@ -16,7 +16,7 @@
 
 #include "juggler/fri/codec.hpp"
 #include "juggler/fri/framing.hpp"
-#include "juggler/fri/latency_histogram.hpp"
+#include "juggler/hal/latency_histogram.hpp"
 #include "juggler/fri/time_sync.hpp"
 #include "juggler/fri/udp.hpp"
 #include "juggler/hal/interfaces.hpp"
@@ -113,7 +113,7 @@ class FriClient final : public hal::Arm {
 
   [[nodiscard]] const FriClientCounters& counters() const noexcept { return counters_; }
   /// Receive-to-send latency of each answer.
-  [[nodiscard]] const LatencyHistogram& round_trip() const noexcept { return round_trip_; }
+  [[nodiscard]] const hal::LatencyHistogram& round_trip() const noexcept { return round_trip_; }
   [[nodiscard]] const TimeSync& time_sync() const noexcept { return sync_; }
   [[nodiscard]] bool fault_latched(ClientFault f) const noexcept {
     return latched_[static_cast<std::size_t>(f)];
@@ -160,7 +160,7 @@ class FriClient final : public hal::Arm {
 
   std::uint32_t own_seq_ = 0;
   TimeSync sync_;
-  LatencyHistogram round_trip_;
+  hal::LatencyHistogram round_trip_;
   FriClientCounters counters_;
   std::array<std::uint8_t, kMaxDatagramBytes + 1> rx_{};
   std::array<std::uint8_t, kMaxDatagramBytes> tx_{};

@@ -23,7 +23,7 @@
 
 #include "juggler/fri/codec.hpp"
 #include "juggler/fri/framing.hpp"
-#include "juggler/fri/latency_histogram.hpp"
+#include "juggler/hal/latency_histogram.hpp"
 #include "juggler/fri/udp.hpp"
 #include "juggler/hal/interfaces.hpp"
 
@@ -150,7 +150,7 @@ class FriServer {
   /// The interpolator's position: the last accepted command while commanding, else held.
   [[nodiscard]] const Joints& commanded_position() const noexcept { return ipo_q_; }
   /// Answer latency of on-time answers (send of the message to receive of its answer).
-  [[nodiscard]] const LatencyHistogram& answer_latency() const noexcept { return latency_; }
+  [[nodiscard]] const hal::LatencyHistogram& answer_latency() const noexcept { return latency_; }
   [[nodiscard]] const FriServerCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] Endpoint local_endpoint() const noexcept { return socket_.local(); }
   /// Window statistics behind the quality (for logs and tests).
@@ -209,7 +209,7 @@ class FriServer {
   int window_next_ = 0;
   int window_filled_ = 0;
   LinkStats stats_{};
-  LatencyHistogram latency_;
+  hal::LatencyHistogram latency_;
   FriServerCounters counters_;
   std::array<std::uint8_t, kMaxDatagramBytes + 1> rx_{};
   std::array<std::uint8_t, kMaxDatagramBytes> tx_{};
