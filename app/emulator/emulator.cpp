@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -51,7 +52,7 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   fri::SteadyClock clock;
   World world(config.robot, config.world.scenario, period_ns);
   fri::FriServer server(config.fri, clock);
-  FriTap tap(config.fri_to_client, config.fri_to_robot, config.seed, clock);
+  FriTap tap(config.fri_to_client, config.fri_to_robot, config.seed, clock, config.fri_junk);
   if (!tap.transparent()) server.set_wire_tap(&tap);
   BallFaults ball_faults(config.ball_faults, config.seed * 31 + 7);
 
@@ -89,6 +90,9 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   std::array<hal::BallObservation, 16> balls{};
   std::uint64_t ball_published = 0, ball_publish_failed = 0, ball_held_back = 0;
   bool failed = false;
+  fri::Joints span_start{};
+  double span_moved = 0.0;
+  hal::Nanos ball_low_since_ns = -1;
 
   auto run_s = [&](hal::Nanos mono) { return hal::to_seconds(mono - start_ns); };
   for (;;) {
@@ -123,11 +127,22 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
     const fri::Session now_session = server.session();
     const fri::Quality now_quality = server.quality();
     const double t = run_s(deadline);
+    if (session == fri::Session::kCommandingActive) {
+      for (int j = 0; j < 7; ++j) {
+        const auto k = static_cast<std::size_t>(j);
+        span_moved = std::max(span_moved, std::abs(server.commanded_position()[k] - span_start[k]));
+      }
+    }
     if (now_session != session) {
       const fri::FriServer::LinkStats& ls = server.link_stats();
       sum.events.push_back({t, hal::to_seconds(deadline), name(session), name(now_session),
                             name(now_quality), ls.miss, ls.latency, ls.jitter,
-                            ls.consecutive_misses});
+                            ls.consecutive_misses,
+                            session == fri::Session::kCommandingActive ? span_moved : 0.0});
+      if (now_session == fri::Session::kCommandingActive) {
+        span_start = server.commanded_position();
+        span_moved = 0.0;
+      }
       if (!options.quiet) {
         std::fprintf(stderr,
                      "juggler-emulator: t %8.3f s  %s -> %s (quality %s: miss %.2f, latency "
@@ -155,7 +170,23 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
         world.place_ball(ball.start_position_m, ball.start_velocity_mps);
         if (!options.quiet) std::fprintf(stderr, "juggler-emulator: t %8.3f s  ball released\n", t);
       }
+      // A ball lying low for long enough is thrown in again.
+      if (ball_released && config.reserve_ball_after_s > 0.0) {
+        if (world.plant().truth().ball_position_m.z() >= config.reserve_below_m) {
+          ball_low_since_ns = -1;
+        } else if (ball_low_since_ns < 0) {
+          ball_low_since_ns = deadline;
+        } else if (deadline - ball_low_since_ns >= hal::to_nanos(config.reserve_ball_after_s)) {
+          world.place_ball(ball.start_position_m, ball.start_velocity_mps);
+          ball_low_since_ns = -1;
+          sum.ball_served_s.push_back(t);
+          sum.plant_hits_at_last_serve = world.plant().truth().hits;
+          if (!options.quiet) std::fprintf(stderr, "juggler-emulator: t %8.3f s  ball served again\n", t);
+        }
+      }
+      const std::uint64_t hits_before = world.plant().truth().hits;
       world.step(to_vec(server.commanded_position()));
+      if (world.plant().truth().hits > hits_before) sum.hit_times_s.push_back(t);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "juggler-emulator: the plant failed: %s\n", e.what());
       failed = true;
@@ -202,6 +233,7 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   sum.wake_late_max_us = static_cast<double>(ps.late_max_ns) * 1e-3;
   sum.commanding_active_s = sum.time_in_session_s[static_cast<int>(fri::Session::kCommandingActive)];
   sum.final_session = name(session);
+  if (session == fri::Session::kCommandingActive) sum.open_span_moved_rad = span_moved;
   sum.final_quality = name(quality);
 
   const fri::FriServerCounters& c = server.counters();
@@ -242,6 +274,10 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
     add(p + "delayed", static_cast<double>(s.delayed));
   };
   add_link("fault_to_client_", tap.to_client_stats());
+  for (std::size_t k = 0; k < kJunkKinds; ++k) {
+    add(std::string("fault_junk_") + to_string(static_cast<JunkKind>(k)),
+        static_cast<double>(tap.junk_sent()[k]));
+  }
   add_link("fault_to_robot_", tap.to_robot_stats());
   const BallFaultStats& bf = ball_faults.stats();
   add("fault_ball_suppressed_outage", static_cast<double>(bf.suppressed_outage));
@@ -293,10 +329,16 @@ std::string to_json(const EmulatorSummary& s) {
     << ",\n  \"commanding_active_s\": " << s.commanding_active_s
     << ",\n  \"first_commanding_active_s\": " << s.first_commanding_active_s
     << ",\n  \"ball_released_s\": " << s.ball_released_s
+    << ",\n  \"plant_hits_at_last_serve\": " << s.plant_hits_at_last_serve
+    << ",\n  \"open_span_moved_rad\": " << s.open_span_moved_rad
     << ",\n  \"illegal_axis_delta\": " << s.illegal_axis_delta
     << ",\n  \"final_session\": \"" << s.final_session << "\",\n  \"final_quality\": \""
     << s.final_quality << "\",\n  \"interrupted\": " << (s.interrupted ? "true" : "false")
-    << ",\n  \"time_in_session_s\": {";
+    << ",\n  \"hit_times_s\": [";
+  for (std::size_t i = 0; i < s.hit_times_s.size(); ++i) o << (i ? ", " : "") << s.hit_times_s[i];
+  o << "],\n  \"ball_served_s\": [";
+  for (std::size_t i = 0; i < s.ball_served_s.size(); ++i) o << (i ? ", " : "") << s.ball_served_s[i];
+  o << "],\n  \"time_in_session_s\": {";
   for (int i = 0; i < 5; ++i) o << (i ? ", " : "") << "\"" << kSessionNames[i] << "\": " << s.time_in_session_s[i];
   o << "},\n  \"time_in_quality_s\": {";
   for (int i = 0; i < 4; ++i) o << (i ? ", " : "") << "\"" << kQualityNames[i] << "\": " << s.time_in_quality_s[i];
@@ -311,7 +353,7 @@ std::string to_json(const EmulatorSummary& s) {
       << ", \"from\": \"" << e.from << "\", \"to\": \"" << e.to << "\", \"quality\": \"" << e.quality
       << "\", \"miss\": " << e.miss << ", \"latency\": " << e.latency
       << ", \"jitter\": " << e.jitter << ", \"consecutive_misses\": " << e.consecutive_misses
-      << "}";
+      << ", \"moved_rad\": " << e.moved_rad << "}";
   }
   o << "\n  ]\n}\n";
   return o.str();

@@ -24,6 +24,9 @@ struct SessionEvent {
   std::string quality;  ///< the quality at the change
   double miss = 0.0, latency = 0.0, jitter = 0.0;  ///< the window's statistics then (fractions)
   int consecutive_misses = 0;
+  /// Leaving COMMANDING_ACTIVE: the largest joint displacement of the interpolator from where
+  /// the span began (rad), i.e. how far the client moved the arm in it.
+  double moved_rad = 0.0;
 };
 
 struct EmulatorSummary {
@@ -36,6 +39,11 @@ struct EmulatorSummary {
   double commanding_active_s = 0.0;
   double first_commanding_active_s = -1.0; ///< run time of the first entry (-1: never)
   double ball_released_s = -1.0;
+  std::vector<double> ball_served_s;       ///< run times the ball was put back in (reserve)
+  std::uint64_t plant_hits_at_last_serve = 0;
+  std::vector<double> hit_times_s;         ///< run time of every paddle impact in the plant
+  /// The open COMMANDING_ACTIVE span at the end (-1: none): as SessionEvent::moved_rad.
+  double open_span_moved_rad = -1.0;
   std::string final_session, final_quality;
   std::vector<SessionEvent> events;
   std::vector<std::pair<std::string, double>> counters;  ///< server, faults, ball, camera

@@ -154,6 +154,8 @@ EmulatorConfig load_emulator_config(const std::string& path,
     m.optional("duration_s", c.duration_s, kNonNegative);
     m.optional("poll_interval_s", c.poll_interval_s, closed(1e-5, 0.01));
     m.optional("ball_release_after_s", c.ball_release_after_s, closed(-1.0, 1e6));
+    m.optional("reserve_ball_after_s", c.reserve_ball_after_s, closed(0.0, 1e6));
+    m.optional("reserve_below_m", c.reserve_below_m, closed(-100.0, 100.0));
   });
   top.section("realtime", [&](Map& m) {
     using Mode = cfg::RealtimeSettings::Mode;
@@ -182,7 +184,10 @@ EmulatorConfig load_emulator_config(const std::string& path,
   });
   top.section("faults", [&](Map& m) {
     m.section("fri", [&](Map& f) {
-      f.section("to_client", [&](Map& d) { read_link(d, c.fri_to_client); });
+      f.section("to_client", [&](Map& d) {
+        read_link(d, c.fri_to_client);
+        d.optional("junk_probability", c.fri_junk.probability, kUnit);
+      });
       f.section("to_robot", [&](Map& d) {
         read_link(d, c.fri_to_robot);
         if (!LinkImpairment::supports_in_place(c.fri_to_robot)) {

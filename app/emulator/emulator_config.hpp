@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "emulator/ball_faults.hpp"
+#include "emulator/fri_tap.hpp"
 #include "emulator/link_faults.hpp"
 #include "juggler/core/robot_model.hpp"
 #include "juggler/dds/params.hpp"
@@ -28,11 +29,17 @@ struct EmulatorConfig {
   /// `run.ball_release_after_s`: the ball is held at its start (and not seen by the tracker)
   /// until this long after the session first reaches COMMANDING_ACTIVE; < 0 releases it at once.
   double ball_release_after_s = 1.0;
+  /// `run.reserve_ball_after_s`: once released, a ball that has been below `reserve_below_m`
+  /// (robot base frame) this long is put back at its start, as a person would throw it in again.
+  /// 0: never.
+  double reserve_ball_after_s = 0.0;
+  double reserve_below_m = 0.3;
   sim::SimSettings world;           ///< `sim:` as in cfg/sim.yaml; `period_s` is the FRI send period
   fri::FriServerParams fri;         ///< `fri:`; the joint limits come from the robot model
   bool dds_enabled = true;          ///< `dds.enabled`
   dds::DdsParams dds;               ///< `dds:` (the publisher's side)
   LinkFaultParams fri_to_client;    ///< `faults.fri.to_client`
+  JunkParams fri_junk;              ///< `faults.fri.to_client.junk_probability`
   LinkFaultParams fri_to_robot;     ///< `faults.fri.to_robot` (loss, bursts, outage, corruption)
   BallFaultParams ball_faults;      ///< `faults.ball`
   cfg::RealtimeSettings realtime;   ///< `realtime:`, the keys of the juggler's (README)

@@ -156,11 +156,60 @@ def assert_juggled(run, rc, emu_rc, duration_s):
     return jug, emu
 
 
+def juggle_at(run, period_s):
+    # HIL_DURATION_S: the CI default is 20 s; the 60 s acceptance runs set it by hand.
+    duration = float(os.environ.get("HIL_DURATION_S", "20"))
+    rc, emu_rc = juggle(run, duration, [f"sim.period_s={period_s}"],
+                        [f"hil.fri.send_period_s={period_s}"])
+    jug, emu = assert_juggled(run, rc, emu_rc, duration)
+    check(jug["hits"] >= 0.6 * duration, f"only {jug['hits']} hits in {duration} s")
+    check(jug["rt_heap_allocations"] == 0, f"{jug['rt_heap_allocations']} heap allocations in the loop")
+    check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
+    check(jug["limit_violations"] == 0, f"{jug['limit_violations']} limit violations")
+    for key in ("fri_round_trip_median_us", "fri_round_trip_p99_us", "ball_sample_age_median_us",
+                "ball_sample_age_p99_us"):
+        check(jug.get(key) is not None and jug[key] > 0, f"summary has no {key}")
+
+
 def case_juggle_1ms(run):
-    duration = 20
-    rc, emu_rc = juggle(run, duration)
-    jug, _ = assert_juggled(run, rc, emu_rc, duration)
-    check(jug["hits"] >= 15, f"only {jug['hits']} hits in {duration} s")
+    juggle_at(run, 0.001)
+
+
+def case_juggle_2ms(run):
+    juggle_at(run, 0.002)
+
+
+def case_bad_datagrams(run):
+    # Besides every genuine monitoring message, with 5 % chance one bad datagram from the
+    # emulator, the kinds in turn (cfg: faults.fri.to_client.junk_probability): from a wrong
+    # source port, truncated, oversized, corrupted, with a wrong identifier. Each must be
+    # dropped and counted by the juggler, the juggle going on untouched.
+    duration = 12
+    rc, emu_rc = juggle(run, duration, ["faults.fri.to_client.junk_probability=0.05"])
+    jug, emu = assert_juggled(run, rc, emu_rc, duration)
+    sent = {k[len("fault_junk_"):]: int(v) for k, v in emu["counters"].items() if k.startswith("fault_junk_")}
+    rej = {k[len("fri_rejected_"):]: int(v) for k, v in jug.items() if k.startswith("fri_rejected_")}
+    print(f"  junk sent {sent}; juggler rejected {rej}")
+    for kind in sent:
+        check(sent[kind] >= 0.03 * duration / 0.001 / 5, f"only {sent[kind]} {kind} datagrams sent")
+    # Junk goes out only in COMMANDING_ACTIVE; a few sent in the last periods, after the juggler
+    # stopped reading, are never received.
+    slack = 3
+    def received(n_rejected, n_sent, what):
+        check(n_sent - slack <= n_rejected <= n_sent, f"{what}: {n_rejected} rejected of {n_sent} sent")
+    received(rej["wrong_source"], sent["wrong_source"], "wrong source")
+    received(rej["too_long"], sent["oversized"], "oversized")
+    # A corrupted header can also read as a wrong identifier: those two and truncation together.
+    check(rej["wrong_identifier"] >= sent["wrong_identifier"] - slack,
+          f"wrong identifier: {rej['wrong_identifier']} rejected of {sent['wrong_identifier']} sent")
+    content = sum(rej[k] for k in ("too_short", "parse_error", "missing_field", "bad_enum",
+                                   "field_overflow", "wrong_joint_count", "non_finite", "framing",
+                                   "wrong_identifier"))
+    received(content, sent["truncated"] + sent["corrupted"] + sent["wrong_identifier"],
+             "truncated, corrupted and wrong identifier")
+    check(jug["fri_states_duplicate"] == 0 and jug["fri_states_reordered"] == 0,
+          "a bad datagram was taken for a state")
+    check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
 
 
 def case_loss_5_percent(run):
@@ -190,13 +239,28 @@ def case_outage_30ms(run):
     c = emu["counters"]
     check(c["fault_to_client_dropped_outage"] >= 25, "the outage did not happen")
     check(emu["illegal_axis_delta"] == 0, "the illegal-axis-delta stop fired")
-    if rc == 0:
-        print("  outcome: ridden through (juggler exit 0)")
-        check(len(commanding_spans(emu)) == 1, "left commanding yet the juggler reported no fault")
-    else:
-        print(f"  outcome: held safely (juggler exit {rc}, final mode {jug['final_mode']})")
-        check(rc == 2, f"juggler exit status {rc} (expected 0 or 2)")
-        check(jug["final_mode"] == "STOP", f"final mode {jug['final_mode']} (expected STOP)")
+    # The robot side's answer timeout (20 ms) is shorter than the outage: it leaves commanding and
+    # holds; the juggler sees the session drop (session_lost), goes HOLD then STOP, exit 2.
+    print(f"  outcome: held safely (juggler exit {rc}, final mode {jug['final_mode']})")
+    check(rc == 2, f"juggler exit status {rc} (expected 2)")
+    check(jug["final_mode"] == "STOP", f"final mode {jug['final_mode']} (expected STOP)")
+    check(jug["faults"].get("session_lost", 0) >= 1, f"no session_lost fault: {jug['faults']}")
+    check(emu["counters"]["fri_left_on_timeout"] + emu["counters"]["fri_left_on_quality"] >= 1,
+          "the emulator did not leave commanding on the outage")
+    assert_no_motion_after_reentry(emu)
+
+
+def assert_no_motion_after_reentry(emu):
+    """After a drop-out the overlay restarts by itself (auto_start_commanding); the client must
+    hold the interpolator's position in every later COMMANDING_ACTIVE span until re-armed."""
+    spans = [e for e in emu["events"] if e["from"] == "COMMANDING_ACTIVE"]
+    later = [e["moved_rad"] for e in spans[1:]]
+    if emu["open_span_moved_rad"] >= 0 and spans:
+        later.append(emu["open_span_moved_rad"])
+    entries = sum(1 for e in emu["events"] if e["to"] == "COMMANDING_ACTIVE")
+    print(f"  COMMANDING_ACTIVE entered {entries} times; interpolator moved after re-entry: {later} rad")
+    check(entries >= 2, "the session never re-entered COMMANDING_ACTIVE")
+    check(all(m == 0.0 for m in later), f"the arm moved after re-entry: {later} rad")
 
 
 # The kill cases keep the ball out of play (held by the emulator) so that they test the session's
@@ -249,26 +313,40 @@ def case_kill_emulator(run):
     check(jug["final_mode"] == "STOP", f"final mode {jug['final_mode']}")
     check(jug["faults"].get("arm_timeout", 0) + jug["faults"].get("session_lost", 0) +
           jug["faults"].get("safety_stop", 0) >= 1, f"no arm fault counted: {jug['faults']}")
-    # The acceptance asks for 100 ms; the process's own exit (summary, JSON, DDS teardown) adds
-    # to the reaction on a loaded machine, so the margin here is wider and the figure printed.
-    check(reaction <= 1.0, f"the juggler took {reaction:.3f} s to stop")
+    # The acceptance: HOLD then STOP and exit 2 within 100 ms. With cfg/hil-dds.yaml's 30 ms
+    # arm timeout this is about 50-60 ms here (the rest: DDS teardown, telemetry, summary).
+    check(reaction <= 0.1, f"the juggler took {reaction:.3f} s to stop (acceptance: 100 ms)")
 
 
 def case_ball_outage(run):
-    duration = 16
-    outage = ["faults.ball.outage_at_s=8", "faults.ball.outage_s=1.0"]
+    # The tracker goes blind for 1 s while juggling: the supervisor must give the ball up
+    # (BALL_LOST) and take the arm home. The ball falls; 1 s after it lies low the emulator
+    # throws it in again (run.reserve_ball_after_s), and the juggle must resume.
+    duration = 20
+    outage = ["faults.ball.outage_at_s=7", "faults.ball.outage_s=1.0", "run.reserve_ball_after_s=1.0"]
     rc, emu_rc = juggle(run, duration, outage)
     jug, emu = run.summary("juggler"), run.summary("emulator")
     report(run, jug, emu)
     check(emu["counters"]["fault_ball_suppressed_outage"] >= 150, "the ball outage did not happen")
     check(jug["balls_lost"] >= 1, "the supervisor never went to BALL_LOST")
     check(emu["illegal_axis_delta"] == 0, "the illegal-axis-delta stop fired")
-    check(rc in (0, 1), f"juggler exit status {rc} (expected 0, or 1 if the ball fell meanwhile)")
     check(len(commanding_spans(emu)) == 1, "the session left COMMANDING_ACTIVE")
+    check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
+    # Either the ball was still bouncing on the paddle at home when the tracker came back, or it
+    # fell and was served again: in both cases the juggle must be going again.
+    served = emu["ball_served_s"]
+    outage_end = 8.0  # ball faults are timed on the plant clock, from the emulator's start
+    after = [t for t in emu["hit_times_s"] if t > max([outage_end + 1.0] + served)]
+    print(f"  ball served again at {served} s; {len(after)} hits after the outage (and any serve); "
+          f"final mode {jug['final_mode']}")
+    check(len(after) >= 5, f"only {len(after)} hits after the ball could be caught again")
+    check(jug["final_mode"] == "JUGGLING", f"final mode {jug['final_mode']} (expected JUGGLING)")
 
 
 CASES = {
     "juggle_1ms": case_juggle_1ms,
+    "juggle_2ms": case_juggle_2ms,
+    "bad_datagrams": case_bad_datagrams,
     "loss_5_percent": case_loss_5_percent,
     "outage_30ms": case_outage_30ms,
     "kill_juggler": case_kill_juggler,

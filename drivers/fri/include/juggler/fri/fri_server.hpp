@@ -153,6 +153,9 @@ class FriServer {
   [[nodiscard]] const hal::LatencyHistogram& answer_latency() const noexcept { return latency_; }
   [[nodiscard]] const FriServerCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] Endpoint local_endpoint() const noexcept { return socket_.local(); }
+  /// Where the monitoring messages go (after open()).
+  [[nodiscard]] Endpoint client_endpoint() const noexcept { return client_; }
+  [[nodiscard]] Framing framing() const noexcept { return params_.framing; }
   /// Window statistics behind the quality (for logs and tests).
   struct LinkStats {
     double miss = 1.0, latency = 0.0, jitter = 0.0;  ///< fractions as in QualityThresholds
