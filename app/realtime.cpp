@@ -3,9 +3,13 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 
 namespace juggler::app {
@@ -57,7 +61,9 @@ RealtimeScope::RealtimeScope(const cfg::RealtimeSettings& s) {
   old_priority_ = old_param.sched_priority;
   sched_param param{};
   param.sched_priority = s.priority;
-  const int rc = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &param);
+  // Reset on fork: a child (gnuplot for the plot) starts as an ordinary process, not at our
+  // priority. sched_setscheduler(0, ...) sets the calling thread's policy on Linux.
+  const int rc = ::sched_setscheduler(0, SCHED_FIFO | SCHED_RESET_ON_FORK, &param) == 0 ? 0 : errno;
   if (rc == 0) {
     fifo_ = true;
   } else {
@@ -67,6 +73,25 @@ RealtimeScope::RealtimeScope(const cfg::RealtimeSettings& s) {
 }
 
 RealtimeScope::~RealtimeScope() { restore(); }
+
+std::vector<std::string> make_other_threads_realtime(int priority) {
+  std::vector<std::string> problems;
+  const auto self = static_cast<long>(::syscall(SYS_gettid));
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    const std::string name = entry.path().filename().string();
+    const long tid = std::strtol(name.c_str(), nullptr, 10);
+    if (tid <= 0 || tid == self) continue;
+    sched_param param{};
+    param.sched_priority = priority;
+    if (::sched_setscheduler(static_cast<pid_t>(tid), SCHED_FIFO | SCHED_RESET_ON_FORK, &param) != 0) {
+      problems.push_back("thread " + name + ": cannot set SCHED_FIFO priority " +
+                         std::to_string(priority) + ": " + std::strerror(errno));
+    }
+  }
+  if (ec) problems.push_back("cannot list /proc/self/task: " + ec.message());
+  return problems;
+}
 
 void RealtimeScope::failed(const cfg::RealtimeSettings& s, const std::string& what) {
   if (s.mode == cfg::RealtimeSettings::Mode::kEnforce) {

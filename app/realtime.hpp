@@ -14,6 +14,14 @@ namespace juggler::app {
 /// drain) before. Mode off: does nothing. Mode try: a setting that fails is skipped and described
 /// in `warnings()`. Mode enforce: throws std::runtime_error (one line) on the first failure, after
 /// undoing what it applied.
+/// Puts every other thread of this process (the telemetry drain, Cyclone DDS's receive, timed
+/// event and garbage-collector threads) on SCHED_FIFO at `priority`, which must be below the
+/// loop's, children reset to ordinary on fork. Why: the loop takes locks those threads hold for
+/// microseconds (a DDS read against Cyclone's receive thread), and ordinary load on the other
+/// core must not starve them while they hold one (priority inversion), nor at shutdown, when the
+/// loop waits for them. Returns one line per thread that could not be changed.
+[[nodiscard]] std::vector<std::string> make_other_threads_realtime(int priority);
+
 class RealtimeScope {
  public:
   explicit RealtimeScope(const cfg::RealtimeSettings& settings);

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -141,6 +142,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
     for (const std::string& warning : realtime->warnings()) {
       std::fprintf(stderr, "juggler: realtime: %s\n", warning.c_str());
     }
+
   }
   lifecycle(deployment, "activate", [&] {
     try {
@@ -151,6 +153,13 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
       throw;
     }
   });
+  if (realtime && realtime->fifo()) {
+    // Every helper thread exists now (the deployment's, the telemetry drain): real-time, below
+    // the loop, so that load on the machine cannot starve one holding a lock the loop needs.
+    for (const std::string& p : make_other_threads_realtime(std::max(1, config.realtime.priority - 40))) {
+      std::fprintf(stderr, "juggler: realtime: %s\n", p.c_str());
+    }
+  }
 
   g_interrupted.store(false);
   std::signal(SIGINT, on_interrupt);
@@ -216,10 +225,11 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   if (tty) std::fputc('\n', stderr);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  // Still real-time while the deployment and telemetry shut down: after a fault, the one-line
+  // reason and exit 2 should follow the stop promptly even on a loaded machine.
   const std::string deactivate_error = deactivate_all(deployment);
-  const bool ran_fifo = realtime && realtime->fifo();
-  realtime.reset();
   telemetry.stop();
+  const bool ran_fifo = realtime && realtime->fifo();
 
   RunResult result;
   result.summary = metrics.finish(wall_s);
@@ -294,6 +304,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
     if (result.exit_status == kExitOk) result.exit_status = kExitFault;
   }
   if (!replay_written && result.exit_status == kExitOk) result.exit_status = kExitFault;
+  realtime.reset();  // real-time to the end: the reason and the exit follow a stop promptly
   return result;
 }
 

@@ -68,6 +68,11 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   for (const std::string& warning : realtime->warnings()) {
     std::fprintf(stderr, "juggler-emulator: realtime: %s\n", warning.c_str());
   }
+  if (realtime->fifo()) {  // the DDS publisher's threads, below the loop (see realtime.hpp)
+    for (const std::string& p : app::make_other_threads_realtime(std::max(1, config.realtime.priority - 40))) {
+      std::fprintf(stderr, "juggler-emulator: realtime: %s\n", p.c_str());
+    }
+  }
 
   g_stop.store(false);
   std::signal(SIGINT, on_stop_signal);

@@ -225,11 +225,10 @@ def case_loss_5_percent(run):
 
 
 def case_outage_30ms(run):
-    # A 30 ms outage in both directions 8 s into the emulator's run, while juggling. The
-    # reaction we build to: the client's command expiry (50 ms) is longer than the outage and the
-    # server's answer timeout (5 periods) shorter, so the robot side leaves commanding and holds;
-    # the juggler sees the session drop and goes HOLD then STOP (exit 2). Either way the arm
-    # must be held safely: no illegal axis delta, and no motion commanded after re-entry.
+    # A 30 ms outage in both directions 8 s into the emulator's run, while juggling. Documented
+    # reaction (docs/protocol.md): held safely, not ridden through. The robot side's answer timeout
+    # (20 ms) is shorter than the outage, so it leaves commanding and holds the interpolator; the
+    # juggler stops (exit 2). No illegal axis delta, and no motion commanded after re-entry.
     duration = 12
     outage = ["faults.fri.to_client.outage_at_s=8", "faults.fri.to_client.outage_s=0.03",
               "faults.fri.to_robot.outage_at_s=8", "faults.fri.to_robot.outage_s=0.03"]
@@ -240,11 +239,14 @@ def case_outage_30ms(run):
     check(c["fault_to_client_dropped_outage"] >= 25, "the outage did not happen")
     check(emu["illegal_axis_delta"] == 0, "the illegal-axis-delta stop fired")
     # The robot side's answer timeout (20 ms) is shorter than the outage: it leaves commanding and
-    # holds; the juggler sees the session drop (session_lost), goes HOLD then STOP, exit 2.
+    # holds; the juggler sees the session drop (session_lost) or its own 20 ms arm timeout, goes
+    # HOLD then STOP, exit 2. While it holds, the overlay restarts: no motion may follow.
     print(f"  outcome: held safely (juggler exit {rc}, final mode {jug['final_mode']})")
     check(rc == 2, f"juggler exit status {rc} (expected 2)")
     check(jug["final_mode"] == "STOP", f"final mode {jug['final_mode']} (expected STOP)")
-    check(jug["faults"].get("session_lost", 0) >= 1, f"no session_lost fault: {jug['faults']}")
+    # The juggler's own 20 ms arm timeout (cfg/hil-dds.yaml) may fire first: either is the fault.
+    check(jug["faults"].get("session_lost", 0) + jug["faults"].get("arm_timeout", 0) >= 1,
+          f"no session_lost or arm_timeout fault: {jug['faults']}")
     check(emu["counters"]["fri_left_on_timeout"] + emu["counters"]["fri_left_on_quality"] >= 1,
           "the emulator did not leave commanding on the outage")
     assert_no_motion_after_reentry(emu)
@@ -313,8 +315,8 @@ def case_kill_emulator(run):
     check(jug["final_mode"] == "STOP", f"final mode {jug['final_mode']}")
     check(jug["faults"].get("arm_timeout", 0) + jug["faults"].get("session_lost", 0) +
           jug["faults"].get("safety_stop", 0) >= 1, f"no arm fault counted: {jug['faults']}")
-    # The acceptance: HOLD then STOP and exit 2 within 100 ms. With cfg/hil-dds.yaml's 30 ms
-    # arm timeout this is about 50-60 ms here (the rest: DDS teardown, telemetry, summary).
+    # The acceptance: HOLD then STOP and exit 2 within 100 ms. With cfg/hil-dds.yaml's 20 ms
+    # arm timeout this is about 40-70 ms here (the rest: DDS teardown, telemetry, summary).
     check(reaction <= 0.1, f"the juggler took {reaction:.3f} s to stop (acceptance: 100 ms)")
 
 
