@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # The whole test suite: install what is missing, build the release and the ASan+UBSan presets,
 # run every test in both (the two-process hardware-in-the-loop runs, label `hil`, in release only:
-# they run in real time and ASan slows both processes several times), then the libFuzzer targets
-# for a bounded time (FUZZ_SECONDS each, default 30). Exit status 0 only if every test passed.
+# they run in real time and ASan slows both processes several times), then the driver tests (label
+# `driver`: FRI, DDS, the emulator's parts) under ThreadSanitizer (preset `tsan`, only their targets
+# built; suppressions in tests/tsan.supp, for Debian's uninstrumented libddsc only), then the
+# libFuzzer targets for a bounded time (FUZZ_SECONDS each, default 30). Exit status 0 only if every
+# test passed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -18,6 +21,11 @@ for preset in release asan; do
     ctest --preset "$preset" -j "$jobs" --timeout 900
   fi
 done
+echo "=== tsan: configure, build the driver tests, run them (label driver)"
+cmake --preset tsan >/dev/null
+cmake --build --preset tsan -j "$jobs" --target juggler_fri_codec_tests juggler_fri_socket_tests \
+  juggler_fri_alloc_tests dds_sample_check_test dds_loopback_test dds_interop_test juggler_emulator_tests
+ctest --preset tsan -j "$jobs" --timeout 900 -L driver
 echo "=== fuzz"
 FUZZ_SECONDS=${FUZZ_SECONDS:-30} scripts/fuzz.sh
-echo "=== all tests passed (release and asan) and the fuzzers found no crash"
+echo "=== all tests passed (release and asan, the driver tests under tsan) and the fuzzers found no crash"

@@ -11,6 +11,17 @@ function(juggler_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endfunction()
 
+# juggler_label_gtest(TARGET LABEL) — adds LABEL (beside `unit`) to every test discovered from a
+# GoogleTest executable. gtest_discover_tests flattens a list passed in PROPERTIES, so the labels
+# are set by an include file that runs after its discovered list (`<target>_TESTS`).
+function(juggler_label_gtest target label)
+  set(file ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)
+  file(WRITE ${file} "foreach(t IN LISTS ${target}_TESTS)\n"
+                     "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"unit;${label}\")\n"
+                     "endforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${file})
+endfunction()
+
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(fuzz)

@@ -16,6 +16,13 @@
 #define JUGGLER_ASAN 1
 #endif
 #endif
+#if defined(__SANITIZE_THREAD__)
+#define JUGGLER_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define JUGGLER_TSAN 1
+#endif
+#endif
 
 namespace juggler::core::alloc {
 namespace {
@@ -147,6 +154,39 @@ const bool g_installed = [] {
   return ok;
 }();
 }  // namespace
+#if defined(JUGGLER_TSAN)
+// TSan's aligned allocators (GCC 12's libtsan and clang 14's runtime alike) do not run the malloc
+// hooks, so the self-test saw none of them: count them here and forward to TSan's interceptors,
+// which the runtime exports under these names (the plain names are weak aliases we override).
+extern "C" {
+void* __interceptor_memalign(std::size_t, std::size_t);
+void* __interceptor_aligned_alloc(std::size_t, std::size_t);
+int __interceptor_posix_memalign(void**, std::size_t, std::size_t);
+void* __interceptor_valloc(std::size_t);
+void* __interceptor_pvalloc(std::size_t);
+
+void* memalign(std::size_t a, std::size_t n) {
+  juggler::core::alloc::note();
+  return __interceptor_memalign(a, n);
+}
+void* aligned_alloc(std::size_t a, std::size_t n) {
+  juggler::core::alloc::note();
+  return __interceptor_aligned_alloc(a, n);
+}
+int posix_memalign(void** out, std::size_t a, std::size_t n) {
+  juggler::core::alloc::note();
+  return __interceptor_posix_memalign(out, a, n);
+}
+void* valloc(std::size_t n) {
+  juggler::core::alloc::note();
+  return __interceptor_valloc(n);
+}
+void* pvalloc(std::size_t n) {
+  juggler::core::alloc::note();
+  return __interceptor_pvalloc(n);
+}
+}  // extern "C"
+#endif
 #else
 extern "C" {
 void* __libc_malloc(std::size_t);

@@ -1,4 +1,5 @@
 # Driver tests; each folder only when its driver is in the tree.
+# The label `driver` marks the driver tests (FRI, DDS, the emulator's parts): the TSan step runs them.
 if(TARGET juggler_fri)
   add_subdirectory(fri)
 endif()

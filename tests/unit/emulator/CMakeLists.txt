@@ -5,3 +5,4 @@ juggler_add_gtest(juggler_emulator_tests
     ball_faults_test.cpp
     rt_pacer_test.cpp
   LIBS juggler_emu_faults)
+juggler_label_gtest(juggler_emulator_tests driver)

@@ -16,3 +16,7 @@ target_compile_definitions(dds_interop_test PRIVATE JUGGLER_SOURCE_DIR="${PROJEC
 add_dependencies(dds_interop_test juggler-dds-ball)
 gtest_discover_tests(dds_interop_test DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS unit RUN_SERIAL TRUE TIMEOUT 120)
+
+foreach(t dds_sample_check_test dds_loopback_test dds_interop_test)
+  juggler_label_gtest(${t} driver)
+endforeach()

@@ -16,13 +16,15 @@ target_link_libraries(juggler_fri_socket_tests PRIVATE juggler_fri GTest::gtest 
 gtest_discover_tests(juggler_fri_socket_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS unit RUN_SERIAL TRUE)
 
-# Heap-allocation count over the client's and server's cycle. Not under ThreadSanitizer: the
-# counter interposes malloc there (rt_core's alloc_guard uses sanitizer hooks only for ASan).
-if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize=thread")
-  add_executable(juggler_fri_alloc_tests fri_alloc_test.cpp)
-  target_include_directories(juggler_fri_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
-  target_link_libraries(juggler_fri_alloc_tests PRIVATE juggler_fri juggler_core GTest::gtest
-                        GTest::gtest_main juggler_warnings)
-  gtest_discover_tests(juggler_fri_alloc_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS unit RUN_SERIAL TRUE)
-endif()
+# Heap-allocation count over the client's and server's cycle (under ASan and TSan rt_core's
+# alloc_guard counts through the sanitizer's allocation hooks).
+add_executable(juggler_fri_alloc_tests fri_alloc_test.cpp)
+target_include_directories(juggler_fri_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(juggler_fri_alloc_tests PRIVATE juggler_fri juggler_core GTest::gtest
+                      GTest::gtest_main juggler_warnings)
+gtest_discover_tests(juggler_fri_alloc_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS unit RUN_SERIAL TRUE)
+
+foreach(t juggler_fri_codec_tests juggler_fri_socket_tests juggler_fri_alloc_tests)
+  juggler_label_gtest(${t} driver)
+endforeach()

@@ -1,5 +1,5 @@
 // The client's and the server's per-cycle paths allocate nothing (the heap counter from rt_core).
-// A separate executable: the counter interposes malloc, which ThreadSanitizer does not tolerate.
+// A separate executable: the counter interposes malloc (or, under ASan/TSan, the sanitizer hooks).
 #include <gtest/gtest.h>
 
 #include "juggler/core/alloc_guard.hpp"
