@@ -18,7 +18,7 @@ for r in $(seq 1 "$rounds"); do
   echo "--- round $r"
   out=$("$tool" --duration-s "$secs" --period-ms "$period")
   echo "$out"
-  ratios+=("$(echo "$out" | awk '/^ratio FRI/ {print "p50 " $4 "  p99 " $5}')")
+  ratios+=("$(echo "$out" | awk '/^ratio FRI/ {print "p50 " $5 "  p99 " $6}')")
 done
 echo "--- ratios FRI / UDP per round (load now $(cut -d' ' -f1-3 /proc/loadavg))"
 for r in $(seq 1 "$rounds"); do echo "round $r: ${ratios[$((r - 1))]}"; done

@@ -16,6 +16,10 @@
 // so both medians and p99s are bin upper edges. Only the FRI session's COMMANDING_ACTIVE part is
 // counted: the UDP pings start when the session gets there, and the FRI answers before that are
 // taken out of the server's histogram (histogram at entry subtracted from the final one).
+// Both sides count only answers back within one period (FRI: before the next monitoring message,
+// the server's on-time rule; UDP: before the next ping); the rest is reported as "> 1 period".
+// The server's quality thresholds are relaxed so that a loaded machine does not end commanding:
+// this measures the round trip in COMMANDING_ACTIVE with full-size answers, not the quality model.
 // The difference between the two columns is the FRI work on the client side (drain, decode,
 // session rules, encode) and the larger send on the robot side; the kernel path is the same.
 #include <algorithm>
@@ -152,6 +156,12 @@ int main(int argc, char** argv) {
   sp.local_port = 0;
   sp.client_address = "127.0.0.1";
   sp.send_period_ms = period_ms;
+  sp.quality.good_miss = 0.9;
+  sp.quality.good_latency = 1.0;
+  sp.quality.good_jitter = 1.0;
+  sp.quality.fair_miss = 0.95;
+  sp.quality.poor_after_silence_s = 1.0;
+  sp.answer_timeout_s = 1.0;
   for (std::size_t i = 0; i < 7; ++i) {
     cp.q_min_rad[i] = sp.q_min_rad[i] = -kLimitDeg[i] * kDeg;
     cp.q_max_rad[i] = sp.q_max_rad[i] = kLimitDeg[i] * kDeg;
@@ -287,22 +297,24 @@ int main(int argc, char** argv) {
               "UDP ping %zu B, echo %zu B\n",
               tap.monitor_min, tap.monitor_max, tap.command_min, tap.command_max, ping_bytes,
               echo_bytes.load());
-  std::printf("%-26s %9s %9s %9s %9s %9s\n", "", "p50 (us)", "p90 (us)", "p99 (us)", "max (us)", "samples");
-  std::printf("%-26s %9.0f %9.0f %9.0f %9.0f %9zu\n", "UDP ping-pong", udp.p50_us, udp.p90_us,
-              udp.p99_us, udp.max_us, udp.n);
-  std::printf("%-26s %9.0f %9.0f %9.0f %9.0f %9zu\n", "FRI server <-> client", fri.p50_us, fri.p90_us,
-              fri.p99_us, fri.max_us, fri.n);
+  const auto fri_beyond = static_cast<unsigned long long>(sc.missing - fri_missing_at_entry);
+  std::printf("%-26s %9s %9s %9s %9s %9s %12s\n", "", "p50 (us)", "p90 (us)", "p99 (us)", "max (us)",
+              "samples", "> 1 period");
+  std::printf("%-26s %9.0f %9.0f %9.0f %9.0f %9zu %12llu\n", "UDP ping-pong", udp.p50_us, udp.p90_us,
+              udp.p99_us, udp.max_us, udp.n, static_cast<unsigned long long>(udp_lost));
+  std::printf("%-26s %9.0f %9.0f %9.0f %9.0f %9zu %12llu\n", "FRI server <-> client", fri.p50_us,
+              fri.p90_us, fri.p99_us, fri.max_us, fri.n, fri_beyond);
   std::printf("%-26s %9.2f %9s %9.2f\n", "ratio FRI / UDP", fri.p50_us / udp.p50_us, "",
               fri.p99_us / udp.p99_us);
   std::printf("client receive-to-send (whole run): p50 %.0f us, p99 %.0f us, max %.0f us\n",
               static_cast<double>(client.round_trip().median_ns()) * 1e-3,
               static_cast<double>(client.round_trip().p99_ns()) * 1e-3,
               static_cast<double>(client.round_trip().max_ns()) * 1e-3);
-  std::printf("FRI missing answers %llu, late %llu, commanding left %llu; UDP lost %llu, late %llu\n",
-              static_cast<unsigned long long>(sc.missing - fri_missing_at_entry),
+  std::printf("FRI answers after the next message %llu, commanding left %llu; UDP echoes after the "
+              "next ping %llu\n",
               static_cast<unsigned long long>(sc.late),
               static_cast<unsigned long long>(sc.commanding_left - left_at_entry),
-              static_cast<unsigned long long>(udp_lost), static_cast<unsigned long long>(udp_late));
+              static_cast<unsigned long long>(udp_late));
   std::printf("client: delivered %llu, answers %llu, stale %llu, rejected %llu\n",
               static_cast<unsigned long long>(cc.delivered), static_cast<unsigned long long>(cc.answers),
               static_cast<unsigned long long>(cc.stale),
