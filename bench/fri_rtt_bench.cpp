@@ -7,9 +7,12 @@
 //                  send the next ping. So the two exchanges alternate every half period and never
 //                  overlap while a round trip stays under P/2.
 //   client:        FriClient::await_state() + send() (the juggler loop's arm calls, answering with
-//                  the interpolator's position), woken by the client's own ppoll.
-//   echo:          a plain UdpSocket: wait_readable(), receive(), send_to() a reply of the FRI
-//                  command message's size.
+//                  the interpolator's position), waiting in ppoll on the client's socket;
+//   echo:          a plain UdpSocket: wait_readable() (ppoll), receive(), send_to() a reply of
+//                  the FRI command message's size.
+// The client and echo threads are pinned to the same CPU (the last one; the robot thread to the
+// first), so both answers see the same CPU and wake-up path and only the FRI work differs. (One
+// thread answering both couples them: a late FRI answer delays the next echo, and vice versa.)
 // Both round trips are timed the same way, on the robot side: from the clock read just before the
 // datagram is sent to the kernel's receive stamp (SO_TIMESTAMPNS) of the answer, the definition
 // FriServer::answer_latency() uses. Both go through the same fixed-bin LatencyHistogram (1 us bins),
@@ -22,6 +25,9 @@
 // this measures the round trip in COMMANDING_ACTIVE with full-size answers, not the quality model.
 // The difference between the two columns is the FRI work on the client side (drain, decode,
 // session rules, encode) and the larger send on the robot side; the kernel path is the same.
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
@@ -181,13 +187,22 @@ int main(int argc, char** argv) {
   UdpSocket echo;
   ping.open(juggler::fri::make_endpoint("127.0.0.1", 0));
   echo.open(juggler::fri::make_endpoint("127.0.0.1", 0));
-  const Endpoint ping_ep = ping.local();
   const Endpoint echo_ep = echo.local();
 
   std::atomic<bool> stop{false};
   std::atomic<std::size_t> echo_bytes{0};  // the reply size (the FRI command message's)
 
+  const hal::Nanos period_ns = static_cast<hal::Nanos>(period_ms) * 1'000'000;
+  const int n_cpus = static_cast<int>(std::thread::hardware_concurrency());
+  auto pin = [n_cpus](int cpu) {
+    if (n_cpus < 2) return;
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cpu, &set);
+    (void)pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+  };
   std::thread client_thread([&] {
+    pin(n_cpus - 1);
     while (!stop.load(std::memory_order_relaxed)) {
       hal::ArmState s{};
       if (client.await_state(s, clock.now() + 50'000'000) != hal::Status::kOk) continue;
@@ -195,6 +210,7 @@ int main(int argc, char** argv) {
     }
   });
   std::thread echo_thread([&] {
+    pin(n_cpus - 1);
     std::array<std::uint8_t, 2048> rx{};
     std::array<std::uint8_t, 2048> tx{};
     while (!stop.load(std::memory_order_relaxed)) {
@@ -210,8 +226,8 @@ int main(int argc, char** argv) {
       }
     }
   });
+  pin(0);
 
-  const hal::Nanos period_ns = static_cast<hal::Nanos>(period_ms) * 1'000'000;
   const hal::Nanos half_ns = period_ns / 2;
   const auto measured_periods = static_cast<std::int64_t>(duration_s * 1e3 / period_ms);
   LatencyHistogram udp_hist;
@@ -285,7 +301,6 @@ int main(int argc, char** argv) {
   stop = true;
   client_thread.join();
   echo_thread.join();
-  (void)ping_ep;
 
   const auto fri = summarize(minus(samples_of(server.answer_latency()), samples_of(fri_at_entry)));
   const auto udp = summarize(samples_of(udp_hist));
