@@ -144,11 +144,13 @@ Summary summarize(const std::vector<hal::Nanos>& sorted) {
 int main(int argc, char** argv) {
   double duration_s = 20.0;
   std::uint32_t period_ms = 1;
+  bool no_pin = false;
   CLI::App cli{"FRI round trip vs plain UDP ping-pong of the same sizes, interleaved, on loopback"};
   cli.add_option("--duration-s", duration_s, "measured time in COMMANDING_ACTIVE (s)")
       ->check(CLI::Range(1.0, 3600.0));
   cli.add_option("--period-ms", period_ms, "FRI send period (ms); the UDP ping runs at the same rate")
       ->check(CLI::Range(1, 100));
+  cli.add_flag("--no-pin", no_pin, "leave the threads to the scheduler (no CPU affinity)");
   CLI11_PARSE(cli, argc, argv);
 
   SteadyClock clock;
@@ -194,8 +196,8 @@ int main(int argc, char** argv) {
 
   const hal::Nanos period_ns = static_cast<hal::Nanos>(period_ms) * 1'000'000;
   const int n_cpus = static_cast<int>(std::thread::hardware_concurrency());
-  auto pin = [n_cpus](int cpu) {
-    if (n_cpus < 2) return;
+  auto pin = [n_cpus, no_pin](int cpu) {
+    if (n_cpus < 2 || no_pin) return;
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(cpu, &set);
@@ -306,8 +308,10 @@ int main(int argc, char** argv) {
   const auto udp = summarize(samples_of(udp_hist));
   const auto& sc = server.counters();
   const auto& cc = client.counters();
-  std::printf("FRI round trip vs plain UDP ping-pong on loopback, interleaved every %.1f ms, %u ms period, %.0f s\n",
-              period_ms * 0.5, period_ms, duration_s);
+  std::printf("FRI round trip vs plain UDP ping-pong on loopback, interleaved every %.1f ms, %u ms "
+              "period, %.0f s, %s\n",
+              period_ms * 0.5, period_ms, duration_s,
+              no_pin || n_cpus < 2 ? "threads not pinned" : "client and echo on the last CPU, robot on CPU 0");
   std::printf("datagrams: monitoring %zu-%zu B (robot -> client), command %zu-%zu B (client -> robot); "
               "UDP ping %zu B, echo %zu B\n",
               tap.monitor_min, tap.monitor_max, tap.command_min, tap.command_max, ping_bytes,
