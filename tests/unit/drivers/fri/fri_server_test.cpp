@@ -235,8 +235,10 @@ TEST(FriClientServer, ThreadedSessionReachesCommandingActiveAtARealPeriod) {
                                  << " answers " << client.counters().answers << " rejected "
                                  << client.counters().rejected.total();
   EXPECT_EQ(server.counters().illegal_axis_delta, 0u);
-  EXPECT_GT(server.counters().on_time, 40u);
-  EXPECT_GT(client.round_trip().count(), 40u);
+  // Reaching COMMANDING_ACTIVE takes 20 consecutive on-time, consistent COMMANDING_WAIT answers;
+  // the quality window before them tolerates misses (a loaded machine, TSan), so no more is sure.
+  EXPECT_GE(server.counters().on_time, 20u);
+  EXPECT_GE(client.round_trip().count(), 20u);
   // For the record (not asserted): loopback timing on this machine.
   std::printf("client receive->send us: median %.1f p99 %.1f max %.1f; server send->answer us: "
               "median %.1f p99 %.1f max %.1f\n",
