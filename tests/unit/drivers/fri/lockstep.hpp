@@ -61,6 +61,11 @@ class LockStep : public ::testing::Test {
     client->activate();
     FriServerParams p = server_params(2);
     p.client_port = client->local_endpoint().port;
+    // Lock-step periods are not paced in real time, so the wall-clock answer latency against the
+    // nominal 2 ms period means nothing here (under TSan on a loaded machine its p90 exceeds the
+    // 0.3-period jitter bound): only misses and silence decide quality in these tests.
+    p.quality.good_latency = 10.0;
+    p.quality.good_jitter = 10.0;
     server = std::make_unique<FriServer>(p, clock);
     server->open(kHome);
   }
