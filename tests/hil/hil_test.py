@@ -232,7 +232,10 @@ def case_outage_30ms(run):
     duration = 12
     outage = ["faults.fri.to_client.outage_at_s=8", "faults.fri.to_client.outage_s=0.03",
               "faults.fri.to_robot.outage_at_s=8", "faults.fri.to_robot.outage_s=0.03"]
-    rc, emu_rc = juggle(run, duration, outage)
+    # With cfg/hil-dds.yaml's 20 ms arm timeout the juggler stops at once (exit 2) and never sees
+    # the overlay restart; at 50 ms (the default) it rides the outage out in HOLD, answering, and
+    # the session re-enters COMMANDING_ACTIVE while it holds: the re-entry inhibit is tested.
+    rc, emu_rc = juggle(run, duration, outage, ["supervisor.arm_timeout_s=0.05"])
     jug, emu = run.summary("juggler"), run.summary("emulator")
     report(run, jug, emu)
     c = emu["counters"]
