@@ -44,9 +44,9 @@
 
 #include "juggler/fri/fri_client.hpp"
 #include "juggler/fri/fri_server.hpp"
-#include "juggler/fri/latency_histogram.hpp"
 #include "juggler/fri/steady_clock.hpp"
 #include "juggler/fri/udp.hpp"
+#include "juggler/hal/latency_histogram.hpp"
 
 namespace {
 
@@ -56,7 +56,7 @@ using juggler::fri::FriClientParams;
 using juggler::fri::FriServer;
 using juggler::fri::FriServerParams;
 using juggler::fri::Joints;
-using juggler::fri::LatencyHistogram;
+using juggler::hal::LatencyHistogram;
 using juggler::fri::Session;
 using juggler::fri::SteadyClock;
 using juggler::fri::UdpSocket;
