@@ -8,10 +8,11 @@ control:
   duration_s: 60               # wall-clock seconds to run; --duration overrides
 
 supervisor:
-  # No state for 20 ms: HOLD then STOP (default 50 ms), as the robot side leaves commanding after
-  # 20 ms without answers (cfg/emulator.yaml fri.answer_timeout_s). Killing the emulator then
-  # ends this process in about 40-70 ms, inside the 100 ms the HIL acceptance asks for.
-  arm_timeout_s: 0.02
+  # No state for 30 ms: STOP (default 50 ms; the arm is gone, nothing to brake). The robot side
+  # leaves commanding after 20 ms without answers (cfg/emulator.yaml fri.answer_timeout_s).
+  # Killing the emulator then ends this process in about 50-80 ms, inside the 100 ms the HIL
+  # acceptance asks for; 20 ms tripped on scheduling stalls of this shared VM under heavy load.
+  arm_timeout_s: 0.03
 
 realtime:
   mode: try                    # SCHED_FIFO + mlockall where the machine allows (CI may not)

@@ -232,7 +232,7 @@ def case_outage_30ms(run):
     duration = 12
     outage = ["faults.fri.to_client.outage_at_s=8", "faults.fri.to_client.outage_s=0.03",
               "faults.fri.to_robot.outage_at_s=8", "faults.fri.to_robot.outage_s=0.03"]
-    # With cfg/hil-dds.yaml's 20 ms arm timeout the juggler stops at once (exit 2) and never sees
+    # With cfg/hil-dds.yaml's 30 ms arm timeout the juggler stops at once (exit 2) and never sees
     # the overlay restart; at 50 ms (the default) it rides the outage out in HOLD, answering, and
     # the session re-enters COMMANDING_ACTIVE while it holds: the re-entry inhibit is tested.
     rc, emu_rc = juggle(run, duration, outage, ["supervisor.arm_timeout_s=0.05"])
@@ -242,7 +242,7 @@ def case_outage_30ms(run):
     check(c["fault_to_client_dropped_outage"] >= 25, "the outage did not happen")
     check(emu["illegal_axis_delta"] == 0, "the illegal-axis-delta stop fired")
     # The robot side's answer timeout (20 ms) is shorter than the outage: it leaves commanding and
-    # holds; the juggler sees the session drop (session_lost) or its own 20 ms arm timeout, goes
+    # holds; the juggler sees the session drop (session_lost) or its own 30 ms arm timeout, goes
     # HOLD then STOP, exit 2. While it holds, the overlay restarts: no motion may follow.
     print(f"  outcome: held safely (juggler exit {rc}, final mode {jug['final_mode']})")
     check(rc == 2, f"juggler exit status {rc} (expected 2)")
@@ -318,8 +318,8 @@ def case_kill_emulator(run):
     check(jug["final_mode"] == "STOP", f"final mode {jug['final_mode']}")
     check(jug["faults"].get("arm_timeout", 0) + jug["faults"].get("session_lost", 0) +
           jug["faults"].get("safety_stop", 0) >= 1, f"no arm fault counted: {jug['faults']}")
-    # The acceptance: HOLD then STOP and exit 2 within 100 ms. With cfg/hil-dds.yaml's 20 ms
-    # arm timeout this is about 40-70 ms here (the rest: DDS teardown, telemetry, summary).
+    # The acceptance: HOLD then STOP and exit 2 within 100 ms. With cfg/hil-dds.yaml's 30 ms
+    # arm timeout this is about 50-80 ms here (the rest: DDS teardown, telemetry, summary).
     check(reaction <= 0.1, f"the juggler took {reaction:.3f} s to stop (acceptance: 100 ms)")
 
 

@@ -94,7 +94,21 @@ void FriClient::configure() {
   sync_.reset();
 }
 
-void FriClient::activate() { active_ = true; }
+void FriClient::activate() {
+  // Whatever queued up since configure() (the controller sends from the moment it starts; memory
+  // locking and set-up take a while) is old, and once the socket buffer is full it is the *newest*
+  // that the kernel drops: answering the last queued message would answer one sent long ago.
+  // Discard the backlog; the first state delivered arrived after activation.
+  for (;;) {
+    std::size_t size = 0;
+    Endpoint from{};
+    bool truncated = false;
+    hal::Nanos age_ns = 0;
+    if (socket_.receive(rx_, size, from, truncated, age_ns) != UdpSocket::Io::kOk) break;
+    ++counters_.discarded_at_activation;
+  }
+  active_ = true;
+}
 
 void FriClient::deactivate() { active_ = false; }
 

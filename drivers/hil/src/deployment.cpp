@@ -25,6 +25,7 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
   s.emplace_back("fri_round_trip_p99_us", us(rt.p99_ns()));
   s.emplace_back("fri_round_trip_max_us", us(rt.max_ns()));
   s.emplace_back("fri_states_received", static_cast<double>(c.received));
+  s.emplace_back("fri_discarded_at_activation", static_cast<double>(c.discarded_at_activation));
   s.emplace_back("fri_answers", static_cast<double>(c.answers));
   s.emplace_back("fri_answers_late", static_cast<double>(c.late));
   s.emplace_back("fri_answers_missed", static_cast<double>(c.missed));

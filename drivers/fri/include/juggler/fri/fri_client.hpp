@@ -57,6 +57,7 @@ inline constexpr std::size_t kClientFaultCount = static_cast<std::size_t>(Client
 struct FriClientCounters {
   RejectCounters rejected;            ///< datagrams dropped, by reason (incl. kWrongSource)
   std::uint64_t received = 0;         ///< valid monitoring messages
+  std::uint64_t discarded_at_activation = 0;  ///< backlog since configure(), dropped by activate()
   std::uint64_t delivered = 0;        ///< states handed to the loop
   std::uint64_t duplicate = 0;        ///< same sequence counter as one already received
   std::uint64_t reordered = 0;        ///< older than the newest received (arrived late)
