@@ -247,7 +247,7 @@ def case_outage_30ms(run):
     print(f"  outcome: held safely (juggler exit {rc}, final mode {jug['final_mode']})")
     check(rc == 2, f"juggler exit status {rc} (expected 2)")
     check(jug["final_mode"] == "STOP", f"final mode {jug['final_mode']} (expected STOP)")
-    # The juggler's own 20 ms arm timeout (cfg/hil-dds.yaml) may fire first: either is the fault.
+    # The juggler's own arm timeout (50 ms in this case) may fire first: either is the fault.
     check(jug["faults"].get("session_lost", 0) + jug["faults"].get("arm_timeout", 0) >= 1,
           f"no session_lost or arm_timeout fault: {jug['faults']}")
     check(emu["counters"]["fri_left_on_timeout"] + emu["counters"]["fri_left_on_quality"] >= 1,
