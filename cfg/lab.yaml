@@ -1,7 +1,7 @@
 # TEMPLATE for the real arm: the juggler on the real-time PC next to a KUKA LBR iiwa whose Sunrise
 # cabinet runs an FRI joint-position overlay, and the real tracker over DDS. Passes
 # `juggler --check-config cfg/lab.yaml`; edit the addresses, ports, period and interface for your
-# cell before the first run (README.md, "Pointing lab.yaml at a real controller").
+# cell before the first run (README.md, "Pointing cfg/lab.yaml at a real controller").
 # The robot-side FRI application must use: send period = lab.fri.send_period_s, the client IP =
 # this PC's address on the KONI port network, client port = lab.fri.local_port, control mode
 # position, overlay type joint (FRIJointOverlay, ClientCommandMode POSITION).

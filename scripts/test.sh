@@ -4,7 +4,7 @@
 # they run in real time and ASan slows both processes several times), then the driver tests (label
 # `driver`: FRI, DDS, the emulator's parts) under ThreadSanitizer (preset `tsan`, only their targets
 # built; suppressions in tests/tsan.supp, for Debian's uninstrumented libddsc only), then the
-# libFuzzer targets for a bounded time (FUZZ_SECONDS each, default 30). Exit status 0 only if every
+# libFuzzer targets for a bounded time (FUZZ_SECONDS each, default 60). Exit status 0 only if every
 # test passed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,5 +27,5 @@ cmake --build --preset tsan -j "$jobs" --target juggler_fri_codec_tests juggler_
   juggler_fri_alloc_tests dds_sample_check_test dds_loopback_test dds_interop_test juggler_emulator_tests
 ctest --preset tsan -j "$jobs" --timeout 900 -L driver
 echo "=== fuzz"
-FUZZ_SECONDS=${FUZZ_SECONDS:-30} scripts/fuzz.sh
+FUZZ_SECONDS=${FUZZ_SECONDS:-60} scripts/fuzz.sh
 echo "=== all tests passed (release and asan, the driver tests under tsan) and the fuzzers found no crash"
