@@ -174,6 +174,15 @@ std::string to_text(const Summary& s) {
     std::snprintf(buf, sizeof buf, "; no flight after the first 10 s to score yet\n");
   }
   out += buf;
+  if (const auto e = s.extra.find("estimator_restitution"); e != s.extra.end()) {
+    const auto measured = s.extra.find("estimator_restitution_measured");
+    const auto online = s.extra.find("estimator_restitution_online");
+    const bool is_online = online != s.extra.end() && online->second > 0.0;
+    std::snprintf(buf, sizeof buf, "  ball restitution %.3f (%s; %.0f bounces measured)\n",
+                  e->second, is_online ? "estimated online" : "the configured prior",
+                  measured == s.extra.end() ? 0.0 : measured->second);
+    out += buf;
+  }
   if (s.lateral_samples > 0) {
     std::snprintf(buf, sizeof buf,
                   "  lateral distance from the axis at hits after 10 s: rms %.4f m, max %.4f m (%zu hits)\n",

@@ -248,6 +248,11 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   sum.extra["estimator_impacts"] = ec.impacts;
   sum.extra["estimator_reinitialisations"] = ec.reinitialisations;
   sum.extra["estimator_track_restarts"] = ec.track_restarts;
+  const core::RestitutionEstimate& re = executive.estimator().restitution_estimate();
+  sum.extra["estimator_restitution"] = re.value;  // what the law's apex regulation used last
+  sum.extra["estimator_restitution_online"] = re.online ? 1.0 : 0.0;
+  sum.extra["estimator_restitution_measured"] = ec.restitution_measured;
+  sum.extra["estimator_restitution_rejected"] = ec.restitution_rejected;
   sum.extra["balls_lost"] = executive.supervisor().balls_lost();
   sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
   sum.extra["alloc_guard_active"] = core::alloc::hooked() ? 1.0 : 0.0;

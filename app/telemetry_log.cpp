@@ -29,6 +29,7 @@ TelemetryLog::TelemetryLog(const std::string& dir, const core::RobotModel& model
   for (int i = 1; i <= 7; ++i) std::fprintf(file_, ",q%d", i);
   for (int i = 1; i <= 7; ++i) std::fprintf(file_, ",q_cmd%d", i);
   std::fputs(",faults,est_impacts,obs_x,obs_y,obs_z", file_);  // obs_*: nan when none arrived
+  std::fputs(",est_restitution", file_);
   std::fputc('\n', file_);
 }
 
@@ -81,6 +82,7 @@ void TelemetryLog::consume(const hal::TelemetryRow& r) {
   for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.12g", c.q_cmd[static_cast<std::size_t>(i)]);
   std::fprintf(file_, ",%u,%u,%.12g,%.12g,%.12g", c.faults, c.impacts, c.observation[0],
                c.observation[1], c.observation[2]);
+  std::fprintf(file_, ",%.12g", c.restitution);
   std::fputc('\n', file_);
   ++written_;
 }

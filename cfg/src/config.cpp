@@ -110,6 +110,22 @@ void read_estimator(Map& m, core::EstimatorParams& p) {
   m.optional("gravity_mps2", p.gravity_mps2, up_to(20.0));
   m.optional("drag_per_m", p.drag_per_m, closed(0.0, 10.0));
   m.optional("restitution", p.restitution, kFraction);
+  m.optional("restitution_online", p.restitution_online);
+  m.optional("restitution_window", p.restitution_window, closed(1, 31));
+  m.optional("restitution_min", p.restitution_min, kFraction);
+  m.optional("restitution_max", p.restitution_max, kFraction);
+  if (p.restitution_min >= p.restitution_max) {
+    fail(m.where("restitution_min"), "estimator.restitution_min",
+         "expected less than estimator.restitution_max (" + number_text(p.restitution_max) +
+             "), got " + number_text(p.restitution_min));
+  }
+  if (p.restitution_online &&
+      !(p.restitution >= p.restitution_min && p.restitution <= p.restitution_max)) {
+    fail(m.where("restitution"), "estimator.restitution",
+         "expected the prior inside [estimator.restitution_min, estimator.restitution_max] = [" +
+             number_text(p.restitution_min) + ", " + number_text(p.restitution_max) + "], got " +
+             number_text(p.restitution));
+  }
   m.optional("ball_radius_m", p.ball_radius_m, closed(0.005, 0.2));
   m.optional("process_accel_sigma", p.process_accel_sigma, up_to(100.0));
   m.optional("min_sigma_m", p.min_sigma_m, up_to(0.1));

@@ -29,6 +29,11 @@ constexpr std::uint32_t kSeqFarBack = 1000;
 // After a restart, a stream whose latency seems to have changed by more than this has had its
 // clock stepped: its stamps are moved back onto the latency learned before.
 constexpr double kLatencyStepTolerance_s = 0.02;
+// Online restitution (see the header): which bounces are measured, and when.
+constexpr double kMinApproachSpeed_mps = 0.5;
+constexpr int kMinSamplesAfterBounce = 3;
+constexpr hal::Nanos kMinTimeAfterBounce_ns = 40'000'000;
+constexpr int kBouncesBeforeOnline = 3;
 
 double sqrt_largest_eigenvalue(const Mat3& block) noexcept {
   Eigen::SelfAdjointEigenSolver<Mat3> es;
@@ -42,7 +47,9 @@ bool valid(const hal::BallObservation& z) noexcept {
 
 }  // namespace
 
-BallEstimator::BallEstimator(const EstimatorParams& params) noexcept : params_(params) {}
+BallEstimator::BallEstimator(const EstimatorParams& params) noexcept : params_(params) {
+  restitution_.value = params_.restitution;
+}
 
 void BallEstimator::reset() noexcept { *this = BallEstimator(params_); }
 
@@ -126,7 +133,10 @@ void BallEstimator::predict(Vec6& x, Mat6& P, hal::Nanos t0, hal::Nanos t1, cons
     tau += h;
     if (impact) {
       // Impact map on the velocity relative to the paddle: v_n' = -e v_n, tangential kept.
-      const Mat3 M = Mat3::Identity() - (1.0 + params_.restitution) * face.n * face.n.transpose();
+      const Mat3 M = Mat3::Identity() - (1.0 + restitution_.value) * face.n * face.n.transpose();
+      contacts.v_in_mps[contacts.n] = x.tail<3>();
+      contacts.normal[contacts.n] = face.n;
+      contacts.paddle_v_mps[contacts.n] = face.v_mps;
       x.tail<3>() = face.v_mps + M * (x.tail<3>() - face.v_mps);
       P.rightCols<3>() = (P.rightCols<3>() * M.transpose()).eval();
       P.bottomRows<3>() = (M * P.bottomRows<3>()).eval();
@@ -147,7 +157,61 @@ void BallEstimator::note_impacts(const Contacts& c) noexcept {
     reported_impact_ = c.t[i];
     impact_this_cycle_ = true;
     ++counters_.impacts;
+    // A new bounce replaces one still unmeasured (it ended before its apex).
+    bounce_.pending = params_.restitution_online;
+    bounce_.t = c.t[i];
+    bounce_.v_in_mps = c.v_in_mps[i];
+    bounce_.normal = c.normal[i];
+    bounce_.paddle_v_mps = c.paddle_v_mps[i];
+    bounce_.samples_after = 0;
   }
+}
+
+void BallEstimator::measure_bounce() noexcept {
+  if (!bounce_.pending || t_ <= bounce_.t) return;
+  ++bounce_.samples_after;
+  const Vec3& n = bounce_.normal;
+  if (bounce_.samples_after < kMinSamplesAfterBounce || t_ - bounce_.t < kMinTimeAfterBounce_ns ||
+      x_.tail<3>().dot(n) > 0.0) {
+    return;  // still rising: the flight so far keeps refining the outgoing velocity
+  }
+  bounce_.pending = false;
+  // The fitted flight, integrated back to the contact (gravity and drag run backward as well).
+  Vec6 x = x_;
+  double left_s = hal::to_seconds(t_ - bounce_.t);
+  while (left_s > 1e-12) {
+    const double h = std::min(kMaxStep_s, left_s);
+    x = rk4(x, -h);
+    left_s -= h;
+  }
+  const double approach = (bounce_.v_in_mps - bounce_.paddle_v_mps).dot(n);
+  if (!(approach < -kMinApproachSpeed_mps) || !x.allFinite()) return;
+  const double e = -(x.tail<3>() - bounce_.paddle_v_mps).dot(n) / approach;
+  if (!(e >= params_.restitution_min && e <= params_.restitution_max)) {
+    ++counters_.restitution_rejected;
+    return;
+  }
+  add_restitution(e);
+}
+
+void BallEstimator::add_restitution(double e) noexcept {
+  const int window = std::clamp(params_.restitution_window, 1, kMaxRestitutionWindow);
+  e_ring_[e_next_] = e;
+  e_next_ = (e_next_ + 1) % window;
+  e_count_ = std::min(e_count_ + 1, window);
+  ++counters_.restitution_measured;
+  restitution_.last = e;
+  if (counters_.restitution_measured < static_cast<std::uint32_t>(kBouncesBeforeOnline)) return;
+  double sorted[kMaxRestitutionWindow];
+  std::copy(e_ring_, e_ring_ + e_count_, sorted);
+  const int mid = e_count_ / 2;
+  std::nth_element(sorted, sorted + mid, sorted + e_count_);
+  double median = sorted[mid];
+  if (e_count_ % 2 == 0) {  // the mean of the two middle ones: the lower is the largest below
+    median = 0.5 * (median + *std::max_element(sorted, sorted + mid));
+  }
+  restitution_.value = median;
+  restitution_.online = true;
 }
 
 void BallEstimator::Samples::push(const hal::BallObservation& s, hal::Nanos max_gap_ns) noexcept {
@@ -296,6 +360,7 @@ bool BallEstimator::chain(const hal::BallObservation& z, unsigned why, const Fac
   lost_ = false;
   ahead_valid_ = false;
   consecutive_rejections_ = 0;
+  bounce_.pending = false;  // its stamps may be on the old time base
   reacquiring_ = true;
   reacquiring_since_ = now;
   candidates_.n = 0;
@@ -337,6 +402,7 @@ void BallEstimator::fuse(const hal::BallObservation& raw, const Face& face,
     tracking_ = false;
     lost_ = false;
     candidates_.n = 0;
+    bounce_.pending = false;
   }
   if (!tracking_) {
     ++counters_.accepted;
@@ -385,6 +451,7 @@ void BallEstimator::fuse(const hal::BallObservation& raw, const Face& face,
     t_ = z.capture_stamp;
     ahead_valid_ = false;
     note_impacts(contacts);
+    measure_bounce();
     consecutive_rejections_ = 0;
     candidates_.n = 0;
   }
@@ -433,6 +500,7 @@ void BallEstimator::update(std::span<const hal::BallObservation> observations,
   out.stamp = now;
   out.health = h;
   out.last_observation_stamp = last_stamp_;
+  out.restitution = restitution_.value;
   if (!tracking_) {
     const bool have = candidates_.n > 0;
     const hal::BallObservation& latest = candidates_.z[have ? candidates_.n - 1 : 0];

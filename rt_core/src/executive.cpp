@@ -147,6 +147,7 @@ bool Executive::compute(const hal::ArmState& state,
     case Mode::kJuggling: {
       const LawInput law_in{estimate_.position_m, estimate_.velocity_mps, paddle_p, paddle_n,
                             paddle_v, paddle_home_z_};
+      ball_model_.restitution = estimator_.restitution();  // the online estimate, or the prior
       twist = paddle_twist(params_.law, law_in, ball_model_);
       if (twist.task.allFinite()) qd_des = ik_.solve(twist.task, pk.J, q);
       if (!twist.task.allFinite() || !qd_des.allFinite()) {
@@ -215,6 +216,7 @@ bool Executive::compute(const hal::ArmState& state,
   record_.l_effective = twist.l_effective;
   record_.impacts = estimator_.counters().impacts;
   record_.faults = supervisor_.faults().latched;
+  record_.restitution = estimator_.restitution();
   return true;
 }
 

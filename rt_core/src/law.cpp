@@ -83,7 +83,8 @@ double regulated_mirror_gain(const LawParams& p, const LawInput& in, const BallM
   const double drop = std::max(in.ball_position_m.z() - z_hit, 0.0);
   const double vz = in.ball_velocity_mps.z();
   const double v_in = std::sqrt(vz * vz + 2.0 * ball.gravity_mps2 * drop);
-  const double climb = in.paddle_home_z_m + ball.radius_m + p.apex_height_m - z_hit;
+  // The ball's centre to `apex_height_m` above the paddle's home, as the run summary scores it.
+  const double climb = in.paddle_home_z_m + p.apex_height_m - z_hit;
   const double v_out = launch_speed_for_apex(climb, ball.gravity_mps2, ball.drag_per_m);
   const double u = (v_out - ball.restitution * v_in) / (1.0 + ball.restitution);
   const double ln = std::log(v_in + 1.0);

@@ -125,6 +125,8 @@ struct World {
   bool has_paddle = false;
   Paddle paddle;
   std::vector<Nanos> impacts;
+  /// The restitution of impact i (0-based); kRestitution if empty.
+  std::function<double(std::size_t)> restitution;
 
   static Vec3 accel(const Vec3& vel) {
     const double area = kPi * kBallRadius_m * kBallRadius_m;
@@ -175,7 +177,8 @@ struct World {
           paddle.centre_velocity(t + lo) + paddle.angular_velocity(lo).cross(contact - c);
       const Vec3 rel = v - v_point;
       if (rel.dot(n) < 0.0) {
-        v = v_point + rel - (1.0 + kRestitution) * rel.dot(n) * n;
+        const double e = restitution ? restitution(impacts.size()) : kRestitution;
+        v = v_point + rel - (1.0 + e) * rel.dot(n) * n;
         impacts.push_back(now + hal::to_nanos(lo));
       }
       rk4(p, v, h - lo);
@@ -214,6 +217,8 @@ struct Flight {
   std::uint64_t seed = 1;
   /// Fault injection at capture (the stamp and seq the tracker reports); false drops it.
   std::function<bool(BallObservation&)> corrupt;
+  std::function<double(std::size_t)> restitution;  ///< of impact i; kRestitution if empty
+  double hit_speed_mps = 0.3;                      ///< the paddle's upward speed at a hit
 };
 
 struct Cycle {
@@ -236,6 +241,8 @@ Log fly(const Flight& f, BallEstimator& est) {
   w.p = f.p0;
   w.v = f.v0;
   w.has_paddle = f.paddle;
+  w.restitution = f.restitution;
+  w.paddle.hit_speed_mps = f.hit_speed_mps;
   const Nanos frame = hal::to_nanos(1.0 / f.camera.rate_hz);
   const Nanos latency = hal::to_nanos(f.camera.latency_s);
   std::deque<std::pair<Nanos, BallObservation>> in_flight;
@@ -567,6 +574,145 @@ TEST(BallEstimatorTruth, NoTrackStartsFromSamplesAcrossAnImpact) {
   report("across_impact_latest_track_start_after_impact_s", hal::to_seconds(latest_start));
   EXPECT_LT(worst, 1.5 * 0.462);  // measured 0.462
   EXPECT_LE(latest_start, 60 * kMs);  // measured 40 ms
+}
+
+// --- Online restitution (estimator.hpp): the prior is sim_params()' 0.85 throughout. ---
+
+/// A long juggle on the truth paddle; `hit_speed_mps` sets where the apex settles (the paddle
+/// hits at a fixed speed, so the ball climbs to (1+e) u / (1-e) at the impact).
+Flight juggle(double duration_s, double hit_speed_mps, std::function<double(std::size_t)> e) {
+  Flight f = paddle_flights()[0];
+  f.duration_s = duration_s;
+  f.hit_speed_mps = hit_speed_mps;
+  f.restitution = std::move(e);
+  return f;
+}
+
+std::function<double(std::size_t)> constant(double e) {
+  return [e](std::size_t) { return e; };
+}
+
+/// The estimator's restitution at the first cycle at or after `t`.
+double restitution_at(const Log& log, Nanos t) {
+  for (const Cycle& c : log.cycles) {
+    if (c.now >= t) return c.est.restitution;
+  }
+  return log.cycles.back().est.restitution;
+}
+
+struct Measured {
+  double worst_error = 0.0;
+  std::uint32_t fewest_measured = 1U << 30;
+};
+
+/// Runs `f` over `seeds` seeds; the final estimate's worst error against `truth`.
+Measured estimate_restitution(Flight f, const EstimatorParams& params, double truth, int seeds) {
+  Measured m;
+  for (int s = 1; s <= seeds; ++s) {
+    f.seed = static_cast<std::uint64_t>(s);
+    BallEstimator est(params);
+    const Log log = fly(f, est);
+    EXPECT_EQ(log.allocations, 0U);
+    EXPECT_GE(log.impacts.size(), 15U) << "seed " << s << ": the juggle went on";
+    EXPECT_TRUE(est.restitution_estimate().online);
+    EXPECT_EQ(log.cycles.back().est.restitution, est.restitution());
+    m.worst_error = std::max(m.worst_error, std::abs(est.restitution() - truth));
+    m.fewest_measured = std::min(m.fewest_measured, est.counters().restitution_measured);
+  }
+  return m;
+}
+
+TEST(BallEstimatorRestitution, FindsBallsUnlikeThePrior) {
+  struct Case {
+    const char* name;
+    double e, hit_speed_mps;
+  };
+  for (const Case& c : {Case{"e070", 0.70, 0.45}, Case{"e092", 0.92, 0.12}}) {
+    const Measured m = estimate_restitution(juggle(12.0, c.hit_speed_mps, constant(c.e)),
+                                            sim_params(), c.e, 3);
+    report(std::string("restitution_") + c.name + "_worst_error", m.worst_error);
+    report(std::string("restitution_") + c.name + "_fewest_measured", m.fewest_measured);
+    EXPECT_LT(m.worst_error, 0.02) << c.name;
+    EXPECT_GE(m.fewest_measured, 10U) << c.name;
+  }
+}
+
+TEST(BallEstimatorRestitution, HoldsUnderSlowNoisyLateSensing) {
+  // About the realistic-sensing corner: 60 Hz, 40 ms latency, 5 mm noise, 5 % dropouts.
+  Flight f = juggle(15.0, 0.4, constant(0.75));
+  f.camera = Camera{62.5, 0.040, 0.005, 0.05};  // 62.5 Hz: a frame period on the 0.05 ms tick
+  const Measured m = estimate_restitution(f, sim_params(), 0.75, 3);
+  report("restitution_noisy_worst_error", m.worst_error);
+  EXPECT_LT(m.worst_error, 0.03);
+  EXPECT_GE(m.fewest_measured, 10U);
+}
+
+TEST(BallEstimatorRestitution, IgnoresOutlierBouncesAndSamples) {
+  // Every fourth bounce is a dead one (an edge hit: e = 0.45) and every 37th frame is 0.3 m off.
+  Flight f = juggle(15.0, 0.4, [](std::size_t i) { return i % 4 == 3 ? 0.45 : 0.80; });
+  f.corrupt = [](BallObservation& z) {
+    if (z.seq % 37 == 36) z.position.map().z() += 0.3F;
+    return true;
+  };
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    f.seed = seed;
+    BallEstimator est(sim_params());
+    const Log log = fly(f, est);
+    EXPECT_GE(est.counters().rejected_outlier, 50U) << "the far samples were seen and gated";
+    EXPECT_GE(est.counters().restitution_measured, 15U);
+    // A mean of the measurements would sit near 0.71; the median stays with the ball.
+    EXPECT_NEAR(est.restitution(), 0.80, 0.03) << "seed " << seed;
+    // A dead bounce does not move the estimate even right after it (nor does one far frame).
+    for (std::size_t i = 6; i + 1 < log.impacts.size(); ++i) {
+      EXPECT_NEAR(restitution_at(log, log.impacts[i + 1] - kMs), 0.80, 0.04)
+          << "seed " << seed << " before impact " << i + 1;
+    }
+    EXPECT_EQ(log.allocations, 0U);
+  }
+}
+
+TEST(BallEstimatorRestitution, FollowsABallWhoseRestitutionChanges) {
+  constexpr std::size_t kSwitch = 12;  // impacts 0..11 at 0.85, then 0.70
+  const Flight f =
+      juggle(20.0, 0.4, [](std::size_t i) { return i < kSwitch ? 0.85 : 0.70; });
+  std::size_t worst_lag = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    Flight g = f;
+    g.seed = seed;
+    BallEstimator est(sim_params());
+    const Log log = fly(g, est);
+    ASSERT_GE(log.impacts.size(), kSwitch + 12);
+    EXPECT_NEAR(restitution_at(log, log.impacts[kSwitch]), 0.85, 0.02) << "seed " << seed;
+    // Bounces after the switch until the estimate stays within 0.02 of the new ball.
+    std::size_t settled = log.impacts.size();
+    for (std::size_t i = log.impacts.size() - 1; i > kSwitch; --i) {
+      if (std::abs(restitution_at(log, log.impacts[i] - kMs) - 0.70) > 0.02) break;
+      settled = i;
+    }
+    worst_lag = std::max(worst_lag, settled - kSwitch);
+    EXPECT_NEAR(est.restitution(), 0.70, 0.02) << "seed " << seed;
+  }
+  report("restitution_change_worst_lag_bounces", static_cast<double>(worst_lag));
+  EXPECT_LE(worst_lag, 7U) << "half the window of 9, plus the bounce in flight";
+}
+
+TEST(BallEstimatorRestitution, OfflineOrOutOfBoundsKeepsThePrior) {
+  const Flight f = juggle(8.0, 0.45, constant(0.70));
+  EstimatorParams offline = sim_params();
+  offline.restitution_online = false;
+  BallEstimator a(offline);
+  (void)fly(f, a);
+  EXPECT_EQ(a.restitution(), 0.85);
+  EXPECT_FALSE(a.restitution_estimate().online);
+  EXPECT_EQ(a.counters().restitution_measured, 0U);
+
+  EstimatorParams bounded = sim_params();
+  bounded.restitution_min = 0.75;  // a 0.70 ball is outside what this set-up believes possible
+  BallEstimator b(bounded);
+  (void)fly(f, b);
+  EXPECT_EQ(b.restitution(), 0.85);
+  EXPECT_GE(b.counters().restitution_rejected, 8U);
+  EXPECT_EQ(b.counters().restitution_measured, 0U);
 }
 
 }  // namespace

@@ -125,9 +125,10 @@ TEST(PaddleTwist, RegulatedModeHitsForTheApexTarget) {
   LawInput in = centred_input();
   const PaddleTwist t = paddle_twist(p, in, ball);
   // The ball arrives at v_in = sqrt(2^2 + 2 g 0.58); the paddle then must move at
-  // u = (v_out - e v_in) / (1 + e) with v_out = sqrt(2 g 0.5).
+  // u = (v_out - e v_in) / (1 + e) with v_out = sqrt(2 g 0.48): the centre, launched a radius
+  // above the paddle at home, climbs to 0.5 m above it.
   const double v_in = std::sqrt(4.0 + 2.0 * 9.81 * 0.58);
-  const double u = (std::sqrt(2.0 * 9.81 * 0.5) - 0.85 * v_in) / 1.85;
+  const double u = (std::sqrt(2.0 * 9.81 * 0.48) - 0.85 * v_in) / 1.85;
   EXPECT_NEAR(t.l_effective * std::log(v_in + 1.0), u, 1e-12);
   EXPECT_NEAR(t.task[2], law::eq1_z(t.l_effective, -2.0), 1e-12);
 }

@@ -28,6 +28,7 @@ struct CycleRecord {
   std::int64_t compute_ns;    ///< wall time of estimator + law + IK + limits + supervisor
   std::uint32_t impacts;      ///< impacts the estimator predicted so far
   std::uint32_t faults;       ///< latched fault bits
+  double restitution;         ///< the estimator's ball restitution (online estimate or prior)
 };
 static_assert(std::is_trivially_copyable_v<CycleRecord>);
 

@@ -21,6 +21,21 @@
 // one offset so that the newest sample is as old as the learned latency (from then on stamps
 // and `last_observation_stamp` are on the corrected time base); a smaller difference is taken
 // as the truth. A lone out-of-order sample is only rejected.
+//
+// Online restitution (`restitution_online`): each predicted impact is one measurement of the
+// ball's restitution along the paddle normal, relative to the paddle: the incoming velocity, the
+// paddle's normal and velocity are those of the cycle the impact was first predicted in; the
+// outgoing velocity is the filter's, fitted to the observations of the rising flight, taken at
+// the apex (the first fused sample after the impact with the ball no longer rising, at least
+// 3 samples and 40 ms after it) and integrated back to the contact time under gravity and drag.
+// A bounce is not measured if it approached the paddle at under 0.5 m/s, if another impact came
+// first, or if the track was lost or restarted meanwhile; a measurement outside
+// [`restitution_min`, `restitution_max`] is rejected (counted). The estimate is the configured
+// `restitution` (the prior) until 3 bounces are measured, then the median of the last
+// `restitution_window` measurements: a minority of bad bounces moves it little, a new ball
+// takes over within half a window. It survives track losses and restarts (same ball) but not
+// `reset`. Drag is not estimated: one flight's drag deceleration (about 1 m/s^2 for a
+// table-tennis ball at 3 m/s) is at the level of the filter's process noise.
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -63,6 +78,7 @@ struct BallEstimate {
   EstimatorHealth health = EstimatorHealth::kNoTrack;
   hal::Nanos last_observation_stamp = 0;  ///< capture stamp of the last accepted observation
   bool impact_since_last_cycle = false;   ///< this estimate includes a newly predicted impact
+  double restitution = 0.0;  ///< the restitution in use (online estimate or prior, see below)
 };
 
 /// Every observation passed to `update` lands in exactly one of the first five counters.
@@ -83,6 +99,15 @@ struct EstimatorCounters {
   std::uint32_t reinitialisations = 0;
   /// Tracker restarts or clock steps detected (a confirmed restart chain, see the file comment).
   std::uint32_t track_restarts = 0;
+  std::uint32_t restitution_measured = 0;  ///< bounces whose restitution entered the estimate
+  std::uint32_t restitution_rejected = 0;  ///< measured outside the configured bounds
+};
+
+/// The online restitution estimate (see the file comment).
+struct RestitutionEstimate {
+  double value = 0.85;     ///< in use: the prior, or the median of the latest measurements
+  double last = 0.0;       ///< the latest accepted measurement (0 before the first)
+  bool online = false;     ///< `value` comes from measurements (else it is the prior)
 };
 
 class BallEstimator {
@@ -101,6 +126,11 @@ class BallEstimator {
               hal::Nanos now, BallEstimate& out) noexcept;
 
   [[nodiscard]] const EstimatorCounters& counters() const noexcept { return counters_; }
+  /// The restitution the impact map uses now (the prior while offline or unmeasured).
+  [[nodiscard]] double restitution() const noexcept { return restitution_.value; }
+  [[nodiscard]] const RestitutionEstimate& restitution_estimate() const noexcept {
+    return restitution_;
+  }
 
  private:
   using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -118,8 +148,21 @@ class BallEstimator {
   struct Contacts {
     static constexpr int kMax = 4;
     hal::Nanos t[kMax];
+    Vec3 v_in_mps[kMax];   // ball velocity just before the contact
+    Vec3 normal[kMax];     // the face normal and velocity the contact was predicted with
+    Vec3 paddle_v_mps[kMax];
     int n = 0;
   };
+  /// An impact whose outgoing velocity is not yet known (see the file comment).
+  struct Bounce {
+    bool pending = false;
+    hal::Nanos t = 0;
+    Vec3 v_in_mps = Vec3::Zero();
+    Vec3 normal = Vec3::UnitZ();
+    Vec3 paddle_v_mps = Vec3::Zero();
+    int samples_after = 0;
+  };
+  static constexpr int kMaxRestitutionWindow = 31;
 
   /// Up to three samples, oldest first, each gap at most `init_max_gap_s`.
   struct Samples {
@@ -146,6 +189,9 @@ class BallEstimator {
   void start_track(const Samples& s) noexcept;
   void accept(const hal::BallObservation& z, hal::Nanos now) noexcept;
   void note_impacts(const Contacts& c) noexcept;
+  /// After a fused sample: measures the pending bounce once its rising flight is fitted.
+  void measure_bounce() noexcept;
+  void add_restitution(double e) noexcept;
   void predict(Vec6& x, Mat6& P, hal::Nanos t0, hal::Nanos t1, const Face& face, hal::Nanos now,
                Contacts& contacts) const noexcept;
   [[nodiscard]] Vec6 rk4(const Vec6& x, double h_s) const noexcept;
@@ -198,6 +244,13 @@ class BallEstimator {
   bool have_reported_impact_ = false;
   hal::Nanos reported_impact_ = 0;  // contact time of the latest impact reported
   bool impact_this_cycle_ = false;
+
+  // Online restitution: the bounce being measured, and a ring of the latest measurements.
+  Bounce bounce_;
+  RestitutionEstimate restitution_;
+  double e_ring_[kMaxRestitutionWindow] = {};
+  int e_count_ = 0;  // measurements in the ring (at most the window)
+  int e_next_ = 0;   // where the next one goes
 };
 
 }  // namespace juggler::core

@@ -46,7 +46,13 @@ struct IkParams {
 struct EstimatorParams {
   double gravity_mps2 = 9.81;
   double drag_per_m = 0.0;          ///< k in a_drag = -k |v| v (1/m)
-  double restitution = 0.85;        ///< ball-paddle restitution assumed at an impact
+  double restitution = 0.85;        ///< ball-paddle restitution assumed at an impact (the prior)
+  /// Estimate the restitution online from the bounces (see estimator.hpp) and use the estimate
+  /// in the impact map and for the law's apex regulation; false: `restitution` throughout.
+  bool restitution_online = true;
+  int restitution_window = 9;       ///< median over the last this many measured bounces (1..31)
+  double restitution_min = 0.3;     ///< a bounce measured outside [min, max] is rejected
+  double restitution_max = 1.0;
   double ball_radius_m = 0.02;
   double process_accel_sigma = 0.5;  ///< white acceleration noise per sample gap (m/s^2)
   double min_sigma_m = 2e-4;        ///< floor on an observation's sigma
