@@ -2,6 +2,7 @@
 // camera model and the control core, exactly as `juggler --config cfg/sim.yaml` runs them.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -83,6 +84,63 @@ TEST(ClosedLoopDeterminism, SameSeedSameRunOtherSeedOtherRun) {
   EXPECT_EQ(a.max_joint_velocity_ratio, b.max_joint_velocity_ratio);
   EXPECT_NE(a.lateral_rms_m, c.lateral_rms_m);  // the seed drives the camera noise
 }
+
+// A ball unlike the estimator's model (it says 0.85): with the online restitution estimate the
+// apex holds its target within 5 %; with the configured value alone it does not (the contrast
+// case shows this test can fail). 25 s each, the apex over the flights after 10 s.
+struct UnknownBall {
+  const char* name;
+  double restitution;
+  bool online;
+};
+
+void PrintTo(const UnknownBall& c, std::ostream* os) { *os << c.name; }
+
+class ClosedLoopUnknownBall : public ::testing::TestWithParam<UnknownBall> {};
+
+TEST_P(ClosedLoopUnknownBall, ApexWithinFivePercentOnlyWithTheOnlineRestitution) {
+  const UnknownBall& c = GetParam();
+  const cfg::DeploymentRegistry deployments = standard_deployments();
+  const cfg::Config config = cfg::load_config(
+      JUGGLER_SOURCE_DIR "/cfg/sim.yaml",
+      {"sim.ball.restitution=" + std::to_string(c.restitution),
+       std::string("estimator.restitution_online=") + (c.online ? "true" : "false")},
+      deployments);
+  ASSERT_DOUBLE_EQ(config.estimator.restitution, 0.85);
+  RunOptions options;
+  options.duration_s = 25.0;
+  options.progress = false;
+  const RunResult r = run(config, deployments, options);
+  const Summary& s = r.summary;
+  std::printf("%s", to_text(s).c_str());
+  const double target_m = config.law.apex_height_m;
+  RecordProperty("apex_mm", static_cast<int>(s.apex_height_mean_m * 1000.0));
+  RecordProperty("restitution_estimate_x1000",
+                 static_cast<int>(s.extra.at("estimator_restitution") * 1000.0));
+  ASSERT_FALSE(s.dropped) << "dropped at " << s.time_to_drop_s << " s";
+  ASSERT_GT(s.apex_samples, 15u);
+  EXPECT_EQ(r.exit_status, kExitOk);
+  EXPECT_EQ(s.rt_heap_allocations, 0u);
+  if (c.online) {
+    EXPECT_NEAR(s.apex_height_mean_m, target_m, 0.05 * target_m);
+    EXPECT_LT(s.apex_height_std_m, 0.02 * target_m);
+    EXPECT_EQ(s.extra.at("estimator_restitution_online"), 1.0);
+    EXPECT_GE(s.extra.at("estimator_restitution_measured"), 30.0);
+    // What the estimator measures is the ball's restitution as the commanded paddle sees it: a
+    // little below the plant's contact value, since the paddle recoils (docs/tuning.md).
+    EXPECT_NEAR(s.extra.at("estimator_restitution"), c.restitution - 0.02, 0.02);
+  } else {
+    EXPECT_GT(std::abs(s.apex_height_mean_m - target_m), 0.05 * target_m);
+    EXPECT_EQ(s.extra.at("estimator_restitution"), 0.85);
+    EXPECT_EQ(s.extra.at("estimator_restitution_measured"), 0.0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    RestitutionMismatch, ClosedLoopUnknownBall,
+    ::testing::Values(UnknownBall{"e070_online", 0.70, true}, UnknownBall{"e092_online", 0.92, true},
+                      UnknownBall{"e070_configured_only", 0.70, false}),
+    [](const ::testing::TestParamInfo<UnknownBall>& p) { return std::string(p.param.name); });
 
 }  // namespace
 }  // namespace juggler::app

@@ -25,6 +25,10 @@ estimator:
   lost_after_s: 0.3
   reinit_after_rejections: 5
   impact_velocity_sigma: 0.4
+  restitution_online: false
+  restitution_window: 7
+  restitution_min: 0.4
+  restitution_max: 0.95
 supervisor:
   homing_speed_scale: 0.3
   homing_tolerance_rad: 0.006

@@ -151,6 +151,10 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_DOUBLE_EQ(c.estimator.lost_after_s, 0.3);
   EXPECT_EQ(c.estimator.reinit_after_rejections, 5);
   EXPECT_DOUBLE_EQ(c.estimator.impact_velocity_sigma, 0.4);
+  EXPECT_FALSE(c.estimator.restitution_online);
+  EXPECT_EQ(c.estimator.restitution_window, 7);
+  EXPECT_DOUBLE_EQ(c.estimator.restitution_min, 0.4);
+  EXPECT_DOUBLE_EQ(c.estimator.restitution_max, 0.95);
   EXPECT_DOUBLE_EQ(c.supervisor.homing_speed_scale, 0.3);
   EXPECT_DOUBLE_EQ(c.supervisor.homing_tolerance_rad, 0.006);
   EXPECT_DOUBLE_EQ(c.supervisor.ball_lost_timeout_s, 0.35);
@@ -308,6 +312,36 @@ TEST(CfgOverride, IsValidatedLikeTheFile) {
     EXPECT_EQ(error.rfind(expected, 0), 0U) << assignment << " gave: " << error;
     EXPECT_EQ(error.find('\n'), std::string::npos) << error;
   }
+}
+
+TEST(CfgEstimator, OnlineRestitutionIsOnByDefaultAndItsBoundsAreValidated) {
+  const Config c = load(source("cfg/sim.yaml"));
+  EXPECT_TRUE(c.estimator.restitution_online);
+  EXPECT_EQ(c.estimator.restitution_window, 9);
+  const std::pair<std::vector<std::string>, const char*> cases[] = {
+      {{"estimator.restitution_online=maybe"}, "--set:0: estimator.restitution_online: expected"},
+      {{"estimator.restitution_window=0"}, "--set:0: estimator.restitution_window: expected"},
+      {{"estimator.restitution_window=32"}, "--set:0: estimator.restitution_window: expected"},
+      {{"estimator.restitution_max=1.2"}, "--set:0: estimator.restitution_max: expected"},
+      {{"estimator.restitution_min=0.9", "estimator.restitution_max=0.8"},
+       "--set:0: estimator.restitution_min: expected less than estimator.restitution_max (0.8), "
+       "got 0.9"},
+      // The prior must be a value the bounds allow (reported where sim.yaml writes it)...
+      {{"estimator.restitution_min=0.9"},
+       ": estimator.restitution: expected the prior inside [estimator.restitution_min, "
+       "estimator.restitution_max] = [0.9, 1], got 0.85"},
+  };
+  for (const auto& [overrides, expected] : cases) {
+    const std::string error = error_of([&] { (void)load(source("cfg/sim.yaml"), overrides); });
+    EXPECT_NE(error.find(expected), std::string::npos) << overrides[0] << " gave: " << error;
+    EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+    if (overrides.size() == 1 && overrides[0] == "estimator.restitution_min=0.9") {
+      EXPECT_EQ(error.rfind(source("cfg/sim.yaml") + ":", 0), 0U) << error;  // FILE:LINE
+    }
+  }
+  // ... unless it is not estimated.
+  EXPECT_NO_THROW((void)load(source("cfg/sim.yaml"), {"estimator.restitution_min=0.9",
+                                                      "estimator.restitution_online=false"}));
 }
 
 TEST(CfgBase, ChainsResolvingEachBaseFromItsOwnFile) {
