@@ -99,14 +99,7 @@ void FriClient::activate() {
   // locking and set-up take a while) is old, and once the socket buffer is full it is the *newest*
   // that the kernel drops: answering the last queued message would answer one sent long ago.
   // Discard the backlog; the first state delivered arrived after activation.
-  for (;;) {
-    std::size_t size = 0;
-    Endpoint from{};
-    bool truncated = false;
-    hal::Nanos age_ns = 0;
-    if (socket_.receive(rx_, size, from, truncated, age_ns) != UdpSocket::Io::kOk) break;
-    ++counters_.discarded_at_activation;
-  }
+  counters_.discarded_at_activation += socket_.discard_pending();
   active_ = true;
 }
 

@@ -93,6 +93,13 @@ UdpSocket::Io UdpSocket::receive(std::span<std::uint8_t> buf, std::size_t& size,
   return Io::kOk;
 }
 
+std::size_t UdpSocket::discard_pending() noexcept {
+  std::size_t n = 0;
+  std::uint8_t sink[1];
+  while (::recv(fd_, sink, sizeof sink, MSG_DONTWAIT | MSG_TRUNC) >= 0) ++n;
+  return n;
+}
+
 UdpSocket::Io UdpSocket::send_to(std::span<const std::uint8_t> bytes, const Endpoint& to) noexcept {
   sockaddr_in sa{};
   sa.sin_family = AF_INET;

@@ -3,9 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <thread>
 
 #include "scripted_controller.hpp"
 
@@ -89,6 +91,24 @@ TEST_F(FriClientTest, EchoesSequenceCounterInEveryAnswer) {
   ctl.run(*client, clock);
   EXPECT_EQ(client->counters().answers, 5u);
   EXPECT_EQ(client->counters().missed, 0u);
+}
+
+TEST_F(FriClientTest, DropsTheBacklogQueuedBeforeActivation) {
+  // The controller sends from the moment it starts; what queued while the juggler set up is old
+  // (and once the socket buffer is full the kernel drops the newest). activate() discards it, so
+  // the first state answered is one that arrived after activation.
+  client = std::make_unique<FriClient>(test_params(ctl.port()), clock);
+  client->configure();
+  ctl.connect(client->local_endpoint().port);
+  for (std::uint32_t s = 1; s <= 5; ++s) ctl.send(make_monitor(s, Session::kMonitoringReady));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // loopback delivery
+  client->activate();
+  EXPECT_EQ(client->counters().discarded_at_activation, 5u);
+  ctl.expect("first after activation", make_monitor(6, Session::kMonitoringReady), nullptr,
+             [](const CommandMsg& c) { EXPECT_EQ(c.reflected_seq, 6u); });
+  ctl.run(*client, clock);
+  EXPECT_EQ(client->counters().received, 1u);
+  EXPECT_EQ(client->counters().stale, 0u);
 }
 
 TEST_F(FriClientTest, SendsHeaderOnlyWhileMonitoringAndNothingInIdle) {

@@ -42,6 +42,8 @@ class UdpSocket {
   /// polls once per period still learns the arrival time: arrival = clock.now() - age_ns.
   [[nodiscard]] Io receive(std::span<std::uint8_t> buf, std::size_t& size, Endpoint& from,
                            bool& truncated, hal::Nanos& age_ns) noexcept;
+  /// Reads and drops every datagram waiting; returns how many.
+  std::size_t discard_pending() noexcept;
   /// Sends one datagram.
   [[nodiscard]] Io send_to(std::span<const std::uint8_t> bytes, const Endpoint& to) noexcept;
   /// Waits until a datagram is readable or `timeout_ns` passed (<= 0: just checks).
