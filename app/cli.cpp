@@ -11,11 +11,20 @@
 #include <string>
 #include <vector>
 
+#include "campaign.hpp"
 #include "run.hpp"
 
 namespace juggler::app {
 
 int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments) {
+  if (argc > 1 && std::string(argv[1]) == "campaign") {
+    try {
+      return campaign_main(argc - 1, argv + 1, deployments);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "juggler campaign: %s\n", e.what());
+      return kExitFault;
+    }
+  }
   CLI::App cli{"juggler: KUKA LBR iiwa paddle-juggling controller (see README.md)"};
   std::string config_file, check_file, summary_file, log_dir, data_dir;
   std::optional<double> duration;

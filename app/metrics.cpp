@@ -30,13 +30,14 @@ std::string number(double x) {
 
 MetricsRecorder::MetricsRecorder(const core::RobotModel& model, double period_s, double axis_x,
                                  double axis_y, double paddle_home_z_m, double settle_s,
-                                 std::size_t expected_cycles)
+                                 std::size_t expected_cycles, double target_apex_m)
     : model_(model),
       period_s_(period_s),
       axis_x_(axis_x),
       axis_y_(axis_y),
       home_z_(paddle_home_z_m),
-      settle_s_(settle_s) {
+      settle_s_(settle_s),
+      target_apex_m_(target_apex_m) {
   step_ns_.reserve(expected_cycles);
 }
 
@@ -46,15 +47,30 @@ bool MetricsRecorder::add(const MetricSample& s) {
   if (s.core_step_ns > 0) step_ns_.push_back(s.core_step_ns);
 
   const double lateral = std::hypot(s.ball_m.x() - axis_x_, s.ball_m.y() - axis_y_);
+  EndReason ends = EndReason::kNone;
   if (s.hits > m.hits) {
     last_lateral_m_ = lateral;
     if (s.t_s >= settle_s_) lateral_.push_back(lateral);
-    if (flight_start_s_ >= settle_s_) apex_.push_back(flight_max_z_ - home_z_);
+    if (flight_start_s_ >= settle_s_) {
+      apex_.push_back(flight_max_z_ - home_z_);
+      // The flight that just ended: it must have risen above both the paddle's home and its
+      // own start (a dribble on a raised paddle starts high and rises millimetres).
+      const double rise = std::min(flight_max_z_ - home_z_, flight_max_z_ - flight_start_z_);
+      min_rise_ = std::min(min_rise_, rise);
+      if (rise < kMinApexFraction * target_apex_m_) ends = EndReason::kStalled;
+    }
     flight_start_s_ = s.t_s;
+    flight_start_z_ = s.ball_m.z();
     flight_max_z_ = s.ball_m.z();
+    hit_onset_s_ = s.t_s;
     m.hits = s.hits;
   } else {
     flight_max_z_ = std::max(flight_max_z_, s.ball_m.z());
+  }
+  if (s.in_contact && hit_onset_s_ >= 0.0) {
+    const double contact_s = s.t_s - hit_onset_s_;
+    m.max_contact_s = std::max(m.max_contact_s, contact_s);
+    if (contact_s > kMaxContact_s) ends = EndReason::kCarried;
   }
 
   if (s.command_sent) {
@@ -80,9 +96,16 @@ bool MetricsRecorder::add(const MetricSample& s) {
     m.max_measured_joint_velocity_ratio = std::max(m.max_measured_joint_velocity_ratio, ratio);
   }
 
-  if (!m.dropped && (s.ball_m.z() < home_z_ - kDropBelowHome_m || lateral > kDropRadius_m)) {
-    m.dropped = true;
-    m.time_to_drop_s = s.t_s;
+  if (s.ball_m.z() < home_z_ - kDropBelowHome_m || lateral > kDropRadius_m) {
+    ends = EndReason::kDropped;
+  }
+  if (m.end_reason == EndReason::kNone && ends != EndReason::kNone) {
+    m.end_reason = ends;
+    m.time_to_end_s = s.t_s;
+    if (ends == EndReason::kDropped) {
+      m.dropped = true;
+      m.time_to_drop_s = s.t_s;
+    }
     return true;
   }
   return false;
@@ -95,8 +118,19 @@ double MetricsRecorder::lateral_rms_so_far() const noexcept {
   return std::sqrt(sq / static_cast<double>(lateral_.size()));
 }
 
+const char* to_string(EndReason r) noexcept {
+  switch (r) {
+    case EndReason::kNone: return "none";
+    case EndReason::kDropped: return "dropped";
+    case EndReason::kCarried: return "carried";
+    case EndReason::kStalled: return "stalled";
+  }
+  return "none";
+}
+
 Summary MetricsRecorder::finish(double wall_time_s) const {
   Summary m = summary_;
+  m.min_flight_rise_m = min_rise_ < 1e8 ? min_rise_ : 0.0;
   m.wall_time_s = wall_time_s;
   m.real_time_factor = wall_time_s > 0.0 ? m.sim_time_s / wall_time_s : 0.0;
   m.lateral_samples = lateral_.size();
@@ -129,6 +163,15 @@ std::string to_json(const Summary& s) {
   o << "  \"hits\": " << s.hits << ",\n";
   o << "  \"dropped\": " << (s.dropped ? "true" : "false") << ",\n";
   o << "  \"time_to_drop_s\": " << (s.dropped ? number(s.time_to_drop_s) : "null") << ",\n";
+  if (s.end_reason == EndReason::kNone) {
+    o << "  \"end_reason\": null,\n";
+  } else {
+    o << "  \"end_reason\": \"" << to_string(s.end_reason) << "\",\n";
+  }
+  o << "  \"time_to_end_s\": "
+    << (s.end_reason != EndReason::kNone ? number(s.time_to_end_s) : "null") << ",\n";
+  o << "  \"min_flight_rise_m\": " << number(s.min_flight_rise_m) << ",\n";
+  o << "  \"max_contact_s\": " << number(s.max_contact_s) << ",\n";
   o << "  \"apex_height_mean_m\": " << number(s.apex_height_mean_m) << ",\n";
   o << "  \"apex_height_std_m\": " << number(s.apex_height_std_m) << ",\n";
   o << "  \"lateral_rms_m\": " << number(s.lateral_rms_m) << ",\n";
@@ -161,10 +204,21 @@ std::string to_text(const Summary& s) {
   for (const auto& [kind, n] : s.faults) faults += n;
   char buf[512];
   std::string out;
+  const bool ended = s.end_reason != EndReason::kNone;
+  const char* verdict = s.end_reason == EndReason::kDropped   ? "DROPPED"
+                        : s.end_reason == EndReason::kCarried ? "CARRIED (not juggling)"
+                        : s.end_reason == EndReason::kStalled ? "STALLED (not juggling)"
+                        : s.interrupted                       ? "Interrupted; juggling held"
+                                                              : "Juggling held";
   std::snprintf(buf, sizeof buf, "%s after %.1f s %s (%.1f s wall, %.1fx real time), final mode %s\n",
-                s.dropped ? "DROPPED" : (s.interrupted ? "Interrupted; juggling held" : "Juggling held"), s.dropped ? s.time_to_drop_s : s.sim_time_s,
+                verdict, ended ? s.time_to_end_s : s.sim_time_s,
                 s.simulated_time ? "simulated" : "on the arm's clock",
                 s.wall_time_s, s.real_time_factor, s.final_mode.c_str());
+  out += buf;
+  std::snprintf(buf, sizeof buf,
+                "  end reason %s; longest contact %.3f s (limit %.2f s); lowest flight rise after 10 s %.3f m (limit %.0f %% of the target apex)\n",
+                to_string(s.end_reason), s.max_contact_s, kMaxContact_s, s.min_flight_rise_m,
+                100.0 * kMinApexFraction);
   out += buf;
   if (!s.scored_from_truth) {
     out += "  scored from the estimate: deployment " + s.deployment +

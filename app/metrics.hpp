@@ -15,12 +15,32 @@ struct MetricSample {
   double t_s = 0.0;
   core::Vec3 ball_m = core::Vec3::Zero();  ///< ball centre (true, or the estimate)
   std::uint64_t hits = 0;                  ///< ball-paddle impacts so far (true, or estimated)
+  /// The ball touches the paddle now (ground truth only; false without it).
+  bool in_contact = false;
   core::Vec7 q_cmd = core::Vec7::Zero();
   core::Vec7 qd_cmd = core::Vec7::Zero();
   core::Vec7 qd_measured = core::Vec7::Zero();
   std::int64_t core_step_ns = 0;
   bool command_sent = true;  ///< false for a cycle without a command (e.g. an arm timeout)
 };
+
+/// Why a run stopped juggling (README "Reading the summary").
+enum class EndReason : std::uint8_t {
+  kNone,     ///< still juggling when the run ended
+  kDropped,  ///< the ball fell 0.5 m below the paddle's home or left 0.8 m from the axis
+  kCarried,  ///< one contact lasted longer than kMaxContact_s: the ball rests on / rides the paddle
+  kStalled,  ///< a flight after the settle time rose less than half the target apex (a dribble)
+};
+[[nodiscard]] const char* to_string(EndReason r) noexcept;
+
+/// The verdict's limits (README). One impact: contact onsets closer than the plant's
+/// `sim.plant.hit_debounce_s` are one hit. A real impact lasts a few ms (about 0.5 ms for the
+/// 2.7 g ball, 4 ms for a 150 g ball on the plant's contact stiffness); a contact (one hit,
+/// debounced re-touches included) still going on this long after its onset is a carry.
+inline constexpr double kMaxContact_s = 0.1;
+/// A flight must rise at least this fraction of `law.apex_height_m`, both above the paddle's
+/// home height and above where the flight began.
+inline constexpr double kMinApexFraction = 0.5;
 
 struct Summary {
   std::string deployment = "sim";
@@ -34,6 +54,10 @@ struct Summary {
   std::uint64_t hits = 0;
   bool dropped = false;
   double time_to_drop_s = -1.0;  ///< < 0: never dropped (JSON null)
+  EndReason end_reason = EndReason::kNone;
+  double time_to_end_s = -1.0;   ///< when the juggle ended (any reason); < 0: it did not (null)
+  double min_flight_rise_m = 0.0;  ///< lowest flight rise after the settle time (0: none)
+  double max_contact_s = 0.0;      ///< longest contact (one hit, debounced re-touches included)
   double apex_height_mean_m = 0.0;
   double apex_height_std_m = 0.0;
   std::size_t apex_samples = 0;
@@ -57,14 +81,17 @@ struct Summary {
 class MetricsRecorder {
  public:
   /// `axis_xy` the juggling axis, `paddle_home_z_m` the paddle's home height, `settle_s` the
-  /// time after which hits and flights count (10 s), `expected_cycles` reserves storage.
+  /// time after which hits and flights count (10 s), `expected_cycles` reserves storage,
+  /// `target_apex_m` the law's apex target above the paddle's home (law.apex_height_m).
   MetricsRecorder(const core::RobotModel& model, double period_s, double axis_x, double axis_y,
-                  double paddle_home_z_m, double settle_s, std::size_t expected_cycles);
+                  double paddle_home_z_m, double settle_s, std::size_t expected_cycles,
+                  double target_apex_m = 0.5);
 
-  /// Adds one cycle. Returns true when this cycle detected the drop.
+  /// Adds one cycle. Returns true when this cycle ended the juggle (drop, carry or stall).
   bool add(const MetricSample& s);
 
   [[nodiscard]] bool dropped() const noexcept { return summary_.dropped; }
+  [[nodiscard]] EndReason end_reason() const noexcept { return summary_.end_reason; }
   [[nodiscard]] std::uint64_t hits() const noexcept { return summary_.hits; }
   /// RMS of the lateral distance at hits so far (0 before any counted hit).
   [[nodiscard]] double lateral_rms_so_far() const noexcept;
@@ -76,12 +103,15 @@ class MetricsRecorder {
 
  private:
   core::RobotModel model_;
-  double period_s_, axis_x_, axis_y_, home_z_, settle_s_;
+  double period_s_, axis_x_, axis_y_, home_z_, settle_s_, target_apex_m_;
   Summary summary_;
   std::vector<double> lateral_, apex_;
   std::vector<std::int64_t> step_ns_;
   double flight_start_s_ = -1.0;
   double flight_max_z_ = -1e9;
+  double flight_start_z_ = 0.0;
+  double hit_onset_s_ = -1.0;  ///< onset of the latest hit (< 0: none yet)
+  double min_rise_ = 1e9;
   double last_lateral_m_ = 0.0;
   core::Vec7 qd_prev_ = core::Vec7::Zero();
   bool have_prev_ = false;

@@ -123,7 +123,8 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
 
   const auto cycles = static_cast<std::size_t>(options.duration_s / period_s) + 2;
   MetricsRecorder metrics(robot, period_s, config.law.center.x(), config.law.center.y(),
-                          executive.paddle_home_z(), kSettle_s, cycles);
+                          executive.paddle_home_z(), kSettle_s, cycles,
+                          config.law.apex_height_m);
   const bool tty = options.progress && isatty(STDERR_FILENO) != 0;
   const hal::Nanos duration_ns = hal::to_nanos(options.duration_s);
 
@@ -161,6 +162,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
       truth->read(world);
       s.ball_m = world.ball_position_m.map();
       s.hits = world.hits;
+      s.in_contact = world.in_contact;
       s.qd_measured = world.qd_measured_rad_s.map();
     } else {
       // No ground truth (a real or emulated arm): score from the estimate, and say so.
@@ -241,8 +243,8 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
                  png.c_str());
   }
 
-  if (sum.dropped) {
-    result.exit_status = kExitDropped;
+  if (sum.end_reason != EndReason::kNone) {
+    result.exit_status = kExitDropped;  // a carry or a stall ends the run like a drop
   } else if (sum.interrupted) {
     result.exit_status = kExitInterrupted;
   } else if (executive.faults().any() || outcome == core::CycleOutcome::kStopped) {

@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libsimbody-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox
+  slurm-wlm munge              # the campaign's Slurm array-job test (tests/integration/slurm_campaign_test.sh)
 )
 
 missing=()

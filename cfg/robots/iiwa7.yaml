@@ -4,6 +4,10 @@
 # child link's z axis). Position, velocity and torque limits are KUKA's published values, not Drake's
 # placeholders (10 rad/s, 300 N m). KUKA publishes no acceleration limits for the iiwa 7: we use the
 # iiwa 14 values Drake ships, a conservative choice for the lighter arm (docs/tuning.md).
+# armature_kgm2: reflected rotor inertia at each joint (gear ratio^2 x motor rotor inertia). KUKA
+# publishes no rotor inertias: these are estimates, an order of magnitude, from a ~1:160 harmonic
+# drive and rotor inertias of 0.4-3e-5 kg m^2 typical of frameless servo motors of the joint's
+# torque class (docs/armature.md). The plant adds them to each joint's own inertia.
 name: iiwa7
 base:          # fixed to the world; its inertia does not enter the dynamics
   mass_kg: 3.863
@@ -18,6 +22,7 @@ joints:
     velocity_limit_deg_s: 98
     acceleration_limit_rad_s2: 8.57
     torque_limit_nm: 176
+    armature_kgm2: 0.5
     link: {mass_kg: 2.7025, com_m: [0.0, -0.0347, 0.113], inertia_kgm2: [0.0171, 0.0163, 0.006]}
   - name: A2
     origin_xyz_m: [0.0, 0.0, 0.183]
@@ -27,6 +32,7 @@ joints:
     velocity_limit_deg_s: 98
     acceleration_limit_rad_s2: 8.57
     torque_limit_nm: 176
+    armature_kgm2: 0.5
     link: {mass_kg: 2.7258, com_m: [0.0, 0.0668, 0.0344], inertia_kgm2: [0.017, 0.0162, 0.0061]}
   - name: A3
     origin_xyz_m: [0.0, 0.184, 0.0]
@@ -36,6 +42,7 @@ joints:
     velocity_limit_deg_s: 100
     acceleration_limit_rad_s2: 8.74
     torque_limit_nm: 110
+    armature_kgm2: 0.3
     link: {mass_kg: 3.175, com_m: [0.0, 0.0296, 0.1265], inertia_kgm2: [0.025, 0.0238, 0.0076]}
   - name: A4
     origin_xyz_m: [0.0, 0.0, 0.2155]
@@ -45,6 +52,7 @@ joints:
     velocity_limit_deg_s: 130
     acceleration_limit_rad_s2: 11.36
     torque_limit_nm: 110
+    armature_kgm2: 0.3
     link: {mass_kg: 2.73, com_m: [0.0, 0.067, 0.034], inertia_kgm2: [0.017, 0.0162, 0.0061]}
   - name: A5
     origin_xyz_m: [0.0, 0.184, 0.0]
@@ -54,6 +62,7 @@ joints:
     velocity_limit_deg_s: 140
     acceleration_limit_rad_s2: 12.23
     torque_limit_nm: 110
+    armature_kgm2: 0.3
     link: {mass_kg: 1.69, com_m: [0.0001, 0.021, 0.076], inertia_kgm2: [0.01, 0.0087, 0.00449]}
   - name: A6
     origin_xyz_m: [0.0, 0.0, 0.2155]
@@ -63,6 +72,7 @@ joints:
     velocity_limit_deg_s: 180
     acceleration_limit_rad_s2: 15.72
     torque_limit_nm: 40
+    armature_kgm2: 0.1
     link: {mass_kg: 1.8, com_m: [0.0, 0.0026, 0.0005], inertia_kgm2: [0.0051, 0.0049, 0.0035]}
   - name: A7
     origin_xyz_m: [0.0, 0.0805, 0.0]
@@ -72,6 +82,7 @@ joints:
     velocity_limit_deg_s: 180
     acceleration_limit_rad_s2: 15.72
     torque_limit_nm: 40
+    armature_kgm2: 0.1
     link: {mass_kg: 0.4, com_m: [0.0, 0.0, 0.0294], inertia_kgm2: [0.0004, 0.0004, 0.0005]}
 flange_offset_m: 0.045
 # The paper's paddle: a disk welded to link 7, centre 0.25 m out along link-7 z, face normal along

@@ -12,6 +12,7 @@ void SimDeployment::read(hal::GroundTruth& out) const noexcept {
   out.ball_position_m = hal::Vec3::from(truth.ball_position_m);
   out.ball_velocity_mps = hal::Vec3::from(truth.ball_velocity_mps);
   out.hits = truth.hits;
+  out.in_contact = truth.in_contact;
   out.qd_measured_rad_s = hal::Vec7::from(plant.qdot());
 }
 

@@ -16,6 +16,10 @@ namespace {
 constexpr double kGravity_mps2 = 9.81;
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::size_t kN = static_cast<std::size_t>(core::kJoints);
+/// Gear ratio of the modelled drives (harmonic drives, about 1:160 on the iiwa; docs/armature.md).
+/// A joint's armature I_a is a rotor of inertia I_a / N^2 spinning N times the joint speed; the
+/// ratio only sets the rotor's small coupling with the parent link's motion.
+constexpr double kGearRatio = 160.0;
 
 SimTK::Vec3 to_simtk(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Vector3d to_eigen(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
@@ -75,9 +79,11 @@ class ServoLaw {
            const std::array<double, kN>& tau_max, double kp, double kd)
       : matter_(matter), gravity_(gravity), pins_(pins), tau_max_(tau_max), kp_(kp), kd_(kd) {}
 
-  /// Sizes the scratch vectors once the topology is known.
-  void bind(const std::array<int, kN>& u_index, int nu) {
+  /// Sizes the scratch vectors once the topology is known. `rotor_u_index[j]` is the speed of
+  /// joint j's rotor body (< 0: none), geared at kGearRatio to the joint.
+  void bind(const std::array<int, kN>& u_index, const std::array<int, kN>& rotor_u_index, int nu) {
     u_index_ = u_index;
+    rotor_u_index_ = rotor_u_index;
     udot_.resize(nu);
     udot_ = 0.0;
     residual_.resize(nu);
@@ -93,11 +99,16 @@ class ServoLaw {
       const double e = seg.q0[j] + seg.v[j] * s - q;
       const double edot = seg.v[j] - u;
       udot_[u_index_[j]] = seg.a[j] + kp_ * e + kd_ * edot;
+      if (rotor_u_index_[j] >= 0) udot_[rotor_u_index_[j]] = kGearRatio * udot_[u_index_[j]];
     }
     matter_.calcResidualForceIgnoringConstraints(state, no_mobility_forces_,
                                                  gravity_.getBodyForces(state), udot_, residual_);
     for (std::size_t j = 0; j < kN; ++j) {
-      tau[j] = std::clamp(residual_[u_index_[j]], -tau_max_[j], tau_max_[j]);
+      // The rotor's torque reaches the joint through the gear, multiplied by the ratio; the
+      // drive knows its own rotor, as KUKA's controller does.
+      double needed = residual_[u_index_[j]];
+      if (rotor_u_index_[j] >= 0) needed += kGearRatio * residual_[rotor_u_index_[j]];
+      tau[j] = std::clamp(needed, -tau_max_[j], tau_max_[j]);
     }
   }
 
@@ -106,6 +117,7 @@ class ServoLaw {
   SimTK::Force::Gravity gravity_;
   std::array<SimTK::MobilizedBody::Pin, kN> pins_;
   std::array<int, kN> u_index_{};
+  std::array<int, kN> rotor_u_index_{};
   std::array<double, kN> tau_max_;
   double kp_;
   double kd_;
@@ -221,6 +233,8 @@ struct Plant::Impl {
   SimTK::GeneralForceSubsystem forces{system};
   SimTK::Force::Gravity gravity{forces, matter, SimTK::UnitVec3(0, 0, -1), kGravity_mps2};
   std::array<SimTK::MobilizedBody::Pin, kN> pins;
+  std::array<SimTK::MobilizedBody::Pin, kN> rotors;  // valid where the joint has an armature
+  std::array<bool, kN> has_rotor{};
   std::array<int, kN> u_index{};
   SimTK::MobilizedBody::Translation ball;
   ContactGeometry contact;
@@ -322,6 +336,28 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
     const SimTK::Transform X_PF(R_PJ * R_align, to_simtk(joint.origin_xyz_m));
     const SimTK::Transform X_BM(R_align, SimTK::Vec3(0));
     m.pins[j] = SimTK::MobilizedBody::Pin(parent, X_PF, SimTK::Body::Rigid(mass_properties(mass, com, I_o)), X_BM);
+    if (joint.armature_kgm2 > 0.0) {
+      // The drive's rotor: housed in the parent link on the joint's axis, spinning kGearRatio
+      // times the joint speed (a speed coupler), so the joint feels N^2 I_r = armature on its
+      // own mass-matrix diagonal and the parent's motion only the rotor's own small inertia.
+      // Its mass is already in the link's; the token 1 g keeps the body non-singular.
+      const double I_r = joint.armature_kgm2 / (kGearRatio * kGearRatio);
+      const SimTK::MassProperties rotor_mass(1e-3, SimTK::Vec3(0),
+                                             SimTK::Inertia(0.5 * I_r, 0.5 * I_r, I_r));
+      m.rotors[j] = SimTK::MobilizedBody::Pin(parent, X_PF, SimTK::Body::Rigid(rotor_mass),
+                                              SimTK::Transform());
+      m.has_rotor[j] = true;
+      SimTK::Vector coefficients(3);
+      coefficients[0] = 1.0;          // rotor speed
+      coefficients[1] = -kGearRatio;  // joint speed
+      coefficients[2] = 0.0;
+      const std::vector<SimTK::MobilizedBodyIndex> bodies{m.rotors[j].getMobilizedBodyIndex(),
+                                                          m.pins[j].getMobilizedBodyIndex()};
+      const std::vector<SimTK::MobilizerUIndex> speeds{SimTK::MobilizerUIndex(0),
+                                                       SimTK::MobilizerUIndex(0)};
+      SimTK::Constraint::SpeedCoupler(m.matter, new SimTK::Function::Linear(coefficients), bodies,
+                                      speeds);
+    }
     parent = m.pins[j];
   }
 
@@ -357,8 +393,12 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
 
   m.system.realizeTopology();
   SimTK::State state = m.system.getDefaultState();
-  for (std::size_t j = 0; j < kN; ++j) m.u_index[j] = m.pins[j].getFirstUIndex(state);
-  m.servo->bind(m.u_index, state.getNU());
+  std::array<int, kN> rotor_u_index{};
+  for (std::size_t j = 0; j < kN; ++j) {
+    m.u_index[j] = m.pins[j].getFirstUIndex(state);
+    rotor_u_index[j] = m.has_rotor[j] ? static_cast<int>(m.rotors[j].getFirstUIndex(state)) : -1;
+  }
+  m.servo->bind(m.u_index, rotor_u_index, state.getNU());
 
   for (std::size_t j = 0; j < kN; ++j) {
     m.pins[j].setOneQ(state, SimTK::MobilizerQIndex(0), q_initial_rad[static_cast<int>(j)]);

@@ -15,3 +15,23 @@ add_test(NAME JugglerDataDir.InstalledBinaryEnvironmentAndOption
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/data_dir_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/data_dir_work)
 set_tests_properties(JugglerDataDir.InstalledBinaryEnvironmentAndOption PROPERTIES LABELS integration TIMEOUT 120)
+
+# What counts as juggling: the tennis-ball carry and the chatter corner end the run (exit 1).
+add_test(NAME JugglerCli.CarryAndDribbleAreNotJuggling
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verdict_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/verdict_work)
+set_tests_properties(JugglerCli.CarryAndDribbleAreNotJuggling PROPERTIES LABELS integration TIMEOUT 300)
+
+# `juggler campaign` locally: table, replay by seed, shards merged byte-identically.
+add_test(NAME JugglerCampaign.TableReplayAndShardMerge
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/campaign_work)
+set_tests_properties(JugglerCampaign.TableReplayAndShardMerge PROPERTIES LABELS integration TIMEOUT 300)
+
+# A one-node Slurm runs a 20-episode campaign as an array job; merged, it equals the local run.
+# Needs root (CI runs as root): skipped with exit 77 otherwise.
+add_test(NAME JugglerCampaign.SlurmArrayJobEqualsLocalRun
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_campaign_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/slurm_work)
+set_tests_properties(JugglerCampaign.SlurmArrayJobEqualsLocalRun PROPERTIES
+  LABELS integration RUN_SERIAL TRUE TIMEOUT 400 SKIP_RETURN_CODE 77)

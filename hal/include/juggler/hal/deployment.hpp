@@ -23,6 +23,7 @@ struct GroundTruth {
   Vec3 ball_velocity_mps;     ///< (m/s)
   std::uint64_t hits;         ///< ball-paddle impacts so far (contact onsets, one per bounce)
   Vec7 qd_measured_rad_s;     ///< the plant's joint velocity (rad/s)
+  bool in_contact;            ///< the ball touches the paddle now
 };
 static_assert(std::is_trivially_copyable_v<GroundTruth>);
 

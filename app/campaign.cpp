@@ -1,0 +1,739 @@
+#include "campaign.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "juggler/cfg/tree.hpp"
+
+namespace juggler::app {
+namespace {
+
+namespace fs = std::filesystem;
+using cfg::Map;
+using cfg::Presence;
+using cfg::Tree;
+
+std::string fmt(double v) {
+  if (!std::isfinite(v)) return "nan";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// A parameter: a number (fixed) or [lo, hi] (uniform), each inside `allowed`.
+void read_range(Map& m, std::string_view key, DrawRange& out, const cfg::Range& allowed) {
+  const Tree* value = m.take(key, Presence::kOptional);
+  if (value == nullptr) return;
+  const std::string path = m.path_of(key);
+  if (value->kind == Tree::Kind::kList) {
+    const std::vector<Tree>& items = cfg::expect_list(*value, path, 2, "numbers [lo, hi]");
+    cfg::convert(items[0], path + "[0]", out.lo, allowed);
+    cfg::convert(items[1], path + "[1]", out.hi, allowed);
+    if (out.hi < out.lo) {
+      cfg::fail(value->origin, path, "expected [lo, hi] with lo <= hi, got [" +
+                                         cfg::number_text(out.lo) + ", " +
+                                         cfg::number_text(out.hi) + "]");
+    }
+  } else {
+    cfg::convert(*value, path, out.lo, allowed);
+    out.hi = out.lo;
+  }
+  out.set = true;
+}
+
+// splitmix64: decorrelates (seed, index) into the state of one episode's generator.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Uniform in [0, 1) from the generator's bits (portable, unlike std::uniform_real_distribution).
+double unit(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
+
+double draw(const DrawRange& r, double u) { return r.lo + u * (r.hi - r.lo); }
+
+std::string quote_shell(const std::string& s) {
+  if (s.find_first_of(" []',\"$*?") == std::string::npos) return s;
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cur += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cur += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+// The value of a top-level field in the summary JSON `juggler` writes ("" if absent).
+std::string json_field(const std::string& json, const std::string& key) {
+  const std::string needle = "\"" + key + "\": ";
+  const std::size_t at = json.find(needle);
+  if (at == std::string::npos) return "";
+  std::size_t b = at + needle.size();
+  if (b < json.size() && json[b] == '"') {
+    const std::size_t e = json.find('"', b + 1);
+    return json.substr(b + 1, e - b - 1);
+  }
+  const std::size_t e = json.find_first_of(",\n}", b);
+  return json.substr(b, e - b);
+}
+
+double json_number(const std::string& json, const std::string& key) {
+  const std::string v = json_field(json, key);
+  if (v.empty() || v == "null") return std::nan("");
+  return std::strtod(v.c_str(), nullptr);
+}
+
+// Column order of the table: episode parameters by their config key, in draw order.
+const std::vector<std::pair<std::string, std::string>>& parameter_columns() {
+  static const std::vector<std::pair<std::string, std::string>> columns = {
+      {"robot", "robot.model"},
+      {"start_position", "sim.ball.start_position"},
+      {"start_velocity", "sim.ball.start_velocity"},
+      {"ball_mass_kg", "sim.ball.mass_kg"},
+      {"ball_radius_m", "sim.ball.radius_m"},
+      {"restitution", "sim.ball.restitution"},
+      {"drag_coefficient", "sim.ball.drag_coefficient"},
+      {"camera_rate_hz", "sim.camera.rate_hz"},
+      {"camera_latency_s", "sim.camera.latency_s"},
+      {"camera_noise_m", "sim.camera.noise_m"},
+      {"camera_dropout", "sim.camera.dropout_probability"},
+  };
+  return columns;
+}
+
+const char* const kResultColumns =
+    "exit,success,end_reason,sim_time_s,time_to_end_s,hits,lateral_rms_m,apex_mean_m,apex_error_m";
+
+std::string self_exe() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("campaign: cannot find the juggler binary (/proc/self/exe)");
+  return p.string();
+}
+
+std::string read_text(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("campaign: cannot read " + file);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_text(const std::string& file, const std::string& text) {
+  std::ofstream out(file);
+  out << text;
+  if (!out) throw std::runtime_error("campaign: cannot write " + file);
+}
+
+// Nearest-rank percentile of sorted `v` (deterministic; p in [0, 1]).
+double percentile_sorted(const std::vector<double>& v, double p) {
+  if (v.empty()) return std::nan("");
+  const double rank = std::ceil(p * static_cast<double>(v.size()));
+  const auto k = static_cast<std::size_t>(std::max(1.0, rank)) - 1;
+  return v[std::min(k, v.size() - 1)];
+}
+
+struct Meta {
+  std::string name;
+  std::uint64_t episodes = 0;
+  double target_apex_m = 0.5;
+};
+
+std::string meta_text(const Meta& m) {
+  return "name=" + m.name + "\nepisodes=" + std::to_string(m.episodes) +
+         "\ntarget_apex_m=" + fmt(m.target_apex_m) + "\n";
+}
+
+Meta read_meta(const std::string& dir) {
+  Meta m;
+  std::istringstream in(read_text(dir + "/campaign.meta"));
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::size_t eq = line.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string k = line.substr(0, eq), v = line.substr(eq + 1);
+    if (k == "name") m.name = v;
+    if (k == "episodes") m.episodes = std::stoull(v);
+    if (k == "target_apex_m") m.target_apex_m = std::stod(v);
+  }
+  return m;
+}
+
+// Writes the table and the summary of a complete campaign into `dir`.
+void write_tables(const std::string& dir, const Meta& meta, std::vector<EpisodeResult> rows) {
+  std::sort(rows.begin(), rows.end(), [](const EpisodeResult& a, const EpisodeResult& b) {
+    return a.episode.index < b.episode.index;
+  });
+  write_text(dir + "/episodes.csv", episodes_csv(rows));
+  write_text(dir + "/summary.md", campaign_summary_md(meta.name, meta.target_apex_m, rows));
+}
+
+bool parse_shard(const std::string& text, std::uint64_t& k, std::uint64_t& n) {
+  const std::size_t slash = text.find('/');
+  if (slash == std::string::npos) return false;
+  try {
+    k = std::stoull(text.substr(0, slash));
+    n = std::stoull(text.substr(slash + 1));
+  } catch (const std::exception&) {
+    return false;
+  }
+  return n >= 1 && k >= 1 && k <= n;
+}
+
+int merge_main(int argc, char** argv) {
+  CLI::App cli{"juggler campaign merge: merge shard directories into one campaign table"};
+  std::string out_dir;
+  std::vector<std::string> shards;
+  cli.add_option("--out", out_dir, "directory for the merged episodes.csv and summary.md")->required();
+  cli.add_option("shards", shards, "shard directories (juggler campaign --shard K/N --out ...)")
+      ->required();
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return cli.exit(e);
+    std::fprintf(stderr, "juggler campaign merge: %s (try --help)\n", e.what());
+    return cfg::kExitUsage;
+  }
+  try {
+    std::vector<EpisodeResult> rows;
+    Meta meta;
+    for (std::size_t i = 0; i < shards.size(); ++i) {
+      const Meta m = read_meta(shards[i]);
+      if (i == 0) meta = m;
+      if (m.name != meta.name || m.episodes != meta.episodes ||
+          fmt(m.target_apex_m) != fmt(meta.target_apex_m)) {
+        throw std::runtime_error("campaign merge: " + shards[i] + " is from another campaign (" +
+                                 m.name + ", " + std::to_string(m.episodes) + " episodes)");
+      }
+      const std::string file = shards[i] + "/episodes.csv";
+      for (EpisodeResult& r : parse_episodes_csv(read_text(file), file)) rows.push_back(std::move(r));
+    }
+    std::vector<int> seen(meta.episodes, 0);
+    for (const EpisodeResult& r : rows) {
+      if (r.episode.index >= meta.episodes || seen[r.episode.index]++ > 0) {
+        throw std::runtime_error("campaign merge: episode " + std::to_string(r.episode.index) +
+                                 " is out of range or in two shards");
+      }
+    }
+    for (std::uint64_t i = 0; i < meta.episodes; ++i) {
+      if (seen[i] == 0) {
+        throw std::runtime_error("campaign merge: episode " + std::to_string(i) +
+                                 " is missing (a shard did not finish?)");
+      }
+    }
+    fs::create_directories(out_dir);
+    write_text(out_dir + "/campaign.meta", meta_text(meta));
+    write_tables(out_dir, meta, rows);
+    std::printf("merged %zu episodes of %s from %zu shards into %s/episodes.csv and summary.md\n",
+                rows.size(), meta.name.c_str(), shards.size(), out_dir.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "juggler %s\n", e.what());
+    return 2;
+  }
+}
+
+}  // namespace
+
+CampaignSpec load_campaign(const std::string& file) {
+  CampaignSpec spec;
+  spec.file = file;
+  const Tree root = cfg::read_yaml(file, cfg::Origin{file, 0}, "campaign");
+  Map m(root, "");
+  m.required("name", spec.name);
+  std::string config;
+  m.required("config", config);
+  const fs::path config_path = fs::path(file).parent_path() / config;
+  spec.config_file = fs::weakly_canonical(config_path).string();
+  m.required("episodes", spec.episodes, cfg::closed(1, 1e7));
+  m.required("seed", spec.seed, cfg::kNonNegative);
+  m.optional("duration_s", spec.duration_s, cfg::up_to(1e6));
+  m.section("draw", [&](Map& d) {
+    read_range(d, "start_radius_m", spec.start_radius_m, cfg::closed(0.0, 2.0));
+    read_range(d, "start_height_m", spec.start_height_m, cfg::closed(0.0, 5.0));
+    read_range(d, "start_speed_xy_mps", spec.start_speed_xy_mps, cfg::closed(0.0, 10.0));
+    read_range(d, "start_velocity_z_mps", spec.start_velocity_z_mps, cfg::closed(-10.0, 10.0));
+    if (const Tree* balls = d.take("balls", Presence::kOptional)) {
+      if (balls->kind != Tree::Kind::kList || balls->items.empty()) {
+        cfg::fail(balls->origin, d.path_of("balls"),
+                  "expected a list of {name, mass_kg, radius_m}, got " + cfg::describe(*balls));
+      }
+      for (std::size_t i = 0; i < balls->items.size(); ++i) {
+        const Tree& item = balls->items[i];
+        const std::string path = d.path_of("balls") + "[" + std::to_string(i) + "]";
+        if (item.kind != Tree::Kind::kMap) {
+          cfg::fail(item.origin, path, "expected a map {name, mass_kg, radius_m}, got " +
+                                           cfg::describe(item));
+        }
+        Map b(item, path);
+        BallKind kind;
+        b.required("name", kind.name);
+        b.required("mass_kg", kind.mass_kg, cfg::closed(0.0005, 1.0));
+        b.required("radius_m", kind.radius_m, cfg::closed(0.005, 0.2));
+        b.done();
+        spec.balls.push_back(kind);
+      }
+    }
+    read_range(d, "restitution", spec.restitution, cfg::kFraction);
+    read_range(d, "drag_coefficient", spec.drag_coefficient, cfg::closed(0.0, 2.0));
+    read_range(d, "camera_rate_hz", spec.camera_rate_hz, cfg::closed(1.0, 2000.0));
+    read_range(d, "camera_latency_s", spec.camera_latency_s, cfg::closed(0.0, 0.5));
+    read_range(d, "camera_noise_m", spec.camera_noise_m, cfg::closed(0.0, 0.1));
+    read_range(d, "camera_dropout_probability", spec.camera_dropout_probability,
+               cfg::kProbability);
+    if (const Tree* robots = d.take("robots", Presence::kOptional)) {
+      if (robots->kind != Tree::Kind::kList || robots->items.empty()) {
+        cfg::fail(robots->origin, d.path_of("robots"),
+                  "expected a list of robot models, got " + cfg::describe(*robots));
+      }
+      for (std::size_t i = 0; i < robots->items.size(); ++i) {
+        std::string model;
+        cfg::convert(robots->items[i], d.path_of("robots") + "[" + std::to_string(i) + "]", model);
+        spec.robots.push_back(model);
+      }
+    }
+  });
+  m.done();
+  return spec;
+}
+
+Episode draw_episode(const CampaignSpec& spec, std::uint64_t index, double axis_x,
+                     double axis_y) {
+  std::mt19937_64 g(mix(mix(spec.seed) ^ index));
+  std::array<double, 16> u{};
+  for (double& x : u) x = unit(g);  // a fixed sequence: each parameter has its own draw
+  Episode e;
+  e.index = index;
+  e.seed = g() % 1000000007ULL;
+  auto set = [&](const std::string& key, const std::string& value) { e.sets.emplace_back(key, value); };
+  if (!spec.robots.empty()) {
+    const auto k = std::min(spec.robots.size() - 1,
+                            static_cast<std::size_t>(u[0] * static_cast<double>(spec.robots.size())));
+    set("robot.model", spec.robots[k]);
+  }
+  if (spec.start_radius_m.set || spec.start_height_m.set) {
+    // Uniform over the annulus's area.
+    const double r0 = spec.start_radius_m.lo, r1 = spec.start_radius_m.hi;
+    const double r = std::sqrt(r0 * r0 + u[1] * (r1 * r1 - r0 * r0));
+    const double phi = 2.0 * 3.14159265358979323846 * u[2];
+    const double z = spec.start_height_m.set ? draw(spec.start_height_m, u[3]) : 1.0;
+    set("sim.ball.start_position", "[" + fmt(axis_x + r * std::cos(phi)) + "," +
+                                       fmt(axis_y + r * std::sin(phi)) + "," + fmt(z) + "]");
+  }
+  if (spec.start_speed_xy_mps.set || spec.start_velocity_z_mps.set) {
+    const double v = spec.start_speed_xy_mps.set ? draw(spec.start_speed_xy_mps, u[4]) : 0.0;
+    const double psi = 2.0 * 3.14159265358979323846 * u[5];
+    const double vz = spec.start_velocity_z_mps.set ? draw(spec.start_velocity_z_mps, u[6]) : 0.0;
+    set("sim.ball.start_velocity",
+        "[" + fmt(v * std::cos(psi)) + "," + fmt(v * std::sin(psi)) + "," + fmt(vz) + "]");
+  }
+  if (!spec.balls.empty()) {
+    const auto k = std::min(spec.balls.size() - 1,
+                            static_cast<std::size_t>(u[7] * static_cast<double>(spec.balls.size())));
+    set("sim.ball.mass_kg", fmt(spec.balls[k].mass_kg));
+    set("sim.ball.radius_m", fmt(spec.balls[k].radius_m));
+  }
+  if (spec.restitution.set) set("sim.ball.restitution", fmt(draw(spec.restitution, u[8])));
+  if (spec.drag_coefficient.set) {
+    set("sim.ball.drag_coefficient", fmt(draw(spec.drag_coefficient, u[9])));
+  }
+  if (spec.camera_rate_hz.set) set("sim.camera.rate_hz", fmt(draw(spec.camera_rate_hz, u[10])));
+  if (spec.camera_latency_s.set) {
+    set("sim.camera.latency_s", fmt(draw(spec.camera_latency_s, u[11])));
+  }
+  if (spec.camera_noise_m.set) set("sim.camera.noise_m", fmt(draw(spec.camera_noise_m, u[12])));
+  if (spec.camera_dropout_probability.set) {
+    set("sim.camera.dropout_probability", fmt(draw(spec.camera_dropout_probability, u[13])));
+  }
+  return e;
+}
+
+void wilson_interval(std::uint64_t k, std::uint64_t n, double z, double& lo, double& hi) {
+  if (n == 0) {
+    lo = 0.0;
+    hi = 1.0;
+    return;
+  }
+  const double nn = static_cast<double>(n);
+  const double p = static_cast<double>(k) / nn;
+  const double z2 = z * z;
+  const double centre = (p + z2 / (2.0 * nn)) / (1.0 + z2 / nn);
+  const double half = z / (1.0 + z2 / nn) * std::sqrt(p * (1.0 - p) / nn + z2 / (4.0 * nn * nn));
+  lo = std::max(0.0, centre - half);
+  hi = std::min(1.0, centre + half);
+}
+
+std::string episodes_csv(const std::vector<EpisodeResult>& rows) {
+  std::string out = "episode,seed";
+  for (const auto& [column, key] : parameter_columns()) out += "," + column;
+  out += std::string(",") + kResultColumns + ",command\n";
+  for (const EpisodeResult& r : rows) {
+    out += std::to_string(r.episode.index) + "," + std::to_string(r.episode.seed);
+    for (const auto& [column, key] : parameter_columns()) {
+      std::string value;
+      for (const auto& [k, v] : r.episode.sets) {
+        if (k == key) value = v;
+      }
+      out += "," + csv_field(value);
+    }
+    out += "," + std::to_string(r.exit_status) + "," + (r.success ? "1" : "0") + "," +
+           r.end_reason + "," + fmt(r.sim_time_s) + "," + fmt(r.time_to_end_s) + "," +
+           std::to_string(r.hits) + "," + fmt(r.lateral_rms_m) + "," + fmt(r.apex_mean_m) + "," +
+           fmt(r.apex_error_m) + "," + csv_field(r.command) + "\n";
+  }
+  return out;
+}
+
+std::vector<EpisodeResult> parse_episodes_csv(const std::string& text, const std::string& file) {
+  std::vector<EpisodeResult> rows;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  const std::size_t params = parameter_columns().size();
+  const std::size_t expected = 2 + params + 9 + 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line_no == 1) continue;  // the header
+    if (line.empty()) continue;
+    const std::vector<std::string> f = split_csv_line(line);
+    if (f.size() != expected) {
+      throw std::runtime_error(file + ":" + std::to_string(line_no) + ": expected " +
+                               std::to_string(expected) + " fields, got " +
+                               std::to_string(f.size()));
+    }
+    try {
+      EpisodeResult r;
+      r.episode.index = std::stoull(f[0]);
+      r.episode.seed = std::stoull(f[1]);
+      for (std::size_t i = 0; i < params; ++i) {
+        if (!f[2 + i].empty()) r.episode.sets.emplace_back(parameter_columns()[i].second, f[2 + i]);
+      }
+      std::size_t c = 2 + params;
+      r.exit_status = std::stoi(f[c++]);
+      r.success = f[c++] == "1";
+      r.end_reason = f[c++];
+      r.sim_time_s = std::stod(f[c++]);
+      r.time_to_end_s = std::stod(f[c++]);
+      r.hits = std::stoull(f[c++]);
+      r.lateral_rms_m = std::stod(f[c++]);
+      r.apex_mean_m = std::stod(f[c++]);
+      r.apex_error_m = std::stod(f[c++]);
+      r.command = f[c++];
+      rows.push_back(std::move(r));
+    } catch (const std::logic_error&) {
+      throw std::runtime_error(file + ":" + std::to_string(line_no) + ": a field is not a number");
+    }
+  }
+  return rows;
+}
+
+std::string campaign_summary_md(const std::string& name, double target_apex_m,
+                                const std::vector<EpisodeResult>& rows) {
+  std::uint64_t ok = 0;
+  std::map<std::string, std::uint64_t> reasons;
+  std::vector<double> end_fail, hits, lateral, apex_err;
+  for (const EpisodeResult& r : rows) {
+    if (r.success) ++ok;
+    ++reasons[r.end_reason];
+    if (!r.success) end_fail.push_back(r.time_to_end_s);
+    hits.push_back(static_cast<double>(r.hits));
+    if (std::isfinite(r.lateral_rms_m)) lateral.push_back(r.lateral_rms_m);
+    if (std::isfinite(r.apex_error_m)) apex_err.push_back(r.apex_error_m);
+  }
+  for (auto* v : {&end_fail, &hits, &lateral, &apex_err}) std::sort(v->begin(), v->end());
+  double lo = 0.0, hi = 0.0;
+  wilson_interval(ok, rows.size(), 1.96, lo, hi);
+  std::string out = "# Campaign " + name + "\n\n";
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "Success (juggling to the end): %llu of %zu = %.1f %% (Wilson 95 %% interval %.1f-%.1f %%)\n\n",
+                static_cast<unsigned long long>(ok), rows.size(),
+                rows.empty() ? 0.0 : 100.0 * static_cast<double>(ok) / static_cast<double>(rows.size()),
+                100.0 * lo, 100.0 * hi);
+  out += buf;
+  out += "End reasons:";
+  for (const auto& [reason, n] : reasons) out += " " + reason + " " + std::to_string(n) + ";";
+  out += "\n\n| figure | n | p5 | p25 | p50 | p75 | p95 | max |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  auto line = [&](const char* label, const std::vector<double>& v) {
+    out += std::string("| ") + label + " | " + std::to_string(v.size());
+    for (double p : {0.05, 0.25, 0.5, 0.75, 0.95, 1.0}) out += " | " + fmt(percentile_sorted(v, p));
+    out += " |\n";
+  };
+  line("time to end, failed episodes (s)", end_fail);
+  line("hits", hits);
+  line("lateral RMS at hits after 10 s (m)", lateral);
+  line(("apex error |mean - " + fmt(target_apex_m) + " m| (m)").c_str(), apex_err);
+
+  std::vector<const EpisodeResult*> worst;
+  for (const EpisodeResult& r : rows) worst.push_back(&r);
+  std::sort(worst.begin(), worst.end(), [](const EpisodeResult* a, const EpisodeResult* b) {
+    if (a->success != b->success) return !a->success;
+    if (a->time_to_end_s != b->time_to_end_s) return a->time_to_end_s < b->time_to_end_s;
+    if (a->lateral_rms_m != b->lateral_rms_m) return a->lateral_rms_m > b->lateral_rms_m;
+    return a->episode.index < b->episode.index;
+  });
+  worst.resize(std::min<std::size_t>(worst.size(), 5));
+  out += "\n## Worst episodes\n\n| episode | end | at (s) | hits | lateral RMS (m) | parameters |\n| --- | --- | --- | --- | --- | --- |\n";
+  for (const EpisodeResult* r : worst) {
+    std::string params;
+    for (const auto& [k, v] : r->episode.sets) params += (params.empty() ? "" : ", ") + k + "=" + v;
+    out += "| " + std::to_string(r->episode.index) + " | " + r->end_reason + " | " +
+           fmt(r->time_to_end_s) + " | " + std::to_string(r->hits) + " | " + fmt(r->lateral_rms_m) +
+           " | " + params + " |\n";
+  }
+  out += "\nReplay any one alone:\n\n```sh\n";
+  for (const EpisodeResult* r : worst) out += r->command + "\n";
+  out += "```\n";
+  return out;
+}
+
+int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments) {
+  if (argc > 1 && std::string(argv[1]) == "merge") return merge_main(argc - 1, argv + 1);
+  CLI::App cli{"juggler campaign: simulated episodes drawn from a campaign file (README)"};
+  std::string file, out_dir, shard_text, data_dir;
+  std::optional<std::uint64_t> episodes_opt;
+  std::optional<double> duration_opt;
+  unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
+  bool quiet = false;
+  cli.add_option("file", file, "campaign file (cfg/campaigns/*.yaml)")->required();
+  cli.add_option("--episodes", episodes_opt, "episodes (default: the file's)")->check(CLI::PositiveNumber);
+  cli.add_option("--duration", duration_opt, "simulated seconds per episode (default: the file's)")
+      ->check(CLI::PositiveNumber);
+  cli.add_option("--jobs,-j", jobs, "parallel episodes (default: the cores)")->check(CLI::PositiveNumber);
+  cli.add_option("--shard", shard_text, "run shard K of N (episodes i with i % N == K-1); default from SLURM_ARRAY_TASK_ID/COUNT");
+  cli.add_option("--out", out_dir, "output directory (default out/campaign-NAME)");
+  cli.add_option("--data-dir", data_dir, "data directory, passed to every episode");
+  cli.add_flag("--quiet", quiet, "no progress display");
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return cli.exit(e);
+    std::fprintf(stderr, "juggler campaign: %s (try --help)\n", e.what());
+    return cfg::kExitUsage;
+  }
+
+  std::uint64_t shard_k = 1, shard_n = 1;
+  if (shard_text.empty()) {
+    const char* id = std::getenv("SLURM_ARRAY_TASK_ID");
+    const char* count = std::getenv("SLURM_ARRAY_TASK_COUNT");
+    const char* min = std::getenv("SLURM_ARRAY_TASK_MIN");
+    if (id != nullptr && count != nullptr) {
+      const std::uint64_t first = min != nullptr ? std::strtoull(min, nullptr, 10) : 0;
+      shard_text = std::to_string(std::strtoull(id, nullptr, 10) - first + 1) + "/" + count;
+    }
+  }
+  if (!shard_text.empty() && !parse_shard(shard_text, shard_k, shard_n)) {
+    std::fprintf(stderr, "juggler campaign: --shard: expected K/N with 1 <= K <= N, got %s\n",
+                 shard_text.c_str());
+    return cfg::kExitUsage;
+  }
+
+  CampaignSpec spec;
+  cfg::Config base;
+  std::vector<Episode> all;
+  try {
+    spec = load_campaign(file);
+    if (episodes_opt) spec.episodes = *episodes_opt;
+    if (duration_opt) spec.duration_s = *duration_opt;
+    cfg::LoadOptions load;
+    load.data_dir = data_dir;
+    base = cfg::load_config(spec.config_file, {}, deployments, load);
+    // Every episode's config is checked before anything runs: a bad draw fails here, once.
+    for (std::uint64_t i = 0; i < spec.episodes; ++i) {
+      Episode e = draw_episode(spec, i, base.law.center.x(), base.law.center.y());
+      if (i % shard_n == shard_k - 1) {
+        std::vector<std::string> sets;
+        for (const auto& [k, v] : e.sets) sets.push_back(k + "=" + v);
+        sets.push_back("seed=" + std::to_string(e.seed));
+        (void)cfg::load_config(spec.config_file, sets, deployments, load);
+        all.push_back(std::move(e));
+      }
+    }
+  } catch (const cfg::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return cfg::kExitUsage;
+  }
+  if (out_dir.empty()) out_dir = "out/campaign-" + spec.name;
+  if (shard_n > 1) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "/shard-%03llu-of-%03llu", static_cast<unsigned long long>(shard_k),
+                  static_cast<unsigned long long>(shard_n));
+    out_dir += buf;
+  }
+  const std::string episode_dir = out_dir + "/episodes";
+  fs::create_directories(episode_dir);
+  const std::string exe = self_exe();
+
+  auto argv_of = [&](const Episode& e, bool with_outputs) {
+    std::vector<std::string> a{exe, "--config", spec.config_file, "--duration", fmt(spec.duration_s),
+                               "--seed", std::to_string(e.seed)};
+    for (const auto& [k, v] : e.sets) {
+      a.push_back("--set");
+      a.push_back(k + "=" + v);
+    }
+    if (!data_dir.empty()) {
+      a.push_back("--data-dir");
+      a.push_back(data_dir);
+    }
+    if (with_outputs) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "/%06llu", static_cast<unsigned long long>(e.index));
+      a.push_back("--summary");
+      a.push_back(episode_dir + buf + ".json");
+      a.push_back("--quiet");
+    }
+    return a;
+  };
+
+  const bool tty = !quiet && isatty(STDERR_FILENO) != 0;
+  const std::size_t line_every = std::max<std::size_t>(1, all.size() / 10);
+  std::map<pid_t, std::size_t> running;
+  std::vector<int> status(all.size(), -1);
+  std::size_t next = 0, done = 0, ok = 0;
+  while (done < all.size()) {
+    while (next < all.size() && running.size() < jobs) {
+      const std::vector<std::string> a = argv_of(all[next], true);
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "/%06llu.log", static_cast<unsigned long long>(all[next].index));
+      const std::string log = episode_dir + buf;
+      const pid_t pid = fork();
+      if (pid < 0) throw std::runtime_error("campaign: fork failed");
+      if (pid == 0) {
+        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (fd >= 0) {
+          (void)dup2(fd, STDOUT_FILENO);
+          (void)dup2(fd, STDERR_FILENO);
+          (void)close(fd);
+        }
+        std::vector<char*> cargv;
+        for (const std::string& s : a) cargv.push_back(const_cast<char*>(s.c_str()));
+        cargv.push_back(nullptr);
+        execv(exe.c_str(), cargv.data());
+        _exit(127);
+      }
+      running[pid] = next++;
+    }
+    int st = 0;
+    const pid_t pid = waitpid(-1, &st, 0);
+    if (pid < 0) throw std::runtime_error("campaign: waitpid failed");
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    status[it->second] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    if (status[it->second] == 0) ++ok;
+    running.erase(it);
+    ++done;
+    if (tty) {
+      const int width = 30;
+      const auto filled = static_cast<int>(width * static_cast<double>(done) / static_cast<double>(all.size()));
+      std::fprintf(stderr, "\r  campaign %s [%s%s] %zu/%zu episodes, %zu juggling", spec.name.c_str(),
+                   std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done,
+                   all.size(), ok);
+    } else if (!quiet && (done % line_every == 0 || done == all.size())) {
+      std::fprintf(stderr, "  campaign %s: %zu/%zu episodes, %zu juggling\n", spec.name.c_str(),
+                   done, all.size(), ok);
+    }
+  }
+  if (tty) std::fputc('\n', stderr);
+
+  std::vector<EpisodeResult> rows;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    EpisodeResult r;
+    r.episode = all[i];
+    r.exit_status = status[i];
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "/%06llu.json", static_cast<unsigned long long>(all[i].index));
+    std::string json;
+    try {
+      json = read_text(episode_dir + buf);
+    } catch (const std::exception&) {
+      json.clear();
+    }
+    const std::string reason = json_field(json, "end_reason");
+    r.end_reason = json.empty() ? "error" : (reason == "null" || reason.empty()) ? "none" : reason;
+    if (r.exit_status == 2 && r.end_reason == "none") r.end_reason = "fault";
+    r.success = r.exit_status == 0 && r.end_reason == "none";
+    r.sim_time_s = json_number(json, "sim_time_s");
+    const double t_end = json_number(json, "time_to_end_s");
+    r.time_to_end_s = std::isfinite(t_end) ? t_end : r.sim_time_s;
+    const double hits = json_number(json, "hits");
+    r.hits = std::isfinite(hits) ? static_cast<std::uint64_t>(hits) : 0;
+    const bool apex = json_number(json, "apex_samples") > 0.0;
+    const bool lateral = json_number(json, "lateral_samples") > 0.0;
+    r.lateral_rms_m = lateral ? json_number(json, "lateral_rms_m") : std::nan("");
+    r.apex_mean_m = apex ? json_number(json, "apex_height_mean_m") : std::nan("");
+    r.apex_error_m = apex ? std::abs(r.apex_mean_m - base.law.apex_height_m) : std::nan("");
+    std::string command;
+    for (const std::string& s : argv_of(all[i], false)) {
+      command += (command.empty() ? "" : " ") + quote_shell(s);
+    }
+    r.command = command;
+    rows.push_back(std::move(r));
+  }
+  Meta meta{spec.name, spec.episodes, base.law.apex_height_m};
+  write_text(out_dir + "/campaign.meta", meta_text(meta));
+  write_tables(out_dir, meta, rows);
+  std::printf("campaign %s: %zu of %zu episodes juggling to the end; wrote %s/episodes.csv and summary.md\n",
+              spec.name.c_str(), ok, rows.size(), out_dir.c_str());
+  return 0;
+}
+
+}  // namespace juggler::app

@@ -1,0 +1,96 @@
+#pragma once
+// `juggler campaign`: many simulated episodes with parameters drawn from a seeded distribution
+// (a campaign file, cfg/campaigns/*.yaml), run in parallel child processes of `juggler` itself,
+// split into shards and merged into one deterministic table (README "Campaigns").
+// Not real-time code: everything here allocates and throws.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "juggler/cfg/config.hpp"
+
+namespace juggler::app {
+
+/// A closed interval a parameter is drawn from, uniformly; lo == hi is a fixed value.
+struct DrawRange {
+  bool set = false;  ///< false: the parameter keeps the base config's value
+  double lo = 0.0;
+  double hi = 0.0;
+};
+
+/// A real ball: the campaign draws one of a list.
+struct BallKind {
+  std::string name;
+  double mass_kg = 0.0;
+  double radius_m = 0.0;
+};
+
+/// A campaign file, read strictly (unknown keys, wrong types and ranges fail with FILE:LINE).
+struct CampaignSpec {
+  std::string file;         ///< the campaign file as given
+  std::string name;         ///< `name`
+  std::string config_file;  ///< `config`, resolved against the campaign file's directory
+  std::uint64_t episodes = 0;
+  std::uint64_t seed = 0;
+  double duration_s = 60.0;
+  DrawRange start_radius_m;      ///< horizontal distance from the law's axis (uniform over the annulus)
+  DrawRange start_height_m;      ///< start height (base frame z)
+  DrawRange start_speed_xy_mps;  ///< horizontal start speed, in a uniformly drawn direction
+  DrawRange start_velocity_z_mps;
+  std::vector<BallKind> balls;   ///< empty: the config's ball
+  DrawRange restitution;
+  DrawRange drag_coefficient;
+  DrawRange camera_rate_hz;
+  DrawRange camera_latency_s;
+  DrawRange camera_noise_m;
+  DrawRange camera_dropout_probability;
+  std::vector<std::string> robots;  ///< empty: the config's robot
+};
+
+/// Reads a campaign file. Throws cfg::ConfigError (`FILE:LINE: KEY: expected ..., got ...`).
+[[nodiscard]] CampaignSpec load_campaign(const std::string& file);
+
+/// One episode: its index, its seed, and the `--set` overrides that make it; replayable alone
+/// with `juggler --config CONFIG --duration D --seed SEED --set ...`.
+struct Episode {
+  std::uint64_t index = 0;
+  std::uint64_t seed = 0;
+  std::vector<std::pair<std::string, std::string>> sets;  ///< key, value text (in column order)
+};
+
+/// Draws episode `index` of `spec` (deterministic: a function of the campaign seed and the index
+/// only). `axis_x/y` the law's axis of the base config.
+[[nodiscard]] Episode draw_episode(const CampaignSpec& spec, std::uint64_t index, double axis_x,
+                                   double axis_y);
+
+/// One finished episode, as its table row holds it.
+struct EpisodeResult {
+  Episode episode;
+  int exit_status = 0;
+  bool success = false;  ///< exit 0 and still juggling at the end
+  std::string end_reason;  ///< none, dropped, carried, stalled, fault, error
+  double sim_time_s = 0.0;
+  double time_to_end_s = 0.0;  ///< the episode's duration when it did not end
+  std::uint64_t hits = 0;
+  double lateral_rms_m = 0.0;
+  double apex_mean_m = 0.0;
+  double apex_error_m = 0.0;  ///< |apex mean - law.apex_height_m|
+  std::string command;        ///< the replay command line
+};
+
+/// The Wilson score interval for k successes in n trials at z (1.96: 95 %).
+void wilson_interval(std::uint64_t k, std::uint64_t n, double z, double& lo, double& hi);
+
+/// The CSV table of `rows` (sorted by episode), deterministic: no wall time.
+[[nodiscard]] std::string episodes_csv(const std::vector<EpisodeResult>& rows);
+/// Parses a table written by episodes_csv. Throws std::runtime_error naming FILE:LINE.
+[[nodiscard]] std::vector<EpisodeResult> parse_episodes_csv(const std::string& text,
+                                                            const std::string& file);
+/// The Markdown summary of a complete campaign.
+[[nodiscard]] std::string campaign_summary_md(const std::string& name, double target_apex_m,
+                                              const std::vector<EpisodeResult>& rows);
+
+/// `juggler campaign ...` (argv[0] is "campaign"). Returns the exit status.
+int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments);
+
+}  // namespace juggler::app

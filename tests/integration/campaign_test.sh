@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# `juggler campaign` on one machine: the table and summary, an episode replayed alone from its
+# command reproduces its summary, shards merge into the same bytes, a bad campaign file is one
+# FILE:LINE error. Six 3 s episodes on 2 workers.
+# usage: campaign_test.sh JUGGLER SOURCE_DIR WORK_DIR
+set -u
+juggler=$1; src=$2; work=$3
+rm -rf "$work"; mkdir -p "$work"
+fail=0
+cat > "$work/c.yaml" <<YAML
+name: cli-test
+config: $src/cfg/sim.yaml
+episodes: 6
+seed: 11
+duration_s: 3
+draw:
+  start_radius_m: [0.0, 0.3]
+  start_height_m: [0.9, 1.1]
+  restitution: [0.8, 0.9]
+YAML
+"$juggler" campaign "$work/c.yaml" --out "$work/local" --jobs 2 > "$work/local.txt" 2>&1
+st=$?
+[ $st -eq 0 ] || { echo "FAIL campaign exit $st"; cat "$work/local.txt"; fail=1; }
+rows=$(($(wc -l < "$work/local/episodes.csv") - 1))
+[ "$rows" -eq 6 ] || { echo "FAIL episodes.csv has $rows rows"; fail=1; }
+grep -q "Wilson 95 % interval" "$work/local/summary.md" || { echo "FAIL summary.md lacks the success interval"; fail=1; }
+grep -q "^juggler\|^/.*juggler --config" "$work/local/summary.md" || { echo "FAIL summary.md lacks replay commands"; fail=1; }
+
+# Replay episode 2 alone from the table's command; its summary must equal the campaign's
+# except for wall-clock figures.
+cmd=$(python3 -c "import csv,sys; r=list(csv.DictReader(open(sys.argv[1]))); print(r[2]['command'])" "$work/local/episodes.csv")
+eval "$cmd --quiet --summary '$work/replay.json'" > /dev/null 2>&1
+strip() { grep -vE '"(wall_time_s|real_time_factor|core_step_ns_[a-z0-9]+)"' "$1"; }
+if diff <(strip "$work/local/episodes/000002.json") <(strip "$work/replay.json") > "$work/replay.diff"; then
+  echo "ok   replayed episode 2 alone: same summary"
+else
+  echo "FAIL replay differs:"; cat "$work/replay.diff"; fail=1
+fi
+
+"$juggler" campaign "$work/c.yaml" --out "$work/sharded" --jobs 2 --shard 1/2 --quiet || fail=1
+"$juggler" campaign "$work/c.yaml" --out "$work/sharded" --jobs 2 --shard 2/2 --quiet || fail=1
+"$juggler" campaign merge --out "$work/merged" "$work"/sharded/shard-* > /dev/null || fail=1
+cmp "$work/local/episodes.csv" "$work/merged/episodes.csv" && cmp "$work/local/summary.md" "$work/merged/summary.md" \
+  && echo "ok   two shards merge into the local run's bytes" || { echo "FAIL merged tables differ"; fail=1; }
+"$juggler" campaign merge --out "$work/partial" "$work/sharded/shard-001-of-002" > /dev/null 2> "$work/partial.txt"
+[ $? -ne 0 ] && grep -q "missing" "$work/partial.txt" && echo "ok   a missing shard is refused" || { echo "FAIL a partial merge was accepted"; fail=1; }
+
+printf 'name: bad\nconfig: %s/cfg/sim.yaml\nepisodes: 2\nseed: 1\ndraw:\n  camera_rate: [60, 120]\n' "$src" > "$work/bad.yaml"
+"$juggler" campaign "$work/bad.yaml" --out "$work/bad" > /dev/null 2> "$work/bad.txt"
+st=$?
+[ $st -eq 64 ] && grep -q "bad.yaml:6: draw.camera_rate" "$work/bad.txt" && echo "ok   bad campaign file: exit 64, FILE:LINE" \
+  || { echo "FAIL bad campaign file: exit $st: $(cat "$work/bad.txt")"; fail=1; }
+
+[ $fail -eq 0 ] && echo "campaign_test: all checks passed"
+exit $fail

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# What counts as juggling, on the real binary and plant: a carried tennis ball and a dribble at a
+# poor-sensing corner end the run like a drop (exit 1, end_reason in the summary), and neither
+# passes as juggling. Both end within seconds of simulated time.
+# usage: verdict_test.sh JUGGLER SOURCE_DIR WORK_DIR
+set -u
+juggler=$1; src=$2; work=$3
+rm -rf "$work"; mkdir -p "$work"
+fail=0
+field() { grep -o "\"$2\": [^,]*" "$1" | head -1 | sed 's/.*: //; s/"//g'; }
+not_juggling() {  # NAME JSON STATUS
+  local reason; reason=$(field "$2" end_reason)
+  if [ "$3" != 1 ]; then echo "FAIL $1: exit $3, expected 1"; fail=1; fi
+  case "$reason" in
+    carried|stalled|dropped) echo "ok   $1: end_reason $reason at $(field "$2" time_to_end_s) s, $(field "$2" hits) hits" ;;
+    *) echo "FAIL $1: end_reason $reason"; fail=1 ;;
+  esac
+}
+
+"$juggler" --config "$src/cfg/sim.yaml" --duration 30 --quiet --summary "$work/tennis.json" \
+  --set sim.ball.mass_kg=0.058 --set sim.ball.radius_m=0.033 --set sim.ball.restitution=0.7 \
+  > "$work/tennis.txt" 2>&1
+not_juggling "tennis-ball carry" "$work/tennis.json" $?
+grep -qE "CARRIED|STALLED|DROPPED" "$work/tennis.txt" || { echo "FAIL tennis: the text summary lacks the verdict"; fail=1; }
+
+"$juggler" --config "$src/cfg/sim.yaml" --duration 30 --quiet --seed 78 --summary "$work/chatter.json" \
+  --set sim.camera.rate_hz=30 --set sim.camera.latency_s=0.06 --set sim.camera.noise_m=0.005 \
+  --set sim.camera.dropout_probability=0.1 --set sim.ball.restitution=0.7 > "$work/chatter.txt" 2>&1
+not_juggling "chatter corner" "$work/chatter.json" $?
+
+"$juggler" --config "$src/cfg/sim.yaml" --duration 12 --quiet --summary "$work/ok.json" > /dev/null 2>&1
+st=$?
+[ $st -eq 0 ] || { echo "FAIL default juggle: exit $st"; fail=1; }
+grep -q '"end_reason": null' "$work/ok.json" || { echo "FAIL default juggle has an end_reason"; fail=1; }
+
+[ $fail -eq 0 ] && echo "verdict_test: all checks passed"
+exit $fail

@@ -1,0 +1,192 @@
+// The juggling verdict (MetricsRecorder: drop, carry, stall) on synthetic cycles, and the
+// campaign's pieces: strict campaign files, deterministic draws, the table round trip, Wilson.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "campaign.hpp"
+#include "metrics.hpp"
+#include "shipped_model.hpp"
+
+namespace juggler::app {
+namespace {
+
+constexpr double kHome_m = 0.2;
+constexpr double kPeriod_s = 0.001;
+
+MetricsRecorder recorder() {
+  return MetricsRecorder(testing::shipped_model("iiwa7"), kPeriod_s, 0.88, 0.0, kHome_m, 10.0,
+                         1000, 0.5);
+}
+
+// Bounces of apex `apex_m` above the home height every 2 sqrt(2 h / g), from t0 to t1; returns
+// the end reason as soon as the recorder reports an end.
+EndReason bounce(MetricsRecorder& m, double t0_s, double t1_s, double apex_m, double launch_z_m,
+                 std::uint64_t& hits) {
+  const double g = 9.81;
+  const double rise = apex_m + kHome_m - launch_z_m;
+  const double flight_s = 2.0 * std::sqrt(2.0 * rise / g);
+  double t_hit = t0_s;
+  for (double t = t0_s; t < t1_s; t += kPeriod_s) {
+    MetricSample s;
+    s.t_s = t;
+    if (t >= t_hit) {
+      ++hits;
+      t_hit += flight_s;
+    }
+    const double tau = t - (t_hit - flight_s);
+    s.ball_m = core::Vec3(0.88, 0.0, launch_z_m + g * flight_s / 2.0 * tau - 0.5 * g * tau * tau);
+    s.hits = hits;
+    s.in_contact = tau < 0.0015;
+    if (m.add(s)) return m.end_reason();
+  }
+  return EndReason::kNone;
+}
+
+TEST(Verdict, RegularBouncesAreJuggling) {
+  MetricsRecorder m = recorder();
+  std::uint64_t hits = 0;
+  EXPECT_EQ(bounce(m, 0.0, 30.0, 0.45, kHome_m, hits), EndReason::kNone);
+  const Summary s = m.finish(1.0);
+  EXPECT_EQ(s.end_reason, EndReason::kNone);
+  EXPECT_GT(s.min_flight_rise_m, 0.4);
+  EXPECT_LT(s.max_contact_s, kMaxContact_s);
+}
+
+TEST(Verdict, ADribbleOnARaisedPaddleAfterTheSettleTimeStalls) {
+  MetricsRecorder m = recorder();
+  std::uint64_t hits = 0;
+  ASSERT_EQ(bounce(m, 0.0, 9.0, 0.45, kHome_m, hits), EndReason::kNone);
+  // The paddle has risen 0.4 m and the ball bounces 16 ms apart on it: its peaks are 0.4 m above
+  // home, but each flight rises 0.3 mm.
+  const EndReason r = bounce(m, 9.0, 20.0, 0.4003, kHome_m + 0.4, hits);
+  EXPECT_EQ(r, EndReason::kStalled);
+  const Summary s = m.finish(1.0);
+  EXPECT_GE(s.time_to_end_s, 10.0);
+  EXPECT_LT(s.time_to_end_s, 10.1);
+  EXPECT_FALSE(s.dropped);
+  EXPECT_NE(to_json(s).find("\"end_reason\": \"stalled\""), std::string::npos);
+}
+
+TEST(Verdict, ABallRestingOnThePaddleIsCarriedEvenBeforeTheSettleTime) {
+  MetricsRecorder m = recorder();
+  std::uint64_t hits = 0;
+  ASSERT_EQ(bounce(m, 0.0, 2.0, 0.45, kHome_m, hits), EndReason::kNone);
+  EndReason r = EndReason::kNone;
+  const std::uint64_t h = hits + 1;
+  for (double t = 2.0; t < 3.0 && r == EndReason::kNone; t += kPeriod_s) {
+    MetricSample s;
+    s.t_s = t;
+    s.ball_m = core::Vec3(0.88, 0.0, 0.67);
+    s.hits = h;
+    s.in_contact = true;
+    if (m.add(s)) r = m.end_reason();
+  }
+  EXPECT_EQ(r, EndReason::kCarried);
+  const Summary s = m.finish(1.0);
+  EXPECT_NEAR(s.time_to_end_s, 2.0 + kMaxContact_s, 2e-3);
+  EXPECT_NE(to_text(s).find("CARRIED"), std::string::npos);
+}
+
+TEST(Verdict, ADropIsStillADrop) {
+  MetricsRecorder m = recorder();
+  MetricSample s;
+  s.t_s = 1.0;
+  s.ball_m = core::Vec3(0.88, 0.0, kHome_m - 0.6);
+  EXPECT_TRUE(m.add(s));
+  const Summary sum = m.finish(1.0);
+  EXPECT_EQ(sum.end_reason, EndReason::kDropped);
+  EXPECT_TRUE(sum.dropped);
+  EXPECT_DOUBLE_EQ(sum.time_to_drop_s, 1.0);
+}
+
+std::string write_campaign(const std::string& name, const std::string& body) {
+  const auto dir = std::filesystem::temp_directory_path() / "juggler_campaign_unit";
+  std::filesystem::create_directories(dir);
+  const std::string file = (dir / name).string();
+  std::ofstream(file) << body;
+  return file;
+}
+
+TEST(Campaign, ShippedCampaignFilesLoad) {
+  for (const char* name : {"paper-starts", "realistic-sensing", "unknown-ball", "hard"}) {
+    const CampaignSpec spec =
+        load_campaign(std::string(JUGGLER_SOURCE_DIR) + "/cfg/campaigns/" + name + ".yaml");
+    EXPECT_EQ(spec.name, name);
+    EXPECT_EQ(spec.episodes, 200u);
+    EXPECT_TRUE(std::filesystem::exists(spec.config_file)) << spec.config_file;
+  }
+}
+
+TEST(Campaign, UnknownKeyAndBadRangeFailWithFileAndLine) {
+  const std::string f1 = write_campaign("bad1.yaml",
+                                        "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\n"
+                                        "draw:\n  start_radius: [0, 1]\n");
+  try {
+    (void)load_campaign(f1);
+    FAIL() << "accepted an unknown key";
+  } catch (const cfg::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(f1 + ":6: draw.start_radius"), std::string::npos) << e.what();
+  }
+  const std::string f2 = write_campaign("bad2.yaml",
+                                        "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\n"
+                                        "draw:\n  restitution: [0.9, 0.5]\n");
+  try {
+    (void)load_campaign(f2);
+    FAIL() << "accepted lo > hi";
+  } catch (const cfg::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(f2 + ":6: draw.restitution"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Campaign, DrawsDependOnSeedAndIndexOnlyAndStayInRange) {
+  const CampaignSpec spec =
+      load_campaign(std::string(JUGGLER_SOURCE_DIR) + "/cfg/campaigns/hard.yaml");
+  for (std::uint64_t i = 0; i < 50; ++i) {
+    const Episode a = draw_episode(spec, i, 0.88, 0.0);
+    const Episode b = draw_episode(spec, i, 0.88, 0.0);
+    EXPECT_EQ(a.seed, b.seed);
+    EXPECT_EQ(a.sets, b.sets);
+    for (const auto& [k, v] : a.sets) {
+      if (k == "sim.ball.restitution") {
+        EXPECT_GE(std::stod(v), 0.55);
+        EXPECT_LE(std::stod(v), 0.95);
+      }
+    }
+  }
+  EXPECT_NE(draw_episode(spec, 0, 0.88, 0.0).sets, draw_episode(spec, 1, 0.88, 0.0).sets);
+}
+
+TEST(Campaign, TableRoundTripsByteForByte) {
+  EpisodeResult r;
+  r.episode.index = 3;
+  r.episode.seed = 12345;
+  r.episode.sets = {{"sim.ball.start_position", "[1,0.1,1]"}, {"sim.ball.restitution", "0.7"}};
+  r.exit_status = 1;
+  r.end_reason = "carried";
+  r.sim_time_s = 4.5;
+  r.time_to_end_s = 4.5;
+  r.hits = 7;
+  r.lateral_rms_m = std::nan("");
+  r.apex_mean_m = std::nan("");
+  r.apex_error_m = std::nan("");
+  r.command = "juggler --config sim.yaml --set 'sim.ball.start_position=[1,0.1,1]'";
+  const std::string text = episodes_csv({r});
+  EXPECT_EQ(episodes_csv(parse_episodes_csv(text, "t.csv")), text);
+}
+
+TEST(Campaign, WilsonIntervalMatchesHandComputedValues) {
+  double lo = 0.0, hi = 0.0;
+  wilson_interval(198, 200, 1.96, lo, hi);  // p = 0.99
+  EXPECT_NEAR(lo, 0.9643, 1e-3);
+  EXPECT_NEAR(hi, 0.9973, 1e-3);
+  wilson_interval(0, 10, 1.96, lo, hi);
+  EXPECT_NEAR(lo, 0.0, 1e-12);
+  EXPECT_NEAR(hi, 0.2775, 1e-3);
+}
+
+}  // namespace
+}  // namespace juggler::app
