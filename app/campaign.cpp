@@ -432,7 +432,8 @@ std::string episodes_csv(const std::vector<EpisodeResult>& rows) {
       for (const auto& [k, v] : r.episode.sets) {
         if (k == key) value = v;
       }
-      out += "," + csv_field(value);
+      out += ',';
+      out += csv_field(value);  // (not "," + ...: GCC 12's -Wrestrict misfires on that at -O3)
     }
     out += "," + std::to_string(r.exit_status) + "," + (r.success ? "1" : "0") + "," +
            r.end_reason + "," + fmt(r.sim_time_s) + "," + fmt(r.time_to_end_s) + "," +
