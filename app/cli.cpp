@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -34,8 +35,18 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   auto* config_opt = cli.add_option("--config", config_file, "config file (YAML)");
   auto* check_opt =
       cli.add_option("--check-config", check_file, "validate a config file and exit");
-  cli.add_option("--duration", duration, "seconds to run on the HAL clock, simulated in sim (default control.duration_s)")
-      ->check(CLI::PositiveNumber);
+  cli.add_option("--duration", duration,
+                 "seconds to run on the HAL clock, simulated in sim (default control.duration_s)")
+      ->check(CLI::Validator(
+          [](const std::string& text) -> std::string {
+            // CLI11's own range check prints the upper bound as 1.797...e308.
+            double v = 0.0;
+            if (!CLI::detail::lexical_cast(text, v) || !(v > 0.0) || !std::isfinite(v)) {
+              return "must be a finite number > 0, got " + text;
+            }
+            return {};
+          },
+          "> 0"));
   cli.add_option("--seed", seed, "random seed (overrides `seed`)");
   cli.add_option("--set", overrides, "override a config key: key.path=value (value is YAML)")
       ->allow_extra_args(false);

@@ -106,8 +106,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   }
   const double period_s = hal::to_seconds(period_ns);
 
-  core::ExecutiveParams params = cfg::executive_params(config);
-  params.period_s = period_s;  // until the executive reads Arm::period() itself (issue 5)
+  const core::ExecutiveParams params = cfg::executive_params(config);
 
   // Telemetry leaves the loop through the sink into a ring, drained by an ordinary thread.
   TelemetryPipeline telemetry(truth, deployment.simulated_time() ? TelemetryMode::kLossless
@@ -159,6 +158,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   executive.activate();
   const hal::Nanos t_start = clock.now();
   const std::uint64_t allocations_before = core::alloc::count();
+  const std::uint64_t plant_allocations_before = core::alloc::exempt_count();
   const auto wall0 = std::chrono::steady_clock::now();
   auto next_draw = wall0;
   double next_line_s = kProgressSimNoTty_s;
@@ -211,6 +211,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const std::uint64_t loop_allocations = core::alloc::count() - allocations_before;
+  const std::uint64_t plant_allocations = core::alloc::exempt_count() - plant_allocations_before;
   if (tty) std::fputc('\n', stderr);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
@@ -225,7 +226,16 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   sum.deployment = std::string(deployment.backend());
   sum.scored_from_truth = truth != nullptr;
   sum.simulated_time = deployment.simulated_time();
+  // Executive::cycle counts the whole cycle (await_state to record); the plant exempts itself.
   sum.rt_heap_allocations = loop_allocations;
+  sum.plant_heap_allocations = plant_allocations;
+  sum.limit_violations = executive.limit_violations();
+  const core::MonitorCounters& mc = executive.monitor().counters();
+  sum.extra["monitor_checked"] = static_cast<double>(mc.checked);
+  sum.extra["monitor_position"] = static_cast<double>(mc.position);
+  sum.extra["monitor_velocity"] = static_cast<double>(mc.velocity);
+  sum.extra["monitor_acceleration"] = static_cast<double>(mc.acceleration);
+  sum.extra["monitor_non_finite"] = static_cast<double>(mc.non_finite);
   for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
     sum.faults[core::to_string(static_cast<core::Fault>(k))] = executive.faults().count[k];
   }
