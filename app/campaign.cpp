@@ -521,7 +521,7 @@ std::string campaign_summary_md(const std::string& name, double target_apex_m,
   line("time to end, failed episodes (s)", end_fail);
   line("hits", hits);
   line("lateral RMS at hits after 10 s (m)", lateral);
-  line(("apex error |mean - " + fmt(target_apex_m) + " m| (m)").c_str(), apex_err);
+  line(("apex error: distance of the mean apex from " + fmt(target_apex_m) + " m (m)").c_str(), apex_err);
 
   std::vector<const EpisodeResult*> worst;
   for (const EpisodeResult& r : rows) worst.push_back(&r);

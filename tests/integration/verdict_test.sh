@@ -22,6 +22,21 @@ not_juggling() {  # NAME JSON STATUS
   > "$work/tennis.txt" 2>&1
 not_juggling "tennis-ball carry" "$work/tennis.json" $?
 grep -qE "CARRIED|STALLED|DROPPED" "$work/tennis.txt" || { echo "FAIL tennis: the text summary lacks the verdict"; fail=1; }
+# The joint armature keeps the ball from knocking the arm about (264 % of the speed limit without).
+ratio=$(field "$work/tennis.json" max_measured_joint_velocity_ratio)
+awk -v r="$ratio" 'BEGIN { exit !(r < 1.5) }' && echo "ok   tennis ball with armature: measured joint speed peak $ratio of the limit" \
+  || { echo "FAIL tennis ball knocks the arm to $ratio of its speed limit"; fail=1; }
+
+# The arm as it was, without armature: the paddle rises under the tennis ball and carries it.
+grep -v armature_kgm2 "$src/cfg/robots/iiwa7.yaml" > "$work/iiwa7-no-armature.yaml"
+"$juggler" --config "$src/cfg/sim.yaml" --duration 30 --quiet --summary "$work/carry.json" \
+  --set robot.model="$work/iiwa7-no-armature.yaml" \
+  --set sim.ball.mass_kg=0.058 --set sim.ball.radius_m=0.033 --set sim.ball.restitution=0.7 \
+  > "$work/carry.txt" 2>&1
+st=$?
+not_juggling "tennis-ball carry without armature" "$work/carry.json" $st
+[ "$(field "$work/carry.json" end_reason)" = carried ] || { echo "FAIL the carry is not called carried"; fail=1; }
+grep -q "CARRIED" "$work/carry.txt" || { echo "FAIL the text summary does not say CARRIED"; fail=1; }
 
 "$juggler" --config "$src/cfg/sim.yaml" --duration 30 --quiet --seed 78 --summary "$work/chatter.json" \
   --set sim.camera.rate_hz=30 --set sim.camera.latency_s=0.06 --set sim.camera.noise_m=0.005 \
