@@ -197,9 +197,38 @@ TEST(SimPlant, HoldsHomeThroughBallImpacts) {
   std::printf("[ servo hold ] max deviation over 3 s with %llu impacts from 1 m: %.2e rad (A%d)\n",
               static_cast<unsigned long long>(plant.truth().hits), drift, worst_joint + 1);
   EXPECT_GE(plant.truth().hits, 3u);
-  // An off-centre hit spins the light wrist (the model files carry no motor inertia, which on
-  // the real arm is reflected through the gears and dwarfs the link's), so A7 gives a little.
+  // An off-centre hit spins the light wrist a little (its armature, 0.1 kg m^2, limits it).
   EXPECT_LT(drift, 3e-3);
+}
+
+// Peak joint speed (rad/s) of an arm holding home while a 145 g ball drops 0.5 m onto the
+// paddle's rim.
+double peak_speed_after_a_heavy_impact(const core::RobotModel& model) {
+  Scenario sc;
+  sc.ball.mass_kg = 0.145;
+  sc.ball.radius_m = 0.032;
+  sc.ball.start_position_m = paddle_centre_at_home() + Eigen::Vector3d(0.1, 0.05, 0.5);
+  Plant plant(model, sc, kPeriod, model.q_home_rad);
+  double peak = 0.0;
+  for (int n = 0; n < 600; ++n) {
+    plant.step();
+    peak = std::max(peak, plant.qdot().cwiseAbs().maxCoeff());
+  }
+  EXPECT_GE(plant.truth().hits, 1u);
+  return peak;
+}
+
+TEST(SimPlant, ArmatureFromTheModelFileStiffensTheArmAgainstImpacts) {
+  core::RobotModel bare = iiwa7();
+  for (core::Joint& j : bare.joints) {
+    EXPECT_GT(j.armature_kgm2, 0.0);  // the shipped model carries it
+    j.armature_kgm2 = 0.0;
+  }
+  const double with = peak_speed_after_a_heavy_impact(iiwa7());
+  const double without = peak_speed_after_a_heavy_impact(bare);
+  std::printf("[ armature ] peak joint speed after a 145 g impact: %.3f rad/s with, %.3f without\n",
+              with, without);
+  EXPECT_LT(with, 0.5 * without);
 }
 
 TEST(SimPlant, RejectsABadPeriodOrModel) {
