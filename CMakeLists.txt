@@ -9,6 +9,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(JUGGLER_BUILD_TESTS "Build the tests" ON)
 option(JUGGLER_BUILD_BENCH "Build the benchmarks" ON)
+option(JUGGLER_BUILD_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -23,6 +24,9 @@ target_compile_options(juggler_warnings INTERFACE -Wall -Wextra -Wpedantic -Wcon
 add_subdirectory(hal)
 add_subdirectory(rt_core)
 add_subdirectory(sim_backend)
+# The drivers' generated code (nanopb, idlc) is C.
+enable_language(C)
+add_subdirectory(drivers)
 add_subdirectory(cfg)
 add_subdirectory(app)
 if(JUGGLER_BUILD_TESTS)

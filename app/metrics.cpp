@@ -48,7 +48,9 @@ bool MetricsRecorder::add(const MetricSample& s) {
 
   const double lateral = std::hypot(s.ball_m.x() - axis_x_, s.ball_m.y() - axis_y_);
   EndReason ends = EndReason::kNone;
-  if (s.hits > m.hits) {
+  if (!s.ball_known) {
+    // nothing to score about the ball this cycle
+  } else if (s.hits > m.hits) {
     last_lateral_m_ = lateral;
     if (s.t_s >= settle_s_) lateral_.push_back(lateral);
     if (flight_start_s_ >= settle_s_) {
@@ -87,7 +89,7 @@ bool MetricsRecorder::add(const MetricSample& s) {
     m.max_measured_joint_velocity_ratio = std::max(m.max_measured_joint_velocity_ratio, ratio);
   }
 
-  if (s.ball_m.z() < home_z_ - kDropBelowHome_m || lateral > kDropRadius_m) {
+  if (s.ball_known && (s.ball_m.z() < home_z_ - kDropBelowHome_m || lateral > kDropRadius_m)) {
     ends = EndReason::kDropped;
   }
   if (m.end_reason == EndReason::kNone && ends != EndReason::kNone) {

@@ -15,6 +15,7 @@
 #include "juggler/core/executive.hpp"
 #include "realtime.hpp"
 #include "telemetry.hpp"
+#include "replay.hpp"
 #include "telemetry_log.hpp"
 
 namespace juggler::app {
@@ -106,7 +107,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   }
   const double period_s = hal::to_seconds(period_ns);
 
-  const core::ExecutiveParams params = cfg::executive_params(config);
+  const core::ExecutiveParams params = cfg::executive_params(config);  // period: the arm's
 
   // Telemetry leaves the loop through the sink into a ring, drained by an ordinary thread.
   TelemetryPipeline telemetry(truth, deployment.simulated_time() ? TelemetryMode::kLossless
@@ -181,6 +182,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
     } else {
       // No ground truth (a real or emulated arm): score from the estimate, and say so.
       s.ball_m = rec.ball_position.map();
+      s.ball_known = rec.health != static_cast<std::uint8_t>(core::EstimatorHealth::kNoTrack);
       s.hits = rec.impacts;
       if (have_q_prev) s.qd_measured = (rec.q.map() - q_prev.map()) / period_s;
       q_prev = rec.q;
@@ -210,6 +212,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  // Executive::cycle counts whole cycles (await_state to record); the plant exempts itself.
   const std::uint64_t loop_allocations = core::alloc::count() - allocations_before;
   const std::uint64_t plant_allocations = core::alloc::exempt_count() - plant_allocations_before;
   if (tty) std::fputc('\n', stderr);
@@ -226,7 +229,6 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   sum.deployment = std::string(deployment.backend());
   sum.scored_from_truth = truth != nullptr;
   sum.simulated_time = deployment.simulated_time();
-  // Executive::cycle counts the whole cycle (await_state to record); the plant exempts itself.
   sum.rt_heap_allocations = loop_allocations;
   sum.plant_heap_allocations = plant_allocations;
   sum.limit_violations = executive.limit_violations();
@@ -247,6 +249,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   sum.extra["estimator_rejected_out_of_order"] = ec.rejected_out_of_order;
   sum.extra["estimator_impacts"] = ec.impacts;
   sum.extra["estimator_reinitialisations"] = ec.reinitialisations;
+  sum.extra["estimator_track_restarts"] = ec.track_restarts;
   sum.extra["balls_lost"] = executive.supervisor().balls_lost();
   sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
   sum.extra["alloc_guard_active"] = core::alloc::hooked() ? 1.0 : 0.0;
@@ -262,12 +265,14 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   if (const std::string error = telemetry.consumer_error(); !error.empty()) {
     std::fprintf(stderr, "juggler: telemetry: %s\n", one_line(error).c_str());
   }
+  bool replay_written = true;
   if (log) {
     const std::string png = options.log_dir + "/juggle.png";
     plot(log->csv_path(), png, executive.paddle_home_z(), log->had_truth());
     std::fprintf(stderr, "juggler: wrote %llu rows to %s and the plot %s\n",
                  static_cast<unsigned long long>(log->rows()), log->csv_path().c_str(),
                  png.c_str());
+    replay_written = write_replay(options.log_dir, config, period_s);
   }
 
   if (sum.end_reason != EndReason::kNone) {
@@ -281,6 +286,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
     std::fprintf(stderr, "juggler: %s\n", deactivate_error.c_str());
     if (result.exit_status == kExitOk) result.exit_status = kExitFault;
   }
+  if (!replay_written && result.exit_status == kExitOk) result.exit_status = kExitFault;
   return result;
 }
 

@@ -28,7 +28,8 @@ void BM_ClosedLoop(benchmark::State& st) {
   for (auto _ : st) {
     sim::SimDeployment deployment(c.robot, settings);
     sim::SimBackend* world = &deployment.world();
-    core::Executive exec(c.robot, cfg::executive_params(c), deployment.arm(), deployment.ball(), deployment.clock(),
+    core::ExecutiveParams params = cfg::executive_params(c);
+    core::Executive exec(c.robot, params, deployment.arm(), deployment.ball(), deployment.clock(),
                          nullptr);
     exec.activate();
     const hal::Nanos end = hal::to_nanos(kSimSecondsPerIteration);

@@ -13,3 +13,5 @@ endfunction()
 
 add_subdirectory(unit)
 add_subdirectory(integration)
+add_subdirectory(fuzz)
+add_subdirectory(hil)

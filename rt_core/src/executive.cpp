@@ -207,6 +207,8 @@ bool Executive::compute(const hal::ArmState& state,
   record_.paddle_normal.map() = paddle_n;
   record_.ball_position.map() = estimate_.position_m;
   record_.ball_velocity.map() = estimate_.velocity_mps;
+  record_.observation.map().setConstant(std::nan(""));
+  if (!observations.empty()) record_.observation = observations.back().position;
   record_.task.map() = twist.task;
   record_.l_effective = twist.l_effective;
   record_.impacts = estimator_.counters().impacts;
@@ -224,7 +226,8 @@ CycleOutcome Executive::cycle() noexcept {
     ++timeouts_;
     if (arrived == hal::Status::kError) supervisor_.raise(Fault::kArmError);
     if (hal::to_seconds(clock_.now() - last_state_stamp_) > params_.supervisor.arm_timeout_s) {
-      supervisor_.raise(Fault::kArmTimeout);
+      if (!supervisor_.faults().has(Fault::kArmTimeout)) supervisor_.raise(Fault::kArmTimeout);
+      supervisor_.arm_lost();
     }
     return supervisor_.mode() == Mode::kStop ? CycleOutcome::kStopped : CycleOutcome::kRunning;
   }

@@ -35,3 +35,10 @@ add_test(NAME JugglerCampaign.SlurmArrayJobEqualsLocalRun
           ${CMAKE_CURRENT_BINARY_DIR}/slurm_work)
 set_tests_properties(JugglerCampaign.SlurmArrayJobEqualsLocalRun PROPERTIES
   LABELS integration RUN_SERIAL TRUE TIMEOUT 400 SKIP_RETURN_CODE 77)
+# The 3D replay page in headless Chromium with its networking blocked (a 6 s run; about 30 s).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME JugglerReplay.PageDrawsTheTelemetryOffline
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.py $<TARGET_FILE:juggler>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/replay_work)
+set_tests_properties(JugglerReplay.PageDrawsTheTelemetryOffline PROPERTIES
+  LABELS integration RUN_SERIAL TRUE TIMEOUT 300)

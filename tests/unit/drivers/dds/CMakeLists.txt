@@ -1,0 +1,18 @@
+# tests for drivers/dds. The DDS tests use real Cyclone participants on loopback and run serially
+# (they share the machine's loopback DDS traffic and wait on real time).
+juggler_add_gtest(dds_sample_check_test SOURCES sample_check_test.cpp LIBS juggler_dds_check)
+
+add_executable(dds_loopback_test dds_loopback_test.cpp)
+target_link_libraries(dds_loopback_test PRIVATE juggler_dds juggler_core yaml-cpp
+  GTest::gtest GTest::gtest_main juggler_warnings)
+target_compile_definitions(dds_loopback_test PRIVATE JUGGLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(dds_loopback_test DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS unit RUN_SERIAL TRUE TIMEOUT 120)
+
+add_executable(dds_interop_test dds_interop_test.cpp)
+target_link_libraries(dds_interop_test PRIVATE juggler_dds GTest::gtest GTest::gtest_main juggler_warnings)
+target_compile_definitions(dds_interop_test PRIVATE JUGGLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  JUGGLER_DDS_BALL_TOOL="$<TARGET_FILE:juggler-dds-ball>")
+add_dependencies(dds_interop_test juggler-dds-ball)
+gtest_discover_tests(dds_interop_test DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS unit RUN_SERIAL TRUE TIMEOUT 120)
