@@ -117,8 +117,6 @@ class MetricsRecorder {
   double hit_onset_s_ = -1.0;  ///< onset of the latest hit (< 0: none yet)
   double min_rise_ = 1e9;
   double last_lateral_m_ = 0.0;
-  core::Vec7 qd_prev_ = core::Vec7::Zero();
-  bool have_prev_ = false;
 };
 
 /// The summary as JSON (fields as in the README).
