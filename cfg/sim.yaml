@@ -49,6 +49,9 @@ law:
   Kz: 4.0                      # paddle-height hold while the ball rises (1/s)
   K_tilt_v: 0.05               # lateral damping: tilt against the ball's xy velocity (rad s/m)
   max_tilt_rad: 0.35           # clamp on the tilt target (rad)
+  intercept: true              # meet a ball falling far from the paddle at its landing point
+  intercept_radius_m: 0.05     # predicted miss where the intercept starts, full at twice it (m)
+  intercept_min_time_s: 0.05   # floor on the intercept's time to go (s)
 
 # The ball estimator's model of the ball above.
 estimator:

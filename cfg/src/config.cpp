@@ -88,6 +88,11 @@ void read_law(Map& m, core::LawParams& p) {
   m.optional("K_tilt_v", p.K_tilt_v, kNonNegative);
   m.optional("max_tilt_rad", p.max_tilt_rad,
              {.lo = 0.0, .hi = std::numbers::pi / 2, .lo_open = true, .hi_open = true});
+  m.optional("intercept", p.intercept);
+  m.optional("intercept_radius_m", p.intercept_radius_m,
+             {.lo = 0.0, .hi = 1.0, .lo_open = true});
+  m.optional("intercept_min_time_s", p.intercept_min_time_s,
+             {.lo = 0.0, .hi = 1.0, .lo_open = true});
 }
 
 void read_ik(Map& m, core::IkParams& p) {

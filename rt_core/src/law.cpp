@@ -65,6 +65,28 @@ Vec2 tilt_of_normal(const Vec3& normal) noexcept {
   return {std::asin(std::clamp(-n.y(), -1.0, 1.0)), std::atan2(n.x(), n.z())};
 }
 
+Landing landing(const Vec3& p_ball, const Vec3& v_ball, double z_hit_m,
+                double gravity_mps2) noexcept {
+  Landing out;
+  out.point_m = p_ball.head<2>();
+  const double drop = p_ball.z() - z_hit_m;
+  if (drop <= 0.0 || gravity_mps2 <= 0.0) return out;
+  const double vz = v_ball.z();
+  out.time_s = (vz + std::sqrt(vz * vz + 2.0 * gravity_mps2 * drop)) / gravity_mps2;
+  out.point_m += v_ball.head<2>() * out.time_s;
+  return out;
+}
+
+Intercept intercept(const Landing& land, const Vec2& p_paddle, double radius_m,
+                    double min_time_s) noexcept {
+  Intercept out;
+  if (land.time_s <= 0.0 || radius_m <= 0.0) return out;
+  const Vec2 miss = land.point_m - p_paddle;
+  out.weight = std::clamp((miss.norm() - radius_m) / radius_m, 0.0, 1.0);
+  out.velocity_mps = miss / std::max(land.time_s, min_time_s);
+  return out;
+}
+
 }  // namespace law
 
 double launch_speed_for_apex(double height_m, double gravity_mps2, double drag_per_m) noexcept {
@@ -102,8 +124,17 @@ PaddleTwist paddle_twist(const LawParams& p, const LawInput& in, const BallModel
   const double vzb = in.ball_velocity_mps.z();
   const bool regulated = p.mode == LawMode::kRegulated;
 
-  const Vec2 v_xy = regulated ? law::eq1_xy_implicit(p.Kp, p.Kv, pb, pp, vb)
-                              : law::eq1_xy(p.Kp, p.Kv, pb, pp, vb, in.paddle_velocity_mps.head<2>());
+  Vec2 v_xy = regulated ? law::eq1_xy_implicit(p.Kp, p.Kv, pb, pp, vb)
+                        : law::eq1_xy(p.Kp, p.Kv, pb, pp, vb, in.paddle_velocity_mps.head<2>());
+  if (regulated && p.intercept && vzb < 0.0) {
+    // The mirror follows the ball; a ball falling far from the paddle needs it to be met instead.
+    const law::Landing land = law::landing(in.ball_position_m, in.ball_velocity_mps,
+                                           in.paddle_position_m.z() + ball.radius_m,
+                                           ball.gravity_mps2);
+    const law::Intercept go =
+        law::intercept(land, pp, p.intercept_radius_m, p.intercept_min_time_s);
+    v_xy = (1.0 - go.weight) * v_xy + go.weight * go.velocity_mps;
+  }
 
   out.l_effective = regulated ? regulated_mirror_gain(p, in, ball) : p.l;
   double vz = law::eq1_z(out.l_effective, vzb) * law::z_taper(offset);

@@ -9,6 +9,9 @@ law:
   Kz: 4.1
   K_tilt_v: 0.2
   max_tilt_rad: 0.3
+  intercept: false
+  intercept_radius_m: 0.07
+  intercept_min_time_s: 0.08
 ik:
   damping: 0.03
   damping_max: 0.25

@@ -137,6 +137,9 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_DOUBLE_EQ(c.law.Kz, 4.1);
   EXPECT_DOUBLE_EQ(c.law.K_tilt_v, 0.2);
   EXPECT_DOUBLE_EQ(c.law.max_tilt_rad, 0.3);
+  EXPECT_FALSE(c.law.intercept);
+  EXPECT_DOUBLE_EQ(c.law.intercept_radius_m, 0.07);
+  EXPECT_DOUBLE_EQ(c.law.intercept_min_time_s, 0.08);
   EXPECT_DOUBLE_EQ(c.ik.damping, 0.03);
   EXPECT_DOUBLE_EQ(c.ik.damping_max, 0.25);
   EXPECT_DOUBLE_EQ(c.ik.manipulability_min, 0.006);

@@ -132,5 +132,50 @@ TEST(PaddleTwist, RegulatedModeHitsForTheApexTarget) {
   EXPECT_NEAR(t.task[2], law::eq1_z(t.l_effective, -2.0), 1e-12);
 }
 
+TEST(Law, LandingIsWhereTheFallingBallCrossesTheHeight) {
+  // From 0.8 m at -2 m/s to 0.22 m: t = (-2 + sqrt(4 + 2 g 0.58)) / g.
+  const law::Landing land = law::landing({1.0, 0.1, 0.8}, {0.5, -0.2, -2.0}, 0.22, 9.81);
+  const double t = (-2.0 + std::sqrt(4.0 + 2.0 * 9.81 * 0.58)) / 9.81;
+  EXPECT_NEAR(land.time_s, t, 1e-12);
+  EXPECT_NEAR(land.point_m.x(), 1.0 + 0.5 * t, 1e-12);
+  EXPECT_NEAR(land.point_m.y(), 0.1 - 0.2 * t, 1e-12);
+  EXPECT_DOUBLE_EQ(law::landing({1.0, 0.1, 0.2}, {0.0, 0.0, -1.0}, 0.22, 9.81).time_s, 0.0);
+}
+
+TEST(Law, InterceptWeighsInOnlyBeyondItsRadius) {
+  law::Landing land;
+  land.point_m = {1.0, 0.0};
+  land.time_s = 0.2;
+  const law::Intercept near = law::intercept(land, {0.96, 0.0}, 0.05, 0.05);
+  EXPECT_DOUBLE_EQ(near.weight, 0.0);
+  const law::Intercept half = law::intercept(land, {0.925, 0.0}, 0.05, 0.05);
+  EXPECT_NEAR(half.weight, 0.5, 1e-12);
+  EXPECT_NEAR(half.velocity_mps.x(), 0.075 / 0.2, 1e-12);
+  land.time_s = 0.01;  // the time to go is floored
+  const law::Intercept late = law::intercept(land, {0.7, 0.0}, 0.05, 0.05);
+  EXPECT_DOUBLE_EQ(late.weight, 1.0);
+  EXPECT_NEAR(late.velocity_mps.x(), 0.3 / 0.05, 1e-12);
+}
+
+TEST(PaddleTwist, RegulatedModeMeetsABallFallingFarFromThePaddle) {
+  LawParams p;
+  const BallModel ball{9.81, 0.0, 0.85, 0.02};
+  LawInput in = centred_input();
+  in.ball_position_m = {1.28, 0.0, 1.0};  // 0.4 m off, at rest: the mirror alone moves at 1 m/s
+  in.ball_velocity_mps = Vec3::Zero();
+  in.ball_velocity_mps.z() = -0.1;
+  const PaddleTwist t = paddle_twist(p, in, ball);
+  const double time_s = (-0.1 + std::sqrt(0.01 + 2.0 * 9.81 * 0.78)) / 9.81;
+  EXPECT_NEAR(t.task[0], 0.4 / time_s, 1e-9);
+  EXPECT_NEAR(t.task[1], 0.0, 1e-12);
+  p.intercept = false;
+  EXPECT_NEAR(paddle_twist(p, in, ball).task[0], law::eq1_xy_implicit(5.0, 1.0, {1.28, 0.0},
+                                                                         {0.88, 0.0}, Vec2::Zero()).x(),
+              1e-12);
+  p.intercept = true;
+  p.mode = LawMode::kPaper;  // the paper's law stays as written
+  EXPECT_NEAR(paddle_twist(p, in, ball).task[0], 5.0 * 0.4, 1e-12);
+}
+
 }  // namespace
 }  // namespace juggler::core

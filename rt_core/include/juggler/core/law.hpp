@@ -53,6 +53,25 @@ namespace law {
 /// The proportional tilt-rate control omega = K_theta (theta_des - theta), (x, y) components.
 [[nodiscard]] Vec2 tilt_rate(double K_theta, const Vec2& theta_des, const Vec2& theta) noexcept;
 
+/// Where and when a falling ball crosses the height `z_hit_m`, without drag: the time t > 0 with
+/// z + vz t - g t^2 / 2 = z_hit, and the xy point reached by then at constant xy velocity.
+struct Landing {
+  Vec2 point_m = Vec2::Zero();
+  double time_s = 0.0;  ///< 0: the ball is not above z_hit
+};
+[[nodiscard]] Landing landing(const Vec3& p_ball, const Vec3& v_ball, double z_hit_m,
+                              double gravity_mps2) noexcept;
+
+/// The intercept (`kRegulated`, docs/tuning.md section 4): the xy velocity that brings the paddle
+/// to the landing point in the time to go, `miss / max(t, t_min)`, and its weight in the command,
+/// 0 for a predicted miss up to `radius_m`, rising to 1 at twice that.
+struct Intercept {
+  Vec2 velocity_mps = Vec2::Zero();
+  double weight = 0.0;
+};
+[[nodiscard]] Intercept intercept(const Landing& land, const Vec2& p_paddle, double radius_m,
+                                  double min_time_s) noexcept;
+
 /// The paddle's current (roll, pitch) = (theta_x, theta_y) from its face normal, independent of
 /// the free rotation about the normal: n = Ry(theta_y) Rx(theta_x) z.
 [[nodiscard]] Vec2 tilt_of_normal(const Vec3& normal) noexcept;

@@ -29,6 +29,9 @@ struct LawParams {
   double Kz = 4.0;              ///< paddle-height hold gain toward the home height (1/s)
   double K_tilt_v = 0.05;       ///< lateral-velocity term in the tilt target (rad s/m)
   double max_tilt_rad = 0.35;   ///< clamp on the tilt target
+  bool intercept = true;        ///< steer the paddle to the falling ball's landing point
+  double intercept_radius_m = 0.05;   ///< predicted miss where the intercept starts (full at 2x)
+  double intercept_min_time_s = 0.05; ///< floor on the intercept's time to go (s)
 };
 
 /// Differential IK and joint limits.
