@@ -52,6 +52,7 @@ law:
   intercept: true              # meet a ball falling far from the paddle at its landing point
   intercept_radius_m: 0.05     # predicted miss where the intercept starts, full at twice it (m)
   intercept_min_time_s: 0.05   # floor on the intercept's time to go (s)
+  intercept_descent: 1.0       # paddle descent per unit of intercept speed toward the base
 
 # The ball estimator's model of the ball above.
 estimator:

@@ -93,6 +93,7 @@ void read_law(Map& m, core::LawParams& p) {
              {.lo = 0.0, .hi = 1.0, .lo_open = true});
   m.optional("intercept_min_time_s", p.intercept_min_time_s,
              {.lo = 0.0, .hi = 1.0, .lo_open = true});
+  m.optional("intercept_descent", p.intercept_descent, up_to(5.0));
 }
 
 void read_ik(Map& m, core::IkParams& p) {

@@ -126,6 +126,7 @@ PaddleTwist paddle_twist(const LawParams& p, const LawInput& in, const BallModel
 
   Vec2 v_xy = regulated ? law::eq1_xy_implicit(p.Kp, p.Kv, pb, pp, vb)
                         : law::eq1_xy(p.Kp, p.Kv, pb, pp, vb, in.paddle_velocity_mps.head<2>());
+  double vz_intercept = 0.0;
   if (regulated && p.intercept && vzb < 0.0) {
     // The mirror follows the ball; a ball falling far from the paddle needs it to be met instead.
     const law::Landing land = law::landing(in.ball_position_m, in.ball_velocity_mps,
@@ -134,10 +135,15 @@ PaddleTwist paddle_twist(const LawParams& p, const LawInput& in, const BallModel
     const law::Intercept go =
         law::intercept(land, pp, p.intercept_radius_m, p.intercept_min_time_s);
     v_xy = (1.0 - go.weight) * v_xy + go.weight * go.velocity_mps;
+    // Toward the base (the base frame's origin) the elbow folds at its speed limit; going down
+    // at the same time lets the shoulder share the motion, and the ball falls for longer.
+    const double r_m = pp.norm();
+    const double v_radial = r_m > 1e-6 ? go.velocity_mps.dot(pp) / r_m : 0.0;
+    vz_intercept = go.weight * p.intercept_descent * std::min(v_radial, 0.0);
   }
 
   out.l_effective = regulated ? regulated_mirror_gain(p, in, ball) : p.l;
-  double vz = law::eq1_z(out.l_effective, vzb) * law::z_taper(offset);
+  double vz = law::eq1_z(out.l_effective, vzb) * law::z_taper(offset) + vz_intercept;
   // The paper's paddle height is never regulated and drifts; hold it while the ball rises.
   if (regulated && vzb > 0.0) vz += p.Kz * (in.paddle_home_z_m - in.paddle_position_m.z());
   vz = law::z_cap(vz, p.s);

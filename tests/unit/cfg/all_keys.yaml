@@ -12,6 +12,7 @@ law:
   intercept: false
   intercept_radius_m: 0.07
   intercept_min_time_s: 0.08
+  intercept_descent: 0.5
 ik:
   damping: 0.03
   damping_max: 0.25

@@ -140,6 +140,7 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_FALSE(c.law.intercept);
   EXPECT_DOUBLE_EQ(c.law.intercept_radius_m, 0.07);
   EXPECT_DOUBLE_EQ(c.law.intercept_min_time_s, 0.08);
+  EXPECT_DOUBLE_EQ(c.law.intercept_descent, 0.5);
   EXPECT_DOUBLE_EQ(c.ik.damping, 0.03);
   EXPECT_DOUBLE_EQ(c.ik.damping_max, 0.25);
   EXPECT_DOUBLE_EQ(c.ik.manipulability_min, 0.006);

@@ -177,5 +177,20 @@ TEST(PaddleTwist, RegulatedModeMeetsABallFallingFarFromThePaddle) {
   EXPECT_NEAR(paddle_twist(p, in, ball).task[0], 5.0 * 0.4, 1e-12);
 }
 
+TEST(PaddleTwist, RegulatedModeDescendsOnlyWhileInterceptingTowardTheBase) {
+  LawParams p;
+  const BallModel ball{9.81, 0.0, 0.85, 0.02};
+  LawInput in = centred_input();
+  in.ball_velocity_mps = {0.0, 0.0, -0.1};
+  const double time_s = (-0.1 + std::sqrt(0.01 + 2.0 * 9.81 * 0.58)) / 9.81;
+  LawParams flat = p;
+  flat.intercept_descent = 0.0;
+  in.ball_position_m = {0.48, 0.0, 0.8};  // 0.4 m toward the base
+  EXPECT_NEAR(paddle_twist(p, in, ball).task[2] - paddle_twist(flat, in, ball).task[2],
+              -0.4 / time_s, 1e-9);
+  in.ball_position_m = {1.28, 0.0, 0.8};  // 0.4 m away from it: no descent
+  EXPECT_NEAR(paddle_twist(p, in, ball).task[2], paddle_twist(flat, in, ball).task[2], 1e-12);
+}
+
 }  // namespace
 }  // namespace juggler::core

@@ -32,6 +32,8 @@ struct LawParams {
   bool intercept = true;        ///< steer the paddle to the falling ball's landing point
   double intercept_radius_m = 0.05;   ///< predicted miss where the intercept starts (full at 2x)
   double intercept_min_time_s = 0.05; ///< floor on the intercept's time to go (s)
+  /// Descent per unit of the intercept's speed toward the base (retreating is elbow-bound)
+  double intercept_descent = 1.0;
 };
 
 /// Differential IK and joint limits.
