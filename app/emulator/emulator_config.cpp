@@ -103,7 +103,7 @@ void read_quality(Map& m, fri::QualityThresholds& q) {
   m.optional("good_latency", q.good_latency, kPositive);
   m.optional("good_jitter", q.good_jitter, kPositive);
   m.optional("fair_miss", q.fair_miss, kUnit);
-  m.optional("poor_after_consecutive_misses", q.poor_after_consecutive_misses, closed(1, 1000));
+  m.optional("poor_after_silence_s", q.poor_after_silence_s, closed(0.001, 10.0));
   if (q.min_samples > q.window) {
     cfg::fail(m.where("min_samples"), m.path_of("min_samples"),
               "expected at most fri.quality.window (" + std::to_string(q.window) + "), got " +
@@ -130,7 +130,7 @@ void read_fri(Map& m, fri::FriServerParams& p) {
   m.optional("auto_start_commanding", p.auto_start_commanding);
   m.optional("commanding_wait_periods", p.commanding_wait_periods, closed(1, 100000));
   m.optional("wait_tolerance_rad", p.wait_tolerance_rad, closed(0.0, 0.1));
-  m.optional("answer_timeout_periods", p.answer_timeout_periods, closed(1, 100000));
+  m.optional("answer_timeout_s", p.answer_timeout_s, closed(0.001, 10.0));
   m.optional("delta_slack", p.delta_slack, closed(1.0, 10.0));
   m.section("quality", [&](Map& q) { read_quality(q, p.quality); });
 }
@@ -154,6 +154,8 @@ EmulatorConfig load_emulator_config(const std::string& path,
     m.optional("duration_s", c.duration_s, kNonNegative);
     m.optional("poll_interval_s", c.poll_interval_s, closed(1e-5, 0.01));
     m.optional("ball_release_after_s", c.ball_release_after_s, closed(-1.0, 1e6));
+    m.optional("reserve_ball_after_s", c.reserve_ball_after_s, closed(0.0, 1e6));
+    m.optional("reserve_below_m", c.reserve_below_m, closed(-100.0, 100.0));
   });
   top.section("realtime", [&](Map& m) {
     using Mode = cfg::RealtimeSettings::Mode;
@@ -182,7 +184,10 @@ EmulatorConfig load_emulator_config(const std::string& path,
   });
   top.section("faults", [&](Map& m) {
     m.section("fri", [&](Map& f) {
-      f.section("to_client", [&](Map& d) { read_link(d, c.fri_to_client); });
+      f.section("to_client", [&](Map& d) {
+        read_link(d, c.fri_to_client);
+        d.optional("junk_probability", c.fri_junk.probability, kUnit);
+      });
       f.section("to_robot", [&](Map& d) {
         read_link(d, c.fri_to_robot);
         if (!LinkImpairment::supports_in_place(c.fri_to_robot)) {
