@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# What counts as juggling, on the real binary and plant: a carried tennis ball and a dribble at a
-# poor-sensing corner end the run like a drop (exit 1, end_reason in the summary), and neither
-# passes as juggling. Both end within seconds of simulated time.
+# What counts as juggling, on the real binary and plant: a carried tennis ball (the arm without
+# joint armature) and a dribble at a poor-sensing corner end the run like a drop (exit 1,
+# end_reason in the summary), and neither passes as juggling; the same tennis ball on the shipped
+# arm, whose restitution the estimator measures, is juggled.
 # usage: verdict_test.sh JUGGLER SOURCE_DIR WORK_DIR
 set -u
 juggler=$1; src=$2; work=$3
@@ -20,8 +21,19 @@ not_juggling() {  # NAME JSON STATUS
 "$juggler" --config "$src/cfg/sim.yaml" --duration 30 --quiet --summary "$work/tennis.json" \
   --set sim.ball.mass_kg=0.058 --set sim.ball.radius_m=0.033 --set sim.ball.restitution=0.7 \
   > "$work/tennis.txt" 2>&1
-not_juggling "tennis-ball carry" "$work/tennis.json" $?
-grep -qE "CARRIED|STALLED|DROPPED" "$work/tennis.txt" || { echo "FAIL tennis: the text summary lacks the verdict"; fail=1; }
+st=$?
+# With the shipped armature and the online restitution estimate the tennis ball is juggled: the
+# verdict must then say so, and only because every flight after the settle time rose.
+if [ $st -eq 0 ] && grep -q '"end_reason": null' "$work/tennis.json"; then
+  hits=$(field "$work/tennis.json" hits); apex=$(field "$work/tennis.json" apex_height_mean_m)
+  if awk -v h="$hits" -v a="$apex" 'BEGIN { exit !(h >= 40 && a > 0.45 && a < 0.55) }'; then
+    echo "ok   tennis ball with armature: juggled, $hits hits, apex $apex m"
+  else
+    echo "FAIL tennis ball with armature: exit 0 but $hits hits, apex $apex m"; fail=1
+  fi
+else
+  echo "FAIL tennis ball with armature: exit $st, end_reason $(field "$work/tennis.json" end_reason)"; fail=1
+fi
 # The joint armature keeps the ball from knocking the arm about (264 % of the speed limit without).
 ratio=$(field "$work/tennis.json" max_measured_joint_velocity_ratio)
 awk -v r="$ratio" 'BEGIN { exit !(r < 1.5) }' && echo "ok   tennis ball with armature: measured joint speed peak $ratio of the limit" \
