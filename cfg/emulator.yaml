@@ -11,6 +11,7 @@ run:
   duration_s: 0                # 0: serve until SIGINT/SIGTERM; --duration overrides
   poll_interval_s: 0.0001      # how often answers are looked for between send periods (s)
   ball_release_after_s: 1.0    # the ball is held (unseen) until this long after COMMANDING_ACTIVE
+  keep_cpus_awake: true        # a SCHED_IDLE spinner per CPU: no vCPU halts (wake-ups 100s of us late)
 
 realtime:
   mode: try                    # off | try | enforce: SCHED_FIFO (+ mlockall), as the juggler's
@@ -32,6 +33,8 @@ sim:
   plant:
     integrator: runge_kutta2
     integrator_accuracy: 0.001
+    armature: false            # the geared rotors cost ~5x per step: too dear for a 1 ms real-time
+                               # period on 2 cores (docs/armature.md); the wrist is the lighter one
   camera:
     rate_hz: 200
     latency_s: 0.010
@@ -47,12 +50,12 @@ fri:
   framing: fri1                # fri1 (Sunrise 1.x: bare message) or fri2 (length + CRC-32)
   auto_start_commanding: true  # start the overlay once quality allows
   commanding_wait_periods: 20  # consistent COMMANDING_WAIT answers before COMMANDING_ACTIVE
-  answer_timeout_s: 0.02       # silence (no valid answer) that ends commanding
+  answer_timeout_s: 0.05       # silence (no valid answer) that ends commanding
   delta_slack: 1.5             # slack on the velocity/acceleration limits of the axis-delta check
   quality:                     # our quality model (KUKA's is not public): docs/protocol.md
     window: 200
     min_samples: 20
-    poor_after_silence_s: 0.02 # silence that drops quality to POOR at once
+    poor_after_silence_s: 0.05 # silence that drops quality to POOR at once
 
 # The tracker's side of the ball topic (the juggler's hil.dds must match domain and topic).
 dds:

@@ -8,11 +8,10 @@ control:
   duration_s: 60               # wall-clock seconds to run; --duration overrides
 
 supervisor:
-  # No state for 30 ms: STOP (default 50 ms; the arm is gone, nothing to brake). The robot side
-  # leaves commanding after 20 ms without answers (cfg/emulator.yaml fri.answer_timeout_s).
-  # Killing the emulator then ends this process in about 50-80 ms, inside the 100 ms the HIL
-  # acceptance asks for; 20 ms tripped on scheduling stalls of this shared VM under heavy load.
-  arm_timeout_s: 0.03
+  # No state for 40 ms: STOP (default 50 ms; the arm is gone, nothing to brake). Longer than the
+  # 30 ms outage the HIL tests ride through; short enough that killing the emulator ends this
+  # process in about 60-90 ms, inside the 100 ms the HIL acceptance asks for.
+  arm_timeout_s: 0.04
 
 realtime:
   mode: try                    # SCHED_FIFO + mlockall where the machine allows (CI may not)

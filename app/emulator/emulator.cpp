@@ -1,5 +1,9 @@
 #include "emulator/emulator.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -11,6 +15,8 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
+#include <thread>
 
 #include "emulator/ball_faults.hpp"
 #include "emulator/fri_tap.hpp"
@@ -25,6 +31,36 @@ namespace juggler::emu {
 namespace {
 
 std::atomic<bool> g_stop{false};
+
+/// One spinning thread per online CPU at SCHED_IDLE (below every other thread), pinned to it, so
+/// that no CPU halts while the loop runs (EmulatorConfig::keep_cpus_awake).
+class CpuWaker {
+ public:
+  CpuWaker() {
+    const long cpus = ::sysconf(_SC_NPROCESSORS_ONLN);
+    for (long c = 0; c < cpus; ++c) {
+      threads_.emplace_back([this, c] {
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        CPU_SET(static_cast<int>(c), &set);
+        (void)::pthread_setaffinity_np(::pthread_self(), sizeof set, &set);
+        sched_param p{};
+        (void)::sched_setscheduler(0, SCHED_IDLE, &p);
+        while (!stop_.load(std::memory_order_relaxed)) __builtin_ia32_pause();
+      });
+    }
+  }
+  ~CpuWaker() {
+    stop_.store(true);
+    for (auto& t : threads_) t.join();
+  }
+  CpuWaker(const CpuWaker&) = delete;
+  CpuWaker& operator=(const CpuWaker&) = delete;
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
 constexpr const char* kSessionNames[] = {"IDLE", "MONITORING_WAIT", "MONITORING_READY",
@@ -73,6 +109,8 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
       std::fprintf(stderr, "juggler-emulator: realtime: %s\n", p.c_str());
     }
   }
+  std::optional<CpuWaker> waker;  // after the promotion above: the spinners stay SCHED_IDLE
+  if (config.keep_cpus_awake) waker.emplace();
 
   g_stop.store(false);
   std::signal(SIGINT, on_stop_signal);
@@ -226,6 +264,7 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   const hal::Nanos stop_ns = clock.now();
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  waker.reset();
   realtime.reset();
   server.close();
   if (publisher) publisher->shutdown();

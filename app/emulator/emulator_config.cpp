@@ -155,6 +155,7 @@ EmulatorConfig load_emulator_config(const std::string& path,
     m.optional("poll_interval_s", c.poll_interval_s, closed(1e-5, 0.01));
     m.optional("ball_release_after_s", c.ball_release_after_s, closed(-1.0, 1e6));
     m.optional("reserve_ball_after_s", c.reserve_ball_after_s, closed(0.0, 1e6));
+    m.optional("keep_cpus_awake", c.keep_cpus_awake);
     m.optional("reserve_below_m", c.reserve_below_m, closed(-100.0, 100.0));
   });
   top.section("realtime", [&](Map& m) {

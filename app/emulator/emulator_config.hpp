@@ -33,6 +33,11 @@ struct EmulatorConfig {
   /// (robot base frame) this long is put back at its start, as a person would throw it in again.
   /// 0: never.
   double reserve_ball_after_s = 0.0;
+  /// `run.keep_cpus_awake`: while the loop runs, one SCHED_IDLE thread per CPU spins, so no CPU
+  /// ever halts. On a VM without a cpuidle driver a halted vCPU wakes hundreds of microseconds
+  /// late (the answer latency's p99 was 600 us at 1 ms without, 80 us with, measured); a real
+  /// robot controller never idles like that. Costs every idle cycle of the machine.
+  bool keep_cpus_awake = true;
   double reserve_below_m = 0.3;
   sim::SimSettings world;           ///< `sim:` as in cfg/sim.yaml; `period_s` is the FRI send period
   fri::FriServerParams fri;         ///< `fri:`; the joint limits come from the robot model

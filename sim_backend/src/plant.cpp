@@ -336,7 +336,7 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
     const SimTK::Transform X_PF(R_PJ * R_align, to_simtk(joint.origin_xyz_m));
     const SimTK::Transform X_BM(R_align, SimTK::Vec3(0));
     m.pins[j] = SimTK::MobilizedBody::Pin(parent, X_PF, SimTK::Body::Rigid(mass_properties(mass, com, I_o)), X_BM);
-    if (joint.armature_kgm2 > 0.0) {
+    if (scenario.plant.armature && joint.armature_kgm2 > 0.0) {
       // The drive's rotor: housed in the parent link on the joint's axis, spinning kGearRatio
       // times the joint speed (a speed coupler), so the joint feels N^2 I_r = armature on its
       // own mass-matrix diagonal and the parent's motion only the rotor's own small inertia.

@@ -32,6 +32,7 @@ void read_plant(Map& m, PlantParams& p) {
   m.optional("servo_damping_ratio", p.servo_damping_ratio, up_to(5.0));
   m.optional("servo_rate_hz", p.servo_rate_hz, up_to(1e5));
   m.optional("hit_debounce_s", p.hit_debounce_s, closed(0.0, 0.1));
+  m.optional("armature", p.armature);
 }
 
 void read_camera(Map& m, CameraParams& p) {

@@ -5,8 +5,8 @@
 # juggle_1ms and juggle_2ms run 20 s each here; HIL_DURATION_S=60 gives the 60 s acceptance runs.
 if(TARGET juggler-emulator AND TARGET juggler)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
-  foreach(case juggle_1ms juggle_2ms loss_5_percent outage_30ms kill_juggler kill_emulator
-               ball_outage bad_datagrams)
+  foreach(case juggle_1ms juggle_2ms loss_5_percent outage_30ms outage_100ms kill_juggler
+               kill_emulator ball_outage bad_datagrams)
     add_test(NAME hil.${case}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/hil_test.py ${case}
               $<TARGET_FILE:juggler> $<TARGET_FILE:juggler-emulator> ${PROJECT_SOURCE_DIR}

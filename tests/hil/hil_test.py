@@ -226,31 +226,39 @@ def case_loss_5_percent(run):
 
 def case_outage_30ms(run):
     # A 30 ms outage in both directions 8 s into the emulator's run, while juggling. Documented
-    # reaction (docs/protocol.md): held safely, not ridden through. The robot side's answer timeout
-    # (20 ms) is shorter than the outage, so it leaves commanding and holds the interpolator; the
-    # juggler stops (exit 2). No illegal axis delta, and no motion commanded after re-entry.
+    # reaction (docs/protocol.md): ridden through. The robot side's answer timeout (50 ms) and the
+    # juggler's arm timeout (40 ms, cfg/hil-dds.yaml) are both longer; the robot holds its
+    # interpolator meanwhile, the client's commands have not expired (50 ms), quality stays GOOD.
     duration = 12
     outage = ["faults.fri.to_client.outage_at_s=8", "faults.fri.to_client.outage_s=0.03",
               "faults.fri.to_robot.outage_at_s=8", "faults.fri.to_robot.outage_s=0.03"]
-    # With cfg/hil-dds.yaml's 30 ms arm timeout the juggler stops at once (exit 2) and never sees
-    # the overlay restart; at 50 ms (the default) it rides the outage out in HOLD, answering, and
-    # the session re-enters COMMANDING_ACTIVE while it holds: the re-entry inhibit is tested.
-    rc, emu_rc = juggle(run, duration, outage, ["supervisor.arm_timeout_s=0.05"])
+    rc, emu_rc = juggle(run, duration, outage)
+    jug, emu = assert_juggled(run, rc, emu_rc, duration)
+    check(emu["counters"]["fault_to_client_dropped_outage"] >= 25, "the outage did not happen")
+    check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
+    print("  outcome: ridden through (juggler exit 0, one COMMANDING_ACTIVE span)")
+
+
+def case_outage_100ms(run):
+    # A 100 ms outage both ways: longer than the robot side's 50 ms answer timeout, so it leaves
+    # commanding and holds, and the overlay restarts by itself once the link is back. The juggler
+    # (arm timeout raised to 0.2 s here so that it lives through the outage) sees the session
+    # drop, goes HOLD then STOP (exit 2); while it holds, the session re-enters COMMANDING_ACTIVE
+    # and the arm must not move: the client answers the interpolator's position until re-armed.
+    duration = 12
+    outage = ["faults.fri.to_client.outage_at_s=8", "faults.fri.to_client.outage_s=0.1",
+              "faults.fri.to_robot.outage_at_s=8", "faults.fri.to_robot.outage_s=0.1"]
+    rc, emu_rc = juggle(run, duration, outage, ["supervisor.arm_timeout_s=0.2"])
     jug, emu = run.summary("juggler"), run.summary("emulator")
     report(run, jug, emu)
     c = emu["counters"]
-    check(c["fault_to_client_dropped_outage"] >= 25, "the outage did not happen")
+    check(c["fault_to_client_dropped_outage"] >= 90, "the outage did not happen")
     check(emu["illegal_axis_delta"] == 0, "the illegal-axis-delta stop fired")
-    # The robot side's answer timeout (20 ms) is shorter than the outage: it leaves commanding and
-    # holds; the juggler sees the session drop (session_lost) or its own 30 ms arm timeout, goes
-    # HOLD then STOP, exit 2. While it holds, the overlay restarts: no motion may follow.
     print(f"  outcome: held safely (juggler exit {rc}, final mode {jug['final_mode']})")
     check(rc == 2, f"juggler exit status {rc} (expected 2)")
     check(jug["final_mode"] == "STOP", f"final mode {jug['final_mode']} (expected STOP)")
-    # The juggler's own arm timeout (50 ms in this case) may fire first: either is the fault.
-    check(jug["faults"].get("session_lost", 0) + jug["faults"].get("arm_timeout", 0) >= 1,
-          f"no session_lost or arm_timeout fault: {jug['faults']}")
-    check(emu["counters"]["fri_left_on_timeout"] + emu["counters"]["fri_left_on_quality"] >= 1,
+    check(jug["faults"].get("session_lost", 0) >= 1, f"no session_lost fault: {jug['faults']}")
+    check(c["fri_left_on_timeout"] + c["fri_left_on_quality"] >= 1,
           "the emulator did not leave commanding on the outage")
     assert_no_motion_after_reentry(emu)
 
@@ -289,7 +297,7 @@ def case_kill_juggler(run):
     check(len(spans) == 1, f"expected one COMMANDING_ACTIVE span before the kill, got {spans}")
     check(spans[-1][1] is not None, "the emulator never left COMMANDING_ACTIVE")
     reaction = spans[-1][1] - killed
-    timeout_s = 0.020  # fri.answer_timeout_s (cfg/emulator.yaml)
+    timeout_s = 0.050  # fri.answer_timeout_s (cfg/emulator.yaml)
     print(f"  left COMMANDING_ACTIVE {reaction * 1000:.1f} ms after the kill (timeout {timeout_s * 1000:.0f} ms)")
     check(0.0 <= reaction <= timeout_s + 0.1, f"left commanding {reaction:.3f} s after the kill")
     check(emu["final_session"] in ("MONITORING_WAIT", "MONITORING_READY"),
@@ -318,8 +326,8 @@ def case_kill_emulator(run):
     check(jug["final_mode"] == "STOP", f"final mode {jug['final_mode']}")
     check(jug["faults"].get("arm_timeout", 0) + jug["faults"].get("session_lost", 0) +
           jug["faults"].get("safety_stop", 0) >= 1, f"no arm fault counted: {jug['faults']}")
-    # The acceptance: HOLD then STOP and exit 2 within 100 ms. With cfg/hil-dds.yaml's 30 ms
-    # arm timeout this is about 50-80 ms here (the rest: DDS teardown, telemetry, summary).
+    # The acceptance: HOLD then STOP and exit 2 within 100 ms. With cfg/hil-dds.yaml's 40 ms
+    # arm timeout this is about 60-90 ms here (the rest: DDS teardown, telemetry, summary).
     check(reaction <= 0.1, f"the juggler took {reaction:.3f} s to stop (acceptance: 100 ms)")
 
 
@@ -352,6 +360,7 @@ CASES = {
     "juggle_1ms": case_juggle_1ms,
     "juggle_2ms": case_juggle_2ms,
     "bad_datagrams": case_bad_datagrams,
+    "outage_100ms": case_outage_100ms,
     "loss_5_percent": case_loss_5_percent,
     "outage_30ms": case_outage_30ms,
     "kill_juggler": case_kill_juggler,

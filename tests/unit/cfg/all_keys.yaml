@@ -53,6 +53,7 @@ sim:
     servo_damping_ratio: 0.9
     servo_rate_hz: 2000
     hit_debounce_s: 0.004
+    armature: true
 realtime:
   mode: enforce
   priority: 80

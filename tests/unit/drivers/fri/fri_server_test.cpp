@@ -96,18 +96,17 @@ TEST_F(LockStep, LeavesCommandingWhenAnswersStopAndHoldsPosition) {
   EXPECT_EQ(server->session() == Session::kMonitoringReady ||
                 server->session() == Session::kMonitoringWait,
             true);
-  // answer_timeout_s of silence at the fixture's 2 ms period (or quality POOR at the same count),
-  // and not before it.
+  // At the latest after answer_timeout_s of silence at the fixture's 2 ms period; the window's
+  // miss fraction may drop the quality below GOOD a little earlier.
   const int timeout_periods = static_cast<int>(std::lround(FriServerParams{}.answer_timeout_s / 0.002));
   EXPECT_LE(periods, timeout_periods + 1);
-  EXPECT_GE(periods, timeout_periods - 1);
   EXPECT_EQ(server->counters().left_on_timeout + server->counters().left_on_quality, 1u);
   EXPECT_EQ(server->commanded_position(), held);
 }
 
 TEST_F(LockStep, ReentryAfterRecoveryDoesNotMoveTheArmUntilRearmed) {
   ASSERT_GT(run_until(Session::kCommandingActive, 200), 0);
-  for (int i = 0; i < 15; ++i) period(nullptr, false);  // a 30 ms outage: commanding ends
+  for (int i = 0; i < 30; ++i) period(nullptr, false);  // a 60 ms outage: commanding ends
   ASSERT_NE(server->session(), Session::kCommandingActive);
   // The link recovers; the overlay restarts by itself (auto_start_commanding).
   const auto move = [](const hal::ArmState& st) {

@@ -40,13 +40,16 @@ struct QualityThresholds {
   /// GOOD tolerates 30 % misses over the window: 5 % random loss each way plus a loaded client's
   /// own misses is about 12 % (σ 2.3 % over 200 periods), so a lossy but live link stays GOOD;
   /// a client that answers fewer than 70 % of the messages does not.
-  double good_miss = 0.30, good_latency = 0.6, good_jitter = 0.3;
+  /// GOOD's jitter bound is half a period: on this VM a vCPU that idled (HLT; no cpuidle driver)
+  /// wakes hundreds of microseconds late, and on a quiet machine the p90 answer latency at 1 ms
+  /// was measured 0.31-0.34 period above the median, enough to end commanding at 0.3.
+  double good_miss = 0.30, good_latency = 0.6, good_jitter = 0.5;
   double fair_miss = 0.50;
   /// Silence (no valid answer for this long, rounded to whole periods, at least one) that drops
-  /// quality to POOR at once. In seconds, not periods: 20 ms rides through the millisecond stalls
-  /// of a shared machine and through random loss (at 10 % misses, 20 in a row at 1 ms is 1e-20),
-  /// and still ends commanding well inside the client's 50 ms command expiry.
-  double poor_after_silence_s = 0.020;
+  /// quality to POOR at once. In seconds, not periods: 50 ms rides through random loss and the
+  /// stalls of tens of milliseconds this 2-vCPU VM gives even a SCHED_FIFO loop now and then
+  /// (20 ms was measured to be too short), and equals the client's 50 ms command expiry.
+  double poor_after_silence_s = 0.050;
 };
 inline constexpr QualityThresholds kDefaultQualityThresholds{};
 
@@ -68,7 +71,7 @@ struct FriServerParams {
   double wait_tolerance_rad = 1e-6;
   /// Silence (no valid answer for this long, rounded to whole periods, at least one) that ends
   /// commanding (-> MONITORING_READY/WAIT).
-  double answer_timeout_s = 0.020;
+  double answer_timeout_s = 0.050;
 
   // "Illegal axis delta": per-joint limits a command must respect in COMMANDING_ACTIVE.
   Joints q_min_rad{};
