@@ -374,7 +374,7 @@ TEST(SimPlant, StepTimeIsReported) {
                 static_cast<double>(r.stats.attempted_steps) / static_cast<double>(r.stats.steps),
                 static_cast<double>(r.stats.realizations) / static_cast<double>(r.stats.steps));
     EXPECT_GE(r.hits, 5u);
-    EXPECT_LT(r.cpu_us_per_step, 1000.0);  // at least real time even on a loaded machine
+    EXPECT_GT(r.cpu_us_per_step, 0.0);  // measured and reported; speed is bench/'s business, not a test's
   }
 }
 
