@@ -46,7 +46,11 @@ class CpuWaker {
         (void)::pthread_setaffinity_np(::pthread_self(), sizeof set, &set);
         sched_param p{};
         (void)::sched_setscheduler(0, SCHED_IDLE, &p);
-        while (!stop_.load(std::memory_order_relaxed)) __builtin_ia32_pause();
+        while (!stop_.load(std::memory_order_relaxed)) {
+#if defined(__x86_64__) || defined(__i386__)
+          __builtin_ia32_pause();  // spin politely (the other hyperthread, power)
+#endif
+        }
       });
     }
   }
