@@ -33,8 +33,7 @@ sim:
   plant:
     integrator: runge_kutta2
     integrator_accuracy: 0.001
-    armature: false            # the geared rotors cost ~5x per step: too dear for a 1 ms real-time
-                               # period on 2 cores (docs/armature.md); the wrist is the lighter one
+    armature: true             # the joints' reflected rotor inertia (docs/armature.md), as cfg/sim.yaml
   camera:
     rate_hz: 200
     latency_s: 0.010

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <Eigen/Cholesky>
+
 #include "juggler/sim/contact.hpp"
 
 namespace juggler::sim {
@@ -16,10 +18,6 @@ namespace {
 constexpr double kGravity_mps2 = 9.81;
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::size_t kN = static_cast<std::size_t>(core::kJoints);
-/// Gear ratio of the modelled drives (harmonic drives, about 1:160 on the iiwa; docs/armature.md).
-/// A joint's armature I_a is a rotor of inertia I_a / N^2 spinning N times the joint speed; the
-/// ratio only sets the rotor's small coupling with the parent link's motion.
-constexpr double kGearRatio = 160.0;
 
 SimTK::Vec3 to_simtk(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Vector3d to_eigen(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
@@ -66,32 +64,97 @@ struct ServoSegment {
   std::array<double, kN> a{};
 };
 
+/// Joint armature, the reflected rotor inertia A = diag(armature_kgm2) (docs/armature.md), added
+/// to the arm's mass matrix as MuJoCo does: the arm moves as (M + A) qdd = tau - bias + g. Simbody
+/// has no armature on a mobilizer, and rotor bodies tied to the joints by speed couplers made a
+/// step five times dearer, so the plant keeps Simbody's M and corrects the two places where the
+/// arm's acceleration is not the servo's own choice:
+/// - a generalized force g from outside the servo (the ball's contact) moves the arm by
+///   (M + A)^-1 g, which Simbody's M produces from g - A (M + A)^-1 g;
+/// - a servo torque short of what its law asked by d (the torque limit) moves it by
+///   -(M + A)^-1 d: the same map applied to d.
+/// Where the servo gets the torque it asks for (computed torque with A known, as KUKA's drives
+/// know their rotors), M and M + A give the same acceleration, so nothing else changes. Dropped
+/// against a geared rotor body: the rotor's own inertia seen by the parent link's motion, 1/N^2
+/// of the armature.
+class Armature {
+ public:
+  Armature(const SimTK::SimbodyMatterSubsystem& matter, const std::array<double, kN>& armature_kgm2)
+      : matter_(matter), a_(armature_kgm2) {}
+
+  void bind(const std::array<int, kN>& u_index, int nu) {
+    u_index_ = u_index;
+    m_.resize(nu, nu);
+    f_.resize(nu);
+  }
+
+  [[nodiscard]] double of(std::size_t j) const { return a_[j]; }
+
+  /// Replaces the joint-space force `g` (at `state`, realized to Position) by g - A (M + A)^-1 g.
+  void map(const SimTK::State& state, std::array<double, kN>& g) const {
+    matter_.calcM(state, m_);
+    Eigen::Matrix<double, kN, kN> ma;
+    Eigen::Matrix<double, kN, 1> gv;
+    for (std::size_t r = 0; r < kN; ++r) {
+      for (std::size_t c = 0; c < kN; ++c) {
+        ma(static_cast<int>(r), static_cast<int>(c)) = m_(u_index_[r], u_index_[c]);
+      }
+      ma(static_cast<int>(r), static_cast<int>(r)) += a_[r];
+      gv(static_cast<int>(r)) = g[r];
+    }
+    const Eigen::Matrix<double, kN, 1> x = ma.llt().solve(gv);
+    for (std::size_t j = 0; j < kN; ++j) g[j] -= a_[j] * x(static_cast<int>(j));
+  }
+
+  /// The contact force `F_G` (ground frame) at `station_B` of `body` as arm joint forces, mapped
+  /// (see map), added to `mobility_forces`.
+  void add_contact(const SimTK::State& state, SimTK::MobilizedBodyIndex body,
+                   const SimTK::Vec3& station_B, const SimTK::Vec3& F_G,
+                   SimTK::Vector& mobility_forces) const {
+    matter_.multiplyByStationJacobianTranspose(state, body, station_B, F_G, f_);
+    std::array<double, kN> g{};
+    for (std::size_t j = 0; j < kN; ++j) g[j] = f_[u_index_[j]];
+    map(state, g);
+    for (std::size_t j = 0; j < kN; ++j) mobility_forces[u_index_[j]] += g[j];
+  }
+
+ private:
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  std::array<double, kN> a_;
+  std::array<int, kN> u_index_{};
+  mutable SimTK::Matrix m_;  // scratch, sized once
+  mutable SimTK::Vector f_;
+};
+
 /// The robot's own joint position controller, a digital servo: at each servo tick it computes
-/// torque (Simbody's inverse dynamics with gravity) for a critically damped PD error law plus
-/// the feed-forward acceleration, clamps it to each joint's limit and holds it until the next
-/// tick. It does not know about the ball: contact forces are disturbances to it, as on the real
-/// arm. Holding the torque (instead of evaluating the law at every integrator stage) keeps the
-/// inverse dynamics out of the integrator's inner loop and leaves the ODE smooth within a tick.
+/// torque (Simbody's inverse dynamics with gravity, plus the armature's A qdd) for a critically
+/// damped PD error law plus the feed-forward acceleration, clamps it to each joint's limit and
+/// holds it until the next tick. It does not know about the ball: contact forces are
+/// disturbances to it, as on the real arm. Holding the torque (instead of evaluating the law at
+/// every integrator stage) keeps the inverse dynamics out of the integrator's inner loop and
+/// leaves the ODE smooth within a tick.
 class ServoLaw {
  public:
   ServoLaw(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::Force::Gravity& gravity,
            const std::array<SimTK::MobilizedBody::Pin, kN>& pins,
-           const std::array<double, kN>& tau_max, double kp, double kd)
-      : matter_(matter), gravity_(gravity), pins_(pins), tau_max_(tau_max), kp_(kp), kd_(kd) {}
+           const std::array<double, kN>& tau_max, double kp, double kd, const Armature* armature)
+      : matter_(matter), gravity_(gravity), pins_(pins), tau_max_(tau_max), kp_(kp), kd_(kd),
+        armature_(armature) {}
 
-  /// Sizes the scratch vectors once the topology is known. `rotor_u_index[j]` is the speed of
-  /// joint j's rotor body (< 0: none), geared at kGearRatio to the joint.
-  void bind(const std::array<int, kN>& u_index, const std::array<int, kN>& rotor_u_index, int nu) {
+  /// Sizes the scratch vectors once the topology is known.
+  void bind(const std::array<int, kN>& u_index, int nu) {
     u_index_ = u_index;
-    rotor_u_index_ = rotor_u_index;
     udot_.resize(nu);
     udot_ = 0.0;
     residual_.resize(nu);
     residual_ = 0.0;
   }
 
-  /// Torques for `state` (realized to Velocity) against `seg`, clamped.
-  void torques(const SimTK::State& state, const ServoSegment& seg, std::array<double, kN>& tau) {
+  /// Drive torques for `state` (realized to Velocity) against `seg`, clamped, in `tau_drive`;
+  /// in `tau_applied` the torques Simbody's arm (which has no armature) must receive to move as
+  /// the arm with armature does under `tau_drive`.
+  void torques(const SimTK::State& state, const ServoSegment& seg,
+               std::array<double, kN>& tau_applied, std::array<double, kN>& tau_drive) {
     const double s = state.getTime() - seg.t0_s;
     for (std::size_t j = 0; j < kN; ++j) {
       const double q = pins_[j].getOneQ(state, SimTK::MobilizerQIndex(0));
@@ -99,17 +162,21 @@ class ServoLaw {
       const double e = seg.q0[j] + seg.v[j] * s - q;
       const double edot = seg.v[j] - u;
       udot_[u_index_[j]] = seg.a[j] + kp_ * e + kd_ * edot;
-      if (rotor_u_index_[j] >= 0) udot_[rotor_u_index_[j]] = kGearRatio * udot_[u_index_[j]];
     }
     matter_.calcResidualForceIgnoringConstraints(state, no_mobility_forces_,
                                                  gravity_.getBodyForces(state), udot_, residual_);
+    std::array<double, kN> shortfall{};
+    bool clamped = false;
     for (std::size_t j = 0; j < kN; ++j) {
-      // The rotor's torque reaches the joint through the gear, multiplied by the ratio; the
-      // drive knows its own rotor, as KUKA's controller does.
-      double needed = residual_[u_index_[j]];
-      if (rotor_u_index_[j] >= 0) needed += kGearRatio * residual_[rotor_u_index_[j]];
-      tau[j] = std::clamp(needed, -tau_max_[j], tau_max_[j]);
+      // The drive's torque includes its rotor's, A qdd, as KUKA's controller knows its drives.
+      const double a = armature_ != nullptr ? armature_->of(j) : 0.0;
+      const double needed = residual_[u_index_[j]] + a * udot_[u_index_[j]];
+      tau_drive[j] = std::clamp(needed, -tau_max_[j], tau_max_[j]);
+      shortfall[j] = needed - tau_drive[j];
+      clamped = clamped || shortfall[j] != 0.0;
     }
+    if (clamped && armature_ != nullptr) armature_->map(state, shortfall);
+    for (std::size_t j = 0; j < kN; ++j) tau_applied[j] = residual_[u_index_[j]] - shortfall[j];
   }
 
  private:
@@ -117,10 +184,10 @@ class ServoLaw {
   SimTK::Force::Gravity gravity_;
   std::array<SimTK::MobilizedBody::Pin, kN> pins_;
   std::array<int, kN> u_index_{};
-  std::array<int, kN> rotor_u_index_{};
   std::array<double, kN> tau_max_;
   double kp_;
   double kd_;
+  const Armature* armature_;  // nullptr: none
   // Scratch for the inverse dynamics, sized once so the law allocates nothing itself.
   SimTK::Vector udot_;
   SimTK::Vector residual_;
@@ -174,16 +241,17 @@ struct ContactGeometry {
 };
 
 /// Forces on the ball: quadratic air drag and the frictionless compliant contact with the paddle
-/// (with its reaction on link 7).
+/// (with its reaction on link 7, through the armature when the arm has one).
 class BallForces final : public SimTK::Force::Custom::Implementation {
  public:
   BallForces(const ContactGeometry& geometry, double drag_nspm, double stiffness_npm,
-             double damping_nspm)
-      : geo_(geometry), drag_nspm_(drag_nspm), k_(stiffness_npm), c_(damping_nspm) {}
+             double damping_nspm, const Armature* armature)
+      : geo_(geometry), drag_nspm_(drag_nspm), k_(stiffness_npm), c_(damping_nspm),
+        armature_(armature) {}
 
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& bodyForces,
                  SimTK::Vector_<SimTK::Vec3>& /*particleForces*/,
-                 SimTK::Vector& /*mobilityForces*/) const override {
+                 SimTK::Vector& mobilityForces) const override {
     const SimTK::MobilizedBodyIndex ball = geo_.ball.getMobilizedBodyIndex();
     const SimTK::Vec3& v_ball = geo_.ball.getBodyOriginVelocity(state);
     if (drag_nspm_ > 0.0) bodyForces[ball][1] += -drag_nspm_ * v_ball.norm() * v_ball;
@@ -195,7 +263,13 @@ class BallForces final : public SimTK::Force::Custom::Implementation {
     if (f <= 0.0) return;  // a compliant contact pushes, never pulls
     const SimTK::Vec3 F = f * (X_GP.R() * to_simtk(c.normal_P));
     bodyForces[ball][1] += F;  // through the centre: a frictionless sphere gets no torque
-    geo_.link7.applyForceToBodyPoint(state, geo_.X_L7P * to_simtk(c.point_P), -F, bodyForces);
+    const SimTK::Vec3 point_L7 = geo_.X_L7P * to_simtk(c.point_P);
+    if (armature_ != nullptr) {
+      armature_->add_contact(state, geo_.link7.getMobilizedBodyIndex(), point_L7, -F,
+                             mobilityForces);
+    } else {
+      geo_.link7.applyForceToBodyPoint(state, point_L7, -F, bodyForces);
+    }
   }
 
   SimTK::Real calcPotentialEnergy(const SimTK::State& /*state*/) const override { return 0.0; }
@@ -205,6 +279,7 @@ class BallForces final : public SimTK::Force::Custom::Implementation {
   double drag_nspm_;
   double k_;
   double c_;
+  const Armature* armature_;  // nullptr: none
 };
 
 hal::Nanos checked_period_ns(double period_s) {
@@ -233,14 +308,14 @@ struct Plant::Impl {
   SimTK::GeneralForceSubsystem forces{system};
   SimTK::Force::Gravity gravity{forces, matter, SimTK::UnitVec3(0, 0, -1), kGravity_mps2};
   std::array<SimTK::MobilizedBody::Pin, kN> pins;
-  std::array<SimTK::MobilizedBody::Pin, kN> rotors;  // valid where the joint has an armature
-  std::array<bool, kN> has_rotor{};
+  std::unique_ptr<Armature> armature;  // null: the arm has none (or the scenario leaves it out)
   std::array<int, kN> u_index{};
   SimTK::MobilizedBody::Translation ball;
   ContactGeometry contact;
   ServoSegment segment;
   std::unique_ptr<ServoLaw> servo;
-  std::array<double, kN> tau_held{};  // applied by HeldJointTorques
+  std::array<double, kN> tau_held{};   // applied by HeldJointTorques
+  std::array<double, kN> tau_drive{};  // the drives' torques (the servo's, clamped)
   int servo_ticks = 1;                // servo updates per plant period
   std::unique_ptr<SimTK::Integrator> integ;
   double period_s = 0.0;
@@ -336,28 +411,6 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
     const SimTK::Transform X_PF(R_PJ * R_align, to_simtk(joint.origin_xyz_m));
     const SimTK::Transform X_BM(R_align, SimTK::Vec3(0));
     m.pins[j] = SimTK::MobilizedBody::Pin(parent, X_PF, SimTK::Body::Rigid(mass_properties(mass, com, I_o)), X_BM);
-    if (scenario.plant.armature && joint.armature_kgm2 > 0.0) {
-      // The drive's rotor: housed in the parent link on the joint's axis, spinning kGearRatio
-      // times the joint speed (a speed coupler), so the joint feels N^2 I_r = armature on its
-      // own mass-matrix diagonal and the parent's motion only the rotor's own small inertia.
-      // Its mass is already in the link's; the token 1 g keeps the body non-singular.
-      const double I_r = joint.armature_kgm2 / (kGearRatio * kGearRatio);
-      const SimTK::MassProperties rotor_mass(1e-3, SimTK::Vec3(0),
-                                             SimTK::Inertia(0.5 * I_r, 0.5 * I_r, I_r));
-      m.rotors[j] = SimTK::MobilizedBody::Pin(parent, X_PF, SimTK::Body::Rigid(rotor_mass),
-                                              SimTK::Transform());
-      m.has_rotor[j] = true;
-      SimTK::Vector coefficients(3);
-      coefficients[0] = 1.0;          // rotor speed
-      coefficients[1] = -kGearRatio;  // joint speed
-      coefficients[2] = 0.0;
-      const std::vector<SimTK::MobilizedBodyIndex> bodies{m.rotors[j].getMobilizedBodyIndex(),
-                                                          m.pins[j].getMobilizedBodyIndex()};
-      const std::vector<SimTK::MobilizerUIndex> speeds{SimTK::MobilizerUIndex(0),
-                                                       SimTK::MobilizerUIndex(0)};
-      SimTK::Constraint::SpeedCoupler(m.matter, new SimTK::Function::Linear(coefficients), bodies,
-                                      speeds);
-    }
     parent = m.pins[j];
   }
 
@@ -381,24 +434,29 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
   m.damping_ratio = damping_ratio_for_restitution(b.restitution);
   const double c = 2.0 * m.damping_ratio * std::sqrt(k * b.mass_kg);  // the paddle side is ~inf mass
   const double drag_nspm = drag_per_m(b) * b.mass_kg;  // F = -drag_nspm |v| v
-  SimTK::Force::Custom(m.forces, new BallForces(m.contact, drag_nspm, k, c));
+  std::array<double, kN> armature_kgm2{};
+  bool any_armature = false;
+  for (std::size_t j = 0; j < kN; ++j) {
+    armature_kgm2[j] = scenario.plant.armature ? model.joints[j].armature_kgm2 : 0.0;
+    any_armature = any_armature || armature_kgm2[j] > 0.0;
+  }
+  if (any_armature) m.armature = std::make_unique<Armature>(m.matter, armature_kgm2);
+  SimTK::Force::Custom(m.forces, new BallForces(m.contact, drag_nspm, k, c, m.armature.get()));
 
   const double w = 2.0 * kPi * scenario.plant.servo_bandwidth_hz;
   std::array<double, kN> tau_max{};
   for (std::size_t j = 0; j < kN; ++j) tau_max[j] = model.joints[j].tau_max_nm;
   m.servo = std::make_unique<ServoLaw>(m.matter, m.gravity, m.pins, tau_max, w * w,
-                                       2.0 * scenario.plant.servo_damping_ratio * w);
+                                       2.0 * scenario.plant.servo_damping_ratio * w,
+                                       m.armature.get());
   SimTK::Force::Custom(m.forces, new HeldJointTorques(m.u_index, m.tau_held));
   m.servo_ticks = std::max(1, static_cast<int>(std::ceil(m.period_s * scenario.plant.servo_rate_hz - 1e-9)));
 
   m.system.realizeTopology();
   SimTK::State state = m.system.getDefaultState();
-  std::array<int, kN> rotor_u_index{};
-  for (std::size_t j = 0; j < kN; ++j) {
-    m.u_index[j] = m.pins[j].getFirstUIndex(state);
-    rotor_u_index[j] = m.has_rotor[j] ? static_cast<int>(m.rotors[j].getFirstUIndex(state)) : -1;
-  }
-  m.servo->bind(m.u_index, rotor_u_index, state.getNU());
+  for (std::size_t j = 0; j < kN; ++j) m.u_index[j] = m.pins[j].getFirstUIndex(state);
+  m.servo->bind(m.u_index, state.getNU());
+  if (m.armature) m.armature->bind(m.u_index, state.getNU());
 
   for (std::size_t j = 0; j < kN; ++j) {
     m.pins[j].setOneQ(state, SimTK::MobilizerQIndex(0), q_initial_rad[static_cast<int>(j)]);
@@ -423,7 +481,7 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
   m.integ->setInitialStepSize(m.period_s);
   // The torque that holds the initial pose, so the state at t = 0 reports it.
   m.system.realize(state, SimTK::Stage::Velocity);
-  m.servo->torques(state, m.segment, m.tau_held);
+  m.servo->torques(state, m.segment, m.tau_held, m.tau_drive);
   m.integ->initialize(state);
   m.track_contact(m.integ->getState());
   refresh_outputs();
@@ -457,7 +515,7 @@ void Plant::step() {
               : m.segment.t0_s + m.period_s * static_cast<double>(tick + 1) / m.servo_ticks;
       const SimTK::State& s = m.integ->getState();
       m.system.realize(s, SimTK::Stage::Velocity);
-      m.servo->torques(s, m.segment, m.tau_held);
+      m.servo->torques(s, m.segment, m.tau_held, m.tau_drive);
       // The held torque lives outside the State: the cached forces and derivatives are stale.
       m.integ->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
       while (m.integ->getTime() < t_tick_end) {
@@ -492,7 +550,7 @@ void Plant::refresh_outputs() {
     q_[i] = m.pins[j].getOneQ(s, SimTK::MobilizerQIndex(0));
     qdot_[i] = m.pins[j].getOneU(s, SimTK::MobilizerUIndex(0));
   }
-  for (std::size_t j = 0; j < kN; ++j) tau_[static_cast<int>(j)] = m.tau_held[j];
+  for (std::size_t j = 0; j < kN; ++j) tau_[static_cast<int>(j)] = m.tau_drive[j];
 
   truth_.ball_position_m = to_eigen(m.ball.getBodyOriginLocation(s));
   truth_.ball_velocity_mps = to_eigen(m.ball.getBodyOriginVelocity(s));

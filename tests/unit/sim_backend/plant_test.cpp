@@ -231,6 +231,63 @@ TEST(SimPlant, ArmatureFromTheModelFileStiffensTheArmAgainstImpacts) {
   EXPECT_LT(with, 0.5 * without);
 }
 
+// The armature is the arm's mass-matrix diagonal: where the servo gets the torque its law asks
+// for (computed torque, the armature known), the arm follows the same path with and without it.
+TEST(SimPlant, ArmatureLeavesAnUnsaturatedServoPathUnchanged) {
+  core::RobotModel bare = iiwa7();
+  for (core::Joint& j : bare.joints) j.armature_kgm2 = 0.0;
+  Scenario sc;
+  sc.ball.start_position_m = Eigen::Vector3d(-1.0, -1.0, 30.0);  // out of the way
+  Plant with(iiwa7(), sc, kPeriod, iiwa7().q_home_rad);
+  Plant without(bare, sc, kPeriod, bare.q_home_rad);
+  double worst = 0.0;
+  double tau_gap = 0.0;
+  for (int n = 1; n <= 1000; ++n) {  // a 1 s swing of every joint from rest, 0.2 rad at 1 Hz
+    const double phase = 2.0 * 3.141592653589793 * n * kPeriod;
+    const core::Vec7 q = iiwa7().q_home_rad + core::Vec7::Constant(0.1 * (1.0 - std::cos(phase)));
+    with.set_command(q);
+    without.set_command(q);
+    with.step();
+    without.step();
+    worst = std::max(worst, (with.q() - without.q()).cwiseAbs().maxCoeff());
+    tau_gap = std::max(tau_gap, (with.tau() - without.tau()).cwiseAbs().maxCoeff());
+  }
+  std::printf("[ armature ] unsaturated swing: path gap %.2e rad, drive torque gap %.2f N m\n", worst,
+              tau_gap);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(tau_gap, 0.1);  // the drives do spend the rotors' torque
+}
+
+// A drive at its torque limit accelerates the joint plus its rotor: with the wrist's armature
+// (0.1 kg m^2 against a link inertia about A7 of about 0.01) a saturating step on A7 gets the
+// joint far less speed than on the bare arm, the drive torque at the limit in both.
+TEST(SimPlant, ASaturatedDriveAcceleratesItsRotorToo) {
+  core::RobotModel bare = iiwa7();
+  for (core::Joint& j : bare.joints) j.armature_kgm2 = 0.0;
+  Scenario sc;
+  sc.ball.start_position_m = Eigen::Vector3d(-1.0, -1.0, 30.0);
+  const auto speed_after_step = [&](const core::RobotModel& model, double& tau_a7) {
+    Plant plant(model, sc, kPeriod, model.q_home_rad);
+    core::Vec7 q = model.q_home_rad;
+    q[6] += 0.5;  // the servo asks for ~18,000 rad/s^2: beyond any drive
+    for (int n = 0; n < 5; ++n) {
+      plant.set_command(q);
+      plant.step();
+    }
+    tau_a7 = plant.tau()[6];
+    return plant.qdot()[6];
+  };
+  double tau_with = 0.0;
+  double tau_without = 0.0;
+  const double with = speed_after_step(iiwa7(), tau_with);
+  const double without = speed_after_step(bare, tau_without);
+  std::printf("[ armature ] A7 speed 5 ms into a saturating step: %.3f rad/s with, %.3f without "
+              "(drive torque %.1f / %.1f N m)\n", with, without, tau_with, tau_without);
+  EXPECT_NEAR(std::abs(tau_with), iiwa7().joints[6].tau_max_nm, 1e-9);
+  EXPECT_GT(with, 0.0);
+  EXPECT_LT(with, 0.3 * without);
+}
+
 TEST(SimPlant, RejectsABadPeriodOrModel) {
   EXPECT_THROW(Plant(iiwa7(), Scenario{}, 0.0, iiwa7().q_home_rad), std::invalid_argument);
   core::RobotModel m = iiwa7();

@@ -48,9 +48,8 @@ struct PlantParams {
   /// A ball-paddle contact that begins less than this after the previous one ended counts as
   /// the same hit (s).
   double hit_debounce_s = 0.005;
-  /// Model each joint's `armature_kgm2` (the model file's) as a geared rotor. The coupled rotors
-  /// spin 160 times the joint speed, which makes a plant step about 5x dearer (docs/armature.md):
-  /// the real-time emulator turns it off to keep its 1 ms period on a 2-core machine.
+  /// Add each joint's `armature_kgm2` (the model file's reflected rotor inertia) to the arm's
+  /// mass-matrix diagonal (docs/armature.md); false: the bare links.
   bool armature = true;
 };
 
