@@ -37,6 +37,22 @@ else
   echo "FAIL replay differs:"; cat "$work/replay.diff"; fail=1
 fi
 
+# The reach breakdown (scripts/campaign_reach.py) counts every episode in one band, and its
+# successes agree with the table's.
+python3 "$src/scripts/campaign_reach.py" "$work/local/episodes.csv" > "$work/reach.txt" 2>&1
+python3 - "$work/local/episodes.csv" "$work/reach.txt" <<'PY' && echo "ok   reach breakdown: every episode in one band" \
+  || { echo "FAIL reach breakdown:"; cat "$work/reach.txt"; fail=1; }
+import csv, re, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+bands = re.findall(r"^\| [^|]* \| (\d+) \| (\d+)", open(sys.argv[2]).read(), re.M)
+assert len(bands) == 3, bands
+assert sum(int(n) for n, _ in bands) == len(rows)
+assert sum(int(s) for _, s in bands) == sum(r["success"] == "1" for r in rows)
+PY
+python3 "$src/scripts/campaign_reach.py" "$work/c.yaml" > /dev/null 2> "$work/reach_bad.txt"
+[ $? -eq 2 ] && grep -q "no start_position column" "$work/reach_bad.txt" && echo "ok   reach breakdown refuses a file that is not a table" \
+  || { echo "FAIL reach breakdown accepted $work/c.yaml: $(cat "$work/reach_bad.txt")"; fail=1; }
+
 "$juggler" campaign "$work/c.yaml" --out "$work/sharded" --jobs 2 --shard 1/2 --quiet || fail=1
 "$juggler" campaign "$work/c.yaml" --out "$work/sharded" --jobs 2 --shard 2/2 --quiet || fail=1
 "$juggler" campaign merge --out "$work/merged" "$work"/sharded/shard-* > /dev/null || fail=1

@@ -1,0 +1,64 @@
+#!/usr/bin/env python3
+"""Success of a campaign's episodes against the start's horizontal distance from the robot's base
+axis, the quantity that bounds what the arm can reach (docs/results.md, "paper-starts and the
+arm's reach").
+
+usage: campaign_reach.py EPISODES_CSV [--reach-m R] [--rim-m W]
+
+R (default 1.116 m) is the paddle centre's largest horizontal distance from the base axis at the
+paddle's home height with the paddle face up (iiwa 7, the paper's paddle); W (default 0.175 m) is
+the paddle's radius. A ball falling further out than R + W cannot touch the paddle at all.
+"""
+import argparse
+import csv
+import math
+import sys
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("episodes_csv")
+    ap.add_argument("--reach-m", type=float, default=1.116)
+    ap.add_argument("--rim-m", type=float, default=0.175)
+    a = ap.parse_args()
+    try:
+        rows = list(csv.DictReader(open(a.episodes_csv, newline="")))
+    except OSError as e:
+        print(f"campaign_reach: {e}", file=sys.stderr)
+        return 2
+    if not rows or "start_position" not in rows[0]:
+        print(f"campaign_reach: {a.episodes_csv}: no start_position column (not a campaign table?)",
+              file=sys.stderr)
+        return 2
+    bands = [("inside the paddle centre's reach", 0.0, a.reach_m),
+             ("beyond it, within the rim's", a.reach_m, a.reach_m + a.rim_m),
+             ("beyond the rim's reach", a.reach_m + a.rim_m, math.inf)]
+    counts = {b[0]: [0, 0] for b in bands}
+    worst_success = 0.0
+    best_failure = math.inf
+    for r in rows:
+        x, y, _ = (float(v) for v in r["start_position"].strip("[]").split(","))
+        d = math.hypot(x, y)
+        ok = r["success"] == "1"
+        for name, lo, hi in bands:
+            if lo <= d < hi:
+                counts[name][0] += 1
+                counts[name][1] += ok
+        if ok:
+            worst_success = max(worst_success, d)
+        else:
+            best_failure = min(best_failure, d)
+    print(f"| start's horizontal distance from the base axis | episodes | juggling |")
+    print(f"| --- | --- | --- |")
+    for name, lo, hi in bands:
+        n, s = counts[name]
+        hi_txt = "" if hi == math.inf else f"{hi:.3f}"
+        pct = f" ({100.0 * s / n:.1f} %)" if n else ""
+        print(f"| {name}: {lo:.3f}-{hi_txt} m | {n} | {s}{pct} |")
+    print(f"\nfarthest start juggled: {worst_success:.3f} m; nearest start dropped: "
+          + ("none" if best_failure == math.inf else f"{best_failure:.3f} m"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
