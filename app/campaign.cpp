@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
 #include <random>
@@ -161,27 +162,6 @@ const std::vector<std::pair<std::string, std::string>>& parameter_columns() {
 
 const char* const kResultColumns =
     "exit,success,end_reason,sim_time_s,time_to_end_s,hits,lateral_rms_m,apex_mean_m,apex_error_m";
-
-std::string self_exe() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("campaign: cannot find the juggler binary (/proc/self/exe)");
-  return p.string();
-}
-
-std::string read_text(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error("campaign: cannot read " + file);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_text(const std::string& file, const std::string& text) {
-  std::ofstream out(file);
-  out << text;
-  if (!out) throw std::runtime_error("campaign: cannot write " + file);
-}
 
 // Nearest-rank percentile of sorted `v` (deterministic; p in [0, 1]).
 double percentile_sorted(const std::vector<double>& v, double p) {
@@ -421,6 +401,116 @@ void wilson_interval(std::uint64_t k, std::uint64_t n, double z, double& lo, dou
   hi = std::min(1.0, centre + half);
 }
 
+std::string self_exe() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("campaign: cannot find the juggler binary (/proc/self/exe)");
+  return p.string();
+}
+
+std::string read_text(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("campaign: cannot read " + file);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_text(const std::string& file, const std::string& text) {
+  std::ofstream out(file);
+  out << text;
+  if (!out) throw std::runtime_error("campaign: cannot write " + file);
+}
+
+std::vector<std::string> episode_argv(const std::string& exe, const std::string& config_file,
+                                      double duration_s, const Episode& e,
+                                      const std::vector<std::string>& extra_sets,
+                                      const std::string& data_dir) {
+  std::vector<std::string> a{exe, "--config", config_file, "--duration", fmt(duration_s),
+                             "--seed", std::to_string(e.seed)};
+  for (const auto& [k, v] : e.sets) {
+    a.push_back("--set");
+    a.push_back(k + "=" + v);
+  }
+  for (const std::string& set : extra_sets) {
+    a.push_back("--set");
+    a.push_back(set);
+  }
+  if (!data_dir.empty()) {
+    a.push_back("--data-dir");
+    a.push_back(data_dir);
+  }
+  return a;
+}
+
+std::vector<int> run_jobs(const std::vector<EpisodeJob>& jobs_list, unsigned jobs,
+                          const std::function<void(std::size_t, std::size_t, int)>& on_done) {
+  std::map<pid_t, std::size_t> running;
+  std::vector<int> status(jobs_list.size(), -1);
+  std::size_t next = 0, done = 0;
+  while (done < jobs_list.size()) {
+    while (next < jobs_list.size() && running.size() < std::max(1u, jobs)) {
+      const EpisodeJob& job = jobs_list[next];
+      const pid_t pid = fork();
+      if (pid < 0) throw std::runtime_error("campaign: fork failed");
+      if (pid == 0) {
+        const int fd = ::open(job.log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (fd >= 0) {
+          (void)dup2(fd, STDOUT_FILENO);
+          (void)dup2(fd, STDERR_FILENO);
+          (void)close(fd);
+        }
+        std::vector<char*> cargv;
+        for (const std::string& s : job.argv) cargv.push_back(const_cast<char*>(s.c_str()));
+        cargv.push_back(nullptr);
+        execv(cargv[0], cargv.data());
+        _exit(127);
+      }
+      running[pid] = next++;
+    }
+    int st = 0;
+    const pid_t pid = waitpid(-1, &st, 0);
+    if (pid < 0) throw std::runtime_error("campaign: waitpid failed");
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const std::size_t index = it->second;
+    status[index] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    running.erase(it);
+    ++done;
+    if (on_done) on_done(done, index, status[index]);
+  }
+  return status;
+}
+
+EpisodeResult read_episode_result(const Episode& e, int exit_status, const std::string& summary_file,
+                                  double target_apex_m) {
+  EpisodeResult r;
+  r.episode = e;
+  r.exit_status = exit_status;
+  std::string json;
+  try {
+    json = read_text(summary_file);
+  } catch (const std::exception&) {
+    json.clear();
+  }
+  const std::string reason = json_field(json, "end_reason");
+  r.end_reason = json.empty() ? "error" : (reason == "null" || reason.empty()) ? "none" : reason;
+  if (r.exit_status == 2 && r.end_reason == "none") r.end_reason = "fault";
+  r.success = r.exit_status == 0 && r.end_reason == "none";
+  r.sim_time_s = json_number(json, "sim_time_s");
+  const double t_end = json_number(json, "time_to_end_s");
+  r.time_to_end_s = std::isfinite(t_end) ? t_end : r.sim_time_s;
+  const double hits = json_number(json, "hits");
+  r.hits = std::isfinite(hits) ? static_cast<std::uint64_t>(hits) : 0;
+  const bool apex = json_number(json, "apex_samples") > 0.0;
+  const bool lateral = json_number(json, "lateral_samples") > 0.0;
+  r.lateral_rms_m = lateral ? json_number(json, "lateral_rms_m") : std::nan("");
+  r.apex_mean_m = apex ? json_number(json, "apex_height_mean_m") : std::nan("");
+  r.apex_std_m = apex ? json_number(json, "apex_height_std_m") : std::nan("");
+  r.apex_error_m = apex ? std::abs(r.apex_mean_m - target_apex_m) : std::nan("");
+  return r;
+}
+
 std::string episodes_csv(const std::vector<EpisodeResult>& rows) {
   std::string out = "episode,seed";
   for (const auto& [column, key] : parameter_columns()) out += "," + column;
@@ -623,108 +713,47 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   fs::create_directories(episode_dir);
   const std::string exe = self_exe();
 
-  auto argv_of = [&](const Episode& e, bool with_outputs) {
-    std::vector<std::string> a{exe, "--config", spec.config_file, "--duration", fmt(spec.duration_s),
-                               "--seed", std::to_string(e.seed)};
-    for (const auto& [k, v] : e.sets) {
-      a.push_back("--set");
-      a.push_back(k + "=" + v);
-    }
-    if (!data_dir.empty()) {
-      a.push_back("--data-dir");
-      a.push_back(data_dir);
-    }
-    if (with_outputs) {
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "/%06llu", static_cast<unsigned long long>(e.index));
-      a.push_back("--summary");
-      a.push_back(episode_dir + buf + ".json");
-      a.push_back("--quiet");
-    }
-    return a;
+  auto summary_of = [&](const Episode& e) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "/%06llu", static_cast<unsigned long long>(e.index));
+    return episode_dir + buf;
   };
+  std::vector<EpisodeJob> jobs_list;
+  for (const Episode& e : all) {
+    EpisodeJob job;
+    job.argv = episode_argv(exe, spec.config_file, spec.duration_s, e, {}, data_dir);
+    job.argv.insert(job.argv.end(), {"--summary", summary_of(e) + ".json", "--quiet"});
+    job.log_file = summary_of(e) + ".log";
+    jobs_list.push_back(std::move(job));
+  }
 
   const bool tty = !quiet && isatty(STDERR_FILENO) != 0;
   const std::size_t line_every = std::max<std::size_t>(1, all.size() / 10);
-  std::map<pid_t, std::size_t> running;
-  std::vector<int> status(all.size(), -1);
-  std::size_t next = 0, done = 0, ok = 0;
-  while (done < all.size()) {
-    while (next < all.size() && running.size() < jobs) {
-      const std::vector<std::string> a = argv_of(all[next], true);
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "/%06llu.log", static_cast<unsigned long long>(all[next].index));
-      const std::string log = episode_dir + buf;
-      const pid_t pid = fork();
-      if (pid < 0) throw std::runtime_error("campaign: fork failed");
-      if (pid == 0) {
-        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        if (fd >= 0) {
-          (void)dup2(fd, STDOUT_FILENO);
-          (void)dup2(fd, STDERR_FILENO);
-          (void)close(fd);
+  std::size_t ok = 0;
+  const std::vector<int> status =
+      run_jobs(jobs_list, jobs, [&](std::size_t done, std::size_t, int st) {
+        if (st == 0) ++ok;
+        if (tty) {
+          const int width = 30;
+          const auto filled = static_cast<int>(width * static_cast<double>(done) / static_cast<double>(all.size()));
+          std::fprintf(stderr, "\r  campaign %s [%s%s] %zu/%zu episodes, %zu juggling", spec.name.c_str(),
+                       std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                       std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done,
+                       all.size(), ok);
+        } else if (!quiet && (done % line_every == 0 || done == all.size())) {
+          std::fprintf(stderr, "  campaign %s: %zu/%zu episodes, %zu juggling\n", spec.name.c_str(),
+                       done, all.size(), ok);
         }
-        std::vector<char*> cargv;
-        for (const std::string& s : a) cargv.push_back(const_cast<char*>(s.c_str()));
-        cargv.push_back(nullptr);
-        execv(exe.c_str(), cargv.data());
-        _exit(127);
-      }
-      running[pid] = next++;
-    }
-    int st = 0;
-    const pid_t pid = waitpid(-1, &st, 0);
-    if (pid < 0) throw std::runtime_error("campaign: waitpid failed");
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    status[it->second] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-    if (status[it->second] == 0) ++ok;
-    running.erase(it);
-    ++done;
-    if (tty) {
-      const int width = 30;
-      const auto filled = static_cast<int>(width * static_cast<double>(done) / static_cast<double>(all.size()));
-      std::fprintf(stderr, "\r  campaign %s [%s%s] %zu/%zu episodes, %zu juggling", spec.name.c_str(),
-                   std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done,
-                   all.size(), ok);
-    } else if (!quiet && (done % line_every == 0 || done == all.size())) {
-      std::fprintf(stderr, "  campaign %s: %zu/%zu episodes, %zu juggling\n", spec.name.c_str(),
-                   done, all.size(), ok);
-    }
-  }
+      });
   if (tty) std::fputc('\n', stderr);
 
   std::vector<EpisodeResult> rows;
   for (std::size_t i = 0; i < all.size(); ++i) {
-    EpisodeResult r;
-    r.episode = all[i];
-    r.exit_status = status[i];
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "/%06llu.json", static_cast<unsigned long long>(all[i].index));
-    std::string json;
-    try {
-      json = read_text(episode_dir + buf);
-    } catch (const std::exception&) {
-      json.clear();
-    }
-    const std::string reason = json_field(json, "end_reason");
-    r.end_reason = json.empty() ? "error" : (reason == "null" || reason.empty()) ? "none" : reason;
-    if (r.exit_status == 2 && r.end_reason == "none") r.end_reason = "fault";
-    r.success = r.exit_status == 0 && r.end_reason == "none";
-    r.sim_time_s = json_number(json, "sim_time_s");
-    const double t_end = json_number(json, "time_to_end_s");
-    r.time_to_end_s = std::isfinite(t_end) ? t_end : r.sim_time_s;
-    const double hits = json_number(json, "hits");
-    r.hits = std::isfinite(hits) ? static_cast<std::uint64_t>(hits) : 0;
-    const bool apex = json_number(json, "apex_samples") > 0.0;
-    const bool lateral = json_number(json, "lateral_samples") > 0.0;
-    r.lateral_rms_m = lateral ? json_number(json, "lateral_rms_m") : std::nan("");
-    r.apex_mean_m = apex ? json_number(json, "apex_height_mean_m") : std::nan("");
-    r.apex_error_m = apex ? std::abs(r.apex_mean_m - base.law.apex_height_m) : std::nan("");
+    EpisodeResult r = read_episode_result(all[i], status[i], summary_of(all[i]) + ".json",
+                                          base.law.apex_height_m);
     std::string command;
-    for (const std::string& s : argv_of(all[i], false)) {
-      command += (command.empty() ? "" : " ") + quote_shell(s);
+    for (const std::string& a : episode_argv(exe, spec.config_file, spec.duration_s, all[i], {}, data_dir)) {
+      command += (command.empty() ? "" : " ") + quote_shell(a);
     }
     r.command = command;
     rows.push_back(std::move(r));

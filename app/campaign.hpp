@@ -4,6 +4,7 @@
 // split into shards and merged into one deterministic table (README "Campaigns").
 // Not real-time code: everything here allocates and throws.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -75,6 +76,7 @@ struct EpisodeResult {
   double lateral_rms_m = 0.0;
   double apex_mean_m = 0.0;
   double apex_error_m = 0.0;  ///< |apex mean - law.apex_height_m|
+  double apex_std_m = 0.0;    ///< spread of the apexes (not in the table; `juggler tune` uses it)
   std::string command;        ///< the replay command line
 };
 
@@ -89,6 +91,38 @@ void wilson_interval(std::uint64_t k, std::uint64_t n, double z, double& lo, dou
 /// The Markdown summary of a complete campaign.
 [[nodiscard]] std::string campaign_summary_md(const std::string& name, double target_apex_m,
                                               const std::vector<EpisodeResult>& rows);
+
+/// The `juggler` binary running this process (/proc/self/exe). Throws std::runtime_error.
+[[nodiscard]] std::string self_exe();
+/// Whole-file read and write; throw std::runtime_error naming the file.
+[[nodiscard]] std::string read_text(const std::string& file);
+void write_text(const std::string& file, const std::string& text);
+
+/// The command line that runs episode `e` alone: `exe --config CONFIG --duration D --seed SEED`,
+/// the episode's draws as `--set`s, then `extra_sets` (key=value, applied after the draws).
+[[nodiscard]] std::vector<std::string> episode_argv(const std::string& exe,
+                                                    const std::string& config_file,
+                                                    double duration_s, const Episode& e,
+                                                    const std::vector<std::string>& extra_sets,
+                                                    const std::string& data_dir);
+
+/// One child process: its argv (argv[0] the binary) and the file its stdout and stderr go to.
+struct EpisodeJob {
+  std::vector<std::string> argv;
+  std::string log_file;
+};
+/// Runs `jobs_list` as child processes, at most `jobs` at once (one per core: the episodes are
+/// single-threaded), and returns their exit statuses in list order (128 + signal if killed).
+/// `on_done(done, index, status)` runs in this process after each child ends.
+[[nodiscard]] std::vector<int> run_jobs(
+    const std::vector<EpisodeJob>& jobs_list, unsigned jobs,
+    const std::function<void(std::size_t done, std::size_t index, int status)>& on_done);
+
+/// An episode's result from the summary JSON it wrote (`juggler --summary`); a missing summary
+/// reads as end_reason `error`. `target_apex_m` the law's apex target (for the apex error).
+[[nodiscard]] EpisodeResult read_episode_result(const Episode& e, int exit_status,
+                                                const std::string& summary_file,
+                                                double target_apex_m);
 
 /// `juggler campaign ...` (argv[0] is "campaign"). Returns the exit status.
 int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments);

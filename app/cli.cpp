@@ -15,6 +15,7 @@
 #include "campaign.hpp"
 #include "replay.hpp"
 #include "run.hpp"
+#include "tune.hpp"
 
 namespace juggler::app {
 
@@ -24,6 +25,14 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
       return campaign_main(argc - 1, argv + 1, deployments);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "juggler campaign: %s\n", e.what());
+      return kExitFault;
+    }
+  }
+  if (argc > 1 && std::string(argv[1]) == "tune") {
+    try {
+      return tune_main(argc - 1, argv + 1, deployments);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "juggler tune: %s\n", e.what());
       return kExitFault;
     }
   }

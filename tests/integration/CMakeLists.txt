@@ -42,3 +42,9 @@ add_test(NAME JugglerReplay.PageDrawsTheTelemetryOffline
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/replay_work)
 set_tests_properties(JugglerReplay.PageDrawsTheTelemetryOffline PROPERTIES
   LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+
+# `juggler tune` end to end (tiny: 2 s episodes, one generation) and its bad-input errors; ~20 s.
+add_test(NAME JugglerTune.FragmentTablesDeterminismAndBadInput
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/tune_work)
+set_tests_properties(JugglerTune.FragmentTablesDeterminismAndBadInput PROPERTIES LABELS integration TIMEOUT 300)

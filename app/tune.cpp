@@ -1,0 +1,575 @@
+#include "tune.hpp"
+
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+#include "cmaes.hpp"
+#include "juggler/cfg/tree.hpp"
+
+namespace juggler::app {
+namespace {
+
+namespace fs = std::filesystem;
+using cfg::Map;
+using cfg::Presence;
+using cfg::Tree;
+using Clock = std::chrono::steady_clock;
+
+std::string fmt(double v, const char* format = "%.6g") {
+  if (!std::isfinite(v)) return "nan";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+std::string duration_text(double s) {
+  char buf[32];
+  const auto total = static_cast<long long>(std::max(0.0, s) + 0.5);
+  std::snprintf(buf, sizeof buf, "%lldm%02llds", total / 60, total % 60);
+  return buf;
+}
+
+void read_episodes(Map& m, std::string_view key, TuneEpisodes& out) {
+  m.section(key, [&](Map& e) {
+    e.required("first", out.first, cfg::kNonNegative);
+    e.required("episodes", out.episodes, cfg::closed(1, 1e6));
+    e.required("duration_s", out.duration_s, cfg::up_to(1e5));
+    if (const Tree* sets = e.take("sets", Presence::kOptional)) {
+      if (sets->kind != Tree::Kind::kList) {
+        cfg::fail(sets->origin, e.path_of("sets"),
+                  "expected a list of key=value overrides, got " + cfg::describe(*sets));
+      }
+      for (std::size_t i = 0; i < sets->items.size(); ++i) {
+        std::string s;
+        cfg::convert(sets->items[i], e.path_of("sets") + "[" + std::to_string(i) + "]", s);
+        if (s.find('=') == std::string::npos) {
+          cfg::fail(sets->items[i].origin, e.path_of("sets"), "expected key=value, got " + s);
+        }
+        out.sets.push_back(s);
+      }
+    }
+  });
+}
+
+// Box coordinate u in [0, 1] <-> gain value.
+double to_value(const TuneGain& g, double u) {
+  if (g.log_scale) return std::exp(std::log(g.lo) + u * (std::log(g.hi) - std::log(g.lo)));
+  return g.lo + u * (g.hi - g.lo);
+}
+double to_unit(const TuneGain& g, double v) {
+  if (g.log_scale) return (std::log(v) - std::log(g.lo)) / (std::log(g.hi) - std::log(g.lo));
+  return (v - g.lo) / (g.hi - g.lo);
+}
+
+// The text of the scalar at dotted `key` in `root` ("" if absent).
+std::string scalar_at(const Tree& root, const std::string& key) {
+  const Tree* t = &root;
+  std::size_t b = 0;
+  while (t != nullptr) {
+    const std::size_t dot = key.find('.', b);
+    t = t->find(key.substr(b, dot == std::string::npos ? std::string::npos : dot - b));
+    if (dot == std::string::npos) break;
+    b = dot + 1;
+  }
+  return t != nullptr && t->kind == Tree::Kind::kScalar ? t->text : "";
+}
+
+// A candidate: the gains' values as the episodes' --set texts.
+using Values = std::vector<std::pair<std::string, std::string>>;
+
+Values values_of(const TuneSpec& spec, const Eigen::VectorXd& u) {
+  Values v;
+  for (std::size_t i = 0; i < spec.gains.size(); ++i) {
+    v.emplace_back(spec.gains[i].key, fmt(to_value(spec.gains[i], u[static_cast<Eigen::Index>(i)])));
+  }
+  return v;
+}
+
+std::vector<std::string> sets_of(const std::vector<std::string>& plant_sets, const Values& values) {
+  std::vector<std::string> sets = plant_sets;
+  for (const auto& [k, v] : values) sets.push_back(k + "=" + v);
+  return sets;
+}
+
+struct Figures {
+  std::uint64_t n = 0, ok = 0;
+  double cost = 0.0, survival_mean_s = 0.0, lateral_median_m = std::nan(""),
+         apex_error_median_m = std::nan("");
+};
+
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const std::size_t k = v.size() / 2;
+  return v.size() % 2 == 1 ? v[k] : 0.5 * (v[k - 1] + v[k]);
+}
+
+Figures figures_of(const std::vector<EpisodeResult>& rows, double duration_s, double target_apex_m,
+                   const TuneObjective& objective) {
+  Figures f;
+  std::vector<double> lateral, apex;
+  for (const EpisodeResult& r : rows) {
+    ++f.n;
+    if (r.success) ++f.ok;
+    f.cost += episode_cost(r, duration_s, target_apex_m, objective);
+    f.survival_mean_s += std::min(r.time_to_end_s, duration_s);
+    lateral.push_back(r.lateral_rms_m);
+    apex.push_back(r.apex_error_m);
+  }
+  if (f.n > 0) {
+    f.cost /= static_cast<double>(f.n);
+    f.survival_mean_s /= static_cast<double>(f.n);
+  }
+  f.lateral_median_m = median(lateral);
+  f.apex_error_median_m = median(apex);
+  return f;
+}
+
+// Runs every (candidate, episode) pair of a batch as child processes and returns the results,
+// candidate by candidate. `progress(done, total)` after each episode.
+struct Runner {
+  std::string exe, config_file, data_dir, dir;
+  double target_apex_m = 0.5;
+  unsigned jobs = 1;
+
+  std::vector<std::vector<EpisodeResult>> run(
+      const std::vector<Episode>& episodes, double duration_s,
+      const std::vector<std::vector<std::string>>& candidate_sets, const std::string& tag,
+      const std::function<void(std::size_t, std::size_t)>& progress) const {
+    std::vector<EpisodeJob> list;
+    std::vector<std::string> summaries;
+    for (std::size_t c = 0; c < candidate_sets.size(); ++c) {
+      for (const Episode& e : episodes) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "/%s-c%02zu-e%06llu", tag.c_str(), c,
+                      static_cast<unsigned long long>(e.index));
+        const std::string base = dir + buf;
+        EpisodeJob job;
+        job.argv = episode_argv(exe, config_file, duration_s, e, candidate_sets[c], data_dir);
+        job.argv.insert(job.argv.end(), {"--summary", base + ".json", "--quiet"});
+        job.log_file = base + ".log";
+        std::error_code ec;
+        fs::remove(base + ".json", ec);  // a stale summary must not stand in for a crashed run
+        list.push_back(std::move(job));
+        summaries.push_back(base + ".json");
+      }
+    }
+    const std::vector<int> status = run_jobs(list, jobs, [&](std::size_t done, std::size_t, int) {
+      if (progress) progress(done, list.size());
+    });
+    std::vector<std::vector<EpisodeResult>> out(candidate_sets.size());
+    std::size_t k = 0;
+    for (std::size_t c = 0; c < candidate_sets.size(); ++c) {
+      for (const Episode& e : episodes) {
+        EpisodeResult r = read_episode_result(e, status[k], summaries[k], target_apex_m);
+        std::string command;
+        for (const std::string& a : episode_argv(exe, config_file, duration_s, e, candidate_sets[c], data_dir)) {
+          command += (command.empty() ? "" : " ") + a;
+        }
+        r.command = command;
+        out[c].push_back(std::move(r));
+        ++k;
+      }
+    }
+    return out;
+  }
+};
+
+std::string values_text(const Values& v) {
+  std::string s;
+  for (const auto& [k, x] : v) s += (s.empty() ? "" : " ") + k.substr(k.rfind('.') + 1) + "=" + x;
+  return s;
+}
+
+}  // namespace
+
+double episode_cost(const EpisodeResult& r, double duration_s, double target_apex_m,
+                    const TuneObjective& o) {
+  const double survived = r.success ? duration_s : std::clamp(r.time_to_end_s, 0.0, duration_s);
+  const double survival = r.end_reason == "error" ? 1.0 : 1.0 - survived / duration_s;
+  const double axis = std::isfinite(r.lateral_rms_m) ? std::min(1.0, r.lateral_rms_m / o.axis_scale_m) : 1.0;
+  const double apex_bad = std::abs(r.apex_mean_m - target_apex_m) + r.apex_std_m;
+  const double apex = std::isfinite(apex_bad) ? std::min(1.0, apex_bad / target_apex_m) : 1.0;
+  return o.survival * survival + o.axis * axis + o.apex * apex;
+}
+
+std::string gains_fragment(const std::string& header, const std::string& base, const Values& values) {
+  // Nested by key path; keys sharing a prefix are grouped in first-seen order.
+  std::vector<std::pair<std::vector<std::string>, std::string>> keys;
+  for (const auto& [k, v] : values) {
+    std::vector<std::string> parts;
+    std::size_t b = 0;
+    for (std::size_t dot; (dot = k.find('.', b)) != std::string::npos; b = dot + 1) {
+      parts.push_back(k.substr(b, dot - b));
+    }
+    parts.push_back(k.substr(b));
+    keys.emplace_back(std::move(parts), v);
+  }
+  std::vector<std::string> first_seen;
+  for (const auto& [parts, v] : keys) {
+    std::string prefix;
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) prefix += parts[i] + ".";
+    if (std::find(first_seen.begin(), first_seen.end(), prefix) == first_seen.end()) first_seen.push_back(prefix);
+  }
+  std::stable_sort(keys.begin(), keys.end(), [&](const auto& a, const auto& b) {
+    auto rank = [&](const std::vector<std::string>& parts) {
+      std::string prefix;
+      for (std::size_t i = 0; i + 1 < parts.size(); ++i) prefix += parts[i] + ".";
+      return std::find(first_seen.begin(), first_seen.end(), prefix) - first_seen.begin();
+    };
+    return rank(a.first) < rank(b.first);
+  });
+  std::string out = header;
+  out += "base: " + base + "\n";
+  std::vector<std::string> open;
+  for (const auto& [parts, v] : keys) {
+    std::size_t common = 0;
+    while (common < open.size() && common + 1 < parts.size() && open[common] == parts[common]) ++common;
+    open.resize(common);
+    for (std::size_t i = common; i + 1 < parts.size(); ++i) {
+      out += std::string(2 * i, ' ') + parts[i] + ":\n";
+      open.push_back(parts[i]);
+    }
+    out += std::string(2 * (parts.size() - 1), ' ') + parts.back() + ": " + v + "\n";
+  }
+  return out;
+}
+
+TuneSpec load_tune(const std::string& file, const cfg::DeploymentRegistry& deployments,
+                   const std::string& data_dir) {
+  TuneSpec spec;
+  spec.file = file;
+  const Tree root = cfg::read_yaml(file, cfg::Origin{file, 0}, "tune");
+  Map m(root, "");
+  m.required("name", spec.name);
+  std::string campaign;
+  m.required("campaign", campaign);
+  const cfg::Origin campaign_at = m.where("campaign");
+  const fs::path campaign_path = fs::path(file).parent_path() / campaign;
+  if (!fs::exists(campaign_path)) {
+    cfg::fail(campaign_at, "campaign", "expected a campaign file, got " + campaign + " (no such file)");
+  }
+  spec.campaign = load_campaign(campaign_path.string());
+  m.optional("seed", spec.seed, cfg::kNonNegative);
+  read_episodes(m, "train", spec.train);
+  read_episodes(m, "validate", spec.validate);
+  m.section("cmaes", [&](Map& c) {
+    c.optional("population", spec.population, cfg::closed(0, 1000));
+    c.required("generations", spec.generations, cfg::closed(1, 10000));
+    c.optional("sigma0", spec.sigma0, cfg::closed(0.01, 1.0));
+  });
+  m.section("objective", [&](Map& o) {
+    o.optional("survival", spec.objective.survival, cfg::kNonNegative);
+    o.optional("axis", spec.objective.axis, cfg::kNonNegative);
+    o.optional("apex", spec.objective.apex, cfg::kNonNegative);
+    o.optional("axis_scale_m", spec.objective.axis_scale_m, cfg::up_to(10.0));
+  });
+  const Tree* gains = m.take("gains", Presence::kRequired);
+  m.done();
+  if (gains == nullptr || gains->kind != Tree::Kind::kMap || gains->entries.empty()) {
+    cfg::fail(gains != nullptr ? gains->origin : cfg::Origin{file, 0}, "gains",
+              "expected a map of gains (Kp: {bounds: [lo, hi], start: x}), got " +
+                  (gains != nullptr ? cfg::describe(*gains) : std::string("nothing")));
+  }
+  cfg::LoadOptions load;
+  load.data_dir = data_dir;
+  std::set<std::string> seen;
+  for (const Tree::Entry& entry : gains->entries) {
+    TuneGain g;
+    g.key = entry.key.find('.') == std::string::npos ? "law." + entry.key : entry.key;
+    const std::string path = "gains." + entry.key;
+    if (!seen.insert(g.key).second) cfg::fail(entry.value.origin, path, "expected each gain once, got " + g.key + " twice");
+    if (g.key.rfind("law.", 0) != 0 && g.key.rfind("estimator.", 0) != 0) {
+      cfg::fail(entry.value.origin, path, "expected a gain of law or estimator, got " + g.key);
+    }
+    if (entry.value.kind != Tree::Kind::kMap) {
+      cfg::fail(entry.value.origin, path, "expected {bounds: [lo, hi], start: x}, got " + cfg::describe(entry.value));
+    }
+    Map gm(entry.value, path);
+    const Tree* bounds = gm.take("bounds", Presence::kRequired);
+    gm.required("start", g.start);
+    std::string scale = "linear";
+    gm.optional("scale", scale);
+    gm.done();
+    const std::vector<Tree>& b = cfg::expect_list(*bounds, path + ".bounds", 2, "numbers [lo, hi]");
+    cfg::convert(b[0], path + ".bounds[0]", g.lo, cfg::kAnyValue);
+    cfg::convert(b[1], path + ".bounds[1]", g.hi, cfg::kAnyValue);
+    if (!(g.lo < g.hi)) {
+      cfg::fail(bounds->origin, path + ".bounds",
+                "expected [lo, hi] with lo < hi, got [" + cfg::number_text(g.lo) + ", " + cfg::number_text(g.hi) + "]");
+    }
+    if (g.start < g.lo || g.start > g.hi) {
+      cfg::fail(gm.where("start"), path + ".start",
+                "expected a number in the bounds [" + cfg::number_text(g.lo) + ", " + cfg::number_text(g.hi) +
+                    "], got " + cfg::number_text(g.start));
+    }
+    if (scale != "linear" && scale != "log") cfg::fail(gm.where("scale"), path + ".scale", "expected linear or log, got " + scale);
+    g.log_scale = scale == "log";
+    if (g.log_scale && !(g.lo > 0.0)) {
+      cfg::fail(bounds->origin, path + ".bounds", "expected lo > 0 for scale: log, got " + cfg::number_text(g.lo));
+    }
+    // The gain must be a numeric key of the config, and both bounds must load.
+    for (double v : {g.lo, g.hi, g.start}) {
+      try {
+        (void)cfg::load_config(spec.campaign.config_file, {g.key + "=" + fmt(v)}, deployments, load);
+      } catch (const cfg::ConfigError& e) {
+        cfg::fail(entry.value.origin, path, std::string("not a tunable gain of ") + spec.campaign.config_file + ": " + e.what());
+      }
+    }
+    spec.gains.push_back(g);
+  }
+  // Held out means disjoint, by index and by seed.
+  const auto& t = spec.train;
+  const auto& v = spec.validate;
+  if (t.first < v.first + v.episodes && v.first < t.first + t.episodes) {
+    cfg::fail(m.where("validate"), "validate",
+              "expected held-out episodes disjoint from train's [" + std::to_string(t.first) + ", " +
+                  std::to_string(t.first + t.episodes) + "), got [" + std::to_string(v.first) + ", " +
+                  std::to_string(v.first + v.episodes) + ")");
+  }
+  std::set<std::uint64_t> train_seeds;
+  for (std::uint64_t i = t.first; i < t.first + t.episodes; ++i) train_seeds.insert(draw_episode(spec.campaign, i, 0, 0).seed);
+  for (std::uint64_t i = v.first; i < v.first + v.episodes; ++i) {
+    if (train_seeds.count(draw_episode(spec.campaign, i, 0, 0).seed) != 0) {
+      cfg::fail(m.where("validate"), "validate", "expected held-out seeds disjoint from train's, got episode " +
+                                                     std::to_string(i) + "'s seed in both");
+    }
+  }
+  for (const TuneEpisodes* e : {&spec.train, &spec.validate}) {
+    try {
+      (void)cfg::load_config(spec.campaign.config_file, e->sets, deployments, load);
+    } catch (const cfg::ConfigError& err) {
+      cfg::fail(m.where(e == &spec.train ? "train" : "validate"), e == &spec.train ? "train.sets" : "validate.sets",
+                err.what());
+    }
+  }
+  return spec;
+}
+
+int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments) {
+  CLI::App cli{"juggler tune: tune the law's gains with CMA-ES over campaign episodes (README)"};
+  std::string file, out_dir, data_dir;
+  std::optional<int> generations_opt, population_opt;
+  std::optional<std::uint64_t> seed_opt;
+  unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
+  bool quiet = false;
+  cli.add_option("file", file, "tune file (cfg/tune/*.yaml)")->required();
+  cli.add_option("--out", out_dir, "output directory (default out/tune-NAME)");
+  cli.add_option("--generations", generations_opt, "CMA-ES generations (default: the file's)")->check(CLI::PositiveNumber);
+  cli.add_option("--population", population_opt, "CMA-ES population (default: the file's)")->check(CLI::Range(2, 1000));
+  cli.add_option("--seed", seed_opt, "CMA-ES seed (default: the file's)");
+  cli.add_option("--jobs,-j", jobs, "parallel episodes (default: the cores)")->check(CLI::PositiveNumber);
+  cli.add_option("--data-dir", data_dir, "data directory, passed to every episode");
+  cli.add_flag("--quiet", quiet, "no progress display");
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return cli.exit(e);
+    std::fprintf(stderr, "juggler tune: %s (try --help)\n", e.what());
+    return cfg::kExitUsage;
+  }
+  TuneSpec spec;
+  cfg::Config base;
+  try {
+    spec = load_tune(file, deployments, data_dir);
+    if (generations_opt) spec.generations = *generations_opt;
+    if (population_opt) spec.population = *population_opt;
+    if (seed_opt) spec.seed = *seed_opt;
+    cfg::LoadOptions load;
+    load.data_dir = data_dir;
+    base = cfg::load_config(spec.campaign.config_file, {}, deployments, load);
+  } catch (const cfg::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return cfg::kExitUsage;
+  }
+  if (out_dir.empty()) out_dir = "out/tune-" + spec.name;
+  const std::string work = out_dir + "/episodes";
+  fs::create_directories(work);
+  const double target = base.law.apex_height_m;
+  Runner runner{self_exe(), spec.campaign.config_file, data_dir, work, target, jobs};
+  auto episodes_of = [&](const TuneEpisodes& set) {
+    std::vector<Episode> v;
+    for (std::uint64_t i = set.first; i < set.first + set.episodes; ++i) {
+      v.push_back(draw_episode(spec.campaign, i, base.law.center.x(), base.law.center.y()));
+    }
+    return v;
+  };
+  const std::vector<Episode> train = episodes_of(spec.train);
+  const std::vector<Episode> held_out = episodes_of(spec.validate);
+  const bool tty = !quiet && isatty(STDERR_FILENO) != 0;
+  const auto t0 = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+
+  Eigen::VectorXd x0(static_cast<Eigen::Index>(spec.gains.size()));
+  for (std::size_t i = 0; i < spec.gains.size(); ++i) x0[static_cast<Eigen::Index>(i)] = to_unit(spec.gains[i], spec.gains[i].start);
+  Cmaes es(x0, spec.sigma0, spec.population, spec.seed);
+  const std::size_t per_gen = static_cast<std::size_t>(es.population()) * train.size();
+  const std::size_t total_episodes = train.size() + per_gen * static_cast<std::size_t>(spec.generations);
+
+  std::string progress_csv = "generation,evaluations,episodes,best_cost,generation_best,generation_median,sigma,elapsed_s";
+  for (const TuneGain& g : spec.gains) progress_csv += "," + g.key;
+  progress_csv += "\n";
+  std::size_t episodes_done = 0, evaluations = 0;
+  auto live = [&](const std::string& what) {
+    return [&, what](std::size_t done, std::size_t total) {
+      if (!tty) return;
+      std::fprintf(stderr, "\r  tune %s: %s, episode %zu/%zu   ", spec.name.c_str(), what.c_str(), done, total);
+    };
+  };
+
+  // The start, evaluated like a candidate: the tuned gains must beat it on training to replace it.
+  Values start_values;
+  for (const TuneGain& g : spec.gains) start_values.emplace_back(g.key, fmt(g.start));
+  const auto start_rows = runner.run(train, spec.train.duration_s, {sets_of(spec.train.sets, start_values)}, "g000",
+                                     live("start point"));
+  double best_cost = figures_of(start_rows[0], spec.train.duration_s, target, spec.objective).cost;
+  Values best = start_values;
+  episodes_done += train.size();
+  ++evaluations;
+  auto log_generation = [&](int gen, double gen_best, double gen_median) {
+    progress_csv += std::to_string(gen) + "," + std::to_string(evaluations) + "," + std::to_string(episodes_done) + "," +
+                    fmt(best_cost) + "," + fmt(gen_best) + "," + fmt(gen_median) + "," + fmt(es.sigma()) + "," +
+                    fmt(elapsed(), "%.1f");
+    for (const auto& [k, v] : best) progress_csv += "," + v;
+    progress_csv += "\n";
+    if (quiet) return;
+    const double eta = elapsed() / static_cast<double>(episodes_done) * static_cast<double>(total_episodes - episodes_done);
+    std::fprintf(stderr, "%s  tune %s: generation %d/%d, %zu evaluations (%zu episodes), best %.4f (this generation %.4f), "
+                 "sigma %.3f, elapsed %s, search ETA %s\n    best: %s\n",
+                 tty ? "\r" : "", spec.name.c_str(), gen, spec.generations, evaluations, episodes_done, best_cost, gen_best,
+                 es.sigma(), duration_text(elapsed()).c_str(), duration_text(eta).c_str(), values_text(best).c_str());
+  };
+  log_generation(0, best_cost, best_cost);
+
+  for (int gen = 1; gen <= spec.generations; ++gen) {
+    const std::vector<Eigen::VectorXd>& points = es.ask();
+    std::vector<Values> candidates;
+    std::vector<std::vector<std::string>> sets;
+    for (const Eigen::VectorXd& u : points) {
+      candidates.push_back(values_of(spec, u));
+      sets.push_back(sets_of(spec.train.sets, candidates.back()));
+    }
+    char tag[16];
+    std::snprintf(tag, sizeof tag, "g%03d", gen);
+    const auto rows = runner.run(train, spec.train.duration_s, sets, tag,
+                                 live("generation " + std::to_string(gen) + "/" + std::to_string(spec.generations)));
+    std::vector<double> costs;
+    for (std::size_t c = 0; c < rows.size(); ++c) {
+      costs.push_back(figures_of(rows[c], spec.train.duration_s, target, spec.objective).cost);
+      if (costs.back() < best_cost) {
+        best_cost = costs.back();
+        best = candidates[c];
+      }
+    }
+    es.tell(costs);
+    evaluations += rows.size();
+    episodes_done += per_gen;
+    std::vector<double> sorted = costs;
+    log_generation(gen, *std::min_element(costs.begin(), costs.end()), median(sorted));
+  }
+  write_text(out_dir + "/progress.csv", progress_csv);
+  const double search_s = elapsed();
+
+  // Fragments: the tuned gains, and the start (so the start configuration loads alone too).
+  std::error_code ec;
+  const std::string base_rel = fs::relative(spec.campaign.config_file, fs::absolute(out_dir), ec).string();
+  // Relative when the output sits near the config (out/ of the checkout), else absolute.
+  const bool near = !ec && !base_rel.empty() && base_rel.rfind("../../../", 0) != 0;
+  const std::string base_path = near ? base_rel : spec.campaign.config_file;
+  const std::string header = "# Written by `juggler tune " + file + "` (" + spec.name + ", seed " + std::to_string(spec.seed) +
+                             ", " + std::to_string(spec.generations) + " generations of " +
+                             std::to_string(es.population()) + "): training objective " + fmt(best_cost, "%.4f") +
+                             ".\n# Chain it with `base:` or load it as it is (`juggler --config FILE`).\n";
+  write_text(out_dir + "/tuned.yaml", gains_fragment(header, base_path, best));
+  write_text(out_dir + "/start.yaml",
+             gains_fragment("# The start point of `juggler tune " + file + "` (" + spec.name + ").\n", base_path, start_values));
+
+  // Validation on the held-out episodes with the validation plant: start, tuned, and the
+  // config's own gains when they differ from the start.
+  Values shipped;
+  const Tree config_tree = cfg::load_with_base(spec.campaign.config_file);
+  for (const TuneGain& g : spec.gains) shipped.emplace_back(g.key, scalar_at(config_tree, g.key));
+  std::vector<std::pair<std::string, Values>> rows_to_run{{"start", start_values}, {"tuned", best}};
+  bool shipped_differs = false;
+  for (std::size_t i = 0; i < shipped.size(); ++i) {
+    if (shipped[i].second.empty() || std::abs(std::stod(shipped[i].second) - spec.gains[i].start) > 1e-12) shipped_differs = true;
+  }
+  if (shipped_differs) rows_to_run.emplace_back("shipped", shipped);
+  std::vector<std::vector<std::string>> vsets;
+  for (const auto& [label, values] : rows_to_run) vsets.push_back(sets_of(spec.validate.sets, values));
+  if (!quiet) {
+    std::fprintf(stderr, "  tune %s: validating %zu configurations on %zu held-out episodes of %g s\n", spec.name.c_str(),
+                 rows_to_run.size(), held_out.size(), spec.validate.duration_s);
+  }
+  const auto vrows = runner.run(held_out, spec.validate.duration_s, vsets, "validate", live("validation"));
+  if (tty) std::fputc('\n', stderr);
+  const double total_s = elapsed();
+
+  std::string csv = "configuration,episodes,successes,success_rate,wilson_lo,wilson_hi,survival_mean_s,lateral_rms_median_m,"
+                    "apex_error_median_m,objective";
+  for (const TuneGain& g : spec.gains) csv += "," + g.key;
+  csv += "\n";
+  std::string md = "# Tuning " + spec.name + "\n\n";
+  md += "`juggler tune " + file + "`: " + std::to_string(spec.gains.size()) + " gains, CMA-ES seed " + std::to_string(spec.seed) +
+        ", population " + std::to_string(es.population()) + ", " + std::to_string(spec.generations) + " generations, " +
+        std::to_string(evaluations) + " evaluations of " + std::to_string(train.size()) + " training episodes (" +
+        fmt(spec.train.duration_s) + " s each";
+  for (const std::string& s : spec.train.sets) md += ", " + s;
+  md += ") in " + duration_text(search_s) + "; validation in " + duration_text(total_s - search_s) + " with " +
+        std::to_string(jobs) + " jobs.\n\n";
+  md += "Training objective: start " + fmt(figures_of(start_rows[0], spec.train.duration_s, target, spec.objective).cost, "%.4f") +
+        ", tuned " + fmt(best_cost, "%.4f") + " (lower is better).\n\n";
+  md += "Held-out episodes " + std::to_string(spec.validate.first) + "-" +
+        std::to_string(spec.validate.first + spec.validate.episodes - 1) + " of campaign " + spec.campaign.name + ", " +
+        fmt(spec.validate.duration_s) + " s each";
+  for (const std::string& s : spec.validate.sets) md += ", " + s;
+  if (spec.validate.sets.empty()) md += ", the full plant of " + fs::path(spec.campaign.config_file).filename().string();
+  md += ":\n\n| configuration | success | Wilson 95 % | survival mean (s) | lateral RMS median (m) | apex error median (m) | objective |";
+  for (const TuneGain& g : spec.gains) md += " " + g.key.substr(g.key.rfind('.') + 1) + " |";
+  md += "\n| --- | --- | --- | --- | --- | --- | --- |";
+  for (std::size_t i = 0; i < spec.gains.size(); ++i) md += " --- |";
+  md += "\n";
+  for (std::size_t c = 0; c < rows_to_run.size(); ++c) {
+    const Figures f = figures_of(vrows[c], spec.validate.duration_s, target, spec.objective);
+    double lo = 0.0, hi = 0.0;
+    wilson_interval(f.ok, f.n, 1.96, lo, hi);
+    const double rate = f.n > 0 ? static_cast<double>(f.ok) / static_cast<double>(f.n) : 0.0;
+    csv += rows_to_run[c].first + "," + std::to_string(f.n) + "," + std::to_string(f.ok) + "," + fmt(rate) + "," + fmt(lo) + "," +
+           fmt(hi) + "," + fmt(f.survival_mean_s) + "," + fmt(f.lateral_median_m) + "," + fmt(f.apex_error_median_m) + "," +
+           fmt(f.cost);
+    for (const auto& [k, v] : rows_to_run[c].second) csv += "," + v;
+    csv += "\n";
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "| %s | %llu/%llu = %.1f %% | %.1f-%.1f %% | %.2f | %s | %s | %.4f |", rows_to_run[c].first.c_str(),
+                  static_cast<unsigned long long>(f.ok), static_cast<unsigned long long>(f.n), 100.0 * rate, 100.0 * lo,
+                  100.0 * hi, f.survival_mean_s, fmt(f.lateral_median_m, "%.4f").c_str(),
+                  fmt(f.apex_error_median_m, "%.4f").c_str(), f.cost);
+    md += buf;
+    for (const auto& [k, v] : rows_to_run[c].second) md += " " + v + " |";
+    md += "\n";
+    fs::create_directories(out_dir + "/validate-" + rows_to_run[c].first);
+    write_text(out_dir + "/validate-" + rows_to_run[c].first + "/episodes.csv", episodes_csv(vrows[c]));
+  }
+  md += "\nThe tuned gains: `tuned.yaml`; per-episode tables with replay commands: `validate-*/episodes.csv`; the search: "
+        "`progress.csv`.\n";
+  write_text(out_dir + "/validation.csv", csv);
+  write_text(out_dir + "/validation.md", md);
+  std::printf("%s", md.c_str());
+  std::printf("tune %s: wrote %s/tuned.yaml, validation.md, validation.csv, progress.csv (%s in all)\n", spec.name.c_str(),
+              out_dir.c_str(), duration_text(total_s).c_str());
+  return 0;
+}
+
+}  // namespace juggler::app
