@@ -422,6 +422,12 @@ void write_text(const std::string& file, const std::string& text) {
   if (!out) throw std::runtime_error("campaign: cannot write " + file);
 }
 
+std::string shell_line(const std::vector<std::string>& argv) {
+  std::string line;
+  for (const std::string& a : argv) line += (line.empty() ? "" : " ") + quote_shell(a);
+  return line;
+}
+
 std::vector<std::string> episode_argv(const std::string& exe, const std::string& config_file,
                                       double duration_s, const Episode& e,
                                       const std::vector<std::string>& extra_sets,
@@ -751,11 +757,7 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   for (std::size_t i = 0; i < all.size(); ++i) {
     EpisodeResult r = read_episode_result(all[i], status[i], summary_of(all[i]) + ".json",
                                           base.law.apex_height_m);
-    std::string command;
-    for (const std::string& a : episode_argv(exe, spec.config_file, spec.duration_s, all[i], {}, data_dir)) {
-      command += (command.empty() ? "" : " ") + quote_shell(a);
-    }
-    r.command = command;
+    r.command = shell_line(episode_argv(exe, spec.config_file, spec.duration_s, all[i], {}, data_dir));
     rows.push_back(std::move(r));
   }
   Meta meta{spec.name, spec.episodes, base.law.apex_height_m};

@@ -106,6 +106,9 @@ void write_text(const std::string& file, const std::string& text);
                                                     const std::vector<std::string>& extra_sets,
                                                     const std::string& data_dir);
 
+/// `argv` as one shell command line, each word quoted where the shell would split or expand it.
+[[nodiscard]] std::string shell_line(const std::vector<std::string>& argv);
+
 /// One child process: its argv (argv[0] the binary) and the file its stdout and stderr go to.
 struct EpisodeJob {
   std::vector<std::string> argv;

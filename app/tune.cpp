@@ -174,11 +174,7 @@ struct Runner {
     for (std::size_t c = 0; c < candidate_sets.size(); ++c) {
       for (const Episode& e : episodes) {
         EpisodeResult r = read_episode_result(e, status[k], summaries[k], target_apex_m);
-        std::string command;
-        for (const std::string& a : episode_argv(exe, config_file, duration_s, e, candidate_sets[c], data_dir)) {
-          command += (command.empty() ? "" : " ") + a;
-        }
-        r.command = command;
+        r.command = shell_line(episode_argv(exe, config_file, duration_s, e, candidate_sets[c], data_dir));
         out[c].push_back(std::move(r));
         ++k;
       }
