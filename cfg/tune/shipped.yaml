@@ -5,9 +5,8 @@ campaign: ../campaigns/paper-starts.yaml  # the draws: starts up to 0.5 m from t
 seed: 1                                   # CMA-ES's seed: same file + seed = same result
 train:                                    # the episodes the search scores (campaign indices)
   first: 0
-  episodes: 8
-  duration_s: 15
-  sets: [sim.plant.armature=false]        # the search plant: no rotor inertia, about 5x cheaper
+  episodes: 16
+  duration_s: 15                          # on the full plant (the armature costs ~10 %)
 validate:                                 # held out: disjoint from train, on the full plant
   first: 1000
   episodes: 24
