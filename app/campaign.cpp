@@ -306,7 +306,28 @@ CampaignSpec load_campaign(const std::string& file) {
   m.required("episodes", spec.episodes, cfg::closed(1, 1e7));
   m.required("seed", spec.seed, cfg::kNonNegative);
   m.optional("duration_s", spec.duration_s, cfg::up_to(1e6));
+  if (const Tree* sets = m.take("set", Presence::kOptional)) {
+    if (sets->kind != Tree::Kind::kList) {
+      cfg::fail(sets->origin, m.path_of("set"), "expected a list of KEY=VALUE strings");
+    }
+    for (std::size_t i = 0; i < sets->items.size(); ++i) {
+      std::string kv;
+      cfg::convert(sets->items[i], m.path_of("set") + "[" + std::to_string(i) + "]", kv);
+      if (kv.find('=') == std::string::npos || kv.front() == '=') {
+        cfg::fail(sets->items[i].origin, m.path_of("set") + "[" + std::to_string(i) + "]",
+                  "expected KEY=VALUE, got " + kv);
+      }
+      spec.sets.push_back(kv);
+    }
+  }
   m.section("draw", [&](Map& d) {
+    if (const Tree* c = d.take("start_center_m", Presence::kOptional)) {
+      Eigen::Vector2d xy;
+      cfg::convert(*c, d.path_of("start_center_m"), xy, cfg::closed(-5.0, 5.0));
+      spec.has_start_center = true;
+      spec.start_center_x_m = xy.x();
+      spec.start_center_y_m = xy.y();
+    }
     read_range(d, "start_radius_m", spec.start_radius_m, cfg::closed(0.0, 2.0));
     read_range(d, "start_height_m", spec.start_height_m, cfg::closed(0.0, 5.0));
     read_range(d, "start_speed_xy_mps", spec.start_speed_xy_mps, cfg::closed(0.0, 10.0));
@@ -596,12 +617,14 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
     if (duration_opt) spec.duration_s = *duration_opt;
     cfg::LoadOptions load;
     load.data_dir = data_dir;
-    base = cfg::load_config(spec.config_file, {}, deployments, load);
+    base = cfg::load_config(spec.config_file, spec.sets, deployments, load);
+    const double centre_x = spec.has_start_center ? spec.start_center_x_m : base.law.center.x();
+    const double centre_y = spec.has_start_center ? spec.start_center_y_m : base.law.center.y();
     // Every episode's config is checked before anything runs: a bad draw fails here, once.
     for (std::uint64_t i = 0; i < spec.episodes; ++i) {
-      Episode e = draw_episode(spec, i, base.law.center.x(), base.law.center.y());
+      Episode e = draw_episode(spec, i, centre_x, centre_y);
       if (i % shard_n == shard_k - 1) {
-        std::vector<std::string> sets;
+        std::vector<std::string> sets = spec.sets;
         for (const auto& [k, v] : e.sets) sets.push_back(k + "=" + v);
         sets.push_back("seed=" + std::to_string(e.seed));
         (void)cfg::load_config(spec.config_file, sets, deployments, load);
@@ -626,6 +649,10 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   auto argv_of = [&](const Episode& e, bool with_outputs) {
     std::vector<std::string> a{exe, "--config", spec.config_file, "--duration", fmt(spec.duration_s),
                                "--seed", std::to_string(e.seed)};
+    for (const std::string& kv : spec.sets) {
+      a.push_back("--set");
+      a.push_back(kv);
+    }
     for (const auto& [k, v] : e.sets) {
       a.push_back("--set");
       a.push_back(k + "=" + v);

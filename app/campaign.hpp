@@ -33,7 +33,13 @@ struct CampaignSpec {
   std::uint64_t episodes = 0;
   std::uint64_t seed = 0;
   double duration_s = 60.0;
-  DrawRange start_radius_m;      ///< horizontal distance from the law's axis (uniform over the annulus)
+  /// `set`: config overrides (`KEY=VALUE`, as `--set`) applied to every episode, before its draws.
+  std::vector<std::string> sets;
+  /// `draw.start_center_m`: the xy point the start radius is drawn around (default: the law's axis).
+  bool has_start_center = false;
+  double start_center_x_m = 0.0;
+  double start_center_y_m = 0.0;
+  DrawRange start_radius_m;      ///< horizontal distance from the start centre (uniform over the annulus)
   DrawRange start_height_m;      ///< start height (base frame z)
   DrawRange start_speed_xy_mps;  ///< horizontal start speed, in a uniformly drawn direction
   DrawRange start_velocity_z_mps;

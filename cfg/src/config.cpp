@@ -94,10 +94,14 @@ void read_law(Map& m, core::LawParams& p) {
   m.optional("intercept_min_time_s", p.intercept_min_time_s,
              {.lo = 0.0, .hi = 1.0, .lo_open = true});
   m.optional("intercept_descent", p.intercept_descent, up_to(5.0));
+  m.optional("input_hold", p.input_hold);
 }
 
 void read_ik(Map& m, core::IkParams& p) {
   // damping > 0 keeps J J^T + damping^2 I positive definite at every pose: no singular solve.
+  m.choice("mode", p.mode,
+           {{"damped", core::IkMode::kDamped}, {"pseudo_inverse", core::IkMode::kPseudoInverse}},
+           Presence::kOptional);
   m.optional("damping", p.damping, kFraction);
   m.optional("damping_max", p.damping_max, kFraction);
   m.optional("manipulability_min", p.manipulability_min, up_to(1.0));

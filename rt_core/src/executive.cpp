@@ -44,6 +44,7 @@ void Executive::activate() noexcept {
   period_s_ = hal::to_seconds(arm_.period());
   monitor_ = CommandMonitor(model_, params_.ik, period_s_);
   estimator_.reset();
+  held_ = BallEstimate{};
   supervisor_.reset();
   have_command_ = false;
   q_cmd_.setZero();
@@ -145,8 +146,10 @@ bool Executive::compute(const hal::ArmState& state,
       qd_des = homing_velocity();
       break;
     case Mode::kJuggling: {
-      const LawInput law_in{estimate_.position_m, estimate_.velocity_mps, paddle_p, paddle_n,
-                            paddle_v, paddle_home_z_};
+      const bool new_frame = estimate_.last_observation_stamp != held_.last_observation_stamp;
+      if (!params_.law.input_hold || new_frame) held_ = estimate_;  // else: the frame's, held
+      const LawInput law_in{held_.position_m, held_.velocity_mps, paddle_p, paddle_n, paddle_v,
+                            paddle_home_z_};
       ball_model_.restitution = estimator_.restitution();  // the online estimate, or the prior
       twist = paddle_twist(params_.law, law_in, ball_model_);
       if (twist.task.allFinite()) qd_des = ik_.solve(twist.task, pk.J, q);

@@ -35,6 +35,11 @@ double DifferentialIk::manipulability(const Jacobian& J) noexcept {
 Vec7 DifferentialIk::solve(const Vec5& task, const Jacobian& J, const Vec7& q_rad) const noexcept {
   const Jacobian5 J5 = task_jacobian(J);
   const Mat5 JJt = J5 * J5.transpose();
+  if (params_.mode == IkMode::kPseudoInverse) {
+    const Eigen::PartialPivLU<Mat5> lu(JJt);
+    if (!(std::abs(lu.determinant()) > 0.0)) return Vec7::Constant(std::nan(""));
+    return J5.transpose() * lu.solve(task);
+  }
   // Damping grows smoothly as the task Jacobian loses rank (Nakamura & Hanafusa's rule).
   const double w = std::sqrt(std::max(JJt.determinant(), 0.0));
   double lambda2 = params_.damping * params_.damping;

@@ -24,6 +24,14 @@ struct Rig {
         exec(model, params, arm, ball, clock, nullptr) {
     exec.activate();
   }
+  Rig(const Vec7& q0, const ExecutiveParams& p)
+      : model(iiwa7()),
+        params(p),
+        arm(clock, kPeriod, hal::Vec7::from(q0)),
+        ball(clock, 0.9, 0.02, 1.0, 0.22),
+        exec(model, params, arm, ball, clock, nullptr) {
+    exec.activate();
+  }
   // Runs until `done` or `max_cycles`, checking every command; returns the cycles run.
   int run(int max_cycles, const std::function<bool()>& done = [] { return false; }) {
     const JointLimiter& lim = exec.limiter();
@@ -74,6 +82,40 @@ TEST(Executive, JugglesAFakeBallWithoutFaults) {
   rig.run(3000);
   EXPECT_EQ(rig.exec.mode(), Mode::kJuggling);
   EXPECT_FALSE(rig.exec.faults().any());
+}
+
+// `law.input_hold` (the paper's 20 Hz state as a zero-order hold): the law sees the estimate of
+// the cycle a frame arrived in until the next frame; without it, the estimate of every cycle.
+TEST(Executive, InputHoldShowsTheLawTheLastFramesEstimateUntilTheNext) {
+  for (const bool hold : {false, true}) {
+    ExecutiveParams p;
+    p.law.mode = LawMode::kPaper;
+    p.law.input_hold = hold;
+    Rig rig(iiwa7().q_home_rad, p);
+    rig.run(3000, [&] { return rig.exec.mode() == Mode::kJuggling; });
+    ASSERT_EQ(rig.exec.mode(), Mode::kJuggling);
+    int frames = 0, held_cycles = 0;
+    hal::Nanos last_frame = rig.exec.estimate().last_observation_stamp;
+    Vec3 at_frame = rig.exec.law_ball().position_m;
+    for (int k = 0; k < 200 && rig.exec.mode() == Mode::kJuggling; ++k) {
+      rig.run(1);
+      const BallEstimate& e = rig.exec.estimate();
+      const BallEstimate& seen = rig.exec.law_ball();
+      if (!hold || e.last_observation_stamp != last_frame) {
+        EXPECT_EQ(seen.position_m, e.position_m) << "cycle " << k;
+        EXPECT_EQ(seen.velocity_mps, e.velocity_mps) << "cycle " << k;
+        frames += e.last_observation_stamp != last_frame ? 1 : 0;
+        last_frame = e.last_observation_stamp;
+        at_frame = seen.position_m;
+      } else {
+        EXPECT_EQ(seen.position_m, at_frame) << "cycle " << k;  // held
+        EXPECT_NE(e.position_m, at_frame) << "cycle " << k;     // while the estimate moves on
+        ++held_cycles;
+      }
+    }
+    EXPECT_GT(frames, 30) << "hold " << hold;  // the fake camera's 200 Hz over 0.2 s
+    EXPECT_EQ(held_cycles > 100, hold) << "4 of every 5 cycles fall between frames";
+  }
 }
 
 void expect_hold_then_stop(Rig& rig, Fault f) {

@@ -66,6 +66,38 @@ TEST(DifferentialIk, StaysBoundedNearASingularity) {
   EXPECT_GT(pinv.norm(), 10.0 * qd.norm());
 }
 
+// `ik.mode: pseudo_inverse`, the paper code's IK: the task exactly, with the minimum-norm joint
+// velocity (no nullspace term), undamped near a singularity and non-finite at one.
+TEST(DifferentialIk, PseudoInverseIsExactMinimumNormAndUndamped) {
+  const RobotModel m = iiwa7();
+  IkParams p;
+  p.mode = IkMode::kPseudoInverse;
+  const DifferentialIk ik(m, p);
+  const Kinematics kin(m);
+  Vec7 q = m.q_home_rad;
+  q[0] += 0.2;  // away from home: the damped mode's nullspace pull would act here
+  PaddleKinematics pk;
+  kin.paddle(q, pk);
+  Vec5 task;
+  task << 0.3, -0.2, 1.0, 0.5, -0.4;
+  const auto J5 = rows5(pk.J);
+  const Vec7 qd = ik.solve(task, pk.J, q);
+  EXPECT_LT((J5 * qd - task).norm(), 1e-9 * task.norm());
+  const Vec7 min_norm = J5.transpose() * (J5 * J5.transpose()).inverse() * task;
+  EXPECT_LT((qd - min_norm).norm(), 1e-9 * min_norm.norm());
+  EXPECT_LT((ik.solve(Vec5::Zero(), pk.J, q)).norm(), 1e-12);  // no drift toward home
+
+  Vec7 qs = Vec7::Zero();  // near the stretched singularity, as StaysBoundedNearASingularity
+  qs[1] = 0.002;
+  qs[3] = -0.004;
+  kin.paddle(qs, pk);
+  Vec5 up;
+  up << 0.0, 0.0, 1.0, 0.0, 0.0;
+  const Vec7 fast = ik.solve(up, pk.J, qs);
+  EXPECT_GT(fast.norm(), 10.0 * DifferentialIk(m, IkParams{}).solve(up, pk.J, qs).norm());
+  EXPECT_FALSE(ik.solve(up, Jacobian::Zero(), qs).allFinite());  // rank 0: no solution
+}
+
 TEST(JointLimiter, ScalesTheWholeVectorToTheVelocityLimit) {
   const RobotModel m = iiwa7();
   IkParams p;

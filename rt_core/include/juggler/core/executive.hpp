@@ -62,6 +62,9 @@ class Executive {
   [[nodiscard]] const Supervisor& supervisor() const noexcept { return supervisor_; }
   [[nodiscard]] const BallEstimator& estimator() const noexcept { return estimator_; }
   [[nodiscard]] const BallEstimate& estimate() const noexcept { return estimate_; }
+  /// The ball the law saw in the last JUGGLING cycle: `estimate()`, or with
+  /// `LawParams::input_hold` the estimate of the cycle the last accepted frame arrived in.
+  [[nodiscard]] const BallEstimate& law_ball() const noexcept { return held_; }
   [[nodiscard]] const hal::CycleRecord& last_record() const noexcept { return record_; }
   [[nodiscard]] const JointLimiter& limiter() const noexcept { return limiter_; }
   [[nodiscard]] const CommandMonitor& monitor() const noexcept { return monitor_; }
@@ -105,6 +108,7 @@ class Executive {
   bool have_command_ = false;   // q_cmd_ holds a command (or the robot's position at rest)
   hal::Nanos last_state_stamp_ = 0;
   BallEstimate estimate_{};
+  BallEstimate held_{};  // what the law sees (`LawParams::input_hold`: the estimate at the last frame)
   hal::CycleRecord record_{};
   double paddle_home_z_ = 0.0;
   std::uint64_t limited_cycles_ = 0;

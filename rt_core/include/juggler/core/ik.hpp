@@ -8,7 +8,8 @@
 namespace juggler::core {
 
 /// Damped least squares on [v_x v_y v_z w_x w_y] (yaw is free: the paddle is round) with a
-/// nullspace pull toward the home pose.
+/// nullspace pull toward the home pose; or (`IkMode::kPseudoInverse`) the paper code's plain
+/// pseudo-inverse, non-finite at an exact singularity.
 class DifferentialIk {
  public:
   DifferentialIk(const RobotModel& model, const IkParams& params) noexcept;

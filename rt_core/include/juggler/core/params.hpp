@@ -34,10 +34,24 @@ struct LawParams {
   double intercept_min_time_s = 0.05; ///< floor on the intercept's time to go (s)
   /// Descent per unit of the intercept's speed toward the base (retreating is elbow-bound)
   double intercept_descent = 1.0;
+  // --- both modes ---
+  /// The law sees the ball estimate as it was at the last accepted camera frame, held until the
+  /// next one (a zero-order hold, as the paper's 20 Hz ball state in Drake); false: the estimate
+  /// predicted to every cycle.
+  bool input_hold = false;
+};
+
+/// How the differential IK solves the task.
+enum class IkMode : std::uint8_t {
+  kDamped,         ///< damped least squares with a nullspace pull toward home (the default)
+  /// J5^T (J5 J5^T)^-1: the plain pseudo-inverse of the paper's code, no damping, no nullspace
+  /// term. Non-finite at a singularity (the executive then brakes and holds).
+  kPseudoInverse,
 };
 
 /// Differential IK and joint limits.
 struct IkParams {
+  IkMode mode = IkMode::kDamped;
   double damping = 0.02;            ///< damped least squares lambda at full manipulability
   double damping_max = 0.2;         ///< lambda near a singularity
   double manipulability_min = 0.005;  ///< below this, damping ramps up to damping_max

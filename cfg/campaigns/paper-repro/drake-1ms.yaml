@@ -1,0 +1,15 @@
+# With our 1 ms step
+# Issue 7, "the paper reproduced": one condition changed from paper-drake.yaml (docs/results.md). Perfect
+# state makes the seed alone change nothing, so the start is drawn within 4 cm of the paper's start
+# (1.05, 0.15, 1.0) m. Survival time counts here: episodes are capped at 120 s.
+name: paper-repro-drake-1ms
+config: ../../scenarios/paper-drake.yaml
+episodes: 20
+seed: 7
+duration_s: 120
+set:
+  - "sim.period_s=0.001"
+draw:
+  start_center_m: [1.05, 0.15]   # the paper's start (facts.md section 1)
+  start_radius_m: [0.0, 0.04]    # within 4 cm of it, uniform over the disk
+  start_height_m: 1.0
