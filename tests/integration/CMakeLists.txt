@@ -42,3 +42,9 @@ add_test(NAME JugglerReplay.PageDrawsTheTelemetryOffline
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/replay_work)
 set_tests_properties(JugglerReplay.PageDrawsTheTelemetryOffline PROPERTIES
   LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+
+# The paper reproduced (issue 7, acceptance 7): paper-drake.yaml against our plant, three starts.
+add_test(NAME JugglerPaperDrake.DrakeConditionsDropSoonerThanOurPlant
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paper_drake_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/paper_drake_work)
+set_tests_properties(JugglerPaperDrake.DrakeConditionsDropSoonerThanOurPlant PROPERTIES LABELS integration TIMEOUT 300)
