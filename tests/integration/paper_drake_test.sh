@@ -5,7 +5,8 @@
 # from the paper's start, where the same law on our plant (cfg/scenarios/paper.yaml) holds it
 # for about 9.5 s. Three starts of the paper-repro campaigns (episodes 0-2, within 4 cm of the
 # paper's start). Over all 20 measured starts: paper-drake drops in 2.5-3.4 s (5 others end in a
-# tracking fault at 1.35 s), our plant holds 8.5-15.6 s (3 others drop at 0.6 s); none used here.
+# tracking fault at 1.35 s), our plant holds 8.5-15.6 s (3 others drop at 0.6 s); those 8 outliers
+# are not among the three starts used here.
 # usage: paper_drake_test.sh JUGGLER SOURCE_DIR WORK_DIR
 set -u
 juggler=$1; src=$2; work=$3
