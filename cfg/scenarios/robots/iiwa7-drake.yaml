@@ -4,6 +4,7 @@
 # acceleration limit (Drake's iiwa 7 file gives none; 1000 rad/s^2 is this schema's maximum, which our
 # limiter and monitor then enforce, i.e. practically none). Position limits, kinematics, inertias and
 # armature as iiwa7.yaml. NOT a real arm: for reproducing the paper only (docs/results.md).
+# Kept out of cfg/robots (not a shipped model): configs in cfg/scenarios find it by name.
 name: iiwa7-drake
 base:          # fixed to the world; its inertia does not enter the dynamics
   mass_kg: 3.863
