@@ -261,6 +261,10 @@ TuneSpec load_tune(const std::string& file, const cfg::DeploymentRegistry& deplo
   m.optional("seed", spec.seed, cfg::kNonNegative);
   read_episodes(m, "train", spec.train);
   read_episodes(m, "validate", spec.validate);
+  // The campaign's own fixed overrides (its `set:`) hold for every episode, before the plant's.
+  spec.train.sets.insert(spec.train.sets.begin(), spec.campaign.sets.begin(), spec.campaign.sets.end());
+  spec.validate.sets.insert(spec.validate.sets.begin(), spec.campaign.sets.begin(),
+                            spec.campaign.sets.end());
   m.section("cmaes", [&](Map& c) {
     c.optional("population", spec.population, cfg::closed(0, 1000));
     c.required("generations", spec.generations, cfg::closed(1, 10000));
@@ -385,7 +389,7 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
     if (seed_opt) spec.seed = *seed_opt;
     cfg::LoadOptions load;
     load.data_dir = data_dir;
-    base = cfg::load_config(spec.campaign.config_file, {}, deployments, load);
+    base = cfg::load_config(spec.campaign.config_file, spec.campaign.sets, deployments, load);
   } catch (const cfg::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return cfg::kExitUsage;
@@ -398,7 +402,9 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   auto episodes_of = [&](const TuneEpisodes& set) {
     std::vector<Episode> v;
     for (std::uint64_t i = set.first; i < set.first + set.episodes; ++i) {
-      v.push_back(draw_episode(spec.campaign, i, base.law.center.x(), base.law.center.y()));
+      const CampaignSpec& c = spec.campaign;
+      v.push_back(draw_episode(c, i, c.has_start_center ? c.start_center_x_m : base.law.center.x(),
+                               c.has_start_center ? c.start_center_y_m : base.law.center.y()));
     }
     return v;
   };

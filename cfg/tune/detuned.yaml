@@ -2,7 +2,7 @@
 # "Automatic tuning"). The start below is far off the shipped gains (cfg/sim.yaml: Kp 5, Kv 1,
 # l 1.8, K_theta 5, Kz 4, K_tilt_v 0.05); on paper-starts it juggles about 1 start in 5.
 name: detuned
-campaign: ../campaigns/paper-starts.yaml  # the draws: starts up to 0.5 m from the axis
+campaign: ../campaigns/tune-starts.yaml   # the draws: reachable starts, up to 0.3 m from the axis
 seed: 1                                   # CMA-ES's seed: same file + seed = same result
 train:                                    # the episodes the search scores (campaign indices)
   first: 0

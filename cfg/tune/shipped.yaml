@@ -1,7 +1,7 @@
 # `juggler tune` from the shipped gains (cfg/sim.yaml), the same search as detuned.yaml: does
 # the tuner find better gains than the hand-tuned ones? (docs/results.md reports it either way.)
 name: shipped
-campaign: ../campaigns/paper-starts.yaml  # the draws: starts up to 0.5 m from the axis
+campaign: ../campaigns/tune-starts.yaml   # the draws: reachable starts, up to 0.3 m from the axis
 seed: 1                                   # CMA-ES's seed: same file + seed = same result
 train:                                    # the episodes the search scores (campaign indices)
   first: 0

@@ -48,3 +48,9 @@ add_test(NAME JugglerTune.FragmentTablesDeterminismAndBadInput
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/tune_work)
 set_tests_properties(JugglerTune.FragmentTablesDeterminismAndBadInput PROPERTIES LABELS integration TIMEOUT 300)
+
+# The paper reproduced (issue 7, acceptance 7): paper-drake.yaml against our plant, three starts.
+add_test(NAME JugglerPaperDrake.DrakeConditionsDropSoonerThanOurPlant
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paper_drake_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/paper_drake_work)
+set_tests_properties(JugglerPaperDrake.DrakeConditionsDropSoonerThanOurPlant PROPERTIES LABELS integration TIMEOUT 300)
