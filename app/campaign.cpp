@@ -18,8 +18,8 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
+#include "cli.hpp"
 #include "juggler/cfg/tree.hpp"
 
 namespace juggler::app {
@@ -225,13 +225,7 @@ int merge_main(int argc, char** argv) {
   cli.add_option("--out", out_dir, "directory for the merged episodes.csv and summary.md")->required();
   cli.add_option("shards", shards, "shard directories (juggler campaign --shard K/N --out ...)")
       ->required();
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return cli.exit(e);
-    std::fprintf(stderr, "juggler campaign merge: %s (try --help)\n", e.what());
-    return cfg::kExitUsage;
-  }
+  if (const auto status = parse_command_line(cli, argc, argv, "juggler campaign merge")) return *status;
   try {
     std::vector<EpisodeResult> rows;
     Meta meta;
@@ -669,24 +663,18 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   std::string file, out_dir, shard_text, data_dir;
   std::optional<std::uint64_t> episodes_opt;
   std::optional<double> duration_opt;
-  unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
+  unsigned jobs = default_jobs();
   bool quiet = false;
   cli.add_option("file", file, "campaign file (cfg/campaigns/*.yaml)")->required();
   cli.add_option("--episodes", episodes_opt, "episodes (default: the file's)")->check(CLI::PositiveNumber);
   cli.add_option("--duration", duration_opt, "simulated seconds per episode (default: the file's)")
       ->check(CLI::PositiveNumber);
-  cli.add_option("--jobs,-j", jobs, "parallel episodes (default: the cores)")->check(CLI::PositiveNumber);
+  add_jobs_option(cli, jobs);
   cli.add_option("--shard", shard_text, "run shard K of N (episodes i with i % N == K-1); default from SLURM_ARRAY_TASK_ID/COUNT");
   cli.add_option("--out", out_dir, "output directory (default out/campaign-NAME)");
-  cli.add_option("--data-dir", data_dir, "data directory, passed to every episode");
-  cli.add_flag("--quiet", quiet, "no progress display");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return cli.exit(e);
-    std::fprintf(stderr, "juggler campaign: %s (try --help)\n", e.what());
-    return cfg::kExitUsage;
-  }
+  add_episode_data_dir_option(cli, data_dir);
+  add_quiet_flag(cli, quiet);
+  if (const auto status = parse_command_line(cli, argc, argv, "juggler campaign")) return *status;
 
   std::uint64_t shard_k = 1, shard_n = 1;
   if (shard_text.empty()) {
@@ -707,29 +695,28 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   CampaignSpec spec;
   cfg::Config base;
   std::vector<Episode> all;
-  try {
-    spec = load_campaign(file);
-    if (episodes_opt) spec.episodes = *episodes_opt;
-    if (duration_opt) spec.duration_s = *duration_opt;
-    cfg::LoadOptions load;
-    load.data_dir = data_dir;
-    base = cfg::load_config(spec.config_file, spec.sets, deployments, load);
-    const double centre_x = spec.has_start_center ? spec.start_center_x_m : base.law.center.x();
-    const double centre_y = spec.has_start_center ? spec.start_center_y_m : base.law.center.y();
-    // Every episode's config is checked before anything runs: a bad draw fails here, once.
-    for (std::uint64_t i = 0; i < spec.episodes; ++i) {
-      Episode e = draw_episode(spec, i, centre_x, centre_y);
-      if (i % shard_n == shard_k - 1) {
-        std::vector<std::string> sets = spec.sets;
-        for (const auto& [k, v] : e.sets) sets.push_back(k + "=" + v);
-        sets.push_back("seed=" + std::to_string(e.seed));
-        (void)cfg::load_config(spec.config_file, sets, deployments, load);
-        all.push_back(std::move(e));
-      }
-    }
-  } catch (const cfg::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return cfg::kExitUsage;
+  if (const auto status = load_or_usage_error([&] {
+        spec = load_campaign(file);
+        if (episodes_opt) spec.episodes = *episodes_opt;
+        if (duration_opt) spec.duration_s = *duration_opt;
+        cfg::LoadOptions load;
+        load.data_dir = data_dir;
+        base = cfg::load_config(spec.config_file, spec.sets, deployments, load);
+        const double centre_x = spec.has_start_center ? spec.start_center_x_m : base.law.center.x();
+        const double centre_y = spec.has_start_center ? spec.start_center_y_m : base.law.center.y();
+        // Every episode's config is checked before anything runs: a bad draw fails here, once.
+        for (std::uint64_t i = 0; i < spec.episodes; ++i) {
+          Episode e = draw_episode(spec, i, centre_x, centre_y);
+          if (i % shard_n == shard_k - 1) {
+            std::vector<std::string> sets = spec.sets;
+            for (const auto& [k, v] : e.sets) sets.push_back(k + "=" + v);
+            sets.push_back("seed=" + std::to_string(e.seed));
+            (void)cfg::load_config(spec.config_file, sets, deployments, load);
+            all.push_back(std::move(e));
+          }
+        }
+      })) {
+    return *status;
   }
   if (out_dir.empty()) out_dir = "out/campaign-" + spec.name;
   if (shard_n > 1) {

@@ -6,7 +6,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -20,19 +19,14 @@
 namespace juggler::app {
 
 int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments) {
-  if (argc > 1 && std::string(argv[1]) == "campaign") {
+  using Subcommand = int (*)(int, char**, const cfg::DeploymentRegistry&);
+  for (const auto& [name, subcommand] : {std::pair<std::string, Subcommand>{"campaign", campaign_main},
+                                         {"tune", tune_main}}) {
+    if (argc <= 1 || argv[1] != name) continue;
     try {
-      return campaign_main(argc - 1, argv + 1, deployments);
+      return subcommand(argc - 1, argv + 1, deployments);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "juggler campaign: %s\n", e.what());
-      return kExitFault;
-    }
-  }
-  if (argc > 1 && std::string(argv[1]) == "tune") {
-    try {
-      return tune_main(argc - 1, argv + 1, deployments);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "juggler tune: %s\n", e.what());
+      std::fprintf(stderr, "juggler %s: %s\n", name.c_str(), e.what());
       return kExitFault;
     }
   }
@@ -57,15 +51,14 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
             return {};
           },
           "> 0"));
-  cli.add_option("--seed", seed, "random seed (overrides `seed`)");
-  cli.add_option("--set", overrides, "override a config key: key.path=value (value is YAML)")
-      ->allow_extra_args(false);
-  cli.add_option("--summary", summary_file, "write the run summary as JSON to this file");
+  add_seed_option(cli, seed);
+  add_set_option(cli, overrides);
+  add_summary_option(cli, summary_file);
   cli.add_option("--log", log_dir, "write CSV telemetry and a PNG plot into this directory");
   cli.add_option("--data-dir", data_dir,
                  "data directory (robot models ...); default $JUGGLER_DATA_DIR, else "
                  "<bindir>/../share/juggler");
-  cli.add_flag("--quiet", quiet, "no progress display");
+  add_quiet_flag(cli, quiet);
   config_opt->excludes(check_opt);
   std::string replay_dir, replay_config;
   CLI::App* replay = cli.add_subcommand(
@@ -73,29 +66,25 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   replay->add_option("DIR", replay_dir, "a directory written by --log")->required();
   replay->add_option("--config", replay_config, "take the robot and the axis from this config "
                                                 "instead of DIR/run.json");
-  try {
-    cli.parse(argc, argv);
-    if (config_file.empty() && check_file.empty() && !replay->parsed()) {
-      throw CLI::RequiredError("--config or --check-config");
-    }
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return cli.exit(e);  // --help
-    std::fprintf(stderr, "juggler: %s (try --help)\n", e.what());
-    return cfg::kExitUsage;
+  if (const auto status = parse_command_line(cli, argc, argv, "juggler", [&] {
+        if (config_file.empty() && check_file.empty() && !replay->parsed()) {
+          throw CLI::RequiredError("--config or --check-config");
+        }
+      })) {
+    return *status;
   }
 
   if (replay->parsed()) return replay_command(replay_dir, replay_config, deployments);
 
   cfg::Config config;
-  try {
-    std::vector<std::string> all = overrides;
-    if (seed) all.push_back("seed=" + std::to_string(*seed));
-    cfg::LoadOptions load;
-    load.data_dir = data_dir;
-    config = cfg::load_config(check_file.empty() ? config_file : check_file, all, deployments, load);
-  } catch (const cfg::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return cfg::kExitUsage;
+  if (const auto status = load_or_usage_error([&] {
+        std::vector<std::string> all = overrides;
+        if (seed) all.push_back("seed=" + std::to_string(*seed));
+        cfg::LoadOptions load;
+        load.data_dir = data_dir;
+        config = cfg::load_config(check_file.empty() ? config_file : check_file, all, deployments, load);
+      })) {
+    return *status;
   }
   if (!check_file.empty()) {
     std::printf("%s: ok (robot %s from %s, deployment %s)\n", check_file.c_str(),
@@ -112,13 +101,9 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   try {
     const RunResult result = run(config, deployments, options);
     std::cout << to_text(result.summary);
-    if (!summary_file.empty()) {
-      std::ofstream out(summary_file);
-      out << to_json(result.summary);
-      if (!out) {
-        std::fprintf(stderr, "juggler: cannot write %s\n", summary_file.c_str());
-        return kExitFault;
-      }
+    if (!summary_file.empty() &&
+        !write_file_or_report(summary_file, to_json(result.summary), "juggler")) {
+      return kExitFault;
     }
     return result.exit_status;
   } catch (const std::exception& e) {

@@ -4,12 +4,12 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "emulator/emulator.hpp"
 #include "emulator/emulator_config.hpp"
 #include "juggler/cfg/config.hpp"
@@ -23,30 +23,22 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   bool quiet = false, check = false;
   cli.add_option("--config", config_file, "config file (YAML), e.g. cfg/emulator.yaml")->required();
-  cli.add_option("--set", overrides, "override a config key: key.path=value (value is YAML)")
-      ->allow_extra_args(false);
+  app::add_set_option(cli, overrides);
   cli.add_option("--duration", duration, "seconds to run (default run.duration_s; 0: until stopped)")
       ->check(CLI::NonNegativeNumber);
-  cli.add_option("--seed", seed, "random seed (overrides `seed`)");
-  cli.add_option("--summary", summary_file, "write the run summary as JSON to this file");
+  app::add_seed_option(cli, seed);
+  app::add_summary_option(cli, summary_file);
   cli.add_option("--data-dir", data_dir, "directory of the shipped data (robots/, dds/)");
   cli.add_flag("--check-config", check, "validate the config and exit");
-  cli.add_flag("--quiet", quiet, "no session events on stderr");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return cli.exit(e);
-    std::fprintf(stderr, "juggler-emulator: %s (try --help)\n", e.what());
-    return cfg::kExitUsage;
-  }
+  app::add_quiet_flag(cli, quiet, "no session events on stderr");
+  if (const auto status = app::parse_command_line(cli, argc, argv, "juggler-emulator")) return *status;
 
   emu::EmulatorConfig config;
-  try {
-    if (seed) overrides.push_back("seed=" + std::to_string(*seed));
-    config = emu::load_emulator_config(config_file, overrides, cfg::resolve_data_dir(data_dir));
-  } catch (const cfg::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return cfg::kExitUsage;
+  if (const auto status = app::load_or_usage_error([&] {
+        if (seed) overrides.push_back("seed=" + std::to_string(*seed));
+        config = emu::load_emulator_config(config_file, overrides, cfg::resolve_data_dir(data_dir));
+      })) {
+    return *status;
   }
   if (check) {
     std::printf("%s: ok (robot %s from %s, FRI %s:%u -> %s:%u every %u ms)\n", config_file.c_str(),
@@ -62,13 +54,9 @@ int main(int argc, char** argv) {
   try {
     const emu::EmulatorSummary summary = emu::run_emulator(config, options);
     std::cout << emu::to_text(summary) << std::flush;
-    if (!summary_file.empty()) {
-      std::ofstream out(summary_file);
-      out << emu::to_json(summary);
-      if (!out) {
-        std::fprintf(stderr, "juggler-emulator: cannot write %s\n", summary_file.c_str());
-        return emu::kEmuFailure;
-      }
+    if (!summary_file.empty() &&
+        !app::write_file_or_report(summary_file, emu::to_json(summary), "juggler-emulator")) {
+      return emu::kEmuFailure;
     }
     if (summary.illegal_axis_delta > 0) {
       std::fprintf(stderr, "juggler-emulator: the illegal-axis-delta safety stop fired %llu times\n",

@@ -12,8 +12,8 @@
 #include <optional>
 #include <set>
 #include <stdexcept>
-#include <thread>
 
+#include "cli.hpp"
 #include "cmaes.hpp"
 #include "juggler/cfg/tree.hpp"
 
@@ -363,36 +363,29 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   std::string file, out_dir, data_dir;
   std::optional<int> generations_opt, population_opt;
   std::optional<std::uint64_t> seed_opt;
-  unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
+  unsigned jobs = default_jobs();
   bool quiet = false;
   cli.add_option("file", file, "tune file (cfg/tune/*.yaml)")->required();
   cli.add_option("--out", out_dir, "output directory (default out/tune-NAME)");
   cli.add_option("--generations", generations_opt, "CMA-ES generations (default: the file's)")->check(CLI::PositiveNumber);
   cli.add_option("--population", population_opt, "CMA-ES population (default: the file's)")->check(CLI::Range(2, 1000));
   cli.add_option("--seed", seed_opt, "CMA-ES seed (default: the file's)");
-  cli.add_option("--jobs,-j", jobs, "parallel episodes (default: the cores)")->check(CLI::PositiveNumber);
-  cli.add_option("--data-dir", data_dir, "data directory, passed to every episode");
-  cli.add_flag("--quiet", quiet, "no progress display");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return cli.exit(e);
-    std::fprintf(stderr, "juggler tune: %s (try --help)\n", e.what());
-    return cfg::kExitUsage;
-  }
+  add_jobs_option(cli, jobs);
+  add_episode_data_dir_option(cli, data_dir);
+  add_quiet_flag(cli, quiet);
+  if (const auto status = parse_command_line(cli, argc, argv, "juggler tune")) return *status;
   TuneSpec spec;
   cfg::Config base;
-  try {
-    spec = load_tune(file, deployments, data_dir);
-    if (generations_opt) spec.generations = *generations_opt;
-    if (population_opt) spec.population = *population_opt;
-    if (seed_opt) spec.seed = *seed_opt;
-    cfg::LoadOptions load;
-    load.data_dir = data_dir;
-    base = cfg::load_config(spec.campaign.config_file, spec.campaign.sets, deployments, load);
-  } catch (const cfg::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return cfg::kExitUsage;
+  if (const auto status = load_or_usage_error([&] {
+        spec = load_tune(file, deployments, data_dir);
+        if (generations_opt) spec.generations = *generations_opt;
+        if (population_opt) spec.population = *population_opt;
+        if (seed_opt) spec.seed = *seed_opt;
+        cfg::LoadOptions load;
+        load.data_dir = data_dir;
+        base = cfg::load_config(spec.campaign.config_file, spec.campaign.sets, deployments, load);
+      })) {
+    return *status;
   }
   if (out_dir.empty()) out_dir = "out/tune-" + spec.name;
   const std::string work = out_dir + "/episodes";
