@@ -265,6 +265,31 @@ int merge_main(int argc, char** argv) {
   }
 }
 
+// A `set:` entry and the draws must not both write a key: the episode would run with one value
+// and the table would show the other (or the check before the run would see a third). The drawn
+// keys are those draw_episode writes, the same for every episode of the campaign.
+void refuse_sets_of_drawn_keys(const CampaignSpec& spec, const std::vector<cfg::Origin>& origins) {
+  const Episode drawn = draw_episode(spec, 0, 0.0, 0.0);
+  for (std::size_t i = 0; i < spec.sets.size(); ++i) {
+    const std::string& kv = spec.sets[i];
+    const std::string key = kv.substr(0, kv.find('='));
+    const std::string path = "set[" + std::to_string(i) + "]";
+    if (key == "seed") {
+      cfg::fail(origins[i], path, "expected a key the episodes do not draw, got " + kv +
+                                      " (each episode's seed is drawn from the campaign's `seed`)");
+    }
+    for (const auto& [drawn_key, value] : drawn.sets) {
+      const bool same = key == drawn_key;
+      const bool holds = drawn_key.rfind(key + ".", 0) == 0;  // `set: sim.ball={...}`
+      const bool inside = key.rfind(drawn_key + ".", 0) == 0;
+      if (same || holds || inside) {
+        cfg::fail(origins[i], path, "expected a key the episodes do not draw, got " + kv + " (draw: sets " +
+                                        drawn_key + " per episode; drop one of the two)");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 CampaignSpec load_campaign(const std::string& file) {
@@ -280,6 +305,7 @@ CampaignSpec load_campaign(const std::string& file) {
   m.required("episodes", spec.episodes, cfg::closed(1, 1e7));
   m.required("seed", spec.seed, cfg::kNonNegative);
   m.optional("duration_s", spec.duration_s, cfg::up_to(1e6));
+  std::vector<cfg::Origin> set_origins;
   if (const Tree* sets = m.take("set", Presence::kOptional)) {
     if (sets->kind != Tree::Kind::kList) {
       cfg::fail(sets->origin, m.path_of("set"), "expected a list of KEY=VALUE strings");
@@ -292,6 +318,7 @@ CampaignSpec load_campaign(const std::string& file) {
                   "expected KEY=VALUE, got " + kv);
       }
       spec.sets.push_back(kv);
+      set_origins.push_back(sets->items[i].origin);
     }
   }
   m.section("draw", [&](Map& d) {
@@ -347,6 +374,7 @@ CampaignSpec load_campaign(const std::string& file) {
     }
   });
   m.done();
+  refuse_sets_of_drawn_keys(spec, set_origins);
   return spec;
 }
 
@@ -443,17 +471,21 @@ std::string shell_line(const std::vector<std::string>& argv) {
   return line;
 }
 
+std::vector<std::string> episode_overrides(const Episode& e,
+                                           const std::vector<std::string>& extra_sets) {
+  std::vector<std::string> sets;
+  for (const auto& [k, v] : e.sets) sets.push_back(k + "=" + v);
+  sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
+  return sets;
+}
+
 std::vector<std::string> episode_argv(const std::string& exe, const std::string& config_file,
                                       double duration_s, const Episode& e,
                                       const std::vector<std::string>& extra_sets,
                                       const std::string& data_dir) {
   std::vector<std::string> a{exe, "--config", config_file, "--duration", fmt(duration_s),
                              "--seed", std::to_string(e.seed)};
-  for (const auto& [k, v] : e.sets) {
-    a.push_back("--set");
-    a.push_back(k + "=" + v);
-  }
-  for (const std::string& set : extra_sets) {
+  for (const std::string& set : episode_overrides(e, extra_sets)) {
     a.push_back("--set");
     a.push_back(set);
   }
@@ -708,8 +740,8 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
         for (std::uint64_t i = 0; i < spec.episodes; ++i) {
           Episode e = draw_episode(spec, i, centre_x, centre_y);
           if (i % shard_n == shard_k - 1) {
-            std::vector<std::string> sets = spec.sets;
-            for (const auto& [k, v] : e.sets) sets.push_back(k + "=" + v);
+            // The overrides the episode's own command line gives (episode_argv), in its order.
+            std::vector<std::string> sets = episode_overrides(e, spec.sets);
             sets.push_back("seed=" + std::to_string(e.seed));
             (void)cfg::load_config(spec.config_file, sets, deployments, load);
             all.push_back(std::move(e));

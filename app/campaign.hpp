@@ -34,7 +34,9 @@ struct CampaignSpec {
   std::uint64_t episodes = 0;
   std::uint64_t seed = 0;
   double duration_s = 60.0;
-  /// `set`: config overrides (`KEY=VALUE`, as `--set`) applied to every episode, before its draws.
+  /// `set`: config overrides (`KEY=VALUE`, as `--set`) applied to every episode. None names a
+  /// key the draws write (nor a section holding one, nor one inside one, nor `seed`):
+  /// load_campaign refuses it, so a drawn value is never overridden, whatever the order.
   std::vector<std::string> sets;
   /// `draw.start_center_m`: the xy point the start radius is drawn around (default: the law's axis).
   bool has_start_center = false;
@@ -54,7 +56,9 @@ struct CampaignSpec {
   std::vector<std::string> robots;  ///< empty: the config's robot
 };
 
-/// Reads a campaign file. Throws cfg::ConfigError (`FILE:LINE: KEY: expected ..., got ...`).
+/// Reads a campaign file. Throws cfg::ConfigError (`FILE:LINE: KEY: expected ..., got ...`),
+/// also for a `set:` entry that names a drawn key (`FILE:LINE: set[I]: expected a key the
+/// episodes do not draw, got KEY=VALUE (draw: sets KEY per episode; drop one of the two)`).
 [[nodiscard]] CampaignSpec load_campaign(const std::string& file);
 
 /// One episode: its index, its seed, and the `--set` overrides that make it; replayable alone
@@ -104,8 +108,14 @@ void wilson_interval(std::uint64_t k, std::uint64_t n, double z, double& lo, dou
 [[nodiscard]] std::string read_text(const std::string& file);
 void write_text(const std::string& file, const std::string& text);
 
+/// The config overrides episode `e` runs with, in the order `juggler` applies them: its draws
+/// (`KEY=VALUE`), then `extra_sets`. What `juggler campaign` validates before running anything,
+/// and the `--set`s of episode_argv.
+[[nodiscard]] std::vector<std::string> episode_overrides(const Episode& e,
+                                                         const std::vector<std::string>& extra_sets);
+
 /// The command line that runs episode `e` alone: `exe --config CONFIG --duration D --seed SEED`,
-/// the episode's draws as `--set`s, then `extra_sets` (key=value, applied after the draws).
+/// then episode_overrides(e, extra_sets) as `--set`s.
 [[nodiscard]] std::vector<std::string> episode_argv(const std::string& exe,
                                                     const std::string& config_file,
                                                     double duration_s, const Episode& e,

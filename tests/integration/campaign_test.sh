@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `juggler campaign` on one machine: the table and summary, an episode replayed alone from its
-# command reproduces its summary, shards merge into the same bytes, a bad campaign file is one
-# FILE:LINE error. Six 3 s episodes on 2 workers.
+# command reproduces its summary, shards merge into the same bytes, a bad campaign file (or a
+# `set:` of a drawn key) is one FILE:LINE error. Six 3 s episodes on 2 workers.
 # usage: campaign_test.sh JUGGLER SOURCE_DIR WORK_DIR
 set -u
 juggler=$1; src=$2; work=$3
@@ -66,6 +66,14 @@ printf 'name: bad\nconfig: %s/cfg/sim.yaml\nepisodes: 2\nseed: 1\ndraw:\n  camer
 st=$?
 [ $st -eq 64 ] && grep -q "bad.yaml:6: draw.camera_rate" "$work/bad.txt" && echo "ok   bad campaign file: exit 64, FILE:LINE" \
   || { echo "FAIL bad campaign file: exit $st: $(cat "$work/bad.txt")"; fail=1; }
+
+# A `set:` that writes a drawn key is refused before any episode runs (README "Campaigns").
+printf 'name: clash\nconfig: %s/cfg/sim.yaml\nepisodes: 2\nseed: 1\nset:\n  - sim.ball.restitution=0.5\ndraw:\n  restitution: [0.8, 0.9]\n' "$src" > "$work/clash.yaml"
+"$juggler" campaign "$work/clash.yaml" --out "$work/clash" > /dev/null 2> "$work/clash.txt"
+st=$?
+[ $st -eq 64 ] && grep -q "clash.yaml:6: set\[0\]: expected a key the episodes do not draw, got sim.ball.restitution=0.5" "$work/clash.txt" \
+  && [ ! -e "$work/clash" ] && echo "ok   a set: of a drawn key: exit 64, FILE:LINE, nothing run" \
+  || { echo "FAIL set: of a drawn key: exit $st: $(cat "$work/clash.txt")"; fail=1; }
 
 [ $fail -eq 0 ] && echo "campaign_test: all checks passed"
 exit $fail

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "campaign.hpp"
 #include "metrics.hpp"
@@ -121,6 +123,17 @@ TEST(Campaign, ShippedCampaignFilesLoad) {
   }
 }
 
+TEST(Campaign, EveryShippedCampaignFileLoads) {
+  std::size_t files = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(
+           std::string(JUGGLER_SOURCE_DIR) + "/cfg/campaigns")) {
+    if (entry.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW((void)load_campaign(entry.path().string())) << entry.path();
+    ++files;
+  }
+  EXPECT_GE(files, 10u);
+}
+
 TEST(Campaign, UnknownKeyAndBadRangeFailWithFileAndLine) {
   const std::string f1 = write_campaign("bad1.yaml",
                                         "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\n"
@@ -140,6 +153,64 @@ TEST(Campaign, UnknownKeyAndBadRangeFailWithFileAndLine) {
   } catch (const cfg::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find(f2 + ":6: draw.restitution"), std::string::npos) << e.what();
   }
+}
+
+// A `set:` entry that writes what a draw writes is refused at its line, whatever the spelling:
+// the key itself, a section holding it, or the seed (each episode's is drawn).
+TEST(Campaign, ASetOfADrawnKeyIsRefusedAtItsLine) {
+  const std::string head = "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\nset:\n  - law.mode=paper\n";
+  const std::string draw = "draw:\n  restitution: [0.5, 0.9]\n  start_radius_m: [0.0, 0.1]\n";
+  const struct {
+    const char* file;
+    const char* set;
+    const char* message;
+  } cases[] = {
+      {"set_same.yaml", "sim.ball.restitution=0.5",
+       "set[1]: expected a key the episodes do not draw, got sim.ball.restitution=0.5 (draw: sets "
+       "sim.ball.restitution per episode; drop one of the two)"},
+      {"set_section.yaml", "'sim.ball={restitution: 0.5}'",
+       "set[1]: expected a key the episodes do not draw, got sim.ball={restitution: 0.5} (draw: sets "
+       "sim.ball.start_position per episode"},
+      {"set_seed.yaml", "seed=3",
+       "set[1]: expected a key the episodes do not draw, got seed=3 (each episode's seed is drawn "
+       "from the campaign's `seed`)"},
+  };
+  for (const auto& c : cases) {
+    const std::string file = write_campaign(c.file, head + "  - " + c.set + "\n" + draw);
+    try {
+      (void)load_campaign(file);
+      ADD_FAILURE() << "accepted set: " << c.set;
+    } catch (const cfg::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(file + ":7: " + c.message), std::string::npos) << e.what();
+    }
+  }
+  // A key no draw writes stays allowed, also beside a drawn one in the same section.
+  const CampaignSpec ok =
+      load_campaign(write_campaign("set_ok.yaml", head + "  - sim.ball.mass_kg=0.1\n" + draw));
+  EXPECT_EQ(ok.sets, (std::vector<std::string>{"law.mode=paper", "sim.ball.mass_kg=0.1"}));
+}
+
+// What `juggler campaign` validates before running is what each episode's command line runs:
+// the same overrides in the same order (the draws, then `set:`), each key written once.
+TEST(Campaign, EpisodeCommandRunsTheOverridesTheCheckValidated) {
+  const CampaignSpec spec = load_campaign(write_campaign(
+      "set_order.yaml", "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\n"
+                        "set:\n  - sim.ball.mass_kg=0.1\n  - law.mode=paper\n"
+                        "draw:\n  restitution: [0.5, 0.9]\n  camera_noise_m: 0.001\n"));
+  const Episode e = draw_episode(spec, 2, 0.88, 0.0);
+  ASSERT_EQ(e.sets.size(), 2u);
+  const std::vector<std::string> checked = episode_overrides(e, spec.sets);
+  EXPECT_EQ(checked, (std::vector<std::string>{"sim.ball.restitution=" + e.sets[0].second,
+                                               "sim.camera.noise_m=0.001", "sim.ball.mass_kg=0.1",
+                                               "law.mode=paper"}));
+  const std::vector<std::string> argv = episode_argv("juggler", spec.config_file, 3.0, e, spec.sets, "");
+  std::vector<std::string> run;
+  for (std::size_t i = 0; i + 1 < argv.size(); ++i) {
+    if (argv[i] == "--set") run.push_back(argv[i + 1]);
+  }
+  EXPECT_EQ(run, checked);
+  std::set<std::string> keys;
+  for (const std::string& kv : run) EXPECT_TRUE(keys.insert(kv.substr(0, kv.find('='))).second) << kv;
 }
 
 TEST(Campaign, DrawsDependOnSeedAndIndexOnlyAndStayInRange) {
