@@ -265,9 +265,10 @@ int merge_main(int argc, char** argv) {
   }
 }
 
-// A `set:` entry and the draws must not both write a key: the episode would run with one value
-// and the table would show the other (or the check before the run would see a third). The drawn
-// keys are those draw_episode writes, the same for every episode of the campaign.
+// A `set:` entry and the draws must not both write a key: the drawn values are the campaign's
+// point (its table shows them), and before this refusal the check before the run let the draw
+// win while the episode's command line let `set:` win. The drawn keys are those draw_episode
+// writes, the same for every episode of the campaign.
 void refuse_sets_of_drawn_keys(const CampaignSpec& spec, const std::vector<cfg::Origin>& origins) {
   const Episode drawn = draw_episode(spec, 0, 0.0, 0.0);
   for (std::size_t i = 0; i < spec.sets.size(); ++i) {
