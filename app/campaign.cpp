@@ -161,7 +161,8 @@ const std::vector<std::pair<std::string, std::string>>& parameter_columns() {
 }
 
 const char* const kResultColumns =
-    "exit,success,end_reason,sim_time_s,time_to_end_s,hits,lateral_rms_m,apex_mean_m,apex_error_m";
+    "exit,success,end_reason,sim_time_s,time_to_end_s,hits,lateral_rms_m,apex_mean_m,apex_error_m,"
+    "restitution_estimate";
 
 // Nearest-rank percentile of sorted `v` (deterministic; p in [0, 1]).
 double percentile_sorted(const std::vector<double>& v, double p) {
@@ -535,6 +536,9 @@ EpisodeResult read_episode_result(const Episode& e, int exit_status, const std::
   r.apex_mean_m = apex ? json_number(json, "apex_height_mean_m") : std::nan("");
   r.apex_std_m = apex ? json_number(json, "apex_height_std_m") : std::nan("");
   r.apex_error_m = apex ? std::abs(r.apex_mean_m - target_apex_m) : std::nan("");
+  r.restitution_estimate = json_number(json, "estimator_restitution_online") > 0.0
+                               ? json_number(json, "estimator_restitution")
+                               : std::nan("");
   return r;
 }
 
@@ -555,7 +559,8 @@ std::string episodes_csv(const std::vector<EpisodeResult>& rows) {
     out += "," + std::to_string(r.exit_status) + "," + (r.success ? "1" : "0") + "," +
            r.end_reason + "," + fmt(r.sim_time_s) + "," + fmt(r.time_to_end_s) + "," +
            std::to_string(r.hits) + "," + fmt(r.lateral_rms_m) + "," + fmt(r.apex_mean_m) + "," +
-           fmt(r.apex_error_m) + "," + csv_field(r.command) + "\n";
+           fmt(r.apex_error_m) + "," + fmt(r.restitution_estimate) + "," + csv_field(r.command) +
+           "\n";
   }
   return out;
 }
@@ -566,7 +571,7 @@ std::vector<EpisodeResult> parse_episodes_csv(const std::string& text, const std
   std::string line;
   int line_no = 0;
   const std::size_t params = parameter_columns().size();
-  const std::size_t expected = 2 + params + 9 + 1;
+  const std::size_t expected = 2 + params + 10 + 1;
   while (std::getline(in, line)) {
     ++line_no;
     if (line_no == 1) continue;  // the header
@@ -594,6 +599,7 @@ std::vector<EpisodeResult> parse_episodes_csv(const std::string& text, const std
       r.lateral_rms_m = std::stod(f[c++]);
       r.apex_mean_m = std::stod(f[c++]);
       r.apex_error_m = std::stod(f[c++]);
+      r.restitution_estimate = std::stod(f[c++]);
       r.command = f[c++];
       rows.push_back(std::move(r));
     } catch (const std::logic_error&) {

@@ -83,6 +83,10 @@ struct EpisodeResult {
   double apex_mean_m = 0.0;
   double apex_error_m = 0.0;  ///< |apex mean - law.apex_height_m|
   double apex_std_m = 0.0;    ///< spread of the apexes (not in the table; `juggler tune` uses it)
+  /// The estimator's online restitution at the end, relative to the paddle: the ball's and the
+  /// arm's give together (NaN when fewer than 3 bounces were measured). docs/results.md relates
+  /// it to what the arm's acceleration limits can sustain.
+  double restitution_estimate = 0.0;
   std::string command;        ///< the replay command line
 };
 

@@ -53,6 +53,23 @@ python3 "$src/scripts/campaign_reach.py" "$work/c.yaml" > /dev/null 2> "$work/re
 [ $? -eq 2 ] && grep -q "no start_position column" "$work/reach_bad.txt" && echo "ok   reach breakdown refuses a file that is not a table" \
   || { echo "FAIL reach breakdown accepted $work/c.yaml: $(cat "$work/reach_bad.txt")"; fail=1; }
 
+# The restitution breakdown (scripts/campaign_restitution.py) counts every episode once, in a
+# band or as not measured, and its successes agree with the table's.
+python3 "$src/scripts/campaign_restitution.py" "$work/local/episodes.csv" > "$work/restitution.txt" 2>&1
+python3 - "$work/local/episodes.csv" "$work/restitution.txt" <<'PY' && echo "ok   restitution breakdown: every episode counted once" \
+  || { echo "FAIL restitution breakdown:"; cat "$work/restitution.txt"; fail=1; }
+import csv, math, re, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+bands = re.findall(r"^\| [^|]* \| (\d+) \| (\d+)", open(sys.argv[2]).read(), re.M)
+assert len(bands) == 7, bands
+assert sum(int(n) for n, _ in bands) == len(rows)
+assert sum(int(s) for _, s in bands) == sum(r["success"] == "1" for r in rows)
+assert any(math.isfinite(float(r["restitution_estimate"])) for r in rows)
+PY
+python3 "$src/scripts/campaign_restitution.py" "$work/c.yaml" > /dev/null 2> "$work/restitution_bad.txt"
+[ $? -eq 2 ] && grep -q "no restitution_estimate column" "$work/restitution_bad.txt" && echo "ok   restitution breakdown refuses a file that is not a table" \
+  || { echo "FAIL restitution breakdown accepted $work/c.yaml: $(cat "$work/restitution_bad.txt")"; fail=1; }
+
 "$juggler" campaign "$work/c.yaml" --out "$work/sharded" --jobs 2 --shard 1/2 --quiet || fail=1
 "$juggler" campaign "$work/c.yaml" --out "$work/sharded" --jobs 2 --shard 2/2 --quiet || fail=1
 "$juggler" campaign merge --out "$work/merged" "$work"/sharded/shard-* > /dev/null || fail=1
