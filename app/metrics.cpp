@@ -291,4 +291,14 @@ std::string to_text(const Summary& s) {
   return out;
 }
 
+const core::Vec7& StampedJointSpeed::update(std::int64_t stamp_ns, const core::Vec7& q) noexcept {
+  if (have_prev_ && stamp_ns == stamp_prev_ns_) return qd_;  // the same state again
+  const double dt_s = static_cast<double>(stamp_ns - stamp_prev_ns_) * 1e-9;
+  if (have_prev_ && dt_s >= 0.5 * period_s_) qd_ = (q - q_prev_) / dt_s;
+  q_prev_ = q;
+  stamp_prev_ns_ = stamp_ns;
+  have_prev_ = true;
+  return qd_;
+}
+
 }  // namespace juggler::app

@@ -27,6 +27,24 @@ struct MetricSample {
   bool ball_known = true;
 };
 
+/// The joint speed of an arm that reports positions only (`hil`, `lab`): the positions
+/// differentiated over the states' own stamps. A cycle that took the newer of two queued states
+/// spans two robot periods, and one that got no new state keeps the last value, so a missed
+/// period is not read as a doubled speed. Stamps closer than half a period are not differenced.
+class StampedJointSpeed {
+ public:
+  explicit StampedJointSpeed(double period_s) noexcept : period_s_(period_s) {}
+  /// The state at `stamp_ns`; returns the speed as of it (zero until two states were seen).
+  const core::Vec7& update(std::int64_t stamp_ns, const core::Vec7& q) noexcept;
+
+ private:
+  double period_s_;
+  bool have_prev_ = false;
+  std::int64_t stamp_prev_ns_ = 0;
+  core::Vec7 q_prev_ = core::Vec7::Zero();
+  core::Vec7 qd_ = core::Vec7::Zero();
+};
+
 /// Why a run stopped juggling (README "Reading the summary").
 enum class EndReason : std::uint8_t {
   kNone,     ///< still juggling when the run ended

@@ -174,8 +174,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   double next_line_s = kProgressSimNoTty_s;
   core::CycleOutcome outcome = core::CycleOutcome::kRunning;
   hal::GroundTruth world{};
-  hal::Vec7 q_prev{};
-  bool have_q_prev = false;
+  StampedJointSpeed joint_speed(period_s);  // the measured joints' speed (no ground truth)
   while (clock.now() - t_start < duration_ns && !g_interrupted.load(std::memory_order_relaxed)) {
     outcome = executive.cycle();
     if (outcome != core::CycleOutcome::kRunning) break;
@@ -193,9 +192,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
       s.ball_m = rec.ball_position.map();
       s.ball_known = rec.health != static_cast<std::uint8_t>(core::EstimatorHealth::kNoTrack);
       s.hits = rec.impacts;
-      if (have_q_prev) s.qd_measured = (rec.q.map() - q_prev.map()) / period_s;
-      q_prev = rec.q;
-      have_q_prev = true;
+      s.qd_measured = joint_speed.update(rec.stamp, rec.q.map());
     }
     s.q_cmd = rec.q_cmd.map();
     s.qd_cmd = rec.qd_cmd.map();

@@ -13,7 +13,7 @@ namespace juggler::app {
 
 TelemetryLog::TelemetryLog(const std::string& dir, const core::RobotModel& model,
                            double axis_x_m, double axis_y_m, double period_s)
-    : model_(model), axis_x_m_(axis_x_m), axis_y_m_(axis_y_m), period_s_(period_s) {
+    : model_(model), axis_x_m_(axis_x_m), axis_y_m_(axis_y_m), joint_speed_(period_s) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create log directory " + dir + ": " + ec.message());
@@ -60,11 +60,9 @@ void TelemetryLog::consume(const hal::TelemetryRow& r) {
     lateral_true_m = std::hypot(ball_true[0] - axis_x_m_, ball_true[1] - axis_y_m_);
     hits = r.truth.hits;
     qd_measured = r.truth.qd_measured_rad_s;
-  } else if (have_prev_) {
-    qd_measured.map() = (c.q.map() - q_prev_.map()) / period_s_;
+  } else {
+    qd_measured.map() = joint_speed_.update(c.stamp, c.q.map());
   }
-  q_prev_ = c.q;
-  have_prev_ = true;
   const double qd_ratio_cmd = max_ratio(c.qd_cmd);
   const double qd_ratio_measured = max_ratio(qd_measured);
   // Every float with 12 significant digits, so the command stream can be re-checked from the

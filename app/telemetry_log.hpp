@@ -7,6 +7,7 @@
 
 #include "juggler/core/robot_model.hpp"
 #include "juggler/hal/deployment.hpp"
+#include "metrics.hpp"
 
 namespace juggler::app {
 
@@ -40,13 +41,12 @@ class TelemetryLog final : public hal::TelemetryConsumer {
   [[nodiscard]] double max_ratio(const hal::Vec7& qd) const noexcept;
 
   core::RobotModel model_;
-  double axis_x_m_, axis_y_m_, period_s_;
+  double axis_x_m_, axis_y_m_;
   std::string csv_path_;
   std::FILE* file_ = nullptr;
   std::uint64_t written_ = 0;
   bool had_truth_ = false;
-  bool have_prev_ = false;
-  hal::Vec7 q_prev_{};
+  StampedJointSpeed joint_speed_;  // the measured joints' speed without ground truth
 };
 
 /// Writes DIR/juggle.png (ball and paddle height, lateral distance from the axis, joint speed as

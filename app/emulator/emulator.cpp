@@ -234,6 +234,15 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
       const std::uint64_t hits_before = world.plant().truth().hits;
       world.step(to_vec(server.commanded_position()));
       if (world.plant().truth().hits > hits_before) sum.hit_times_s.push_back(t);
+      const core::Vec7& qdot = world.plant().qdot();
+      for (int j = 0; j < 7; ++j) {
+        const double ratio =
+            std::abs(qdot[j]) / config.robot.joints[static_cast<std::size_t>(j)].qd_max_rad_s;
+        if (ratio > sum.max_joint_velocity_ratio) {
+          sum.max_joint_velocity_ratio = ratio;
+          sum.max_joint_velocity_joint = j + 1;
+        }
+      }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "juggler-emulator: the plant failed: %s\n", e.what());
       failed = true;
@@ -355,6 +364,8 @@ std::string to_text(const EmulatorSummary& s) {
     << "  COMMANDING_ACTIVE     " << s.commanding_active_s << " s (first at "
     << s.first_commanding_active_s << " s)\n"
     << "  illegal axis delta    " << s.illegal_axis_delta << " safety stops\n"
+    << "  plant joint speed     peak " << 100.0 * s.max_joint_velocity_ratio
+    << " % of its limit (A" << s.max_joint_velocity_joint << ")\n"
     << "  final session         " << s.final_session << ", quality " << s.final_quality << "\n"
     << "  time in quality       POOR " << s.time_in_quality_s[0] << " s, FAIR "
     << s.time_in_quality_s[1] << " s, GOOD " << s.time_in_quality_s[2] << " s, EXCELLENT "
@@ -380,6 +391,8 @@ std::string to_json(const EmulatorSummary& s) {
     << ",\n  \"plant_hits_at_last_serve\": " << s.plant_hits_at_last_serve
     << ",\n  \"open_span_moved_rad\": " << s.open_span_moved_rad
     << ",\n  \"illegal_axis_delta\": " << s.illegal_axis_delta
+    << ",\n  \"max_joint_velocity_ratio\": " << s.max_joint_velocity_ratio
+    << ",\n  \"max_joint_velocity_joint\": " << s.max_joint_velocity_joint
     << ",\n  \"final_session\": \"" << s.final_session << "\",\n  \"final_quality\": \""
     << s.final_quality << "\",\n  \"interrupted\": " << (s.interrupted ? "true" : "false")
     << ",\n  \"hit_times_s\": [";

@@ -48,6 +48,10 @@ struct EmulatorSummary {
   std::vector<SessionEvent> events;
   std::vector<std::pair<std::string, double>> counters;  ///< server, faults, ball, camera
   std::uint64_t illegal_axis_delta = 0;
+  /// The plant's own joint speed, the largest |qdot_i| / limit_i over the run's periods (after
+  /// each step): what the arm did, whatever the client measured.
+  double max_joint_velocity_ratio = 0.0;
+  int max_joint_velocity_joint = 0;  ///< 1-7: the joint of that peak (0: none moved)
   bool interrupted = false;
 };
 

@@ -7,6 +7,7 @@ Every case prints what it measured; a failed assertion exits 1 with the reason.
 """
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -58,13 +59,20 @@ class Run:
         self.jug = subprocess.Popen(args, stdout=self.jug_out, stderr=self.jug_err)
 
     def wait_juggler(self, timeout_s):
+        # The exit time as the kernel reports it: a pidfd becomes readable when the process
+        # ends (Popen.wait(timeout) polls every 50 ms, which alone can cost half the 100 ms
+        # reaction budget of kill_emulator).
+        pidfd = os.pidfd_open(self.jug.pid)
         try:
-            rc = self.jug.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
+            ready, _, _ = select.select([pidfd], [], [], timeout_s)
+            self.jug_end = time.monotonic()
+        finally:
+            os.close(pidfd)
+        if not ready:
             self.jug.kill()
+            self.jug.wait()
             raise Failure(f"the juggler did not end within {timeout_s} s")
-        self.jug_end = time.monotonic()
-        return rc
+        return self.jug.wait()
 
     def stop_emulator(self):
         if self.emu.poll() is None:
@@ -132,11 +140,17 @@ def report(run, jug, emu):
           f"{emu['illegal_axis_delta']}, answers late {c.get('fri_answers_late')}, missing "
           f"{c.get('fri_answers_missing')}, missed periods {emu['missed_periods']}, events "
           f"{[(round(e['t_s'], 3), e['to']) for e in emu['events']]}")
+    print(f"  joint speed peak: commanded {100 * jug.get('max_joint_velocity_ratio', 0):.1f} %, "
+          f"measured by the juggler {100 * jug.get('max_measured_joint_velocity_ratio', 0):.1f} %, "
+          f"the plant's own {100 * emu['max_joint_velocity_ratio']:.1f} % "
+          f"(A{emu['max_joint_velocity_joint']}) of the limit")
 
 
-def assert_juggled(run, rc, emu_rc, duration_s, weak_flight_floor_m=None):
+def assert_juggled(run, rc, emu_rc, duration_s, weak_flight_floor_m=None, plant_speed_max=1.0):
     """`weak_flight_floor_m`: also accept the verdict "stalled" (exit 1) when its lowest flight
-    still rose this high and the ball kept being hit to the end (the loss case, below)."""
+    still rose this high and the ball kept being hit to the end (the loss case, below).
+    `plant_speed_max`: the plant's own joint-speed peak may reach this fraction of the limit
+    (the commands stay within 95 %; what the arm does beyond them is impacts and held periods)."""
     jug, emu = run.summary("juggler"), run.summary("emulator")
     report(run, jug, emu)
     if rc == 1 and weak_flight_floor_m is not None and jug.get("end_reason") == "stalled":
@@ -150,6 +164,15 @@ def assert_juggled(run, rc, emu_rc, duration_s, weak_flight_floor_m=None):
         check(rc == 0, f"juggler exit status {rc} (expected 0): {run.tail('juggler.out')}{run.tail('juggler.err')}")
     check(not jug["dropped"], "the ball dropped")
     check(emu["illegal_axis_delta"] == 0, "the illegal-axis-delta stop fired")
+    check(emu["max_joint_velocity_ratio"] <= plant_speed_max,
+          f"the plant's joints reached {100 * emu['max_joint_velocity_ratio']:.1f} % of their "
+          f"speed limit (at most {100 * plant_speed_max:.0f} %)")
+    # The juggler's measured speed (FRI positions differentiated over their own stamps) is the
+    # plant's, not an artefact of missed periods.
+    check(abs(jug["max_measured_joint_velocity_ratio"] - emu["max_joint_velocity_ratio"]) <= 0.1,
+          f"the juggler measured a joint-speed peak of "
+          f"{100 * jug['max_measured_joint_velocity_ratio']:.1f} % against the plant's "
+          f"{100 * emu['max_joint_velocity_ratio']:.1f} %")
     check(emu_rc == 0, f"emulator exit status {emu_rc}")
     spans = commanding_spans(emu)
     check(len(spans) >= 1, "the session never reached COMMANDING_ACTIVE")
@@ -230,7 +253,10 @@ def case_loss_5_percent(run):
     # can make one flight weak: once in about six runs here it rose 0.24 m, 48 % of the 0.5 m
     # target, and the juggling verdict (every flight at least half the target) ended the episode
     # as "stalled" while the ball went on being juggled. Accepted down to 40 %, with hits to the end.
-    jug, emu = assert_juggled(run, rc, emu_rc, duration, weak_flight_floor_m=0.2)
+    # A lost command makes the next one two periods' motion from the held position: the plant's
+    # joints then overshoot the commands' 95 % (99 % measured here); accepted up to 110 %.
+    jug, emu = assert_juggled(run, rc, emu_rc, duration, weak_flight_floor_m=0.2,
+                              plant_speed_max=1.1)
     c = emu["counters"]
     check(c["fault_to_client_dropped_random"] > 0.03 * emu["periods"],
           "the emulator did not drop 5 % of its monitoring messages")

@@ -113,6 +113,26 @@ std::string write_campaign(const std::string& name, const std::string& body) {
   return file;
 }
 
+// Without ground truth the measured joint speed is the FRI positions differentiated. A cycle
+// that took the newer of two queued states (a missed period) must read the arm's speed, not
+// twice it, and a cycle that got the same state again must not read a stop.
+TEST(MeasuredJointSpeed, DifferentiatesOverTheStatesOwnStamps) {
+  constexpr std::int64_t kPeriodNs = 1'000'000;
+  StampedJointSpeed speed(1e-3);
+  const core::Vec7 v = (core::Vec7() << 1.0, -0.5, 0.25, 2.0, 0.0, -1.5, 0.75).finished();
+  auto q_at = [&](std::int64_t stamp_ns) { return core::Vec7(v * (1e-9 * static_cast<double>(stamp_ns))); };
+  EXPECT_TRUE(speed.update(0, q_at(0)).isZero()) << "one state: no speed yet";
+  EXPECT_TRUE(speed.update(kPeriodNs, q_at(kPeriodNs)).isApprox(v, 1e-9));
+  // One period missed: the next state is two periods on.
+  EXPECT_TRUE(speed.update(3 * kPeriodNs, q_at(3 * kPeriodNs)).isApprox(v, 1e-9))
+      << speed.update(3 * kPeriodNs, q_at(3 * kPeriodNs)).transpose();
+  // The same state in the next cycle (none arrived): the speed stays.
+  EXPECT_TRUE(speed.update(3 * kPeriodNs, q_at(3 * kPeriodNs)).isApprox(v, 1e-9));
+  // A new motion after that.
+  const core::Vec7 q4 = q_at(3 * kPeriodNs) + core::Vec7::Constant(2e-3);
+  EXPECT_TRUE(speed.update(4 * kPeriodNs, q4).isApprox(core::Vec7::Constant(2.0), 1e-9));
+}
+
 TEST(Campaign, ShippedCampaignFilesLoad) {
   for (const char* name : {"paper-starts", "realistic-sensing", "unknown-ball", "hard"}) {
     const CampaignSpec spec =
