@@ -10,9 +10,10 @@ paddle's home height with the paddle face up (iiwa 7, the paper's paddle); W (de
 the paddle's radius. A ball falling further out than R + W cannot touch the paddle at all.
 """
 import argparse
-import csv
 import math
 import sys
+
+import campaign_table
 
 
 def main() -> int:
@@ -21,15 +22,7 @@ def main() -> int:
     ap.add_argument("--reach-m", type=float, default=1.116)
     ap.add_argument("--rim-m", type=float, default=0.175)
     a = ap.parse_args()
-    try:
-        rows = list(csv.DictReader(open(a.episodes_csv, newline="")))
-    except OSError as e:
-        print(f"campaign_reach: {e}", file=sys.stderr)
-        return 2
-    if not rows or "start_position" not in rows[0]:
-        print(f"campaign_reach: {a.episodes_csv}: no start_position column (not a campaign table?)",
-              file=sys.stderr)
-        return 2
+    rows = campaign_table.read_rows(a.episodes_csv, "start_position", "campaign_reach")
     bands = [("inside the paddle centre's reach", 0.0, a.reach_m),
              ("beyond it, within the rim's", a.reach_m, a.reach_m + a.rim_m),
              ("beyond the rim's reach", a.reach_m + a.rim_m, math.inf)]

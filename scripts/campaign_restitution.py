@@ -12,9 +12,10 @@ at its home pose with the rest of the paddle's task held (the shoulder A2 at its
 Episodes with fewer than 3 measured bounces (no estimate) are counted apart.
 """
 import argparse
-import csv
 import math
 import sys
+
+import campaign_table
 
 
 def main() -> int:
@@ -22,15 +23,7 @@ def main() -> int:
     ap.add_argument("episodes_csv")
     ap.add_argument("--bound", type=float, default=0.665)
     a = ap.parse_args()
-    try:
-        rows = list(csv.DictReader(open(a.episodes_csv, newline="")))
-    except OSError as e:
-        print(f"campaign_restitution: {e}", file=sys.stderr)
-        return 2
-    if not rows or "restitution_estimate" not in rows[0]:
-        print(f"campaign_restitution: {a.episodes_csv}: no restitution_estimate column "
-              "(not a campaign table, or one written before the column existed?)", file=sys.stderr)
-        return 2
+    rows = campaign_table.read_rows(a.episodes_csv, "restitution_estimate", "campaign_restitution")
     edges = [0.0, 0.5, 0.55, 0.6, a.bound, 0.75, math.inf]
     bands = [(lo, hi) for lo, hi in zip(edges, edges[1:]) if hi > lo]
     counts = {b: [0, 0] for b in bands}

@@ -37,38 +37,31 @@ else
   echo "FAIL replay differs:"; cat "$work/replay.diff"; fail=1
 fi
 
-# The reach breakdown (scripts/campaign_reach.py) counts every episode in one band, and its
-# successes agree with the table's.
-python3 "$src/scripts/campaign_reach.py" "$work/local/episodes.csv" > "$work/reach.txt" 2>&1
-python3 - "$work/local/episodes.csv" "$work/reach.txt" <<'PY' && echo "ok   reach breakdown: every episode in one band" \
-  || { echo "FAIL reach breakdown:"; cat "$work/reach.txt"; fail=1; }
+# A breakdown script (scripts/campaign_reach.py, campaign_restitution.py) counts every episode
+# once, in one of its BANDS rows, its successes agree with the table's, and it refuses a file
+# that is not a campaign table (exit 2, naming the missing COLUMN).
+check_breakdown() {  # NAME SCRIPT BANDS COLUMN
+  local name=$1 script=$2 bands=$3 column=$4
+  python3 "$src/scripts/$script" "$work/local/episodes.csv" > "$work/$name.txt" 2>&1
+  python3 - "$work/local/episodes.csv" "$work/$name.txt" "$bands" <<'PY' && echo "ok   $name breakdown: every episode counted once" \
+    || { echo "FAIL $name breakdown:"; cat "$work/$name.txt"; fail=1; }
 import csv, re, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 bands = re.findall(r"^\| [^|]* \| (\d+) \| (\d+)", open(sys.argv[2]).read(), re.M)
-assert len(bands) == 3, bands
+assert len(bands) == int(sys.argv[3]), bands
 assert sum(int(n) for n, _ in bands) == len(rows)
 assert sum(int(s) for _, s in bands) == sum(r["success"] == "1" for r in rows)
 PY
-python3 "$src/scripts/campaign_reach.py" "$work/c.yaml" > /dev/null 2> "$work/reach_bad.txt"
-[ $? -eq 2 ] && grep -q "no start_position column" "$work/reach_bad.txt" && echo "ok   reach breakdown refuses a file that is not a table" \
-  || { echo "FAIL reach breakdown accepted $work/c.yaml: $(cat "$work/reach_bad.txt")"; fail=1; }
-
-# The restitution breakdown (scripts/campaign_restitution.py) counts every episode once, in a
-# band or as not measured, and its successes agree with the table's.
-python3 "$src/scripts/campaign_restitution.py" "$work/local/episodes.csv" > "$work/restitution.txt" 2>&1
-python3 - "$work/local/episodes.csv" "$work/restitution.txt" <<'PY' && echo "ok   restitution breakdown: every episode counted once" \
-  || { echo "FAIL restitution breakdown:"; cat "$work/restitution.txt"; fail=1; }
-import csv, math, re, sys
-rows = list(csv.DictReader(open(sys.argv[1])))
-bands = re.findall(r"^\| [^|]* \| (\d+) \| (\d+)", open(sys.argv[2]).read(), re.M)
-assert len(bands) == 7, bands
-assert sum(int(n) for n, _ in bands) == len(rows)
-assert sum(int(s) for _, s in bands) == sum(r["success"] == "1" for r in rows)
-assert any(math.isfinite(float(r["restitution_estimate"])) for r in rows)
-PY
-python3 "$src/scripts/campaign_restitution.py" "$work/c.yaml" > /dev/null 2> "$work/restitution_bad.txt"
-[ $? -eq 2 ] && grep -q "no restitution_estimate column" "$work/restitution_bad.txt" && echo "ok   restitution breakdown refuses a file that is not a table" \
-  || { echo "FAIL restitution breakdown accepted $work/c.yaml: $(cat "$work/restitution_bad.txt")"; fail=1; }
+  python3 "$src/scripts/$script" "$work/c.yaml" > /dev/null 2> "$work/${name}_bad.txt"
+  [ $? -eq 2 ] && grep -q "no $column column" "$work/${name}_bad.txt" && echo "ok   $name breakdown refuses a file that is not a table" \
+    || { echo "FAIL $name breakdown accepted $work/c.yaml: $(cat "$work/${name}_bad.txt")"; fail=1; }
+}
+check_breakdown reach campaign_reach.py 3 start_position
+check_breakdown restitution campaign_restitution.py 7 restitution_estimate
+# The table carries the online restitution estimate (3 s episodes measure 3 bounces or more).
+python3 -c 'import csv, math, sys; rows = list(csv.DictReader(open(sys.argv[1]))); sys.exit(0 if all(math.isfinite(float(r["restitution_estimate"])) for r in rows) else 1)' \
+  "$work/local/episodes.csv" && echo "ok   the table has every episode's restitution estimate" \
+  || { echo "FAIL episodes.csv lacks restitution estimates"; fail=1; }
 
 "$juggler" campaign "$work/c.yaml" --out "$work/sharded" --jobs 2 --shard 1/2 --quiet || fail=1
 "$juggler" campaign "$work/c.yaml" --out "$work/sharded" --jobs 2 --shard 2/2 --quiet || fail=1
