@@ -236,6 +236,15 @@ std::string to_text(const Summary& s) {
                   measured == s.extra.end() ? 0.0 : measured->second);
     out += buf;
   }
+  if (const auto k = s.extra.find("estimator_drag_per_m"); k != s.extra.end()) {
+    const auto measured = s.extra.find("estimator_drag_measured");
+    const auto online = s.extra.find("estimator_drag_online");
+    const bool is_online = online != s.extra.end() && online->second > 0.0;
+    std::snprintf(buf, sizeof buf, "  ball drag estimate %.4f /m (%s; %.0f flights measured)\n",
+                  k->second, is_online ? "estimated online" : "the configured prior",
+                  measured == s.extra.end() ? 0.0 : measured->second);
+    out += buf;
+  }
   if (s.lateral_samples > 0) {
     std::snprintf(buf, sizeof buf,
                   "  lateral distance from the axis at hits after 10 s: rms %.4f m, max %.4f m (%zu hits)\n",

@@ -265,6 +265,12 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   sum.extra["estimator_restitution_online"] = re.online ? 1.0 : 0.0;
   sum.extra["estimator_restitution_measured"] = ec.restitution_measured;
   sum.extra["estimator_restitution_rejected"] = ec.restitution_rejected;
+  const core::DragEstimate& de = executive.estimator().drag_estimate();
+  sum.extra["estimator_drag_per_m"] = de.value_per_m;  // what the flight model and the law used last
+  sum.extra["estimator_drag_online"] = de.online ? 1.0 : 0.0;
+  sum.extra["estimator_drag_measured"] = ec.drag_measured;
+  sum.extra["estimator_drag_rejected"] = ec.drag_rejected;
+  sum.extra["estimator_drag_flights_skipped"] = ec.drag_flights_skipped;
   sum.extra["balls_lost"] = executive.supervisor().balls_lost();
   sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
   sum.extra["alloc_guard_active"] = core::alloc::hooked() ? 1.0 : 0.0;

@@ -136,6 +136,21 @@ void read_estimator(Map& m, core::EstimatorParams& p) {
              number_text(p.restitution_min) + ", " + number_text(p.restitution_max) + "], got " +
              number_text(p.restitution));
   }
+  m.optional("drag_online", p.drag_online);
+  m.optional("drag_window", p.drag_window, closed(1, 127));
+  m.optional("drag_min", p.drag_min, closed(-1.0, 10.0));
+  m.optional("drag_max", p.drag_max, closed(0.0, 10.0));
+  if (p.drag_min >= p.drag_max) {
+    fail(m.where("drag_min"), "estimator.drag_min",
+         "expected less than estimator.drag_max (" + number_text(p.drag_max) + "), got " +
+             number_text(p.drag_min));
+  }
+  if (p.drag_online && !(p.drag_per_m >= p.drag_min && p.drag_per_m <= p.drag_max)) {
+    fail(m.where("drag_per_m"), "estimator.drag_per_m",
+         "expected the prior inside [estimator.drag_min, estimator.drag_max] = [" +
+             number_text(p.drag_min) + ", " + number_text(p.drag_max) + "], got " +
+             number_text(p.drag_per_m));
+  }
   m.optional("ball_radius_m", p.ball_radius_m, closed(0.005, 0.2));
   m.optional("process_accel_sigma", p.process_accel_sigma, up_to(100.0));
   m.optional("min_sigma_m", p.min_sigma_m, up_to(0.1));

@@ -143,5 +143,60 @@ INSTANTIATE_TEST_SUITE_P(
                       UnknownBall{"e070_configured_only", 0.70, false}),
     [](const ::testing::TestParamInfo<UnknownBall>& p) { return std::string(p.param.name); });
 
+// A tennis ball (58 g, 33 mm: the plant's k is 0.0166 /m) while the estimator's model says a
+// table-tennis ball (0.131 /m): the online drag estimate finds the ball's k, and the apex after
+// settling is closer to its target than with the configured drag alone. 25 s each.
+struct DragRun {
+  double apex_error_m = 0.0;
+  double drag_per_m = 0.0;
+  Summary summary;
+};
+
+DragRun run_tennis_ball(bool drag_online) {
+  const cfg::DeploymentRegistry deployments = standard_deployments();
+  const cfg::Config config = cfg::load_config(
+      JUGGLER_SOURCE_DIR "/cfg/sim.yaml",
+      {"sim.ball.mass_kg=0.058", "sim.ball.radius_m=0.033", "sim.ball.restitution=0.8",
+       std::string("estimator.drag_online=") + (drag_online ? "true" : "false")},
+      deployments);
+  EXPECT_NEAR(config.estimator.drag_per_m, 0.1312, 1e-4);
+  RunOptions options;
+  options.duration_s = 25.0;
+  options.progress = false;
+  const RunResult r = run(config, deployments, options);
+  DragRun out;
+  out.summary = r.summary;
+  const Summary& s = r.summary;
+  std::printf("%s", to_text(s).c_str());
+  EXPECT_FALSE(s.dropped) << "dropped at " << s.time_to_drop_s << " s";
+  EXPECT_EQ(r.exit_status, kExitOk);
+  EXPECT_EQ(s.rt_heap_allocations, 0u);
+  EXPECT_GT(s.apex_samples, 15u);
+  out.apex_error_m = std::abs(s.apex_height_mean_m - config.law.apex_height_m);
+  out.drag_per_m = s.extra.at("estimator_drag_per_m");
+  return out;
+}
+
+TEST(ClosedLoopUnknownDrag, TennisBallDragEstimatedAndApexCloser) {
+  constexpr double kPi = 3.14159265358979323846;
+  const double plant_k = 0.5 * 1.2 * 0.47 * kPi * 0.033 * 0.033 / 0.058;  // sim::drag_per_m
+  const DragRun online = run_tennis_ball(true);
+  const DragRun configured = run_tennis_ball(false);
+  RecordProperty("drag_estimate_x10000", static_cast<int>(online.drag_per_m * 10000.0));
+  RecordProperty("apex_error_online_um", static_cast<int>(online.apex_error_m * 1e6));
+  RecordProperty("apex_error_configured_um", static_cast<int>(configured.apex_error_m * 1e6));
+  std::printf("[ measured ] plant k %.4f /m, estimate %.4f /m; apex error %.1f mm online, %.1f mm "
+              "with the configured drag\n",
+              plant_k, online.drag_per_m, 1000.0 * online.apex_error_m,
+              1000.0 * configured.apex_error_m);
+  EXPECT_EQ(online.summary.extra.at("estimator_drag_online"), 1.0);
+  EXPECT_GE(online.summary.extra.at("estimator_drag_measured"), 15.0);
+  EXPECT_NEAR(online.drag_per_m, plant_k, 0.3 * plant_k);
+  EXPECT_EQ(configured.drag_per_m, 0.1312);
+  EXPECT_EQ(configured.summary.extra.at("estimator_drag_measured"), 0.0);
+  EXPECT_LT(online.apex_error_m, 0.01);
+  EXPECT_LT(online.apex_error_m, 0.5 * configured.apex_error_m);
+}
+
 }  // namespace
 }  // namespace juggler::app

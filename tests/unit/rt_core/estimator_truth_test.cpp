@@ -38,6 +38,9 @@ constexpr double kAirDensity_kgpm3 = 1.2;
 constexpr double kRestitution = 0.85;
 constexpr double kPaddleRadius_m = 0.175;
 constexpr double kPaddleHalfThickness_m = 0.005;
+// k = 0.5 rho Cd A / m of the ball above (1/m): 0.1312.
+constexpr double kSimDrag_per_m =
+    0.5 * kAirDensity_kgpm3 * kCd * kPi * kBallRadius_m * kBallRadius_m / kBallMass_kg;
 
 /// The estimator as the sim config sets it up (cfg/sim.yaml estimator section).
 EstimatorParams sim_params() {
@@ -122,18 +125,17 @@ struct Paddle {
 /// 0.05 ms), optionally bouncing on the paddle.
 struct World {
   Vec3 p, v;
+  double drag_per_m = kSimDrag_per_m;  ///< k of the true ball (1/m)
   bool has_paddle = false;
   Paddle paddle;
   std::vector<Nanos> impacts;
   /// The restitution of impact i (0-based); kRestitution if empty.
   std::function<double(std::size_t)> restitution;
 
-  static Vec3 accel(const Vec3& vel) {
-    const double area = kPi * kBallRadius_m * kBallRadius_m;
-    const Vec3 drag_force = -0.5 * kAirDensity_kgpm3 * kCd * area * vel.norm() * vel;
-    return Vec3(0, 0, -9.81) + drag_force / kBallMass_kg;
+  [[nodiscard]] Vec3 accel(const Vec3& vel) const {
+    return Vec3(0, 0, -9.81) - drag_per_m * vel.norm() * vel;
   }
-  static void rk4(Vec3& pos, Vec3& vel, double h) {
+  void rk4(Vec3& pos, Vec3& vel, double h) const {
     const Vec3 k1p = vel, k1v = accel(vel);
     const Vec3 k2p = vel + 0.5 * h * k1v, k2v = accel(k2p);
     const Vec3 k3p = vel + 0.5 * h * k2v, k3v = accel(k3p);
@@ -219,12 +221,16 @@ struct Flight {
   std::function<bool(BallObservation&)> corrupt;
   std::function<double(std::size_t)> restitution;  ///< of impact i; kRestitution if empty
   double hit_speed_mps = 0.3;                      ///< the paddle's upward speed at a hit
+  double drag_per_m = kSimDrag_per_m;              ///< the true ball's k (1/m)
 };
 
 struct Cycle {
   Nanos now;
   Vec3 p_true, v_true;
   BallEstimate est;
+  double drag_per_m = 0.0;        ///< the drag estimate in use after the cycle
+  double drag_last_per_m = 0.0;   ///< the latest flight's measurement
+  std::uint32_t drag_measured = 0;
 };
 
 struct Log {
@@ -241,6 +247,7 @@ Log fly(const Flight& f, BallEstimator& est) {
   w.p = f.p0;
   w.v = f.v0;
   w.has_paddle = f.paddle;
+  w.drag_per_m = f.drag_per_m;
   w.restitution = f.restitution;
   w.paddle.hit_speed_mps = f.hit_speed_mps;
   const Nanos frame = hal::to_nanos(1.0 / f.camera.rate_hz);
@@ -276,6 +283,9 @@ Log fly(const Flight& f, BallEstimator& est) {
         est.update(delivered, paddle, t, c.est);
       }
       log.allocations += alloc::count() - before;
+      c.drag_per_m = est.drag_per_m();
+      c.drag_last_per_m = est.drag_estimate().last_per_m;
+      c.drag_measured = est.counters().drag_measured;
       log.cycles.push_back(c);
     }
     w.step(t);
@@ -713,6 +723,93 @@ TEST(BallEstimatorRestitution, OfflineOrOutOfBoundsKeepsThePrior) {
   EXPECT_EQ(b.restitution(), 0.85);
   EXPECT_GE(b.counters().restitution_rejected, 8U);
   EXPECT_EQ(b.counters().restitution_measured, 0U);
+}
+
+// --- Online drag (estimator.hpp): the prior is sim_params()' 0.1312 /m throughout. ---
+
+/// The flights' drag measurements, in order (each increment of `drag_measured`).
+std::vector<double> flight_drags(const Log& log) {
+  std::vector<double> k;
+  std::uint32_t seen = 0;
+  for (const Cycle& c : log.cycles) {
+    if (c.drag_measured != seen) {
+      EXPECT_EQ(c.drag_measured, seen + 1) << "one flight measured at a time";
+      seen = c.drag_measured;
+      k.push_back(c.drag_last_per_m);
+    }
+  }
+  return k;
+}
+
+struct DragStats {
+  double bias = 0.0, rms = 0.0, worst_final = 0.0;
+  std::uint32_t fewest = 1U << 30;
+  int flights = 0;
+};
+
+/// A juggle of `f` over `seeds` seeds with a ball of drag `k`: the per-flight errors and the
+/// final estimate's worst error.
+DragStats estimate_drag(Flight f, double k, const EstimatorParams& params, int seeds) {
+  DragStats d;
+  double sum = 0.0, sq = 0.0;
+  f.drag_per_m = k;
+  for (int s = 1; s <= seeds; ++s) {
+    f.seed = static_cast<std::uint64_t>(s);
+    BallEstimator est(params);
+    const Log log = fly(f, est);
+    EXPECT_EQ(log.allocations, 0U);
+    EXPECT_TRUE(est.drag_estimate().online) << "k " << k << " seed " << s;
+    for (const double m : flight_drags(log)) {
+      sum += m - k;
+      sq += (m - k) * (m - k);
+      ++d.flights;
+    }
+    d.fewest = std::min(d.fewest, est.counters().drag_measured);
+    d.worst_final = std::max(d.worst_final, std::abs(est.drag_per_m() - k));
+  }
+  d.bias = sum / std::max(d.flights, 1);
+  d.rms = std::sqrt(sq / std::max(d.flights, 1));
+  return d;
+}
+
+struct DragCase {
+  const char* name;
+  double k_per_m;
+};
+constexpr DragCase kDragBalls[] = {{"k0", 0.0}, {"k0017", 0.017}, {"k0131", 0.1312}, {"k03", 0.3}};
+
+TEST(BallEstimatorDrag, MeasuresEachFlightAtAGoodCamera) {
+  // 100 Hz, 1 mm noise, 20 ms latency, 2 % dropouts; a juggle of about 0.5 m flights.
+  for (const DragCase& c : kDragBalls) {
+    Flight f = juggle(12.0, 0.35, constant(0.85));
+    f.camera = Camera{100.0, 0.020, 0.001, 0.02};
+    const DragStats d = estimate_drag(f, c.k_per_m, sim_params(), 3);
+    report(std::string("drag_100hz_1mm_") + c.name + "_flight_bias", d.bias);
+    report(std::string("drag_100hz_1mm_") + c.name + "_flight_rms", d.rms);
+    report(std::string("drag_100hz_1mm_") + c.name + "_final_worst_error", d.worst_final);
+    report(std::string("drag_100hz_1mm_") + c.name + "_fewest_measured", d.fewest);
+    EXPECT_GE(d.fewest, 10U) << c.name;
+    EXPECT_LT(std::abs(d.bias), 1.0) << c.name;
+    EXPECT_LT(d.rms, 1.0) << c.name;
+    EXPECT_LT(d.worst_final, 1.0) << c.name;
+  }
+}
+
+TEST(BallEstimatorDrag, MeasuresEachFlightAtASlowNoisyCamera) {
+  // 62.5 Hz, 5 mm noise, 40 ms latency, 5 % dropouts (the realistic-sensing corner).
+  for (const DragCase& c : kDragBalls) {
+    Flight f = juggle(15.0, 0.35, constant(0.85));
+    f.camera = Camera{62.5, 0.040, 0.005, 0.05};
+    const DragStats d = estimate_drag(f, c.k_per_m, sim_params(), 3);
+    report(std::string("drag_62hz_5mm_") + c.name + "_flight_bias", d.bias);
+    report(std::string("drag_62hz_5mm_") + c.name + "_flight_rms", d.rms);
+    report(std::string("drag_62hz_5mm_") + c.name + "_final_worst_error", d.worst_final);
+    report(std::string("drag_62hz_5mm_") + c.name + "_fewest_measured", d.fewest);
+    EXPECT_GE(d.fewest, 10U) << c.name;
+    EXPECT_LT(std::abs(d.bias), 1.0) << c.name;
+    EXPECT_LT(d.rms, 1.0) << c.name;
+    EXPECT_LT(d.worst_final, 1.0) << c.name;
+  }
 }
 
 }  // namespace

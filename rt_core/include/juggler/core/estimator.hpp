@@ -34,8 +34,26 @@
 // `restitution` (the prior) until 3 bounces are measured, then the median of the last
 // `restitution_window` measurements: a minority of bad bounces moves it little, a new ball
 // takes over within half a window. It survives track losses and restarts (same ball) but not
-// `reset`. Drag is not estimated: one flight's drag deceleration (about 1 m/s^2 for a
-// table-tennis ball at 3 m/s) is at the level of the filter's process noise.
+// `reset`.
+//
+// Online drag (`drag_online`): each flight between two predicted impacts is one measurement of
+// k in a = -g e_z - k |v| v. The fused observations of the flight (from 8 ms after the contact
+// that started it to 8 ms before the next predicted contact; halved in rate whenever more than
+// 256 arrive) are kept, and when the next contact is passed the flight's heights are fitted to
+// free flight with drag by weighted least squares in (z, v_z, k) at the flight's last sample:
+// two Gauss-Newton steps from the filter's own state there and the drag in use, the height and
+// its sensitivities integrated backward through the samples (the horizontal speed held at the
+// filter's; it enters only through |v|). Two steps because the fit's linearisation error is
+// of the order of (k - k_ref) times the reference's velocity error. A flight is not measured
+// (`drag_flights_skipped`) with fewer than 8 samples, under 0.25 s of them, a singular fit, or
+// if the track was lost or restarted meanwhile; a measurement outside [`drag_min`, `drag_max`]
+// is rejected (counted). The estimate is the configured `drag_per_m` (the prior) until 3 flights
+// are measured, then the median of the last `drag_window` measurements (at least 0). One
+// flight's k is noisy (a standard error of about 0.008 /m at 200 Hz and 1.5 mm noise, 0.05 /m
+// at 60 Hz and 5 mm, for a 0.5 m flight): the median over the window is what is used. The
+// estimate drives the filter's flight model, the restitution measurement's back-integration
+// and (through the executive) the law's apex regulation. It survives track losses and restarts
+// but not `reset`.
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -101,6 +119,10 @@ struct EstimatorCounters {
   std::uint32_t track_restarts = 0;
   std::uint32_t restitution_measured = 0;  ///< bounces whose restitution entered the estimate
   std::uint32_t restitution_rejected = 0;  ///< measured outside the configured bounds
+  std::uint32_t drag_measured = 0;   ///< flights whose drag entered the estimate
+  std::uint32_t drag_rejected = 0;   ///< flights measured outside [drag_min, drag_max]
+  /// Flights not measured: too few samples, too short, a singular fit, the track lost or restarted.
+  std::uint32_t drag_flights_skipped = 0;
 };
 
 /// The online restitution estimate (see the file comment).
@@ -108,6 +130,13 @@ struct RestitutionEstimate {
   double value = 0.85;     ///< in use: the prior, or the median of the latest measurements
   double last = 0.0;       ///< the latest accepted measurement (0 before the first)
   bool online = false;     ///< `value` comes from measurements (else it is the prior)
+};
+
+/// The online drag estimate (see the file comment).
+struct DragEstimate {
+  double value_per_m = 0.0;  ///< k in use (1/m): the prior, or the median of the latest (>= 0)
+  double last_per_m = 0.0;   ///< the latest accepted measurement (0 before the first)
+  bool online = false;       ///< `value_per_m` comes from measurements (else it is the prior)
 };
 
 class BallEstimator {
@@ -131,6 +160,9 @@ class BallEstimator {
   [[nodiscard]] const RestitutionEstimate& restitution_estimate() const noexcept {
     return restitution_;
   }
+  /// The drag k (1/m) the flight model uses now (the prior while offline or unmeasured).
+  [[nodiscard]] double drag_per_m() const noexcept { return drag_.value_per_m; }
+  [[nodiscard]] const DragEstimate& drag_estimate() const noexcept { return drag_; }
 
  private:
   using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -163,6 +195,35 @@ class BallEstimator {
     int samples_after = 0;
   };
   static constexpr int kMaxRestitutionWindow = 31;
+  static constexpr int kMaxDragWindow = 127;
+  /// The latest measurements of one quantity (at most `N`) and their median.
+  template <int N>
+  struct MedianWindow {
+    double ring[N] = {};
+    int count = 0;  // measurements in the ring (at most the window)
+    int next = 0;   // where the next one goes
+    void add(double value, int window) noexcept;
+    [[nodiscard]] double median() const noexcept;
+  };
+  /// One flight's fused heights, times relative to the contact that started it (see the file
+  /// comment); every `stride`-th in-window sample is kept.
+  static constexpr int kMaxFlightSamples = 256;
+  struct FlightSample {
+    double t_s;
+    double z_m;
+    double weight;  // 1 / sigma^2
+  };
+  struct Flight {
+    bool active = false;
+    hal::Nanos t0 = 0;   // the contact that started it
+    hal::Nanos end = 0;  // samples at or after this belong to the next flight
+    int stride = 1;
+    int phase = 0;
+    int n = 0;
+    FlightSample s[kMaxFlightSamples] = {};
+    double anchor_t_s = 0.0;     // the filter's state at the flight's latest in-window sample
+    Vec6 anchor = Vec6::Zero();
+  };
 
   /// Up to three samples, oldest first, each gap at most `init_max_gap_s`.
   struct Samples {
@@ -192,6 +253,13 @@ class BallEstimator {
   /// After a fused sample: measures the pending bounce once its rising flight is fitted.
   void measure_bounce() noexcept;
   void add_restitution(double e) noexcept;
+  /// After a fused sample: ends the flight once the next contact is passed, starts the next,
+  /// keeps the sample if it is inside the flight.
+  void measure_flight(const hal::BallObservation& z) noexcept;
+  void finish_flight() noexcept;
+  void drop_flight() noexcept;
+  /// The flight's k by weighted least squares (the file comment); false if it cannot be fitted.
+  [[nodiscard]] bool fit_drag(double& k_per_m, double& variance) const noexcept;
   void predict(Vec6& x, Mat6& P, hal::Nanos t0, hal::Nanos t1, const Face& face, hal::Nanos now,
                Contacts& contacts) const noexcept;
   [[nodiscard]] Vec6 rk4(const Vec6& x, double h_s) const noexcept;
@@ -248,9 +316,16 @@ class BallEstimator {
   // Online restitution: the bounce being measured, and a ring of the latest measurements.
   Bounce bounce_;
   RestitutionEstimate restitution_;
-  double e_ring_[kMaxRestitutionWindow] = {};
-  int e_count_ = 0;  // measurements in the ring (at most the window)
-  int e_next_ = 0;   // where the next one goes
+  MedianWindow<kMaxRestitutionWindow> e_window_;
+
+  // Online drag: the flight being collected, the contact that starts the next one, and the
+  // latest measurements.
+  Flight flight_;
+  bool next_flight_ = false;
+  hal::Nanos next_flight_t0_ = 0;
+  DragEstimate drag_;
+  MedianWindow<kMaxDragWindow> k_window_;
+  double k_variance_[kMaxDragWindow] = {};  // each measurement's variance, indexed as k_window_
 };
 
 }  // namespace juggler::core

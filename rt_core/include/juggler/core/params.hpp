@@ -64,7 +64,17 @@ struct IkParams {
 /// Ball estimator (Kalman filter with gravity and quadratic drag).
 struct EstimatorParams {
   double gravity_mps2 = 9.81;
-  double drag_per_m = 0.0;          ///< k in a_drag = -k |v| v (1/m)
+  double drag_per_m = 0.0;          ///< k in a_drag = -k |v| v (1/m): the prior
+  /// Estimate k online from the flights between impacts (see estimator.hpp) and use the estimate
+  /// in the filter, the restitution measurement and the law's apex regulation; false:
+  /// `drag_per_m` throughout.
+  bool drag_online = true;
+  int drag_window = 63;             ///< estimate from the last this many measured flights (1..127)
+  /// A flight measured outside [min, max] (1/m) is rejected. The minimum is below 0 so that a
+  /// drag-free ball's measurements are not cut in half by their noise; the estimate in use is
+  /// never below 0.
+  double drag_min = -0.1;
+  double drag_max = 0.6;
   double restitution = 0.85;        ///< ball-paddle restitution assumed at an impact (the prior)
   /// Estimate the restitution online from the bounces (see estimator.hpp) and use the estimate
   /// in the impact map and for the law's apex regulation; false: `restitution` throughout.
