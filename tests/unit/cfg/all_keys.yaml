@@ -33,6 +33,10 @@ estimator:
   restitution_window: 7
   restitution_min: 0.4
   restitution_max: 0.95
+  drag_online: false
+  drag_window: 21
+  drag_min: -0.2
+  drag_max: 0.8
 supervisor:
   homing_speed_scale: 0.3
   homing_tolerance_rad: 0.006

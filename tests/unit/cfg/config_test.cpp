@@ -159,6 +159,10 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_EQ(c.estimator.restitution_window, 7);
   EXPECT_DOUBLE_EQ(c.estimator.restitution_min, 0.4);
   EXPECT_DOUBLE_EQ(c.estimator.restitution_max, 0.95);
+  EXPECT_FALSE(c.estimator.drag_online);
+  EXPECT_EQ(c.estimator.drag_window, 21);
+  EXPECT_DOUBLE_EQ(c.estimator.drag_min, -0.2);
+  EXPECT_DOUBLE_EQ(c.estimator.drag_max, 0.8);
   EXPECT_DOUBLE_EQ(c.supervisor.homing_speed_scale, 0.3);
   EXPECT_DOUBLE_EQ(c.supervisor.homing_tolerance_rad, 0.006);
   EXPECT_DOUBLE_EQ(c.supervisor.ball_lost_timeout_s, 0.35);
@@ -346,6 +350,32 @@ TEST(CfgEstimator, OnlineRestitutionIsOnByDefaultAndItsBoundsAreValidated) {
   // ... unless it is not estimated.
   EXPECT_NO_THROW((void)load(source("cfg/sim.yaml"), {"estimator.restitution_min=0.9",
                                                       "estimator.restitution_online=false"}));
+}
+
+TEST(CfgEstimator, OnlineDragIsOnByDefaultAndItsBoundsAreValidated) {
+  const Config c = load(source("cfg/sim.yaml"));
+  EXPECT_TRUE(c.estimator.drag_online);
+  EXPECT_EQ(c.estimator.drag_window, 63);
+  const std::pair<std::vector<std::string>, const char*> cases[] = {
+      {{"estimator.drag_online=maybe"}, "--set:0: estimator.drag_online: expected"},
+      {{"estimator.drag_window=0"}, "--set:0: estimator.drag_window: expected"},
+      {{"estimator.drag_window=128"}, "--set:0: estimator.drag_window: expected"},
+      {{"estimator.drag_max=-0.1"}, "--set:0: estimator.drag_max: expected"},
+      {{"estimator.drag_min=-2"}, "--set:0: estimator.drag_min: expected"},
+      {{"estimator.drag_min=0.5", "estimator.drag_max=0.4"},
+       "--set:0: estimator.drag_min: expected less than estimator.drag_max (0.4), got 0.5"},
+      // The prior must be a value the bounds allow (reported where sim.yaml writes it).
+      {{"estimator.drag_max=0.1"},
+       ": estimator.drag_per_m: expected the prior inside [estimator.drag_min, "
+       "estimator.drag_max] = [-0.5, 0.1], got 0.1312"},
+  };
+  for (const auto& [overrides, expected] : cases) {
+    const std::string error = error_of([&] { (void)load(source("cfg/sim.yaml"), overrides); });
+    EXPECT_NE(error.find(expected), std::string::npos) << overrides[0] << " gave: " << error;
+    EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  }
+  EXPECT_NO_THROW((void)load(source("cfg/sim.yaml"), {"estimator.drag_max=0.1",
+                                                      "estimator.drag_online=false"}));
 }
 
 TEST(CfgBase, ChainsResolvingEachBaseFromItsOwnFile) {

@@ -775,41 +775,133 @@ DragStats estimate_drag(Flight f, double k, const EstimatorParams& params, int s
 struct DragCase {
   const char* name;
   double k_per_m;
+  double hit_speed_mps;  // flights of about 0.5 m with this ball
 };
-constexpr DragCase kDragBalls[] = {{"k0", 0.0}, {"k0017", 0.017}, {"k0131", 0.1312}, {"k03", 0.3}};
+constexpr DragCase kDragBalls[] = {{"k0", 0.0, 0.25},
+                                   {"k0017", 0.017, 0.28},
+                                   {"k0131", 0.1312, 0.35},
+                                   {"k03", 0.3, 0.45}};
 
-TEST(BallEstimatorDrag, MeasuresEachFlightAtAGoodCamera) {
-  // 100 Hz, 1 mm noise, 20 ms latency, 2 % dropouts; a juggle of about 0.5 m flights.
+struct DragBounds {
+  double bias, rms, final_error;
+};
+
+void check_drag(const char* camera_name, const Camera& camera, double duration_s,
+                const DragBounds& bounds) {
   for (const DragCase& c : kDragBalls) {
-    Flight f = juggle(12.0, 0.35, constant(0.85));
-    f.camera = Camera{100.0, 0.020, 0.001, 0.02};
+    Flight f = juggle(duration_s, c.hit_speed_mps, constant(0.85));
+    f.camera = camera;
     const DragStats d = estimate_drag(f, c.k_per_m, sim_params(), 3);
-    report(std::string("drag_100hz_1mm_") + c.name + "_flight_bias", d.bias);
-    report(std::string("drag_100hz_1mm_") + c.name + "_flight_rms", d.rms);
-    report(std::string("drag_100hz_1mm_") + c.name + "_final_worst_error", d.worst_final);
-    report(std::string("drag_100hz_1mm_") + c.name + "_fewest_measured", d.fewest);
-    EXPECT_GE(d.fewest, 10U) << c.name;
-    EXPECT_LT(std::abs(d.bias), 1.0) << c.name;
-    EXPECT_LT(d.rms, 1.0) << c.name;
-    EXPECT_LT(d.worst_final, 1.0) << c.name;
+    const std::string key = std::string("drag_") + camera_name + "_" + c.name;
+    report(key + "_flight_bias", d.bias);
+    report(key + "_flight_rms", d.rms);
+    report(key + "_final_worst_error", d.worst_final);
+    report(key + "_fewest_measured", d.fewest);
+    EXPECT_GE(d.fewest, 15U) << c.name << ": the juggle went on";
+    EXPECT_LT(std::abs(d.bias), bounds.bias) << c.name;
+    EXPECT_LT(d.rms, bounds.rms) << c.name;
+    EXPECT_LT(d.worst_final, bounds.final_error) << c.name;
   }
+}
+
+// Bounds 1.5 x the worst measured over the four balls (the report lines), rounded up.
+TEST(BallEstimatorDrag, MeasuresEachFlightAtAGoodCamera) {
+  // 100 Hz, 1 mm noise, 20 ms latency, 2 % dropouts.
+  // Measured: per-flight bias <= 0.0047 /m, rms <= 0.0253 /m, final error <= 0.0089 /m.
+  check_drag("100hz_1mm", Camera{100.0, 0.020, 0.001, 0.02}, 15.0, {0.007, 0.038, 0.0135});
 }
 
 TEST(BallEstimatorDrag, MeasuresEachFlightAtASlowNoisyCamera) {
   // 62.5 Hz, 5 mm noise, 40 ms latency, 5 % dropouts (the realistic-sensing corner).
-  for (const DragCase& c : kDragBalls) {
-    Flight f = juggle(15.0, 0.35, constant(0.85));
-    f.camera = Camera{62.5, 0.040, 0.005, 0.05};
-    const DragStats d = estimate_drag(f, c.k_per_m, sim_params(), 3);
-    report(std::string("drag_62hz_5mm_") + c.name + "_flight_bias", d.bias);
-    report(std::string("drag_62hz_5mm_") + c.name + "_flight_rms", d.rms);
-    report(std::string("drag_62hz_5mm_") + c.name + "_final_worst_error", d.worst_final);
-    report(std::string("drag_62hz_5mm_") + c.name + "_fewest_measured", d.fewest);
-    EXPECT_GE(d.fewest, 10U) << c.name;
-    EXPECT_LT(std::abs(d.bias), 1.0) << c.name;
-    EXPECT_LT(d.rms, 1.0) << c.name;
-    EXPECT_LT(d.worst_final, 1.0) << c.name;
+  // Measured: per-flight bias <= 0.0124 /m, rms <= 0.169 /m (one flight says little here),
+  // final error <= 0.0418 /m (the weighted mean over the window).
+  check_drag("62hz_5mm", Camera{62.5, 0.040, 0.005, 0.05}, 20.0, {0.019, 0.26, 0.063});
+}
+
+TEST(BallEstimatorDrag, ThePriorUntilThreeFlightsThenTheEstimate) {
+  Flight f = juggle(10.0, 0.28, constant(0.85));
+  f.drag_per_m = 0.017;
+  BallEstimator est(sim_params());
+  const Log log = fly(f, est);
+  for (const Cycle& c : log.cycles) {
+    if (c.drag_measured < 3) {
+      EXPECT_EQ(c.drag_per_m, 0.1312) << "at " << c.now;
+    }
   }
+  EXPECT_TRUE(est.drag_estimate().online);
+  EXPECT_NEAR(est.drag_per_m(), 0.017, 0.01);
+  EXPECT_EQ(est.counters().drag_rejected, 0U);
+  EXPECT_EQ(log.allocations, 0U);
+}
+
+TEST(BallEstimatorDrag, ShortFlightsAreNotMeasured) {
+  // A paddle hitting at 0.06 m/s: flights of about 0.15 s, under the 0.25 s a fit needs.
+  Flight f = juggle(6.0, 0.06, constant(0.85));
+  f.p0.z() = 0.55;  // dropped from 0.08 m above the face
+  f.drag_per_m = 0.017;
+  BallEstimator est(sim_params());
+  const Log log = fly(f, est);
+  EXPECT_GE(log.impacts.size(), 15U);
+  EXPECT_GE(est.counters().drag_flights_skipped, 10U);
+  EXPECT_EQ(est.counters().drag_measured, 0U);
+  EXPECT_FALSE(est.drag_estimate().online);
+  EXPECT_EQ(est.drag_per_m(), 0.1312);
+}
+
+TEST(BallEstimatorDrag, OutOfBoundsFlightsAreRejected) {
+  // A ball of 0.3 /m where the set-up allows at most 0.2 /m.
+  Flight f = juggle(10.0, 0.45, constant(0.85));
+  f.drag_per_m = 0.3;
+  EstimatorParams p = sim_params();
+  p.drag_max = 0.2;
+  BallEstimator est(p);
+  (void)fly(f, est);
+  EXPECT_GE(est.counters().drag_rejected, 10U);
+  EXPECT_LE(est.counters().drag_measured, 2U) << "the odd noisy flight may pass";
+  EXPECT_FALSE(est.drag_estimate().online);
+  EXPECT_EQ(est.drag_per_m(), 0.1312);
+}
+
+TEST(BallEstimatorDrag, FlightsSpanningATrackerRestartAreDiscarded) {
+  // The tracker restarts (seq from 0, stamps 5 s back) in the middle of every third flight.
+  Flight f = juggle(10.0, 0.28, constant(0.85));
+  f.drag_per_m = 0.017;
+  Nanos shift = 0;
+  std::uint32_t seq_base = 0;
+  int restarts = 0;
+  f.corrupt = [&](BallObservation& z) {
+    const Nanos t = z.capture_stamp;
+    // Restart at 1.7 s, 3.4 s, ...: mid-flight for flights of about 0.55 s.
+    if (t >= (restarts + 1) * 1'700 * kMs) {
+      ++restarts;
+      shift -= 5'000 * kMs;
+      seq_base = z.seq;
+    }
+    z.capture_stamp += shift;
+    z.seq -= seq_base;
+    return true;
+  };
+  BallEstimator est(sim_params());
+  const Log log = fly(f, est);
+  EXPECT_GE(est.counters().track_restarts, 4U);
+  EXPECT_GE(est.counters().drag_flights_skipped, 3U) << "the flights a restart cut";
+  EXPECT_GE(est.counters().drag_measured, 8U) << "the others";
+  EXPECT_NEAR(est.drag_per_m(), 0.017, 0.015);
+  EXPECT_EQ(log.allocations, 0U);
+}
+
+TEST(BallEstimatorDrag, OfflineKeepsThePrior) {
+  Flight f = juggle(8.0, 0.28, constant(0.85));
+  f.drag_per_m = 0.017;
+  EstimatorParams p = sim_params();
+  p.drag_online = false;
+  BallEstimator est(p);
+  (void)fly(f, est);
+  EXPECT_EQ(est.drag_per_m(), 0.1312);
+  EXPECT_FALSE(est.drag_estimate().online);
+  EXPECT_EQ(est.counters().drag_measured + est.counters().drag_rejected +
+                est.counters().drag_flights_skipped,
+            0U);
 }
 
 }  // namespace

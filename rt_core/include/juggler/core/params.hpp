@@ -70,11 +70,11 @@ struct EstimatorParams {
   /// `drag_per_m` throughout.
   bool drag_online = true;
   int drag_window = 63;             ///< estimate from the last this many measured flights (1..127)
-  /// A flight measured outside [min, max] (1/m) is rejected. The minimum is below 0 so that a
-  /// drag-free ball's measurements are not cut in half by their noise; the estimate in use is
-  /// never below 0.
-  double drag_min = -0.1;
-  double drag_max = 0.6;
+  /// A flight measured outside [min, max] (1/m) is rejected. One flight's k is noisy (0.02 to
+  /// 0.15 /m, estimator.hpp), so the bounds are wide and the minimum below 0: bounds that cut
+  /// into the noise would bias the estimate. The estimate in use is never below 0.
+  double drag_min = -0.5;
+  double drag_max = 1.0;
   double restitution = 0.85;        ///< ball-paddle restitution assumed at an impact (the prior)
   /// Estimate the restitution online from the bounces (see estimator.hpp) and use the estimate
   /// in the impact map and for the law's apex regulation; false: `restitution` throughout.
