@@ -56,7 +56,8 @@ law:
 
 # The ball estimator's model of the ball above.
 estimator:
-  drag_per_m: 0.1312           # k = 0.5 rho Cd pi r^2 / m = 0.5*1.2*0.47*pi*0.02^2/0.0027 (1/m)
+  drag_per_m: 0.1312           # the prior; k = 0.5 rho Cd pi r^2 / m = 0.5*1.2*0.47*pi*0.02^2/0.0027 (1/m)
+  drag_online: true            # estimate it from the flights (docs/tuning.md 1b); false: the prior throughout
   restitution: 0.85            # the prior; the ball's own is measured from its bounces
   restitution_online: true     # estimate it online (docs/tuning.md); false: 0.85 throughout
   ball_radius_m: 0.02          # (m)

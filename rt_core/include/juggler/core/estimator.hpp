@@ -48,12 +48,15 @@
 // (`drag_flights_skipped`) with fewer than 8 samples, under 0.25 s of them, a singular fit, or
 // if the track was lost or restarted meanwhile; a measurement outside [`drag_min`, `drag_max`]
 // is rejected (counted). The estimate is the configured `drag_per_m` (the prior) until 3 flights
-// are measured, then the median of the last `drag_window` measurements (at least 0). One
-// flight's k is noisy (a standard error of about 0.008 /m at 200 Hz and 1.5 mm noise, 0.05 /m
-// at 60 Hz and 5 mm, for a 0.5 m flight): the median over the window is what is used. The
-// estimate drives the filter's flight model, the restitution measurement's back-integration
-// and (through the executive) the law's apex regulation. It survives track losses and restarts
-// but not `reset`.
+// are measured, then, over the last `drag_window` measurements, the inverse-variance weighted
+// mean of those within 3 standard errors (plus 0.005 /m) of their median, at least 0. One
+// flight's k is noisy: its standard error is about 0.04 /m on the default camera (200 Hz,
+// 1.5 mm) for the 0.47 s flights of a 0.5 m juggle, 0.15 /m at 62.5 Hz and 5 mm, and it falls
+// steeply with the flight's length; hence a long window (63) and weights rather than a median
+// alone, which would waste the good flights. The estimate drives the filter's flight model, the
+// restitution measurement's back-integration and (through the executive) the law's apex
+// regulation. It survives track losses and restarts but not `reset`; a re-initialisation after
+// outliers keeps the flight (same stream, and only fused samples are in it).
 #include <Eigen/Core>
 
 #include <cstdint>
