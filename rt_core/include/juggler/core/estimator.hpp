@@ -153,7 +153,9 @@ class BallEstimator {
   /// fused only if it is newer than the last accepted one), then writes to `out` the estimate
   /// predicted to `now`. The prediction to `now` leaves the filter at the last observation's
   /// time. `paddle` is the paddle at `now`. Control thread; no allocation, no clock, O(n^2) in
-  /// the batch size (a handful).
+  /// the batch size (a handful). Once per flight, in the cycle that fuses the first sample past
+  /// the next contact, the drag fit adds two passes over the flight's samples (measured about
+  /// 14 us for a 0.5 s flight at 100 Hz, against under 2 us for an ordinary cycle).
   void update(std::span<const hal::BallObservation> observations, const PaddleState& paddle,
               hal::Nanos now, BallEstimate& out) noexcept;
 
