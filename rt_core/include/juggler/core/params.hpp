@@ -64,7 +64,17 @@ struct IkParams {
 /// Ball estimator (Kalman filter with gravity and quadratic drag).
 struct EstimatorParams {
   double gravity_mps2 = 9.81;
-  double drag_per_m = 0.0;          ///< k in a_drag = -k |v| v (1/m)
+  double drag_per_m = 0.0;          ///< k in a_drag = -k |v| v (1/m): the prior
+  /// Estimate k online from the flights between impacts (see estimator.hpp) and use the estimate
+  /// in the filter, the restitution measurement and the law's apex regulation; false:
+  /// `drag_per_m` throughout.
+  bool drag_online = true;
+  int drag_window = 63;             ///< estimate from the last this many measured flights (1..127)
+  /// A flight measured outside [min, max] (1/m) is rejected. One flight's k is noisy (0.02 to
+  /// 0.15 /m, estimator.hpp), so the bounds are wide and the minimum below 0: bounds that cut
+  /// into the noise would bias the estimate. The estimate in use is never below 0.
+  double drag_min = -0.5;
+  double drag_max = 1.0;
   double restitution = 0.85;        ///< ball-paddle restitution assumed at an impact (the prior)
   /// Estimate the restitution online from the bounces (see estimator.hpp) and use the estimate
   /// in the impact map and for the law's apex regulation; false: `restitution` throughout.
