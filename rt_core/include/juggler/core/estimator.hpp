@@ -137,7 +137,7 @@ struct RestitutionEstimate {
 
 /// The online drag estimate (see the file comment).
 struct DragEstimate {
-  double value_per_m = 0.0;  ///< k in use (1/m): the prior, or the median of the latest (>= 0)
+  double value_per_m = 0.0;  ///< k in use (1/m): the prior, or the window's weighted mean (>= 0)
   double last_per_m = 0.0;   ///< the latest accepted measurement (0 before the first)
   bool online = false;       ///< `value_per_m` comes from measurements (else it is the prior)
 };
