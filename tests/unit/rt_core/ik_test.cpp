@@ -2,6 +2,8 @@
 // and commands that are always finite and inside every limit.
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+
 #include <random>
 
 #include "shipped_model.hpp"  // tests/support
@@ -29,6 +31,52 @@ TEST(DifferentialIk, RealisesTheTaskAtHome) {
   task << 0.3, -0.2, 1.0, 0.5, -0.4;
   const Vec7 qd = ik.solve(task, pk.J, m.q_home_rad);
   EXPECT_LT((rows5(pk.J) * qd - task).norm() / task.norm(), 0.01);
+}
+
+// The figure behind docs/results.md "unknown-ball and the arm's acceleration": the largest
+// vertical paddle acceleration at home with the rest of the task (x, y, both tilts) held, each
+// joint within its acceleration limit, is 3.95 m/s^2 with the shoulder (A2) binding; a periodic
+// stroke so limited sustains a juggle only for a restitution e >= (2g - a) / (2g + a) = 0.665.
+TEST(DifferentialIk, TheVerticalAccelerationAtHomeBoundsTheRestitution) {
+  const RobotModel m = iiwa7();
+  const Kinematics kin(m);
+  PaddleKinematics pk;
+  kin.paddle(m.q_home_rad, pk);
+  Vec7 limit;
+  for (int i = 0; i < kJoints; ++i) limit[i] = m.joints[static_cast<std::size_t>(i)].qdd_max_rad_s2;
+  // qdd = diag(limit) y: the task row z at 1 m/s^2, the others 0; minimise max |y_i| over the
+  // two-dimensional nullspace (a shrinking grid; the function is convex).
+  const Eigen::Matrix<double, 5, kJoints> Js = rows5(pk.J) * limit.asDiagonal();
+  Vec5 unit_z;
+  unit_z << 0.0, 0.0, 1.0, 0.0, 0.0;
+  const Vec7 y0 = Js.transpose() * (Js * Js.transpose()).ldlt().solve(unit_z);
+  const Eigen::MatrixXd N = Eigen::FullPivLU<Eigen::Matrix<double, 5, kJoints>>(Js).kernel();
+  ASSERT_EQ(N.cols(), 2);
+  Vec7 best = y0;
+  double c0 = 0.0, c1 = 0.0, span = 5.0 * y0.cwiseAbs().maxCoeff();
+  for (int round = 0; round < 40; ++round, span *= 0.5) {
+    double b0 = c0, b1 = c1;
+    for (int i = -10; i <= 10; ++i) {
+      for (int j = -10; j <= 10; ++j) {
+        const double z0 = c0 + span * i / 10.0, z1 = c1 + span * j / 10.0;
+        const Vec7 y = y0 + N.col(0) * z0 + N.col(1) * z1;
+        if (y.cwiseAbs().maxCoeff() < best.cwiseAbs().maxCoeff()) {
+          best = y;
+          b0 = z0;
+          b1 = z1;
+        }
+      }
+    }
+    c0 = b0;
+    c1 = b1;
+  }
+  const double a_mps2 = 1.0 / best.cwiseAbs().maxCoeff();
+  EXPECT_NEAR(a_mps2, 3.95, 0.01);
+  int binding = 0;
+  (void)best.cwiseAbs().maxCoeff(&binding);
+  EXPECT_EQ(binding, 1) << "A2 binds";
+  const double g = 9.81;
+  EXPECT_NEAR((2.0 * g - a_mps2) / (2.0 * g + a_mps2), 0.665, 0.001);
 }
 
 TEST(DifferentialIk, NullspaceMovesTowardHomeWithoutMovingThePaddle) {
