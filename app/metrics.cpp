@@ -227,24 +227,22 @@ std::string to_text(const Summary& s) {
     std::snprintf(buf, sizeof buf, "; no flight after the first 10 s to score yet\n");
   }
   out += buf;
-  if (const auto e = s.extra.find("estimator_restitution"); e != s.extra.end()) {
-    const auto measured = s.extra.find("estimator_restitution_measured");
-    const auto online = s.extra.find("estimator_restitution_online");
+  // An online estimate: its value, whether it is still the prior, and how many it measured.
+  auto estimate_line = [&](const std::string& key, const std::string& prefix, const char* format) {
+    const auto value = s.extra.find(key);
+    if (value == s.extra.end()) return;
+    const auto measured = s.extra.find(prefix + "_measured");
+    const auto online = s.extra.find(prefix + "_online");
     const bool is_online = online != s.extra.end() && online->second > 0.0;
-    std::snprintf(buf, sizeof buf, "  ball restitution %.3f (%s; %.0f bounces measured)\n",
-                  e->second, is_online ? "estimated online" : "the configured prior",
+    std::snprintf(buf, sizeof buf, format, value->second,
+                  is_online ? "estimated online" : "the configured prior",
                   measured == s.extra.end() ? 0.0 : measured->second);
     out += buf;
-  }
-  if (const auto k = s.extra.find("estimator_drag_per_m"); k != s.extra.end()) {
-    const auto measured = s.extra.find("estimator_drag_measured");
-    const auto online = s.extra.find("estimator_drag_online");
-    const bool is_online = online != s.extra.end() && online->second > 0.0;
-    std::snprintf(buf, sizeof buf, "  ball drag estimate %.4f /m (%s; %.0f flights measured)\n",
-                  k->second, is_online ? "estimated online" : "the configured prior",
-                  measured == s.extra.end() ? 0.0 : measured->second);
-    out += buf;
-  }
+  };
+  estimate_line("estimator_restitution", "estimator_restitution",
+                "  ball restitution %.3f (%s; %.0f bounces measured)\n");
+  estimate_line("estimator_drag_per_m", "estimator_drag",
+                "  ball drag estimate %.4f /m (%s; %.0f flights measured)\n");
   if (s.lateral_samples > 0) {
     std::snprintf(buf, sizeof buf,
                   "  lateral distance from the axis at hits after 10 s: rms %.4f m, max %.4f m (%zu hits)\n",

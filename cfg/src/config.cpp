@@ -70,6 +70,23 @@ void read_robot_model(const Tree& value, const std::string& config_file, Config&
   }
 }
 
+// An estimated quantity's bounds (`estimator.MIN` < `estimator.MAX`) and, when it is estimated
+// online, its prior (`estimator.PRIOR`) inside them.
+void check_estimated_bounds(Map& m, const std::string& prior_key, const std::string& min_key,
+                            const std::string& max_key, double prior, double lo, double hi,
+                            bool online) {
+  if (lo >= hi) {
+    fail(m.where(min_key), "estimator." + min_key,
+         "expected less than estimator." + max_key + " (" + number_text(hi) + "), got " +
+             number_text(lo));
+  }
+  if (online && !(prior >= lo && prior <= hi)) {
+    fail(m.where(prior_key), "estimator." + prior_key,
+         "expected the prior inside [estimator." + min_key + ", estimator." + max_key + "] = [" +
+             number_text(lo) + ", " + number_text(hi) + "], got " + number_text(prior));
+  }
+}
+
 void read_law(Map& m, core::LawParams& p) {
   m.choice("mode", p.mode,
            {{"paper", core::LawMode::kPaper}, {"regulated", core::LawMode::kRegulated}},
@@ -124,33 +141,14 @@ void read_estimator(Map& m, core::EstimatorParams& p) {
   m.optional("restitution_window", p.restitution_window, closed(1, 31));
   m.optional("restitution_min", p.restitution_min, kFraction);
   m.optional("restitution_max", p.restitution_max, kFraction);
-  if (p.restitution_min >= p.restitution_max) {
-    fail(m.where("restitution_min"), "estimator.restitution_min",
-         "expected less than estimator.restitution_max (" + number_text(p.restitution_max) +
-             "), got " + number_text(p.restitution_min));
-  }
-  if (p.restitution_online &&
-      !(p.restitution >= p.restitution_min && p.restitution <= p.restitution_max)) {
-    fail(m.where("restitution"), "estimator.restitution",
-         "expected the prior inside [estimator.restitution_min, estimator.restitution_max] = [" +
-             number_text(p.restitution_min) + ", " + number_text(p.restitution_max) + "], got " +
-             number_text(p.restitution));
-  }
+  check_estimated_bounds(m, "restitution", "restitution_min", "restitution_max", p.restitution,
+                         p.restitution_min, p.restitution_max, p.restitution_online);
   m.optional("drag_online", p.drag_online);
   m.optional("drag_window", p.drag_window, closed(1, 127));
   m.optional("drag_min", p.drag_min, closed(-1.0, 10.0));
   m.optional("drag_max", p.drag_max, closed(0.0, 10.0));
-  if (p.drag_min >= p.drag_max) {
-    fail(m.where("drag_min"), "estimator.drag_min",
-         "expected less than estimator.drag_max (" + number_text(p.drag_max) + "), got " +
-             number_text(p.drag_min));
-  }
-  if (p.drag_online && !(p.drag_per_m >= p.drag_min && p.drag_per_m <= p.drag_max)) {
-    fail(m.where("drag_per_m"), "estimator.drag_per_m",
-         "expected the prior inside [estimator.drag_min, estimator.drag_max] = [" +
-             number_text(p.drag_min) + ", " + number_text(p.drag_max) + "], got " +
-             number_text(p.drag_per_m));
-  }
+  check_estimated_bounds(m, "drag_per_m", "drag_min", "drag_max", p.drag_per_m, p.drag_min,
+                         p.drag_max, p.drag_online);
   m.optional("ball_radius_m", p.ball_radius_m, closed(0.005, 0.2));
   m.optional("process_accel_sigma", p.process_accel_sigma, up_to(100.0));
   m.optional("min_sigma_m", p.min_sigma_m, up_to(0.1));
