@@ -26,9 +26,15 @@ constexpr double kSettle_s = 10.0;          // hits and flights count after this
 constexpr double kProgressWall_s = 0.5;     // terminal refresh
 constexpr double kProgressSimNoTty_s = 10.0;
 
-// Ctrl-C (SIGINT) or SIGTERM ends the run at the next cycle boundary, with the summary and logs.
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_interrupt(int) { g_interrupted.store(true); }
+// Ctrl-C (SIGINT) or SIGTERM ends the run at the next cycle boundary, with the summary and logs;
+// on a real-time arm the first brakes to rest first, a second aborts at once.
+std::atomic<int> g_interrupts{0};
+static_assert(std::atomic<int>::is_always_lock_free);  // safe in a signal handler
+extern "C" void on_interrupt(int) { g_interrupts.fetch_add(1); }
+
+// Bound on an orderly end's braking and settling beyond the hold it takes (never reached when the
+// limiter brakes as it should: the loop then ends at once with a named message).
+constexpr double kEndMargin_s = 2.0;
 
 // One line: a backend's message may hold newlines.
 std::string one_line(std::string text) {
@@ -162,7 +168,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
     }
   }
 
-  g_interrupted.store(false);
+  g_interrupts.store(0);
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
   executive.activate();
@@ -175,9 +181,34 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   core::CycleOutcome outcome = core::CycleOutcome::kRunning;
   hal::GroundTruth world{};
   StampedJointSpeed joint_speed(period_s);  // the measured joints' speed (no ground truth)
-  while (clock.now() - t_start < duration_ns && !g_interrupted.load(std::memory_order_relaxed)) {
+  // On a real-time arm every end that allows motion brakes to rest, holds, and only then stops
+  // answering; a scoring verdict never ends such a run. A simulation just stops.
+  const bool brakes_at_end = !deployment.simulated_time();
+  const double end_limit_s =
+      params.supervisor.hold_duration_s + params.supervisor.end_settle_s + kEndMargin_s;
+  bool ending = false, aborted = false, end_overran = false;
+  std::string mode_at_end;
+  hal::Nanos end_requested_ns = 0;
+  while (true) {
+    const int interrupts = g_interrupts.load(std::memory_order_relaxed);
+    if (brakes_at_end && interrupts >= 2) {
+      aborted = true;  // the operator's second Ctrl-C: stop answering now
+      break;
+    }
+    if (!ending && (clock.now() - t_start >= duration_ns || interrupts >= 1)) {
+      if (!brakes_at_end) break;
+      ending = true;
+      mode_at_end = core::to_string(executive.mode());
+      end_requested_ns = clock.now();
+      executive.request_end();
+    }
+    if (ending && hal::to_seconds(clock.now() - end_requested_ns) > end_limit_s) {
+      end_overran = true;
+      break;
+    }
     outcome = executive.cycle();
     if (outcome != core::CycleOutcome::kRunning) break;
+    if (ending) continue;  // braking to the end: scored up to the end request only
     const hal::CycleRecord& rec = executive.last_record();
     MetricSample s;
     s.t_s = hal::to_seconds(clock.now() - t_start);
@@ -214,8 +245,9 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
                      core::to_string(executive.mode()));
       }
     }
-    if (dropped) break;
+    if (dropped && !brakes_at_end) break;  // the verdict is reported; a real arm goes on
   }
+  const double end_braking_s = ending ? hal::to_seconds(clock.now() - end_requested_ns) : 0.0;
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   // Executive::cycle counts whole cycles (await_state to record); the plant exempts itself.
@@ -248,8 +280,17 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
     sum.faults[core::to_string(static_cast<core::Fault>(k))] = executive.faults().count[k];
   }
-  sum.final_mode = core::to_string(executive.mode());
-  sum.interrupted = g_interrupted.load();
+  sum.final_mode = ending && !executive.faults().any() ? mode_at_end : core::to_string(executive.mode());
+  sum.interrupted = g_interrupts.load() > 0;
+  sum.extra["periods_rebased"] = static_cast<double>(executive.periods_rebased());
+  sum.extra["state_gaps"] = static_cast<double>(executive.state_gaps());
+  if (brakes_at_end) {
+    // How the run ended on the arm: braked to rest and held (the orderly end), aborted by a second
+    // interrupt, or stopped by a fault (its own hold) or the arm's silence.
+    sum.extra["end_braking_s"] = end_braking_s;
+    sum.extra["ended_at_rest"] = ending && outcome == core::CycleOutcome::kStopped ? 1.0 : 0.0;
+    sum.extra["end_aborted"] = aborted ? 1.0 : 0.0;
+  }
   const core::EstimatorCounters& ec = executive.estimator().counters();
   sum.extra["estimator_accepted"] = ec.accepted;
   sum.extra["estimator_rejected_outlier"] = ec.rejected_outlier;
@@ -286,18 +327,23 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   bool replay_written = true;
   if (log) {
     const std::string png = options.log_dir + "/juggle.png";
-    plot(log->csv_path(), png, executive.paddle_home_z(), log->had_truth());
-    std::fprintf(stderr, "juggler: wrote %llu rows to %s and the plot %s\n",
-                 static_cast<unsigned long long>(log->rows()), log->csv_path().c_str(),
-                 png.c_str());
+    try {
+      plot(log->csv_path(), png, executive.paddle_home_z(), log->had_truth());
+      std::fprintf(stderr, "juggler: wrote %llu rows to %s and the plot %s\n",
+                   static_cast<unsigned long long>(log->rows()), log->csv_path().c_str(),
+                   png.c_str());
+    } catch (const std::exception& e) {
+      // The plot is a convenience: its failure is a warning, never a lost summary.
+      std::fprintf(stderr, "juggler: warning: no plot: %s (the %llu rows are in %s)\n",
+                   one_line(e.what()).c_str(), static_cast<unsigned long long>(log->rows()),
+                   log->csv_path().c_str());
+    }
     replay_written = write_replay(options.log_dir, config, period_s);
   }
 
-  if (sum.end_reason != EndReason::kNone) {
-    result.exit_status = kExitDropped;  // a carry or a stall ends the run like a drop
-  } else if (sum.interrupted) {
-    result.exit_status = kExitInterrupted;
-  } else if (executive.faults().any() || outcome == core::CycleOutcome::kStopped) {
+  const bool faulted = executive.faults().any() ||
+                       (outcome == core::CycleOutcome::kStopped && !ending) || end_overran;
+  if (faulted) {
     result.exit_status = kExitFault;
     // One line for the operator: which faults stopped the arm, in the order of their kinds.
     std::string reason;
@@ -306,8 +352,25 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
       reason += (reason.empty() ? "" : ", ") +
                 std::string(core::to_string(static_cast<core::Fault>(k)));
     }
+    if (end_overran) reason += (reason.empty() ? "" : ", ") + std::string("the end's braking overran");
     std::fprintf(stderr, "juggler: stopped in %s: %s\n", core::to_string(executive.mode()),
                  reason.empty() ? "the backend ended the session" : reason.c_str());
+    if (executive.faults().has(core::Fault::kArmTimeout)) {
+      std::fprintf(stderr,
+                   "juggler: the arm stopped answering (arm_timeout): an end without braking, the robot "
+                   "was not listening (its controller holds by itself)\n");
+    }
+    for (const std::string& line : deployment.fault_lines()) {
+      std::fprintf(stderr, "juggler: %s\n", one_line(line).c_str());
+    }
+  } else if (sum.end_reason != EndReason::kNone) {
+    result.exit_status = kExitDropped;  // a verdict: a drop, a carry or a stall
+  } else if (sum.interrupted) {
+    result.exit_status = kExitInterrupted;
+  }
+  if (aborted) {
+    std::fprintf(stderr, "juggler: aborted by a second interrupt: the client stopped answering at once "
+                         "(the controller holds by itself)\n");
   }
   if (!deactivate_error.empty()) {
     std::fprintf(stderr, "juggler: %s\n", deactivate_error.c_str());

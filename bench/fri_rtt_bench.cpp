@@ -173,17 +173,18 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < 7; ++i) {
     cp.q_min_rad[i] = sp.q_min_rad[i] = -kLimitDeg[i] * kDeg;
     cp.q_max_rad[i] = sp.q_max_rad[i] = kLimitDeg[i] * kDeg;
-    sp.qd_max_rad_s[i] = kVelDeg[i] * kDeg;
-    sp.qdd_max_rad_s2[i] = 10.0;
+    cp.qd_max_rad_s[i] = sp.qd_max_rad_s[i] = kVelDeg[i] * kDeg;
+    cp.qdd_max_rad_s2[i] = sp.qdd_max_rad_s2[i] = 10.0;
   }
-  FriClient client(cp, clock);
-  client.configure();
-  client.activate();
-  sp.client_port = client.local_endpoint().port;
   FriServer server(sp, clock);
   SizeTap tap;
   server.set_wire_tap(&tap);
   server.open(kHome);
+  cp.controller_port = server.local_endpoint().port;
+  FriClient client(cp, clock);
+  client.configure();
+  client.activate();
+  server.set_client_port(client.local_endpoint().port);
 
   UdpSocket ping;
   UdpSocket echo;

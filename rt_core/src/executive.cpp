@@ -51,7 +51,24 @@ void Executive::activate() noexcept {
   qd_cmd_.setZero();
   limited_cycles_ = 0;
   timeouts_ = 0;
+  state_gaps_ = 0;
+  have_state_ = false;
+  last_seq_ = 0;
+  q_cmd_prev_.setZero();
   last_state_stamp_ = clock_.now();
+}
+
+bool Executive::plausible_robot_history(const Vec7& q1, const Vec7& q0) const noexcept {
+  // The robot's own limits: its interpolator never leaves them nor moves faster than the joint
+  // can (a small allowance for the rounding of a reported position).
+  constexpr double kTolerance_rad = 1e-6;
+  for (int i = 0; i < kJoints; ++i) {
+    const Joint& j = model_.joints[static_cast<std::size_t>(i)];
+    if (!(std::isfinite(q1[i]) && std::isfinite(q0[i]))) return false;
+    if (q1[i] < j.q_min_rad - kTolerance_rad || q1[i] > j.q_max_rad + kTolerance_rad) return false;
+    if (std::abs(q1[i] - q0[i]) > j.qd_max_rad_s * period_s_ + kTolerance_rad) return false;
+  }
+  return true;
 }
 
 Vec7 Executive::homing_velocity() const noexcept {
@@ -94,9 +111,26 @@ bool Executive::compute(const hal::ArmState& state,
       return false;
     }
     q_cmd_ = reference;
+    q_cmd_prev_ = reference;
     qd_cmd_.setZero();
     have_command_ = true;
     monitor_.reset(q_cmd_);
+  } else if (commanding) {
+    // What the robot did is the truth: when it did not apply the last commands as sent (it held
+    // a period: a lost message, a late answer, a stall), the limiter's and the monitor's history
+    // restart from the positions it reports as commanded in its last two periods (never the
+    // measured ones, which lag by the tracking error), so no command jumps over a held period.
+    const Vec7 q_robot_prev = state.q_commanded_prev.map();
+    if (!(q_robot == q_cmd_ && q_robot_prev == q_cmd_prev_)) {
+      if (plausible_robot_history(q_robot, q_robot_prev)) {
+        q_cmd_ = q_robot;
+        q_cmd_prev_ = q_robot_prev;
+        qd_cmd_ = (q_robot - q_robot_prev) / dt;
+        monitor_.rebase(q_robot, q_robot_prev);
+      } else {
+        supervisor_.raise(Fault::kImplausibleState);  // kept our own history; HOLD brakes from it
+      }
+    }
   }
   if (!q_finite) q = q_cmd_;  // kinematics from the last command; the supervisor is holding
 
@@ -133,6 +167,7 @@ bool Executive::compute(const hal::ArmState& state,
                              offset.norm() > sp.drop_radius_m);
   in.at_rest = qd_cmd_.cwiseAbs().maxCoeff() < 1e-9;
   in.dt_s = dt;
+  in.end_settle_s = sp.end_settle_s;
   const Mode mode = supervisor_.update(in, sp.hold_duration_s, sp.ball_lost_timeout_s);
 
   Vec7 qd_des = Vec7::Zero();
@@ -196,6 +231,7 @@ bool Executive::compute(const hal::ArmState& state,
     monitor_.record(sent);
   }
   qd_cmd_ = sent == limited.q_rad ? limited.qd_rad_s : Vec7((sent - q_cmd_) / dt);
+  q_cmd_prev_ = q_cmd_;
   q_cmd_ = sent;
 
   command.reflected_seq = state.seq;
@@ -239,7 +275,22 @@ CycleOutcome Executive::cycle() noexcept {
     }
     return supervisor_.mode() == Mode::kStop ? CycleOutcome::kStopped : CycleOutcome::kRunning;
   }
-  last_state_stamp_ = clock_.now();
+  // Our own timing, every cycle: a stall of this process (or of the link) longer than the arm
+  // timeout is seen here even though a state did arrive. The robot held meanwhile; the history
+  // restarts from it in compute(), and the supervisor holds, braking.
+  const hal::Nanos arrived_ns = clock_.now();
+  if (have_state_) {
+    const auto periods = static_cast<std::uint32_t>(state_.seq - last_seq_);
+    const double gap_s = std::max(hal::to_seconds(arrived_ns - last_state_stamp_),
+                                  static_cast<double>(periods) * period_s_);
+    if (gap_s > params_.supervisor.arm_timeout_s) {
+      ++state_gaps_;
+      supervisor_.raise(Fault::kStateGap);
+    }
+  }
+  have_state_ = true;
+  last_seq_ = state_.seq;
+  last_state_stamp_ = arrived_ns;
 
   int n = ball_.poll(observations_);
   if (n < 0) {

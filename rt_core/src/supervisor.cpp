@@ -30,6 +30,8 @@ const char* to_string(Fault f) noexcept {
     case Fault::kNonFiniteEstimate: return "non_finite_estimate";
     case Fault::kLimitOverrun: return "limit_overrun";
     case Fault::kCommandStreamViolation: return "command_stream_violation";
+    case Fault::kStateGap: return "state_gap";
+    case Fault::kImplausibleState: return "implausible_state";
     case Fault::kCount: break;
   }
   return "?";
@@ -39,9 +41,10 @@ void Supervisor::reset() noexcept { *this = Supervisor{}; }
 
 Mode Supervisor::update(const SupervisorInputs& in, double hold_duration_s,
                         double ball_lost_timeout_s) noexcept {
-  if (faults_.any() && mode_ != Mode::kHold && mode_ != Mode::kStop) {
+  if ((faults_.any() || end_requested_) && mode_ != Mode::kHold && mode_ != Mode::kStop) {
     mode_ = Mode::kHold;
     in_hold_s_ = 0.0;
+    at_rest_s_ = 0.0;
   }
   switch (mode_) {
     case Mode::kConnecting:
@@ -68,7 +71,11 @@ Mode Supervisor::update(const SupervisorInputs& in, double hold_duration_s,
       break;
     case Mode::kHold:
       in_hold_s_ += in.dt_s;
+      at_rest_s_ = in.at_rest ? at_rest_s_ + in.dt_s : 0.0;
       if (in.at_rest && in_hold_s_ >= hold_duration_s) mode_ = Mode::kStop;
+      // An orderly end stops once it has held at rest for the settle time (before a fault's
+      // hold duration is up if braking was quick).
+      if (end_requested_ && !faults_.any() && at_rest_s_ >= in.end_settle_s) mode_ = Mode::kStop;
       break;
     case Mode::kStop:
       break;

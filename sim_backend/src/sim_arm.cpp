@@ -7,7 +7,12 @@
 namespace juggler::sim {
 
 SimArm::SimArm(Plant& plant, SimClock& clock, SimCamera* camera, hal::Nanos end_ns) noexcept
-    : plant_(plant), clock_(clock), camera_(camera), end_ns_(end_ns), q_cmd_(plant.q_command()) {}
+    : plant_(plant),
+      clock_(clock),
+      camera_(camera),
+      end_ns_(end_ns),
+      q_cmd_(plant.q_command()),
+      q_tracked_prev_(plant.q_command()) {}
 
 hal::Status SimArm::await_state(hal::ArmState& out, hal::Nanos /*deadline*/) noexcept {
   if (shutdown_) return hal::Status::kShutdown;
@@ -18,6 +23,7 @@ hal::Status SimArm::await_state(hal::ArmState& out, hal::Nanos /*deadline*/) noe
     }
     if (!command_fresh_) ++stats_.held;
     command_fresh_ = false;
+    q_tracked_prev_ = plant_.q_command();
     plant_.set_command(q_cmd_);
     // Simbody allocates inside a step: counted apart (`plant_heap_allocations`), so the loop's
     // count means exactly the core and the drivers.
@@ -61,6 +67,7 @@ void SimArm::fill(hal::ArmState& out) const noexcept {
   out.tau_measured.map() = plant_.tau();
   out.tau_external = hal::Vec7::zero();
   out.q_commanded.map() = plant_.q_command();
+  out.q_commanded_prev.map() = q_tracked_prev_;
   out.session = hal::SessionState::kCommandingActive;
   out.quality = hal::ConnectionQuality::kExcellent;
   out.safety = hal::SafetyState::kNormal;

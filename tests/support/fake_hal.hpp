@@ -20,12 +20,17 @@ class FakeArm final : public hal::Arm {
     state_ = {};
     state_.q = q0;
     state_.q_commanded = q0;
+    state_.q_commanded_prev = q0;
+    position_before_ = position_now_ = q0;
     state_.session = hal::SessionState::kCommandingActive;
     state_.quality = hal::ConnectionQuality::kExcellent;
     state_.safety = hal::SafetyState::kNormal;
   }
   hal::Status await_state(hal::ArmState& out, hal::Nanos) noexcept override {
     clock_.t += period_;
+    // One call is one robot period: what it commands this period is the last command it took.
+    position_before_ = position_now_;
+    position_now_ = state_.q_commanded;
     if (timeouts > 0) {
       --timeouts;
       return hal::Status::kTimeout;
@@ -34,12 +39,14 @@ class FakeArm final : public hal::Arm {
       timeout_next = false;
       return hal::Status::kTimeout;
     }
-    ++state_.seq;
+    state_.seq += 1 + skip_seq;
+    skip_seq = 0;
     state_.stamp = clock_.t;
     state_.q = state_.q_commanded;
     state_.q[0] += lag_rad;  // a servo that does not follow
     state_.session = session;
     state_.safety = safety;
+    state_.q_commanded_prev = position_before_;
     out = state_;
     if (nan_next) {
       out.q[2] = std::numeric_limits<double>::quiet_NaN();
@@ -50,8 +57,12 @@ class FakeArm final : public hal::Arm {
   hal::Status send(const hal::ArmCommand& cmd) noexcept override {
     ++sent;
     if (cmd.reflected_seq != state_.seq) return hal::Status::kRejected;
-    state_.q_commanded = cmd.q;
     last = cmd;
+    if (hold_next > 0) {  // the answer came too late: the robot holds this period
+      --hold_next;
+      return hal::Status::kOk;
+    }
+    state_.q_commanded = cmd.q;
     return hal::Status::kOk;
   }
   hal::Nanos period() const noexcept override { return period_; }
@@ -60,6 +71,8 @@ class FakeArm final : public hal::Arm {
   int timeouts = 0;  ///< this many timeouts in a row
   bool nan_next = false;
   double lag_rad = 0.0;
+  int hold_next = 0;             ///< this many answers are not applied (the robot holds)
+  std::uint32_t skip_seq = 0;    ///< the next state's counter jumps by this many more
   hal::SessionState session = hal::SessionState::kCommandingActive;
   hal::SafetyState safety = hal::SafetyState::kNormal;
   long sent = 0;
@@ -69,6 +82,7 @@ class FakeArm final : public hal::Arm {
   FakeClock& clock_;
   hal::Nanos period_;
   hal::ArmState state_{};
+  hal::Vec7 position_now_{}, position_before_{};  // the robot's commanded position per period
 };
 
 /// A ball dropped above the paddle, observed at `rate` while `visible`, bouncing elastically off

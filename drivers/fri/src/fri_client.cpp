@@ -1,7 +1,10 @@
-// FRI 1.x client. See fri_client.hpp and drivers/fri/README.md for the rules.
+// FRI 1.x client. See fri_client.hpp, drivers/fri/README.md and docs/protocol.md for the rules,
+// docs/command-limits.md ("The wire") for what the robot receives on every path.
 #include "juggler/fri/fri_client.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <utility>
 
@@ -45,6 +48,28 @@ void copy_joints(hal::Vec7& out, const Joints& in, bool present, int n) noexcept
   }
 }
 
+hal::Vec7 to_vec(const Joints& j) noexcept {
+  hal::Vec7 v;
+  for (std::size_t i = 0; i < 7; ++i) v[i] = j[i];
+  return v;
+}
+
+/// The position the robot commands in the period of `m`: its interpolator's, else the commanded
+/// joint position field, else (monitoring without either) the measured one.
+const Joints& robot_position(const MonitorMsg& m) noexcept {
+  if (m.has_ipo_q) return m.ipo_q;
+  if (m.has_q_commanded) return m.q_commanded;
+  return m.q_measured;
+}
+
+// A reported interpolator position may differ from a limit or a reachable one by rounding only.
+constexpr double kPlausibleTolerance_rad = 1e-6;
+// Measured positions lag and overshoot the interpolator (tracking error, impacts): the check is a
+// glitch detector, with room for a real servo: this far beyond a limit, twice a joint's speed.
+constexpr double kMeasuredBeyondLimit_rad = 0.05;
+constexpr double kMeasuredSpeedFactor = 2.0;
+constexpr double kMeasuredTolerance_rad = 1e-3;
+
 }  // namespace
 
 const char* to_string(ClientFault f) noexcept {
@@ -54,6 +79,9 @@ const char* to_string(ClientFault f) noexcept {
     case ClientFault::kSessionLost: return "session_lost";
     case ClientFault::kRobotSafety: return "robot_safety";
     case ClientFault::kNonFiniteCommand: return "non_finite_command";
+    case ClientFault::kPeriodMismatch: return "period_mismatch";
+    case ClientFault::kImplausibleState: return "implausible_state";
+    case ClientFault::kWireViolation: return "wire_violation";
     case ClientFault::kCount: break;
   }
   return "unknown";
@@ -70,7 +98,23 @@ void FriClient::configure() {
   if (n < 1 || n > kMaxJoints) {
     throw std::runtime_error("fri: n_joints must be 1.." + std::to_string(kMaxJoints));
   }
-  if (period_ns_ <= 0) throw std::runtime_error("fri: send_period_s must be positive");
+  const double period_ms = params_.send_period_s * 1e3;
+  if (!(period_ms >= 1.0 - 1e-9 && period_ms <= 100.0 + 1e-9) ||
+      std::abs(period_ms - std::round(period_ms)) > 1e-6) {
+    throw std::runtime_error("fri: send_period_s must be a whole number of milliseconds in 1-100 ms, got " +
+                             std::to_string(params_.send_period_s) + " s");
+  }
+  period_ns_ = static_cast<hal::Nanos>(std::llround(period_ms)) * 1'000'000;
+  if (params_.controller_port == 0) {
+    throw std::runtime_error(
+        "fri: controller_port must be the controller's FRI port (not 0): only that endpoint is heard "
+        "and answered");
+  }
+  if (!(params_.velocity_scale > 0.0 && params_.velocity_scale <= 1.0) ||
+      !(params_.acceleration_scale > 0.0 && params_.acceleration_scale <= 1.0)) {
+    throw std::runtime_error("fri: velocity_scale and acceleration_scale must be in (0, 1]");
+  }
+  hal::StreamLimits limits{};
   for (int i = 0; i < n; ++i) {
     const auto j = static_cast<std::size_t>(i);
     if (!(params_.q_min_rad[j] + params_.clamp_margin_rad <
@@ -78,18 +122,40 @@ void FriClient::configure() {
       throw std::runtime_error("fri: joint " + std::to_string(i + 1) +
                                " limits (minus the clamp margin) are empty");
     }
+    if (!(params_.qd_max_rad_s[j] > 0.0) || !(params_.qdd_max_rad_s2[j] > 0.0)) {
+      throw std::runtime_error("fri: joint " + std::to_string(i + 1) +
+                               " needs positive velocity and acceleration limits");
+    }
     if (!(params_.tau_external_trip_Nm[j] > 0.0)) {
       throw std::runtime_error("fri: tau_external_trip_Nm must be positive");
     }
+    limits.lo[j] = params_.q_min_rad[j] + params_.clamp_margin_rad;
+    limits.hi[j] = params_.q_max_rad[j] - params_.clamp_margin_rad;
+    limits.v_max[j] = params_.qd_max_rad_s[j] * params_.velocity_scale;
+    limits.a_max[j] = params_.qdd_max_rad_s2[j] * params_.acceleration_scale;
   }
+  // Joints beyond n_joints are never on the wire; give them a band the zeros sit in.
+  for (int i = n; i < kMaxJoints; ++i) {
+    const auto j = static_cast<std::size_t>(i);
+    limits.lo[j] = -1.0;
+    limits.hi[j] = 1.0;
+    limits.v_max[j] = limits.a_max[j] = 1.0;
+  }
+  wire_ = hal::StreamMonitor(limits, hal::to_seconds(period_ns_));
+  // A forward jump of more than a second of periods is not a lost stretch of messages.
+  max_jump_ = static_cast<std::uint32_t>(std::max<hal::Nanos>(1, hal::kNanosPerSecond / period_ns_));
   controller_ = make_endpoint(params_.controller_address, params_.controller_port);
   socket_.open(make_endpoint(params_.local_address, params_.local_port));
-  reply_to_ = controller_;
-  have_newest_ = have_last_ = false;
+  have_newest_ = have_last_ = have_answered_ = false;
   newest_delivered_ = last_answered_ = true;
+  newest_prev_known_ = false;
+  candidate_run_ = 0;
+  intervals_filled_ = stamp_intervals_filled_ = 0;
+  measured_period_ns_ = stamped_period_ns_ = 0;
   prev_session_ = Session::kIdle;
-  was_commanding_ = inhibited_ = guard_started_ = have_hold_ = false;
+  was_commanding_ = inhibited_ = false;
   latched_ = {};
+  implausible_joint_ = -1;
   own_seq_ = 0;
   sync_.reset();
 }
@@ -118,34 +184,133 @@ bool FriClient::any_fault() const noexcept {
   return false;
 }
 
+bool FriClient::silenced() const noexcept {
+  return fault_latched(ClientFault::kPeriodMismatch) || fault_latched(ClientFault::kImplausibleState);
+}
+
 void FriClient::rearm() noexcept {
   ++counters_.rearms;
   inhibited_ = false;
   latched_ = {};
-  if (have_last_ && last_.has_ipo_q) hold_q_ = last_.ipo_q;
 }
 
 void FriClient::accept(const MonitorMsg& m, hal::Nanos receive_ns) noexcept {
   ++counters_.received;
+  bool prev_known = false;
   if (have_newest_) {
-    const auto ahead = static_cast<std::int32_t>(m.seq - newest_.seq);
+    const std::int64_t ahead = static_cast<std::int32_t>(m.seq - newest_.seq);
+    const auto bound = static_cast<std::int64_t>(max_jump_);
     if (ahead == 0) {
       ++counters_.duplicate;
       return;
     }
-    if (ahead < 0) {
+    if (ahead > bound || ahead < -bound) {
+      // Off the sequence: one datagram far ahead must not lock the genuine controller out, so it
+      // is followed only once kResyncRun consecutive messages confirm it (a controller restart).
+      candidate_run_ = (candidate_run_ > 0 && m.seq == candidate_seq_ + 1) ? candidate_run_ + 1 : 1;
+      candidate_seq_ = m.seq;
+      if (candidate_run_ < kResyncRun) {
+        ++counters_.sequence_jumps;
+        return;
+      }
+      ++counters_.resyncs;
+      candidate_run_ = 0;
+    } else if (ahead < 0) {
       ++counters_.reordered;
       return;
+    } else {
+      prev_known = ahead == 1;
+      if (prev_known && intervals_filled_ < kPeriodWindow) {
+        intervals_[static_cast<std::size_t>(intervals_filled_++)] = receive_ns - newest_receive_ns_;
+      }
+      if (prev_known && m.has_stamp && newest_.has_stamp && stamp_intervals_filled_ < kPeriodWindow) {
+        const auto stamp_of = [](const MonitorMsg& x) {
+          return static_cast<hal::Nanos>(x.stamp_sec) * hal::kNanosPerSecond + x.stamp_nanosec;
+        };
+        stamp_intervals_[static_cast<std::size_t>(stamp_intervals_filled_++)] =
+            stamp_of(m) - stamp_of(newest_);
+      }
     }
     if (!newest_delivered_) {
       ++counters_.stale;
       ++counters_.missed;
     }
+    if (prev_known) newest_prev_position_ = robot_position(newest_);
   }
   newest_ = m;
   newest_receive_ns_ = receive_ns;
+  newest_prev_known_ = prev_known;
   have_newest_ = true;
   newest_delivered_ = false;
+}
+
+void FriClient::check_period(const MonitorMsg& m) noexcept {
+  if (m.has_send_period) {
+    reported_period_ms_ = m.send_period_ms;
+    if (static_cast<hal::Nanos>(m.send_period_ms) * 1'000'000 != period_ns_) {
+      ++counters_.period_mismatch;
+      raise(ClientFault::kPeriodMismatch);
+    }
+  }
+  if (m.has_receive_multiplier && m.receive_multiplier != 1) {
+    // The robot period would be the send period times the multiplier; not supported.
+    reported_multiplier_ = m.receive_multiplier;
+    raise(ClientFault::kPeriodMismatch);
+  }
+  // The medians of a window of intervals, so that jitter and the odd lost message do not count.
+  const auto judge = [this](std::array<hal::Nanos, kPeriodWindow>& window, int& filled,
+                            hal::Nanos& median, double tolerance) {
+    if (filled < kPeriodWindow) return;
+    scratch_ = window;
+    const auto mid = scratch_.begin() + kPeriodWindow / 2;
+    std::nth_element(scratch_.begin(), mid, scratch_.end());
+    median = *mid;
+    filled = 0;
+    const double off = std::abs(static_cast<double>(median - period_ns_));
+    if (off > tolerance * static_cast<double>(period_ns_)) raise(ClientFault::kPeriodMismatch);
+  };
+  if (params_.check_arrival_period) {
+    judge(intervals_, intervals_filled_, measured_period_ns_, kPeriodTolerance);
+  }
+  judge(stamp_intervals_, stamp_intervals_filled_, stamped_period_ns_, kStampTolerance);
+}
+
+void FriClient::check_plausible(const MonitorMsg& m, const Joints& p1, const Joints& p0) noexcept {
+  const int n = params_.n_joints;
+  const double T = hal::to_seconds(period_ns_);
+  // Robot time since the last delivered state (periods by the sequence counter).
+  const double dt = have_last_ ? T * static_cast<double>(static_cast<std::uint32_t>(m.seq - last_.seq)) : 0.0;
+  auto flag = [&](int joint, double value, double change, bool ipo) {
+    ++counters_.implausible;
+    if (implausible_joint_ < 0) {
+      implausible_joint_ = joint;
+      implausible_value_ = value;
+      implausible_change_ = change;
+      implausible_ipo_ = ipo;
+    }
+    raise(ClientFault::kImplausibleState);
+  };
+  for (int i = 0; i < n; ++i) {
+    const auto j = static_cast<std::size_t>(i);
+    const double lo = params_.q_min_rad[j], hi = params_.q_max_rad[j], v = params_.qd_max_rad_s[j];
+    if (m.has_ipo_q) {
+      if (p1[j] < lo - kPlausibleTolerance_rad || p1[j] > hi + kPlausibleTolerance_rad) {
+        flag(i, p1[j], 0.0, true);
+      } else if (std::abs(p1[j] - p0[j]) > v * T + kPlausibleTolerance_rad) {
+        flag(i, p1[j], p1[j] - p0[j], true);
+      } else if (have_last_ && last_.has_ipo_q &&
+                 std::abs(p1[j] - last_position_[j]) > v * dt + kPlausibleTolerance_rad) {
+        flag(i, p1[j], p1[j] - last_position_[j], true);
+      }
+    }
+    const double q = m.q_measured[j];
+    if (q < lo - kMeasuredBeyondLimit_rad || q > hi + kMeasuredBeyondLimit_rad) {
+      flag(i, q, 0.0, false);
+    } else if (have_last_ &&
+               std::abs(q - last_.q_measured[j]) > kMeasuredSpeedFactor * v * dt + kMeasuredTolerance_rad) {
+      flag(i, q, q - last_.q_measured[j], false);
+    }
+  }
 }
 
 hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noexcept {
@@ -164,8 +329,7 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
         return hal::Status::kError;
       }
       const hal::Nanos receive_ns = clock_.now() - age_ns;
-      if (from.address_be != controller_.address_be ||
-          (controller_.port != 0 && from.port != controller_.port)) {
+      if (!(from == controller_)) {
         counters_.rejected.count(Reject::kWrongSource);
         continue;
       }
@@ -181,13 +345,12 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
       MonitorMsg m;
       Reject r = decode_monitor(frame.message, m, params_.n_joints);
       if (r == Reject::kNone && m.session >= Session::kCommandingWait && !m.has_ipo_q) {
-        r = Reject::kMissingField;  // we must answer with (or hold against) the interpolator
+        r = Reject::kMissingField;  // we must answer with (or brake from) the interpolator
       }
       if (r != Reject::kNone) {
         counters_.rejected.count(r);
         continue;
       }
-      reply_to_ = from;
       accept(m, receive_ns);
     }
     if (have_newest_ && !newest_delivered_) break;
@@ -196,20 +359,31 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
     (void)socket_.wait_readable(deadline - now);
   }
 
-  // Deliver the newest.
+  // Deliver the newest, with the robot's positions of its last two periods.
   if (have_last_ && !last_answered_) ++counters_.missed;
+  const MonitorMsg& m = newest_;
+  const Joints& p1 = robot_position(m);
+  const Joints p0 = newest_prev_known_ ? newest_prev_position_ : p1;  // no message: it held
+  const bool active_now = m.session == Session::kCommandingActive;
+
+  check_period(m);
+  check_plausible(m, p1, p0);
+  if (have_answered_) {
+    // Our last answer with a position: did the robot apply it as sent?
+    if (m.seq != answered_seq_ + 1 || p1 != answered_q_) ++counters_.robot_held;
+    if (m.seq == answered_seq_ + 1 && newest_receive_ns_ < answered_ns_) ++counters_.superseded;
+    have_answered_ = false;
+  }
+
   last_ = newest_;
   last_receive_ns_ = newest_receive_ns_;
+  last_position_ = p1;
   newest_delivered_ = true;
   have_last_ = true;
   last_answered_ = false;
   ++counters_.delivered;
-  const MonitorMsg& m = last_;
   const int n = params_.n_joints;
 
-  if (m.has_send_period && static_cast<hal::Nanos>(m.send_period_ms) * 1'000'000 != period_ns_) {
-    ++counters_.period_mismatch;
-  }
   hal::Nanos stamp = last_receive_ns_;
   if (m.has_stamp) {
     const hal::Nanos robot_ns =
@@ -217,16 +391,11 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
     stamp = sync_.update(robot_ns, last_receive_ns_);
   }
 
-  const bool active_now = m.session == Session::kCommandingActive;
-  const bool commanding_states = m.session >= Session::kCommandingWait;
   if (active_now && prev_session_ != Session::kCommandingActive) {
-    hold_q_ = m.ipo_q;
-    have_hold_ = true;
     if (was_commanding_) {
       inhibited_ = true;  // re-entry: no motion until rearm()
     } else {
       guard_until_ns_ = last_receive_ns_ + hal::to_nanos(params_.startup_guard_s);
-      guard_started_ = true;
     }
     was_commanding_ = true;
   }
@@ -235,7 +404,7 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
   }
   if (active_now && m.quality < Quality::kGood) raise(ClientFault::kQualityLow);
   if (active_now && m.has_safety && m.safety != Safety::kNormal) raise(ClientFault::kRobotSafety);
-  if (commanding_states && m.has_tau_external) {
+  if (m.session >= Session::kCommandingWait && m.has_tau_external) {
     for (int i = 0; i < n; ++i) {
       const auto j = static_cast<std::size_t>(i);
       if (std::abs(m.tau_external[j]) > params_.tau_external_trip_Nm[j]) {
@@ -244,19 +413,15 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
     }
   }
   prev_session_ = m.session;
+  wire_.rebase(to_vec(p1), to_vec(p0));
 
   out.stamp = stamp;
   out.seq = m.seq;
   copy_joints(out.q, m.q_measured, true, n);
   copy_joints(out.tau_measured, m.tau_measured, m.has_tau_measured, n);
   copy_joints(out.tau_external, m.tau_external, m.has_tau_external, n);
-  if (m.has_ipo_q) {
-    copy_joints(out.q_commanded, m.ipo_q, true, n);
-  } else if (m.has_q_commanded) {
-    copy_joints(out.q_commanded, m.q_commanded, true, n);
-  } else {
-    copy_joints(out.q_commanded, m.q_measured, true, n);
-  }
+  copy_joints(out.q_commanded, p1, true, n);
+  copy_joints(out.q_commanded_prev, p0, true, n);
   out.session = to_hal(m.session);
   if (active_now && last_receive_ns_ < guard_until_ns_) out.session = hal::SessionState::kCommandingWait;
   out.quality = to_hal(m.quality);
@@ -276,7 +441,7 @@ bool FriClient::transmit(const CommandMsg& c) noexcept {
   }
   const std::size_t size = frame(params_.framing, tx_, enc.size);
   if (size == 0 ||
-      socket_.send_to(std::span<const std::uint8_t>(tx_.data(), size), reply_to_) != UdpSocket::Io::kOk) {
+      socket_.send_to(std::span<const std::uint8_t>(tx_.data(), size), controller_) != UdpSocket::Io::kOk) {
     ++counters_.send_errors;
     return false;
   }
@@ -299,57 +464,99 @@ hal::Status FriClient::send(const hal::ArmCommand& cmd) noexcept {
 
   last_answered_ = true;
   if (m.session == Session::kIdle) return seq_ok && finite ? hal::Status::kOk : hal::Status::kRejected;
+  if (silenced()) {
+    // The robot's period or position cannot be trusted: command nothing; it holds by itself.
+    ++counters_.silent;
+    return hal::Status::kRejected;
+  }
 
   CommandMsg c;
   c.seq = own_seq_++;
   c.reflected_seq = m.seq;
   c.n_joints = n;
+  const bool commanding = m.session == Session::kCommandingActive;
   if (m.session == Session::kCommandingWait) {
     c.has_joint_position = true;
-    c.q = m.ipo_q;
-    hold_q_ = m.ipo_q;
-    have_hold_ = true;
-  } else if (m.session == Session::kCommandingActive) {
+    c.q = m.ipo_q;  // plausible: check_plausible() would have silenced us otherwise
+  } else if (commanding) {
     c.has_joint_position = true;
-    if (!active_ || any_fault() || inhibited_) {
+    bool take_loop = false;
+    if (!active_ || inhibited_) {
       ++counters_.inhibit_holds;
-      c.q = hold_q_;
+    } else if (any_fault()) {
+      ++counters_.fault_holds;
     } else if (last_receive_ns_ < guard_until_ns_) {
       ++counters_.guard_holds;
-      c.q = m.ipo_q;
-      hold_q_ = m.ipo_q;
-    } else if (!seq_ok) {
-      c.q = hold_q_;
+    } else if (!seq_ok || !finite) {
+      // counted above; braked
     } else if (now - last_receive_ns_ > hal::to_nanos(params_.command_expiry_s)) {
       ++counters_.expired_holds;
-      c.q = hold_q_;
     } else {
-      bool clamped = false;
-      for (int i = 0; i < n; ++i) {
-        const auto j = static_cast<std::size_t>(i);
-        const double lo = params_.q_min_rad[j] + params_.clamp_margin_rad;
-        const double hi = params_.q_max_rad[j] - params_.clamp_margin_rad;
-        double q = cmd.q.v[i];
-        if (q < lo) {
-          q = lo;
-          clamped = true;
-        } else if (q > hi) {
-          q = hi;
-          clamped = true;
-        }
-        c.q[j] = q;
-      }
-      if (clamped) ++counters_.clamped;
-      hold_q_ = c.q;
+      take_loop = true;
     }
+    hal::Vec7 sent;
+    if (take_loop) {
+      hal::Vec7 q;
+      for (std::size_t i = 0; i < 7; ++i) q[i] = static_cast<int>(i) < n ? cmd.q.v[i] : 0.0;
+      if (wire_.check(q, sent) != hal::kStreamOk) raise(ClientFault::kWireViolation);
+    } else {
+      wire_.brake(sent);
+    }
+    for (std::size_t i = 0; i < 7; ++i) c.q[i] = sent[i];
   }
-  const bool sent = transmit(c);
-  const hal::Nanos latency = clock_.now() - last_receive_ns_;
+  const bool sent_ok = transmit(c);
+  const hal::Nanos after = clock_.now();
+  const hal::Nanos latency = after - last_receive_ns_;
   round_trip_.add(latency);
   if (latency > period_ns_) ++counters_.late;
-  if (!sent) return hal::Status::kError;
+  if (!sent_ok) return hal::Status::kError;
   ++counters_.answers;
+  if (commanding) {
+    answered_q_ = c.q;
+    answered_seq_ = m.seq;
+    answered_ns_ = after;
+    have_answered_ = true;
+  }
   return seq_ok && finite ? hal::Status::kOk : hal::Status::kRejected;
+}
+
+std::vector<std::string> FriClient::fault_lines() const {
+  std::vector<std::string> lines;
+  char buf[320];
+  if (fault_latched(ClientFault::kPeriodMismatch)) {
+    const double configured_ms = static_cast<double>(period_ns_) * 1e-6;
+    if (reported_multiplier_ != 1) {
+      std::snprintf(buf, sizeof buf,
+                    "fri: the controller uses receive multiplier %u (a robot period of %u x %u ms), "
+                    "which this client does not support: commanding refused, the client answers nothing",
+                    reported_multiplier_, reported_multiplier_, reported_period_ms_);
+      lines.emplace_back(buf);
+    } else {
+      char measured[160] = "";
+      if (measured_period_ns_ > 0 || stamped_period_ns_ > 0) {
+        std::snprintf(measured, sizeof measured,
+                      ", %.2f ms measured between its messages' arrivals, %.2f ms between its stamps",
+                      static_cast<double>(measured_period_ns_) * 1e-6,
+                      static_cast<double>(stamped_period_ns_) * 1e-6);
+      }
+      std::snprintf(buf, sizeof buf,
+                    "fri: send period mismatch: the controller's is %u ms (its sendPeriod field)%s, the "
+                    "configured one (fri.send_period_s) is %.0f ms: commanding refused, the client "
+                    "answers nothing",
+                    reported_period_ms_, measured, configured_ms);
+      lines.emplace_back(buf);
+    }
+  }
+  if (fault_latched(ClientFault::kImplausibleState) && implausible_joint_ >= 0) {
+    const auto j = static_cast<std::size_t>(implausible_joint_);
+    std::snprintf(buf, sizeof buf,
+                  "fri: the controller reported an implausible %s position on A%d: %.6f rad (limits "
+                  "%.4f..%.4f, change %.6f rad): never commanded back, the client answers nothing",
+                  implausible_ipo_ ? "interpolator" : "measured", implausible_joint_ + 1,
+                  implausible_value_, params_.q_min_rad[j], params_.q_max_rad[j], implausible_change_);
+    lines.emplace_back(buf);
+  }
+  return lines;
 }
 
 }  // namespace juggler::fri

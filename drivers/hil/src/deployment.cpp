@@ -33,6 +33,27 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
   s.emplace_back("fri_states_duplicate", static_cast<double>(c.duplicate));
   s.emplace_back("fri_states_reordered", static_cast<double>(c.reordered));
   s.emplace_back("fri_period_mismatch", static_cast<double>(c.period_mismatch));
+  // What the robot did and what the client put on the wire in its place (docs/command-limits.md).
+  s.emplace_back("fri_robot_held", static_cast<double>(c.robot_held));
+  s.emplace_back("fri_answers_superseded", static_cast<double>(c.superseded));
+  s.emplace_back("fri_sequence_jumps", static_cast<double>(c.sequence_jumps));
+  s.emplace_back("fri_resyncs", static_cast<double>(c.resyncs));
+  s.emplace_back("fri_wrong_reflected_seq", static_cast<double>(c.wrong_reflected_seq));
+  s.emplace_back("fri_guard_holds", static_cast<double>(c.guard_holds));
+  s.emplace_back("fri_expired_holds", static_cast<double>(c.expired_holds));
+  s.emplace_back("fri_inhibit_holds", static_cast<double>(c.inhibit_holds));
+  s.emplace_back("fri_fault_holds", static_cast<double>(c.fault_holds));
+  s.emplace_back("fri_silent", static_cast<double>(c.silent));
+  s.emplace_back("fri_implausible_states", static_cast<double>(c.implausible));
+  s.emplace_back("fri_send_errors", static_cast<double>(c.send_errors));
+  s.emplace_back("fri_receive_errors", static_cast<double>(c.receive_errors));
+  s.emplace_back("fri_rearms", static_cast<double>(c.rearms));
+  const hal::StreamCounters& w = arm_.wire_counters();
+  s.emplace_back("fri_wire_checked", static_cast<double>(w.checked));
+  s.emplace_back("fri_wire_violations", static_cast<double>(w.violations));
+  s.emplace_back("fri_wire_braked", static_cast<double>(w.braked));
+  s.emplace_back("fri_wire_rebased", static_cast<double>(w.rebased));
+  s.emplace_back("fri_time_sync_backwards", static_cast<double>(arm_.time_sync().backwards()));
   for (std::size_t r = 1; r < fri::kRejectCount; ++r) {
     s.emplace_back(std::string("fri_rejected_") + fri::to_string(static_cast<fri::Reject>(r)),
                    static_cast<double>(c.rejected.by_reason[r]));
@@ -53,6 +74,8 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
   s.emplace_back("ball_sample_age_max_us", us(d.age.max_ns()));
   return s;
 }
+
+std::vector<std::string> HilDeployment::fault_lines() const { return arm_.fault_lines(); }
 
 cfg::DeploymentEntry hil_deployment_entry() {
   cfg::DeploymentEntry e = hil_section_entry();

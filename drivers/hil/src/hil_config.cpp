@@ -1,6 +1,7 @@
 // The `hil:` / `lab:` section schema (README.md lists every key).
 #include "juggler/hil/hil_config.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 namespace juggler::hil {
@@ -100,8 +101,16 @@ void read_fri_client_section(Map& m, fri::FriClientParams& p) {
   read_port(m, "local_port", p.local_port, 0);
   m.required("controller_address", p.controller_address);
   check_address(m, "controller_address", p.controller_address);
-  read_port(m, "controller_port", p.controller_port, 0);
+  // The controller's own port is required: only that endpoint is heard and answered.
+  int controller_port = 0;
+  m.required("controller_port", controller_port, closed(1, 65535));
+  p.controller_port = static_cast<std::uint16_t>(controller_port);
   m.required("send_period_s", p.send_period_s, closed(0.001, 0.1));
+  if (std::abs(p.send_period_s * 1e3 - std::round(p.send_period_s * 1e3)) > 1e-6) {
+    cfg::fail(m.where("send_period_s"), m.path_of("send_period_s"),
+              "expected a whole number of milliseconds (FRI send periods are 1-100 ms), got " +
+                  cfg::number_text(p.send_period_s));
+  }
   m.choice("framing", p.framing,
            {{"fri1", fri::Framing::kFri1Bare}, {"fri2", fri::Framing::kFri2LengthCrc}},
            Presence::kOptional);
@@ -116,13 +125,26 @@ void read_fri_client_section(Map& m, fri::FriClientParams& p) {
 }
 
 void read_section(Map& section, const cfg::Config& common, HilSettings& out) {
-  section.section("fri", [&](Map& m) { read_fri_client_section(m, out.fri); });
+  section.section("fri", [&](Map& m) {
+    read_fri_client_section(m, out.fri);
+    // A command the core accepts must never be refused by the client's wire monitor.
+    if (out.fri.clamp_margin_rad > common.ik.position_margin_rad) {
+      cfg::fail(m.where("clamp_margin_rad"), m.path_of("clamp_margin_rad"),
+                "expected at most ik.position_margin_rad (" +
+                    cfg::number_text(common.ik.position_margin_rad) + "), got " +
+                    cfg::number_text(out.fri.clamp_margin_rad));
+    }
+  });
   section.section("dds", [&](Map& m) { read_dds_section(m, common.file, common.data_dir, out.dds); });
   out.fri.n_joints = core::kJoints;
   for (std::size_t i = 0; i < static_cast<std::size_t>(core::kJoints); ++i) {
     out.fri.q_min_rad[i] = common.robot.joints[i].q_min_rad;
     out.fri.q_max_rad[i] = common.robot.joints[i].q_max_rad;
+    out.fri.qd_max_rad_s[i] = common.robot.joints[i].qd_max_rad_s;
+    out.fri.qdd_max_rad_s2[i] = common.robot.joints[i].qdd_max_rad_s2;
   }
+  out.fri.velocity_scale = common.ik.velocity_scale;
+  out.fri.acceleration_scale = common.ik.acceleration_scale;
 }
 
 cfg::DeploymentEntry hil_section_entry() { return {kHilName, read_settings, nullptr}; }

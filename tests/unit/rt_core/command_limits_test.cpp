@@ -61,6 +61,9 @@ class StreamCheck {
     q1_ = q;
     return broken;
   }
+  /// A robot period in which the robot held (it applied no command): its position repeats, zero
+  /// velocity; the robot's own stop is not judged.
+  void hold() { q2_ = q1_; }
   [[nodiscard]] double max_accel_ratio() const { return max_accel_ratio_; }
 
  private:
@@ -298,6 +301,8 @@ class ScriptedArm final : public hal::Arm {
   ScriptedArm(testing::FakeClock& clock, hal::Nanos period) : clock_(clock), period_(period) {}
   hal::Status await_state(hal::ArmState& out, hal::Nanos) noexcept override {
     clock_.t += period_;
+    position_before_ = position_now_;  // one call is one robot period
+    position_now_ = state_.q_commanded;
     if (timeout_next || timeouts > 0) {
       timeout_next = false;
       if (timeouts > 0) --timeouts;
@@ -308,6 +313,7 @@ class ScriptedArm final : public hal::Arm {
     state_.q.map() = state_.q_commanded.map() + noise;
     state_.session = session;
     state_.safety = safety;
+    state_.q_commanded_prev = position_before_;
     out = state_;
     if (nan_next) {
       out.q[nan_joint] = kNaN;
@@ -325,7 +331,11 @@ class ScriptedArm final : public hal::Arm {
   }
   hal::Nanos period() const noexcept override { return period_; }
 
-  void place(const Vec7& q) { state_.q_commanded.map() = q; }
+  void place(const Vec7& q) {
+    state_.q_commanded.map() = q;
+    position_now_.map() = q;
+    position_before_.map() = q;
+  }
   [[nodiscard]] Vec7 robot_position() const { return state_.q_commanded.map(); }
 
   Vec7 noise = Vec7::Zero();
@@ -343,6 +353,7 @@ class ScriptedArm final : public hal::Arm {
   testing::FakeClock& clock_;
   hal::Nanos period_;
   hal::ArmState state_{};
+  hal::Vec7 position_now_{}, position_before_{};
 };
 
 TEST(Executive, EveryPathKeepsTheStreamInsideTheLimitsOverHundredThousandCyclesAtEachPeriod) {
@@ -401,13 +412,15 @@ TEST(Executive, EveryPathKeepsTheStreamInsideTheLimitsOverHundredThousandCyclesA
         else if (r < 0.0016) arm.noise.setConstant(0.3);  // tracking error
         const long sent_before = arm.sent;
         (void)exec.cycle();
-        if (arm.sent == sent_before) continue;
-        if (arm.acted_on) {
+        // Judged per robot period, as the robot applies it: every cycle is one period; a period
+        // without a command the robot acts on (a timeout, a session that does not take
+        // commands) is a hold, and the next command is judged against it.
+        if (arm.sent != sent_before && arm.acted_on) {
           const int broken = check.add(arm.last);
           violations += static_cast<std::uint64_t>(broken);
           ASSERT_EQ(broken, 0) << "T " << T << " episode " << episodes << " cycle " << k;
         } else {
-          check.start(arm.robot_position());
+          check.hold();
         }
         if (exec.mode() == Mode::kStop) break;
       }

@@ -36,7 +36,12 @@ struct Rig {
   int run(int max_cycles, const std::function<bool()>& done = [] { return false; }) {
     const JointLimiter& lim = exec.limiter();
     for (int k = 0; k < max_cycles; ++k) {
+      const std::uint64_t timeouts_before = exec.timeouts();
       (void)exec.cycle();
+      if (exec.timeouts() != timeouts_before) {
+        qd_prev.setZero();  // the robot held through the timeout: it restarts from rest
+        continue;
+      }
       const Vec7 q = arm.last.q.map();
       const Vec7 qd = exec.last_record().qd_cmd.map();
       EXPECT_TRUE(q.allFinite());
@@ -184,6 +189,99 @@ TEST(Executive, ArmSilenceBeyondTheTimeoutStopsAtOnce) {
   EXPECT_EQ(rig.count(Fault::kArmTimeout), 1u);
   EXPECT_LE(cycles, ms + 2);  // within the timeout and a cycle
   EXPECT_EQ(rig.arm.last.q.map(), q_last);  // nothing was sent meanwhile
+}
+
+// What the robot did is the truth: after a period it held, the next command starts from the
+// robot's reported position at rest, never along the executive's own trajectory.
+TEST(Executive, AHeldPeriodRestartsFromTheRobotsPositionAtRest) {
+  Vec7 q0 = iiwa7().q_home_rad;
+  q0[0] += 0.5;
+  Rig rig(q0, /*ball_x=*/5.0);
+  rig.run(400);  // homing, at speed
+  ASSERT_EQ(rig.exec.mode(), Mode::kHoming);
+  ASSERT_GT(rig.exec.last_record().qd_cmd.map().cwiseAbs().maxCoeff(), 0.1);
+  const Vec7 p = rig.arm.last.q.map();  // applied: where the robot stands now
+  rig.arm.hold_next = 1;
+  (void)rig.exec.cycle();               // this answer is not applied: the robot holds at p
+  const Vec7 not_applied = rig.arm.last.q.map();
+  (void)rig.exec.cycle();               // the state shows the hold
+  const Vec7 next = rig.arm.last.q.map();
+  const double T = kDt;
+  const JointLimiter& lim = rig.exec.limiter();
+  // The old stream continued from the answer that was never applied (a double step); now the
+  // next command starts from p at rest: one step from rest, within a_max T^2.
+  EXPECT_GT((not_applied - p).cwiseAbs().maxCoeff(), 1e-4);
+  const Vec7 step = next - p;
+  EXPECT_TRUE((step.cwiseAbs().array() <= lim.acceleration_limits().array() * T * T + 1e-12).all())
+      << step.transpose();
+  EXPECT_EQ(rig.exec.periods_rebased(), 1u);
+  EXPECT_EQ(rig.exec.limit_violations(), 0u);
+  EXPECT_FALSE(rig.exec.faults().any());
+}
+
+TEST(Executive, StatesFurtherApartThanTheArmTimeoutHoldBraking) {
+  // The robot's counter jumped 100 periods (100 ms > the 50 ms arm timeout): the loop or the link
+  // stalled while the robot held. Named, and the arm holds, braking.
+  Rig rig(iiwa7().q_home_rad);
+  rig.run(1000);
+  rig.arm.skip_seq = 100;
+  expect_hold_then_stop(rig, Fault::kStateGap);
+  EXPECT_EQ(rig.exec.state_gaps(), 1u);
+}
+
+TEST(Executive, AnImplausibleRobotHistoryIsNotAdoptedAndHolds) {
+  // A robot that reports having moved 0.5 rad in one period: not adopted as the history.
+  Rig rig(iiwa7().q_home_rad);
+  rig.run(1000);
+  ExecutiveParams p;
+  hal::ArmState s{};
+  // Drive the core step directly with a state whose last two periods are 0.5 rad apart.
+  Executive exec(rig.model, p, rig.arm, rig.ball, rig.clock, nullptr);
+  exec.activate();
+  s.session = hal::SessionState::kCommandingActive;
+  s.quality = hal::ConnectionQuality::kExcellent;
+  s.safety = hal::SafetyState::kNormal;
+  s.q = hal::Vec7::from(rig.model.q_home_rad);
+  s.q_commanded = s.q_commanded_prev = s.q;
+  hal::ArmCommand cmd{};
+  for (std::uint32_t k = 1; k <= 3; ++k) {
+    s.seq = k;
+    ASSERT_TRUE(exec.compute(s, {}, cmd));
+  }
+  s.seq = 4;
+  s.q_commanded_prev = s.q_commanded;
+  s.q_commanded[2] += 0.5;
+  ASSERT_TRUE(exec.compute(s, {}, cmd));
+  EXPECT_TRUE(exec.faults().has(Fault::kImplausibleState));
+  EXPECT_LT(std::abs(cmd.q[2] - rig.model.q_home_rad[2]), 1e-6) << "not continued from the report";
+}
+
+TEST(Executive, AnOrderlyEndBrakesToRestHoldsTheSettleTimeThenStops) {
+  Vec7 q0 = iiwa7().q_home_rad;
+  q0[0] += 0.5;
+  q0[3] -= 0.4;
+  Rig rig(q0, /*ball_x=*/5.0);
+  rig.run(400);  // homing at speed
+  ASSERT_GT(rig.exec.last_record().qd_cmd.map().cwiseAbs().maxCoeff(), 0.1);
+  rig.exec.request_end();
+  int cycles = 0, at_rest = 0;
+  CycleOutcome out = CycleOutcome::kRunning;
+  const JointLimiter& lim = rig.exec.limiter();
+  Vec7 prev = rig.exec.last_record().qd_cmd.map();
+  while (out == CycleOutcome::kRunning && cycles < 5000) {
+    out = rig.exec.cycle();
+    const Vec7 qd = rig.exec.last_record().qd_cmd.map();
+    EXPECT_TRUE(((qd - prev).cwiseAbs().array() <= lim.acceleration_limits().array() * kDt + 1e-9).all())
+        << "cycle " << cycles;
+    at_rest = qd.cwiseAbs().maxCoeff() < 1e-9 ? at_rest + 1 : 0;
+    prev = qd;
+    ++cycles;
+  }
+  EXPECT_EQ(out, CycleOutcome::kStopped);
+  EXPECT_FALSE(rig.exec.faults().any()) << "an orderly end is no fault";
+  const int settle = static_cast<int>(rig.params.supervisor.end_settle_s / kDt);
+  EXPECT_GE(at_rest, settle - 1) << "held at rest for the settle time before STOP";
+  EXPECT_LE(at_rest, settle + 2);
 }
 
 TEST(Executive, BallLostGoesHomeAndWaits) {

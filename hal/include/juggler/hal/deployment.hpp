@@ -94,6 +94,11 @@ class Deployment {
   [[nodiscard]] virtual std::vector<std::pair<std::string, double>> statistics() const {
     return {};
   }
+
+  /// One line per backend fault that needs more than its counter's name for the operator (the
+  /// two periods of a send-period mismatch, say), printed when a run stops on a fault. Main
+  /// thread, after `deactivate`; may allocate.
+  [[nodiscard]] virtual std::vector<std::string> fault_lines() const { return {}; }
 };
 
 }  // namespace juggler::hal

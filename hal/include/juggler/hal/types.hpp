@@ -54,6 +54,11 @@ struct ArmState {
   Vec7 tau_measured;        ///< measured joint torques (N m)
   Vec7 tau_external;        ///< estimated external torques (N m)
   Vec7 q_commanded;         ///< the robot interpolator's commanded positions (rad)
+  /// The interpolator's commanded positions one robot period before `q_commanded` (rad): equal
+  /// to them when the robot held over that period (it applied no answer: a lost or late one, or
+  /// none sent). With `q_commanded`, what the robot did: the history the next command is judged
+  /// against (docs/command-limits.md, "The wire").
+  Vec7 q_commanded_prev;
   SessionState session;
   ConnectionQuality quality;
   SafetyState safety;

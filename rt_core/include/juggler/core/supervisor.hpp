@@ -3,6 +3,7 @@
 //
 //   CONNECTING -> HOMING -> WAITING_FOR_BALL -> JUGGLING <-> BALL_LOST
 //   any fault -> HOLD (decelerate to rest) -> STOP (frozen; only a restart leaves it)
+//   an orderly end (request_end) -> HOLD without a fault -> STOP once at rest for a settle time
 //   arm silent past its timeout -> STOP (nothing can be sent, so nothing to brake)
 #include <array>
 #include <cstdint>
@@ -34,6 +35,12 @@ enum class Fault : std::uint8_t {
   kNonFiniteEstimate, ///< the ball estimator produced a NaN or infinity
   kLimitOverrun,      ///< a joint could not brake for its position band in time (the margin gave)
   kCommandStreamViolation,  ///< the monitor caught a command outside a limit (and replaced it)
+  /// Two states further apart than the arm timeout (our own clock or the robot's periods): the
+  /// loop or the link stalled while the robot held. The history restarts from the robot; HOLD.
+  kStateGap,
+  /// The robot reported a commanded position outside the joint limits or one that moved faster
+  /// than the joint can: not adopted as the history; HOLD.
+  kImplausibleState,
   kCount,
 };
 inline constexpr std::size_t kFaultKinds = static_cast<std::size_t>(Fault::kCount);
@@ -69,6 +76,7 @@ struct SupervisorInputs {
   bool ball_dropped = false;       ///< below the drop height or outside the drop radius
   bool at_rest = false;            ///< the command's joint velocity is zero
   double dt_s = 0.0;
+  double end_settle_s = 0.2;       ///< an orderly end holds at rest this long before STOP
 };
 
 class Supervisor {
@@ -81,6 +89,10 @@ class Supervisor {
   /// The arm has been silent past its timeout: nothing can be sent, so nothing is left to brake
   /// (the robot holds by itself when commands stop). Goes straight to STOP.
   void arm_lost() noexcept { mode_ = Mode::kStop; }
+  /// An orderly end of the run (its duration, SIGINT, SIGTERM): brake to rest in HOLD without a
+  /// fault, hold `end_settle_s` at rest, then STOP. Idempotent.
+  void request_end() noexcept { end_requested_ = true; }
+  [[nodiscard]] bool end_requested() const noexcept { return end_requested_; }
   /// Advances the mode machine by one cycle and returns the mode to act in.
   Mode update(const SupervisorInputs& in, double hold_duration_s, double ball_lost_timeout_s) noexcept;
 
@@ -93,6 +105,8 @@ class Supervisor {
   Mode mode_ = Mode::kConnecting;
   FaultSet faults_;
   double in_hold_s_ = 0.0;
+  double at_rest_s_ = 0.0;
+  bool end_requested_ = false;
   double untracked_s_ = 0.0;
   std::uint32_t balls_lost_ = 0;
 };

@@ -29,7 +29,8 @@ class SimArm final : public hal::Arm {
   /// accepted command (the previous one held if none came), advances the plant exactly one
   /// period, lets the camera sample and returns the new state: seq + 1, session
   /// kCommandingActive, quality kExcellent, safety kNormal, tau_measured = servo torque,
-  /// tau_external = 0, q_commanded = the command being tracked. Lock-step: the state is always
+  /// tau_external = 0, q_commanded = the command being tracked, q_commanded_prev = the one
+  /// tracked in the period before (the same when none came). Lock-step: the state is always
   /// on time, so `deadline` is not used. Returns kShutdown (out unchanged) after the end time or
   /// `deactivate`, kError if the plant failed. Loop thread only; Simbody allocates inside.
   [[nodiscard]] hal::Status await_state(hal::ArmState& out, hal::Nanos deadline) noexcept override;
@@ -59,6 +60,7 @@ class SimArm final : public hal::Arm {
   bool command_fresh_ = false;
   std::uint32_t seq_ = 0;
   core::Vec7 q_cmd_;
+  core::Vec7 q_tracked_prev_;  // the command the plant tracked in the period before this one
   ArmStats stats_;
 };
 

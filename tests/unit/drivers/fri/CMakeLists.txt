@@ -28,3 +28,10 @@ gtest_discover_tests(juggler_fri_alloc_tests DISCOVERY_TIMEOUT 60
 foreach(t juggler_fri_codec_tests juggler_fri_socket_tests juggler_fri_alloc_tests)
   juggler_label_gtest(${t} driver)
 endforeach()
+
+# The executive and the client against a robot that applies only its newest answer: the
+# command-limits property judged per robot period on the wire (lock-step, real UDP on loopback).
+juggler_add_gtest(juggler_fri_wire_tests
+  SOURCES wire_property_test.cpp
+  LIBS juggler_fri juggler_core juggler_cfg)
+juggler_label_gtest(juggler_fri_wire_tests driver)

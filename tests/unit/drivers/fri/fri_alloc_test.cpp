@@ -23,6 +23,7 @@ TEST_F(LockStep, ClientAndServerAllocateNothingPerCycle) {
       server->poll_answers();
       RobotSnapshot snap;
       snap.q = server->commanded_position();
+      snap.stamp_ns = static_cast<hal::Nanos>(++ticks) * 2'000'000;  // the robot's clock advances
       if (server->send_monitor(snap) != hal::Status::kOk) continue;
       hal::ArmState s{};
       if (client->await_state(s, clock.now() + hal::kNanosPerSecond) != hal::Status::kOk) continue;

@@ -37,8 +37,26 @@ FriClientParams test_params(std::uint16_t controller_port) {
   for (std::size_t i = 0; i < 7; ++i) {
     p.q_min_rad[i] = -lim[i] * kDeg;
     p.q_max_rad[i] = lim[i] * kDeg;
+    // Wire limits no rule test reaches (a scripted robot jumps 0.01 rad per message); the wire
+    // monitor's own tests use the iiwa 7's (iiwa_limits below).
+    p.qd_max_rad_s[i] = 1e3;
+    p.qdd_max_rad_s2[i] = 1e7;
   }
   return p;
+}
+
+/// The iiwa 7's velocity limits and 10 rad/s^2, the core's fractions (0.95, 1.0).
+void iiwa_limits(FriClientParams& p) {
+  const double vel[7] = {98, 98, 100, 130, 140, 180, 180};
+  for (std::size_t i = 0; i < 7; ++i) {
+    p.qd_max_rad_s[i] = vel[i] * kDeg;
+    p.qdd_max_rad_s2[i] = 10.0;
+  }
+}
+
+/// A monitoring message of COMMANDING_ACTIVE whose interpolator reports `ipo`.
+MonitorMsg active(std::uint32_t seq, const Joints& ipo, Quality q = Quality::kExcellent) {
+  return make_monitor(seq, Session::kCommandingActive, q, ipo);
 }
 
 class FriClientTest : public ::testing::Test {
@@ -156,21 +174,100 @@ TEST_F(FriClientTest, HoldsInterpolatorPositionDuringStartupGuard) {
   EXPECT_EQ(client->counters().guard_holds, 1u);
 }
 
-TEST_F(FriClientTest, ClampsToLimitsMinusMargin) {
+TEST_F(FriClientTest, RefusesACommandBeyondTheBandAndBrakesInstead) {
+  // The client no longer clamps: a command outside [limit - clamp margin] fails the wire monitor's
+  // position rule, the braking step from the robot's history goes out instead (here the robot is
+  // at rest, so it holds), and wire_violation latches.
   start();
   Joints wild = kHome;
   wild[0] = 3.5;   // beyond +170 deg
-  wild[3] = -2.5;  // beyond -120 deg
-  Joints expect = wild;
-  expect[0] = 169.0 * kDeg;
-  expect[3] = -119.0 * kDeg;
-  ctl.expect("active", make_monitor(1, Session::kCommandingActive), command(wild), [&](const CommandMsg& c) {
-    EXPECT_NEAR(c.q[0], expect[0], 1e-12);
-    EXPECT_NEAR(c.q[3], expect[3], 1e-12);
-    EXPECT_DOUBLE_EQ(c.q[1], wild[1]);
+  ctl.expect("active", active(1, kHome), command(wild), position_is(kHome));
+  ctl.expect("latched: brakes", active(2, kHome), command(kTarget), position_is(kHome));
+  ctl.run(*client, clock);
+  EXPECT_TRUE(client->fault_latched(ClientFault::kWireViolation));
+  EXPECT_EQ(client->wire_counters().position, 1u);
+  EXPECT_EQ(client->wire_counters().violations, 1u);
+  EXPECT_EQ(ctl.last_state.safety, hal::SafetyState::kSafetyStop);
+}
+
+TEST_F(FriClientTest, AJointLeftBeyondTheBandReturnsWithinTheLimitsNeverPulledBack) {
+  // The review's case: a robot standing at 169.7 deg (the band ends at 169) was pulled back to
+  // 169 in one period by the old clamp (12.2 mrad in 2 ms). Now a command further out is refused,
+  // one that returns within the limits goes out as it is.
+  start(iiwa_limits);
+  Joints at = kHome;
+  at[0] = 169.7 * kDeg;
+  Joints back = at;
+  back[0] -= 0.5 * 10.0 * 0.005 * 0.005;  // starting back at 10 rad/s^2 from rest
+  ctl.expect("returning", active(1, at), command(back), position_is(back));
+  ctl.run(*client, clock);
+  EXPECT_FALSE(client->fault_latched(ClientFault::kWireViolation));
+  EXPECT_EQ(client->wire_counters().violations, 0u);
+  Joints out = at;
+  out[0] += 1e-6;
+  ctl.expect("further out", active(2, back), command(out), [&](const CommandMsg& c) {
+    EXPECT_LE(c.q[0], back[0] + 1e-12) << "never further out";
   });
   ctl.run(*client, clock);
-  EXPECT_EQ(client->counters().clamped, 1u);
+  EXPECT_TRUE(client->fault_latched(ClientFault::kWireViolation));
+  EXPECT_EQ(client->wire_counters().position, 1u);
+}
+
+TEST_F(FriClientTest, ReportsWhatTheRobotDidAsTheLastTwoPeriods) {
+  start();
+  const Joints a = kHome, b = offset(kHome, 0.001), c = offset(kHome, 0.002);
+  ctl.expect("first", active(1, a), command(b), position_is(b));
+  ctl.expect("applied", active(2, b), command(c), position_is(c));
+  ctl.run(*client, clock);
+  EXPECT_EQ(ctl.last_state.q_commanded.eig(), to_vec(b).eig());
+  EXPECT_EQ(ctl.last_state.q_commanded_prev.eig(), to_vec(a).eig()) << "it moved a -> b";
+  ctl.expect("held: c was not applied", active(3, b), command(c), position_is(c));
+  ctl.run(*client, clock);
+  EXPECT_EQ(ctl.last_state.q_commanded.eig(), to_vec(b).eig());
+  EXPECT_EQ(ctl.last_state.q_commanded_prev.eig(), to_vec(b).eig()) << "a held period: at rest";
+  EXPECT_EQ(client->counters().robot_held, 1u);
+  ctl.expect("after a lost message", active(5, c), command(c), position_is(c));
+  ctl.run(*client, clock);
+  EXPECT_EQ(ctl.last_state.q_commanded_prev.eig(), to_vec(c).eig())
+      << "message 4 never came, so no answer to it: the robot held in period 5";
+  EXPECT_EQ(client->counters().robot_held, 2u);
+}
+
+TEST_F(FriClientTest, EveryClientHoldBrakesWithinTheAccelerationLimitNeverAnInstantStop) {
+  // The robot moves A1 at 0.41 rad/s (the review's speed) when a client hold begins: a latched
+  // fault (quality FAIR), the robot's safety stop, an expired command, the start-up guard does not
+  // apply (it was over). Each answer is the braking step: the velocity drops by a_max T per period.
+  for (int kind = 0; kind < 3; ++kind) {
+    SCOPED_TRACE(kind);
+    ScriptedController c2;
+    FriClientParams p = test_params(c2.port());
+    iiwa_limits(p);
+    p.command_expiry_s = 1.0;
+    FriClient cl(p, clock);
+    cl.configure();
+    cl.activate();
+    c2.connect(cl.local_endpoint().port);
+    const double T = 0.005, v = 0.41, a = 10.0;
+    Joints q0 = kHome, q1 = kHome;
+    q1[0] += v * T;
+    Joints q2 = q1;
+    q2[0] += v * T;
+    c2.expect("moving", active(1, q0), command(q1), nullptr);
+    c2.expect("moving", active(2, q1), command(q2), nullptr);
+    MonitorMsg m3 = active(3, q2, kind == 0 ? Quality::kFair : Quality::kExcellent);
+    if (kind == 1) m3.safety = Safety::kStopLevel1;
+    Joints q3 = q2;
+    q3[0] += v * T;
+    const auto loop = [&](const hal::ArmState& s) {
+      if (kind == 2) clock.jump(1.5);
+      return hal::ArmCommand{s.seq, to_vec(q3)};
+    };
+    c2.expect("the hold", m3, loop, [&](const CommandMsg& cm) {
+      const double v_next = (cm.q[0] - q2[0]) / T;
+      EXPECT_NEAR(v_next, v - a * T, 1e-9) << "braked by a_max T, not stopped";
+    });
+    c2.run(cl, clock);
+  }
 }
 
 TEST_F(FriClientTest, EntersHoldWhenCommandsExpire) {
@@ -178,14 +275,14 @@ TEST_F(FriClientTest, EntersHoldWhenCommandsExpire) {
   const Joints later = offset(kHome, 0.02);
   ctl.expect("fresh", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
   ctl.expect("expired: the loop answers 1.5 s after the state",
-             make_monitor(2, Session::kCommandingActive),
+             make_monitor(2, Session::kCommandingActive, Quality::kExcellent, kTarget),
              [&](const hal::ArmState& s) {
                clock.jump(1.5);
                return hal::ArmCommand{s.seq, to_vec(later)};
              },
              position_is(kTarget));
-  ctl.expect("fresh again", make_monitor(3, Session::kCommandingActive), command(later),
-             position_is(later));
+  ctl.expect("fresh again", make_monitor(3, Session::kCommandingActive, Quality::kExcellent, kTarget),
+             command(later), position_is(later));
   ctl.run(*client, clock);
   EXPECT_EQ(client->counters().expired_holds, 1u);
   EXPECT_EQ(client->counters().late, 1u);
@@ -222,9 +319,9 @@ TEST_F(FriClientTest, DoesNotMoveAfterReentryUntilRearmed) {
 
 TEST_F(FriClientTest, TripsOnExternalTorqueAndHolds) {
   start();
-  MonitorMsg bump = make_monitor(2, Session::kCommandingActive);
+  MonitorMsg bump = active(2, kTarget);
   bump.tau_external[5] = -12.5;  // A6 trips at 12 N m
-  MonitorMsg calm = make_monitor(3, Session::kCommandingActive);
+  MonitorMsg calm = active(3, kTarget);
   calm.tau_external[5] = 11.0;
   ctl.expect("normal", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
   ctl.expect("bump", bump, command(offset(kHome, 0.03)), position_is(kTarget));
@@ -248,8 +345,8 @@ TEST_F(FriClientTest, TripsOnExternalTorqueAndHolds) {
 TEST_F(FriClientTest, QualityBelowGoodWhileCommandingIsAFault) {
   start();
   ctl.expect("excellent", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
-  ctl.expect("fair", make_monitor(2, Session::kCommandingActive, Quality::kFair),
-             command(offset(kHome, 0.02)), position_is(kTarget));
+  ctl.expect("fair", active(2, kTarget, Quality::kFair), command(offset(kHome, 0.02)),
+             position_is(kTarget));
   ctl.run(*client, clock);
   EXPECT_TRUE(client->fault_latched(ClientFault::kQualityLow));
   EXPECT_EQ(ctl.last_state.quality, hal::ConnectionQuality::kFair);
@@ -258,7 +355,7 @@ TEST_F(FriClientTest, QualityBelowGoodWhileCommandingIsAFault) {
 
 TEST_F(FriClientTest, RobotSafetyStopWhileCommandingIsAFault) {
   start();
-  MonitorMsg stop = make_monitor(2, Session::kCommandingActive);
+  MonitorMsg stop = active(2, kTarget);
   stop.safety = Safety::kStopLevel0;
   ctl.expect("normal", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
   ctl.expect("stop 0", stop, command(offset(kHome, 0.02)), position_is(kTarget));
@@ -267,10 +364,10 @@ TEST_F(FriClientTest, RobotSafetyStopWhileCommandingIsAFault) {
   EXPECT_EQ(ctl.last_state.safety, hal::SafetyState::kEmergencyStop);
 }
 
-TEST_F(FriClientTest, RejectsWrongReflectedSeqAndNonFiniteCommandsWithAHold) {
+TEST_F(FriClientTest, RejectsWrongReflectedSeqAndNonFiniteCommandsWithABrakingStep) {
   start();
   ctl.expect("normal", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
-  ctl.expect("wrong seq", make_monitor(2, Session::kCommandingActive),
+  ctl.expect("wrong seq", active(2, kTarget),
              [](const hal::ArmState& s) { return hal::ArmCommand{s.seq + 1, to_vec(offset(kHome, 0.5))}; },
              position_is(kTarget));
   ctl.run(*client, clock);
@@ -278,7 +375,7 @@ TEST_F(FriClientTest, RejectsWrongReflectedSeqAndNonFiniteCommandsWithAHold) {
   EXPECT_EQ(client->counters().wrong_reflected_seq, 1u);
   Joints nan = kTarget;
   nan[2] = std::numeric_limits<double>::quiet_NaN();
-  ctl.expect("nan", make_monitor(3, Session::kCommandingActive), command(nan), position_is(kTarget));
+  ctl.expect("nan", active(3, kTarget), command(nan), position_is(kTarget));
   ctl.run(*client, clock);
   EXPECT_EQ(ctl.last_send, hal::Status::kRejected);
   EXPECT_TRUE(client->fault_latched(ClientFault::kNonFiniteCommand));
@@ -286,12 +383,12 @@ TEST_F(FriClientTest, RejectsWrongReflectedSeqAndNonFiniteCommandsWithAHold) {
   EXPECT_EQ(client->send(hal::ArmCommand{3, to_vec(kTarget)}), hal::Status::kRejected);
 }
 
-TEST_F(FriClientTest, DeactivatedClientHolds) {
+TEST_F(FriClientTest, DeactivatedClientBrakesFromTheRobotsHistory) {
   start();
   ctl.expect("active", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
   ctl.run(*client, clock);
   client->deactivate();
-  ctl.expect("deactivated", make_monitor(2, Session::kCommandingActive), command(kHome), position_is(kTarget));
+  ctl.expect("deactivated", active(2, kTarget), command(kHome), position_is(kTarget));
   ctl.run(*client, clock);
 }
 
@@ -419,6 +516,111 @@ TEST(FriClientConfig, RefusesEmptyLimitsAndBadAddresses) {
   p.controller_address = "not-an-address";
   FriClient b(p, clock);
   EXPECT_THROW(b.configure(), std::exception);
+  p = test_params(30999);
+  p.qdd_max_rad_s2[3] = 0.0;
+  FriClient c(p, clock);
+  EXPECT_THROW(c.configure(), std::runtime_error);
+}
+
+TEST(FriClientConfig, RefusesControllerPortZeroAndPeriodsThatAreNotWholeMilliseconds) {
+  testing::JumpClock clock;
+  FriClientParams p = test_params(0);
+  FriClient any_port(p, clock);
+  try {
+    any_port.configure();
+    ADD_FAILURE() << "port 0 accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("controller_port"), std::string::npos) << e.what();
+  }
+  for (const double period : {0.0015, 0.0005, 0.101}) {
+    p = test_params(30999);
+    p.send_period_s = period;
+    FriClient c(p, clock);
+    EXPECT_THROW(c.configure(), std::runtime_error) << period;
+  }
+}
+
+TEST_F(FriClientTest, FollowsASequenceJumpOnlyAfterARunOfConsecutiveMessages) {
+  // One datagram with the counter + 2^31 - 1 locked the genuine controller out (any forward jump
+  // was accepted). Now it is counted and ignored; a new sequence is followed once 5 consecutive
+  // messages confirm it (a controller restart).
+  start();
+  ctl.expect("genuine", make_monitor(10, Session::kMonitoringReady), nullptr, no_position);
+  ctl.run(*client, clock);
+  ctl.send(make_monitor(10u + 2147483647u, Session::kMonitoringReady));
+  ctl.expect("genuine goes on", make_monitor(11, Session::kMonitoringReady), nullptr, no_position);
+  ctl.run(*client, clock);
+  EXPECT_EQ(client->counters().sequence_jumps, 1u);
+  for (std::uint32_t s = 50000; s < 50004; ++s) ctl.send(make_monitor(s, Session::kMonitoringReady));
+  ctl.expect("still the genuine", make_monitor(12, Session::kMonitoringReady), nullptr, no_position);
+  ctl.run(*client, clock);
+  EXPECT_EQ(client->counters().sequence_jumps, 5u);
+  ctl.expect("the fifth of a run: followed", make_monitor(50004, Session::kMonitoringReady), nullptr,
+             no_position);
+  ctl.run(*client, clock);
+  EXPECT_EQ(client->counters().resyncs, 1u);
+}
+
+TEST_F(FriClientTest, ASendPeriodMismatchRefusesCommandingAndFallsSilent) {
+  start();  // configured for 5 ms
+  MonitorMsg m = make_monitor(1, Session::kCommandingWait);
+  m.send_period_ms = 1;
+  ctl.expect_silence("a 1 ms controller", m, nullptr);
+  ctl.run(*client, clock);
+  EXPECT_TRUE(client->fault_latched(ClientFault::kPeriodMismatch));
+  EXPECT_EQ(ctl.last_state.safety, hal::SafetyState::kSafetyStop);
+  EXPECT_GE(client->counters().silent, 1u);
+  const auto lines = client->fault_lines();
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_NE(lines[0].find("1 ms"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("5 ms"), std::string::npos) << lines[0];
+}
+
+TEST_F(FriClientTest, APeriodMismatchIsAlsoSeenInTheTimeBetweenMessages) {
+  // A controller whose sendPeriod field says 5 ms but that sends (and stamps) every 1 ms.
+  start();
+  MonitorMsg m;
+  for (std::uint32_t s = 1; s <= FriClient::kPeriodWindow + 1; ++s) {
+    m = make_monitor(s, Session::kMonitoringReady);
+    const hal::Nanos t = 1'000'000'000 + static_cast<hal::Nanos>(s) * 1'000'000;
+    m.stamp_sec = static_cast<std::uint32_t>(t / hal::kNanosPerSecond);
+    m.stamp_nanosec = static_cast<std::uint32_t>(t % hal::kNanosPerSecond);
+    ctl.send(m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  hal::ArmState s{};
+  ASSERT_EQ(client->await_state(s, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
+  EXPECT_TRUE(client->fault_latched(ClientFault::kPeriodMismatch));
+  EXPECT_EQ(client->send(hal::ArmCommand{s.seq, s.q_commanded}), hal::Status::kRejected);
+  EXPECT_FALSE(ctl.receive(20'000'000).has_value()) << "silent";
+}
+
+TEST_F(FriClientTest, AnImplausibleInterpolatorPositionIsNeverEchoed) {
+  // COMMANDING_WAIT echoed whatever interpolator position arrived: a reported +0.5 rad came back
+  // as a 0.5 rad step. Now a position the joint cannot have reached is refused with a fault and
+  // the client falls silent.
+  start(iiwa_limits);
+  ctl.expect("wait", make_monitor(1, Session::kCommandingWait), nullptr, position_is(kHome));
+  ctl.expect_silence("jumped 0.5 rad in one period",
+                     make_monitor(2, Session::kCommandingWait, Quality::kExcellent, offset(kHome, 0.5)),
+                     nullptr);
+  ctl.expect_silence("and after", make_monitor(3, Session::kCommandingWait), nullptr);
+  ctl.run(*client, clock);
+  EXPECT_TRUE(client->fault_latched(ClientFault::kImplausibleState));
+  const auto lines = client->fault_lines();
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_NE(lines[0].find("A1"), std::string::npos) << lines[0];
+}
+
+TEST_F(FriClientTest, AnInterpolatorPositionBeyondTheLimitsIsNeverEchoed) {
+  start(iiwa_limits);
+  Joints beyond = kHome;
+  beyond[1] = 121.0 * kDeg;  // A2's limit is 120 deg
+  ctl.expect_silence("beyond", make_monitor(1, Session::kCommandingWait, Quality::kExcellent, beyond),
+                     nullptr);
+  ctl.run(*client, clock);
+  EXPECT_TRUE(client->fault_latched(ClientFault::kImplausibleState));
+  EXPECT_EQ(client->counters().implausible, 1u);
 }
 
 }  // namespace

@@ -196,13 +196,13 @@ TEST_F(LockStep, WireTapSeesAndCanDropOutgoingDatagrams) {
 // The server on its own thread at a real 10 ms period, the client in this thread's loop.
 TEST(FriClientServer, ThreadedSessionReachesCommandingActiveAtARealPeriod) {
   SteadyClock clock;
-  FriClient client(client_params(0, 10), clock);
-  client.configure();
-  client.activate();
   FriServerParams sp = server_params(10);
-  sp.client_port = client.local_endpoint().port;
   FriServer server(sp, clock);
   server.open(kHome);
+  FriClient client(client_params(server.local_endpoint().port, 10), clock);
+  client.configure();
+  client.activate();
+  server.set_client_port(client.local_endpoint().port);
 
   std::atomic<bool> stop{false};
   std::thread robot([&] {

@@ -42,10 +42,15 @@ inline FriClientParams client_params(std::uint16_t server_port, std::uint32_t pe
   p.send_period_s = period_ms * 1e-3;
   p.startup_guard_s = 0.0;
   p.command_expiry_s = 10.0;
+  p.check_arrival_period = false;  // lock-step periods are not paced in real time
   const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
   for (std::size_t i = 0; i < 7; ++i) {
     p.q_min_rad[i] = -lim[i] * kDeg;
     p.q_max_rad[i] = lim[i] * kDeg;
+    // The server's check is what these tests are about: the client's own wire monitor gets limits
+    // no test command reaches, so what a test sends is what the server judges.
+    p.qd_max_rad_s[i] = 1e3;
+    p.qdd_max_rad_s2[i] = 1e7;
   }
   return p;
 }
@@ -54,13 +59,9 @@ inline FriClientParams client_params(std::uint16_t server_port, std::uint32_t pe
 class LockStep : public ::testing::Test {
  protected:
   void SetUp() override {
-    // The client accepts the server's address on any port (its port is ephemeral); the server
-    // is told the client's ephemeral port.
-    client = std::make_unique<FriClient>(client_params(0, 2), clock);
-    client->configure();
-    client->activate();
+    // Both bind ephemeral ports: the server opens first, the client is configured with its port,
+    // and the server is then told the client's.
     FriServerParams p = server_params(2);
-    p.client_port = client->local_endpoint().port;
     // Lock-step periods are not paced in real time, so the wall-clock answer latency against the
     // nominal 2 ms period means nothing here (under TSan on a loaded machine its p90 exceeds the
     // 0.3-period jitter bound): only misses and silence decide quality in these tests.
@@ -68,6 +69,10 @@ class LockStep : public ::testing::Test {
     p.quality.good_jitter = 10.0;
     server = std::make_unique<FriServer>(p, clock);
     server->open(kHome);
+    client = std::make_unique<FriClient>(client_params(server->local_endpoint().port, 2), clock);
+    client->configure();
+    client->activate();
+    server->set_client_port(client->local_endpoint().port);
   }
 
   /// One robot period. `answer` false: the client does not answer this one.

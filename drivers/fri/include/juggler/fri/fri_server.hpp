@@ -146,6 +146,9 @@ class FriServer {
   /// Clears a latched "illegal axis delta" stop.
   void reset_safety_stop() noexcept { safety_ = Safety::kNormal; }
   void set_wire_tap(WireTap* tap) noexcept { tap_ = tap; }
+  /// Sets the client's port after open() (a client bound to an ephemeral port learns the
+  /// controller's port from open(), so one of the two must be told later: tests and benches).
+  void set_client_port(std::uint16_t port) noexcept { client_.port = port; }
 
   [[nodiscard]] Session session() const noexcept { return session_; }
   [[nodiscard]] Quality quality() const noexcept { return quality_; }

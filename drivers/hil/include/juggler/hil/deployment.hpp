@@ -27,6 +27,8 @@ class HilDeployment final : public hal::Deployment {
   /// reason, stale / duplicate / reordered states, client faults, the DDS sample verdicts and the
   /// age of the last ball sample.
   [[nodiscard]] std::vector<std::pair<std::string, double>> statistics() const override;
+  /// The FRI client's lines for latched faults that need more than a name.
+  [[nodiscard]] std::vector<std::string> fault_lines() const override;
 
   [[nodiscard]] fri::FriClient& fri_client() noexcept { return arm_; }
   [[nodiscard]] dds::DdsBallSource& ball_source() noexcept { return ball_; }
