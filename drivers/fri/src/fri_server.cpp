@@ -46,10 +46,17 @@ void FriServer::open(const Joints& q0) {
   quality_ = Quality::kPoor;
   safety_ = Safety::kNormal;
   commanding_enabled_ = params_.auto_start_commanding;
+  if (!(params_.delta_slack >= 1.0 && params_.delta_slack <= 10.0)) {
+    throw std::runtime_error("fri server: delta_slack must be in [1, 10]");
+  }
   ipo_q_ = q0;
-  prev_cmd_ = q0;
+  ipo_reported_ = q0;
+  ipo_before_ = q0;
   have_sent_ = false;
   answered_current_ = false;
+  applied_current_ = false;
+  peaks_ = {};
+  last_stop_ = {};
   window_next_ = window_filled_ = 0;
   periods_without_answer_ = 0;
   stats_ = {};
@@ -85,6 +92,7 @@ void FriServer::end_period() noexcept {
     ++counters_.missing;
     ++periods_without_answer_;
   }
+  if (session_ == Session::kCommandingActive && !applied_current_) ++counters_.held_periods;
 }
 
 void FriServer::update_quality() noexcept {
@@ -128,10 +136,13 @@ void FriServer::update_quality() noexcept {
   } else {
     quality_ = Quality::kPoor;
   }
+  quality_ = std::min(quality_, quality_ceiling_);
 }
 
 void FriServer::update_session() noexcept {
   const bool good = quality_ >= Quality::kGood;
+  // What keeps commanding going once it runs: GOOD, or FAIR as an injected fault.
+  const bool keeps = good || (params_.command_at_fair && quality_ == Quality::kFair);
   switch (session_) {
     case Session::kIdle: break;
     case Session::kMonitoringWait:
@@ -150,15 +161,16 @@ void FriServer::update_session() noexcept {
       if (periods_without_answer_ >= timeout_periods_) {
         ++counters_.left_on_timeout;
         leave_commanding();
-      } else if (!good) {
+      } else if (!keeps) {
         ++counters_.left_on_quality;
         leave_commanding();
       } else if (session_ == Session::kCommandingWait &&
                  wait_consistent_ >= params_.commanding_wait_periods) {
         session_ = Session::kCommandingActive;
         ++counters_.commanding_entered;
-        accepted_in_active_ = 0;
-        prev_cmd_ = ipo_q_;
+        // The interpolator is at rest here (it held through COMMANDING_WAIT).
+        ipo_reported_ = ipo_q_;
+        ipo_before_ = ipo_q_;
       }
       break;
   }
@@ -169,6 +181,9 @@ hal::Status FriServer::send_monitor(const RobotSnapshot& snap) noexcept {
   if (have_sent_) end_period();
   update_quality();
   update_session();
+  // A robot period ends here, whether or not the datagram reaches the client.
+  ipo_before_ = ipo_reported_;
+  ipo_reported_ = ipo_q_;
 
   const int n = params_.n_joints;
   const bool commanding = session_ == Session::kCommandingActive;
@@ -223,6 +238,7 @@ hal::Status FriServer::send_monitor(const RobotSnapshot& snap) noexcept {
   last_sent_ns_ = clock_.now();
   have_sent_ = true;
   answered_current_ = false;
+  applied_current_ = false;
   current_latency_ = 0.0;
   if (size == 0) {
     ++counters_.send_errors;
@@ -250,7 +266,7 @@ int FriServer::poll_answers() noexcept {
     std::size_t size = 0;
     Endpoint from{};
     bool truncated = false;
-      hal::Nanos age_ns = 0;
+    hal::Nanos age_ns = 0;
     if (socket_.receive(rx_, size, from, truncated, age_ns) != UdpSocket::Io::kOk) break;
     const hal::Nanos receive_ns = clock_.now() - age_ns;
     if (from.address_be != client_.address_be || (client_.port != 0 && from.port != client_.port)) {
@@ -280,27 +296,39 @@ int FriServer::poll_answers() noexcept {
   return valid;
 }
 
-bool FriServer::axis_delta_ok(const Joints& q) const noexcept {
-  const double period_s = static_cast<double>(params_.send_period_ms) * 1e-3;
-  const auto steps = static_cast<std::int32_t>(last_sent_seq_ - ipo_seq_);
-  const double dt = period_s * (steps > 0 ? steps : 1);
-  const auto prev_steps = static_cast<std::int32_t>(ipo_seq_ - prev_cmd_seq_);
-  const double dt_prev = period_s * (prev_steps > 0 ? prev_steps : 1);
+AxisDeltaVerdict FriServer::judge_axis_delta(const Joints& q, Joints& v_ratio,
+                                             Joints& a_ratio) const noexcept {
+  const double T = static_cast<double>(params_.send_period_ms) * 1e-3;
   const double slack = params_.delta_slack;
+  AxisDeltaVerdict v;
   for (int i = 0; i < params_.n_joints; ++i) {
     const auto j = static_cast<std::size_t>(i);
-    if (!(q[j] >= params_.q_min_rad[j] && q[j] <= params_.q_max_rad[j])) return false;
-    const double v = (q[j] - ipo_q_[j]) / dt;
-    // Entering COMMANDING_ACTIVE the interpolator is at rest.
-    const double v_prev = accepted_in_active_ > 0 ? (ipo_q_[j] - prev_cmd_[j]) / dt_prev : 0.0;
-    if (std::abs(v) > params_.qd_max_rad_s[j] * slack) return false;
-    // The acceleration is judged only over consecutive answers: after a skipped message (two
-    // monitoring messages reached the client together and it answered the newer one), one
-    // command's step spread over two periods is no acceleration of the client's stream.
-    const bool consecutive = steps == 1 && (accepted_in_active_ == 0 || prev_steps == 1);
-    if (consecutive && std::abs(v - v_prev) / dt > params_.qdd_max_rad_s2[j] * slack) return false;
+    if (!(q[j] >= params_.q_min_rad[j] - kAxisDeltaPosition_rad &&
+          q[j] <= params_.q_max_rad[j] + kAxisDeltaPosition_rad)) {
+      if (!v.position) v.position_joint = i + 1;
+      v.position = true;
+    }
+    const double qd = std::abs(q[j] - ipo_reported_[j]) / T;
+    const double qdd = std::abs(q[j] - 2.0 * ipo_reported_[j] + ipo_before_[j]) / (T * T);
+    v_ratio[j] = qd / params_.qd_max_rad_s[j];
+    a_ratio[j] = qdd / params_.qdd_max_rad_s2[j];
+    if (v_ratio[j] > v.velocity_ratio) {
+      v.velocity_ratio = v_ratio[j];
+      v.velocity_joint = i + 1;
+    }
+    if (a_ratio[j] > v.acceleration_ratio) {
+      v.acceleration_ratio = a_ratio[j];
+      v.acceleration_joint = i + 1;
+    }
+    if (qd > params_.qd_max_rad_s[j] * slack * (1.0 + kAxisDeltaRelative) + kAxisDeltaVelocity_rad_s) {
+      v.velocity = true;
+    }
+    if (qdd > params_.qdd_max_rad_s2[j] * slack * (1.0 + kAxisDeltaRelative) +
+                  kAxisDeltaAcceleration_rad_s2) {
+      v.acceleration = true;
+    }
   }
-  return true;
+  return v;
 }
 
 void FriServer::handle_answer(const CommandMsg& c, hal::Nanos receive_ns) noexcept {
@@ -342,24 +370,30 @@ void FriServer::handle_answer(const CommandMsg& c, hal::Nanos receive_ns) noexce
       ++counters_.inconsistent_wait;
       wait_consistent_ = 0;
     }
-    ipo_seq_ = c.reflected_seq;
-    prev_cmd_seq_ = c.reflected_seq;
   } else if (session_ == Session::kCommandingActive) {
     if (!c.has_joint_position) {
       ++counters_.no_position;
       return;
     }
-    if (!axis_delta_ok(c.q)) {
+    Joints v_ratio{}, a_ratio{};
+    const AxisDeltaVerdict verdict = judge_axis_delta(c.q, v_ratio, a_ratio);
+    ++counters_.axis_delta_judged;
+    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
+      peaks_.velocity_ratio[j] = std::max(peaks_.velocity_ratio[j], v_ratio[j]);
+      peaks_.acceleration_ratio[j] = std::max(peaks_.acceleration_ratio[j], a_ratio[j]);
+    }
+    if (!verdict.ok()) {
       ++counters_.illegal_axis_delta;
+      if (verdict.position) ++counters_.illegal_axis_delta_position;
+      if (verdict.velocity) ++counters_.illegal_axis_delta_velocity;
+      if (verdict.acceleration) ++counters_.illegal_axis_delta_acceleration;
+      last_stop_ = verdict;
       safety_ = Safety::kStopLevel1;
       leave_commanding();
       return;
     }
-    prev_cmd_ = ipo_q_;
-    prev_cmd_seq_ = ipo_seq_;
     ipo_q_ = c.q;
-    ipo_seq_ = c.reflected_seq;
-    ++accepted_in_active_;
+    applied_current_ = true;
   }
 }
 

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <thread>
 
 #include "juggler/fri/fri_client.hpp"
@@ -191,6 +192,392 @@ TEST_F(LockStep, WireTapSeesAndCanDropOutgoingDatagrams) {
   }
   EXPECT_EQ(tap.n, 10);
   EXPECT_EQ(server->counters().sent, 5u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The robot model of the axis-delta check: a scripted client over real UDP (the codec, no
+// FriClient), so what reaches the server is exactly what each test writes. Lock-step in one
+// thread: the server sends, the script answers (or not), the server takes the answer.
+
+class StrictRobot : public ::testing::Test {
+ protected:
+  static constexpr double kT = 0.002;    // the fixture's send period (s)
+  static constexpr double kAmax = 10.0;  // server_params' acceleration limit, every joint
+  static constexpr double kVmax1 = 98.0 * testing::kDeg;  // A1's velocity limit
+  // Homing runs at a quarter of each velocity limit (SupervisorParams::homing_speed_scale).
+  static constexpr double kHoming1 = 0.25 * kVmax1;
+
+  void SetUp() override {
+    socket.open(make_endpoint("127.0.0.1", 0));
+    open_server(params());
+  }
+  FriServerParams params() const {
+    FriServerParams p = server_params(2);
+    p.client_port = socket.local().port;
+    // As in LockStep: lock-step periods are not paced, so only misses and silence decide quality.
+    p.quality.good_latency = 10.0;
+    p.quality.good_jitter = 10.0;
+    return p;
+  }
+  void open_server(const FriServerParams& p) {
+    server.reset();
+    server = std::make_unique<FriServer>(p, clock);
+    server->open(kHome);
+  }
+
+  /// The server ends a period and sends; returns the message the script received (none: the
+  /// datagram was dropped on the way, e.g. by a WireTap).
+  std::optional<MonitorMsg> send(bool delivered = true) {
+    server->poll_answers();
+    RobotSnapshot snap;
+    snap.q = server->commanded_position();  // a perfect servo
+    snap.stamp_ns = static_cast<hal::Nanos>(++ticks) * 2'000'000;
+    EXPECT_EQ(server->send_monitor(snap), hal::Status::kOk);
+    if (!socket.wait_readable(delivered ? hal::kNanosPerSecond : 20'000'000)) {
+      EXPECT_FALSE(delivered) << "no monitoring message arrived";
+      return std::nullopt;
+    }
+    std::array<std::uint8_t, kMaxDatagramBytes + 1> buf{};
+    std::size_t size = 0;
+    Endpoint from{};
+    bool truncated = false;
+    hal::Nanos age = 0;
+    EXPECT_EQ(socket.receive(buf, size, from, truncated, age), UdpSocket::Io::kOk);
+    const auto fr = unframe(Framing::kFri1Bare, std::span<const std::uint8_t>(buf.data(), size));
+    MonitorMsg m;
+    EXPECT_EQ(fr.reject, Reject::kNone);
+    EXPECT_EQ(decode_monitor(fr.message, m, 7), Reject::kNone);
+    EXPECT_TRUE(delivered) << "a dropped message arrived";
+    return m;
+  }
+  /// The script's answer to `m`, commanding `q`; the server takes it at once.
+  void answer(const MonitorMsg& m, const Joints& q) {
+    CommandMsg c;
+    c.seq = client_seq++;
+    c.reflected_seq = m.seq;
+    c.has_joint_position = true;
+    c.q = q;
+    std::array<std::uint8_t, kMaxDatagramBytes> buf{};
+    const auto region = message_region(Framing::kFri1Bare, buf);
+    const EncodeResult r = encode_command(c, region);
+    ASSERT_EQ(r.status, EncodeStatus::kOk);
+    const std::size_t size = frame(Framing::kFri1Bare, buf, r.size);
+    ASSERT_EQ(socket.send_to(std::span<const std::uint8_t>(buf.data(), size), server->local_endpoint()),
+              UdpSocket::Io::kOk);
+    server->poll_answers();
+  }
+  /// Echoes the interpolator until the server is in COMMANDING_ACTIVE; returns the first message
+  /// that reports it (the first one the script may move on).
+  MonitorMsg enter_commanding() {
+    for (int k = 0; k < 300; ++k) {
+      const auto m = send();
+      if (!m) break;
+      if (m->session == Session::kCommandingActive) return *m;
+      answer(*m, m->ipo_q);
+    }
+    ADD_FAILURE() << "never reached COMMANDING_ACTIVE";
+    return {};
+  }
+
+  SteadyClock clock;
+  UdpSocket socket;
+  std::unique_ptr<FriServer> server;
+  std::uint32_t client_seq = 0;
+  int ticks = 0;
+};
+
+/// A client's joint-1 stream: accelerates at `accel` up to `cruise` (rad/s), one step per answer.
+struct Stream {
+  double q = 0.0, v = 0.0;
+  double accel = 0.5 * 10.0, cruise = 0.25 * 98.0 * testing::kDeg;
+  double next(double T) {
+    v = std::min(v + accel * T, cruise);
+    q += v * T;
+    return q;
+  }
+  Joints command(const Joints& base) const {
+    Joints out = base;
+    out[0] = q;
+    return out;
+  }
+};
+
+/// Drops the `drop_at`-th outgoing monitoring message (1-based), passes everything else.
+class DropOne final : public WireTap {
+ public:
+  bool outgoing(std::span<const std::uint8_t>) noexcept override { return ++n != drop_at; }
+  bool incoming(std::span<std::uint8_t>) noexcept override { return true; }
+  int n = 0;
+  int drop_at = -1;
+};
+
+TEST_F(StrictRobot, AClientContinuingItsTrajectoryAfterALostMessageIsStopped) {
+  MonitorMsg m = enter_commanding();
+  const Joints base = m.ipo_q;
+  Stream s{base[0]};
+  for (int k = 0; k < 100; ++k) {  // up to homing speed (43 periods), then cruising
+    s.next(kT);
+    answer(m, s.command(base));
+    m = *send();
+  }
+  ASSERT_EQ(server->counters().illegal_axis_delta, 0u);
+  ASSERT_NEAR(s.v, kHoming1, 1e-12);
+  EXPECT_NEAR(server->axis_delta_peaks().acceleration_ratio[0], 0.5, 1e-6);
+  EXPECT_EQ(server->counters().held_periods, 0u);
+  // One monitoring message lost at homing speed: the robot holds that period.
+  s.next(kT);
+  answer(m, s.command(base));
+  DropOne tap;
+  tap.drop_at = 1;
+  server->set_wire_tap(&tap);
+  EXPECT_FALSE(send(/*delivered=*/false).has_value());
+  server->set_wire_tap(nullptr);
+  m = *send();
+  EXPECT_EQ(server->counters().held_periods, 1u);
+  EXPECT_EQ(m.ipo_q[0], s.q) << "the held period repeats the position";
+  // The client goes on along its own stream, one step from its last command: the robot, at rest
+  // after the held period, is asked to reach homing speed in one period.
+  s.next(kT);
+  answer(m, s.command(base));
+  EXPECT_EQ(server->counters().illegal_axis_delta, 1u);
+  EXPECT_EQ(server->counters().illegal_axis_delta_acceleration, 1u);
+  EXPECT_EQ(server->counters().illegal_axis_delta_velocity, 0u);
+  EXPECT_EQ(server->safety(), Safety::kStopLevel1);
+  EXPECT_NE(server->session(), Session::kCommandingActive);
+  const AxisDeltaVerdict& v = server->last_illegal_axis_delta();
+  EXPECT_EQ(v.acceleration_joint, 1);
+  EXPECT_NEAR(v.acceleration_ratio, kHoming1 / kT / kAmax, 1e-6);  // 21.4x a_max
+  EXPECT_NEAR(v.velocity_ratio, 0.25, 1e-6);
+  EXPECT_NEAR(server->axis_delta_peaks().acceleration_ratio[0], kHoming1 / kT / kAmax, 1e-6);
+  EXPECT_EQ(server->commanded_position()[0], m.ipo_q[0]) << "the stopped robot stays where it was";
+  const auto after = send();
+  EXPECT_EQ(after->safety, Safety::kStopLevel1);
+}
+
+TEST_F(StrictRobot, AClientThatRestartsFromTheReportedPositionAtRestIsNotStopped) {
+  MonitorMsg m = enter_commanding();
+  const Joints base = m.ipo_q;
+  Stream s{base[0]};
+  for (int k = 0; k < 100; ++k) {
+    s.next(kT);
+    answer(m, s.command(base));
+    m = *send();
+  }
+  s.next(kT);
+  answer(m, s.command(base));
+  std::uint32_t last_seq = m.seq;
+  DropOne tap;
+  tap.drop_at = 1;
+  server->set_wire_tap(&tap);
+  EXPECT_FALSE(send(false).has_value());
+  server->set_wire_tap(nullptr);
+  for (int k = 0; k < 100; ++k) {
+    m = *send();
+    // The robot held a period when a message is missing (its answer never went out) or when
+    // it reports a position other than the client's last command (that answer was dropped):
+    // the stream restarts at the reported position at zero velocity and accelerates again.
+    if (m.seq != last_seq + 1 || m.ipo_q[0] != s.q) {
+      s.q = m.ipo_q[0];
+      s.v = 0.0;
+    }
+    last_seq = m.seq;
+    s.next(kT);
+    answer(m, s.command(base));
+  }
+  EXPECT_EQ(server->counters().illegal_axis_delta, 0u);
+  EXPECT_EQ(server->session(), Session::kCommandingActive);
+  EXPECT_EQ(server->counters().held_periods, 1u) << "the robot's own hold, counted";
+  // The robot's own stop in the held period (homing speed to 0 in one period) is not judged;
+  // every answer was within the limits per robot period.
+  EXPECT_NEAR(server->axis_delta_peaks().acceleration_ratio[0], 0.5, 1e-6);
+  EXPECT_NEAR(server->axis_delta_peaks().velocity_ratio[0], 0.25, 1e-6);
+  EXPECT_EQ(server->counters().axis_delta_judged, 201u);
+  EXPECT_NEAR(server->commanded_position()[0], s.q, 1e-12);
+}
+
+TEST_F(StrictRobot, ADoubleStepAfterALateAnswerIsCaught) {
+  MonitorMsg m = enter_commanding();
+  const Joints base = m.ipo_q;
+  Stream s{base[0]};
+  for (int k = 0; k < 100; ++k) {
+    s.next(kT);
+    answer(m, s.command(base));
+    m = *send();
+  }
+  // The answer to this message leaves after the next message went out: the robot drops it as
+  // late and holds; the client's next answer continues its stream, two steps from the held
+  // position.
+  const MonitorMsg late = m;
+  s.next(kT);
+  m = *send();
+  answer(late, s.command(base));
+  EXPECT_EQ(server->counters().late, 1u);
+  EXPECT_EQ(server->counters().held_periods, 1u);
+  EXPECT_EQ(server->counters().illegal_axis_delta, 0u);
+  s.next(kT);
+  answer(m, s.command(base));
+  EXPECT_EQ(server->counters().illegal_axis_delta, 1u);
+  const AxisDeltaVerdict& v = server->last_illegal_axis_delta();
+  EXPECT_TRUE(v.acceleration);
+  EXPECT_NEAR(v.velocity_ratio, 0.5, 1e-6);                        // twice homing speed
+  EXPECT_NEAR(v.acceleration_ratio, 2.0 * kHoming1 / kT / kAmax, 1e-6);  // 42.8x a_max
+  EXPECT_NE(server->session(), Session::kCommandingActive);
+}
+
+TEST_F(StrictRobot, TheDefaultSlackIsOneAndTheLimitsHoldExactly) {
+  EXPECT_EQ(FriServerParams{}.delta_slack, 1.0);
+  MonitorMsg m = enter_commanding();
+  const Joints base = m.ipo_q;
+  // Exactly a_max from rest, up to exactly v_max: accepted, both ratios read 1.
+  Stream s{base[0], 0.0, kAmax, kVmax1};
+  for (int k = 0; k < 120; ++k) {
+    s.next(kT);
+    answer(m, s.command(base));
+    m = *send();
+  }
+  ASSERT_EQ(server->counters().illegal_axis_delta, 0u);
+  ASSERT_EQ(s.v, kVmax1);
+  EXPECT_NEAR(server->axis_delta_peaks().acceleration_ratio[0], 1.0, 1e-6);
+  EXPECT_NEAR(server->axis_delta_peaks().velocity_ratio[0], 1.0, 1e-9);
+  // 1 % over v_max (the acceleration that takes, 0.86 rad/s^2, is legal): stopped.
+  s.v = 1.01 * kVmax1;
+  s.q += s.v * kT;
+  answer(m, s.command(base));
+  EXPECT_EQ(server->counters().illegal_axis_delta_velocity, 1u);
+  EXPECT_EQ(server->counters().illegal_axis_delta_acceleration, 0u);
+  EXPECT_NEAR(server->last_illegal_axis_delta().velocity_ratio, 1.01, 1e-6);
+}
+
+TEST_F(StrictRobot, AnAccelerationJustOverTheLimitIsStopped) {
+  MonitorMsg m = enter_commanding();
+  Joints q = m.ipo_q;
+  q[2] += 1.001 * kAmax * kT * kT;  // from rest: 0.1 % over a_max in the first period
+  answer(m, q);
+  EXPECT_EQ(server->counters().illegal_axis_delta_acceleration, 1u);
+  EXPECT_EQ(server->last_illegal_axis_delta().acceleration_joint, 3);
+  EXPECT_NEAR(server->last_illegal_axis_delta().acceleration_ratio, 1.001, 1e-6);
+}
+
+TEST_F(StrictRobot, ASlackForExperimentsWidensTheLimits) {
+  FriServerParams p = params();
+  p.delta_slack = 1.5;
+  open_server(p);
+  MonitorMsg m = enter_commanding();
+  Joints q = m.ipo_q;
+  q[0] += 1.4 * kAmax * kT * kT;
+  answer(m, q);
+  EXPECT_EQ(server->counters().illegal_axis_delta, 0u);
+  EXPECT_NEAR(server->axis_delta_peaks().acceleration_ratio[0], 1.4, 1e-6) << "ratios stay against the limits";
+  m = *send();
+  q[0] += 1.4 * kAmax * kT * kT + 1.6 * kAmax * kT * kT;  // velocity kept, 1.6 a_max more
+  answer(m, q);
+  EXPECT_EQ(server->counters().illegal_axis_delta_acceleration, 1u);
+}
+
+TEST_F(StrictRobot, ACommandBeyondAPositionLimitIsStopped) {
+  FriServerParams p = params();
+  p.q_max_rad[0] = kHome[0] + 1e-5;
+  open_server(p);
+  MonitorMsg m = enter_commanding();
+  Joints q = m.ipo_q;
+  for (int k = 0; k < 10; ++k) {  // creep to the limit at 5e-4 rad/s
+    q[0] = kHome[0] + 1e-6 * (k + 1);
+    answer(m, q);
+    m = *send();
+  }
+  ASSERT_EQ(server->counters().illegal_axis_delta, 0u);
+  q[0] = kHome[0] + 1.1e-5;
+  answer(m, q);
+  EXPECT_EQ(server->counters().illegal_axis_delta_position, 1u);
+  EXPECT_EQ(server->last_illegal_axis_delta().position_joint, 1);
+  EXPECT_FALSE(server->last_illegal_axis_delta().velocity);
+}
+
+TEST_F(StrictRobot, QualityFairEndsCommandingByDefault) {
+  EXPECT_FALSE(FriServerParams{}.command_at_fair);
+  MonitorMsg m = enter_commanding();
+  answer(m, m.ipo_q);
+  server->set_quality_ceiling(Quality::kFair);
+  m = *send();
+  EXPECT_EQ(m.quality, Quality::kFair);
+  EXPECT_NE(m.session, Session::kCommandingActive);
+  EXPECT_EQ(server->counters().left_on_quality, 1u);
+}
+
+TEST_F(StrictRobot, InjectedFairKeepsCommandingAndTheMessagesReadFair) {
+  FriServerParams p = params();
+  p.command_at_fair = true;
+  open_server(p);
+  MonitorMsg m = enter_commanding();
+  const Joints base = m.ipo_q;
+  Stream s{base[0]};
+  server->set_quality_ceiling(Quality::kFair);
+  for (int k = 0; k < 50; ++k) {
+    s.next(kT);
+    answer(m, s.command(base));
+    m = *send();
+    ASSERT_EQ(m.quality, Quality::kFair) << "period " << k;
+    ASSERT_EQ(m.session, Session::kCommandingActive) << "period " << k;
+    ASSERT_EQ(m.ipo_q[0], s.q) << "the commands are still applied";
+  }
+  server->set_quality_ceiling(Quality::kExcellent);
+  s.next(kT);
+  answer(m, s.command(base));
+  m = *send();
+  EXPECT_GE(m.quality, Quality::kGood);
+  EXPECT_EQ(m.session, Session::kCommandingActive);
+  EXPECT_EQ(server->counters().left_on_quality, 0u);
+  EXPECT_EQ(server->counters().illegal_axis_delta, 0u);
+}
+
+TEST_F(StrictRobot, InjectedFairStillEndsCommandingAtPoor) {
+  FriServerParams p = params();
+  p.command_at_fair = true;
+  p.quality.poor_after_silence_s = 0.010;  // 5 periods of silence: POOR, before the 50 ms timeout
+  open_server(p);
+  (void)enter_commanding();
+  server->set_quality_ceiling(Quality::kFair);
+  int periods = 0;
+  while (server->session() == Session::kCommandingActive && periods < 100) {
+    (void)send();  // unanswered
+    ++periods;
+  }
+  EXPECT_LE(periods, 6);
+  EXPECT_EQ(server->quality(), Quality::kPoor);
+  EXPECT_EQ(server->counters().left_on_quality, 1u);
+  EXPECT_EQ(server->counters().left_on_timeout, 0u);
+}
+
+TEST_F(StrictRobot, InjectedFairStillEndsCommandingOnTheAnswerTimeout) {
+  FriServerParams p = params();
+  p.command_at_fair = true;
+  p.quality.poor_after_silence_s = 1.0;  // no POOR from silence: the 50 ms timeout ends it
+  p.quality.fair_miss = 1.0;
+  open_server(p);
+  (void)enter_commanding();
+  server->set_quality_ceiling(Quality::kFair);
+  int periods = 0;
+  while (server->session() == Session::kCommandingActive && periods < 100) {
+    (void)send();
+    ++periods;
+  }
+  EXPECT_EQ(periods, 25);  // 50 ms at 2 ms
+  EXPECT_EQ(server->quality(), Quality::kFair);
+  EXPECT_EQ(server->counters().left_on_timeout, 1u);
+}
+
+TEST_F(StrictRobot, CommandingIsNotEnteredAtFairEvenWhenKeptThere) {
+  FriServerParams p = params();
+  p.command_at_fair = true;
+  open_server(p);
+  server->set_quality_ceiling(Quality::kFair);
+  for (int k = 0; k < 200; ++k) {
+    const auto m = send();
+    ASSERT_TRUE(m);
+    EXPECT_EQ(m->session, Session::kMonitoringWait);
+    answer(*m, m->ipo_q);
+  }
+  EXPECT_EQ(server->counters().commanding_entered, 0u);
 }
 
 // The server on its own thread at a real 10 ms period, the client in this thread's loop.

@@ -11,9 +11,17 @@
 // COMMANDING_WAIT (overlay started; the client must answer with the interpolator's position) ->
 // COMMANDING_ACTIVE (the client's positions are followed). Quality from answer latency, jitter and
 // loss over a sliding window (thresholds: QualityThresholds, README). Commanding ends on a quality
-// drop below GOOD, on `answer_timeout_s` without a valid answer, and on the
-// "illegal axis delta" safety stop (a command beyond a joint's position, velocity or acceleration
-// limit), which latches until reset_safety_stop().
+// drop below GOOD (below FAIR with `command_at_fair`, an injected fault), on `answer_timeout_s`
+// without a valid answer, and on the "illegal axis delta" safety stop, which latches until
+// reset_safety_stop().
+//
+// The robot model (../shared/reference/facts.md section 6): the robot applies only the answer to
+// its newest monitoring message, received before the next one goes out, and holds its
+// interpolator position otherwise; each message reports the interpolator position p_k. An applied
+// answer A to message k is judged against the interpolator of the two previous robot periods (a
+// held period repeats the position: zero velocity; entering COMMANDING_ACTIVE it is at rest):
+//   |A - p_k| / T <= qd_max,  |A - 2 p_k + p_{k-1}| / T^2 <= qdd_max,  q_min <= A <= q_max,
+// the limits times `delta_slack` (default 1: none), plus rounding allowances only.
 //
 // Everything is noexcept and allocation-free after open(); one thread. Not thread-safe.
 #include <array>
@@ -73,14 +81,47 @@ struct FriServerParams {
   /// commanding (-> MONITORING_READY/WAIT).
   double answer_timeout_s = 0.050;
 
-  // "Illegal axis delta": per-joint limits a command must respect in COMMANDING_ACTIVE.
+  // "Illegal axis delta": per-joint limits a command must respect in COMMANDING_ACTIVE, judged
+  // per robot period (see the top of this file).
   Joints q_min_rad{};
   Joints q_max_rad{};
   Joints qd_max_rad_s{};
   Joints qdd_max_rad_s2{};
-  /// Slack on the velocity and acceleration limits (1.5 = 50 %), for the finite differences of a
-  /// stream whose answers are timed by another machine.
-  double delta_slack = 1.5;
+  /// Factor on the velocity and acceleration limits, for experiments only (1.5 = 50 % slack).
+  /// 1: the limits as they are, which is what a robot holds a client to.
+  double delta_slack = 1.0;
+  /// Injected fault: keep COMMANDING_WAIT/ACTIVE at quality FAIR (commanding still ends at POOR
+  /// and on the answer timeout). A KUKA controller stops commanding below GOOD, so without this
+  /// a client's own FAIR reaction never runs. Entering commanding still needs GOOD.
+  bool command_at_fair = false;
+};
+
+/// Rounding allowances of the axis-delta check (as rt_core's command monitor): positions near
+/// 3 rad carry about 5e-16 rad of error, a second difference over T^2 under 3e-7 rad/s^2.
+inline constexpr double kAxisDeltaRelative = 1e-9;
+inline constexpr double kAxisDeltaPosition_rad = 1e-9;
+inline constexpr double kAxisDeltaVelocity_rad_s = 1e-9;
+inline constexpr double kAxisDeltaAcceleration_rad_s2 = 1e-6;
+
+/// One answer as the axis-delta check saw it: the worst joint's finite differences against the
+/// interpolator of the two previous robot periods, as fractions of the (unslacked) limits.
+struct AxisDeltaVerdict {
+  bool position = false;       ///< some joint outside [q_min, q_max]
+  bool velocity = false;       ///< some joint over qd_max * delta_slack
+  bool acceleration = false;   ///< some joint over qdd_max * delta_slack
+  double velocity_ratio = 0.0;      ///< max over joints of |A - p_k| / T / qd_max
+  int velocity_joint = 0;           ///< 1-7: the joint of that maximum (0: none moved)
+  double acceleration_ratio = 0.0;  ///< max over joints of |A - 2 p_k + p_{k-1}| / T^2 / qdd_max
+  int acceleration_joint = 0;
+  int position_joint = 0;           ///< 1-7: the first joint outside its limits (0: none)
+  [[nodiscard]] bool ok() const noexcept { return !position && !velocity && !acceleration; }
+};
+
+/// The largest ratios the check saw over the run, per joint (every judged answer, the rejected
+/// one included): how close the client came to the limits, robot period by robot period.
+struct AxisDeltaPeaks {
+  Joints velocity_ratio{};
+  Joints acceleration_ratio{};
 };
 
 /// What the emulated robot measures this period.
@@ -115,6 +156,13 @@ struct FriServerCounters {
   std::uint64_t inconsistent_wait = 0;  ///< COMMANDING_WAIT answers away from the interpolator
   std::uint64_t no_position = 0;        ///< commanding answers without a joint position
   std::uint64_t illegal_axis_delta = 0; ///< safety stops
+  std::uint64_t illegal_axis_delta_position = 0;      ///< of those, with a joint beyond its limits
+  std::uint64_t illegal_axis_delta_velocity = 0;      ///< with a joint over its velocity limit
+  std::uint64_t illegal_axis_delta_acceleration = 0;  ///< with a joint over its acceleration limit
+  std::uint64_t axis_delta_judged = 0;  ///< COMMANDING_ACTIVE answers the check judged
+  /// COMMANDING_ACTIVE periods that ended with no answer applied (missing, late, without a
+  /// position): the robot held its interpolator. Counted, never judged.
+  std::uint64_t held_periods = 0;
   std::uint64_t commanding_entered = 0;
   std::uint64_t commanding_left = 0;    ///< for any reason
   std::uint64_t left_on_timeout = 0;
@@ -145,6 +193,9 @@ class FriServer {
   void stop_commanding() noexcept;
   /// Clears a latched "illegal axis delta" stop.
   void reset_safety_stop() noexcept { safety_ = Safety::kNormal; }
+  /// The quality reported (and acted on) is at most `ceiling` from the next send_monitor() on
+  /// (fault injection: kFair for a FAIR window; kExcellent, the default, for none).
+  void set_quality_ceiling(Quality ceiling) noexcept { quality_ceiling_ = ceiling; }
   void set_wire_tap(WireTap* tap) noexcept { tap_ = tap; }
 
   [[nodiscard]] Session session() const noexcept { return session_; }
@@ -155,6 +206,10 @@ class FriServer {
   /// Answer latency of on-time answers (send of the message to receive of its answer).
   [[nodiscard]] const hal::LatencyHistogram& answer_latency() const noexcept { return latency_; }
   [[nodiscard]] const FriServerCounters& counters() const noexcept { return counters_; }
+  /// The worst ratios of the axis-delta check over the run, per joint.
+  [[nodiscard]] const AxisDeltaPeaks& axis_delta_peaks() const noexcept { return peaks_; }
+  /// The verdict on the answer that last fired the safety stop (all zero: none fired).
+  [[nodiscard]] const AxisDeltaVerdict& last_illegal_axis_delta() const noexcept { return last_stop_; }
   [[nodiscard]] Endpoint local_endpoint() const noexcept { return socket_.local(); }
   /// Where the monitoring messages go (after open()).
   [[nodiscard]] Endpoint client_endpoint() const noexcept { return client_; }
@@ -177,7 +232,10 @@ class FriServer {
   void update_session() noexcept;
   void leave_commanding() noexcept;
   void handle_answer(const CommandMsg& c, hal::Nanos receive_ns) noexcept;
-  [[nodiscard]] bool axis_delta_ok(const Joints& q) const noexcept;
+  /// Judges `q` as the answer applied at the next robot period; `v_ratio` and `a_ratio` get each
+  /// joint's fractions of its limits.
+  [[nodiscard]] AxisDeltaVerdict judge_axis_delta(const Joints& q, Joints& v_ratio,
+                                                  Joints& a_ratio) const noexcept;
 
   FriServerParams params_;
   const hal::Clock& clock_;
@@ -204,11 +262,15 @@ class FriServer {
   std::uint32_t last_client_seq_ = 0;
 
   Joints ipo_q_{};
-  Joints prev_cmd_{};                   // the accepted command before ipo_q_, for the delta check
-  int accepted_in_active_ = 0;
-  std::uint32_t ipo_seq_ = 0;           // reflected counters of ipo_q_ and prev_cmd_
-  std::uint32_t prev_cmd_seq_ = 0;
+  // The interpolator per robot period: p_k as the last message reported it, p_{k-1} the one
+  // before (shifted at every send, whatever the tap does with the datagram).
+  Joints ipo_reported_{};
+  Joints ipo_before_{};
+  bool applied_current_ = false;        // an answer to the newest message was applied
   bool commanding_enabled_ = false;     // overlay running (auto start or start_commanding)
+  Quality quality_ceiling_ = Quality::kExcellent;
+  AxisDeltaPeaks peaks_{};
+  AxisDeltaVerdict last_stop_{};
 
   std::array<Sample, 1000> window_{};   // ring of the last `quality.window` (<= 1000) periods
   std::array<double, 1000> scratch_{};  // latencies for the quantiles
