@@ -50,7 +50,9 @@ fri:
   auto_start_commanding: true  # start the overlay once quality allows
   commanding_wait_periods: 20  # consistent COMMANDING_WAIT answers before COMMANDING_ACTIVE
   answer_timeout_s: 0.05       # silence (no valid answer) that ends commanding
-  delta_slack: 1.5             # slack on the velocity/acceleration limits of the axis-delta check
+  delta_slack: 1.0             # factor on the axis-delta check's velocity/acceleration limits
+                               # (judged per robot period; 1: the limits, as a robot; > 1 only
+                               # for experiments)
   quality:                     # our quality model (KUKA's is not public): docs/protocol.md
     window: 200
     min_samples: 20
@@ -69,6 +71,9 @@ dds:
 #   --set faults.fri.to_client.drop_probability=0.05 --set faults.ball.outage_at_s=10
 faults:
   fri:
+    command_at_fair: false     # keep commanding at quality FAIR (a KUKA controller stops below GOOD)
+    fair_at_s: -1              # quality reads FAIR (at most) from this run time on (< 0: never)...
+    fair_s: 0                  # ...for this long (s)
     to_client: {}              # robot -> client: drop/burst/delay/jitter/duplicate/reorder/corrupt/outage
     to_robot: {}               # client -> robot: drop/burst/corrupt/outage
   ball: {}                     # outage, stuck, outliers, backwards stamps, tracker restart

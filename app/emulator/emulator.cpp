@@ -20,6 +20,7 @@
 
 #include "emulator/ball_faults.hpp"
 #include "emulator/fri_tap.hpp"
+#include "emulator/quality_fault.hpp"
 #include "emulator/rt_pacer.hpp"
 #include "emulator/world.hpp"
 #include "realtime.hpp"
@@ -136,6 +137,10 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   fri::Quality quality = server.quality();
   std::array<hal::BallObservation, 16> balls{};
   std::uint64_t ball_published = 0, ball_publish_failed = 0, ball_held_back = 0;
+  std::uint64_t fair_window_periods = 0;
+  std::uint64_t stops_seen = 0;
+  sum.axis_delta_slack = config.fri.delta_slack;
+  sum.axis_delta_stops.reserve(4);
   bool failed = false;
   fri::Joints span_start{};
   double span_moved = 0.0;
@@ -163,6 +168,11 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
     (void)server.poll_answers();
     (void)tap.release();
 
+    // The injected quality fault: FAIR (at most) inside its window.
+    const bool fair_window = in_fair_window(config.fri_quality, deadline - start_ns);
+    if (fair_window) ++fair_window_periods;
+    server.set_quality_ceiling(fair_window ? fri::Quality::kFair : fri::Quality::kExcellent);
+
     // The robot's sample: the plant now, stamped with this deadline on CLOCK_MONOTONIC.
     fri::RobotSnapshot snapshot;
     snapshot.q = to_joints(world.plant().q());
@@ -174,6 +184,25 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
     const fri::Session now_session = server.session();
     const fri::Quality now_quality = server.quality();
     const double t = run_s(deadline);
+    if (server.counters().illegal_axis_delta > stops_seen) {
+      // Answers are judged as they arrive (poll_answers); the stop is reported in this period.
+      stops_seen = server.counters().illegal_axis_delta;
+      const fri::AxisDeltaVerdict& v = server.last_illegal_axis_delta();
+      sum.axis_delta_stops.push_back({t, v.position, v.velocity, v.acceleration, v.velocity_ratio,
+                                      v.velocity_joint, v.acceleration_ratio, v.acceleration_joint,
+                                      v.position_joint});
+      if (!options.quiet) {
+        std::fprintf(stderr,
+                     "juggler-emulator: t %8.3f s  illegal axis delta (%s%s%s): velocity %.3f of "
+                     "the limit (A%d), acceleration %.3f (A%d)%s\n",
+                     t, v.position ? "position " : "", v.velocity ? "velocity " : "",
+                     v.acceleration ? "acceleration" : "", v.velocity_ratio, v.velocity_joint,
+                     v.acceleration_ratio, v.acceleration_joint,
+                     v.position ? (std::string(", A") + std::to_string(v.position_joint) +
+                                   " beyond its position limit").c_str()
+                                : "");
+      }
+    }
     if (session == fri::Session::kCommandingActive) {
       for (int j = 0; j < 7; ++j) {
         const auto k = static_cast<std::size_t>(j);
@@ -295,6 +324,20 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
 
   const fri::FriServerCounters& c = server.counters();
   sum.illegal_axis_delta = c.illegal_axis_delta;
+  sum.held_periods = c.held_periods;
+  const fri::AxisDeltaPeaks& peaks = server.axis_delta_peaks();
+  for (std::size_t j = 0; j < 7; ++j) {
+    sum.axis_delta_peak_velocity_ratio_by_joint[j] = peaks.velocity_ratio[j];
+    sum.axis_delta_peak_acceleration_ratio_by_joint[j] = peaks.acceleration_ratio[j];
+    if (peaks.velocity_ratio[j] > sum.axis_delta_peak_velocity_ratio) {
+      sum.axis_delta_peak_velocity_ratio = peaks.velocity_ratio[j];
+      sum.axis_delta_peak_velocity_joint = static_cast<int>(j) + 1;
+    }
+    if (peaks.acceleration_ratio[j] > sum.axis_delta_peak_acceleration_ratio) {
+      sum.axis_delta_peak_acceleration_ratio = peaks.acceleration_ratio[j];
+      sum.axis_delta_peak_acceleration_joint = static_cast<int>(j) + 1;
+    }
+  }
   auto add = [&sum](std::string key, double v) { sum.counters.emplace_back(std::move(key), v); };
   add("fri_sent", static_cast<double>(c.sent));
   add("fri_answers", static_cast<double>(c.answers));
@@ -306,6 +349,11 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   add("fri_inconsistent_wait", static_cast<double>(c.inconsistent_wait));
   add("fri_no_position", static_cast<double>(c.no_position));
   add("fri_illegal_axis_delta", static_cast<double>(c.illegal_axis_delta));
+  add("fri_illegal_axis_delta_position", static_cast<double>(c.illegal_axis_delta_position));
+  add("fri_illegal_axis_delta_velocity", static_cast<double>(c.illegal_axis_delta_velocity));
+  add("fri_illegal_axis_delta_acceleration", static_cast<double>(c.illegal_axis_delta_acceleration));
+  add("fri_axis_delta_judged", static_cast<double>(c.axis_delta_judged));
+  add("fri_held_periods", static_cast<double>(c.held_periods));
   add("fri_commanding_entered", static_cast<double>(c.commanding_entered));
   add("fri_commanding_left", static_cast<double>(c.commanding_left));
   add("fri_left_on_timeout", static_cast<double>(c.left_on_timeout));
@@ -336,6 +384,7 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
         static_cast<double>(tap.junk_sent()[k]));
   }
   add_link("fault_to_robot_", tap.to_robot_stats());
+  add("fault_quality_fair_periods", static_cast<double>(fair_window_periods));
   const BallFaultStats& bf = ball_faults.stats();
   add("fault_ball_suppressed_outage", static_cast<double>(bf.suppressed_outage));
   add("fault_ball_stuck", static_cast<double>(bf.stuck));
@@ -363,7 +412,12 @@ std::string to_text(const EmulatorSummary& s) {
     << s.wake_late_max_us << " us\n"
     << "  COMMANDING_ACTIVE     " << s.commanding_active_s << " s (first at "
     << s.first_commanding_active_s << " s)\n"
-    << "  illegal axis delta    " << s.illegal_axis_delta << " safety stops\n"
+    << "  illegal axis delta    " << s.illegal_axis_delta << " safety stops; per robot period "
+    << "peak velocity " << 100.0 * s.axis_delta_peak_velocity_ratio << " % (A"
+    << s.axis_delta_peak_velocity_joint << "), acceleration "
+    << 100.0 * s.axis_delta_peak_acceleration_ratio << " % (A"
+    << s.axis_delta_peak_acceleration_joint << ") of the limits (slack " << s.axis_delta_slack
+    << "); " << s.held_periods << " held periods\n"
     << "  plant joint speed     peak " << 100.0 * s.max_joint_velocity_ratio
     << " % of its limit (A" << s.max_joint_velocity_joint << ")\n"
     << "  final session         " << s.final_session << ", quality " << s.final_quality << "\n"
@@ -391,13 +445,34 @@ std::string to_json(const EmulatorSummary& s) {
     << ",\n  \"plant_hits_at_last_serve\": " << s.plant_hits_at_last_serve
     << ",\n  \"open_span_moved_rad\": " << s.open_span_moved_rad
     << ",\n  \"illegal_axis_delta\": " << s.illegal_axis_delta
+    << ",\n  \"axis_delta_peak_velocity_ratio\": " << s.axis_delta_peak_velocity_ratio
+    << ",\n  \"axis_delta_peak_velocity_joint\": " << s.axis_delta_peak_velocity_joint
+    << ",\n  \"axis_delta_peak_acceleration_ratio\": " << s.axis_delta_peak_acceleration_ratio
+    << ",\n  \"axis_delta_peak_acceleration_joint\": " << s.axis_delta_peak_acceleration_joint
+    << ",\n  \"axis_delta_slack\": " << s.axis_delta_slack
+    << ",\n  \"held_periods\": " << s.held_periods
     << ",\n  \"max_joint_velocity_ratio\": " << s.max_joint_velocity_ratio
     << ",\n  \"max_joint_velocity_joint\": " << s.max_joint_velocity_joint
     << ",\n  \"final_session\": \"" << s.final_session << "\",\n  \"final_quality\": \""
     << s.final_quality << "\",\n  \"interrupted\": " << (s.interrupted ? "true" : "false")
     << ",\n  \"hit_times_s\": [";
   for (std::size_t i = 0; i < s.hit_times_s.size(); ++i) o << (i ? ", " : "") << s.hit_times_s[i];
-  o << "],\n  \"ball_served_s\": [";
+  o << "],\n  \"axis_delta_peak_velocity_ratio_by_joint\": [";
+  for (std::size_t i = 0; i < 7; ++i) o << (i ? ", " : "") << s.axis_delta_peak_velocity_ratio_by_joint[i];
+  o << "],\n  \"axis_delta_peak_acceleration_ratio_by_joint\": [";
+  for (std::size_t i = 0; i < 7; ++i) o << (i ? ", " : "") << s.axis_delta_peak_acceleration_ratio_by_joint[i];
+  o << "],\n  \"axis_delta_stops\": [";
+  for (std::size_t i = 0; i < s.axis_delta_stops.size(); ++i) {
+    const AxisDeltaStop& d = s.axis_delta_stops[i];
+    auto flag = [](bool b) { return b ? "true" : "false"; };
+    o << (i ? "," : "") << "\n    {\"t_s\": " << d.t_s << ", \"position\": " << flag(d.position)
+      << ", \"velocity\": " << flag(d.velocity) << ", \"acceleration\": " << flag(d.acceleration)
+      << ", \"velocity_ratio\": " << d.velocity_ratio << ", \"velocity_joint\": " << d.velocity_joint
+      << ", \"acceleration_ratio\": " << d.acceleration_ratio
+      << ", \"acceleration_joint\": " << d.acceleration_joint
+      << ", \"position_joint\": " << d.position_joint << "}";
+  }
+  o << (s.axis_delta_stops.empty() ? "" : "\n  ") << "],\n  \"ball_served_s\": [";
   for (std::size_t i = 0; i < s.ball_served_s.size(); ++i) o << (i ? ", " : "") << s.ball_served_s[i];
   o << "],\n  \"time_in_session_s\": {";
   for (int i = 0; i < 5; ++i) o << (i ? ", " : "") << "\"" << kSessionNames[i] << "\": " << s.time_in_session_s[i];

@@ -2,6 +2,7 @@
 // One `juggler-emulator` run: plays a Sunrise controller running an FRI joint-position overlay
 // (FriServer) over a Simbody plant stepped in real time, and the ball tracker (the camera model
 // published over DDS), with the configured fault injection.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -29,6 +30,17 @@ struct SessionEvent {
   double moved_rad = 0.0;
 };
 
+/// One "illegal axis delta" safety stop: the verdict on the answer that fired it.
+struct AxisDeltaStop {
+  double t_s = 0.0;              ///< seconds into the run (the period it was seen in)
+  bool position = false, velocity = false, acceleration = false;  ///< which limits it broke
+  double velocity_ratio = 0.0;   ///< the worst joint's |A - p_k| / T / qd_max
+  int velocity_joint = 0;        ///< 1-7
+  double acceleration_ratio = 0.0;  ///< the worst joint's |A - 2 p_k + p_{k-1}| / T^2 / qdd_max
+  int acceleration_joint = 0;
+  int position_joint = 0;        ///< 1-7 when `position` (0 otherwise)
+};
+
 struct EmulatorSummary {
   double run_time_s = 0.0;                 ///< wall time of the loop
   std::uint64_t periods = 0;               ///< send periods served
@@ -48,6 +60,20 @@ struct EmulatorSummary {
   std::vector<SessionEvent> events;
   std::vector<std::pair<std::string, double>> counters;  ///< server, faults, ball, camera
   std::uint64_t illegal_axis_delta = 0;
+  std::vector<AxisDeltaStop> axis_delta_stops;  ///< every stop, in order
+  /// The axis-delta check per robot period over the run (every judged answer, the one that fired
+  /// a stop included): the worst |A - p_k| / T / qd_max and |A - 2 p_k + p_{k-1}| / T^2 / qdd_max,
+  /// overall with its joint (1-7; 0: none judged) and per joint. Against the limits themselves:
+  /// a stop fires above `axis_delta_slack` (1 unless configured).
+  double axis_delta_peak_velocity_ratio = 0.0;
+  int axis_delta_peak_velocity_joint = 0;
+  double axis_delta_peak_acceleration_ratio = 0.0;
+  int axis_delta_peak_acceleration_joint = 0;
+  std::array<double, 7> axis_delta_peak_velocity_ratio_by_joint{};
+  std::array<double, 7> axis_delta_peak_acceleration_ratio_by_joint{};
+  double axis_delta_slack = 1.0;           ///< `fri.delta_slack` of the run
+  /// COMMANDING_ACTIVE periods with no answer applied (the robot held): counted, never judged.
+  std::uint64_t held_periods = 0;
   /// The plant's own joint speed, the largest |qdot_i| / limit_i over the run's periods (after
   /// each step): what the arm did, whatever the client measured.
   double max_joint_velocity_ratio = 0.0;

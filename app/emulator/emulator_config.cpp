@@ -185,6 +185,9 @@ EmulatorConfig load_emulator_config(const std::string& path,
   });
   top.section("faults", [&](Map& m) {
     m.section("fri", [&](Map& f) {
+      f.optional("command_at_fair", c.fri.command_at_fair);
+      f.optional("fair_at_s", c.fri_quality.fair_at_s, closed(-1.0, 1e6));
+      f.optional("fair_s", c.fri_quality.fair_s, closed(0.0, 1e6));
       f.section("to_client", [&](Map& d) {
         read_link(d, c.fri_to_client);
         d.optional("junk_probability", c.fri_junk.probability, kUnit);

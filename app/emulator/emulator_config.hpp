@@ -8,6 +8,7 @@
 #include "emulator/ball_faults.hpp"
 #include "emulator/fri_tap.hpp"
 #include "emulator/link_faults.hpp"
+#include "emulator/quality_fault.hpp"
 #include "juggler/core/robot_model.hpp"
 #include "juggler/dds/params.hpp"
 #include "juggler/cfg/config.hpp"
@@ -46,6 +47,9 @@ struct EmulatorConfig {
   LinkFaultParams fri_to_client;    ///< `faults.fri.to_client`
   JunkParams fri_junk;              ///< `faults.fri.to_client.junk_probability`
   LinkFaultParams fri_to_robot;     ///< `faults.fri.to_robot` (loss, bursts, outage, corruption)
+  /// `faults.fri.fair_at_s`, `faults.fri.fair_s`: the quality reads FAIR (at most) for a window;
+  /// `faults.fri.command_at_fair` (in `fri`, FriServerParams::command_at_fair) keeps commanding.
+  QualityFaultParams fri_quality;
   BallFaultParams ball_faults;      ///< `faults.ball`
   cfg::RealtimeSettings realtime;   ///< `realtime:`, the keys of the juggler's (README)
 };

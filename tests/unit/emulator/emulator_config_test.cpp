@@ -1,0 +1,62 @@
+// The emulator's config: the strict axis-delta check and the FAIR fault as cfg/emulator.yaml
+// ships them, set by `--set`, and refused with one line when out of range.
+#include "emulator/emulator_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+namespace juggler::emu {
+namespace {
+
+const std::string kConfig = std::string(JUGGLER_SOURCE_DIR) + "/cfg/emulator.yaml";
+const std::string kDataDir = std::string(JUGGLER_SOURCE_DIR) + "/cfg";
+
+TEST(EmulatorConfig, ShipsTheAxisDeltaCheckWithoutSlackAndNoFairFault) {
+  const EmulatorConfig c = load_emulator_config(kConfig, {}, kDataDir);
+  EXPECT_EQ(c.fri.delta_slack, 1.0);
+  EXPECT_FALSE(c.fri.command_at_fair);
+  EXPECT_LT(c.fri_quality.fair_at_s, 0.0);
+  // The check holds commands to the robot model's own limits.
+  for (std::size_t j = 0; j < 7; ++j) {
+    EXPECT_EQ(c.fri.qd_max_rad_s[j], c.robot.joints[j].qd_max_rad_s);
+    EXPECT_EQ(c.fri.qdd_max_rad_s2[j], c.robot.joints[j].qdd_max_rad_s2);
+    EXPECT_EQ(c.fri.q_max_rad[j], c.robot.joints[j].q_max_rad);
+  }
+}
+
+TEST(EmulatorConfig, TheFairFaultAndTheSlackAreSetByOverrides) {
+  const EmulatorConfig c = load_emulator_config(
+      kConfig,
+      {"faults.fri.command_at_fair=true", "faults.fri.fair_at_s=3", "faults.fri.fair_s=0.5",
+       "fri.delta_slack=1.5"},
+      kDataDir);
+  EXPECT_TRUE(c.fri.command_at_fair);
+  EXPECT_EQ(c.fri_quality.fair_at_s, 3.0);
+  EXPECT_EQ(c.fri_quality.fair_s, 0.5);
+  EXPECT_EQ(c.fri.delta_slack, 1.5);
+}
+
+TEST(EmulatorConfig, ASlackBelowOneIsRefusedWithItsKey) {
+  try {
+    (void)load_emulator_config(kConfig, {"fri.delta_slack=0.9"}, kDataDir);
+    FAIL() << "accepted fri.delta_slack=0.9";
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("fri.delta_slack"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
+TEST(EmulatorConfig, ANegativeFairWindowLengthIsRefusedWithItsKey) {
+  try {
+    (void)load_emulator_config(kConfig, {"faults.fri.fair_s=-1"}, kDataDir);
+    FAIL() << "accepted faults.fri.fair_s=-1";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("faults.fri.fair_s"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace juggler::emu
