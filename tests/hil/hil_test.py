@@ -129,6 +129,21 @@ def juggle(run, duration_s, emu_sets=(), jug_sets=()):
     return rc, emu_rc
 
 
+def report_axis_delta(emu):
+    """The robot side's axis-delta check per robot period (a held period counts as zero
+    velocity): how close the client came to the limits, and each stop with its figures."""
+    stops = [(round(d["t_s"], 3), f"v {d['velocity_ratio']:.3f} A{d['velocity_joint']}",
+              f"a {d['acceleration_ratio']:.3f} A{d['acceleration_joint']}")
+             for d in emu.get("axis_delta_stops", [])]
+    print(f"  axis delta per robot period: peak velocity "
+          f"{100 * emu.get('axis_delta_peak_velocity_ratio', 0):.1f} % "
+          f"(A{emu.get('axis_delta_peak_velocity_joint')}), acceleration "
+          f"{100 * emu.get('axis_delta_peak_acceleration_ratio', 0):.1f} % "
+          f"(A{emu.get('axis_delta_peak_acceleration_joint')}) of the limits (slack "
+          f"{emu.get('axis_delta_slack')}); held periods {emu.get('held_periods')}; "
+          f"stops {stops}")
+
+
 def report(run, jug, emu):
     c = emu["counters"]
     print(f"  juggler: hits {jug.get('hits')}, dropped {jug.get('dropped')}, final mode "
@@ -140,6 +155,7 @@ def report(run, jug, emu):
           f"{emu['illegal_axis_delta']}, answers late {c.get('fri_answers_late')}, missing "
           f"{c.get('fri_answers_missing')}, missed periods {emu['missed_periods']}, events "
           f"{[(round(e['t_s'], 3), e['to']) for e in emu['events']]}")
+    report_axis_delta(emu)
     print(f"  joint speed peak: commanded {100 * jug.get('max_joint_velocity_ratio', 0):.1f} %, "
           f"measured by the juggler {100 * jug.get('max_measured_joint_velocity_ratio', 0):.1f} %, "
           f"the plant's own {100 * emu['max_joint_velocity_ratio']:.1f} % "
@@ -334,6 +350,7 @@ def case_kill_juggler(run):
     emu = run.summary("emulator")
     spans = commanding_spans(emu)
     print(f"  emulator events {[(round(e['t_s'], 3), e['to']) for e in emu['events']]}")
+    report_axis_delta(emu)
     check(len(spans) == 1, f"expected one COMMANDING_ACTIVE span before the kill, got {spans}")
     check(spans[-1][1] is not None, "the emulator never left COMMANDING_ACTIVE")
     reaction = spans[-1][1] - killed
