@@ -39,6 +39,9 @@ void FriServer::open(const Joints& q0) {
                                " needs q_min < q_max and positive velocity/acceleration limits");
     }
   }
+  if (!(params_.delta_slack >= 1.0 && params_.delta_slack <= 10.0)) {
+    throw std::runtime_error("fri server: delta_slack must be in [1, 10]");
+  }
   client_ = make_endpoint(params_.client_address, params_.client_port);
   socket_.open(make_endpoint(params_.local_address, params_.local_port));
   open_ = true;
@@ -46,9 +49,6 @@ void FriServer::open(const Joints& q0) {
   quality_ = Quality::kPoor;
   safety_ = Safety::kNormal;
   commanding_enabled_ = params_.auto_start_commanding;
-  if (!(params_.delta_slack >= 1.0 && params_.delta_slack <= 10.0)) {
-    throw std::runtime_error("fri server: delta_slack must be in [1, 10]");
-  }
   ipo_q_ = q0;
   ipo_reported_ = q0;
   ipo_before_ = q0;

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 
 #include "juggler/fri/fri_client.hpp"
@@ -151,7 +152,7 @@ TEST_F(LockStep, IllegalAxisDeltaStopsTheRobot) {
 
 TEST_F(LockStep, AccelerationLimitIsChecked) {
   ASSERT_GT(run_until(Session::kCommandingActive, 200), 0);
-  // 1e-3 rad in one 2 ms period from rest: 0.5 rad/s (legal), but 250 rad/s^2 (> 10 * 1.5).
+  // 1e-3 rad in one 2 ms period from rest: 0.5 rad/s (legal), but 250 rad/s^2 (> 10).
   period([](const hal::ArmState& st) {
     Joints q{};
     for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j];
@@ -472,6 +473,13 @@ TEST_F(StrictRobot, ASlackForExperimentsWidensTheLimits) {
   q[0] += 1.4 * kAmax * kT * kT + 1.6 * kAmax * kT * kT;  // velocity kept, 1.6 a_max more
   answer(m, q);
   EXPECT_EQ(server->counters().illegal_axis_delta_acceleration, 1u);
+}
+
+TEST_F(StrictRobot, ASlackBelowOneIsRefusedAtOpen) {
+  FriServerParams p = params();
+  p.delta_slack = 0.9;
+  FriServer s(p, clock);
+  EXPECT_THROW(s.open(kHome), std::runtime_error);
 }
 
 TEST_F(StrictRobot, ACommandBeyondAPositionLimitIsStopped) {
