@@ -29,23 +29,6 @@ constexpr std::uint32_t kSeqFarBack = 1000;
 // After a restart, a stream whose latency seems to have changed by more than this has had its
 // clock stepped: its stamps are moved back onto the latency learned before.
 constexpr double kLatencyStepTolerance_s = 0.02;
-// Online restitution (see the header): which bounces are measured, and when.
-constexpr double kMinApproachSpeed_mps = 0.5;
-constexpr int kMinSamplesAfterBounce = 3;
-constexpr hal::Nanos kMinTimeAfterBounce_ns = 40'000'000;
-constexpr int kBouncesBeforeOnline = 3;
-// Online drag (see the header): which samples belong to a flight, and which flights are fitted.
-constexpr hal::Nanos kFlightContactMargin_ns = 8'000'000;
-constexpr int kMinFlightSamples = 8;
-constexpr double kMinFlightSpan_s = 0.25;
-constexpr int kFlightsBeforeOnline = 3;
-constexpr int kDragFitSteps = 2;  // Gauss-Newton steps
-constexpr hal::Nanos kNoEnd = std::numeric_limits<hal::Nanos>::max();
-// A flight enters the weighted mean if within this many of its standard errors (plus the floor)
-// of the window's median.
-constexpr double kDragGateSigmas = 3.0;
-constexpr double kDragGateFloor_per_m = 0.005;
-
 double sqrt_largest_eigenvalue(const Mat3& block) noexcept {
   Eigen::SelfAdjointEigenSolver<Mat3> es;
   es.computeDirect(block, Eigen::EigenvaluesOnly);
@@ -58,10 +41,8 @@ bool valid(const hal::BallObservation& z) noexcept {
 
 }  // namespace
 
-BallEstimator::BallEstimator(const EstimatorParams& params) noexcept : params_(params) {
-  restitution_.value = params_.restitution;
-  drag_.value_per_m = params_.drag_per_m;
-}
+BallEstimator::BallEstimator(const EstimatorParams& params) noexcept
+    : params_(params), restitution_(params), drag_(params) {}
 
 void BallEstimator::reset() noexcept { *this = BallEstimator(params_); }
 
@@ -80,16 +61,12 @@ BallEstimator::Vec6 BallEstimator::deriv(const Vec6& x) const noexcept {
   const Vec3 v = x.tail<3>();
   Vec6 dx;
   dx.head<3>() = v;
-  dx.tail<3>() = -params_.gravity_mps2 * Vec3::UnitZ() - drag_.value_per_m * v.norm() * v;
+  dx.tail<3>() = -params_.gravity_mps2 * Vec3::UnitZ() - drag_per_m() * v.norm() * v;
   return dx;
 }
 
 BallEstimator::Vec6 BallEstimator::rk4(const Vec6& x, double h) const noexcept {
-  const Vec6 k1 = deriv(x);
-  const Vec6 k2 = deriv(x + 0.5 * h * k1);
-  const Vec6 k3 = deriv(x + 0.5 * h * k2);
-  const Vec6 k4 = deriv(x + h * k3);
-  return x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  return flight_step(x, h, params_.gravity_mps2, drag_per_m());
 }
 
 void BallEstimator::propagate_covariance(Mat6& P, const Vec6& x, double h) const noexcept {
@@ -97,7 +74,7 @@ void BallEstimator::propagate_covariance(Mat6& P, const Vec6& x, double h) const
   const Vec3 v = x.tail<3>();
   const double speed = v.norm();
   Mat3 D = Mat3::Zero();
-  if (speed > 0.0) D = -drag_.value_per_m * (speed * Mat3::Identity() + v * v.transpose() / speed);
+  if (speed > 0.0) D = -drag_per_m() * (speed * Mat3::Identity() + v * v.transpose() / speed);
   Mat6 F = Mat6::Identity();
   F.topRightCorner<3, 3>() = h * Mat3::Identity() + 0.5 * h * h * D;
   F.bottomRightCorner<3, 3>() = Mat3::Identity() + h * D + 0.5 * h * h * D * D;
@@ -145,7 +122,7 @@ void BallEstimator::predict(Vec6& x, Mat6& P, hal::Nanos t0, hal::Nanos t1, cons
     tau += h;
     if (impact) {
       // Impact map on the velocity relative to the paddle: v_n' = -e v_n, tangential kept.
-      const Mat3 M = Mat3::Identity() - (1.0 + restitution_.value) * face.n * face.n.transpose();
+      const Mat3 M = Mat3::Identity() - (1.0 + restitution()) * face.n * face.n.transpose();
       contacts.v_in_mps[contacts.n] = x.tail<3>();
       contacts.normal[contacts.n] = face.n;
       contacts.paddle_v_mps[contacts.n] = face.v_mps;
@@ -169,194 +146,14 @@ void BallEstimator::note_impacts(const Contacts& c) noexcept {
     reported_impact_ = c.t[i];
     impact_this_cycle_ = true;
     ++counters_.impacts;
-    // A new bounce replaces one still unmeasured (it ended before its apex).
-    bounce_.pending = params_.restitution_online;
-    bounce_.t = c.t[i];
-    bounce_.v_in_mps = c.v_in_mps[i];
-    bounce_.normal = c.normal[i];
-    bounce_.paddle_v_mps = c.paddle_v_mps[i];
-    bounce_.samples_after = 0;
-    if (params_.drag_online) {
-      // This contact ends the flight being collected and starts the next.
-      if (flight_.active) flight_.end = std::min(flight_.end, c.t[i] - kFlightContactMargin_ns);
-      next_flight_ = true;
-      next_flight_t0_ = c.t[i];
-    }
+    restitution_.on_impact({c.t[i], c.v_in_mps[i], c.normal[i], c.paddle_v_mps[i]});
+    drag_.on_impact(c.t[i]);
   }
 }
 
-void BallEstimator::measure_bounce() noexcept {
-  if (!bounce_.pending || t_ <= bounce_.t) return;
-  ++bounce_.samples_after;
-  const Vec3& n = bounce_.normal;
-  if (bounce_.samples_after < kMinSamplesAfterBounce || t_ - bounce_.t < kMinTimeAfterBounce_ns ||
-      x_.tail<3>().dot(n) > 0.0) {
-    return;  // still rising: the flight so far keeps refining the outgoing velocity
-  }
-  bounce_.pending = false;
-  // The fitted flight, integrated back to the contact (gravity and drag run backward as well).
-  Vec6 x = x_;
-  double left_s = hal::to_seconds(t_ - bounce_.t);
-  while (left_s > 1e-12) {
-    const double h = std::min(kMaxStep_s, left_s);
-    x = rk4(x, -h);
-    left_s -= h;
-  }
-  const double approach = (bounce_.v_in_mps - bounce_.paddle_v_mps).dot(n);
-  if (!(approach < -kMinApproachSpeed_mps) || !x.allFinite()) return;
-  const double e = -(x.tail<3>() - bounce_.paddle_v_mps).dot(n) / approach;
-  if (!(e >= params_.restitution_min && e <= params_.restitution_max)) {
-    ++counters_.restitution_rejected;
-    return;
-  }
-  add_restitution(e);
-}
-
-template <int N>
-void BallEstimator::MedianWindow<N>::add(double value, int window) noexcept {
-  window = std::clamp(window, 1, N);
-  ring[next] = value;
-  next = (next + 1) % window;
-  count = std::min(count + 1, window);
-}
-
-template <int N>
-double BallEstimator::MedianWindow<N>::median() const noexcept {
-  double sorted[N];
-  std::copy(ring, ring + count, sorted);
-  const int mid = count / 2;
-  std::nth_element(sorted, sorted + mid, sorted + count);
-  double m = sorted[mid];
-  if (count % 2 == 0) {  // the mean of the two middle ones: the lower is the largest below
-    m = 0.5 * (m + *std::max_element(sorted, sorted + mid));
-  }
-  return m;
-}
-
-void BallEstimator::add_restitution(double e) noexcept {
-  e_window_.add(e, params_.restitution_window);
-  ++counters_.restitution_measured;
-  restitution_.last = e;
-  if (counters_.restitution_measured < static_cast<std::uint32_t>(kBouncesBeforeOnline)) return;
-  restitution_.value = e_window_.median();
-  restitution_.online = true;
-}
-
-void BallEstimator::drop_flight() noexcept {
-  if (flight_.active) ++counters_.drag_flights_skipped;
-  flight_.active = false;
-  next_flight_ = false;
-}
-
-void BallEstimator::measure_flight(const hal::BallObservation& z) noexcept {
-  if (!params_.drag_online) return;
-  if (flight_.active && t_ >= flight_.end) finish_flight();
-  if (!flight_.active && next_flight_ && t_ >= next_flight_t0_ + kFlightContactMargin_ns) {
-    next_flight_ = false;
-    flight_.active = true;
-    flight_.t0 = next_flight_t0_;
-    flight_.end = kNoEnd;
-    flight_.stride = 1;
-    flight_.phase = 0;
-    flight_.n = 0;
-  }
-  if (!flight_.active || t_ < flight_.t0 + kFlightContactMargin_ns || t_ >= flight_.end) return;
-  const double t_s = hal::to_seconds(t_ - flight_.t0);
-  flight_.anchor_t_s = t_s;
-  flight_.anchor = x_;
-  if (++flight_.phase < flight_.stride) return;
-  flight_.phase = 0;
-  if (flight_.n == kMaxFlightSamples) {  // keep every other sample from now on
-    for (int i = 1; 2 * i < flight_.n; ++i) flight_.s[i] = flight_.s[2 * i];
-    flight_.n = (flight_.n + 1) / 2;
-    flight_.stride *= 2;
-  }
-  const double sigma = sigma_of(z);
-  flight_.s[flight_.n++] = FlightSample{t_s, z.position.map().z(), 1.0 / (sigma * sigma)};
-}
-
-bool BallEstimator::fit_drag(double& k_per_m, double& variance) const noexcept {
-  // Parameters: the height and vertical speed at the anchor, and k. The height and its
-  // sensitivities to v_z (at the anchor) and to k are integrated backward from the anchor.
-  using Vec6d = Eigen::Matrix<double, 6, 1>;  // z, vz, dz/dvz_a, dvz/dvz_a, dz/dk, dvz/dk
-  const double g = params_.gravity_mps2;
-  const double vh2 = flight_.anchor.segment<2>(3).squaredNorm();
-  double z_a = flight_.anchor.z();
-  double vz_a = flight_.anchor[5];
-  double k = drag_.value_per_m;
-  for (int step = 0; step < kDragFitSteps; ++step) {
-    auto deriv1 = [&](const Vec6d& y) -> Vec6d {
-      const double vz = y[1];
-      const double speed = std::sqrt(vz * vz + vh2);
-      // d(-k |v| vz)/dvz with the horizontal speed held
-      const double J = speed > 0.0 ? -k * (speed + vz * vz / speed) : 0.0;
-      Vec6d d;
-      d << vz, -g - k * speed * vz, y[3], J * y[3], y[5], J * y[5] - speed * vz;
-      return d;
-    };
-    Vec6d y;
-    y << z_a, vz_a, 0.0, 1.0, 0.0, 0.0;
-    double t = flight_.anchor_t_s;
-    Mat3 A = Mat3::Zero();
-    Vec3 b = Vec3::Zero();
-    for (int i = flight_.n - 1; i >= 0; --i) {
-      const FlightSample& s = flight_.s[i];
-      while (t - s.t_s > 1e-12) {
-        const double h = -std::min(kMaxStep_s, t - s.t_s);
-        const Vec6d k1 = deriv1(y);
-        const Vec6d k2 = deriv1(y + 0.5 * h * k1);
-        const Vec6d k3 = deriv1(y + 0.5 * h * k2);
-        const Vec6d k4 = deriv1(y + h * k3);
-        y += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        t += h;
-      }
-      const Vec3 row(1.0, y[2], y[4]);
-      A.noalias() += s.weight * row * row.transpose();
-      b += s.weight * (s.z_m - y[0]) * row;
-    }
-    const Eigen::LDLT<Mat3> ldlt(A);
-    if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12)) return false;
-    const Vec3 dx = ldlt.solve(b);
-    if (!dx.allFinite()) return false;
-    z_a += dx[0];
-    vz_a += dx[1];
-    k += dx[2];
-    variance = ldlt.solve(Vec3::UnitZ()).z();  // (A^-1)_kk: k's variance for the weights given
-  }
-  k_per_m = k;
-  return std::isfinite(k) && variance > 0.0 && std::isfinite(variance);
-}
-
-void BallEstimator::finish_flight() noexcept {
-  flight_.active = false;
-  const bool enough = flight_.n >= kMinFlightSamples &&
-                      flight_.s[flight_.n - 1].t_s - flight_.s[0].t_s >= kMinFlightSpan_s;
-  double k = 0.0, variance = 0.0;
-  if (!enough || !fit_drag(k, variance)) {
-    ++counters_.drag_flights_skipped;
-    return;
-  }
-  if (!(k >= params_.drag_min && k <= params_.drag_max)) {
-    ++counters_.drag_rejected;
-    return;
-  }
-  k_variance_[k_window_.next] = variance;
-  k_window_.add(k, params_.drag_window);
-  ++counters_.drag_measured;
-  drag_.last_per_m = k;
-  if (counters_.drag_measured < static_cast<std::uint32_t>(kFlightsBeforeOnline)) return;
-  // The flights' inverse-variance weighted mean, of those near the window's median: one flight
-  // is noisy and its noise depends on its length, a median alone wastes the good flights.
-  const double median = k_window_.median();
-  double sum_w = 0.0, sum_wk = 0.0;
-  for (int i = 0; i < k_window_.count; ++i) {
-    const double sd = std::sqrt(k_variance_[i]);
-    if (std::abs(k_window_.ring[i] - median) > kDragGateSigmas * sd + kDragGateFloor_per_m) continue;
-    sum_w += 1.0 / k_variance_[i];
-    sum_wk += k_window_.ring[i] / k_variance_[i];
-  }
-  drag_.value_per_m = std::max(sum_w > 0.0 ? sum_wk / sum_w : median, 0.0);
-  drag_.online = true;
+void BallEstimator::cancel_learning() noexcept {
+  restitution_.cancel();
+  drag_.drop();
 }
 
 void BallEstimator::Samples::push(const hal::BallObservation& s, hal::Nanos max_gap_ns) noexcept {
@@ -505,8 +302,7 @@ bool BallEstimator::chain(const hal::BallObservation& z, unsigned why, const Fac
   lost_ = false;
   ahead_valid_ = false;
   consecutive_rejections_ = 0;
-  bounce_.pending = false;  // its stamps may be on the old time base
-  drop_flight();
+  cancel_learning();  // its stamps may be on the old time base
   reacquiring_ = true;
   reacquiring_since_ = now;
   candidates_.n = 0;
@@ -548,8 +344,7 @@ void BallEstimator::fuse(const hal::BallObservation& raw, const Face& face,
     tracking_ = false;
     lost_ = false;
     candidates_.n = 0;
-    bounce_.pending = false;
-    drop_flight();
+    cancel_learning();
   }
   if (!tracking_) {
     ++counters_.accepted;
@@ -589,7 +384,7 @@ void BallEstimator::fuse(const hal::BallObservation& raw, const Face& face,
   P = I_KH * P * I_KH.transpose() + K * R * K.transpose();
   if (!x.allFinite() || !P.allFinite()) {  // must never happen; start over from this sample
     tracking_ = false;
-    drop_flight();
+    drag_.drop();
     candidates_.n = 0;
     candidates_.push(z, max_gap);
   } else {
@@ -600,8 +395,8 @@ void BallEstimator::fuse(const hal::BallObservation& raw, const Face& face,
     t_ = z.capture_stamp;
     ahead_valid_ = false;
     note_impacts(contacts);
-    measure_bounce();
-    measure_flight(z);
+    restitution_.on_fused(t_, x_, params_.gravity_mps2, drag_per_m());
+    drag_.on_fused(t_, x_, z.position.map().z(), sigma_of(z), params_.gravity_mps2);
     consecutive_rejections_ = 0;
     candidates_.n = 0;
   }
@@ -650,7 +445,7 @@ void BallEstimator::update(std::span<const hal::BallObservation> observations,
   out.stamp = now;
   out.health = h;
   out.last_observation_stamp = last_stamp_;
-  out.restitution = restitution_.value;
+  out.restitution = restitution();
   if (!tracking_) {
     const bool have = candidates_.n > 0;
     const hal::BallObservation& latest = candidates_.z[have ? candidates_.n - 1 : 0];

@@ -1,6 +1,7 @@
 # tests for rt_core
 juggler_add_gtest(estimator_test SOURCES estimator_test.cpp LIBS juggler_core)
 juggler_add_gtest(estimator_truth_test SOURCES estimator_truth_test.cpp LIBS juggler_core)
+juggler_add_gtest(learners_test SOURCES learners_test.cpp LIBS juggler_core)
 juggler_add_gtest(estimator_plant_test SOURCES estimator_plant_test.cpp LIBS juggler_core juggler_sim juggler_cfg)
 juggler_add_gtest(law_test SOURCES law_test.cpp LIBS juggler_core)
 juggler_add_gtest(ik_test SOURCES ik_test.cpp LIBS juggler_core juggler_cfg)

@@ -285,7 +285,7 @@ Log fly(const Flight& f, BallEstimator& est) {
       log.allocations += alloc::count() - before;
       c.drag_per_m = est.drag_per_m();
       c.drag_last_per_m = est.drag_estimate().last_per_m;
-      c.drag_measured = est.counters().drag_measured;
+      c.drag_measured = est.drag_learner().counters().measured;
       log.cycles.push_back(c);
     }
     w.step(t);
@@ -627,7 +627,7 @@ Measured estimate_restitution(Flight f, const EstimatorParams& params, double tr
     EXPECT_TRUE(est.restitution_estimate().online);
     EXPECT_EQ(log.cycles.back().est.restitution, est.restitution());
     m.worst_error = std::max(m.worst_error, std::abs(est.restitution() - truth));
-    m.fewest_measured = std::min(m.fewest_measured, est.counters().restitution_measured);
+    m.fewest_measured = std::min(m.fewest_measured, est.restitution_learner().counters().measured);
   }
   return m;
 }
@@ -669,7 +669,7 @@ TEST(BallEstimatorRestitution, IgnoresOutlierBouncesAndSamples) {
     BallEstimator est(sim_params());
     const Log log = fly(f, est);
     EXPECT_GE(est.counters().rejected_outlier, 50U) << "the far samples were seen and gated";
-    EXPECT_GE(est.counters().restitution_measured, 15U);
+    EXPECT_GE(est.restitution_learner().counters().measured, 15U);
     // A mean of the measurements would sit near 0.71; the median stays with the ball.
     EXPECT_NEAR(est.restitution(), 0.80, 0.03) << "seed " << seed;
     // A dead bounce does not move the estimate even right after it (nor does one far frame).
@@ -714,15 +714,15 @@ TEST(BallEstimatorRestitution, OfflineOrOutOfBoundsKeepsThePrior) {
   (void)fly(f, a);
   EXPECT_EQ(a.restitution(), 0.85);
   EXPECT_FALSE(a.restitution_estimate().online);
-  EXPECT_EQ(a.counters().restitution_measured, 0U);
+  EXPECT_EQ(a.restitution_learner().counters().measured, 0U);
 
   EstimatorParams bounded = sim_params();
   bounded.restitution_min = 0.75;  // a 0.70 ball is outside what this set-up believes possible
   BallEstimator b(bounded);
   (void)fly(f, b);
   EXPECT_EQ(b.restitution(), 0.85);
-  EXPECT_GE(b.counters().restitution_rejected, 8U);
-  EXPECT_EQ(b.counters().restitution_measured, 0U);
+  EXPECT_GE(b.restitution_learner().counters().rejected, 8U);
+  EXPECT_EQ(b.restitution_learner().counters().measured, 0U);
 }
 
 // --- Online drag (estimator.hpp): the prior is sim_params()' 0.1312 /m throughout. ---
@@ -764,7 +764,7 @@ DragStats estimate_drag(Flight f, double k, const EstimatorParams& params, int s
       sq += (m - k) * (m - k);
       ++d.flights;
     }
-    d.fewest = std::min(d.fewest, est.counters().drag_measured);
+    d.fewest = std::min(d.fewest, est.drag_learner().counters().measured);
     d.worst_final = std::max(d.worst_final, std::abs(est.drag_per_m() - k));
   }
   d.bias = sum / std::max(d.flights, 1);
@@ -830,7 +830,7 @@ TEST(BallEstimatorDrag, ThePriorUntilThreeFlightsThenTheEstimate) {
   }
   EXPECT_TRUE(est.drag_estimate().online);
   EXPECT_NEAR(est.drag_per_m(), 0.017, 0.01);
-  EXPECT_EQ(est.counters().drag_rejected, 0U);
+  EXPECT_EQ(est.drag_learner().counters().rejected, 0U);
   EXPECT_EQ(log.allocations, 0U);
 }
 
@@ -842,8 +842,8 @@ TEST(BallEstimatorDrag, ShortFlightsAreNotMeasured) {
   BallEstimator est(sim_params());
   const Log log = fly(f, est);
   EXPECT_GE(log.impacts.size(), 15U);
-  EXPECT_GE(est.counters().drag_flights_skipped, 10U);
-  EXPECT_EQ(est.counters().drag_measured, 0U);
+  EXPECT_GE(est.drag_learner().counters().flights_skipped, 10U);
+  EXPECT_EQ(est.drag_learner().counters().measured, 0U);
   EXPECT_FALSE(est.drag_estimate().online);
   EXPECT_EQ(est.drag_per_m(), 0.1312);
 }
@@ -856,8 +856,8 @@ TEST(BallEstimatorDrag, OutOfBoundsFlightsAreRejected) {
   p.drag_max = 0.2;
   BallEstimator est(p);
   (void)fly(f, est);
-  EXPECT_GE(est.counters().drag_rejected, 10U);
-  EXPECT_LE(est.counters().drag_measured, 2U) << "the odd noisy flight may pass";
+  EXPECT_GE(est.drag_learner().counters().rejected, 10U);
+  EXPECT_LE(est.drag_learner().counters().measured, 2U) << "the odd noisy flight may pass";
   EXPECT_FALSE(est.drag_estimate().online);
   EXPECT_EQ(est.drag_per_m(), 0.1312);
 }
@@ -884,8 +884,8 @@ TEST(BallEstimatorDrag, FlightsSpanningATrackerRestartAreDiscarded) {
   BallEstimator est(sim_params());
   const Log log = fly(f, est);
   EXPECT_GE(est.counters().track_restarts, 4U);
-  EXPECT_GE(est.counters().drag_flights_skipped, 3U) << "the flights a restart cut";
-  EXPECT_GE(est.counters().drag_measured, 8U) << "the others";
+  EXPECT_GE(est.drag_learner().counters().flights_skipped, 3U) << "the flights a restart cut";
+  EXPECT_GE(est.drag_learner().counters().measured, 8U) << "the others";
   EXPECT_NEAR(est.drag_per_m(), 0.017, 0.015);
   EXPECT_EQ(log.allocations, 0U);
 }
@@ -899,8 +899,8 @@ TEST(BallEstimatorDrag, OfflineKeepsThePrior) {
   (void)fly(f, est);
   EXPECT_EQ(est.drag_per_m(), 0.1312);
   EXPECT_FALSE(est.drag_estimate().online);
-  EXPECT_EQ(est.counters().drag_measured + est.counters().drag_rejected +
-                est.counters().drag_flights_skipped,
+  EXPECT_EQ(est.drag_learner().counters().measured + est.drag_learner().counters().rejected +
+                est.drag_learner().counters().flights_skipped,
             0U);
 }
 

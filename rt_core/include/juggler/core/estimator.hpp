@@ -1,67 +1,15 @@
 #pragma once
 // Ball state estimator: a Kalman filter on [p, v] with gravity and quadratic air drag, fed by the
 // tracker's timestamped positions, latency compensated to the cycle time, and predicting paddle
-// impacts (the velocity jump) instead of letting the filter smear them.
-//
-// Starting a track: from three consecutive accepted samples, each gap at most `init_max_gap_s`,
-// that agree with free flight (the middle one within `gate_chi2` of the curve through the outer
-// two under gravity and drag) and none of which is near the paddle face (inside its rim and
-// within the distance the ball covers toward it over the triple, plus 1 cm): so a track never
-// starts from samples that straddle an impact. The velocity comes from the outer two. A ball
-// lying on the paddle therefore gets no track until it leaves it.
-//
-// Tracker restarts and clock steps: a sample older than the last accepted one, or captured after
-// `now`, or whose `seq` jumped back (to below 8, or by more than 1000) is rejected as out of
-// order. Such samples that are consistent among themselves (stamps and seq increasing, gaps at
-// most `lost_after_s`, the same kind of discontinuity) form a restart chain; when it reaches
-// `restart_after_regressions` samples (2 if the seq restarted) the estimator drops the track,
-// counts a track restart and starts a new track from the chain (health kReacquiring meanwhile).
-// If the new stream's latency (`now` minus the newest stamp) differs from the latency learned so
-// far by more than 20 ms, its clock stepped: the estimator shifts that and every later stamp by
-// one offset so that the newest sample is as old as the learned latency (from then on stamps
-// and `last_observation_stamp` are on the corrected time base); a smaller difference is taken
-// as the truth. A lone out-of-order sample is only rejected.
-//
-// Online restitution (`restitution_online`): each predicted impact is one measurement of the
-// ball's restitution along the paddle normal, relative to the paddle: the incoming velocity, the
-// paddle's normal and velocity are those of the cycle the impact was first predicted in; the
-// outgoing velocity is the filter's, fitted to the observations of the rising flight, taken at
-// the apex (the first fused sample after the impact with the ball no longer rising, at least
-// 3 samples and 40 ms after it) and integrated back to the contact time under gravity and drag.
-// A bounce is not measured if it approached the paddle at under 0.5 m/s, if another impact came
-// first, or if the track was lost or restarted meanwhile; a measurement outside
-// [`restitution_min`, `restitution_max`] is rejected (counted). The estimate is the configured
-// `restitution` (the prior) until 3 bounces are measured, then the median of the last
-// `restitution_window` measurements: a minority of bad bounces moves it little, a new ball
-// takes over within half a window. It survives track losses and restarts (same ball) but not
-// `reset`.
-//
-// Online drag (`drag_online`): each flight between two predicted impacts is one measurement of
-// k in a = -g e_z - k |v| v. The fused observations of the flight (from 8 ms after the contact
-// that started it to 8 ms before the next predicted contact; halved in rate whenever more than
-// 256 arrive) are kept, and when the next contact is passed the flight's heights are fitted to
-// free flight with drag by weighted least squares in (z, v_z, k) at the flight's last sample:
-// two Gauss-Newton steps from the filter's own state there and the drag in use, the height and
-// its sensitivities integrated backward through the samples (the horizontal speed held at the
-// filter's; it enters only through |v|). Two steps because the fit's linearisation error is
-// of the order of (k - k_ref) times the reference's velocity error. A flight is not measured
-// (`drag_flights_skipped`) with fewer than 8 samples, under 0.25 s of them, a singular fit, or
-// if the track was lost or restarted meanwhile; a measurement outside [`drag_min`, `drag_max`]
-// is rejected (counted). The estimate is the configured `drag_per_m` (the prior) until 3 flights
-// are measured, then, over the last `drag_window` measurements, the inverse-variance weighted
-// mean of those within 3 standard errors (plus 0.005 /m) of their median, at least 0. One
-// flight's k is noisy: its standard error is about 0.04 /m on the default camera (200 Hz,
-// 1.5 mm) for the 0.47 s flights of a 0.5 m juggle, 0.15 /m at 62.5 Hz and 5 mm, and it falls
-// steeply with the flight's length; hence a long window (63) and weights rather than a median
-// alone, which would waste the good flights. The estimate drives the filter's flight model, the
-// restitution measurement's back-integration and (through the executive) the law's apex
-// regulation. It survives track losses and restarts but not `reset`; a re-initialisation after
-// outliers keeps the flight (same stream, and only fused samples are in it).
+// impacts (the velocity jump) instead of letting the filter smear them. How a track starts, how
+// tracker restarts and clock steps are recognised, and what the ball's restitution and drag
+// learners (learners.hpp) measure online: docs/estimator.md.
 #include <Eigen/Core>
 
 #include <cstdint>
 #include <span>
 
+#include "juggler/core/learners.hpp"
 #include "juggler/core/params.hpp"
 #include "juggler/core/robot_model.hpp"
 #include "juggler/hal/types.hpp"
@@ -120,26 +68,6 @@ struct EstimatorCounters {
   std::uint32_t reinitialisations = 0;
   /// Tracker restarts or clock steps detected (a confirmed restart chain, see the file comment).
   std::uint32_t track_restarts = 0;
-  std::uint32_t restitution_measured = 0;  ///< bounces whose restitution entered the estimate
-  std::uint32_t restitution_rejected = 0;  ///< measured outside the configured bounds
-  std::uint32_t drag_measured = 0;   ///< flights whose drag entered the estimate
-  std::uint32_t drag_rejected = 0;   ///< flights measured outside [drag_min, drag_max]
-  /// Flights not measured: too few samples, too short, a singular fit, the track lost or restarted.
-  std::uint32_t drag_flights_skipped = 0;
-};
-
-/// The online restitution estimate (see the file comment).
-struct RestitutionEstimate {
-  double value = 0.85;     ///< in use: the prior, or the median of the latest measurements
-  double last = 0.0;       ///< the latest accepted measurement (0 before the first)
-  bool online = false;     ///< `value` comes from measurements (else it is the prior)
-};
-
-/// The online drag estimate (see the file comment).
-struct DragEstimate {
-  double value_per_m = 0.0;  ///< k in use (1/m): the prior, or the window's weighted mean (>= 0)
-  double last_per_m = 0.0;   ///< the latest accepted measurement (0 before the first)
-  bool online = false;       ///< `value_per_m` comes from measurements (else it is the prior)
 };
 
 class BallEstimator {
@@ -161,13 +89,15 @@ class BallEstimator {
 
   [[nodiscard]] const EstimatorCounters& counters() const noexcept { return counters_; }
   /// The restitution the impact map uses now (the prior while offline or unmeasured).
-  [[nodiscard]] double restitution() const noexcept { return restitution_.value; }
+  [[nodiscard]] double restitution() const noexcept { return restitution_.estimate().value; }
   [[nodiscard]] const RestitutionEstimate& restitution_estimate() const noexcept {
-    return restitution_;
+    return restitution_.estimate();
   }
+  [[nodiscard]] const RestitutionLearner& restitution_learner() const noexcept { return restitution_; }
   /// The drag k (1/m) the flight model uses now (the prior while offline or unmeasured).
-  [[nodiscard]] double drag_per_m() const noexcept { return drag_.value_per_m; }
-  [[nodiscard]] const DragEstimate& drag_estimate() const noexcept { return drag_; }
+  [[nodiscard]] double drag_per_m() const noexcept { return drag_.estimate().value_per_m; }
+  [[nodiscard]] const DragEstimate& drag_estimate() const noexcept { return drag_.estimate(); }
+  [[nodiscard]] const DragLearner& drag_learner() const noexcept { return drag_; }
 
  private:
   using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -190,46 +120,6 @@ class BallEstimator {
     Vec3 paddle_v_mps[kMax];
     int n = 0;
   };
-  /// An impact whose outgoing velocity is not yet known (see the file comment).
-  struct Bounce {
-    bool pending = false;
-    hal::Nanos t = 0;
-    Vec3 v_in_mps = Vec3::Zero();
-    Vec3 normal = Vec3::UnitZ();
-    Vec3 paddle_v_mps = Vec3::Zero();
-    int samples_after = 0;
-  };
-  static constexpr int kMaxRestitutionWindow = 31;
-  static constexpr int kMaxDragWindow = 127;
-  /// The latest measurements of one quantity (at most `N`) and their median.
-  template <int N>
-  struct MedianWindow {
-    double ring[N] = {};
-    int count = 0;  // measurements in the ring (at most the window)
-    int next = 0;   // where the next one goes
-    void add(double value, int window) noexcept;
-    [[nodiscard]] double median() const noexcept;
-  };
-  /// One flight's fused heights, times relative to the contact that started it (see the file
-  /// comment); every `stride`-th in-window sample is kept.
-  static constexpr int kMaxFlightSamples = 256;
-  struct FlightSample {
-    double t_s;
-    double z_m;
-    double weight;  // 1 / sigma^2
-  };
-  struct Flight {
-    bool active = false;
-    hal::Nanos t0 = 0;   // the contact that started it
-    hal::Nanos end = 0;  // samples at or after this belong to the next flight
-    int stride = 1;
-    int phase = 0;
-    int n = 0;
-    FlightSample s[kMaxFlightSamples] = {};
-    double anchor_t_s = 0.0;     // the filter's state at the flight's latest in-window sample
-    Vec6 anchor = Vec6::Zero();
-  };
-
   /// Up to three samples, oldest first, each gap at most `init_max_gap_s`.
   struct Samples {
     static constexpr int kMax = 3;
@@ -255,16 +145,8 @@ class BallEstimator {
   void start_track(const Samples& s) noexcept;
   void accept(const hal::BallObservation& z, hal::Nanos now) noexcept;
   void note_impacts(const Contacts& c) noexcept;
-  /// After a fused sample: measures the pending bounce once its rising flight is fitted.
-  void measure_bounce() noexcept;
-  void add_restitution(double e) noexcept;
-  /// After a fused sample: ends the flight once the next contact is passed, starts the next,
-  /// keeps the sample if it is inside the flight.
-  void measure_flight(const hal::BallObservation& z) noexcept;
-  void finish_flight() noexcept;
-  void drop_flight() noexcept;
-  /// The flight's k by weighted least squares (the file comment); false if it cannot be fitted.
-  [[nodiscard]] bool fit_drag(double& k_per_m, double& variance) const noexcept;
+  /// The track was lost or restarted: what the learners were measuring is not measured.
+  void cancel_learning() noexcept;
   void predict(Vec6& x, Mat6& P, hal::Nanos t0, hal::Nanos t1, const Face& face, hal::Nanos now,
                Contacts& contacts) const noexcept;
   [[nodiscard]] Vec6 rk4(const Vec6& x, double h_s) const noexcept;
@@ -318,19 +200,9 @@ class BallEstimator {
   hal::Nanos reported_impact_ = 0;  // contact time of the latest impact reported
   bool impact_this_cycle_ = false;
 
-  // Online restitution: the bounce being measured, and a ring of the latest measurements.
-  Bounce bounce_;
-  RestitutionEstimate restitution_;
-  MedianWindow<kMaxRestitutionWindow> e_window_;
-
-  // Online drag: the flight being collected, the contact that starts the next one, and the
-  // latest measurements.
-  Flight flight_;
-  bool next_flight_ = false;
-  hal::Nanos next_flight_t0_ = 0;
-  DragEstimate drag_;
-  MedianWindow<kMaxDragWindow> k_window_;
-  double k_variance_[kMaxDragWindow] = {};  // each measurement's variance, indexed as k_window_
+  // What is learned about the ball online (learners.hpp).
+  RestitutionLearner restitution_;
+  DragLearner drag_;
 };
 
 }  // namespace juggler::core
