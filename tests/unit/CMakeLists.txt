@@ -1,3 +1,4 @@
+add_subdirectory(hal)
 add_subdirectory(rt_core)
 add_subdirectory(cfg)
 add_subdirectory(sim_backend)

@@ -9,7 +9,6 @@
 
 #include <cerrno>
 #include <cstring>
-#include <ctime>
 #include <stdexcept>
 
 namespace juggler::fri {
@@ -79,12 +78,7 @@ UdpSocket::Io UdpSocket::receive(std::span<std::uint8_t> buf, std::size_t& size,
     if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
       timespec stamp{};
       std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
-      timespec now{};
-      clock_gettime(CLOCK_REALTIME, &now);
-      const hal::Nanos age = (static_cast<hal::Nanos>(now.tv_sec) - stamp.tv_sec) * hal::kNanosPerSecond +
-                             (now.tv_nsec - stamp.tv_nsec);
-      // A realtime clock step would show as a negative or huge age: ignore it then.
-      age_ns = (age > 0 && age < hal::kNanosPerSecond) ? age : 0;
+      age_ns = stamp_age_.age_of(stamp);
     }
   }
   truncated = static_cast<std::size_t>(n) > buf.size();

@@ -7,9 +7,9 @@ juggler_add_gtest(juggler_fri_codec_tests
     time_sync_test.cpp
   LIBS juggler_fri)
 
-# Client and server over real UDP on loopback (ephemeral ports): serial, so their timing is not
+# Client, server and the socket itself over real UDP on loopback (ephemeral ports): serial, so their timing is not
 # disturbed by other tests.
-add_executable(juggler_fri_socket_tests fri_client_test.cpp fri_server_test.cpp)
+add_executable(juggler_fri_socket_tests fri_client_test.cpp fri_server_test.cpp udp_test.cpp)
 target_include_directories(juggler_fri_socket_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(juggler_fri_socket_tests PRIVATE juggler_fri GTest::gtest GTest::gtest_main
                       juggler_warnings)

@@ -8,6 +8,7 @@
 #include <span>
 #include <string>
 
+#include "juggler/hal/receive_age.hpp"
 #include "juggler/hal/types.hpp"
 
 namespace juggler::fri {
@@ -38,8 +39,11 @@ class UdpSocket {
   enum class Io : std::uint8_t { kOk, kWouldBlock, kError };
   /// Reads one datagram if one is waiting. `size` gets its length; a datagram longer than `buf`
   /// is reported with `truncated` set (its length clipped to buf.size()). `age_ns` gets how long
-  /// ago the kernel received it (from its SO_TIMESTAMPNS stamp; 0 if none), so a caller that
-  /// polls once per period still learns the arrival time: arrival = clock.now() - age_ns.
+  /// ago the kernel received it (from its SO_TIMESTAMPNS stamp, as an age against CLOCK_REALTIME
+  /// read right after recvmsg: hal/receive_age.hpp), so a caller that polls once per period
+  /// still learns the arrival time: arrival = clock.now() - age_ns. 0 if the datagram has no
+  /// stamp, or if its age is negative or above max_stamp_age() (a realtime clock step; then
+  /// counted in discarded_stamps()).
   [[nodiscard]] Io receive(std::span<std::uint8_t> buf, std::size_t& size, Endpoint& from,
                            bool& truncated, hal::Nanos& age_ns) noexcept;
   /// Reads and drops every datagram waiting; returns how many.
@@ -50,9 +54,17 @@ class UdpSocket {
   /// Returns true when readable.
   [[nodiscard]] bool wait_readable(hal::Nanos timeout_ns) noexcept;
 
+  /// The largest kernel-stamp age receive() believes (ns); default 1 s. A caller bounds it to a
+  /// few of its periods (the FRI client: a few send periods). Not reset by open().
+  void set_max_stamp_age(hal::Nanos max_age_ns) noexcept { stamp_age_.set_max_age(max_age_ns); }
+  [[nodiscard]] hal::Nanos max_stamp_age() const noexcept { return stamp_age_.max_age(); }
+  /// Kernel stamps receive() discarded (age negative or above the bound), since construction.
+  [[nodiscard]] std::uint64_t discarded_stamps() const noexcept { return stamp_age_.discarded(); }
+
  private:
   int fd_ = -1;
   Endpoint local_{};
+  hal::KernelStampAge stamp_age_{};
 };
 
 }  // namespace juggler::fri
