@@ -21,6 +21,7 @@ command -v ddsperf >/dev/null || { echo "dds_latency: ddsperf missing (cyclonedd
 domain=17
 xml="$PWD/cfg/dds/loopback.xml"
 export CYCLONEDDS_URI="file://$xml"
+export JUGGLER_DDS_INTERFACE=lo   # ddsperf expands the XML's interface placeholder from it
 out=$(mktemp -d)
 pids=()
 trap 'for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; rm -rf "$out"' EXIT

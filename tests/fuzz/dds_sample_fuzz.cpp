@@ -3,7 +3,8 @@
 // or overflow (UBSan) and every accepted sample must satisfy the rules, checked here:
 // finite and inside the box, sigma in (0, max], age in [-future tolerance, max age], per tracker a
 // forward sequence, a non-decreasing raw stamp and (estimated clock) a strictly increasing mapped
-// stamp unless it is a restart; the counters add up;
+// stamp unless it is a restart; a tracker id outside the configured ones is always and only
+// `foreign_tracker`; the counters add up;
 // check_sample is pure (same input, same output).
 #include <cmath>
 #include <cstdint>
@@ -59,6 +60,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   params.clock_sync_samples = sync % 16;
   params.restart_min_jump = 1u + jump;
   if (flags & 2) params.max_drift_ppm = 0.0;
+  // Trackers 1..n are configured (n = 8 - flags bits 3-5: 8 down to 1), the rest of the 12 ids
+  // seen (0 and above n) are foreign.
+  params.tracker_ids.count = 8u - ((flags >> 3) & 7u);
+  for (std::size_t i = 0; i < params.tracker_ids.count; ++i) {
+    params.tracker_ids.ids[i] = static_cast<std::uint32_t>(i + 1);
+  }
   SampleFilter filter(params);
 
   Nanos receive = 1'000'000'000;
@@ -93,7 +100,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const Verdict v = filter.process(s, receive, obs);
     ++processed;
     require(static_cast<std::size_t>(v) < static_cast<std::size_t>(Verdict::kCount));
-    if (t != nullptr || v != Verdict::kTooManyTrackers) require(v == a.verdict);
+    require(v == a.verdict);
+    // Only a configured tracker gets past the check, and a foreign one never gets further.
+    require(params.tracker_ids.contains(s.tracker_id) == (v != Verdict::kForeignTracker));
     const bool restarted = filter.counters().restarts != restarts_before;
     if (juggler::dds::updates_track(v)) {
       auto it = last.find(s.tracker_id);

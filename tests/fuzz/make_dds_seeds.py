@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Writes the seed corpus for juggler_fuzz_dds_sample (tests/fuzz/corpus/dds_sample/).
-Layout: flags u8 (1 same clock, 2 no drift, 4 capture = receive - value), sync u8, restart jump u16,
+Layout: flags u8 (1 same clock, 2 no drift, 4 capture = receive - value, bits 3-5 k: trackers
+1..8-k configured, the others foreign), sync u8, restart jump u16,
 then per sample: tracker u8, receive advance u32 (ns), seq u32, capture i64 (ns), position 3 x f64 (m),
 sigma f32 (m); little endian."""
 import math, os, struct, sys
@@ -39,8 +40,11 @@ seeds['restart'] = header(0, 4) + b''.join(
 seeds['stale_future'] = header(1 | 4, 0) + b''.join([
     rec(1, ms, 1, 200 * ms), rec(1, ms, 2, 50_000), rec(3, ms, 1, 0)]) + \
     header(0)[:0] + rec(1, ms, 3, -(10 * ms) & 0x3fffffff)
-# Many trackers (more than the 8 slots).
+# Many trackers: ids 0..11, of which 1..8 are configured (one slot each), the rest foreign.
 seeds['many_trackers'] = header(1 | 4, 0) + b''.join(rec(t, ms, 0, 50_000) for t in range(12))
+# Tracker 1 alone configured; a foreign tracker 99 interleaved, mimicking its sequence.
+seeds['foreign_tracker'] = header(1 | 4 | (7 << 3), 0) + b''.join(
+    rec(t, ms, k, 50_000) for k in range(10) for t in (1, 99))
 # Extreme stamps and wrap-around of the sequence counter.
 seeds['extremes'] = header(0, 0) + b''.join([
     rec(1, 0, 0xffffffff, -2**63), rec(1, 0xffffffff, 0, 2**63 - 1), rec(1, 1, 1, 0),

@@ -15,7 +15,7 @@ DdsBallPublisher::~DdsBallPublisher() { shutdown(); }
 void DdsBallPublisher::configure() {
   shutdown();
   try {
-    detail::acquire_domain(params_.domain_id, load_cyclone_config(params_));
+    detail::acquire_domain(params_);
     domain_held_ = true;
     participant_ = detail::check(dds_create_participant(params_.domain_id, nullptr, nullptr),
                                  "dds_create_participant");

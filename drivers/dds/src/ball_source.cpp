@@ -44,7 +44,7 @@ void DdsBallSource::configure() {
   for (std::size_t i = 0; i < kTakeBatch; ++i) buffers_->ptrs[i] = &buffers_->samples[i];
   filter_ = SampleFilter(params_.check);
   try {
-    detail::acquire_domain(params_.domain_id, load_cyclone_config(params_));
+    detail::acquire_domain(params_);
     domain_held_ = true;
     participant_ = detail::check(dds_create_participant(params_.domain_id, nullptr, nullptr),
                                  "dds_create_participant");

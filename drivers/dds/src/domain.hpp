@@ -4,11 +4,16 @@
 #include <cstdint>
 #include <string>
 
+#include "juggler/dds/params.hpp"
+
 namespace juggler::dds::detail {
 
-/// Creates the domain from the XML text on first use, counts users after that. A later user's
-/// XML is ignored (the first one configured the domain). Throws std::runtime_error on failure.
-void acquire_domain(std::uint32_t domain_id, const std::string& xml);
+/// Opens the domain `params.domain_id` on first use, counts users after that. On first use:
+/// the Cyclone XML with the interface put in (load_cyclone_config), a check that the interface
+/// exists here, the domain created, and Cyclone's own report of the interfaces it selected
+/// checked to name it. A later user must bring the same XML and interface (it would otherwise
+/// silently get the first one's). Throws std::runtime_error, one line, on any failure.
+void acquire_domain(const DdsParams& params);
 /// Drops one use; the last one deletes the domain and everything in it.
 void release_domain(std::uint32_t domain_id) noexcept;
 

@@ -2,7 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <net/if.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -37,7 +41,7 @@ DdsParams read_dds_params(const YAML::Node& node, DdsParams p) {
   if (!node.IsMap()) throw std::runtime_error("dds: must be a mapping");
   static const std::set<std::string> kKeys = {
       "domain", "config", "interface", "ball_topic", "state_topic", "reader_depth", "tracker_id",
-      "max_age_s", "future_tolerance_s", "max_abs_position_m", "max_sigma_m", "restart_min_jump",
+      "tracker_ids", "max_age_s", "future_tolerance_s", "max_abs_position_m", "max_sigma_m", "restart_min_jump",
       "restart_gap_s", "tracker_clock", "max_drift_ppm"};
   for (const auto& kv : node) {
     const auto key = kv.first.as<std::string>();
@@ -49,7 +53,10 @@ DdsParams read_dds_params(const YAML::Node& node, DdsParams p) {
     p.domain_id = static_cast<std::uint32_t>(d);
   }
   if (node["config"]) p.config_path = get<std::string>(node, "config");
-  if (node["interface"]) p.network_interface = get<std::string>(node, "interface");
+  if (node["interface"]) {
+    p.network_interface = get<std::string>(node, "interface");
+    if (!valid_interface_name(p.network_interface)) bad("interface", "not a network interface name");
+  }
   if (node["ball_topic"]) p.ball_topic = get<std::string>(node, "ball_topic");
   if (node["state_topic"]) p.state_topic = get<std::string>(node, "state_topic");
   if (p.ball_topic.empty()) bad("ball_topic", "must not be empty");
@@ -65,6 +72,26 @@ DdsParams read_dds_params(const YAML::Node& node, DdsParams p) {
     p.tracker_id = static_cast<std::uint32_t>(d);
   }
   SampleCheckParams& c = p.check;
+  if (node["tracker_ids"]) {
+    const YAML::Node ids = node["tracker_ids"];
+    if (!ids.IsSequence() || ids.size() < 1 || ids.size() > TrackerIds::kMax) {
+      bad("tracker_ids", "must be a list of 1 to 8 tracker ids");
+    }
+    TrackerIds t{};
+    t.count = 0;
+    for (const YAML::Node& id : ids) {
+      long long v = -1;
+      try {
+        v = id.as<long long>();
+      } catch (const YAML::Exception&) {
+        bad("tracker_ids", "not a valid value");
+      }
+      if (v < 0 || v > 0xffffffffLL) bad("tracker_ids", "each must fit 32 bits unsigned");
+      if (t.contains(static_cast<std::uint32_t>(v))) bad("tracker_ids", "an id is listed twice");
+      t.ids[t.count++] = static_cast<std::uint32_t>(v);
+    }
+    c.tracker_ids = t;
+  }
   if (node["max_age_s"]) c.max_age_ns = seconds_to_ns(node, "max_age_s");
   if (node["future_tolerance_s"]) c.future_tolerance_ns = seconds_to_ns(node, "future_tolerance_s");
   if (node["restart_gap_s"]) c.restart_gap_ns = seconds_to_ns(node, "restart_gap_s");
@@ -95,21 +122,62 @@ DdsParams read_dds_params(const YAML::Node& node, DdsParams p) {
   return p;
 }
 
+bool valid_interface_name(std::string_view name) noexcept {
+  if (name.empty() || name.size() >= IFNAMSIZ) return false;
+  for (const char c : name) {
+    if (static_cast<unsigned char>(c) <= ' ' || c == '/' || c == '"' || c == '\'' || c == '<' ||
+        c == '>' || c == '&' || c == 0x7f) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool has_interface_placeholder(std::string_view xml) {
+  std::string_view::size_type at = 0;
+  for (;;) {
+    const auto comment = xml.find("<!--", at);
+    const auto hit = xml.find(kInterfacePlaceholder, at);
+    if (hit == std::string_view::npos) return false;
+    if (comment == std::string_view::npos || hit < comment) return true;
+    const auto end = xml.find("-->", comment + 4);
+    if (end == std::string_view::npos) return false;  // the rest is one unterminated comment
+    at = end + 3;
+  }
+}
+
 std::string load_cyclone_config(const DdsParams& params) {
-  if (params.config_path.empty()) return {};
+  if (params.config_path.empty()) {
+    throw std::runtime_error("dds.config: no Cyclone XML given to put the interface " +
+                             params.network_interface + " in");
+  }
+  if (!valid_interface_name(params.network_interface)) {
+    throw std::runtime_error("dds.interface: '" + params.network_interface +
+                             "' is not a network interface name");
+  }
   std::ifstream in(params.config_path);
   if (!in) throw std::runtime_error("dds: cannot read Cyclone config " + params.config_path);
   std::stringstream ss;
   ss << in.rdbuf();
   std::string xml = ss.str();
-  static const std::string kPlaceholder = "${JUGGLER_DDS_INTERFACE:-lo}";
-  if (!params.network_interface.empty()) {
-    for (auto pos = xml.find(kPlaceholder); pos != std::string::npos;
-         pos = xml.find(kPlaceholder, pos + params.network_interface.size())) {
-      xml.replace(pos, kPlaceholder.size(), params.network_interface);
-    }
+  if (!has_interface_placeholder(xml)) {
+    throw std::runtime_error("dds.config: " + params.config_path + " has no " +
+                             std::string(kInterfacePlaceholder) + " to put the interface " +
+                             params.network_interface + " in");
+  }
+  for (auto pos = xml.find(kInterfacePlaceholder); pos != std::string::npos;
+       pos = xml.find(kInterfacePlaceholder, pos + params.network_interface.size())) {
+    xml.replace(pos, kInterfacePlaceholder.size(), params.network_interface);
   }
   return xml;
+}
+
+void check_interface_exists(const std::string& name) {
+  if (if_nametoindex(name.c_str()) == 0) {
+    const int err = errno;
+    throw std::runtime_error("dds.interface: no network interface " + name + " on this machine (" +
+                             std::strerror(err) + ")");
+  }
 }
 
 }  // namespace juggler::dds

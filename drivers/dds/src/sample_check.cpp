@@ -18,7 +18,7 @@ const char* to_string(Verdict v) noexcept {
     case Verdict::kDuplicate: return "duplicate";
     case Verdict::kOutOfOrder: return "out_of_order";
     case Verdict::kStampBackwards: return "stamp_backwards";
-    case Verdict::kTooManyTrackers: return "too_many_trackers";
+    case Verdict::kForeignTracker: return "foreign_tracker";
     case Verdict::kCount: break;
   }
   return "?";
@@ -75,6 +75,8 @@ CheckResult check_sample(const TrackState& track, const RawBallSample& s, Nanos 
     return r;
   };
 
+  // A tracker nobody configured is not judged at all: its data must not reach a track.
+  if (!p.tracker_ids.contains(s.tracker_id)) return reject(Verdict::kForeignTracker);
   const bool finite = std::isfinite(s.position_m[0]) && std::isfinite(s.position_m[1]) &&
                       std::isfinite(s.position_m[2]) && std::isfinite(s.sigma_m);
   if (!finite) return reject(Verdict::kNonFinite);
@@ -168,42 +170,31 @@ std::uint64_t SampleCounters::rejected() const noexcept {
 }
 
 const TrackState* SampleFilter::track(std::uint32_t tracker_id) const noexcept {
-  for (const TrackState& t : tracks_) {
-    if (t.active && t.tracker_id == tracker_id) return &t;
-  }
-  return nullptr;
+  const int i = params_.tracker_ids.index_of(tracker_id);
+  if (i < 0 || !tracks_[static_cast<std::size_t>(i)].active) return nullptr;
+  return &tracks_[static_cast<std::size_t>(i)];
 }
 
 Verdict SampleFilter::process(const RawBallSample& sample, Nanos receive_ns,
                               hal::BallObservation& out) noexcept {
-  TrackState* slot = nullptr;
-  TrackState* free_slot = nullptr;
-  for (TrackState& t : tracks_) {
-    if (t.active && t.tracker_id == sample.tracker_id) {
-      slot = &t;
-      break;
-    }
-    if (!t.active && free_slot == nullptr) free_slot = &t;
+  // Each configured id owns its slot; any other id is rejected by check_sample before it is
+  // looked at, so it can neither take a slot nor touch a track.
+  const int i = params_.tracker_ids.index_of(sample.tracker_id);
+  static const TrackState kUnseen{};
+  TrackState* slot = i >= 0 ? &tracks_[static_cast<std::size_t>(i)] : nullptr;
+  const CheckResult r = check_sample(slot != nullptr ? *slot : kUnseen, sample, receive_ns, params_);
+  const Verdict v = r.verdict;
+  if (r.restart) ++counters_.restarts;
+  if (slot != nullptr && updates_track(v)) {
+    if (!slot->active) ++counters_.new_tracks;
+    *slot = r.next;
   }
-  Verdict v;
-  if (slot == nullptr && free_slot == nullptr) {
-    v = Verdict::kTooManyTrackers;
-  } else {
-    static const TrackState kUnseen{};
-    const CheckResult r = check_sample(slot ? *slot : kUnseen, sample, receive_ns, params_);
-    v = r.verdict;
-    if (r.restart) ++counters_.restarts;
-    if (updates_track(v)) {
-      if (slot == nullptr) ++counters_.new_tracks;
-      *(slot ? slot : free_slot) = r.next;
-    }
-    if (accepted(v)) {
-      out = r.obs;
-      counters_.last_raw_capture_ns = sample.capture_ns;
-      counters_.last_receive_ns = receive_ns;
-      counters_.last_age_ns = r.age_ns;
-      counters_.age.add(r.age_ns);
-    }
+  if (accepted(v)) {
+    out = r.obs;
+    counters_.last_raw_capture_ns = sample.capture_ns;
+    counters_.last_receive_ns = receive_ns;
+    counters_.last_age_ns = r.age_ns;
+    counters_.age.add(r.age_ns);
   }
   ++counters_.by_verdict[static_cast<std::size_t>(v)];
   return v;

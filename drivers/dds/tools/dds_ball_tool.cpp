@@ -85,9 +85,9 @@ int main(int argc, char** argv) {
   app.add_option("--topic", params.ball_topic, "ball topic");
   app.add_option("--pong-topic", pong_topic, "echo topic (ping, pong)");
   app.add_option("--domain", params.domain_id, "DDS domain");
-  app.add_option("--config", params.config_path, "Cyclone XML (empty: Cyclone's defaults)");
-  app.add_option("--interface", params.network_interface, "network interface for the XML");
-  app.add_option("--tracker", params.tracker_id, "tracker id (pub)");
+  app.add_option("--config", params.config_path, "Cyclone XML (with ${JUGGLER_DDS_INTERFACE})");
+  app.add_option("--interface", params.network_interface, "network interface put into the XML");
+  app.add_option("--tracker", params.tracker_id, "tracker id (pub: written as; sub: the one accepted)");
   app.add_option("--count", count, "samples to publish (pub)");
   app.add_option("--period-us", period_us, "publishing period (pub)");
   app.add_option("--clock-offset-s", clock_offset_s, "added to the capture stamps (pub)");
@@ -95,6 +95,8 @@ int main(int argc, char** argv) {
   app.add_option("--timeout-s", timeout_s, "give up after (sub, matching)");
   app.add_option("--duration-s", duration_s, "run time (ping, pong)");
   CLI11_PARSE(app, argc, argv);
+  params.check.tracker_ids.ids[0] = params.tracker_id;
+  params.check.tracker_ids.count = 1;
 
   MonotonicClock clock;
   BallObservation buf[32];
@@ -149,7 +151,9 @@ int main(int argc, char** argv) {
       } else {
         out.ball_topic = pong_topic;
       }
+      // Ping writes as tracker 1 and reads the echo from tracker 2; pong the other way round.
       out.tracker_id = mode == "ping" ? 1 : 2;
+      in.check.tracker_ids.ids[0] = mode == "ping" ? 2 : 1;
       DdsBallSource src(in, clock);
       DdsBallPublisher pub(out);
       src.configure();

@@ -2,6 +2,8 @@
 #include "juggler/hil/hil_config.hpp"
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace juggler::hil {
 namespace {
@@ -27,6 +29,53 @@ void check_address(Map& m, std::string_view key, const std::string& address) {
   }
 }
 
+// `tracker_ids`: a list of 1 to 8 distinct ids (32 bits unsigned).
+void read_tracker_ids(Map& m, dds::TrackerIds& out) {
+  const cfg::Tree* value = m.take("tracker_ids", Presence::kOptional);
+  if (value == nullptr) return;
+  const std::string key = m.path_of("tracker_ids");
+  if (value->kind != cfg::Tree::Kind::kList || value->items.empty() ||
+      value->items.size() > dds::TrackerIds::kMax) {
+    cfg::fail(value->origin, key,
+              "expected a list of 1 to " + std::to_string(dds::TrackerIds::kMax) +
+                  " tracker ids, got " + cfg::describe(*value));
+  }
+  dds::TrackerIds ids{};
+  ids.count = 0;
+  for (std::size_t i = 0; i < value->items.size(); ++i) {
+    const std::string item_key = key + "[" + std::to_string(i) + "]";
+    std::uint64_t id = 0;
+    cfg::convert(value->items[i], item_key, id, closed(0, 4294967295.0));
+    if (ids.contains(static_cast<std::uint32_t>(id))) {
+      cfg::fail(value->items[i].origin, item_key,
+                "expected each tracker id once, got " + std::to_string(id) + " again");
+    }
+    ids.ids[ids.count++] = static_cast<std::uint32_t>(id);
+  }
+  out = ids;
+}
+
+// The interface must be a name the XML can take, and the XML must have the one place it goes:
+// otherwise Cyclone would bind whatever the file (or the environment) says.
+void check_interface(Map& m, const dds::DdsParams& p) {
+  if (!dds::valid_interface_name(p.network_interface)) {
+    cfg::fail(m.where("interface"), m.path_of("interface"),
+              "expected a network interface name (1-15 characters, no spaces, '/', quotes, '<', "
+              "'>' or '&'), got '" + p.network_interface + "'");
+  }
+  std::ifstream in(p.config_path);
+  if (!in) return;  // the default XML, not found from here: configure() names it
+  std::stringstream xml;
+  xml << in.rdbuf();
+  if (!dds::has_interface_placeholder(xml.str())) {
+    const char* key = m.take("interface", Presence::kOptional) != nullptr ? "interface" : "config";
+    cfg::fail(m.where(key), m.path_of(key),
+              "expected a Cyclone XML with the placeholder " +
+                  std::string(dds::kInterfacePlaceholder) + " where the interface " +
+                  p.network_interface + " goes, got " + p.config_path + " without one");
+  }
+}
+
 std::shared_ptr<const cfg::BackendSettings> read_settings(Map& section, const cfg::Config& common) {
   auto settings = std::make_shared<HilSettings>();
   read_section(section, common, *settings);
@@ -36,7 +85,7 @@ std::shared_ptr<const cfg::BackendSettings> read_settings(Map& section, const cf
 }  // namespace
 
 void read_dds_section(Map& m, const std::string& config_file, const std::string& data_dir,
-                      dds::DdsParams& p) {
+                      dds::DdsParams& p, DdsSide side) {
   int domain = static_cast<int>(p.domain_id);
   m.optional("domain", domain, closed(0, 232));
   p.domain_id = static_cast<std::uint32_t>(domain);
@@ -63,6 +112,7 @@ void read_dds_section(Map& m, const std::string& config_file, const std::string&
     }
   }
   m.optional("interface", p.network_interface);
+  check_interface(m, p);
   m.optional("ball_topic", p.ball_topic);
   m.optional("state_topic", p.state_topic);
   for (const auto& [key, topic] : {std::pair{"ball_topic", &p.ball_topic}, std::pair{"state_topic", &p.state_topic}}) {
@@ -71,9 +121,13 @@ void read_dds_section(Map& m, const std::string& config_file, const std::string&
   int depth = static_cast<int>(p.reader_depth);
   m.optional("reader_depth", depth, closed(1, 10000));
   p.reader_depth = static_cast<std::uint32_t>(depth);
-  int tracker = static_cast<int>(p.tracker_id);
-  m.optional("tracker_id", tracker, closed(0, 1 << 30));
-  p.tracker_id = static_cast<std::uint32_t>(tracker);
+  if (side == DdsSide::kPublisher) {
+    int tracker = static_cast<int>(p.tracker_id);
+    m.optional("tracker_id", tracker, closed(0, 1 << 30));
+    p.tracker_id = static_cast<std::uint32_t>(tracker);
+  } else {
+    read_tracker_ids(m, p.check.tracker_ids);
+  }
   double max_age_s = hal::to_seconds(p.check.max_age_ns);
   m.optional("max_age_s", max_age_s, up_to(10.0));
   p.check.max_age_ns = hal::to_nanos(max_age_s);
@@ -117,7 +171,9 @@ void read_fri_client_section(Map& m, fri::FriClientParams& p) {
 
 void read_section(Map& section, const cfg::Config& common, HilSettings& out) {
   section.section("fri", [&](Map& m) { read_fri_client_section(m, out.fri); });
-  section.section("dds", [&](Map& m) { read_dds_section(m, common.file, common.data_dir, out.dds); });
+  section.section("dds", [&](Map& m) {
+    read_dds_section(m, common.file, common.data_dir, out.dds, DdsSide::kReader);
+  });
   out.fri.n_joints = core::kJoints;
   for (std::size_t i = 0; i < static_cast<std::size_t>(core::kJoints); ++i) {
     out.fri.q_min_rad[i] = common.robot.joints[i].q_min_rad;

@@ -20,3 +20,11 @@ gtest_discover_tests(dds_interop_test DISCOVERY_TIMEOUT 60
 foreach(t dds_sample_check_test dds_loopback_test dds_interop_test)
   juggler_label_gtest(${t} driver)
 endforeach()
+
+# The interface and tracker-id keys through the real binaries (config errors, configure failure).
+if(TARGET juggler AND TARGET juggler-emulator)
+  add_test(NAME DdsInterfaceCli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interface_cli_test.sh $<TARGET_FILE:juggler>
+            $<TARGET_FILE:juggler-emulator> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(DdsInterfaceCli PROPERTIES LABELS unit)
+endif()

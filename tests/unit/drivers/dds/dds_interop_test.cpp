@@ -41,6 +41,7 @@ TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
   // process may stall for 100 ms; keep such samples (age limit 2 s, history 512).
   p.check.max_age_ns = 2 * hal::kNanosPerSecond;
   p.reader_depth = 512;
+  p.check.tracker_ids.ids[0] = 9;  // the tool publishes as tracker 9
   MonotonicClock clock;
   DdsBallSource source(p, clock);  // kEstimate: the tool stamps 77 s ahead of our clock
   source.configure();
@@ -97,6 +98,7 @@ TEST(DdsInterop, PollOfSamplesFromAnotherProcessAllocatesNothing) {
   DdsParams p = loopback_params("interop_alloc");
   p.check.max_age_ns = 2 * hal::kNanosPerSecond;
   p.reader_depth = 512;
+  p.check.tracker_ids.ids[0] = 9;
   MonotonicClock clock;
   DdsBallSource source(p, clock);
   source.configure();

@@ -1,17 +1,27 @@
 // The DDS ball source, ball publisher and state publisher with real Cyclone participants in this
-// process, configured from the shipped loopback XML.
+// process, configured from the shipped loopback XML; the tracker ids it accepts and the interface
+// it binds.
 #include <dds/dds.h>
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <ifaddrs.h>
+#include <net/if.h>
+#include <sys/socket.h>
+
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <limits>
+#include <span>
+#include <string>
 #include <stdexcept>
 #include <vector>
 
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/dds/ball_publisher.hpp"
 #include "juggler/dds/ball_source.hpp"
+#include "juggler/dds/domain.hpp"
 #include "juggler/dds/state_publisher.hpp"
 #include "juggler/dds/wire/juggler_state.h"
 #include "support.hpp"
@@ -64,6 +74,7 @@ struct Pair {
 TEST(DdsBallSource, DeliversPublishedSamplesInOrderMappedOntoTheHalClock) {
   DdsParams p = loopback_params("deliver");
   p.tracker_id = 3;
+  p.check.tracker_ids.ids[0] = 3;  // the reader accepts it
   Pair pair(p);  // kEstimate: the tracker's clock is foreign
   const Nanos tracker_ahead_ns = 1234 * hal::kNanosPerSecond;  // the tracker's clock, not ours
   std::vector<Nanos> true_capture;
@@ -175,6 +186,49 @@ TEST(DdsBallSource, DetectsATrackerRestartAndPassesItOn) {
   EXPECT_GT(got[200].capture_stamp, got[199].capture_stamp);
 }
 
+TEST(DdsBallSource, RejectsAndCountsAForeignPublisherOnTheSameTopicAndAcceptsTheConfiguredOne) {
+  DdsParams p = loopback_params("foreign");
+  p.check.clock = TrackerClock::kSameAsHal;  // every good sample passes at once
+  ASSERT_EQ(p.check.tracker_ids.count, 1u);  // the default: tracker 1 alone
+  ASSERT_EQ(p.check.tracker_ids.ids[0], 1u);
+  Pair pair(p);                              // the configured tracker, id 1
+  DdsParams foreign_params = p;
+  foreign_params.tracker_id = 99;            // same domain, same topic, another id
+  DdsBallPublisher foreign(foreign_params);
+  foreign.configure();
+  ASSERT_TRUE(eventually([&] { return foreign.matched_readers() >= 1; }));
+  ASSERT_TRUE(eventually([&] { return pair.source.matched_writers() >= 2; }));
+  std::vector<hal::BallObservation> got;
+  hal::BallObservation buf[8];
+  auto drain_until = [&](std::uint64_t processed) {
+    return eventually([&] {
+      const int n = pair.source.poll(buf);
+      for (int i = 0; i < n; ++i) got.push_back(buf[i]);
+      return pair.processed() >= processed;
+    }, 5.0);
+  };
+  // Interleaved: the foreign one mimics the configured one's sequence numbers, with current
+  // stamps and a ball somewhere else.
+  for (std::uint32_t k = 0; k < 20; ++k) {
+    ASSERT_TRUE(pair.publisher.publish(ball(k, pair.clock.now())));
+    RawBallSample fake = ball(k, pair.clock.now());
+    fake.position_m[0] = 0.5;
+    ASSERT_TRUE(foreign.publish(fake));
+    ASSERT_TRUE(drain_until(2 * (k + 1))) << k;
+  }
+  const SampleCounters& c = pair.source.counters();
+  EXPECT_EQ(c.count(Verdict::kForeignTracker), 20u);
+  EXPECT_EQ(c.count(Verdict::kAccepted), 20u);
+  EXPECT_EQ(c.rejected(), 20u);
+  EXPECT_EQ(c.new_tracks, 1u);
+  ASSERT_EQ(got.size(), 20u);
+  for (std::uint32_t k = 0; k < 20; ++k) {
+    EXPECT_EQ(got[k].seq, k);
+    EXPECT_DOUBLE_EQ(got[k].position[0], 0.88 + 0.001 * k);  // never the foreign ball
+  }
+  EXPECT_EQ(pair.source.filter().track(99), nullptr);
+}
+
 TEST(DdsBallSource, PollAllocatesNothing) {
   ASSERT_TRUE(core::alloc::hooked());
   ASSERT_TRUE(core::alloc::self_test());  // the guard counts, so a 0 below is not vacuous
@@ -231,6 +285,98 @@ TEST(DdsBallSource, PollBeforeConfigureIsATransportFault) {
   DdsBallSource source(loopback_params("unconfigured"), clock);
   hal::BallObservation buf[2];
   EXPECT_EQ(source.poll(buf), -1);
+}
+
+TEST(DdsBallSource, BindsTheConfiguredInterfaceAsCycloneReportsIt) {
+  DdsParams p = loopback_params("bound");
+  p.domain_id = 41;  // a domain of this test alone, so this configure creates it
+  MonotonicClock clock;
+  DdsBallSource source(p, clock);
+  source.configure();
+  const std::string selected = selected_interfaces(41);
+  EXPECT_NE(selected.find("lo (index "), std::string::npos) << selected;
+  EXPECT_TRUE(names_interface(selected, "lo")) << selected;
+  source.deactivate();
+  EXPECT_EQ(selected_interfaces(41), "");
+}
+
+TEST(DdsBallSource, ConfigureFailsWithOneLineNamingAnInterfaceThisMachineLacks) {
+  DdsParams p = loopback_params("nosuch");
+  p.network_interface = "nosuch0";
+  MonotonicClock clock;
+  DdsBallSource source(p, clock);
+  try {
+    source.configure();
+    FAIL() << "configure() should throw";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("dds.interface: no network interface nosuch0 on this machine", 0), 0u)
+        << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos);
+  }
+  EXPECT_EQ(source.poll(std::span<hal::BallObservation>{}), -1);  // nothing was opened
+}
+
+// An interface other than lo on this machine that Cyclone can bind (up, with an IPv4 address),
+// or "" if it has none.
+std::string other_interface() {
+  std::string name;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return name;
+  for (const ifaddrs* a = list; a != nullptr; a = a->ifa_next) {
+    if (a->ifa_addr != nullptr && a->ifa_addr->sa_family == AF_INET && (a->ifa_flags & IFF_UP) &&
+        !(a->ifa_flags & IFF_LOOPBACK)) {
+      name = a->ifa_name;
+      break;
+    }
+  }
+  freeifaddrs(list);
+  return name;
+}
+
+TEST(DdsBallSource, RefusesAnXmlThatMakesCycloneBindAnotherInterface) {
+  // The placeholder is there, but not where the interface is chosen: the XML names another
+  // interface itself. Cyclone binds that one; configure() must say so, not run on it.
+  const std::string other = other_interface();
+  ASSERT_FALSE(other.empty()) << "this test needs an interface besides lo that is up with an "
+                                 "IPv4 address";
+  const std::string xml_path = ::testing::TempDir() + "juggler_dds_wrong_interface.xml";
+  {
+    std::ofstream xml(xml_path);
+    xml << "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\""
+        << other << "\"/></Interfaces></General><Discovery><Tag>${JUGGLER_DDS_INTERFACE}</Tag>"
+        << "</Discovery></Domain></CycloneDDS>\n";
+  }
+  DdsParams p = loopback_params("wrongif");
+  p.domain_id = 42;
+  p.config_path = xml_path;
+  p.network_interface = "lo";
+  MonotonicClock clock;
+  DdsBallSource source(p, clock);
+  try {
+    source.configure();
+    FAIL() << "configure() should throw";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("dds: Cyclone bound " + other + " (index ", 0), 0u) << what;
+    EXPECT_NE(what.find("not the configured interface lo"), std::string::npos) << what;
+  }
+  EXPECT_EQ(selected_interfaces(42), "");  // the domain was not kept
+  std::remove(xml_path.c_str());
+}
+
+TEST(DdsBallSource, RefusesASecondUserOfADomainWithAnotherConfig) {
+  DdsParams first = loopback_params("twice");
+  first.domain_id = 43;
+  MonotonicClock clock;
+  DdsBallSource a(first, clock);
+  a.configure();
+  DdsParams second = first;
+  second.config_path = std::string(JUGGLER_SOURCE_DIR) + "/cfg/dds/network.xml";
+  DdsBallSource b(second, clock);
+  EXPECT_THROW(b.configure(), std::runtime_error);
+  DdsBallSource c(first, clock);  // the same config shares the domain
+  EXPECT_NO_THROW(c.configure());
 }
 
 TEST(DdsBallSource, ConfigureFailsWithAMessageForAMissingXml) {
@@ -343,14 +489,69 @@ TEST(DdsParams, ReadsTheYamlSectionAndRejectsUnknownKeys) {
   EXPECT_THROW((void)read_dds_params(YAML::Load("max_age_s: -1\n")), std::runtime_error);
 }
 
-TEST(DdsParams, PutsTheInterfaceIntoTheShippedXml) {
+TEST(DdsParams, ReadsTrackerIdsAndRefusesBadOnes) {
+  const DdsParams p = read_dds_params(YAML::Load("tracker_ids: [4, 7, 4000000000]\n"));
+  ASSERT_EQ(p.check.tracker_ids.count, 3u);
+  EXPECT_EQ(p.check.tracker_ids.ids[0], 4u);
+  EXPECT_EQ(p.check.tracker_ids.ids[2], 4000000000u);
+  EXPECT_EQ(read_dds_params(YAML::Node()).check.tracker_ids.count, 1u);  // default [1]
+  EXPECT_EQ(read_dds_params(YAML::Node()).check.tracker_ids.ids[0], 1u);
+  for (const char* bad : {"tracker_ids: []\n", "tracker_ids: 3\n", "tracker_ids: [1, 1]\n",
+                          "tracker_ids: [-1]\n", "tracker_ids: [1,2,3,4,5,6,7,8,9]\n",
+                          "interface: \"\"\n", "interface: \"a b\"\n",
+                          "interface: averyveryverylongname\n"}) {
+    EXPECT_THROW((void)read_dds_params(YAML::Load(bad)), std::runtime_error) << bad;
+  }
+}
+
+TEST(DdsParams, PutsTheInterfaceIntoEveryShippedXml) {
+  for (const char* file : {"loopback.xml", "network.xml"}) {
+    DdsParams p = loopback_params("xml");
+    p.config_path = std::string(JUGGLER_SOURCE_DIR) + "/cfg/dds/" + file;
+    p.network_interface = "eth7";  // need not exist for the text
+    const std::string xml = load_cyclone_config(p);
+    EXPECT_NE(xml.find("<NetworkInterface name=\"eth7\""), std::string::npos) << file;
+    EXPECT_EQ(xml.find("${JUGGLER_DDS_INTERFACE"), std::string::npos) << file;
+  }
   DdsParams p = loopback_params("xml");
-  p.network_interface = "eth7";
   const std::string xml = load_cyclone_config(p);
-  EXPECT_NE(xml.find("<NetworkInterface name=\"eth7\"/>"), std::string::npos);
-  EXPECT_EQ(xml.find("${JUGGLER_DDS_INTERFACE"), std::string::npos);
   EXPECT_NE(xml.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos);
   EXPECT_NE(xml.find("<Peer address=\"127.0.0.1\"/>"), std::string::npos);
+}
+
+TEST(DdsParams, RefusesAnXmlWithoutThePlaceholderNamingTheFile) {
+  const std::string xml_path = ::testing::TempDir() + "juggler_dds_no_placeholder.xml";
+  {
+    std::ofstream xml(xml_path);
+    // Spelt in a comment only: the juggler would have nowhere to put the interface.
+    xml << "<!-- the interface goes in ${JUGGLER_DDS_INTERFACE} -->\n"
+        << "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface "
+           "name=\"${JUGGLER_DDS_INTERFACE:-eth0}\"/></Interfaces></General></Domain></CycloneDDS>\n";
+  }
+  DdsParams p = loopback_params("noplaceholder");
+  p.config_path = xml_path;
+  try {
+    (void)load_cyclone_config(p);
+    FAIL() << "should throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "dds.config: " + xml_path +
+                                         " has no ${JUGGLER_DDS_INTERFACE} to put the interface lo in");
+  }
+  std::remove(xml_path.c_str());
+  EXPECT_TRUE(has_interface_placeholder("<a n=\"${JUGGLER_DDS_INTERFACE}\"/>"));
+  EXPECT_TRUE(has_interface_placeholder("<!-- x --><a n=\"${JUGGLER_DDS_INTERFACE}\"/>"));
+  EXPECT_FALSE(has_interface_placeholder("<!-- ${JUGGLER_DDS_INTERFACE} --><a/>"));
+  EXPECT_FALSE(has_interface_placeholder("<!-- <a n=\"${JUGGLER_DDS_INTERFACE}\"/>"));
+}
+
+TEST(DdsDomain, ReadsCycloneListOfSelectedInterfaces) {
+  EXPECT_TRUE(names_interface("lo (index 1 priority 2)", "lo"));
+  EXPECT_FALSE(names_interface("lo (index 1 priority 2)", "l"));
+  EXPECT_FALSE(names_interface("lo (index 1 priority 2)", "eth0"));
+  EXPECT_TRUE(names_interface("eth0 (index 2 priority 0), lo (index 1 priority 2)", "lo"));
+  EXPECT_TRUE(names_interface("eth0 (index 2 priority 0), lo (index 1 priority 2)", "eth0"));
+  EXPECT_FALSE(names_interface("eth0 (index 2 priority 0), lo (index 1 priority 2)", "eth1"));
+  EXPECT_FALSE(names_interface("", "lo"));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 
 #include "juggler/dds/sample_check.hpp"
@@ -19,6 +20,13 @@ SampleCheckParams same_clock() {
   SampleCheckParams p;
   p.clock = TrackerClock::kSameAsHal;
   return p;
+}
+
+TrackerIds ids(std::initializer_list<std::uint32_t> list) {
+  TrackerIds t{};
+  t.count = 0;
+  for (std::uint32_t id : list) t.ids[t.count++] = id;
+  return t;
 }
 
 TEST(SampleCheck, AcceptsAGoodSampleAndCopiesIt) {
@@ -111,7 +119,9 @@ TEST(SampleCheck, SmallStepBackAfterAQuietGapIsARestart) {
 }
 
 TEST(SampleCheck, ANewTrackerIdIsItsOwnTrack) {
-  SampleFilter f(same_clock());
+  SampleCheckParams p = same_clock();
+  p.tracker_ids = ids({1, 2});
+  SampleFilter f(p);
   hal::BallObservation obs{};
   ASSERT_EQ(f.process(sample(100, 1000 * kMs, 1), 1000 * kMs, obs), Verdict::kAccepted);
   // Tracker 2 starts at 0: not out of order (another track), not a restart of tracker 1.
@@ -122,14 +132,72 @@ TEST(SampleCheck, ANewTrackerIdIsItsOwnTrack) {
   EXPECT_EQ(f.track(1)->last_seq, 101u);
 }
 
-TEST(SampleCheck, TooManyTrackersAreCountedNotTracked) {
+TEST(SampleCheck, AcceptsOnlyTheConfiguredTrackerIdsByDefaultOne) {
+  SampleFilter f(same_clock());  // tracker_ids: [1]
+  hal::BallObservation obs{};
+  obs.seq = 12345;
+  // A foreign tracker's perfectly good sample is rejected before anything else is looked at.
+  EXPECT_EQ(f.process(sample(0, 1000 * kMs, 99), 1000 * kMs, obs), Verdict::kForeignTracker);
+  EXPECT_EQ(obs.seq, 12345u);  // nothing written
+  EXPECT_EQ(f.track(99), nullptr);
+  EXPECT_EQ(f.counters().new_tracks, 0u);
+  // Even a bad one: it is foreign first.
+  RawBallSample nan = sample(1, 1000 * kMs, 0);
+  nan.position_m[0] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(f.process(nan, 1000 * kMs, obs), Verdict::kForeignTracker);
+  EXPECT_EQ(f.process(sample(0, 1000 * kMs, 1), 1000 * kMs, obs), Verdict::kAccepted);
+  EXPECT_EQ(f.counters().count(Verdict::kForeignTracker), 2u);
+  EXPECT_EQ(f.counters().rejected(), 2u);
+  EXPECT_STREQ(to_string(Verdict::kForeignTracker), "foreign_tracker");
+}
+
+TEST(SampleCheck, AForeignTrackerCannotTouchTheConfiguredTrack) {
   SampleFilter f(same_clock());
   hal::BallObservation obs{};
-  for (std::uint32_t id = 0; id < SampleFilter::kMaxTrackers; ++id) {
-    ASSERT_EQ(f.process(sample(0, 1000 * kMs, id), 1000 * kMs, obs), Verdict::kAccepted);
+  for (std::uint32_t k = 0; k < 100; ++k) {
+    ASSERT_EQ(f.process(sample(k, (1000 + k) * kMs), (1000 + k) * kMs, obs), Verdict::kAccepted);
   }
-  EXPECT_EQ(f.process(sample(0, 1000 * kMs, 99), 1000 * kMs, obs), Verdict::kTooManyTrackers);
-  EXPECT_EQ(f.counters().count(Verdict::kTooManyTrackers), 1u);
+  const TrackState before = *f.track(1);
+  // A foreign publisher on the same topic, as close to tracker 1 as it gets: its sequence
+  // numbers would look like a restart of tracker 1, its stamps are current.
+  for (std::uint32_t k = 0; k < 50; ++k) {
+    EXPECT_EQ(f.process(sample(k, (1100 + k) * kMs, 2), (1100 + k) * kMs, obs),
+              Verdict::kForeignTracker);
+  }
+  EXPECT_EQ(f.track(1)->last_seq, before.last_seq);
+  EXPECT_EQ(f.track(1)->last_capture_ns, before.last_capture_ns);
+  EXPECT_EQ(f.track(1)->last_accept_receive_ns, before.last_accept_receive_ns);
+  EXPECT_EQ(f.counters().restarts, 0u);
+  EXPECT_EQ(f.counters().count(Verdict::kForeignTracker), 50u);
+  EXPECT_EQ(f.process(sample(100, 1200 * kMs), 1200 * kMs, obs), Verdict::kAccepted);
+}
+
+TEST(SampleCheck, EveryConfiguredTrackerHasItsSlot) {
+  SampleCheckParams p = same_clock();
+  p.tracker_ids = ids({10, 11, 12, 13, 14, 15, 16, 17});  // the most there can be
+  SampleFilter f(p);
+  hal::BallObservation obs{};
+  // Foreign ids first: they take no slot, so every configured one still finds its own.
+  for (std::uint32_t id = 0; id < 10; ++id) {
+    EXPECT_EQ(f.process(sample(0, 1000 * kMs, id), 1000 * kMs, obs), Verdict::kForeignTracker);
+  }
+  for (std::uint32_t id = 10; id < 18; ++id) {
+    EXPECT_EQ(f.process(sample(0, 1000 * kMs, id), 1000 * kMs, obs), Verdict::kAccepted) << id;
+    EXPECT_NE(f.track(id), nullptr);
+  }
+  EXPECT_EQ(f.counters().new_tracks, 8u);
+  EXPECT_EQ(f.counters().count(Verdict::kForeignTracker), 10u);
+}
+
+TEST(SampleCheck, ThePureCheckRejectsAForeignIdWhateverTheTrack) {
+  TrackState t;
+  t.active = true;
+  t.tracker_id = 7;
+  t.last_seq = 5;
+  const CheckResult r = check_sample(t, sample(6, 100, 7), 200, same_clock());  // ids: [1]
+  EXPECT_EQ(r.verdict, Verdict::kForeignTracker);
+  EXPECT_EQ(r.next.last_seq, 5u);
+  EXPECT_FALSE(r.restart);
 }
 
 TEST(SampleCheck, SameClockRejectsStaleAndFutureStamps) {

@@ -25,6 +25,24 @@ struct RawBallSample {
   float sigma_m;
 };
 
+/// The tracker ids a reader accepts (`dds.tracker_ids`): a fixed list, no heap. A sample from
+/// any other id is rejected before it touches a track (`Verdict::kForeignTracker`).
+struct TrackerIds {
+  /// At most this many ids, one track slot each.
+  static constexpr std::size_t kMax = 8;
+  std::array<std::uint32_t, kMax> ids{1};
+  std::size_t count = 1;  ///< ids[0..count) are accepted; 0 accepts none
+
+  /// Position of `id` in the list, or -1 if it is not one of them.
+  [[nodiscard]] constexpr int index_of(std::uint32_t id) const noexcept {
+    for (std::size_t i = 0; i < count && i < kMax; ++i) {
+      if (ids[i] == id) return static_cast<int>(i);
+    }
+    return -1;
+  }
+  [[nodiscard]] constexpr bool contains(std::uint32_t id) const noexcept { return index_of(id) >= 0; }
+};
+
 /// What the check decided. Every value has its own counter in `SampleCounters`.
 enum class Verdict : std::uint8_t {
   kAccepted,          ///< passed every check
@@ -39,7 +57,7 @@ enum class Verdict : std::uint8_t {
   kDuplicate,         ///< same sequence number as the newest accepted one of this tracker
   kOutOfOrder,        ///< older sequence number than the newest accepted one (a small step back)
   kStampBackwards,    ///< newer sequence number but an earlier capture stamp than the last one
-  kTooManyTrackers,   ///< an unknown tracker id while every track slot is taken
+  kForeignTracker,    ///< a tracker id not among the configured `tracker_ids`: not read at all
   kCount,
 };
 [[nodiscard]] const char* to_string(Verdict v) noexcept;
@@ -58,6 +76,7 @@ enum class TrackerClock : std::uint8_t {
 };
 
 struct SampleCheckParams {
+  TrackerIds tracker_ids;               ///< the trackers accepted (default: id 1 alone)
   Nanos max_age_ns = 100'000'000;       ///< reject samples older than this when received (100 ms)
   Nanos future_tolerance_ns = 5'000'000;  ///< accept capture up to this far after receipt (5 ms)
   double max_abs_position_m = 5.0;      ///< workspace box: |x|, |y|, |z| at most this (m)
@@ -122,7 +141,7 @@ struct CheckResult {
 
 /// The check, pure: given a track's state (inactive for a tracker never seen), one sample and the
 /// HAL time it was received, says whether to pass it on and what the track becomes.
-/// Rules, in order: finite -> plausible -> sequence (duplicate, out of order, restart, stamp going
+/// Rules, in order: a configured tracker id -> finite -> plausible -> sequence (duplicate, out of order, restart, stamp going
 /// backwards) -> clock mapping -> stale / future -> held back while the clock locks (kEstimate)
 /// -> held back if its mapped stamp is not after the last one passed on (kEstimate): passed
 /// samples of a track have strictly increasing HAL stamps.
@@ -148,17 +167,17 @@ struct SampleCounters {
   [[nodiscard]] std::uint64_t rejected() const noexcept;
 };
 
-/// The stateful wrapper: a fixed table of tracks (no heap), one per tracker id seen.
+/// The stateful wrapper: a fixed table of tracks (no heap), one slot per configured tracker id.
 class SampleFilter {
  public:
-  static constexpr std::size_t kMaxTrackers = 8;
+  static constexpr std::size_t kMaxTrackers = TrackerIds::kMax;
   explicit SampleFilter(const SampleCheckParams& params = {}) noexcept : params_(params) {}
 
   /// Checks one sample, updates its track and the counters; writes `out` when accepted.
   [[nodiscard]] Verdict process(const RawBallSample& sample, Nanos receive_ns,
                                 hal::BallObservation& out) noexcept;
   [[nodiscard]] const SampleCounters& counters() const noexcept { return counters_; }
-  /// The track of `tracker_id`, or nullptr if never seen.
+  /// The track of `tracker_id`, or nullptr if never seen (or not a configured id).
   [[nodiscard]] const TrackState* track(std::uint32_t tracker_id) const noexcept;
   [[nodiscard]] const SampleCheckParams& params() const noexcept { return params_; }
   /// Counts a DDS sample that carried no data (an instance disposed or unregistered).

@@ -3,11 +3,12 @@
 //   hil:                      (or lab:)
 //     fri: {local_address, local_port, controller_address, controller_port, send_period_s,
 //           framing, startup_guard_s, clamp_margin_rad, command_expiry_s, tau_external_trip_Nm}
-//     dds: {domain, config, interface, ball_topic, state_topic, reader_depth, max_age_s,
-//           future_tolerance_s, max_abs_position_m, max_sigma_m, restart_min_jump,
+//     dds: {domain, config, interface, ball_topic, state_topic, reader_depth, tracker_ids,
+//           max_age_s, future_tolerance_s, max_abs_position_m, max_sigma_m, restart_min_jump,
 //           restart_gap_s, tracker_clock, max_drift_ppm}
 // The joint limits of the client's clamp come from the robot model. Start-up only; throws
 // cfg::ConfigError.
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -27,10 +28,18 @@ struct HilSettings final : cfg::BackendSettings {
   dds::DdsParams dds;
 };
 
+/// Which end of the ball topic a `dds:` section configures: the juggler reads it and accepts
+/// the trackers in `tracker_ids`; a publisher (the emulator) writes as `tracker_id`. Each side
+/// takes only its own key of the two.
+enum class DdsSide : std::uint8_t { kReader, kPublisher };
+
 /// Reads the keys of a `dds:` map into `out`. `config` (the Cyclone XML) is resolved relative to
-/// the file that wrote it, then to `data_dir`; it must exist.
+/// the file that wrote it, then to `data_dir`; it must exist and, when it can be read here, hold
+/// the interface placeholder (dds::kInterfacePlaceholder) outside comments; `interface` must be
+/// a valid interface name (whether it exists on this machine is configure()'s check, since a
+/// config is often checked elsewhere). The default side is the emulator's.
 void read_dds_section(cfg::Map& m, const std::string& config_file, const std::string& data_dir,
-                      dds::DdsParams& out);
+                      dds::DdsParams& out, DdsSide side = DdsSide::kPublisher);
 
 /// Reads the keys of the client's `fri:` map into `out`.
 void read_fri_client_section(cfg::Map& m, fri::FriClientParams& out);
