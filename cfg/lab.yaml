@@ -31,6 +31,7 @@ lab:
   dds:
     domain: 0                       # the tracker's DDS domain
     config: dds/network.xml         # Cyclone XML for the tracker network (multicast discovery)
-    interface: eth1                 # the NIC facing the tracker
+    interface: eth1                 # the NIC facing the tracker (put into the XML; the one bound)
     ball_topic: juggler/ball
+    tracker_ids: [1]                # the tracker's id: samples from any other id are refused
     tracker_clock: estimate         # the tracker has its own clock: map stamps by offset and drift
