@@ -41,8 +41,8 @@ DdsParams read_dds_params(const YAML::Node& node, DdsParams p) {
   if (!node.IsMap()) throw std::runtime_error("dds: must be a mapping");
   static const std::set<std::string> kKeys = {
       "domain", "config", "interface", "ball_topic", "state_topic", "reader_depth", "tracker_id",
-      "tracker_ids", "max_age_s", "future_tolerance_s", "max_abs_position_m", "max_sigma_m", "restart_min_jump",
-      "restart_gap_s", "tracker_clock", "max_drift_ppm"};
+      "tracker_ids", "max_age_s", "future_tolerance_s", "max_abs_position_m", "max_sigma_m",
+      "restart_min_jump", "restart_gap_s", "tracker_clock", "max_drift_ppm"};
   for (const auto& kv : node) {
     const auto key = kv.first.as<std::string>();
     if (kKeys.count(key) == 0) bad(key, "unknown key");
