@@ -43,8 +43,9 @@ struct TimeSyncParams {
   /// A sample more than this below the estimate is an outlier (s): below a period (1 ms is the
   /// shortest FRI send period), so no single wrong stamp moves the mapped stamps by a period.
   double outlier_gate_s = 0.5e-3;
-  /// Outliers in a row, agreeing within the gate, that are taken as a step of the robot's clock
+  /// Outliers in a row, agreeing with each other, that are taken as a step of the robot's clock
   /// (a burst of fewer is rejected). 16 messages: 16 ms at a 1 ms send period, 32 ms at 2 ms.
+  /// 0 or 1: every outlier is taken as a step at once (no rejection).
   std::uint32_t step_confirm_messages = 16;
 };
 
