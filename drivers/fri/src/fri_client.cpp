@@ -145,6 +145,9 @@ void FriClient::configure() {
   // A forward jump of more than a second of periods is not a lost stretch of messages.
   max_jump_ = static_cast<std::uint32_t>(std::max<hal::Nanos>(1, hal::kNanosPerSecond / period_ns_));
   controller_ = make_endpoint(params_.controller_address, params_.controller_port);
+  // A kernel receive stamp older than a few periods (or from the future) is not an age this
+  // link can have: discarded (the datagram counts as received now) and counted.
+  socket_.set_max_stamp_age(kMaxStampAgePeriods * period_ns_);
   socket_.open(make_endpoint(params_.local_address, params_.local_port));
   have_newest_ = have_last_ = have_answered_ = false;
   newest_delivered_ = last_answered_ = true;

@@ -54,6 +54,9 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
   s.emplace_back("fri_wire_braked", static_cast<double>(w.braked));
   s.emplace_back("fri_wire_rebased", static_cast<double>(w.rebased));
   s.emplace_back("fri_time_sync_backwards", static_cast<double>(arm_.time_sync().backwards()));
+  s.emplace_back("fri_time_sync_outliers", static_cast<double>(arm_.time_sync().outliers()));
+  s.emplace_back("fri_time_sync_steps", static_cast<double>(arm_.time_sync().steps()));
+  s.emplace_back("fri_discarded_stamps", static_cast<double>(arm_.discarded_stamps()));
   for (std::size_t r = 1; r < fri::kRejectCount; ++r) {
     s.emplace_back(std::string("fri_rejected_") + fri::to_string(static_cast<fri::Reject>(r)),
                    static_cast<double>(c.rejected.by_reason[r]));

@@ -128,6 +128,8 @@ class FriClient final : public hal::Arm {
   /// (network and scheduling jitter), the one from the controller's own stamps by kStampTolerance.
   static constexpr double kPeriodTolerance = 0.3;
   static constexpr double kStampTolerance = 0.1;
+  /// Kernel receive stamps older than this many periods are discarded (UdpSocket).
+  static constexpr int kMaxStampAgePeriods = 4;
 
   /// `clock` must outlive the client and advance in real time (SteadyClock in hil and lab).
   FriClient(FriClientParams params, const hal::Clock& clock);
@@ -179,6 +181,8 @@ class FriClient final : public hal::Arm {
   [[nodiscard]] bool inhibited() const noexcept { return inhibited_; }
   /// The bound local endpoint (the chosen port when local_port is 0).
   [[nodiscard]] Endpoint local_endpoint() const noexcept { return socket_.local(); }
+  /// Kernel receive stamps discarded as older than kMaxStampAgePeriods (or negative).
+  [[nodiscard]] std::uint64_t discarded_stamps() const noexcept { return socket_.discarded_stamps(); }
   /// The last monitoring message delivered (diagnostics).
   [[nodiscard]] const MonitorMsg& last_message() const noexcept { return last_; }
   /// One line per latched fault that needs more than its name (the periods of a mismatch, the
