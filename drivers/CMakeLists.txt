@@ -5,8 +5,11 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
   add_subdirectory(dds)
 endif()
-# The hil and lab deployments' factory needs both.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/can/CMakeLists.txt)
+  add_subdirectory(can)
+endif()
+# The hil and lab deployments' factory needs the FRI client and both ball sources.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt AND TARGET juggler_fri AND TARGET juggler_dds
-   AND EXISTS ${PROJECT_SOURCE_DIR}/cfg/include/juggler/cfg/tree.hpp)
+   AND TARGET juggler_can AND EXISTS ${PROJECT_SOURCE_DIR}/cfg/include/juggler/cfg/tree.hpp)
   add_subdirectory(hil)
 endif()
