@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-60}
-targets=(fri_monitor fri_command dds_sample)
+targets=(fri_monitor fri_command dds_sample can_frame)
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j 2 --target "${targets[@]/#/juggler_fuzz_}"
 artifacts=build/fuzz/artifacts

@@ -20,3 +20,5 @@ if(NOT JUGGLER_BUILD_FUZZ)
 endif()
 # The DDS sample check fuzz target (dds branch).
 include(${CMAKE_CURRENT_SOURCE_DIR}/dds.cmake)
+# The CAN decode path's fuzz target (can branch).
+include(${CMAKE_CURRENT_SOURCE_DIR}/can.cmake)
