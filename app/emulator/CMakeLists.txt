@@ -10,7 +10,8 @@ target_link_libraries(juggler_emu_faults PUBLIC juggler_hal PRIVATE juggler_warn
 
 # The program needs the drivers, the hil section readers and the composition root's public cfg
 # tree reader and sim section (until those land, only the fault layers build).
-if(TARGET juggler_fri AND TARGET juggler_dds AND TARGET juggler_hil_config AND TARGET juggler_sim_config)
+if(TARGET juggler_fri AND TARGET juggler_dds AND TARGET juggler_can AND TARGET juggler_hil_config
+   AND TARGET juggler_sim_config)
   add_library(juggler_emu STATIC
     emulator.cpp
     emulator_config.cpp
@@ -18,7 +19,8 @@ if(TARGET juggler_fri AND TARGET juggler_dds AND TARGET juggler_hil_config AND T
     world.cpp
   )
   target_link_libraries(juggler_emu PUBLIC juggler_emu_faults juggler_core juggler_sim juggler_sim_config
-    juggler_cfg juggler_fri juggler_dds juggler_hil_config juggler_app_core Threads::Threads PRIVATE juggler_warnings)
+    juggler_cfg juggler_fri juggler_dds juggler_can juggler_hil_config juggler_app_core Threads::Threads
+    PRIVATE juggler_can_config juggler_warnings)
 
   add_executable(juggler-emulator ${PROJECT_SOURCE_DIR}/app/emulator_main.cpp)
   target_link_libraries(juggler-emulator PRIVATE juggler_emu CLI11::CLI11 juggler_warnings)

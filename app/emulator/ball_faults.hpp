@@ -54,6 +54,9 @@ class BallFaults {
   /// published (outage). Observations must come in capture order.
   [[nodiscard]] bool apply(hal::BallObservation& obs) noexcept;
 
+  /// Plant time minus the tracker's own clock (its start, or its restart): a tracker sample's
+  /// capture stamp plus this is plant time again.
+  [[nodiscard]] hal::Nanos tracker_clock_offset_ns() const noexcept { return stamp_base_ns_; }
   [[nodiscard]] const BallFaultStats& stats() const noexcept { return stats_; }
 
  private:

@@ -23,6 +23,7 @@
 #include "emulator/rt_pacer.hpp"
 #include "emulator/world.hpp"
 #include "realtime.hpp"
+#include "juggler/can/ball_publisher.hpp"
 #include "juggler/dds/ball_publisher.hpp"
 #include "juggler/fri/fri_server.hpp"
 #include "juggler/fri/steady_clock.hpp"
@@ -97,7 +98,11 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   BallFaults ball_faults(config.ball_faults, config.seed * 31 + 7);
 
   std::unique_ptr<dds::DdsBallPublisher> publisher;
-  if (config.dds_enabled) {
+  std::unique_ptr<can::CanBallPublisher> can_publisher;
+  if (config.ball_transport == hil::BallTransport::kCan) {
+    can_publisher = std::make_unique<can::CanBallPublisher>(config.can);
+    can_publisher->configure();
+  } else if (config.dds_enabled) {
     publisher = std::make_unique<dds::DdsBallPublisher>(config.dds);
     publisher->configure();
   }
@@ -136,6 +141,7 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   fri::Quality quality = server.quality();
   std::array<hal::BallObservation, 16> balls{};
   std::uint64_t ball_published = 0, ball_publish_failed = 0, ball_held_back = 0;
+  std::uint64_t can_restarts_seen = 0;
   bool failed = false;
   fri::Joints span_start{};
   double span_moved = 0.0;
@@ -261,6 +267,25 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
         continue;
       }
       if (!ball_faults.apply(obs)) continue;
+      if (can_publisher) {
+        // A CAN tracker shares no clock with the juggler: it sends the sample's age at send.
+        if (ball_faults.stats().restarts > can_restarts_seen) {
+          can_restarts_seen = ball_faults.stats().restarts;
+          can_publisher->set_next_counter(0);
+        }
+        can::TrackerSample sample;
+        for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position[static_cast<std::size_t>(k)];
+        sample.age_ns =
+            clock.now() - (obs.capture_stamp + ball_faults.tracker_clock_offset_ns() + plant_to_mono);
+        sample.sigma_m = static_cast<double>(obs.sigma_m);
+        sample.quality_pct = 100;
+        if (can_publisher->publish(sample)) {
+          ++ball_published;
+        } else {
+          ++ball_publish_failed;
+        }
+        continue;
+      }
       if (!publisher) continue;
       dds::RawBallSample sample{};
       sample.capture_ns = obs.capture_stamp + plant_to_mono;
@@ -281,6 +306,7 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   realtime.reset();
   server.close();
   if (publisher) publisher->shutdown();
+  if (can_publisher) can_publisher->shutdown();
 
   const PacerStats& ps = pacer.stats();
   sum.run_time_s = hal::to_seconds(stop_ns - start_ns);

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "juggler/can/can_config.hpp"
 #include "juggler/cfg/config.hpp"
 #include "juggler/cfg/tree.hpp"
 #include "juggler/hil/hil_config.hpp"
@@ -179,10 +180,13 @@ EmulatorConfig load_emulator_config(const std::string& path,
   });
   c.world.scenario.seed = c.seed;
   top.section("fri", [&](Map& m) { read_fri(m, c.fri); });
+  top.choice("ball_transport", c.ball_transport,
+             {{"dds", hil::BallTransport::kDds}, {"can", hil::BallTransport::kCan}}, Presence::kOptional);
   top.section("dds", [&](Map& m) {
     m.optional("enabled", c.dds_enabled);
     hil::read_dds_section(m, path, data_dir, c.dds);
   });
+  top.section("can", [&](Map& m) { can::read_can_publisher_section(m, c.can); });
   top.section("faults", [&](Map& m) {
     m.section("fri", [&](Map& f) {
       f.section("to_client", [&](Map& d) {

@@ -8,10 +8,12 @@
 #include "emulator/ball_faults.hpp"
 #include "emulator/fri_tap.hpp"
 #include "emulator/link_faults.hpp"
+#include "juggler/can/params.hpp"
 #include "juggler/core/robot_model.hpp"
 #include "juggler/dds/params.hpp"
 #include "juggler/cfg/config.hpp"
 #include "juggler/fri/fri_server.hpp"
+#include "juggler/hil/hil_config.hpp"
 #include "juggler/sim/sim_config.hpp"
 
 namespace juggler::emu {
@@ -43,6 +45,9 @@ struct EmulatorConfig {
   fri::FriServerParams fri;         ///< `fri:`; the joint limits come from the robot model
   bool dds_enabled = true;          ///< `dds.enabled`
   dds::DdsParams dds;               ///< `dds:` (the publisher's side)
+  /// `ball_transport`: the tracker publishes over DDS (`dds:`, default) or CAN (`can:`).
+  hil::BallTransport ball_transport = hil::BallTransport::kDds;
+  can::CanPublisherParams can;      ///< `can:` (interface, id_base, tracker_id)
   LinkFaultParams fri_to_client;    ///< `faults.fri.to_client`
   JunkParams fri_junk;              ///< `faults.fri.to_client.junk_probability`
   LinkFaultParams fri_to_robot;     ///< `faults.fri.to_robot` (loss, bursts, outage, corruption)

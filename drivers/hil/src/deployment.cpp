@@ -10,12 +10,46 @@ std::unique_ptr<hal::Deployment> make(const std::string& name, const cfg::Config
 
 double us(hal::Nanos ns) { return static_cast<double>(ns) * 1e-3; }
 
+// The CAN source's figures (docs/can.md, "Counters"): every verdict, every fault, the rest.
+void can_statistics(const can::CanBallSource& b, std::vector<std::pair<std::string, double>>& s) {
+  const can::AssemblerCounters& c = b.counters();
+  const can::SourceCounters& k = b.source_counters();
+  for (std::size_t v = 0; v < can::kVerdictCount; ++v) {
+    s.emplace_back(std::string("can_ball_") + can::to_string(static_cast<can::Verdict>(v)),
+                   static_cast<double>(c.by_verdict[v]));
+  }
+  s.emplace_back("can_ball_frames", static_cast<double>(c.frames));
+  s.emplace_back("can_ball_lost_samples", static_cast<double>(c.lost_samples));
+  s.emplace_back("can_ball_resyncs", static_cast<double>(c.resyncs));
+  s.emplace_back("can_ball_silent_timeouts", static_cast<double>(c.silent_timeouts));
+  for (std::size_t f = 0; f < can::kCanFaultCount; ++f) {
+    s.emplace_back(std::string("can_fault_") + can::to_string(static_cast<can::CanFault>(f)),
+                   static_cast<double>(k.faults[f]));
+  }
+  s.emplace_back("can_error_frames", static_cast<double>(k.error_frames));
+  s.emplace_back("can_kernel_dropped", static_cast<double>(k.kernel_dropped));
+  s.emplace_back("can_read_errors", static_cast<double>(k.read_errors));
+  s.emplace_back("can_ball_age_at_send_median_us", us(c.age.median_ns()));
+  s.emplace_back("can_ball_age_at_send_max_us", us(c.age.max_ns()));
+  // Capture to the loop's poll, on the HAL clock: the camera's latency, the bus, the socket.
+  s.emplace_back("ball_sample_age_median_us", us(k.age_at_poll.median_ns()));
+  s.emplace_back("ball_sample_age_p99_us", us(k.age_at_poll.p99_ns()));
+  s.emplace_back("ball_sample_age_max_us", us(k.age_at_poll.max_ns()));
+}
+
 }  // namespace
 
 HilDeployment::HilDeployment(std::string name, const HilSettings& settings)
     : name_(std::move(name)),
-      arm_(settings.fri, clock_),
-      ball_(settings.dds, clock_) {}
+      arm_(settings.fri, clock_) {
+  if (settings.ball_transport == BallTransport::kCan) {
+    can_ball_ = std::make_unique<can::CanBallSource>(settings.can, clock_);
+    ball_ = can_ball_.get();
+  } else {
+    dds_ball_ = std::make_unique<dds::DdsBallSource>(settings.dds, clock_);
+    ball_ = dds_ball_.get();
+  }
+}
 
 std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
   std::vector<std::pair<std::string, double>> s;
@@ -41,7 +75,11 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
     s.emplace_back(std::string("fri_fault_") + fri::to_string(static_cast<fri::ClientFault>(f)),
                    static_cast<double>(c.faults[f]));
   }
-  const dds::SampleCounters& d = ball_.counters();
+  if (can_ball_) {
+    can_statistics(*can_ball_, s);
+    return s;
+  }
+  const dds::SampleCounters& d = dds_ball_->counters();
   for (std::size_t v = 0; v < static_cast<std::size_t>(dds::Verdict::kCount); ++v) {
     s.emplace_back(std::string("dds_ball_") + dds::to_string(static_cast<dds::Verdict>(v)),
                    static_cast<double>(d.by_verdict[v]));

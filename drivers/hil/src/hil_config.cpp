@@ -3,6 +3,8 @@
 
 #include <filesystem>
 
+#include "juggler/can/can_config.hpp"
+
 namespace juggler::hil {
 namespace {
 
@@ -117,7 +119,11 @@ void read_fri_client_section(Map& m, fri::FriClientParams& p) {
 
 void read_section(Map& section, const cfg::Config& common, HilSettings& out) {
   section.section("fri", [&](Map& m) { read_fri_client_section(m, out.fri); });
+  section.choice("ball_transport", out.ball_transport,
+                 {{"dds", BallTransport::kDds}, {"can", BallTransport::kCan}}, Presence::kOptional);
+  // Both sections are read (a config may carry both); only the chosen transport's is used.
   section.section("dds", [&](Map& m) { read_dds_section(m, common.file, common.data_dir, out.dds); });
+  section.section("can", [&](Map& m) { can::read_can_section(m, out.can); });
   out.fri.n_joints = core::kJoints;
   for (std::size_t i = 0; i < static_cast<std::size_t>(core::kJoints); ++i) {
     out.fri.q_min_rad[i] = common.robot.joints[i].q_min_rad;

@@ -1,10 +1,11 @@
 #pragma once
-// The `hil` and `lab` deployments' factory: the FRI client as the arm, the DDS ball source, the
-// steady clock (CLOCK_MONOTONIC). hil talks to juggler-emulator, lab to a real Sunrise
+// The `hil` and `lab` deployments' factory: the FRI client as the arm, the ball source over DDS or
+// CAN (`ball_transport`), the steady clock (CLOCK_MONOTONIC). hil talks to juggler-emulator, lab to a real Sunrise
 // controller; the code is the same, only the config differs.
 #include <memory>
 #include <string>
 
+#include "juggler/can/ball_source.hpp"
 #include "juggler/dds/ball_source.hpp"
 #include "juggler/fri/fri_client.hpp"
 #include "juggler/fri/steady_clock.hpp"
@@ -21,21 +22,25 @@ class HilDeployment final : public hal::Deployment {
 
   [[nodiscard]] std::string_view backend() const noexcept override { return name_; }
   [[nodiscard]] hal::Arm& arm() noexcept override { return arm_; }
-  [[nodiscard]] hal::BallSource& ball() noexcept override { return ball_; }
+  [[nodiscard]] hal::BallSource& ball() noexcept override { return *ball_; }
   [[nodiscard]] const hal::Clock& clock() const noexcept override { return clock_; }
   /// FRI round trip (median, p99, max, us), answers late and missed, datagrams rejected by
-  /// reason, stale / duplicate / reordered states, client faults, the DDS sample verdicts and the
-  /// age of the last ball sample.
+  /// reason, stale / duplicate / reordered states, client faults, the ball source's verdicts (DDS
+  /// or CAN; CAN also its faults, lost samples, silences) and the ball samples' age.
   [[nodiscard]] std::vector<std::pair<std::string, double>> statistics() const override;
 
   [[nodiscard]] fri::FriClient& fri_client() noexcept { return arm_; }
-  [[nodiscard]] dds::DdsBallSource& ball_source() noexcept { return ball_; }
+  /// The ball source of the configured transport; the other is nullptr.
+  [[nodiscard]] dds::DdsBallSource* dds_ball_source() noexcept { return dds_ball_.get(); }
+  [[nodiscard]] can::CanBallSource* can_ball_source() noexcept { return can_ball_.get(); }
 
  private:
   std::string name_;
   fri::SteadyClock clock_;
   fri::FriClient arm_;
-  dds::DdsBallSource ball_;
+  std::unique_ptr<dds::DdsBallSource> dds_ball_;
+  std::unique_ptr<can::CanBallSource> can_ball_;
+  hal::BallSource* ball_ = nullptr;
 };
 
 /// The registry entries: section reader and factory.

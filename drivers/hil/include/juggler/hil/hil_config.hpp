@@ -1,16 +1,22 @@
 #pragma once
-// The `hil` and `lab` deployments' config section: the FRI client and the DDS ball source.
+// The `hil` and `lab` deployments' config section: the FRI client and the ball source, over DDS
+// or CAN (`ball_transport`).
 //   hil:                      (or lab:)
+//     ball_transport: dds | can   (default dds)
 //     fri: {local_address, local_port, controller_address, controller_port, send_period_s,
 //           framing, startup_guard_s, clamp_margin_rad, command_expiry_s, tau_external_trip_Nm}
 //     dds: {domain, config, interface, ball_topic, state_topic, reader_depth, max_age_s,
 //           future_tolerance_s, max_abs_position_m, max_sigma_m, restart_min_jump,
-//           restart_gap_s, tracker_clock, max_drift_ppm}
+//           restart_gap_s, tracker_clock, max_drift_ppm}        (ball_transport: dds)
+//     can: {interface, id_base, trackers, max_age_s, max_abs_position_m, max_sigma_m,
+//           min_quality_pct, max_counter_jump, silent_timeout_s, kernel_filter, error_frames}
+//                                                               (ball_transport: can; docs/can.md)
 // The joint limits of the client's clamp come from the robot model. Start-up only; throws
 // cfg::ConfigError.
 #include <string>
 #include <string_view>
 
+#include "juggler/can/params.hpp"
 #include "juggler/cfg/config.hpp"
 #include "juggler/cfg/tree.hpp"
 #include "juggler/dds/params.hpp"
@@ -21,10 +27,15 @@ namespace juggler::hil {
 inline constexpr const char* kHilName = "hil";
 inline constexpr const char* kLabName = "lab";
 
+/// How the ball reaches the juggler.
+enum class BallTransport : std::uint8_t { kDds, kCan };
+
 /// The validated `hil:` (or `lab:`) section.
 struct HilSettings final : cfg::BackendSettings {
   fri::FriClientParams fri;
-  dds::DdsParams dds;
+  BallTransport ball_transport = BallTransport::kDds;
+  dds::DdsParams dds;  ///< used with kDds
+  can::CanParams can;  ///< used with kCan
 };
 
 /// Reads the keys of a `dds:` map into `out`. `config` (the Cyclone XML) is resolved relative to

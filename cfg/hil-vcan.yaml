@@ -1,0 +1,19 @@
+# The juggler against juggler-emulator with the ball over SocketCAN: the FRI-like arm over UDP on
+# loopback as in cfg/hil-dds.yaml, the ball on vcan0 (docs/can.md: `modprobe vcan`, `ip link add
+# dev vcan0 type vcan`, `ip link set up vcan0`). Start `juggler-emulator --config
+# cfg/emulator-vcan.yaml` first. Inside the qemu VM (tests/vm/) the period is 10 ms: measured
+# there, docs/results.md ("The ball over CAN"); on a machine with real CAN or KVM use 1 ms.
+base: hil-dds.yaml
+
+hil:
+  fri:
+    send_period_s: 0.01        # must be the emulator's sim.period_s (cfg/emulator-vcan.yaml)
+  ball_transport: can
+  can:
+    interface: vcan0
+    id_base: 0x300             # BallPos 0x300 + 2t, BallStatus 0x301 + 2t (cfg/can/ball.dbc)
+    trackers: [1]
+    max_age_s: 0.1
+    silent_timeout_s: 0.1
+    kernel_filter: true
+    error_frames: true
