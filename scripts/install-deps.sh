@@ -12,6 +12,7 @@ packages=(
   python3 chromium libjs-three
   nanopb libnanopb-dev python3-protobuf clang libclang-rt-14-dev  # drivers/fri; fuzz preset
   cyclonedds-dev cyclonedds-tools
+  qemu-system-x86 busybox-static can-utils kmod xz-utils  # the VM runner (tests/vm/vm-run.sh): SocketCAN inside qemu
 )
 
 missing=()

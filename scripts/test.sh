@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite: install what is missing, build the release and the ASan+UBSan presets,
 # run every test in both (the two-process hardware-in-the-loop runs, label `hil`, in release only:
-# they run in real time and ASan slows both processes several times), then the driver tests (label
+# they run in real time and ASan slows both processes several times; the SocketCAN tests inside the
+# qemu VM, label `vm`, in release only, after the other release tests; the VM's closed loop, label
+# `vm_closed_loop`, is not run here: it needs the MuJoCo plant, docs/can.md), then the driver tests (label
 # `driver`: FRI, DDS, the emulator's parts) under ThreadSanitizer (preset `tsan`, only their targets
 # built; suppressions in tests/tsan.supp, for Debian's uninstrumented libddsc only), then the
 # libFuzzer targets for a bounded time (FUZZ_SECONDS each, default 60). Exit status 0 only if every
@@ -16,15 +18,18 @@ for preset in release asan; do
   cmake --build --preset "$preset" -j "$jobs"
   echo "=== $preset: test"
   if [ "$preset" = asan ]; then
-    ctest --preset "$preset" -j "$jobs" --timeout 900 -LE hil
+    ctest --preset "$preset" -j "$jobs" --timeout 900 -LE 'hil|vm'
   else
-    ctest --preset "$preset" -j "$jobs" --timeout 900
+    ctest --preset "$preset" -j "$jobs" --timeout 900 -LE vm
+    echo "=== $preset: the SocketCAN tests in the VM (label vm)"
+    ctest --preset "$preset" --timeout 900 -L '^vm$'
   fi
 done
 echo "=== tsan: configure, build the driver tests, run them (label driver)"
 cmake --preset tsan >/dev/null
 cmake --build --preset tsan -j "$jobs" --target juggler_fri_codec_tests juggler_fri_socket_tests \
-  juggler_fri_alloc_tests dds_sample_check_test dds_loopback_test dds_interop_test juggler_emulator_tests
+  juggler_fri_alloc_tests dds_sample_check_test dds_loopback_test dds_interop_test juggler_emulator_tests \
+  can_codec_test can_host_socket_test
 ctest --preset tsan -j "$jobs" --timeout 900 -L driver
 echo "=== fuzz"
 FUZZ_SECONDS=${FUZZ_SECONDS:-60} scripts/fuzz.sh

@@ -1,5 +1,7 @@
 #include "juggler/can/ball_source.hpp"
 
+#include <ctime>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -43,6 +45,32 @@ bool CanBallSource::wait(hal::Nanos timeout_ns) noexcept {
   return socket_.is_open() && socket_.wait_readable(timeout_ns);
 }
 
+namespace {
+
+// HAL time minus CLOCK_REALTIME, from the tightest of three (HAL, realtime, HAL) reads: one offset
+// per poll maps every frame of the poll, so their order and spacing are the kernel stamps' own (a
+// pair of clock reads per frame would add the jitter of a preemption between the two reads).
+hal::Nanos hal_minus_realtime(const hal::Clock& clock) noexcept {
+  hal::Nanos best_window = std::numeric_limits<hal::Nanos>::max(), offset = 0;
+  for (int i = 0; i < 3; ++i) {
+    const hal::Nanos a = clock.now();
+    timespec rt{};
+    clock_gettime(CLOCK_REALTIME, &rt);
+    const hal::Nanos b = clock.now();
+    if (b - a < best_window) {
+      best_window = b - a;
+      offset = a + (b - a) / 2 - (static_cast<hal::Nanos>(rt.tv_sec) * hal::kNanosPerSecond + rt.tv_nsec);
+    }
+  }
+  return offset;
+}
+
+hal::Nanos to_ns(const timespec& t) noexcept {
+  return static_cast<hal::Nanos>(t.tv_sec) * hal::kNanosPerSecond + t.tv_nsec;
+}
+
+}  // namespace
+
 template <class Put>
 int CanBallSource::drain(std::size_t room, Put&& put) noexcept {
   if (!socket_.is_open() || failed_ || bus_off_) return -1;
@@ -50,6 +78,8 @@ int CanBallSource::drain(std::size_t room, Put&& put) noexcept {
     assembler_.start(clock_.now());
     started_ = true;
   }
+  bool have_offset = false;
+  hal::Nanos offset = 0;
   int written = 0;
   for (std::size_t k = 0; k < kMaxFramesPerPoll && static_cast<std::size_t>(written) < room; ++k) {
     Frame f;
@@ -81,11 +111,15 @@ int CanBallSource::drain(std::size_t room, Put&& put) noexcept {
       assembler_.note_bad_receive_stamp();
       continue;
     }
-    // Read right after the realtime clock: the frame arrived `age` before this HAL time.
-    const hal::Nanos hal_now = clock_.now();
+    // The frame arrived `age` before `rt_now`; on the HAL clock, rt_now + offset.
+    if (!have_offset) {
+      offset = hal_minus_realtime(clock_);
+      have_offset = true;
+    }
+    const hal::Nanos receive_hal = to_ns(rt_now) + offset - age.age_ns;
     CanSample s;
-    if (assembler_.process(f, hal_now - age.age_ns, s) == Verdict::kAccepted) {
-      counters_.age_at_poll.add(hal_now - s.obs.capture_stamp);
+    if (assembler_.process(f, receive_hal, s) == Verdict::kAccepted) {
+      counters_.age_at_poll.add(clock_.now() - s.obs.capture_stamp);
       put(written, s);
       ++written;
     }

@@ -2,7 +2,8 @@
 // the VM tests (docs/can.md). Not part of the control loop. JSON lines on stdout.
 //
 //   listen --interface IF [--count N] [--seconds S] [--tracker-id N]... [--id-base B]
-//          [--no-kernel-filter] [--silent-timeout-s T] [--max-age-s A]
+//          [--no-kernel-filter] [--silent-timeout-s T] [--max-age-s A] [--max-abs-position-m M]
+//          [--min-quality-pct Q]
 //       one object per decoded sample, then one summary object (every verdict and fault counter);
 //       exit 0, or 1 when --count was given and fewer samples arrived
 //   send   --interface IF --position X,Y,Z [--tracker-id N] [--count N] [--rate-hz R]
@@ -22,6 +23,7 @@
 
 #include "juggler/can/ball_publisher.hpp"
 #include "juggler/can/ball_source.hpp"
+#include "juggler/core/alloc_guard.hpp"
 
 namespace {
 
@@ -56,6 +58,8 @@ bool parse_id(const std::string& text, std::uint32_t& out) {
   }
 }
 
+std::uint64_t g_poll_allocations = 0;
+
 void print_summary(const can::CanBallSource& src, std::uint64_t printed, double seconds) {
   const can::AssemblerCounters& c = src.counters();
   const can::SourceCounters& s = src.source_counters();
@@ -84,7 +88,11 @@ void print_summary(const can::CanBallSource& src, std::uint64_t printed, double 
     std::printf("%s%u", first ? "" : ", ", t.tracker_id);
     first = false;
   }
-  std::printf("]}\n");
+  // Heap allocations inside poll (the loop's call), counted by the project's malloc guard, whose
+  // self-test says whether it counts at all in this program.
+  std::printf("], \"poll_heap_allocations\": %llu, \"alloc_guard_works\": %s}\n",
+              static_cast<unsigned long long>(g_poll_allocations),
+              core::alloc::hooked() && core::alloc::self_test() ? "true" : "false");
   std::fflush(stdout);
 }
 
@@ -103,7 +111,13 @@ int listen(can::CanParams params, std::uint64_t count, double seconds) {
     if (end >= 0 && now >= end) break;
     const hal::Nanos wait_ns = end >= 0 ? std::min<hal::Nanos>(end - now, 10'000'000) : 10'000'000;
     (void)src.wait(wait_ns);
-    const int n = src.poll_samples(buf);
+    int n = 0;
+    {
+      const std::uint64_t before = core::alloc::count();
+      core::alloc::Scope scope;
+      n = src.poll_samples(buf);
+      g_poll_allocations += core::alloc::count() - before;
+    }
     if (n < 0) {
       std::fprintf(stderr, "juggler-can-ball: %s: %s\n", params.interface.c_str(),
                    src.bus_off() ? "the controller went bus-off" : "read failed (interface down?)");
@@ -160,7 +174,8 @@ int main(int argc, char** argv) {
   can::CanParams lp;
   std::vector<std::uint32_t> trackers;
   std::uint64_t listen_count = 0;
-  double listen_seconds = 0, silent_s = 0.1, max_age_s = 0.1;
+  double listen_seconds = 0, silent_s = 0.1, max_age_s = 0.1, max_abs_m = 3.0;
+  int min_quality = 1;
   bool no_filter = false;
   CLI::App* l = app.add_subcommand("listen", "print each decoded sample (JSON lines), then the counters");
   l->add_option("--interface", interface, "CAN interface")->required();
@@ -171,6 +186,8 @@ int main(int argc, char** argv) {
   l->add_flag("--no-kernel-filter", no_filter, "take every frame; count unknown ids");
   l->add_option("--silent-timeout-s", silent_s, "a tracker without frames this long is silent");
   l->add_option("--max-age-s", max_age_s, "older samples are stale");
+  l->add_option("--max-abs-position-m", max_abs_m, "workspace box (default 3.0)");
+  l->add_option("--min-quality-pct", min_quality, "lower quality is rejected (default 1)")->check(CLI::Range(1, 100));
 
   can::CanPublisherParams pp;
   std::string position_text, step_text = "0,0,0";
@@ -205,6 +222,8 @@ int main(int argc, char** argv) {
       lp.check.id_base = id_base;
       lp.check.silent_timeout_ns = hal::to_nanos(silent_s);
       lp.check.max_age_ns = hal::to_nanos(max_age_s);
+      lp.check.max_abs_position_m = max_abs_m;
+      lp.check.min_quality_pct = static_cast<std::uint8_t>(min_quality);
       if (trackers.empty()) trackers.push_back(1);
       if (trackers.size() > can::kMaxTrackers) {
         std::fprintf(stderr, "juggler-can-ball: --tracker-id: at most 8\n");

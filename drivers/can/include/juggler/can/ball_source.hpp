@@ -32,7 +32,8 @@ struct SourceCounters {
 /// Reads the configured trackers' frames from a CAN_RAW socket (kernel filters for their ids
 /// only), reassembles and checks each sample (assembler.hpp) and hands the accepted ones to the
 /// loop, capture stamps on the HAL clock: the kernel's receive time of the sample's BallPos frame
-/// (HAL now minus the SO_TIMESTAMPNS receive age) minus the age the tracker sent.
+/// (the SO_TIMESTAMPNS receive age against CLOCK_REALTIME read right after recvmsg, put on the HAL
+/// clock by one HAL - realtime offset read per poll) minus the age the tracker sent.
 class CanBallSource final : public hal::BallSource {
  public:
   /// Frames read per poll at most (the rest stays queued in the socket for the next poll).
