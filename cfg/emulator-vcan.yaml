@@ -6,6 +6,9 @@ base: emulator.yaml
 sim:
   period_s: 0.01               # the FRI send period; hil.fri.send_period_s must match
 
+run:
+  keep_cpus_awake: false       # in a TCG VM a spinning vCPU takes host time from the busy one
+
 ball_transport: can
 can:
   interface: vcan0

@@ -5,6 +5,9 @@
 # there, docs/results.md ("The ball over CAN"); on a machine with real CAN or KVM use 1 ms.
 base: hil-dds.yaml
 
+supervisor:
+  arm_timeout_s: 0.1           # 10 periods of 10 ms without a state: STOP (hil-dds.yaml: 40 ms at 1 ms)
+
 hil:
   fri:
     send_period_s: 0.01        # must be the emulator's sim.period_s (cfg/emulator-vcan.yaml)

@@ -416,9 +416,10 @@ def simbody_realtime_in_vm():
 def closed_loop_vcan():
     # Acceptance 2: juggler and emulator inside the VM, the ball over vcan0, 30 s of juggling.
     script = '''mkdir -p out; cd /opt/juggler/share/juggler
-juggler-emulator --config emulator-vcan.yaml --duration 45 --quiet --summary /work/out/emulator.json > /work/out/emulator.txt 2>&1 &
+juggler-emulator --config emulator-vcan.yaml --duration 60 --summary /work/out/emulator.json > /work/out/emulator.txt 2>&1 &
 emu=$!
-sleep 1
+until netstat -uln | grep -q ':30201 '; do sleep 0.2; done   # its FRI socket is open: it serves
+sleep 0.5
 juggler --config hil-vcan.yaml --duration 35 --quiet --summary /work/out/juggler.json > /work/out/juggler.txt 2>&1
 echo "juggler exit $?"
 kill -INT $emu; wait $emu; echo "emulator exit $?"
