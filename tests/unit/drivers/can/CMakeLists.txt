@@ -6,3 +6,9 @@ juggler_add_gtest(can_host_socket_test SOURCES can_host_socket_test.cpp LIBS jug
 foreach(t can_codec_test can_host_socket_test)
   juggler_label_gtest(${t} driver)
 endforeach()
+juggler_add_gtest(can_config_test SOURCES can_config_test.cpp LIBS juggler_can_config)
+if(TARGET juggler AND TARGET juggler-emulator)
+  add_test(NAME can_hil_configure_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/can_hil_configure_test.sh
+           $<TARGET_FILE:juggler> $<TARGET_FILE:juggler-emulator> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(can_hil_configure_test PROPERTIES LABELS unit)
+endif()
