@@ -292,7 +292,7 @@ std::string to_text(const Summary& s) {
     std::snprintf(buf, sizeof buf,
                   "  ball samples: age at receipt %.0f us median, %.0f us p99; %.0f accepted\n",
                   figure("ball_sample_age_median_us"), figure("ball_sample_age_p99_us"),
-                  figure("dds_ball_accepted"));
+                  figure("ball_samples_accepted"));
     out += buf;
   }
   return out;

@@ -176,7 +176,7 @@ def runner_panic_fails():
 
 
 def runner_timeout_fails():
-    proc, _ = run_vm('sleep 600\n', timeout=25, expect_status=124)
+    proc, _ = run_vm('sleep 600\n', timeout=15, expect_status=124)
     check('timeout' in proc.stderr, 'a hang past --timeout is reported as a timeout')
 
 

@@ -63,8 +63,12 @@ if [ ! -f "$cache/kernel/ready" ]; then
   echo "vm-run: fetching the kernel (linux-image-amd64) into $cache (once)" >&2
   dl=$(mktemp -d "$cache/fetch.XXXXXX")
   trap 'rm -rf "$dl"' EXIT
-  (cd "$dl" && apt-get -q -o APT::Sandbox::User=root download linux-image-amd64 >&2) ||
-    fail "apt-get download linux-image-amd64 failed (run apt-get update? network?)"
+  if ! (cd "$dl" && apt-get -q -o APT::Sandbox::User=root download linux-image-amd64 >&2); then
+    # A machine whose package lists were never fetched knows no linux-image-amd64 yet.
+    if [ "$(id -u)" -eq 0 ]; then apt-get update -qq >&2 || true; fi
+    (cd "$dl" && apt-get -q -o APT::Sandbox::User=root download linux-image-amd64 >&2) ||
+      fail "apt-get download linux-image-amd64 failed (package lists? network?)"
+  fi
   meta=$(ls "$dl"/linux-image-amd64_*.deb)
   real=$(dpkg-deb -f "$meta" Depends | tr ',|' '\n\n' | sed 's/[ (].*//' | grep -m1 -E '^linux-image-[0-9].*-amd64$' || true)
   [ -n "$real" ] || fail "linux-image-amd64 depends on no linux-image-*-amd64 package ($(dpkg-deb -f "$meta" Depends))"

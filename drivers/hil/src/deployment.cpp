@@ -18,6 +18,7 @@ void can_statistics(const can::CanBallSource& b, std::vector<std::pair<std::stri
     s.emplace_back(std::string("can_ball_") + can::to_string(static_cast<can::Verdict>(v)),
                    static_cast<double>(c.by_verdict[v]));
   }
+  s.emplace_back("ball_samples_accepted", static_cast<double>(c.count(can::Verdict::kAccepted)));
   s.emplace_back("can_ball_frames", static_cast<double>(c.frames));
   s.emplace_back("can_ball_lost_samples", static_cast<double>(c.lost_samples));
   s.emplace_back("can_ball_resyncs", static_cast<double>(c.resyncs));
@@ -84,6 +85,7 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
     s.emplace_back(std::string("dds_ball_") + dds::to_string(static_cast<dds::Verdict>(v)),
                    static_cast<double>(d.by_verdict[v]));
   }
+  s.emplace_back("ball_samples_accepted", static_cast<double>(d.count(dds::Verdict::kAccepted)));
   s.emplace_back("dds_ball_last_age_us", us(d.last_age_ns));
   // Capture to receipt, on the HAL clock: the camera's latency plus the transport's.
   s.emplace_back("ball_sample_age_median_us", us(d.age.median_ns()));
