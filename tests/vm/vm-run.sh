@@ -119,7 +119,7 @@ mkdir -p "$root"/{bin,sbin,etc,proc,sys,dev,tmp,work,opt/juggler/bin,opt/juggler
 cp "$busybox" "$root/bin/busybox"
 copy_with_libs() {  # FILE DEST: the file and every shared library ldd resolves for it
   cp -L "$1" "$2"
-  ldd "$1" 2>/dev/null | awk '/=> \//{print $3} /^\t\/[^ ]+ \(/{print $1}' | while read -r lib; do
+  { ldd "$1" 2>/dev/null || true; } | awk '/=> \//{print $3} /^\t\/[^ ]+ \(/{print $1}' | while read -r lib; do
     [ -e "$root$lib" ] && continue
     mkdir -p "$root$(dirname "$lib")"
     cp -L "$lib" "$root$lib"
