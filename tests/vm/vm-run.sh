@@ -205,6 +205,9 @@ fi
 if [ $rc -eq 0 ]; then
   console_tail; fail "the guest stopped without reporting a status (qemu exit 0: a panic, reboot or power-off)"
 fi
+if [ ! -s "$work/console.log" ]; then
+  fail "the VM could not start: qemu exit $rc before the kernel printed anything (qemu's message above)"
+fi
 if [ $((rc % 2)) -eq 0 ]; then
   console_tail; fail "qemu failed (exit $rc): the VM could not start or crashed"
 fi
