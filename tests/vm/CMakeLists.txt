@@ -6,7 +6,8 @@
 #   python3 tests/vm/can_vm_test.py CASE build/release . /tmp/vm
 if(TARGET juggler-can-ball AND TARGET juggler AND TARGET juggler-emulator)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
-  foreach(case runner_status_and_files runner_panic_fails runner_timeout_fails stream_200hz_10s
+  foreach(case runner_status_and_files runner_panic_fails runner_cannot_start_fails runner_timeout_fails
+               stream_200hz_10s
                cansend_frames_and_rejects error_frames_and_silence configure_errors)
     add_test(NAME vm.${case}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/can_vm_test.py ${case}

@@ -6,7 +6,8 @@ DBC reader below, which shares no code with the driver's codec.
 
     can_vm_test.py CASE BUILD_DIR SOURCE_DIR WORK_DIR
 
-Cases: runner_status_and_files, runner_panic_fails, runner_timeout_fails, stream_200hz_10s,
+Cases: runner_status_and_files, runner_panic_fails, runner_cannot_start_fails, runner_timeout_fails,
+stream_200hz_10s,
 cansend_frames_and_rejects, error_frames_and_silence, configure_errors, closed_loop_vcan,
 simbody_realtime_in_vm. Exit 0 only when every check of the case passed.
 """
@@ -118,7 +119,7 @@ def cansend_line(interface, can_id, data, dlc=None):
 
 
 # ---- running the VM ----
-def run_vm(script, files=(), timeout=240, expect_status=0):
+def run_vm(script, files=(), timeout=240, expect_status=0, extra_env=None):
     work = os.path.join(WORK, CASE)
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
@@ -131,7 +132,7 @@ def run_vm(script, files=(), timeout=240, expect_status=0):
         with open(p, 'w') as f:
             f.write(text)
         paths.append(p)
-    env = dict(os.environ, BUILD_DIR=BUILD)
+    env = dict(os.environ, BUILD_DIR=BUILD, **(extra_env or {}))
     start = time.time()
     proc = subprocess.run([RUNNER, '--timeout', str(timeout), path] + paths, cwd=work, env=env,
                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -173,6 +174,11 @@ def runner_status_and_files():
 def runner_panic_fails():
     proc, _ = run_vm('echo c > /proc/sysrq-trigger; sleep 30; exit 0\n', timeout=120, expect_status=125)
     check('panicked' in proc.stderr, 'a kernel panic is reported as one (%s)' % proc.stderr.strip().splitlines()[-1:])
+
+
+def runner_cannot_start_fails():
+    proc, _ = run_vm('exit 0\n', timeout=60, expect_status=125, extra_env={'VM_MEMORY_MB': '99999999'})
+    check('could not start' in proc.stderr, 'a VM that cannot start is reported as such, never 0')
 
 
 def runner_timeout_fails():
@@ -441,7 +447,8 @@ tail -40 /work/out/juggler.txt
     check(abs(apex - 0.5) <= 0.05, 'apex %.3f m within 10 %% of the 0.5 m target' % apex)
 
 
-CASES = {f.__name__: f for f in (runner_status_and_files, runner_panic_fails, runner_timeout_fails,
+CASES = {f.__name__: f for f in (runner_status_and_files, runner_panic_fails, runner_cannot_start_fails,
+                                  runner_timeout_fails,
                                   stream_200hz_10s, cansend_frames_and_rejects, error_frames_and_silence,
                                   configure_errors, simbody_realtime_in_vm, closed_loop_vcan)}
 if CASE not in CASES:
