@@ -17,6 +17,7 @@ hil:
     id_base: 0x300             # BallPos 0x300 + 2t, BallStatus 0x301 + 2t (cfg/can/ball.dbc)
     trackers: [1]
     max_age_s: 0.1
+    pair_window_s: 0.1         # the longest a BallPos waits for its BallStatus
     silent_timeout_s: 0.1
     kernel_filter: true
     error_frames: true

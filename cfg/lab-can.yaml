@@ -10,6 +10,7 @@ lab:
     id_base: 0x300             # the tracker's base id; BallPos 0x300 + 2t, BallStatus 0x301 + 2t
     trackers: [1]              # the tracker ids to listen to (kernel filters for their ids only)
     max_age_s: 0.1
+    pair_window_s: 0.1         # the longest a BallPos waits for its BallStatus
     max_abs_position_m: 3.0
     max_sigma_m: 0.5
     min_quality_pct: 1

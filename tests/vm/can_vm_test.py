@@ -187,16 +187,16 @@ def runner_timeout_fails():
 
 
 def stream_200hz_10s():
-    # Transport and decoding, not timing: the listener allows 0.6 s of age and silence, since a
-    # TCG guest on a loaded host can stall a process for a few hundred milliseconds between the
-    # two frames of a sample (seen here: 200 ms at a load average of 8). The timing rules are
+    # Transport and decoding, not timing: the listener allows 5 s between a sample's two frames
+    # and of silence, since a TCG guest on a loaded host can stall a process for most of a second
+    # between them (seen: 0.2 s at a load average of 8, 0.7 s at 7.5). The timing rules are
     # tested in cansend_frames_and_rejects, error_frames_and_silence and on the host.
     n = 2000
     p0, step = (0.88, 0.0, 1.0), (0.0001, -0.0002, 0.0003)
     script = '''mkdir -p out
 candump -L vcan0 > out/candump.log &
 dump=$!
-juggler-can-ball listen --interface vcan0 --count %d --seconds 40 --max-age-s 0.6 --silent-timeout-s 0.6 > out/listen.jsonl &
+juggler-can-ball listen --interface vcan0 --count %d --seconds 60 --max-age-s 0.65 --pair-window-s 5 --silent-timeout-s 5 > out/listen.jsonl &
 listen=$!
 sleep 1
 juggler-can-ball send --interface vcan0 --position %s --step-m %s --count %d --rate-hz 200 --age-s 0.004 > out/send.json
@@ -256,12 +256,22 @@ sleep 0.3; kill $dump
 
 def cansend_frames_and_rejects():
     # Built here from the DBC, sent by can-utils' cansend, decoded by our source.
-    steps, expect = [], {}
+    # The good samples go out one cansend per frame; the sequence of bad ones through canplayer
+    # (can-utils' replay of a candump -L log, one process, 1 ms apart), so that no rule that
+    # depends on time (stale, stamp backwards, the pair window) depends on how fast a loaded TCG
+    # guest starts a process. The listeners allow 3 s between a sample's two frames.
+    steps, log, expect = [], [], {}
     good = []
+    sink = [steps]
 
     def add(frames, verdicts, dlc=None, label=''):
         for can_id, data in frames:
-            steps.append(cansend_line('vcan0', can_id, data, dlc if can_id == frames[-1][0] else None))
+            d = data if (dlc is None or can_id != frames[-1][0]) else data[:dlc]
+            if sink[0] is steps:
+                steps.append(cansend_line('vcan0', can_id, d))
+            else:
+                ident = '%08X' % can_id if can_id > 0x7FF else '%03X' % can_id
+                log.append('(%d.%06d) vcan0 %s#%s' % (len(log), 0, ident, d.hex().upper()))
         for v in verdicts:
             expect[v] = expect.get(v, 0) + 1
 
@@ -272,6 +282,7 @@ def cansend_frames_and_rejects():
         add(sample_frames(1, c, xyz, age, sigma, q), ['pending', 'accepted'])
         good.append((c, xyz, sigma, q))
         c += 1
+    sink[0] = log
     bad = bytearray(sample_frames(1, c, (1, 1, 1))[0][1])
     bad[3] ^= 0x04
     add([(0x302, bytes(bad))], ['bad_crc'])
@@ -296,12 +307,12 @@ def cansend_frames_and_rejects():
     add([(0x302, encode(0x302, {'AliveCounter': ('raw', c), 'PosX': ('raw', -32768), 'PosY': 0.5, 'PosZ': 0.5})), f[1]],
         ['pending', 'bad_value'])
     c += 1
-    add(sample_frames(1, c, (0.5, 0.5, 0.5), age_s=0.6), ['pending', 'stale'])          # listener: max age 0.5 s
+    add(sample_frames(1, c, (0.5, 0.5, 0.5), age_s=0.6), ['pending', 'stale'])          # listener: max age 0.3 s
     c += 1
     add(sample_frames(1, c, (0.6, 0.6, 0.6), age_s=0.0), ['pending', 'accepted'])
     good.append((c, (0.6, 0.6, 0.6), 0.0015, 100))
     c += 1
-    add(sample_frames(1, c, (0.6, 0.6, 0.6), age_s=0.45), ['pending', 'stamp_backwards'])  # captured 0.45 s earlier
+    add(sample_frames(1, c, (0.6, 0.6, 0.6), age_s=0.25), ['pending', 'stamp_backwards'])  # captured 0.25 s earlier
     c += 20
     add(sample_frames(1, c, (0.7, 0.7, 0.7)), ['pending', 'skipped_counter'])
     c += 1
@@ -309,24 +320,26 @@ def cansend_frames_and_rejects():
     good.append((c, (0.7, 0.7, 0.7), 0.0015, 100))
     c += 1
     # Ids the kernel filters away: another tracker, a 29-bit frame, a remote frame.
-    unknown = [cansend_line('vcan0', 0x306, sample_frames(3, 0, (0, 0, 0))[0][1]),
-               cansend_line('vcan0', 0x80000302, sample_frames(1, c, (0, 0, 0))[0][1]),
-               'cansend vcan0 302#R']
-    steps += unknown
+    unknown = ['306#' + sample_frames(3, 0, (0, 0, 0))[0][1].hex().upper(),
+               '00000302#' + sample_frames(1, c, (0, 0, 0))[0][1].hex().upper(), '302#R']
+    log += ['(%d.000000) vcan0 %s' % (len(log) + i, u) for i, u in enumerate(unknown)]
     expect['unknown_id_unfiltered'] = len(unknown)
     add([sample_frames(1, c, (0.8, 0.8, 0.8))[0]], ['pending'])                         # never completed
     expect['partial'] = expect.get('partial', 0) + 1                                    # expires after max age
     script = '''mkdir -p out
-juggler-can-ball listen --interface vcan0 --seconds 1000 --max-age-s 0.5 --silent-timeout-s 30 --min-quality-pct 50 > out/filtered.jsonl &
+opts="--interface vcan0 --seconds 1000 --max-age-s 0.3 --pair-window-s 3 --silent-timeout-s 60 --min-quality-pct 50"
+juggler-can-ball listen $opts > out/filtered.jsonl &
 a=$!
-juggler-can-ball listen --interface vcan0 --seconds 1000 --max-age-s 0.5 --silent-timeout-s 30 --min-quality-pct 50 --no-kernel-filter > out/unfiltered.jsonl &
+juggler-can-ball listen $opts --no-kernel-filter > out/unfiltered.jsonl &
 b=$!
 sleep 1.5
 sh ./frames.sh
-sleep 1
+canplayer -t -I frames.log
+sleep 4   # the last BallPos, never completed, expires after the 3 s pair window
 kill -INT $a $b; wait $a; echo "filtered exited $?"; wait $b; echo "unfiltered exited $?"
 '''
-    proc, out = run_vm(script, files=[('frames.sh', '\n'.join(steps) + '\n')], timeout=240)
+    proc, out = run_vm(script, files=[('frames.sh', '\n'.join(steps) + '\n'), ('frames.log', '\n'.join(log) + '\n')],
+                       timeout=240)
     for name, filtered in (('filtered', True), ('unfiltered', False)):
         rows = jsonl(os.path.join(out, name + '.jsonl'))
         s = summary_of(rows) or {'verdicts': {}}
@@ -361,9 +374,9 @@ cansend vcan1 20000004#0040000000000000   # back to error-active
 sleep 0.5
 cansend vcan1 20000040#0000000000000000   # bus-off
 wait $a; echo "errors listener exited $?"
-juggler-can-ball listen --interface vcan0 --seconds 3 --tracker-id 1 --tracker-id 2 --silent-timeout-s 0.5 > out/silence.jsonl &
+juggler-can-ball listen --interface vcan0 --seconds 7 --tracker-id 1 --tracker-id 2 --silent-timeout-s 1.5 --pair-window-s 1 > out/silence.jsonl &
 b=$!
-sleep 1.2
+sleep 2.5
 juggler-can-ball send --interface vcan0 --position 0.9,0,1 --count 40 --rate-hz 200 > /dev/null
 wait $b; echo "silence listener exited $?"
 '''

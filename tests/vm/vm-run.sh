@@ -49,7 +49,7 @@ done
 busybox=/bin/busybox
 [ -x "$busybox" ] && { ldd "$busybox" 2>&1 || true; } | grep -q "not a dynamic" ||
   fail "$busybox is missing or not statically linked (install busybox-static)"
-for tool in cansend candump cangen; do
+for tool in cansend candump cangen canplayer; do
   command -v "$tool" >/dev/null || fail "$tool not found (install can-utils)"
 done
 
@@ -125,7 +125,7 @@ copy_with_libs() {  # FILE DEST: the file and every shared library ldd resolves 
     cp -L "$lib" "$root$lib"
   done
 }
-for tool in cansend candump cangen; do copy_with_libs "$(command -v "$tool")" "$root/usr/bin/"; done
+for tool in cansend candump cangen canplayer; do copy_with_libs "$(command -v "$tool")" "$root/usr/bin/"; done
 programs=()
 for p in "$build_dir"/bin/juggler "$build_dir"/bin/juggler-*; do
   [ -x "$p" ] && [ -f "$p" ] || continue
@@ -162,6 +162,9 @@ for m in \$(cat /etc/modules.load); do
   insmod /lib/modules/kernel-modules/\$m 2>/dev/console || setup_failed "insmod \$m"
 done
 ip link set lo up
+# 4 MiB socket buffers: a TCG guest on a loaded host can stall for most of a second (seen: 0.7 s at
+# load 7.5), and the default 208 KiB holds about 280 CAN frames.
+sysctl -qw net.core.rmem_max=16777216 net.core.rmem_default=4194304 || setup_failed "sysctl rmem"
 for i in 0 1; do
   ip link add dev vcan\$i type vcan && ip link set up vcan\$i || setup_failed "vcan\$i"
 done

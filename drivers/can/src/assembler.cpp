@@ -43,7 +43,9 @@ const char* invalid_params(const AssemblerParams& p) noexcept {
       if (p.tracker_ids[j] == p.tracker_ids[i]) return "tracker ids must not repeat";
     }
   }
-  if (p.max_age_ns <= 0 || p.silent_timeout_ns <= 0) return "max_age and silent_timeout must be positive";
+  if (p.max_age_ns <= 0 || p.silent_timeout_ns <= 0 || p.pair_window_ns <= 0) {
+    return "max_age, pair_window and silent_timeout must be positive";
+  }
   if (p.max_counter_jump < 1 || p.max_counter_jump > 127) return "max_counter_jump must be 1..127";
   return "";
 }
@@ -84,7 +86,7 @@ void SampleAssembler::start(Nanos now_ns) noexcept {
 void SampleAssembler::check_silence(Nanos now_ns) noexcept {
   for (std::size_t i = 0; i < params_.tracker_count; ++i) {
     TrackerState& t = tracks_[i];
-    if (t.pending && now_ns - t.pending_receive_ns > params_.max_age_ns) {
+    if (t.pending && now_ns - t.pending_receive_ns > params_.pair_window_ns) {
       t.pending = false;
       (void)count(Verdict::kPartial);
     }
@@ -120,7 +122,7 @@ Verdict SampleAssembler::process(const Frame& f, Nanos receive_ns, CanSample& ou
     return count(Verdict::kPending);
   }
   if (!t->pending || t->pending_frame.data[1] != f.data[1] ||
-      receive_ns - t->pending_receive_ns > params_.max_age_ns) {
+      receive_ns - t->pending_receive_ns > params_.pair_window_ns) {
     // A BallStatus without its BallPos. A waiting BallPos of another sample stays: its own
     // BallStatus may still come (frames of one sample are never mixed).
     return count(Verdict::kPartial);

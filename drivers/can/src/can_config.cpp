@@ -68,6 +68,9 @@ void read_can_section(Map& m, CanParams& p) {
   double max_age_s = hal::to_seconds(c.max_age_ns);
   m.optional("max_age_s", max_age_s, up_to(hal::to_seconds(kMaxAgeNs)));
   c.max_age_ns = hal::to_nanos(max_age_s);
+  double pair_s = hal::to_seconds(c.pair_window_ns);
+  m.optional("pair_window_s", pair_s, up_to(10.0));
+  c.pair_window_ns = hal::to_nanos(pair_s);
   m.optional("max_abs_position_m", c.max_abs_position_m, up_to(kMaxAbsPositionM));
   m.optional("max_sigma_m", c.max_sigma_m, up_to(kMaxSigmaM));
   int quality = c.min_quality_pct;

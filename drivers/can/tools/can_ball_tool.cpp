@@ -2,7 +2,8 @@
 // the VM tests (docs/can.md). Not part of the control loop. JSON lines on stdout.
 //
 //   listen --interface IF [--count N] [--seconds S] [--tracker-id N]... [--id-base B]
-//          [--no-kernel-filter] [--silent-timeout-s T] [--max-age-s A] [--max-abs-position-m M]
+//          [--no-kernel-filter] [--silent-timeout-s T] [--max-age-s A] [--pair-window-s W]
+//          [--max-abs-position-m M]
 //          [--min-quality-pct Q]
 //       one object per decoded sample, then one summary object (every verdict and fault counter);
 //       exit 0, or 1 when --count was given and fewer samples arrived
@@ -174,7 +175,7 @@ int main(int argc, char** argv) {
   can::CanParams lp;
   std::vector<std::uint32_t> trackers;
   std::uint64_t listen_count = 0;
-  double listen_seconds = 0, silent_s = 0.1, max_age_s = 0.1, max_abs_m = 3.0;
+  double listen_seconds = 0, silent_s = 0.1, max_age_s = 0.1, pair_s = 0.1, max_abs_m = 3.0;
   int min_quality = 1;
   bool no_filter = false;
   CLI::App* l = app.add_subcommand("listen", "print each decoded sample (JSON lines), then the counters");
@@ -186,6 +187,7 @@ int main(int argc, char** argv) {
   l->add_flag("--no-kernel-filter", no_filter, "take every frame; count unknown ids");
   l->add_option("--silent-timeout-s", silent_s, "a tracker without frames this long is silent");
   l->add_option("--max-age-s", max_age_s, "older samples are stale");
+  l->add_option("--pair-window-s", pair_s, "the longest a BallPos waits for its BallStatus");
   l->add_option("--max-abs-position-m", max_abs_m, "workspace box (default 3.0)");
   l->add_option("--min-quality-pct", min_quality, "lower quality is rejected (default 1)")->check(CLI::Range(1, 100));
 
@@ -222,6 +224,7 @@ int main(int argc, char** argv) {
       lp.check.id_base = id_base;
       lp.check.silent_timeout_ns = hal::to_nanos(silent_s);
       lp.check.max_age_ns = hal::to_nanos(max_age_s);
+      lp.check.pair_window_ns = hal::to_nanos(pair_s);
       lp.check.max_abs_position_m = max_abs_m;
       lp.check.min_quality_pct = static_cast<std::uint8_t>(min_quality);
       if (trackers.empty()) trackers.push_back(1);

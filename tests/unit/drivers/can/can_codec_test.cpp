@@ -245,7 +245,7 @@ TEST(CanAssembler, ATrackerThatNeverSpeaksTimesOutFromTheStart) {
   EXPECT_EQ(r.a.counters().silent_timeouts, 2u);
 }
 
-TEST(CanAssembler, ABallPosWaitingPastMaxAgeIsAPartialSample) {
+TEST(CanAssembler, ABallPosWaitingPastThePairWindowIsAPartialSample) {
   Rig r;
   ASSERT_EQ(r.a.process(pos_frame(1, 1, 1, 2, 3), 10 * kMs, r.out), Verdict::kPending);
   r.a.check_silence(111 * kMs);

@@ -36,7 +36,7 @@ std::string error_of(const std::string& name, const std::string& text) {
 
 TEST(CanConfig, ReadsEveryKey) {
   const CanParams p = read("all", "can:\n  interface: can1\n  id_base: 0x400\n  trackers: [0, 3, 15]\n"
-                                  "  max_age_s: 0.05\n  max_abs_position_m: 2.5\n  max_sigma_m: 0.1\n"
+                                  "  max_age_s: 0.05\n  pair_window_s: 0.02\n  max_abs_position_m: 2.5\n  max_sigma_m: 0.1\n"
                                   "  min_quality_pct: 20\n  max_counter_jump: 2\n  silent_timeout_s: 0.2\n"
                                   "  kernel_filter: false\n  error_frames: false\n");
   EXPECT_EQ(p.interface, "can1");
@@ -44,6 +44,7 @@ TEST(CanConfig, ReadsEveryKey) {
   ASSERT_EQ(p.check.tracker_count, 3u);
   EXPECT_EQ(p.check.tracker_ids[2], 15u);
   EXPECT_EQ(p.check.max_age_ns, 50'000'000);
+  EXPECT_EQ(p.check.pair_window_ns, 20'000'000);
   EXPECT_DOUBLE_EQ(p.check.max_abs_position_m, 2.5);
   EXPECT_DOUBLE_EQ(p.check.max_sigma_m, 0.1);
   EXPECT_EQ(p.check.min_quality_pct, 20);

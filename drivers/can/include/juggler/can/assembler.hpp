@@ -25,8 +25,8 @@ enum class Verdict : std::uint8_t {
   kWrongDlc,          ///< DLC other than 8
   kBadCrc,            ///< CRC-8 mismatch
   kPartial,           ///< half a sample: a BallStatus without its BallPos (same counter, within
-                      ///< max_age), or a BallPos whose BallStatus never came (counted when the
-                      ///< next BallPos of that tracker replaces it or it is older than max_age)
+                      ///< pair_window), or a BallPos whose BallStatus never came (counted when
+                      ///< the next BallPos replaces it or it is older than pair_window)
   kRepeatedCounter,   ///< same counter as the tracker's previous sample
   kSkippedCounter,    ///< counter jumped by more than max_counter_jump: rejected, and the
                       ///< tracker's sequence restarts from it (the next in sequence passes)
@@ -54,6 +54,8 @@ struct AssemblerParams {
   std::array<std::uint32_t, kMaxTrackers> tracker_ids{1};
   std::size_t tracker_count = 1;
   Nanos max_age_ns = 100'000'000;         ///< stale beyond this age at receipt (100 ms)
+  /// The longest a BallPos waits for its BallStatus (100 ms); older, it is a partial sample.
+  Nanos pair_window_ns = 100'000'000;
   double max_abs_position_m = 3.0;        ///< workspace box: |x|, |y|, |z| at most this (m)
   double max_sigma_m = 0.5;               ///< a sigma above this is not a measurement (m)
   std::uint8_t min_quality_pct = 1;       ///< samples below are rejected (kLowQuality); 0 is no ball
@@ -117,7 +119,7 @@ class SampleAssembler {
   /// also times out.
   void start(Nanos now_ns) noexcept;
   /// Marks trackers without a good frame pair since `now_ns - silent_timeout` silent, drops a
-  /// BallPos older than max_age still waiting for its BallStatus (kPartial). Call once per poll.
+  /// BallPos older than pair_window still waiting for its BallStatus (kPartial). Once per poll.
   void check_silence(Nanos now_ns) noexcept;
 
   [[nodiscard]] const AssemblerCounters& counters() const noexcept { return counters_; }

@@ -8,7 +8,7 @@
 //     dds: {domain, config, interface, ball_topic, state_topic, reader_depth, max_age_s,
 //           future_tolerance_s, max_abs_position_m, max_sigma_m, restart_min_jump,
 //           restart_gap_s, tracker_clock, max_drift_ppm}        (ball_transport: dds)
-//     can: {interface, id_base, trackers, max_age_s, max_abs_position_m, max_sigma_m,
+//     can: {interface, id_base, trackers, max_age_s, pair_window_s, max_abs_position_m, max_sigma_m,
 //           min_quality_pct, max_counter_jump, silent_timeout_s, kernel_filter, error_frames}
 //                                                               (ball_transport: can; docs/can.md)
 // The joint limits of the client's clamp come from the robot model. Start-up only; throws
