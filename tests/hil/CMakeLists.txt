@@ -14,3 +14,28 @@ if(TARGET juggler-emulator AND TARGET juggler)
     set_tests_properties(hil.${case} PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 180)
   endforeach()
 endif()
+
+# The hostile-controller suite (tests/hil/README.md): the juggler against a scripted FRI 1.x robot
+# that applies only the answer to its newest message and holds otherwise, judged per robot period
+# on the robot's own log. Label `hostile` (run in release and under ASan), one test per case and
+# controller period, RUN_SERIAL. Debian's /usr/bin/python3: it has python3-protobuf and python3-yaml
+# (a python3 earlier on the PATH may not). Manual run of one case:
+#   /usr/bin/python3 tests/hil/hostile_test.py CASE 1|2 build/release/bin/juggler \
+#       build/release/bin/juggler-dds-ball . /tmp/hostile
+if(TARGET juggler AND TARGET juggler-dds-ball)
+  find_program(JUGGLER_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+  set(hostile_cases clean_homing lost_message late_answer juggler_stall_20 juggler_stall_45
+      near_limit quality_fair safety_stop period_mismatch foreign_port sequence_jump
+      implausible_ipo_wait implausible_ipo_active stamp_spike sigint_moving second_sigint
+      duration_end_moving foreign_tracker)
+  foreach(case ${hostile_cases})
+    foreach(period 1 2)
+      add_test(NAME hostile.${case}_${period}ms
+        COMMAND ${JUGGLER_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/hostile_test.py ${case} ${period}
+                $<TARGET_FILE:juggler> $<TARGET_FILE:juggler-dds-ball> ${PROJECT_SOURCE_DIR}
+                ${CMAKE_CURRENT_BINARY_DIR}/hostile)
+      set_tests_properties(hostile.${case}_${period}ms PROPERTIES LABELS hostile RUN_SERIAL TRUE
+                           TIMEOUT 120)
+    endforeach()
+  endforeach()
+endif()
