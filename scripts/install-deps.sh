@@ -9,7 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox
   slurm-wlm munge              # the campaign's Slurm array-job test (tests/integration/slurm_campaign_test.sh)
-  python3 python3-yaml chromium libjs-three   # python3-yaml: the hostile suite reads the robot model (tests/hil)
+  python3 python3-yaml protobuf-compiler chromium libjs-three   # the hostile suite: PyYAML, protoc (tests/hil)
   nanopb libnanopb-dev python3-protobuf clang libclang-rt-14-dev  # drivers/fri; fuzz preset
   cyclonedds-dev cyclonedds-tools
 )

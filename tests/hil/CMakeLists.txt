@@ -28,6 +28,12 @@ if(TARGET juggler AND TARGET juggler-dds-ball)
       near_limit quality_fair safety_stop period_mismatch foreign_port sequence_jump
       implausible_ipo_wait implausible_ipo_active stamp_spike sigint_moving second_sigint
       duration_end_moving foreign_tracker)
+  # The controller and its judge on their own: hand-made logs, and the robot against a scripted
+  # client that re-bases (judged clean) and one that resumes its trajectory (caught).
+  add_test(NAME hostile.selftest
+    COMMAND ${JUGGLER_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/hostile_selftest.py
+            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hostile/selftest)
+  set_tests_properties(hostile.selftest PROPERTIES LABELS hostile RUN_SERIAL TRUE TIMEOUT 120)
   foreach(case ${hostile_cases})
     foreach(period 1 2)
       add_test(NAME hostile.${case}_${period}ms

@@ -751,6 +751,8 @@ def judge(log, lim, final_check=True, at_rest_check=True):
                 held[reason] += 1
             continue
         applied += 1
+        if i == 0:
+            continue      # nothing before it to judge against (a log starts in MONITORING_READY)
         p0 = r["p"]
         p1 = P[i - 1]["p"]
         p2 = P[i - 2]["p"] if i >= 2 else p1
