@@ -216,13 +216,12 @@ class PeerTest(unittest.TestCase):
     def play(self, name, rebase):
         work = os.path.join(WORK, name)
         os.makedirs(work, exist_ok=True)
-        ports = []
-        for _ in range(2):
-            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(2)]
+        for s in socks:
             s.bind(("127.0.0.1", 0))
-            ports.append(s.getsockname()[1])
+        robot_port, client_port = (s.getsockname()[1] for s in socks)
+        for s in socks:
             s.close()
-        robot_port, client_port = ports
         faults = [{"kind": "drop", "when": "moving", "min_speed_rad_s": 0.1, "after_s": 0.02,
                    "every": 50, "count": self.DROPS},
                   {"kind": "early", "offset_s": 20e-6, "when": "moving", "min_speed_rad_s": 0.1,

@@ -6,8 +6,8 @@ finding of issue 14, each judged on the controller's own log (tests/hil/README.m
 usage: hostile_test.py CASE PERIOD_MS JUGGLER DDS_BALL_TOOL SOURCE_DIR WORK_DIR
        hostile_test.py --list
 PERIOD_MS (1 or 2) is the controller's period; the juggler is configured for the same, except in
-period_mismatch (the other one). A failed assertion exits 1 with the reason; every case prints what
-the judge found first.
+period_mismatch (the other one). Every case prints what the judge found, then checks all its
+assertions and exits 1 listing every one that failed.
 """
 import json
 import math
@@ -57,12 +57,17 @@ def require(cond, what):
         raise Failure(what)
 
 
-def free_udp_port():
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
+def free_udp_ports(n):
+    """n distinct free loopback UDP ports (held open together while chosen, so none repeats)."""
+    socks = []
+    for _ in range(n):
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s.bind(("127.0.0.1", 0))
+        socks.append(s)
+    ports = [s.getsockname()[1] for s in socks]
+    for s in socks:
+        s.close()
+    return ports
 
 
 class Ctx:
@@ -94,8 +99,8 @@ class Run:
 
     def start_controller(self, T, start_q, faults=(), foreign=False, send_period_ms=None,
                          answer_timeout_s=0.1):
-        self.ctrl_port, self.client_port = free_udp_port(), free_udp_port()
-        self.foreign_port = free_udp_port() if foreign else None
+        self.ctrl_port, self.client_port, foreign_port = free_udp_ports(3)
+        self.foreign_port = foreign_port if foreign else None
         spec = {"proto": os.path.join(self.ctx.src, "drivers/fri/proto/fri.proto"),
                 "work_dir": self.dir, "log": self.path("robot.jsonl"),
                 "ready_file": self.path("robot.ready"), "pid_file": self.path("juggler.pid"),
