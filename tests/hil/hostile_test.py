@@ -640,9 +640,11 @@ def case_second_sigint(ctx):
     print(f"  second SIGINT {1000 * (second - sig[0]['t']):.0f} ms after the first; the juggler exited "
           f"{1000 * exit_after:.0f} ms after it; its last answer {1000 * (silent_after or 0):.0f} ms "
           "after it")
-    check(exit_after > 0, f"the juggler had exited {-1000 * exit_after:.0f} ms before the second "
-                          "SIGINT: the first did not brake (sigint_moving), so the second was never "
-                          "exercised")
+    # After the first SIGINT the client brakes, answering: it must still be answering when the
+    # second one comes, or the second was never exercised.
+    check(silent_after is not None and silent_after >= -2 * ctx.T,
+          f"the client had fallen silent {-1000 * (silent_after or 0):.0f} ms before the second SIGINT: "
+          "the first did not brake (sigint_moving), so the second was never exercised")
     assert_judged_clean(run)
     assert_exit(run, 130)
     check(exit_after <= 0.5, f"the juggler exited {exit_after:.3f} s after the second SIGINT")
