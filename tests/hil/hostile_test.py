@@ -352,6 +352,11 @@ def standard_run(ctx, tag, start_q, faults=(), duration_s=4.0, sets=(), foreign=
     return run
 
 
+# Long enough for a homing from away() at the default speed to end at rest: COMMANDING_ACTIVE
+# about 0.25 s into the run, the arm at rest (< 1e-3 rad/s) about 2.8 s after that here.
+HOMED_S = 3.5
+
+
 def away(ctx, offsets=(0.45, -0.35, 0.4, 0.4, -0.45, 0.35, 0.5)):
     """A start 0.35-0.5 rad from home on every joint: homing moves at homing speed."""
     return [h + o for h, o in zip(ctx.home, offsets)]
@@ -365,7 +370,7 @@ def every(ctx, seconds):
 
 def case_clean_homing(ctx):
     """No fault: a normal homing at the default speed, judged clean: the controller is a sound peer."""
-    run = standard_run(ctx, "clean_homing", away(ctx), duration_s=4.0)
+    run = standard_run(ctx, "clean_homing", away(ctx), duration_s=HOMED_S)
     s = run.summary()
     assert_judged_clean(run)
     assert_moved(run, 0.2)
@@ -381,7 +386,7 @@ def case_lost_message(ctx):
     the client must re-base on what the robot did, not resume its own trajectory."""
     faults = [{"kind": "drop", "when": "moving", "min_speed_rad_s": 0.2, "after_s": 0.05,
                "every": every(ctx, 0.1), "count": 6}]
-    run = standard_run(ctx, "lost_message", away(ctx), faults, duration_s=4.0)
+    run = standard_run(ctx, "lost_message", away(ctx), faults, duration_s=HOMED_S)
     s = run.summary()
     require(run.res["held"].get("lost", 0) >= 3, f"only {run.res['held'].get('lost', 0)} messages lost "
                                                 "while moving: the fault was not injected")
@@ -395,7 +400,7 @@ def case_late_answer(ctx):
     arrives after it: a genuinely late answer, which the robot drops (holds)."""
     faults = [{"kind": "early", "offset_s": 50e-6, "when": "moving", "min_speed_rad_s": 0.2,
                "after_s": 0.05, "every": every(ctx, 0.1), "count": 8}]
-    run = standard_run(ctx, "late_answer", away(ctx), faults, duration_s=4.0)
+    run = standard_run(ctx, "late_answer", away(ctx), faults, duration_s=HOMED_S)
     s = run.summary()
     P = run.log["periods"]
     early = [b for a, b in zip(P, P[1:]) if a.get("early_next")]
@@ -412,7 +417,7 @@ def case_late_answer(ctx):
 def stall(ctx, stall_s, tag):
     faults = [{"kind": "signals", "when": "moving", "min_speed_rad_s": 0.2, "after_s": 0.2,
                "sequence": [[0, "SIGSTOP"], [stall_s, "SIGCONT"]]}]
-    run = standard_run(ctx, tag, away(ctx), faults, duration_s=4.0)
+    run = standard_run(ctx, tag, away(ctx), faults, duration_s=HOMED_S)
     sig = run.events("signal")
     require(len(sig) == 2 and all("error" not in e for e in sig), f"the stall was not injected: {sig}")
     print(f"  stall: SIGSTOP to SIGCONT {1000 * (sig[1]['t'] - sig[0]['t']):.1f} ms")
@@ -444,7 +449,7 @@ def case_near_limit(ctx):
     the arm may only return, within the limits; no clamp may pull it in one step."""
     start = list(ctx.home)
     start[0] = math.radians(169.7)
-    run = standard_run(ctx, "near_limit", start, duration_s=5.5,
+    run = standard_run(ctx, "near_limit", start, duration_s=4.5,
                        sets=["supervisor.homing_speed_scale=0.9"])
     s = run.summary()
     assert_judged_clean(run)
@@ -510,7 +515,7 @@ def case_foreign_port(ctx):
     (counter ahead) to the juggler. (a) configured with the controller's port: nothing ever goes
     back to the foreign socket, the genuine session goes on, no fault; (b) with
     controller_port 0 the juggler must refuse to start, with one line naming the key."""
-    run = standard_run(ctx, "foreign_port", away(ctx), duration_s=4.0, foreign=True)
+    run = standard_run(ctx, "foreign_port", away(ctx), duration_s=HOMED_S, foreign=True)
     s = run.summary()
     assert_judged_clean(run)   # includes: no datagram to the foreign source
     assert_no_fault(run, s)
@@ -534,7 +539,7 @@ def case_sequence_jump(ctx):
     sequence counter + 2^31 - 1: the genuine session must go on, no fault, not locked out."""
     faults = [{"kind": "seq_jump", "delta": 2**31 - 1, "when": "moving", "min_speed_rad_s": 0.2,
                "after_s": 0.2}]
-    run = standard_run(ctx, "sequence_jump", away(ctx), faults, duration_s=4.0)
+    run = standard_run(ctx, "sequence_jump", away(ctx), faults, duration_s=HOMED_S)
     s = run.summary()
     ev = fault_events(run, "seq_jump")
     require(ev, "the jump was never injected")
@@ -584,7 +589,7 @@ def case_stamp_spike(ctx):
     counted, no fault, the session goes on."""
     faults = [{"kind": "stamp_offset", "offset_s": 1.0, "when": "moving", "min_speed_rad_s": 0.2,
                "after_s": 0.2}]
-    run = standard_run(ctx, "stamp_spike", away(ctx), faults, duration_s=4.0)
+    run = standard_run(ctx, "stamp_spike", away(ctx), faults, duration_s=HOMED_S)
     s = run.summary()
     require(fault_events(run, "stamp_offset"), "the spike was never injected")
     assert_judged_clean(run)
