@@ -129,7 +129,9 @@ class Spec:
     restart_overlay [false]                re-enter COMMANDING_WAIT after commanding ended
     max_s [60]                             end on its own after this long
     spin_s [0.0002]                        spin this long before each deadline
-    priority [70]                          SCHED_FIFO priority (refusal ignored)
+    priority [85]                          SCHED_FIFO priority (refusal ignored): above the
+                                           juggler's loop (80), as the robot is a machine of
+                                           its own that the client cannot hold up
     pid_file                               where the harness writes the juggler's pid (signals)
     epoch_s [1.7e9]                        the controller clock: CLOCK_MONOTONIC + this
     foreign_port                           a second socket sending valid monitoring messages to the
@@ -153,7 +155,7 @@ class Spec:
         self.restart_overlay = bool(d.get("restart_overlay", False))
         self.max_s = float(d.get("max_s", 60.0))
         self.spin_s = float(d.get("spin_s", 0.0002))
-        self.priority = int(d.get("priority", 70))
+        self.priority = int(d.get("priority", 85))
         self.pid_file = d.get("pid_file")
         self.epoch_s = float(d.get("epoch_s", 1.7e9))
         self.foreign_port = d.get("foreign_port")
@@ -163,7 +165,9 @@ class Spec:
 class Knob:
     """One fault knob. kind:
       drop          the monitoring message of the period is not sent (lost; its counter is used)
-      early         the next message goes out `offset_s` (default 50 us) after this one
+      early         the next message goes out `offsets_s[i]` (default [10 us]; the i-th firing
+                    takes the i-th, cyclically) after this one left, encoded in advance as a hold
+                    (unless the answer to this one is already in)
       quality       report `value` (e.g. FAIR) from then on, staying in COMMANDING_ACTIVE, applying
       safety        report `value` (e.g. SAFETY_STOP_LEVEL_1) from then on, still applying answers
       seq_jump      besides this period's message, one copy with the counter + `delta` (2^31 - 1)
@@ -419,6 +423,7 @@ class Robot:
         next_t = start
         prev = None       # the previous period's record
         woke_early = False
+        early_bytes = None
         ru_prev = resource.getrusage(resource.RUSAGE_SELF)
         gc.disable()
         if ready_file:
@@ -447,6 +452,15 @@ class Robot:
                 self.events.append({"t": now, "event": "max_s"})
                 break
             got = self.drain(self.sock, "main")
+            present = None
+            if woke_early and early_bytes is not None and not any(
+                    d["genuine"] and "bad" not in d and "q" in d and d.get("reflected") == prev["seq"]
+                    for d in got):
+                # The early message, encoded in advance as a hold: out at once, before the
+                # answer to the last one can arrive (that answer is then genuinely late).
+                present = monotonic()
+                self.sock.sendto(early_bytes, self.s.client)
+            early_bytes = None
             self._classify_late(got, prev)
             rec = {"type": "period", "k": k, "seq": self.seq & 0xFFFFFFFF, "t": now,
                    "applied": False}
@@ -478,7 +492,9 @@ class Robot:
             if silent:
                 self.answers_since = None
             old = self.session
-            if self.session in (COMMANDING_WAIT, COMMANDING_ACTIVE) and silent:
+            if present is not None:
+                pass   # the early message already went out with the session as it was
+            elif self.session in (COMMANDING_WAIT, COMMANDING_ACTIVE) and silent:
                 self.session = MONITORING_READY
                 self.commanding_ended = True
             elif self.session == COMMANDING_WAIT and self.consistent >= self.s.wait_periods:
@@ -499,13 +515,15 @@ class Robot:
             early = None
             this_stamp = 0.0
             for f in self.s.faults:
-                if not f.due(k, now, self.session, speed):
-                    continue
+                if present is not None or not f.due(k, now, self.session, speed):
+                    continue   # (the early message went out as encoded; knobs wait a period)
                 self.events.append({"t": now, "event": "fault", "kind": f.kind, "k": k})
                 if f.kind == "drop":
                     drop = True
                 elif f.kind == "early":
-                    early = float(f.d.get("offset_s", 50e-6))
+                    offsets = f.d.get("offsets_s", [10e-6])
+                    early = float(offsets[(f.fired - 1) % len(offsets)])
+                    rec["early_offset_s"] = early
                 elif f.kind == "quality":
                     self.quality = QUALITY[f.d["value"]]
                 elif f.kind == "safety":
@@ -528,10 +546,30 @@ class Robot:
             # ---- send ----
             rec.update(session=self.session, quality=self.quality, safety=self.safety, p=list(self.p),
                        sent=not drop)
-            t_send = monotonic()
-            if not drop:
+            t_send = monotonic() if present is None else present
+            data = None
+            if present is None:
                 data = self.encode(self.seq, self.session, self.quality, self.safety, self.p, ipo,
                                    t_send + self.s.epoch_s + this_stamp)
+            else:
+                rec["presend"] = True
+            # An answer that arrived while this message was being decided and encoded still came
+            # before the robot sends the next one: drain once more, and apply it.
+            if present is None and self._late_arrival(prev, rec):
+                ipo = [q + (i - o) for q, i, o in zip(self.p, ipo, rec["p"])]
+                rec["p"] = list(self.p)
+                if "ipo_reported" in rec:
+                    rec["ipo_reported"] = list(ipo)
+                t_send = monotonic()
+                data = self.encode(self.seq, self.session, self.quality, self.safety, self.p, ipo,
+                                   t_send + self.s.epoch_s + this_stamp)
+            if early is not None:
+                # the next message as a hold (p_k+1 = p_k), encoded now so that it can go out the
+                # moment it is due (its stamp: when it is planned to go)
+                early_bytes = self.encode(self.seq + 1, self.session, self.quality, self.safety,
+                                          self.p, self.p, monotonic() + early + self.s.epoch_s)
+            t_wire = monotonic() if present is None else present
+            if not drop and data is not None:
                 try:
                     self.sock.sendto(data, self.s.client)
                 except OSError as e:
@@ -541,7 +579,8 @@ class Robot:
                                      self.p, monotonic() + self.s.epoch_s)
                     self.sock.sendto(jd, self.s.client)
                     rec["injected_seq"] = (self.seq + jump) & 0xFFFFFFFF
-            rec["t"] = t_send
+            t_out = monotonic()   # this message has left
+            rec["t"] = t_wire     # the send time: just before it went on the wire
             if early is not None:
                 rec["early_next"] = True
             self.periods.append(rec)
@@ -551,13 +590,36 @@ class Robot:
             k += 1
             # After an early message the schedule resumes at its own deadlines.
             woke_early = early is not None
-            next_t = t_send + early if woke_early else base + k * T
+            next_t = t_out + early if woke_early else base + k * T
             if self.foreign is not None:
                 self.timed.append((t_send + 0.5 * T, self._send_foreign, t_send))
         gc.enable()
         if self.foreign is not None:
             self.drain(self.foreign, "foreign")
         self.drain(self.sock, "main")
+
+    def _late_arrival(self, prev, rec):
+        """Drains the socket again just before sending; True if that brought the answer to the
+        last message (in COMMANDING_ACTIVE), now applied to self.p and the record."""
+        got = self.drain(self.sock, "main")
+        if not got:
+            return False
+        self._classify_late(got, prev)
+        valid = [d for d in got if d["genuine"] and "bad" not in d]
+        if valid:
+            self.last_answer_t = max(d["t"] for d in valid)
+        if prev is None or prev["session"] != COMMANDING_ACTIVE or rec["applied"]:
+            return False
+        ans = [d for d in valid if d.get("reflected") == prev["seq"] and "q" in d]
+        if not ans:
+            return False
+        a = ans[-1]
+        self.p = list(a["q"])
+        rec.update(applied=True, reflected=a["reflected"], src=a["src"], answer_t=a["t"],
+                   second_drain=True)
+        rec.pop("hold", None)
+        self.pending_late.pop(prev["seq"], None)
+        return True
 
     def _hold_reason(self, got, prev):
         if not prev["sent"]:

@@ -395,18 +395,28 @@ def case_lost_message(ctx):
     assert_session_went_on(run)
 
 
+EARLY_OFFSETS_S = [1e-6 * x for x in range(0, 100, 10)]   # 0, 10, ... 90 us
+
+
 def case_late_answer(ctx):
-    """The next message sent 50 us after the previous one, so that the answer to the previous one
-    arrives after it: a genuinely late answer, which the robot drops (holds)."""
-    faults = [{"kind": "early", "offset_s": 50e-6, "when": "moving", "min_speed_rad_s": 0.2,
-               "after_s": 0.05, "every": every(ctx, 0.1), "count": 8}]
+    """The next message sent 0-90 us after the previous one, before the answer to the previous
+    one: that answer comes after it (late: the robot drops it and holds), or never (the client
+    skipped the superseded message; the robot holds too)."""
+    # The juggler's answer is on the wire 50-150 us after its message here (p10-p90), of which
+    # its own compute is a small part: mostly the next message comes before the juggler has read
+    # the first, and it answers the newest only (hold reason `none`); when the next one comes
+    # while it is computing, its answer to the first is genuinely late (`late`). The sweep gives
+    # both now and then; either is a period the robot held.
+    faults = [{"kind": "early", "offsets_s": EARLY_OFFSETS_S, "when": "moving", "min_speed_rad_s": 0.2,
+               "after_s": 0.05, "every": every(ctx, 0.09), "count": len(EARLY_OFFSETS_S)}]
     run = standard_run(ctx, "late_answer", away(ctx), faults, duration_s=HOMED_S)
     s = run.summary()
     P = run.log["periods"]
     early = [b for a, b in zip(P, P[1:]) if a.get("early_next")]
     held = [r for r in early if not r["applied"]]
-    print(f"  {len(early)} messages sent early; the robot held at {len(held)} of them (reasons "
-          f"{sorted({r.get('hold') for r in held})})")
+    offsets = [round(1e6 * a["early_offset_s"]) for a, b in zip(P, P[1:]) if a.get("early_next")]
+    print(f"  {len(early)} messages sent early ({offsets} us after the one before); the robot held "
+          f"at {len(held)} of them, reasons {[r.get('hold') for r in held]}")
     require(len(held) >= 2, f"the robot held at only {len(held)} of {len(early)} early messages: the "
                             "answers were not late, the fault was not injected")
     assert_judged_clean(run)

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Measures stalls of the machine itself: one process per CPU, pinned to it, SCHED_FIFO 90 when
-allowed (above the juggler's loop, 80, and the controller, 70, so that a process of theirs that
+allowed (above the juggler's loop, 80, and the controller, 85, so that a process of theirs that
 spins is not taken for a stall of the machine); each wakes every 2 ms and records every wake-up
 later than THRESHOLD_S. A stall seen here stopped every process on that CPU (a vCPU the
 hypervisor did not run, a kernel section that would not yield): neither the juggler nor the
