@@ -18,6 +18,7 @@ import time
 import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.dont_write_bytecode = True   # no __pycache__ in the source tree
 sys.path.insert(0, HERE)
 import hostile_controller as hc  # noqa: E402
 
@@ -224,7 +225,7 @@ class PeerTest(unittest.TestCase):
             s.close()
         faults = [{"kind": "drop", "when": "moving", "min_speed_rad_s": 0.1, "after_s": 0.02,
                    "every": 50, "count": self.DROPS},
-                  {"kind": "early", "offset_s": 20e-6, "when": "moving", "min_speed_rad_s": 0.1,
+                  {"kind": "early", "offsets_s": [20e-6], "when": "moving", "min_speed_rad_s": 0.1,
                    "after_s": 0.25, "every": 50, "count": 3}]
         spec = {"proto": os.path.join(SRC, "drivers/fri/proto/fri.proto"), "work_dir": work,
                 "log": os.path.join(work, "robot.jsonl"), "ready_file": os.path.join(work, "ready"),
