@@ -12,6 +12,13 @@ supervisor:
   # 30 ms outage the HIL tests ride through; short enough that killing the emulator ends this
   # process in about 60-90 ms, inside the 100 ms the HIL acceptance asks for.
   arm_timeout_s: 0.04
+  # States further apart than this (a stall of this process, or of the link, while the robot held)
+  # make the arm hold, braking (the state_gap fault). On a real-time PC a stall of 50 ms is a broken
+  # set-up (the default, 0.05 s). This 2-vCPU VM freezes a vCPU for about 100 ms now and then when
+  # the host throttles it (tests/hil/stall_sentinel.py measured 37 such freezes in 60 s with a build
+  # running, docs/results.md); the robot holds through them and the stream restarts from rest, so
+  # the emulated runs ride through stalls up to 0.25 s and hold beyond.
+  max_state_gap_s: 0.25
 
 realtime:
   mode: try                    # SCHED_FIFO + mlockall where the machine allows (CI may not)

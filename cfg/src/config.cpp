@@ -167,6 +167,7 @@ void read_supervisor(Map& m, core::SupervisorParams& p) {
   m.optional("hold_duration_s", p.hold_duration_s, up_to(10.0));
   m.optional("max_tracking_error_rad", p.max_tracking_error_rad, up_to(1.0));
   m.optional("arm_timeout_s", p.arm_timeout_s, up_to(1.0));
+  m.optional("max_state_gap_s", p.max_state_gap_s, up_to(10.0));
   m.optional("end_settle_s", p.end_settle_s, closed(0.0, 10.0));
   m.optional("drop_height_m", p.drop_height_m, up_to(5.0));
   m.optional("drop_radius_m", p.drop_radius_m, up_to(5.0));

@@ -52,6 +52,7 @@ void Executive::activate() noexcept {
   limited_cycles_ = 0;
   timeouts_ = 0;
   state_gaps_ = 0;
+  silent_ns_ = 0;
   have_state_ = false;
   last_seq_ = 0;
   q_cmd_prev_.setZero();
@@ -263,13 +264,19 @@ bool Executive::compute(const hal::ArmState& state,
 CycleOutcome Executive::cycle() noexcept {
   alloc::Scope no_heap_from_here;  // the whole cycle is counted; must stay zero after activation
   const hal::Nanos period_ns = arm_.period();
-  const hal::Status arrived = arm_.await_state(state_, clock_.now() + 2 * period_ns);
+  const hal::Nanos wait_ns = 2 * period_ns;
+  const hal::Nanos waited_from = clock_.now();
+  const hal::Status arrived = arm_.await_state(state_, waited_from + wait_ns);
   if (arrived == hal::Status::kShutdown) return CycleOutcome::kEnded;
 
   if (arrived != hal::Status::kOk) {
     ++timeouts_;
     if (arrived == hal::Status::kError) supervisor_.raise(Fault::kArmError);
-    if (hal::to_seconds(clock_.now() - last_state_stamp_) > params_.supervisor.arm_timeout_s) {
+    // The arm's silence is the time spent waiting for it, each wait counted up to its deadline:
+    // a stall of this process (or of the whole machine) between two waits is not the arm's
+    // silence, and the robot sends again as soon as it runs.
+    silent_ns_ += std::min(clock_.now() - waited_from, wait_ns);
+    if (hal::to_seconds(silent_ns_) > params_.supervisor.arm_timeout_s) {
       if (!supervisor_.faults().has(Fault::kArmTimeout)) supervisor_.raise(Fault::kArmTimeout);
       supervisor_.arm_lost();
     }
@@ -278,12 +285,16 @@ CycleOutcome Executive::cycle() noexcept {
   // Our own timing, every cycle: a stall of this process (or of the link) longer than the arm
   // timeout is seen here even though a state did arrive. The robot held meanwhile; the history
   // restarts from it in compute(), and the supervisor holds, braking.
+  // The gap is the robot's periods since the last state (its sequence counter) as far as our own
+  // clock saw them pass: a robot that went on while we stalled shows both; a stall of the whole
+  // machine (the robot frozen with us) only ours, and the robot held through it anyway.
   const hal::Nanos arrived_ns = clock_.now();
+  silent_ns_ = 0;
   if (have_state_) {
     const auto periods = static_cast<std::uint32_t>(state_.seq - last_seq_);
-    const double gap_s = std::max(hal::to_seconds(arrived_ns - last_state_stamp_),
+    const double gap_s = std::min(hal::to_seconds(arrived_ns - last_state_stamp_),
                                   static_cast<double>(periods) * period_s_);
-    if (gap_s > params_.supervisor.arm_timeout_s) {
+    if (gap_s > params_.supervisor.max_state_gap_s) {
       ++state_gaps_;
       supervisor_.raise(Fault::kStateGap);
     }

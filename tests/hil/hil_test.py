@@ -9,12 +9,29 @@ import json
 import os
 import select
 import signal
+import socket
 import subprocess
 import sys
 import time
 
-# Ports and DDS domain of these tests (RUN_SERIAL in ctest), away from the shipped defaults.
-CLIENT_PORT, CONTROLLER_PORT, DDS_DOMAIN = 30310, 30311, 17
+def free_udp_ports(n):
+    """n distinct free loopback UDP ports (held open together while chosen, so none repeats)."""
+    socks = []
+    for _ in range(n):
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s.bind(("127.0.0.1", 0))
+        socks.append(s)
+    ports = [s.getsockname()[1] for s in socks]
+    for s in socks:
+        s.close()
+    return ports
+
+
+# Ports and DDS domain of one run, away from the shipped defaults: the ports free ones chosen per
+# run, the domain from the process id, so that runs from two build trees at once do not meet
+# (the hostile suite uses 18; HIL_DDS_DOMAIN overrides).
+CLIENT_PORT, CONTROLLER_PORT = free_udp_ports(2)
+DDS_DOMAIN = int(os.environ.get("HIL_DDS_DOMAIN", str(20 + os.getpid() % 200)))
 
 
 class Failure(Exception):

@@ -25,7 +25,8 @@ sys.dont_write_bytecode = True   # no __pycache__ in the source tree
 sys.path.insert(0, HERE)
 import hostile_controller as hc  # noqa: E402
 
-DDS_DOMAIN = int(os.environ.get("HOSTILE_DDS_DOMAIN", "18"))  # hil_test.py uses 17
+DDS_DOMAIN = int(os.environ.get("HOSTILE_DDS_DOMAIN", "18"))  # hil_test.py uses 20-219
+STATE_GAP_S = 0.04  # the juggler's supervisor.max_state_gap_s here: its arm timeout
 CONFIG = "cfg/hil-dds.yaml"
 SILENCE_LINGER_S = 0.3   # after the juggler exits: longer than the robot's 0.1 s answer timeout
 MIN_SETTLE_S = 0.02      # "holds for a settle time": at least this long at rest before silence
@@ -128,7 +129,11 @@ class Run:
     def start_juggler(self, T, duration_s, sets=(), controller_port=None, log=False):
         self.jug_sets = [f"hil.fri.local_port={self.client_port}",
                          f"hil.fri.controller_port={self.ctrl_port if controller_port is None else controller_port}",
-                         f"hil.fri.send_period_s={T}", f"hil.dds.domain={DDS_DOMAIN}"] + list(sets)
+                         f"hil.fri.send_period_s={T}", f"hil.dds.domain={DDS_DOMAIN}",
+                         # As on a real-time PC: a stall longer than the arm timeout holds (the
+                         # emulated HIL runs ride through this VM's freezes, cfg/hil-dds.yaml;
+                         # here a run with a machine stall is repeated instead).
+                         f"supervisor.max_state_gap_s={STATE_GAP_S}"] + list(sets)
         args = [self.ctx.juggler, "--config", self.ctx.config, "--duration", str(duration_s),
                 "--quiet", "--summary", self.path("juggler.json")]
         if log:
@@ -446,8 +451,8 @@ def case_juggler_stall_20(ctx):
 
 
 def case_juggler_stall_45(ctx):
-    """Stopped 45 ms, longer than supervisor.arm_timeout_s (0.04): the juggler must hold, braking,
-    and count the state gap (exit 2)."""
+    """Stopped 45 ms, longer than supervisor.max_state_gap_s (0.04 here): the juggler must hold,
+    braking, and count the state gap (exit 2)."""
     run = stall(ctx, 0.045, "juggler_stall_45")
     s = run.summary()
     assert_judged_clean(run)

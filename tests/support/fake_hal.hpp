@@ -39,6 +39,8 @@ class FakeArm final : public hal::Arm {
       timeout_next = false;
       return hal::Status::kTimeout;
     }
+    // A robot that sent `skip_seq` messages we never saw (we stalled): its periods passed.
+    clock_.t += static_cast<hal::Nanos>(skip_seq) * period_;
     state_.seq += 1 + skip_seq;
     skip_seq = 0;
     state_.stamp = clock_.t;

@@ -154,6 +154,7 @@ void FriClient::configure() {
   newest_prev_known_ = false;
   candidate_run_ = 0;
   intervals_filled_ = stamp_intervals_filled_ = 0;
+  arrival_off_windows_ = stamp_off_windows_ = 0;
   measured_period_ns_ = stamped_period_ns_ = 0;
   prev_session_ = Session::kIdle;
   was_commanding_ = inhibited_ = false;
@@ -260,22 +261,29 @@ void FriClient::check_period(const MonitorMsg& m) noexcept {
     reported_multiplier_ = m.receive_multiplier;
     raise(ClientFault::kPeriodMismatch);
   }
-  // The medians of a window of intervals, so that jitter and the odd lost message do not count.
+  // A window's quantile of intervals: the lower quartile of the controller's own stamps (a
+  // controller's stamps are never closer than its period; one that missed periods, as an
+  // emulator on a loaded machine does, stamps multiples of it, which the quartile ignores), the
+  // median of the arrival times (jitter both ways), which must be off in two windows in a row.
   const auto judge = [this](std::array<hal::Nanos, kPeriodWindow>& window, int& filled,
-                            hal::Nanos& median, double tolerance) {
+                            hal::Nanos& measured, int quantile, double tolerance, int& off_windows,
+                            int windows_needed) {
     if (filled < kPeriodWindow) return;
     scratch_ = window;
-    const auto mid = scratch_.begin() + kPeriodWindow / 2;
-    std::nth_element(scratch_.begin(), mid, scratch_.end());
-    median = *mid;
+    const auto at = scratch_.begin() + quantile;
+    std::nth_element(scratch_.begin(), at, scratch_.end());
+    measured = *at;
     filled = 0;
-    const double off = std::abs(static_cast<double>(median - period_ns_));
-    if (off > tolerance * static_cast<double>(period_ns_)) raise(ClientFault::kPeriodMismatch);
+    const double off = std::abs(static_cast<double>(measured - period_ns_));
+    off_windows = off > tolerance * static_cast<double>(period_ns_) ? off_windows + 1 : 0;
+    if (off_windows >= windows_needed) raise(ClientFault::kPeriodMismatch);
   };
   if (params_.check_arrival_period) {
-    judge(intervals_, intervals_filled_, measured_period_ns_, kPeriodTolerance);
+    judge(intervals_, intervals_filled_, measured_period_ns_, kPeriodWindow / 2, kPeriodTolerance,
+          arrival_off_windows_, 2);
   }
-  judge(stamp_intervals_, stamp_intervals_filled_, stamped_period_ns_, kStampTolerance);
+  judge(stamp_intervals_, stamp_intervals_filled_, stamped_period_ns_, kPeriodWindow / 4,
+        kStampTolerance, stamp_off_windows_, 1);
 }
 
 void FriClient::check_plausible(const MonitorMsg& m, const Joints& p1, const Joints& p0) noexcept {
@@ -538,7 +546,8 @@ std::vector<std::string> FriClient::fault_lines() const {
       char measured[160] = "";
       if (measured_period_ns_ > 0 || stamped_period_ns_ > 0) {
         std::snprintf(measured, sizeof measured,
-                      ", %.2f ms measured between its messages' arrivals, %.2f ms between its stamps",
+                      ", %.2f ms measured between its messages' arrivals (median), %.2f ms between "
+                      "its stamps (lower quartile)",
                       static_cast<double>(measured_period_ns_) * 1e-6,
                       static_cast<double>(stamped_period_ns_) * 1e-6);
       }

@@ -120,6 +120,7 @@ class Executive {
   std::uint32_t last_seq_ = 0;
   bool have_state_ = false;
   std::uint64_t state_gaps_ = 0;
+  hal::Nanos silent_ns_ = 0;  // time waited for the arm in vain since its last state
   BallEstimate estimate_{};
   BallEstimate held_{};  // what the law sees (`LawParams::input_hold`: the estimate at the last frame)
   hal::CycleRecord record_{};

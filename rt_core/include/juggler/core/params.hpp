@@ -102,8 +102,10 @@ struct SupervisorParams {
   double ball_lost_timeout_s = 0.25;   ///< estimator lost this long in JUGGLING: BALL_LOST
   double hold_duration_s = 0.5;        ///< HOLD ramps to rest over this, then STOP
   double max_tracking_error_rad = 0.2; ///< |q_measured - q_commanded| beyond this is a fault
-  double arm_timeout_s = 0.05;         ///< no state for this long: fault (and states further
-                                       ///< apart than this: the state_gap fault)
+  double arm_timeout_s = 0.05;         ///< no state for this long: fault
+  /// Two states further apart than this (our clock and the robot's periods both): the robot held
+  /// that long (our process, or the link, stalled): the state_gap fault, HOLD.
+  double max_state_gap_s = 0.05;
   double end_settle_s = 0.2;           ///< an orderly end holds at rest this long before STOP
   double drop_height_m = 0.5;          ///< ball this far below the paddle's home height: dropped
   double drop_radius_m = 0.8;          ///< ball this far from the axis: dropped

@@ -35,8 +35,9 @@ enum class Fault : std::uint8_t {
   kNonFiniteEstimate, ///< the ball estimator produced a NaN or infinity
   kLimitOverrun,      ///< a joint could not brake for its position band in time (the margin gave)
   kCommandStreamViolation,  ///< the monitor caught a command outside a limit (and replaced it)
-  /// Two states further apart than the arm timeout (our own clock or the robot's periods): the
-  /// loop or the link stalled while the robot held. The history restarts from the robot; HOLD.
+  /// Two states further apart than `supervisor.max_state_gap_s` (our own clock and the robot's
+  /// periods): the loop or the link stalled while the robot held. The history restarts from the
+  /// robot; HOLD.
   kStateGap,
   /// The robot reported a commanded position outside the joint limits or one that moved faster
   /// than the joint can: not adopted as the history; HOLD.

@@ -124,8 +124,9 @@ class FriClient final : public hal::Arm {
   static constexpr int kResyncRun = 5;
   /// Messages whose inter-arrival times decide the measured period (median).
   static constexpr int kPeriodWindow = 64;
-  /// The period measured from arrival times may differ from the configured one by this fraction
-  /// (network and scheduling jitter), the one from the controller's own stamps by kStampTolerance.
+  /// The period measured from arrival times (a window's median, off in two windows in a row) may
+  /// differ from the configured one by this fraction (network and scheduling jitter), the one from
+  /// the controller's own stamps (a window's lower quartile) by kStampTolerance.
   static constexpr double kPeriodTolerance = 0.3;
   static constexpr double kStampTolerance = 0.1;
   /// Kernel receive stamps older than this many periods are discarded (UdpSocket).
@@ -236,8 +237,10 @@ class FriClient final : public hal::Arm {
   int intervals_filled_ = 0;
   std::array<hal::Nanos, kPeriodWindow> stamp_intervals_{};
   int stamp_intervals_filled_ = 0;
-  hal::Nanos measured_period_ns_ = 0;
+  hal::Nanos measured_period_ns_ = 0;  // the last window's figures, for the fault's line
   hal::Nanos stamped_period_ns_ = 0;
+  int arrival_off_windows_ = 0;        // consecutive windows off the configured period
+  int stamp_off_windows_ = 0;
   std::uint32_t reported_period_ms_ = 0;
   std::uint32_t reported_multiplier_ = 1;
 
