@@ -424,6 +424,7 @@ class Robot:
         prev = None       # the previous period's record
         woke_early = False
         early_bytes = None
+        early_sent_at = None
         ru_prev = resource.getrusage(resource.RUSAGE_SELF)
         gc.disable()
         if ready_file:
@@ -453,7 +454,10 @@ class Robot:
                 break
             got = self.drain(self.sock, "main")
             present = None
-            if woke_early and early_bytes is not None and not any(
+            if woke_early and early_sent_at is not None:
+                # Sent back to back with the last one (offset 0): no answer could come between.
+                present = early_sent_at
+            elif woke_early and early_bytes is not None and not any(
                     d["genuine"] and "bad" not in d and "q" in d and d.get("reflected") == prev["seq"]
                     for d in got):
                 # The early message, encoded in advance as a hold: out at once, before the
@@ -461,6 +465,7 @@ class Robot:
                 present = monotonic()
                 self.sock.sendto(early_bytes, self.s.client)
             early_bytes = None
+            early_sent_at = None
             self._classify_late(got, prev)
             rec = {"type": "period", "k": k, "seq": self.seq & 0xFFFFFFFF, "t": now,
                    "applied": False}
@@ -579,6 +584,12 @@ class Robot:
                                      self.p, monotonic() + self.s.epoch_s)
                     self.sock.sendto(jd, self.s.client)
                     rec["injected_seq"] = (self.seq + jump) & 0xFFFFFFFF
+            if early is not None and early <= 0.0 and not drop and data is not None:
+                # Offset 0: the next message straight after this one, two sendto calls apart (a
+                # few us; the client cannot have read, computed and answered in between), so the
+                # answer to this one is late whatever the machine's speed.
+                early_sent_at = monotonic()
+                self.sock.sendto(early_bytes, self.s.client)
             t_out = monotonic()   # this message has left
             rec["t"] = t_wire     # the send time: just before it went on the wire
             if early is not None:

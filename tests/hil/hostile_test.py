@@ -401,18 +401,23 @@ def case_lost_message(ctx):
     assert_session_went_on(run)
 
 
-EARLY_OFFSETS_S = [1e-6 * x for x in range(0, 100, 10)]   # 0, 10, ... 90 us
+# Half of them back to back (offset 0: late whatever the machine's speed; on a quiet machine the
+# juggler answers within 25 us, sooner than this process can send again otherwise), the rest
+# swept 10-80 us (late or superseded, as the race goes).
+EARLY_OFFSETS_S = [1e-6 * x for x in (0, 10, 0, 20, 0, 40, 0, 80, 0, 0)]
 
 
 def case_late_answer(ctx):
-    """The next message sent 0-90 us after the previous one, before the answer to the previous
-    one: that answer comes after it (late: the robot drops it and holds), or never (the client
-    skipped the superseded message; the robot holds too)."""
+    """The next message sent 0-80 us after the previous one (half of them back to back), before
+    the answer to the previous one: that answer comes after it (late: the robot drops it and
+    holds), or never (the client skipped the superseded message; the robot holds too)."""
     # The juggler's answer is on the wire 50-150 us after its message here (p10-p90), of which
     # its own compute is a small part: mostly the next message comes before the juggler has read
     # the first, and it answers the newest only (hold reason `none`); when the next one comes
     # while it is computing, its answer to the first is genuinely late (`late`). The sweep gives
-    # both now and then; either is a period the robot held.
+    # both now and then; either is a period the robot held. On a quiet machine the answer came
+    # 25 us after its message (median), before this process could send the next one after a
+    # sleep: only the back-to-back sends then make a late answer, so half of them are that.
     faults = [{"kind": "early", "offsets_s": EARLY_OFFSETS_S, "when": "moving", "min_speed_rad_s": 0.2,
                "after_s": 0.05, "every": every(ctx, 0.09), "count": len(EARLY_OFFSETS_S)}]
     run = standard_run(ctx, "late_answer", away(ctx), faults, duration_s=HOMED_S)
