@@ -11,7 +11,7 @@ run:
   duration_s: 0                # 0: serve until SIGINT/SIGTERM; --duration overrides
   poll_interval_s: 0.0001      # how often answers are looked for between send periods (s)
   ball_release_after_s: 1.0    # the ball is held (unseen) until this long after COMMANDING_ACTIVE
-  keep_cpus_awake: true        # a SCHED_IDLE spinner per CPU: no vCPU halts (wake-ups 100s of us late)
+  keep_cpus_awake: false       # true: a SCHED_IDLE spinner per CPU (docs/protocol.md: on these VMs now it stalls both processes)
 
 realtime:
   mode: try                    # off | try | enforce: SCHED_FIFO (+ mlockall), as the juggler's

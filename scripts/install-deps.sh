@@ -13,6 +13,7 @@ packages=(
   nanopb libnanopb-dev python3-protobuf clang libclang-rt-14-dev  # drivers/fri; fuzz preset
   cyclonedds-dev cyclonedds-tools
   qemu-system-x86 busybox-static can-utils kmod xz-utils  # the VM runner (tests/vm/vm-run.sh): SocketCAN inside qemu
+  libmujoco-dev                # sim_backend: the second physics engine (sim.engine: mujoco)
 )
 
 missing=()

@@ -423,6 +423,7 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   add("camera_captures", static_cast<double>(world.camera_stats().captures));
   add("camera_dropouts", static_cast<double>(world.camera_stats().dropped));
   add("plant_hits", static_cast<double>(world.plant().truth().hits));
+  sum.plant_engine = sim::to_string(world.plant().engine());
   add("ball_height_m", world.plant().truth().ball_position_m.z());
   if (failed) throw std::runtime_error("the plant failed (see above)");
   return sum;
@@ -445,7 +446,8 @@ std::string to_text(const EmulatorSummary& s) {
     << s.axis_delta_peak_acceleration_joint << ") of the limits (slack " << s.axis_delta_slack
     << "); " << s.held_periods << " held periods\n"
     << "  plant joint speed     peak " << 100.0 * s.max_joint_velocity_ratio
-    << " % of its limit (A" << s.max_joint_velocity_joint << ")\n"
+    << " % of its limit (A" << s.max_joint_velocity_joint << "), engine " << s.plant_engine
+    << "\n"
     << "  final session         " << s.final_session << ", quality " << s.final_quality << "\n"
     << "  time in quality       POOR " << s.time_in_quality_s[0] << " s, FAIR "
     << s.time_in_quality_s[1] << " s, GOOD " << s.time_in_quality_s[2] << " s, EXCELLENT "
@@ -479,6 +481,7 @@ std::string to_json(const EmulatorSummary& s) {
     << ",\n  \"held_periods\": " << s.held_periods
     << ",\n  \"max_joint_velocity_ratio\": " << s.max_joint_velocity_ratio
     << ",\n  \"max_joint_velocity_joint\": " << s.max_joint_velocity_joint
+    << ",\n  \"plant_engine\": \"" << s.plant_engine << "\""
     << ",\n  \"final_session\": \"" << s.final_session << "\",\n  \"final_quality\": \""
     << s.final_quality << "\",\n  \"interrupted\": " << (s.interrupted ? "true" : "false")
     << ",\n  \"hit_times_s\": [";

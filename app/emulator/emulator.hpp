@@ -78,6 +78,7 @@ struct EmulatorSummary {
   /// each step): what the arm did, whatever the client measured.
   double max_joint_velocity_ratio = 0.0;
   int max_joint_velocity_joint = 0;  ///< 1-7: the joint of that peak (0: none moved)
+  std::string plant_engine;          ///< the physics engine of the plant (`sim.engine`)
   bool interrupted = false;
 };
 

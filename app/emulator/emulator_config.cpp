@@ -9,6 +9,7 @@
 #include "juggler/cfg/config.hpp"
 #include "juggler/cfg/tree.hpp"
 #include "juggler/hil/hil_config.hpp"
+#include "juggler/sim/deployment.hpp"
 
 namespace juggler::emu {
 namespace {
@@ -169,6 +170,7 @@ EmulatorConfig load_emulator_config(const std::string& path,
   });
   top.section("sim", [&](Map& m) {
     sim::read_section(m, c.world);
+    sim::check_engine_model(m, c.robot, c.world);
     const double ms = c.world.period_s * 1000.0;
     const double whole = std::round(ms);
     if (std::abs(ms - whole) > 1e-9 || !(whole == 1 || whole == 2 || whole == 5 || whole == 10)) {

@@ -39,8 +39,10 @@ struct EmulatorConfig {
   /// `run.keep_cpus_awake`: while the loop runs, one SCHED_IDLE thread per CPU spins, so no CPU
   /// ever halts. On a VM without a cpuidle driver a halted vCPU wakes hundreds of microseconds
   /// late (the answer latency's p99 was 600 us at 1 ms without, 80 us with, measured); a real
-  /// robot controller never idles like that. Costs every idle cycle of the machine.
-  bool keep_cpus_awake = true;
+  /// robot controller never idles like that. Costs every idle cycle of the machine, and on the
+  /// machines of 2026-12 it stalled both processes 50-100 ms at a time (docs/protocol.md): off by
+  /// default.
+  bool keep_cpus_awake = false;
   double reserve_below_m = 0.3;
   sim::SimSettings world;           ///< `sim:` as in cfg/sim.yaml; `period_s` is the FRI send period
   fri::FriServerParams fri;         ///< `fri:`; the joint limits come from the robot model

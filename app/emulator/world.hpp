@@ -1,7 +1,7 @@
 #pragma once
-// The emulated world on the robot's side: the Simbody plant (arm, paddle, ball) and the camera
-// model sampling it. Stepped one send period at a time by the emulator loop; time is plant time
-// (ns since the start of the run). Single-threaded; Simbody allocates inside `step`.
+// The emulated world on the robot's side: the plant (arm, paddle, ball; the engine `sim.engine`
+// names) and the camera model sampling it. Stepped one send period at a time by the emulator
+// loop; time is plant time (ns since the start of the run). Single-threaded.
 #include <cstdint>
 #include <span>
 
@@ -19,7 +19,7 @@ class World {
   World(const core::RobotModel& model, const sim::Scenario& scenario, hal::Nanos period_ns);
 
   /// Feeds `q_cmd_rad` to the joint servo, advances the plant one period and lets the camera
-  /// sample. Throws std::runtime_error if Simbody fails.
+  /// sample. Throws std::runtime_error, naming the plant's fault, if the plant fails.
   void step(const core::Vec7& q_cmd_rad);
 
   /// Puts the ball at `position_m` with `velocity_mps`, now. Restarts the integrator (costly:

@@ -1,6 +1,6 @@
 #include "juggler/sim/sim_arm.hpp"
 
-#include <exception>
+#include <optional>
 
 #include "juggler/core/alloc_guard.hpp"
 
@@ -26,11 +26,11 @@ hal::Status SimArm::await_state(hal::ArmState& out, hal::Nanos /*deadline*/) noe
     q_tracked_prev_ = plant_.q_command();
     plant_.set_command(q_cmd_);
     // Simbody allocates inside a step: counted apart (`plant_heap_allocations`), so the loop's
-    // count means exactly the core and the drivers.
-    core::alloc::Exempt plant_allocates;
-    try {
-      plant_.step();
-    } catch (const std::exception&) {
+    // count means exactly the core and the drivers. MuJoCo does not: its steps count with the
+    // loop's, which must stay 0.
+    std::optional<core::alloc::Exempt> plant_allocates;
+    if (plant_.allocates_in_step()) plant_allocates.emplace();
+    if (!plant_.step()) {  // the plant's fault latched (Plant::fault names it)
       shutdown_ = true;
       return hal::Status::kError;
     }

@@ -27,6 +27,7 @@ void read_plant(Map& m, PlantParams& p) {
            {{"runge_kutta3", Integrator::kRungeKutta3}, {"runge_kutta2", Integrator::kRungeKutta2}},
            Presence::kOptional);
   m.optional("integrator_accuracy", p.integrator_accuracy, up_to(0.1));
+  m.optional("contact_steps", p.contact_steps, closed(1.0, 1000.0));
   m.optional("contact_stiffness_npm", p.contact_stiffness_npm, up_to(1e9));
   m.optional("servo_bandwidth_hz", p.servo_bandwidth_hz, up_to(100.0));
   m.optional("servo_damping_ratio", p.servo_damping_ratio, up_to(5.0));
@@ -46,6 +47,8 @@ void read_camera(Map& m, CameraParams& p) {
 
 void read_section(Map& section, SimSettings& out) {
   section.required("period_s", out.period_s, closed(0.0001, 0.1));
+  section.choice("engine", out.scenario.engine,
+                 {{"simbody", Engine::kSimbody}, {"mujoco", Engine::kMujoco}}, Presence::kOptional);
   section.section("ball", [&](Map& m) { read_ball(m, out.scenario.ball); });
   section.section("plant", [&](Map& m) { read_plant(m, out.scenario.plant); });
   section.section("camera", [&](Map& m) { read_camera(m, out.scenario.camera); });

@@ -3,9 +3,11 @@
 # time: RUN_SERIAL, one at a time. Manual run of one case:
 #   python3 tests/hil/hil_test.py CASE build/release/bin/juggler build/release/bin/juggler-emulator . /tmp/hil
 # juggle_1ms and juggle_2ms run 20 s each here; HIL_DURATION_S=60 gives the 60 s acceptance runs.
+# juggle_1ms_mujoco is juggle_1ms with the emulator's plant on MuJoCo; HIL_EMULATOR_SETS (see
+# hil_test.py) runs every case against it.
 if(TARGET juggler-emulator AND TARGET juggler)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
-  foreach(case juggle_1ms juggle_2ms loss_5_percent outage_30ms outage_100ms kill_juggler
+  foreach(case juggle_1ms juggle_2ms juggle_1ms_mujoco loss_5_percent loss_0_3_percent outage_30ms outage_100ms kill_juggler
                kill_emulator ball_outage bad_datagrams)
     add_test(NAME hil.${case}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/hil_test.py ${case}

@@ -4,6 +4,8 @@ sockets (FRI-like UDP and Cyclone DDS), each case asserting the reaction it is n
 
 usage: hil_test.py CASE JUGGLER EMULATOR SOURCE_DIR WORK_DIR
 Every case prints what it measured; a failed assertion exits 1 with the reason.
+HIL_EMULATOR_SETS="key=value ..." adds `--set`s to every emulator start (the whole label against
+the MuJoCo plant: HIL_EMULATOR_SETS=sim.engine=mujoco ctest -L hil).
 """
 import json
 import os
@@ -54,7 +56,7 @@ class Run:
                 "--summary", os.path.join(self.work, "emulator.json"), "--duration", "0",
                 "--set", f"fri.port={CONTROLLER_PORT}", "--set", f"fri.client_port={CLIENT_PORT}",
                 "--set", f"dds.domain={DDS_DOMAIN}"]
-        for s in extra:
+        for s in list(extra) + os.environ.get("HIL_EMULATOR_SETS", "").split():
             args += ["--set", s]
         self.emu_out = open(os.path.join(self.work, "emulator.out"), "w")
         self.emu_err = open(os.path.join(self.work, "emulator.err"), "w")
@@ -176,7 +178,7 @@ def report(run, jug, emu):
     print(f"  joint speed peak: commanded {100 * jug.get('max_joint_velocity_ratio', 0):.1f} %, "
           f"measured by the juggler {100 * jug.get('max_measured_joint_velocity_ratio', 0):.1f} %, "
           f"the plant's own {100 * emu['max_joint_velocity_ratio']:.1f} % "
-          f"(A{emu['max_joint_velocity_joint']}) of the limit")
+          f"(A{emu['max_joint_velocity_joint']}) of the limit; plant engine {emu.get('plant_engine')}")
 
 
 def assert_juggled(run, rc, emu_rc, duration_s, weak_flight_floor_m=None, plant_speed_max=1.0):
@@ -207,19 +209,25 @@ def assert_juggled(run, rc, emu_rc, duration_s, weak_flight_floor_m=None, plant_
           f"{100 * jug['max_measured_joint_velocity_ratio']:.1f} % against the plant's "
           f"{100 * emu['max_joint_velocity_ratio']:.1f} %")
     check(emu_rc == 0, f"emulator exit status {emu_rc}")
+    assert_commanding_throughout(run, emu, duration_s)
+    return jug, emu
+
+
+def assert_commanding_throughout(run, emu, duration_s):
     spans = commanding_spans(emu)
     check(len(spans) >= 1, "the session never reached COMMANDING_ACTIVE")
+    if not spans:
+        return
     # COMMANDING_ACTIVE throughout: one span, left only after the juggler had ended.
     check(len(spans) == 1, f"the session left COMMANDING_ACTIVE during the run: {spans}")
     enter, leave = spans[0]
-    # The juggler's loop ends at its duration; the process then writes its summary and shuts down
-    # (tens of ms), during which it answers nothing and the emulator leaves commanding after five
-    # periods. So "throughout" is: until at most 0.5 s before the juggler process exited.
+    # The juggler's loop ends at its duration; it then brakes, holds for a settle time and stops
+    # answering, and the emulator leaves commanding after its silence limit. So "throughout" is:
+    # until at most 0.5 s before the juggler process exited.
     check(leave is None or leave >= run.jug_end - 0.5,
           f"COMMANDING_ACTIVE ended {run.jug_end - leave:.3f} s before the juggler did")
     check(emu["commanding_active_s"] >= duration_s - 1.5,
           f"only {emu['commanding_active_s']:.2f} s in COMMANDING_ACTIVE")
-    return jug, emu
 
 
 def juggle_at(run, period_s):
@@ -243,6 +251,19 @@ def case_juggle_1ms(run):
 
 def case_juggle_2ms(run):
     juggle_at(run, 0.002)
+
+
+def case_juggle_1ms_mujoco(run):
+    # The emulator's plant on the second engine: the same juggling case and bounds.
+    duration = float(os.environ.get("HIL_DURATION_S", "20"))
+    rc, emu_rc = juggle(run, duration, ["sim.period_s=0.001", "sim.engine=mujoco"],
+                        ["hil.fri.send_period_s=0.001"])
+    jug, emu = assert_juggled(run, rc, emu_rc, duration)
+    check(emu.get("plant_engine") == "mujoco", f"the emulator's plant ran {emu.get('plant_engine')}")
+    check(jug["hits"] >= 0.6 * duration, f"only {jug['hits']} hits in {duration} s")
+    check(jug["rt_heap_allocations"] == 0, f"{jug['rt_heap_allocations']} heap allocations in the loop")
+    check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
+    check(jug["limit_violations"] == 0, f"{jug['limit_violations']} limit violations")
 
 
 def case_bad_datagrams(run):
@@ -279,22 +300,63 @@ def case_bad_datagrams(run):
 
 
 def case_loss_5_percent(run):
+    # 5 % of the messages lost each way: the robot holds about 10 % of its periods (a lost
+    # monitoring message goes unanswered, a lost answer is never applied). After each held period
+    # the juggler re-bases on what the robot did, from zero velocity, so no applied answer exceeds
+    # a_max against the robot's own two previous periods (issue 14). That costs the stroke its
+    # speed: the joints reach about 15 % of their limit before the next hold, and the first ball
+    # drops (docs/results.md, "Message loss"). Asserted is the reaction: the run goes on in
+    # COMMANDING_ACTIVE to its end, every held period re-based, no fault, the emulator's strict
+    # per-robot-period check silent, the verdict reported (exit 1, never a fault's 2), the end at
+    # rest. Juggling through loss is judged at 0.3 % each way (loss_0_3_percent).
     duration = 15
     loss = ["faults.fri.to_client.drop_probability=0.05", "faults.fri.to_robot.drop_probability=0.05"]
     rc, emu_rc = juggle(run, duration, loss)
-    # A command lost in the middle of a hit (the robot then holds its last position for a period)
-    # can make one flight weak: once in about six runs here it rose 0.24 m, 48 % of the 0.5 m
-    # target, and the juggling verdict (every flight at least half the target) ended the episode
-    # as "stalled" while the ball went on being juggled. Accepted down to 40 %, with hits to the end.
-    # A lost command makes the next one two periods' motion from the held position: the plant's
-    # joints then overshoot the commands' 95 % (99 % measured here); accepted up to 110 %.
-    jug, emu = assert_juggled(run, rc, emu_rc, duration, weak_flight_floor_m=0.2,
-                              plant_speed_max=1.1)
+    jug, emu = run.summary("juggler"), run.summary("emulator")
+    report(run, jug, emu)
     c = emu["counters"]
     check(c["fault_to_client_dropped_random"] > 0.03 * emu["periods"],
           "the emulator did not drop 5 % of its monitoring messages")
     check(c["fault_to_robot_dropped_random"] > 0.02 * emu["periods"],
           "the emulator did not drop 5 % of the answers")
+    check(rc in (0, 1), f"juggler exit status {rc} (expected 0 or 1, a verdict, never a fault): "
+                        f"{run.tail('juggler.out')}{run.tail('juggler.err')}")
+    check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
+    check(emu_rc == 0, f"emulator exit status {emu_rc}")
+    check(emu["illegal_axis_delta"] == 0, "the illegal-axis-delta stop fired")
+    check(emu.get("axis_delta_slack") == 1, f"axis-delta slack {emu.get('axis_delta_slack')} (expected 1)")
+    assert_commanding_throughout(run, emu, duration)
+    active_periods = emu["commanding_active_s"] / 0.001
+    rebased, held = jug["periods_rebased"], jug["fri_robot_held"]
+    print(f"  periods re-based {rebased}, answers the robot did not apply as sent {held}, of "
+          f"{active_periods:.0f} periods in COMMANDING_ACTIVE ({100 * rebased / active_periods:.1f} %)")
+    # Every answer the robot did not apply is a held period; the ones while the arm stood still
+    # (after the drop) change nothing and need no re-base, so re-based <= held, and while it
+    # moved most of them.
+    check(held >= 0.06 * active_periods, f"the robot held only {held} periods")
+    check(rebased >= 0.01 * active_periods, f"only {rebased} periods re-based")
+    check(rebased <= held + 5, f"re-based {rebased}, more than the robot held ({held})")
+    check(jug["limit_violations"] == 0, f"{jug['limit_violations']} limit violations")
+    check(jug.get("ended_at_rest") == 1, "the run did not end at rest")
+
+
+def case_loss_0_3_percent(run):
+    # 0.3 % of the messages lost each way: the robot holds about 0.6 % of its periods, each
+    # re-based from zero velocity; the juggle goes on (a weak flight accepted, as in
+    # assert_juggled's weak_flight_floor_m: a hold in the middle of a stroke costs it speed).
+    duration = 15
+    loss = ["faults.fri.to_client.drop_probability=0.003", "faults.fri.to_robot.drop_probability=0.003"]
+    rc, emu_rc = juggle(run, duration, loss)
+    jug, emu = assert_juggled(run, rc, emu_rc, duration, weak_flight_floor_m=0.15)
+    c = emu["counters"]
+    check(c["fault_to_client_dropped_random"] > 0.001 * emu["periods"],
+          "the emulator did not drop 0.3 % of its monitoring messages")
+    check(c["fault_to_robot_dropped_random"] > 0.001 * emu["periods"],
+          "the emulator did not drop 0.3 % of the answers")
+    check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
+    check(jug["periods_rebased"] > 0, "no period re-based")
+    print(f"  periods re-based {jug['periods_rebased']}, hits {jug['hits']}")
+    check(jug["hits"] >= 0.6 * duration, f"only {jug['hits']} hits in {duration} s")
 
 
 def case_outage_30ms(run):
@@ -433,9 +495,11 @@ def case_ball_outage(run):
 CASES = {
     "juggle_1ms": case_juggle_1ms,
     "juggle_2ms": case_juggle_2ms,
+    "juggle_1ms_mujoco": case_juggle_1ms_mujoco,
     "bad_datagrams": case_bad_datagrams,
     "outage_100ms": case_outage_100ms,
     "loss_5_percent": case_loss_5_percent,
+    "loss_0_3_percent": case_loss_0_3_percent,
     "outage_30ms": case_outage_30ms,
     "kill_juggler": case_kill_juggler,
     "kill_emulator": case_kill_emulator,

@@ -1,4 +1,4 @@
-# Closed-loop tests: the real plant and the real core, 60 s of simulated time each.
+# Closed-loop tests: the real plant (each engine) and the real core, 60 s of simulated time each.
 add_executable(closed_loop_test closed_loop_test.cpp)
 target_link_libraries(closed_loop_test PRIVATE juggler_app GTest::gtest GTest::gtest_main juggler_warnings)
 target_compile_definitions(closed_loop_test PRIVATE JUGGLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -16,11 +16,16 @@ add_test(NAME JugglerDataDir.InstalledBinaryEnvironmentAndOption
           ${CMAKE_CURRENT_BINARY_DIR}/data_dir_work)
 set_tests_properties(JugglerDataDir.InstalledBinaryEnvironmentAndOption PROPERTIES LABELS integration TIMEOUT 120)
 
-# What counts as juggling: the tennis-ball carry and the chatter corner end the run (exit 1).
+# What counts as juggling: the tennis-ball carry and the chatter corner end the run (exit 1); on
+# each engine, with the same bounds.
 add_test(NAME JugglerCli.CarryAndDribbleAreNotJuggling
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verdict_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
-          ${CMAKE_CURRENT_BINARY_DIR}/verdict_work)
+          ${CMAKE_CURRENT_BINARY_DIR}/verdict_work simbody)
 set_tests_properties(JugglerCli.CarryAndDribbleAreNotJuggling PROPERTIES LABELS integration TIMEOUT 300)
+add_test(NAME JugglerCli.CarryAndDribbleAreNotJugglingMujoco
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/verdict_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/verdict_work_mujoco mujoco)
+set_tests_properties(JugglerCli.CarryAndDribbleAreNotJugglingMujoco PROPERTIES LABELS integration TIMEOUT 300)
 
 # `juggler campaign` locally: table, replay by seed, shards merged byte-identically.
 add_test(NAME JugglerCampaign.TableReplayAndShardMerge

@@ -1,10 +1,12 @@
-// Closed-loop juggling in simulation, 60 s of simulated time each: the real Simbody plant, the
-// camera model and the control core, exactly as `juggler --config cfg/sim.yaml` runs them.
+// Closed-loop juggling in simulation, 60 s of simulated time each: the real plant, the camera
+// model and the control core, exactly as `juggler --config cfg/sim.yaml` runs them, each case
+// against both engines (`sim.engine`: Simbody, MuJoCo) with the same bounds.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "juggler/cfg/config.hpp"
@@ -15,6 +17,16 @@
 namespace juggler::app {
 namespace {
 
+constexpr const char* kEngines[] = {"simbody", "mujoco"};
+
+/// `overrides` with the engine chosen.
+std::vector<std::string> on(const char* engine, std::vector<std::string> overrides) {
+  overrides.push_back(std::string("sim.engine=") + engine);
+  return overrides;
+}
+
+bool is_mujoco(const char* engine) { return std::string(engine) == "mujoco"; }
+
 struct Case {
   const char* name;
   const char* config;  // relative to the source tree
@@ -23,13 +35,14 @@ struct Case {
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
-class ClosedLoop : public ::testing::TestWithParam<Case> {};
+class ClosedLoop : public ::testing::TestWithParam<std::tuple<Case, const char*>> {};
 
 TEST_P(ClosedLoop, JugglesSixtySecondsInsideTheLimits) {
-  const Case& c = GetParam();
+  const Case& c = std::get<0>(GetParam());
+  const char* engine = std::get<1>(GetParam());
   const cfg::DeploymentRegistry deployments = standard_deployments();
-  const cfg::Config config =
-      cfg::load_config(std::string(JUGGLER_SOURCE_DIR "/") + c.config, c.overrides, deployments);
+  const cfg::Config config = cfg::load_config(std::string(JUGGLER_SOURCE_DIR "/") + c.config,
+                                              on(engine, c.overrides), deployments);
   RunOptions options;
   options.duration_s = 60.0;
   options.progress = false;
@@ -42,9 +55,17 @@ TEST_P(ClosedLoop, JugglesSixtySecondsInsideTheLimits) {
   EXPECT_NEAR(s.sim_time_s, 60.0, 0.01);
   EXPECT_EQ(s.limit_violations, 0u);  // the command-stream monitor's count
   EXPECT_GE(s.extra.at("monitor_checked"), 59'000.0);  // ... over every command sent
-  // Counted over whole cycles (await_state to record); the plant's own are apart and many.
+  // Counted over whole cycles (await_state to record). Simbody's own are apart and many; MuJoCo
+  // is not exempt: the whole simulated cycle, plant included, allocates nothing.
   EXPECT_EQ(s.rt_heap_allocations, 0u);
-  EXPECT_GT(s.plant_heap_allocations, 1000u);
+  if (is_mujoco(engine)) {
+    EXPECT_EQ(s.plant_heap_allocations, 0u);
+    EXPECT_EQ(s.extra.at("sim_engine_mujoco"), 1.0);
+  } else {
+    EXPECT_GT(s.plant_heap_allocations, 1000u);
+    EXPECT_EQ(s.extra.at("sim_engine_mujoco"), 0.0);
+  }
+  EXPECT_EQ(s.extra.at("sim_plant_faults"), 0.0);
   EXPECT_TRUE(core::alloc::hooked() && core::alloc::self_test());  // the 0 above is not vacuous
   EXPECT_LE(s.lateral_rms_m, 0.05);
   EXPECT_GT(s.lateral_samples, 50u);  // it really juggled after the first 10 s
@@ -59,35 +80,56 @@ std::vector<std::string> start(const char* xyz) {
 
 INSTANTIATE_TEST_SUITE_P(
     DefaultScenario, ClosedLoop,
-    ::testing::Values(Case{"centre", "cfg/sim.yaml", start("[0.88, 0.0, 1.0]")},
-                      Case{"paper_start", "cfg/sim.yaml", start("[1.05, 0.15, 1.0]")},
-                      Case{"near_left_high", "cfg/sim.yaml", start("[0.70, -0.20, 1.2]")},
-                      Case{"far_right_low", "cfg/sim.yaml", start("[1.10, -0.25, 0.9]")},
-                      Case{"centre_left", "cfg/sim.yaml", start("[0.88, 0.30, 1.1]")},
-                      Case{"iiwa14_centre", "cfg/sim.yaml",
-                           {"robot.model=iiwa14", "sim.ball.start_position=[0.88, 0.0, 1.0]"}},
-                      Case{"paper_scenario", "cfg/scenarios/paper.yaml", {}}),
-    [](const ::testing::TestParamInfo<Case>& p) { return std::string(p.param.name); });
+    ::testing::Combine(
+        ::testing::Values(Case{"centre", "cfg/sim.yaml", start("[0.88, 0.0, 1.0]")},
+                          Case{"paper_start", "cfg/sim.yaml", start("[1.05, 0.15, 1.0]")},
+                          Case{"near_left_high", "cfg/sim.yaml", start("[0.70, -0.20, 1.2]")},
+                          Case{"far_right_low", "cfg/sim.yaml", start("[1.10, -0.25, 0.9]")},
+                          Case{"centre_left", "cfg/sim.yaml", start("[0.88, 0.30, 1.1]")},
+                          Case{"iiwa14_centre", "cfg/sim.yaml",
+                               {"robot.model=iiwa14", "sim.ball.start_position=[0.88, 0.0, 1.0]"}},
+                          Case{"paper_scenario", "cfg/scenarios/paper.yaml", {}}),
+        ::testing::ValuesIn(kEngines)),
+    [](const ::testing::TestParamInfo<std::tuple<Case, const char*>>& p) {
+      return std::string(std::get<0>(p.param).name) + "_" + std::get<1>(p.param);
+    });
 
-TEST(ClosedLoopDeterminism, SameSeedSameRunOtherSeedOtherRun) {
+class ClosedLoopDeterminism : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ClosedLoopDeterminism, SameSeedSameRunOtherSeedOtherRun) {
   const std::string file = JUGGLER_SOURCE_DIR "/cfg/sim.yaml";
   RunOptions options;
   options.duration_s = 15.0;
   options.progress = false;
   const cfg::DeploymentRegistry d = standard_deployments();
-  const Summary a = run(cfg::load_config(file, {"seed=3"}, d), d, options).summary;
-  const Summary b = run(cfg::load_config(file, {"seed=3"}, d), d, options).summary;
-  const Summary c = run(cfg::load_config(file, {"seed=4"}, d), d, options).summary;
+  const char* engine = GetParam();
+  const Summary a = run(cfg::load_config(file, on(engine, {"seed=3"}), d), d, options).summary;
+  const Summary b = run(cfg::load_config(file, on(engine, {"seed=3"}), d), d, options).summary;
+  const Summary c = run(cfg::load_config(file, on(engine, {"seed=4"}), d), d, options).summary;
+  EXPECT_GT(a.hits, 20u);
   EXPECT_EQ(a.hits, b.hits);
   EXPECT_EQ(a.lateral_rms_m, b.lateral_rms_m);  // bit-identical
+  EXPECT_EQ(a.lateral_max_m, b.lateral_max_m);
   EXPECT_EQ(a.apex_height_mean_m, b.apex_height_mean_m);
+  EXPECT_EQ(a.apex_height_std_m, b.apex_height_std_m);
   EXPECT_EQ(a.max_joint_velocity_ratio, b.max_joint_velocity_ratio);
+  EXPECT_EQ(a.max_measured_joint_velocity_ratio, b.max_measured_joint_velocity_ratio);
+  EXPECT_EQ(a.extra.at("estimator_restitution"), b.extra.at("estimator_restitution"));
+  EXPECT_EQ(a.extra.at("estimator_drag_per_m"), b.extra.at("estimator_drag_per_m"));
   EXPECT_NE(a.lateral_rms_m, c.lateral_rms_m);  // the seed drives the camera noise
 }
 
+INSTANTIATE_TEST_SUITE_P(Engines, ClosedLoopDeterminism, ::testing::ValuesIn(kEngines),
+                         [](const ::testing::TestParamInfo<const char*>& p) {
+                           return std::string(p.param);
+                         });
+
 // A ball unlike the estimator's model (it says 0.85): with the online restitution estimate the
 // apex holds its target within 5 %; with the configured value alone it does not (the contrast
-// case shows this test can fail). 25 s each, the apex over the flights after 10 s.
+// case shows this test can fail). 25 s each, the apex over the flights after 10 s. The contrast
+// ball is 0.75: at 0.70 the configured-only run's lowest flight after 10 s rises 0.254 m in
+// Simbody and 0.250 m in MuJoCo, on the stall verdict's line (half the 0.5 m target), which ends
+// the MuJoCo run as stalled; at 0.75 both miss the apex by 14-15 % and rise 0.28-0.29 m.
 struct UnknownBall {
   const char* name;
   double restitution;
@@ -96,15 +138,16 @@ struct UnknownBall {
 
 void PrintTo(const UnknownBall& c, std::ostream* os) { *os << c.name; }
 
-class ClosedLoopUnknownBall : public ::testing::TestWithParam<UnknownBall> {};
+class ClosedLoopUnknownBall : public ::testing::TestWithParam<std::tuple<UnknownBall, const char*>> {};
 
 TEST_P(ClosedLoopUnknownBall, ApexWithinFivePercentOnlyWithTheOnlineRestitution) {
-  const UnknownBall& c = GetParam();
+  const UnknownBall& c = std::get<0>(GetParam());
+  const char* engine = std::get<1>(GetParam());
   const cfg::DeploymentRegistry deployments = standard_deployments();
   const cfg::Config config = cfg::load_config(
       JUGGLER_SOURCE_DIR "/cfg/sim.yaml",
-      {"sim.ball.restitution=" + std::to_string(c.restitution),
-       std::string("estimator.restitution_online=") + (c.online ? "true" : "false")},
+      on(engine, {"sim.ball.restitution=" + std::to_string(c.restitution),
+                  std::string("estimator.restitution_online=") + (c.online ? "true" : "false")}),
       deployments);
   ASSERT_DOUBLE_EQ(config.estimator.restitution, 0.85);
   RunOptions options;
@@ -139,9 +182,13 @@ TEST_P(ClosedLoopUnknownBall, ApexWithinFivePercentOnlyWithTheOnlineRestitution)
 
 INSTANTIATE_TEST_SUITE_P(
     RestitutionMismatch, ClosedLoopUnknownBall,
-    ::testing::Values(UnknownBall{"e070_online", 0.70, true}, UnknownBall{"e092_online", 0.92, true},
-                      UnknownBall{"e070_configured_only", 0.70, false}),
-    [](const ::testing::TestParamInfo<UnknownBall>& p) { return std::string(p.param.name); });
+    ::testing::Combine(::testing::Values(UnknownBall{"e070_online", 0.70, true},
+                                         UnknownBall{"e092_online", 0.92, true},
+                                         UnknownBall{"e075_configured_only", 0.75, false}),
+                       ::testing::ValuesIn(kEngines)),
+    [](const ::testing::TestParamInfo<std::tuple<UnknownBall, const char*>>& p) {
+      return std::string(std::get<0>(p.param).name) + "_" + std::get<1>(p.param);
+    });
 
 // A tennis ball (58 g, 33 mm: the plant's k is 0.0166 /m) while the estimator's model says a
 // table-tennis ball's drag (0.131 /m): the online drag estimate finds the ball's k, and the apex
@@ -155,13 +202,13 @@ struct DragRun {
   Summary summary;
 };
 
-DragRun run_tennis_ball(bool drag_online) {
+DragRun run_tennis_ball(const char* engine, bool drag_online) {
   const cfg::DeploymentRegistry deployments = standard_deployments();
   const cfg::Config config = cfg::load_config(
       JUGGLER_SOURCE_DIR "/cfg/sim.yaml",
-      {"sim.ball.mass_kg=0.058", "sim.ball.radius_m=0.033", "sim.ball.restitution=0.8",
-       "estimator.ball_radius_m=0.033",
-       std::string("estimator.drag_online=") + (drag_online ? "true" : "false")},
+      on(engine, {"sim.ball.mass_kg=0.058", "sim.ball.radius_m=0.033", "sim.ball.restitution=0.8",
+                  "estimator.ball_radius_m=0.033",
+                  std::string("estimator.drag_online=") + (drag_online ? "true" : "false")}),
       deployments);
   EXPECT_NEAR(config.estimator.drag_per_m, 0.1312, 1e-4);
   RunOptions options;
@@ -181,11 +228,13 @@ DragRun run_tennis_ball(bool drag_online) {
   return out;
 }
 
-TEST(ClosedLoopUnknownDrag, TennisBallDragEstimatedAndApexCloser) {
+class ClosedLoopUnknownDrag : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ClosedLoopUnknownDrag, TennisBallDragEstimatedAndApexCloser) {
   constexpr double kPi = 3.14159265358979323846;
   const double plant_k = 0.5 * 1.2 * 0.47 * kPi * 0.033 * 0.033 / 0.058;  // sim::drag_per_m
-  const DragRun online = run_tennis_ball(true);
-  const DragRun configured = run_tennis_ball(false);
+  const DragRun online = run_tennis_ball(GetParam(), true);
+  const DragRun configured = run_tennis_ball(GetParam(), false);
   RecordProperty("drag_estimate_x10000", static_cast<int>(online.drag_per_m * 10000.0));
   RecordProperty("apex_error_online_um", static_cast<int>(online.apex_error_m * 1e6));
   RecordProperty("apex_error_configured_um", static_cast<int>(configured.apex_error_m * 1e6));
@@ -204,6 +253,11 @@ TEST(ClosedLoopUnknownDrag, TennisBallDragEstimatedAndApexCloser) {
   EXPECT_LT(online.apex_error_m, configured.apex_error_m - 0.001);
   EXPECT_LT(online.apex_error_m, 0.02 * 0.5);
 }
+
+INSTANTIATE_TEST_SUITE_P(Engines, ClosedLoopUnknownDrag, ::testing::ValuesIn(kEngines),
+                         [](const ::testing::TestParamInfo<const char*>& p) {
+                           return std::string(p.param);
+                         });
 
 }  // namespace
 }  // namespace juggler::app

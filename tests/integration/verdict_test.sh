@@ -3,9 +3,10 @@
 # joint armature) and a dribble at a poor-sensing corner end the run like a drop (exit 1,
 # end_reason in the summary), and neither passes as juggling; the same tennis ball on the shipped
 # arm, whose restitution the estimator measures, is juggled.
-# usage: verdict_test.sh JUGGLER SOURCE_DIR WORK_DIR
+# The same checks and bounds run against either engine (ENGINE: simbody, the default, or mujoco).
+# usage: verdict_test.sh JUGGLER SOURCE_DIR WORK_DIR [ENGINE]
 set -u
-juggler=$1; src=$2; work=$3
+juggler=$1; src=$2; work=$3; engine=${4:-simbody}
 rm -rf "$work"; mkdir -p "$work"
 fail=0
 field() { grep -o "\"$2\": [^,]*" "$1" | head -1 | sed 's/.*: //; s/"//g'; }
@@ -18,7 +19,10 @@ not_juggling() {  # NAME JSON STATUS
   esac
 }
 
-"$juggler" --config "$src/cfg/sim.yaml" --duration 30 --quiet --summary "$work/tennis.json" \
+run() { "$juggler" --set sim.engine="$engine" "$@"; }
+echo "engine $engine"
+
+run --config "$src/cfg/sim.yaml" --duration 30 --quiet --summary "$work/tennis.json" \
   --set sim.ball.mass_kg=0.058 --set sim.ball.radius_m=0.033 --set sim.ball.restitution=0.7 \
   > "$work/tennis.txt" 2>&1
 st=$?
@@ -41,7 +45,7 @@ awk -v r="$ratio" 'BEGIN { exit !(r < 1.5) }' && echo "ok   tennis ball with arm
 
 # The arm as it was, without armature: the paddle rises under the tennis ball and carries it.
 grep -v armature_kgm2 "$src/cfg/robots/iiwa7.yaml" > "$work/iiwa7-no-armature.yaml"
-"$juggler" --config "$src/cfg/sim.yaml" --duration 30 --quiet --summary "$work/carry.json" \
+run --config "$src/cfg/sim.yaml" --duration 30 --quiet --summary "$work/carry.json" \
   --set robot.model="$work/iiwa7-no-armature.yaml" \
   --set sim.ball.mass_kg=0.058 --set sim.ball.radius_m=0.033 --set sim.ball.restitution=0.7 \
   > "$work/carry.txt" 2>&1
@@ -50,12 +54,12 @@ not_juggling "tennis-ball carry without armature" "$work/carry.json" $st
 [ "$(field "$work/carry.json" end_reason)" = carried ] || { echo "FAIL the carry is not called carried"; fail=1; }
 grep -q "CARRIED" "$work/carry.txt" || { echo "FAIL the text summary does not say CARRIED"; fail=1; }
 
-"$juggler" --config "$src/cfg/sim.yaml" --duration 30 --quiet --seed 78 --summary "$work/chatter.json" \
+run --config "$src/cfg/sim.yaml" --duration 30 --quiet --seed 78 --summary "$work/chatter.json" \
   --set sim.camera.rate_hz=30 --set sim.camera.latency_s=0.06 --set sim.camera.noise_m=0.005 \
   --set sim.camera.dropout_probability=0.1 --set sim.ball.restitution=0.7 > "$work/chatter.txt" 2>&1
 not_juggling "chatter corner" "$work/chatter.json" $?
 
-"$juggler" --config "$src/cfg/sim.yaml" --duration 12 --quiet --summary "$work/ok.json" > /dev/null 2>&1
+run --config "$src/cfg/sim.yaml" --duration 12 --quiet --summary "$work/ok.json" > /dev/null 2>&1
 st=$?
 [ $st -eq 0 ] || { echo "FAIL default juggle: exit $st"; fail=1; }
 grep -q '"end_reason": null' "$work/ok.json" || { echo "FAIL default juggle has an end_reason"; fail=1; }

@@ -1,10 +1,10 @@
 # tests for cfg
-# The sim section is read with sim_backend's reader, juggler_sim_config, which does not link
-# Simbody; CfgTests.DoNotLinkSimbody checks the test binary.
+# The sim section is read with sim_backend's reader, juggler_sim_config, which links no physics
+# engine; CfgTests.DoNotLinkSimbody checks the test binary (neither Simbody nor MuJoCo).
 juggler_add_gtest(juggler_cfg_tests SOURCES config_test.cpp malformed_test.cpp
   LIBS juggler_cfg juggler_sim_config)
 add_test(NAME CfgTests.DoNotLinkSimbody
-  COMMAND bash -c "! ldd \"$1\" | grep -i simtk && ldd \"$1\" | grep -q libyaml-cpp" _
+  COMMAND bash -c "! ldd \"$1\" | grep -i -e simtk -e mujoco && ldd \"$1\" | grep -q libyaml-cpp" _
           $<TARGET_FILE:juggler_cfg_tests>)
 set_tests_properties(CfgTests.DoNotLinkSimbody PROPERTIES LABELS unit)
 

@@ -47,11 +47,13 @@ supervisor:
   drop_height_m: 0.55
   drop_radius_m: 0.85
 sim:
+  engine: mujoco
   ball:
     air_density_kgpm3: 1.1
   plant:
     integrator: runge_kutta2
     integrator_accuracy: 0.002
+    contact_steps: 30
     contact_stiffness_npm: 2.0e5
     servo_bandwidth_hz: 25
     servo_damping_ratio: 0.9

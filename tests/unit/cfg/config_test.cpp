@@ -67,6 +67,7 @@ TEST(CfgShipped, SimYamlHoldsTheDefaultDeployment) {
   EXPECT_EQ(c.robot_model_file, source("cfg/robots/iiwa7.yaml"));
   EXPECT_EQ(c.robot.name, "iiwa7");
   EXPECT_DOUBLE_EQ(sim_of(c).period_s, 0.001);
+  EXPECT_EQ(sim_of(c).scenario.engine, sim::Engine::kSimbody);  // not written: the default
   EXPECT_DOUBLE_EQ(c.duration_s, 60.0);
 
   EXPECT_EQ(c.law.mode, core::LawMode::kRegulated);  // not written: the default
@@ -172,9 +173,11 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_DOUBLE_EQ(c.supervisor.drop_height_m, 0.55);
   EXPECT_DOUBLE_EQ(c.supervisor.drop_radius_m, 0.85);
   EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.air_density_kgpm3, 1.1);
+  EXPECT_EQ(sim_of(c).scenario.engine, sim::Engine::kMujoco);
   const sim::PlantParams& plant = sim_of(c).scenario.plant;
   EXPECT_EQ(plant.integrator, sim::PlantParams::Integrator::kRungeKutta2);
   EXPECT_DOUBLE_EQ(plant.integrator_accuracy, 0.002);
+  EXPECT_EQ(plant.contact_steps, 30);
   EXPECT_DOUBLE_EQ(plant.contact_stiffness_npm, 2.0e5);
   EXPECT_DOUBLE_EQ(plant.servo_bandwidth_hz, 25.0);
   EXPECT_DOUBLE_EQ(plant.servo_damping_ratio, 0.9);

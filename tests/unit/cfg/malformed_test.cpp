@@ -62,6 +62,7 @@ const Malformed kCases[] = {
     {"syntax_error.yaml", "", 4, "YAML",
      "expected valid YAML syntax, got end of map flow not found"},
     {"bad_mode.yaml", "", 4, "law.mode", "expected one of paper, regulated, got papr"},
+    {"engine_unknown.yaml", "", 4, "sim.engine", "expected one of simbody, mujoco, got bullet"},
     {"bad_deployment.yaml", "", 3, "deployment", "expected one of sim, got moon"},
     {"old_period_key.yaml", "", 4, "control.period_s",
      "expected the period in the deployment's section (it is the arm's send period: sim.period_s"},

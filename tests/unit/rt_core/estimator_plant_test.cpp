@@ -77,7 +77,7 @@ std::vector<Sample> plant_flight(double duration_s, double drop_height_m, bool a
       q[4] += 0.03 * std::sin(2 * kPi * 0.7 * t);         // paddle roll
     }
     plant.set_command(q);
-    plant.step();
+    if (!plant.step()) ADD_FAILURE() << "plant fault " << sim::to_string(plant.fault());
   }
   return out;
 }

@@ -96,8 +96,9 @@ class Deployment {
   }
 
   /// One line per backend fault that needs more than its counter's name for the operator (the
-  /// two periods of a send-period mismatch, say), printed when a run stops on a fault. Main
-  /// thread, after `deactivate`; may allocate.
+  /// two periods of a send-period mismatch, why a simulated plant ended the session), each
+  /// starting with the backend's name, printed when a run stops on a fault. Main thread, after
+  /// `deactivate`; may allocate.
   [[nodiscard]] virtual std::vector<std::string> fault_lines() const { return {}; }
 };
 

@@ -26,15 +26,28 @@ struct CameraParams {
   double dropout_probability = 0.01;
 };
 
+/// The physics engine that steps the plant (`sim.engine`). Simbody is the design's reference;
+/// MuJoCo is the fast second engine with its own contact model (sim_backend/README.md).
+enum class Engine : std::uint8_t { kSimbody, kMujoco };
+
+/// The engine's name as the config writes it: `simbody`, `mujoco`.
+[[nodiscard]] constexpr const char* to_string(Engine e) noexcept {
+  return e == Engine::kMujoco ? "mujoco" : "simbody";
+}
+
 struct PlantParams {
-  /// Simbody's error-controlled explicit integrators. Both take one internal step per 1 ms
+  /// Simbody only: its error-controlled explicit integrators. Both take one internal step per 1 ms
   /// period away from impacts; RK3 evaluates the dynamics three times per step, RK2 twice
   /// (about 25 % less time per step, same measured restitution and drag). RK2 is the default:
   /// RK3 costs a third more and drops below 10x real time on a loaded machine (docs/results.md).
   enum class Integrator : std::uint8_t { kRungeKutta3, kRungeKutta2 };
   Integrator integrator = Integrator::kRungeKutta2;
-  /// Relative accuracy of the integrator's error control.
+  /// Simbody only: relative accuracy of the integrator's error control.
   double integrator_accuracy = 1e-3;
+  /// MuJoCo only: its fixed steps per ball-paddle contact while the ball is at or near the paddle
+  /// (the contact's half-period pi sqrt(m / k) split this many times; away from the paddle one
+  /// step per servo tick).
+  int contact_steps = 40;
   /// Ball-paddle normal stiffness (N/m). With the default 2.7 g ball an impact lasts about
   /// 0.5 ms and a 4.5 m/s impact penetrates about 0.7 mm.
   double contact_stiffness_npm = 1.0e5;
@@ -54,6 +67,7 @@ struct PlantParams {
 };
 
 struct Scenario {
+  Engine engine = Engine::kSimbody;
   BallParams ball;
   CameraParams camera;
   PlantParams plant;

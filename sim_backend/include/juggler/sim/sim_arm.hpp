@@ -1,5 +1,5 @@
 #pragma once
-// The in-process arm of the `sim` deployment: the Simbody plant behind the HAL, in lock-step.
+// The in-process arm of the `sim` deployment: the plant behind the HAL, in lock-step.
 #include <cstdint>
 
 #include "juggler/hal/interfaces.hpp"
@@ -32,7 +32,8 @@ class SimArm final : public hal::Arm {
   /// tau_external = 0, q_commanded = the command being tracked, q_commanded_prev = the one
   /// tracked in the period before (the same when none came). Lock-step: the state is always
   /// on time, so `deadline` is not used. Returns kShutdown (out unchanged) after the end time or
-  /// `deactivate`, kError if the plant failed. Loop thread only; Simbody allocates inside.
+  /// `deactivate`, kError if the plant failed (its fault then latched: `Plant::fault`). Loop
+  /// thread only; allocates only inside a plant that does (Simbody), counted apart.
   [[nodiscard]] hal::Status await_state(hal::ArmState& out, hal::Nanos deadline) noexcept override;
 
   /// Takes the joint-position command for the next period. kRejected (and counted) when

@@ -1,0 +1,4 @@
+# An engine no plant provides.
+base: ../../../../cfg/sim.yaml
+sim:
+  engine: bullet
