@@ -28,11 +28,10 @@ std::string number(double x) {
 
 }  // namespace
 
-MetricsRecorder::MetricsRecorder(const core::RobotModel& model, double period_s, double axis_x,
-                                 double axis_y, double paddle_home_z_m, double settle_s,
+MetricsRecorder::MetricsRecorder(const core::RobotModel& model, [[maybe_unused]] double period_s,
+                                 double axis_x, double axis_y, double paddle_home_z_m, double settle_s,
                                  std::size_t expected_cycles, double target_apex_m)
     : model_(model),
-      period_s_(period_s),
       axis_x_(axis_x),
       axis_y_(axis_y),
       home_z_(paddle_home_z_m),

@@ -125,7 +125,7 @@ class MetricsRecorder {
 
  private:
   core::RobotModel model_;
-  double period_s_, axis_x_, axis_y_, home_z_, settle_s_, target_apex_m_;
+  double axis_x_, axis_y_, home_z_, settle_s_, target_apex_m_;
   Summary summary_;
   std::vector<double> lateral_, apex_;
   std::vector<std::int64_t> step_ns_;

@@ -2,9 +2,9 @@
 # The whole test suite: install what is missing, build the release and the ASan+UBSan presets,
 # run every test in both (the two-process hardware-in-the-loop runs, label `hil`, in release only:
 # they run in real time and ASan slows both processes several times; the SocketCAN tests inside the
-# qemu VM, label `vm`, in release only, after the other release tests; the VM's closed loop, label
-# `vm_closed_loop`, is not run here: it needs the MuJoCo plant, docs/can.md), then the driver tests (label
-# `driver`: FRI, DDS, the emulator's parts) under ThreadSanitizer (preset `tsan`, only their targets
+# qemu VM, label `vm`, in release only, after the other release tests, the closed loop over vcan
+# among them; label `vm_closed_loop`, a Simbody measurement in the VM, is not run here), then the
+# driver tests (label `driver`: FRI, DDS, the emulator's parts) under ThreadSanitizer (preset `tsan`, only their targets
 # built; suppressions in tests/tsan.supp, for Debian's uninstrumented libddsc only), then the
 # libFuzzer targets for a bounded time (FUZZ_SECONDS each, default 60). Exit status 0 only if every
 # test passed.

@@ -433,17 +433,24 @@ def simbody_realtime_in_vm():
 
 
 def closed_loop_vcan():
-    # Acceptance 2: juggler and emulator inside the VM, the ball over vcan0, 30 s of juggling.
+    # Acceptance 2: juggler and emulator inside the VM, the ball over vcan0, 30 s of juggling, the
+    # emulator's plant on MuJoCo (cfg/emulator-vcan.yaml). VM_PERIOD_MS overrides the configs'
+    # FRI period (10 ms) on both sides, for measurements.
+    period = os.environ.get('VM_PERIOD_MS')
+    emu_set = jug_set = ''
+    if period:
+        emu_set = ' --set sim.period_s=%g' % (float(period) / 1000.0)
+        jug_set = ' --set hil.fri.send_period_s=%g' % (float(period) / 1000.0)
     script = '''mkdir -p out; cd /opt/juggler/share/juggler
-juggler-emulator --config emulator-vcan.yaml --duration 60 --summary /work/out/emulator.json > /work/out/emulator.txt 2>&1 &
+juggler-emulator --config emulator-vcan.yaml%s --duration 60 --summary /work/out/emulator.json > /work/out/emulator.txt 2>&1 &
 emu=$!
 until netstat -uln | grep -q ':30201 '; do sleep 0.2; done   # its FRI socket is open: it serves
 sleep 0.5
-juggler --config hil-vcan.yaml --duration 35 --quiet --summary /work/out/juggler.json > /work/out/juggler.txt 2>&1
+juggler --config hil-vcan.yaml%s --duration 35 --quiet --summary /work/out/juggler.json > /work/out/juggler.txt 2>&1
 echo "juggler exit $?"
 kill -INT $emu; wait $emu; echo "emulator exit $?"
 tail -40 /work/out/juggler.txt
-'''
+''' % (emu_set, jug_set)
     proc, out = run_vm(script, timeout=300)
     p = os.path.join(out, 'juggler.json')
     if not check(os.path.exists(p), 'the juggler wrote its summary'):
