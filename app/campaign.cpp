@@ -307,7 +307,6 @@ CampaignSpec load_campaign(const std::string& file) {
   m.required("episodes", spec.episodes, cfg::closed(1, 1e7));
   m.required("seed", spec.seed, cfg::kNonNegative);
   m.optional("duration_s", spec.duration_s, cfg::up_to(1e6));
-  std::vector<cfg::Origin> set_origins;
   if (const Tree* sets = m.take("set", Presence::kOptional)) {
     if (sets->kind != Tree::Kind::kList) {
       cfg::fail(sets->origin, m.path_of("set"), "expected a list of KEY=VALUE strings");
@@ -320,7 +319,7 @@ CampaignSpec load_campaign(const std::string& file) {
                   "expected KEY=VALUE, got " + kv);
       }
       spec.sets.push_back(kv);
-      set_origins.push_back(sets->items[i].origin);
+      spec.set_origins.push_back(sets->items[i].origin);
     }
   }
   m.section("draw", [&](Map& d) {
@@ -376,7 +375,7 @@ CampaignSpec load_campaign(const std::string& file) {
     }
   });
   m.done();
-  refuse_sets_of_drawn_keys(spec, set_origins);
+  refuse_sets_of_drawn_keys(spec, spec.set_origins);
   return spec;
 }
 
@@ -696,6 +695,36 @@ std::string campaign_summary_md(const std::string& name, double target_apex_m,
   return out;
 }
 
+namespace {
+
+// The base config with the campaign's `set:` entries. The loader names an error in an override
+// as `--set:0:`; here it names the campaign file's line of the entry instead, found by applying
+// the entries one more at a time.
+cfg::Config load_with_campaign_sets(const CampaignSpec& spec, const cfg::DeploymentRegistry& deployments,
+                                    const cfg::LoadOptions& load) {
+  try {
+    return cfg::load_config(spec.config_file, spec.sets, deployments, load);
+  } catch (const cfg::ConfigError& e) {
+    const std::string prefix = std::string(cfg::kOverrideFile) + ":0: ";
+    const std::string what = e.what();
+    if (what.rfind(prefix, 0) != 0 || spec.set_origins.size() != spec.sets.size()) throw;
+    std::vector<std::string> some;
+    for (std::size_t i = 0; i < spec.sets.size(); ++i) {
+      some.push_back(spec.sets[i]);
+      try {
+        (void)cfg::load_config(spec.config_file, some, deployments, load);
+      } catch (const cfg::ConfigError& ei) {
+        const std::string wi = ei.what();
+        cfg::fail(spec.set_origins[i], "set[" + std::to_string(i) + "]",
+                  wi.rfind(prefix, 0) == 0 ? wi.substr(prefix.size()) : wi);
+      }
+    }
+    throw;
+  }
+}
+
+}  // namespace
+
 int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments) {
   if (argc > 1 && std::string(argv[1]) == "merge") return merge_main(argc - 1, argv + 1);
   CLI::App cli{"juggler campaign: simulated episodes drawn from a campaign file (README)"};
@@ -740,7 +769,7 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
         if (duration_opt) spec.duration_s = *duration_opt;
         cfg::LoadOptions load;
         load.data_dir = data_dir;
-        base = cfg::load_config(spec.config_file, spec.sets, deployments, load);
+        base = load_with_campaign_sets(spec, deployments, load);
         const double centre_x = spec.has_start_center ? spec.start_center_x_m : base.law.center.x();
         const double centre_y = spec.has_start_center ? spec.start_center_y_m : base.law.center.y();
         // Every episode's config is checked before anything runs: a bad draw fails here, once.

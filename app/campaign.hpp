@@ -38,6 +38,8 @@ struct CampaignSpec {
   /// key the draws write (nor a section holding one, nor one inside one, nor `seed`):
   /// load_campaign refuses it, so a drawn value is never overridden, whatever the order.
   std::vector<std::string> sets;
+  /// Where each of `sets` was written in the campaign file (an error in one names its line).
+  std::vector<cfg::Origin> set_origins;
   /// `draw.start_center_m`: the xy point the start radius is drawn around (default: the law's axis).
   bool has_start_center = false;
   double start_center_x_m = 0.0;

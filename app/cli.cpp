@@ -31,6 +31,12 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
     }
   }
   CLI::App cli{"juggler: KUKA LBR iiwa paddle-juggling controller (see README.md)"};
+  // campaign and tune are dispatched above, before this parser: named here so --help shows them.
+  cli.footer(
+      "Subcommands (each with its own --help):\n"
+      "  juggler replay DIR          rewrite DIR/replay.html from a --log directory\n"
+      "  juggler campaign FILE       run a campaign of episodes (cfg/campaigns/*.yaml)\n"
+      "  juggler tune FILE           tune the law's gains with CMA-ES (cfg/tune/*.yaml)");
   std::string config_file, check_file, summary_file, log_dir, data_dir;
   std::optional<double> duration;
   std::optional<std::uint64_t> seed;

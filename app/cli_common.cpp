@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <string>
 #include <thread>
 
 #include "cli.hpp"
@@ -17,8 +18,29 @@ CLI::Option* add_set_option(CLI::App& cli, std::vector<std::string>& overrides) 
       ->allow_extra_args(false);
 }
 
+namespace {
+
+// A whole number from `min` up, named in one line (CLI11 would take "-3" into an unsigned as
+// 18446744073709551613, and its range checks print their upper bound as 1.797...e308).
+CLI::Validator whole_number_from(unsigned long long min) {
+  return CLI::Validator(
+      [min](const std::string& text) -> std::string {
+        const bool digits = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+          return c >= '0' && c <= '9';
+        });
+        unsigned long long v = 0;
+        if (!digits || !CLI::detail::lexical_cast(text, v) || v < min) {
+          return "must be a whole number >= " + std::to_string(min) + ", got " + text;
+        }
+        return {};
+      },
+      "UINT");
+}
+
+}  // namespace
+
 CLI::Option* add_seed_option(CLI::App& cli, std::optional<std::uint64_t>& seed) {
-  return cli.add_option("--seed", seed, "random seed (overrides `seed`)");
+  return cli.add_option("--seed", seed, "random seed (overrides `seed`)")->check(whole_number_from(0));
 }
 
 CLI::Option* add_summary_option(CLI::App& cli, std::string& file) {
@@ -27,7 +49,7 @@ CLI::Option* add_summary_option(CLI::App& cli, std::string& file) {
 
 CLI::Option* add_jobs_option(CLI::App& cli, unsigned& jobs) {
   return cli.add_option("--jobs,-j", jobs, "parallel episodes (default: the cores)")
-      ->check(CLI::PositiveNumber);
+      ->check(whole_number_from(1));
 }
 
 unsigned default_jobs() { return std::max(1u, std::thread::hardware_concurrency()); }

@@ -21,17 +21,33 @@ int main(int argc, char** argv) {
   std::optional<double> duration;
   std::optional<std::uint64_t> seed;
   std::vector<std::string> overrides;
-  bool quiet = false, check = false;
-  cli.add_option("--config", config_file, "config file (YAML), e.g. cfg/emulator.yaml")->required();
+  std::string check_file;
+  bool quiet = false;
+  auto* config_opt = cli.add_option("--config", config_file, "config file (YAML), e.g. cfg/emulator.yaml");
   app::add_set_option(cli, overrides);
   cli.add_option("--duration", duration, "seconds to run (default run.duration_s; 0: until stopped)")
       ->check(CLI::NonNegativeNumber);
   app::add_seed_option(cli, seed);
   app::add_summary_option(cli, summary_file);
   cli.add_option("--data-dir", data_dir, "directory of the shipped data (robots/, dds/)");
-  cli.add_flag("--check-config", check, "validate the config and exit");
-  app::add_quiet_flag(cli, quiet, "no session events on stderr");
-  if (const auto status = app::parse_command_line(cli, argc, argv, "juggler-emulator")) return *status;
+  // As juggler's: `--check-config FILE`; or, bare, the file --config names.
+  auto* check_opt = cli.add_option("--check-config", check_file,
+                                   "validate a config file (bare: --config's) and exit")
+                        ->expected(0, 1);
+  app::add_quiet_flag(cli, quiet, "no start-up line and no session events on stderr");
+  if (const auto status = app::parse_command_line(cli, argc, argv, "juggler-emulator", [&] {
+        if (config_opt->count() == 0 && check_file.empty()) {
+          throw CLI::RequiredError("--config or --check-config FILE");
+        }
+        if (config_opt->count() > 0 && !check_file.empty() && check_file != config_file) {
+          throw CLI::ValidationError("--check-config " + check_file,
+                                     "names another file than --config " + config_file);
+        }
+      })) {
+    return *status;
+  }
+  const bool check = check_opt->count() > 0;
+  if (!check_file.empty()) config_file = check_file;
 
   emu::EmulatorConfig config;
   if (const auto status = app::load_or_usage_error([&] {
@@ -51,6 +67,29 @@ int main(int argc, char** argv) {
   emu::EmulatorOptions options;
   options.duration_s = duration.value_or(config.duration_s);
   options.quiet = quiet;
+  if (!quiet) {
+    // Where it serves and whom it expects, before the first period.
+    std::string ball;
+    if (config.ball_transport == hil::BallTransport::kCan) {
+      ball = "over CAN on " + config.can.interface + " (tracker " +
+             std::to_string(config.can.tracker_id) + ")";
+    } else if (config.dds_enabled) {
+      ball = "over DDS, topic " + config.dds.ball_topic + ", domain " +
+             std::to_string(config.dds.domain_id) + " (tracker " +
+             std::to_string(config.dds.tracker_id) + ")";
+    } else {
+      ball = "not published (dds.enabled false)";
+    }
+    char until[64] = "until SIGINT or SIGTERM";
+    if (options.duration_s > 0.0) std::snprintf(until, sizeof until, "for %g s", options.duration_s);
+    std::fprintf(stderr,
+                 "juggler-emulator: FRI from %s:%u to the client at %s:%u every %u ms, plant %s "
+                 "(%s), ball %s; %s\n",
+                 config.fri.local_address.c_str(), config.fri.local_port,
+                 config.fri.client_address.c_str(), config.fri.client_port,
+                 config.fri.send_period_ms, sim::to_string(config.world.scenario.engine),
+                 config.robot.name.c_str(), ball.c_str(), until);
+  }
   try {
     const emu::EmulatorSummary summary = emu::run_emulator(config, options);
     std::cout << emu::to_text(summary) << std::flush;

@@ -429,6 +429,29 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
   return sum;
 }
 
+namespace {
+
+// A time that may be "never" (stored as a negative number).
+std::string seconds_or_never(double t_s) {
+  if (t_s < 0.0) return "never";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f s", t_s);
+  return buf;
+}
+
+// A counter (whole) as a whole number, any other figure with three decimals.
+std::string figure(double v) {
+  char buf[40];
+  if (v == std::floor(v) && std::abs(v) < 1e15) {
+    std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(v));
+  } else {
+    std::snprintf(buf, sizeof buf, "%.3f", v);
+  }
+  return buf;
+}
+
+}  // namespace
+
 std::string to_text(const EmulatorSummary& s) {
   std::ostringstream o;
   o.setf(std::ios::fixed);
@@ -438,7 +461,7 @@ std::string to_text(const EmulatorSummary& s) {
     << s.missed_periods << " missed; wake-up late mean " << s.wake_late_mean_us << " us, max "
     << s.wake_late_max_us << " us\n"
     << "  COMMANDING_ACTIVE     " << s.commanding_active_s << " s (first at "
-    << s.first_commanding_active_s << " s)\n"
+    << seconds_or_never(s.first_commanding_active_s) << ")\n"
     << "  illegal axis delta    " << s.illegal_axis_delta << " safety stops; per robot period "
     << "peak velocity " << 100.0 * s.axis_delta_peak_velocity_ratio << " % (A"
     << s.axis_delta_peak_velocity_joint << "), acceleration "
@@ -452,9 +475,11 @@ std::string to_text(const EmulatorSummary& s) {
     << "  time in quality       POOR " << s.time_in_quality_s[0] << " s, FAIR "
     << s.time_in_quality_s[1] << " s, GOOD " << s.time_in_quality_s[2] << " s, EXCELLENT "
     << s.time_in_quality_s[3] << " s\n"
-    << "  ball released at      " << s.ball_released_s << " s\n";
+    << "  ball released at      " << seconds_or_never(s.ball_released_s) << "\n";
   for (const auto& [key, v] : s.counters) {
-    if (v != 0.0) o << "  " << key << std::string(key.size() < 36 ? 36 - key.size() : 1, ' ') << v << "\n";
+    if (v != 0.0) {
+      o << "  " << key << std::string(key.size() < 36 ? 36 - key.size() : 1, ' ') << figure(v) << "\n";
+    }
   }
   o << "  session changes       " << s.events.size() << (s.interrupted ? " (stopped by a signal)" : "") << "\n";
   return o.str();

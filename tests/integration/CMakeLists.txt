@@ -10,6 +10,14 @@ add_test(NAME JugglerCli.SummaryLogPlotAndExitStatuses
           ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
 set_tests_properties(JugglerCli.SummaryLogPlotAndExitStatuses PROPERTIES LABELS integration TIMEOUT 300)
 
+# `juggler-emulator` as a user runs it: --check-config, its start-up line, its text summary.
+if(TARGET juggler-emulator)
+  add_test(NAME EmulatorCli.CheckConfigStartLineAndSummary
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/emulator_cli_test.sh $<TARGET_FILE:juggler-emulator>
+            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/emulator_cli_work)
+  set_tests_properties(EmulatorCli.CheckConfigStartLineAndSummary PROPERTIES LABELS integration TIMEOUT 120)
+endif()
+
 # Data files beside the installed binary, in $JUGGLER_DATA_DIR or --data-dir; never the source tree.
 add_test(NAME JugglerDataDir.InstalledBinaryEnvironmentAndOption
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/data_dir_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}

@@ -50,8 +50,23 @@ check "missing config file: exit 64" 64 $?
 "$juggler" --config "$src/cfg/sim.yaml" --set law.Kp=fast > /dev/null 2> "$work/set.txt"
 check "bad --set: exit 64" 64 $?
 [ "$(wc -l < "$work/set.txt")" -eq 1 ] || { echo "FAIL bad --set printed more than one line"; fail=1; }
-"$juggler" --help > /dev/null 2>&1
+"$juggler" --help > "$work/help.txt" 2>&1
 check "--help: exit 0" 0 $?
+for sub in replay campaign tune; do
+  grep -q "juggler $sub " "$work/help.txt" || { echo "FAIL --help does not name the $sub subcommand"; fail=1; }
+done
+"$juggler" --config "$src/cfg/sim.yaml" --seed -3 --duration 1 > /dev/null 2> "$work/seed.txt"
+check "--seed -3: exit 64" 64 $?
+grep -q "must be a whole number >= 0, got -3" "$work/seed.txt" || { echo "FAIL --seed -3: $(cat "$work/seed.txt")"; fail=1; }
+"$juggler" campaign "$src/cfg/campaigns/hard.yaml" --jobs 0 > /dev/null 2> "$work/jobs.txt"
+check "campaign --jobs 0: exit 64" 64 $?
+grep -q "must be a whole number >= 1, got 0" "$work/jobs.txt" || { echo "FAIL --jobs 0: $(cat "$work/jobs.txt")"; fail=1; }
+grep -q "e+308\|e308" "$work/jobs.txt" && { echo "FAIL --jobs 0 prints a range to 1.8e308"; fail=1; }
+printf 'name: badset\nconfig: %s/cfg/sim.yaml\nepisodes: 2\nseed: 1\nset:\n  - law.Kp=2\n  - law.Kp=fast\n' "$src" > "$work/badset.yaml"
+"$juggler" campaign "$work/badset.yaml" --out "$work/badset" --quiet > /dev/null 2> "$work/badset.txt"
+check "campaign with a bad set: entry: exit 64" 64 $?
+grep -q 'badset.yaml:7: set\[1\]: law.Kp: expected a number >= 0, got fast' "$work/badset.txt" ||
+  { echo "FAIL a bad set: entry is not named by its file and line: $(cat "$work/badset.txt")"; fail=1; }
 "$juggler" --check-config "$src/cfg/scenarios/paper.yaml" > /dev/null 2>&1
 check "--check-config paper.yaml: exit 0" 0 $?
 
