@@ -10,7 +10,8 @@ robot:
 run:
   duration_s: 0                # 0: serve until SIGINT/SIGTERM; --duration overrides
   poll_interval_s: 0.0001      # how often answers are looked for between send periods (s)
-  ball_release_after_s: 1.0    # the ball is held (unseen) until this long after COMMANDING_ACTIVE
+  ball_release_after_s: 1.0    # one ball per session: held (unseen) until this long after each COMMANDING_ACTIVE entry
+  ball_release_home_tolerance_rad: 0.02   # and until the arm stands at home (every joint within this, at rest); < 0: timer only
   keep_cpus_awake: false       # true: a SCHED_IDLE spinner per CPU (docs/protocol.md: on these VMs now it stalls both processes)
 
 realtime:

@@ -30,7 +30,16 @@
 #include "juggler/fri/steady_clock.hpp"
 
 namespace juggler::emu {
+
 namespace {
+
+// The arm stands at its home pose, at rest (EmulatorConfig::ball_release_home_tolerance_rad).
+bool arm_ready_for_ball(const sim::Plant& plant, const EmulatorConfig& config) {
+  const double tol = config.ball_release_home_tolerance_rad;
+  if (tol < 0.0) return true;
+  const core::Vec7 off = plant.q() - config.robot.q_home_rad;
+  return off.cwiseAbs().maxCoeff() <= tol && plant.qdot().cwiseAbs().maxCoeff() <= 0.05;
+}
 
 std::atomic<bool> g_stop{false};
 
@@ -232,9 +241,15 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
                      t, name(session), name(now_session), name(now_quality), ls.miss, ls.latency,
                      ls.jitter, ls.consecutive_misses);
       }
-      if (now_session == fri::Session::kCommandingActive && sum.first_commanding_active_s < 0.0) {
-        sum.first_commanding_active_s = t;
-        if (!ball_released) release_at_ns = deadline + hal::to_nanos(config.ball_release_after_s);
+      if (now_session == fri::Session::kCommandingActive) {
+        if (sum.first_commanding_active_s < 0.0) sum.first_commanding_active_s = t;
+        // One ball per session: each COMMANDING_ACTIVE entry takes the ball out of play (unseen)
+        // and releases it at its start after the delay, wherever the last session left it.
+        if (config.ball_release_after_s >= 0.0) {
+          ball_released = false;
+          release_at_ns = deadline + hal::to_nanos(config.ball_release_after_s);
+          ball_low_since_ns = -1;
+        }
       }
       session = now_session;
     }
@@ -246,9 +261,11 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
     try {
       // Until it is released the ball falls unseen beside the paddle; at the release it is put
       // back at its start (one integrator restart).
-      if (!ball_released && release_at_ns >= 0 && deadline >= release_at_ns) {
+      if (!ball_released && release_at_ns >= 0 && deadline >= release_at_ns &&
+          arm_ready_for_ball(world.plant(), config)) {
         ball_released = true;
-        sum.ball_released_s = t;
+        if (sum.ball_released_s < 0.0) sum.ball_released_s = t;
+        sum.ball_releases_s.push_back(t);
         world.place_ball(ball.start_position_m, ball.start_velocity_mps);
         if (!options.quiet) std::fprintf(stderr, "juggler-emulator: t %8.3f s  ball released\n", t);
       }
@@ -475,7 +492,11 @@ std::string to_text(const EmulatorSummary& s) {
     << "  time in quality       POOR " << s.time_in_quality_s[0] << " s, FAIR "
     << s.time_in_quality_s[1] << " s, GOOD " << s.time_in_quality_s[2] << " s, EXCELLENT "
     << s.time_in_quality_s[3] << " s\n"
-    << "  ball released at      " << seconds_or_never(s.ball_released_s) << "\n";
+    << "  ball released at      " << seconds_or_never(s.ball_released_s)
+    << (s.ball_releases_s.size() > 1
+            ? " (first; " + std::to_string(s.ball_releases_s.size()) + " sessions, one ball each)"
+            : std::string())
+    << "\n";
   for (const auto& [key, v] : s.counters) {
     if (v != 0.0) {
       o << "  " << key << std::string(key.size() < 36 ? 36 - key.size() : 1, ' ') << figure(v) << "\n";
@@ -495,6 +516,7 @@ std::string to_json(const EmulatorSummary& s) {
     << ",\n  \"commanding_active_s\": " << s.commanding_active_s
     << ",\n  \"first_commanding_active_s\": " << s.first_commanding_active_s
     << ",\n  \"ball_released_s\": " << s.ball_released_s
+    << ",\n  \"balls_released\": " << s.ball_releases_s.size()
     << ",\n  \"plant_hits_at_last_serve\": " << s.plant_hits_at_last_serve
     << ",\n  \"open_span_moved_rad\": " << s.open_span_moved_rad
     << ",\n  \"illegal_axis_delta\": " << s.illegal_axis_delta
@@ -526,7 +548,9 @@ std::string to_json(const EmulatorSummary& s) {
       << ", \"acceleration_joint\": " << d.acceleration_joint
       << ", \"position_joint\": " << d.position_joint << "}";
   }
-  o << (s.axis_delta_stops.empty() ? "" : "\n  ") << "],\n  \"ball_served_s\": [";
+  o << (s.axis_delta_stops.empty() ? "" : "\n  ") << "],\n  \"ball_releases_s\": [";
+  for (std::size_t i = 0; i < s.ball_releases_s.size(); ++i) o << (i ? ", " : "") << s.ball_releases_s[i];
+  o << "],\n  \"ball_served_s\": [";
   for (std::size_t i = 0; i < s.ball_served_s.size(); ++i) o << (i ? ", " : "") << s.ball_served_s[i];
   o << "],\n  \"time_in_session_s\": {";
   for (int i = 0; i < 5; ++i) o << (i ? ", " : "") << "\"" << kSessionNames[i] << "\": " << s.time_in_session_s[i];

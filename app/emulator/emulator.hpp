@@ -50,7 +50,8 @@ struct EmulatorSummary {
   double time_in_quality_s[4] = {};        ///< by fri::Quality
   double commanding_active_s = 0.0;
   double first_commanding_active_s = -1.0; ///< run time of the first entry (-1: never)
-  double ball_released_s = -1.0;
+  double ball_released_s = -1.0;          ///< the first release; -1: never
+  std::vector<double> ball_releases_s;     ///< every release: one per COMMANDING_ACTIVE session
   std::vector<double> ball_served_s;       ///< run times the ball was put back in (reserve)
   std::uint64_t plant_hits_at_last_serve = 0;
   std::vector<double> hit_times_s;         ///< run time of every paddle impact in the plant

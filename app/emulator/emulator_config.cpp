@@ -156,6 +156,7 @@ EmulatorConfig load_emulator_config(const std::string& path,
     m.optional("duration_s", c.duration_s, kNonNegative);
     m.optional("poll_interval_s", c.poll_interval_s, closed(1e-5, 0.01));
     m.optional("ball_release_after_s", c.ball_release_after_s, closed(-1.0, 1e6));
+    m.optional("ball_release_home_tolerance_rad", c.ball_release_home_tolerance_rad, closed(-1.0, 3.2));
     m.optional("reserve_ball_after_s", c.reserve_ball_after_s, closed(0.0, 1e6));
     m.optional("keep_cpus_awake", c.keep_cpus_awake);
     m.optional("reserve_below_m", c.reserve_below_m, closed(-100.0, 100.0));

@@ -29,9 +29,14 @@ struct EmulatorConfig {
   /// `run.poll_interval_s`: between send periods the loop looks for answers this often, so the
   /// answer latency the quality model sees is measured to about this (plus the wake-up latency).
   double poll_interval_s = 0.0001;
-  /// `run.ball_release_after_s`: the ball is held at its start (and not seen by the tracker)
-  /// until this long after the session first reaches COMMANDING_ACTIVE; < 0 releases it at once.
+  /// `run.ball_release_after_s`: one ball per session: at each entry into COMMANDING_ACTIVE the
+  /// ball is taken out of play (not seen by the tracker) and put back at its start this long
+  /// after; < 0 releases it at once, and only at the start of the run.
   double ball_release_after_s = 1.0;
+  /// `run.ball_release_home_tolerance_rad`: and only once the arm stands at its home pose (every
+  /// joint within this of the model's home, at rest), as a person throws the ball to an arm that
+  /// is ready; < 0: on the timer alone. A second run starts where the first left the arm.
+  double ball_release_home_tolerance_rad = 0.02;
   /// `run.reserve_ball_after_s`: once released, a ball that has been below `reserve_below_m`
   /// (robot base frame) this long is put back at its start, as a person would throw it in again.
   /// 0: never.
