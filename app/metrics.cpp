@@ -116,6 +116,7 @@ const char* to_string(EndReason r) noexcept {
     case EndReason::kDropped: return "dropped";
     case EndReason::kCarried: return "carried";
     case EndReason::kStalled: return "stalled";
+    case EndReason::kNoBall: return "no_ball";
   }
   return "none";
 }
@@ -197,14 +198,18 @@ std::string to_text(const Summary& s) {
   for (const auto& [kind, n] : s.faults) faults += n;
   char buf[512];
   std::string out;
-  const bool ended = s.end_reason != EndReason::kNone;
-  const char* verdict = s.end_reason == EndReason::kDropped   ? "DROPPED"
-                        : s.end_reason == EndReason::kCarried ? "CARRIED (not juggling)"
-                        : s.end_reason == EndReason::kStalled ? "STALLED (not juggling)"
-                        : s.interrupted                       ? "Interrupted; juggling held"
-                                                              : "Juggling held";
+  // The headline says what happened; "held" only for a run that juggled to its end.
+  const bool ended = s.end_reason != EndReason::kNone && s.end_reason != EndReason::kNoBall;
+  const char* verdict = faults > 0                              ? "STOPPED on a fault"
+                        : s.end_reason == EndReason::kDropped   ? "DROPPED"
+                        : s.end_reason == EndReason::kCarried   ? "CARRIED (not juggling)"
+                        : s.end_reason == EndReason::kStalled   ? "STALLED (not juggling)"
+                        : s.end_reason == EndReason::kNoBall    ? "NO BALL seen"
+                        : s.interrupted && s.hits == 0          ? "Interrupted; not juggling yet"
+                        : s.interrupted                         ? "Interrupted; juggling held"
+                                                                : "Juggling held";
   std::snprintf(buf, sizeof buf, "%s after %.1f s %s (%.1f s wall, %.1fx real time), final mode %s\n",
-                verdict, ended ? s.time_to_end_s : s.sim_time_s,
+                verdict, ended && faults == 0 ? s.time_to_end_s : s.sim_time_s,
                 s.simulated_time ? "simulated" : "on the arm's clock",
                 s.wall_time_s, s.real_time_factor, s.final_mode.c_str());
   out += buf;

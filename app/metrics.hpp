@@ -51,6 +51,7 @@ enum class EndReason : std::uint8_t {
   kDropped,  ///< the ball fell 0.5 m below the paddle's home or left 0.8 m from the axis
   kCarried,  ///< one contact lasted longer than kMaxContact_s: the ball rests on / rides the paddle
   kStalled,  ///< a flight after the settle time rose less than half the target apex (a dribble)
+  kNoBall,   ///< the run reached its end without a single ball sample accepted (never in sim)
 };
 [[nodiscard]] const char* to_string(EndReason r) noexcept;
 

@@ -365,6 +365,14 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
     for (const std::string& line : deployment.fault_lines()) {
       std::fprintf(stderr, "juggler: %s\n", one_line(line).c_str());
     }
+  } else if (sum.end_reason == EndReason::kNone && !sum.interrupted &&
+             executive.estimator().counters().accepted == 0) {
+    // A run that reached its end without one ball sample: a verdict, with where it looked.
+    sum.end_reason = EndReason::kNoBall;
+    sum.time_to_end_s = sum.sim_time_s;
+    result.exit_status = kExitDropped;
+    std::fprintf(stderr, "juggler: no ball: not one sample accepted in %.1f s from %s\n",
+                 sum.sim_time_s, deployment.ball_source_description().c_str());
   } else if (sum.end_reason != EndReason::kNone) {
     result.exit_status = kExitDropped;  // a verdict: a drop, a carry or a stall
   } else if (sum.interrupted) {

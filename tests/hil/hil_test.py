@@ -542,7 +542,30 @@ def case_two_runs(run):
     check(len(second) >= 0.6 * (duration - 2), f"only {len(second)} plant hits after the second release")
 
 
+def case_no_ball(run):
+    # The juggler on another DDS domain than the tracker's (issue 15, item 2): it never sees a
+    # ball. The run ends at its duration with the "no ball" verdict (exit 1) and one line naming
+    # where it looked; the headline says so, never "held".
+    duration = 4
+    other = (DDS_DOMAIN + 1) % 230
+    rc, emu_rc = juggle(run, duration, jug_sets=[f"hil.dds.domain={other}"])
+    jug = run.summary("juggler")
+    err = run.tail("juggler.err")
+    out = run.tail("juggler.out", 1000)
+    print(f"  juggler: exit {rc}, end reason {jug.get('end_reason')}, faults {sum(jug['faults'].values())}; "
+          f"stderr {err.strip()!r}; headline {out.splitlines()[0] if out else None!r}")
+    check(rc == 1, f"juggler exit status {rc} (expected 1, the no-ball verdict)")
+    check(jug.get("end_reason") == "no_ball", f"end reason {jug.get('end_reason')} (expected no_ball)")
+    check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
+    check(f"juggler: no ball: not one sample accepted in" in err and
+          f"from DDS topic juggler/ball, domain {other}, interface lo" in err,
+          f"no line naming the ball source: {err.strip()}")
+    check(out.startswith("NO BALL seen after"), f"headline: {out.splitlines()[0] if out else None}")
+    check(emu_rc == 0, f"emulator exit status {emu_rc}")
+
+
 CASES = {
+    "no_ball": case_no_ball,
     "two_runs": case_two_runs,
     "juggle_1ms": case_juggle_1ms,
     "juggle_2ms": case_juggle_2ms,

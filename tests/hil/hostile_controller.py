@@ -477,8 +477,18 @@ class Robot:
                     self.answers_since = self.last_answer_t
             if prev is not None:
                 ans = [d for d in valid if d.get("reflected") == prev["seq"] and "q" in d]
+                late_ans = []
+                if present is not None:
+                    # This period's message is already out (sent early, as a hold): an answer to
+                    # the last one that came after it is late, never applied.
+                    late_ans = [d for d in ans if d["t"] > present]
+                    ans = [d for d in ans if d["t"] <= present]
                 if prev["session"] == COMMANDING_ACTIVE:
-                    if ans:
+                    if late_ans and not ans:
+                        rec["hold"] = "late"
+                        for d in late_ans:
+                            d["late"] = True
+                    elif ans:
                         a = ans[-1]
                         self.p = list(a["q"])
                         rec["applied"] = True

@@ -381,7 +381,13 @@ def case_clean_homing(ctx):
     assert_judged_clean(run)
     assert_moved(run, 0.2)
     assert_no_fault(run, s)
-    assert_exit(run, 0)
+    # No ball is published here: the run ends on the "no ball" verdict (exit 1), naming where it
+    # looked (issue 15, item 2).
+    assert_exit(run, 1)
+    err = run.tail("juggler.err", 5)
+    check("juggler: no ball: not one sample accepted" in err and f"domain {DDS_DOMAIN}" in err,
+          f"no 'no ball' line naming the domain: {err.strip()}")
+    check(s.get("end_reason") == "no_ball", f"end reason {s.get('end_reason')} (expected no_ball)")
     assert_session_went_on(run)
     check(s["final_mode"] == "WAITING_FOR_BALL", f"final mode {s['final_mode']} (expected "
                                                  "WAITING_FOR_BALL: homed)")

@@ -46,9 +46,13 @@ HilDeployment::HilDeployment(std::string name, const HilSettings& settings)
   if (settings.ball_transport == BallTransport::kCan) {
     can_ball_ = std::make_unique<can::CanBallSource>(settings.can, clock_);
     ball_ = can_ball_.get();
+    ball_description_ = "CAN on " + settings.can.interface;
   } else {
     dds_ball_ = std::make_unique<dds::DdsBallSource>(settings.dds, clock_);
     ball_ = dds_ball_.get();
+    ball_description_ = "DDS topic " + settings.dds.ball_topic + ", domain " +
+                        std::to_string(settings.dds.domain_id) + ", interface " +
+                        settings.dds.network_interface;
   }
 }
 

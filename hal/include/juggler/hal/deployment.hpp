@@ -100,6 +100,10 @@ class Deployment {
   /// starting with the backend's name, printed when a run stops on a fault. Main thread, after
   /// `deactivate`; may allocate.
   [[nodiscard]] virtual std::vector<std::string> fault_lines() const { return {}; }
+  /// Where the ball comes from, for the operator (a run that never saw a ball names it): the
+  /// transport and its address (topic, domain, interface; CAN interface). Main thread; may
+  /// allocate.
+  [[nodiscard]] virtual std::string ball_source_description() const { return "the ball source"; }
 };
 
 }  // namespace juggler::hal

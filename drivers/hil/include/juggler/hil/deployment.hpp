@@ -30,6 +30,8 @@ class HilDeployment final : public hal::Deployment {
   [[nodiscard]] std::vector<std::pair<std::string, double>> statistics() const override;
   /// The FRI client's lines for latched faults that need more than a name.
   [[nodiscard]] std::vector<std::string> fault_lines() const override;
+  /// "DDS topic T, domain D, interface I" or "CAN on I".
+  [[nodiscard]] std::string ball_source_description() const override { return ball_description_; }
 
   [[nodiscard]] fri::FriClient& fri_client() noexcept { return arm_; }
   /// The ball source of the configured transport; the other is nullptr.
@@ -43,6 +45,7 @@ class HilDeployment final : public hal::Deployment {
   std::unique_ptr<dds::DdsBallSource> dds_ball_;
   std::unique_ptr<can::CanBallSource> can_ball_;
   hal::BallSource* ball_ = nullptr;
+  std::string ball_description_;
 };
 
 /// The registry entries: section reader and factory.
