@@ -225,7 +225,7 @@ class PeerTest(unittest.TestCase):
             s.close()
         faults = [{"kind": "drop", "when": "moving", "min_speed_rad_s": 0.1, "after_s": 0.02,
                    "every": 50, "count": self.DROPS},
-                  {"kind": "early", "offsets_s": [20e-6], "when": "moving", "min_speed_rad_s": 0.1,
+                  {"kind": "early", "offsets_s": [0.0], "when": "moving", "min_speed_rad_s": 0.1,
                    "after_s": 0.25, "every": 50, "count": 3}]
         spec = {"proto": os.path.join(SRC, "drivers/fri/proto/fri.proto"), "work_dir": work,
                 "log": os.path.join(work, "robot.jsonl"), "ready_file": os.path.join(work, "ready"),
@@ -264,7 +264,8 @@ class PeerTest(unittest.TestCase):
         self.assertEqual(res["held"].get("lost"), self.DROPS)
         early = [b for a, b in zip(log["periods"], log["periods"][1:]) if a.get("early_next")]
         self.assertEqual(len(early), 3)
-        # the answer can beat a message sent 20 us after its own only if the robot stalled between
+        # back to back (offset 0): no answer can come between the two sends (with 20 us, a quiet
+        # machine's client answered first, and no period was held)
         self.assertGreaterEqual(sum(1 for r in early if not r["applied"]), 2)
         self.assertEqual(res["violations"], [], res["violations"][:3])
         self.assertGreater(res["peak_v"][0], 0.3 / self.lim.v_lim[0] - 0.01)
