@@ -700,7 +700,8 @@ namespace {
 // The base config with the campaign's `set:` entries. The loader names an error in an override
 // as `--set:0:`; here it names the campaign file's line of the entry instead, found by applying
 // the entries one more at a time.
-cfg::Config load_with_campaign_sets(const CampaignSpec& spec, const cfg::DeploymentRegistry& deployments,
+cfg::Config load_with_campaign_sets(const CampaignSpec& spec,
+                                    const cfg::DeploymentRegistry& deployments,
                                     const cfg::LoadOptions& load) {
   try {
     return cfg::load_config(spec.config_file, spec.sets, deployments, load);
