@@ -304,6 +304,21 @@ void MujocoEngine::reset_ball(const Eigen::Vector3d& p, const Eigen::Vector3d& v
   sample_hits(t_now_s_);
 }
 
+namespace {
+
+// A site's pose in the world frame (MuJoCo keeps its rotation row-major).
+Eigen::Isometry3d site_pose(const mjData* d, int site) noexcept {
+  const mjtNum* R = d->site_xmat + 9 * site;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) T.linear()(r, c) = R[3 * r + c];
+    T.translation()(r) = d->site_xpos[3 * site + r];
+  }
+  return T;
+}
+
+}  // namespace
+
 void MujocoEngine::read(EngineOutputs& out) const noexcept {
   const mjModel* m = model_.get();
   const mjData* d = data_.get();
@@ -317,13 +332,7 @@ void MujocoEngine::read(EngineOutputs& out) const noexcept {
     out.ball_p[i] = d->qpos[ball_qpos_ + i];
     out.ball_v[i] = d->qvel[ball_dof_ + i];
   }
-  const mjtNum* R = d->site_xmat + 9 * paddle_site_;  // row-major
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) T.linear()(r, c) = R[3 * r + c];
-    T.translation()(r) = d->site_xpos[3 * paddle_site_ + r];
-  }
-  out.W_T_paddle = T;
+  out.W_T_paddle = site_pose(d, paddle_site_);
   mjtNum vel[6];  // (angular, linear), world frame
   mj_objectVelocity(m, d, mjOBJ_SITE, paddle_site_, vel, 0);
   out.paddle_w = Eigen::Vector3d(vel[0], vel[1], vel[2]);
@@ -341,13 +350,7 @@ core::PaddleKinematics MujocoEngine::paddle_kinematics(const core::Vec7& q) cons
   std::vector<mjtNum> jacr(static_cast<std::size_t>(3 * m->nv));
   mj_jacSite(m, d, jacp.data(), jacr.data(), paddle_site_);
   core::PaddleKinematics out;
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const mjtNum* R = d->site_xmat + 9 * paddle_site_;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) T.linear()(r, c) = R[3 * r + c];
-    T.translation()(r) = d->site_xpos[3 * paddle_site_ + r];
-  }
-  out.W_T_paddle = T;
+  out.W_T_paddle = site_pose(d, paddle_site_);
   for (std::size_t j = 0; j < kN; ++j) {
     const auto col = static_cast<std::size_t>(arm_dof_[j]);
     for (std::size_t r = 0; r < 3; ++r) {
