@@ -32,6 +32,7 @@ add_library(juggler_dds STATIC
   src/params.cpp
   src/sample_check.cpp
   src/state_publisher.cpp
+  src/state_reader.cpp
 )
 target_include_directories(juggler_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(juggler_dds PUBLIC juggler_hal juggler_dds_types PRIVATE yaml-cpp juggler_warnings)

@@ -40,8 +40,8 @@ DdsParams read_dds_params(const YAML::Node& node, DdsParams p) {
   if (!node || node.IsNull()) return p;
   if (!node.IsMap()) throw std::runtime_error("dds: must be a mapping");
   static const std::set<std::string> kKeys = {
-      "domain", "config", "interface", "ball_topic", "state_topic", "reader_depth", "tracker_id",
-      "tracker_ids", "max_age_s", "future_tolerance_s", "max_abs_position_m", "max_sigma_m",
+      "domain", "config", "interface", "ball_topic", "state_topic", "state_rate_hz", "reader_depth",
+      "tracker_id", "tracker_ids", "max_age_s", "future_tolerance_s", "max_abs_position_m", "max_sigma_m",
       "restart_min_jump", "restart_gap_s", "tracker_clock", "max_drift_ppm"};
   for (const auto& kv : node) {
     const auto key = kv.first.as<std::string>();
@@ -61,6 +61,12 @@ DdsParams read_dds_params(const YAML::Node& node, DdsParams p) {
   if (node["state_topic"]) p.state_topic = get<std::string>(node, "state_topic");
   if (p.ball_topic.empty()) bad("ball_topic", "must not be empty");
   if (p.state_topic.empty()) bad("state_topic", "must not be empty");
+  if (node["state_rate_hz"]) {
+    p.state_rate_hz = get<double>(node, "state_rate_hz");
+    if (!std::isfinite(p.state_rate_hz) || p.state_rate_hz < 0.0) {
+      bad("state_rate_hz", "must be 0 (off) or a positive rate in Hz");
+    }
+  }
   if (node["reader_depth"]) {
     const auto d = get<long long>(node, "reader_depth");
     if (d < 1 || d > 10000) bad("reader_depth", "must be 1..10000");

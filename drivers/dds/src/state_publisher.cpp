@@ -9,7 +9,8 @@
 
 namespace juggler::dds {
 
-DdsStatePublisher::DdsStatePublisher(const DdsParams& params) : params_(params) {}
+DdsStatePublisher::DdsStatePublisher(const DdsParams& params)
+    : params_(params), decimator_(params.state_rate_hz) {}
 DdsStatePublisher::~DdsStatePublisher() { shutdown(); }
 
 void DdsStatePublisher::configure() {
@@ -78,6 +79,17 @@ void DdsStatePublisher::publish(const hal::CycleRecord& c) noexcept {
     return;
   }
   ++published_;
+}
+
+void DdsStatePublisher::consume(const hal::TelemetryRow& row) {
+  last_ = row.cycle;
+  last_pending_ = !decimator_.take(row.cycle.stamp);
+  if (!last_pending_) publish(row.cycle);
+}
+
+void DdsStatePublisher::finish() {
+  if (last_pending_ && decimator_.period_ns() > 0) publish(last_);
+  last_pending_ = false;
 }
 
 std::uint32_t DdsStatePublisher::matched_readers() const noexcept {

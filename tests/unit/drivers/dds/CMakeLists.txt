@@ -1,6 +1,7 @@
 # tests for drivers/dds. The DDS tests use real Cyclone participants on loopback and run serially
 # (they share the machine's loopback DDS traffic and wait on real time).
 juggler_add_gtest(dds_sample_check_test SOURCES sample_check_test.cpp LIBS juggler_dds_check)
+juggler_add_gtest(dds_state_decimator_test SOURCES state_decimator_test.cpp LIBS juggler_dds_check)
 
 add_executable(dds_loopback_test dds_loopback_test.cpp)
 target_link_libraries(dds_loopback_test PRIVATE juggler_dds juggler_core yaml-cpp
@@ -17,7 +18,7 @@ add_dependencies(dds_interop_test juggler-dds-ball)
 gtest_discover_tests(dds_interop_test DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS unit RUN_SERIAL TRUE TIMEOUT 120)
 
-foreach(t dds_sample_check_test dds_loopback_test dds_interop_test)
+foreach(t dds_sample_check_test dds_state_decimator_test dds_loopback_test dds_interop_test)
   juggler_label_gtest(${t} driver)
 endforeach()
 

@@ -23,6 +23,7 @@
 #include "juggler/dds/ball_source.hpp"
 #include "juggler/dds/domain.hpp"
 #include "juggler/dds/state_publisher.hpp"
+#include "juggler/dds/state_reader.hpp"
 #include "juggler/dds/wire/juggler_state.h"
 #include "support.hpp"
 
@@ -390,6 +391,44 @@ TEST(DdsBallSource, ConfigureFailsWithAMessageForAMissingXml) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/cyclone.xml"), std::string::npos);
   }
+}
+
+TEST(DdsStatePublisher, PublishesTheTelemetryAtItsRateAndTheRunsLastCycle) {
+  // As the hil deployment's telemetry consumer: 1 s of a 1 kHz loop at 50 Hz is every 20th
+  // cycle, and the end of the run adds the last one, so a monitor sees the final mode.
+  DdsParams p = loopback_params("state_rate");
+  p.state_rate_hz = 50.0;
+  DdsStatePublisher publisher(p);
+  publisher.configure();
+  DdsStateReader reader(p);
+  reader.configure();
+  ASSERT_TRUE(eventually([&] { return publisher.matched_readers() >= 1 && reader.matched_writers() >= 1; }));
+
+  hal::TelemetryRow row{};
+  for (std::uint32_t k = 0; k < 1000; ++k) {
+    row.cycle.stamp = 1'000'000'000 + static_cast<Nanos>(k) * kMs;
+    row.cycle.seq = k;
+    row.cycle.mode = k == 999 ? 6 : 3;  // STOP at the end
+    publisher.consume(row);
+  }
+  publisher.finish();
+  EXPECT_EQ(publisher.published(), 51u);
+  EXPECT_EQ(publisher.failed(), 0u);
+
+  std::vector<StateSample> got;
+  StateSample batch[16];
+  ASSERT_TRUE(eventually([&] {
+    const int n = reader.take(batch);
+    if (n > 0) got.insert(got.end(), batch, batch + n);
+    return got.size() >= 51;
+  }, 5.0));
+  ASSERT_EQ(got.size(), 51u);
+  for (std::size_t i = 0; i < 50; ++i) {
+    EXPECT_EQ(got[i].seq, 20 * i);
+    EXPECT_EQ(got[i].stamp_ns, 1'000'000'000 + static_cast<Nanos>(20 * i) * kMs);
+  }
+  EXPECT_EQ(got[50].seq, 999u);
+  EXPECT_EQ(got[50].mode, 6);
 }
 
 TEST(DdsStatePublisher, RoundTripsACycleRecord) {

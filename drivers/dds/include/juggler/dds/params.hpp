@@ -30,6 +30,9 @@ struct DdsParams {
   std::string network_interface = "lo";
   std::string ball_topic = "juggler/ball";
   std::string state_topic = "juggler/state";
+  /// Rate at which the juggler publishes its state on `state_topic` (Hz), decimating the
+  /// cycles; 0: not published (DdsStatePublisher).
+  double state_rate_hz = 50.0;
   /// Reader history per tracker (keep-last depth): samples held between two polls.
   std::uint32_t reader_depth = 32;
   /// Tracker id this publisher writes as (DdsBallPublisher only).
@@ -38,8 +41,8 @@ struct DdsParams {
 };
 
 /// Reads a `dds:` section (the node itself, not its parent) over the defaults in `base`. Keys:
-/// domain, config, interface, ball_topic, state_topic, reader_depth, tracker_id, tracker_ids,
-/// max_age_s, future_tolerance_s, max_abs_position_m, max_sigma_m, restart_min_jump,
+/// domain, config, interface, ball_topic, state_topic, state_rate_hz, reader_depth, tracker_id,
+/// tracker_ids, max_age_s, future_tolerance_s, max_abs_position_m, max_sigma_m, restart_min_jump,
 /// restart_gap_s, tracker_clock (same_as_hal | estimate), max_drift_ppm. Throws
 /// std::runtime_error naming the key on an unknown key or a bad value. Start-up only.
 [[nodiscard]] DdsParams read_dds_params(const YAML::Node& node, DdsParams base = {});

@@ -1,0 +1,82 @@
+#include "juggler/dds/state_reader.hpp"
+
+#include <dds/dds.h>
+
+#include <algorithm>
+
+#include "domain.hpp"
+
+namespace juggler::dds {
+
+namespace {
+constexpr std::size_t kTakeBatch = 64;
+}  // namespace
+
+DdsStateReader::DdsStateReader(const DdsParams& params) : params_(params) {}
+DdsStateReader::~DdsStateReader() { shutdown(); }
+
+void DdsStateReader::configure() {
+  shutdown();
+  try {
+    detail::acquire_domain(params_);
+    domain_held_ = true;
+    participant_ = detail::check(dds_create_participant(params_.domain_id, nullptr, nullptr),
+                                 "dds_create_participant");
+    topic_ = detail::check(dds_create_topic(participant_, &juggler_dds_wire_JugglerState_desc,
+                                            params_.state_topic.c_str(), nullptr, nullptr),
+                           "dds_create_topic (state)");
+    dds_qos_t* qos = dds_create_qos();
+    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 256);
+    dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+    reader_ = dds_create_reader(participant_, topic_, qos, nullptr);
+    dds_delete_qos(qos);
+    detail::check(reader_, "dds_create_reader (state)");
+    waitset_ = detail::check(dds_create_waitset(participant_), "dds_create_waitset");
+    const dds_entity_t cond = detail::check(
+        dds_create_readcondition(reader_, DDS_ANY_STATE), "dds_create_readcondition");
+    detail::check(dds_waitset_attach(waitset_, cond, 0), "dds_waitset_attach");
+  } catch (...) {
+    shutdown();
+    throw;
+  }
+}
+
+void DdsStateReader::shutdown() noexcept {
+  if (participant_ > 0) dds_delete(participant_);
+  participant_ = topic_ = reader_ = waitset_ = 0;
+  if (domain_held_) detail::release_domain(params_.domain_id);
+  domain_held_ = false;
+}
+
+bool DdsStateReader::wait(std::int64_t timeout_ns) noexcept {
+  if (waitset_ <= 0) return false;
+  return dds_waitset_wait(waitset_, nullptr, 0, timeout_ns) > 0;
+}
+
+int DdsStateReader::take(std::span<StateSample> out) noexcept {
+  if (reader_ <= 0) return -1;
+  void* ptrs[kTakeBatch];
+  dds_sample_info_t infos[kTakeBatch];
+  StateSample batch[kTakeBatch];
+  std::size_t written = 0;
+  while (written < out.size()) {
+    const std::size_t want = std::min(kTakeBatch, out.size() - written);
+    for (std::size_t i = 0; i < want; ++i) ptrs[i] = &batch[i];
+    const dds_return_t n = dds_take(reader_, ptrs, infos, want, static_cast<std::uint32_t>(want));
+    if (n < 0) return -1;
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (infos[i].valid_data) out[written++] = batch[i];
+    }
+    if (static_cast<std::size_t>(n) < want) break;
+  }
+  return static_cast<int>(written);
+}
+
+std::uint32_t DdsStateReader::matched_writers() const noexcept {
+  dds_subscription_matched_status_t st{};
+  if (reader_ <= 0 || dds_get_subscription_matched_status(reader_, &st) < 0) return 0;
+  return st.current_count;
+}
+
+}  // namespace juggler::dds
