@@ -97,10 +97,12 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   const hal::Clock& clock = deployment.clock();
   const hal::GroundTruthView* truth = deployment.ground_truth();
 
+  std::vector<hal::TelemetryConsumer*> backend_consumers;
   lifecycle(deployment, "configure", [&] {
     try {
       arm.configure();
       ball.configure();
+      backend_consumers = deployment.telemetry_consumers();  // may open a DDS writer
     } catch (...) {
       (void)deactivate_all(deployment);
       throw;
@@ -124,7 +126,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
     log.emplace(options.log_dir, robot, config.law.center.x(), config.law.center.y(), period_s);
     telemetry.add(*log);
   }
-  for (hal::TelemetryConsumer* c : deployment.telemetry_consumers()) telemetry.add(*c);
+  for (hal::TelemetryConsumer* c : backend_consumers) telemetry.add(*c);
   for (hal::TelemetryConsumer* c : options.telemetry) telemetry.add(*c);
 
   core::Executive executive(robot, params, arm, ball, clock, &telemetry);

@@ -54,6 +54,16 @@ HilDeployment::HilDeployment(std::string name, const HilSettings& settings)
                         std::to_string(settings.dds.domain_id) + ", interface " +
                         settings.dds.network_interface;
   }
+  if (settings.dds.state_rate_hz > 0.0) {
+    state_ = std::make_unique<dds::DdsStatePublisher>(settings.dds);
+    state_rate_hz_ = settings.dds.state_rate_hz;
+  }
+}
+
+std::vector<hal::TelemetryConsumer*> HilDeployment::telemetry_consumers() {
+  if (!state_) return {};
+  state_->configure();
+  return {state_.get()};
 }
 
 std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
@@ -104,6 +114,10 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
     s.emplace_back(std::string("fri_fault_") + fri::to_string(static_cast<fri::ClientFault>(f)),
                    static_cast<double>(c.faults[f]));
   }
+  // The live state (drivers/dds/README.md): read after the telemetry thread has ended.
+  s.emplace_back("dds_state_rate_hz", state_rate_hz_);
+  s.emplace_back("dds_state_published", state_ ? static_cast<double>(state_->published()) : 0.0);
+  s.emplace_back("dds_state_failed", state_ ? static_cast<double>(state_->failed()) : 0.0);
   if (can_ball_) {
     can_statistics(*can_ball_, s);
     return s;

@@ -79,6 +79,17 @@ void check_interface(Map& m, const dds::DdsParams& p) {
   }
 }
 
+// 0 (off), or a rate from 0.1 Hz up to the control rate (a higher one would repeat no cycle, but
+// says the config's author expected something the loop cannot give).
+void check_state_rate(Map& m, double rate_hz, double send_period_s) {
+  const double loop_hz = 1.0 / send_period_s;
+  if (rate_hz == 0.0 || (rate_hz >= 0.1 && rate_hz <= loop_hz * (1.0 + 1e-9))) return;
+  cfg::fail(m.where("state_rate_hz"), m.path_of("state_rate_hz"),
+            "expected 0 (off) or a rate in [0.1, " + cfg::number_text(loop_hz) +
+                "] Hz (at most the control rate, 1 / fri.send_period_s), got " +
+                cfg::number_text(rate_hz));
+}
+
 std::shared_ptr<const cfg::BackendSettings> read_settings(Map& section, const cfg::Config& common) {
   auto settings = std::make_shared<HilSettings>();
   read_section(section, common, *settings);
@@ -121,6 +132,7 @@ void read_dds_section(Map& m, const std::string& config_file, const std::string&
   for (const auto& [key, topic] : {std::pair{"ball_topic", &p.ball_topic}, std::pair{"state_topic", &p.state_topic}}) {
     if (topic->empty()) cfg::fail(m.where(key), m.path_of(key), "expected a topic name, got an empty string");
   }
+  if (side == DdsSide::kReader) m.optional("state_rate_hz", p.state_rate_hz);
   int depth = static_cast<int>(p.reader_depth);
   m.optional("reader_depth", depth, closed(1, 10000));
   p.reader_depth = static_cast<std::uint32_t>(depth);
@@ -193,9 +205,13 @@ void read_section(Map& section, const cfg::Config& common, HilSettings& out) {
   });
   section.choice("ball_transport", out.ball_transport,
                  {{"dds", BallTransport::kDds}, {"can", BallTransport::kCan}}, Presence::kOptional);
-  // Both sections are read (a config may carry both); only the chosen transport's is used.
+  // Both sections are read (a config may carry both); only the chosen transport's is used. The
+  // state is published over DDS with either transport, but beside a CAN ball only when
+  // `dds.state_rate_hz` asks for it: a CAN set-up opens no DDS domain it was not told to.
   section.section("dds", [&](Map& m) {
+    if (out.ball_transport == BallTransport::kCan) out.dds.state_rate_hz = 0.0;
     read_dds_section(m, common.file, common.data_dir, out.dds, DdsSide::kReader);
+    check_state_rate(m, out.dds.state_rate_hz, out.fri.send_period_s);
   });
   section.section("can", [&](Map& m) { can::read_can_section(m, out.can); });
   out.fri.n_joints = core::kJoints;

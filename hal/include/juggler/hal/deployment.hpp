@@ -86,7 +86,9 @@ class Deployment {
   [[nodiscard]] virtual bool simulated_time() const noexcept { return false; }
 
   /// Telemetry consumers the backend adds (a DDS state publisher, say); called from the drain
-  /// thread. They live as long as the deployment. Main thread, before `activate`.
+  /// thread. They live as long as the deployment. Called once, on the main thread, in the
+  /// configure step after the arm and the ball source (before `activate`): it may open what
+  /// they need, allocate, block briefly and throw (reported as the backend's configure failure).
   [[nodiscard]] virtual std::vector<TelemetryConsumer*> telemetry_consumers() { return {}; }
 
   /// The backend's own figures for the run summary (name, value), e.g. the FRI round trip or

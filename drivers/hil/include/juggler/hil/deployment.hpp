@@ -7,6 +7,7 @@
 
 #include "juggler/can/ball_source.hpp"
 #include "juggler/dds/ball_source.hpp"
+#include "juggler/dds/state_publisher.hpp"
 #include "juggler/fri/fri_client.hpp"
 #include "juggler/fri/steady_clock.hpp"
 #include "juggler/hal/deployment.hpp"
@@ -26,10 +27,15 @@ class HilDeployment final : public hal::Deployment {
   [[nodiscard]] const hal::Clock& clock() const noexcept override { return clock_; }
   /// FRI round trip (median, p99, max, us), answers late and missed, datagrams rejected by
   /// reason, stale / duplicate / reordered states, client faults, the ball source's verdicts (DDS
-  /// or CAN; CAN also its faults, lost samples, silences) and the ball samples' age.
+  /// or CAN; CAN also its faults, lost samples, silences), the ball samples' age and the state
+  /// publisher's rate, samples published and failed writes.
   [[nodiscard]] std::vector<std::pair<std::string, double>> statistics() const override;
   /// The FRI client's lines for latched faults that need more than a name.
   [[nodiscard]] std::vector<std::string> fault_lines() const override;
+  /// The DDS state publisher when `dds.state_rate_hz` > 0 (with either ball transport), opened
+  /// here (domain, participant, writer); throws std::runtime_error naming the DDS call or the
+  /// interface, which the composition root reports as a configure failure.
+  [[nodiscard]] std::vector<hal::TelemetryConsumer*> telemetry_consumers() override;
   /// "DDS topic T, domain D, interface I" or "CAN on I".
   [[nodiscard]] std::string ball_source_description() const override { return ball_description_; }
 
@@ -46,6 +52,8 @@ class HilDeployment final : public hal::Deployment {
   std::unique_ptr<can::CanBallSource> can_ball_;
   hal::BallSource* ball_ = nullptr;
   std::string ball_description_;
+  std::unique_ptr<dds::DdsStatePublisher> state_;  ///< nullptr: the state is not published
+  double state_rate_hz_ = 0.0;
 };
 
 /// The registry entries: section reader and factory.

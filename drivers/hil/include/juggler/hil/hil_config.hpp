@@ -5,9 +5,11 @@
 //     ball_transport: dds | can   (default dds)
 //     fri: {local_address, local_port, controller_address, controller_port, send_period_s,
 //           framing, startup_guard_s, clamp_margin_rad, command_expiry_s, tau_external_trip_Nm}
-//     dds: {domain, config, interface, ball_topic, state_topic, reader_depth, tracker_ids,
-//           max_age_s, future_tolerance_s, max_abs_position_m, max_sigma_m, restart_min_jump,
-//           restart_gap_s, tracker_clock, max_drift_ppm}                (ball_transport: dds)
+//     dds: {domain, config, interface, ball_topic, state_topic, state_rate_hz, reader_depth,
+//           tracker_ids, max_age_s, future_tolerance_s, max_abs_position_m, max_sigma_m,
+//           restart_min_jump, restart_gap_s, tracker_clock, max_drift_ppm}
+//                              (the ball with ball_transport: dds; the state with either transport:
+//                               state_rate_hz defaults to 50 with dds, to 0 (off) with can)
 //     can: {interface, id_base, trackers, max_age_s, pair_window_s, max_abs_position_m, max_sigma_m,
 //           min_quality_pct, max_counter_jump, silent_timeout_s, kernel_filter, error_frames}
 //                                                               (ball_transport: can; docs/can.md)
