@@ -45,3 +45,8 @@ target_link_libraries(juggler_dds_check PUBLIC juggler_hal PRIVATE juggler_warni
 # The ball topic from the command line: interoperability tests between processes, the latency bench.
 add_executable(juggler-dds-ball tools/dds_ball_tool.cpp)
 target_link_libraries(juggler-dds-ball PRIVATE juggler_dds CLI11::CLI11 juggler_warnings)
+
+# The juggler's live state from the command line: `juggler-dds-state watch`.
+add_executable(juggler-dds-state tools/dds_state_tool.cpp)
+target_link_libraries(juggler-dds-state PRIVATE juggler_dds juggler_cfg juggler_core CLI11::CLI11
+  juggler_warnings)
