@@ -9,6 +9,7 @@ the MuJoCo plant: HIL_EMULATOR_SETS=sim.engine=mujoco ctest -L hil).
 """
 import json
 import os
+import re
 import select
 import signal
 import socket
@@ -564,6 +565,105 @@ def case_no_ball(run):
     check(emu_rc == 0, f"emulator exit status {emu_rc}")
 
 
+# One line of `juggler-dds-state watch` per sample (drivers/dds/tools/dds_state_tool.cpp).
+STATE_LINE = re.compile(r"^t (\S+) s\s+seq (\d+)\s+(\S+)\s+(\S+)\s+ball (-|\S+ \S+ \S+) .*"
+                        r"hits (\d+)\s+obs (\d+)\s+faults (\S+)$")
+MODE_ORDER = ["CONNECTING", "HOMING", "WAITING_FOR_BALL", "JUGGLING"]
+
+
+def case_live_state(run):
+    # The juggler publishes its state on hil.dds.state_topic from the telemetry thread at
+    # hil.dds.state_rate_hz (issue 15, item 5); `juggler-dds-state watch`, started before it,
+    # prints every sample live. Asserted: samples at the configured rate on the juggler's own
+    # stamps, as many as it published, the modes in the run's order up to JUGGLING and the end's
+    # HOLD and STOP, the hits counting up to the summary's, a line for the silence before and
+    # after, and still no heap allocation in the loop.
+    duration, rate = 10, 40
+    tool = os.environ.get("JUGGLER_DDS_STATE",
+                          os.path.join(os.path.dirname(run.juggler), "juggler-dds-state"))
+    run.start_emulator()
+    out_path = os.path.join(run.work, "watch.out")
+    with open(out_path, "w") as out, open(os.path.join(run.work, "watch.err"), "w") as err:
+        watcher = subprocess.Popen(
+            [tool, "watch", "--domain", str(DDS_DOMAIN), "--interface", "lo",
+             "--config", os.path.join(run.src, "cfg/dds/loopback.xml"), "--silence-s", "1",
+             "--duration-s", str(duration + 30)], stdout=out, stderr=err)
+        try:
+            time.sleep(1.5)  # up and reporting the silence before the juggler starts
+            check(watcher.poll() is None, f"the watcher ended early: {run.tail('watch.err')}")
+            run.start_juggler(duration, [f"hil.dds.state_rate_hz={rate}"])
+            rc = run.wait_juggler(duration + 20)
+            time.sleep(1.5)  # silence again after the end
+            watcher.send_signal(signal.SIGINT)
+            watch_rc = watcher.wait(timeout=10)
+        finally:
+            if watcher.poll() is None:
+                watcher.kill()
+                watcher.wait()
+    time.sleep(0.3)
+    emu_rc = run.stop_emulator()
+    jug, emu = assert_juggled(run, rc, emu_rc, duration)
+    lines = open(out_path).read().splitlines()
+    samples, silences = [], []
+    for i, line in enumerate(lines):
+        m = STATE_LINE.match(line)
+        if m:
+            samples.append((i, float(m[1]), int(m[2]), m[3], m[4], m[5], int(m[6]), m[8]))
+        elif line.startswith("-- nothing on juggler/state"):
+            silences.append(i)
+        else:
+            raise Failure(f"watch printed an unexpected line: {line!r}")
+    check(len(samples) >= 10, f"only {len(samples)} state samples received: {run.tail('watch.err')}")
+    stamps = [s[1] for s in samples]
+    gaps = [b - a for a, b in zip(stamps[:-2], stamps[1:-1])]  # the last: the run's final cycle
+    mean_gap = (stamps[-2] - stamps[0]) / (len(samples) - 2)
+    modes = []
+    for s in samples:
+        if not modes or modes[-1] != s[3]:
+            modes.append(s[3])
+    hits = [s[6] for s in samples]
+    juggling = [s for s in samples if s[3] == "JUGGLING"]
+    published = jug.get("dds_state_published")
+    print(f"  watch: exit {watch_rc}, {len(samples)} samples of {published} published at "
+          f"{jug.get('dds_state_rate_hz')} Hz (failed writes {jug.get('dds_state_failed')}); "
+          f"mean gap {1000 * mean_gap:.2f} ms (min {1000 * min(gaps):.2f}, max "
+          f"{1000 * max(gaps):.2f}); modes {modes}; hits {hits[0]} .. {hits[-1]} (summary "
+          f"{jug['hits']}); silence lines at {silences[:3]}..{silences[-3:]} of {len(lines)} lines")
+    check(watch_rc == 0, f"watch exit status {watch_rc}")
+    check(jug.get("dds_state_rate_hz") == rate, f"dds_state_rate_hz {jug.get('dds_state_rate_hz')}")
+    check(jug.get("dds_state_failed") == 0, f"{jug.get('dds_state_failed')} failed state writes")
+    # Reliable, and the reader was there first: every sample, except any written before the
+    # juggler's writer had matched it.
+    check(published - 3 <= len(samples) <= published,
+          f"{len(samples)} samples received of {published} published")
+    check(all(b[2] > a[2] for a, b in zip(samples, samples[1:])), "sequence numbers not increasing")
+    # The rate, on the juggler's own stamps: a pick is the first cycle at or after its time on a
+    # fixed schedule, so a late one (states that came late or not at all) shortens the next gap
+    # and the mean stays 1/rate; never a burst.
+    check(abs(mean_gap - 1.0 / rate) <= 0.02 / rate, f"mean gap {mean_gap:.5f} s (1/rate {1 / rate} s)")
+    check(min(gaps) >= 0.5 / rate, f"two samples {min(gaps):.4f} s apart (a burst)")
+    check(len(samples) >= 0.95 * rate * jug["sim_time_s"],
+          f"{len(samples)} samples in {jug['sim_time_s']:.1f} s at {rate} Hz")
+    # The content: the run's modes in order, juggling with a ball estimate and the hits counting.
+    progress = [m for m in modes if m in MODE_ORDER]
+    check("JUGGLING" in progress, f"never JUGGLING: {modes}")
+    before = progress[:progress.index("JUGGLING") + 1]
+    check(before == sorted(before, key=MODE_ORDER.index) and before[0] in ("CONNECTING", "HOMING"),
+          f"modes out of order: {modes}")
+    check(modes[-2:] == ["HOLD", "STOP"], f"the run did not end in HOLD then STOP: {modes}")
+    check(all(b >= a for a, b in zip(hits, hits[1:])), "hits went down")
+    check(hits[-1] >= jug["hits"] and juggling[-1][6] - juggling[0][6] >= 0.5 * jug["hits"],
+          f"hits {juggling[0][6]} .. {juggling[-1][6]} while juggling, {hits[-1]} at the end, "
+          f"summary {jug['hits']}")
+    check(all(s[5] != "-" and 0.0 < float(s[5].split()[2]) < 3.0 for s in juggling),
+          "a JUGGLING sample without a plausible ball estimate")
+    check(all(s[7] == "-" for s in samples), "a sample with a fault latched")
+    check(silences and silences[0] < samples[0][0] and silences[-1] > samples[-1][0],
+          "no line for the silence before and after the run")
+    check(jug["rt_heap_allocations"] == 0, f"{jug['rt_heap_allocations']} heap allocations in the loop")
+    check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
+
+
 CASES = {
     "no_ball": case_no_ball,
     "two_runs": case_two_runs,
@@ -578,6 +678,7 @@ CASES = {
     "kill_juggler": case_kill_juggler,
     "kill_emulator": case_kill_emulator,
     "ball_outage": case_ball_outage,
+    "live_state": case_live_state,
 }
 
 
