@@ -146,6 +146,22 @@ void release_domain(std::uint32_t domain_id) noexcept {
   }
 }
 
+void open_topic(const DdsParams& params, const dds_topic_descriptor* type, const std::string& name,
+                const char* what, TopicEndpoint& out) {
+  acquire_domain(params);
+  out.domain_held = true;
+  out.participant = check(dds_create_participant(params.domain_id, nullptr, nullptr),
+                          "dds_create_participant");
+  const std::string call = std::string("dds_create_topic (") + what + ")";
+  out.topic = check(dds_create_topic(out.participant, type, name.c_str(), nullptr, nullptr), call.c_str());
+}
+
+void close_topic(std::uint32_t domain_id, TopicEndpoint& e) noexcept {
+  if (e.participant > 0) dds_delete(e.participant);
+  if (e.domain_held) release_domain(domain_id);
+  e = TopicEndpoint{};
+}
+
 }  // namespace detail
 
 std::string selected_interfaces(std::uint32_t domain_id) {

@@ -4,7 +4,10 @@
 #include <cstdint>
 #include <string>
 
+#include "juggler/dds/domain.hpp"
 #include "juggler/dds/params.hpp"
+
+struct dds_topic_descriptor;  // Cyclone's dds_topic_descriptor_t
 
 namespace juggler::dds::detail {
 
@@ -19,5 +22,13 @@ void release_domain(std::uint32_t domain_id) noexcept;
 
 /// "what failed: dds_strretcode(rc)" as an exception, when rc < 0. Returns rc otherwise.
 std::int32_t check(std::int32_t rc, const char* what);
+
+/// Acquires `params.domain_id`, creates a participant and the topic `name` of `type` into `out`.
+/// Throws std::runtime_error naming the call (`what` names the topic's role: "state"); `out` may
+/// then hold a part, which close_topic undoes.
+void open_topic(const DdsParams& params, const dds_topic_descriptor* type, const std::string& name,
+                const char* what, TopicEndpoint& out);
+/// Deletes the participant (and everything in it) and releases the domain; idempotent.
+void close_topic(std::uint32_t domain_id, TopicEndpoint& e) noexcept;
 
 }  // namespace juggler::dds::detail

@@ -16,20 +16,15 @@ DdsStatePublisher::~DdsStatePublisher() { shutdown(); }
 void DdsStatePublisher::configure() {
   shutdown();
   try {
-    detail::acquire_domain(params_);
-    domain_held_ = true;
-    participant_ = detail::check(dds_create_participant(params_.domain_id, nullptr, nullptr),
-                                 "dds_create_participant");
-    topic_ = detail::check(dds_create_topic(participant_, &juggler_dds_wire_JugglerState_desc,
-                                            params_.state_topic.c_str(), nullptr, nullptr),
-                           "dds_create_topic (state)");
+    detail::open_topic(params_, &juggler_dds_wire_JugglerState_desc, params_.state_topic, "state",
+                       endpoint_);
     dds_qos_t* qos = dds_create_qos();
     // Reliable so a monitor sees every cycle it can; max_blocking_time 0 so a slow reader makes a
     // write fail (counted) instead of stalling the telemetry thread.
     dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, 0);
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 64);
     dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
-    writer_ = dds_create_writer(participant_, topic_, qos, nullptr);
+    writer_ = dds_create_writer(endpoint_.participant, endpoint_.topic, qos, nullptr);
     dds_delete_qos(qos);
     detail::check(writer_, "dds_create_writer (state)");
     juggler_dds_wire_JugglerState key{};
@@ -42,10 +37,8 @@ void DdsStatePublisher::configure() {
 }
 
 void DdsStatePublisher::shutdown() noexcept {
-  if (participant_ > 0) dds_delete(participant_);
-  participant_ = topic_ = writer_ = 0;
-  if (domain_held_) detail::release_domain(params_.domain_id);
-  domain_held_ = false;
+  detail::close_topic(params_.domain_id, endpoint_);
+  writer_ = 0;
 }
 
 void DdsStatePublisher::publish(const hal::CycleRecord& c) noexcept {

@@ -18,21 +18,16 @@ DdsStateReader::~DdsStateReader() { shutdown(); }
 void DdsStateReader::configure() {
   shutdown();
   try {
-    detail::acquire_domain(params_);
-    domain_held_ = true;
-    participant_ = detail::check(dds_create_participant(params_.domain_id, nullptr, nullptr),
-                                 "dds_create_participant");
-    topic_ = detail::check(dds_create_topic(participant_, &juggler_dds_wire_JugglerState_desc,
-                                            params_.state_topic.c_str(), nullptr, nullptr),
-                           "dds_create_topic (state)");
+    detail::open_topic(params_, &juggler_dds_wire_JugglerState_desc, params_.state_topic, "state",
+                       endpoint_);
     dds_qos_t* qos = dds_create_qos();
     dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 256);
     dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
-    reader_ = dds_create_reader(participant_, topic_, qos, nullptr);
+    reader_ = dds_create_reader(endpoint_.participant, endpoint_.topic, qos, nullptr);
     dds_delete_qos(qos);
     detail::check(reader_, "dds_create_reader (state)");
-    waitset_ = detail::check(dds_create_waitset(participant_), "dds_create_waitset");
+    waitset_ = detail::check(dds_create_waitset(endpoint_.participant), "dds_create_waitset");
     const dds_entity_t cond = detail::check(
         dds_create_readcondition(reader_, DDS_ANY_STATE), "dds_create_readcondition");
     detail::check(dds_waitset_attach(waitset_, cond, 0), "dds_waitset_attach");
@@ -43,10 +38,8 @@ void DdsStateReader::configure() {
 }
 
 void DdsStateReader::shutdown() noexcept {
-  if (participant_ > 0) dds_delete(participant_);
-  participant_ = topic_ = reader_ = waitset_ = 0;
-  if (domain_held_) detail::release_domain(params_.domain_id);
-  domain_held_ = false;
+  detail::close_topic(params_.domain_id, endpoint_);
+  reader_ = waitset_ = 0;
 }
 
 bool DdsStateReader::wait(std::int64_t timeout_ns) noexcept {

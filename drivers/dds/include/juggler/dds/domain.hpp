@@ -12,6 +12,14 @@ namespace juggler::dds {
 /// the domain is not open.
 [[nodiscard]] std::string selected_interfaces(std::uint32_t domain_id);
 
+/// A participant holding its domain, and one topic in it: what each reader and writer here
+/// starts from (opened and closed by the driver's own helpers).
+struct TopicEndpoint {
+  std::int32_t participant = 0;  ///< dds_entity_t; 0: not open
+  std::int32_t topic = 0;
+  bool domain_held = false;
+};
+
 /// True if Cyclone's `selected` list (the text after "selected interfaces: ") names `name`.
 [[nodiscard]] bool names_interface(std::string_view selected, std::string_view name) noexcept;
 

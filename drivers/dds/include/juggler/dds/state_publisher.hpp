@@ -2,6 +2,7 @@
 // The juggler's state on a DDS topic (idl/juggler_state.idl), for operators and recorders.
 #include <cstdint>
 
+#include "juggler/dds/domain.hpp"
 #include "juggler/dds/params.hpp"
 #include "juggler/dds/state_decimator.hpp"
 #include "juggler/hal/deployment.hpp"
@@ -41,10 +42,8 @@ class DdsStatePublisher final : public hal::TelemetryConsumer {
   StateDecimator decimator_;
   hal::CycleRecord last_{};
   bool last_pending_ = false;  ///< `last_` was consumed and not published
-  std::int32_t participant_ = 0;
-  std::int32_t topic_ = 0;
+  TopicEndpoint endpoint_;
   std::int32_t writer_ = 0;
-  bool domain_held_ = false;
   std::uint64_t published_ = 0;
   std::uint64_t failed_ = 0;
 };

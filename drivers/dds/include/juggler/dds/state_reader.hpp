@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <span>
 
+#include "juggler/dds/domain.hpp"
 #include "juggler/dds/params.hpp"
 #include "juggler/dds/wire/juggler_state.h"
 
@@ -35,11 +36,9 @@ class DdsStateReader {
 
  private:
   DdsParams params_;
-  std::int32_t participant_ = 0;
-  std::int32_t topic_ = 0;
+  TopicEndpoint endpoint_;
   std::int32_t reader_ = 0;
   std::int32_t waitset_ = 0;
-  bool domain_held_ = false;
 };
 
 }  // namespace juggler::dds
