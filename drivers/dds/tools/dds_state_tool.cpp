@@ -29,9 +29,10 @@ using juggler::dds::StateSample;
 std::atomic<bool> g_stop{false};
 extern "C" void on_interrupt(int) { g_stop.store(true); }
 
-// juggler::core::EstimatorHealth by value (rt_core/include/juggler/core/estimator.hpp).
+// juggler::core::EstimatorHealth by value (rt_core/include/juggler/core/estimator.hpp), spelt as
+// the telemetry CSV spells it.
 const char* health_name(std::uint8_t h) {
-  static constexpr const char* kNames[] = {"no_track", "tracking", "coasting", "lost", "reacquiring"};
+  static constexpr const char* kNames[] = {"NO_TRACK", "TRACKING", "COASTING", "LOST", "REACQUIRING"};
   return h < std::size(kNames) ? kNames[h] : "?";
 }
 
