@@ -47,7 +47,8 @@ std::string write(const fs::path& file, const std::string& text) {
 }
 
 // ---- A tiny backend registered only here: the test rig ------------------------------------------
-// `rig: {fail_at: configure|activate|never}`; its arm is the test FakeArm (follows commands
+// `rig: {fail_at: configure|consumers|activate|never}` (consumers: its telemetry consumers cannot be
+// opened, as a DDS state writer might fail); its arm is the test FakeArm (follows commands
 // exactly), its ball the scripted FakeBall, its clock the fake clock. No ground truth.
 
 struct RigSettings final : cfg::BackendSettings {
@@ -89,11 +90,16 @@ class RigDeployment final : public hal::Deployment {
  public:
   RigDeployment(const core::RobotModel& model, const RigSettings& s)
       : arm_(clock_, hal::Vec7::from(model.q_home_rad), s.fail_at),
-        ball_(clock_, 0.88, 0.0, 1.0, 0.2) {}
+        ball_(clock_, 0.88, 0.0, 1.0, 0.2),
+        fail_at_(s.fail_at) {}
   std::string_view backend() const noexcept override { return "rig"; }
   hal::Arm& arm() noexcept override { return arm_; }
   hal::BallSource& ball() noexcept override { return ball_; }
   const hal::Clock& clock() const noexcept override { return clock_; }
+  std::vector<hal::TelemetryConsumer*> telemetry_consumers() override {
+    if (fail_at_ == "consumers") throw std::runtime_error("dds_create_writer (state): Error");
+    return {};
+  }
   std::vector<std::pair<std::string, double>> statistics() const override {
     return {{"rig_figure", 42.0}};
   }
@@ -102,6 +108,7 @@ class RigDeployment final : public hal::Deployment {
   testing::FakeClock clock_;
   RigArm arm_;
   testing::FakeBall ball_;
+  std::string fail_at_;
 };
 
 cfg::DeploymentRegistry registry_with_rig() {
@@ -110,8 +117,8 @@ cfg::DeploymentRegistry registry_with_rig() {
                 [](cfg::Map& section, const cfg::Config&) {
                   auto s = std::make_shared<RigSettings>();
                   section.choice("fail_at", s->fail_at,
-                                 {{"configure", "configure"}, {"activate", "activate"},
-                                  {"never", "never"}},
+                                 {{"configure", "configure"}, {"consumers", "consumers"},
+                                  {"activate", "activate"}, {"never", "never"}},
                                  cfg::Presence::kOptional);
                   return std::shared_ptr<const cfg::BackendSettings>(s);
                 },
@@ -160,7 +167,7 @@ TEST(Composition, RegistryPicksTheBackendAndItsSectionIsValidated) {
                                                        "\ndeployment: rig\nrig:\n  fail_at: sometimes\n");
   const CliResult r = run_cli({"--check-config", file}, registry);
   EXPECT_EQ(r.status, cfg::kExitUsage);
-  EXPECT_EQ(r.err, file + ":4: rig.fail_at: expected one of configure, activate, never, got sometimes\n");
+  EXPECT_EQ(r.err, file + ":4: rig.fail_at: expected one of configure, consumers, activate, never, got sometimes\n");
   EXPECT_THROW(
       { cfg::DeploymentRegistry twice = registry_with_rig(); twice.add(sim::deployment_entry()); },
       std::invalid_argument);
@@ -169,7 +176,8 @@ TEST(Composition, RegistryPicksTheBackendAndItsSectionIsValidated) {
 TEST(Composition, LifecycleFailureIsOneLineNamingTheBackendAndExitsTwo) {
   const cfg::DeploymentRegistry registry = registry_with_rig();
   const fs::path dir = scratch_dir();
-  for (const char* step : {"configure", "activate"}) {
+  // consumers: the backend's telemetry consumers are opened in the configure step.
+  for (const std::string step : {"configure", "consumers", "activate"}) {
     SCOPED_TRACE(step);
     g_rig = {};
     const std::string file = write(dir / "rig.yaml", "base: " + kSimYaml +
@@ -178,10 +186,11 @@ TEST(Composition, LifecycleFailureIsOneLineNamingTheBackendAndExitsTwo) {
     const CliResult r = run_cli({"--config", file, "--quiet"}, registry);
     EXPECT_EQ(r.status, kExitFault);
     const std::string expected =
-        std::string(step) == "configure"
+        step == "configure"
             ? "juggler: rig: configure failed: no controller answers at 192.0.2.1:30200 (timed "
               "out after 1 s)\n"
-            : "juggler: rig: activate failed: the controller refused commanding\n";
+        : step == "consumers" ? "juggler: rig: configure failed: dds_create_writer (state): Error\n"
+                              : "juggler: rig: activate failed: the controller refused commanding\n";
     EXPECT_EQ(r.err, expected);
     EXPECT_EQ(g_rig.activated, 0);
     EXPECT_GE(g_rig.deactivated, 1);  // what was brought up is brought down
