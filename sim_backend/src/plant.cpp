@@ -142,6 +142,11 @@ void check_plant_inputs(const core::RobotModel& model, const Scenario& scenario)
         "and positive contact stiffness, integrator accuracy, contact steps, servo bandwidth, "
         "damping and rate");
   }
+  if (!std::isfinite(pp.floor_z_m) ||
+      !(scenario.ball.start_position_m.z() - scenario.ball.radius_m >= pp.floor_z_m)) {
+    throw std::invalid_argument("sim::Plant: the ball must start above the floor (sim.plant.floor_z_m " +
+                                std::to_string(pp.floor_z_m) + " m)");
+  }
 }
 
 Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double period_s,
@@ -149,6 +154,7 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
     : engine_kind_(scenario.engine), period_ns_(checked_period_ns(period_s)) {
   check_plant_inputs(model, scenario);
   period_s_ = static_cast<double>(period_ns_) * 1e-9;
+  ball_on_floor_z_m_ = scenario.plant.floor_z_m + scenario.ball.radius_m;
   engine_ = scenario.engine == Engine::kMujoco
                 ? make_mujoco_engine(model, scenario, period_s_, q_initial_rad)
                 : make_simbody_engine(model, scenario, period_s_, q_initial_rad);
@@ -180,8 +186,8 @@ bool Plant::step() noexcept {
 
   const char* detail = "";
   PlantFault f = engine_->advance(seg, period_s_, detail);
+  EngineOutputs o;
   if (f == PlantFault::kNone) {
-    EngineOutputs o;
     engine_->read(o);
     if (!o.q.allFinite() || !o.qdot.allFinite() || !o.ball_p.allFinite() || !o.ball_v.allFinite()) {
       f = PlantFault::kNonFiniteState;
@@ -196,6 +202,12 @@ bool Plant::step() noexcept {
     return false;
   }
   ++steps_;
+  if (o.ball_p.z() < ball_on_floor_z_m_) {
+    // The floor: a dead one, so a dropped ball comes to rest where it fell (no bounce back into
+    // the workspace) instead of falling on through the world.
+    engine_->reset_ball(Eigen::Vector3d(o.ball_p.x(), o.ball_p.y(), ball_on_floor_z_m_),
+                        Eigen::Vector3d::Zero());
+  }
   refresh_outputs();
   step_wall_ns_ += monotonic_ns() - t0_ns;
   return true;

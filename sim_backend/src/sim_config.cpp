@@ -33,6 +33,7 @@ void read_plant(Map& m, PlantParams& p) {
   m.optional("servo_damping_ratio", p.servo_damping_ratio, up_to(5.0));
   m.optional("servo_rate_hz", p.servo_rate_hz, up_to(1e5));
   m.optional("hit_debounce_s", p.hit_debounce_s, closed(0.0, 0.1));
+  m.optional("floor_z_m", p.floor_z_m, closed(-10.0, 10.0));
   m.optional("armature", p.armature);
 }
 
@@ -61,6 +62,6 @@ std::shared_ptr<const cfg::BackendSettings> read_settings(Map& section, const cf
   return settings;
 }
 
-cfg::DeploymentEntry section_entry() { return {kDeploymentName, read_settings, nullptr}; }
+cfg::DeploymentEntry section_entry() { return {kDeploymentName, read_settings, nullptr, nullptr}; }
 
 }  // namespace juggler::sim

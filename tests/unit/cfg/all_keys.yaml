@@ -59,6 +59,7 @@ sim:
     servo_damping_ratio: 0.9
     servo_rate_hz: 2000
     hit_debounce_s: 0.004
+    floor_z_m: -0.25
     armature: true
 realtime:
   mode: enforce

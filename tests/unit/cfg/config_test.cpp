@@ -183,6 +183,7 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_DOUBLE_EQ(plant.servo_damping_ratio, 0.9);
   EXPECT_DOUBLE_EQ(plant.servo_rate_hz, 2000.0);
   EXPECT_DOUBLE_EQ(plant.hit_debounce_s, 0.004);
+  EXPECT_DOUBLE_EQ(plant.floor_z_m, -0.25);
   EXPECT_EQ(c.realtime.mode, RealtimeSettings::Mode::kEnforce);
   EXPECT_EQ(c.realtime.priority, 80);
   EXPECT_EQ(c.realtime.cpu, 1);

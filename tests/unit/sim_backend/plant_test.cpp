@@ -185,6 +185,29 @@ TEST_P(EnginePlant, ResetBallServesANewBallNow) {
   EXPECT_NEAR(plant.truth().ball_position_m.z(), mujoco() ? euler : exact, 1e-12);
 }
 
+// The world has a floor (issue 15, item 3): a dropped ball comes to rest on it where it fell,
+// instead of falling on through the world (a second run against one emulator found it at -9.3 m).
+TEST_P(EnginePlant, ADroppedBallComesToRestOnTheFloor) {
+  for (const double floor_z : {-1.0, -0.2}) {
+    SCOPED_TRACE(floor_z);
+    Scenario sc = scenario();
+    sc.plant.floor_z_m = floor_z;
+    sc.ball.start_position_m = Eigen::Vector3d(1.3, -0.6, 0.4);  // beside the arm
+    sc.ball.start_velocity_mps = Eigen::Vector3d(0.0, 0.0, 1.0);
+    Plant plant(iiwa7(), sc, kPeriod, iiwa7().q_home_rad);
+    for (int n = 0; n < 1500; ++n) step(plant);
+    const Truth& t = plant.truth();
+    EXPECT_DOUBLE_EQ(t.ball_position_m.z(), floor_z + sc.ball.radius_m);
+    EXPECT_EQ(t.ball_velocity_mps, Eigen::Vector3d::Zero());
+    EXPECT_NEAR(t.ball_position_m.x(), 1.3, 1e-9);
+    EXPECT_NEAR(t.ball_position_m.y(), -0.6, 1e-9);
+    EXPECT_EQ(t.hits, 0u);
+  }
+  Scenario below = scenario();
+  below.plant.floor_z_m = 2.0;  // above the ball's start
+  EXPECT_THROW(Plant(iiwa7(), below, kPeriod, iiwa7().q_home_rad), std::invalid_argument);
+}
+
 TEST_P(EnginePlant, FreeFallMatchesAnalyticQuadraticDrag) {
   Scenario sc = scenario();
   sc.ball.drag_coefficient = 0.47;

@@ -168,6 +168,7 @@ class Plant {
   hal::Nanos fault_time_ns_ = 0;
   const char* fault_detail_ = "";
   std::int64_t step_wall_ns_ = 0;
+  double ball_on_floor_z_m_ = 0.0;  // the ball's centre resting on the floor
 };
 
 }  // namespace juggler::sim

@@ -64,6 +64,11 @@ struct PlantParams {
   /// Add each joint's `armature_kgm2` (the model file's reflected rotor inertia) to the arm's
   /// mass-matrix diagonal (docs/armature.md); false: the bare links.
   bool armature = true;
+  /// The floor's height in the world (base) frame, m: a ball that reaches it comes to rest there
+  /// (a dead floor, both engines). Default: 1 m below the base, the floor under a pedestal; it
+  /// must stay below where a drop is judged (0.5 m under the paddle's home height, 0.19 m above
+  /// the base at the iiwa 7's home), or a dropped ball would rest where no drop is seen.
+  double floor_z_m = -1.0;
 };
 
 struct Scenario {
