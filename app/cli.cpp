@@ -93,6 +93,11 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
     return *status;
   }
   if (!check_file.empty()) {
+    if (const cfg::DeploymentEntry* e = deployments.find(config.deployment); e && e->machine_warnings) {
+      for (const std::string& w : e->machine_warnings(config)) {
+        std::fprintf(stderr, "juggler: warning: %s\n", w.c_str());
+      }
+    }
     std::printf("%s: ok (robot %s from %s, deployment %s)\n", check_file.c_str(),
                 config.robot.name.c_str(), config.robot_model_file.c_str(),
                 config.deployment.c_str());

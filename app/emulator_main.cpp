@@ -57,6 +57,11 @@ int main(int argc, char** argv) {
     return *status;
   }
   if (check) {
+    const bool can = config.ball_transport == hil::BallTransport::kCan;
+    const std::string warning =
+        can ? hil::missing_interface_warning("can.interface", config.can.interface)
+            : hil::missing_interface_warning("dds.interface", config.dds.network_interface);
+    if (!warning.empty()) std::fprintf(stderr, "juggler-emulator: warning: %s\n", warning.c_str());
     std::printf("%s: ok (robot %s from %s, FRI %s:%u -> %s:%u every %u ms)\n", config_file.c_str(),
                 config.robot.name.c_str(), config.robot_model_file.c_str(),
                 config.fri.local_address.c_str(), config.fri.local_port,

@@ -159,6 +159,7 @@ int main(int argc, char** argv) {
   cp.local_port = 0;
   cp.controller_address = "127.0.0.1";
   cp.send_period_s = period_ms * 1e-3;
+  cp.connect_timeout_s = 0.0;  // the server starts sending after the client's activate()
   FriServerParams sp;
   sp.local_address = "127.0.0.1";
   sp.local_port = 0;

@@ -26,6 +26,7 @@ lab:
     send_period_s: 0.002            # 2 ms: the common reliable choice at this rate (docs/protocol.md)
     framing: fri1                   # Sunrise.OS 1.x
     startup_guard_s: 0.25
+    connect_timeout_s: 30           # wait this long for the robot application's first message
     command_expiry_s: 0.05
     tau_external_trip_Nm: [60, 60, 60, 30, 12, 12, 6]
   dds:

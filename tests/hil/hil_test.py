@@ -564,7 +564,63 @@ def case_no_ball(run):
     check(emu_rc == 0, f"emulator exit status {emu_rc}")
 
 
+def case_connect_timeout(run):
+    # Started before the robot side (issue 15, item 1): the juggler says where it listens and whom
+    # it expects, waits hil.fri.connect_timeout_s, and on timeout names what arrived instead (exit
+    # 2); started in time, the robot side is found and the run juggles.
+    port = f"127.0.0.1:{CLIENT_PORT}"
+    expected = f"127.0.0.1:{CONTROLLER_PORT}"
+    # 1. Nothing answers.
+    t0 = time.monotonic()
+    run.start_juggler(5, ["hil.fri.connect_timeout_s=1.0"])
+    rc = run.wait_juggler(30)
+    waited = run.jug_end - t0
+    err = run.tail("juggler.err")
+    print(f"  alone: exit {rc} after {waited:.2f} s; stderr {err.strip()!r}")
+    check(rc == 2, f"exit status {rc} (expected 2)")
+    check(f"fri: listening on {port} for the controller at {expected} (waiting up to 1.0 s" in err,
+          f"no line naming where it listens: {err.strip()}")
+    check(f"hil: activate failed: fri: no monitoring message from the controller at {expected} in "
+          f"1.0 s on {port}; arrived instead: nothing" in err, f"no timeout line: {err.strip()}")
+    check(waited >= 1.0, f"gave up after {waited:.2f} s, before its 1.0 s")
+    # 2. A robot that sends from another port than the configured one.
+    sender = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sender.bind(("127.0.0.1", 0))
+    wrong = sender.getsockname()[1]
+    run.start_juggler(5, ["hil.fri.connect_timeout_s=1.5"])
+    deadline = time.monotonic() + 1.2
+    time.sleep(0.3)
+    while time.monotonic() < deadline:
+        sender.sendto(b"\x0a\x00", ("127.0.0.1", CLIENT_PORT))
+        time.sleep(0.01)
+    sender.close()
+    rc = run.wait_juggler(30)
+    err = run.tail("juggler.err")
+    print(f"  wrong source: exit {rc}; stderr {err.strip()!r}")
+    check(rc == 2, f"exit status {rc} (expected 2)")
+    check(f"from 127.0.0.1:{wrong} (not the configured controller address and port)" in err,
+          f"the line does not name the wrong source: {err.strip()}")
+    # 3. The juggler first, the emulator 2 s later: found, and the run juggles.
+    duration = 8
+    run.start_juggler(duration)
+    time.sleep(2.0)
+    check(run.jug.poll() is None, f"the juggler gave up before the emulator started: {run.tail('juggler.err')}")
+    run.start_emulator()
+    rc = run.wait_juggler(duration + 30)
+    time.sleep(0.3)
+    emu_rc = run.stop_emulator()
+    jug = run.summary("juggler")
+    print(f"  emulator 2 s late: exit {rc}, hits {jug.get('hits')}, dropped {jug.get('dropped')}, "
+          f"faults {sum(jug['faults'].values())}, final mode {jug.get('final_mode')}")
+    check(rc in (0, 1), f"exit status {rc}: {run.tail('juggler.err')}")
+    check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
+    check(not jug["dropped"], "the ball dropped")
+    check(jug["hits"] >= 0.6 * (duration - 2), f"only {jug['hits']} hits")
+    check(emu_rc == 0, f"emulator exit status {emu_rc}")
+
+
 CASES = {
+    "connect_timeout": case_connect_timeout,
     "no_ball": case_no_ball,
     "two_runs": case_two_runs,
     "juggle_1ms": case_juggle_1ms,

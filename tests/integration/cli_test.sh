@@ -71,6 +71,15 @@ grep -q 'badset.yaml:7: set\[1\]: law.Kp: expected a number >= 0, got fast' "$wo
   { echo "FAIL a bad set: entry is not named by its file and line: $(cat "$work/badset.txt")"; fail=1; }
 "$juggler" --check-config "$src/cfg/scenarios/paper.yaml" > /dev/null 2>&1
 check "--check-config paper.yaml: exit 0" 0 $?
+# A network interface this machine lacks: a warning naming the key, exit 0 (a config is often
+# checked on another machine than the one it runs on; configure fails on it).
+"$juggler" --check-config "$src/cfg/lab.yaml" --set lab.dds.interface=nosuchnic0 > "$work/nic.out" 2> "$work/nic.txt"
+check "--check-config with a missing interface: exit 0" 0 $?
+grep -q "^juggler: warning: lab.dds.interface: network interface nosuchnic0 does not exist on this machine" "$work/nic.txt" ||
+  { echo "FAIL no warning for a missing interface: $(cat "$work/nic.txt")"; fail=1; }
+grep -q "lab.yaml: ok" "$work/nic.out" || { echo "FAIL --check-config lab.yaml: $(cat "$work/nic.out")"; fail=1; }
+"$juggler" --check-config "$src/cfg/hil-dds.yaml" > /dev/null 2> "$work/lo.txt"
+grep -q "warning" "$work/lo.txt" && { echo "FAIL a warning for lo, which exists: $(cat "$work/lo.txt")"; fail=1; }
 
 [ $fail -eq 0 ] && echo "cli_test: all checks passed"
 exit $fail

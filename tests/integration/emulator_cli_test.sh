@@ -14,6 +14,10 @@ check() {  # check NAME EXPECTED_STATUS ACTUAL_STATUS
 "$emulator" --check-config "$src/cfg/emulator.yaml" > "$work/check.txt" 2>&1
 check "--check-config FILE: exit 0" 0 $?
 grep -q "emulator.yaml: ok" "$work/check.txt" || { echo "FAIL --check-config FILE: $(cat "$work/check.txt")"; fail=1; }
+"$emulator" --check-config "$src/cfg/emulator.yaml" --set dds.interface=nosuchnic0 > /dev/null 2> "$work/nic.txt"
+check "--check-config with a missing interface: exit 0" 0 $?
+grep -q "^juggler-emulator: warning: dds.interface: network interface nosuchnic0 does not exist on this machine" "$work/nic.txt" ||
+  { echo "FAIL no warning for a missing interface: $(cat "$work/nic.txt")"; fail=1; }
 "$emulator" --config "$src/cfg/emulator.yaml" --check-config > /dev/null 2>&1
 check "--config FILE --check-config: exit 0" 0 $?
 "$emulator" --check-config "$src/cfg/emulator.yaml" --config "$src/cfg/emulator-vcan.yaml" > /dev/null 2> "$work/both.txt"

@@ -70,6 +70,12 @@ constexpr double kMeasuredBeyondLimit_rad = 0.05;
 constexpr double kMeasuredSpeedFactor = 2.0;
 constexpr double kMeasuredTolerance_rad = 1e-3;
 
+std::string seconds_text(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f", s);
+  return text;
+}
+
 }  // namespace
 
 const char* to_string(ClientFault f) noexcept {
@@ -170,7 +176,47 @@ void FriClient::activate() {
   // that the kernel drops: answering the last queued message would answer one sent long ago.
   // Discard the backlog; the first state delivered arrived after activation.
   counters_.discarded_at_activation += socket_.discard_pending();
+  if (params_.connect_timeout_s > 0.0) wait_for_controller();
   active_ = true;
+}
+
+void FriClient::wait_for_controller() {
+  const std::string listening = to_string(socket_.local());
+  const std::string expected = to_string(controller_);
+  std::fprintf(stderr,
+               "fri: listening on %s for the controller at %s (waiting up to %.1f s for its first "
+               "monitoring message)\n",
+               listening.c_str(), expected.c_str(), params_.connect_timeout_s);
+  const RejectCounters before = counters_.rejected;
+  const hal::Nanos deadline = clock_.now() + hal::to_nanos(params_.connect_timeout_s);
+  for (;;) {
+    if (!drain()) {
+      throw std::runtime_error("fri: receive failed on " + listening +
+                               " while waiting for the controller at " + expected);
+    }
+    if (state_pending()) return;
+    const hal::Nanos now = clock_.now();
+    if (now >= deadline) break;
+    (void)socket_.wait_readable(deadline - now);
+  }
+  // What arrived instead, by reason: the operator's first clue (a wrong port, address or framing).
+  std::string instead;
+  const auto add = [&instead](std::uint64_t n, const std::string& what) {
+    if (n == 0) return;
+    instead += (instead.empty() ? "" : ", ") + std::to_string(n) + (n == 1 ? " datagram " : " datagrams ") + what;
+  };
+  const auto since = [&](Reject r) { return counters_.rejected[r] - before[r]; };
+  add(since(Reject::kWrongSource), "from " + to_string(last_wrong_source_) +
+                                      " (not the configured controller address and port)");
+  for (std::size_t r = 1; r < kRejectCount; ++r) {
+    const auto reason = static_cast<Reject>(r);
+    if (reason == Reject::kWrongSource) continue;
+    add(since(reason), std::string("from the controller rejected: ") + to_string(reason));
+  }
+  if (instead.empty() && counters_.received > 0) instead = "only duplicates or out-of-sequence messages";
+  throw std::runtime_error("fri: no monitoring message from the controller at " + expected + " in " +
+                           seconds_text(params_.connect_timeout_s) + " s on " +
+                           listening + "; arrived instead: " + (instead.empty() ? "nothing" : instead));
 }
 
 void FriClient::deactivate() { active_ = false; }
@@ -324,47 +370,53 @@ void FriClient::check_plausible(const MonitorMsg& m, const Joints& p1, const Joi
   }
 }
 
+bool FriClient::drain() noexcept {
+  // Drain everything waiting; keep the newest.
+  for (;;) {
+    std::size_t size = 0;
+    Endpoint from{};
+    bool truncated = false;
+    hal::Nanos age_ns = 0;
+    const auto io = socket_.receive(rx_, size, from, truncated, age_ns);
+    if (io == UdpSocket::Io::kWouldBlock) break;
+    if (io == UdpSocket::Io::kError) {
+      ++counters_.receive_errors;
+      return false;
+    }
+    const hal::Nanos receive_ns = clock_.now() - age_ns;
+    if (!(from == controller_)) {
+      counters_.rejected.count(Reject::kWrongSource);
+      last_wrong_source_ = from;
+      continue;
+    }
+    if (truncated) {
+      counters_.rejected.count(Reject::kTooLong);
+      continue;
+    }
+    const auto frame = unframe(params_.framing, std::span<const std::uint8_t>(rx_.data(), size));
+    if (frame.reject != Reject::kNone) {
+      counters_.rejected.count(frame.reject);
+      continue;
+    }
+    MonitorMsg m;
+    Reject r = decode_monitor(frame.message, m, params_.n_joints);
+    if (r == Reject::kNone && m.session >= Session::kCommandingWait && !m.has_ipo_q) {
+      r = Reject::kMissingField;  // we must answer with (or brake from) the interpolator
+    }
+    if (r != Reject::kNone) {
+      counters_.rejected.count(r);
+      continue;
+    }
+    accept(m, receive_ns);
+  }
+  return true;
+}
+
 hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noexcept {
   if (!socket_.is_open()) return hal::Status::kError;
   for (;;) {
-    // Drain everything waiting; keep the newest.
-    for (;;) {
-      std::size_t size = 0;
-      Endpoint from{};
-      bool truncated = false;
-      hal::Nanos age_ns = 0;
-      const auto io = socket_.receive(rx_, size, from, truncated, age_ns);
-      if (io == UdpSocket::Io::kWouldBlock) break;
-      if (io == UdpSocket::Io::kError) {
-        ++counters_.receive_errors;
-        return hal::Status::kError;
-      }
-      const hal::Nanos receive_ns = clock_.now() - age_ns;
-      if (!(from == controller_)) {
-        counters_.rejected.count(Reject::kWrongSource);
-        continue;
-      }
-      if (truncated) {
-        counters_.rejected.count(Reject::kTooLong);
-        continue;
-      }
-      const auto frame = unframe(params_.framing, std::span<const std::uint8_t>(rx_.data(), size));
-      if (frame.reject != Reject::kNone) {
-        counters_.rejected.count(frame.reject);
-        continue;
-      }
-      MonitorMsg m;
-      Reject r = decode_monitor(frame.message, m, params_.n_joints);
-      if (r == Reject::kNone && m.session >= Session::kCommandingWait && !m.has_ipo_q) {
-        r = Reject::kMissingField;  // we must answer with (or brake from) the interpolator
-      }
-      if (r != Reject::kNone) {
-        counters_.rejected.count(r);
-        continue;
-      }
-      accept(m, receive_ns);
-    }
-    if (have_newest_ && !newest_delivered_) break;
+    if (!drain()) return hal::Status::kError;
+    if (state_pending()) break;
     const hal::Nanos now = clock_.now();
     if (now >= deadline) return hal::Status::kTimeout;
     (void)socket_.wait_readable(deadline - now);

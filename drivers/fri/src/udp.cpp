@@ -23,6 +23,14 @@ Endpoint make_endpoint(const std::string& address, std::uint16_t port) {
 
 UdpSocket::~UdpSocket() { close(); }
 
+std::string to_string(const Endpoint& e) {
+  in_addr a{};
+  a.s_addr = e.address_be;
+  char text[INET_ADDRSTRLEN] = {};
+  inet_ntop(AF_INET, &a, text, sizeof text);
+  return std::string(text) + ":" + std::to_string(e.port);
+}
+
 void UdpSocket::open(const Endpoint& local) {
   close();
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
@@ -34,10 +42,7 @@ void UdpSocket::open(const Endpoint& local) {
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&sa), sizeof sa) != 0) {
     const int err = errno;
     ::close(fd);
-    char text[INET_ADDRSTRLEN] = {};
-    inet_ntop(AF_INET, &sa.sin_addr, text, sizeof text);
-    throw std::runtime_error("UDP bind " + std::string(text) + ":" + std::to_string(local.port) +
-                             ": " + std::strerror(err));
+    throw std::runtime_error("UDP bind " + to_string(local) + ": " + std::strerror(err));
   }
   const int on = 1;
   // Kernel receive stamps (CLOCK_REALTIME) on every datagram; see receive().

@@ -1,6 +1,8 @@
 // The `hil:` / `lab:` section schema (README.md lists every key).
 #include "juggler/hil/hil_config.hpp"
 
+#include <net/if.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -171,6 +173,7 @@ void read_fri_client_section(Map& m, fri::FriClientParams& p) {
            {{"fri1", fri::Framing::kFri1Bare}, {"fri2", fri::Framing::kFri2LengthCrc}},
            Presence::kOptional);
   m.optional("startup_guard_s", p.startup_guard_s, closed(0.0, 10.0));
+  m.optional("connect_timeout_s", p.connect_timeout_s, closed(0.0, 3600.0));
   m.optional("clamp_margin_rad", p.clamp_margin_rad, closed(0.0, 0.5));
   m.optional("command_expiry_s", p.command_expiry_s, up_to(1.0));
   if (const cfg::Tree* trip = m.take("tau_external_trip_Nm", Presence::kOptional)) {
@@ -209,7 +212,33 @@ void read_section(Map& section, const cfg::Config& common, HilSettings& out) {
   out.fri.acceleration_scale = common.ik.acceleration_scale;
 }
 
-cfg::DeploymentEntry hil_section_entry() { return {kHilName, read_settings, nullptr}; }
-cfg::DeploymentEntry lab_section_entry() { return {kLabName, read_settings, nullptr}; }
+std::string missing_interface_warning(const std::string& key, const std::string& name) {
+  if (::if_nametoindex(name.c_str()) != 0) return "";
+  return key + ": network interface " + name +
+         " does not exist on this machine (fine if the config is for another machine; a run here "
+         "fails at configure)";
+}
+
+namespace {
+
+cfg::DeploymentEntry section_entry(const char* name) {
+  cfg::DeploymentEntry e{name, read_settings, nullptr, nullptr};
+  const std::string section = name;
+  e.machine_warnings = [section](const cfg::Config& config) {
+    const auto& s = cfg::backend_settings<HilSettings>(config);
+    const bool can = s.ball_transport == BallTransport::kCan;
+    std::vector<std::string> warnings;
+    const std::string w = can ? missing_interface_warning(section + ".can.interface", s.can.interface)
+                              : missing_interface_warning(section + ".dds.interface", s.dds.network_interface);
+    if (!w.empty()) warnings.push_back(w);
+    return warnings;
+  };
+  return e;
+}
+
+}  // namespace
+
+cfg::DeploymentEntry hil_section_entry() { return section_entry(kHilName); }
+cfg::DeploymentEntry lab_section_entry() { return section_entry(kLabName); }
 
 }  // namespace juggler::hil

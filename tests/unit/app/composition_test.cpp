@@ -118,7 +118,8 @@ cfg::DeploymentRegistry registry_with_rig() {
                 [](const cfg::Config& c) -> std::unique_ptr<hal::Deployment> {
                   return std::make_unique<RigDeployment>(c.robot,
                                                          cfg::backend_settings<RigSettings>(c));
-                }});
+                },
+                nullptr});
   return registry;
 }
 

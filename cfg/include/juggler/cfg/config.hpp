@@ -70,6 +70,10 @@ struct DeploymentEntry {
   /// opens no connection (that is `configure`). Throws std::runtime_error. May be empty in a
   /// program that only validates configs.
   std::function<std::unique_ptr<hal::Deployment>(const Config& config)> make;
+  /// What `--check-config` warns of on this machine without failing: what `configure` would
+  /// fail on here but may hold where the config runs (a network interface this machine lacks).
+  /// One line each; may be empty.
+  std::function<std::vector<std::string>(const Config& config)> machine_warnings;
 };
 
 /// The deployments a program can run: a map from `deployment:` name to entry.

@@ -51,8 +51,11 @@ expect() {
 expect 64 "no_placeholder.yaml:6: hil\.dds\.interface: expected a Cyclone XML with the placeholder \\\$\{JUGGLER_DDS_INTERFACE\} where the interface eth1 goes, got .*/fixtures/no_placeholder\.xml without one$" \
   -- "$juggler" --check-config "$fixtures/no_placeholder.yaml"
 
-expect 0 "" -- "$juggler" --check-config "$src/cfg/hil-dds.yaml" --set hil.dds.interface=nosuch0
-expect 0 "" -- "$juggler" --check-config "$src/cfg/lab.yaml"
+expect 0 "^juggler: warning: hil\.dds\.interface: network interface nosuch0 does not exist on this machine \(fine if the config is for another machine; a run here fails at configure\)$" \
+  -- "$juggler" --check-config "$src/cfg/hil-dds.yaml" --set hil.dds.interface=nosuch0
+expect 0 "^juggler: warning: lab\.dds\.interface: network interface nosuch0 does not exist" \
+  -- "$juggler" --check-config "$src/cfg/lab.yaml" --set lab.dds.interface=nosuch0
+expect 0 "" -- "$juggler" --check-config "$src/cfg/hil-dds.yaml"
 
 expect 2 "^juggler: hil: configure failed: dds\.interface: no network interface nosuch0 on this machine \(No such device\)$" \
   -- "$juggler" --config "$src/cfg/hil-dds.yaml" --set hil.dds.interface=nosuch0 \

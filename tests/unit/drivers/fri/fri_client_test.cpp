@@ -33,6 +33,7 @@ FriClientParams test_params(std::uint16_t controller_port) {
   // Rules not under test get values no scheduling hiccup reaches; their own tests set them.
   p.startup_guard_s = 0.0;
   p.command_expiry_s = 10.0;
+  p.connect_timeout_s = 0.0;  // the scripted peer sends only after activate()
   const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
   for (std::size_t i = 0; i < 7; ++i) {
     p.q_min_rad[i] = -lim[i] * kDeg;
@@ -621,6 +622,88 @@ TEST_F(FriClientTest, AnInterpolatorPositionBeyondTheLimitsIsNeverEchoed) {
   ctl.run(*client, clock);
   EXPECT_TRUE(client->fault_latched(ClientFault::kImplausibleState));
   EXPECT_EQ(client->counters().implausible, 1u);
+}
+
+// Started before the robot side (issue 15, item 1): activate() waits connect_timeout_s for the
+// controller's first valid monitoring message, which the loop's first await_state then delivers.
+class FriClientConnect : public ::testing::Test {
+ protected:
+  /// A configured client of `ctl` that waits `timeout_s` in activate().
+  std::unique_ptr<FriClient> configured(double timeout_s) {
+    FriClientParams p = test_params(ctl.port());
+    p.connect_timeout_s = timeout_s;
+    auto c = std::make_unique<FriClient>(p, clock);
+    c->configure();
+    return c;
+  }
+  JumpClock clock;
+  ScriptedController ctl;
+};
+
+TEST_F(FriClientConnect, ActivateWaitsForTheControllersFirstMessage) {
+  const auto c = configured(5.0);
+  FriClient& client = *c;
+  ctl.connect(client.local_endpoint().port);
+  std::thread robot([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ctl.send(make_monitor(7, Session::kMonitoringReady));
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  client.activate();
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  robot.join();
+  EXPECT_GE(waited, 0.15);
+  hal::ArmState s{};
+  ASSERT_EQ(client.await_state(s, clock.now()), hal::Status::kOk);  // already there: no wait
+  EXPECT_EQ(s.seq, 7u);
+  ASSERT_EQ(client.send(hal::ArmCommand{s.seq, s.q_commanded}), hal::Status::kOk);
+  EXPECT_TRUE(ctl.receive(2 * hal::kNanosPerSecond).has_value());
+}
+
+std::string activate_error(FriClient& client) {
+  try {
+    client.activate();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_F(FriClientConnect, TimeoutNamesWhatArrivedInstead) {
+  {
+    const auto silent = configured(0.3);
+    const std::string e = activate_error(*silent);
+    EXPECT_NE(e.find("no monitoring message from the controller at 127.0.0.1:" +
+                     std::to_string(ctl.port()) + " in 0.3 s on 127.0.0.1:"),
+              std::string::npos) << e;
+    EXPECT_NE(e.find("arrived instead: nothing"), std::string::npos) << e;
+  }
+  {
+    // A robot that sends from another port (the configured controller_port is wrong) and one
+    // garbage datagram from the right one.
+    const auto c = configured(0.3);
+    FriClient& client = *c;
+    const Endpoint to_client = client.local_endpoint();
+    UdpSocket other;
+    other.open(make_endpoint("127.0.0.1", 0));
+    std::array<std::uint8_t, kMaxDatagramBytes> buf{};
+    const EncodeResult r = encode_monitor(make_monitor(1, Session::kMonitoringReady), buf);
+    ASSERT_EQ(r.status, EncodeStatus::kOk);
+    ctl.connect(to_client.port);
+    std::thread robot([&] {  // during the wait (what queued before activate() is discarded)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      for (int i = 0; i < 3; ++i) {
+        (void)other.send_to(std::span<const std::uint8_t>(buf.data(), r.size), to_client);
+      }
+      ctl.send_bytes({0xff, 0xff, 0xff});
+    });
+    const std::string e = activate_error(client);
+    robot.join();
+    EXPECT_NE(e.find("3 datagrams from 127.0.0.1:" + std::to_string(other.local().port) +
+                     " (not the configured controller address and port)"),
+              std::string::npos) << e;
+    EXPECT_NE(e.find("1 datagram from the controller rejected: "), std::string::npos) << e;
+  }
 }
 
 }  // namespace

@@ -42,6 +42,7 @@ inline FriClientParams client_params(std::uint16_t server_port, std::uint32_t pe
   p.send_period_s = period_ms * 1e-3;
   p.startup_guard_s = 0.0;
   p.command_expiry_s = 10.0;
+  p.connect_timeout_s = 0.0;  // the scripted peer sends only after activate()
   p.check_arrival_period = false;  // lock-step periods are not paced in real time
   const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
   for (std::size_t i = 0; i < 7; ++i) {

@@ -139,6 +139,7 @@ TEST(FriWire, ExecutiveAndClientKeepEveryRobotPeriodInsideTheLimitsOverHundredTh
       cp.controller_port = robot.local().port;
       cp.send_period_s = T;
       cp.check_arrival_period = false;  // lock-step: not paced in real time
+      cp.connect_timeout_s = 0.0;       // the robot sends only after activate()
       cp.clamp_margin_rad = params.ik.position_margin_rad * u(rng);
       for (std::size_t i = 0; i < 7; ++i) {
         cp.q_min_rad[i] = m.joints[i].q_min_rad;

@@ -51,6 +51,9 @@ struct FriClientParams {
   int n_joints = kMaxJoints;
   double send_period_s = 0.005;             ///< must be the controller's sendPeriod (whole ms)
   Framing framing = Framing::kFri1Bare;
+  /// activate() waits this long for the controller's first valid monitoring message (the juggler
+  /// is often started before the robot side), then fails naming what arrived instead. 0: no wait.
+  double connect_timeout_s = 10.0;
 
   // drake-iiwa-driver's rules.
   double startup_guard_s = 0.25;            ///< after the first entry into COMMANDING_ACTIVE
@@ -191,6 +194,11 @@ class FriClient final : public hal::Arm {
   [[nodiscard]] std::vector<std::string> fault_lines() const;
 
  private:
+  /// Reads every datagram waiting, accepting the valid ones; false on a receive error.
+  [[nodiscard]] bool drain() noexcept;
+  [[nodiscard]] bool state_pending() const noexcept { return have_newest_ && !newest_delivered_; }
+  /// activate()'s wait for the first valid monitoring message (throws on timeout).
+  void wait_for_controller();
   void accept(const MonitorMsg& m, hal::Nanos receive_ns) noexcept;
   void check_period(const MonitorMsg& m) noexcept;
   void check_plausible(const MonitorMsg& m, const Joints& p1, const Joints& p0) noexcept;
@@ -203,6 +211,7 @@ class FriClient final : public hal::Arm {
   const hal::Clock& clock_;
   hal::Nanos period_ns_;
   Endpoint controller_{};
+  Endpoint last_wrong_source_{};  ///< the sender of the newest datagram not from the controller
   UdpSocket socket_;
   bool active_ = false;
 

@@ -21,6 +21,8 @@ struct Endpoint {
 };
 /// Parses a dotted IPv4 address ("127.0.0.1", "0.0.0.0"). Throws std::invalid_argument.
 [[nodiscard]] Endpoint make_endpoint(const std::string& address, std::uint16_t port);
+/// "address:port" ("127.0.0.1:30200"), for the operator's lines.
+[[nodiscard]] std::string to_string(const Endpoint& e);
 
 class UdpSocket {
  public:

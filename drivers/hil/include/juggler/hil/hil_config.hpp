@@ -4,7 +4,8 @@
 //   hil:                      (or lab:)
 //     ball_transport: dds | can   (default dds)
 //     fri: {local_address, local_port, controller_address, controller_port, send_period_s,
-//           framing, startup_guard_s, clamp_margin_rad, command_expiry_s, tau_external_trip_Nm}
+//           framing, startup_guard_s, connect_timeout_s, clamp_margin_rad, command_expiry_s,
+//           tau_external_trip_Nm}
 //     dds: {domain, config, interface, ball_topic, state_topic, reader_depth, tracker_ids,
 //           max_age_s, future_tolerance_s, max_abs_position_m, max_sigma_m, restart_min_jump,
 //           restart_gap_s, tracker_clock, max_drift_ppm}                (ball_transport: dds)
@@ -48,7 +49,7 @@ enum class DdsSide : std::uint8_t { kReader, kPublisher };
 /// the file that wrote it, then to `data_dir`; it must exist and, when it can be read here, hold
 /// the interface placeholder (dds::kInterfacePlaceholder) outside comments; `interface` must be
 /// a valid interface name (whether it exists on this machine is configure()'s check, since a
-/// config is often checked elsewhere). The default side is the emulator's.
+/// config is often checked elsewhere; `--check-config` only warns: missing_interface_warning). The default side is the emulator's.
 void read_dds_section(cfg::Map& m, const std::string& config_file, const std::string& data_dir,
                       dds::DdsParams& out, DdsSide side = DdsSide::kPublisher);
 
@@ -58,7 +59,11 @@ void read_fri_client_section(cfg::Map& m, fri::FriClientParams& out);
 /// Reads a whole `hil:` / `lab:` section; joint limits from `common.robot`.
 void read_section(cfg::Map& section, const cfg::Config& common, HilSettings& out);
 
-/// The registry's entries with their readers only (no factory): for config checks.
+/// "KEY: network interface NAME does not exist on this machine ..." when `if_nametoindex` does
+/// not know `name`; empty when it exists. For `--check-config`'s warnings (configure fails on it).
+[[nodiscard]] std::string missing_interface_warning(const std::string& key, const std::string& name);
+
+/// The registry's entries with their readers and machine warnings (no factory): config checks.
 [[nodiscard]] cfg::DeploymentEntry hil_section_entry();
 [[nodiscard]] cfg::DeploymentEntry lab_section_entry();
 
