@@ -12,6 +12,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "juggler/core/estimator.hpp"
 #include "juggler/core/kinematics.hpp"
 #include "juggler/core/supervisor.hpp"
 
@@ -184,6 +185,35 @@ void split_row(const std::string& line, std::vector<double>& out) {
   }
 }
 
+/// The text of field `column` of a CSV line, without a trailing CR ("" past the row's end).
+std::string_view field(std::string_view line, int column) {
+  for (int i = 0; i < column; ++i) {
+    const std::size_t comma = line.find(',');
+    if (comma == std::string_view::npos) return {};
+    line.remove_prefix(comma + 1);
+  }
+  line = line.substr(0, line.find(','));
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  return line;
+}
+
+/// The columns that hold a core enum by name (`mode`, `health`: core::to_string) as the enum's
+/// value in `row`; a file written before they were names holds the values, already read.
+/// An unknown name stays NaN.
+template <class Enum>
+void decode_name(std::string_view line, int column, std::size_t kinds, std::vector<double>& row) {
+  if (column < 0 || static_cast<std::size_t>(column) >= row.size()) return;
+  double& v = row[static_cast<std::size_t>(column)];
+  if (std::isfinite(v)) return;
+  const std::string_view text = field(line, column);
+  for (std::size_t k = 0; k < kinds; ++k) {
+    if (text == core::to_string(static_cast<Enum>(k))) {
+      v = static_cast<double>(k);
+      return;
+    }
+  }
+}
+
 struct Channel3 {
   int x = -1, y = -1, z = -1;
   [[nodiscard]] bool present() const noexcept { return x >= 0 && y >= 0 && z >= 0; }
@@ -225,7 +255,7 @@ struct Frames {
 
 std::string names_json(bool modes) {
   std::string o = "[";
-  const std::size_t n = modes ? static_cast<std::size_t>(core::Mode::kStop) + 1 : core::kFaultKinds;
+  const std::size_t n = modes ? core::kModeKinds : core::kFaultKinds;
   for (std::size_t i = 0; i < n; ++i) {
     if (i > 0) o += ',';
     str(o, modes ? core::to_string(static_cast<core::Mode>(i))
@@ -341,7 +371,7 @@ ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) 
     if (c < 0) throw ReplayError(csv_path + ": needs the joint columns q1..q7");
   }
   const int c_mode = cols.find("mode");
-  const int c_health = cols.find("health");  // juggler::core::EstimatorHealth
+  const int c_health = cols.find("health");
   const int c_hits = cols.find("hits");           // the plant's counter: simulation only
   const int c_impacts = cols.find("est_impacts");  // the estimator's: every deployment
   const int c_faults = cols.find("faults");
@@ -368,7 +398,8 @@ ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) 
       num(f.q, at(r, c_q[i]), 8);
     }
     f.add3(f.ball, r, c_ball, 7);
-    if (at(r, c_health) == 0.0) {  // kNoTrack: the estimate's position means nothing yet
+    // No track: the estimate is nan (older files: zeros), shown as none.
+    if (at(r, c_health) == static_cast<double>(core::EstimatorHealth::kNoTrack)) {
       Frames::sep(f.est);
       f.est += "null,null,null";
     } else {
@@ -386,6 +417,8 @@ ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) 
   while (std::getline(csv, line)) {
     if (line.empty()) continue;
     split_row(line, row);
+    decode_name<core::Mode>(line, c_mode, core::kModeKinds, row);
+    decode_name<core::EstimatorHealth>(line, c_health, core::kEstimatorHealthKinds, row);
     t = at(row, c_t);
     if (!std::isfinite(t)) continue;
     ++rows;

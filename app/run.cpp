@@ -121,7 +121,8 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
                                                                  : TelemetryMode::kDropWhenFull);
   std::optional<TelemetryLog> log;
   if (!options.log_dir.empty()) {
-    log.emplace(options.log_dir, robot, config.law.center.x(), config.law.center.y(), period_s);
+    log.emplace(options.log_dir, robot, config.law.center.x(), config.law.center.y(), period_s,
+                !deployment.simulated_time());
     telemetry.add(*log);
   }
   for (hal::TelemetryConsumer* c : deployment.telemetry_consumers()) telemetry.add(*c);
@@ -173,6 +174,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   std::signal(SIGTERM, on_interrupt);
   executive.activate();
   const hal::Nanos t_start = clock.now();
+  telemetry.set_run_start(t_start);  // the CSV's t_s counts from here, as the summary's times do
   const std::uint64_t allocations_before = core::alloc::count();
   const std::uint64_t plant_allocations_before = core::alloc::exempt_count();
   const auto wall0 = std::chrono::steady_clock::now();

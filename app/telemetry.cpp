@@ -29,6 +29,7 @@ void TelemetryPipeline::record(const hal::CycleRecord& cycle) noexcept {
   hal::TelemetryRow row;
   row.cycle = cycle;
   row.has_truth = truth_ != nullptr;
+  row.run_start = run_start_;
   if (truth_ != nullptr) {
     truth_->read(row.truth);
   } else {

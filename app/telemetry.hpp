@@ -43,6 +43,10 @@ class TelemetryPipeline final : public hal::TelemetrySink {
   /// Main thread; idempotent.
   void stop();
 
+  /// The HAL clock when the run began, stamped on every row after it (`TelemetryRow::run_start`).
+  /// Loop thread, before the cycles it applies to.
+  void set_run_start(hal::Nanos run_start) noexcept { run_start_ = run_start; }
+
   /// Loop thread only; never allocates. Lossless: waits (yielding) while the ring is full. Drop
   /// when full: returns at once, counting the drop.
   void record(const hal::CycleRecord& cycle) noexcept override;
@@ -63,6 +67,7 @@ class TelemetryPipeline final : public hal::TelemetrySink {
   std::unique_ptr<Ring> ring_;
   const hal::GroundTruthView* truth_;
   TelemetryMode mode_;
+  hal::Nanos run_start_ = 0;  // loop thread only
   std::vector<hal::TelemetryConsumer*> consumers_;
   std::vector<bool> failed_;
   std::atomic<bool> stop_{false};

@@ -9,11 +9,19 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "juggler/core/estimator.hpp"
+#include "juggler/core/supervisor.hpp"
+
 namespace juggler::app {
 
 TelemetryLog::TelemetryLog(const std::string& dir, const core::RobotModel& model,
-                           double axis_x_m, double axis_y_m, double period_s)
-    : model_(model), axis_x_m_(axis_x_m), axis_y_m_(axis_y_m), joint_speed_(period_s) {
+                           double axis_x_m, double axis_y_m, double period_s,
+                           bool monotonic_stamp)
+    : model_(model),
+      axis_x_m_(axis_x_m),
+      axis_y_m_(axis_y_m),
+      monotonic_stamp_(monotonic_stamp),
+      joint_speed_(period_s) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create log directory " + dir + ": " + ec.message());
@@ -22,8 +30,9 @@ TelemetryLog::TelemetryLog(const std::string& dir, const core::RobotModel& model
   if (file_ == nullptr) {
     throw std::runtime_error("cannot write " + csv_path_ + ": " + std::strerror(errno));
   }
+  std::fputs(monotonic_stamp_ ? "t_s,stamp_s," : "t_s,", file_);
   std::fputs(
-      "t_s,mode,health,ball_x,ball_y,ball_z,est_x,est_y,est_z,est_vz,paddle_x,paddle_y,paddle_z,"
+      "mode,health,ball_x,ball_y,ball_z,est_x,est_y,est_z,est_vz,paddle_x,paddle_y,paddle_z,"
       "lateral_m,hits,qd_ratio_cmd,qd_ratio_measured,limit_flags,l_eff,core_step_ns",
       file_);
   for (int i = 1; i <= 7; ++i) std::fprintf(file_, ",q%d", i);
@@ -50,14 +59,18 @@ void TelemetryLog::consume(const hal::TelemetryRow& r) {
   const hal::CycleRecord& c = r.cycle;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   hal::Vec3 ball_true{{nan, nan, nan}};
-  double lateral_true_m =
-      std::hypot(c.ball_position[0] - axis_x_m_, c.ball_position[1] - axis_y_m_);
+  // Without a track the estimator's output is a placeholder (zero, or one raw observation): no
+  // estimate, written as nan like every other absent value.
+  const bool estimate = c.health != static_cast<std::uint8_t>(core::EstimatorHealth::kNoTrack);
+  const hal::Vec3 est = estimate ? c.ball_position : hal::Vec3{{nan, nan, nan}};
+  const double est_vz = estimate ? c.ball_velocity[2] : nan;
+  double lateral_m = std::hypot(est[0] - axis_x_m_, est[1] - axis_y_m_);
   std::uint64_t hits = c.impacts;
   hal::Vec7 qd_measured = hal::Vec7::zero();
   if (r.has_truth) {
     had_truth_ = true;
     ball_true = r.truth.ball_position_m;
-    lateral_true_m = std::hypot(ball_true[0] - axis_x_m_, ball_true[1] - axis_y_m_);
+    lateral_m = std::hypot(ball_true[0] - axis_x_m_, ball_true[1] - axis_y_m_);
     hits = r.truth.hits;
     qd_measured = r.truth.qd_measured_rad_s;
   } else {
@@ -67,13 +80,15 @@ void TelemetryLog::consume(const hal::TelemetryRow& r) {
   const double qd_ratio_measured = max_ratio(qd_measured);
   // Every float with 12 significant digits, so the command stream can be re-checked from the
   // file (q_cmd against the limits, paddle position against the kinematics).
+  std::fprintf(file_, "%.12g,", hal::to_seconds(c.stamp - r.run_start));
+  if (monotonic_stamp_) std::fprintf(file_, "%.12g,", hal::to_seconds(c.stamp));
   std::fprintf(file_,
-               "%.12g,%u,%u,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,"
+               "%s,%s,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,"
                "%llu,%.12g,%.12g,%u,%.12g,%lld",
-               hal::to_seconds(c.stamp), c.mode, c.health, ball_true[0], ball_true[1],
-               ball_true[2], c.ball_position[0], c.ball_position[1], c.ball_position[2],
-               c.ball_velocity[2], c.paddle_position[0], c.paddle_position[1],
-               c.paddle_position[2], lateral_true_m, static_cast<unsigned long long>(hits),
+               core::to_string(static_cast<core::Mode>(c.mode)),
+               core::to_string(static_cast<core::EstimatorHealth>(c.health)), ball_true[0],
+               ball_true[1], ball_true[2], est[0], est[1], est[2], est_vz, c.paddle_position[0],
+               c.paddle_position[1], c.paddle_position[2], lateral_m, static_cast<unsigned long long>(hits),
                qd_ratio_cmd, qd_ratio_measured, c.limit_flags, c.l_effective,
                static_cast<long long>(c.compute_ns));
   for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.12g", c.q[static_cast<std::size_t>(i)]);
@@ -103,18 +118,20 @@ void plot(const std::string& csv, const std::string& png, double paddle_home_z_m
        << "set multiplot layout 3,1 title 'juggler: " << csv << "'\n"
        << "set grid\n"
        << "set ylabel 'height (m)'\n"
-       << "plot '" << csv << "' every 5 using 1:" << (truth ? "6" : "9")
-       << " with lines lw 1 title '" << (truth ? "ball z (true)" : "ball z (estimate)") << "', "
-       << "'' every 5 using 1:13 with lines lw 1 title 'paddle z', " << paddle_home_z_m
-       << " with lines dt 2 lc 'gray' title 'paddle home'\n"
+       // Columns by name: `stamp_s` (hil, lab) shifts the positions.
+       << "plot '" << csv << "' every 5 using 't_s':'" << (truth ? "ball_z" : "est_z")
+       << "' with lines lw 1 title '" << (truth ? "ball z (true)" : "ball z (estimate)") << "', "
+       << "'' every 5 using 't_s':'paddle_z' with lines lw 1 title 'paddle z', "
+       << paddle_home_z_m << " with lines dt 2 lc 'gray' title 'paddle home'\n"
        << "set ylabel 'distance from axis (m)'\n"
-       << "plot '" << csv << "' every 5 using 1:14 with lines lw 1 title 'ball lateral "
+       << "plot '" << csv << "' every 5 using 't_s':'lateral_m' with lines lw 1 title 'ball lateral "
        << (truth ? "(true)" : "(estimate)") << "'\n"
        << "set ylabel 'joint speed / limit'\n"
        << "set xlabel 'time (s)'\n"
        << "set yrange [0:1.05]\n"
-       << "plot '" << csv << "' every 5 using 1:16 with lines lw 1 title 'max commanded', "
-       << "'' every 5 using 1:17 with lines lw 1 title 'max measured'\n"
+       << "plot '" << csv
+       << "' every 5 using 't_s':'qd_ratio_cmd' with lines lw 1 title 'max commanded', "
+       << "'' every 5 using 't_s':'qd_ratio_measured' with lines lw 1 title 'max measured'\n"
        << "unset multiplot\n";
   }
   const std::string err = png + ".gnuplot.log";

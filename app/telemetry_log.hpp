@@ -11,17 +11,24 @@
 
 namespace juggler::app {
 
-/// DIR/telemetry.csv. The `ball_*` columns are the true ball in simulation and `nan` without
-/// ground truth; `lateral_m` is the true ball's distance from the axis in simulation and the
-/// estimate's otherwise; `hits` counts the plant's contacts in simulation and the
-/// estimator's predicted impacts otherwise; `qd_ratio_measured` is the plant's joint speed in
-/// simulation and the finite difference of the measured joints otherwise.
+/// DIR/telemetry.csv, one row per cycle; every column is in the README's "telemetry.csv" table.
+/// `t_s` is the time into the run (the summary's origin) in every deployment; with a monotonic
+/// stamp (`hil`, `lab`) a second column, `stamp_s`, holds the state's stamp on the machine's
+/// CLOCK_MONOTONIC. `mode` and `health` are names (core::to_string). Absent values are `nan`: the
+/// `ball_*` columns without ground truth, the `est_*` columns (and `lateral_m` without ground
+/// truth) while the estimator has no track (health NO_TRACK), the `obs_*` columns in a cycle
+/// without an observation. `lateral_m` is the true ball's distance from the axis in simulation and
+/// the estimate's otherwise; `hits` counts the plant's contacts in simulation and the estimator's
+/// predicted impacts otherwise; `qd_ratio_measured` is the plant's joint speed in simulation and
+/// the finite difference of the measured joints otherwise.
 class TelemetryLog final : public hal::TelemetryConsumer {
  public:
   /// Opens DIR/telemetry.csv (creating DIR) and writes the header. `axis_x_m`, `axis_y_m`: the
-  /// juggling axis; `period_s`: the arm's period. Throws std::runtime_error.
+  /// juggling axis; `period_s`: the arm's period; `monotonic_stamp`: the HAL clock is the
+  /// machine's monotonic clock (not simulated time), so its stamp gets the `stamp_s` column.
+  /// Throws std::runtime_error.
   TelemetryLog(const std::string& dir, const core::RobotModel& model, double axis_x_m,
-               double axis_y_m, double period_s);
+               double axis_y_m, double period_s, bool monotonic_stamp);
   ~TelemetryLog() override;
   TelemetryLog(const TelemetryLog&) = delete;
   TelemetryLog& operator=(const TelemetryLog&) = delete;
@@ -42,6 +49,7 @@ class TelemetryLog final : public hal::TelemetryConsumer {
 
   core::RobotModel model_;
   double axis_x_m_, axis_y_m_;
+  bool monotonic_stamp_;
   std::string csv_path_;
   std::FILE* file_ = nullptr;
   std::uint64_t written_ = 0;

@@ -41,6 +41,17 @@ bool valid(const hal::BallObservation& z) noexcept {
 
 }  // namespace
 
+const char* to_string(EstimatorHealth h) noexcept {
+  switch (h) {
+    case EstimatorHealth::kNoTrack: return "NO_TRACK";
+    case EstimatorHealth::kTracking: return "TRACKING";
+    case EstimatorHealth::kCoasting: return "COASTING";
+    case EstimatorHealth::kLost: return "LOST";
+    case EstimatorHealth::kReacquiring: return "REACQUIRING";
+  }
+  return "?";
+}
+
 BallEstimator::BallEstimator(const EstimatorParams& params) noexcept
     : params_(params), restitution_(params), drag_(params) {}
 

@@ -7,6 +7,7 @@ Every case prints what it measured; a failed assertion exits 1 with the reason.
 HIL_EMULATOR_SETS="key=value ..." adds `--set`s to every emulator start (the whole label against
 the MuJoCo plant: HIL_EMULATOR_SETS=sim.engine=mujoco ctest -L hil).
 """
+import csv
 import json
 import os
 import select
@@ -64,7 +65,7 @@ class Run:
         time.sleep(0.3)
         check(self.emu.poll() is None, f"the emulator did not start: {self.tail('emulator.err')}")
 
-    def start_juggler(self, duration_s, extra=()):
+    def start_juggler(self, duration_s, extra=(), args_extra=()):
         args = [self.juggler, "--config", os.path.join(self.src, "cfg/hil-dds.yaml"),
                 "--duration", str(duration_s), "--quiet",
                 "--summary", os.path.join(self.work, "juggler.json"),
@@ -73,6 +74,7 @@ class Run:
                 "--set", f"hil.dds.domain={DDS_DOMAIN}"]
         for s in extra:
             args += ["--set", s]
+        args += list(args_extra)
         self.jug_out = open(os.path.join(self.work, "juggler.out"), "w")
         self.jug_err = open(os.path.join(self.work, "juggler.err"), "w")
         self.jug = subprocess.Popen(args, stdout=self.jug_out, stderr=self.jug_err)
@@ -138,10 +140,10 @@ def commanding_spans(emu):
     return spans
 
 
-def juggle(run, duration_s, emu_sets=(), jug_sets=()):
+def juggle(run, duration_s, emu_sets=(), jug_sets=(), jug_args=()):
     """Emulator first, then the juggler for `duration_s`; returns (juggler rc, emulator rc)."""
     run.start_emulator(emu_sets)
-    run.start_juggler(duration_s, jug_sets)
+    run.start_juggler(duration_s, jug_sets, jug_args)
     rc = run.wait_juggler(duration_s + 20)
     time.sleep(0.3)
     emu_rc = run.stop_emulator()
@@ -619,8 +621,65 @@ def case_connect_timeout(run):
     check(emu_rc == 0, f"emulator exit status {emu_rc}")
 
 
+# The telemetry's names (core::to_string): the `mode` and `health` columns.
+MODES = {"CONNECTING", "HOMING", "WAITING_FOR_BALL", "JUGGLING", "BALL_LOST", "HOLD", "STOP"}
+HEALTHS = {"NO_TRACK", "TRACKING", "COASTING", "LOST", "REACQUIRING"}
+
+
+def case_telemetry(run):
+    # `--log` in hil (issue 15, item 4): t_s counts from the run's start, as the summary's times
+    # do; stamp_s is the state's stamp on CLOCK_MONOTONIC, the clock the emulator stamps its
+    # session changes on (this process's time.monotonic() too); mode and health are names; no
+    # estimate is nan.
+    duration = 6
+    log = os.path.join(run.work, "log")
+    launched = time.monotonic()
+    rc, emu_rc = juggle(run, duration, jug_sets=(), jug_args=["--log", log])
+    jug, emu = run.summary("juggler"), run.summary("emulator")
+    with open(os.path.join(log, "telemetry.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+        header = list(rows[0].keys()) if rows else []
+    check(rows, "the juggler wrote no telemetry rows")
+    t = [float(r["t_s"]) for r in rows]
+    stamp = [float(r["stamp_s"]) for r in rows]
+    origin = [b - a for a, b in zip(t, stamp)]
+    modes = {r["mode"] for r in rows}
+    healths = {r["health"] for r in rows}
+    no_track = [r for r in rows if r["health"] == "NO_TRACK"]
+    est_cols = ("est_x", "est_y", "est_z", "est_vz", "lateral_m")
+    enter = [e["monotonic_s"] for e in emu["events"] if e["to"] == "COMMANDING_ACTIVE"]
+    print(f"  juggler: exit {rc}, {len(rows)} rows, t_s {t[0]:.4f} .. {t[-1]:.3f} s, stamp_s "
+          f"{stamp[0]:.4f} .. {stamp[-1]:.3f} s (run start {origin[0]:.4f} s, launched "
+          f"{launched:.4f}, ended {run.jug_end:.4f}), sim_time_s {jug['sim_time_s']:.3f}; "
+          f"modes {sorted(modes)}, health {sorted(healths)}, {len(no_track)} rows without a "
+          f"track; COMMANDING_ACTIVE entered at {enter} s (monotonic)")
+    check(header[:4] == ["t_s", "stamp_s", "mode", "health"], f"header starts {header[:4]}")
+    check(rc in (0, 1) and emu_rc == 0, f"exit statuses: juggler {rc}, emulator {emu_rc}")
+    check(0.0 <= t[0] < 0.5, f"the first row's t_s is {t[0]} s, not from the run's start")
+    check(all(b > a for a, b in zip(t, t[1:])), "t_s does not increase row by row")
+    # The run's length on t_s: its duration, then the end's braking and settle hold.
+    check(duration - 0.1 <= t[-1] <= duration + 5.0, f"the last row's t_s is {t[-1]} s")
+    check(abs(jug["sim_time_s"] - duration) < 0.1 and t[-1] >= jug["sim_time_s"] - 0.01,
+          f"t_s ends at {t[-1]} s against the summary's {jug['sim_time_s']} s")
+    check(max(origin) - min(origin) < 1e-6, f"stamp_s - t_s varies by {max(origin) - min(origin)} s")
+    check(launched < origin[0] < run.jug_end, f"stamp_s is not this machine's monotonic clock: "
+          f"run start {origin[0]} s, juggler launched at {launched} s")
+    check(len(enter) == 1 and stamp[0] < enter[0] < stamp[-1],
+          f"the emulator's COMMANDING_ACTIVE entry {enter} is not inside the juggler's stamps")
+    check(modes <= MODES and "JUGGLING" in modes, f"modes {sorted(modes)}")
+    check(healths <= HEALTHS and "TRACKING" in healths, f"health {sorted(healths)}")
+    check(rows[0]["health"] == "NO_TRACK", f"the first row's health is {rows[0]['health']}")
+    check(all(r[c] == "nan" for r in no_track for c in est_cols),
+          "a row without a track has an estimate (expected nan)")
+    check(all(r[c] != "nan" for r in rows if r["health"] != "NO_TRACK" for c in est_cols),
+          "a row with a track has no estimate")
+    check(all(r[c] == "nan" for r in rows for c in ("ball_x", "ball_y", "ball_z")),
+          "the true-ball columns are not nan without ground truth")
+
+
 CASES = {
     "connect_timeout": case_connect_timeout,
+    "telemetry": case_telemetry,
     "no_ball": case_no_ball,
     "two_runs": case_two_runs,
     "juggle_1ms": case_juggle_1ms,

@@ -28,6 +28,8 @@ import hostile_controller as hc  # noqa: E402
 DDS_DOMAIN = int(os.environ.get("HOSTILE_DDS_DOMAIN", "18"))  # hil_test.py uses 20-219
 STATE_GAP_S = 0.04  # the juggler's supervisor.max_state_gap_s here: its arm timeout
 CONFIG = "cfg/hil-dds.yaml"
+# The telemetry's `mode` column: core::to_string(Mode).
+MODES = {"CONNECTING", "HOMING", "WAITING_FOR_BALL", "JUGGLING", "BALL_LOST", "HOLD", "STOP"}
 SILENCE_LINGER_S = 0.3   # after the juggler exits: longer than the robot's 0.1 s answer timeout
 MIN_SETTLE_S = 0.02      # "holds for a settle time": at least this long at rest before silence
 # Machine stalls: this VM's CPUs now and then stop for about 100 ms (measured with
@@ -698,14 +700,6 @@ def case_duration_end_moving(ctx):
     assert_exit(run, (0, 1))
 
 
-def mode_index(src, name):
-    text = open(os.path.join(src, "rt_core/include/juggler/core/supervisor.hpp")).read()
-    body = re.search(r"enum class Mode[^{]*\{([^}]*)\}", text).group(1)
-    names = [re.sub(r"\s*=.*", "", x.strip()) for x in body.split(",") if x.strip()]
-    want = "k" + "".join(w.capitalize() for w in name.lower().split("_"))
-    return names.index(want)
-
-
 def case_foreign_tracker(ctx):
     """A DDS ball from a tracker id the juggler is not configured for, on its domain: it must
     never reach JUGGLING, and count the foreign samples."""
@@ -722,7 +716,6 @@ def case_foreign_tracker(ctx):
     pub_rc = run.extra.returncode
     print(f"  publisher: exit {pub_rc}, {run.tail('pub.out', 2).strip()}")
     require(pub_rc == 0, f"the foreign publisher failed: {run.tail('pub.out')}")
-    juggling = mode_index(ctx.src, "JUGGLING")
     modes = set()
     csv = os.path.join(run.path("jlog"), "telemetry.csv")
     require(os.path.exists(csv), "the juggler wrote no telemetry.csv")
@@ -730,11 +723,11 @@ def case_foreign_tracker(ctx):
         head = f.readline().strip().split(",")
         col = head.index("mode")
         for line in f:
-            modes.add(int(float(line.split(",")[col])))
-    print(f"  modes in the juggler's log: {sorted(modes)} (JUGGLING is {juggling}); "
-          f"final mode {s['final_mode']}")
+            modes.add(line.split(",")[col])  # names, as core::to_string gives them
+    print(f"  modes in the juggler's log: {sorted(modes)}; final mode {s['final_mode']}")
     assert_judged_clean(run)
-    check(s["final_mode"] != "JUGGLING" and juggling not in modes,
+    check(modes <= MODES, f"the telemetry's modes are names: {sorted(modes - MODES)}")
+    check(s["final_mode"] != "JUGGLING" and "JUGGLING" not in modes,
           "the juggler reached JUGGLING on a foreign tracker's ball")
     n = summary_key(s, "dds_ball_foreign_tracker")
     if n is not None:

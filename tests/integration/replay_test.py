@@ -162,7 +162,7 @@ def test_simulated_run(juggler, src, work, network_note):
         check(1.0 < played < 8.0, f"1 s of play at 4x advanced {played:.2f} s of the run")
 
         # Screenshot of a juggling moment with the ball in flight.
-        flying = [r for r in rows if r["mode"] == "3" and
+        flying = [r for r in rows if r["mode"] == "JUGGLING" and
                   float(r["ball_z"]) - float(r["paddle_z"]) > 0.25]
         check(len(flying) > 0, "the run has a juggling moment with the ball in flight")
         if flying:
@@ -215,7 +215,7 @@ def test_without_ground_truth(juggler, sim_log, work):
         impacts = b.evaluate("window.__replay.impacts()")
         check(len(impacts) >= 3, f"impacts from the estimator's counter ({len(impacts)})")
         sample = [t for t in times[::max(1, len(times) // 120)]
-                  if by_t[round(t * 1e4)]["health"] != "0"]
+                  if by_t[round(t * 1e4)]["health"] != "NO_TRACK"]
         results = seek_all(b, sample)
         worst = max(dist(r["ball"], vec(by_t[round(t * 1e4)], "est")) for t, r in zip(sample, results))
         check(len(sample) >= 100 and all(r["ballSource"] == "estimate" for r in results)

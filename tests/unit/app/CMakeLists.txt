@@ -4,3 +4,4 @@ juggler_add_gtest(juggler_app_verdict_tests SOURCES verdict_campaign_test.cpp LI
 juggler_add_gtest(replay_test SOURCES replay_test.cpp LIBS juggler_app)
 juggler_add_gtest(juggler_cmaes_tests SOURCES cmaes_test.cpp LIBS juggler_app_core)
 juggler_add_gtest(juggler_tune_tests SOURCES tune_test.cpp LIBS juggler_app_core)
+juggler_add_gtest(juggler_telemetry_log_tests SOURCES telemetry_log_test.cpp LIBS juggler_app)

@@ -39,19 +39,36 @@ class Replay : public ::testing::Test {
     fs::remove_all(dir_);
   }
 
-  // 2 s at 1 kHz: impacts at cycles 500 and 1234 (two at once at 1500), mode 2 -> 3 at 301.
-  void write_csv(bool truth) {
+  // 2 s at 1 kHz: impacts at cycles 500 and 1234 (two at once at 1500), mode 2 -> 3
+  // (WAITING_FOR_BALL -> JUGGLING) at 301, no track before cycle 10. `names`: as written today
+  // (mode and health by name, no estimate as nan; without truth, hil's stamp_s column); else as
+  // files were written before issue 15 (the enums' integers, no estimate as zeros).
+  void write_csv(bool truth, bool names = true) {
     std::ofstream csv(dir_ / "telemetry.csv");
-    csv << "t_s,mode,health," << (truth ? "ball_x,ball_y,ball_z,hits," : "")
+    csv << "t_s," << (names && !truth ? "stamp_s," : "") << "mode,health,"
+        << (truth ? "ball_x,ball_y,ball_z,hits," : "")
         << "est_x,est_y,est_z,q1,q2,q3,q4,q5,q6,q7,faults,est_impacts,obs_x,obs_y,obs_z\n";
     int hits = 0;
     for (int i = 0; i <= 2000; ++i) {
       if (i == 500 || i == 1234) ++hits;
       if (i == 1500) hits += 2;
       const double t = i * 0.001;
-      csv << t << ',' << (i < 301 ? 2 : 3) << ',' << (i < 10 ? 0 : 1) << ',';
+      csv << t << ',';
+      if (names && !truth) csv << 530.97 + t << ',';
+      if (names) {
+        csv << (i < 301 ? "WAITING_FOR_BALL" : "JUGGLING") << ','
+            << (i < 10 ? "NO_TRACK" : "TRACKING") << ',';
+      } else {
+        csv << (i < 301 ? 2 : 3) << ',' << (i < 10 ? 0 : 1) << ',';
+      }
       if (truth) csv << 0.88 << ',' << 0.0 << ',' << 1.0 - t * 0.1 << ',' << hits << ',';
-      csv << 0.881 << ',' << 0.001 << ',' << 1.0 - t * 0.1 << ',';
+      if (names && i < 10) {
+        csv << "nan,nan,nan,";
+      } else if (i < 10) {
+        csv << "0,0,0,";
+      } else {
+        csv << 0.881 << ',' << 0.001 << ',' << 1.0 - t * 0.1 << ',';
+      }
       for (int j = 0; j < 7; ++j) csv << 0.1 * j + t << ',';
       csv << (i >= 1800 ? 256 : 0) << ',' << hits << ',';
       if (i % 5 == 0) csv << 0.88 << ',' << 0.0 << ',' << 1.0 - t * 0.1 << '\n';
@@ -126,10 +143,20 @@ TEST_F(Replay, DecimatesToSixtyHertzAndKeepsEveryEventAtItsCycle) {
   EXPECT_NE(text.find("\"mode\":[[0,2],[0.301,3]]"), std::string::npos);
   EXPECT_NE(text.find("\"fault\":[[1.8,256]]"), std::string::npos);
   EXPECT_NE(text.find("\"impact_counter\":\"hits\""), std::string::npos);
-  // No estimate while the estimator has no track (health 0).
+  // No estimate while the estimator has no track (NO_TRACK).
   const std::vector<double> est = array_after(text, "\"est\":");
   EXPECT_TRUE(std::isnan(est[0]));
   EXPECT_GT(text.find("</script", text.find("const REPLAY")), text.find("\"impact\":["));
+}
+
+TEST_F(Replay, ReadsTheIntegerModesAndZeroEstimatesOfOlderFiles) {
+  write_csv(true, false);
+  const ReplayStats s = write_replay(dir_.string(), scene_);
+  EXPECT_EQ(s.impacts, 4u);
+  const std::string text = page();
+  EXPECT_NE(text.find("\"mode\":[[0,2],[0.301,3]]"), std::string::npos);
+  const std::vector<double> est = array_after(text, "\"est\":");
+  EXPECT_TRUE(std::isnan(est[0]));  // health 0: no track, whatever the columns hold
 }
 
 TEST_F(Replay, WithoutGroundTruthTheBallIsTheEstimate) {
@@ -141,6 +168,8 @@ TEST_F(Replay, WithoutGroundTruthTheBallIsTheEstimate) {
   EXPECT_NE(text.find("\"ball\":null"), std::string::npos);
   EXPECT_NE(text.find("\"ground_truth\":false"), std::string::npos);
   EXPECT_NE(text.find("\"impact_counter\":\"est_impacts\""), std::string::npos);
+  // Named modes behind hil's stamp_s column; times from the run's start (t_s).
+  EXPECT_NE(text.find("\"mode\":[[0,2],[0.301,3]]"), std::string::npos);
 }
 
 TEST_F(Replay, MissingThreeJsIsOneLineAndRunJsonIsStillWritten) {

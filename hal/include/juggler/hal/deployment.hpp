@@ -43,6 +43,9 @@ struct TelemetryRow {
   CycleRecord cycle;
   GroundTruth truth;  ///< valid when `has_truth`
   bool has_truth;
+  /// The HAL clock when the run began (ns): `cycle.stamp - run_start` is the time into the run,
+  /// the origin the summary's times share (the CSV's `t_s`).
+  Nanos run_start;
 };
 static_assert(std::is_trivially_copyable_v<TelemetryRow>);
 

@@ -9,10 +9,10 @@
 namespace juggler::hal {
 
 struct CycleRecord {
-  Nanos stamp;                ///< the arm state's time
+  Nanos stamp;                ///< the arm state's time on the HAL clock (ns)
   std::uint32_t seq;          ///< the arm state's sequence counter
-  std::uint8_t mode;          ///< juggler::core::Mode
-  std::uint8_t health;        ///< juggler::core::EstimatorHealth
+  std::uint8_t mode;          ///< juggler::core::Mode (the CSV writes its name)
+  std::uint8_t health;        ///< juggler::core::EstimatorHealth (the CSV writes its name)
   std::uint8_t limit_flags;   ///< juggler::core::LimitFlags of this command
   std::uint8_t observations;  ///< ball observations received this cycle
   Vec7 q;                     ///< measured joints (rad)
@@ -20,8 +20,8 @@ struct CycleRecord {
   Vec7 qd_cmd;                ///< commanded joint velocity (rad/s)
   Vec3 paddle_position;       ///< paddle centre at the measured joints (m)
   Vec3 paddle_normal;
-  Vec3 ball_position;         ///< estimate at `stamp` (m)
-  Vec3 ball_velocity;         ///< estimate at `stamp` (m/s)
+  Vec3 ball_position;         ///< estimate at `stamp` (m); meaningless while health is kNoTrack
+  Vec3 ball_velocity;         ///< estimate at `stamp` (m/s); zero while health is kNoTrack
   Vec3 observation;           ///< newest ball observation received this cycle (m); NaN if none
   Vec<5> task;                ///< the law's paddle twist (m/s, rad/s)
   double l_effective;         ///< mirror gain used

@@ -6,6 +6,7 @@
 // learners (learners.hpp) measure online: docs/estimator.md.
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 
@@ -25,6 +26,10 @@ enum class EstimatorHealth : std::uint8_t {
   /// about to be dropped) or the new track has not started yet. Do not trust the estimate.
   kReacquiring,
 };
+inline constexpr std::size_t kEstimatorHealthKinds =
+    static_cast<std::size_t>(EstimatorHealth::kReacquiring) + 1;
+/// The health's name as telemetry writes it: NO_TRACK, TRACKING, COASTING, LOST, REACQUIRING.
+[[nodiscard]] const char* to_string(EstimatorHealth h) noexcept;
 
 /// Where the paddle is at the cycle time `now`, world (robot base) frame. The estimator
 /// extrapolates it linearly in time (`position_m + velocity_mps * (t - now)`).

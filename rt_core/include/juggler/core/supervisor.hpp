@@ -6,6 +6,7 @@
 //   an orderly end (request_end) -> HOLD without a fault -> STOP once at rest for a settle time
 //   arm silent past its timeout -> STOP (nothing can be sent, so nothing to brake)
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace juggler::core {
@@ -19,6 +20,7 @@ enum class Mode : std::uint8_t {
   kHold,
   kStop,
 };
+inline constexpr std::size_t kModeKinds = static_cast<std::size_t>(Mode::kStop) + 1;
 [[nodiscard]] const char* to_string(Mode m) noexcept;
 
 enum class Fault : std::uint8_t {
