@@ -93,6 +93,7 @@ def main():
     a = p.parse_args()
     src = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     work = a.work or tempfile.mkdtemp(prefix="compare-runs-")
+    os.makedirs(work, exist_ok=True)
     new_fields = set(a.new_field)
     failed = False
     for seed in a.seeds:

@@ -640,6 +640,7 @@ def case_telemetry(run):
         rows = list(csv.DictReader(f))
         header = list(rows[0].keys()) if rows else []
     check(rows, "the juggler wrote no telemetry rows")
+    check(header[:4] == ["t_s", "stamp_s", "mode", "health"], f"header starts {header[:4]}")
     t = [float(r["t_s"]) for r in rows]
     stamp = [float(r["stamp_s"]) for r in rows]
     origin = [b - a for a, b in zip(t, stamp)]
@@ -653,7 +654,6 @@ def case_telemetry(run):
           f"{launched:.4f}, ended {run.jug_end:.4f}), sim_time_s {jug['sim_time_s']:.3f}; "
           f"modes {sorted(modes)}, health {sorted(healths)}, {len(no_track)} rows without a "
           f"track; COMMANDING_ACTIVE entered at {enter} s (monotonic)")
-    check(header[:4] == ["t_s", "stamp_s", "mode", "health"], f"header starts {header[:4]}")
     check(rc in (0, 1) and emu_rc == 0, f"exit statuses: juggler {rc}, emulator {emu_rc}")
     check(0.0 <= t[0] < 0.5, f"the first row's t_s is {t[0]} s, not from the run's start")
     check(all(b > a for a, b in zip(t, t[1:])), "t_s does not increase row by row")
