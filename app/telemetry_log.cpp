@@ -88,9 +88,9 @@ void TelemetryLog::consume(const hal::TelemetryRow& r) {
                core::to_string(static_cast<core::Mode>(c.mode)),
                core::to_string(static_cast<core::EstimatorHealth>(c.health)), ball_true[0],
                ball_true[1], ball_true[2], est[0], est[1], est[2], est_vz, c.paddle_position[0],
-               c.paddle_position[1], c.paddle_position[2], lateral_m, static_cast<unsigned long long>(hits),
-               qd_ratio_cmd, qd_ratio_measured, c.limit_flags, c.l_effective,
-               static_cast<long long>(c.compute_ns));
+               c.paddle_position[1], c.paddle_position[2], lateral_m,
+               static_cast<unsigned long long>(hits), qd_ratio_cmd, qd_ratio_measured,
+               c.limit_flags, c.l_effective, static_cast<long long>(c.compute_ns));
   for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.12g", c.q[static_cast<std::size_t>(i)]);
   for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.12g", c.q_cmd[static_cast<std::size_t>(i)]);
   std::fprintf(file_, ",%u,%u,%.12g,%.12g,%.12g", c.faults, c.impacts, c.observation[0],
@@ -124,7 +124,8 @@ void plot(const std::string& csv, const std::string& png, double paddle_home_z_m
        << "'' every 5 using 't_s':'paddle_z' with lines lw 1 title 'paddle z', "
        << paddle_home_z_m << " with lines dt 2 lc 'gray' title 'paddle home'\n"
        << "set ylabel 'distance from axis (m)'\n"
-       << "plot '" << csv << "' every 5 using 't_s':'lateral_m' with lines lw 1 title 'ball lateral "
+       << "plot '" << csv
+       << "' every 5 using 't_s':'lateral_m' with lines lw 1 title 'ball lateral "
        << (truth ? "(true)" : "(estimate)") << "'\n"
        << "set ylabel 'joint speed / limit'\n"
        << "set xlabel 'time (s)'\n"
