@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <map>
 #include <numeric>
+#include <sstream>
 #include <stdexcept>
 
 namespace juggler::app {
@@ -13,6 +17,49 @@ namespace {
 double mirror(double v) {
   v = std::fmod(std::abs(v), 2.0);
   return v > 1.0 ? 2.0 - v : v;
+}
+
+std::string hex(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%a", v);
+  return buf;
+}
+
+template <class M>
+std::string hex_all(const M& m) {  // column-major, space-separated
+  std::string out;
+  for (Eigen::Index i = 0; i < m.size(); ++i) {
+    if (i > 0) out += ' ';  // (not (i ? " " : "") + ...: GCC 12's -Wrestrict misfires on that)
+    out += hex(m.data()[i]);
+  }
+  return out;
+}
+
+double parse_double(const std::string& name, const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size()) {
+    throw std::invalid_argument("cmaes state: " + name + ": not a number: " + text);
+  }
+  return v;
+}
+
+// `rows` x `cols` numbers, column-major.
+Eigen::MatrixXd parse_matrix(const std::map<std::string, std::string>& lines, const std::string& name,
+                             Eigen::Index rows, Eigen::Index cols) {
+  const auto it = lines.find(name);
+  if (it == lines.end()) throw std::invalid_argument("cmaes state: no " + name + " line");
+  std::istringstream in(it->second);
+  Eigen::MatrixXd m(rows, cols);
+  Eigen::Index k = 0;
+  for (std::string word; in >> word; ++k) {
+    if (k >= m.size()) break;
+    m.data()[k] = parse_double(name, word);
+  }
+  if (k != m.size()) {
+    throw std::invalid_argument("cmaes state: " + name + ": expected " + std::to_string(m.size()) + " numbers");
+  }
+  return m;
 }
 
 }  // namespace
@@ -124,6 +171,82 @@ void Cmaes::tell(const std::vector<double>& costs) {
   // A step wider than the box searches nothing more; cap it.
   sigma_ = std::min(sigma_, 1.0);
   decompose();
+}
+
+}  // namespace juggler::app
+
+namespace juggler::app {
+
+std::string Cmaes::state() const {
+  if (asked_) throw std::logic_error("cmaes: state() between ask() and tell()");
+  std::ostringstream rng;
+  rng << rng_;
+  std::string out;
+  auto line = [&](const char* name, const std::string& value) {
+    out += "cmaes.";
+    out += name;
+    out += '=';
+    out += value;
+    out += '\n';
+  };
+  line("n", std::to_string(n_));
+  line("lambda", std::to_string(lambda_));
+  line("generation", std::to_string(generation_));
+  line("sigma", hex(sigma_));
+  line("mean", hex_all(mean_));
+  line("cov", hex_all(cov_));
+  line("basis", hex_all(basis_));
+  line("scale", hex_all(scale_));
+  line("p_sigma", hex_all(p_sigma_));
+  line("p_c", hex_all(p_c_));
+  line("best_x", hex_all(best_x_));
+  line("best_cost", hex(best_cost_));
+  line("has_spare", has_spare_ ? "1" : "0");
+  line("spare", hex(spare_));
+  line("rng", rng.str());
+  return out;
+}
+
+void Cmaes::restore(const std::string& text) {
+  std::map<std::string, std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const std::size_t eq = line.find('=');
+    if (eq != std::string::npos && line.rfind("cmaes.", 0) == 0) lines[line.substr(6, eq - 6)] = line.substr(eq + 1);
+  }
+  auto scalar = [&](const std::string& name) { return parse_matrix(lines, name, 1, 1)(0, 0); };
+  const double n = scalar("n"), lambda = scalar("lambda");
+  if (n != static_cast<double>(n_) || lambda != static_cast<double>(lambda_)) {
+    throw std::invalid_argument("cmaes state: dimension " + std::to_string(static_cast<long long>(n)) + " and population " +
+                                std::to_string(static_cast<long long>(lambda)) + " do not fit " + std::to_string(n_) + " and " + std::to_string(lambda_));
+  }
+  const Eigen::Index d = n_;
+  const double generation = scalar("generation"), sigma = scalar("sigma");
+  const Eigen::VectorXd mean = parse_matrix(lines, "mean", d, 1), scale = parse_matrix(lines, "scale", d, 1),
+                        p_sigma = parse_matrix(lines, "p_sigma", d, 1), p_c = parse_matrix(lines, "p_c", d, 1),
+                        best_x = parse_matrix(lines, "best_x", d, 1);
+  const Eigen::MatrixXd cov = parse_matrix(lines, "cov", d, d), basis = parse_matrix(lines, "basis", d, d);
+  const double best_cost = scalar("best_cost"), has_spare = scalar("has_spare"), spare = scalar("spare");
+  std::mt19937_64 rng;
+  const auto r = lines.find("rng");
+  if (r == lines.end()) throw std::invalid_argument("cmaes state: no rng line");
+  std::istringstream rng_in(r->second);
+  rng_in >> rng;
+  if (rng_in.fail()) throw std::invalid_argument("cmaes state: rng: not a generator state");
+  generation_ = static_cast<int>(generation);
+  sigma_ = sigma;
+  mean_ = mean;
+  cov_ = cov;
+  basis_ = basis;
+  scale_ = scale;
+  p_sigma_ = p_sigma;
+  p_c_ = p_c;
+  best_x_ = best_x;
+  best_cost_ = best_cost;
+  has_spare_ = has_spare != 0.0;
+  spare_ = spare;
+  rng_ = rng;
+  asked_ = false;
 }
 
 }  // namespace juggler::app

@@ -7,6 +7,7 @@
 // Not real-time code: allocates.
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -32,6 +33,16 @@ class Cmaes {
   /// The best point told so far and its cost (+inf before the first tell).
   [[nodiscard]] const Eigen::VectorXd& best_x() const { return best_x_; }
   [[nodiscard]] double best_cost() const { return best_cost_; }
+
+  /// The whole state between a tell() and the next ask(): generation, mean, step size,
+  /// covariance and its eigendecomposition, both evolution paths, the best point and cost, the
+  /// generator and the Box-Muller spare, as `NAME=VALUE` lines with every double a hex float
+  /// (exact). A Cmaes made with the same arguments and restore()d from it asks and tells exactly
+  /// as this one would. Throws std::logic_error between an ask() and its tell().
+  [[nodiscard]] std::string state() const;
+  /// Takes over a state() text. Throws std::invalid_argument naming what does not fit (another
+  /// dimension or population, a missing or malformed line); the object is unchanged then.
+  void restore(const std::string& text);
 
  private:
   double normal();  // N(0, 1) by Box-Muller on the generator's raw bits (portable)

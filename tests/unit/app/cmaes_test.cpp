@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "cmaes.hpp"
@@ -93,6 +94,58 @@ TEST(Cmaes, RefusesAMismatchedOrNonFiniteTell) {
   EXPECT_THROW(es.tell({1.0, 2.0}), std::invalid_argument);
   EXPECT_THROW(es.tell({1.0, 2.0, NAN, 3.0}), std::invalid_argument);
   EXPECT_THROW(Cmaes(Eigen::VectorXd(0), 0.3, 4, 1), std::invalid_argument);
+}
+
+// A tune resumed after an interruption continues from the state it wrote (README "Tuning the
+// gains"): restored into a fresh object, the search asks the same points bit for bit. The odd
+// population (3 x 5 normals a generation) leaves a Box-Muller spare in every other state.
+TEST(Cmaes, ContinuesBitForBitFromItsSavedState) {
+  const Eigen::Vector3d centre(0.7, 0.2, 0.4);
+  auto generations = [&](Cmaes& es, int count, std::vector<double>& trace) {
+    for (int g = 0; g < count; ++g) {
+      std::vector<double> costs;
+      for (const Eigen::VectorXd& x : es.ask()) {
+        costs.push_back(shifted_sphere(x, centre));
+        trace.insert(trace.end(), x.data(), x.data() + x.size());
+      }
+      es.tell(costs);
+    }
+  };
+  std::vector<double> whole, resumed;
+  Cmaes uninterrupted(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
+  generations(uninterrupted, 20, whole);
+  for (int stop_after : {7, 8}) {
+    resumed.clear();
+    Cmaes first(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
+    generations(first, stop_after, resumed);
+    const std::string saved = first.state();
+    Cmaes second(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
+    second.restore(saved);
+    EXPECT_EQ(second.state(), saved);
+    generations(second, 20 - stop_after, resumed);
+    EXPECT_EQ(resumed, whole) << "stopped after " << stop_after;  // bit for bit
+    EXPECT_EQ(second.state(), uninterrupted.state());
+    EXPECT_EQ(second.generation(), 20);
+  }
+}
+
+TEST(Cmaes, RefusesAStateThatDoesNotFit) {
+  Cmaes es(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
+  (void)es.ask();
+  EXPECT_THROW((void)es.state(), std::logic_error);  // between ask and tell
+  es.tell({1.0, 2.0, 3.0, 4.0, 5.0});
+  const std::string saved = es.state();
+  Cmaes other_dimension(Eigen::Vector2d(0.3, 0.6), 0.3, 5, 9);
+  EXPECT_THROW(other_dimension.restore(saved), std::invalid_argument);
+  Cmaes other_population(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 6, 9);
+  EXPECT_THROW(other_population.restore(saved), std::invalid_argument);
+  Cmaes same(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
+  const std::string before = same.state();
+  EXPECT_THROW(same.restore(saved.substr(0, saved.find("cmaes.rng="))), std::invalid_argument);
+  std::string bad = saved;
+  bad.replace(bad.find("cmaes.sigma=") + 12, 2, "zz");
+  EXPECT_THROW(same.restore(bad), std::invalid_argument);
+  EXPECT_EQ(same.state(), before);  // unchanged by a refused restore
 }
 
 }  // namespace
