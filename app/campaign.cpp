@@ -5,6 +5,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <csignal>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -16,10 +19,12 @@
 #include <map>
 #include <optional>
 #include <random>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include "cli.hpp"
+#include "run.hpp"
 #include "juggler/cfg/tree.hpp"
 
 namespace juggler::app {
@@ -497,43 +502,284 @@ std::vector<std::string> episode_argv(const std::string& exe, const std::string&
   return a;
 }
 
+namespace {
+
+volatile std::sig_atomic_t g_signals = 0;
+std::string g_program = "juggler";
+struct sigaction g_old_int {}, g_old_term {};
+
+void on_interrupt(int) { g_signals = g_signals + 1; }
+void on_child(int) {}
+
+// SIGCHLD, SIGINT and SIGTERM blocked while run_jobs decides, with a SIGCHLD handler so that
+// sigsuspend wakes when a child ends; restored on every path out.
+class PoolSignals {
+ public:
+  PoolSignals() {
+    struct sigaction chld {};
+    chld.sa_handler = on_child;
+    sigemptyset(&chld.sa_mask);
+    chld.sa_flags = SA_NOCLDSTOP;
+    (void)sigaction(SIGCHLD, &chld, &old_chld_);
+    sigset_t block;
+    sigemptyset(&block);
+    for (int s : {SIGCHLD, SIGINT, SIGTERM}) sigaddset(&block, s);
+    (void)sigprocmask(SIG_BLOCK, &block, &old_mask_);
+    wait_mask_ = old_mask_;
+    for (int s : {SIGCHLD, SIGINT, SIGTERM}) sigdelset(&wait_mask_, s);
+  }
+  ~PoolSignals() {
+    (void)sigprocmask(SIG_SETMASK, &old_mask_, nullptr);
+    (void)sigaction(SIGCHLD, &old_chld_, nullptr);
+  }
+  PoolSignals(const PoolSignals&) = delete;
+  PoolSignals& operator=(const PoolSignals&) = delete;
+  // Until a child ends or a signal comes (atomically unblocked: nothing is missed in between).
+  void wait() const { (void)sigsuspend(&wait_mask_); }
+  const sigset_t& old_mask() const { return old_mask_; }
+
+ private:
+  struct sigaction old_chld_ {};
+  sigset_t old_mask_{}, wait_mask_{};
+};
+
+[[noreturn]] void exec_job(const EpisodeJob& job, const sigset_t& mask) {
+  (void)setpgid(0, 0);  // out of the terminal's process group: Ctrl-C is the pool's to handle
+  (void)sigprocmask(SIG_SETMASK, &mask, nullptr);
+  const int fd = ::open(job.log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd >= 0) {
+    (void)dup2(fd, STDOUT_FILENO);
+    (void)dup2(fd, STDERR_FILENO);
+    (void)close(fd);
+  }
+  std::vector<char*> cargv;
+  for (const std::string& s : job.argv) cargv.push_back(const_cast<char*>(s.c_str()));
+  cargv.push_back(nullptr);
+  execv(cargv[0], cargv.data());
+  _exit(127);
+}
+
+}  // namespace
+
+InterruptGuard::InterruptGuard(std::string program) {
+  g_program = std::move(program);
+  g_signals = 0;
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: a wait returns to look at the count
+  (void)sigaction(SIGINT, &sa, &g_old_int);
+  (void)sigaction(SIGTERM, &sa, &g_old_term);
+}
+
+InterruptGuard::~InterruptGuard() {
+  (void)sigaction(SIGINT, &g_old_int, nullptr);
+  (void)sigaction(SIGTERM, &g_old_term, nullptr);
+}
+
+int InterruptGuard::count() { return static_cast<int>(g_signals); }
+
+EpisodeJournal::EpisodeJournal(const std::string& file, bool resume) {
+  std::string kept;
+  if (resume && fs::exists(file)) {
+    std::istringstream in(read_text(file));
+    std::string line;
+    while (std::getline(in, line)) {
+      if (in.eof()) break;  // no newline after it: torn by a kill, its episode runs again
+      const std::size_t space = line.find(' ');
+      if (space == std::string::npos) continue;
+      try {
+        done_[line.substr(space + 1)] = std::stoi(line.substr(0, space));
+        kept += line + "\n";
+      } catch (const std::logic_error&) {
+        continue;
+      }
+    }
+  }
+  out_ = std::fopen(file.c_str(), "w");
+  if (out_ == nullptr) throw std::runtime_error("cannot write " + file);
+  if (std::fputs(kept.c_str(), out_) < 0 || std::fflush(out_) != 0) {
+    throw std::runtime_error("cannot write " + file);
+  }
+}
+
+EpisodeJournal::~EpisodeJournal() {
+  if (out_ != nullptr) (void)std::fclose(out_);
+}
+
+std::optional<int> EpisodeJournal::status_of(const std::string& key) const {
+  const auto it = done_.find(key);
+  if (it == done_.end()) return std::nullopt;
+  return it->second;
+}
+
+void EpisodeJournal::record(const std::string& key, int status) {
+  if (key.find('\n') != std::string::npos) throw std::invalid_argument("journal key with a newline");
+  done_[key] = status;
+  std::fprintf(out_, "%d %s\n", status, key.c_str());
+  if (std::fflush(out_) != 0 || fdatasync(fileno(out_)) != 0) {
+    throw std::runtime_error("cannot write the journal of finished episodes");
+  }
+}
+
 std::vector<int> run_jobs(const std::vector<EpisodeJob>& jobs_list, unsigned jobs,
-                          const std::function<void(std::size_t, std::size_t, int)>& on_done) {
+                          const std::function<void(std::size_t, std::size_t, int)>& on_done,
+                          EpisodeJournal* journal) {
+  std::vector<int> status(jobs_list.size(), kJobNotRun);
+  std::vector<bool> to_run(jobs_list.size(), true);
+  std::size_t done = 0;
+  for (std::size_t i = 0; i < jobs_list.size(); ++i) {
+    const std::optional<int> kept =
+        journal != nullptr && !jobs_list[i].key.empty() ? journal->status_of(jobs_list[i].key) : std::nullopt;
+    if (!kept) continue;
+    status[i] = *kept;
+    to_run[i] = false;
+    ++done;
+    if (on_done) on_done(done, i, status[i]);
+  }
+  const PoolSignals signals;
   std::map<pid_t, std::size_t> running;
-  std::vector<int> status(jobs_list.size(), -1);
-  std::size_t next = 0, done = 0;
-  while (done < jobs_list.size()) {
-    while (next < jobs_list.size() && running.size() < std::max(1u, jobs)) {
-      const EpisodeJob& job = jobs_list[next];
+  std::set<pid_t> stopped;  // children this pool signalled
+  std::size_t next = 0;
+  int handled = 0;
+  for (;;) {
+    const int interrupts = InterruptGuard::count();
+    if (interrupts > handled && !running.empty()) {
+      if (handled == 0) {
+        std::fprintf(stderr, "%s%s: interrupted: launching no more episodes, waiting for the %zu running to finish "
+                     "(Ctrl-C again stops them)\n", isatty(STDERR_FILENO) != 0 ? "\n" : "", g_program.c_str(),
+                     running.size());
+      }
+      if (interrupts >= 2) {
+        std::fprintf(stderr, "%s: %s the %zu running episodes\n", g_program.c_str(),
+                     interrupts >= 3 ? "killing" : "stopping", running.size());
+        for (const auto& [pid, index] : running) {
+          (void)kill(pid, interrupts >= 3 ? SIGKILL : SIGTERM);
+          stopped.insert(pid);
+        }
+      }
+    }
+    handled = std::max(handled, interrupts);
+    while (interrupts == 0 && next < jobs_list.size() && running.size() < std::max(1u, jobs)) {
+      if (!to_run[next]) {
+        ++next;
+        continue;
+      }
       const pid_t pid = fork();
       if (pid < 0) throw std::runtime_error("campaign: fork failed");
-      if (pid == 0) {
-        const int fd = ::open(job.log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        if (fd >= 0) {
-          (void)dup2(fd, STDOUT_FILENO);
-          (void)dup2(fd, STDERR_FILENO);
-          (void)close(fd);
-        }
-        std::vector<char*> cargv;
-        for (const std::string& s : job.argv) cargv.push_back(const_cast<char*>(s.c_str()));
-        cargv.push_back(nullptr);
-        execv(cargv[0], cargv.data());
-        _exit(127);
-      }
+      if (pid == 0) exec_job(jobs_list[next], signals.old_mask());
+      (void)setpgid(pid, pid);
       running[pid] = next++;
     }
+    if (running.empty()) break;
     int st = 0;
-    const pid_t pid = waitpid(-1, &st, 0);
+    const pid_t pid = waitpid(-1, &st, WNOHANG);
+    if (pid == 0 || (pid < 0 && errno == EINTR)) {
+      signals.wait();
+      continue;
+    }
     if (pid < 0) throw std::runtime_error("campaign: waitpid failed");
     const auto it = running.find(pid);
     if (it == running.end()) continue;
     const std::size_t index = it->second;
-    status[index] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
     running.erase(it);
+    const bool killed = WIFSIGNALED(st) && stopped.count(pid) > 0;
+    const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    // An interrupted episode is no result: it ran short of its duration.
+    if (killed || (WIFEXITED(st) && code == kExitInterrupted)) continue;
+    status[index] = code;
+    if (journal != nullptr && !jobs_list[index].key.empty()) journal->record(jobs_list[index].key, code);
     ++done;
-    if (on_done) on_done(done, index, status[index]);
+    if (on_done) on_done(done, index, code);
   }
   return status;
+}
+
+std::string digest(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : text) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+namespace {
+
+// The tree as text: kinds, keys and values, not where they came from.
+void tree_text(const Tree& t, std::string& out) {
+  switch (t.kind) {
+    case Tree::Kind::kNull: out += "~"; break;
+    case Tree::Kind::kScalar: out += (t.quoted ? "s" : "v") + std::to_string(t.text.size()) + ":" + t.text; break;
+    case Tree::Kind::kList:
+      out += "[";
+      for (const Tree& item : t.items) {
+        tree_text(item, out);
+        out += ",";
+      }
+      out += "]";
+      break;
+    case Tree::Kind::kMap:
+      out += "{";
+      for (const Tree::Entry& e : t.entries) {
+        out += std::to_string(e.key.size()) + ":" + e.key + "=";
+        tree_text(e.value, out);
+        out += ",";
+      }
+      out += "}";
+      break;
+  }
+}
+
+}  // namespace
+
+std::string config_digest(const std::string& config_file) {
+  std::string text;
+  tree_text(cfg::load_with_base(config_file), text);
+  return digest(text);
+}
+
+void write_resume_key(const std::string& dir, const std::string& key) { write_text(dir + "/resume.key", key); }
+
+void check_resume_key(const std::string& program, const std::string& dir, const std::string& key) {
+  const std::string file = dir + "/resume.key";
+  if (!fs::exists(file)) {
+    throw cfg::ConfigError(program + ": --resume " + dir + ": nothing to resume there (no " + file +
+                           "; a run writes it when it starts)");
+  }
+  std::map<std::string, std::string> there;
+  std::istringstream in(read_text(file));
+  for (std::string line; std::getline(in, line);) {
+    const std::size_t eq = line.find('=');
+    if (eq != std::string::npos) there[line.substr(0, eq)] = line.substr(eq + 1);
+  }
+  std::istringstream here(key);
+  for (std::string line; std::getline(here, line);) {
+    const std::size_t eq = line.find('=');
+    const std::string name = line.substr(0, eq), value = eq == std::string::npos ? "" : line.substr(eq + 1);
+    const auto it = there.find(name);
+    if (it == there.end() || it->second != value) {
+      throw cfg::ConfigError(program + ": --resume " + dir + ": written with " +
+                             (it == there.end() ? "no " + name : name + "=" + it->second) + ", this command has " +
+                             name + "=" + value + " (resume with the command that wrote it, or --out a new directory)");
+    }
+  }
+}
+
+std::string resume_command(int argc, char** argv, const std::string& out_dir) {
+  std::vector<std::string> words{self_exe(), argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--out" || a == "--resume") {
+      ++i;
+    } else if (a.rfind("--out=", 0) != 0 && a.rfind("--resume=", 0) != 0) {
+      words.push_back(a);
+    }
+  }
+  words.insert(words.end(), {"--resume", out_dir});
+  return shell_line(words);
 }
 
 EpisodeResult read_episode_result(const Episode& e, int exit_status, const std::string& summary_file,
@@ -729,7 +975,7 @@ cfg::Config load_with_campaign_sets(const CampaignSpec& spec,
 int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments) {
   if (argc > 1 && std::string(argv[1]) == "merge") return merge_main(argc - 1, argv + 1);
   CLI::App cli{"juggler campaign: simulated episodes drawn from a campaign file (README)"};
-  std::string file, out_dir, shard_text, data_dir;
+  std::string file, out_dir, shard_text, data_dir, resume_dir;
   std::optional<std::uint64_t> episodes_opt;
   std::optional<double> duration_opt;
   unsigned jobs = default_jobs();
@@ -741,9 +987,17 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   add_jobs_option(cli, jobs);
   cli.add_option("--shard", shard_text, "run shard K of N (episodes i with i % N == K-1); default from SLURM_ARRAY_TASK_ID/COUNT");
   cli.add_option("--out", out_dir, "output directory (default out/campaign-NAME)");
+  cli.add_option("--resume", resume_dir,
+                 "resume the interrupted campaign whose --out was DIR: run only the episodes it lacks (same file and options)");
   add_episode_data_dir_option(cli, data_dir);
   add_quiet_flag(cli, quiet);
   if (const auto status = parse_command_line(cli, argc, argv, "juggler campaign")) return *status;
+  if (!resume_dir.empty() && !out_dir.empty() && out_dir != resume_dir) {
+    std::fprintf(stderr, "juggler campaign: --resume DIR writes into DIR; drop --out %s\n", out_dir.c_str());
+    return cfg::kExitUsage;
+  }
+  const bool resume = !resume_dir.empty();
+  if (resume) out_dir = resume_dir;
 
   std::uint64_t shard_k = 1, shard_n = 1;
   if (shard_text.empty()) {
@@ -788,6 +1042,7 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
     return *status;
   }
   if (out_dir.empty()) out_dir = "out/campaign-" + spec.name;
+  const std::string resume_line = resume_command(argc, argv, out_dir);
   if (shard_n > 1) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "/shard-%03llu-of-%03llu", static_cast<unsigned long long>(shard_k),
@@ -795,8 +1050,24 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
     out_dir += buf;
   }
   const std::string episode_dir = out_dir + "/episodes";
-  fs::create_directories(episode_dir);
   const std::string exe = self_exe();
+  // What makes the episodes' commands and results: a resume must match it line for line.
+  char duration[32];
+  std::snprintf(duration, sizeof duration, "%.17g", spec.duration_s);
+  const std::string key = "kind=campaign\nbinary=" + exe + "\ncampaign=" + file + "\ncampaign_digest=" +
+                          digest(read_text(file)) + "\nconfig=" + spec.config_file + "\nconfig_digest=" +
+                          config_digest(spec.config_file) + "\nname=" + spec.name +
+                          "\nepisodes=" + std::to_string(spec.episodes) + "\nseed=" + std::to_string(spec.seed) +
+                          "\nduration_s=" + duration + "\nshard=" + std::to_string(shard_k) + "/" +
+                          std::to_string(shard_n) + "\ndata_dir=" + data_dir + "\n";
+  if (resume) {
+    if (const auto status = load_or_usage_error([&] { check_resume_key("juggler campaign", out_dir, key); })) {
+      return *status;
+    }
+  }
+  fs::create_directories(episode_dir);
+  if (!resume) write_resume_key(out_dir, key);
+  EpisodeJournal journal(out_dir + "/finished.txt", resume);
 
   auto summary_of = [&](const Episode& e) {
     char buf[32];
@@ -804,17 +1075,27 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
     return episode_dir + buf;
   };
   std::vector<EpisodeJob> jobs_list;
+  std::vector<std::string> commands;
   for (const Episode& e : all) {
     EpisodeJob job;
     job.argv = episode_argv(exe, spec.config_file, spec.duration_s, e, spec.sets, data_dir);
+    commands.push_back(shell_line(job.argv));
     job.argv.insert(job.argv.end(), {"--summary", summary_of(e) + ".json", "--quiet"});
     job.log_file = summary_of(e) + ".log";
+    job.key = fs::path(summary_of(e)).filename().string() + " " + commands.back();
     jobs_list.push_back(std::move(job));
+  }
+  if (resume && !quiet) {
+    std::size_t kept = 0;
+    for (const EpisodeJob& job : jobs_list) kept += journal.status_of(job.key).has_value() ? 1 : 0;
+    std::fprintf(stderr, "juggler campaign: resuming %s: %zu of %zu episodes kept, running the other %zu\n",
+                 out_dir.c_str(), kept, all.size(), all.size() - kept);
   }
 
   const bool tty = !quiet && isatty(STDERR_FILENO) != 0;
   const std::size_t line_every = std::max<std::size_t>(1, all.size() / 10);
   std::size_t ok = 0;
+  const InterruptGuard interrupts("juggler campaign");
   const std::vector<int> status =
       run_jobs(jobs_list, jobs, [&](std::size_t done, std::size_t, int st) {
         if (st == 0) ++ok;
@@ -829,19 +1110,29 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
           std::fprintf(stderr, "  campaign %s: %zu/%zu episodes, %zu juggling\n", spec.name.c_str(),
                        done, all.size(), ok);
         }
-      });
+      }, &journal);
   if (tty) std::fputc('\n', stderr);
 
   std::vector<EpisodeResult> rows;
   for (std::size_t i = 0; i < all.size(); ++i) {
+    if (status[i] == kJobNotRun) continue;
     EpisodeResult r = read_episode_result(all[i], status[i], summary_of(all[i]) + ".json",
                                           base.law.apex_height_m);
-    r.command = shell_line(episode_argv(exe, spec.config_file, spec.duration_s, all[i], spec.sets, data_dir));
+    r.command = commands[i];
     rows.push_back(std::move(r));
   }
   Meta meta{spec.name, spec.episodes, base.law.apex_height_m};
   write_text(out_dir + "/campaign.meta", meta_text(meta));
   write_tables(out_dir, meta, rows);
+  if (rows.size() < all.size()) {
+    // What finished is kept (the tables above, of those episodes only, say so on their first line).
+    write_text(out_dir + "/summary.md", "**Interrupted: " + std::to_string(rows.size()) + " of " +
+                                            std::to_string(all.size()) + " episodes finished.** Resume: `" +
+                                            resume_line + "`\n\n" + read_text(out_dir + "/summary.md"));
+    std::fprintf(stderr, "juggler campaign: interrupted: %zu of %zu episodes finished, kept in %s/episodes.csv; resume with: %s\n",
+                 rows.size(), all.size(), out_dir.c_str(), resume_line.c_str());
+    return kExitInterrupted;
+  }
   std::printf("campaign %s: %zu of %zu episodes juggling to the end; wrote %s/episodes.csv and summary.md\n",
               spec.name.c_str(), ok, rows.size(), out_dir.c_str());
   return 0;

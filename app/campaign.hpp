@@ -4,7 +4,10 @@
 // split into shards and merged into one deterministic table (README "Campaigns").
 // Not real-time code: everything here allocates and throws.
 #include <cstdint>
+#include <cstdio>
 #include <functional>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -131,17 +134,79 @@ void write_text(const std::string& file, const std::string& text);
 /// `argv` as one shell command line, each word quoted where the shell would split or expand it.
 [[nodiscard]] std::string shell_line(const std::vector<std::string>& argv);
 
-/// One child process: its argv (argv[0] the binary) and the file its stdout and stderr go to.
+/// One child process: its argv (argv[0] the binary), the file its stdout and stderr go to, and
+/// the key it is kept under in an EpisodeJournal (empty: not kept).
 struct EpisodeJob {
   std::vector<std::string> argv;
   std::string log_file;
+  std::string key;
 };
+
+/// Ctrl-C (SIGINT) and SIGTERM while a campaign or a tune runs its episodes. While one lives, the
+/// first signal makes run_jobs launch no more episodes and wait for the running ones to finish
+/// (one line on stderr says so); the second stops them (SIGTERM: each ends at its next cycle and
+/// counts as not run), a third kills them. The destructor restores the previous handlers.
+/// `program` prefixes its lines (`juggler campaign`). One at a time per process.
+class InterruptGuard {
+ public:
+  explicit InterruptGuard(std::string program);
+  ~InterruptGuard();
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+  /// Signals received since the guard was made (0 without one).
+  [[nodiscard]] static int count();
+};
+
+/// The episodes of an output directory that ended on their own, one line `STATUS KEY` each,
+/// appended and flushed to disk as each ends: what an interrupted (or killed) campaign or tune
+/// keeps, and what `--resume` does not run again. A torn last line is ignored.
+class EpisodeJournal {
+ public:
+  /// Opens `file`; `resume` keeps the lines already there, else the file starts empty.
+  /// Throws std::runtime_error naming the file.
+  EpisodeJournal(const std::string& file, bool resume);
+  ~EpisodeJournal();
+  EpisodeJournal(const EpisodeJournal&) = delete;
+  EpisodeJournal& operator=(const EpisodeJournal&) = delete;
+  /// The exit status `key` ended with, if it did.
+  [[nodiscard]] std::optional<int> status_of(const std::string& key) const;
+  /// Keeps `key`'s status (appends a line and flushes it to disk).
+  void record(const std::string& key, int status);
+  [[nodiscard]] std::size_t size() const { return done_.size(); }
+
+ private:
+  std::map<std::string, int> done_;
+  std::FILE* out_ = nullptr;
+};
+
+/// The status run_jobs gives a job it did not run to its end (interrupted before or during it).
+inline constexpr int kJobNotRun = -1;
+
 /// Runs `jobs_list` as child processes, at most `jobs` at once (one per core: the episodes are
 /// single-threaded), and returns their exit statuses in list order (128 + signal if killed).
-/// `on_done(done, index, status)` runs in this process after each child ends.
+/// A job `journal` already holds is not run again: its status is the journal's. Each child has
+/// its own process group, so a terminal's Ctrl-C reaches only this process, and InterruptGuard
+/// decides; a job interrupted (exit 130, or stopped by the guard) or never started is kJobNotRun
+/// and is not journaled. `on_done(done, index, status)` runs in this process after each child
+/// ends, and first for each job the journal holds.
 [[nodiscard]] std::vector<int> run_jobs(
     const std::vector<EpisodeJob>& jobs_list, unsigned jobs,
-    const std::function<void(std::size_t done, std::size_t index, int status)>& on_done);
+    const std::function<void(std::size_t done, std::size_t index, int status)>& on_done,
+    EpisodeJournal* journal = nullptr);
+
+/// `--resume DIR` of a campaign or a tune: `DIR/resume.key`, lines `NAME=VALUE` naming what makes
+/// the run (the binary, the files and their contents, seeds, counts, options). A fresh run writes
+/// it; a resume compares it with its own and throws cfg::ConfigError `PROGRAM: --resume DIR: ...`
+/// naming the first line that differs (or a directory without one).
+void write_resume_key(const std::string& dir, const std::string& key);
+void check_resume_key(const std::string& program, const std::string& dir, const std::string& key);
+/// A stable 64-bit digest (FNV-1a, hex) of `text`: the resume key's stand-in for a file's contents.
+[[nodiscard]] std::string digest(const std::string& text);
+/// digest() of a config as loaded with its `base:` chain (an edit to any file of it changes it).
+[[nodiscard]] std::string config_digest(const std::string& config_file);
+/// The command line to resume this one: `juggler SUBCOMMAND ARGS`, `--out X` (and any
+/// `--resume`) replaced by `--resume out_dir`.
+[[nodiscard]] std::string resume_command(int argc, char** argv, const std::string& out_dir);
 
 /// An episode's result from the summary JSON it wrote (`juggler --summary`); a missing summary
 /// reads as end_reason `error`. `target_apex_m` the law's apex target (for the apex error).

@@ -11,10 +11,12 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include "cli.hpp"
 #include "cmaes.hpp"
+#include "run.hpp"
 #include "juggler/cfg/tree.hpp"
 
 namespace juggler::app {
@@ -139,10 +141,14 @@ Figures figures_of(const std::vector<EpisodeResult>& rows, double duration_s, do
 
 // Runs every (candidate, episode) pair of a batch as child processes and returns the results,
 // candidate by candidate. `progress(done, total)` after each episode.
+// Episodes the journal holds are not run again; one the pool did not run to its end (Ctrl-C)
+// sets `interrupted`, and the batch's results are then not to be used.
 struct Runner {
   std::string exe, config_file, data_dir, dir;
   double target_apex_m = 0.5;
   unsigned jobs = 1;
+  EpisodeJournal* journal = nullptr;
+  mutable bool interrupted = false;
 
   std::vector<std::vector<EpisodeResult>> run(
       const std::vector<Episode>& episodes, double duration_s,
@@ -158,17 +164,21 @@ struct Runner {
         const std::string base = dir + buf;
         EpisodeJob job;
         job.argv = episode_argv(exe, config_file, duration_s, e, candidate_sets[c], data_dir);
+        job.key = std::string(buf + 1) + " " + shell_line(job.argv);
         job.argv.insert(job.argv.end(), {"--summary", base + ".json", "--quiet"});
         job.log_file = base + ".log";
-        std::error_code ec;
-        fs::remove(base + ".json", ec);  // a stale summary must not stand in for a crashed run
+        if (journal == nullptr || !journal->status_of(job.key)) {
+          std::error_code ec;
+          fs::remove(base + ".json", ec);  // a stale summary must not stand in for a crashed run
+        }
         list.push_back(std::move(job));
         summaries.push_back(base + ".json");
       }
     }
     const std::vector<int> status = run_jobs(list, jobs, [&](std::size_t done, std::size_t, int) {
       if (progress) progress(done, list.size());
-    });
+    }, journal);
+    if (std::find(status.begin(), status.end(), kJobNotRun) != status.end()) interrupted = true;
     std::vector<std::vector<EpisodeResult>> out(candidate_sets.size());
     std::size_t k = 0;
     for (std::size_t c = 0; c < candidate_sets.size(); ++c) {
@@ -358,15 +368,84 @@ TuneSpec load_tune(const std::string& file, const cfg::DeploymentRegistry& deplo
   return spec;
 }
 
+namespace {
+
+// The tune's state after a generation (DIR/state.txt, written whole each generation): the
+// counts, the best gains so far, the start's objective, the time spent, and the optimiser's own
+// state (Cmaes::state()); doubles as hex floats, so a resume continues exactly.
+struct TuneState {
+  int generation = 0;
+  std::size_t evaluations = 0, episodes_done = 0;
+  double best_cost = 0.0, start_cost = 0.0, elapsed_s = 0.0;
+  Values best;
+  std::string cmaes;
+};
+
+std::string hex(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%a", v);
+  return buf;
+}
+
+std::string state_text(const TuneState& t) {
+  std::string out = "# juggler tune: the search after generation " + std::to_string(t.generation) +
+                    " (juggler tune FILE --resume DIR continues from here)\ngeneration=" +
+                    std::to_string(t.generation) + "\nevaluations=" + std::to_string(t.evaluations) +
+                    "\nepisodes_done=" + std::to_string(t.episodes_done) + "\nbest_cost=" + hex(t.best_cost) +
+                    "\nstart_cost=" + hex(t.start_cost) + "\nelapsed_s=" + hex(t.elapsed_s) + "\n";
+  for (const auto& [k, v] : t.best) out += "best." + k + "=" + v + "\n";
+  return out + t.cmaes;
+}
+
+// Throws std::runtime_error naming the file and what is wrong.
+TuneState parse_state(const std::string& file, const TuneSpec& spec) {
+  const std::string text = read_text(file);
+  std::map<std::string, std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const std::size_t eq = line.find('=');
+    if (eq != std::string::npos && line[0] != '#') lines[line.substr(0, eq)] = line.substr(eq + 1);
+  }
+  auto field = [&](const std::string& name) {
+    const auto it = lines.find(name);
+    if (it == lines.end()) throw std::runtime_error(file + ": no " + name + " line");
+    return it->second;
+  };
+  TuneState t;
+  try {
+    t.generation = std::stoi(field("generation"));
+    t.evaluations = std::stoull(field("evaluations"));
+    t.episodes_done = std::stoull(field("episodes_done"));
+    t.best_cost = std::strtod(field("best_cost").c_str(), nullptr);
+    t.start_cost = std::strtod(field("start_cost").c_str(), nullptr);
+    t.elapsed_s = std::strtod(field("elapsed_s").c_str(), nullptr);
+  } catch (const std::logic_error&) {
+    throw std::runtime_error(file + ": a count is not a number");
+  }
+  for (const TuneGain& g : spec.gains) t.best.emplace_back(g.key, field("best." + g.key));
+  t.cmaes = text.substr(std::min(text.size(), text.find("cmaes.")));
+  return t;
+}
+
+// `text` into `file` through a temporary and a rename: a kill never leaves half a file.
+void write_whole(const std::string& file, const std::string& text) {
+  write_text(file + ".tmp", text);
+  fs::rename(file + ".tmp", file);
+}
+
+}  // namespace
+
 int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments) {
   CLI::App cli{"juggler tune: tune the law's gains with CMA-ES over campaign episodes (README)"};
-  std::string file, out_dir, data_dir;
+  std::string file, out_dir, data_dir, resume_dir;
   std::optional<int> generations_opt, population_opt;
   std::optional<std::uint64_t> seed_opt;
   unsigned jobs = default_jobs();
   bool quiet = false;
   cli.add_option("file", file, "tune file (cfg/tune/*.yaml)")->required();
   cli.add_option("--out", out_dir, "output directory (default out/tune-NAME)");
+  cli.add_option("--resume", resume_dir,
+                 "resume the interrupted tune whose --out was DIR from its last generation (same file and options)");
   cli.add_option("--generations", generations_opt, "CMA-ES generations (default: the file's)")->check(CLI::PositiveNumber);
   cli.add_option("--population", population_opt, "CMA-ES population (default: the file's)")->check(CLI::Range(2, 1000));
   cli.add_option("--seed", seed_opt, "CMA-ES seed (default: the file's)");
@@ -374,6 +453,12 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   add_episode_data_dir_option(cli, data_dir);
   add_quiet_flag(cli, quiet);
   if (const auto status = parse_command_line(cli, argc, argv, "juggler tune")) return *status;
+  if (!resume_dir.empty() && !out_dir.empty() && out_dir != resume_dir) {
+    std::fprintf(stderr, "juggler tune: --resume DIR writes into DIR; drop --out %s\n", out_dir.c_str());
+    return cfg::kExitUsage;
+  }
+  const bool resume = !resume_dir.empty();
+  if (resume) out_dir = resume_dir;
   TuneSpec spec;
   cfg::Config base;
   if (const auto status = load_or_usage_error([&] {
@@ -388,10 +473,24 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
     return *status;
   }
   if (out_dir.empty()) out_dir = "out/tune-" + spec.name;
+  const std::string resume_line = resume_command(argc, argv, out_dir);
+  const std::string exe = self_exe();
+  // What makes the search and its episodes: a resume must match it line for line.
+  const std::string key = "kind=tune\nbinary=" + exe + "\ntune=" + file + "\ntune_digest=" + digest(read_text(file)) +
+                          "\ncampaign=" + spec.campaign.file + "\ncampaign_digest=" + digest(read_text(spec.campaign.file)) +
+                          "\nconfig=" + spec.campaign.config_file + "\nconfig_digest=" +
+                          config_digest(spec.campaign.config_file) + "\ngenerations=" + std::to_string(spec.generations) +
+                          "\npopulation=" + std::to_string(spec.population) + "\nseed=" + std::to_string(spec.seed) +
+                          "\ndata_dir=" + data_dir + "\n";
+  if (resume) {
+    if (const auto status = load_or_usage_error([&] { check_resume_key("juggler tune", out_dir, key); })) return *status;
+  }
   const std::string work = out_dir + "/episodes";
   fs::create_directories(work);
+  if (!resume) write_resume_key(out_dir, key);
+  EpisodeJournal journal(out_dir + "/finished.txt", resume);
   const double target = base.law.apex_height_m;
-  Runner runner{self_exe(), spec.campaign.config_file, data_dir, work, target, jobs};
+  Runner runner{exe, spec.campaign.config_file, data_dir, work, target, jobs, &journal};
   auto episodes_of = [&](const TuneEpisodes& set) {
     std::vector<Episode> v;
     for (std::uint64_t i = set.first; i < set.first + set.episodes; ++i) {
@@ -405,7 +504,8 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   const std::vector<Episode> held_out = episodes_of(spec.validate);
   const bool tty = !quiet && isatty(STDERR_FILENO) != 0;
   const auto t0 = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  double elapsed_before = 0.0;  // in the runs this one resumes
+  auto elapsed = [&] { return elapsed_before + std::chrono::duration<double>(Clock::now() - t0).count(); };
 
   Eigen::VectorXd x0(static_cast<Eigen::Index>(spec.gains.size()));
   for (std::size_t i = 0; i < spec.gains.size(); ++i) x0[static_cast<Eigen::Index>(i)] = to_unit(spec.gains[i], spec.gains[i].start);
@@ -413,6 +513,14 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   const std::size_t per_gen = static_cast<std::size_t>(es.population()) * train.size();
   const std::size_t total_episodes = train.size() + per_gen * static_cast<std::size_t>(spec.generations);
 
+  // Fragments: the tuned gains, and the start (so the start configuration loads alone too).
+  std::error_code ec;
+  const std::string base_rel = fs::relative(spec.campaign.config_file, fs::absolute(out_dir), ec).string();
+  // Relative when the output sits near the config (out/ of the checkout), else absolute.
+  const bool near = !ec && !base_rel.empty() && base_rel.rfind("../../../", 0) != 0;
+  const std::string base_path = near ? base_rel : spec.campaign.config_file;
+
+  const std::string progress_file = out_dir + "/progress.csv", state_file = out_dir + "/state.txt";
   std::string progress_csv = "generation,evaluations,episodes,best_cost,generation_best,generation_median,sigma,elapsed_s";
   for (const TuneGain& g : spec.gains) progress_csv += "," + g.key;
   progress_csv += "\n";
@@ -423,22 +531,36 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
       std::fprintf(stderr, "\r  tune %s: %s, episode %zu/%zu   ", spec.name.c_str(), what.c_str(), done, total);
     };
   };
+  const InterruptGuard interrupts("juggler tune");
+  int done_generations = -1;  // the last generation whose state is written
+  auto interrupted = [&](const std::string& where) {
+    if (tty) std::fputc('\n', stderr);
+    std::fprintf(stderr, "juggler tune: interrupted in %s: its finished episodes are kept, the search as of %s in %s; resume with: %s\n",
+                 where.c_str(), done_generations < 0 ? "its start" : ("generation " + std::to_string(done_generations)).c_str(),
+                 done_generations < 0 ? out_dir.c_str() : state_file.c_str(), resume_line.c_str());
+    return kExitInterrupted;
+  };
 
-  // The start, evaluated like a candidate: the tuned gains must beat it on training to replace it.
   Values start_values;
   for (const TuneGain& g : spec.gains) start_values.emplace_back(g.key, fmt(g.start));
-  const auto start_rows = runner.run(train, spec.train.duration_s, {sets_of(spec.train.sets, start_values)}, "g000",
-                                     live("start point"));
-  double best_cost = figures_of(start_rows[0], spec.train.duration_s, target, spec.objective).cost;
+  double best_cost = 0.0, start_cost = 0.0;
   Values best = start_values;
-  episodes_done += train.size();
-  ++evaluations;
   auto log_generation = [&](int gen, double gen_best, double gen_median) {
     progress_csv += std::to_string(gen) + "," + std::to_string(evaluations) + "," + std::to_string(episodes_done) + "," +
                     fmt(best_cost) + "," + fmt(gen_best) + "," + fmt(gen_median) + "," + fmt(es.sigma()) + "," +
                     fmt(elapsed(), "%.1f");
     for (const auto& [k, v] : best) progress_csv += "," + v;
     progress_csv += "\n";
+    // Each generation: the progress, the best gains so far and the whole search state, the state
+    // last (a resume starts from the generation it names).
+    write_whole(progress_file, progress_csv);
+    write_whole(out_dir + "/best.yaml",
+                gains_fragment("# The best gains of `juggler tune " + file + "` (" + spec.name + ") after generation " +
+                                   std::to_string(gen) + " of " + std::to_string(spec.generations) + ": training objective " +
+                                   fmt(best_cost, "%.4f") + ".\n",
+                               base_path, best));
+    write_whole(state_file, state_text({gen, evaluations, episodes_done, best_cost, start_cost, elapsed(), best, es.state()}));
+    done_generations = gen;
     if (quiet) return;
     const double eta = elapsed() / static_cast<double>(episodes_done) * static_cast<double>(total_episodes - episodes_done);
     std::fprintf(stderr, "%s  tune %s: generation %d/%d, %zu evaluations (%zu episodes), best %.4f (this generation %.4f), "
@@ -446,9 +568,49 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
                  tty ? "\r" : "", spec.name.c_str(), gen, spec.generations, evaluations, episodes_done, best_cost, gen_best,
                  es.sigma(), duration_text(elapsed()).c_str(), duration_text(eta).c_str(), values_text(best).c_str());
   };
-  log_generation(0, best_cost, best_cost);
 
-  for (int gen = 1; gen <= spec.generations; ++gen) {
+  int first_generation = 1;
+  if (resume && fs::exists(state_file)) {
+    // From the last generation written: the optimiser exactly as it was, the progress rows up to it.
+    try {
+      const TuneState t = parse_state(state_file, spec);
+      es.restore(t.cmaes);
+      std::istringstream in(read_text(progress_file));
+      std::string kept, line;
+      for (int row = 0; row < t.generation + 2 && std::getline(in, line); ++row) kept += line + "\n";
+      if (std::count(kept.begin(), kept.end(), '\n') != t.generation + 2) {
+        throw std::runtime_error(progress_file + " has fewer rows than " + state_file + "'s generation " +
+                                 std::to_string(t.generation));
+      }
+      progress_csv = kept;
+      first_generation = t.generation + 1;
+      done_generations = t.generation;
+      evaluations = t.evaluations;
+      episodes_done = t.episodes_done;
+      best_cost = t.best_cost;
+      start_cost = t.start_cost;
+      best = t.best;
+      elapsed_before = t.elapsed_s;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "juggler tune: --resume %s: %s\n", out_dir.c_str(), e.what());
+      return kExitFault;
+    }
+    if (!quiet) {
+      std::fprintf(stderr, "juggler tune: resuming %s after generation %d of %d\n", out_dir.c_str(), done_generations,
+                   spec.generations);
+    }
+  } else {
+    // The start, evaluated like a candidate: the tuned gains must beat it on training to replace it.
+    const auto start_rows = runner.run(train, spec.train.duration_s, {sets_of(spec.train.sets, start_values)}, "g000",
+                                       live("start point"));
+    if (runner.interrupted) return interrupted("the start point's evaluation");
+    start_cost = best_cost = figures_of(start_rows[0], spec.train.duration_s, target, spec.objective).cost;
+    episodes_done += train.size();
+    ++evaluations;
+    log_generation(0, best_cost, best_cost);
+  }
+
+  for (int gen = first_generation; gen <= spec.generations; ++gen) {
     const std::vector<Eigen::VectorXd>& points = es.ask();
     std::vector<Values> candidates;
     std::vector<std::vector<std::string>> sets;
@@ -458,8 +620,9 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
     }
     char tag[16];
     std::snprintf(tag, sizeof tag, "g%03d", gen);
-    const auto rows = runner.run(train, spec.train.duration_s, sets, tag,
-                                 live("generation " + std::to_string(gen) + "/" + std::to_string(spec.generations)));
+    const std::string what = "generation " + std::to_string(gen) + "/" + std::to_string(spec.generations);
+    const auto rows = runner.run(train, spec.train.duration_s, sets, tag, live(what));
+    if (runner.interrupted) return interrupted(what);
     std::vector<double> costs;
     for (std::size_t c = 0; c < rows.size(); ++c) {
       costs.push_back(figures_of(rows[c], spec.train.duration_s, target, spec.objective).cost);
@@ -474,15 +637,9 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
     std::vector<double> sorted = costs;
     log_generation(gen, *std::min_element(costs.begin(), costs.end()), median(sorted));
   }
-  write_text(out_dir + "/progress.csv", progress_csv);
+  write_text(progress_file, progress_csv);
   const double search_s = elapsed();
 
-  // Fragments: the tuned gains, and the start (so the start configuration loads alone too).
-  std::error_code ec;
-  const std::string base_rel = fs::relative(spec.campaign.config_file, fs::absolute(out_dir), ec).string();
-  // Relative when the output sits near the config (out/ of the checkout), else absolute.
-  const bool near = !ec && !base_rel.empty() && base_rel.rfind("../../../", 0) != 0;
-  const std::string base_path = near ? base_rel : spec.campaign.config_file;
   const std::string header = "# Written by `juggler tune " + file + "` (" + spec.name + ", seed " + std::to_string(spec.seed) +
                              ", " + std::to_string(spec.generations) + " generations of " +
                              std::to_string(es.population()) + "): training objective " + fmt(best_cost, "%.4f") +
@@ -509,6 +666,7 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
                  rows_to_run.size(), held_out.size(), spec.validate.duration_s);
   }
   const auto vrows = runner.run(held_out, spec.validate.duration_s, vsets, "validate", live("validation"));
+  if (runner.interrupted) return interrupted("validation");
   if (tty) std::fputc('\n', stderr);
   const double total_s = elapsed();
 
@@ -524,7 +682,7 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   for (const std::string& s : spec.train.sets) md += ", " + s;
   md += ") in " + duration_text(search_s) + "; validation in " + duration_text(total_s - search_s) + " with " +
         std::to_string(jobs) + " jobs.\n\n";
-  md += "Training objective: start " + fmt(figures_of(start_rows[0], spec.train.duration_s, target, spec.objective).cost, "%.4f") +
+  md += "Training objective: start " + fmt(start_cost, "%.4f") +
         ", tuned " + fmt(best_cost, "%.4f") + " (lower is better).\n\n";
   md += "Held-out episodes " + std::to_string(spec.validate.first) + "-" +
         std::to_string(spec.validate.first + spec.validate.episodes - 1) + " of campaign " + spec.campaign.name + ", " +
