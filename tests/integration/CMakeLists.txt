@@ -67,3 +67,14 @@ add_test(NAME JugglerPaperDrake.DrakeConditionsDropSoonerThanOurPlant
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paper_drake_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/paper_drake_work)
 set_tests_properties(JugglerPaperDrake.DrakeConditionsDropSoonerThanOurPlant PROPERTIES LABELS integration TIMEOUT 300)
+
+# Campaigns and tunes survive Ctrl-C (issue 15, item 6): interrupted, kept, resumed to the bytes of
+# an uninterrupted run; --resume of another run refused. About 15 s and 40 s on two cores.
+add_test(NAME JugglerCampaign.InterruptedAndResumedEqualsUninterrupted
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_resume_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/campaign_resume_work)
+set_tests_properties(JugglerCampaign.InterruptedAndResumedEqualsUninterrupted PROPERTIES LABELS integration TIMEOUT 300)
+add_test(NAME JugglerTune.InterruptedAndResumedEqualsUninterrupted
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_resume_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/tune_resume_work)
+set_tests_properties(JugglerTune.InterruptedAndResumedEqualsUninterrupted PROPERTIES LABELS integration TIMEOUT 300)
