@@ -629,9 +629,10 @@ std::vector<int> run_jobs(const std::vector<EpisodeJob>& jobs_list, unsigned job
   std::vector<bool> to_run(jobs_list.size(), true);
   std::size_t done = 0;
   for (std::size_t i = 0; i < jobs_list.size(); ++i) {
+    const EpisodeJob& job = jobs_list[i];
     const std::optional<int> kept =
-        journal != nullptr && !jobs_list[i].key.empty() ? journal->status_of(jobs_list[i].key) : std::nullopt;
-    if (!kept) continue;
+        journal != nullptr && !job.key.empty() ? journal->status_of(job.key) : std::nullopt;
+    if (!kept || (!job.result_file.empty() && !fs::exists(job.result_file))) continue;
     status[i] = *kept;
     to_run[i] = false;
     ++done;
@@ -1083,11 +1084,12 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
     job.argv.insert(job.argv.end(), {"--summary", summary_of(e) + ".json", "--quiet"});
     job.log_file = summary_of(e) + ".log";
     job.key = fs::path(summary_of(e)).filename().string() + " " + commands.back();
+    job.result_file = summary_of(e) + ".json";
     jobs_list.push_back(std::move(job));
   }
   if (resume && !quiet) {
     std::size_t kept = 0;
-    for (const EpisodeJob& job : jobs_list) kept += journal.status_of(job.key).has_value() ? 1 : 0;
+    for (const EpisodeJob& job : jobs_list) kept += journal.status_of(job.key) && fs::exists(job.result_file) ? 1 : 0;
     std::fprintf(stderr, "juggler campaign: resuming %s: %zu of %zu episodes kept, running the other %zu\n",
                  out_dir.c_str(), kept, all.size(), all.size() - kept);
   }

@@ -134,12 +134,14 @@ void write_text(const std::string& file, const std::string& text);
 /// `argv` as one shell command line, each word quoted where the shell would split or expand it.
 [[nodiscard]] std::string shell_line(const std::vector<std::string>& argv);
 
-/// One child process: its argv (argv[0] the binary), the file its stdout and stderr go to, and
-/// the key it is kept under in an EpisodeJournal (empty: not kept).
+/// One child process: its argv (argv[0] the binary), the file its stdout and stderr go to, the
+/// key it is kept under in an EpisodeJournal (empty: not kept) and the file it writes its result
+/// to (a journaled job whose result file is gone runs again).
 struct EpisodeJob {
   std::vector<std::string> argv;
   std::string log_file;
   std::string key;
+  std::string result_file;
 };
 
 /// Ctrl-C (SIGINT) and SIGTERM while a campaign or a tune runs its episodes. While one lives, the

@@ -167,6 +167,7 @@ struct Runner {
         job.key = std::string(buf + 1) + " " + shell_line(job.argv);
         job.argv.insert(job.argv.end(), {"--summary", base + ".json", "--quiet"});
         job.log_file = base + ".log";
+        job.result_file = base + ".json";
         if (journal == nullptr || !journal->status_of(job.key)) {
           std::error_code ec;
           fs::remove(base + ".json", ec);  // a stale summary must not stand in for a crashed run

@@ -81,6 +81,15 @@ interrupt_and_resume() {
 interrupt_and_resume sigint 1 INT 1
 interrupt_and_resume sigterm2 2 TERM 2
 
+# A kept episode whose summary is gone runs again; a complete directory resumes to the same bytes.
+rm "$work/sigint/episodes/000000.json"
+"$juggler" campaign "$work/c.yaml" --jobs 2 --resume "$work/sigint" > /dev/null 2> "$work/rerun.err"
+st=$?
+[ $st -eq 0 ] && grep -q "5 of 6 episodes kept, running the other 1" "$work/rerun.err" \
+  && cmp -s "$work/whole/episodes.csv" "$work/sigint/episodes.csv" && cmp -s "$work/whole/summary.md" "$work/sigint/summary.md" \
+  && echo "ok   an episode whose summary was deleted runs again on --resume; the tables stay the same" \
+  || { echo "FAIL rerun of a deleted summary: exit $st: $(cat "$work/rerun.err")"; fail=1; }
+
 # A directory of another campaign, or of none, is refused with one line, exit 64, nothing run.
 check_refused() {  # NAME EXPECTED_TEXT ARGS...
   local name=$1 text=$2; shift 2
