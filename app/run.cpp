@@ -173,7 +173,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
   executive.activate();
-  const hal::Nanos t_start = clock.now();
+  hal::Nanos t_start = clock.now();
   telemetry.set_run_start(t_start);  // the CSV's t_s counts from here, as the summary's times do
   const std::uint64_t allocations_before = core::alloc::count();
   const std::uint64_t plant_allocations_before = core::alloc::exempt_count();
@@ -209,6 +209,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
       break;
     }
     outcome = executive.cycle();
+    t_start = telemetry.run_start();  // moved back to the first state if it was older
     if (outcome != core::CycleOutcome::kRunning) break;
     if (ending) continue;  // braking to the end: scored up to the end request only
     const hal::CycleRecord& rec = executive.last_record();

@@ -1,5 +1,6 @@
 #include "telemetry.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
 
@@ -29,6 +30,10 @@ void TelemetryPipeline::record(const hal::CycleRecord& cycle) noexcept {
   hal::TelemetryRow row;
   row.cycle = cycle;
   row.has_truth = truth_ != nullptr;
+  if (first_row_) {
+    first_row_ = false;
+    run_start_ = std::min(run_start_, cycle.stamp);
+  }
   row.run_start = run_start_;
   if (truth_ != nullptr) {
     truth_->read(row.truth);

@@ -44,8 +44,15 @@ class TelemetryPipeline final : public hal::TelemetrySink {
   void stop();
 
   /// The HAL clock when the run began, stamped on every row after it (`TelemetryRow::run_start`).
-  /// Loop thread, before the cycles it applies to.
-  void set_run_start(hal::Nanos run_start) noexcept { run_start_ = run_start; }
+  /// Loop thread, before the cycles it applies to. A first row whose state is older (a real arm's
+  /// first state was sent, or arrived, before the loop began: the FRI client waits for it in
+  /// activate()) moves the start back to that state, so no row has a negative time.
+  void set_run_start(hal::Nanos run_start) noexcept {
+    run_start_ = run_start;
+    first_row_ = true;
+  }
+  /// The run's start as the rows have it (loop thread).
+  [[nodiscard]] hal::Nanos run_start() const noexcept { return run_start_; }
 
   /// Loop thread only; never allocates. Lossless: waits (yielding) while the ring is full. Drop
   /// when full: returns at once, counting the drop.
@@ -68,6 +75,7 @@ class TelemetryPipeline final : public hal::TelemetrySink {
   const hal::GroundTruthView* truth_;
   TelemetryMode mode_;
   hal::Nanos run_start_ = 0;  // loop thread only
+  bool first_row_ = false;    // loop thread only
   std::vector<hal::TelemetryConsumer*> consumers_;
   std::vector<bool> failed_;
   std::atomic<bool> stop_{false};

@@ -349,5 +349,33 @@ TEST(TelemetryPipeline, RealTimeModeNeverWaitsAndCountsDrops) {
   EXPECT_EQ(pipeline.recorded(), kRows);
 }
 
+// A real arm's first state may be older than the loop's start (the FRI client waits for it in
+// activate()): the run then starts at that state, so t_s is never negative; later rows keep it.
+TEST(TelemetryPipeline, TheRunStartsNoLaterThanTheFirstRowsState) {
+  class Starts final : public hal::TelemetryConsumer {
+   public:
+    void consume(const hal::TelemetryRow& row) override { starts.push_back(row.run_start); }
+    std::vector<hal::Nanos> starts;
+  } consumer;
+  TelemetryPipeline pipeline(nullptr, TelemetryMode::kDropWhenFull);
+  pipeline.add(consumer);
+  pipeline.start();
+  pipeline.set_run_start(1'000'000);
+  hal::CycleRecord rec{};
+  for (const hal::Nanos stamp : {999'700, 1'000'700, 999'000}) {
+    rec.stamp = stamp;
+    pipeline.record(rec);
+  }
+  EXPECT_EQ(pipeline.run_start(), 999'700);
+  pipeline.stop();
+  EXPECT_EQ(consumer.starts, (std::vector<hal::Nanos>{999'700, 999'700, 999'700}));
+  // A first state after the start leaves it.
+  TelemetryPipeline later(nullptr, TelemetryMode::kDropWhenFull);
+  later.set_run_start(1'000'000);
+  rec.stamp = 1'000'500;
+  later.record(rec);
+  EXPECT_EQ(later.run_start(), 1'000'000);
+}
+
 }  // namespace
 }  // namespace juggler::app
