@@ -17,6 +17,7 @@
 #include <string>
 
 #include "juggler/cfg/config.hpp"
+#include "juggler/core/estimator.hpp"
 #include "juggler/core/supervisor.hpp"
 #include "juggler/dds/state_reader.hpp"
 
@@ -29,11 +30,10 @@ using juggler::dds::StateSample;
 std::atomic<bool> g_stop{false};
 extern "C" void on_interrupt(int) { g_stop.store(true); }
 
-// juggler::core::EstimatorHealth by value (rt_core/include/juggler/core/estimator.hpp), spelt as
-// the telemetry CSV spells it.
 const char* health_name(std::uint8_t h) {
-  static constexpr const char* kNames[] = {"NO_TRACK", "TRACKING", "COASTING", "LOST", "REACQUIRING"};
-  return h < std::size(kNames) ? kNames[h] : "?";
+  return h <= static_cast<std::uint8_t>(juggler::core::EstimatorHealth::kReacquiring)
+             ? juggler::core::to_string(static_cast<juggler::core::EstimatorHealth>(h))
+             : "?";
 }
 
 const char* mode_name(std::uint8_t m) {
