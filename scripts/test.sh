@@ -6,6 +6,7 @@
 # among them; label `vm_closed_loop`, a Simbody measurement in the VM, is not run here), then the
 # driver tests (label `driver`: FRI, DDS, the emulator's parts) under ThreadSanitizer (preset `tsan`, only their targets
 # built; suppressions in tests/tsan.supp, for Debian's uninstrumented libddsc only), then the
+# aarch64 cross build's unit tests under qemu-aarch64 (preset aarch64), then the
 # libFuzzer targets for a bounded time (FUZZ_SECONDS each, default 60). Exit status 0 only if every
 # test passed.
 set -euo pipefail
@@ -31,6 +32,13 @@ cmake --build --preset tsan -j "$jobs" --target juggler_fri_codec_tests juggler_
   juggler_fri_alloc_tests dds_sample_check_test dds_loopback_test dds_interop_test juggler_emulator_tests \
   can_codec_test can_host_socket_test
 ctest --preset tsan -j "$jobs" --timeout 900 -L driver
+echo "=== aarch64: the cross build (hal, rt_core, cfg, the drivers) and its unit tests under qemu-aarch64"
+scripts/install-deps.sh aarch64
+cmake --preset aarch64 >/dev/null
+cmake --build --preset aarch64 -j "$jobs"
+file -b build/aarch64/bin/juggler_hal_tests | grep -q "ARM aarch64" ||
+  { echo "test.sh: build/aarch64/bin/juggler_hal_tests is not an aarch64 binary: $(file -b build/aarch64/bin/juggler_hal_tests)" >&2; exit 1; }
+ctest --preset aarch64 -j "$jobs" --timeout 900
 echo "=== fuzz"
 FUZZ_SECONDS=${FUZZ_SECONDS:-60} scripts/fuzz.sh
 echo "=== all tests passed (release and asan, the driver tests under tsan) and the fuzzers found no crash"

@@ -8,6 +8,10 @@ target_include_directories(juggler_sim_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(juggler_sim_config PUBLIC juggler_cfg juggler_hal Eigen3::Eigen
   PRIVATE juggler_warnings)
 
+if(NOT JUGGLER_BUILD_PROGRAMS)
+  return()  # the config reader only (the cross build: no plant)
+endif()
+
 # Simbody 3.7's headers do not compile as C++20 (its index types' comparison operators become
 # ambiguous with C++20's reversed operator candidates), so the one translation unit that
 # includes them is built as C++17. Its interface (src/plant_engine.hpp) is plain C++17/Eigen.

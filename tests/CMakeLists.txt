@@ -11,19 +11,24 @@ function(juggler_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endfunction()
 
-# juggler_label_gtest(TARGET LABEL) — adds LABEL (beside `unit`) to every test discovered from a
-# GoogleTest executable. gtest_discover_tests flattens a list passed in PROPERTIES, so the labels
-# are set by an include file that runs after its discovered list (`<target>_TESTS`).
-function(juggler_label_gtest target label)
+# juggler_label_gtest(TARGET LABEL...) — adds the LABELs (beside `unit`) to every test discovered
+# from a GoogleTest executable (once per target: a second call replaces the first). gtest_discover_tests
+# flattens a list passed in PROPERTIES, so the labels are set by an include file that runs after its
+# discovered list (`<target>_TESTS`). Labels beyond `driver`: `qemu_unsupported` and `qemu_slow`,
+# left out of the aarch64 cross build's run under qemu-aarch64 (README, "Builds").
+function(juggler_label_gtest target)
+  list(JOIN ARGN ";" labels)
   set(file ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)
   file(WRITE ${file} "foreach(t IN LISTS ${target}_TESTS)\n"
-                     "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"unit;${label}\")\n"
+                     "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"unit;${labels}\")\n"
                      "endforeach()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${file})
 endfunction()
 
 add_subdirectory(unit)
-add_subdirectory(integration)
-add_subdirectory(fuzz)
-add_subdirectory(hil)
-add_subdirectory(vm)
+if(JUGGLER_BUILD_PROGRAMS)  # process-level tests need the programs
+  add_subdirectory(integration)
+  add_subdirectory(fuzz)
+  add_subdirectory(hil)
+  add_subdirectory(vm)
+endif()

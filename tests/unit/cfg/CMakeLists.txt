@@ -1,11 +1,12 @@
 # tests for cfg
 # The sim section is read with sim_backend's reader, juggler_sim_config, which links no physics
-# engine; CfgTests.DoNotLinkSimbody checks the test binary (neither Simbody nor MuJoCo).
+# engine; CfgTests.DoNotLinkSimbody checks the test binary's NEEDED entries (objdump, so the
+# cross build's too): neither Simbody nor MuJoCo.
 juggler_add_gtest(juggler_cfg_tests SOURCES config_test.cpp malformed_test.cpp
   LIBS juggler_cfg juggler_sim_config)
 add_test(NAME CfgTests.DoNotLinkSimbody
-  COMMAND bash -c "! ldd \"$1\" | grep -i -e simtk -e mujoco && ldd \"$1\" | grep -q libyaml-cpp" _
-          $<TARGET_FILE:juggler_cfg_tests>)
+  COMMAND bash -c "! \"$1\" -p \"$2\" | grep NEEDED | grep -i -e simtk -e mujoco && \"$1\" -p \"$2\" | grep NEEDED | grep -q libyaml-cpp" _
+          ${CMAKE_OBJDUMP} $<TARGET_FILE:juggler_cfg_tests>)
 set_tests_properties(CfgTests.DoNotLinkSimbody PROPERTIES LABELS unit)
 
 # The real binary on every malformed fixture: exit status 64 (EX_USAGE), one line on stderr.

@@ -18,8 +18,12 @@ add_dependencies(dds_interop_test juggler-dds-ball)
 gtest_discover_tests(dds_interop_test DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS unit RUN_SERIAL TRUE TIMEOUT 120)
 
-foreach(t dds_sample_check_test dds_state_decimator_test dds_loopback_test dds_interop_test)
+foreach(t dds_sample_check_test dds_state_decimator_test)
   juggler_label_gtest(${t} driver)
+endforeach()
+# Cyclone's participants start threads: qemu-aarch64 here hangs creating one.
+foreach(t dds_loopback_test dds_interop_test)
+  juggler_label_gtest(${t} driver qemu_unsupported)
 endforeach()
 
 # The interface and tracker-id keys through the real binaries (config errors, configure failure).

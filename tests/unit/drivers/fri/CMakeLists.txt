@@ -25,13 +25,15 @@ target_link_libraries(juggler_fri_alloc_tests PRIVATE juggler_fri juggler_core G
 gtest_discover_tests(juggler_fri_alloc_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS unit RUN_SERIAL TRUE)
 
-foreach(t juggler_fri_codec_tests juggler_fri_socket_tests juggler_fri_alloc_tests)
+foreach(t juggler_fri_codec_tests juggler_fri_alloc_tests)
   juggler_label_gtest(${t} driver)
 endforeach()
+# Threads and kernel receive stamps (SO_TIMESTAMPNS): qemu-aarch64 here has neither.
+juggler_label_gtest(juggler_fri_socket_tests driver qemu_unsupported)
 
 # The executive and the client against a robot that applies only its newest answer: the
 # command-limits property judged per robot period on the wire (lock-step, real UDP on loopback).
 juggler_add_gtest(juggler_fri_wire_tests
   SOURCES wire_property_test.cpp
   LIBS juggler_fri juggler_core juggler_cfg)
-juggler_label_gtest(juggler_fri_wire_tests driver)
+juggler_label_gtest(juggler_fri_wire_tests driver qemu_slow)  # 100,000 cycles
