@@ -20,6 +20,7 @@ if(JUGGLER_BUILD_PROGRAMS)
   find_package(Simbody REQUIRED)
 endif()
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # the summary JSON (app/summary_json.hpp)
 find_package(Threads REQUIRED)
 
 # Warnings are fatal for project code; third-party headers come in as SYSTEM through imported targets.

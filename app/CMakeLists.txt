@@ -1,11 +1,11 @@
 # Composition roots: the `juggler` controller (and later `juggler-emulator`).
 # juggler_app_core is the deployment-neutral part (run loop, lifecycle, telemetry, metrics, the
 # command line); juggler_app adds the registry of the deployments `juggler` runs.
-add_library(juggler_app_core STATIC campaign.cpp cmaes.cpp cli.cpp cli_common.cpp tune.cpp metrics.cpp realtime.cpp run.cpp telemetry.cpp
+add_library(juggler_app_core STATIC campaign.cpp cmaes.cpp cli.cpp cli_common.cpp csv.cpp tune.cpp metrics.cpp realtime.cpp run.cpp telemetry.cpp
   telemetry_log.cpp)
 target_include_directories(juggler_app_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_app_core PUBLIC juggler_core juggler_cfg Threads::Threads Eigen3::Eigen
-  PRIVATE CLI11::CLI11 juggler_warnings)
+  PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json juggler_warnings)
 
 add_library(juggler_app STATIC deployments.cpp)
 target_link_libraries(juggler_app PUBLIC juggler_app_core juggler_sim juggler_hil PRIVATE juggler_warnings)

@@ -24,6 +24,7 @@
 #include <stdexcept>
 
 #include "cli.hpp"
+#include "csv.hpp"
 #include "run.hpp"
 #include "juggler/cfg/tree.hpp"
 
@@ -87,64 +88,6 @@ std::string quote_shell(const std::string& s) {
     }
   }
   return out + "'";
-}
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
-}
-
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        cur += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        cur += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-
-// The value of a top-level field in the summary JSON `juggler` writes ("" if absent).
-std::string json_field(const std::string& json, const std::string& key) {
-  const std::string needle = "\"" + key + "\": ";
-  const std::size_t at = json.find(needle);
-  if (at == std::string::npos) return "";
-  std::size_t b = at + needle.size();
-  if (b < json.size() && json[b] == '"') {
-    const std::size_t e = json.find('"', b + 1);
-    return json.substr(b + 1, e - b - 1);
-  }
-  const std::size_t e = json.find_first_of(",\n}", b);
-  return json.substr(b, e - b);
-}
-
-double json_number(const std::string& json, const std::string& key) {
-  const std::string v = json_field(json, key);
-  if (v.empty() || v == "null") return std::nan("");
-  return std::strtod(v.c_str(), nullptr);
 }
 
 // Column order of the table: episode parameters by their config key, in draw order.
@@ -267,7 +210,7 @@ int merge_main(int argc, char** argv) {
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler %s\n", e.what());
-    return 2;
+    return kExitFault;
   }
 }
 
@@ -556,7 +499,7 @@ class PoolSignals {
   for (const std::string& s : job.argv) cargv.push_back(const_cast<char*>(s.c_str()));
   cargv.push_back(nullptr);
   execv(cargv[0], cargv.data());
-  _exit(127);
+  _exit(kExitExecFailed);
 }
 
 }  // namespace
@@ -788,30 +731,37 @@ EpisodeResult read_episode_result(const Episode& e, int exit_status, const std::
   EpisodeResult r;
   r.episode = e;
   r.exit_status = exit_status;
-  std::string json;
+  // No summary, or one that cannot be read (a crashed write): an error row.
+  std::optional<Summary> sum;
   try {
-    json = read_text(summary_file);
+    sum = summary_from_json(read_text(summary_file));
   } catch (const std::exception&) {
-    json.clear();
+    sum.reset();
   }
-  const std::string reason = json_field(json, "end_reason");
-  r.end_reason = json.empty() ? "error" : (reason == "null" || reason.empty()) ? "none" : reason;
-  if (r.exit_status == 2 && r.end_reason == "none") r.end_reason = "fault";
-  r.success = r.exit_status == 0 && r.end_reason == "none";
-  r.sim_time_s = json_number(json, "sim_time_s");
-  const double t_end = json_number(json, "time_to_end_s");
-  r.time_to_end_s = std::isfinite(t_end) ? t_end : r.sim_time_s;
-  const double hits = json_number(json, "hits");
-  r.hits = std::isfinite(hits) ? static_cast<std::uint64_t>(hits) : 0;
-  const bool apex = json_number(json, "apex_samples") > 0.0;
-  const bool lateral = json_number(json, "lateral_samples") > 0.0;
-  r.lateral_rms_m = lateral ? json_number(json, "lateral_rms_m") : std::nan("");
-  r.apex_mean_m = apex ? json_number(json, "apex_height_mean_m") : std::nan("");
-  r.apex_std_m = apex ? json_number(json, "apex_height_std_m") : std::nan("");
+  r.end_reason = !sum ? "error" : sum->end_reason == EndReason::kNone ? "none" : to_string(sum->end_reason);
+  if (r.exit_status == kExitFault && r.end_reason == "none") r.end_reason = "fault";
+  r.success = r.exit_status == kExitOk && r.end_reason == "none";
+  if (!sum) {
+    r.sim_time_s = r.time_to_end_s = r.lateral_rms_m = r.apex_mean_m = r.apex_std_m = r.apex_error_m =
+        r.restitution_estimate = std::nan("");
+    r.hits = 0;
+    return r;
+  }
+  r.sim_time_s = sum->sim_time_s;
+  r.time_to_end_s = sum->end_reason != EndReason::kNone ? sum->time_to_end_s : sum->sim_time_s;
+  r.hits = sum->hits;
+  const bool apex = sum->apex_samples > 0;
+  const bool lateral = sum->lateral_samples > 0;
+  r.lateral_rms_m = lateral ? sum->lateral_rms_m : std::nan("");
+  r.apex_mean_m = apex ? sum->apex_height_mean_m : std::nan("");
+  r.apex_std_m = apex ? sum->apex_height_std_m : std::nan("");
   r.apex_error_m = apex ? std::abs(r.apex_mean_m - target_apex_m) : std::nan("");
-  r.restitution_estimate = json_number(json, "estimator_restitution_online") > 0.0
-                               ? json_number(json, "estimator_restitution")
-                               : std::nan("");
+  const auto extra = [&](const char* key) {
+    const auto it = sum->extra.find(key);
+    return it == sum->extra.end() ? std::nan("") : it->second;
+  };
+  r.restitution_estimate =
+      extra("estimator_restitution_online") > 0.0 ? extra("estimator_restitution") : std::nan("");
   return r;
 }
 
@@ -995,7 +945,7 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   if (const auto status = parse_command_line(cli, argc, argv, "juggler campaign")) return *status;
   if (!resume_dir.empty() && !out_dir.empty() && out_dir != resume_dir) {
     std::fprintf(stderr, "juggler campaign: --resume DIR writes into DIR; drop --out %s\n", out_dir.c_str());
-    return cfg::kExitUsage;
+    return kExitUsage;
   }
   const bool resume = !resume_dir.empty();
   if (resume) out_dir = resume_dir;
@@ -1013,7 +963,7 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   if (!shard_text.empty() && !parse_shard(shard_text, shard_k, shard_n)) {
     std::fprintf(stderr, "juggler campaign: --shard: expected K/N with 1 <= K <= N, got %s\n",
                  shard_text.c_str());
-    return cfg::kExitUsage;
+    return kExitUsage;
   }
 
   CampaignSpec spec;

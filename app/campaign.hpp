@@ -210,8 +210,8 @@ void check_resume_key(const std::string& program, const std::string& dir, const 
 /// `--resume`) replaced by `--resume out_dir`.
 [[nodiscard]] std::string resume_command(int argc, char** argv, const std::string& out_dir);
 
-/// An episode's result from the summary JSON it wrote (`juggler --summary`); a missing summary
-/// reads as end_reason `error`. `target_apex_m` the law's apex target (for the apex error).
+/// An episode's result from the summary JSON it wrote (`juggler --summary`, read with
+/// summary_from_json); a missing or unreadable summary reads as end_reason `error`. `target_apex_m` the law's apex target (for the apex error).
 [[nodiscard]] EpisodeResult read_episode_result(const Episode& e, int exit_status,
                                                 const std::string& summary_file,
                                                 double target_apex_m);

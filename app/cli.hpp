@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "exit_codes.hpp"
 #include "juggler/cfg/config.hpp"
 
 namespace CLI {
@@ -42,14 +43,14 @@ CLI::Option* add_quiet_flag(CLI::App& cli, bool& quiet, const std::string& what 
 
 /// Parses argv into `cli`; then runs `check` (may be empty), which throws a CLI::ParseError for
 /// what the options alone cannot say. Returns nothing when the command goes on, else its exit
-/// status: 0 after --help (printed to stdout), cfg::kExitUsage (64) after a usage error, printed
+/// status: 0 after --help (printed to stdout), kExitUsage (64) after a usage error, printed
 /// to stderr as `PROGRAM: WHAT (try --help)`.
 [[nodiscard]] std::optional<int> parse_command_line(CLI::App& cli, int argc, char** argv,
                                                     const char* program,
                                                     const std::function<void()>& check = {});
 
 /// Runs `load` (reading a config, campaign or tune file). Returns nothing when it returns, or
-/// cfg::kExitUsage when it throws cfg::ConfigError, whose `FILE:LINE: KEY: ...` line it prints to
+/// kExitUsage when it throws cfg::ConfigError, whose `FILE:LINE: KEY: ...` line it prints to
 /// stderr as it is. Other exceptions pass through.
 [[nodiscard]] std::optional<int> load_or_usage_error(const std::function<void()>& load);
 

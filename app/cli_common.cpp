@@ -70,7 +70,7 @@ std::optional<int> parse_command_line(CLI::App& cli, int argc, char** argv, cons
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return cli.exit(e);  // --help
     std::fprintf(stderr, "%s: %s (try --help)\n", program, e.what());
-    return cfg::kExitUsage;
+    return kExitUsage;
   }
   return std::nullopt;
 }
@@ -80,7 +80,7 @@ std::optional<int> load_or_usage_error(const std::function<void()>& load) {
     load();
   } catch (const cfg::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    return cfg::kExitUsage;
+    return kExitUsage;
   }
   return std::nullopt;
 }

@@ -100,16 +100,16 @@ int main(int argc, char** argv) {
     std::cout << emu::to_text(summary) << std::flush;
     if (!summary_file.empty() &&
         !app::write_file_or_report(summary_file, emu::to_json(summary), "juggler-emulator")) {
-      return emu::kEmuFailure;
+      return app::kEmuFailure;
     }
     if (summary.illegal_axis_delta > 0) {
       std::fprintf(stderr, "juggler-emulator: the illegal-axis-delta safety stop fired %llu times\n",
                    static_cast<unsigned long long>(summary.illegal_axis_delta));
-      return emu::kEmuSafetyStop;
+      return app::kEmuSafetyStop;
     }
-    return emu::kEmuOk;
+    return app::kEmuOk;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler-emulator: %s\n", e.what());
-    return emu::kEmuFailure;
+    return app::kEmuFailure;
   }
 }

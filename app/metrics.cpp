@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
-#include <sstream>
+#include <stdexcept>
+
+#include "json.hpp"
 
 namespace juggler::app {
 namespace {
@@ -17,13 +19,6 @@ double percentile(std::vector<std::int64_t> v, double p) {
   const auto k = static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return static_cast<double>(v[k]);
-}
-
-std::string number(double x) {
-  if (!std::isfinite(x)) return "null";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", x);
-  return buf;
 }
 
 }  // namespace
@@ -145,52 +140,155 @@ Summary MetricsRecorder::finish(double wall_time_s) const {
   return m;
 }
 
+namespace {
+
+// The summary's JSON fields, in the order they are written (README "Reading the summary"); `S` is
+// Summary or const Summary. Fields with a JSON form of their own are wrapped.
+template <class T>
+struct NullUnless {  // null unless `present`
+  T& value;
+  bool present;
+};
+template <class B>
+struct Choice {  // a bool written as one of two names
+  B& value;
+  const char* yes;
+  const char* no;
+};
+template <class M>
+struct Flattened {  // a map's entries as top-level fields
+  M& map;
+};
+template <class T>
+NullUnless<T> null_unless(T& value, bool present) { return {value, present}; }
+template <class B>
+Choice<B> choice(B& value, const char* yes, const char* no) { return {value, yes, no}; }
+template <class M>
+Flattened<M> flattened(M& map) { return {map}; }
+
+template <class S, class F>
+void for_each_field(S& s, F&& f) {
+  f("deployment", s.deployment);
+  f("scored_from", choice(s.scored_from_truth, "ground_truth", "estimate"));
+  f("sim_time_s", s.sim_time_s);
+  f("wall_time_s", s.wall_time_s);
+  f("real_time_factor", s.real_time_factor);
+  f("hits", s.hits);
+  f("dropped", s.dropped);
+  f("time_to_drop_s", null_unless(s.time_to_drop_s, s.dropped));
+  f("end_reason", s.end_reason);
+  f("time_to_end_s", null_unless(s.time_to_end_s, s.end_reason != EndReason::kNone));
+  f("min_flight_rise_m", s.min_flight_rise_m);
+  f("max_contact_s", s.max_contact_s);
+  f("apex_height_mean_m", s.apex_height_mean_m);
+  f("apex_height_std_m", s.apex_height_std_m);
+  f("lateral_rms_m", s.lateral_rms_m);
+  f("lateral_max_m", s.lateral_max_m);
+  f("max_joint_velocity_ratio", s.max_joint_velocity_ratio);
+  f("limit_violations", s.limit_violations);
+  f("core_step_ns_median", s.core_step_ns_median);
+  f("core_step_ns_p99", s.core_step_ns_p99);
+  f("core_step_ns_max", s.core_step_ns_max);
+  f("rt_heap_allocations", s.rt_heap_allocations);
+  f("plant_heap_allocations", s.plant_heap_allocations);
+  f("faults", s.faults);
+  f("apex_samples", s.apex_samples);
+  f("lateral_samples", s.lateral_samples);
+  f("max_measured_joint_velocity_ratio", s.max_measured_joint_velocity_ratio);
+  f("", flattened(s.extra));
+  f("interrupted", s.interrupted);
+  f("final_mode", s.final_mode);
+}
+
+struct JsonWriter {
+  Json& j;
+  void operator()(const char* key, const std::string& v) { j[key] = v; }
+  void operator()(const char* key, bool v) { j[key] = v; }
+  void operator()(const char* key, double v) { j[key] = json_number(v); }
+  void operator()(const char* key, std::uint64_t v) { j[key] = v; }
+  void operator()(const char* key, NullUnless<const double> v) {
+    j[key] = v.present ? json_number(v.value) : Json(nullptr);
+  }
+  void operator()(const char* key, Choice<const bool> v) { j[key] = v.value ? v.yes : v.no; }
+  void operator()(const char* key, EndReason v) {
+    j[key] = v == EndReason::kNone ? Json(nullptr) : Json(to_string(v));
+  }
+  void operator()(const char* key, const std::map<std::string, std::uint64_t>& faults) {
+    j[key] = Json::object();
+    for (const auto& [kind, n] : faults) j[key][kind] = n;
+  }
+  void operator()(const char*, Flattened<const std::map<std::string, double>> extra) {
+    for (const auto& [key, v] : extra.map) j[key] = json_number(v);
+  }
+};
+
+// Reads what JsonWriter wrote; a field absent or null keeps its default.
+struct JsonReader {
+  const Json& j;
+  std::vector<std::string> known;  // the fields read so far (the rest are `extra`)
+  const Json* field(const char* key) {
+    known.emplace_back(key);
+    const auto it = j.find(key);
+    return it == j.end() || it->is_null() ? nullptr : &*it;
+  }
+  void operator()(const char* key, std::string& v) {
+    if (const Json* x = field(key)) v = x->get<std::string>();
+  }
+  void operator()(const char* key, bool& v) {
+    if (const Json* x = field(key)) v = x->get<bool>();
+  }
+  void operator()(const char* key, double& v) {
+    if (const Json* x = field(key)) v = x->get<double>();
+  }
+  void operator()(const char* key, std::uint64_t& v) {
+    if (const Json* x = field(key)) v = x->get<std::uint64_t>();
+  }
+  void operator()(const char* key, NullUnless<double> v) { (*this)(key, v.value); }
+  void operator()(const char* key, Choice<bool> v) {
+    if (const Json* x = field(key)) v.value = x->get<std::string>() == v.yes;
+  }
+  void operator()(const char* key, EndReason& v) {
+    v = EndReason::kNone;
+    const Json* x = field(key);
+    if (x == nullptr) return;
+    const std::string name = x->get<std::string>();
+    for (EndReason r : {EndReason::kDropped, EndReason::kCarried, EndReason::kStalled, EndReason::kNoBall}) {
+      if (name == to_string(r)) v = r;
+    }
+    if (v == EndReason::kNone) throw std::runtime_error("unknown end_reason \"" + name + "\"");
+  }
+  void operator()(const char* key, std::map<std::string, std::uint64_t>& faults) {
+    if (const Json* x = field(key)) {
+      for (const auto& [kind, n] : x->items()) faults[kind] = n.get<std::uint64_t>();
+    }
+  }
+  void operator()(const char*, Flattened<std::map<std::string, double>>) {}  // after the rest
+};
+
+}  // namespace
+
 std::string to_json(const Summary& s) {
-  std::ostringstream o;
-  o << "{\n";
-  o << "  \"deployment\": \"" << s.deployment << "\",\n";
-  o << "  \"scored_from\": \"" << (s.scored_from_truth ? "ground_truth" : "estimate") << "\",\n";
-  o << "  \"sim_time_s\": " << number(s.sim_time_s) << ",\n";
-  o << "  \"wall_time_s\": " << number(s.wall_time_s) << ",\n";
-  o << "  \"real_time_factor\": " << number(s.real_time_factor) << ",\n";
-  o << "  \"hits\": " << s.hits << ",\n";
-  o << "  \"dropped\": " << (s.dropped ? "true" : "false") << ",\n";
-  o << "  \"time_to_drop_s\": " << (s.dropped ? number(s.time_to_drop_s) : "null") << ",\n";
-  if (s.end_reason == EndReason::kNone) {
-    o << "  \"end_reason\": null,\n";
-  } else {
-    o << "  \"end_reason\": \"" << to_string(s.end_reason) << "\",\n";
+  Json j = Json::object();
+  for_each_field(s, JsonWriter{j});
+  return j.dump(2) + "\n";
+}
+
+Summary summary_from_json(const std::string& text) {
+  Summary s;
+  try {
+    const Json j = Json::parse(text);
+    if (!j.is_object()) throw std::runtime_error("not a JSON object");
+    JsonReader reader{j, {}};
+    for_each_field(s, reader);
+    for (const auto& [key, v] : j.items()) {
+      if (v.is_number() && std::find(reader.known.begin(), reader.known.end(), key) == reader.known.end()) {
+        s.extra[key] = v.get<double>();
+      }
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string("not a run summary: ") + e.what());
   }
-  o << "  \"time_to_end_s\": "
-    << (s.end_reason != EndReason::kNone ? number(s.time_to_end_s) : "null") << ",\n";
-  o << "  \"min_flight_rise_m\": " << number(s.min_flight_rise_m) << ",\n";
-  o << "  \"max_contact_s\": " << number(s.max_contact_s) << ",\n";
-  o << "  \"apex_height_mean_m\": " << number(s.apex_height_mean_m) << ",\n";
-  o << "  \"apex_height_std_m\": " << number(s.apex_height_std_m) << ",\n";
-  o << "  \"lateral_rms_m\": " << number(s.lateral_rms_m) << ",\n";
-  o << "  \"lateral_max_m\": " << number(s.lateral_max_m) << ",\n";
-  o << "  \"max_joint_velocity_ratio\": " << number(s.max_joint_velocity_ratio) << ",\n";
-  o << "  \"limit_violations\": " << s.limit_violations << ",\n";
-  o << "  \"core_step_ns_median\": " << number(s.core_step_ns_median) << ",\n";
-  o << "  \"core_step_ns_p99\": " << number(s.core_step_ns_p99) << ",\n";
-  o << "  \"core_step_ns_max\": " << number(s.core_step_ns_max) << ",\n";
-  o << "  \"rt_heap_allocations\": " << s.rt_heap_allocations << ",\n";
-  o << "  \"plant_heap_allocations\": " << s.plant_heap_allocations << ",\n";
-  o << "  \"faults\": {";
-  bool first = true;
-  for (const auto& [kind, n] : s.faults) {
-    o << (first ? "" : ", ") << '"' << kind << "\": " << n;
-    first = false;
-  }
-  o << "},\n";
-  o << "  \"apex_samples\": " << s.apex_samples << ",\n";
-  o << "  \"lateral_samples\": " << s.lateral_samples << ",\n";
-  o << "  \"max_measured_joint_velocity_ratio\": " << number(s.max_measured_joint_velocity_ratio) << ",\n";
-  for (const auto& [key, v] : s.extra) o << "  \"" << key << "\": " << number(v) << ",\n";
-  o << "  \"interrupted\": " << (s.interrupted ? "true" : "false") << ",\n";
-  o << "  \"final_mode\": \"" << s.final_mode << "\"\n";
-  o << "}\n";
-  return o.str();
+  return s;
 }
 
 std::string to_text(const Summary& s) {

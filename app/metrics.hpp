@@ -140,6 +140,9 @@ class MetricsRecorder {
 
 /// The summary as JSON (fields as in the README).
 [[nodiscard]] std::string to_json(const Summary& s);
+/// The summary `to_json` wrote (`simulated_time` is not in it: left true). Throws
+/// std::runtime_error for text that is not one.
+[[nodiscard]] Summary summary_from_json(const std::string& text);
 /// The summary for a person, a few lines.
 [[nodiscard]] std::string to_text(const Summary& s);
 

@@ -12,6 +12,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "csv.hpp"
+#include "exit_codes.hpp"
 #include "juggler/core/estimator.hpp"
 #include "juggler/core/kinematics.hpp"
 #include "juggler/core/supervisor.hpp"
@@ -149,17 +151,8 @@ void write_all(const std::string& path, const std::string& text) {
 class CsvColumns {
  public:
   explicit CsvColumns(const std::string& header) {
-    std::size_t start = 0;
     int i = 0;
-    for (;;) {
-      const std::size_t comma = header.find(',', start);
-      std::string name = header.substr(start, comma == std::string::npos ? std::string::npos
-                                                                         : comma - start);
-      if (!name.empty() && name.back() == '\r') name.pop_back();
-      index_[name] = i++;
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
+    for (const std::string& name : split_csv_line(header)) index_[name] = i++;
   }
   [[nodiscard]] int find(const std::string& name) const {
     const auto it = index_.find(name);
@@ -170,42 +163,16 @@ class CsvColumns {
   std::unordered_map<std::string, int> index_;
 };
 
-/// Splits one row into doubles; an empty or unparsable field is NaN.
-void split_row(const std::string& line, std::vector<double>& out) {
-  out.clear();
-  const char* p = line.c_str();
-  for (;;) {
-    char* end = nullptr;
-    const double v = std::strtod(p, &end);
-    const bool parsed = end != p && (*end == ',' || *end == '\0' || *end == '\r');
-    out.push_back(parsed ? v : std::nan(""));
-    const char* comma = std::strchr(p, ',');
-    if (comma == nullptr) break;
-    p = comma + 1;
-  }
-}
-
-/// The text of field `column` of a CSV line, without a trailing CR ("" past the row's end).
-std::string_view field(std::string_view line, int column) {
-  for (int i = 0; i < column; ++i) {
-    const std::size_t comma = line.find(',');
-    if (comma == std::string_view::npos) return {};
-    line.remove_prefix(comma + 1);
-  }
-  line = line.substr(0, line.find(','));
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  return line;
-}
-
 /// The columns that hold a core enum by name (`mode`, `health`: core::to_string) as the enum's
 /// value in `row`; a file written before they were names holds the values, already read.
 /// An unknown name stays NaN.
 template <class Enum>
-void decode_name(std::string_view line, int column, std::size_t kinds, std::vector<double>& row) {
+void decode_name(const std::vector<std::string>& fields, int column, std::size_t kinds,
+                 std::vector<double>& row) {
   if (column < 0 || static_cast<std::size_t>(column) >= row.size()) return;
   double& v = row[static_cast<std::size_t>(column)];
   if (std::isfinite(v)) return;
-  const std::string_view text = field(line, column);
+  const std::string& text = fields[static_cast<std::size_t>(column)];
   for (std::size_t k = 0; k < kinds; ++k) {
     if (text == core::to_string(static_cast<Enum>(k))) {
       v = static_cast<double>(k);
@@ -381,6 +348,7 @@ ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) 
 
   Frames f;
   std::vector<double> row, prev;
+  std::vector<std::string> fields;
   std::uint64_t rows = 0;
   double next_t = -1e300;
   double last_obs[3] = {std::nan(""), std::nan(""), std::nan("")};
@@ -416,9 +384,11 @@ ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) 
   };
   while (std::getline(csv, line)) {
     if (line.empty()) continue;
-    split_row(line, row);
-    decode_name<core::Mode>(line, c_mode, core::kModeKinds, row);
-    decode_name<core::EstimatorHealth>(line, c_health, core::kEstimatorHealthKinds, row);
+    split_csv_line(line, fields);
+    row.clear();
+    for (const std::string& text : fields) row.push_back(csv_number(text));
+    decode_name<core::Mode>(fields, c_mode, core::kModeKinds, row);
+    decode_name<core::EstimatorHealth>(fields, c_health, core::kEstimatorHealthKinds, row);
     t = at(row, c_t);
     if (!std::isfinite(t)) continue;
     ++rows;
@@ -563,7 +533,7 @@ int replay_command(const std::string& dir, const std::string& config_file,
     }
   } catch (const cfg::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    return cfg::kExitUsage;
+    return kExitUsage;
   }
   try {
     report(config_file.empty() ? write_replay_page(dir, read_run_json(dir))
@@ -571,7 +541,7 @@ int replay_command(const std::string& dir, const std::string& config_file,
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler: replay page not written: %s\n", e.what());
-    return 2;
+    return kExitFault;
   }
 }
 

@@ -14,6 +14,7 @@
 
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/core/executive.hpp"
+#include "juggler/hal/fields.hpp"
 #include "realtime.hpp"
 #include "telemetry.hpp"
 #include "replay.hpp"
@@ -276,12 +277,10 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   sum.rt_heap_allocations = loop_allocations;
   sum.plant_heap_allocations = plant_allocations;
   sum.limit_violations = executive.limit_violations();
-  const core::MonitorCounters& mc = executive.monitor().counters();
-  sum.extra["monitor_checked"] = static_cast<double>(mc.checked);
-  sum.extra["monitor_position"] = static_cast<double>(mc.position);
-  sum.extra["monitor_velocity"] = static_cast<double>(mc.velocity);
-  sum.extra["monitor_acceleration"] = static_cast<double>(mc.acceleration);
-  sum.extra["monitor_non_finite"] = static_cast<double>(mc.non_finite);
+  hal::Figures figures;
+  hal::append_fields_of(figures, "monitor_", [&](auto&& f) {
+    hal::for_each_check_field(executive.monitor().counters(), f);
+  });
   for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
     sum.faults[core::to_string(static_cast<core::Fault>(k))] = executive.faults().count[k];
   }
@@ -296,26 +295,17 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
     sum.extra["ended_at_rest"] = ending && outcome == core::CycleOutcome::kStopped ? 1.0 : 0.0;
     sum.extra["end_aborted"] = aborted ? 1.0 : 0.0;
   }
-  const core::EstimatorCounters& ec = executive.estimator().counters();
-  sum.extra["estimator_accepted"] = ec.accepted;
-  sum.extra["estimator_rejected_outlier"] = ec.rejected_outlier;
-  sum.extra["estimator_rejected_out_of_order"] = ec.rejected_out_of_order;
-  sum.extra["estimator_impacts"] = ec.impacts;
-  sum.extra["estimator_reinitialisations"] = ec.reinitialisations;
-  sum.extra["estimator_track_restarts"] = ec.track_restarts;
-  const core::RestitutionEstimate& re = executive.estimator().restitution_estimate();
+  const core::BallEstimator& estimator = executive.estimator();
+  hal::append_fields(figures, "estimator_", estimator.counters());
+  hal::append_fields(figures, "estimator_restitution_", estimator.restitution_learner().counters());
+  hal::append_fields(figures, "estimator_drag_", estimator.drag_learner().counters());
+  for (const auto& [key, value] : figures) sum.extra[key] = value;
+  const core::RestitutionEstimate& re = estimator.restitution_estimate();
   sum.extra["estimator_restitution"] = re.value;  // what the law's apex regulation used last
   sum.extra["estimator_restitution_online"] = re.online ? 1.0 : 0.0;
-  const core::RestitutionCounters& rc = executive.estimator().restitution_learner().counters();
-  sum.extra["estimator_restitution_measured"] = rc.measured;
-  sum.extra["estimator_restitution_rejected"] = rc.rejected;
-  const core::DragEstimate& de = executive.estimator().drag_estimate();
+  const core::DragEstimate& de = estimator.drag_estimate();
   sum.extra["estimator_drag_per_m"] = de.value_per_m;  // what the flight model and the law used last
   sum.extra["estimator_drag_online"] = de.online ? 1.0 : 0.0;
-  const core::DragCounters& dc = executive.estimator().drag_learner().counters();
-  sum.extra["estimator_drag_measured"] = dc.measured;
-  sum.extra["estimator_drag_rejected"] = dc.rejected;
-  sum.extra["estimator_drag_flights_skipped"] = dc.flights_skipped;
   sum.extra["balls_lost"] = executive.supervisor().balls_lost();
   sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
   sum.extra["alloc_guard_active"] = core::alloc::hooked() ? 1.0 : 0.0;

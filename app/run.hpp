@@ -7,6 +7,7 @@
 
 #include "juggler/cfg/config.hpp"
 #include "juggler/hal/deployment.hpp"
+#include "exit_codes.hpp"
 #include "metrics.hpp"
 
 namespace juggler::app {
@@ -20,9 +21,6 @@ struct RunOptions {
   /// writer and the deployment's own. They must outlive the run.
   std::vector<hal::TelemetryConsumer*> telemetry;
 };
-
-/// Exit statuses of `juggler`.
-enum ExitStatus : int { kExitOk = 0, kExitDropped = 1, kExitFault = 2, kExitInterrupted = 130 };
 
 struct RunResult {
   Summary summary;

@@ -456,7 +456,7 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   if (const auto status = parse_command_line(cli, argc, argv, "juggler tune")) return *status;
   if (!resume_dir.empty() && !out_dir.empty() && out_dir != resume_dir) {
     std::fprintf(stderr, "juggler tune: --resume DIR writes into DIR; drop --out %s\n", out_dir.c_str());
-    return cfg::kExitUsage;
+    return kExitUsage;
   }
   const bool resume = !resume_dir.empty();
   if (resume) out_dir = resume_dir;

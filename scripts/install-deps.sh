@@ -15,7 +15,7 @@ esac
 
 packages=(
   build-essential cmake ninja-build pkg-config
-  libeigen3-dev libsimbody-dev libyaml-cpp-dev libcli11-dev
+  libeigen3-dev libsimbody-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox
   slurm-wlm munge              # the campaign's Slurm array-job test (tests/integration/slurm_campaign_test.sh)

@@ -20,7 +20,7 @@ if(TARGET juggler_fri AND TARGET juggler_dds AND TARGET juggler_can AND TARGET j
   )
   target_link_libraries(juggler_emu PUBLIC juggler_emu_faults juggler_core juggler_sim juggler_sim_config
     juggler_cfg juggler_fri juggler_dds juggler_can juggler_hil_config juggler_app_core Threads::Threads
-    PRIVATE juggler_can_config juggler_warnings)
+    PRIVATE juggler_can_config nlohmann_json::nlohmann_json juggler_warnings)
 
   add_executable(juggler-emulator ${PROJECT_SOURCE_DIR}/app/emulator_main.cpp)
   target_link_libraries(juggler-emulator PRIVATE juggler_emu CLI11::CLI11 juggler_warnings)

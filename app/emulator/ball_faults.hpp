@@ -45,6 +45,17 @@ struct BallFaultStats {
   std::uint64_t restarts = 0;
 };
 
+/// The fields the emulator's summary reports (`fault_ball_*`), in its order, as `f(name, value)`;
+/// `seen` is a diagnostic, not in it.
+template <class F>
+void for_each_field(const BallFaultStats& s, F&& f) {
+  f("suppressed_outage", s.suppressed_outage);
+  f("stuck", s.stuck);
+  f("outliers", s.outliers);
+  f("backwards", s.backwards);
+  f("restarts", s.restarts);
+}
+
 class BallFaults {
  public:
   /// Throws std::invalid_argument for bad params.

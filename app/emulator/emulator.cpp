@@ -23,6 +23,8 @@
 #include "emulator/quality_fault.hpp"
 #include "emulator/rt_pacer.hpp"
 #include "emulator/world.hpp"
+#include "json.hpp"
+#include "juggler/hal/fields.hpp"
 #include "realtime.hpp"
 #include "juggler/can/ball_publisher.hpp"
 #include "juggler/dds/ball_publisher.hpp"
@@ -382,63 +384,23 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
     }
   }
   auto add = [&sum](std::string key, double v) { sum.counters.emplace_back(std::move(key), v); };
-  add("fri_sent", static_cast<double>(c.sent));
-  add("fri_answers", static_cast<double>(c.answers));
-  add("fri_answers_on_time", static_cast<double>(c.on_time));
-  add("fri_answers_late", static_cast<double>(c.late));
-  add("fri_answers_missing", static_cast<double>(c.missing));
-  add("fri_answers_duplicate", static_cast<double>(c.duplicate));
-  add("fri_answers_unknown_seq", static_cast<double>(c.unknown_seq));
-  add("fri_inconsistent_wait", static_cast<double>(c.inconsistent_wait));
-  add("fri_no_position", static_cast<double>(c.no_position));
-  add("fri_illegal_axis_delta", static_cast<double>(c.illegal_axis_delta));
-  add("fri_illegal_axis_delta_position", static_cast<double>(c.illegal_axis_delta_position));
-  add("fri_illegal_axis_delta_velocity", static_cast<double>(c.illegal_axis_delta_velocity));
-  add("fri_illegal_axis_delta_acceleration", static_cast<double>(c.illegal_axis_delta_acceleration));
-  add("fri_axis_delta_judged", static_cast<double>(c.axis_delta_judged));
-  add("fri_held_periods", static_cast<double>(c.held_periods));
-  add("fri_commanding_entered", static_cast<double>(c.commanding_entered));
-  add("fri_commanding_left", static_cast<double>(c.commanding_left));
-  add("fri_left_on_timeout", static_cast<double>(c.left_on_timeout));
-  add("fri_left_on_quality", static_cast<double>(c.left_on_quality));
-  add("fri_send_errors", static_cast<double>(c.send_errors));
-  for (std::size_t r = 1; r < fri::kRejectCount; ++r) {
-    add(std::string("fri_rejected_") + fri::to_string(static_cast<fri::Reject>(r)),
-        static_cast<double>(c.rejected.by_reason[r]));
-  }
+  hal::append_fields(sum.counters, "fri_", c);
   const hal::LatencyHistogram& lat = server.answer_latency();
   add("fri_answer_latency_median_us", static_cast<double>(lat.median_ns()) * 1e-3);
   add("fri_answer_latency_p99_us", static_cast<double>(lat.p99_ns()) * 1e-3);
   add("fri_answer_latency_max_us", static_cast<double>(lat.max_ns()) * 1e-3);
-  auto add_link = [&add](const std::string& p, const LinkFaultStats& s) {
-    add(p + "dropped_random", static_cast<double>(s.dropped_random));
-    add(p + "dropped_burst", static_cast<double>(s.dropped_burst));
-    add(p + "bursts", static_cast<double>(s.bursts));
-    add(p + "dropped_outage", static_cast<double>(s.dropped_outage));
-    add(p + "dropped_overflow", static_cast<double>(s.dropped_overflow));
-    add(p + "duplicated", static_cast<double>(s.duplicated));
-    add(p + "reordered", static_cast<double>(s.reordered));
-    add(p + "corrupted", static_cast<double>(s.corrupted));
-    add(p + "delayed", static_cast<double>(s.delayed));
-  };
-  add_link("fault_to_client_", tap.to_client_stats());
+  hal::append_fields(sum.counters, "fault_to_client_", tap.to_client_stats());
   for (std::size_t k = 0; k < kJunkKinds; ++k) {
     add(std::string("fault_junk_") + to_string(static_cast<JunkKind>(k)),
         static_cast<double>(tap.junk_sent()[k]));
   }
-  add_link("fault_to_robot_", tap.to_robot_stats());
+  hal::append_fields(sum.counters, "fault_to_robot_", tap.to_robot_stats());
   add("fault_quality_fair_periods", static_cast<double>(fair_window_periods));
-  const BallFaultStats& bf = ball_faults.stats();
-  add("fault_ball_suppressed_outage", static_cast<double>(bf.suppressed_outage));
-  add("fault_ball_stuck", static_cast<double>(bf.stuck));
-  add("fault_ball_outliers", static_cast<double>(bf.outliers));
-  add("fault_ball_backwards", static_cast<double>(bf.backwards));
-  add("fault_ball_restarts", static_cast<double>(bf.restarts));
+  hal::append_fields(sum.counters, "fault_ball_", ball_faults.stats());
   add("ball_published", static_cast<double>(ball_published));
   add("ball_publish_failed", static_cast<double>(ball_publish_failed));
   add("ball_held_back", static_cast<double>(ball_held_back));
-  add("camera_captures", static_cast<double>(world.camera_stats().captures));
-  add("camera_dropouts", static_cast<double>(world.camera_stats().dropped));
+  hal::append_fields(sum.counters, "camera_", world.camera_stats());
   add("plant_hits", static_cast<double>(world.plant().truth().hits));
   sum.plant_engine = sim::to_string(world.plant().engine());
   add("ball_height_m", world.plant().truth().ball_position_m.z());
@@ -507,70 +469,81 @@ std::string to_text(const EmulatorSummary& s) {
 }
 
 std::string to_json(const EmulatorSummary& s) {
-  std::ostringstream o;
-  o.precision(9);
-  o << "{\n  \"run_time_s\": " << s.run_time_s << ",\n  \"periods\": " << s.periods
-    << ",\n  \"missed_periods\": " << s.missed_periods
-    << ",\n  \"wake_late_mean_us\": " << s.wake_late_mean_us
-    << ",\n  \"wake_late_max_us\": " << s.wake_late_max_us
-    << ",\n  \"commanding_active_s\": " << s.commanding_active_s
-    << ",\n  \"first_commanding_active_s\": " << s.first_commanding_active_s
-    << ",\n  \"ball_released_s\": " << s.ball_released_s
-    << ",\n  \"balls_released\": " << s.ball_releases_s.size()
-    << ",\n  \"plant_hits_at_last_serve\": " << s.plant_hits_at_last_serve
-    << ",\n  \"open_span_moved_rad\": " << s.open_span_moved_rad
-    << ",\n  \"illegal_axis_delta\": " << s.illegal_axis_delta
-    << ",\n  \"axis_delta_peak_velocity_ratio\": " << s.axis_delta_peak_velocity_ratio
-    << ",\n  \"axis_delta_peak_velocity_joint\": " << s.axis_delta_peak_velocity_joint
-    << ",\n  \"axis_delta_peak_acceleration_ratio\": " << s.axis_delta_peak_acceleration_ratio
-    << ",\n  \"axis_delta_peak_acceleration_joint\": " << s.axis_delta_peak_acceleration_joint
-    << ",\n  \"axis_delta_slack\": " << s.axis_delta_slack
-    << ",\n  \"held_periods\": " << s.held_periods
-    << ",\n  \"max_joint_velocity_ratio\": " << s.max_joint_velocity_ratio
-    << ",\n  \"max_joint_velocity_joint\": " << s.max_joint_velocity_joint
-    << ",\n  \"plant_engine\": \"" << s.plant_engine << "\""
-    << ",\n  \"final_session\": \"" << s.final_session << "\",\n  \"final_quality\": \""
-    << s.final_quality << "\",\n  \"interrupted\": " << (s.interrupted ? "true" : "false")
-    << ",\n  \"hit_times_s\": [";
-  for (std::size_t i = 0; i < s.hit_times_s.size(); ++i) o << (i ? ", " : "") << s.hit_times_s[i];
-  o << "],\n  \"axis_delta_peak_velocity_ratio_by_joint\": [";
-  for (std::size_t i = 0; i < 7; ++i) o << (i ? ", " : "") << s.axis_delta_peak_velocity_ratio_by_joint[i];
-  o << "],\n  \"axis_delta_peak_acceleration_ratio_by_joint\": [";
-  for (std::size_t i = 0; i < 7; ++i) o << (i ? ", " : "") << s.axis_delta_peak_acceleration_ratio_by_joint[i];
-  o << "],\n  \"axis_delta_stops\": [";
-  for (std::size_t i = 0; i < s.axis_delta_stops.size(); ++i) {
-    const AxisDeltaStop& d = s.axis_delta_stops[i];
-    auto flag = [](bool b) { return b ? "true" : "false"; };
-    o << (i ? "," : "") << "\n    {\"t_s\": " << d.t_s << ", \"position\": " << flag(d.position)
-      << ", \"velocity\": " << flag(d.velocity) << ", \"acceleration\": " << flag(d.acceleration)
-      << ", \"velocity_ratio\": " << d.velocity_ratio << ", \"velocity_joint\": " << d.velocity_joint
-      << ", \"acceleration_ratio\": " << d.acceleration_ratio
-      << ", \"acceleration_joint\": " << d.acceleration_joint
-      << ", \"position_joint\": " << d.position_joint << "}";
+  using app::Json;
+  using app::json_number;
+  const auto numbers = [](const auto& values) {
+    Json a = Json::array();
+    for (double v : values) a.push_back(json_number(v));
+    return a;
+  };
+  const auto by_name = [](const char* const* names, const double* values, int n) {
+    Json o = Json::object();
+    for (int i = 0; i < n; ++i) o[names[i]] = json_number(values[i]);
+    return o;
+  };
+  Json j = Json::object();
+  j["run_time_s"] = json_number(s.run_time_s);
+  j["periods"] = s.periods;
+  j["missed_periods"] = s.missed_periods;
+  j["wake_late_mean_us"] = json_number(s.wake_late_mean_us);
+  j["wake_late_max_us"] = json_number(s.wake_late_max_us);
+  j["commanding_active_s"] = json_number(s.commanding_active_s);
+  j["first_commanding_active_s"] = json_number(s.first_commanding_active_s);
+  j["ball_released_s"] = json_number(s.ball_released_s);
+  j["balls_released"] = s.ball_releases_s.size();
+  j["plant_hits_at_last_serve"] = s.plant_hits_at_last_serve;
+  j["open_span_moved_rad"] = json_number(s.open_span_moved_rad);
+  j["illegal_axis_delta"] = s.illegal_axis_delta;
+  j["axis_delta_peak_velocity_ratio"] = json_number(s.axis_delta_peak_velocity_ratio);
+  j["axis_delta_peak_velocity_joint"] = s.axis_delta_peak_velocity_joint;
+  j["axis_delta_peak_acceleration_ratio"] = json_number(s.axis_delta_peak_acceleration_ratio);
+  j["axis_delta_peak_acceleration_joint"] = s.axis_delta_peak_acceleration_joint;
+  j["axis_delta_slack"] = json_number(s.axis_delta_slack);
+  j["held_periods"] = s.held_periods;
+  j["max_joint_velocity_ratio"] = json_number(s.max_joint_velocity_ratio);
+  j["max_joint_velocity_joint"] = s.max_joint_velocity_joint;
+  j["plant_engine"] = s.plant_engine;
+  j["final_session"] = s.final_session;
+  j["final_quality"] = s.final_quality;
+  j["interrupted"] = s.interrupted;
+  j["hit_times_s"] = numbers(s.hit_times_s);
+  j["axis_delta_peak_velocity_ratio_by_joint"] = numbers(s.axis_delta_peak_velocity_ratio_by_joint);
+  j["axis_delta_peak_acceleration_ratio_by_joint"] = numbers(s.axis_delta_peak_acceleration_ratio_by_joint);
+  Json stops = Json::array();
+  for (const AxisDeltaStop& d : s.axis_delta_stops) {
+    stops.push_back({{"t_s", json_number(d.t_s)},
+                     {"position", d.position},
+                     {"velocity", d.velocity},
+                     {"acceleration", d.acceleration},
+                     {"velocity_ratio", json_number(d.velocity_ratio)},
+                     {"velocity_joint", d.velocity_joint},
+                     {"acceleration_ratio", json_number(d.acceleration_ratio)},
+                     {"acceleration_joint", d.acceleration_joint},
+                     {"position_joint", d.position_joint}});
   }
-  o << (s.axis_delta_stops.empty() ? "" : "\n  ") << "],\n  \"ball_releases_s\": [";
-  for (std::size_t i = 0; i < s.ball_releases_s.size(); ++i) o << (i ? ", " : "") << s.ball_releases_s[i];
-  o << "],\n  \"ball_served_s\": [";
-  for (std::size_t i = 0; i < s.ball_served_s.size(); ++i) o << (i ? ", " : "") << s.ball_served_s[i];
-  o << "],\n  \"time_in_session_s\": {";
-  for (int i = 0; i < 5; ++i) o << (i ? ", " : "") << "\"" << kSessionNames[i] << "\": " << s.time_in_session_s[i];
-  o << "},\n  \"time_in_quality_s\": {";
-  for (int i = 0; i < 4; ++i) o << (i ? ", " : "") << "\"" << kQualityNames[i] << "\": " << s.time_in_quality_s[i];
-  o << "},\n  \"counters\": {";
-  for (std::size_t i = 0; i < s.counters.size(); ++i) {
-    o << (i ? ", " : "") << "\n    \"" << s.counters[i].first << "\": " << s.counters[i].second;
+  j["axis_delta_stops"] = std::move(stops);
+  j["ball_releases_s"] = numbers(s.ball_releases_s);
+  j["ball_served_s"] = numbers(s.ball_served_s);
+  j["time_in_session_s"] = by_name(kSessionNames, s.time_in_session_s, 5);
+  j["time_in_quality_s"] = by_name(kQualityNames, s.time_in_quality_s, 4);
+  Json counters = Json::object();
+  for (const auto& [key, v] : s.counters) counters[key] = json_number(v);
+  j["counters"] = std::move(counters);
+  Json events = Json::array();
+  for (const SessionEvent& e : s.events) {
+    events.push_back({{"t_s", json_number(e.t_s)},
+                      {"monotonic_s", json_number(e.monotonic_s)},
+                      {"from", e.from},
+                      {"to", e.to},
+                      {"quality", e.quality},
+                      {"miss", json_number(e.miss)},
+                      {"latency", json_number(e.latency)},
+                      {"jitter", json_number(e.jitter)},
+                      {"consecutive_misses", e.consecutive_misses},
+                      {"moved_rad", json_number(e.moved_rad)}});
   }
-  o << "\n  },\n  \"events\": [";
-  for (std::size_t i = 0; i < s.events.size(); ++i) {
-    const SessionEvent& e = s.events[i];
-    o << (i ? "," : "") << "\n    {\"t_s\": " << e.t_s << ", \"monotonic_s\": " << e.monotonic_s
-      << ", \"from\": \"" << e.from << "\", \"to\": \"" << e.to << "\", \"quality\": \"" << e.quality
-      << "\", \"miss\": " << e.miss << ", \"latency\": " << e.latency
-      << ", \"jitter\": " << e.jitter << ", \"consecutive_misses\": " << e.consecutive_misses
-      << ", \"moved_rad\": " << e.moved_rad << "}";
-  }
-  o << "\n  ]\n}\n";
-  return o.str();
+  j["events"] = std::move(events);
+  return j.dump(2) + "\n";
 }
 
 }  // namespace juggler::emu

@@ -83,13 +83,6 @@ struct EmulatorSummary {
   bool interrupted = false;
 };
 
-/// Exit statuses of `juggler-emulator`.
-enum EmulatorExit : int {
-  kEmuOk = 0,          ///< ran to its end (duration or SIGINT/SIGTERM), no safety stop
-  kEmuSafetyStop = 3,  ///< the "illegal axis delta" stop fired at least once
-  kEmuFailure = 2,     ///< a run-time failure (socket, DDS, plant)
-};
-
 /// Runs until the duration or a signal. Throws std::runtime_error for start-up failures.
 [[nodiscard]] EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions& options);
 

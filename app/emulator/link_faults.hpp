@@ -65,6 +65,21 @@ struct LinkFaultStats {
   std::uint64_t delayed = 0;         ///< released with any added delay
 };
 
+/// The fields the emulator's summary reports (`fault_to_client_*`, `fault_to_robot_*`), in its
+/// order, as `f(name, value)`; `submitted` and `delivered` are diagnostics, not in it.
+template <class F>
+void for_each_field(const LinkFaultStats& s, F&& f) {
+  f("dropped_random", s.dropped_random);
+  f("dropped_burst", s.dropped_burst);
+  f("bursts", s.bursts);
+  f("dropped_outage", s.dropped_outage);
+  f("dropped_overflow", s.dropped_overflow);
+  f("duplicated", s.duplicated);
+  f("reordered", s.reordered);
+  f("corrupted", s.corrupted);
+  f("delayed", s.delayed);
+}
+
 class LinkImpairment {
  public:
   static constexpr std::size_t kMaxDatagram = 1500;

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "juggler/hal/fields.hpp"
 #include "plant_engine.hpp"
 
 namespace juggler::sim {
@@ -24,13 +25,11 @@ std::vector<std::pair<std::string, double>> SimDeployment::statistics() const {
   const CameraStats& camera = world_->camera.stats();
   const ArmStats& arm = world_->arm.stats();
   const Plant& plant = world_->plant;
-  std::vector<std::pair<std::string, double>> out{
-      {"sim_camera_captures", static_cast<double>(camera.captures)},
-      {"sim_camera_dropouts", static_cast<double>(camera.dropped)},
-      {"sim_arm_commands_rejected", static_cast<double>(arm.rejected_seq + arm.rejected_nonfinite)},
-      {"sim_arm_periods_held", static_cast<double>(arm.held)},
-      {"sim_engine_mujoco", plant.engine() == Engine::kMujoco ? 1.0 : 0.0},
-      {"sim_plant_faults", plant.fault() == PlantFault::kNone ? 0.0 : 1.0}};
+  hal::Figures out;
+  hal::append_fields(out, "sim_camera_", camera);
+  hal::append_fields(out, "sim_arm_", arm);
+  out.emplace_back("sim_engine_mujoco", plant.engine() == Engine::kMujoco ? 1.0 : 0.0);
+  out.emplace_back("sim_plant_faults", plant.fault() == PlantFault::kNone ? 0.0 : 1.0);
   // Every kind, so that a table of summaries has the same columns whatever happened.
   for (std::size_t k = 1; k < kPlantFaultKinds; ++k) {
     const auto kind = static_cast<PlantFault>(k);

@@ -152,11 +152,11 @@ TEST(Composition, UnknownDeploymentIsOneLineConfigErrorAtItsKey) {
   const fs::path dir = scratch_dir();
   const std::string file = write(dir / "moon.yaml", "base: " + kSimYaml + "\n\ndeployment: moon\n");
   const CliResult r = run_cli({"--config", file}, standard_deployments());
-  EXPECT_EQ(r.status, cfg::kExitUsage);
+  EXPECT_EQ(r.status, kExitUsage);
   EXPECT_EQ(r.err, file + ":3: deployment: expected one of hil, lab, sim, got moon\n");
   // lab is registered, so a lab config without its section fails at the section's required keys.
   const std::string lab = write(dir / "lab.yaml", "base: " + kSimYaml + "\ndeployment: lab\n");
-  EXPECT_EQ(run_cli({"--check-config", lab}, standard_deployments()).status, cfg::kExitUsage);
+  EXPECT_EQ(run_cli({"--check-config", lab}, standard_deployments()).status, kExitUsage);
 }
 
 TEST(Composition, RegistryPicksTheBackendAndItsSectionIsValidated) {
@@ -167,7 +167,7 @@ TEST(Composition, RegistryPicksTheBackendAndItsSectionIsValidated) {
   const std::string file = write(dir / "rig.yaml", "base: " + kSimYaml +
                                                        "\ndeployment: rig\nrig:\n  fail_at: sometimes\n");
   const CliResult r = run_cli({"--check-config", file}, registry);
-  EXPECT_EQ(r.status, cfg::kExitUsage);
+  EXPECT_EQ(r.status, kExitUsage);
   EXPECT_EQ(r.err, file + ":4: rig.fail_at: expected one of configure, consumers, activate, never, got sometimes\n");
   EXPECT_THROW(
       { cfg::DeploymentRegistry twice = registry_with_rig(); twice.add(sim::deployment_entry()); },

@@ -26,9 +26,6 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Exit status for a usage or config error (BSD sysexits EX_USAGE).
-inline constexpr int kExitUsage = 64;
-
 /// The FILE of an error in a `--set` override.
 inline constexpr std::string_view kOverrideFile = "--set";
 

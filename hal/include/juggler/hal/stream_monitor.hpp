@@ -52,6 +52,25 @@ struct StreamCounters {
   std::uint64_t unchecked = 0;   ///< commands recorded unchecked (session not commanding)
 };
 
+/// The counters two summaries report (not for the loop): what the checks found (the core's
+/// monitor, `monitor_*`), and what a driver's wire monitor did about it (`fri_wire_*`). Each
+/// calls `f(name, value)`; `resets` and `unchecked` are diagnostics, in neither.
+template <class F>
+void for_each_check_field(const StreamCounters& c, F&& f) {
+  f("checked", c.checked);
+  f("position", c.position);
+  f("velocity", c.velocity);
+  f("acceleration", c.acceleration);
+  f("non_finite", c.non_finite);
+}
+template <class F>
+void for_each_wire_field(const StreamCounters& c, F&& f) {
+  f("checked", c.checked);
+  f("violations", c.violations);
+  f("braked", c.braked);
+  f("rebased", c.rebased);
+}
+
 class StreamMonitor {
  public:
   // Rounding allowances: positions near 3 rad carry about 5e-16 rad of error, so a second

@@ -75,6 +75,18 @@ struct EstimatorCounters {
   std::uint32_t track_restarts = 0;
 };
 
+/// The fields the run summary reports (`estimator_*`), as `f(name, value)`; not for the loop.
+/// The duplicate and non-finite rejections are diagnostics, not in it.
+template <class F>
+void for_each_field(const EstimatorCounters& c, F&& f) {
+  f("accepted", c.accepted);
+  f("rejected_outlier", c.rejected_outlier);
+  f("rejected_out_of_order", c.rejected_out_of_order);
+  f("impacts", c.impacts);
+  f("reinitialisations", c.reinitialisations);
+  f("track_restarts", c.track_restarts);
+}
+
 class BallEstimator {
  public:
   explicit BallEstimator(const EstimatorParams& params) noexcept;

@@ -52,6 +52,13 @@ struct RestitutionCounters {
   std::uint32_t rejected = 0;  ///< measured outside [restitution_min, restitution_max]
 };
 
+/// The fields the run summary reports (`estimator_restitution_*`), as `f(name, value)`.
+template <class F>
+void for_each_field(const RestitutionCounters& c, F&& f) {
+  f("measured", c.measured);
+  f("rejected", c.rejected);
+}
+
 /// Each predicted impact is one measurement of the ball's restitution along the paddle normal,
 /// relative to the paddle; the estimate is the prior until 3 are measured, then the median of the
 /// last `restitution_window`.
@@ -96,6 +103,14 @@ struct DragCounters {
   /// Flights not measured: too few samples, too short, a singular fit, the track lost or restarted.
   std::uint32_t flights_skipped = 0;
 };
+
+/// The fields the run summary reports (`estimator_drag_*`), as `f(name, value)`.
+template <class F>
+void for_each_field(const DragCounters& c, F&& f) {
+  f("measured", c.measured);
+  f("rejected", c.rejected);
+  f("flights_skipped", c.flights_skipped);
+}
 
 /// Each flight between two predicted impacts is one measurement of k, fitted to the flight's
 /// fused heights; the estimate is the prior until 3 flights are measured, then the

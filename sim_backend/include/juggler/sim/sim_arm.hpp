@@ -18,6 +18,13 @@ struct ArmStats {
   std::uint64_t held = 0;               ///< periods stepped with no new command (previous held)
 };
 
+/// The fields the run summary reports (`sim_arm_*`), as `f(name, value)`; not for the loop.
+template <class F>
+void for_each_field(const ArmStats& c, F&& f) {
+  f("commands_rejected", c.rejected_seq + c.rejected_nonfinite);
+  f("periods_held", c.held);
+}
+
 class SimArm final : public hal::Arm {
  public:
   /// Drives `plant`, advances `clock` to the plant's time and lets `camera` (may be null) sample

@@ -21,6 +21,14 @@ struct CameraStats {
   std::uint64_t delivered = 0;  ///< samples handed out by poll
 };
 
+/// The fields the summaries report (`sim_camera_*`, the emulator's `camera_*`), as `f(name,
+/// value)`; not for the loop.
+template <class F>
+void for_each_field(const CameraStats& c, F&& f) {
+  f("captures", c.captures);
+  f("dropouts", c.dropped);
+}
+
 class SimCamera final : public hal::BallSource {
  public:
   /// Samples the delivery queue holds (in flight or not yet polled); 200 Hz with 10 ms latency

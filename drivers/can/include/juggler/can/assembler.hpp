@@ -105,6 +105,17 @@ struct AssemblerCounters {
   [[nodiscard]] std::uint64_t rejected() const noexcept;
 };
 
+/// The counts the run summary reports (`can_ball_*`), as `f(name, count)`: one per verdict (named
+/// as `to_string` names it), then the assembler's own. Not for the loop.
+template <class F>
+void for_each_field(const AssemblerCounters& c, F&& f) {
+  for (std::size_t v = 0; v < kVerdictCount; ++v) f(to_string(static_cast<Verdict>(v)), c.by_verdict[v]);
+  f("frames", c.frames);
+  f("lost_samples", c.lost_samples);
+  f("resyncs", c.resyncs);
+  f("silent_timeouts", c.silent_timeouts);
+}
+
 class SampleAssembler {
  public:
   /// `params` must be valid (see valid_params); invalid ids are simply never matched.

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 
 #include "juggler/can/assembler.hpp"
 #include "juggler/can/error_frames.hpp"
@@ -28,6 +29,18 @@ struct SourceCounters {
     return faults[static_cast<std::size_t>(f)];
   }
 };
+
+/// The counts the run summary reports (`can_*`), as `f(name, count)`; not for the loop (names are
+/// built).
+template <class F>
+void for_each_field(const SourceCounters& c, F&& f) {
+  for (std::size_t k = 0; k < kCanFaultCount; ++k) {
+    f(std::string("fault_") + to_string(static_cast<CanFault>(k)), c.faults[k]);
+  }
+  f("error_frames", c.error_frames);
+  f("kernel_dropped", c.kernel_dropped);
+  f("read_errors", c.read_errors);
+}
 
 /// Reads the configured trackers' frames from a CAN_RAW socket (kernel filters for their ids
 /// only), reassembles and checks each sample (assembler.hpp) and hands the accepted ones to the

@@ -167,6 +167,15 @@ struct SampleCounters {
   [[nodiscard]] std::uint64_t rejected() const noexcept;
 };
 
+/// The counts the run summary reports (`dds_ball_*`): one per verdict, named as `to_string` names
+/// it, as `f(name, count)`. Not for the loop.
+template <class F>
+void for_each_field(const SampleCounters& c, F&& f) {
+  for (std::size_t v = 0; v < static_cast<std::size_t>(Verdict::kCount); ++v) {
+    f(to_string(static_cast<Verdict>(v)), c.by_verdict[v]);
+  }
+}
+
 /// The stateful wrapper: a fixed table of tracks (no heap), one slot per configured tracker id.
 class SampleFilter {
  public:

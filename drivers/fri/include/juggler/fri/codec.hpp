@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string_view>
 
 namespace juggler::fri {
 
@@ -75,6 +76,12 @@ struct RejectCounters {
     return n;
   }
 };
+
+/// Every reason but kNone, named as `to_string` names it: `f(name, count)`. Not for the loop.
+template <class F>
+void for_each_field(const RejectCounters& c, F&& f) {
+  for (std::size_t r = 1; r < kRejectCount; ++r) f(to_string(static_cast<Reject>(r)), c.by_reason[r]);
+}
 
 /// The monitoring message (controller -> client), the fields we use. Positions rad, torques N m.
 /// Joint vectors hold `n_joints` valid entries (the expected count on decode).

@@ -31,6 +31,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "juggler/fri/codec.hpp"
@@ -120,6 +121,41 @@ struct FriClientCounters {
   std::uint64_t rearms = 0;
   std::array<std::uint64_t, kClientFaultCount> faults{};  ///< by ClientFault, counted when raised
 };
+
+/// The fields the run summary reports (`fri_*`), as `f(name, value)`; not for the loop (names
+/// are built). `delivered` is a diagnostic, not in it.
+template <class F>
+void for_each_field(const FriClientCounters& c, F&& f) {
+  f("states_received", c.received);
+  f("discarded_at_activation", c.discarded_at_activation);
+  f("answers", c.answers);
+  f("answers_late", c.late);
+  f("answers_missed", c.missed);
+  f("states_stale", c.stale);
+  f("states_duplicate", c.duplicate);
+  f("states_reordered", c.reordered);
+  f("period_mismatch", c.period_mismatch);
+  f("robot_held", c.robot_held);
+  f("answers_superseded", c.superseded);
+  f("sequence_jumps", c.sequence_jumps);
+  f("resyncs", c.resyncs);
+  f("wrong_reflected_seq", c.wrong_reflected_seq);
+  f("guard_holds", c.guard_holds);
+  f("expired_holds", c.expired_holds);
+  f("inhibit_holds", c.inhibit_holds);
+  f("fault_holds", c.fault_holds);
+  f("silent", c.silent);
+  f("implausible_states", c.implausible);
+  f("send_errors", c.send_errors);
+  f("receive_errors", c.receive_errors);
+  f("rearms", c.rearms);
+  for_each_field(c.rejected, [&](std::string_view name, std::uint64_t n) {
+    f(std::string("rejected_").append(name), n);
+  });
+  for (std::size_t k = 0; k < kClientFaultCount; ++k) {
+    f(std::string("fault_") + to_string(static_cast<ClientFault>(k)), c.faults[k]);
+  }
+}
 
 class FriClient final : public hal::Arm {
  public:

@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "juggler/fri/codec.hpp"
 #include "juggler/fri/framing.hpp"
@@ -168,6 +169,35 @@ struct FriServerCounters {
   std::uint64_t left_on_timeout = 0;
   std::uint64_t left_on_quality = 0;
 };
+
+/// The fields the emulator's summary reports (`fri_*`), in its order, as `f(name, value)`; not for
+/// the loop (names are built).
+template <class F>
+void for_each_field(const FriServerCounters& c, F&& f) {
+  f("sent", c.sent);
+  f("answers", c.answers);
+  f("answers_on_time", c.on_time);
+  f("answers_late", c.late);
+  f("answers_missing", c.missing);
+  f("answers_duplicate", c.duplicate);
+  f("answers_unknown_seq", c.unknown_seq);
+  f("inconsistent_wait", c.inconsistent_wait);
+  f("no_position", c.no_position);
+  f("illegal_axis_delta", c.illegal_axis_delta);
+  f("illegal_axis_delta_position", c.illegal_axis_delta_position);
+  f("illegal_axis_delta_velocity", c.illegal_axis_delta_velocity);
+  f("illegal_axis_delta_acceleration", c.illegal_axis_delta_acceleration);
+  f("axis_delta_judged", c.axis_delta_judged);
+  f("held_periods", c.held_periods);
+  f("commanding_entered", c.commanding_entered);
+  f("commanding_left", c.commanding_left);
+  f("left_on_timeout", c.left_on_timeout);
+  f("left_on_quality", c.left_on_quality);
+  f("send_errors", c.send_errors);
+  for_each_field(c.rejected, [&](std::string_view name, std::uint64_t n) {
+    f(std::string("rejected_").append(name), n);
+  });
+}
 
 class FriServer {
  public:

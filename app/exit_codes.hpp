@@ -1,0 +1,24 @@
+#pragma once
+// The exit statuses of every program built from app/ (`juggler` and its subcommands, and
+// `juggler-emulator`): the one place they are defined (README "Exit status").
+
+namespace juggler::app {
+
+/// `juggler` (a run) and its subcommands (campaign, tune, replay).
+enum ExitStatus : int {
+  kExitOk = 0,          ///< the run juggled to its end (a tool: it did what it was asked)
+  kExitDropped = 1,     ///< a verdict was reported: dropped, carried, stalled, no ball
+  kExitFault = 2,       ///< a fault stopped the arm, or the program failed (a tool: its error)
+  kExitUsage = 64,      ///< a usage or config error (BSD sysexits EX_USAGE)
+  kExitExecFailed = 127,  ///< a child process could not be started (the shell's convention)
+  kExitInterrupted = 130,  ///< ended early by SIGINT / SIGTERM (128 + SIGINT)
+};
+
+/// `juggler-emulator`.
+enum EmulatorExit : int {
+  kEmuOk = 0,          ///< ran to its end (duration or SIGINT/SIGTERM), no safety stop
+  kEmuFailure = 2,     ///< a run-time failure (socket, DDS, plant)
+  kEmuSafetyStop = 3,  ///< the "illegal axis delta" stop fired at least once
+};
+
+}  // namespace juggler::app
