@@ -6,7 +6,9 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -117,6 +119,20 @@ void RealtimeScope::restore() noexcept {
   if (locked_) {
     (void)::munlockall();
     locked_ = false;
+  }
+}
+
+LoopRealtime::LoopRealtime(const cfg::RealtimeSettings& settings, const char* program)
+    : scope_(settings), program_(program), helper_priority_(std::max(1, settings.priority - 40)) {
+  for (const std::string& warning : scope_.warnings()) {
+    std::fprintf(stderr, "%s: realtime: %s\n", program_, warning.c_str());
+  }
+}
+
+void LoopRealtime::promote_helper_threads() const {
+  if (!scope_.fifo()) return;
+  for (const std::string& line : make_other_threads_realtime(helper_priority_)) {
+    std::fprintf(stderr, "%s: realtime: %s\n", program_, line.c_str());
   }
 }
 

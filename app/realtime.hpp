@@ -44,4 +44,21 @@ class RealtimeScope {
   std::vector<unsigned char> old_affinity_;  // a cpu_set_t's bytes
 };
 
+/// The real-time set-up both programs' loops share: the calling thread's RealtimeScope, its
+/// warnings printed as `PROGRAM: realtime: ...` lines, and (once every helper thread exists) those
+/// threads put on SCHED_FIFO below the loop. Throws as RealtimeScope does.
+class LoopRealtime {
+ public:
+  LoopRealtime(const cfg::RealtimeSettings& settings, const char* program);
+  /// The loop is SCHED_FIFO: every other thread of the process to FIFO at the loop's priority
+  /// minus 40 (make_other_threads_realtime), a line per thread that could not be changed.
+  void promote_helper_threads() const;
+  [[nodiscard]] bool fifo() const noexcept { return scope_.fifo(); }
+
+ private:
+  RealtimeScope scope_;
+  const char* program_;
+  int helper_priority_;
+};
+
 }  // namespace juggler::app

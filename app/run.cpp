@@ -2,22 +2,19 @@
 
 #include <unistd.h>
 
-#include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <memory>
 #include <optional>
 
+#include "interrupts.hpp"
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/core/executive.hpp"
 #include "juggler/hal/fields.hpp"
 #include "realtime.hpp"
-#include "telemetry.hpp"
 #include "replay.hpp"
+#include "telemetry.hpp"
 #include "telemetry_log.hpp"
 
 namespace juggler::app {
@@ -26,12 +23,6 @@ namespace {
 constexpr double kSettle_s = 10.0;          // hits and flights count after this (README)
 constexpr double kProgressWall_s = 0.5;     // terminal refresh
 constexpr double kProgressSimNoTty_s = 10.0;
-
-// Ctrl-C (SIGINT) or SIGTERM ends the run at the next cycle boundary, with the summary and logs;
-// on a real-time arm the first brakes to rest first, a second aborts at once.
-std::atomic<int> g_interrupts{0};
-static_assert(std::atomic<int>::is_always_lock_free);  // safe in a signal handler
-extern "C" void on_interrupt(int) { g_interrupts.fetch_add(1); }
 
 // Bound on an orderly end's braking and settling beyond the hold it takes (never reached when the
 // limiter brakes as it should: the loop then ends at once with a named message).
@@ -45,31 +36,356 @@ std::string one_line(std::string text) {
   return text;
 }
 
-// Runs one lifecycle step of the deployment, turning its exception into a LifecycleError that
-// names the backend and the step.
-template <class Step>
-void lifecycle(const hal::Deployment& d, const char* step, Step&& run_step) {
+// ---- lifecycle ------------------------------------------------------------------------------
+
+// The deployment's lifecycle as an object: configured when built, activated on request, and
+// deactivated once on every path: by deactivate() at an orderly end, else by the destructor (a
+// failed step, a throw anywhere after configure). A failed step is a LifecycleError naming the
+// backend and the step.
+class DeploymentLifecycle {
+ public:
+  explicit DeploymentLifecycle(hal::Deployment& d) : d_(d) {
+    step("configure", [&] {
+      d_.arm().configure();
+      d_.ball().configure();
+      consumers_ = d_.telemetry_consumers();  // may open a DDS writer
+    });
+    // The period is the arm's, fixed once it is configured; nothing else keeps a copy.
+    period_ns_ = d_.arm().period();
+    if (period_ns_ <= 0) {
+      (void)deactivate();
+      throw LifecycleError(std::string(d_.backend()) +
+                           ": configure failed: the arm reports no send period");
+    }
+  }
+  ~DeploymentLifecycle() { (void)deactivate(); }
+  DeploymentLifecycle(const DeploymentLifecycle&) = delete;
+  DeploymentLifecycle& operator=(const DeploymentLifecycle&) = delete;
+
+  void activate() {
+    step("activate", [&] {
+      d_.arm().activate();
+      d_.ball().activate();
+    });
+  }
+
+  // Deactivates the ball source and the arm, best effort, once; returns the first failure ("" if
+  // none, or already done).
+  std::string deactivate() {
+    if (!up_) return "";
+    up_ = false;
+    std::string first;
+    for (hal::Lifecycle* part : {static_cast<hal::Lifecycle*>(&d_.ball()),
+                                 static_cast<hal::Lifecycle*>(&d_.arm())}) {
+      try {
+        part->deactivate();
+      } catch (const std::exception& e) {
+        if (first.empty()) {
+          first = std::string(d_.backend()) + ": deactivate failed: " + one_line(e.what());
+        }
+      }
+    }
+    return first;
+  }
+
+  [[nodiscard]] hal::Nanos period_ns() const noexcept { return period_ns_; }
+  [[nodiscard]] const std::vector<hal::TelemetryConsumer*>& consumers() const noexcept {
+    return consumers_;
+  }
+
+ private:
+  template <class Step>
+  void step(const char* name, Step&& run_step) {
+    try {
+      run_step();
+    } catch (const std::exception& e) {
+      (void)deactivate();
+      throw LifecycleError(std::string(d_.backend()) + ": " + name + " failed: " + one_line(e.what()));
+    }
+  }
+
+  hal::Deployment& d_;
+  bool up_ = true;  // something may need deactivating (configure may have half succeeded)
+  hal::Nanos period_ns_ = 0;
+  std::vector<hal::TelemetryConsumer*> consumers_;
+};
+
+// The loop thread's real-time set-up (outside simulated time: there the loop is an ordinary
+// thread); a failure to apply it is one line.
+void enter_realtime(std::optional<LoopRealtime>& realtime, const cfg::Config& config) {
   try {
-    run_step();
+    realtime.emplace(config.realtime, "juggler");
   } catch (const std::exception& e) {
-    throw LifecycleError(std::string(d.backend()) + ": " + step + " failed: " + one_line(e.what()));
+    throw LifecycleError(std::string("realtime: ") + one_line(e.what()));
   }
 }
 
-// Deactivates what was activated, best effort; returns the first failure ("" if none).
-std::string deactivate_all(hal::Deployment& d) {
-  std::string first;
-  for (hal::Lifecycle* part : {static_cast<hal::Lifecycle*>(&d.ball()),
-                               static_cast<hal::Lifecycle*>(&d.arm())}) {
-    try {
-      part->deactivate();
-    } catch (const std::exception& e) {
-      if (first.empty()) {
-        first = std::string(d.backend()) + ": deactivate failed: " + one_line(e.what());
-      }
+// ---- the loop -------------------------------------------------------------------------------
+
+// One cycle as the metrics score it: the world's truth in simulation, else the estimate and the
+// measured joints.
+MetricSample sample_of(const hal::CycleRecord& rec, double t_s, const hal::GroundTruthView* truth,
+                       StampedJointSpeed& joint_speed) {
+  MetricSample s;
+  s.t_s = t_s;
+  if (truth != nullptr) {
+    hal::GroundTruth world{};
+    truth->read(world);
+    s.ball_m = world.ball_position_m.map();
+    s.hits = world.hits;
+    s.in_contact = world.in_contact;
+    s.qd_measured = world.qd_measured_rad_s.map();
+  } else {
+    // No ground truth (a real or emulated arm): score from the estimate, and say so.
+    s.ball_m = rec.ball_position.map();
+    s.ball_known = rec.health != static_cast<std::uint8_t>(core::EstimatorHealth::kNoTrack);
+    s.hits = rec.impacts;
+    s.qd_measured = joint_speed.update(rec.stamp, rec.q.map());
+  }
+  s.q_cmd = rec.q_cmd.map();
+  s.qd_cmd = rec.qd_cmd.map();
+  s.core_step_ns = rec.compute_ns;
+  return s;
+}
+
+// Progress on stderr: a line redrawn on a terminal, else a line every 10 s of the run.
+class Progress {
+ public:
+  Progress(bool enabled, double duration_s)
+      : enabled_(enabled),
+        tty_(enabled && isatty(STDERR_FILENO) != 0),
+        duration_s_(duration_s),
+        next_draw_(std::chrono::steady_clock::now()) {}
+  ~Progress() {
+    if (tty_) std::fputc('\n', stderr);
+  }
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+
+  void update(const MetricSample& s, const MetricsRecorder& metrics, core::Mode mode) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (tty_ && now >= next_draw_) {
+      next_draw_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                             std::chrono::duration<double>(kProgressWall_s));
+      std::fprintf(stderr, "\r  t %6.1f / %.0f s  hits %5llu  lateral %.3f m (rms %.3f)  %-16s",
+                   s.t_s, duration_s_, static_cast<unsigned long long>(s.hits),
+                   metrics.last_lateral_m(), metrics.lateral_rms_so_far(), core::to_string(mode));
+    } else if (!tty_ && s.t_s >= next_line_s_) {
+      next_line_s_ += kProgressSimNoTty_s;
+      std::fprintf(stderr, "  t %6.1f s  hits %5llu  lateral rms %.3f m  %s\n", s.t_s,
+                   static_cast<unsigned long long>(s.hits), metrics.lateral_rms_so_far(),
+                   core::to_string(mode));
     }
   }
-  return first;
+
+ private:
+  bool enabled_, tty_;
+  double duration_s_;
+  std::chrono::steady_clock::time_point next_draw_;
+  double next_line_s_ = kProgressSimNoTty_s;
+};
+
+// What the loop needs and what it leaves: how it ended, and the cost figures of its cycles.
+struct Loop {
+  core::Executive& executive;
+  const hal::Clock& clock;
+  TelemetryPipeline& telemetry;
+  MetricsRecorder& metrics;
+  const hal::GroundTruthView* truth;
+  double period_s;
+  hal::Nanos duration_ns;
+  // On a real-time arm every end that allows motion brakes to rest, holds, and only then stops
+  // answering; a scoring verdict never ends such a run. A simulation just stops.
+  bool brakes_at_end;
+  double end_limit_s;  // the longest an orderly end may brake and settle
+};
+struct LoopEnd {
+  core::CycleOutcome outcome = core::CycleOutcome::kRunning;
+  bool ending = false, aborted = false, end_overran = false;
+  std::string mode_at_end;  // the mode when the end was requested
+  double end_braking_s = 0.0, wall_s = 0.0;
+  std::uint64_t loop_allocations = 0, plant_allocations = 0;
+};
+
+// Runs the executive until the duration, an interrupt, a verdict (in simulation), STOP or the
+// backend's end; on a real-time arm an end first brakes to rest (a second interrupt aborts).
+LoopEnd run_loop(const Loop& loop, Progress& progress) {
+  core::Executive& executive = loop.executive;
+  const hal::Clock& clock = loop.clock;
+  LoopEnd end;
+  executive.activate();
+  hal::Nanos t_start = clock.now();
+  loop.telemetry.set_run_start(t_start);  // the CSV's t_s counts from here, as the summary's times do
+  const std::uint64_t allocations_before = core::alloc::count();
+  const std::uint64_t plant_allocations_before = core::alloc::exempt_count();
+  const auto wall0 = std::chrono::steady_clock::now();
+  StampedJointSpeed joint_speed(loop.period_s);  // the measured joints' speed (no ground truth)
+  hal::Nanos end_requested_ns = 0;
+  while (true) {
+    const int interrupts = InterruptScope::count();
+    if (loop.brakes_at_end && interrupts >= 2) {
+      end.aborted = true;  // the operator's second Ctrl-C: stop answering now
+      break;
+    }
+    if (!end.ending && (clock.now() - t_start >= loop.duration_ns || interrupts >= 1)) {
+      if (!loop.brakes_at_end) break;
+      end.ending = true;
+      end.mode_at_end = core::to_string(executive.mode());
+      end_requested_ns = clock.now();
+      executive.request_end();
+    }
+    if (end.ending && hal::to_seconds(clock.now() - end_requested_ns) > loop.end_limit_s) {
+      end.end_overran = true;
+      break;
+    }
+    end.outcome = executive.cycle();
+    t_start = loop.telemetry.run_start();  // moved back to the first state if it was older
+    if (end.outcome != core::CycleOutcome::kRunning) break;
+    if (end.ending) continue;  // braking to the end: scored up to the end request only
+    const MetricSample s = sample_of(executive.last_record(), hal::to_seconds(clock.now() - t_start),
+                                     loop.truth, joint_speed);
+    const bool dropped = loop.metrics.add(s);
+    progress.update(s, loop.metrics, executive.mode());
+    if (dropped && !loop.brakes_at_end) break;  // the verdict is reported; a real arm goes on
+  }
+  end.end_braking_s = end.ending ? hal::to_seconds(clock.now() - end_requested_ns) : 0.0;
+  end.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  // Executive::cycle counts whole cycles (await_state to record); the plant exempts itself.
+  end.loop_allocations = core::alloc::count() - allocations_before;
+  end.plant_allocations = core::alloc::exempt_count() - plant_allocations_before;
+  return end;
+}
+
+// ---- summary and exit status ------------------------------------------------------------------
+
+Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end, const core::Executive& executive,
+                  const hal::Deployment& deployment, const TelemetryPipeline& telemetry,
+                  bool ran_fifo) {
+  Summary sum = metrics.finish(end.wall_s);
+  sum.deployment = std::string(deployment.backend());
+  sum.scored_from_truth = deployment.ground_truth() != nullptr;
+  sum.simulated_time = deployment.simulated_time();
+  sum.rt_heap_allocations = end.loop_allocations;
+  sum.plant_heap_allocations = end.plant_allocations;
+  sum.limit_violations = executive.limit_violations();
+  for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
+    sum.faults[core::to_string(static_cast<core::Fault>(k))] = executive.faults().count[k];
+  }
+  sum.final_mode = end.ending && !executive.faults().any() ? end.mode_at_end
+                                                           : core::to_string(executive.mode());
+  sum.interrupted = InterruptScope::count() > 0;
+  hal::Figures figures;
+  hal::append_fields_of(figures, "monitor_", [&](auto&& f) {
+    hal::for_each_check_field(executive.monitor().counters(), f);
+  });
+  const core::BallEstimator& estimator = executive.estimator();
+  hal::append_fields(figures, "estimator_", estimator.counters());
+  hal::append_fields(figures, "estimator_restitution_", estimator.restitution_learner().counters());
+  hal::append_fields(figures, "estimator_drag_", estimator.drag_learner().counters());
+  for (const auto& [key, value] : figures) sum.extra[key] = value;
+  sum.extra["periods_rebased"] = static_cast<double>(executive.periods_rebased());
+  sum.extra["state_gaps"] = static_cast<double>(executive.state_gaps());
+  if (!deployment.simulated_time()) {
+    // How the run ended on the arm: braked to rest and held (the orderly end), aborted by a second
+    // interrupt, or stopped by a fault (its own hold) or the arm's silence.
+    sum.extra["end_braking_s"] = end.end_braking_s;
+    sum.extra["ended_at_rest"] = end.ending && end.outcome == core::CycleOutcome::kStopped ? 1.0 : 0.0;
+    sum.extra["end_aborted"] = end.aborted ? 1.0 : 0.0;
+  }
+  const core::RestitutionEstimate& re = estimator.restitution_estimate();
+  sum.extra["estimator_restitution"] = re.value;  // what the law's apex regulation used last
+  sum.extra["estimator_restitution_online"] = re.online ? 1.0 : 0.0;
+  const core::DragEstimate& de = estimator.drag_estimate();
+  sum.extra["estimator_drag_per_m"] = de.value_per_m;  // what the flight model and the law used last
+  sum.extra["estimator_drag_online"] = de.online ? 1.0 : 0.0;
+  sum.extra["balls_lost"] = executive.supervisor().balls_lost();
+  sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
+  sum.extra["alloc_guard_active"] = core::alloc::hooked() ? 1.0 : 0.0;
+  sum.extra["realtime_fifo"] = ran_fifo ? 1.0 : 0.0;
+  sum.extra["telemetry_recorded"] = static_cast<double>(telemetry.recorded());
+  sum.extra["telemetry_dropped"] = static_cast<double>(telemetry.dropped());
+  for (const auto& [key, value] : deployment.statistics()) sum.extra[key] = value;
+  return sum;
+}
+
+// The telemetry's losses, then the CSV's plot and the replay page; false when the replay page
+// could not be written (the plot is a convenience: its failure is a warning).
+bool report_telemetry(const TelemetryPipeline& telemetry, const TelemetryLog* log,
+                      const RunOptions& options, const cfg::Config& config, double paddle_home_z_m,
+                      double period_s) {
+  if (telemetry.dropped() > 0) {
+    std::fprintf(stderr, "juggler: %llu telemetry rows were dropped (the writer fell behind)\n",
+                 static_cast<unsigned long long>(telemetry.dropped()));
+  }
+  if (const std::string error = telemetry.consumer_error(); !error.empty()) {
+    std::fprintf(stderr, "juggler: telemetry: %s\n", one_line(error).c_str());
+  }
+  if (log == nullptr) return true;
+  const std::string png = options.log_dir + "/juggle.png";
+  try {
+    plot(log->csv_path(), png, paddle_home_z_m, log->had_truth());
+    std::fprintf(stderr, "juggler: wrote %llu rows to %s and the plot %s\n",
+                 static_cast<unsigned long long>(log->rows()), log->csv_path().c_str(), png.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "juggler: warning: no plot: %s (the %llu rows are in %s)\n",
+                 one_line(e.what()).c_str(), static_cast<unsigned long long>(log->rows()),
+                 log->csv_path().c_str());
+  }
+  return write_replay(options.log_dir, config, period_s);
+}
+
+// The exit status (app/exit_codes.hpp), with its one-line reasons on stderr; a run that never saw
+// a ball gets its verdict here (`sum`'s end reason).
+int exit_status_of(Summary& sum, const LoopEnd& end, const core::Executive& executive,
+                const hal::Deployment& deployment, const std::string& deactivate_error,
+                bool replay_written) {
+  int status = kExitOk;
+  const bool faulted = executive.faults().any() ||
+                       (end.outcome == core::CycleOutcome::kStopped && !end.ending) || end.end_overran;
+  if (faulted) {
+    status = kExitFault;
+    // One line for the operator: which faults stopped the arm, in the order of their kinds.
+    std::string reason;
+    for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
+      if (executive.faults().count[k] == 0) continue;
+      reason += (reason.empty() ? "" : ", ") +
+                std::string(core::to_string(static_cast<core::Fault>(k)));
+    }
+    if (end.end_overran) reason += (reason.empty() ? "" : ", ") + std::string("the end's braking overran");
+    std::fprintf(stderr, "juggler: stopped in %s: %s\n", core::to_string(executive.mode()),
+                 reason.empty() ? "the backend ended the session" : reason.c_str());
+    if (executive.faults().has(core::Fault::kArmTimeout)) {
+      std::fprintf(stderr,
+                   "juggler: the arm stopped answering (arm_timeout): an end without braking, the robot "
+                   "was not listening (its controller holds by itself)\n");
+    }
+    for (const std::string& line : deployment.fault_lines()) {
+      std::fprintf(stderr, "juggler: %s\n", one_line(line).c_str());
+    }
+  } else if (sum.end_reason == EndReason::kNone && !sum.interrupted &&
+             executive.estimator().counters().accepted == 0) {
+    // A run that reached its end without one ball sample: a verdict, with where it looked.
+    sum.end_reason = EndReason::kNoBall;
+    sum.time_to_end_s = sum.sim_time_s;
+    status = kExitDropped;
+    std::fprintf(stderr, "juggler: no ball: not one sample accepted in %.1f s from %s\n",
+                 sum.sim_time_s, deployment.ball_source_description().c_str());
+  } else if (sum.end_reason != EndReason::kNone) {
+    status = kExitDropped;  // a verdict: a drop, a carry or a stall
+  } else if (sum.interrupted) {
+    status = kExitInterrupted;
+  }
+  if (end.aborted) {
+    std::fprintf(stderr, "juggler: aborted by a second interrupt: the client stopped answering at once "
+                         "(the controller holds by itself)\n");
+  }
+  if (!deactivate_error.empty()) {
+    std::fprintf(stderr, "juggler: %s\n", deactivate_error.c_str());
+    if (status == kExitOk) status = kExitFault;
+  }
+  if (!replay_written && status == kExitOk) status = kExitFault;
+  return status;
 }
 
 }  // namespace
@@ -93,296 +409,64 @@ RunResult run(const cfg::Config& config, const cfg::DeploymentRegistry& deployme
 RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
                          const RunOptions& options) {
   const core::RobotModel& robot = config.robot;
-  hal::Arm& arm = deployment.arm();
-  hal::BallSource& ball = deployment.ball();
-  const hal::Clock& clock = deployment.clock();
-  const hal::GroundTruthView* truth = deployment.ground_truth();
-
-  std::vector<hal::TelemetryConsumer*> backend_consumers;
-  lifecycle(deployment, "configure", [&] {
-    try {
-      arm.configure();
-      ball.configure();
-      backend_consumers = deployment.telemetry_consumers();  // may open a DDS writer
-    } catch (...) {
-      (void)deactivate_all(deployment);
-      throw;
-    }
-  });
-  // The period is the arm's, fixed once it is configured; nothing else keeps a copy.
-  const hal::Nanos period_ns = arm.period();
-  if (period_ns <= 0) {
-    throw LifecycleError(std::string(deployment.backend()) +
-                         ": configure failed: the arm reports no send period");
-  }
-  const double period_s = hal::to_seconds(period_ns);
-
+  DeploymentLifecycle lifecycle(deployment);  // configured; deactivated on every path from here
+  const double period_s = hal::to_seconds(lifecycle.period_ns());
   const core::ExecutiveParams params = cfg::executive_params(config);  // period: the arm's
 
   // Telemetry leaves the loop through the sink into a ring, drained by an ordinary thread.
-  TelemetryPipeline telemetry(truth, deployment.simulated_time() ? TelemetryMode::kLossless
-                                                                 : TelemetryMode::kDropWhenFull);
+  TelemetryPipeline telemetry(deployment.ground_truth(), deployment.simulated_time()
+                                                             ? TelemetryMode::kLossless
+                                                             : TelemetryMode::kDropWhenFull);
   std::optional<TelemetryLog> log;
   if (!options.log_dir.empty()) {
     log.emplace(options.log_dir, robot, config.law.center.x(), config.law.center.y(), period_s,
                 !deployment.simulated_time());
     telemetry.add(*log);
   }
-  for (hal::TelemetryConsumer* c : backend_consumers) telemetry.add(*c);
+  for (hal::TelemetryConsumer* c : lifecycle.consumers()) telemetry.add(*c);
   for (hal::TelemetryConsumer* c : options.telemetry) telemetry.add(*c);
 
-  core::Executive executive(robot, params, arm, ball, clock, &telemetry);
-
+  core::Executive executive(robot, params, deployment.arm(), deployment.ball(), deployment.clock(),
+                            &telemetry);
   const auto cycles = static_cast<std::size_t>(options.duration_s / period_s) + 2;
   MetricsRecorder metrics(robot, period_s, config.law.center.x(), config.law.center.y(),
-                          executive.paddle_home_z(), kSettle_s, cycles,
-                          config.law.apex_height_m);
-  const bool tty = options.progress && isatty(STDERR_FILENO) != 0;
-  const hal::Nanos duration_ns = hal::to_nanos(options.duration_s);
+                          executive.paddle_home_z(), kSettle_s, cycles, config.law.apex_height_m);
 
   // Ordinary threads first: threads started under the real-time scope would inherit it.
   telemetry.start();
-  std::optional<RealtimeScope> realtime;
-  if (!deployment.simulated_time()) {  // in simulated time the loop is an ordinary thread
-    try {
-      realtime.emplace(config.realtime);
-    } catch (const std::exception& e) {
-      (void)deactivate_all(deployment);
-      throw LifecycleError(std::string("realtime: ") + one_line(e.what()));
-    }
-    for (const std::string& warning : realtime->warnings()) {
-      std::fprintf(stderr, "juggler: realtime: %s\n", warning.c_str());
-    }
+  // Real-time to the end: the reason and the exit follow a stop promptly even on a loaded machine.
+  std::optional<LoopRealtime> realtime;
+  if (!deployment.simulated_time()) enter_realtime(realtime, config);
+  lifecycle.activate();
+  // Every helper thread exists now (the deployment's, the telemetry drain): real-time, below the
+  // loop, so that load on the machine cannot starve one holding a lock the loop needs.
+  if (realtime) realtime->promote_helper_threads();
 
+  const Loop loop{executive,
+                  deployment.clock(),
+                  telemetry,
+                  metrics,
+                  deployment.ground_truth(),
+                  period_s,
+                  hal::to_nanos(options.duration_s),
+                  !deployment.simulated_time(),
+                  params.supervisor.hold_duration_s + params.supervisor.end_settle_s + kEndMargin_s};
+  LoopEnd end;
+  {
+    InterruptScope interrupts;
+    Progress progress(options.progress, options.duration_s);
+    end = run_loop(loop, progress);
   }
-  lifecycle(deployment, "activate", [&] {
-    try {
-      arm.activate();
-      ball.activate();
-    } catch (...) {
-      (void)deactivate_all(deployment);
-      throw;
-    }
-  });
-  if (realtime && realtime->fifo()) {
-    // Every helper thread exists now (the deployment's, the telemetry drain): real-time, below
-    // the loop, so that load on the machine cannot starve one holding a lock the loop needs.
-    for (const std::string& p : make_other_threads_realtime(std::max(1, config.realtime.priority - 40))) {
-      std::fprintf(stderr, "juggler: realtime: %s\n", p.c_str());
-    }
-  }
-
-  g_interrupts.store(0);
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
-  executive.activate();
-  hal::Nanos t_start = clock.now();
-  telemetry.set_run_start(t_start);  // the CSV's t_s counts from here, as the summary's times do
-  const std::uint64_t allocations_before = core::alloc::count();
-  const std::uint64_t plant_allocations_before = core::alloc::exempt_count();
-  const auto wall0 = std::chrono::steady_clock::now();
-  auto next_draw = wall0;
-  double next_line_s = kProgressSimNoTty_s;
-  core::CycleOutcome outcome = core::CycleOutcome::kRunning;
-  hal::GroundTruth world{};
-  StampedJointSpeed joint_speed(period_s);  // the measured joints' speed (no ground truth)
-  // On a real-time arm every end that allows motion brakes to rest, holds, and only then stops
-  // answering; a scoring verdict never ends such a run. A simulation just stops.
-  const bool brakes_at_end = !deployment.simulated_time();
-  const double end_limit_s =
-      params.supervisor.hold_duration_s + params.supervisor.end_settle_s + kEndMargin_s;
-  bool ending = false, aborted = false, end_overran = false;
-  std::string mode_at_end;
-  hal::Nanos end_requested_ns = 0;
-  while (true) {
-    const int interrupts = g_interrupts.load(std::memory_order_relaxed);
-    if (brakes_at_end && interrupts >= 2) {
-      aborted = true;  // the operator's second Ctrl-C: stop answering now
-      break;
-    }
-    if (!ending && (clock.now() - t_start >= duration_ns || interrupts >= 1)) {
-      if (!brakes_at_end) break;
-      ending = true;
-      mode_at_end = core::to_string(executive.mode());
-      end_requested_ns = clock.now();
-      executive.request_end();
-    }
-    if (ending && hal::to_seconds(clock.now() - end_requested_ns) > end_limit_s) {
-      end_overran = true;
-      break;
-    }
-    outcome = executive.cycle();
-    t_start = telemetry.run_start();  // moved back to the first state if it was older
-    if (outcome != core::CycleOutcome::kRunning) break;
-    if (ending) continue;  // braking to the end: scored up to the end request only
-    const hal::CycleRecord& rec = executive.last_record();
-    MetricSample s;
-    s.t_s = hal::to_seconds(clock.now() - t_start);
-    if (truth != nullptr) {
-      truth->read(world);
-      s.ball_m = world.ball_position_m.map();
-      s.hits = world.hits;
-      s.in_contact = world.in_contact;
-      s.qd_measured = world.qd_measured_rad_s.map();
-    } else {
-      // No ground truth (a real or emulated arm): score from the estimate, and say so.
-      s.ball_m = rec.ball_position.map();
-      s.ball_known = rec.health != static_cast<std::uint8_t>(core::EstimatorHealth::kNoTrack);
-      s.hits = rec.impacts;
-      s.qd_measured = joint_speed.update(rec.stamp, rec.q.map());
-    }
-    s.q_cmd = rec.q_cmd.map();
-    s.qd_cmd = rec.qd_cmd.map();
-    s.core_step_ns = rec.compute_ns;
-    const bool dropped = metrics.add(s);
-    if (options.progress) {
-      const auto now = std::chrono::steady_clock::now();
-      if (tty && now >= next_draw) {
-        next_draw = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                              std::chrono::duration<double>(kProgressWall_s));
-        std::fprintf(stderr, "\r  t %6.1f / %.0f s  hits %5llu  lateral %.3f m (rms %.3f)  %-16s",
-                     s.t_s, options.duration_s, static_cast<unsigned long long>(s.hits),
-                     metrics.last_lateral_m(), metrics.lateral_rms_so_far(),
-                     core::to_string(executive.mode()));
-      } else if (!tty && s.t_s >= next_line_s) {
-        next_line_s += kProgressSimNoTty_s;
-        std::fprintf(stderr, "  t %6.1f s  hits %5llu  lateral rms %.3f m  %s\n", s.t_s,
-                     static_cast<unsigned long long>(s.hits), metrics.lateral_rms_so_far(),
-                     core::to_string(executive.mode()));
-      }
-    }
-    if (dropped && !brakes_at_end) break;  // the verdict is reported; a real arm goes on
-  }
-  const double end_braking_s = ending ? hal::to_seconds(clock.now() - end_requested_ns) : 0.0;
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  // Executive::cycle counts whole cycles (await_state to record); the plant exempts itself.
-  const std::uint64_t loop_allocations = core::alloc::count() - allocations_before;
-  const std::uint64_t plant_allocations = core::alloc::exempt_count() - plant_allocations_before;
-  if (tty) std::fputc('\n', stderr);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
-  // Still real-time while the deployment and telemetry shut down: after a fault, the one-line
-  // reason and exit 2 should follow the stop promptly even on a loaded machine.
-  const std::string deactivate_error = deactivate_all(deployment);
+  // Still real-time while the deployment and telemetry shut down.
+  const std::string deactivate_error = lifecycle.deactivate();
   telemetry.stop();
-  const bool ran_fifo = realtime && realtime->fifo();
 
   RunResult result;
-  result.summary = metrics.finish(wall_s);
-  Summary& sum = result.summary;
-  sum.deployment = std::string(deployment.backend());
-  sum.scored_from_truth = truth != nullptr;
-  sum.simulated_time = deployment.simulated_time();
-  sum.rt_heap_allocations = loop_allocations;
-  sum.plant_heap_allocations = plant_allocations;
-  sum.limit_violations = executive.limit_violations();
-  hal::Figures figures;
-  hal::append_fields_of(figures, "monitor_", [&](auto&& f) {
-    hal::for_each_check_field(executive.monitor().counters(), f);
-  });
-  for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
-    sum.faults[core::to_string(static_cast<core::Fault>(k))] = executive.faults().count[k];
-  }
-  sum.final_mode = ending && !executive.faults().any() ? mode_at_end : core::to_string(executive.mode());
-  sum.interrupted = g_interrupts.load() > 0;
-  sum.extra["periods_rebased"] = static_cast<double>(executive.periods_rebased());
-  sum.extra["state_gaps"] = static_cast<double>(executive.state_gaps());
-  if (brakes_at_end) {
-    // How the run ended on the arm: braked to rest and held (the orderly end), aborted by a second
-    // interrupt, or stopped by a fault (its own hold) or the arm's silence.
-    sum.extra["end_braking_s"] = end_braking_s;
-    sum.extra["ended_at_rest"] = ending && outcome == core::CycleOutcome::kStopped ? 1.0 : 0.0;
-    sum.extra["end_aborted"] = aborted ? 1.0 : 0.0;
-  }
-  const core::BallEstimator& estimator = executive.estimator();
-  hal::append_fields(figures, "estimator_", estimator.counters());
-  hal::append_fields(figures, "estimator_restitution_", estimator.restitution_learner().counters());
-  hal::append_fields(figures, "estimator_drag_", estimator.drag_learner().counters());
-  for (const auto& [key, value] : figures) sum.extra[key] = value;
-  const core::RestitutionEstimate& re = estimator.restitution_estimate();
-  sum.extra["estimator_restitution"] = re.value;  // what the law's apex regulation used last
-  sum.extra["estimator_restitution_online"] = re.online ? 1.0 : 0.0;
-  const core::DragEstimate& de = estimator.drag_estimate();
-  sum.extra["estimator_drag_per_m"] = de.value_per_m;  // what the flight model and the law used last
-  sum.extra["estimator_drag_online"] = de.online ? 1.0 : 0.0;
-  sum.extra["balls_lost"] = executive.supervisor().balls_lost();
-  sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
-  sum.extra["alloc_guard_active"] = core::alloc::hooked() ? 1.0 : 0.0;
-  sum.extra["realtime_fifo"] = ran_fifo ? 1.0 : 0.0;
-  sum.extra["telemetry_recorded"] = static_cast<double>(telemetry.recorded());
-  sum.extra["telemetry_dropped"] = static_cast<double>(telemetry.dropped());
-  for (const auto& [key, value] : deployment.statistics()) sum.extra[key] = value;
-
-  if (telemetry.dropped() > 0) {
-    std::fprintf(stderr, "juggler: %llu telemetry rows were dropped (the writer fell behind)\n",
-                 static_cast<unsigned long long>(telemetry.dropped()));
-  }
-  if (const std::string error = telemetry.consumer_error(); !error.empty()) {
-    std::fprintf(stderr, "juggler: telemetry: %s\n", one_line(error).c_str());
-  }
-  bool replay_written = true;
-  if (log) {
-    const std::string png = options.log_dir + "/juggle.png";
-    try {
-      plot(log->csv_path(), png, executive.paddle_home_z(), log->had_truth());
-      std::fprintf(stderr, "juggler: wrote %llu rows to %s and the plot %s\n",
-                   static_cast<unsigned long long>(log->rows()), log->csv_path().c_str(),
-                   png.c_str());
-    } catch (const std::exception& e) {
-      // The plot is a convenience: its failure is a warning, never a lost summary.
-      std::fprintf(stderr, "juggler: warning: no plot: %s (the %llu rows are in %s)\n",
-                   one_line(e.what()).c_str(), static_cast<unsigned long long>(log->rows()),
-                   log->csv_path().c_str());
-    }
-    replay_written = write_replay(options.log_dir, config, period_s);
-  }
-
-  const bool faulted = executive.faults().any() ||
-                       (outcome == core::CycleOutcome::kStopped && !ending) || end_overran;
-  if (faulted) {
-    result.exit_status = kExitFault;
-    // One line for the operator: which faults stopped the arm, in the order of their kinds.
-    std::string reason;
-    for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
-      if (executive.faults().count[k] == 0) continue;
-      reason += (reason.empty() ? "" : ", ") +
-                std::string(core::to_string(static_cast<core::Fault>(k)));
-    }
-    if (end_overran) reason += (reason.empty() ? "" : ", ") + std::string("the end's braking overran");
-    std::fprintf(stderr, "juggler: stopped in %s: %s\n", core::to_string(executive.mode()),
-                 reason.empty() ? "the backend ended the session" : reason.c_str());
-    if (executive.faults().has(core::Fault::kArmTimeout)) {
-      std::fprintf(stderr,
-                   "juggler: the arm stopped answering (arm_timeout): an end without braking, the robot "
-                   "was not listening (its controller holds by itself)\n");
-    }
-    for (const std::string& line : deployment.fault_lines()) {
-      std::fprintf(stderr, "juggler: %s\n", one_line(line).c_str());
-    }
-  } else if (sum.end_reason == EndReason::kNone && !sum.interrupted &&
-             executive.estimator().counters().accepted == 0) {
-    // A run that reached its end without one ball sample: a verdict, with where it looked.
-    sum.end_reason = EndReason::kNoBall;
-    sum.time_to_end_s = sum.sim_time_s;
-    result.exit_status = kExitDropped;
-    std::fprintf(stderr, "juggler: no ball: not one sample accepted in %.1f s from %s\n",
-                 sum.sim_time_s, deployment.ball_source_description().c_str());
-  } else if (sum.end_reason != EndReason::kNone) {
-    result.exit_status = kExitDropped;  // a verdict: a drop, a carry or a stall
-  } else if (sum.interrupted) {
-    result.exit_status = kExitInterrupted;
-  }
-  if (aborted) {
-    std::fprintf(stderr, "juggler: aborted by a second interrupt: the client stopped answering at once "
-                         "(the controller holds by itself)\n");
-  }
-  if (!deactivate_error.empty()) {
-    std::fprintf(stderr, "juggler: %s\n", deactivate_error.c_str());
-    if (result.exit_status == kExitOk) result.exit_status = kExitFault;
-  }
-  if (!replay_written && result.exit_status == kExitOk) result.exit_status = kExitFault;
-  realtime.reset();  // real-time to the end: the reason and the exit follow a stop promptly
+  result.summary = summarise(metrics, end, executive, deployment, telemetry, realtime && realtime->fifo());
+  const bool replay_written = report_telemetry(telemetry, log ? &*log : nullptr, options, config,
+                                               executive.paddle_home_z(), period_s);
+  result.exit_status =
+      exit_status_of(result.summary, end, executive, deployment, deactivate_error, replay_written);
   return result;
 }
 

@@ -47,8 +47,8 @@ std::string write(const fs::path& file, const std::string& text) {
 }
 
 // ---- A tiny backend registered only here: the test rig ------------------------------------------
-// `rig: {fail_at: configure|consumers|activate|never}` (consumers: its telemetry consumers cannot be
-// opened, as a DDS state writer might fail); its arm is the test FakeArm (follows commands
+// `rig: {fail_at: configure|consumers|period|activate|never}` (consumers: its telemetry consumers
+// cannot be opened, as a DDS state writer might fail; period: its arm reports no send period); its arm is the test FakeArm (follows commands
 // exactly), its ball the scripted FakeBall, its clock the fake clock. No ground truth.
 
 struct RigSettings final : cfg::BackendSettings {
@@ -79,7 +79,7 @@ class RigArm final : public hal::Arm {
     return inner_.await_state(out, deadline);
   }
   hal::Status send(const hal::ArmCommand& cmd) noexcept override { return inner_.send(cmd); }
-  hal::Nanos period() const noexcept override { return inner_.period(); }
+  hal::Nanos period() const noexcept override { return fail_at_ == "period" ? 0 : inner_.period(); }
 
  private:
   testing::FakeArm inner_;
@@ -118,7 +118,8 @@ cfg::DeploymentRegistry registry_with_rig() {
                   auto s = std::make_shared<RigSettings>();
                   section.choice("fail_at", s->fail_at,
                                  {{"configure", "configure"}, {"consumers", "consumers"},
-                                  {"activate", "activate"}, {"never", "never"}},
+                                  {"period", "period"}, {"activate", "activate"},
+                                  {"never", "never"}},
                                  cfg::Presence::kOptional);
                   return std::shared_ptr<const cfg::BackendSettings>(s);
                 },
@@ -168,7 +169,7 @@ TEST(Composition, RegistryPicksTheBackendAndItsSectionIsValidated) {
                                                        "\ndeployment: rig\nrig:\n  fail_at: sometimes\n");
   const CliResult r = run_cli({"--check-config", file}, registry);
   EXPECT_EQ(r.status, kExitUsage);
-  EXPECT_EQ(r.err, file + ":4: rig.fail_at: expected one of configure, consumers, activate, never, got sometimes\n");
+  EXPECT_EQ(r.err, file + ":4: rig.fail_at: expected one of configure, consumers, period, activate, never, got sometimes\n");
   EXPECT_THROW(
       { cfg::DeploymentRegistry twice = registry_with_rig(); twice.add(sim::deployment_entry()); },
       std::invalid_argument);
@@ -196,6 +197,36 @@ TEST(Composition, LifecycleFailureIsOneLineNamingTheBackendAndExitsTwo) {
     EXPECT_EQ(g_rig.activated, 0);
     EXPECT_GE(g_rig.deactivated, 1);  // what was brought up is brought down
   }
+}
+
+TEST(Composition, EveryFailureAfterConfigureDeactivatesWhatWasConfigured) {
+  const cfg::DeploymentRegistry registry = registry_with_rig();
+  const fs::path dir = scratch_dir();
+  // The arm reports no send period: refused after configure.
+  g_rig = {};
+  const std::string no_period = write(dir / "period.yaml", "base: " + kSimYaml +
+                                                               "\ndeployment: rig\nrig: {fail_at: period}\n");
+  const CliResult r = run_cli({"--config", no_period, "--quiet"}, registry);
+  EXPECT_EQ(r.status, kExitFault);
+  EXPECT_EQ(r.err, "juggler: rig: configure failed: the arm reports no send period\n");
+  EXPECT_EQ(g_rig.configured, 1);
+  EXPECT_EQ(g_rig.activated, 0);
+  EXPECT_EQ(g_rig.deactivated, 1);
+  // The telemetry log cannot be opened (its directory would be inside a file): after configure.
+  g_rig = {};
+  const std::string file = write(dir / "rig.yaml", "base: " + kSimYaml + "\ndeployment: rig\n");
+  const std::string not_a_dir = write(dir / "plain-file", "x");
+  const CliResult logged = run_cli({"--config", file, "--quiet", "--log", not_a_dir + "/log"}, registry);
+  EXPECT_EQ(logged.status, kExitFault);
+  EXPECT_NE(logged.err.find("cannot create log directory"), std::string::npos) << logged.err;
+  EXPECT_EQ(g_rig.configured, 1);
+  EXPECT_EQ(g_rig.activated, 0);
+  EXPECT_EQ(g_rig.deactivated, 1);
+  // An orderly run deactivates once, not again on the way out.
+  g_rig = {};
+  EXPECT_EQ(run_cli({"--config", file, "--quiet", "--duration", "0.2"}, registry).status, kExitOk);
+  EXPECT_EQ(g_rig.activated, 1);
+  EXPECT_EQ(g_rig.deactivated, 1);
 }
 
 TEST(Composition, WithoutGroundTruthTheRunIsScoredFromTheEstimate) {
