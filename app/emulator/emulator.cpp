@@ -8,7 +8,6 @@
 #include <array>
 #include <atomic>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -25,6 +24,7 @@
 #include "emulator/world.hpp"
 #include "json.hpp"
 #include "juggler/hal/fields.hpp"
+#include "interrupts.hpp"
 #include "realtime.hpp"
 #include "juggler/can/ball_publisher.hpp"
 #include "juggler/dds/ball_publisher.hpp"
@@ -42,8 +42,6 @@ bool arm_ready_for_ball(const sim::Plant& plant, const EmulatorConfig& config) {
   const core::Vec7 off = plant.q() - config.robot.q_home_rad;
   return off.cwiseAbs().maxCoeff() <= tol && plant.qdot().cwiseAbs().maxCoeff() <= 0.05;
 }
-
-std::atomic<bool> g_stop{false};
 
 /// One spinning thread per online CPU at SCHED_IDLE (below every other thread), pinned to it, so
 /// that no CPU halts while the loop runs (EmulatorConfig::keep_cpus_awake).
@@ -78,7 +76,6 @@ class CpuWaker {
   std::atomic<bool> stop_{false};
   std::vector<std::thread> threads_;
 };
-extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
 constexpr const char* kSessionNames[] = {"IDLE", "MONITORING_WAIT", "MONITORING_READY",
                                          "COMMANDING_WAIT", "COMMANDING_ACTIVE"};
@@ -100,312 +97,368 @@ core::Vec7 to_vec(const fri::Joints& j) {
 
 }  // namespace
 
-EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions& options) {
-  const hal::Nanos period_ns = static_cast<hal::Nanos>(config.fri.send_period_ms) * 1'000'000;
-  fri::SteadyClock clock;
-  World world(config.robot, config.world.scenario, period_ns);
-  fri::FriServer server(config.fri, clock);
-  FriTap tap(config.fri_to_client, config.fri_to_robot, config.seed, clock, config.fri_junk);
-  if (!tap.transparent()) server.set_wire_tap(&tap);
-  BallFaults ball_faults(config.ball_faults, config.seed * 31 + 7);
+namespace {
 
-  std::unique_ptr<dds::DdsBallPublisher> publisher;
-  std::unique_ptr<can::CanBallPublisher> can_publisher;
-  if (config.ball_transport == hil::BallTransport::kCan) {
-    can_publisher = std::make_unique<can::CanBallPublisher>(config.can);
-    can_publisher->configure();
-  } else if (config.dds_enabled) {
-    publisher = std::make_unique<dds::DdsBallPublisher>(config.dds);
-    publisher->configure();
-  }
-  server.open(to_joints(config.robot.q_home_rad));
-  // The loop thread runs real-time from here (DDS's threads, created above, stay ordinary).
-  std::optional<app::RealtimeScope> realtime;
-  realtime.emplace(config.realtime);
-  for (const std::string& warning : realtime->warnings()) {
-    std::fprintf(stderr, "juggler-emulator: realtime: %s\n", warning.c_str());
-  }
-  if (realtime->fifo()) {  // the DDS publisher's threads, below the loop (see realtime.hpp)
-    for (const std::string& p : app::make_other_threads_realtime(std::max(1, config.realtime.priority - 40))) {
-      std::fprintf(stderr, "juggler-emulator: realtime: %s\n", p.c_str());
+// One run of the emulator, cut along its seams: built (the plant, the FRI server and its fault
+// tap, the ball's publisher: communication up), then run() paces the loop in real time; each
+// period waits for its deadline taking answers, serves the monitoring message, watches the
+// session, steps the plant and publishes the ball; the end shuts down and summarises.
+class EmulatorRun {
+ public:
+  EmulatorRun(const EmulatorConfig& config, const EmulatorOptions& options)
+      : config_(config),
+        options_(options),
+        period_ns_(static_cast<hal::Nanos>(config.fri.send_period_ms) * 1'000'000),
+        period_s_(hal::to_seconds(period_ns_)),
+        poll_ns_(hal::to_nanos(config.poll_interval_s)),
+        end_ns_(options.duration_s > 0.0 ? hal::to_nanos(options.duration_s) : -1),
+        world_(config.robot, config.world.scenario, period_ns_),
+        server_(config.fri, clock_),
+        tap_(config.fri_to_client, config.fri_to_robot, config.seed, clock_, config.fri_junk),
+        ball_faults_(config.ball_faults, config.seed * 31 + 7),
+        pacer_(period_ns_) {
+    if (!tap_.transparent()) server_.set_wire_tap(&tap_);
+    if (config.ball_transport == hil::BallTransport::kCan) {
+      can_publisher_ = std::make_unique<can::CanBallPublisher>(config.can);
+      can_publisher_->configure();
+    } else if (config.dds_enabled) {
+      publisher_ = std::make_unique<dds::DdsBallPublisher>(config.dds);
+      publisher_->configure();
     }
+    server_.open(to_joints(config.robot.q_home_rad));
+    ball_released_ = config.ball_release_after_s < 0.0;
+    if (ball_released_) sum_.ball_released_s = 0.0;
+    sum_.axis_delta_slack = config.fri.delta_slack;
+    sum_.axis_delta_stops.reserve(4);
   }
-  std::optional<CpuWaker> waker;  // after the promotion above: the spinners stay SCHED_IDLE
-  if (config.keep_cpus_awake) waker.emplace();
 
-  g_stop.store(false);
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
+  EmulatorSummary run() {
+    // The loop thread runs real-time from here (DDS's threads, created above, stay ordinary, then
+    // go below the loop).
+    std::optional<app::LoopRealtime> realtime;
+    realtime.emplace(config_.realtime, "juggler-emulator");
+    realtime->promote_helper_threads();
+    std::optional<CpuWaker> waker;  // after the promotion above: the spinners stay SCHED_IDLE
+    if (config_.keep_cpus_awake) waker.emplace();
+    app::InterruptScope interrupts;
 
-  EmulatorSummary sum;
-  const double period_s = hal::to_seconds(period_ns);
-  const hal::Nanos poll_ns = hal::to_nanos(config.poll_interval_s);
-  const hal::Nanos end_ns = options.duration_s > 0.0 ? hal::to_nanos(options.duration_s) : -1;
-  const sim::BallParams& ball = config.world.scenario.ball;
-  bool ball_released = config.ball_release_after_s < 0.0;
-  if (ball_released) sum.ball_released_s = 0.0;
-  hal::Nanos release_at_ns = -1;
-
-  RealTimePacer pacer(period_ns);
-  const hal::Nanos start_ns = pacer.start();
-  tap.attach(server, start_ns);
-  fri::Session session = server.session();
-  fri::Quality quality = server.quality();
-  std::array<hal::BallObservation, 16> balls{};
-  std::uint64_t ball_published = 0, ball_publish_failed = 0, ball_held_back = 0;
-  std::uint64_t fair_window_periods = 0;
-  std::uint64_t stops_seen = 0;
-  sum.axis_delta_slack = config.fri.delta_slack;
-  sum.axis_delta_stops.reserve(4);
-  std::uint64_t can_restarts_seen = 0;
-  bool failed = false;
-  fri::Joints span_start{};
-  double span_moved = 0.0;
-  hal::Nanos ball_low_since_ns = -1;
-
-  auto run_s = [&](hal::Nanos mono) { return hal::to_seconds(mono - start_ns); };
-  for (;;) {
-    const hal::Nanos deadline = pacer.next_deadline_ns();
-    if (g_stop.load(std::memory_order_relaxed)) {
-      sum.interrupted = true;
-      break;
-    }
-    if (end_ns >= 0 && deadline - start_ns > end_ns) break;
-    // Until the deadline: take answers as they arrive (the quality model times them) and send
-    // held-back monitoring messages when due.
+    start_ns_ = pacer_.start();
+    tap_.attach(server_, start_ns_);
+    session_ = server_.session();
+    quality_ = server_.quality();
+    bool failed = false;
     for (;;) {
-      (void)server.poll_answers();
-      (void)tap.release();
-      const hal::Nanos now = clock.now();
+      const hal::Nanos deadline = pacer_.next_deadline_ns();
+      if (app::InterruptScope::count() > 0) {
+        sum_.interrupted = true;
+        break;
+      }
+      if (end_ns_ >= 0 && deadline - start_ns_ > end_ns_) break;
+      wait_for(deadline);
+      const double t = hal::to_seconds(deadline - start_ns_);
+      serve_monitor(deadline);
+      report_axis_delta_stop(t);
+      follow_session(t, deadline);
+      try {
+        step_plant(t, deadline);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "juggler-emulator: the plant failed: %s\n", e.what());
+        failed = true;
+        break;
+      }
+      publish_ball();
+    }
+    const hal::Nanos stop_ns = clock_.now();
+    interrupts.restore();
+    waker.reset();
+    realtime.reset();
+    server_.close();
+    if (publisher_) publisher_->shutdown();
+    if (can_publisher_) can_publisher_->shutdown();
+    summarise(stop_ns);
+    if (failed) throw std::runtime_error("the plant failed (see above)");
+    return sum_;
+  }
+
+ private:
+  // Until the deadline: take answers as they arrive (the quality model times them) and send
+  // held-back monitoring messages when due.
+  void wait_for(hal::Nanos deadline) {
+    for (;;) {
+      (void)server_.poll_answers();
+      (void)tap_.release();
+      const hal::Nanos now = clock_.now();
       if (now >= deadline) break;
-      const hal::Nanos wake = std::min({deadline, tap.next_release_ns(), now + poll_ns});
+      const hal::Nanos wake = std::min({deadline, tap_.next_release_ns(), now + poll_ns_});
       sleep_until_ns(wake);
     }
-    (void)pacer.wait();
-    (void)server.poll_answers();
-    (void)tap.release();
+    (void)pacer_.wait();
+    (void)server_.poll_answers();
+    (void)tap_.release();
+  }
 
+  void serve_monitor(hal::Nanos deadline) {
     // The injected quality fault: FAIR (at most) inside its window.
-    const bool fair_window = in_fair_window(config.fri_quality, deadline - start_ns);
-    if (fair_window) ++fair_window_periods;
-    server.set_quality_ceiling(fair_window ? fri::Quality::kFair : fri::Quality::kExcellent);
+    const bool fair_window = in_fair_window(config_.fri_quality, deadline - start_ns_);
+    if (fair_window) ++fair_window_periods_;
+    server_.set_quality_ceiling(fair_window ? fri::Quality::kFair : fri::Quality::kExcellent);
 
-    // The robot's sample: the plant now, stamped with this deadline on CLOCK_MONOTONIC.
+    // The robot's sample: the plant now, stamped with this deadline on CLOCK_MONOTONIC. One failed
+    // send is the link's problem (counted by the server), not the emulator's.
     fri::RobotSnapshot snapshot;
-    snapshot.q = to_joints(world.plant().q());
-    snapshot.tau = to_joints(world.plant().tau());
+    snapshot.q = to_joints(world_.plant().q());
+    snapshot.tau = to_joints(world_.plant().tau());
     snapshot.stamp_ns = deadline;
-    if (server.send_monitor(snapshot) == hal::Status::kError) {
-      // One failed send is the link's problem (counted by the server), not the emulator's.
-    }
-    const fri::Session now_session = server.session();
-    const fri::Quality now_quality = server.quality();
-    const double t = run_s(deadline);
-    if (server.counters().illegal_axis_delta > stops_seen) {
-      // Answers are judged as they arrive (poll_answers); the stop is reported in this period.
-      stops_seen = server.counters().illegal_axis_delta;
-      const fri::AxisDeltaVerdict& v = server.last_illegal_axis_delta();
-      sum.axis_delta_stops.push_back({t, v.position, v.velocity, v.acceleration, v.velocity_ratio,
-                                      v.velocity_joint, v.acceleration_ratio, v.acceleration_joint,
-                                      v.position_joint});
-      if (!options.quiet) {
-        std::fprintf(stderr,
-                     "juggler-emulator: t %8.3f s  illegal axis delta (%s%s%s): velocity %.3f of "
-                     "the limit (A%d), acceleration %.3f (A%d)%s\n",
-                     t, v.position ? "position " : "", v.velocity ? "velocity " : "",
-                     v.acceleration ? "acceleration" : "", v.velocity_ratio, v.velocity_joint,
-                     v.acceleration_ratio, v.acceleration_joint,
-                     v.position ? (std::string(", A") + std::to_string(v.position_joint) +
-                                   " beyond its position limit").c_str()
-                                : "");
-      }
-    }
-    if (session == fri::Session::kCommandingActive) {
+    (void)server_.send_monitor(snapshot);
+  }
+
+  // Answers are judged as they arrive (poll_answers); a stop is reported in the period it is seen.
+  void report_axis_delta_stop(double t) {
+    if (server_.counters().illegal_axis_delta <= stops_seen_) return;
+    stops_seen_ = server_.counters().illegal_axis_delta;
+    const fri::AxisDeltaVerdict& v = server_.last_illegal_axis_delta();
+    sum_.axis_delta_stops.push_back({t, v.position, v.velocity, v.acceleration, v.velocity_ratio,
+                                     v.velocity_joint, v.acceleration_ratio, v.acceleration_joint,
+                                     v.position_joint});
+    if (options_.quiet) return;
+    std::fprintf(stderr,
+                 "juggler-emulator: t %8.3f s  illegal axis delta (%s%s%s): velocity %.3f of "
+                 "the limit (A%d), acceleration %.3f (A%d)%s\n",
+                 t, v.position ? "position " : "", v.velocity ? "velocity " : "",
+                 v.acceleration ? "acceleration" : "", v.velocity_ratio, v.velocity_joint,
+                 v.acceleration_ratio, v.acceleration_joint,
+                 v.position ? (std::string(", A") + std::to_string(v.position_joint) +
+                               " beyond its position limit").c_str()
+                            : "");
+  }
+
+  // The session and quality as the server has them now: a change is an event; each entry into
+  // COMMANDING_ACTIVE takes the ball out of play for its release; time is counted per state.
+  void follow_session(double t, hal::Nanos deadline) {
+    const fri::Session now_session = server_.session();
+    const fri::Quality now_quality = server_.quality();
+    if (session_ == fri::Session::kCommandingActive) {
       for (int j = 0; j < 7; ++j) {
         const auto k = static_cast<std::size_t>(j);
-        span_moved = std::max(span_moved, std::abs(server.commanded_position()[k] - span_start[k]));
+        span_moved_ = std::max(span_moved_, std::abs(server_.commanded_position()[k] - span_start_[k]));
       }
     }
-    if (now_session != session) {
-      const fri::FriServer::LinkStats& ls = server.link_stats();
-      sum.events.push_back({t, hal::to_seconds(deadline), name(session), name(now_session),
-                            name(now_quality), ls.miss, ls.latency, ls.jitter,
-                            ls.consecutive_misses,
-                            session == fri::Session::kCommandingActive ? span_moved : 0.0});
+    if (now_session != session_) {
+      const fri::FriServer::LinkStats& ls = server_.link_stats();
+      sum_.events.push_back({t, hal::to_seconds(deadline), name(session_), name(now_session),
+                             name(now_quality), ls.miss, ls.latency, ls.jitter,
+                             ls.consecutive_misses,
+                             session_ == fri::Session::kCommandingActive ? span_moved_ : 0.0});
       if (now_session == fri::Session::kCommandingActive) {
-        span_start = server.commanded_position();
-        span_moved = 0.0;
+        span_start_ = server_.commanded_position();
+        span_moved_ = 0.0;
       }
-      if (!options.quiet) {
+      if (!options_.quiet) {
         std::fprintf(stderr,
                      "juggler-emulator: t %8.3f s  %s -> %s (quality %s: miss %.2f, latency "
                      "%.2f, jitter %.2f of the period, %d consecutive misses)\n",
-                     t, name(session), name(now_session), name(now_quality), ls.miss, ls.latency,
+                     t, name(session_), name(now_session), name(now_quality), ls.miss, ls.latency,
                      ls.jitter, ls.consecutive_misses);
       }
       if (now_session == fri::Session::kCommandingActive) {
-        if (sum.first_commanding_active_s < 0.0) sum.first_commanding_active_s = t;
+        if (sum_.first_commanding_active_s < 0.0) sum_.first_commanding_active_s = t;
         // One ball per session: each COMMANDING_ACTIVE entry takes the ball out of play (unseen)
         // and releases it at its start after the delay, wherever the last session left it.
-        if (config.ball_release_after_s >= 0.0) {
-          ball_released = false;
-          release_at_ns = deadline + hal::to_nanos(config.ball_release_after_s);
-          ball_low_since_ns = -1;
+        if (config_.ball_release_after_s >= 0.0) {
+          ball_released_ = false;
+          release_at_ns_ = deadline + hal::to_nanos(config_.ball_release_after_s);
+          ball_low_since_ns_ = -1;
         }
       }
-      session = now_session;
+      session_ = now_session;
     }
-    quality = now_quality;
-    sum.time_in_session_s[static_cast<int>(session)] += period_s;
-    sum.time_in_quality_s[static_cast<int>(quality)] += period_s;
+    quality_ = now_quality;
+    sum_.time_in_session_s[static_cast<int>(session_)] += period_s_;
+    sum_.time_in_quality_s[static_cast<int>(quality_)] += period_s_;
+  }
 
-    // The plant follows the interpolator (the client's command while commanding, else held).
-    try {
-      // Until it is released the ball falls unseen beside the paddle; at the release it is put
-      // back at its start (one integrator restart).
-      if (!ball_released && release_at_ns >= 0 && deadline >= release_at_ns &&
-          arm_ready_for_ball(world.plant(), config)) {
-        ball_released = true;
-        if (sum.ball_released_s < 0.0) sum.ball_released_s = t;
-        sum.ball_releases_s.push_back(t);
-        world.place_ball(ball.start_position_m, ball.start_velocity_mps);
-        if (!options.quiet) std::fprintf(stderr, "juggler-emulator: t %8.3f s  ball released\n", t);
-      }
-      // A ball lying low for long enough is thrown in again.
-      if (ball_released && config.reserve_ball_after_s > 0.0) {
-        if (world.plant().truth().ball_position_m.z() >= config.reserve_below_m) {
-          ball_low_since_ns = -1;
-        } else if (ball_low_since_ns < 0) {
-          ball_low_since_ns = deadline;
-        } else if (deadline - ball_low_since_ns >= hal::to_nanos(config.reserve_ball_after_s)) {
-          world.place_ball(ball.start_position_m, ball.start_velocity_mps);
-          ball_low_since_ns = -1;
-          sum.ball_served_s.push_back(t);
-          sum.plant_hits_at_last_serve = world.plant().truth().hits;
-          if (!options.quiet) std::fprintf(stderr, "juggler-emulator: t %8.3f s  ball served again\n", t);
-        }
-      }
-      const std::uint64_t hits_before = world.plant().truth().hits;
-      world.step(to_vec(server.commanded_position()));
-      if (world.plant().truth().hits > hits_before) sum.hit_times_s.push_back(t);
-      const core::Vec7& qdot = world.plant().qdot();
-      for (int j = 0; j < 7; ++j) {
-        const double ratio =
-            std::abs(qdot[j]) / config.robot.joints[static_cast<std::size_t>(j)].qd_max_rad_s;
-        if (ratio > sum.max_joint_velocity_ratio) {
-          sum.max_joint_velocity_ratio = ratio;
-          sum.max_joint_velocity_joint = j + 1;
-        }
-      }
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "juggler-emulator: the plant failed: %s\n", e.what());
-      failed = true;
-      break;
+  // The plant follows the interpolator (the client's command while commanding, else held). Until
+  // it is released the ball falls unseen beside the paddle; at the release it is put back at its
+  // start (one integrator restart). Throws when the plant fails.
+  void step_plant(double t, hal::Nanos deadline) {
+    const sim::BallParams& ball = config_.world.scenario.ball;
+    if (!ball_released_ && release_at_ns_ >= 0 && deadline >= release_at_ns_ &&
+        arm_ready_for_ball(world_.plant(), config_)) {
+      ball_released_ = true;
+      if (sum_.ball_released_s < 0.0) sum_.ball_released_s = t;
+      sum_.ball_releases_s.push_back(t);
+      world_.place_ball(ball.start_position_m, ball.start_velocity_mps);
+      if (!options_.quiet) std::fprintf(stderr, "juggler-emulator: t %8.3f s  ball released\n", t);
     }
+    // A ball lying low for long enough is thrown in again.
+    if (ball_released_ && config_.reserve_ball_after_s > 0.0) {
+      if (world_.plant().truth().ball_position_m.z() >= config_.reserve_below_m) {
+        ball_low_since_ns_ = -1;
+      } else if (ball_low_since_ns_ < 0) {
+        ball_low_since_ns_ = deadline;
+      } else if (deadline - ball_low_since_ns_ >= hal::to_nanos(config_.reserve_ball_after_s)) {
+        world_.place_ball(ball.start_position_m, ball.start_velocity_mps);
+        ball_low_since_ns_ = -1;
+        sum_.ball_served_s.push_back(t);
+        sum_.plant_hits_at_last_serve = world_.plant().truth().hits;
+        if (!options_.quiet) std::fprintf(stderr, "juggler-emulator: t %8.3f s  ball served again\n", t);
+      }
+    }
+    const std::uint64_t hits_before = world_.plant().truth().hits;
+    world_.step(to_vec(server_.commanded_position()));
+    if (world_.plant().truth().hits > hits_before) sum_.hit_times_s.push_back(t);
+    const core::Vec7& qdot = world_.plant().qdot();
+    for (int j = 0; j < 7; ++j) {
+      const double ratio =
+          std::abs(qdot[j]) / config_.robot.joints[static_cast<std::size_t>(j)].qd_max_rad_s;
+      if (ratio > sum_.max_joint_velocity_ratio) {
+        sum_.max_joint_velocity_ratio = ratio;
+        sum_.max_joint_velocity_joint = j + 1;
+      }
+    }
+  }
 
-    // The tracker: camera samples due now, through the ball faults, onto CLOCK_MONOTONIC (plant
-    // time p corresponds to start + period + p + the missed periods so far).
-    const hal::Nanos plant_to_mono = start_ns + period_ns +
-                                     static_cast<hal::Nanos>(pacer.stats().missed) * period_ns;
-    const int n = world.poll_ball(balls);
+  // The tracker: camera samples due now, through the ball faults, onto CLOCK_MONOTONIC (plant
+  // time p corresponds to start + period + p + the missed periods so far).
+  void publish_ball() {
+    const hal::Nanos plant_to_mono = start_ns_ + period_ns_ +
+                                     static_cast<hal::Nanos>(pacer_.stats().missed) * period_ns_;
+    const int n = world_.poll_ball(balls_);
     for (int i = 0; i < n; ++i) {
-      hal::BallObservation obs = balls[static_cast<std::size_t>(i)];
-      if (!ball_released) {
-        ++ball_held_back;
+      hal::BallObservation obs = balls_[static_cast<std::size_t>(i)];
+      if (!ball_released_) {
+        ++ball_held_back_;
         continue;
       }
-      if (!ball_faults.apply(obs)) continue;
-      if (can_publisher) {
-        // A CAN tracker shares no clock with the juggler: it sends the sample's age at send.
-        if (ball_faults.stats().restarts > can_restarts_seen) {
-          can_restarts_seen = ball_faults.stats().restarts;
-          can_publisher->set_next_counter(0);
-        }
-        can::TrackerSample sample;
-        for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position[static_cast<std::size_t>(k)];
-        sample.age_ns =
-            clock.now() - (obs.capture_stamp + ball_faults.tracker_clock_offset_ns() + plant_to_mono);
-        sample.sigma_m = static_cast<double>(obs.sigma_m);
-        sample.quality_pct = 100;
-        if (can_publisher->publish(sample)) {
-          ++ball_published;
-        } else {
-          ++ball_publish_failed;
-        }
-        continue;
-      }
-      if (!publisher) continue;
-      dds::RawBallSample sample{};
-      sample.capture_ns = obs.capture_stamp + plant_to_mono;
-      sample.seq = obs.seq;
-      for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position[static_cast<std::size_t>(k)];
-      sample.sigma_m = obs.sigma_m;
-      if (publisher->publish(sample)) {
-        ++ball_published;
-      } else {
-        ++ball_publish_failed;
+      if (!ball_faults_.apply(obs)) continue;
+      if (can_publisher_) {
+        publish_can(obs, plant_to_mono);
+      } else if (publisher_) {
+        publish_dds(obs, plant_to_mono);
       }
     }
   }
-  const hal::Nanos stop_ns = clock.now();
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
-  waker.reset();
-  realtime.reset();
-  server.close();
-  if (publisher) publisher->shutdown();
-  if (can_publisher) can_publisher->shutdown();
 
-  const PacerStats& ps = pacer.stats();
-  sum.run_time_s = hal::to_seconds(stop_ns - start_ns);
-  sum.periods = ps.periods;
-  sum.missed_periods = ps.missed;
-  sum.wake_late_mean_us = ps.periods > 0 ? static_cast<double>(ps.late_sum_ns) * 1e-3 / static_cast<double>(ps.periods) : 0.0;
-  sum.wake_late_max_us = static_cast<double>(ps.late_max_ns) * 1e-3;
-  sum.commanding_active_s = sum.time_in_session_s[static_cast<int>(fri::Session::kCommandingActive)];
-  sum.final_session = name(session);
-  if (session == fri::Session::kCommandingActive) sum.open_span_moved_rad = span_moved;
-  sum.final_quality = name(quality);
-
-  const fri::FriServerCounters& c = server.counters();
-  sum.illegal_axis_delta = c.illegal_axis_delta;
-  sum.held_periods = c.held_periods;
-  const fri::AxisDeltaPeaks& peaks = server.axis_delta_peaks();
-  for (std::size_t j = 0; j < 7; ++j) {
-    sum.axis_delta_peak_velocity_ratio_by_joint[j] = peaks.velocity_ratio[j];
-    sum.axis_delta_peak_acceleration_ratio_by_joint[j] = peaks.acceleration_ratio[j];
-    if (peaks.velocity_ratio[j] > sum.axis_delta_peak_velocity_ratio) {
-      sum.axis_delta_peak_velocity_ratio = peaks.velocity_ratio[j];
-      sum.axis_delta_peak_velocity_joint = static_cast<int>(j) + 1;
+  // A CAN tracker shares no clock with the juggler: it sends the sample's age at send.
+  void publish_can(const hal::BallObservation& obs, hal::Nanos plant_to_mono) {
+    if (ball_faults_.stats().restarts > can_restarts_seen_) {
+      can_restarts_seen_ = ball_faults_.stats().restarts;
+      can_publisher_->set_next_counter(0);
     }
-    if (peaks.acceleration_ratio[j] > sum.axis_delta_peak_acceleration_ratio) {
-      sum.axis_delta_peak_acceleration_ratio = peaks.acceleration_ratio[j];
-      sum.axis_delta_peak_acceleration_joint = static_cast<int>(j) + 1;
+    can::TrackerSample sample;
+    for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position[static_cast<std::size_t>(k)];
+    sample.age_ns =
+        clock_.now() - (obs.capture_stamp + ball_faults_.tracker_clock_offset_ns() + plant_to_mono);
+    sample.sigma_m = static_cast<double>(obs.sigma_m);
+    sample.quality_pct = 100;
+    count_publish(can_publisher_->publish(sample));
+  }
+
+  void publish_dds(const hal::BallObservation& obs, hal::Nanos plant_to_mono) {
+    dds::RawBallSample sample{};
+    sample.capture_ns = obs.capture_stamp + plant_to_mono;
+    sample.seq = obs.seq;
+    for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position[static_cast<std::size_t>(k)];
+    sample.sigma_m = obs.sigma_m;
+    count_publish(publisher_->publish(sample));
+  }
+
+  void count_publish(bool published) {
+    if (published) {
+      ++ball_published_;
+    } else {
+      ++ball_publish_failed_;
     }
   }
-  auto add = [&sum](std::string key, double v) { sum.counters.emplace_back(std::move(key), v); };
-  hal::append_fields(sum.counters, "fri_", c);
-  const hal::LatencyHistogram& lat = server.answer_latency();
-  add("fri_answer_latency_median_us", static_cast<double>(lat.median_ns()) * 1e-3);
-  add("fri_answer_latency_p99_us", static_cast<double>(lat.p99_ns()) * 1e-3);
-  add("fri_answer_latency_max_us", static_cast<double>(lat.max_ns()) * 1e-3);
-  hal::append_fields(sum.counters, "fault_to_client_", tap.to_client_stats());
-  for (std::size_t k = 0; k < kJunkKinds; ++k) {
-    add(std::string("fault_junk_") + to_string(static_cast<JunkKind>(k)),
-        static_cast<double>(tap.junk_sent()[k]));
+
+  void summarise(hal::Nanos stop_ns) {
+    EmulatorSummary& sum = sum_;
+    const PacerStats& ps = pacer_.stats();
+    sum.run_time_s = hal::to_seconds(stop_ns - start_ns_);
+    sum.periods = ps.periods;
+    sum.missed_periods = ps.missed;
+    sum.wake_late_mean_us = ps.periods > 0 ? static_cast<double>(ps.late_sum_ns) * 1e-3 / static_cast<double>(ps.periods) : 0.0;
+    sum.wake_late_max_us = static_cast<double>(ps.late_max_ns) * 1e-3;
+    sum.commanding_active_s = sum.time_in_session_s[static_cast<int>(fri::Session::kCommandingActive)];
+    sum.final_session = name(session_);
+    if (session_ == fri::Session::kCommandingActive) sum.open_span_moved_rad = span_moved_;
+    sum.final_quality = name(quality_);
+
+    const fri::FriServerCounters& c = server_.counters();
+    sum.illegal_axis_delta = c.illegal_axis_delta;
+    sum.held_periods = c.held_periods;
+    const fri::AxisDeltaPeaks& peaks = server_.axis_delta_peaks();
+    for (std::size_t j = 0; j < 7; ++j) {
+      sum.axis_delta_peak_velocity_ratio_by_joint[j] = peaks.velocity_ratio[j];
+      sum.axis_delta_peak_acceleration_ratio_by_joint[j] = peaks.acceleration_ratio[j];
+      if (peaks.velocity_ratio[j] > sum.axis_delta_peak_velocity_ratio) {
+        sum.axis_delta_peak_velocity_ratio = peaks.velocity_ratio[j];
+        sum.axis_delta_peak_velocity_joint = static_cast<int>(j) + 1;
+      }
+      if (peaks.acceleration_ratio[j] > sum.axis_delta_peak_acceleration_ratio) {
+        sum.axis_delta_peak_acceleration_ratio = peaks.acceleration_ratio[j];
+        sum.axis_delta_peak_acceleration_joint = static_cast<int>(j) + 1;
+      }
+    }
+    auto add = [&sum](std::string key, double v) { sum.counters.emplace_back(std::move(key), v); };
+    hal::append_fields(sum.counters, "fri_", c);
+    const hal::LatencyHistogram& lat = server_.answer_latency();
+    add("fri_answer_latency_median_us", static_cast<double>(lat.median_ns()) * 1e-3);
+    add("fri_answer_latency_p99_us", static_cast<double>(lat.p99_ns()) * 1e-3);
+    add("fri_answer_latency_max_us", static_cast<double>(lat.max_ns()) * 1e-3);
+    hal::append_fields(sum.counters, "fault_to_client_", tap_.to_client_stats());
+    for (std::size_t k = 0; k < kJunkKinds; ++k) {
+      add(std::string("fault_junk_") + to_string(static_cast<JunkKind>(k)),
+          static_cast<double>(tap_.junk_sent()[k]));
+    }
+    hal::append_fields(sum.counters, "fault_to_robot_", tap_.to_robot_stats());
+    add("fault_quality_fair_periods", static_cast<double>(fair_window_periods_));
+    hal::append_fields(sum.counters, "fault_ball_", ball_faults_.stats());
+    add("ball_published", static_cast<double>(ball_published_));
+    add("ball_publish_failed", static_cast<double>(ball_publish_failed_));
+    add("ball_held_back", static_cast<double>(ball_held_back_));
+    hal::append_fields(sum.counters, "camera_", world_.camera_stats());
+    add("plant_hits", static_cast<double>(world_.plant().truth().hits));
+    sum.plant_engine = sim::to_string(world_.plant().engine());
+    add("ball_height_m", world_.plant().truth().ball_position_m.z());
   }
-  hal::append_fields(sum.counters, "fault_to_robot_", tap.to_robot_stats());
-  add("fault_quality_fair_periods", static_cast<double>(fair_window_periods));
-  hal::append_fields(sum.counters, "fault_ball_", ball_faults.stats());
-  add("ball_published", static_cast<double>(ball_published));
-  add("ball_publish_failed", static_cast<double>(ball_publish_failed));
-  add("ball_held_back", static_cast<double>(ball_held_back));
-  hal::append_fields(sum.counters, "camera_", world.camera_stats());
-  add("plant_hits", static_cast<double>(world.plant().truth().hits));
-  sum.plant_engine = sim::to_string(world.plant().engine());
-  add("ball_height_m", world.plant().truth().ball_position_m.z());
-  if (failed) throw std::runtime_error("the plant failed (see above)");
-  return sum;
+
+  const EmulatorConfig& config_;
+  const EmulatorOptions& options_;
+  const hal::Nanos period_ns_;
+  const double period_s_;
+  const hal::Nanos poll_ns_;
+  const hal::Nanos end_ns_;  // < 0: until a signal
+  fri::SteadyClock clock_;
+  World world_;
+  fri::FriServer server_;
+  FriTap tap_;
+  BallFaults ball_faults_;
+  std::unique_ptr<dds::DdsBallPublisher> publisher_;
+  std::unique_ptr<can::CanBallPublisher> can_publisher_;
+  RealTimePacer pacer_;
+
+  EmulatorSummary sum_;
+  hal::Nanos start_ns_ = 0;
+  fri::Session session_{};
+  fri::Quality quality_{};
+  std::array<hal::BallObservation, 16> balls_{};
+  bool ball_released_ = false;
+  hal::Nanos release_at_ns_ = -1;
+  hal::Nanos ball_low_since_ns_ = -1;
+  std::uint64_t ball_published_ = 0, ball_publish_failed_ = 0, ball_held_back_ = 0;
+  std::uint64_t fair_window_periods_ = 0;
+  std::uint64_t stops_seen_ = 0;
+  std::uint64_t can_restarts_seen_ = 0;
+  fri::Joints span_start_{};  // where the open COMMANDING_ACTIVE span began
+  double span_moved_ = 0.0;
+};
+
+}  // namespace
+
+EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions& options) {
+  EmulatorRun run(config, options);
+  return run.run();
 }
 
 namespace {

@@ -11,7 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
-#include <string_view>
+#include <string>
 
 namespace juggler::fri {
 
@@ -77,10 +77,13 @@ struct RejectCounters {
   }
 };
 
-/// Every reason but kNone, named as `to_string` names it: `f(name, count)`. Not for the loop.
+/// Every reason but kNone as the summaries name it, `rejected_` + `to_string`: `f(name, count)`.
+/// Not for the loop (names are built).
 template <class F>
-void for_each_field(const RejectCounters& c, F&& f) {
-  for (std::size_t r = 1; r < kRejectCount; ++r) f(to_string(static_cast<Reject>(r)), c.by_reason[r]);
+void for_each_rejected_field(const RejectCounters& c, F&& f) {
+  for (std::size_t r = 1; r < kRejectCount; ++r) {
+    f(std::string("rejected_") + to_string(static_cast<Reject>(r)), c.by_reason[r]);
+  }
 }
 
 /// The monitoring message (controller -> client), the fields we use. Positions rad, torques N m.

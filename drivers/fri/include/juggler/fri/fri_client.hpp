@@ -31,7 +31,6 @@
 #include <array>
 #include <cstdint>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "juggler/fri/codec.hpp"
@@ -149,9 +148,7 @@ void for_each_field(const FriClientCounters& c, F&& f) {
   f("send_errors", c.send_errors);
   f("receive_errors", c.receive_errors);
   f("rearms", c.rearms);
-  for_each_field(c.rejected, [&](std::string_view name, std::uint64_t n) {
-    f(std::string("rejected_").append(name), n);
-  });
+  for_each_rejected_field(c.rejected, f);
   for (std::size_t k = 0; k < kClientFaultCount; ++k) {
     f(std::string("fault_") + to_string(static_cast<ClientFault>(k)), c.faults[k]);
   }

@@ -28,7 +28,6 @@
 #include <cstdint>
 #include <span>
 #include <string>
-#include <string_view>
 
 #include "juggler/fri/codec.hpp"
 #include "juggler/fri/framing.hpp"
@@ -194,9 +193,7 @@ void for_each_field(const FriServerCounters& c, F&& f) {
   f("left_on_timeout", c.left_on_timeout);
   f("left_on_quality", c.left_on_quality);
   f("send_errors", c.send_errors);
-  for_each_field(c.rejected, [&](std::string_view name, std::uint64_t n) {
-    f(std::string("rejected_").append(name), n);
-  });
+  for_each_rejected_field(c.rejected, f);
 }
 
 class FriServer {
