@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "emulator/random.hpp"
+#include "juggler/hal/fields.hpp"
 #include "juggler/hal/types.hpp"
 
 namespace juggler::emu {
@@ -49,11 +50,8 @@ struct BallFaultStats {
 /// `seen` is a diagnostic, not in it.
 template <class F>
 void for_each_field(const BallFaultStats& s, F&& f) {
-  f("suppressed_outage", s.suppressed_outage);
-  f("stuck", s.stuck);
-  f("outliers", s.outliers);
-  f("backwards", s.backwards);
-  f("restarts", s.restarts);
+  hal::named_fields<"suppressed_outage stuck outliers backwards restarts">(
+      f, s.suppressed_outage, s.stuck, s.outliers, s.backwards, s.restarts);
 }
 
 class BallFaults {

@@ -14,6 +14,7 @@
 #include <span>
 
 #include "emulator/random.hpp"
+#include "juggler/hal/fields.hpp"
 #include "juggler/hal/types.hpp"
 
 namespace juggler::emu {
@@ -69,15 +70,10 @@ struct LinkFaultStats {
 /// order, as `f(name, value)`; `submitted` and `delivered` are diagnostics, not in it.
 template <class F>
 void for_each_field(const LinkFaultStats& s, F&& f) {
-  f("dropped_random", s.dropped_random);
-  f("dropped_burst", s.dropped_burst);
-  f("bursts", s.bursts);
-  f("dropped_outage", s.dropped_outage);
-  f("dropped_overflow", s.dropped_overflow);
-  f("duplicated", s.duplicated);
-  f("reordered", s.reordered);
-  f("corrupted", s.corrupted);
-  f("delayed", s.delayed);
+  hal::named_fields<"dropped_random dropped_burst bursts dropped_outage dropped_overflow duplicated "
+                    "reordered corrupted delayed">(
+      f, s.dropped_random, s.dropped_burst, s.bursts, s.dropped_outage, s.dropped_overflow,
+      s.duplicated, s.reordered, s.corrupted, s.delayed);
 }
 
 class LinkImpairment {

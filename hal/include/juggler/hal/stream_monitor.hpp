@@ -20,6 +20,7 @@
 #include <cstdint>
 
 #include "juggler/hal/vec.hpp"
+#include "juggler/hal/fields.hpp"
 
 namespace juggler::hal {
 
@@ -57,18 +58,12 @@ struct StreamCounters {
 /// calls `f(name, value)`; `resets` and `unchecked` are diagnostics, in neither.
 template <class F>
 void for_each_check_field(const StreamCounters& c, F&& f) {
-  f("checked", c.checked);
-  f("position", c.position);
-  f("velocity", c.velocity);
-  f("acceleration", c.acceleration);
-  f("non_finite", c.non_finite);
+  named_fields<"checked position velocity acceleration non_finite">(
+      f, c.checked, c.position, c.velocity, c.acceleration, c.non_finite);
 }
 template <class F>
 void for_each_wire_field(const StreamCounters& c, F&& f) {
-  f("checked", c.checked);
-  f("violations", c.violations);
-  f("braked", c.braked);
-  f("rebased", c.rebased);
+  named_fields<"checked violations braked rebased">(f, c.checked, c.violations, c.braked, c.rebased);
 }
 
 class StreamMonitor {

@@ -13,6 +13,7 @@
 #include "juggler/core/learners.hpp"
 #include "juggler/core/params.hpp"
 #include "juggler/core/robot_model.hpp"
+#include "juggler/hal/fields.hpp"
 #include "juggler/hal/types.hpp"
 
 namespace juggler::core {
@@ -79,12 +80,9 @@ struct EstimatorCounters {
 /// The duplicate and non-finite rejections are diagnostics, not in it.
 template <class F>
 void for_each_field(const EstimatorCounters& c, F&& f) {
-  f("accepted", c.accepted);
-  f("rejected_outlier", c.rejected_outlier);
-  f("rejected_out_of_order", c.rejected_out_of_order);
-  f("impacts", c.impacts);
-  f("reinitialisations", c.reinitialisations);
-  f("track_restarts", c.track_restarts);
+  hal::named_fields<"accepted rejected_outlier rejected_out_of_order impacts reinitialisations "
+                    "track_restarts">(f, c.accepted, c.rejected_outlier, c.rejected_out_of_order,
+                                      c.impacts, c.reinitialisations, c.track_restarts);
 }
 
 class BallEstimator {

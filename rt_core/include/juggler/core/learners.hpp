@@ -11,6 +11,7 @@
 
 #include "juggler/core/params.hpp"
 #include "juggler/core/robot_model.hpp"
+#include "juggler/hal/fields.hpp"
 #include "juggler/hal/types.hpp"
 
 namespace juggler::core {
@@ -55,8 +56,7 @@ struct RestitutionCounters {
 /// The fields the run summary reports (`estimator_restitution_*`), as `f(name, value)`.
 template <class F>
 void for_each_field(const RestitutionCounters& c, F&& f) {
-  f("measured", c.measured);
-  f("rejected", c.rejected);
+  hal::named_fields<"measured rejected">(f, c.measured, c.rejected);
 }
 
 /// Each predicted impact is one measurement of the ball's restitution along the paddle normal,
@@ -107,9 +107,7 @@ struct DragCounters {
 /// The fields the run summary reports (`estimator_drag_*`), as `f(name, value)`.
 template <class F>
 void for_each_field(const DragCounters& c, F&& f) {
-  f("measured", c.measured);
-  f("rejected", c.rejected);
-  f("flights_skipped", c.flights_skipped);
+  hal::named_fields<"measured rejected flights_skipped">(f, c.measured, c.rejected, c.flights_skipped);
 }
 
 /// Each flight between two predicted impacts is one measurement of k, fitted to the flight's

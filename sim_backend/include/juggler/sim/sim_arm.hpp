@@ -21,8 +21,7 @@ struct ArmStats {
 /// The fields the run summary reports (`sim_arm_*`), as `f(name, value)`; not for the loop.
 template <class F>
 void for_each_field(const ArmStats& c, F&& f) {
-  f("commands_rejected", c.rejected_seq + c.rejected_nonfinite);
-  f("periods_held", c.held);
+  hal::named_fields<"commands_rejected periods_held">(f, c.rejected_seq + c.rejected_nonfinite, c.held);
 }
 
 class SimArm final : public hal::Arm {

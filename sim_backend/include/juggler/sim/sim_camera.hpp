@@ -9,6 +9,7 @@
 #include <span>
 
 #include "juggler/hal/interfaces.hpp"
+#include "juggler/hal/fields.hpp"
 #include "juggler/sim/scenario.hpp"
 
 namespace juggler::sim {
@@ -25,8 +26,7 @@ struct CameraStats {
 /// value)`; not for the loop.
 template <class F>
 void for_each_field(const CameraStats& c, F&& f) {
-  f("captures", c.captures);
-  f("dropouts", c.dropped);
+  hal::named_fields<"captures dropouts">(f, c.captures, c.dropped);
 }
 
 class SimCamera final : public hal::BallSource {

@@ -10,6 +10,7 @@
 #include <span>
 
 #include "juggler/can/codec.hpp"
+#include "juggler/hal/fields.hpp"
 #include "juggler/hal/latency_histogram.hpp"
 #include "juggler/hal/types.hpp"
 
@@ -110,10 +111,8 @@ struct AssemblerCounters {
 template <class F>
 void for_each_field(const AssemblerCounters& c, F&& f) {
   for (std::size_t v = 0; v < kVerdictCount; ++v) f(to_string(static_cast<Verdict>(v)), c.by_verdict[v]);
-  f("frames", c.frames);
-  f("lost_samples", c.lost_samples);
-  f("resyncs", c.resyncs);
-  f("silent_timeouts", c.silent_timeouts);
+  hal::named_fields<"frames lost_samples resyncs silent_timeouts">(f, c.frames, c.lost_samples,
+                                                                  c.resyncs, c.silent_timeouts);
 }
 
 class SampleAssembler {

@@ -37,9 +37,8 @@ void for_each_field(const SourceCounters& c, F&& f) {
   for (std::size_t k = 0; k < kCanFaultCount; ++k) {
     f(std::string("fault_") + to_string(static_cast<CanFault>(k)), c.faults[k]);
   }
-  f("error_frames", c.error_frames);
-  f("kernel_dropped", c.kernel_dropped);
-  f("read_errors", c.read_errors);
+  hal::named_fields<"error_frames kernel_dropped read_errors">(f, c.error_frames, c.kernel_dropped,
+                                                             c.read_errors);
 }
 
 /// Reads the configured trackers' frames from a CAN_RAW socket (kernel filters for their ids

@@ -38,6 +38,7 @@
 #include "juggler/fri/time_sync.hpp"
 #include "juggler/fri/udp.hpp"
 #include "juggler/hal/interfaces.hpp"
+#include "juggler/hal/fields.hpp"
 #include "juggler/hal/latency_histogram.hpp"
 #include "juggler/hal/stream_monitor.hpp"
 
@@ -125,29 +126,15 @@ struct FriClientCounters {
 /// are built). `delivered` is a diagnostic, not in it.
 template <class F>
 void for_each_field(const FriClientCounters& c, F&& f) {
-  f("states_received", c.received);
-  f("discarded_at_activation", c.discarded_at_activation);
-  f("answers", c.answers);
-  f("answers_late", c.late);
-  f("answers_missed", c.missed);
-  f("states_stale", c.stale);
-  f("states_duplicate", c.duplicate);
-  f("states_reordered", c.reordered);
-  f("period_mismatch", c.period_mismatch);
-  f("robot_held", c.robot_held);
-  f("answers_superseded", c.superseded);
-  f("sequence_jumps", c.sequence_jumps);
-  f("resyncs", c.resyncs);
-  f("wrong_reflected_seq", c.wrong_reflected_seq);
-  f("guard_holds", c.guard_holds);
-  f("expired_holds", c.expired_holds);
-  f("inhibit_holds", c.inhibit_holds);
-  f("fault_holds", c.fault_holds);
-  f("silent", c.silent);
-  f("implausible_states", c.implausible);
-  f("send_errors", c.send_errors);
-  f("receive_errors", c.receive_errors);
-  f("rearms", c.rearms);
+  hal::named_fields<
+      "states_received discarded_at_activation answers answers_late answers_missed states_stale "
+      "states_duplicate states_reordered period_mismatch robot_held answers_superseded "
+      "sequence_jumps resyncs wrong_reflected_seq guard_holds expired_holds inhibit_holds "
+      "fault_holds silent implausible_states send_errors receive_errors rearms">(
+      f, c.received, c.discarded_at_activation, c.answers, c.late, c.missed, c.stale, c.duplicate,
+      c.reordered, c.period_mismatch, c.robot_held, c.superseded, c.sequence_jumps, c.resyncs,
+      c.wrong_reflected_seq, c.guard_holds, c.expired_holds, c.inhibit_holds, c.fault_holds,
+      c.silent, c.implausible, c.send_errors, c.receive_errors, c.rearms);
   for_each_rejected_field(c.rejected, f);
   for (std::size_t k = 0; k < kClientFaultCount; ++k) {
     f(std::string("fault_") + to_string(static_cast<ClientFault>(k)), c.faults[k]);

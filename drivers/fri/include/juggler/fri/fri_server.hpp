@@ -34,6 +34,7 @@
 #include "juggler/hal/latency_histogram.hpp"
 #include "juggler/fri/udp.hpp"
 #include "juggler/hal/interfaces.hpp"
+#include "juggler/hal/fields.hpp"
 
 namespace juggler::fri {
 
@@ -173,26 +174,17 @@ struct FriServerCounters {
 /// the loop (names are built).
 template <class F>
 void for_each_field(const FriServerCounters& c, F&& f) {
-  f("sent", c.sent);
-  f("answers", c.answers);
-  f("answers_on_time", c.on_time);
-  f("answers_late", c.late);
-  f("answers_missing", c.missing);
-  f("answers_duplicate", c.duplicate);
-  f("answers_unknown_seq", c.unknown_seq);
-  f("inconsistent_wait", c.inconsistent_wait);
-  f("no_position", c.no_position);
-  f("illegal_axis_delta", c.illegal_axis_delta);
-  f("illegal_axis_delta_position", c.illegal_axis_delta_position);
-  f("illegal_axis_delta_velocity", c.illegal_axis_delta_velocity);
-  f("illegal_axis_delta_acceleration", c.illegal_axis_delta_acceleration);
-  f("axis_delta_judged", c.axis_delta_judged);
-  f("held_periods", c.held_periods);
-  f("commanding_entered", c.commanding_entered);
-  f("commanding_left", c.commanding_left);
-  f("left_on_timeout", c.left_on_timeout);
-  f("left_on_quality", c.left_on_quality);
-  f("send_errors", c.send_errors);
+  hal::named_fields<
+      "sent answers answers_on_time answers_late answers_missing answers_duplicate "
+      "answers_unknown_seq inconsistent_wait no_position illegal_axis_delta "
+      "illegal_axis_delta_position illegal_axis_delta_velocity illegal_axis_delta_acceleration "
+      "axis_delta_judged held_periods commanding_entered commanding_left left_on_timeout "
+      "left_on_quality send_errors">(
+      f, c.sent, c.answers, c.on_time, c.late, c.missing, c.duplicate, c.unknown_seq,
+      c.inconsistent_wait, c.no_position, c.illegal_axis_delta, c.illegal_axis_delta_position,
+      c.illegal_axis_delta_velocity, c.illegal_axis_delta_acceleration, c.axis_delta_judged,
+      c.held_periods, c.commanding_entered, c.commanding_left, c.left_on_timeout,
+      c.left_on_quality, c.send_errors);
   for_each_rejected_field(c.rejected, f);
 }
 
