@@ -199,6 +199,9 @@ TEST(Composition, LifecycleFailureIsOneLineNamingTheBackendAndExitsTwo) {
   }
 }
 
+// The rig's lifecycle calls since g_rig was reset: configure, activate, deactivate.
+std::vector<int> rig_calls() { return {g_rig.configured, g_rig.activated, g_rig.deactivated}; }
+
 TEST(Composition, EveryFailureAfterConfigureDeactivatesWhatWasConfigured) {
   const cfg::DeploymentRegistry registry = registry_with_rig();
   const fs::path dir = scratch_dir();
@@ -209,9 +212,7 @@ TEST(Composition, EveryFailureAfterConfigureDeactivatesWhatWasConfigured) {
   const CliResult r = run_cli({"--config", no_period, "--quiet"}, registry);
   EXPECT_EQ(r.status, kExitFault);
   EXPECT_EQ(r.err, "juggler: rig: configure failed: the arm reports no send period\n");
-  EXPECT_EQ(g_rig.configured, 1);
-  EXPECT_EQ(g_rig.activated, 0);
-  EXPECT_EQ(g_rig.deactivated, 1);
+  EXPECT_EQ(rig_calls(), (std::vector<int>{1, 0, 1}));
   // The telemetry log cannot be opened (its directory would be inside a file): after configure.
   g_rig = {};
   const std::string file = write(dir / "rig.yaml", "base: " + kSimYaml + "\ndeployment: rig\n");
@@ -219,14 +220,11 @@ TEST(Composition, EveryFailureAfterConfigureDeactivatesWhatWasConfigured) {
   const CliResult logged = run_cli({"--config", file, "--quiet", "--log", not_a_dir + "/log"}, registry);
   EXPECT_EQ(logged.status, kExitFault);
   EXPECT_NE(logged.err.find("cannot create log directory"), std::string::npos) << logged.err;
-  EXPECT_EQ(g_rig.configured, 1);
-  EXPECT_EQ(g_rig.activated, 0);
-  EXPECT_EQ(g_rig.deactivated, 1);
+  EXPECT_EQ(rig_calls(), (std::vector<int>{1, 0, 1}));
   // An orderly run deactivates once, not again on the way out.
   g_rig = {};
   EXPECT_EQ(run_cli({"--config", file, "--quiet", "--duration", "0.2"}, registry).status, kExitOk);
-  EXPECT_EQ(g_rig.activated, 1);
-  EXPECT_EQ(g_rig.deactivated, 1);
+  EXPECT_EQ(rig_calls(), (std::vector<int>{1, 1, 1}));
 }
 
 TEST(Composition, WithoutGroundTruthTheRunIsScoredFromTheEstimate) {
