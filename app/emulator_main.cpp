@@ -13,6 +13,7 @@
 #include "emulator/emulator.hpp"
 #include "emulator/emulator_config.hpp"
 #include "juggler/cfg/config.hpp"
+#include "juggler/fri/send_period.hpp"
 
 int main(int argc, char** argv) {
   using namespace juggler;
@@ -65,7 +66,8 @@ int main(int argc, char** argv) {
     std::printf("%s: ok (robot %s from %s, FRI %s:%u -> %s:%u every %u ms)\n", config_file.c_str(),
                 config.robot.name.c_str(), config.robot_model_file.c_str(),
                 config.fri.local_address.c_str(), config.fri.local_port,
-                config.fri.client_address.c_str(), config.fri.client_port, config.fri.send_period_ms);
+                config.fri.client_address.c_str(), config.fri.client_port,
+                fri::wire_period_ms(fri::send_period_ns(config.fri.send_period_s)));
     return 0;
   }
 
@@ -92,7 +94,8 @@ int main(int argc, char** argv) {
                  "(%s), ball %s; %s\n",
                  config.fri.local_address.c_str(), config.fri.local_port,
                  config.fri.client_address.c_str(), config.fri.client_port,
-                 config.fri.send_period_ms, sim::to_string(config.world.scenario.engine),
+                 fri::wire_period_ms(fri::send_period_ns(config.fri.send_period_s)),
+                 sim::to_string(config.world.scenario.engine),
                  config.robot.name.c_str(), ball.c_str(), until);
   }
   try {

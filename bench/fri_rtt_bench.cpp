@@ -44,6 +44,7 @@
 
 #include "juggler/fri/fri_client.hpp"
 #include "juggler/fri/fri_server.hpp"
+#include "juggler/fri/send_period.hpp"
 #include "juggler/fri/steady_clock.hpp"
 #include "juggler/fri/udp.hpp"
 #include "juggler/hal/latency_histogram.hpp"
@@ -164,7 +165,7 @@ int main(int argc, char** argv) {
   sp.local_address = "127.0.0.1";
   sp.local_port = 0;
   sp.client_address = "127.0.0.1";
-  sp.send_period_ms = period_ms;
+  sp.send_period_s = cp.send_period_s;
   sp.quality.good_miss = 0.9;
   sp.quality.good_latency = 1.0;
   sp.quality.good_jitter = 1.0;
@@ -196,7 +197,7 @@ int main(int argc, char** argv) {
   std::atomic<bool> stop{false};
   std::atomic<std::size_t> echo_bytes{0};  // the reply size (the FRI command message's)
 
-  const hal::Nanos period_ns = static_cast<hal::Nanos>(period_ms) * 1'000'000;
+  const hal::Nanos period_ns = juggler::fri::wire_period_ns(period_ms);
   const int n_cpus = static_cast<int>(std::thread::hardware_concurrency());
   auto pin = [n_cpus, no_pin](int cpu) {
     if (n_cpus < 2 || no_pin) return;

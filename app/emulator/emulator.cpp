@@ -27,6 +27,7 @@
 #include "juggler/can/ball_publisher.hpp"
 #include "juggler/dds/ball_publisher.hpp"
 #include "juggler/fri/fri_server.hpp"
+#include "juggler/fri/send_period.hpp"
 #include "juggler/fri/steady_clock.hpp"
 
 namespace juggler::emu {
@@ -99,7 +100,7 @@ core::Vec7 to_vec(const fri::Joints& j) {
 }  // namespace
 
 EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions& options) {
-  const hal::Nanos period_ns = static_cast<hal::Nanos>(config.fri.send_period_ms) * 1'000'000;
+  const hal::Nanos period_ns = fri::send_period_ns(config.fri.send_period_s);
   fri::SteadyClock clock;
   World world(config.robot, config.world.scenario, period_ns);
   fri::FriServer server(config.fri, clock);

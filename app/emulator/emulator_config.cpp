@@ -8,6 +8,7 @@
 #include "juggler/can/can_config.hpp"
 #include "juggler/cfg/config.hpp"
 #include "juggler/cfg/tree.hpp"
+#include "juggler/fri/send_period.hpp"
 #include "juggler/hil/hil_config.hpp"
 #include "juggler/sim/deployment.hpp"
 
@@ -172,14 +173,14 @@ EmulatorConfig load_emulator_config(const std::string& path,
   top.section("sim", [&](Map& m) {
     sim::read_section(m, c.world);
     sim::check_engine_model(m, c.robot, c.world);
-    const double ms = c.world.period_s * 1000.0;
-    const double whole = std::round(ms);
-    if (std::abs(ms - whole) > 1e-9 || !(whole == 1 || whole == 2 || whole == 5 || whole == 10)) {
+    const hal::Nanos T = fri::send_period_ns(c.world.period_s);
+    constexpr hal::Nanos kMs = fri::kNanosPerMilli;
+    if (!(T == 1 * kMs || T == 2 * kMs || T == 5 * kMs || T == 10 * kMs)) {
       cfg::fail(m.where("period_s"), "sim.period_s",
                 "expected an FRI send period of 0.001, 0.002, 0.005 or 0.01 s, got " +
                     cfg::number_text(c.world.period_s));
     }
-    c.fri.send_period_ms = static_cast<std::uint32_t>(whole);
+    c.fri.send_period_s = c.world.period_s;
   });
   c.world.scenario.seed = c.seed;
   top.section("fri", [&](Map& m) { read_fri(m, c.fri); });

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "juggler/fri/send_period.hpp"
+
 namespace juggler::fri {
 namespace {
 
@@ -104,13 +106,12 @@ void FriClient::configure() {
   if (n < 1 || n > kMaxJoints) {
     throw std::runtime_error("fri: n_joints must be 1.." + std::to_string(kMaxJoints));
   }
-  const double period_ms = params_.send_period_s * 1e3;
-  if (!(period_ms >= 1.0 - 1e-9 && period_ms <= 100.0 + 1e-9) ||
-      std::abs(period_ms - std::round(period_ms)) > 1e-6) {
+  const hal::Nanos period_ns = send_period_ns(params_.send_period_s);
+  if (period_ns == 0) {
     throw std::runtime_error("fri: send_period_s must be a whole number of milliseconds in 1-100 ms, got " +
                              std::to_string(params_.send_period_s) + " s");
   }
-  period_ns_ = static_cast<hal::Nanos>(std::llround(period_ms)) * 1'000'000;
+  period_ns_ = period_ns;
   if (params_.controller_port == 0) {
     throw std::runtime_error(
         "fri: controller_port must be the controller's FRI port (not 0): only that endpoint is heard "
@@ -297,7 +298,7 @@ void FriClient::accept(const MonitorMsg& m, hal::Nanos receive_ns) noexcept {
 void FriClient::check_period(const MonitorMsg& m) noexcept {
   if (m.has_send_period) {
     reported_period_ms_ = m.send_period_ms;
-    if (static_cast<hal::Nanos>(m.send_period_ms) * 1'000'000 != period_ns_) {
+    if (wire_period_ns(m.send_period_ms) != period_ns_) {
       ++counters_.period_mismatch;
       raise(ClientFault::kPeriodMismatch);
     }

@@ -6,23 +6,29 @@
 #include <stdexcept>
 #include <utility>
 
+#include "juggler/fri/send_period.hpp"
+
 namespace juggler::fri {
 
 FriServer::FriServer(FriServerParams params, const hal::Clock& clock)
     : params_(std::move(params)),
       clock_(clock),
-      period_ns_(static_cast<hal::Nanos>(params_.send_period_ms) * 1'000'000) {}
+      period_ns_(send_period_ns(params_.send_period_s)) {}
 
 void FriServer::open(const Joints& q0) {
   const int n = params_.n_joints;
   if (n < 1 || n > kMaxJoints) throw std::runtime_error("fri server: n_joints out of range");
-  if (params_.send_period_ms == 0) throw std::runtime_error("fri server: send_period_ms is 0");
+  if (period_ns_ == 0) {
+    throw std::runtime_error(
+        "fri server: send_period_s must be a whole number of milliseconds in 1-100 ms, got " +
+        std::to_string(params_.send_period_s) + " s");
+  }
   const auto& qt = params_.quality;
   if (qt.window < 1 || qt.window > static_cast<int>(window_.size()) || qt.min_samples < 1 ||
       qt.min_samples > qt.window) {
     throw std::runtime_error("fri server: quality window out of range");
   }
-  const double period_s = static_cast<double>(params_.send_period_ms) * 1e-3;
+  const double period_s = params_.send_period_s;
   auto periods_of = [period_s](double silence_s, const char* what) {
     if (!(silence_s > 0.0 && silence_s <= 10.0)) {
       throw std::runtime_error(std::string("fri server: ") + what + " must be in (0, 10] s");
@@ -204,7 +210,7 @@ hal::Status FriServer::send_monitor(const RobotSnapshot& snap) noexcept {
   m.session = session_;
   m.quality = quality_;
   m.has_send_period = true;
-  m.send_period_ms = params_.send_period_ms;
+  m.send_period_ms = wire_period_ms(period_ns_);
   m.has_receive_multiplier = true;
   m.receive_multiplier = 1;
   m.has_q_measured = true;
@@ -298,7 +304,7 @@ int FriServer::poll_answers() noexcept {
 
 AxisDeltaVerdict FriServer::judge_axis_delta(const Joints& q, Joints& v_ratio,
                                              Joints& a_ratio) const noexcept {
-  const double T = static_cast<double>(params_.send_period_ms) * 1e-3;
+  const double T = params_.send_period_s;
   const double slack = params_.delta_slack;
   AxisDeltaVerdict v;
   for (int i = 0; i < params_.n_joints; ++i) {

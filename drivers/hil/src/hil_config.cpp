@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "juggler/can/can_config.hpp"
+#include "juggler/fri/send_period.hpp"
 
 namespace juggler::hil {
 namespace {
@@ -176,7 +177,7 @@ void read_fri_client_section(Map& m, fri::FriClientParams& p) {
   m.required("controller_port", controller_port, closed(1, 65535));
   p.controller_port = static_cast<std::uint16_t>(controller_port);
   m.required("send_period_s", p.send_period_s, closed(0.001, 0.1));
-  if (std::abs(p.send_period_s * 1e3 - std::round(p.send_period_s * 1e3)) > 1e-6) {
+  if (fri::send_period_ns(p.send_period_s) == 0) {
     cfg::fail(m.where("send_period_s"), m.path_of("send_period_s"),
               "expected a whole number of milliseconds (FRI send periods are 1-100 ms), got " +
                   cfg::number_text(p.send_period_s));

@@ -58,5 +58,23 @@ TEST(EmulatorConfig, ANegativeFairWindowLengthIsRefusedWithItsKey) {
   }
 }
 
+TEST(EmulatorConfig, TheFriSendPeriodIsSimPeriodSInSeconds) {
+  const EmulatorConfig c = load_emulator_config(kConfig, {"sim.period_s=0.005"}, kDataDir);
+  EXPECT_EQ(c.fri.send_period_s, 0.005);
+  EXPECT_EQ(c.world.period_s, 0.005);
+}
+
+TEST(EmulatorConfig, APeriodFriCannotSendIsRefusedWithItsKey) {
+  try {
+    (void)load_emulator_config(kConfig, {"sim.period_s=0.003"}, kDataDir);
+    FAIL() << "accepted sim.period_s=0.003";
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("sim.period_s: expected an FRI send period of 0.001, 0.002, 0.005 or 0.01 s"),
+              std::string::npos)
+        << what;
+  }
+}
+
 }  // namespace
 }  // namespace juggler::emu

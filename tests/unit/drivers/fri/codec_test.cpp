@@ -1,5 +1,6 @@
 // FRI codec against messages built byte by byte from the field table.
 #include "juggler/fri/codec.hpp"
+#include "juggler/fri/send_period.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,6 +15,22 @@ namespace juggler::fri {
 namespace {
 
 using testing::Wire;
+
+TEST(SendPeriod, SecondsAreWholeMillisecondsOnTheHalClockOrZero) {
+  EXPECT_EQ(send_period_ns(0.001), 1'000'000);
+  EXPECT_EQ(send_period_ns(0.005), 5'000'000);
+  EXPECT_EQ(send_period_ns(0.1), 100'000'000);
+  EXPECT_EQ(send_period_ns(0.0015), 0);   // not whole milliseconds
+  EXPECT_EQ(send_period_ns(0.0005), 0);   // below 1 ms
+  EXPECT_EQ(send_period_ns(0.2), 0);      // above 100 ms
+  EXPECT_EQ(send_period_ns(std::nan("")), 0);
+}
+
+TEST(SendPeriod, TheWiresMillisecondsConvertBothWays) {
+  EXPECT_EQ(wire_period_ns(2), 2'000'000);
+  EXPECT_EQ(wire_period_ms(2'000'000), 2u);
+  EXPECT_EQ(wire_period_ms(send_period_ns(0.01)), 10u);
+}
 
 const std::vector<double> kQ = {0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7};
 

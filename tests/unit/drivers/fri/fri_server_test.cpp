@@ -12,6 +12,7 @@
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "juggler/fri/fri_client.hpp"
@@ -29,6 +30,20 @@ using testing::LockStep;
 using testing::client_params;
 using testing::server_params;
 
+TEST(FriServerParams, ASendPeriodThatIsNotWholeMillisecondsIsRejectedAtOpen) {
+  SteadyClock clock;
+  FriServerParams p = server_params(1);
+  p.send_period_s = 0.0015;
+  FriServer server(p, clock);
+  try {
+    server.open(kHome);
+    FAIL() << "opened with a 1.5 ms send period";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("send_period_s must be a whole number of milliseconds"),
+              std::string::npos)
+        << e.what();
+  }
+}
 
 TEST_F(LockStep, SessionReachesCommandingActive) {
   EXPECT_EQ(server->session(), Session::kMonitoringWait);

@@ -21,7 +21,7 @@ inline FriServerParams server_params(std::uint32_t period_ms) {
   p.local_port = 0;
   p.client_address = "127.0.0.1";
   p.client_port = 0;  // the client's ephemeral port: filter on the address only
-  p.send_period_ms = period_ms;
+  p.send_period_s = period_ms * 1e-3;
   const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
   const double vel[7] = {98, 98, 100, 130, 140, 180, 180};
   for (std::size_t i = 0; i < 7; ++i) {

@@ -97,7 +97,7 @@ struct MonitorMsg {
   Session session = Session::kIdle;
   Quality quality = Quality::kPoor;
   bool has_send_period = false;
-  std::uint32_t send_period_ms = 0;
+  std::uint32_t send_period_ms = 0;  ///< FRI's sendPeriod, in the wire's unit (whole ms; send_period.hpp)
   bool has_receive_multiplier = false;
   std::uint32_t receive_multiplier = 0;
 

@@ -67,7 +67,7 @@ struct FriServerParams {
   std::string client_address = "127.0.0.1";
   std::uint16_t client_port = 30200;
   int n_joints = kMaxJoints;
-  std::uint32_t send_period_ms = 1;
+  double send_period_s = 0.001;  ///< a whole number of ms in 1-100 ms, sent as sendPeriod
   Framing framing = Framing::kFri1Bare;
   QualityThresholds quality{};
   /// Start the overlay (MONITORING_READY -> COMMANDING_WAIT) as soon as quality allows, as an FRI
