@@ -19,7 +19,7 @@ joints:
     position_limit_deg: 170
     velocity_limit_deg_s: 85
     acceleration_limit_rad_s2: 8.57
-    torque_limit_nm: 320
+    torque_limit_Nm: 320
     armature_kgm2: 0.8
     link: {mass_kg: 5.76, com_m: [0.0, -0.03, 0.12], inertia_kgm2: [0.033, 0.0333, 0.0123]}
   - name: A2
@@ -29,7 +29,7 @@ joints:
     position_limit_deg: 120
     velocity_limit_deg_s: 85
     acceleration_limit_rad_s2: 8.57
-    torque_limit_nm: 320
+    torque_limit_Nm: 320
     armature_kgm2: 0.8
     link: {mass_kg: 6.35, com_m: [0.0003, 0.059, 0.042], inertia_kgm2: [0.0305, 0.0304, 0.011]}
   - name: A3
@@ -39,7 +39,7 @@ joints:
     position_limit_deg: 170
     velocity_limit_deg_s: 100
     acceleration_limit_rad_s2: 8.74
-    torque_limit_nm: 176
+    torque_limit_Nm: 176
     armature_kgm2: 0.5
     link: {mass_kg: 3.5, com_m: [0.0, 0.03, 0.13], inertia_kgm2: [0.025, 0.0238, 0.0076]}
   - name: A4
@@ -49,7 +49,7 @@ joints:
     position_limit_deg: 120
     velocity_limit_deg_s: 75
     acceleration_limit_rad_s2: 11.36
-    torque_limit_nm: 176
+    torque_limit_Nm: 176
     armature_kgm2: 0.5
     link: {mass_kg: 3.5, com_m: [0.0, 0.067, 0.034], inertia_kgm2: [0.017, 0.0164, 0.006]}
   - name: A5
@@ -59,7 +59,7 @@ joints:
     position_limit_deg: 170
     velocity_limit_deg_s: 130
     acceleration_limit_rad_s2: 12.23
-    torque_limit_nm: 110
+    torque_limit_Nm: 110
     armature_kgm2: 0.3
     link: {mass_kg: 3.5, com_m: [0.0001, 0.021, 0.076], inertia_kgm2: [0.01, 0.0087, 0.00449]}
   - name: A6
@@ -69,7 +69,7 @@ joints:
     position_limit_deg: 120
     velocity_limit_deg_s: 135
     acceleration_limit_rad_s2: 15.72
-    torque_limit_nm: 40
+    torque_limit_Nm: 40
     armature_kgm2: 0.1
     link: {mass_kg: 1.8, com_m: [0.0, 0.0006, 0.0004], inertia_kgm2: [0.0049, 0.0047, 0.0036]}
   - name: A7
@@ -79,7 +79,7 @@ joints:
     position_limit_deg: 175
     velocity_limit_deg_s: 135
     acceleration_limit_rad_s2: 15.72
-    torque_limit_nm: 40
+    torque_limit_Nm: 40
     armature_kgm2: 0.1
     link: {mass_kg: 1.2, com_m: [0.0, 0.0, 0.02], inertia_kgm2: [0.001, 0.001, 0.001]}
 flange_offset_m: 0.045

@@ -44,7 +44,8 @@ void read_joint(Map& m, core::Joint& joint) {
   m.required("velocity_limit_deg_s", velocity_deg_s, up_to(1000.0));
   joint.qd_max_rad_s = velocity_deg_s * kRadPerDeg;
   m.required("acceleration_limit_rad_s2", joint.qdd_max_rad_s2, up_to(1000.0));
-  m.required("torque_limit_nm", joint.tau_max_nm, up_to(10000.0));
+  m.renamed("torque_limit_nm", "torque_limit_Nm");  // N m, not nanometres
+  m.required("torque_limit_Nm", joint.tau_max_Nm, up_to(10000.0));
   m.optional("armature_kgm2", joint.armature_kgm2, closed(0.0, 100.0));  // 0 if absent
   m.section("link", [&](Map& link) { read_inertial(link, joint.link); });
 }

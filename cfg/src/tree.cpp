@@ -352,6 +352,12 @@ const Tree* Map::take(std::string_view key, Presence presence) {
   return value;
 }
 
+void Map::renamed(std::string_view old_key, std::string_view new_key) const {
+  if (const Tree* value = tree_ != nullptr ? tree_->find(old_key) : nullptr) {
+    fail(value->origin, path_of(old_key), "renamed to " + std::string(new_key));
+  }
+}
+
 std::string Map::path_of(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
 }

@@ -53,7 +53,7 @@ ServoLaw ServoLaw::from(const core::RobotModel& model, const PlantParams& p, dou
   const double w = 2.0 * kPi * p.servo_bandwidth_hz;
   law.kp = w * w;
   law.kd = 2.0 * p.servo_damping_ratio * w;
-  for (std::size_t j = 0; j < kArmJoints; ++j) law.tau_max[j] = model.joints[j].tau_max_nm;
+  for (std::size_t j = 0; j < kArmJoints; ++j) law.tau_max[j] = model.joints[j].tau_max_Nm;
   law.ticks_per_period = std::max(1, static_cast<int>(std::ceil(period_s * p.servo_rate_hz - 1e-9)));
   return law;
 }
@@ -125,7 +125,7 @@ LumpedLink link_mass_properties(const core::RobotModel& model, std::size_t j) no
 void check_plant_inputs(const core::RobotModel& model, const Scenario& scenario) {
   for (std::size_t j = 0; j < kArmJoints; ++j) {
     const core::Joint& joint = model.joints[j];
-    if (!(joint.link.mass_kg > 0.0) || !(joint.tau_max_nm > 0.0) || joint.axis.norm() < 1e-9) {
+    if (!(joint.link.mass_kg > 0.0) || !(joint.tau_max_Nm > 0.0) || joint.axis.norm() < 1e-9) {
       throw std::invalid_argument("sim::Plant: joint A" + std::to_string(j + 1) +
                                   " needs a positive link mass, a positive torque limit and an axis");
     }
@@ -231,7 +231,7 @@ void Plant::refresh_outputs() noexcept {
   truth_.ball_velocity_mps = o.ball_v;
   truth_.W_T_paddle = o.W_T_paddle;
   truth_.paddle_velocity_mps = o.paddle_v;
-  truth_.paddle_angular_velocity_radps = o.paddle_w;
+  truth_.paddle_angular_velocity_rad_s = o.paddle_w;
   const HitTracker& h = engine_->hits;
   truth_.penetration_m = h.penetration_m();
   truth_.hits = h.hits();

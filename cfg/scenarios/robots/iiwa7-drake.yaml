@@ -18,7 +18,7 @@ joints:
     position_limit_deg: 170
     velocity_limit_deg_s: 572.9578   # 10 rad/s
     acceleration_limit_rad_s2: 1000   # none in Drake; our schema maximum
-    torque_limit_nm: 300
+    torque_limit_Nm: 300
     armature_kgm2: 0.5
     link: {mass_kg: 2.7025, com_m: [0.0, -0.0347, 0.113], inertia_kgm2: [0.0171, 0.0163, 0.006]}
   - name: A2
@@ -28,7 +28,7 @@ joints:
     position_limit_deg: 120
     velocity_limit_deg_s: 572.9578   # 10 rad/s
     acceleration_limit_rad_s2: 1000   # none in Drake; our schema maximum
-    torque_limit_nm: 300
+    torque_limit_Nm: 300
     armature_kgm2: 0.5
     link: {mass_kg: 2.7258, com_m: [0.0, 0.0668, 0.0344], inertia_kgm2: [0.017, 0.0162, 0.0061]}
   - name: A3
@@ -38,7 +38,7 @@ joints:
     position_limit_deg: 170
     velocity_limit_deg_s: 572.9578   # 10 rad/s
     acceleration_limit_rad_s2: 1000   # none in Drake; our schema maximum
-    torque_limit_nm: 300
+    torque_limit_Nm: 300
     armature_kgm2: 0.3
     link: {mass_kg: 3.175, com_m: [0.0, 0.0296, 0.1265], inertia_kgm2: [0.025, 0.0238, 0.0076]}
   - name: A4
@@ -48,7 +48,7 @@ joints:
     position_limit_deg: 120
     velocity_limit_deg_s: 572.9578   # 10 rad/s
     acceleration_limit_rad_s2: 1000   # none in Drake; our schema maximum
-    torque_limit_nm: 300
+    torque_limit_Nm: 300
     armature_kgm2: 0.3
     link: {mass_kg: 2.73, com_m: [0.0, 0.067, 0.034], inertia_kgm2: [0.017, 0.0162, 0.0061]}
   - name: A5
@@ -58,7 +58,7 @@ joints:
     position_limit_deg: 170
     velocity_limit_deg_s: 572.9578   # 10 rad/s
     acceleration_limit_rad_s2: 1000   # none in Drake; our schema maximum
-    torque_limit_nm: 300
+    torque_limit_Nm: 300
     armature_kgm2: 0.3
     link: {mass_kg: 1.69, com_m: [0.0001, 0.021, 0.076], inertia_kgm2: [0.01, 0.0087, 0.00449]}
   - name: A6
@@ -68,7 +68,7 @@ joints:
     position_limit_deg: 120
     velocity_limit_deg_s: 572.9578   # 10 rad/s
     acceleration_limit_rad_s2: 1000   # none in Drake; our schema maximum
-    torque_limit_nm: 300
+    torque_limit_Nm: 300
     armature_kgm2: 0.1
     link: {mass_kg: 1.8, com_m: [0.0, 0.0026, 0.0005], inertia_kgm2: [0.0051, 0.0049, 0.0035]}
   - name: A7
@@ -78,7 +78,7 @@ joints:
     position_limit_deg: 175
     velocity_limit_deg_s: 572.9578   # 10 rad/s
     acceleration_limit_rad_s2: 1000   # none in Drake; our schema maximum
-    torque_limit_nm: 300
+    torque_limit_Nm: 300
     armature_kgm2: 0.1
     link: {mass_kg: 0.4, com_m: [0.0, 0.0, 0.0294], inertia_kgm2: [0.0004, 0.0004, 0.0005]}
 flange_offset_m: 0.045

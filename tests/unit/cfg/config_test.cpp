@@ -204,7 +204,7 @@ TEST(CfgRobotModel, Iiwa7LimitsAreConvertedToRadians) {
   }
   EXPECT_DOUBLE_EQ(m.joints[0].qdd_max_rad_s2, 8.57);  // already rad/s^2
   EXPECT_DOUBLE_EQ(m.joints[6].qdd_max_rad_s2, 15.72);
-  EXPECT_DOUBLE_EQ(m.joints[0].tau_max_nm, 176.0);
+  EXPECT_DOUBLE_EQ(m.joints[0].tau_max_Nm, 176.0);
   EXPECT_EQ(m.joints[1].origin_xyz_m, core::Vec3(0.0, 0.0, 0.183));
   EXPECT_EQ(m.joints[1].origin_rpy_rad, core::Vec3(std::numbers::pi / 2, 0.0, -std::numbers::pi));
   EXPECT_DOUBLE_EQ(m.joints[0].link.mass_kg, 2.7025);
@@ -234,7 +234,7 @@ TEST(CfgRobotModel, Iiwa14Loads) {
   const core::RobotModel m = load_robot_model(source("cfg/robots/iiwa14.yaml"));
   EXPECT_EQ(m.name, "iiwa14");
   EXPECT_DOUBLE_EQ(m.joints[0].qd_max_rad_s, 85 * kDeg);
-  EXPECT_DOUBLE_EQ(m.joints[0].tau_max_nm, 320.0);
+  EXPECT_DOUBLE_EQ(m.joints[0].tau_max_Nm, 320.0);
   EXPECT_EQ(m.joints[1].origin_xyz_m, core::Vec3(0.0, 0.0, 0.2025));
   EXPECT_EQ(load(source("cfg/sim.yaml"), {"robot.model=iiwa14"}).robot.name, "iiwa14");
 }
@@ -253,8 +253,11 @@ TEST(CfgRobotModel, RejectsBrokenModelFiles) {
       {"position_limit_deg: 170", "position_limit_deg: -170", 0, "joints[0].position_limit_deg",
        "expected a number in (0, 180], got -170"},
       {"axis: [0, 0, 1]", "axis: [0, 0, 0.5]", 0, "joints[0].axis", "expected a unit vector"},
-      {"torque_limit_nm: 176", "torque_limit_nm: 176\n    torque_limit: 1", 1,
-       "joints[0].torque_limit", "unknown key (did you mean torque_limit_nm?)"},
+      {"torque_limit_Nm: 176", "torque_limit_Nm: 176\n    torque_limit: 1", 1,
+       "joints[0].torque_limit", "unknown key (did you mean torque_limit_Nm?)"},
+      // The old spelling (it read as nanometres) is named, not silently taken.
+      {"torque_limit_Nm: 176", "torque_limit_nm: 176", 0, "joints[0].torque_limit_nm",
+       "renamed to torque_limit_Nm"},
       {"flange_offset_m: 0.045", "", -1, "flange_offset_m", "missing required key"},
       {"inertia_kgm2: [0.02, 0.02, 0.02]", "inertia_kgm2: [0.02, 0.02, 0.05]", 0,
        "base.inertia_kgm2", "at most the sum of the other two"},

@@ -64,7 +64,7 @@ struct Paddle {
   double hit_speed_mps = 0.3, accel_max_mps2 = 8.0, z_gain_per_s = 3.0;
   double z = 0.45, vz = 0.0, tick_start_s = 0.0;
   double roll_bias_rad = 0.04, pitch_bias_rad = -0.03;
-  double tilt_time_constant_s = 0.05, tilt_rate_max_radps = 2.0, tilt_max_rad = 0.2;
+  double tilt_time_constant_s = 0.05, tilt_rate_max_rad_s = 2.0, tilt_max_rad = 0.2;
   // Tilt state, rates held over one integration tick.
   double roll = 0.04, pitch = -0.03, roll_rate = 0.0, pitch_rate = 0.0;
 
@@ -103,7 +103,7 @@ struct Paddle {
     const double nx = std::clamp(-k * (ball_v.x() + 2.0 * d.x()), -tilt_max_rad, tilt_max_rad);
     const double ny = std::clamp(-k * (ball_v.y() + 2.0 * d.y()), -tilt_max_rad, tilt_max_rad);
     const double pitch_target = pitch_bias_rad + nx, roll_target = roll_bias_rad - ny;
-    const double w_max = tilt_rate_max_radps;
+    const double w_max = tilt_rate_max_rad_s;
     pitch_rate = std::clamp((pitch_target - pitch) / tilt_time_constant_s, -w_max, w_max);
     roll_rate = std::clamp((roll_target - roll) / tilt_time_constant_s, -w_max, w_max);
     const bool hit = ball_v.z() < 0.0 && d.z() < 0.15;

@@ -360,7 +360,7 @@ TEST_P(EnginePlant, ASaturatedDriveAcceleratesItsRotorToo) {
   const double without = speed_after_step(bare, tau_without);
   std::printf("[ armature %s ] A7 speed 5 ms into a saturating step: %.3f rad/s with, %.3f without "
               "(drive torque %.1f / %.1f N m)\n", name(GetParam()), with, without, tau_with, tau_without);
-  EXPECT_NEAR(std::abs(tau_with), iiwa7().joints[6].tau_max_nm, 1e-9);
+  EXPECT_NEAR(std::abs(tau_with), iiwa7().joints[6].tau_max_Nm, 1e-9);
   EXPECT_GT(with, 0.0);
   EXPECT_LT(with, 0.3 * without);
 }
@@ -374,7 +374,7 @@ TEST_P(EnginePlant, RejectsABadPeriodOrModel) {
 
 void expect_within_torque_limits(const Plant& plant) {
   for (int i = 0; i < core::kJoints; ++i) {
-    ASSERT_LE(std::abs(plant.tau()[i]), iiwa7().joints[static_cast<std::size_t>(i)].tau_max_nm + 1e-9)
+    ASSERT_LE(std::abs(plant.tau()[i]), iiwa7().joints[static_cast<std::size_t>(i)].tau_max_Nm + 1e-9)
         << "joint " << i;
   }
 }
@@ -391,7 +391,7 @@ TEST_P(EnginePlant, ServoSettlesAfterAStepWithinTorqueLimits) {
     step(plant);
     expect_within_torque_limits(plant);
     for (int i = 0; i < core::kJoints; ++i) {
-      saturated |= std::abs(plant.tau()[i]) >= iiwa7().joints[static_cast<std::size_t>(i)].tau_max_nm - 1e-9;
+      saturated |= std::abs(plant.tau()[i]) >= iiwa7().joints[static_cast<std::size_t>(i)].tau_max_Nm - 1e-9;
     }
   }
   const double err = (plant.q() - target).cwiseAbs().maxCoeff();

@@ -171,6 +171,11 @@ class Map {
     }
   }
 
+  /// A key that was renamed: fails with one line (`FILE:LINE: PATH.OLD: renamed to NEW`) when
+  /// `old_key` is written here, so an old file is mended rather than silently read. Call it before
+  /// reading `new_key`.
+  void renamed(std::string_view old_key, std::string_view new_key) const;
+
   /// The dotted key of `key` in this map.
   [[nodiscard]] std::string path_of(std::string_view key) const;
   /// Where `key` was written, or where this map was when `key` is absent.

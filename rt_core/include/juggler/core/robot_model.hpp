@@ -31,7 +31,7 @@ struct Joint {
   double q_max_rad = 0.0;
   double qd_max_rad_s = 0.0;    ///< velocity limit
   double qdd_max_rad_s2 = 0.0;  ///< acceleration limit (chosen; see docs/tuning.md)
-  double tau_max_nm = 0.0;      ///< torque limit
+  double tau_max_Nm = 0.0;      ///< torque limit
   /// Reflected rotor inertia about the joint axis (kg m^2): gear ratio squared times the motor
   /// rotor's inertia; the plant adds it to the joint's own mass-matrix term (docs/armature.md).
   double armature_kgm2 = 0.0;

@@ -26,7 +26,7 @@ struct Truth {
   Eigen::Vector3d ball_velocity_mps = Eigen::Vector3d::Zero();
   Eigen::Isometry3d W_T_paddle = Eigen::Isometry3d::Identity();
   Eigen::Vector3d paddle_velocity_mps = Eigen::Vector3d::Zero();   ///< of the paddle origin
-  Eigen::Vector3d paddle_angular_velocity_radps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d paddle_angular_velocity_rad_s = Eigen::Vector3d::Zero();
   /// Ball penetration into the paddle at the current time (m); negative = the gap.
   double penetration_m = 0.0;
   std::uint64_t hits = 0;   ///< ball-paddle contact onsets, debounced (one bounce, one hit)
