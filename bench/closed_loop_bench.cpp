@@ -58,13 +58,13 @@ LoopRun run_loop(const cfg::Config& c) {
   const double cpu0 = thread_cpu_s();
   const auto t0 = std::chrono::steady_clock::now();
   while (world.plant.time_ns() < end && exec.cycle() == core::CycleOutcome::kRunning) {
-    r.core_s += 1e-9 * static_cast<double>(exec.last_record().compute_ns);
+    r.core_s += hal::to_seconds(exec.last_record().compute_ns);
     ++r.cycles;
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.cpu_s = thread_cpu_s() - cpu0;
   r.sim_s = hal::to_seconds(world.plant.time_ns());
-  r.plant_s = 1e-9 * static_cast<double>(world.plant.stats().step_wall_ns - plant0);
+  r.plant_s = hal::to_seconds(world.plant.stats().step_wall_ns - plant0);
   return r;
 }
 

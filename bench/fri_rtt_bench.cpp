@@ -131,12 +131,12 @@ Summary summarize(const std::vector<hal::Nanos>& sorted) {
   // Same rank rule as LatencyHistogram::quantile_ns.
   auto at = [&](double q) {
     const auto i = static_cast<std::size_t>(q * static_cast<double>(s.n - 1));
-    return static_cast<double>(sorted[i]) * 1e-3;
+    return hal::to_micros(sorted[i]);
   };
   s.p50_us = at(0.5);
   s.p90_us = at(0.9);
   s.p99_us = at(0.99);
-  s.max_us = static_cast<double>(sorted.back()) * 1e-3;
+  s.max_us = hal::to_micros(sorted.back());
   return s;
 }
 
@@ -329,9 +329,8 @@ int main(int argc, char** argv) {
   std::printf("%-26s %9.2f %9s %9.2f\n", "ratio FRI / UDP", fri.p50_us / udp.p50_us, "",
               fri.p99_us / udp.p99_us);
   std::printf("client receive-to-send (whole run): p50 %.0f us, p99 %.0f us, max %.0f us\n",
-              static_cast<double>(client.round_trip().median_ns()) * 1e-3,
-              static_cast<double>(client.round_trip().p99_ns()) * 1e-3,
-              static_cast<double>(client.round_trip().max_ns()) * 1e-3);
+              hal::to_micros(client.round_trip().median_ns()),
+              hal::to_micros(client.round_trip().p99_ns()), hal::to_micros(client.round_trip().max_ns()));
   std::printf("FRI answers after the next message %llu, commanding left %llu; UDP echoes after the "
               "next ping %llu\n",
               static_cast<unsigned long long>(sc.late),

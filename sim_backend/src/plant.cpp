@@ -153,7 +153,7 @@ Plant::Plant(const core::RobotModel& model, const Scenario& scenario, double per
              const core::Vec7& q_initial_rad)
     : engine_kind_(scenario.engine), period_ns_(checked_period_ns(period_s)) {
   check_plant_inputs(model, scenario);
-  period_s_ = static_cast<double>(period_ns_) * 1e-9;
+  period_s_ = hal::to_seconds(period_ns_);
   ball_on_floor_z_m_ = scenario.plant.floor_z_m + scenario.ball.radius_m;
   engine_ = scenario.engine == Engine::kMujoco
                 ? make_mujoco_engine(model, scenario, period_s_, q_initial_rad)

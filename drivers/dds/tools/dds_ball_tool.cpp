@@ -24,6 +24,8 @@
 
 namespace {
 
+namespace hal = juggler::hal;
+
 using juggler::dds::DdsBallPublisher;
 using juggler::dds::DdsBallSource;
 using juggler::dds::DdsParams;
@@ -33,7 +35,7 @@ using juggler::dds::Verdict;
 using juggler::hal::BallObservation;
 using juggler::hal::Nanos;
 
-constexpr Nanos kSecond = 1'000'000'000;
+constexpr Nanos kSecond = hal::kNanosPerSecond;
 
 bool wait_matched(auto&& count, double timeout_s) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
@@ -66,8 +68,8 @@ struct Stats {
 
 void print_rtt(const char* label, Stats& s) {
   if (s.v.empty()) return;
-  const double p50 = static_cast<double>(s.pct(0.5)) * 1e-3, p90 = static_cast<double>(s.pct(0.9)) * 1e-3;
-  const double p99 = static_cast<double>(s.pct(0.99)) * 1e-3, mx = static_cast<double>(s.v.back()) * 1e-3;
+  const double p50 = hal::to_micros(s.pct(0.5)), p90 = hal::to_micros(s.pct(0.9));
+  const double p99 = hal::to_micros(s.pct(0.99)), mx = hal::to_micros(s.v.back());
   std::printf("%s rtt_us p50 %.3f p90 %.3f p99 %.3f max %.3f cnt %zu\n", label, p50, p90, p99, mx,
               s.v.size());
 }
@@ -111,7 +113,7 @@ int main(int argc, char** argv) {
       // The writer can see the reader before the reader has seen the writer; best-effort samples
       // sent in between are dropped. Give discovery both ways a moment.
       std::this_thread::sleep_for(std::chrono::milliseconds(300));
-      const auto offset = static_cast<Nanos>(clock_offset_s * 1e9);
+      const auto offset = hal::to_nanos(clock_offset_s);
       const auto period = std::chrono::nanoseconds(static_cast<Nanos>(period_us * 1e3));
       auto next = std::chrono::steady_clock::now();
       for (std::uint32_t k = 0; k < count; ++k) {
@@ -129,7 +131,7 @@ int main(int argc, char** argv) {
       DdsBallSource src(params, clock);
       src.configure();
       std::uint64_t got = 0;
-      const Nanos end = clock.now() + static_cast<Nanos>(timeout_s * 1e9);
+      const Nanos end = clock.now() + hal::to_nanos(timeout_s);
       while (got < expect && clock.now() < end) {
         if (!src.wait(10'000'000)) continue;
         const int n = src.poll(buf);
@@ -158,7 +160,7 @@ int main(int argc, char** argv) {
       DdsBallPublisher pub(out);
       src.configure();
       pub.configure();
-      const Nanos end = clock.now() + static_cast<Nanos>(duration_s * 1e9);
+      const Nanos end = clock.now() + hal::to_nanos(duration_s);
       if (mode == "pong") {
         std::uint64_t echoed = 0;
         while (clock.now() < end) {

@@ -23,6 +23,8 @@
 
 namespace {
 
+namespace hal = juggler::hal;
+
 using juggler::dds::DdsParams;
 using juggler::dds::DdsStateReader;
 using juggler::dds::StateSample;
@@ -55,7 +57,7 @@ std::string fault_names(std::uint32_t bits) {
 // One sample: the juggler's HAL time (CLOCK_MONOTONIC in hil and lab), the sequence counter, the
 // mode, the estimator's health, the ball estimate ("-" without a track), hits, faults.
 void print_sample(const StateSample& s) {
-  std::printf("t %.6f s  seq %u  %-16s %-11s", static_cast<double>(s.stamp_ns) * 1e-9, s.seq,
+  std::printf("t %.6f s  seq %u  %-16s %-11s", hal::to_seconds(s.stamp_ns), s.seq,
               mode_name(s.mode), health_name(s.estimator_health));
   if (s.estimator_health == 0) {
     std::printf("  ball -  v -");

@@ -588,7 +588,7 @@ std::vector<std::string> FriClient::fault_lines() const {
   std::vector<std::string> lines;
   char buf[320];
   if (fault_latched(ClientFault::kPeriodMismatch)) {
-    const double configured_ms = static_cast<double>(period_ns_) * 1e-6;
+    const double configured_ms = hal::to_millis(period_ns_);
     if (reported_multiplier_ != 1) {
       std::snprintf(buf, sizeof buf,
                     "fri: the controller uses receive multiplier %u (a robot period of %u x %u ms), "
@@ -601,8 +601,7 @@ std::vector<std::string> FriClient::fault_lines() const {
         std::snprintf(measured, sizeof measured,
                       ", %.2f ms measured between its messages' arrivals (median), %.2f ms between "
                       "its stamps (lower quartile)",
-                      static_cast<double>(measured_period_ns_) * 1e-6,
-                      static_cast<double>(stamped_period_ns_) * 1e-6);
+                      hal::to_millis(measured_period_ns_), hal::to_millis(stamped_period_ns_));
       }
       std::snprintf(buf, sizeof buf,
                     "fri: send period mismatch: the controller's is %u ms (its sendPeriod field)%s, the "

@@ -8,7 +8,6 @@ std::unique_ptr<hal::Deployment> make(const std::string& name, const cfg::Config
   return std::make_unique<HilDeployment>(name, cfg::backend_settings<HilSettings>(config));
 }
 
-double us(hal::Nanos ns) { return static_cast<double>(ns) * 1e-3; }
 
 // The CAN source's figures (docs/can.md, "Counters"): every verdict, every fault, the rest.
 void can_statistics(const can::CanBallSource& b, std::vector<std::pair<std::string, double>>& s) {
@@ -30,12 +29,12 @@ void can_statistics(const can::CanBallSource& b, std::vector<std::pair<std::stri
   s.emplace_back("can_error_frames", static_cast<double>(k.error_frames));
   s.emplace_back("can_kernel_dropped", static_cast<double>(k.kernel_dropped));
   s.emplace_back("can_read_errors", static_cast<double>(k.read_errors));
-  s.emplace_back("can_ball_age_at_send_median_us", us(c.age.median_ns()));
-  s.emplace_back("can_ball_age_at_send_max_us", us(c.age.max_ns()));
+  s.emplace_back("can_ball_age_at_send_median_us", hal::to_micros(c.age.median_ns()));
+  s.emplace_back("can_ball_age_at_send_max_us", hal::to_micros(c.age.max_ns()));
   // Capture to the loop's poll, on the HAL clock: the camera's latency, the bus, the socket.
-  s.emplace_back("ball_sample_age_median_us", us(k.age_at_poll.median_ns()));
-  s.emplace_back("ball_sample_age_p99_us", us(k.age_at_poll.p99_ns()));
-  s.emplace_back("ball_sample_age_max_us", us(k.age_at_poll.max_ns()));
+  s.emplace_back("ball_sample_age_median_us", hal::to_micros(k.age_at_poll.median_ns()));
+  s.emplace_back("ball_sample_age_p99_us", hal::to_micros(k.age_at_poll.p99_ns()));
+  s.emplace_back("ball_sample_age_max_us", hal::to_micros(k.age_at_poll.max_ns()));
 }
 
 }  // namespace
@@ -70,9 +69,9 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
   std::vector<std::pair<std::string, double>> s;
   const fri::FriClientCounters& c = arm_.counters();
   const hal::LatencyHistogram& rt = arm_.round_trip();
-  s.emplace_back("fri_round_trip_median_us", us(rt.median_ns()));
-  s.emplace_back("fri_round_trip_p99_us", us(rt.p99_ns()));
-  s.emplace_back("fri_round_trip_max_us", us(rt.max_ns()));
+  s.emplace_back("fri_round_trip_median_us", hal::to_micros(rt.median_ns()));
+  s.emplace_back("fri_round_trip_p99_us", hal::to_micros(rt.p99_ns()));
+  s.emplace_back("fri_round_trip_max_us", hal::to_micros(rt.max_ns()));
   s.emplace_back("fri_states_received", static_cast<double>(c.received));
   s.emplace_back("fri_discarded_at_activation", static_cast<double>(c.discarded_at_activation));
   s.emplace_back("fri_answers", static_cast<double>(c.answers));
@@ -128,11 +127,11 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
                    static_cast<double>(d.by_verdict[v]));
   }
   s.emplace_back("ball_samples_accepted", static_cast<double>(d.count(dds::Verdict::kAccepted)));
-  s.emplace_back("dds_ball_last_age_us", us(d.last_age_ns));
+  s.emplace_back("dds_ball_last_age_us", hal::to_micros(d.last_age_ns));
   // Capture to receipt, on the HAL clock: the camera's latency plus the transport's.
-  s.emplace_back("ball_sample_age_median_us", us(d.age.median_ns()));
-  s.emplace_back("ball_sample_age_p99_us", us(d.age.p99_ns()));
-  s.emplace_back("ball_sample_age_max_us", us(d.age.max_ns()));
+  s.emplace_back("ball_sample_age_median_us", hal::to_micros(d.age.median_ns()));
+  s.emplace_back("ball_sample_age_p99_us", hal::to_micros(d.age.p99_ns()));
+  s.emplace_back("ball_sample_age_max_us", hal::to_micros(d.age.max_ns()));
   return s;
 }
 

@@ -20,6 +20,9 @@ inline constexpr Nanos kNanosPerSecond = 1'000'000'000;
 [[nodiscard]] constexpr Nanos to_nanos(double seconds) noexcept {
   return static_cast<Nanos>(seconds * 1e9 + (seconds >= 0 ? 0.5 : -0.5));
 }
+/// A duration (ns) in milliseconds and in microseconds, for reports and summaries.
+[[nodiscard]] constexpr double to_millis(Nanos t) noexcept { return static_cast<double>(t) * 1e-6; }
+[[nodiscard]] constexpr double to_micros(Nanos t) noexcept { return static_cast<double>(t) * 1e-3; }
 
 /// Result of a HAL call made inside the control loop.
 enum class Status : std::uint8_t {
