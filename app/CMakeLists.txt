@@ -1,4 +1,4 @@
-# Composition roots: the `juggler` controller (and later `juggler-emulator`).
+# Composition roots: the `juggler` controller and `juggler-emulator` (emulator/).
 # juggler_app_core is the deployment-neutral part (run loop, lifecycle, telemetry, metrics, the
 # command line); juggler_app adds the registry of the deployments `juggler` runs.
 add_library(juggler_app_core STATIC campaign.cpp cmaes.cpp cli.cpp cli_common.cpp tune.cpp metrics.cpp realtime.cpp run.cpp telemetry.cpp

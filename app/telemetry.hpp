@@ -2,7 +2,7 @@
 // How telemetry leaves the control loop, in every deployment: the executive calls the sink once
 // per cycle; the sink adds the deployment's ground truth (simulation only) and pushes the row into
 // a lock-free ring; an ordinary thread drains the ring into a list of consumers (the CSV writer,
-// later the DDS state publisher).
+// the deployment's own: in hil and lab the DDS state publisher).
 #include <atomic>
 #include <cstdint>
 #include <memory>

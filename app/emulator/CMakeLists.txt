@@ -9,7 +9,7 @@ target_include_directories(juggler_emu_faults PUBLIC ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(juggler_emu_faults PUBLIC juggler_hal PRIVATE juggler_warnings)
 
 # The program needs the drivers, the hil section readers and the composition root's public cfg
-# tree reader and sim section (until those land, only the fault layers build).
+# tree reader and sim section.
 if(TARGET juggler_fri AND TARGET juggler_dds AND TARGET juggler_can AND TARGET juggler_hil_config
    AND TARGET juggler_sim_config)
   add_library(juggler_emu STATIC

@@ -3,7 +3,7 @@
 //
 // juggler_cfg reads the part every deployment shares (deployment, seed, robot, control, law, ik,
 // estimator, supervisor). Each backend owns one top-level section named after its deployment
-// (`sim:`, later `hil:`, `lab:`) and registers a reader for it and a factory (`DeploymentEntry`);
+// (`sim:`, `hil:`, `lab:`) and registers a reader for it and a factory (`DeploymentEntry`);
 // juggler_cfg knows no backend.
 #include <cstdint>
 #include <functional>

@@ -1,6 +1,6 @@
 #pragma once
 // One control cycle as telemetry sees it, and the sink it leaves the loop through (the HAL's
-// telemetry service: CSV files in `sim`, later a DDS topic).
+// telemetry service: the CSV file with `--log`, and in `hil`/`lab` the DDS state topic).
 #include <cstdint>
 #include <type_traits>
 

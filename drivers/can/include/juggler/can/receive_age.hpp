@@ -1,6 +1,6 @@
 #pragma once
-// A kernel receive stamp turned into an age. The contract is the one of the shared helper that
-// branch `ddstime` adds (hal/include/juggler/hal/receive_age.hpp); this one can be swapped for it:
+// A kernel receive stamp turned into an age. The contract is the one of the shared helper
+// hal::KernelStampAge (hal/include/juggler/hal/receive_age.hpp); this one can be swapped for it:
 // the kernel stamps a packet with CLOCK_REALTIME (SO_TIMESTAMPNS) as it arrives; the caller reads
 // CLOCK_REALTIME right after recvmsg returned it; the age is the difference, valid only within
 // [0, max_age_ns] (a realtime clock step, or no stamp, gives none: the caller discards and counts
