@@ -225,13 +225,13 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
       s.qd_measured = world.qd_measured_rad_s.map();
     } else {
       // No ground truth (a real or emulated arm): score from the estimate, and say so.
-      s.ball_m = rec.ball_position.map();
+      s.ball_m = rec.ball_position_m.map();
       s.ball_known = rec.health != static_cast<std::uint8_t>(core::EstimatorHealth::kNoTrack);
       s.hits = rec.impacts;
-      s.qd_measured = joint_speed.update(rec.stamp, rec.q.map());
+      s.qd_measured = joint_speed.update(rec.stamp_ns, rec.q_rad.map());
     }
-    s.q_cmd = rec.q_cmd.map();
-    s.qd_cmd = rec.qd_cmd.map();
+    s.q_cmd = rec.q_cmd_rad.map();
+    s.qd_cmd = rec.qd_cmd_rad_s.map();
     s.core_step_ns = rec.compute_ns;
     const bool dropped = metrics.add(s);
     if (options.progress) {

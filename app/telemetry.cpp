@@ -32,9 +32,9 @@ void TelemetryPipeline::record(const hal::CycleRecord& cycle) noexcept {
   row.has_truth = truth_ != nullptr;
   if (first_row_) {
     first_row_ = false;
-    run_start_ = std::min(run_start_, cycle.stamp);
+    run_start_ = std::min(run_start_, cycle.stamp_ns);
   }
-  row.run_start = run_start_;
+  row.run_start_ns = run_start_;
   if (truth_ != nullptr) {
     truth_->read(row.truth);
   } else {

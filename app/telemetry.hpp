@@ -43,7 +43,7 @@ class TelemetryPipeline final : public hal::TelemetrySink {
   /// Main thread; idempotent.
   void stop();
 
-  /// The HAL clock when the run began, stamped on every row after it (`TelemetryRow::run_start`).
+  /// The HAL clock when the run began, stamped on every row after it (`TelemetryRow::run_start_ns`).
   /// Loop thread, before the cycles it applies to. A first row whose state is older (a real arm's
   /// first state was sent, or arrived, before the loop began: the FRI client waits for it in
   /// activate()) moves the start back to that state, so no row has a negative time.

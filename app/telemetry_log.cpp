@@ -62,8 +62,8 @@ void TelemetryLog::consume(const hal::TelemetryRow& r) {
   // Without a track the estimator's output is a placeholder (zero, or one raw observation): no
   // estimate, written as nan like every other absent value.
   const bool estimate = c.health != static_cast<std::uint8_t>(core::EstimatorHealth::kNoTrack);
-  const hal::Vec3 est = estimate ? c.ball_position : hal::Vec3{{nan, nan, nan}};
-  const double est_vz = estimate ? c.ball_velocity[2] : nan;
+  const hal::Vec3 est = estimate ? c.ball_position_m : hal::Vec3{{nan, nan, nan}};
+  const double est_vz = estimate ? c.ball_velocity_mps[2] : nan;
   double lateral_m = std::hypot(est[0] - axis_x_m_, est[1] - axis_y_m_);
   std::uint64_t hits = c.impacts;
   hal::Vec7 qd_measured = hal::Vec7::zero();
@@ -74,27 +74,27 @@ void TelemetryLog::consume(const hal::TelemetryRow& r) {
     hits = r.truth.hits;
     qd_measured = r.truth.qd_measured_rad_s;
   } else {
-    qd_measured.map() = joint_speed_.update(c.stamp, c.q.map());
+    qd_measured.map() = joint_speed_.update(c.stamp_ns, c.q_rad.map());
   }
-  const double qd_ratio_cmd = max_ratio(c.qd_cmd);
+  const double qd_ratio_cmd = max_ratio(c.qd_cmd_rad_s);
   const double qd_ratio_measured = max_ratio(qd_measured);
   // Every float with 12 significant digits, so the command stream can be re-checked from the
   // file (q_cmd against the limits, paddle position against the kinematics).
-  std::fprintf(file_, "%.12g,", hal::to_seconds(c.stamp - r.run_start));
-  if (monotonic_stamp_) std::fprintf(file_, "%.12g,", hal::to_seconds(c.stamp));
+  std::fprintf(file_, "%.12g,", hal::to_seconds(c.stamp_ns - r.run_start_ns));
+  if (monotonic_stamp_) std::fprintf(file_, "%.12g,", hal::to_seconds(c.stamp_ns));
   std::fprintf(file_,
                "%s,%s,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,"
                "%llu,%.12g,%.12g,%u,%.12g,%lld",
                core::to_string(static_cast<core::Mode>(c.mode)),
                core::to_string(static_cast<core::EstimatorHealth>(c.health)), ball_true[0],
-               ball_true[1], ball_true[2], est[0], est[1], est[2], est_vz, c.paddle_position[0],
-               c.paddle_position[1], c.paddle_position[2], lateral_m,
+               ball_true[1], ball_true[2], est[0], est[1], est[2], est_vz, c.paddle_position_m[0],
+               c.paddle_position_m[1], c.paddle_position_m[2], lateral_m,
                static_cast<unsigned long long>(hits), qd_ratio_cmd, qd_ratio_measured,
                c.limit_flags, c.l_effective, static_cast<long long>(c.compute_ns));
-  for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.12g", c.q[static_cast<std::size_t>(i)]);
-  for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.12g", c.q_cmd[static_cast<std::size_t>(i)]);
-  std::fprintf(file_, ",%u,%u,%.12g,%.12g,%.12g", c.faults, c.impacts, c.observation[0],
-               c.observation[1], c.observation[2]);
+  for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.12g", c.q_rad[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.12g", c.q_cmd_rad[static_cast<std::size_t>(i)]);
+  std::fprintf(file_, ",%u,%u,%.12g,%.12g,%.12g", c.faults, c.impacts, c.observation_m[0],
+               c.observation_m[1], c.observation_m[2]);
   std::fprintf(file_, ",%.12g", c.restitution);
   std::fputc('\n', file_);
   ++written_;

@@ -211,7 +211,7 @@ int main(int argc, char** argv) {
     while (!stop.load(std::memory_order_relaxed)) {
       hal::ArmState s{};
       if (client.await_state(s, clock.now() + 50'000'000) != hal::Status::kOk) continue;
-      (void)client.send(hal::ArmCommand{s.seq, s.q_commanded});
+      (void)client.send(hal::ArmCommand{s.seq, s.q_commanded_rad});
     }
   });
   std::thread echo_thread([&] {

@@ -42,7 +42,7 @@ BallFaults::BallFaults(const BallFaultParams& params, std::uint64_t seed)
 
 bool BallFaults::apply(hal::BallObservation& obs) noexcept {
   ++stats_.seen;
-  const hal::Nanos t = obs.capture_stamp;
+  const hal::Nanos t = obs.capture_stamp_ns;
   // Draw the same numbers for every observation, so one knob does not reshuffle another.
   const bool outlier = rng_.chance(params_.outlier_probability);
   const Eigen::Vector3d direction =
@@ -62,23 +62,23 @@ bool BallFaults::apply(hal::BallObservation& obs) noexcept {
   if (within(t, stuck_at_ns_, stuck_ns_)) {
     if (!stuck_latched_) {
       stuck_latched_ = true;
-      stuck_position_ = obs.position;
+      stuck_position_ = obs.position_m;
     }
-    obs.position = stuck_position_;
+    obs.position_m = stuck_position_;
     ++stats_.stuck;
   } else if (outlier) {
-    obs.position.map() += params_.outlier_m * direction;
+    obs.position_m.map() += params_.outlier_m * direction;
     ++stats_.outliers;
   }
   obs.seq -= seq_base_;
-  obs.capture_stamp = t - stamp_base_ns_;
+  obs.capture_stamp_ns = t - stamp_base_ns_;
   if (!backwards_done_ && backwards_at_ns_ >= 0 && t >= backwards_at_ns_ && have_last_) {
     backwards_done_ = true;
-    obs.capture_stamp = last_stamp_ns_ - backwards_ns_;
+    obs.capture_stamp_ns = last_stamp_ns_ - backwards_ns_;
     ++stats_.backwards;
   }
   have_last_ = true;
-  last_stamp_ns_ = obs.capture_stamp;
+  last_stamp_ns_ = obs.capture_stamp_ns;
   return true;
 }
 

@@ -321,9 +321,9 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
           can_publisher->set_next_counter(0);
         }
         can::TrackerSample sample;
-        for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position[static_cast<std::size_t>(k)];
+        for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position_m[static_cast<std::size_t>(k)];
         sample.age_ns =
-            clock.now() - (obs.capture_stamp + ball_faults.tracker_clock_offset_ns() + plant_to_mono);
+            clock.now() - (obs.capture_stamp_ns + ball_faults.tracker_clock_offset_ns() + plant_to_mono);
         sample.sigma_m = static_cast<double>(obs.sigma_m);
         sample.quality_pct = 100;
         if (can_publisher->publish(sample)) {
@@ -335,9 +335,9 @@ EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions
       }
       if (!publisher) continue;
       dds::RawBallSample sample{};
-      sample.capture_ns = obs.capture_stamp + plant_to_mono;
+      sample.capture_ns = obs.capture_stamp_ns + plant_to_mono;
       sample.seq = obs.seq;
-      for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position[static_cast<std::size_t>(k)];
+      for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position_m[static_cast<std::size_t>(k)];
       sample.sigma_m = obs.sigma_m;
       if (publisher->publish(sample)) {
         ++ball_published;

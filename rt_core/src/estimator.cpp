@@ -36,7 +36,7 @@ double sqrt_largest_eigenvalue(const Mat3& block) noexcept {
 }
 
 bool valid(const hal::BallObservation& z) noexcept {
-  return z.position.map().allFinite() && std::isfinite(z.sigma_m) && z.sigma_m >= 0.0F;
+  return z.position_m.map().allFinite() && std::isfinite(z.sigma_m) && z.sigma_m >= 0.0F;
 }
 
 }  // namespace
@@ -168,8 +168,8 @@ void BallEstimator::cancel_learning() noexcept {
 }
 
 void BallEstimator::Samples::push(const hal::BallObservation& s, hal::Nanos max_gap_ns) noexcept {
-  if (n > 0 && (s.capture_stamp <= z[n - 1].capture_stamp ||
-                s.capture_stamp - z[n - 1].capture_stamp > max_gap_ns)) {
+  if (n > 0 && (s.capture_stamp_ns <= z[n - 1].capture_stamp_ns ||
+                s.capture_stamp_ns - z[n - 1].capture_stamp_ns > max_gap_ns)) {
     n = 0;
   }
   if (n == kMax) drop_oldest();
@@ -183,10 +183,10 @@ void BallEstimator::Samples::drop_oldest() noexcept {
 
 void BallEstimator::accept(const hal::BallObservation& z, hal::Nanos now) noexcept {
   have_last_ = true;
-  last_stamp_ = z.capture_stamp;
+  last_stamp_ = z.capture_stamp_ns;
   last_seq_ = z.seq;
   last_accept_now_ = now;
-  const double age_s = hal::to_seconds(now - z.capture_stamp);
+  const double age_s = hal::to_seconds(now - z.capture_stamp_ns);
   age_s_ = have_age_ ? age_s_ + kGapSmoothing * (age_s - age_s_) : age_s;
   have_age_ = true;
 }
@@ -195,10 +195,10 @@ bool BallEstimator::free_flight(const Samples& s, const Face& face, hal::Nanos n
   const hal::BallObservation& a = s.z[0];
   const hal::BallObservation& b = s.z[1];
   const hal::BallObservation& c = s.z[2];
-  const double h1 = hal::to_seconds(b.capture_stamp - a.capture_stamp);
-  const double h2 = hal::to_seconds(c.capture_stamp - b.capture_stamp);
+  const double h1 = hal::to_seconds(b.capture_stamp_ns - a.capture_stamp_ns);
+  const double h2 = hal::to_seconds(c.capture_stamp_ns - b.capture_stamp_ns);
   const double T = h1 + h2;
-  const Vec3 pa = a.position.map(), pb = b.position.map(), pc = c.position.map();
+  const Vec3 pa = a.position_m.map(), pb = b.position_m.map(), pc = c.position_m.map();
   // The middle sample against the curve through the outer two at constant acceleration (the
   // model's, at the chord velocity): p(t_b) = chord - a h1 h2 / 2.
   Vec6 mid;
@@ -218,8 +218,8 @@ bool BallEstimator::free_flight(const Samples& s, const Face& face, hal::Nanos n
   const double u2 = ((pc - pb) / h2 - face.v_mps).dot(face.n);
   const double near_m = std::max(std::abs(u1), std::abs(u2)) * T + kNearFaceMargin_m;
   for (const hal::BallObservation& z : s.z) {
-    const Vec3 rel = z.position.map() - face.point_m -
-                     face.v_mps * hal::to_seconds(z.capture_stamp - now);
+    const Vec3 rel = z.position_m.map() - face.point_m -
+                     face.v_mps * hal::to_seconds(z.capture_stamp_ns - now);
     const double d = rel.dot(face.n) - params_.ball_radius_m;
     const Vec3 lateral = rel - rel.dot(face.n) * face.n;
     if (std::abs(d) < near_m && lateral.norm() <= face.reach_m) return false;
@@ -232,13 +232,13 @@ void BallEstimator::start_track(const Samples& s) noexcept {
   // its covariance follows from the two measurement noises.
   const hal::BallObservation& a = s.z[0];
   const hal::BallObservation& c = s.z[2];
-  const double T = hal::to_seconds(c.capture_stamp - a.capture_stamp);
+  const double T = hal::to_seconds(c.capture_stamp_ns - a.capture_stamp_ns);
   const double Ra = sigma_of(a) * sigma_of(a);
   const double Rc = sigma_of(c) * sigma_of(c);
-  const Vec3 v_mid = (c.position.map() - a.position.map()) / T;
+  const Vec3 v_mid = (c.position_m.map() - a.position_m.map()) / T;
   Vec6 mid;
-  mid << c.position.map(), v_mid;
-  x_.head<3>() = c.position.map();
+  mid << c.position_m.map(), v_mid;
+  x_.head<3>() = c.position_m.map();
   x_.tail<3>() = v_mid + 0.5 * T * deriv(mid).tail<3>();
   if (gap_s_ <= 0.0) gap_s_ = 0.5 * T;
   const double q = process_noise_density();
@@ -247,7 +247,7 @@ void BallEstimator::start_track(const Samples& s) noexcept {
   P_.topRightCorner<3, 3>().diagonal().setConstant(Rc / T);
   P_.bottomLeftCorner<3, 3>().diagonal().setConstant(Rc / T);
   P_.bottomRightCorner<3, 3>().diagonal().setConstant((Ra + Rc) / (T * T) + q * T);
-  t_ = c.capture_stamp;
+  t_ = c.capture_stamp_ns;
   ahead_valid_ = false;
   if (started_before_) ++counters_.reinitialisations;
   started_before_ = true;
@@ -269,9 +269,9 @@ void BallEstimator::try_start(const Face& face, hal::Nanos now) noexcept {
 
 unsigned BallEstimator::breaks(const hal::BallObservation& z, hal::Nanos now) const noexcept {
   unsigned why = 0;
-  if (z.capture_stamp > now) why |= kFuture;
+  if (z.capture_stamp_ns > now) why |= kFuture;
   if (!have_last_) return why;
-  if (z.capture_stamp < last_stamp_) why |= kOlder;
+  if (z.capture_stamp_ns < last_stamp_) why |= kOlder;
   const std::uint32_t behind = last_seq_ - z.seq;  // modulo 2^32: seq may wrap
   if (behind != 0 && behind < 0x80000000U && (z.seq < kSeqNearZero || behind > kSeqFarBack)) {
     why |= kSeqRestart;
@@ -283,8 +283,8 @@ bool BallEstimator::chain(const hal::BallObservation& z, unsigned why, const Fac
                           hal::Nanos now) noexcept {
   const hal::BallObservation* prev = restart_.n > 0 ? &restart_.z[restart_.n - 1] : nullptr;
   const bool consistent = prev != nullptr && why == restart_why_ &&
-                          z.capture_stamp > prev->capture_stamp &&
-                          z.capture_stamp - prev->capture_stamp <=
+                          z.capture_stamp_ns > prev->capture_stamp_ns &&
+                          z.capture_stamp_ns - prev->capture_stamp_ns <=
                               hal::to_nanos(params_.lost_after_s) &&
                           z.seq - prev->seq - 1U < kSeqFarBack;  // seq increasing
   if (!consistent) {
@@ -301,13 +301,13 @@ bool BallEstimator::chain(const hal::BallObservation& z, unsigned why, const Fac
   // Confirmed: the stream restarted. If its stamps are implausible for `now`, move them (and
   // every later one) so the newest is as old as the tracker's latency has been.
   ++counters_.track_restarts;
-  const double age_s = hal::to_seconds(now - z.capture_stamp);
+  const double age_s = hal::to_seconds(now - z.capture_stamp_ns);
   const bool stepped = have_age_ ? std::abs(age_s - age_s_) > kLatencyStepTolerance_s
                                  : age_s < 0.0 || age_s > params_.lost_after_s;
   if (stepped) {
-    const hal::Nanos shift = now - hal::to_nanos(have_age_ ? age_s_ : 0.0) - z.capture_stamp;
+    const hal::Nanos shift = now - hal::to_nanos(have_age_ ? age_s_ : 0.0) - z.capture_stamp_ns;
     stamp_offset_ns_ += shift;
-    for (int i = 0; i < restart_.n; ++i) restart_.z[i].capture_stamp += shift;
+    for (int i = 0; i < restart_.n; ++i) restart_.z[i].capture_stamp_ns += shift;
   }
   tracking_ = false;
   lost_ = false;
@@ -335,7 +335,7 @@ void BallEstimator::fuse(const hal::BallObservation& raw, const Face& face,
     return;
   }
   hal::BallObservation z = raw;
-  z.capture_stamp += stamp_offset_ns_;
+  z.capture_stamp_ns += stamp_offset_ns_;
   if (const unsigned why = breaks(z, now); why != 0U) {
     if (chain(z, why, face, now)) {
       ++counters_.accepted;
@@ -344,7 +344,7 @@ void BallEstimator::fuse(const hal::BallObservation& raw, const Face& face,
     }
     return;
   }
-  if (have_last_ && (z.capture_stamp == last_stamp_ || z.seq == last_seq_)) {
+  if (have_last_ && (z.capture_stamp_ns == last_stamp_ || z.seq == last_seq_)) {
     ++counters_.rejected_duplicate;
     return;
   }
@@ -368,8 +368,8 @@ void BallEstimator::fuse(const hal::BallObservation& raw, const Face& face,
   Vec6 x = x_;
   Mat6 P = P_;
   Contacts contacts;
-  predict(x, P, t_, z.capture_stamp, face, now, contacts);
-  const Vec3 y = z.position.map() - x.head<3>();  // innovation
+  predict(x, P, t_, z.capture_stamp_ns, face, now, contacts);
+  const Vec3 y = z.position_m.map() - x.head<3>();  // innovation
   const Mat3 R = sigma_of(z) * sigma_of(z) * Mat3::Identity();
   const Mat3 S = P.topLeftCorner<3, 3>() + R;
   const Eigen::LLT<Mat3> S_llt(S);
@@ -399,15 +399,15 @@ void BallEstimator::fuse(const hal::BallObservation& raw, const Face& face,
     candidates_.n = 0;
     candidates_.push(z, max_gap);
   } else {
-    const double gap_s = hal::to_seconds(z.capture_stamp - t_);
+    const double gap_s = hal::to_seconds(z.capture_stamp_ns - t_);
     gap_s_ += kGapSmoothing * (std::min(gap_s, 2.0 * gap_s_) - gap_s_);  // dropouts barely count
     x_ = x;
     P_ = P;
-    t_ = z.capture_stamp;
+    t_ = z.capture_stamp_ns;
     ahead_valid_ = false;
     note_impacts(contacts);
     restitution_.on_fused(t_, x_, params_.gravity_mps2, drag_per_m());
-    drag_.on_fused(t_, x_, z.position.map().z(), sigma_of(z), params_.gravity_mps2);
+    drag_.on_fused(t_, x_, z.position_m.map().z(), sigma_of(z), params_.gravity_mps2);
     consecutive_rejections_ = 0;
     candidates_.n = 0;
   }
@@ -436,16 +436,16 @@ void BallEstimator::update(std::span<const hal::BallObservation> observations,
   const Face face{paddle.position_m + paddle.half_thickness_m * n, n, paddle.velocity_mps,
                   paddle.radius_m + params_.ball_radius_m, paddle.radius_m > 0.0 && n.norm() > 0.5};
 
-  // Visit the batch in (capture_stamp, index) order without sorting a copy.
+  // Visit the batch in (capture_stamp_ns, index) order without sorting a copy.
   const std::size_t count = observations.size();
   std::size_t prev = count;
   for (std::size_t k = 0; k < count; ++k) {
     std::size_t best = count;
     for (std::size_t i = 0; i < count; ++i) {
-      const hal::Nanos ti = observations[i].capture_stamp;
-      const bool after_prev = prev == count || ti > observations[prev].capture_stamp ||
-                              (ti == observations[prev].capture_stamp && i > prev);
-      const bool before_best = best == count || ti < observations[best].capture_stamp;
+      const hal::Nanos ti = observations[i].capture_stamp_ns;
+      const bool after_prev = prev == count || ti > observations[prev].capture_stamp_ns ||
+                              (ti == observations[prev].capture_stamp_ns && i > prev);
+      const bool before_best = best == count || ti < observations[best].capture_stamp_ns;
       if (after_prev && before_best) best = i;
     }
     fuse(observations[best], face, now);
@@ -460,7 +460,7 @@ void BallEstimator::update(std::span<const hal::BallObservation> observations,
   if (!tracking_) {
     const bool have = candidates_.n > 0;
     const hal::BallObservation& latest = candidates_.z[have ? candidates_.n - 1 : 0];
-    out.position_m = have ? Vec3(latest.position.map()) : Vec3::Zero();
+    out.position_m = have ? Vec3(latest.position_m.map()) : Vec3::Zero();
     out.velocity_mps.setZero();
     out.position_sigma_m = have ? sigma_of(latest) : kInf;
     out.velocity_sigma_mps = kInf;

@@ -97,8 +97,8 @@ bool Executive::compute(const hal::ArmState& state,
   const double dt = period_s_;
   const SupervisorParams& sp = params_.supervisor;
   const bool commanding = state.session == hal::SessionState::kCommandingActive;
-  const Vec7 q_robot = state.q_commanded.map();  // the robot interpolator's own position
-  Vec7 q = state.q.map();
+  const Vec7 q_robot = state.q_commanded_rad.map();  // the robot interpolator's own position
+  Vec7 q = state.q_rad.map();
   const bool q_finite = q.allFinite();
   if (!q_finite) supervisor_.raise(Fault::kNonFiniteState);
 
@@ -121,7 +121,7 @@ bool Executive::compute(const hal::ArmState& state,
     // a period: a lost message, a late answer, a stall), the limiter's and the monitor's history
     // restart from the positions it reports as commanded in its last two periods (never the
     // measured ones, which lag by the tracking error), so no command jumps over a held period.
-    const Vec7 q_robot_prev = state.q_commanded_prev.map();
+    const Vec7 q_robot_prev = state.q_commanded_prev_rad.map();
     if (!(q_robot == q_cmd_ && q_robot_prev == q_cmd_prev_)) {
       if (plausible_robot_history(q_robot, q_robot_prev)) {
         q_cmd_ = q_robot;
@@ -150,7 +150,7 @@ bool Executive::compute(const hal::ArmState& state,
   const Vec3 paddle_v = pk.J.topRows<3>() * qd_cmd_;
   const PaddleState paddle{paddle_p, paddle_n, paddle_v, model_.paddle.radius_m,
                            0.5 * model_.paddle.thickness_m};
-  estimator_.update(observations, paddle, state.stamp, estimate_);
+  estimator_.update(observations, paddle, state.stamp_ns, estimate_);
   const bool estimate_finite =
       estimate_.position_m.allFinite() && estimate_.velocity_mps.allFinite();
   if (!estimate_finite) supervisor_.raise(Fault::kNonFiniteEstimate);
@@ -236,23 +236,23 @@ bool Executive::compute(const hal::ArmState& state,
   q_cmd_ = sent;
 
   command.reflected_seq = state.seq;
-  command.q.map() = q_cmd_;
+  command.q_rad.map() = q_cmd_;
 
-  record_.stamp = state.stamp;
+  record_.stamp_ns = state.stamp_ns;
   record_.seq = state.seq;
   record_.mode = static_cast<std::uint8_t>(supervisor_.mode());
   record_.health = static_cast<std::uint8_t>(estimate_.health);
   record_.limit_flags = limited.flags;
   record_.observations = static_cast<std::uint8_t>(std::min<std::size_t>(observations.size(), 255));
-  record_.q.map() = state.q.map();
-  record_.q_cmd.map() = q_cmd_;
-  record_.qd_cmd.map() = qd_cmd_;
-  record_.paddle_position.map() = paddle_p;
+  record_.q_rad.map() = state.q_rad.map();
+  record_.q_cmd_rad.map() = q_cmd_;
+  record_.qd_cmd_rad_s.map() = qd_cmd_;
+  record_.paddle_position_m.map() = paddle_p;
   record_.paddle_normal.map() = paddle_n;
-  record_.ball_position.map() = estimate_.position_m;
-  record_.ball_velocity.map() = estimate_.velocity_mps;
-  record_.observation.map().setConstant(std::nan(""));
-  if (!observations.empty()) record_.observation = observations.back().position;
+  record_.ball_position_m.map() = estimate_.position_m;
+  record_.ball_velocity_mps.map() = estimate_.velocity_mps;
+  record_.observation_m.map().setConstant(std::nan(""));
+  if (!observations.empty()) record_.observation_m = observations.back().position_m;
   record_.task.map() = twist.task;
   record_.l_effective = twist.l_effective;
   record_.impacts = estimator_.counters().impacts;

@@ -12,7 +12,7 @@ SimDeployment::SimDeployment(const core::RobotModel& model, const SimSettings& s
 void SimDeployment::read(hal::GroundTruth& out) const noexcept {
   const Plant& plant = world_->plant;
   const Truth& truth = plant.truth();
-  out.stamp = plant.time_ns();
+  out.stamp_ns = plant.time_ns();
   out.ball_position_m = hal::Vec3::from(truth.ball_position_m);
   out.ball_velocity_mps = hal::Vec3::from(truth.ball_velocity_mps);
   out.hits = truth.hits;

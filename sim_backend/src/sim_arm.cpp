@@ -49,7 +49,7 @@ hal::Status SimArm::send(const hal::ArmCommand& cmd) noexcept {
     ++stats_.rejected_seq;
     return hal::Status::kRejected;
   }
-  const auto q = cmd.q.map();
+  const auto q = cmd.q_rad.map();
   if (!q.allFinite()) {
     ++stats_.rejected_nonfinite;
     return hal::Status::kRejected;
@@ -61,13 +61,13 @@ hal::Status SimArm::send(const hal::ArmCommand& cmd) noexcept {
 }
 
 void SimArm::fill(hal::ArmState& out) const noexcept {
-  out.stamp = plant_.time_ns();
+  out.stamp_ns = plant_.time_ns();
   out.seq = seq_;
-  out.q.map() = plant_.q();
-  out.tau_measured.map() = plant_.tau();
-  out.tau_external = hal::Vec7::zero();
-  out.q_commanded.map() = plant_.q_command();
-  out.q_commanded_prev.map() = q_tracked_prev_;
+  out.q_rad.map() = plant_.q();
+  out.tau_measured_Nm.map() = plant_.tau();
+  out.tau_external_Nm = hal::Vec7::zero();
+  out.q_commanded_rad.map() = plant_.q_command();
+  out.q_commanded_prev_rad.map() = q_tracked_prev_;
   out.session = hal::SessionState::kCommandingActive;
   out.quality = hal::ConnectionQuality::kExcellent;
   out.safety = hal::SafetyState::kNormal;

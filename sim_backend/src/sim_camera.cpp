@@ -51,9 +51,9 @@ void SimCamera::on_step(hal::Nanos t_ns, const Eigen::Vector3d& ball_position_m)
   }
   InFlight& slot = ring_[(head_ + count_) % kCapacity];
   slot.deliver_ns = t_ns + latency_ns_;
-  slot.obs.capture_stamp = t_ns;
+  slot.obs.capture_stamp_ns = t_ns;
   slot.obs.seq = seq_;
-  slot.obs.position.map() = ball_position_m + params_.noise_m * noise;
+  slot.obs.position_m.map() = ball_position_m + params_.noise_m * noise;
   slot.obs.sigma_m = static_cast<float>(params_.noise_m);
   ++count_;
 }

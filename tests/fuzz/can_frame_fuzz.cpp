@@ -80,24 +80,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::uint32_t t = s.tracker_id;
     require(t < 16 && a.tracker(t) != nullptr);
     for (std::size_t k = 0; k < 3; ++k) {
-      require(std::isfinite(s.obs.position[k]) && std::abs(s.obs.position[k]) <= p.max_abs_position_m);
+      require(std::isfinite(s.obs.position_m[k]) && std::abs(s.obs.position_m[k]) <= p.max_abs_position_m);
     }
     require(s.obs.sigma_m > 0.0f && static_cast<double>(s.obs.sigma_m) <= p.max_sigma_m + 1e-9);
     require(s.age_at_send_ns >= 0 && s.age_at_send_ns <= p.max_age_ns);
-    require(s.obs.capture_stamp == s.receive_ns - s.age_at_send_ns);
+    require(s.obs.capture_stamp_ns == s.receive_ns - s.age_at_send_ns);
     require(s.quality_pct >= p.min_quality_pct && s.quality_pct <= kMaxQualityPct);
     if (seen[t]) {
-      require(s.obs.capture_stamp > last_capture[t]);
+      require(s.obs.capture_stamp_ns > last_capture[t]);
       require(s.obs.seq != last_seq[t]);
     }
     seen[t] = true;
-    last_capture[t] = s.obs.capture_stamp;
+    last_capture[t] = s.obs.capture_stamp_ns;
     last_seq[t] = s.obs.seq;
     // The encoder gives back the same wire fields.
     TrackerSample back;
     back.tracker_id = t;
     back.counter = s.counter;
-    for (std::size_t k = 0; k < 3; ++k) back.position_m[k] = s.obs.position[k];
+    for (std::size_t k = 0; k < 3; ++k) back.position_m[k] = s.obs.position_m[k];
     back.age_ns = s.age_at_send_ns;
     back.sigma_m = static_cast<double>(s.obs.sigma_m);
     back.quality_pct = s.quality_pct;
@@ -108,7 +108,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     b.start(now);
     require(b.process(fp, s.receive_ns, again) == Verdict::kPending);
     require(b.process(fs, s.receive_ns, again) == Verdict::kAccepted);
-    for (std::size_t k = 0; k < 3; ++k) require(again.obs.position[k] == s.obs.position[k]);
+    for (std::size_t k = 0; k < 3; ++k) require(again.obs.position_m[k] == s.obs.position_m[k]);
     require(again.age_at_send_ns == s.age_at_send_ns && again.counter == s.counter);
   }
   const AssemblerCounters& c = a.counters();

@@ -114,20 +114,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     if (juggler::dds::accepted(v)) {
       for (int i = 0; i < 3; ++i) {
-        require(std::isfinite(obs.position[static_cast<std::size_t>(i)]));
-        require(std::abs(obs.position[static_cast<std::size_t>(i)]) <= params.max_abs_position_m);
+        require(std::isfinite(obs.position_m[static_cast<std::size_t>(i)]));
+        require(std::abs(obs.position_m[static_cast<std::size_t>(i)]) <= params.max_abs_position_m);
       }
       require(obs.sigma_m > 0.0f && static_cast<double>(obs.sigma_m) <= params.max_sigma_m);
       require(obs.seq == s.seq);
       const Nanos age = filter.counters().last_age_ns;
       require(age <= params.max_age_ns && age >= -params.future_tolerance_ns);
-      if (params.clock == TrackerClock::kSameAsHal) require(obs.capture_stamp == s.capture_ns);
+      if (params.clock == TrackerClock::kSameAsHal) require(obs.capture_stamp_ns == s.capture_ns);
       // Passed samples of a track have strictly increasing HAL stamps (estimated clock).
       auto it = passed.find(s.tracker_id);
       if (params.clock == TrackerClock::kEstimate && it != passed.end() && !restarted) {
-        require(obs.capture_stamp > it->second.hal);
+        require(obs.capture_stamp_ns > it->second.hal);
       }
-      passed[s.tracker_id] = Passed{obs.capture_stamp};
+      passed[s.tracker_id] = Passed{obs.capture_stamp_ns};
     }
     if (restarted && !juggler::dds::accepted(v)) passed.erase(s.tracker_id);
   }

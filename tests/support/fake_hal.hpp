@@ -18,9 +18,9 @@ class FakeArm final : public hal::Arm {
  public:
   FakeArm(FakeClock& clock, hal::Nanos period, const hal::Vec7& q0) : clock_(clock), period_(period) {
     state_ = {};
-    state_.q = q0;
-    state_.q_commanded = q0;
-    state_.q_commanded_prev = q0;
+    state_.q_rad = q0;
+    state_.q_commanded_rad = q0;
+    state_.q_commanded_prev_rad = q0;
     position_before_ = position_now_ = q0;
     state_.session = hal::SessionState::kCommandingActive;
     state_.quality = hal::ConnectionQuality::kExcellent;
@@ -30,7 +30,7 @@ class FakeArm final : public hal::Arm {
     clock_.t += period_;
     // One call is one robot period: what it commands this period is the last command it took.
     position_before_ = position_now_;
-    position_now_ = state_.q_commanded;
+    position_now_ = state_.q_commanded_rad;
     if (timeouts > 0) {
       --timeouts;
       return hal::Status::kTimeout;
@@ -43,15 +43,15 @@ class FakeArm final : public hal::Arm {
     clock_.t += static_cast<hal::Nanos>(skip_seq) * period_;
     state_.seq += 1 + skip_seq;
     skip_seq = 0;
-    state_.stamp = clock_.t;
-    state_.q = state_.q_commanded;
-    state_.q[0] += lag_rad;  // a servo that does not follow
+    state_.stamp_ns = clock_.t;
+    state_.q_rad = state_.q_commanded_rad;
+    state_.q_rad[0] += lag_rad;  // a servo that does not follow
     state_.session = session;
     state_.safety = safety;
-    state_.q_commanded_prev = position_before_;
+    state_.q_commanded_prev_rad = position_before_;
     out = state_;
     if (nan_next) {
-      out.q[2] = std::numeric_limits<double>::quiet_NaN();
+      out.q_rad[2] = std::numeric_limits<double>::quiet_NaN();
       nan_next = false;
     }
     return hal::Status::kOk;
@@ -64,7 +64,7 @@ class FakeArm final : public hal::Arm {
       --hold_next;
       return hal::Status::kOk;
     }
-    state_.q_commanded = cmd.q;
+    state_.q_commanded_rad = cmd.q_rad;
     return hal::Status::kOk;
   }
   hal::Nanos period() const noexcept override { return period_; }
@@ -104,9 +104,9 @@ class FakeBall final : public hal::BallSource {
     }
     if (!visible || out.empty() || t < next_) return 0;
     next_ += 0.005;
-    out[0].capture_stamp = clock_.now();
+    out[0].capture_stamp_ns = clock_.now();
     out[0].seq = ++seq_;
-    out[0].position = hal::Vec3::from(Eigen::Vector3d(p_[0], p_[1], p_[2]));
+    out[0].position_m = hal::Vec3::from(Eigen::Vector3d(p_[0], p_[1], p_[2]));
     out[0].sigma_m = 0.0015f;
     return 1;
   }

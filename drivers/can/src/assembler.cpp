@@ -168,8 +168,8 @@ Verdict SampleAssembler::complete(TrackerState& t, const Frame& status, Nanos re
 
   CanSample s{};
   for (std::size_t k = 0; k < 3; ++k) {
-    s.obs.position.v[k] = static_cast<double>(r.position[k]) * kPositionLsbM;
-    if (std::abs(s.obs.position.v[k]) > params_.max_abs_position_m) return Verdict::kImplausible;
+    s.obs.position_m.v[k] = static_cast<double>(r.position[k]) * kPositionLsbM;
+    if (std::abs(s.obs.position_m.v[k]) > params_.max_abs_position_m) return Verdict::kImplausible;
   }
   const double sigma_m = static_cast<double>(r.sigma) * kSigmaLsbM;
   if (sigma_m > params_.max_sigma_m) return Verdict::kImplausible;
@@ -178,8 +178,8 @@ Verdict SampleAssembler::complete(TrackerState& t, const Frame& status, Nanos re
   if (s.age_at_send_ns > params_.max_age_ns) return Verdict::kStale;
   // Capture on the HAL clock: the BallPos frame's kernel receive time less the age the tracker
   // stamped (the bus's own delay, one frame time, stays in: docs/protocol.md).
-  s.obs.capture_stamp = pos_receive_ns - s.age_at_send_ns;
-  if (t.accepted_any && s.obs.capture_stamp <= t.last_capture_ns) return Verdict::kStampBackwards;
+  s.obs.capture_stamp_ns = pos_receive_ns - s.age_at_send_ns;
+  if (t.accepted_any && s.obs.capture_stamp_ns <= t.last_capture_ns) return Verdict::kStampBackwards;
 
   s.obs.seq = t.seq;
   s.tracker_id = t.tracker_id;
@@ -187,7 +187,7 @@ Verdict SampleAssembler::complete(TrackerState& t, const Frame& status, Nanos re
   s.quality_pct = r.quality;
   s.receive_ns = pos_receive_ns;
   t.accepted_any = true;
-  t.last_capture_ns = s.obs.capture_stamp;
+  t.last_capture_ns = s.obs.capture_stamp_ns;
   counters_.last_age_ns = s.age_at_send_ns;
   counters_.age.add(s.age_at_send_ns);
   out = s;

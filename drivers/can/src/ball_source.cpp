@@ -119,7 +119,7 @@ int CanBallSource::drain(std::size_t room, Put&& put) noexcept {
     const hal::Nanos receive_hal = to_ns(rt_now) + offset - age.age_ns;
     CanSample s;
     if (assembler_.process(f, receive_hal, s) == Verdict::kAccepted) {
-      counters_.age_at_poll.add(clock_.now() - s.obs.capture_stamp);
+      counters_.age_at_poll.add(clock_.now() - s.obs.capture_stamp_ns);
       put(written, s);
       ++written;
     }
@@ -132,7 +132,7 @@ int CanBallSource::poll(std::span<hal::BallObservation> out) noexcept {
   return drain(out.size(), [&out](int written, const CanSample& s) {
     // Oldest first across trackers: insert by capture time (a handful per poll).
     int k = written;
-    while (k > 0 && out[static_cast<std::size_t>(k - 1)].capture_stamp > s.obs.capture_stamp) {
+    while (k > 0 && out[static_cast<std::size_t>(k - 1)].capture_stamp_ns > s.obs.capture_stamp_ns) {
       out[static_cast<std::size_t>(k)] = out[static_cast<std::size_t>(k - 1)];
       --k;
     }
@@ -143,7 +143,7 @@ int CanBallSource::poll(std::span<hal::BallObservation> out) noexcept {
 int CanBallSource::poll_samples(std::span<CanSample> out) noexcept {
   return drain(out.size(), [&out](int written, const CanSample& s) {
     int k = written;
-    while (k > 0 && out[static_cast<std::size_t>(k - 1)].obs.capture_stamp > s.obs.capture_stamp) {
+    while (k > 0 && out[static_cast<std::size_t>(k - 1)].obs.capture_stamp_ns > s.obs.capture_stamp_ns) {
       out[static_cast<std::size_t>(k)] = out[static_cast<std::size_t>(k - 1)];
       --k;
     }

@@ -130,9 +130,9 @@ int listen(can::CanParams params, std::uint64_t count, double seconds) {
       std::printf("{\"tracker_id\": %u, \"counter\": %u, \"seq\": %u, \"position_m\": [%.4f, %.4f, %.4f], "
                   "\"sigma_m\": %.5f, \"quality_pct\": %u, \"age_at_send_s\": %.5f, "
                   "\"capture_ns\": %lld, \"receive_ns\": %lld}\n",
-                  s.tracker_id, s.counter, s.obs.seq, s.obs.position[0], s.obs.position[1],
-                  s.obs.position[2], static_cast<double>(s.obs.sigma_m), s.quality_pct,
-                  hal::to_seconds(s.age_at_send_ns), static_cast<long long>(s.obs.capture_stamp),
+                  s.tracker_id, s.counter, s.obs.seq, s.obs.position_m[0], s.obs.position_m[1],
+                  s.obs.position_m[2], static_cast<double>(s.obs.sigma_m), s.quality_pct,
+                  hal::to_seconds(s.age_at_send_ns), static_cast<long long>(s.obs.capture_stamp_ns),
                   static_cast<long long>(s.receive_ns));
       ++printed;
     }

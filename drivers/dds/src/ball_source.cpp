@@ -116,7 +116,7 @@ int DdsBallSource::poll(std::span<hal::BallObservation> out) noexcept {
       if (accepted(filter_.process(raw, receive_ns, obs))) {
         // Oldest first across trackers: insert by capture time (the batch is small).
         int k = written++;
-        while (k > 0 && out[static_cast<std::size_t>(k - 1)].capture_stamp > obs.capture_stamp) {
+        while (k > 0 && out[static_cast<std::size_t>(k - 1)].capture_stamp_ns > obs.capture_stamp_ns) {
           out[static_cast<std::size_t>(k)] = out[static_cast<std::size_t>(k - 1)];
           --k;
         }

@@ -153,9 +153,9 @@ CheckResult check_sample(const TrackState& track, const RawBallSample& s, Nanos 
   next.last_seq = s.seq;
   next.last_capture_ns = s.capture_ns;
   next.last_accept_receive_ns = receive_ns;
-  r.obs.capture_stamp = capture_hal;
+  r.obs.capture_stamp_ns = capture_hal;
   r.obs.seq = s.seq;
-  for (int i = 0; i < 3; ++i) r.obs.position.v[i] = s.position_m[i];
+  for (int i = 0; i < 3; ++i) r.obs.position_m.v[i] = s.position_m[i];
   r.obs.sigma_m = s.sigma_m;
   return r;
 }

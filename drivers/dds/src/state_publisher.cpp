@@ -47,22 +47,22 @@ void DdsStatePublisher::publish(const hal::CycleRecord& c) noexcept {
     return;
   }
   juggler_dds_wire_JugglerState w{};
-  w.stamp_ns = c.stamp;
+  w.stamp_ns = c.stamp_ns;
   w.seq = c.seq;
   w.mode = c.mode;
   w.estimator_health = c.health;
   w.limit_flags = c.limit_flags;
   w.observations = c.observations;
   for (int i = 0; i < 3; ++i) {
-    w.ball_position_m[i] = c.ball_position.v[i];
-    w.ball_velocity_mps[i] = c.ball_velocity.v[i];
-    w.paddle_position_m[i] = c.paddle_position.v[i];
+    w.ball_position_m[i] = c.ball_position_m.v[i];
+    w.ball_velocity_mps[i] = c.ball_velocity_mps.v[i];
+    w.paddle_position_m[i] = c.paddle_position_m.v[i];
     w.paddle_normal[i] = c.paddle_normal.v[i];
   }
   for (int j = 0; j < hal::kJoints; ++j) {
-    w.q_rad[j] = c.q.v[j];
-    w.q_cmd_rad[j] = c.q_cmd.v[j];
-    w.qd_cmd_rad_s[j] = c.qd_cmd.v[j];
+    w.q_rad[j] = c.q_rad.v[j];
+    w.q_cmd_rad[j] = c.q_cmd_rad.v[j];
+    w.qd_cmd_rad_s[j] = c.qd_cmd_rad_s.v[j];
   }
   w.impacts = c.impacts;
   w.fault_bits = c.faults;
@@ -76,7 +76,7 @@ void DdsStatePublisher::publish(const hal::CycleRecord& c) noexcept {
 
 void DdsStatePublisher::consume(const hal::TelemetryRow& row) {
   last_ = row.cycle;
-  last_pending_ = !decimator_.take(row.cycle.stamp);
+  last_pending_ = !decimator_.take(row.cycle.stamp_ns);
   if (!last_pending_) publish(row.cycle);
 }
 

@@ -168,8 +168,8 @@ int main(int argc, char** argv) {
           const int n = src.poll(buf);
           for (int i = 0; i < n; ++i) {
             const BallObservation& o = buf[i];
-            echoed += pub.publish(RawBallSample{0, o.capture_stamp, o.seq,
-                                                {o.position[0], o.position[1], o.position[2]}, o.sigma_m});
+            echoed += pub.publish(RawBallSample{0, o.capture_stamp_ns, o.seq,
+                                                {o.position_m[0], o.position_m[1], o.position_m[2]}, o.sigma_m});
           }
         }
         std::printf("echoed %llu\n", static_cast<unsigned long long>(echoed));
@@ -197,8 +197,8 @@ int main(int argc, char** argv) {
           for (int i = 0; i < n; ++i) {
             if (buf[i].seq == seq) {
               back = true;
-              second.v.push_back(t1 - buf[i].capture_stamp);
-              total.v.push_back(t1 - buf[i].capture_stamp);
+              second.v.push_back(t1 - buf[i].capture_stamp_ns);
+              total.v.push_back(t1 - buf[i].capture_stamp_ns);
             }
           }
         }

@@ -136,17 +136,17 @@ void FriClient::configure() {
     if (!(params_.tau_external_trip_Nm[j] > 0.0)) {
       throw std::runtime_error("fri: tau_external_trip_Nm must be positive");
     }
-    limits.lo[j] = params_.q_min_rad[j] + params_.clamp_margin_rad;
-    limits.hi[j] = params_.q_max_rad[j] - params_.clamp_margin_rad;
-    limits.v_max[j] = params_.qd_max_rad_s[j] * params_.velocity_scale;
-    limits.a_max[j] = params_.qdd_max_rad_s2[j] * params_.acceleration_scale;
+    limits.lo_rad[j] = params_.q_min_rad[j] + params_.clamp_margin_rad;
+    limits.hi_rad[j] = params_.q_max_rad[j] - params_.clamp_margin_rad;
+    limits.v_max_rad_s[j] = params_.qd_max_rad_s[j] * params_.velocity_scale;
+    limits.a_max_rad_s2[j] = params_.qdd_max_rad_s2[j] * params_.acceleration_scale;
   }
   // Joints beyond n_joints are never on the wire; give them a band the zeros sit in.
   for (int i = n; i < kMaxJoints; ++i) {
     const auto j = static_cast<std::size_t>(i);
-    limits.lo[j] = -1.0;
-    limits.hi[j] = 1.0;
-    limits.v_max[j] = limits.a_max[j] = 1.0;
+    limits.lo_rad[j] = -1.0;
+    limits.hi_rad[j] = 1.0;
+    limits.v_max_rad_s[j] = limits.a_max_rad_s2[j] = 1.0;
   }
   wire_ = hal::StreamMonitor(limits, hal::to_seconds(period_ns_));
   // A forward jump of more than a second of periods is not a lost stretch of messages.
@@ -479,13 +479,13 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
   prev_session_ = m.session;
   wire_.rebase(to_vec(p1), to_vec(p0));
 
-  out.stamp = stamp;
+  out.stamp_ns = stamp;
   out.seq = m.seq;
-  copy_joints(out.q, m.q_measured, true, n);
-  copy_joints(out.tau_measured, m.tau_measured, m.has_tau_measured, n);
-  copy_joints(out.tau_external, m.tau_external, m.has_tau_external, n);
-  copy_joints(out.q_commanded, p1, true, n);
-  copy_joints(out.q_commanded_prev, p0, true, n);
+  copy_joints(out.q_rad, m.q_measured, true, n);
+  copy_joints(out.tau_measured_Nm, m.tau_measured, m.has_tau_measured, n);
+  copy_joints(out.tau_external_Nm, m.tau_external, m.has_tau_external, n);
+  copy_joints(out.q_commanded_rad, p1, true, n);
+  copy_joints(out.q_commanded_prev_rad, p0, true, n);
   out.session = to_hal(m.session);
   if (active_now && last_receive_ns_ < guard_until_ns_) out.session = hal::SessionState::kCommandingWait;
   out.quality = to_hal(m.quality);
@@ -523,7 +523,7 @@ hal::Status FriClient::send(const hal::ArmCommand& cmd) noexcept {
   const bool seq_ok = cmd.reflected_seq == m.seq;
   if (!seq_ok) ++counters_.wrong_reflected_seq;
   bool finite = true;
-  for (int i = 0; i < n; ++i) finite = finite && std::isfinite(cmd.q.v[i]);
+  for (int i = 0; i < n; ++i) finite = finite && std::isfinite(cmd.q_rad.v[i]);
   if (!finite) raise(ClientFault::kNonFiniteCommand);
 
   last_answered_ = true;
@@ -561,7 +561,7 @@ hal::Status FriClient::send(const hal::ArmCommand& cmd) noexcept {
     hal::Vec7 sent;
     if (take_loop) {
       hal::Vec7 q;
-      for (std::size_t i = 0; i < 7; ++i) q[i] = static_cast<int>(i) < n ? cmd.q.v[i] : 0.0;
+      for (std::size_t i = 0; i < 7; ++i) q[i] = static_cast<int>(i) < n ? cmd.q_rad.v[i] : 0.0;
       if (wire_.check(q, sent) != hal::kStreamOk) raise(ClientFault::kWireViolation);
     } else {
       wire_.brake(sent);

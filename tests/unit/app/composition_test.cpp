@@ -266,7 +266,7 @@ class CycleCounter final : public hal::TelemetryConsumer {
  public:
   void consume(const hal::TelemetryRow& row) override {
     if (rows > 0 && row.cycle.seq != last_seq + 1) ++gaps;
-    if (!row.has_truth || row.truth.stamp != row.cycle.stamp) ++without_truth;
+    if (!row.has_truth || row.truth.stamp_ns != row.cycle.stamp_ns) ++without_truth;
     last_seq = row.cycle.seq;
     ++rows;
   }
@@ -363,7 +363,7 @@ TEST(TelemetryPipeline, RealTimeModeNeverWaitsAndCountsDrops) {
 TEST(TelemetryPipeline, TheRunStartsNoLaterThanTheFirstRowsState) {
   class Starts final : public hal::TelemetryConsumer {
    public:
-    void consume(const hal::TelemetryRow& row) override { starts.push_back(row.run_start); }
+    void consume(const hal::TelemetryRow& row) override { starts.push_back(row.run_start_ns); }
     std::vector<hal::Nanos> starts;
   } consumer;
   TelemetryPipeline pipeline(nullptr, TelemetryMode::kDropWhenFull);
@@ -372,7 +372,7 @@ TEST(TelemetryPipeline, TheRunStartsNoLaterThanTheFirstRowsState) {
   pipeline.set_run_start(1'000'000);
   hal::CycleRecord rec{};
   for (const hal::Nanos stamp : {999'700, 1'000'700, 999'000}) {
-    rec.stamp = stamp;
+    rec.stamp_ns = stamp;
     pipeline.record(rec);
   }
   EXPECT_EQ(pipeline.run_start(), 999'700);
@@ -381,7 +381,7 @@ TEST(TelemetryPipeline, TheRunStartsNoLaterThanTheFirstRowsState) {
   // A first state after the start leaves it.
   TelemetryPipeline later(nullptr, TelemetryMode::kDropWhenFull);
   later.set_run_start(1'000'000);
-  rec.stamp = 1'000'500;
+  rec.stamp_ns = 1'000'500;
   later.record(rec);
   EXPECT_EQ(later.run_start(), 1'000'000);
 }

@@ -68,15 +68,15 @@ Csv read_csv(const fs::path& file) {
 hal::TelemetryRow row_at(hal::Nanos run_start, hal::Nanos stamp, core::Mode mode,
                          core::EstimatorHealth health) {
   hal::TelemetryRow r{};
-  r.run_start = run_start;
+  r.run_start_ns = run_start;
   r.has_truth = false;
-  r.cycle.stamp = stamp;
+  r.cycle.stamp_ns = stamp;
   r.cycle.mode = static_cast<std::uint8_t>(mode);
   r.cycle.health = static_cast<std::uint8_t>(health);
-  r.cycle.ball_position = hal::Vec3{{0.9, 0.1, 1.2}};
-  r.cycle.ball_velocity = hal::Vec3{{0.0, 0.0, -1.5}};
+  r.cycle.ball_position_m = hal::Vec3{{0.9, 0.1, 1.2}};
+  r.cycle.ball_velocity_mps = hal::Vec3{{0.0, 0.0, -1.5}};
   const double nan = std::nan("");
-  r.cycle.observation = hal::Vec3{{nan, nan, nan}};
+  r.cycle.observation_m = hal::Vec3{{nan, nan, nan}};
   return r;
 }
 

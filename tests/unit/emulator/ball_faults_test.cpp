@@ -14,9 +14,9 @@ constexpr hal::Nanos kFrameNs = 5'000'000;  // 200 Hz
 
 hal::BallObservation frame(std::uint32_t k) {
   hal::BallObservation o{};
-  o.capture_stamp = static_cast<hal::Nanos>(k) * kFrameNs;
+  o.capture_stamp_ns = static_cast<hal::Nanos>(k) * kFrameNs;
   o.seq = k + 1;
-  o.position.map() = Eigen::Vector3d(1.0 + 0.001 * k, 0.1, 0.5);
+  o.position_m.map() = Eigen::Vector3d(1.0 + 0.001 * k, 0.1, 0.5);
   o.sigma_m = 0.0015f;
   return o;
 }
@@ -42,8 +42,8 @@ TEST(BallFaults, NoneByDefault) {
   for (const Out& o : out) {
     const auto clean = frame(o.k);
     EXPECT_EQ(o.obs.seq, clean.seq);
-    EXPECT_EQ(o.obs.capture_stamp, clean.capture_stamp);
-    EXPECT_EQ(o.obs.position.eig(), clean.position.eig());
+    EXPECT_EQ(o.obs.capture_stamp_ns, clean.capture_stamp_ns);
+    EXPECT_EQ(o.obs.position_m.eig(), clean.position_m.eig());
   }
 }
 
@@ -67,13 +67,13 @@ TEST(BallFaults, StuckRepeatsOnePositionWhileStampsGoOn) {
   BallFaults f(p, 1);
   const auto out = run(f, 400);
   ASSERT_EQ(out.size(), 400u);
-  const Eigen::Vector3d frozen = frame(100).position.eig();
+  const Eigen::Vector3d frozen = frame(100).position_m.eig();
   for (const Out& o : out) {
-    EXPECT_EQ(o.obs.capture_stamp, frame(o.k).capture_stamp);
+    EXPECT_EQ(o.obs.capture_stamp_ns, frame(o.k).capture_stamp_ns);
     if (o.k >= 100 && o.k < 150) {
-      EXPECT_EQ(o.obs.position.eig(), frozen);
+      EXPECT_EQ(o.obs.position_m.eig(), frozen);
     } else {
-      EXPECT_EQ(o.obs.position.eig(), frame(o.k).position.eig());
+      EXPECT_EQ(o.obs.position_m.eig(), frame(o.k).position_m.eig());
     }
   }
   EXPECT_EQ(f.stats().stuck, 50u);
@@ -87,7 +87,7 @@ TEST(BallFaults, OutliersAreOffByTheirDistanceAtTheirRate) {
   const auto out = run(f, 20'000);
   int outliers = 0;
   for (const Out& o : out) {
-    const double off = (o.obs.position.eig() - frame(o.k).position.eig()).norm();
+    const double off = (o.obs.position_m.eig() - frame(o.k).position_m.eig()).norm();
     if (off > 0.0) {
       EXPECT_NEAR(off, 0.3, 1e-9);
       ++outliers;
@@ -105,10 +105,10 @@ TEST(BallFaults, OneStampGoesBackwards) {
   const auto out = run(f, 400);
   int backwards = 0;
   for (std::size_t i = 1; i < out.size(); ++i) {
-    if (out[i].obs.capture_stamp < out[i - 1].obs.capture_stamp) {
+    if (out[i].obs.capture_stamp_ns < out[i - 1].obs.capture_stamp_ns) {
       ++backwards;
       EXPECT_EQ(out[i].k, 200u);
-      EXPECT_EQ(out[i].obs.capture_stamp, out[i - 1].obs.capture_stamp - 50'000'000);
+      EXPECT_EQ(out[i].obs.capture_stamp_ns, out[i - 1].obs.capture_stamp_ns - 50'000'000);
     }
   }
   EXPECT_EQ(backwards, 1);
@@ -123,10 +123,10 @@ TEST(BallFaults, RestartStartsSequenceAndStampsOver) {
   ASSERT_EQ(out.size(), 800u);
   EXPECT_EQ(out[399].obs.seq, 400u);
   EXPECT_EQ(out[400].obs.seq, 1u);
-  EXPECT_EQ(out[400].obs.capture_stamp, 0);
+  EXPECT_EQ(out[400].obs.capture_stamp_ns, 0);
   EXPECT_EQ(out[401].obs.seq, 2u);
-  EXPECT_EQ(out[401].obs.capture_stamp, kFrameNs);
-  EXPECT_EQ(out[400].obs.position.eig(), frame(400).position.eig());
+  EXPECT_EQ(out[401].obs.capture_stamp_ns, kFrameNs);
+  EXPECT_EQ(out[400].obs.position_m.eig(), frame(400).position_m.eig());
   EXPECT_EQ(f.stats().restarts, 1u);
 }
 

@@ -113,7 +113,7 @@ TEST(Executive, AllocatesNothingOverTenThousandCyclesIncludingFaultPaths) {
   EXPECT_TRUE(saw_stop);
   EXPECT_EQ(exec.faults().count[static_cast<std::size_t>(Fault::kNonFiniteState)], 1u);
   EXPECT_EQ(exec.timeouts(), 1u);
-  EXPECT_TRUE(arm.last.q.map().allFinite());
+  EXPECT_TRUE(arm.last.q_rad.map().allFinite());
 }
 
 }  // namespace

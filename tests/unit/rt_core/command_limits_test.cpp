@@ -302,41 +302,41 @@ class ScriptedArm final : public hal::Arm {
   hal::Status await_state(hal::ArmState& out, hal::Nanos) noexcept override {
     clock_.t += period_;
     position_before_ = position_now_;  // one call is one robot period
-    position_now_ = state_.q_commanded;
+    position_now_ = state_.q_commanded_rad;
     if (timeout_next || timeouts > 0) {
       timeout_next = false;
       if (timeouts > 0) --timeouts;
       return hal::Status::kTimeout;
     }
     ++state_.seq;
-    state_.stamp = clock_.t;
-    state_.q.map() = state_.q_commanded.map() + noise;
+    state_.stamp_ns = clock_.t;
+    state_.q_rad.map() = state_.q_commanded_rad.map() + noise;
     state_.session = session;
     state_.safety = safety;
-    state_.q_commanded_prev = position_before_;
+    state_.q_commanded_prev_rad = position_before_;
     out = state_;
     if (nan_next) {
-      out.q[nan_joint] = kNaN;
+      out.q_rad[nan_joint] = kNaN;
       nan_next = false;
     }
     return hal::Status::kOk;
   }
   hal::Status send(const hal::ArmCommand& cmd) noexcept override {
     if (cmd.reflected_seq != state_.seq) return hal::Status::kRejected;
-    last = cmd.q.map();
+    last = cmd.q_rad.map();
     ++sent;
     acted_on = state_.session == hal::SessionState::kCommandingActive;
-    if (acted_on) state_.q_commanded = cmd.q;  // the robot follows only while commanding
+    if (acted_on) state_.q_commanded_rad = cmd.q_rad;  // the robot follows only while commanding
     return hal::Status::kOk;
   }
   hal::Nanos period() const noexcept override { return period_; }
 
   void place(const Vec7& q) {
-    state_.q_commanded.map() = q;
+    state_.q_commanded_rad.map() = q;
     position_now_.map() = q;
     position_before_.map() = q;
   }
-  [[nodiscard]] Vec7 robot_position() const { return state_.q_commanded.map(); }
+  [[nodiscard]] Vec7 robot_position() const { return state_.q_commanded_rad.map(); }
 
   Vec7 noise = Vec7::Zero();
   bool timeout_next = false;

@@ -111,9 +111,9 @@ void score(const std::vector<Sample>& truth, std::uint64_t seed, const Estimator
   for (const Sample& s : truth) {
     if (s.t % (5 * kMs) == 0) {
       BallObservation z{};
-      z.capture_stamp = s.t;
+      z.capture_stamp_ns = s.t;
       z.seq = seq++;
-      for (int i = 0; i < 3; ++i) z.position.map()[i] = s.p[i] + 0.0015 * noise(rng);
+      for (int i = 0; i < 3; ++i) z.position_m.map()[i] = s.p[i] + 0.0015 * noise(rng);
       z.sigma_m = 0.0015F;
       if (uniform(rng) >= 0.01) in_flight.emplace_back(s.t + 10 * kMs, z);
     }

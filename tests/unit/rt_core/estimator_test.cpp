@@ -157,9 +157,9 @@ FlightLog fly(const Flight& f, BallEstimator& est) {
     const Nanos t = tick * kTick;
     if (tick % frame_ticks == 0) {
       BallObservation z{};
-      z.capture_stamp = t;
+      z.capture_stamp_ns = t;
       z.seq = seq++;
-      for (int i = 0; i < 3; ++i) z.position.map()[i] = ball.p[i] + f.camera.noise_m * noise(rng);
+      for (int i = 0; i < 3; ++i) z.position_m.map()[i] = ball.p[i] + f.camera.noise_m * noise(rng);
       z.sigma_m = static_cast<float>(f.camera.noise_m);
       bool keep = uniform(rng) >= f.camera.dropout;
       if (f.corrupt) keep = f.corrupt(z) && keep;
@@ -230,9 +230,9 @@ void report(const std::string& key, double value) {
 
 BallObservation obs(Nanos stamp, std::uint32_t seq, const Vec3& p, float sigma = 0.0015F) {
   BallObservation z{};
-  z.capture_stamp = stamp;
+  z.capture_stamp_ns = stamp;
   z.seq = seq;
-  z.position = hal::Vec3::from(p);
+  z.position_m = hal::Vec3::from(p);
   z.sigma_m = sigma;
   return z;
 }
@@ -288,7 +288,7 @@ TEST(BallEstimator, CompensatesTrackerLatency) {
   int n = 0;
   std::optional<Vec3> last_raw;
   for (const Cycle& c : run.cycles) {
-    if (!c.delivered.empty()) last_raw = c.delivered.back().position.eig();
+    if (!c.delivered.empty()) last_raw = c.delivered.back().position_m.eig();
     if (c.now < start || !last_raw) continue;
     est_sq += (c.est.position_m - c.p_true).squaredNorm();
     raw_sq += (*last_raw - c.p_true).squaredNorm();
@@ -375,10 +375,10 @@ TEST(BallEstimator, GatesOutlierAndBarelyMoves) {
   const Nanos jump_at = 300 * kMs;
   // The twin flight drops that sample instead: a rejected sample must act like a lost one.
   Flight clean;
-  clean.corrupt = [&](BallObservation& z) { return z.capture_stamp != jump_at; };
+  clean.corrupt = [&](BallObservation& z) { return z.capture_stamp_ns != jump_at; };
   Flight jumped;
   jumped.corrupt = [&](BallObservation& z) {
-    if (z.capture_stamp == jump_at) z.position.map().z() += 0.3;
+    if (z.capture_stamp_ns == jump_at) z.position_m.map().z() += 0.3;
     return true;
   };
   BallEstimator a(params_with_drag()), b(params_with_drag());
@@ -399,7 +399,7 @@ TEST(BallEstimator, ReinitialisesAfterPersistentJump) {
   const Vec3 offset(0.3, 0.0, 0.0);
   Flight f;
   f.corrupt = [&](BallObservation& z) {
-    if (z.capture_stamp >= jump_at) z.position.map() += offset;
+    if (z.capture_stamp_ns >= jump_at) z.position_m.map() += offset;
     return true;
   };
   const EstimatorParams params = params_with_drag();
@@ -469,7 +469,7 @@ TEST(BallEstimator, RejectsNonFiniteSamples) {
                            obs(53 * kMs, 13, ballistic(0.053))};
   bad[1].sigma_m = std::numeric_limits<float>::infinity();
   bad[2].sigma_m = std::numeric_limits<float>::quiet_NaN();
-  bad[3].position.map().y() = std::numeric_limits<double>::infinity();
+  bad[3].position_m.map().y() = std::numeric_limits<double>::infinity();
   est.update(bad, PaddleState{}, 55 * kMs, out);
   EXPECT_EQ(est.counters().rejected_non_finite, 4U);
   EXPECT_EQ(out.last_observation_stamp, 45 * kMs);
@@ -560,12 +560,12 @@ TEST(BallEstimator, UpdateAllocatesNothingOnAnyPath) {
   Flight f = drop_onto(PaddleMotion{});
   f.duration_s = 1.0;
   f.corrupt = [](BallObservation& z) {
-    const Nanos t = z.capture_stamp;
-    if (t == 100 * kMs) z.position.map().x() += 0.3;
+    const Nanos t = z.capture_stamp_ns;
+    if (t == 100 * kMs) z.position_m.map().x() += 0.3;
     if (t == 150 * kMs) z.sigma_m = std::numeric_limits<float>::quiet_NaN();
     if (t == 200 * kMs) z.seq -= 1;  // duplicate seq
-    if (t == 250 * kMs) z.capture_stamp -= 8 * kMs;  // older than the last fused
-    if (t >= 400 * kMs) z.position.map().y() += 0.3;
+    if (t == 250 * kMs) z.capture_stamp_ns -= 8 * kMs;  // older than the last fused
+    if (t >= 400 * kMs) z.position_m.map().y() += 0.3;
     return t < 600 * kMs;
   };
   BallEstimator est(params_with_drag());

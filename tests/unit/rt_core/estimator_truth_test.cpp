@@ -261,9 +261,9 @@ Log fly(const Flight& f, BallEstimator& est) {
   for (Nanos t = 0; t <= end; t += kTick) {
     if (t % frame == 0) {
       BallObservation z{};
-      z.capture_stamp = t;
+      z.capture_stamp_ns = t;
       z.seq = seq++;
-      for (int i = 0; i < 3; ++i) z.position.map()[i] = w.p[i] + f.camera.noise_m * noise(rng);
+      for (int i = 0; i < 3; ++i) z.position_m.map()[i] = w.p[i] + f.camera.noise_m * noise(rng);
       z.sigma_m = static_cast<float>(f.camera.noise_m);
       bool keep = uniform(rng) >= f.camera.dropout;
       if (f.corrupt) keep = f.corrupt(z) && keep;
@@ -477,10 +477,10 @@ TEST(BallEstimatorTruth, RecoversFromTrackerRestartMidFlight) {
       std::uint32_t seq_at = 0;
       bool first = true;
       f.corrupt = [&](BallObservation& z) {
-        if (z.capture_stamp < at) return true;
+        if (z.capture_stamp_ns < at) return true;
         if (first) seq_at = z.seq;
         first = false;
-        z.capture_stamp += r.shift;
+        z.capture_stamp_ns += r.shift;
         if (r.seq_restarts) z.seq -= seq_at;
         return true;
       };
@@ -513,7 +513,7 @@ TEST(BallEstimatorTruth, LoneOutOfOrderSamplesDoNotRestartTheTrack) {
   // with seq 0: each is rejected, nothing restarts.
   Flight f = paddle_flights()[0];
   f.corrupt = [](BallObservation& z) {
-    if (z.seq % 50 == 49) z.capture_stamp -= 12 * kMs;
+    if (z.seq % 50 == 49) z.capture_stamp_ns -= 12 * kMs;
     if (z.seq % 70 == 69) z.seq = 0;
     return true;
   };
@@ -552,7 +552,7 @@ TEST(BallEstimatorTruth, NoTrackStartsFromSamplesAcrossAnImpact) {
     Flight f = base;
     f.duration_s = 0.6;
     f.corrupt = [&](BallObservation& z) {
-      const Nanos t = z.capture_stamp;
+      const Nanos t = z.capture_stamp_ns;
       return (t >= impact - 100 * kMs && t < impact - 95 * kMs) || t >= impact + 120 * kMs;
     };
     BallEstimator est(sim_params());
@@ -572,7 +572,7 @@ TEST(BallEstimatorTruth, NoTrackStartsFromSamplesAcrossAnImpact) {
       Flight f = base;
       f.duration_s = 0.6;
       f.seed = seed;
-      f.corrupt = [&](BallObservation& z) { return z.capture_stamp >= from; };
+      f.corrupt = [&](BallObservation& z) { return z.capture_stamp_ns >= from; };
       BallEstimator est(sim_params());
       const Log log = fly(f, est);
       worst = std::max(worst, worst_tracking_velocity_error(log));
@@ -661,7 +661,7 @@ TEST(BallEstimatorRestitution, IgnoresOutlierBouncesAndSamples) {
   // Every fourth bounce is a dead one (an edge hit: e = 0.45) and every 37th frame is 0.3 m off.
   Flight f = juggle(15.0, 0.4, [](std::size_t i) { return i % 4 == 3 ? 0.45 : 0.80; });
   f.corrupt = [](BallObservation& z) {
-    if (z.seq % 37 == 36) z.position.map().z() += 0.3F;
+    if (z.seq % 37 == 36) z.position_m.map().z() += 0.3F;
     return true;
   };
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
@@ -870,14 +870,14 @@ TEST(BallEstimatorDrag, FlightsSpanningATrackerRestartAreDiscarded) {
   std::uint32_t seq_base = 0;
   int restarts = 0;
   f.corrupt = [&](BallObservation& z) {
-    const Nanos t = z.capture_stamp;
+    const Nanos t = z.capture_stamp_ns;
     // Restart at 1.7 s, 3.4 s, ...: mid-flight for flights of about 0.55 s.
     if (t >= (restarts + 1) * 1'700 * kMs) {
       ++restarts;
       shift -= 5'000 * kMs;
       seq_base = z.seq;
     }
-    z.capture_stamp += shift;
+    z.capture_stamp_ns += shift;
     z.seq -= seq_base;
     return true;
   };

@@ -42,8 +42,8 @@ struct Rig {
         qd_prev.setZero();  // the robot held through the timeout: it restarts from rest
         continue;
       }
-      const Vec7 q = arm.last.q.map();
-      const Vec7 qd = exec.last_record().qd_cmd.map();
+      const Vec7 q = arm.last.q_rad.map();
+      const Vec7 qd = exec.last_record().qd_cmd_rad_s.map();
       EXPECT_TRUE(q.allFinite());
       EXPECT_TRUE(lim.inside_position_limits(q));
       EXPECT_TRUE((qd.cwiseAbs().array() <= lim.velocity_limits().array() + 1e-9).all());
@@ -78,7 +78,7 @@ TEST(Executive, HomesSmoothlyInsideTheLimitsThenWaitsForTheBall) {
   EXPECT_EQ(rig.exec.mode(), Mode::kWaitingForBall);
   EXPECT_GT(cycles, 300);  // limited: 0.5 rad cannot be covered in a blink
   EXPECT_LT(cycles, 10000);
-  EXPECT_LT((rig.arm.last.q.map() - rig.model.q_home_rad).cwiseAbs().maxCoeff(), 0.005);
+  EXPECT_LT((rig.arm.last.q_rad.map() - rig.model.q_home_rad).cwiseAbs().maxCoeff(), 0.005);
   EXPECT_FALSE(rig.exec.faults().any());
 }
 
@@ -132,9 +132,9 @@ void expect_hold_then_stop(Rig& rig, Fault f) {
   EXPECT_EQ(rig.exec.mode(), Mode::kStop) << to_string(f);
   EXPECT_GE(to_stop * kDt, rig.params.supervisor.hold_duration_s - 2 * kDt);
   // Frozen in STOP: the command no longer moves.
-  const Vec7 q_stop = rig.arm.last.q.map();
+  const Vec7 q_stop = rig.arm.last.q_rad.map();
   rig.run(100);
-  EXPECT_EQ((rig.arm.last.q.map() - q_stop).norm(), 0.0);
+  EXPECT_EQ((rig.arm.last.q_rad.map() - q_stop).norm(), 0.0);
 }
 
 TEST(Executive, NonFiniteStateHoldsThenStops) {
@@ -176,7 +176,7 @@ TEST(Executive, ArmSilenceBeyondTheTimeoutStopsAtOnce) {
   rig.run(ms / 2 + 5);
   EXPECT_FALSE(rig.exec.faults().any());
   EXPECT_EQ(rig.exec.timeouts(), static_cast<std::uint64_t>(ms / 2));
-  const Vec7 q_last = rig.arm.last.q.map();
+  const Vec7 q_last = rig.arm.last.q_rad.map();
   rig.arm.timeouts = 100 * ms;  // the robot is gone
   int cycles = 0;
   CycleOutcome out = CycleOutcome::kRunning;
@@ -188,7 +188,7 @@ TEST(Executive, ArmSilenceBeyondTheTimeoutStopsAtOnce) {
   EXPECT_EQ(rig.exec.mode(), Mode::kStop);
   EXPECT_EQ(rig.count(Fault::kArmTimeout), 1u);
   EXPECT_LE(cycles, ms + 2);  // within the timeout and a cycle
-  EXPECT_EQ(rig.arm.last.q.map(), q_last);  // nothing was sent meanwhile
+  EXPECT_EQ(rig.arm.last.q_rad.map(), q_last);  // nothing was sent meanwhile
 }
 
 // What the robot did is the truth: after a period it held, the next command starts from the
@@ -199,13 +199,13 @@ TEST(Executive, AHeldPeriodRestartsFromTheRobotsPositionAtRest) {
   Rig rig(q0, /*ball_x=*/5.0);
   rig.run(400);  // homing, at speed
   ASSERT_EQ(rig.exec.mode(), Mode::kHoming);
-  ASSERT_GT(rig.exec.last_record().qd_cmd.map().cwiseAbs().maxCoeff(), 0.1);
-  const Vec7 p = rig.arm.last.q.map();  // applied: where the robot stands now
+  ASSERT_GT(rig.exec.last_record().qd_cmd_rad_s.map().cwiseAbs().maxCoeff(), 0.1);
+  const Vec7 p = rig.arm.last.q_rad.map();  // applied: where the robot stands now
   rig.arm.hold_next = 1;
   (void)rig.exec.cycle();               // this answer is not applied: the robot holds at p
-  const Vec7 not_applied = rig.arm.last.q.map();
+  const Vec7 not_applied = rig.arm.last.q_rad.map();
   (void)rig.exec.cycle();               // the state shows the hold
-  const Vec7 next = rig.arm.last.q.map();
+  const Vec7 next = rig.arm.last.q_rad.map();
   const double T = kDt;
   const JointLimiter& lim = rig.exec.limiter();
   // The old stream continued from the answer that was never applied (a double step); now the
@@ -241,19 +241,19 @@ TEST(Executive, AnImplausibleRobotHistoryIsNotAdoptedAndHolds) {
   s.session = hal::SessionState::kCommandingActive;
   s.quality = hal::ConnectionQuality::kExcellent;
   s.safety = hal::SafetyState::kNormal;
-  s.q = hal::Vec7::from(rig.model.q_home_rad);
-  s.q_commanded = s.q_commanded_prev = s.q;
+  s.q_rad = hal::Vec7::from(rig.model.q_home_rad);
+  s.q_commanded_rad = s.q_commanded_prev_rad = s.q_rad;
   hal::ArmCommand cmd{};
   for (std::uint32_t k = 1; k <= 3; ++k) {
     s.seq = k;
     ASSERT_TRUE(exec.compute(s, {}, cmd));
   }
   s.seq = 4;
-  s.q_commanded_prev = s.q_commanded;
-  s.q_commanded[2] += 0.5;
+  s.q_commanded_prev_rad = s.q_commanded_rad;
+  s.q_commanded_rad[2] += 0.5;
   ASSERT_TRUE(exec.compute(s, {}, cmd));
   EXPECT_TRUE(exec.faults().has(Fault::kImplausibleState));
-  EXPECT_LT(std::abs(cmd.q[2] - rig.model.q_home_rad[2]), 1e-6) << "not continued from the report";
+  EXPECT_LT(std::abs(cmd.q_rad[2] - rig.model.q_home_rad[2]), 1e-6) << "not continued from the report";
 }
 
 TEST(Executive, AnOrderlyEndBrakesToRestHoldsTheSettleTimeThenStops) {
@@ -262,15 +262,15 @@ TEST(Executive, AnOrderlyEndBrakesToRestHoldsTheSettleTimeThenStops) {
   q0[3] -= 0.4;
   Rig rig(q0, /*ball_x=*/5.0);
   rig.run(400);  // homing at speed
-  ASSERT_GT(rig.exec.last_record().qd_cmd.map().cwiseAbs().maxCoeff(), 0.1);
+  ASSERT_GT(rig.exec.last_record().qd_cmd_rad_s.map().cwiseAbs().maxCoeff(), 0.1);
   rig.exec.request_end();
   int cycles = 0, at_rest = 0;
   CycleOutcome out = CycleOutcome::kRunning;
   const JointLimiter& lim = rig.exec.limiter();
-  Vec7 prev = rig.exec.last_record().qd_cmd.map();
+  Vec7 prev = rig.exec.last_record().qd_cmd_rad_s.map();
   while (out == CycleOutcome::kRunning && cycles < 5000) {
     out = rig.exec.cycle();
-    const Vec7 qd = rig.exec.last_record().qd_cmd.map();
+    const Vec7 qd = rig.exec.last_record().qd_cmd_rad_s.map();
     EXPECT_TRUE(((qd - prev).cwiseAbs().array() <= lim.acceleration_limits().array() * kDt + 1e-9).all())
         << "cycle " << cycles;
     at_rest = qd.cwiseAbs().maxCoeff() < 1e-9 ? at_rest + 1 : 0;
@@ -323,7 +323,7 @@ TEST(Executive, HandsEveryAnsweredCycleToTheTelemetrySink) {
   EXPECT_EQ(sink.cycles, 500);
   EXPECT_EQ(sink.last.seq, 500u);
   EXPECT_EQ(sink.last.mode, static_cast<std::uint8_t>(exec.mode()));
-  EXPECT_EQ(sink.last.q_cmd.map(), arm.last.q.map());
+  EXPECT_EQ(sink.last.q_cmd_rad.map(), arm.last.q_rad.map());
 }
 
 }  // namespace

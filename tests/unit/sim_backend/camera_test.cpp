@@ -64,8 +64,8 @@ TEST(SimCamera, CapturesAtItsRateWithFixedLatency) {
   // Captures at 0, 5, ..., 10000 ms; those after 9990 ms are still in flight.
   ASSERT_EQ(d.size(), 1999u);
   for (std::size_t i = 0; i < d.size(); ++i) {
-    EXPECT_EQ(d[i].obs.capture_stamp, static_cast<hal::Nanos>(i) * 5 * kPeriodNs);
-    EXPECT_EQ(d[i].delivered_ns - d[i].obs.capture_stamp, 10 * kPeriodNs);
+    EXPECT_EQ(d[i].obs.capture_stamp_ns, static_cast<hal::Nanos>(i) * 5 * kPeriodNs);
+    EXPECT_EQ(d[i].delivered_ns - d[i].obs.capture_stamp_ns, 10 * kPeriodNs);
     EXPECT_EQ(d[i].obs.seq, static_cast<std::uint32_t>(i + 1));
   }
 }
@@ -79,9 +79,9 @@ TEST(SimCamera, LatencyBetweenStepsDeliversAtTheNextStep) {
   ASSERT_GT(d.size(), 100u);
   for (std::size_t i = 0; i < d.size(); ++i) {
     const hal::Nanos nominal = hal::to_nanos(static_cast<double>(i) / 60.0);
-    EXPECT_GE(d[i].obs.capture_stamp, nominal);
-    EXPECT_LT(d[i].obs.capture_stamp, nominal + kPeriodNs);
-    EXPECT_EQ(d[i].delivered_ns - d[i].obs.capture_stamp, 13 * kPeriodNs);
+    EXPECT_GE(d[i].obs.capture_stamp_ns, nominal);
+    EXPECT_LT(d[i].obs.capture_stamp_ns, nominal + kPeriodNs);
+    EXPECT_EQ(d[i].delivered_ns - d[i].obs.capture_stamp_ns, 13 * kPeriodNs);
   }
 }
 
@@ -94,7 +94,7 @@ TEST(SimCamera, NoiseHasTheConfiguredSigma) {
   ASSERT_GT(d.size(), 19000u);
   Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sq = Eigen::Vector3d::Zero();
   for (const Delivery& x : d) {
-    const Eigen::Vector3d e = x.obs.position.eig() - ball_at(x.obs.capture_stamp);
+    const Eigen::Vector3d e = x.obs.position_m.eig() - ball_at(x.obs.capture_stamp_ns);
     sum += e;
     sq += e.cwiseProduct(e);
     EXPECT_FLOAT_EQ(x.obs.sigma_m, 0.002f);
@@ -140,9 +140,9 @@ TEST(SimCamera, SameSeedSameSamplesOtherSeedOtherNoise) {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].obs.seq, b[i].obs.seq);
-    EXPECT_EQ(a[i].obs.position.eig(), b[i].obs.position.eig());
+    EXPECT_EQ(a[i].obs.position_m.eig(), b[i].obs.position_m.eig());
   }
-  EXPECT_NE(a.front().obs.position.eig(), c.front().obs.position.eig());
+  EXPECT_NE(a.front().obs.position_m.eig(), c.front().obs.position_m.eig());
 }
 
 TEST(SimCamera, PerfectSensorIsExactAndImmediate) {
@@ -154,9 +154,9 @@ TEST(SimCamera, PerfectSensorIsExactAndImmediate) {
   const auto d = run(p, 1, 1.0);
   ASSERT_EQ(d.size(), 21u);
   for (std::size_t i = 0; i < d.size(); ++i) {
-    EXPECT_EQ(d[i].obs.capture_stamp, static_cast<hal::Nanos>(i) * 50 * kPeriodNs);
-    EXPECT_EQ(d[i].delivered_ns, d[i].obs.capture_stamp);
-    EXPECT_EQ(d[i].obs.position.eig(), ball_at(d[i].obs.capture_stamp));
+    EXPECT_EQ(d[i].obs.capture_stamp_ns, static_cast<hal::Nanos>(i) * 50 * kPeriodNs);
+    EXPECT_EQ(d[i].delivered_ns, d[i].obs.capture_stamp_ns);
+    EXPECT_EQ(d[i].obs.position_m.eig(), ball_at(d[i].obs.capture_stamp_ns));
     EXPECT_EQ(d[i].obs.sigma_m, 0.0f);
   }
 }

@@ -19,7 +19,7 @@ const core::RobotModel& iiwa7() {
 hal::ArmCommand answer(const hal::ArmState& s, const core::Vec7& q) {
   hal::ArmCommand c{};
   c.reflected_seq = s.seq;
-  c.q.map() = q;
+  c.q_rad.map() = q;
   return c;
 }
 
@@ -27,15 +27,15 @@ TEST(SimArm, FirstStateIsTheInitialOneAtTimeZero) {
   SimBackend be(iiwa7(), Scenario{}, 0.001);
   hal::ArmState s{};
   ASSERT_EQ(be.arm.await_state(s, 0), hal::Status::kOk);
-  EXPECT_EQ(s.stamp, 0);
+  EXPECT_EQ(s.stamp_ns, 0);
   EXPECT_EQ(be.clock.now(), 0);
-  EXPECT_EQ(s.q.eig(), iiwa7().q_home_rad);
-  EXPECT_EQ(s.q_commanded.eig(), iiwa7().q_home_rad);
+  EXPECT_EQ(s.q_rad.eig(), iiwa7().q_home_rad);
+  EXPECT_EQ(s.q_commanded_rad.eig(), iiwa7().q_home_rad);
   EXPECT_EQ(s.session, hal::SessionState::kCommandingActive);
   EXPECT_EQ(s.quality, hal::ConnectionQuality::kExcellent);
   EXPECT_EQ(s.safety, hal::SafetyState::kNormal);
-  EXPECT_EQ(s.tau_external.eig(), core::Vec7::Zero());
-  EXPECT_GT(std::abs(s.tau_measured[1]), 1.0);  // holding the arm against gravity
+  EXPECT_EQ(s.tau_external_Nm.eig(), core::Vec7::Zero());
+  EXPECT_GT(std::abs(s.tau_measured_Nm[1]), 1.0);  // holding the arm against gravity
   EXPECT_EQ(be.arm.period(), 1'000'000);
 }
 
@@ -45,11 +45,11 @@ TEST(SimArm, AdvancesOnePeriodPerStateInLockStep) {
   ASSERT_EQ(be.arm.await_state(s, 0), hal::Status::kOk);
   const std::uint32_t seq0 = s.seq;
   for (int k = 1; k <= 50; ++k) {
-    ASSERT_EQ(be.arm.send(answer(s, s.q_commanded.eig())), hal::Status::kOk);
+    ASSERT_EQ(be.arm.send(answer(s, s.q_commanded_rad.eig())), hal::Status::kOk);
     ASSERT_EQ(be.arm.await_state(s, 0), hal::Status::kOk);
-    EXPECT_EQ(s.stamp, k * 2'000'000);
-    EXPECT_EQ(be.clock.now(), s.stamp);
-    EXPECT_EQ(be.plant.time_ns(), s.stamp);
+    EXPECT_EQ(s.stamp_ns, k * 2'000'000);
+    EXPECT_EQ(be.clock.now(), s.stamp_ns);
+    EXPECT_EQ(be.plant.time_ns(), s.stamp_ns);
     EXPECT_EQ(s.seq, seq0 + static_cast<std::uint32_t>(k));
   }
 }
@@ -73,7 +73,7 @@ TEST(SimArm, RejectsAStaleSeqOrANonFiniteCommand) {
   EXPECT_EQ(be.arm.stats().commands, 0u);
   // The rejected commands never reached the plant.
   ASSERT_EQ(be.arm.await_state(s, 0), hal::Status::kOk);
-  EXPECT_EQ(s.q_commanded.eig(), home);
+  EXPECT_EQ(s.q_commanded_rad.eig(), home);
   EXPECT_EQ(be.arm.stats().held, 1u);
 }
 
@@ -86,12 +86,12 @@ TEST(SimArm, FollowsCommandsAndHoldsTheLastOne) {
     q[0] += 0.2 * 0.001;
     ASSERT_EQ(be.arm.send(answer(s, q)), hal::Status::kOk);
     ASSERT_EQ(be.arm.await_state(s, 0), hal::Status::kOk);
-    EXPECT_EQ(s.q_commanded.eig(), q);
+    EXPECT_EQ(s.q_commanded_rad.eig(), q);
   }
   for (int k = 0; k < 200; ++k) ASSERT_EQ(be.arm.await_state(s, 0), hal::Status::kOk);  // no sends
   EXPECT_EQ(be.arm.stats().held, 200u);
-  EXPECT_NEAR(s.q[0], q[0], 1e-5);
-  EXPECT_EQ(s.q_commanded.eig(), q);
+  EXPECT_NEAR(s.q_rad[0], q[0], 1e-5);
+  EXPECT_EQ(s.q_commanded_rad.eig(), q);
 }
 
 TEST(SimArm, ShutsDownAfterTheEndTime) {
@@ -100,13 +100,13 @@ TEST(SimArm, ShutsDownAfterTheEndTime) {
   int states = 0;
   while (be.arm.await_state(s, 0) == hal::Status::kOk) {
     ++states;
-    (void)be.arm.send(answer(s, s.q_commanded.eig()));
+    (void)be.arm.send(answer(s, s.q_commanded_rad.eig()));
     ASSERT_LT(states, 100);
   }
   EXPECT_EQ(states, 11);  // t = 0, 1, ..., 10 ms
-  EXPECT_EQ(s.stamp, 10'000'000);
+  EXPECT_EQ(s.stamp_ns, 10'000'000);
   EXPECT_EQ(be.arm.await_state(s, 0), hal::Status::kShutdown);
-  EXPECT_EQ(be.arm.send(answer(s, s.q_commanded.eig())), hal::Status::kRejected);
+  EXPECT_EQ(be.arm.send(answer(s, s.q_commanded_rad.eig())), hal::Status::kRejected);
 }
 
 TEST(SimArm, DeactivateEndsTheRun) {
@@ -133,17 +133,17 @@ TEST(SimArm, CameraSamplesTheBallAsTheArmSteps) {
     ASSERT_GE(n, 0);
     for (int i = 0; i < n; ++i) {
       const hal::BallObservation& o = buf[static_cast<std::size_t>(i)];
-      EXPECT_EQ(s.stamp - o.capture_stamp, 20'000'000);
+      EXPECT_EQ(s.stamp_ns - o.capture_stamp_ns, 20'000'000);
       ++received;
     }
     if (n > 0) {
       // The newest delivered sample is where the ball was at its capture (noise 0).
-      EXPECT_LT(buf[0].position.eig().z(), sc.ball.start_position_m.z() + 1e-12);
+      EXPECT_LT(buf[0].position_m.eig().z(), sc.ball.start_position_m.z() + 1e-12);
     }
-    ASSERT_EQ(be->arm.send(answer(s, s.q_commanded.eig())), hal::Status::kOk);
+    ASSERT_EQ(be->arm.send(answer(s, s.q_commanded_rad.eig())), hal::Status::kOk);
   }
   EXPECT_EQ(received, 49);  // captures at 0..480 ms delivered by 500 ms
-  EXPECT_EQ(buf[0].position.eig().x(), sc.ball.start_position_m.x());  // falls straight down
+  EXPECT_EQ(buf[0].position_m.eig().x(), sc.ball.start_position_m.x());  // falls straight down
 }
 
 TEST(SimArm, SameScenarioSameRun) {
@@ -157,8 +157,8 @@ TEST(SimArm, SameScenarioSameRun) {
     for (int k = 0; k < 800; ++k) {
       EXPECT_EQ(be->arm.await_state(s, 0), hal::Status::kOk);
       const int n = be->camera.poll(buf);
-      for (int i = 0; i < n; ++i) trace.push_back(buf[static_cast<std::size_t>(i)].position[2]);
-      for (int i = 0; i < 7; ++i) trace.push_back(s.q[static_cast<std::size_t>(i)]);
+      for (int i = 0; i < n; ++i) trace.push_back(buf[static_cast<std::size_t>(i)].position_m[2]);
+      for (int i = 0; i < 7; ++i) trace.push_back(s.q_rad[static_cast<std::size_t>(i)]);
       core::Vec7 q = iiwa7().q_home_rad;
       q[1] += 0.1 * std::sin(0.01 * k);
       EXPECT_EQ(be->arm.send(answer(s, q)), hal::Status::kOk);

@@ -18,12 +18,12 @@ namespace juggler::hal {
 /// What really happened in a simulated world at the last state the arm handed out. World frame =
 /// the robot base frame.
 struct GroundTruth {
-  Nanos stamp;                ///< the plant's time (ns), equal to that state's stamp
-  Vec3 ball_position_m;       ///< true ball centre (m)
-  Vec3 ball_velocity_mps;     ///< (m/s)
-  std::uint64_t hits;         ///< ball-paddle impacts so far (contact onsets, one per bounce)
-  Vec7 qd_measured_rad_s;     ///< the plant's joint velocity (rad/s)
-  bool in_contact;            ///< the ball touches the paddle now
+  Nanos stamp_ns;          ///< the plant's time (ns), equal to that state's `stamp_ns`
+  Vec3 ball_position_m;    ///< true ball centre (m)
+  Vec3 ball_velocity_mps;  ///< (m/s)
+  std::uint64_t hits;      ///< ball-paddle impacts so far (contact onsets, one per bounce)
+  Vec7 qd_measured_rad_s;  ///< the plant's joint velocity (rad/s)
+  bool in_contact;         ///< the ball touches the paddle now
 };
 static_assert(std::is_trivially_copyable_v<GroundTruth>);
 
@@ -43,9 +43,9 @@ struct TelemetryRow {
   CycleRecord cycle;
   GroundTruth truth;  ///< valid when `has_truth`
   bool has_truth;
-  /// The HAL clock when the run began (ns): `cycle.stamp - run_start` is the time into the run,
-  /// the origin the summary's times share (the CSV's `t_s`).
-  Nanos run_start;
+  /// The HAL clock when the run began (ns): `cycle.stamp_ns - run_start_ns` is the time into the
+  /// run, the origin the summary's times share (the CSV's `t_s`).
+  Nanos run_start_ns;
 };
 static_assert(std::is_trivially_copyable_v<TelemetryRow>);
 

@@ -34,10 +34,10 @@ class Clock {
 class Arm : public Lifecycle {
  public:
   /// Waits for the next state message and writes it to `out`.
-  /// Loop thread only. Blocks until a state arrives or the HAL clock passes `deadline` (ns);
+  /// Loop thread only. Blocks until a state arrives or the HAL clock passes `deadline_ns`;
   /// never allocates. Returns `kOk` with `out` filled, `kTimeout` with `out` unchanged,
   /// `kShutdown` once the backend has ended, `kError` on a transport fault.
-  [[nodiscard]] virtual Status await_state(ArmState& out, Nanos deadline) noexcept = 0;
+  [[nodiscard]] virtual Status await_state(ArmState& out, Nanos deadline_ns) noexcept = 0;
 
   /// Sends the answer to the last state. `cmd.reflected_seq` must echo that state's `seq`.
   /// Loop thread only. Never blocks or allocates. Returns `kOk` when handed to the transport,

@@ -26,9 +26,9 @@ namespace juggler::hal {
 /// Per-joint limits of a stream (rad, rad/s, rad/s^2). The band [lo, hi] is the position limits
 /// minus whatever margin the user of the check keeps.
 struct StreamLimits {
-  Vec7 lo, hi;
-  Vec7 v_max;
-  Vec7 a_max;
+  Vec7 lo_rad, hi_rad;
+  Vec7 v_max_rad_s;
+  Vec7 a_max_rad_s2;
 };
 
 enum StreamViolation : std::uint8_t {
@@ -101,13 +101,15 @@ class StreamMonitor {
         bad |= kStreamNonFinite;
         continue;
       }
-      const double over = std::max(q[i] - limits_.hi[i], limits_.lo[i] - q[i]);
-      const double over_before = std::max(q1_[i] - limits_.hi[i], limits_.lo[i] - q1_[i]);
+      const double over = std::max(q[i] - limits_.hi_rad[i], limits_.lo_rad[i] - q[i]);
+      const double over_before = std::max(q1_[i] - limits_.hi_rad[i], limits_.lo_rad[i] - q1_[i]);
       if (over > kPosition_rad && over > over_before + kPosition_rad) bad |= kStreamPosition;
       const double v = (q[i] - q1_[i]) / T;
-      if (std::abs(v) > limits_.v_max[i] * (1.0 + kRelative) + kVelocity_rad_s) bad |= kStreamVelocity;
+      if (std::abs(v) > limits_.v_max_rad_s[i] * (1.0 + kRelative) + kVelocity_rad_s) {
+        bad |= kStreamVelocity;
+      }
       const double a = (q[i] - 2.0 * q1_[i] + q2_[i]) / (T * T);
-      if (std::abs(a) > limits_.a_max[i] * (1.0 + kRelative) + kAcceleration_rad_s2) {
+      if (std::abs(a) > limits_.a_max_rad_s2[i] * (1.0 + kRelative) + kAcceleration_rad_s2) {
         bad |= kStreamAcceleration;
       }
     }
@@ -121,7 +123,7 @@ class StreamMonitor {
     for (int k = 0; k < kJoints; ++k) {
       const auto i = static_cast<std::size_t>(k);
       const double v = (q1_[i] - q2_[i]) / T;
-      const double dv = std::min(std::abs(v), limits_.a_max[i] * T);
+      const double dv = std::min(std::abs(v), limits_.a_max_rad_s2[i] * T);
       out[i] = q1_[i] + (v - std::copysign(dv, v)) * T;
     }
     return out;

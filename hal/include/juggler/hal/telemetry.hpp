@@ -9,22 +9,22 @@
 namespace juggler::hal {
 
 struct CycleRecord {
-  Nanos stamp;                ///< the arm state's time on the HAL clock (ns)
+  Nanos stamp_ns;             ///< the arm state's time on the HAL clock (ns)
   std::uint32_t seq;          ///< the arm state's sequence counter
   std::uint8_t mode;          ///< juggler::core::Mode (the CSV writes its name)
   std::uint8_t health;        ///< juggler::core::EstimatorHealth (the CSV writes its name)
   std::uint8_t limit_flags;   ///< juggler::core::LimitFlags of this command
   std::uint8_t observations;  ///< ball observations received this cycle
-  Vec7 q;                     ///< measured joints (rad)
-  Vec7 q_cmd;                 ///< commanded joints (rad)
-  Vec7 qd_cmd;                ///< commanded joint velocity (rad/s)
-  Vec3 paddle_position;       ///< paddle centre at the measured joints (m)
+  Vec7 q_rad;                 ///< measured joints (rad)
+  Vec7 q_cmd_rad;             ///< commanded joints (rad)
+  Vec7 qd_cmd_rad_s;          ///< commanded joint velocity (rad/s)
+  Vec3 paddle_position_m;     ///< paddle centre at the measured joints (m)
   Vec3 paddle_normal;
-  Vec3 ball_position;         ///< estimate at `stamp` (m); meaningless while health is kNoTrack
-  Vec3 ball_velocity;         ///< estimate at `stamp` (m/s); zero while health is kNoTrack
-  Vec3 observation;           ///< newest ball observation received this cycle (m); NaN if none
+  Vec3 ball_position_m;       ///< estimate at `stamp_ns` (m); meaningless while health is kNoTrack
+  Vec3 ball_velocity_mps;     ///< estimate at `stamp_ns` (m/s); zero while health is kNoTrack
+  Vec3 observation_m;         ///< newest ball observation received this cycle (m); NaN if none
   Vec<5> task;                ///< the law's paddle twist (m/s, rad/s)
-  double l_effective;         ///< mirror gain used
+  double l_effective;         ///< the law's mirror gain l used this cycle (m/s; the paper's name)
   std::int64_t compute_ns;    ///< wall time of estimator + law + IK + limits + supervisor
   std::uint32_t impacts;      ///< impacts the estimator predicted so far
   std::uint32_t faults;       ///< latched fault bits

@@ -51,17 +51,17 @@ enum class SafetyState : std::uint8_t { kNormal, kSafetyStop, kEmergencyStop };
 
 /// One state message from the arm. Positions in rad, torques in N m, joint order A1..A7.
 struct ArmState {
-  Nanos stamp;              ///< HAL-clock time the state was sampled
-  std::uint32_t seq;        ///< the robot's sequence counter; echo it in `ArmCommand`
-  Vec7 q;                   ///< measured joint positions (rad)
-  Vec7 tau_measured;        ///< measured joint torques (N m)
-  Vec7 tau_external;        ///< estimated external torques (N m)
-  Vec7 q_commanded;         ///< the robot interpolator's commanded positions (rad)
-  /// The interpolator's commanded positions one robot period before `q_commanded` (rad): equal
+  Nanos stamp_ns;        ///< HAL-clock time the state was sampled
+  std::uint32_t seq;     ///< the robot's sequence counter; echo it in `ArmCommand`
+  Vec7 q_rad;            ///< measured joint positions (rad)
+  Vec7 tau_measured_Nm;  ///< measured joint torques (N m)
+  Vec7 tau_external_Nm;  ///< estimated external torques (N m)
+  Vec7 q_commanded_rad;  ///< the robot interpolator's commanded positions (rad)
+  /// The interpolator's commanded positions one robot period before `q_commanded_rad`: equal
   /// to them when the robot held over that period (it applied no answer: a lost or late one, or
-  /// none sent). With `q_commanded`, what the robot did: the history the next command is judged
-  /// against (docs/command-limits.md, "The wire").
-  Vec7 q_commanded_prev;
+  /// none sent). With `q_commanded_rad`, what the robot did: the history the next command is
+  /// judged against (docs/command-limits.md, "The wire"). (rad)
+  Vec7 q_commanded_prev_rad;
   SessionState session;
   ConnectionQuality quality;
   SafetyState safety;
@@ -70,15 +70,15 @@ struct ArmState {
 /// One joint-position command, the answer to one `ArmState`.
 struct ArmCommand {
   std::uint32_t reflected_seq;  ///< `ArmState::seq` of the state this answers
-  Vec7 q;                       ///< commanded joint positions (rad)
+  Vec7 q_rad;                   ///< commanded joint positions (rad)
 };
 
 /// One ball position measured by a tracker, in the robot base frame (m).
 struct BallObservation {
-  Nanos capture_stamp;  ///< HAL-clock time the measurement was taken (not when it arrived)
-  std::uint32_t seq;    ///< the tracker's sample counter; gaps mean lost samples
-  Vec3 position;        ///< ball centre in the robot base frame (m)
-  float sigma_m;        ///< one-sigma position noise per axis (m), as the tracker reports it
+  Nanos capture_stamp_ns;  ///< HAL-clock time the measurement was taken (not when it arrived)
+  std::uint32_t seq;       ///< the tracker's sample counter; gaps mean lost samples
+  Vec3 position_m;         ///< ball centre in the robot base frame (m)
+  float sigma_m;           ///< one-sigma position noise per axis (m), as the tracker reports it
 };
 
 static_assert(std::is_trivially_copyable_v<ArmState>);

@@ -28,9 +28,9 @@ class SimArm final : public hal::Arm {
   /// The first call returns the initial state at t = 0. Every later call applies the last
   /// accepted command (the previous one held if none came), advances the plant exactly one
   /// period, lets the camera sample and returns the new state: seq + 1, session
-  /// kCommandingActive, quality kExcellent, safety kNormal, tau_measured = servo torque,
-  /// tau_external = 0, q_commanded = the command being tracked, q_commanded_prev = the one
-  /// tracked in the period before (the same when none came). Lock-step: the state is always
+  /// kCommandingActive, quality kExcellent, safety kNormal, tau_measured_Nm = servo torque,
+  /// tau_external_Nm = 0, q_commanded_rad = the command being tracked, q_commanded_prev_rad =
+  /// the one tracked in the period before (the same when none came). Lock-step: the state is always
   /// on time, so `deadline` is not used. Returns kShutdown (out unchanged) after the end time or
   /// `deactivate`, kError if the plant failed (its fault then latched: `Plant::fault`). Loop
   /// thread only; allocates only inside a plant that does (Simbody), counted apart.

@@ -122,9 +122,9 @@ struct Rig {
 TEST(CanAssembler, ReassemblesAPairOntoTheHalClock) {
   Rig r;
   ASSERT_EQ(r.pair(1, 5, 50 * kMs, 1000), Verdict::kAccepted);
-  EXPECT_EQ(r.out.obs.capture_stamp, 40 * kMs);  // the BallPos's receive time less 10 ms
-  EXPECT_DOUBLE_EQ(r.out.obs.position[0], 0.88);
-  EXPECT_DOUBLE_EQ(r.out.obs.position[2], 1.0);
+  EXPECT_EQ(r.out.obs.capture_stamp_ns, 40 * kMs);  // the BallPos's receive time less 10 ms
+  EXPECT_DOUBLE_EQ(r.out.obs.position_m[0], 0.88);
+  EXPECT_DOUBLE_EQ(r.out.obs.position_m[2], 1.0);
   EXPECT_FLOAT_EQ(r.out.obs.sigma_m, 0.0015f);
   EXPECT_EQ(r.out.tracker_id, 1u);
   EXPECT_EQ(r.out.counter, 5);
@@ -218,9 +218,9 @@ TEST(CanAssembler, TrackersKeepTheirOwnSequencesAndFramesAreNeverMixed) {
   ASSERT_EQ(r.a.process(pos_frame(3, 7, 200, 0, 0), 10 * kMs, r.out), Verdict::kPending);
   ASSERT_EQ(r.a.process(status_frame(3, 7, 100, 150, 100), 10 * kMs, r.out), Verdict::kAccepted);
   EXPECT_EQ(r.out.tracker_id, 3u);
-  EXPECT_DOUBLE_EQ(r.out.obs.position[0], 0.02);
+  EXPECT_DOUBLE_EQ(r.out.obs.position_m[0], 0.02);
   ASSERT_EQ(r.a.process(status_frame(1, 7, 100, 150, 100), 10 * kMs, r.out), Verdict::kAccepted);
-  EXPECT_DOUBLE_EQ(r.out.obs.position[0], 0.01);
+  EXPECT_DOUBLE_EQ(r.out.obs.position_m[0], 0.01);
 }
 
 TEST(CanAssembler, ASilentTrackerTimesOutOnceAndResyncsOnItsNextSample) {

@@ -58,8 +58,8 @@ TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
     EXPECT_GE(n, 0);
     for (int i = 0; i < n; ++i) {
       got.push_back(buf[i]);
-      EXPECT_LE(buf[i].capture_stamp, clock.now());
-      EXPECT_GE(buf[i].capture_stamp, started);  // mapped back from 77 s ahead
+      EXPECT_LE(buf[i].capture_stamp_ns, clock.now());
+      EXPECT_GE(buf[i].capture_stamp_ns, started);  // mapped back from 77 s ahead
     }
   };
   // Until the publisher has finished (it exits ~100 ms after its last sample).
@@ -83,7 +83,7 @@ TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
   EXPECT_GE(c.count(Verdict::kClockSync), 8u);
   for (std::size_t i = 1; i < got.size(); ++i) {
     EXPECT_GT(got[i].seq, got[i - 1].seq);
-    EXPECT_GT(got[i].capture_stamp, got[i - 1].capture_stamp);
+    EXPECT_GT(got[i].capture_stamp_ns, got[i - 1].capture_stamp_ns);
   }
   EXPECT_EQ(source.counters().rejected(), 0u);
   ASSERT_NE(source.filter().track(9), nullptr);

@@ -92,15 +92,15 @@ TEST(DdsBallSource, DeliversPublishedSamplesInOrderMappedOntoTheHalClock) {
     ASSERT_EQ(got.size(), k - 7u);
     // Never before the true capture time (the offset is a minimum over real delays), never after
     // it was received.
-    EXPECT_GE(got.back().capture_stamp, t) << k;
-    EXPECT_LE(got.back().capture_stamp, after_poll) << k;
+    EXPECT_GE(got.back().capture_stamp_ns, t) << k;
+    EXPECT_LE(got.back().capture_stamp_ns, after_poll) << k;
   }
   for (std::uint32_t k = 8; k < 50; ++k) {
     EXPECT_EQ(got[k - 8].seq, k);
-    EXPECT_DOUBLE_EQ(got[k - 8].position[0], 0.88 + 0.001 * k);
+    EXPECT_DOUBLE_EQ(got[k - 8].position_m[0], 0.88 + 0.001 * k);
     EXPECT_FLOAT_EQ(got[k - 8].sigma_m, 0.003f);
     if (k > 8) {
-      EXPECT_GT(got[k - 8].capture_stamp, got[k - 9].capture_stamp);
+      EXPECT_GT(got[k - 8].capture_stamp_ns, got[k - 9].capture_stamp_ns);
     }
   }
   const SampleCounters& c = pair.source.counters();
@@ -142,7 +142,7 @@ TEST(DdsBallSource, RejectsAndCountsBadSamplesArrivingOverDds) {
   EXPECT_EQ(c.count(Verdict::kImplausible), 1u);
   EXPECT_EQ(c.count(Verdict::kStale), 1u);
   EXPECT_EQ(c.count(Verdict::kAccepted), 11u);
-  for (const auto& o : got) EXPECT_TRUE(std::isfinite(o.position[0]));
+  for (const auto& o : got) EXPECT_TRUE(std::isfinite(o.position_m[0]));
 }
 
 TEST(DdsBallSource, DetectsATrackerRestartAndPassesItOn) {
@@ -184,7 +184,7 @@ TEST(DdsBallSource, DetectsATrackerRestartAndPassesItOn) {
   EXPECT_EQ(source.counters().rejected(), 0u);
   EXPECT_EQ(got[200].seq, 0u);
   EXPECT_EQ(got[204].seq, 4u);
-  EXPECT_GT(got[200].capture_stamp, got[199].capture_stamp);
+  EXPECT_GT(got[200].capture_stamp_ns, got[199].capture_stamp_ns);
 }
 
 TEST(DdsBallSource, RejectsAndCountsAForeignPublisherOnTheSameTopicAndAcceptsTheConfiguredOne) {
@@ -225,7 +225,7 @@ TEST(DdsBallSource, RejectsAndCountsAForeignPublisherOnTheSameTopicAndAcceptsThe
   ASSERT_EQ(got.size(), 20u);
   for (std::uint32_t k = 0; k < 20; ++k) {
     EXPECT_EQ(got[k].seq, k);
-    EXPECT_DOUBLE_EQ(got[k].position[0], 0.88 + 0.001 * k);  // never the foreign ball
+    EXPECT_DOUBLE_EQ(got[k].position_m[0], 0.88 + 0.001 * k);  // never the foreign ball
   }
   EXPECT_EQ(pair.source.filter().track(99), nullptr);
 }
@@ -406,7 +406,7 @@ TEST(DdsStatePublisher, PublishesTheTelemetryAtItsRateAndTheRunsLastCycle) {
 
   hal::TelemetryRow row{};
   for (std::uint32_t k = 0; k < 1000; ++k) {
-    row.cycle.stamp = 1'000'000'000 + static_cast<Nanos>(k) * kMs;
+    row.cycle.stamp_ns = 1'000'000'000 + static_cast<Nanos>(k) * kMs;
     row.cycle.seq = k;
     row.cycle.mode = k == 999 ? 6 : 3;  // STOP at the end
     publisher.consume(row);
@@ -450,21 +450,21 @@ TEST(DdsStatePublisher, RoundTripsACycleRecord) {
   ASSERT_TRUE(eventually([&] { return publisher.matched_readers() >= 1; }));
 
   hal::CycleRecord rec{};
-  rec.stamp = 123'456'789;
+  rec.stamp_ns = 123'456'789;
   rec.seq = 42;
   rec.mode = 3;  // juggling
   rec.health = 1;
   rec.limit_flags = 5;
   rec.observations = 2;
   for (int j = 0; j < 7; ++j) {
-    rec.q.v[j] = 0.1 * j;
-    rec.q_cmd.v[j] = 0.1 * j + 0.01;
-    rec.qd_cmd.v[j] = -0.2 * j;
+    rec.q_rad.v[j] = 0.1 * j;
+    rec.q_cmd_rad.v[j] = 0.1 * j + 0.01;
+    rec.qd_cmd_rad_s.v[j] = -0.2 * j;
   }
   for (int i = 0; i < 3; ++i) {
-    rec.ball_position.v[i] = 1.0 + i;
-    rec.ball_velocity.v[i] = -1.0 - i;
-    rec.paddle_position.v[i] = 0.5 * i;
+    rec.ball_position_m.v[i] = 1.0 + i;
+    rec.ball_velocity_mps.v[i] = -1.0 - i;
+    rec.paddle_position_m.v[i] = 0.5 * i;
     rec.paddle_normal.v[i] = i == 2 ? 1.0 : 0.0;
   }
   rec.impacts = 17;

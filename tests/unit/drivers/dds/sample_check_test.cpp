@@ -33,10 +33,10 @@ TEST(SampleCheck, AcceptsAGoodSampleAndCopiesIt) {
   SampleFilter f(same_clock());
   hal::BallObservation obs{};
   ASSERT_EQ(f.process(sample(7, 1000 * kMs), 1001 * kMs, obs), Verdict::kAccepted);
-  EXPECT_EQ(obs.capture_stamp, 1000 * kMs);
+  EXPECT_EQ(obs.capture_stamp_ns, 1000 * kMs);
   EXPECT_EQ(obs.seq, 7u);
-  EXPECT_DOUBLE_EQ(obs.position[0], 0.9);
-  EXPECT_DOUBLE_EQ(obs.position[2], 1.2);
+  EXPECT_DOUBLE_EQ(obs.position_m[0], 0.9);
+  EXPECT_DOUBLE_EQ(obs.position_m[2], 1.2);
   EXPECT_FLOAT_EQ(obs.sigma_m, 0.002f);
   EXPECT_EQ(f.counters().count(Verdict::kAccepted), 1u);
   EXPECT_EQ(f.counters().new_tracks, 1u);
@@ -99,7 +99,7 @@ TEST(SampleCheck, BigBackwardsJumpIsATrackerRestartPassedThroughAndCounted) {
   // Restarted at once (no gap): sequence 0 again, 436 steps back: >= restart_min_jump (64).
   EXPECT_EQ(f.process(sample(0, 1500 * kMs), 1500 * kMs, obs), Verdict::kRestart);
   EXPECT_EQ(obs.seq, 0u);
-  EXPECT_EQ(obs.capture_stamp, 1500 * kMs);
+  EXPECT_EQ(obs.capture_stamp_ns, 1500 * kMs);
   EXPECT_EQ(f.process(sample(1, 1501 * kMs), 1501 * kMs, obs), Verdict::kAccepted);
   EXPECT_EQ(f.counters().count(Verdict::kRestart), 1u);
   EXPECT_EQ(f.counters().rejected(), 0u);
@@ -227,12 +227,12 @@ TEST(ClockMapping, MapsAForeignClockByItsOffsetAndFlagsADelayedSampleStale) {
     }
     ASSERT_EQ(v, Verdict::kAccepted) << k;
     // Mapped onto the HAL clock: late by at most the minimum latency seen so far, never early.
-    EXPECT_GE(obs.capture_stamp, hal_capture) << k;
-    EXPECT_LE(obs.capture_stamp, hal_capture + 80'000) << k;
+    EXPECT_GE(obs.capture_stamp_ns, hal_capture) << k;
+    EXPECT_LE(obs.capture_stamp_ns, hal_capture + 80'000) << k;
     // After the 50 us minimum the estimate may creep up 200 ppm * 10 ms = 2 us per sample
     // until the next minimum (every 5 samples).
     if (k >= 2) {
-      EXPECT_LE(obs.capture_stamp - hal_capture, 50'000 + 5 * 2'000) << k;
+      EXPECT_LE(obs.capture_stamp_ns - hal_capture, 50'000 + 5 * 2'000) << k;
     }
   }
   // One sample held up 150 ms in transit: its raw stamp is fine, its age on the HAL clock is not.
@@ -260,7 +260,7 @@ TEST(ClockMapping, FollowsDriftInBothDirections) {
       const auto tracker = static_cast<Nanos>(static_cast<double>(hal_capture) * (1.0 - drift_ppm * 1e-6));
       ASSERT_TRUE(updates_track(f.process(sample(static_cast<std::uint32_t>(k), tracker),
                                           hal_capture + 60'000, obs)));
-      if (k > 100) worst = std::max(worst, std::abs(obs.capture_stamp - (hal_capture + 60'000)));
+      if (k > 100) worst = std::max(worst, std::abs(obs.capture_stamp_ns - (hal_capture + 60'000)));
     }
     // Slow tracker clock: the estimate climbs at up to 200 ppm, so it stays within one step
     // (10 ms * 200 ppm = 2 us) of the truth; fast clock: new minima every sample, exact.
@@ -284,7 +284,7 @@ TEST(ClockMapping, ARestartRelocksTheClock) {
     EXPECT_EQ(f.process(sample(k, k * 10 * kMs), 3000 * kMs + k * 10 * kMs, obs), Verdict::kClockSync);
   }
   EXPECT_EQ(f.process(sample(8, 80 * kMs), 3080 * kMs, obs), Verdict::kAccepted);
-  EXPECT_EQ(obs.capture_stamp, 3080 * kMs);
+  EXPECT_EQ(obs.capture_stamp_ns, 3080 * kMs);
   EXPECT_EQ(f.counters().rejected(), 0u);
   EXPECT_EQ(f.counters().count(Verdict::kClockSync), 16u);
 }
@@ -303,10 +303,10 @@ TEST(ClockMapping, ABatchAtStartDoesNotMakeTwoSamplesShareAStamp) {
     ASSERT_TRUE(updates_track(v)) << k;
     if (v != Verdict::kAccepted) continue;
     ++accepted_n;
-    EXPECT_GT(obs.capture_stamp, last) << k;
-    EXPECT_LE(obs.capture_stamp, rx) << k;
-    EXPECT_EQ(obs.capture_stamp, cap + kMs) << k;  // the offset settled on the 1 ms poll delay
-    last = obs.capture_stamp;
+    EXPECT_GT(obs.capture_stamp_ns, last) << k;
+    EXPECT_LE(obs.capture_stamp_ns, rx) << k;
+    EXPECT_EQ(obs.capture_stamp_ns, cap + kMs) << k;  // the offset settled on the 1 ms poll delay
+    last = obs.capture_stamp_ns;
   }
   // The batch counts as one reception: 7 more distinct ones before anything passes.
   EXPECT_EQ(accepted_n, 100 - 12 - 7);
@@ -321,14 +321,14 @@ TEST(ClockMapping, HoldsBackASampleThatAClockStepWouldMapBeforeTheLastOne) {
   EXPECT_EQ(f.process(sample(0, 0), 1020 * kMs, obs), Verdict::kClockSync);
   EXPECT_EQ(f.process(sample(1, 10 * kMs), 1030 * kMs, obs), Verdict::kClockSync);
   ASSERT_EQ(f.process(sample(2, 20 * kMs), 1040 * kMs, obs), Verdict::kAccepted);
-  EXPECT_EQ(obs.capture_stamp, 1040 * kMs);
+  EXPECT_EQ(obs.capture_stamp_ns, 1040 * kMs);
   // Sample 3 comes in the same poll as sample 2: it shows the offset is 10 ms smaller, as much
   // as the spacing, so it would map onto the very stamp sample 2 was passed on with.
   EXPECT_EQ(f.process(sample(3, 30 * kMs), 1040 * kMs, obs), Verdict::kClockStep);
   EXPECT_EQ(f.track(1)->clock.offset_ns, 1010 * kMs);  // learnt all the same
   EXPECT_EQ(f.track(1)->last_seq, 3u);
   ASSERT_EQ(f.process(sample(4, 50 * kMs), 1050 * kMs + 60'000, obs), Verdict::kAccepted);
-  EXPECT_EQ(obs.capture_stamp, 1050 * kMs + 60'000);
+  EXPECT_EQ(obs.capture_stamp_ns, 1050 * kMs + 60'000);
   EXPECT_EQ(f.counters().count(Verdict::kClockStep), 1u);
   EXPECT_EQ(f.counters().rejected(), 0u);
 }

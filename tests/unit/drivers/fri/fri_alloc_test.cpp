@@ -27,8 +27,8 @@ TEST_F(LockStep, ClientAndServerAllocateNothingPerCycle) {
       if (server->send_monitor(snap) != hal::Status::kOk) continue;
       hal::ArmState s{};
       if (client->await_state(s, clock.now() + hal::kNanosPerSecond) != hal::Status::kOk) continue;
-      hal::ArmCommand cmd{s.seq, s.q_commanded};
-      cmd.q.v[6] += 1e-6;
+      hal::ArmCommand cmd{s.seq, s.q_commanded_rad};
+      cmd.q_rad.v[6] += 1e-6;
       if (client->send(cmd) == hal::Status::kOk) ++ok;
     }
     server->poll_answers();

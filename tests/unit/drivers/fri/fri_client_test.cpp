@@ -220,16 +220,16 @@ TEST_F(FriClientTest, ReportsWhatTheRobotDidAsTheLastTwoPeriods) {
   ctl.expect("first", active(1, a), command(b), position_is(b));
   ctl.expect("applied", active(2, b), command(c), position_is(c));
   ctl.run(*client, clock);
-  EXPECT_EQ(ctl.last_state.q_commanded.eig(), to_vec(b).eig());
-  EXPECT_EQ(ctl.last_state.q_commanded_prev.eig(), to_vec(a).eig()) << "it moved a -> b";
+  EXPECT_EQ(ctl.last_state.q_commanded_rad.eig(), to_vec(b).eig());
+  EXPECT_EQ(ctl.last_state.q_commanded_prev_rad.eig(), to_vec(a).eig()) << "it moved a -> b";
   ctl.expect("held: c was not applied", active(3, b), command(c), position_is(c));
   ctl.run(*client, clock);
-  EXPECT_EQ(ctl.last_state.q_commanded.eig(), to_vec(b).eig());
-  EXPECT_EQ(ctl.last_state.q_commanded_prev.eig(), to_vec(b).eig()) << "a held period: at rest";
+  EXPECT_EQ(ctl.last_state.q_commanded_rad.eig(), to_vec(b).eig());
+  EXPECT_EQ(ctl.last_state.q_commanded_prev_rad.eig(), to_vec(b).eig()) << "a held period: at rest";
   EXPECT_EQ(client->counters().robot_held, 1u);
   ctl.expect("after a lost message", active(5, c), command(c), position_is(c));
   ctl.run(*client, clock);
-  EXPECT_EQ(ctl.last_state.q_commanded_prev.eig(), to_vec(c).eig())
+  EXPECT_EQ(ctl.last_state.q_commanded_prev_rad.eig(), to_vec(c).eig())
       << "message 4 never came, so no answer to it: the robot held in period 5";
   EXPECT_EQ(client->counters().robot_held, 2u);
 }
@@ -449,7 +449,7 @@ TEST_F(FriClientTest, KeepsNewestStateAndCountsStaleDuplicateReordered) {
   EXPECT_EQ(client->counters().reordered, 1u);
   EXPECT_EQ(client->counters().duplicate, 1u);
   EXPECT_EQ(client->counters().missed, 1u) << "seq 5 is never answered";
-  ASSERT_EQ(client->send(hal::ArmCommand{7, s.q}), hal::Status::kOk);
+  ASSERT_EQ(client->send(hal::ArmCommand{7, s.q_rad}), hal::Status::kOk);
   const auto a = ctl.receive(hal::kNanosPerSecond);
   ASSERT_TRUE(a.has_value());
   EXPECT_EQ(a->reflected_seq, 7u);
@@ -473,7 +473,7 @@ TEST_F(FriClientTest, CountsLateAnswersAndMeasuresRoundTrip) {
   ctl.expect("late: 20 ms after a 5 ms period", make_monitor(2, Session::kMonitoringReady),
              [&](const hal::ArmState& s) {
                clock.jump(0.020);
-               return hal::ArmCommand{s.seq, s.q};
+               return hal::ArmCommand{s.seq, s.q_rad};
              },
              no_position);
   ctl.run(*client, clock);
@@ -499,11 +499,11 @@ TEST_F(FriClientTest, MapsControllerTimeOntoTheHalClock) {
   ctl.expect("second", make_monitor(2, Session::kMonitoringReady), nullptr, no_position);
   ctl.run(*client, clock);
   const hal::ArmState second = ctl.last_state;
-  EXPECT_LE(first.stamp, after_first);
-  EXPECT_LE(second.stamp, clock.now());
+  EXPECT_LE(first.stamp_ns, after_first);
+  EXPECT_LE(second.stamp_ns, clock.now());
   // The mapped stamps follow the robot's 5 ms step, not the receive jitter (the offset only
   // ever moves down toward the fastest delivery).
-  EXPECT_NEAR(static_cast<double>(second.stamp - first.stamp), 5e6, 5e3);
+  EXPECT_NEAR(static_cast<double>(second.stamp_ns - first.stamp_ns), 5e6, 5e3);
   EXPECT_TRUE(client->time_sync().valid());
 }
 
@@ -592,7 +592,7 @@ TEST_F(FriClientTest, APeriodMismatchIsAlsoSeenInTheTimeBetweenMessages) {
   hal::ArmState s{};
   ASSERT_EQ(client->await_state(s, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
   EXPECT_TRUE(client->fault_latched(ClientFault::kPeriodMismatch));
-  EXPECT_EQ(client->send(hal::ArmCommand{s.seq, s.q_commanded}), hal::Status::kRejected);
+  EXPECT_EQ(client->send(hal::ArmCommand{s.seq, s.q_commanded_rad}), hal::Status::kRejected);
   EXPECT_FALSE(ctl.receive(20'000'000).has_value()) << "silent";
 }
 
@@ -656,7 +656,7 @@ TEST_F(FriClientConnect, ActivateWaitsForTheControllersFirstMessage) {
   hal::ArmState s{};
   ASSERT_EQ(client.await_state(s, clock.now()), hal::Status::kOk);  // already there: no wait
   EXPECT_EQ(s.seq, 7u);
-  ASSERT_EQ(client.send(hal::ArmCommand{s.seq, s.q_commanded}), hal::Status::kOk);
+  ASSERT_EQ(client.send(hal::ArmCommand{s.seq, s.q_commanded_rad}), hal::Status::kOk);
   EXPECT_TRUE(ctl.receive(2 * hal::kNanosPerSecond).has_value());
 }
 

@@ -60,7 +60,7 @@ TEST_F(LockStep, SessionReachesCommandingActive) {
   for (int i = 0; i < 50; ++i) {
     period([](const hal::ArmState& st) {
       Joints q{};
-      for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j] + 1e-5;  // 0.005 rad/s
+      for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded_rad.v[j] + 1e-5;  // 0.005 rad/s
       return q;
     });
   }
@@ -83,7 +83,7 @@ TEST_F(LockStep, QualityDropsAndCommandingEndsOnLateAnswers) {
     RobotSnapshot snap;
     snap.q = server->commanded_position();
     ASSERT_EQ(server->send_monitor(snap), hal::Status::kOk);
-    if (have_pending) (void)client->send(hal::ArmCommand{pending.seq, pending.q_commanded});
+    if (have_pending) (void)client->send(hal::ArmCommand{pending.seq, pending.q_commanded_rad});
     ASSERT_EQ(client->await_state(pending, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
     have_pending = true;
     worst = std::min(worst, server->quality());
@@ -128,7 +128,7 @@ TEST_F(LockStep, ReentryAfterRecoveryDoesNotMoveTheArmUntilRearmed) {
   // The link recovers; the overlay restarts by itself (auto_start_commanding).
   const auto move = [](const hal::ArmState& st) {
     Joints q{};
-    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j] + 1e-5;
+    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded_rad.v[j] + 1e-5;
     return q;
   };
   ASSERT_GT(run_until(Session::kCommandingActive, 300, move), 0);
@@ -147,7 +147,7 @@ TEST_F(LockStep, IllegalAxisDeltaStopsTheRobot) {
   const Joints before = server->commanded_position();
   period([](const hal::ArmState& st) {
     Joints q{};
-    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j];
+    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded_rad.v[j];
     q[3] += 0.05;  // 25 rad/s in one 2 ms period
     return q;
   });
@@ -170,7 +170,7 @@ TEST_F(LockStep, AccelerationLimitIsChecked) {
   // 1e-3 rad in one 2 ms period from rest: 0.5 rad/s (legal), but 250 rad/s^2 (> 10).
   period([](const hal::ArmState& st) {
     Joints q{};
-    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j];
+    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded_rad.v[j];
     q[0] += 1e-3;
     return q;
   });
@@ -631,7 +631,7 @@ TEST(FriClientServer, ThreadedSessionReachesCommandingActiveAtARealPeriod) {
   while (clock.now() < give_up && !client_saw_active) {
     hal::ArmState s{};
     if (client.await_state(s, clock.now() + 100'000'000) != hal::Status::kOk) continue;
-    (void)client.send(hal::ArmCommand{s.seq, s.q_commanded});
+    (void)client.send(hal::ArmCommand{s.seq, s.q_commanded_rad});
     client_saw_active = s.session == hal::SessionState::kCommandingActive;
   }
   stop = true;

@@ -88,7 +88,7 @@ class LockStep : public ::testing::Test {
     EXPECT_EQ(client->await_state(s, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
     if (answer) {
       const Joints q = loop ? loop(s) : Joints{};
-      hal::ArmCommand cmd{s.seq, loop ? to_vec(q) : s.q_commanded};
+      hal::ArmCommand cmd{s.seq, loop ? to_vec(q) : s.q_commanded_rad};
       (void)client->send(cmd);
     }
     server->poll_answers();

@@ -116,7 +116,7 @@ class ScriptedController {
       EXPECT_EQ(state.seq, step.msg.seq);
       last_state = state;
       const hal::ArmCommand cmd =
-          step.loop ? step.loop(state) : hal::ArmCommand{state.seq, state.q_commanded};
+          step.loop ? step.loop(state) : hal::ArmCommand{state.seq, state.q_commanded_rad};
       last_send = client.send(cmd);
       if (step.expect_answer) {
         const auto answer = receive(2 * hal::kNanosPerSecond);

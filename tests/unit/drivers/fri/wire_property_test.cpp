@@ -44,9 +44,9 @@ class BouncingBall final : public hal::BallSource {
     }
     if (out.empty() || t < next_) return 0;
     next_ += 0.005;
-    out[0].capture_stamp = clock_.now();
+    out[0].capture_stamp_ns = clock_.now();
     out[0].seq = ++seq_;
-    out[0].position = hal::Vec3::from(Eigen::Vector3d(p_[0], p_[1], p_[2]));
+    out[0].position_m = hal::Vec3::from(Eigen::Vector3d(p_[0], p_[1], p_[2]));
     out[0].sigma_m = 0.0015f;
     return 1;
   }

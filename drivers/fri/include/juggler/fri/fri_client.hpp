@@ -7,8 +7,8 @@
 // only the answer to its newest message and holds its interpolator position otherwise.
 //
 // What the robot applied is the truth. Every state handed to the loop carries the robot's
-// commanded (interpolator) positions of its last two periods, `q_commanded` and
-// `q_commanded_prev` (equal when it held: a lost message, an answer it dropped as late, none
+// commanded (interpolator) positions of its last two periods, `q_commanded_rad` and
+// `q_commanded_prev_rad` (equal when it held: a lost message, an answer it dropped as late, none
 // sent), so the loop's limiter and monitor continue from what the robot did, never jumping over a
 // held period. The same history feeds the client's own last stage, the wire monitor
 // (hal::StreamMonitor, the arithmetic the core's monitor uses, with the configured limits): every
@@ -147,9 +147,9 @@ class FriClient final : public hal::Arm {
   void deactivate() override;
 
   /// Drains the socket, keeps the newest valid monitoring message and returns it as `out`
-  /// (stamp: the controller's timestamp mapped onto the HAL clock, else the receive time).
+  /// (`stamp_ns`: the controller's timestamp mapped onto the HAL clock, else the receive time).
   /// Waits with ppoll until a newer state arrives or the HAL clock passes `deadline`.
-  /// `q_commanded` is the interpolator's position, `q_commanded_prev` the one the robot reported
+  /// `q_commanded_rad` is the interpolator's position, `q_commanded_prev_rad` the one it reported
   /// for the period before (the same when that message never came: the robot then held).
   /// Mapping onto the HAL: session, quality as sent, except that the start-up guard reports
   /// kCommandingWait (commands do not take effect yet); safety kSafetyStop while a client fault is
