@@ -2,7 +2,7 @@
 // How telemetry leaves the control loop, in every deployment: the executive calls the sink once
 // per cycle; the sink adds the deployment's ground truth (simulation only) and pushes the row into
 // a lock-free ring; an ordinary thread drains the ring into a list of consumers (the CSV writer,
-// later the DDS state publisher).
+// the deployment's own: in hil and lab the DDS state publisher).
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -43,7 +43,7 @@ class TelemetryPipeline final : public hal::TelemetrySink {
   /// Main thread; idempotent.
   void stop();
 
-  /// The HAL clock when the run began, stamped on every row after it (`TelemetryRow::run_start`).
+  /// The HAL clock when the run began, stamped on every row after it (`TelemetryRow::run_start_ns`).
   /// Loop thread, before the cycles it applies to. A first row whose state is older (a real arm's
   /// first state was sent, or arrived, before the loop began: the FRI client waits for it in
   /// activate()) moves the start back to that state, so no row has a negative time.

@@ -44,6 +44,7 @@
 
 #include "juggler/fri/fri_client.hpp"
 #include "juggler/fri/fri_server.hpp"
+#include "juggler/fri/send_period.hpp"
 #include "juggler/fri/steady_clock.hpp"
 #include "juggler/fri/udp.hpp"
 #include "juggler/hal/latency_histogram.hpp"
@@ -130,12 +131,12 @@ Summary summarize(const std::vector<hal::Nanos>& sorted) {
   // Same rank rule as LatencyHistogram::quantile_ns.
   auto at = [&](double q) {
     const auto i = static_cast<std::size_t>(q * static_cast<double>(s.n - 1));
-    return static_cast<double>(sorted[i]) * 1e-3;
+    return hal::to_micros(sorted[i]);
   };
   s.p50_us = at(0.5);
   s.p90_us = at(0.9);
   s.p99_us = at(0.99);
-  s.max_us = static_cast<double>(sorted.back()) * 1e-3;
+  s.max_us = hal::to_micros(sorted.back());
   return s;
 }
 
@@ -164,7 +165,7 @@ int main(int argc, char** argv) {
   sp.local_address = "127.0.0.1";
   sp.local_port = 0;
   sp.client_address = "127.0.0.1";
-  sp.send_period_ms = period_ms;
+  sp.send_period_s = cp.send_period_s;
   sp.quality.good_miss = 0.9;
   sp.quality.good_latency = 1.0;
   sp.quality.good_jitter = 1.0;
@@ -196,7 +197,7 @@ int main(int argc, char** argv) {
   std::atomic<bool> stop{false};
   std::atomic<std::size_t> echo_bytes{0};  // the reply size (the FRI command message's)
 
-  const hal::Nanos period_ns = static_cast<hal::Nanos>(period_ms) * 1'000'000;
+  const hal::Nanos period_ns = juggler::fri::wire_period_ns(period_ms);
   const int n_cpus = static_cast<int>(std::thread::hardware_concurrency());
   auto pin = [n_cpus, no_pin](int cpu) {
     if (n_cpus < 2 || no_pin) return;
@@ -210,7 +211,7 @@ int main(int argc, char** argv) {
     while (!stop.load(std::memory_order_relaxed)) {
       hal::ArmState s{};
       if (client.await_state(s, clock.now() + 50'000'000) != hal::Status::kOk) continue;
-      (void)client.send(hal::ArmCommand{s.seq, s.q_commanded});
+      (void)client.send(hal::ArmCommand{s.seq, s.q_commanded_rad});
     }
   });
   std::thread echo_thread([&] {
@@ -328,9 +329,8 @@ int main(int argc, char** argv) {
   std::printf("%-26s %9.2f %9s %9.2f\n", "ratio FRI / UDP", fri.p50_us / udp.p50_us, "",
               fri.p99_us / udp.p99_us);
   std::printf("client receive-to-send (whole run): p50 %.0f us, p99 %.0f us, max %.0f us\n",
-              static_cast<double>(client.round_trip().median_ns()) * 1e-3,
-              static_cast<double>(client.round_trip().p99_ns()) * 1e-3,
-              static_cast<double>(client.round_trip().max_ns()) * 1e-3);
+              hal::to_micros(client.round_trip().median_ns()),
+              hal::to_micros(client.round_trip().p99_ns()), hal::to_micros(client.round_trip().max_ns()));
   std::printf("FRI answers after the next message %llu, commanding left %llu; UDP echoes after the "
               "next ping %llu\n",
               static_cast<unsigned long long>(sc.late),

@@ -29,6 +29,7 @@
 #include "juggler/can/ball_publisher.hpp"
 #include "juggler/dds/ball_publisher.hpp"
 #include "juggler/fri/fri_server.hpp"
+#include "juggler/fri/send_period.hpp"
 #include "juggler/fri/steady_clock.hpp"
 
 namespace juggler::emu {
@@ -108,7 +109,7 @@ class EmulatorRun {
   EmulatorRun(const EmulatorConfig& config, const EmulatorOptions& options)
       : config_(config),
         options_(options),
-        period_ns_(static_cast<hal::Nanos>(config.fri.send_period_ms) * 1'000'000),
+        period_ns_(fri::send_period_ns(config.fri.send_period_s)),
         period_s_(hal::to_seconds(period_ns_)),
         poll_ns_(hal::to_nanos(config.poll_interval_s)),
         end_ns_(options.duration_s > 0.0 ? hal::to_nanos(options.duration_s) : -1),
@@ -346,9 +347,9 @@ class EmulatorRun {
       can_publisher_->set_next_counter(0);
     }
     can::TrackerSample sample;
-    for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position[static_cast<std::size_t>(k)];
+    for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position_m[static_cast<std::size_t>(k)];
     sample.age_ns =
-        clock_.now() - (obs.capture_stamp + ball_faults_.tracker_clock_offset_ns() + plant_to_mono);
+        clock_.now() - (obs.capture_stamp_ns + ball_faults_.tracker_clock_offset_ns() + plant_to_mono);
     sample.sigma_m = static_cast<double>(obs.sigma_m);
     sample.quality_pct = 100;
     count_publish(can_publisher_->publish(sample));
@@ -356,9 +357,9 @@ class EmulatorRun {
 
   void publish_dds(const hal::BallObservation& obs, hal::Nanos plant_to_mono) {
     dds::RawBallSample sample{};
-    sample.capture_ns = obs.capture_stamp + plant_to_mono;
+    sample.capture_ns = obs.capture_stamp_ns + plant_to_mono;
     sample.seq = obs.seq;
-    for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position[static_cast<std::size_t>(k)];
+    for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position_m[static_cast<std::size_t>(k)];
     sample.sigma_m = obs.sigma_m;
     count_publish(publisher_->publish(sample));
   }

@@ -10,7 +10,6 @@ std::unique_ptr<hal::Deployment> make(const std::string& name, const cfg::Config
   return std::make_unique<HilDeployment>(name, cfg::backend_settings<HilSettings>(config));
 }
 
-double us(hal::Nanos ns) { return static_cast<double>(ns) * 1e-3; }
 
 // The CAN source's figures (docs/can.md, "Counters"): every verdict, every fault, the rest.
 void can_statistics(const can::CanBallSource& b, hal::Figures& s) {
@@ -19,12 +18,12 @@ void can_statistics(const can::CanBallSource& b, hal::Figures& s) {
   hal::append_fields(s, "can_ball_", c);
   s.emplace_back("ball_samples_accepted", static_cast<double>(c.count(can::Verdict::kAccepted)));
   hal::append_fields(s, "can_", k);
-  s.emplace_back("can_ball_age_at_send_median_us", us(c.age.median_ns()));
-  s.emplace_back("can_ball_age_at_send_max_us", us(c.age.max_ns()));
+  s.emplace_back("can_ball_age_at_send_median_us", hal::to_micros(c.age.median_ns()));
+  s.emplace_back("can_ball_age_at_send_max_us", hal::to_micros(c.age.max_ns()));
   // Capture to the loop's poll, on the HAL clock: the camera's latency, the bus, the socket.
-  s.emplace_back("ball_sample_age_median_us", us(k.age_at_poll.median_ns()));
-  s.emplace_back("ball_sample_age_p99_us", us(k.age_at_poll.p99_ns()));
-  s.emplace_back("ball_sample_age_max_us", us(k.age_at_poll.max_ns()));
+  s.emplace_back("ball_sample_age_median_us", hal::to_micros(k.age_at_poll.median_ns()));
+  s.emplace_back("ball_sample_age_p99_us", hal::to_micros(k.age_at_poll.p99_ns()));
+  s.emplace_back("ball_sample_age_max_us", hal::to_micros(k.age_at_poll.max_ns()));
 }
 
 }  // namespace
@@ -59,9 +58,9 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
   hal::Figures s;
   const fri::FriClientCounters& c = arm_.counters();
   const hal::LatencyHistogram& rt = arm_.round_trip();
-  s.emplace_back("fri_round_trip_median_us", us(rt.median_ns()));
-  s.emplace_back("fri_round_trip_p99_us", us(rt.p99_ns()));
-  s.emplace_back("fri_round_trip_max_us", us(rt.max_ns()));
+  s.emplace_back("fri_round_trip_median_us", hal::to_micros(rt.median_ns()));
+  s.emplace_back("fri_round_trip_p99_us", hal::to_micros(rt.p99_ns()));
+  s.emplace_back("fri_round_trip_max_us", hal::to_micros(rt.max_ns()));
   // What the robot did and what the client put on the wire in its place (docs/command-limits.md).
   hal::append_fields(s, "fri_", c);
   hal::append_fields_of(s, "fri_wire_", [&](auto&& f) { hal::for_each_wire_field(arm_.wire_counters(), f); });
@@ -80,11 +79,11 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
   const dds::SampleCounters& d = dds_ball_->counters();
   hal::append_fields(s, "dds_ball_", d);
   s.emplace_back("ball_samples_accepted", static_cast<double>(d.count(dds::Verdict::kAccepted)));
-  s.emplace_back("dds_ball_last_age_us", us(d.last_age_ns));
+  s.emplace_back("dds_ball_last_age_us", hal::to_micros(d.last_age_ns));
   // Capture to receipt, on the HAL clock: the camera's latency plus the transport's.
-  s.emplace_back("ball_sample_age_median_us", us(d.age.median_ns()));
-  s.emplace_back("ball_sample_age_p99_us", us(d.age.p99_ns()));
-  s.emplace_back("ball_sample_age_max_us", us(d.age.max_ns()));
+  s.emplace_back("ball_sample_age_median_us", hal::to_micros(d.age.median_ns()));
+  s.emplace_back("ball_sample_age_p99_us", hal::to_micros(d.age.p99_ns()));
+  s.emplace_back("ball_sample_age_max_us", hal::to_micros(d.age.max_ns()));
   return s;
 }
 

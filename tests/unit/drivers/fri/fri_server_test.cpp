@@ -12,6 +12,7 @@
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "juggler/fri/fri_client.hpp"
@@ -29,6 +30,20 @@ using testing::LockStep;
 using testing::client_params;
 using testing::server_params;
 
+TEST(FriServerParams, ASendPeriodThatIsNotWholeMillisecondsIsRejectedAtOpen) {
+  SteadyClock clock;
+  FriServerParams p = server_params(1);
+  p.send_period_s = 0.0015;
+  FriServer server(p, clock);
+  try {
+    server.open(kHome);
+    FAIL() << "opened with a 1.5 ms send period";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("send_period_s must be a whole number of milliseconds"),
+              std::string::npos)
+        << e.what();
+  }
+}
 
 TEST_F(LockStep, SessionReachesCommandingActive) {
   EXPECT_EQ(server->session(), Session::kMonitoringWait);
@@ -45,7 +60,7 @@ TEST_F(LockStep, SessionReachesCommandingActive) {
   for (int i = 0; i < 50; ++i) {
     period([](const hal::ArmState& st) {
       Joints q{};
-      for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j] + 1e-5;  // 0.005 rad/s
+      for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded_rad.v[j] + 1e-5;  // 0.005 rad/s
       return q;
     });
   }
@@ -68,7 +83,7 @@ TEST_F(LockStep, QualityDropsAndCommandingEndsOnLateAnswers) {
     RobotSnapshot snap;
     snap.q = server->commanded_position();
     ASSERT_EQ(server->send_monitor(snap), hal::Status::kOk);
-    if (have_pending) (void)client->send(hal::ArmCommand{pending.seq, pending.q_commanded});
+    if (have_pending) (void)client->send(hal::ArmCommand{pending.seq, pending.q_commanded_rad});
     ASSERT_EQ(client->await_state(pending, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
     have_pending = true;
     worst = std::min(worst, server->quality());
@@ -113,7 +128,7 @@ TEST_F(LockStep, ReentryAfterRecoveryDoesNotMoveTheArmUntilRearmed) {
   // The link recovers; the overlay restarts by itself (auto_start_commanding).
   const auto move = [](const hal::ArmState& st) {
     Joints q{};
-    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j] + 1e-5;
+    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded_rad.v[j] + 1e-5;
     return q;
   };
   ASSERT_GT(run_until(Session::kCommandingActive, 300, move), 0);
@@ -132,7 +147,7 @@ TEST_F(LockStep, IllegalAxisDeltaStopsTheRobot) {
   const Joints before = server->commanded_position();
   period([](const hal::ArmState& st) {
     Joints q{};
-    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j];
+    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded_rad.v[j];
     q[3] += 0.05;  // 25 rad/s in one 2 ms period
     return q;
   });
@@ -155,7 +170,7 @@ TEST_F(LockStep, AccelerationLimitIsChecked) {
   // 1e-3 rad in one 2 ms period from rest: 0.5 rad/s (legal), but 250 rad/s^2 (> 10).
   period([](const hal::ArmState& st) {
     Joints q{};
-    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded.v[j];
+    for (std::size_t j = 0; j < 7; ++j) q[j] = st.q_commanded_rad.v[j];
     q[0] += 1e-3;
     return q;
   });
@@ -616,7 +631,7 @@ TEST(FriClientServer, ThreadedSessionReachesCommandingActiveAtARealPeriod) {
   while (clock.now() < give_up && !client_saw_active) {
     hal::ArmState s{};
     if (client.await_state(s, clock.now() + 100'000'000) != hal::Status::kOk) continue;
-    (void)client.send(hal::ArmCommand{s.seq, s.q_commanded});
+    (void)client.send(hal::ArmCommand{s.seq, s.q_commanded_rad});
     client_saw_active = s.session == hal::SessionState::kCommandingActive;
   }
   stop = true;
