@@ -5,11 +5,13 @@ to leave behaviour alone can show it did (issue 15, acceptance 2).
 
 usage: compare_runs.py OLD_JUGGLER NEW_JUGGLER [--config cfg/sim.yaml] [--seeds 1 2 3 4 5]
                        [--duration 20] [--campaign cfg/campaigns/realistic-sensing.yaml]
-                       [--episodes 8] [--new-field NAME ...] [--work DIR]
+                       [--episodes 8] [--new-field NAME ...] [--work DIR] [--old-source DIR]
 
 Timing fields (wall time, the core step's timings, the real-time factor) are left out of the
 comparison; so are the fields and columns the README documents as new (--new-field, repeatable:
-present in the new output only). Exit 0 when everything else is identical; 1 with the differences
+present in the new output only). --old-source runs the old binary in another source tree (its own
+configs and robot models: needed once a config key was renamed), with that tree's path read as
+this one's in the campaign table. Exit 0 when everything else is identical; 1 with the differences
 listed; 2 when a run failed to produce its output.
 """
 import argparse
@@ -90,8 +92,10 @@ def main():
     p.add_argument("--episodes", type=int, default=8)
     p.add_argument("--new-field", action="append", default=[])
     p.add_argument("--work", default=None)
+    p.add_argument("--old-source", default=None)
     a = p.parse_args()
     src = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    cwd = {"old": os.path.abspath(a.old_source) if a.old_source else src, "new": src}
     work = a.work or tempfile.mkdtemp(prefix="compare-runs-")
     os.makedirs(work, exist_ok=True)
     new_fields = set(a.new_field)
@@ -101,7 +105,7 @@ def main():
         for tag, exe in (("old", a.old), ("new", a.new)):
             out = os.path.join(work, f"seed{seed}-{tag}.json")
             rc, err = run([os.path.abspath(exe), "--config", a.config, "--duration", str(a.duration),
-                           "--seed", str(seed), "--quiet", "--summary", out], src)
+                           "--seed", str(seed), "--quiet", "--summary", out], cwd[tag])
             if not os.path.exists(out):
                 print(f"seed {seed}: {tag} wrote no summary (exit {rc}): {err.strip()[-300:]}")
                 return 2
@@ -116,13 +120,14 @@ def main():
         for tag, exe in (("old", a.old), ("new", a.new)):
             out = os.path.join(work, f"campaign-{tag}")
             rc, err = run([os.path.abspath(exe), "campaign", a.campaign, "--episodes", str(a.episodes),
-                           "--quiet", "--out", out], src)
+                           "--quiet", "--out", out], cwd[tag])
             table = os.path.join(out, "episodes.csv")
             if not os.path.exists(table):
                 print(f"campaign: {tag} wrote no table (exit {rc}): {err.strip()[-300:]}")
                 return 2
             # The replay command names the binary that ran it: the same command either way.
-            tables[tag] = open(table).read().replace(os.path.abspath(exe), "juggler")
+            tables[tag] = open(table).read().replace(os.path.abspath(exe), "juggler").replace(
+                cwd[tag], src)
         diffs = compare_tables(tables["old"], tables["new"], new_fields)
         print(f"campaign {os.path.basename(a.campaign)} ({a.episodes} episodes): "
               f"{'identical' if not diffs else f'{len(diffs)} differences'}")
