@@ -1,9 +1,9 @@
 #include "campaign.hpp"
 
-#include <CLI/CLI.hpp>
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <cerrno>
 #include <csignal>
@@ -25,8 +25,8 @@
 
 #include "cli.hpp"
 #include "csv.hpp"
-#include "run.hpp"
 #include "juggler/cfg/tree.hpp"
+#include "run.hpp"
 
 namespace juggler::app {
 namespace {
@@ -53,9 +53,9 @@ void read_range(Map& m, std::string_view key, DrawRange& out, const cfg::Range& 
     cfg::convert(items[0], path + "[0]", out.lo, allowed);
     cfg::convert(items[1], path + "[1]", out.hi, allowed);
     if (out.hi < out.lo) {
-      cfg::fail(value->origin, path, "expected [lo, hi] with lo <= hi, got [" +
-                                         cfg::number_text(out.lo) + ", " +
-                                         cfg::number_text(out.hi) + "]");
+      cfg::fail(value->origin, path,
+                "expected [lo, hi] with lo <= hi, got [" + cfg::number_text(out.lo) + ", " +
+                    cfg::number_text(out.hi) + "]");
     }
   } else {
     cfg::convert(*value, path, out.lo, allowed);
@@ -171,10 +171,12 @@ int merge_main(int argc, char** argv) {
   CLI::App cli{"juggler campaign merge: merge shard directories into one campaign table"};
   std::string out_dir;
   std::vector<std::string> shards;
-  cli.add_option("--out", out_dir, "directory for the merged episodes.csv and summary.md")->required();
+  cli.add_option("--out", out_dir, "directory for the merged episodes.csv and summary.md")
+      ->required();
   cli.add_option("shards", shards, "shard directories (juggler campaign --shard K/N --out ...)")
       ->required();
-  if (const auto status = parse_command_line(cli, argc, argv, "juggler campaign merge")) return *status;
+  if (const auto status = parse_command_line(cli, argc, argv, "juggler campaign merge"))
+    return *status;
   try {
     std::vector<EpisodeResult> rows;
     Meta meta;
@@ -187,7 +189,8 @@ int merge_main(int argc, char** argv) {
                                  m.name + ", " + std::to_string(m.episodes) + " episodes)");
       }
       const std::string file = shards[i] + "/episodes.csv";
-      for (EpisodeResult& r : parse_episodes_csv(read_text(file), file)) rows.push_back(std::move(r));
+      for (EpisodeResult& r : parse_episodes_csv(read_text(file), file))
+        rows.push_back(std::move(r));
     }
     std::vector<int> seen(meta.episodes, 0);
     for (const EpisodeResult& r : rows) {
@@ -225,16 +228,18 @@ void refuse_sets_of_drawn_keys(const CampaignSpec& spec, const std::vector<cfg::
     const std::string key = kv.substr(0, kv.find('='));
     const std::string path = "set[" + std::to_string(i) + "]";
     if (key == "seed") {
-      cfg::fail(origins[i], path, "expected a key the episodes do not draw, got " + kv +
-                                      " (each episode's seed is drawn from the campaign's `seed`)");
+      cfg::fail(origins[i], path,
+                "expected a key the episodes do not draw, got " + kv +
+                    " (each episode's seed is drawn from the campaign's `seed`)");
     }
     for (const auto& [drawn_key, value] : drawn.sets) {
       const bool same = key == drawn_key;
       const bool holds = drawn_key.rfind(key + ".", 0) == 0;  // `set: sim.ball={...}`
       const bool inside = key.rfind(drawn_key + ".", 0) == 0;
       if (same || holds || inside) {
-        cfg::fail(origins[i], path, "expected a key the episodes do not draw, got " + kv + " (draw: sets " +
-                                        drawn_key + " per episode; drop one of the two)");
+        cfg::fail(origins[i], path,
+                  "expected a key the episodes do not draw, got " + kv + " (draw: sets " +
+                      drawn_key + " per episode; drop one of the two)");
       }
     }
   }
@@ -291,8 +296,8 @@ CampaignSpec load_campaign(const std::string& file) {
         const Tree& item = balls->items[i];
         const std::string path = d.path_of("balls") + "[" + std::to_string(i) + "]";
         if (item.kind != Tree::Kind::kMap) {
-          cfg::fail(item.origin, path, "expected a map {name, mass_kg, radius_m}, got " +
-                                           cfg::describe(item));
+          cfg::fail(item.origin, path,
+                    "expected a map {name, mass_kg, radius_m}, got " + cfg::describe(item));
         }
         Map b(item, path);
         BallKind kind;
@@ -308,8 +313,7 @@ CampaignSpec load_campaign(const std::string& file) {
     read_range(d, "camera_rate_hz", spec.camera_rate_hz, cfg::closed(1.0, 2000.0));
     read_range(d, "camera_latency_s", spec.camera_latency_s, cfg::closed(0.0, 0.5));
     read_range(d, "camera_noise_m", spec.camera_noise_m, cfg::closed(0.0, 0.1));
-    read_range(d, "camera_dropout_probability", spec.camera_dropout_probability,
-               cfg::kProbability);
+    read_range(d, "camera_dropout_probability", spec.camera_dropout_probability, cfg::kProbability);
     if (const Tree* robots = d.take("robots", Presence::kOptional)) {
       if (robots->kind != Tree::Kind::kList || robots->items.empty()) {
         cfg::fail(robots->origin, d.path_of("robots"),
@@ -327,18 +331,20 @@ CampaignSpec load_campaign(const std::string& file) {
   return spec;
 }
 
-Episode draw_episode(const CampaignSpec& spec, std::uint64_t index, double axis_x,
-                     double axis_y) {
+Episode draw_episode(const CampaignSpec& spec, std::uint64_t index, double axis_x, double axis_y) {
   std::mt19937_64 g(mix(mix(spec.seed) ^ index));
   std::array<double, 16> u{};
   for (double& x : u) x = unit(g);  // a fixed sequence: each parameter has its own draw
   Episode e;
   e.index = index;
   e.seed = g() % 1000000007ULL;
-  auto set = [&](const std::string& key, const std::string& value) { e.sets.emplace_back(key, value); };
+  auto set = [&](const std::string& key, const std::string& value) {
+    e.sets.emplace_back(key, value);
+  };
   if (!spec.robots.empty()) {
-    const auto k = std::min(spec.robots.size() - 1,
-                            static_cast<std::size_t>(u[0] * static_cast<double>(spec.robots.size())));
+    const auto k =
+        std::min(spec.robots.size() - 1,
+                 static_cast<std::size_t>(u[0] * static_cast<double>(spec.robots.size())));
     set("robot.model", spec.robots[k]);
   }
   if (spec.start_radius_m.set || spec.start_height_m.set) {
@@ -358,8 +364,9 @@ Episode draw_episode(const CampaignSpec& spec, std::uint64_t index, double axis_
         "[" + fmt(v * std::cos(psi)) + "," + fmt(v * std::sin(psi)) + "," + fmt(vz) + "]");
   }
   if (!spec.balls.empty()) {
-    const auto k = std::min(spec.balls.size() - 1,
-                            static_cast<std::size_t>(u[7] * static_cast<double>(spec.balls.size())));
+    const auto k =
+        std::min(spec.balls.size() - 1,
+                 static_cast<std::size_t>(u[7] * static_cast<double>(spec.balls.size())));
     set("sim.ball.mass_kg", fmt(spec.balls[k].mass_kg));
     set("sim.ball.radius_m", fmt(spec.balls[k].radius_m));
   }
@@ -432,8 +439,13 @@ std::vector<std::string> episode_argv(const std::string& exe, const std::string&
                                       double duration_s, const Episode& e,
                                       const std::vector<std::string>& extra_sets,
                                       const std::string& data_dir) {
-  std::vector<std::string> a{exe, "--config", config_file, "--duration", fmt(duration_s),
-                             "--seed", std::to_string(e.seed)};
+  std::vector<std::string> a{exe,
+                             "--config",
+                             config_file,
+                             "--duration",
+                             fmt(duration_s),
+                             "--seed",
+                             std::to_string(e.seed)};
   for (const std::string& set : episode_overrides(e, extra_sets)) {
     a.push_back("--set");
     a.push_back(set);
@@ -449,7 +461,8 @@ namespace {
 
 volatile std::sig_atomic_t g_signals = 0;
 std::string g_program = "juggler";
-struct sigaction g_old_int {}, g_old_term {};
+struct sigaction g_old_int {
+}, g_old_term{};
 
 void on_interrupt(int) { g_signals = g_signals + 1; }
 void on_child(int) {}
@@ -557,7 +570,8 @@ std::optional<int> EpisodeJournal::status_of(const std::string& key) const {
 }
 
 void EpisodeJournal::record(const std::string& key, int status) {
-  if (key.find('\n') != std::string::npos) throw std::invalid_argument("journal key with a newline");
+  if (key.find('\n') != std::string::npos)
+    throw std::invalid_argument("journal key with a newline");
   done_[key] = status;
   std::fprintf(out_, "%d %s\n", status, key.c_str());
   if (std::fflush(out_) != 0 || fdatasync(fileno(out_)) != 0) {
@@ -590,9 +604,11 @@ std::vector<int> run_jobs(const std::vector<EpisodeJob>& jobs_list, unsigned job
     const int interrupts = InterruptGuard::count();
     if (interrupts > handled && !running.empty()) {
       if (handled == 0) {
-        std::fprintf(stderr, "%s%s: interrupted: launching no more episodes, waiting for the %zu running to finish "
-                     "(Ctrl-C again stops them)\n", isatty(STDERR_FILENO) != 0 ? "\n" : "", g_program.c_str(),
-                     running.size());
+        std::fprintf(
+            stderr,
+            "%s%s: interrupted: launching no more episodes, waiting for the %zu running to finish "
+            "(Ctrl-C again stops them)\n",
+            isatty(STDERR_FILENO) != 0 ? "\n" : "", g_program.c_str(), running.size());
       }
       if (interrupts >= 2) {
         std::fprintf(stderr, "%s: %s the %zu running episodes\n", g_program.c_str(),
@@ -632,7 +648,8 @@ std::vector<int> run_jobs(const std::vector<EpisodeJob>& jobs_list, unsigned job
     // An interrupted episode is no result: it ran short of its duration.
     if (killed || (WIFEXITED(st) && code == kExitInterrupted)) continue;
     status[index] = code;
-    if (journal != nullptr && !jobs_list[index].key.empty()) journal->record(jobs_list[index].key, code);
+    if (journal != nullptr && !jobs_list[index].key.empty())
+      journal->record(jobs_list[index].key, code);
     ++done;
     if (on_done) on_done(done, index, code);
   }
@@ -656,7 +673,9 @@ namespace {
 void tree_text(const Tree& t, std::string& out) {
   switch (t.kind) {
     case Tree::Kind::kNull: out += "~"; break;
-    case Tree::Kind::kScalar: out += (t.quoted ? "s" : "v") + std::to_string(t.text.size()) + ":" + t.text; break;
+    case Tree::Kind::kScalar:
+      out += (t.quoted ? "s" : "v") + std::to_string(t.text.size()) + ":" + t.text;
+      break;
     case Tree::Kind::kList:
       out += "[";
       for (const Tree& item : t.items) {
@@ -685,7 +704,9 @@ std::string config_digest(const std::string& config_file) {
   return digest(text);
 }
 
-void write_resume_key(const std::string& dir, const std::string& key) { write_text(dir + "/resume.key", key); }
+void write_resume_key(const std::string& dir, const std::string& key) {
+  write_text(dir + "/resume.key", key);
+}
 
 void check_resume_key(const std::string& program, const std::string& dir, const std::string& key) {
   const std::string file = dir + "/resume.key";
@@ -702,12 +723,14 @@ void check_resume_key(const std::string& program, const std::string& dir, const 
   std::istringstream here(key);
   for (std::string line; std::getline(here, line);) {
     const std::size_t eq = line.find('=');
-    const std::string name = line.substr(0, eq), value = eq == std::string::npos ? "" : line.substr(eq + 1);
+    const std::string name = line.substr(0, eq),
+                      value = eq == std::string::npos ? "" : line.substr(eq + 1);
     const auto it = there.find(name);
     if (it == there.end() || it->second != value) {
       throw cfg::ConfigError(program + ": --resume " + dir + ": written with " +
-                             (it == there.end() ? "no " + name : name + "=" + it->second) + ", this command has " +
-                             name + "=" + value + " (resume with the command that wrote it, or --out a new directory)");
+                             (it == there.end() ? "no " + name : name + "=" + it->second) +
+                             ", this command has " + name + "=" + value +
+                             " (resume with the command that wrote it, or --out a new directory)");
     }
   }
 }
@@ -726,8 +749,8 @@ std::string resume_command(int argc, char** argv, const std::string& out_dir) {
   return shell_line(words);
 }
 
-EpisodeResult read_episode_result(const Episode& e, int exit_status, const std::string& summary_file,
-                                  double target_apex_m) {
+EpisodeResult read_episode_result(const Episode& e, int exit_status,
+                                  const std::string& summary_file, double target_apex_m) {
   EpisodeResult r;
   r.episode = e;
   r.exit_status = exit_status;
@@ -738,12 +761,14 @@ EpisodeResult read_episode_result(const Episode& e, int exit_status, const std::
   } catch (const std::exception&) {
     sum.reset();
   }
-  r.end_reason = !sum ? "error" : sum->end_reason == EndReason::kNone ? "none" : to_string(sum->end_reason);
+  r.end_reason = !sum                                  ? "error"
+                 : sum->end_reason == EndReason::kNone ? "none"
+                                                       : to_string(sum->end_reason);
   if (r.exit_status == kExitFault && r.end_reason == "none") r.end_reason = "fault";
   r.success = r.exit_status == kExitOk && r.end_reason == "none";
   if (!sum) {
-    r.sim_time_s = r.time_to_end_s = r.lateral_rms_m = r.apex_mean_m = r.apex_std_m = r.apex_error_m =
-        r.restitution_estimate = std::nan("");
+    r.sim_time_s = r.time_to_end_s = r.lateral_rms_m = r.apex_mean_m = r.apex_std_m =
+        r.apex_error_m = r.restitution_estimate = std::nan("");
     r.hits = 0;
     return r;
   }
@@ -850,15 +875,19 @@ std::string campaign_summary_md(const std::string& name, double target_apex_m,
   wilson_interval(ok, rows.size(), 1.96, lo, hi);
   std::string out = "# Campaign " + name + "\n\n";
   char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "Success (juggling to the end): %llu of %zu = %.1f %% (Wilson 95 %% interval %.1f-%.1f %%)\n\n",
-                static_cast<unsigned long long>(ok), rows.size(),
-                rows.empty() ? 0.0 : 100.0 * static_cast<double>(ok) / static_cast<double>(rows.size()),
-                100.0 * lo, 100.0 * hi);
+  std::snprintf(
+      buf, sizeof buf,
+      "Success (juggling to the end): %llu of %zu = %.1f %% (Wilson 95 %% interval %.1f-%.1f "
+      "%%)\n\n",
+      static_cast<unsigned long long>(ok), rows.size(),
+      rows.empty() ? 0.0 : 100.0 * static_cast<double>(ok) / static_cast<double>(rows.size()),
+      100.0 * lo, 100.0 * hi);
   out += buf;
   out += "End reasons:";
   for (const auto& [reason, n] : reasons) out += " " + reason + " " + std::to_string(n) + ";";
-  out += "\n\n| figure | n | p5 | p25 | p50 | p75 | p95 | max |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  out +=
+      "\n\n| figure | n | p5 | p25 | p50 | p75 | p95 | max |\n| --- | --- | --- | --- | --- | --- "
+      "| --- | --- |\n";
   auto line = [&](const char* label, const std::vector<double>& v) {
     out += std::string("| ") + label + " | " + std::to_string(v.size());
     for (double p : {0.05, 0.25, 0.5, 0.75, 0.95, 1.0}) out += " | " + fmt(percentile_sorted(v, p));
@@ -867,7 +896,8 @@ std::string campaign_summary_md(const std::string& name, double target_apex_m,
   line("time to end, failed episodes (s)", end_fail);
   line("hits", hits);
   line("lateral RMS at hits after 10 s (m)", lateral);
-  line(("apex error: distance of the mean apex from " + fmt(target_apex_m) + " m (m)").c_str(), apex_err);
+  line(("apex error: distance of the mean apex from " + fmt(target_apex_m) + " m (m)").c_str(),
+       apex_err);
 
   std::vector<const EpisodeResult*> worst;
   for (const EpisodeResult& r : rows) worst.push_back(&r);
@@ -878,7 +908,9 @@ std::string campaign_summary_md(const std::string& name, double target_apex_m,
     return a->episode.index < b->episode.index;
   });
   worst.resize(std::min<std::size_t>(worst.size(), 5));
-  out += "\n## Worst episodes\n\n| episode | end | at (s) | hits | lateral RMS (m) | parameters |\n| --- | --- | --- | --- | --- | --- |\n";
+  out +=
+      "\n## Worst episodes\n\n| episode | end | at (s) | hits | lateral RMS (m) | parameters |\n| "
+      "--- | --- | --- | --- | --- | --- |\n";
   for (const EpisodeResult* r : worst) {
     std::string params;
     for (const auto& [k, v] : r->episode.sets) params += (params.empty() ? "" : ", ") + k + "=" + v;
@@ -932,19 +964,24 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   unsigned jobs = default_jobs();
   bool quiet = false;
   cli.add_option("file", file, "campaign file (cfg/campaigns/*.yaml)")->required();
-  cli.add_option("--episodes", episodes_opt, "episodes (default: the file's)")->check(CLI::PositiveNumber);
+  cli.add_option("--episodes", episodes_opt, "episodes (default: the file's)")
+      ->check(CLI::PositiveNumber);
   cli.add_option("--duration", duration_opt, "simulated seconds per episode (default: the file's)")
       ->check(CLI::PositiveNumber);
   add_jobs_option(cli, jobs);
-  cli.add_option("--shard", shard_text, "run shard K of N (episodes i with i % N == K-1); default from SLURM_ARRAY_TASK_ID/COUNT");
+  cli.add_option(
+      "--shard", shard_text,
+      "run shard K of N (episodes i with i % N == K-1); default from SLURM_ARRAY_TASK_ID/COUNT");
   cli.add_option("--out", out_dir, "output directory (default out/campaign-NAME)");
   cli.add_option("--resume", resume_dir,
-                 "resume the interrupted campaign whose --out was DIR: run only the episodes it lacks (same file and options)");
+                 "resume the interrupted campaign whose --out was DIR: run only the episodes it "
+                 "lacks (same file and options)");
   add_episode_data_dir_option(cli, data_dir);
   add_quiet_flag(cli, quiet);
   if (const auto status = parse_command_line(cli, argc, argv, "juggler campaign")) return *status;
   if (!resume_dir.empty() && !out_dir.empty() && out_dir != resume_dir) {
-    std::fprintf(stderr, "juggler campaign: --resume DIR writes into DIR; drop --out %s\n", out_dir.c_str());
+    std::fprintf(stderr, "juggler campaign: --resume DIR writes into DIR; drop --out %s\n",
+                 out_dir.c_str());
     return kExitUsage;
   }
   const bool resume = !resume_dir.empty();
@@ -996,7 +1033,8 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   const std::string resume_line = resume_command(argc, argv, out_dir);
   if (shard_n > 1) {
     char buf[64];
-    std::snprintf(buf, sizeof buf, "/shard-%03llu-of-%03llu", static_cast<unsigned long long>(shard_k),
+    std::snprintf(buf, sizeof buf, "/shard-%03llu-of-%03llu",
+                  static_cast<unsigned long long>(shard_k),
                   static_cast<unsigned long long>(shard_n));
     out_dir += buf;
   }
@@ -1005,14 +1043,16 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   // What makes the episodes' commands and results: a resume must match it line for line.
   char duration[32];
   std::snprintf(duration, sizeof duration, "%.17g", spec.duration_s);
-  const std::string key = "kind=campaign\nbinary=" + exe + "\ncampaign=" + file + "\ncampaign_digest=" +
-                          digest(read_text(file)) + "\nconfig=" + spec.config_file + "\nconfig_digest=" +
-                          config_digest(spec.config_file) + "\nname=" + spec.name +
-                          "\nepisodes=" + std::to_string(spec.episodes) + "\nseed=" + std::to_string(spec.seed) +
-                          "\nduration_s=" + duration + "\nshard=" + std::to_string(shard_k) + "/" +
-                          std::to_string(shard_n) + "\ndata_dir=" + data_dir + "\n";
+  const std::string key =
+      "kind=campaign\nbinary=" + exe + "\ncampaign=" + file +
+      "\ncampaign_digest=" + digest(read_text(file)) + "\nconfig=" + spec.config_file +
+      "\nconfig_digest=" + config_digest(spec.config_file) + "\nname=" + spec.name +
+      "\nepisodes=" + std::to_string(spec.episodes) + "\nseed=" + std::to_string(spec.seed) +
+      "\nduration_s=" + duration + "\nshard=" + std::to_string(shard_k) + "/" +
+      std::to_string(shard_n) + "\ndata_dir=" + data_dir + "\n";
   if (resume) {
-    if (const auto status = load_or_usage_error([&] { check_resume_key("juggler campaign", out_dir, key); })) {
+    if (const auto status =
+            load_or_usage_error([&] { check_resume_key("juggler campaign", out_dir, key); })) {
       return *status;
     }
   }
@@ -1039,8 +1079,10 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   }
   if (resume && !quiet) {
     std::size_t kept = 0;
-    for (const EpisodeJob& job : jobs_list) kept += journal.status_of(job.key) && fs::exists(job.result_file) ? 1 : 0;
-    std::fprintf(stderr, "juggler campaign: resuming %s: %zu of %zu episodes kept, running the other %zu\n",
+    for (const EpisodeJob& job : jobs_list)
+      kept += journal.status_of(job.key) && fs::exists(job.result_file) ? 1 : 0;
+    std::fprintf(stderr,
+                 "juggler campaign: resuming %s: %zu of %zu episodes kept, running the other %zu\n",
                  out_dir.c_str(), kept, all.size(), all.size() - kept);
   }
 
@@ -1048,13 +1090,16 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   const std::size_t line_every = std::max<std::size_t>(1, all.size() / 10);
   std::size_t ok = 0;
   const InterruptGuard interrupts("juggler campaign");
-  const std::vector<int> status =
-      run_jobs(jobs_list, jobs, [&](std::size_t done, std::size_t, int st) {
+  const std::vector<int> status = run_jobs(
+      jobs_list, jobs,
+      [&](std::size_t done, std::size_t, int st) {
         if (st == 0) ++ok;
         if (tty) {
           const int width = 30;
-          const auto filled = static_cast<int>(width * static_cast<double>(done) / static_cast<double>(all.size()));
-          std::fprintf(stderr, "\r  campaign %s [%s%s] %zu/%zu episodes, %zu juggling", spec.name.c_str(),
+          const auto filled =
+              static_cast<int>(width * static_cast<double>(done) / static_cast<double>(all.size()));
+          std::fprintf(stderr, "\r  campaign %s [%s%s] %zu/%zu episodes, %zu juggling",
+                       spec.name.c_str(),
                        std::string(static_cast<std::size_t>(filled), '#').c_str(),
                        std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done,
                        all.size(), ok);
@@ -1062,7 +1107,8 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
           std::fprintf(stderr, "  campaign %s: %zu/%zu episodes, %zu juggling\n", spec.name.c_str(),
                        done, all.size(), ok);
         }
-      }, &journal);
+      },
+      &journal);
   if (tty) std::fputc('\n', stderr);
 
   std::vector<EpisodeResult> rows;
@@ -1079,14 +1125,19 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   if (rows.size() < all.size()) {
     // What finished is kept (the tables above, of those episodes only, say so on their first line).
     write_text(out_dir + "/summary.md", "**Interrupted: " + std::to_string(rows.size()) + " of " +
-                                            std::to_string(all.size()) + " episodes finished.** Resume: `" +
-                                            resume_line + "`\n\n" + read_text(out_dir + "/summary.md"));
-    std::fprintf(stderr, "juggler campaign: interrupted: %zu of %zu episodes finished, kept in %s/episodes.csv; resume with: %s\n",
+                                            std::to_string(all.size()) +
+                                            " episodes finished.** Resume: `" + resume_line +
+                                            "`\n\n" + read_text(out_dir + "/summary.md"));
+    std::fprintf(stderr,
+                 "juggler campaign: interrupted: %zu of %zu episodes finished, kept in "
+                 "%s/episodes.csv; resume with: %s\n",
                  rows.size(), all.size(), out_dir.c_str(), resume_line.c_str());
     return kExitInterrupted;
   }
-  std::printf("campaign %s: %zu of %zu episodes juggling to the end; wrote %s/episodes.csv and summary.md\n",
-              spec.name.c_str(), ok, rows.size(), out_dir.c_str());
+  std::printf(
+      "campaign %s: %zu of %zu episodes juggling to the end; wrote %s/episodes.csv and "
+      "summary.md\n",
+      spec.name.c_str(), ok, rows.size(), out_dir.c_str());
   return 0;
 }
 

@@ -43,15 +43,17 @@ struct CampaignSpec {
   std::vector<std::string> sets;
   /// Where each of `sets` was written in the campaign file (an error in one names its line).
   std::vector<cfg::Origin> set_origins;
-  /// `draw.start_center_m`: the xy point the start radius is drawn around (default: the law's axis).
+  /// `draw.start_center_m`: the xy point the start radius is drawn around (default: the law's
+  /// axis).
   bool has_start_center = false;
   double start_center_x_m = 0.0;
   double start_center_y_m = 0.0;
-  DrawRange start_radius_m;      ///< horizontal distance from the start centre (uniform over the annulus)
+  DrawRange
+      start_radius_m;  ///< horizontal distance from the start centre (uniform over the annulus)
   DrawRange start_height_m;      ///< start height (base frame z)
   DrawRange start_speed_xy_mps;  ///< horizontal start speed, in a uniformly drawn direction
   DrawRange start_velocity_z_mps;
-  std::vector<BallKind> balls;   ///< empty: the config's ball
+  std::vector<BallKind> balls;  ///< empty: the config's ball
   DrawRange restitution;
   DrawRange drag_coefficient;
   DrawRange camera_rate_hz;
@@ -83,7 +85,7 @@ struct Episode {
 struct EpisodeResult {
   Episode episode;
   int exit_status = 0;
-  bool success = false;  ///< exit 0 and still juggling at the end
+  bool success = false;    ///< exit 0 and still juggling at the end
   std::string end_reason;  ///< none, dropped, carried, stalled, fault, error
   double sim_time_s = 0.0;
   double time_to_end_s = 0.0;  ///< the episode's duration when it did not end
@@ -96,7 +98,7 @@ struct EpisodeResult {
   /// arm's give together (NaN when fewer than 3 bounces were measured). docs/results.md relates
   /// it to what the arm's acceleration limits can sustain.
   double restitution_estimate = 0.0;
-  std::string command;        ///< the replay command line
+  std::string command;  ///< the replay command line
 };
 
 /// The Wilson score interval for k successes in n trials at z (1.96: 95 %).
@@ -120,8 +122,8 @@ void write_text(const std::string& file, const std::string& text);
 /// The config overrides episode `e` runs with, in the order `juggler` applies them: its draws
 /// (`KEY=VALUE`), then `extra_sets`. What `juggler campaign` validates before running anything,
 /// and the `--set`s of episode_argv.
-[[nodiscard]] std::vector<std::string> episode_overrides(const Episode& e,
-                                                         const std::vector<std::string>& extra_sets);
+[[nodiscard]] std::vector<std::string> episode_overrides(
+    const Episode& e, const std::vector<std::string>& extra_sets);
 
 /// The command line that runs episode `e` alone: `exe --config CONFIG --duration D --seed SEED`,
 /// then episode_overrides(e, extra_sets) as `--set`s.
@@ -211,7 +213,8 @@ void check_resume_key(const std::string& program, const std::string& dir, const 
 [[nodiscard]] std::string resume_command(int argc, char** argv, const std::string& out_dir);
 
 /// An episode's result from the summary JSON it wrote (`juggler --summary`, read with
-/// summary_from_json); a missing or unreadable summary reads as end_reason `error`. `target_apex_m` the law's apex target (for the apex error).
+/// summary_from_json); a missing or unreadable summary reads as end_reason `error`. `target_apex_m`
+/// the law's apex target (for the apex error).
 [[nodiscard]] EpisodeResult read_episode_result(const Episode& e, int exit_status,
                                                 const std::string& summary_file,
                                                 double target_apex_m);

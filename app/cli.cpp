@@ -20,8 +20,8 @@ namespace juggler::app {
 
 int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments) {
   using Subcommand = int (*)(int, char**, const cfg::DeploymentRegistry&);
-  for (const auto& [name, subcommand] : {std::pair<std::string, Subcommand>{"campaign", campaign_main},
-                                         {"tune", tune_main}}) {
+  for (const auto& [name, subcommand] :
+       {std::pair<std::string, Subcommand>{"campaign", campaign_main}, {"tune", tune_main}}) {
     if (argc <= 1 || argv[1] != name) continue;
     try {
       return subcommand(argc - 1, argv + 1, deployments);
@@ -43,8 +43,7 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   std::vector<std::string> overrides;
   bool quiet = false;
   auto* config_opt = cli.add_option("--config", config_file, "config file (YAML)");
-  auto* check_opt =
-      cli.add_option("--check-config", check_file, "validate a config file and exit");
+  auto* check_opt = cli.add_option("--check-config", check_file, "validate a config file and exit");
   cli.add_option("--duration", duration,
                  "seconds to run on the HAL clock, simulated in sim (default control.duration_s)")
       ->check(CLI::Validator(
@@ -70,8 +69,9 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   CLI::App* replay = cli.add_subcommand(
       "replay", "rewrite DIR/replay.html from DIR/telemetry.csv and DIR/run.json");
   replay->add_option("DIR", replay_dir, "a directory written by --log")->required();
-  replay->add_option("--config", replay_config, "take the robot and the axis from this config "
-                                                "instead of DIR/run.json");
+  replay->add_option("--config", replay_config,
+                     "take the robot and the axis from this config "
+                     "instead of DIR/run.json");
   if (const auto status = parse_command_line(cli, argc, argv, "juggler", [&] {
         if (config_file.empty() && check_file.empty() && !replay->parsed()) {
           throw CLI::RequiredError("--config or --check-config");
@@ -88,12 +88,14 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
         if (seed) all.push_back("seed=" + std::to_string(*seed));
         cfg::LoadOptions load;
         load.data_dir = data_dir;
-        config = cfg::load_config(check_file.empty() ? config_file : check_file, all, deployments, load);
+        config =
+            cfg::load_config(check_file.empty() ? config_file : check_file, all, deployments, load);
       })) {
     return *status;
   }
   if (!check_file.empty()) {
-    if (const cfg::DeploymentEntry* e = deployments.find(config.deployment); e && e->machine_warnings) {
+    if (const cfg::DeploymentEntry* e = deployments.find(config.deployment);
+        e && e->machine_warnings) {
       for (const std::string& w : e->machine_warnings(config)) {
         std::fprintf(stderr, "juggler: warning: %s\n", w.c_str());
       }

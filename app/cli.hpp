@@ -39,7 +39,8 @@ CLI::Option* add_jobs_option(CLI::App& cli, unsigned& jobs);
 /// `--data-dir DIR` of a command that runs episodes as child processes: passed to every episode.
 CLI::Option* add_episode_data_dir_option(CLI::App& cli, std::string& dir);
 /// `--quiet`; `what` is its help text.
-CLI::Option* add_quiet_flag(CLI::App& cli, bool& quiet, const std::string& what = "no progress display");
+CLI::Option* add_quiet_flag(CLI::App& cli, bool& quiet,
+                            const std::string& what = "no progress display");
 
 /// Parses argv into `cli`; then runs `check` (may be empty), which throws a CLI::ParseError for
 /// what the options alone cannot say. Returns nothing when the command goes on, else its exit

@@ -14,7 +14,8 @@
 namespace juggler::app {
 
 CLI::Option* add_set_option(CLI::App& cli, std::vector<std::string>& overrides) {
-  return cli.add_option("--set", overrides, "override a config key: key.path=value (value is YAML)")
+  return cli
+      .add_option("--set", overrides, "override a config key: key.path=value (value is YAML)")
       ->allow_extra_args(false);
 }
 
@@ -40,7 +41,8 @@ CLI::Validator whole_number_from(unsigned long long min) {
 }  // namespace
 
 CLI::Option* add_seed_option(CLI::App& cli, std::optional<std::uint64_t>& seed) {
-  return cli.add_option("--seed", seed, "random seed (overrides `seed`)")->check(whole_number_from(0));
+  return cli.add_option("--seed", seed, "random seed (overrides `seed`)")
+      ->check(whole_number_from(0));
 }
 
 CLI::Option* add_summary_option(CLI::App& cli, std::string& file) {

@@ -45,8 +45,8 @@ double parse_double(const std::string& name, const std::string& text) {
 }
 
 // `rows` x `cols` numbers, column-major.
-Eigen::MatrixXd parse_matrix(const std::map<std::string, std::string>& lines, const std::string& name,
-                             Eigen::Index rows, Eigen::Index cols) {
+Eigen::MatrixXd parse_matrix(const std::map<std::string, std::string>& lines,
+                             const std::string& name, Eigen::Index rows, Eigen::Index cols) {
   const auto it = lines.find(name);
   if (it == lines.end()) throw std::invalid_argument("cmaes state: no " + name + " line");
   std::istringstream in(it->second);
@@ -57,7 +57,8 @@ Eigen::MatrixXd parse_matrix(const std::map<std::string, std::string>& lines, co
     m.data()[k] = parse_double(name, word);
   }
   if (k != m.size()) {
-    throw std::invalid_argument("cmaes state: " + name + ": expected " + std::to_string(m.size()) + " numbers");
+    throw std::invalid_argument("cmaes state: " + name + ": expected " + std::to_string(m.size()) +
+                                " numbers");
   }
   return m;
 }
@@ -66,7 +67,10 @@ Eigen::MatrixXd parse_matrix(const std::map<std::string, std::string>& lines, co
 
 Cmaes::Cmaes(const Eigen::VectorXd& x0, double sigma0, int lambda, std::uint64_t seed)
     : n_(static_cast<int>(x0.size())),
-      lambda_(lambda > 0 ? lambda : 4 + static_cast<int>(std::floor(3.0 * std::log(static_cast<double>(std::max<Eigen::Index>(1, x0.size())))))),
+      lambda_(lambda > 0 ? lambda
+                         : 4 + static_cast<int>(
+                                   std::floor(3.0 * std::log(static_cast<double>(
+                                                        std::max<Eigen::Index>(1, x0.size())))))),
       mean_(x0.cwiseMax(0.0).cwiseMin(1.0)),
       sigma_(sigma0),
       best_x_(mean_),
@@ -87,7 +91,8 @@ Cmaes::Cmaes(const Eigen::VectorXd& x0, double sigma0, int lambda, std::uint64_t
   d_sigma_ = 1.0 + 2.0 * std::max(0.0, std::sqrt((mu_eff_ - 1.0) / (n + 1.0)) - 1.0) + c_sigma_;
   c_c_ = (4.0 + mu_eff_ / n) / (n + 4.0 + 2.0 * mu_eff_ / n);
   c_1_ = 2.0 / ((n + 1.3) * (n + 1.3) + mu_eff_);
-  c_mu_ = std::min(1.0 - c_1_, 2.0 * (mu_eff_ - 2.0 + 1.0 / mu_eff_) / ((n + 2.0) * (n + 2.0) + mu_eff_));
+  c_mu_ = std::min(1.0 - c_1_,
+                   2.0 * (mu_eff_ - 2.0 + 1.0 / mu_eff_) / ((n + 2.0) * (n + 2.0) + mu_eff_));
   chi_n_ = std::sqrt(n) * (1.0 - 1.0 / (4.0 * n) + 1.0 / (21.0 * n * n));
   cov_ = Eigen::MatrixXd::Identity(n_, n_);
   basis_ = cov_;
@@ -141,7 +146,8 @@ void Cmaes::tell(const std::vector<double>& costs) {
   std::vector<std::size_t> order(costs.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   // Ties keep the ask order: the ranking, and so the run, is deterministic.
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return costs[a] < costs[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return costs[a] < costs[b]; });
   if (costs[order[0]] < best_cost_) {
     best_cost_ = costs[order[0]];
     best_x_ = points_[order[0]];
@@ -150,13 +156,15 @@ void Cmaes::tell(const std::vector<double>& costs) {
   const Eigen::VectorXd old_mean = mean_;
   // Steps of the mirrored points, in units of sigma.
   Eigen::MatrixXd y(n_, mu_);
-  for (int i = 0; i < mu_; ++i) y.col(i) = (points_[order[static_cast<std::size_t>(i)]] - old_mean) / sigma_;
+  for (int i = 0; i < mu_; ++i)
+    y.col(i) = (points_[order[static_cast<std::size_t>(i)]] - old_mean) / sigma_;
   const Eigen::VectorXd y_w = y * weights_;
   mean_ = (old_mean + sigma_ * y_w).cwiseMax(0.0).cwiseMin(1.0);
 
   // C^(-1/2) y_w = B diag(1/d) B^T y_w.
   const Eigen::VectorXd c_inv_sqrt_y = basis_ * (basis_.transpose() * y_w).cwiseQuotient(scale_);
-  p_sigma_ = (1.0 - c_sigma_) * p_sigma_ + std::sqrt(c_sigma_ * (2.0 - c_sigma_) * mu_eff_) * c_inv_sqrt_y;
+  p_sigma_ =
+      (1.0 - c_sigma_) * p_sigma_ + std::sqrt(c_sigma_ * (2.0 - c_sigma_) * mu_eff_) * c_inv_sqrt_y;
   ++generation_;
   const double norm_ps = p_sigma_.norm();
   const double decay = 1.0 - std::pow(1.0 - c_sigma_, 2.0 * generation_);
@@ -166,7 +174,8 @@ void Cmaes::tell(const std::vector<double>& costs) {
   Eigen::MatrixXd rank_mu = Eigen::MatrixXd::Zero(n_, n_);
   for (int i = 0; i < mu_; ++i) rank_mu += weights_[i] * y.col(i) * y.col(i).transpose();
   const double lost = h_sigma ? 0.0 : c_c_ * (2.0 - c_c_);
-  cov_ = (1.0 - c_1_ - c_mu_) * cov_ + c_1_ * (p_c_ * p_c_.transpose() + lost * cov_) + c_mu_ * rank_mu;
+  cov_ = (1.0 - c_1_ - c_mu_) * cov_ + c_1_ * (p_c_ * p_c_.transpose() + lost * cov_) +
+         c_mu_ * rank_mu;
   sigma_ *= std::exp(c_sigma_ / d_sigma_ * (norm_ps / chi_n_ - 1.0));
   // A step wider than the box searches nothing more; cap it.
   sigma_ = std::min(sigma_, 1.0);
@@ -212,21 +221,28 @@ void Cmaes::restore(const std::string& text) {
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) {
     const std::size_t eq = line.find('=');
-    if (eq != std::string::npos && line.rfind("cmaes.", 0) == 0) lines[line.substr(6, eq - 6)] = line.substr(eq + 1);
+    if (eq != std::string::npos && line.rfind("cmaes.", 0) == 0)
+      lines[line.substr(6, eq - 6)] = line.substr(eq + 1);
   }
   auto scalar = [&](const std::string& name) { return parse_matrix(lines, name, 1, 1)(0, 0); };
   const double n = scalar("n"), lambda = scalar("lambda");
   if (n != static_cast<double>(n_) || lambda != static_cast<double>(lambda_)) {
-    throw std::invalid_argument("cmaes state: dimension " + std::to_string(static_cast<long long>(n)) + " and population " +
-                                std::to_string(static_cast<long long>(lambda)) + " do not fit " + std::to_string(n_) + " and " + std::to_string(lambda_));
+    throw std::invalid_argument("cmaes state: dimension " +
+                                std::to_string(static_cast<long long>(n)) + " and population " +
+                                std::to_string(static_cast<long long>(lambda)) + " do not fit " +
+                                std::to_string(n_) + " and " + std::to_string(lambda_));
   }
   const Eigen::Index d = n_;
   const double generation = scalar("generation"), sigma = scalar("sigma");
-  const Eigen::VectorXd mean = parse_matrix(lines, "mean", d, 1), scale = parse_matrix(lines, "scale", d, 1),
-                        p_sigma = parse_matrix(lines, "p_sigma", d, 1), p_c = parse_matrix(lines, "p_c", d, 1),
+  const Eigen::VectorXd mean = parse_matrix(lines, "mean", d, 1),
+                        scale = parse_matrix(lines, "scale", d, 1),
+                        p_sigma = parse_matrix(lines, "p_sigma", d, 1),
+                        p_c = parse_matrix(lines, "p_c", d, 1),
                         best_x = parse_matrix(lines, "best_x", d, 1);
-  const Eigen::MatrixXd cov = parse_matrix(lines, "cov", d, d), basis = parse_matrix(lines, "basis", d, d);
-  const double best_cost = scalar("best_cost"), has_spare = scalar("has_spare"), spare = scalar("spare");
+  const Eigen::MatrixXd cov = parse_matrix(lines, "cov", d, d),
+                        basis = parse_matrix(lines, "basis", d, d);
+  const double best_cost = scalar("best_cost"), has_spare = scalar("has_spare"),
+               spare = scalar("spare");
   std::mt19937_64 rng;
   const auto r = lines.find("rng");
   if (r == lines.end()) throw std::invalid_argument("cmaes state: no rng line");

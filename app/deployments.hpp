@@ -4,7 +4,8 @@
 
 namespace juggler::app {
 
-/// `sim` (sim_backend), `hil` and `lab` (drivers/hil: the FRI client and the DDS or CAN ball source).
+/// `sim` (sim_backend), `hil` and `lab` (drivers/hil: the FRI client and the DDS or CAN ball
+/// source).
 [[nodiscard]] cfg::DeploymentRegistry standard_deployments();
 
 }  // namespace juggler::app

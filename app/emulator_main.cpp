@@ -24,9 +24,11 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   std::string check_file;
   bool quiet = false;
-  auto* config_opt = cli.add_option("--config", config_file, "config file (YAML), e.g. cfg/emulator.yaml");
+  auto* config_opt =
+      cli.add_option("--config", config_file, "config file (YAML), e.g. cfg/emulator.yaml");
   app::add_set_option(cli, overrides);
-  cli.add_option("--duration", duration, "seconds to run (default run.duration_s; 0: until stopped)")
+  cli.add_option("--duration", duration,
+                 "seconds to run (default run.duration_s; 0: until stopped)")
       ->check(CLI::NonNegativeNumber);
   app::add_seed_option(cli, seed);
   app::add_summary_option(cli, summary_file);
@@ -88,15 +90,16 @@ int main(int argc, char** argv) {
       ball = "not published (dds.enabled false)";
     }
     char until[64] = "until SIGINT or SIGTERM";
-    if (options.duration_s > 0.0) std::snprintf(until, sizeof until, "for %g s", options.duration_s);
+    if (options.duration_s > 0.0)
+      std::snprintf(until, sizeof until, "for %g s", options.duration_s);
     std::fprintf(stderr,
                  "juggler-emulator: FRI from %s:%u to the client at %s:%u every %u ms, plant %s "
                  "(%s), ball %s; %s\n",
                  config.fri.local_address.c_str(), config.fri.local_port,
                  config.fri.client_address.c_str(), config.fri.client_port,
                  fri::wire_period_ms(fri::send_period_ns(config.fri.send_period_s)),
-                 sim::to_string(config.world.scenario.engine),
-                 config.robot.name.c_str(), ball.c_str(), until);
+                 sim::to_string(config.world.scenario.engine), config.robot.name.c_str(),
+                 ball.c_str(), until);
   }
   try {
     const emu::EmulatorSummary summary = emu::run_emulator(config, options);
@@ -106,7 +109,8 @@ int main(int argc, char** argv) {
       return app::kEmuFailure;
     }
     if (summary.illegal_axis_delta > 0) {
-      std::fprintf(stderr, "juggler-emulator: the illegal-axis-delta safety stop fired %llu times\n",
+      std::fprintf(stderr,
+                   "juggler-emulator: the illegal-axis-delta safety stop fired %llu times\n",
                    static_cast<unsigned long long>(summary.illegal_axis_delta));
       return app::kEmuSafetyStop;
     }

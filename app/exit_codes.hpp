@@ -6,11 +6,11 @@ namespace juggler::app {
 
 /// `juggler` (a run) and its subcommands (campaign, tune, replay).
 enum ExitStatus : int {
-  kExitOk = 0,          ///< the run juggled to its end (a tool: it did what it was asked)
-  kExitDropped = 1,     ///< a verdict was reported: dropped, carried, stalled, no ball
-  kExitFault = 2,       ///< a fault stopped the arm, or the program failed (a tool: its error)
-  kExitUsage = 64,      ///< a usage or config error (BSD sysexits EX_USAGE)
-  kExitExecFailed = 127,  ///< a child process could not be started (the shell's convention)
+  kExitOk = 0,             ///< the run juggled to its end (a tool: it did what it was asked)
+  kExitDropped = 1,        ///< a verdict was reported: dropped, carried, stalled, no ball
+  kExitFault = 2,          ///< a fault stopped the arm, or the program failed (a tool: its error)
+  kExitUsage = 64,         ///< a usage or config error (BSD sysexits EX_USAGE)
+  kExitExecFailed = 127,   ///< a child process could not be started (the shell's convention)
   kExitInterrupted = 130,  ///< ended early by SIGINT / SIGTERM (128 + SIGINT)
 };
 

@@ -11,12 +11,13 @@
 namespace juggler::app {
 namespace {
 
-constexpr double kDropBelowHome_m = 0.5;   // the definition of a drop
+constexpr double kDropBelowHome_m = 0.5;  // the definition of a drop
 constexpr double kDropRadius_m = 0.8;
 
 double percentile(std::vector<std::int64_t> v, double p) {
   if (v.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * static_cast<double>(v.size() - 1));
+  const auto k =
+      static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return static_cast<double>(v[k]);
 }
@@ -24,8 +25,8 @@ double percentile(std::vector<std::int64_t> v, double p) {
 }  // namespace
 
 MetricsRecorder::MetricsRecorder(const core::RobotModel& model, [[maybe_unused]] double period_s,
-                                 double axis_x, double axis_y, double paddle_home_z_m, double settle_s,
-                                 std::size_t expected_cycles, double target_apex_m)
+                                 double axis_x, double axis_y, double paddle_home_z_m,
+                                 double settle_s, std::size_t expected_cycles, double target_apex_m)
     : model_(model),
       axis_x_(axis_x),
       axis_y_(axis_y),
@@ -136,7 +137,8 @@ Summary MetricsRecorder::finish(double wall_time_s) const {
   m.core_step_ns_median = percentile(step_ns_, 0.5);
   m.core_step_ns_p99 = percentile(step_ns_, 0.99);
   m.core_step_ns_max =
-      step_ns_.empty() ? 0.0 : static_cast<double>(*std::max_element(step_ns_.begin(), step_ns_.end()));
+      step_ns_.empty() ? 0.0
+                       : static_cast<double>(*std::max_element(step_ns_.begin(), step_ns_.end()));
   return m;
 }
 
@@ -160,11 +162,17 @@ struct Flattened {  // a map's entries as top-level fields
   M& map;
 };
 template <class T>
-NullUnless<T> null_unless(T& value, bool present) { return {value, present}; }
+NullUnless<T> null_unless(T& value, bool present) {
+  return {value, present};
+}
 template <class B>
-Choice<B> choice(B& value, const char* yes, const char* no) { return {value, yes, no}; }
+Choice<B> choice(B& value, const char* yes, const char* no) {
+  return {value, yes, no};
+}
 template <class M>
-Flattened<M> flattened(M& map) { return {map}; }
+Flattened<M> flattened(M& map) {
+  return {map};
+}
 
 template <class S, class F>
 void for_each_field(S& s, F&& f) {
@@ -252,7 +260,8 @@ struct JsonReader {
     const Json* x = field(key);
     if (x == nullptr) return;
     const std::string name = x->get<std::string>();
-    for (EndReason r : {EndReason::kDropped, EndReason::kCarried, EndReason::kStalled, EndReason::kNoBall}) {
+    for (EndReason r :
+         {EndReason::kDropped, EndReason::kCarried, EndReason::kStalled, EndReason::kNoBall}) {
       if (name == to_string(r)) v = r;
     }
     if (v == EndReason::kNone) throw std::runtime_error("unknown end_reason \"" + name + "\"");
@@ -281,7 +290,8 @@ Summary summary_from_json(const std::string& text) {
     JsonReader reader{j, {}};
     for_each_field(s, reader);
     for (const auto& [key, v] : j.items()) {
-      if (v.is_number() && std::find(reader.known.begin(), reader.known.end(), key) == reader.known.end()) {
+      if (v.is_number() &&
+          std::find(reader.known.begin(), reader.known.end(), key) == reader.known.end()) {
         s.extra[key] = v.get<double>();
       }
     }
@@ -298,21 +308,23 @@ std::string to_text(const Summary& s) {
   std::string out;
   // The headline says what happened; "held" only for a run that juggled to its end.
   const bool ended = s.end_reason != EndReason::kNone && s.end_reason != EndReason::kNoBall;
-  const char* verdict = faults > 0                              ? "STOPPED on a fault"
-                        : s.end_reason == EndReason::kDropped   ? "DROPPED"
-                        : s.end_reason == EndReason::kCarried   ? "CARRIED (not juggling)"
-                        : s.end_reason == EndReason::kStalled   ? "STALLED (not juggling)"
-                        : s.end_reason == EndReason::kNoBall    ? "NO BALL seen"
-                        : s.interrupted && s.hits == 0          ? "Interrupted; not juggling yet"
-                        : s.interrupted                         ? "Interrupted; juggling held"
-                                                                : "Juggling held";
-  std::snprintf(buf, sizeof buf, "%s after %.1f s %s (%.1f s wall, %.1fx real time), final mode %s\n",
-                verdict, ended && faults == 0 ? s.time_to_end_s : s.sim_time_s,
-                s.simulated_time ? "simulated" : "on the arm's clock",
-                s.wall_time_s, s.real_time_factor, s.final_mode.c_str());
+  const char* verdict = faults > 0                            ? "STOPPED on a fault"
+                        : s.end_reason == EndReason::kDropped ? "DROPPED"
+                        : s.end_reason == EndReason::kCarried ? "CARRIED (not juggling)"
+                        : s.end_reason == EndReason::kStalled ? "STALLED (not juggling)"
+                        : s.end_reason == EndReason::kNoBall  ? "NO BALL seen"
+                        : s.interrupted && s.hits == 0        ? "Interrupted; not juggling yet"
+                        : s.interrupted                       ? "Interrupted; juggling held"
+                                                              : "Juggling held";
+  std::snprintf(buf, sizeof buf,
+                "%s after %.1f s %s (%.1f s wall, %.1fx real time), final mode %s\n", verdict,
+                ended && faults == 0 ? s.time_to_end_s : s.sim_time_s,
+                s.simulated_time ? "simulated" : "on the arm's clock", s.wall_time_s,
+                s.real_time_factor, s.final_mode.c_str());
   out += buf;
   std::snprintf(buf, sizeof buf,
-                "  end reason %s; longest contact %.3f s (limit %.2f s); lowest flight rise after 10 s %.3f m (limit %.0f %% of the target apex)\n",
+                "  end reason %s; longest contact %.3f s (limit %.2f s); lowest flight rise after "
+                "10 s %.3f m (limit %.0f %% of the target apex)\n",
                 to_string(s.end_reason), s.max_contact_s, kMaxContact_s, s.min_flight_rise_m,
                 100.0 * kMinApexFraction);
   out += buf;
@@ -323,7 +335,8 @@ std::string to_text(const Summary& s) {
   std::snprintf(buf, sizeof buf, "  hits %llu", static_cast<unsigned long long>(s.hits));
   out += buf;
   if (s.apex_samples > 0) {
-    std::snprintf(buf, sizeof buf, "; apex %.3f +- %.3f m above the paddle's home (%zu flights after 10 s)\n",
+    std::snprintf(buf, sizeof buf,
+                  "; apex %.3f +- %.3f m above the paddle's home (%zu flights after 10 s)\n",
                   s.apex_height_mean_m, s.apex_height_std_m, s.apex_samples);
   } else {
     std::snprintf(buf, sizeof buf, "; no flight after the first 10 s to score yet\n");
@@ -346,23 +359,26 @@ std::string to_text(const Summary& s) {
   estimate_line("estimator_drag_per_m", "estimator_drag",
                 "  ball drag estimate %.4f /m (%s; %.0f flights measured)\n");
   if (s.lateral_samples > 0) {
-    std::snprintf(buf, sizeof buf,
-                  "  lateral distance from the axis at hits after 10 s: rms %.4f m, max %.4f m (%zu hits)\n",
-                  s.lateral_rms_m, s.lateral_max_m, s.lateral_samples);
+    std::snprintf(
+        buf, sizeof buf,
+        "  lateral distance from the axis at hits after 10 s: rms %.4f m, max %.4f m (%zu hits)\n",
+        s.lateral_rms_m, s.lateral_max_m, s.lateral_samples);
     out += buf;
   }
   std::snprintf(buf, sizeof buf,
-                "  joint speed peak %.0f %% of its limit (commanded), %.0f %% (measured); %llu limit violations\n",
+                "  joint speed peak %.0f %% of its limit (commanded), %.0f %% (measured); %llu "
+                "limit violations\n",
                 100.0 * s.max_joint_velocity_ratio, 100.0 * s.max_measured_joint_velocity_ratio,
                 static_cast<unsigned long long>(s.limit_violations));
   out += buf;
-  std::snprintf(buf, sizeof buf,
-                "  core step %.2f us median, %.2f us p99, %.2f us max; %llu heap allocations in the loop "
-                "(%llu in the plant, apart); %llu faults\n",
-                s.core_step_ns_median * 1e-3, s.core_step_ns_p99 * 1e-3, s.core_step_ns_max * 1e-3,
-                static_cast<unsigned long long>(s.rt_heap_allocations),
-                static_cast<unsigned long long>(s.plant_heap_allocations),
-                static_cast<unsigned long long>(faults));
+  std::snprintf(
+      buf, sizeof buf,
+      "  core step %.2f us median, %.2f us p99, %.2f us max; %llu heap allocations in the loop "
+      "(%llu in the plant, apart); %llu faults\n",
+      s.core_step_ns_median * 1e-3, s.core_step_ns_p99 * 1e-3, s.core_step_ns_max * 1e-3,
+      static_cast<unsigned long long>(s.rt_heap_allocations),
+      static_cast<unsigned long long>(s.plant_heap_allocations),
+      static_cast<unsigned long long>(faults));
   out += buf;
   for (const auto& [kind, n] : s.faults) {
     if (n > 0) out += "  fault " + kind + ": " + std::to_string(n) + "\n";
@@ -388,7 +404,8 @@ std::string to_text(const Summary& s) {
                     std::to_string(static_cast<unsigned long long>(n));
       }
     }
-    out += "  FRI datagrams rejected: " + (rejected.empty() ? std::string("none") : rejected) + "\n";
+    out +=
+        "  FRI datagrams rejected: " + (rejected.empty() ? std::string("none") : rejected) + "\n";
   }
   if (s.extra.count("ball_sample_age_median_us") > 0) {
     std::snprintf(buf, sizeof buf,

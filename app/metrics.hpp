@@ -77,7 +77,7 @@ struct Summary {
   bool dropped = false;
   double time_to_drop_s = -1.0;  ///< < 0: never dropped (JSON null)
   EndReason end_reason = EndReason::kNone;
-  double time_to_end_s = -1.0;   ///< when the juggle ended (any reason); < 0: it did not (null)
+  double time_to_end_s = -1.0;     ///< when the juggle ended (any reason); < 0: it did not (null)
   double min_flight_rise_m = 0.0;  ///< lowest flight rise after the settle time (0: none)
   double max_contact_s = 0.0;      ///< longest contact (one hit, debounced re-touches included)
   double apex_height_mean_m = 0.0;
@@ -92,10 +92,10 @@ struct Summary {
   double core_step_ns_median = 0.0;
   double core_step_ns_p99 = 0.0;
   double core_step_ns_max = 0.0;
-  std::uint64_t rt_heap_allocations = 0;     ///< whole cycles, core and drivers (must be 0)
-  std::uint64_t plant_heap_allocations = 0;  ///< the sim plant's own, counted apart
-  std::map<std::string, std::uint64_t> faults;   ///< count by fault kind (all kinds listed)
-  std::map<std::string, double> extra;           ///< further figures (estimator counters, ...)
+  std::uint64_t rt_heap_allocations = 0;        ///< whole cycles, core and drivers (must be 0)
+  std::uint64_t plant_heap_allocations = 0;     ///< the sim plant's own, counted apart
+  std::map<std::string, std::uint64_t> faults;  ///< count by fault kind (all kinds listed)
+  std::map<std::string, double> extra;          ///< further figures (estimator counters, ...)
   std::string final_mode;
   bool interrupted = false;  ///< ended early by SIGINT / SIGTERM
 };

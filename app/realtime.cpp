@@ -86,7 +86,8 @@ std::vector<std::string> make_other_threads_realtime(int priority) {
     if (tid <= 0 || tid == self) continue;
     sched_param param{};
     param.sched_priority = priority;
-    if (::sched_setscheduler(static_cast<pid_t>(tid), SCHED_FIFO | SCHED_RESET_ON_FORK, &param) != 0) {
+    if (::sched_setscheduler(static_cast<pid_t>(tid), SCHED_FIFO | SCHED_RESET_ON_FORK, &param) !=
+        0) {
       problems.push_back("thread " + name + ": cannot set SCHED_FIFO priority " +
                          std::to_string(priority) + ": " + std::strerror(errno));
     }

@@ -269,7 +269,8 @@ ReplayScene read_run_json(const std::string& dir) {
     s.robot_model_file = n["robot_model_file"].as<std::string>();
     const YAML::Node r = n["robot"];
     s.robot.name = r["name"].as<std::string>();
-    if (!r["joints"].IsSequence() || r["joints"].size() != static_cast<std::size_t>(core::kJoints)) {
+    if (!r["joints"].IsSequence() ||
+        r["joints"].size() != static_cast<std::size_t>(core::kJoints)) {
       throw ReplayError(path + ": robot.joints: expected 7 joints");
     }
     auto v3 = [](const YAML::Node& a) {
@@ -339,7 +340,7 @@ ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) 
   }
   const int c_mode = cols.find("mode");
   const int c_health = cols.find("health");
-  const int c_hits = cols.find("hits");           // the plant's counter: simulation only
+  const int c_hits = cols.find("hits");            // the plant's counter: simulation only
   const int c_impacts = cols.find("est_impacts");  // the estimator's: every deployment
   const int c_faults = cols.find("faults");
   const Channel3 c_ball = channel3(cols, "ball");
@@ -477,7 +478,8 @@ ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) 
 
   std::string page(kReplayPageTemplate);
   const std::size_t three_at = page.find(kThreeSlot);
-  if (three_at == std::string::npos) throw ReplayError("replay page template lacks its three.js slot");
+  if (three_at == std::string::npos)
+    throw ReplayError("replay page template lacks its three.js slot");
   page.replace(three_at, kThreeSlot.size(), three);
   const std::size_t data_at = page.find(kDataSlot);
   if (data_at == std::string::npos) throw ReplayError("replay page template lacks its data slot");

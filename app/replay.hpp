@@ -16,12 +16,12 @@ namespace juggler::app {
 /// What the page needs besides the telemetry. Kept in DIR/run.json so that `juggler replay DIR`
 /// rebuilds the page without the config or the model file (either may have changed since).
 struct ReplayScene {
-  std::string config_file;        ///< informational
-  std::string robot_model_file;   ///< informational; the chain below is what the page uses
-  core::RobotModel robot;         ///< chain, paddle mount and home pose (limits, inertias unused)
+  std::string config_file;       ///< informational
+  std::string robot_model_file;  ///< informational; the chain below is what the page uses
+  core::RobotModel robot;        ///< chain, paddle mount and home pose (limits, inertias unused)
   Eigen::Vector2d center_m{0.0, 0.0};  ///< the juggling axis (law.center), base frame (m)
-  double paddle_home_z_m = 0.0;   ///< paddle centre height at the home pose (m)
-  double apex_target_z_m = 0.0;   ///< the ball centre's target apex height (m)
+  double paddle_home_z_m = 0.0;        ///< paddle centre height at the home pose (m)
+  double apex_target_z_m = 0.0;        ///< the ball centre's target apex height (m)
   double ball_radius_m = 0.02;
   double control_period_s = 0.001;
 };
@@ -36,13 +36,13 @@ class ReplayError : public std::runtime_error {
 [[nodiscard]] ReplayScene replay_scene(const cfg::Config& config, double period_s);
 
 struct ReplayStats {
-  std::string page;              ///< path written
-  std::uint64_t rows = 0;        ///< telemetry rows read
-  std::uint64_t frames = 0;      ///< frames embedded
-  std::uint64_t impacts = 0;     ///< impacts (each one a frame, at its exact cycle)
+  std::string page;           ///< path written
+  std::uint64_t rows = 0;     ///< telemetry rows read
+  std::uint64_t frames = 0;   ///< frames embedded
+  std::uint64_t impacts = 0;  ///< impacts (each one a frame, at its exact cycle)
   std::uint64_t observations = 0;
-  std::uint64_t bytes = 0;       ///< size of the page
-  bool ground_truth = false;     ///< the telemetry had the true ball position
+  std::uint64_t bytes = 0;    ///< size of the page
+  bool ground_truth = false;  ///< the telemetry had the true ball position
 };
 
 /// The three.js build inlined into the page: $JUGGLER_THREE_JS if set, else Debian's libjs-three.

@@ -20,8 +20,8 @@
 namespace juggler::app {
 namespace {
 
-constexpr double kSettle_s = 10.0;          // hits and flights count after this (README)
-constexpr double kProgressWall_s = 0.5;     // terminal refresh
+constexpr double kSettle_s = 10.0;       // hits and flights count after this (README)
+constexpr double kProgressWall_s = 0.5;  // terminal refresh
 constexpr double kProgressSimNoTty_s = 10.0;
 
 // Bound on an orderly end's braking and settling beyond the hold it takes (never reached when the
@@ -75,8 +75,8 @@ class DeploymentLifecycle {
     if (!up_) return "";
     up_ = false;
     std::string first;
-    for (hal::Lifecycle* part : {static_cast<hal::Lifecycle*>(&d_.ball()),
-                                 static_cast<hal::Lifecycle*>(&d_.arm())}) {
+    for (hal::Lifecycle* part :
+         {static_cast<hal::Lifecycle*>(&d_.ball()), static_cast<hal::Lifecycle*>(&d_.arm())}) {
       try {
         part->deactivate();
       } catch (const std::exception& e) {
@@ -100,7 +100,8 @@ class DeploymentLifecycle {
       run_step();
     } catch (const std::exception& e) {
       (void)deactivate();
-      throw LifecycleError(std::string(d_.backend()) + ": " + name + " failed: " + one_line(e.what()));
+      throw LifecycleError(std::string(d_.backend()) + ": " + name +
+                           " failed: " + one_line(e.what()));
     }
   }
 
@@ -216,7 +217,8 @@ LoopEnd run_loop(const Loop& loop, Progress& progress) {
   LoopEnd end;
   executive.activate();
   hal::Nanos t_start = clock.now();
-  loop.telemetry.set_run_start(t_start);  // the CSV's t_s counts from here, as the summary's times do
+  loop.telemetry.set_run_start(
+      t_start);  // the CSV's t_s counts from here, as the summary's times do
   const std::uint64_t allocations_before = core::alloc::count();
   const std::uint64_t plant_allocations_before = core::alloc::exempt_count();
   const auto wall0 = std::chrono::steady_clock::now();
@@ -243,8 +245,8 @@ LoopEnd run_loop(const Loop& loop, Progress& progress) {
     t_start = loop.telemetry.run_start();  // moved back to the first state if it was older
     if (end.outcome != core::CycleOutcome::kRunning) break;
     if (end.ending) continue;  // braking to the end: scored up to the end request only
-    const MetricSample s = sample_of(executive.last_record(), hal::to_seconds(clock.now() - t_start),
-                                     loop.truth, joint_speed);
+    const MetricSample s = sample_of(
+        executive.last_record(), hal::to_seconds(clock.now() - t_start), loop.truth, joint_speed);
     const bool dropped = loop.metrics.add(s);
     progress.update(s, loop.metrics, executive.mode());
     if (dropped && !loop.brakes_at_end) break;  // the verdict is reported; a real arm goes on
@@ -259,9 +261,9 @@ LoopEnd run_loop(const Loop& loop, Progress& progress) {
 
 // ---- summary and exit status ------------------------------------------------------------------
 
-Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end, const core::Executive& executive,
-                  const hal::Deployment& deployment, const TelemetryPipeline& telemetry,
-                  bool ran_fifo) {
+Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end,
+                  const core::Executive& executive, const hal::Deployment& deployment,
+                  const TelemetryPipeline& telemetry, bool ran_fifo) {
   Summary sum = metrics.finish(end.wall_s);
   sum.deployment = std::string(deployment.backend());
   sum.scored_from_truth = deployment.ground_truth() != nullptr;
@@ -272,8 +274,8 @@ Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end, const core
   for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
     sum.faults[core::to_string(static_cast<core::Fault>(k))] = executive.faults().count[k];
   }
-  sum.final_mode = end.ending && !executive.faults().any() ? end.mode_at_end
-                                                           : core::to_string(executive.mode());
+  sum.final_mode =
+      end.ending && !executive.faults().any() ? end.mode_at_end : core::to_string(executive.mode());
   sum.interrupted = InterruptScope::count() > 0;
   hal::Figures figures;
   hal::append_fields_of(figures, "monitor_", [&](auto&& f) {
@@ -290,14 +292,16 @@ Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end, const core
     // How the run ended on the arm: braked to rest and held (the orderly end), aborted by a second
     // interrupt, or stopped by a fault (its own hold) or the arm's silence.
     sum.extra["end_braking_s"] = end.end_braking_s;
-    sum.extra["ended_at_rest"] = end.ending && end.outcome == core::CycleOutcome::kStopped ? 1.0 : 0.0;
+    sum.extra["ended_at_rest"] =
+        end.ending && end.outcome == core::CycleOutcome::kStopped ? 1.0 : 0.0;
     sum.extra["end_aborted"] = end.aborted ? 1.0 : 0.0;
   }
   const core::RestitutionEstimate& re = estimator.restitution_estimate();
   sum.extra["estimator_restitution"] = re.value;  // what the law's apex regulation used last
   sum.extra["estimator_restitution_online"] = re.online ? 1.0 : 0.0;
   const core::DragEstimate& de = estimator.drag_estimate();
-  sum.extra["estimator_drag_per_m"] = de.value_per_m;  // what the flight model and the law used last
+  sum.extra["estimator_drag_per_m"] =
+      de.value_per_m;  // what the flight model and the law used last
   sum.extra["estimator_drag_online"] = de.online ? 1.0 : 0.0;
   sum.extra["balls_lost"] = executive.supervisor().balls_lost();
   sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
@@ -326,7 +330,8 @@ bool report_telemetry(const TelemetryPipeline& telemetry, const TelemetryLog* lo
   try {
     plot(log->csv_path(), png, paddle_home_z_m, log->had_truth());
     std::fprintf(stderr, "juggler: wrote %llu rows to %s and the plot %s\n",
-                 static_cast<unsigned long long>(log->rows()), log->csv_path().c_str(), png.c_str());
+                 static_cast<unsigned long long>(log->rows()), log->csv_path().c_str(),
+                 png.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler: warning: no plot: %s (the %llu rows are in %s)\n",
                  one_line(e.what()).c_str(), static_cast<unsigned long long>(log->rows()),
@@ -338,27 +343,30 @@ bool report_telemetry(const TelemetryPipeline& telemetry, const TelemetryLog* lo
 // The exit status (app/exit_codes.hpp), with its one-line reasons on stderr; a run that never saw
 // a ball gets its verdict here (`sum`'s end reason).
 int exit_status_of(Summary& sum, const LoopEnd& end, const core::Executive& executive,
-                const hal::Deployment& deployment, const std::string& deactivate_error,
-                bool replay_written) {
+                   const hal::Deployment& deployment, const std::string& deactivate_error,
+                   bool replay_written) {
   int status = kExitOk;
   const bool faulted = executive.faults().any() ||
-                       (end.outcome == core::CycleOutcome::kStopped && !end.ending) || end.end_overran;
+                       (end.outcome == core::CycleOutcome::kStopped && !end.ending) ||
+                       end.end_overran;
   if (faulted) {
     status = kExitFault;
     // One line for the operator: which faults stopped the arm, in the order of their kinds.
     std::string reason;
     for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
       if (executive.faults().count[k] == 0) continue;
-      reason += (reason.empty() ? "" : ", ") +
-                std::string(core::to_string(static_cast<core::Fault>(k)));
+      reason +=
+          (reason.empty() ? "" : ", ") + std::string(core::to_string(static_cast<core::Fault>(k)));
     }
-    if (end.end_overran) reason += (reason.empty() ? "" : ", ") + std::string("the end's braking overran");
+    if (end.end_overran)
+      reason += (reason.empty() ? "" : ", ") + std::string("the end's braking overran");
     std::fprintf(stderr, "juggler: stopped in %s: %s\n", core::to_string(executive.mode()),
                  reason.empty() ? "the backend ended the session" : reason.c_str());
     if (executive.faults().has(core::Fault::kArmTimeout)) {
-      std::fprintf(stderr,
-                   "juggler: the arm stopped answering (arm_timeout): an end without braking, the robot "
-                   "was not listening (its controller holds by itself)\n");
+      std::fprintf(
+          stderr,
+          "juggler: the arm stopped answering (arm_timeout): an end without braking, the robot "
+          "was not listening (its controller holds by itself)\n");
     }
     for (const std::string& line : deployment.fault_lines()) {
       std::fprintf(stderr, "juggler: %s\n", one_line(line).c_str());
@@ -377,8 +385,9 @@ int exit_status_of(Summary& sum, const LoopEnd& end, const core::Executive& exec
     status = kExitInterrupted;
   }
   if (end.aborted) {
-    std::fprintf(stderr, "juggler: aborted by a second interrupt: the client stopped answering at once "
-                         "(the controller holds by itself)\n");
+    std::fprintf(stderr,
+                 "juggler: aborted by a second interrupt: the client stopped answering at once "
+                 "(the controller holds by itself)\n");
   }
   if (!deactivate_error.empty()) {
     std::fprintf(stderr, "juggler: %s\n", deactivate_error.c_str());
@@ -442,15 +451,16 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   // loop, so that load on the machine cannot starve one holding a lock the loop needs.
   if (realtime) realtime->promote_helper_threads();
 
-  const Loop loop{executive,
-                  deployment.clock(),
-                  telemetry,
-                  metrics,
-                  deployment.ground_truth(),
-                  period_s,
-                  hal::to_nanos(options.duration_s),
-                  !deployment.simulated_time(),
-                  params.supervisor.hold_duration_s + params.supervisor.end_settle_s + kEndMargin_s};
+  const Loop loop{
+      executive,
+      deployment.clock(),
+      telemetry,
+      metrics,
+      deployment.ground_truth(),
+      period_s,
+      hal::to_nanos(options.duration_s),
+      !deployment.simulated_time(),
+      params.supervisor.hold_duration_s + params.supervisor.end_settle_s + kEndMargin_s};
   LoopEnd end;
   {
     InterruptScope interrupts;
@@ -462,7 +472,8 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   telemetry.stop();
 
   RunResult result;
-  result.summary = summarise(metrics, end, executive, deployment, telemetry, realtime && realtime->fifo());
+  result.summary =
+      summarise(metrics, end, executive, deployment, telemetry, realtime && realtime->fifo());
   const bool replay_written = report_telemetry(telemetry, log ? &*log : nullptr, options, config,
                                                executive.paddle_home_z(), period_s);
   result.exit_status =

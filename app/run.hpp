@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "exit_codes.hpp"
 #include "juggler/cfg/config.hpp"
 #include "juggler/hal/deployment.hpp"
-#include "exit_codes.hpp"
 #include "metrics.hpp"
 
 namespace juggler::app {

@@ -43,10 +43,11 @@ class TelemetryPipeline final : public hal::TelemetrySink {
   /// Main thread; idempotent.
   void stop();
 
-  /// The HAL clock when the run began, stamped on every row after it (`TelemetryRow::run_start_ns`).
-  /// Loop thread, before the cycles it applies to. A first row whose state is older (a real arm's
-  /// first state was sent, or arrived, before the loop began: the FRI client waits for it in
-  /// activate()) moves the start back to that state, so no row has a negative time.
+  /// The HAL clock when the run began, stamped on every row after it
+  /// (`TelemetryRow::run_start_ns`). Loop thread, before the cycles it applies to. A first row
+  /// whose state is older (a real arm's first state was sent, or arrived, before the loop began:
+  /// the FRI client waits for it in activate()) moves the start back to that state, so no row has a
+  /// negative time.
   void set_run_start(hal::Nanos run_start) noexcept {
     run_start_ = run_start;
     first_row_ = true;
@@ -58,7 +59,9 @@ class TelemetryPipeline final : public hal::TelemetrySink {
   /// when full: returns at once, counting the drop.
   void record(const hal::CycleRecord& cycle) noexcept override;
 
-  [[nodiscard]] std::uint64_t recorded() const noexcept { return recorded_.load(std::memory_order_relaxed); }
+  [[nodiscard]] std::uint64_t recorded() const noexcept {
+    return recorded_.load(std::memory_order_relaxed);
+  }
   [[nodiscard]] std::uint64_t dropped() const noexcept { return ring_->dropped(); }
   /// Rows handed to the consumers (each row to all of them).
   [[nodiscard]] std::uint64_t delivered() const noexcept { return delivered_.load(); }

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <limits>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 #include "juggler/core/estimator.hpp"
@@ -14,9 +14,8 @@
 
 namespace juggler::app {
 
-TelemetryLog::TelemetryLog(const std::string& dir, const core::RobotModel& model,
-                           double axis_x_m, double axis_y_m, double period_s,
-                           bool monotonic_stamp)
+TelemetryLog::TelemetryLog(const std::string& dir, const core::RobotModel& model, double axis_x_m,
+                           double axis_y_m, double period_s, bool monotonic_stamp)
     : model_(model),
       axis_x_m_(axis_x_m),
       axis_y_m_(axis_y_m),
@@ -92,7 +91,8 @@ void TelemetryLog::consume(const hal::TelemetryRow& r) {
                static_cast<unsigned long long>(hits), qd_ratio_cmd, qd_ratio_measured,
                c.limit_flags, c.l_effective, static_cast<long long>(c.compute_ns));
   for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.12g", c.q_rad[static_cast<std::size_t>(i)]);
-  for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.12g", c.q_cmd_rad[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 7; ++i)
+    std::fprintf(file_, ",%.12g", c.q_cmd_rad[static_cast<std::size_t>(i)]);
   std::fprintf(file_, ",%u,%u,%.12g,%.12g,%.12g", c.faults, c.impacts, c.observation_m[0],
                c.observation_m[1], c.observation_m[2]);
   std::fprintf(file_, ",%.12g", c.restitution);
@@ -121,8 +121,8 @@ void plot(const std::string& csv, const std::string& png, double paddle_home_z_m
        // Columns by name: `stamp_s` (hil, lab) shifts the positions.
        << "plot '" << csv << "' every 5 using 't_s':'" << (truth ? "ball_z" : "est_z")
        << "' with lines lw 1 title '" << (truth ? "ball z (true)" : "ball z (estimate)") << "', "
-       << "'' every 5 using 't_s':'paddle_z' with lines lw 1 title 'paddle z', "
-       << paddle_home_z_m << " with lines dt 2 lc 'gray' title 'paddle home'\n"
+       << "'' every 5 using 't_s':'paddle_z' with lines lw 1 title 'paddle z', " << paddle_home_z_m
+       << " with lines dt 2 lc 'gray' title 'paddle home'\n"
        << "set ylabel 'distance from axis (m)'\n"
        << "plot '" << csv
        << "' every 5 using 't_s':'lateral_m' with lines lw 1 title 'ball lateral "

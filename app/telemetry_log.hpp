@@ -61,6 +61,7 @@ class TelemetryLog final : public hal::TelemetryConsumer {
 /// a fraction of its limit, against time) from `csv`, through gnuplot. `truth`: the CSV has the
 /// true ball (else the plot shows the estimate). Throws std::runtime_error with gnuplot's
 /// complaint when it fails.
-void plot(const std::string& csv, const std::string& png, double paddle_home_z_m, bool truth = true);
+void plot(const std::string& csv, const std::string& png, double paddle_home_z_m,
+          bool truth = true);
 
 }  // namespace juggler::app

@@ -1,7 +1,7 @@
 #include "tune.hpp"
 
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -16,8 +16,8 @@
 
 #include "cli.hpp"
 #include "cmaes.hpp"
-#include "run.hpp"
 #include "juggler/cfg/tree.hpp"
+#include "run.hpp"
 
 namespace juggler::app {
 namespace {
@@ -93,7 +93,8 @@ using Values = std::vector<std::pair<std::string, std::string>>;
 Values values_of(const TuneSpec& spec, const Eigen::VectorXd& u) {
   Values v;
   for (std::size_t i = 0; i < spec.gains.size(); ++i) {
-    v.emplace_back(spec.gains[i].key, fmt(to_value(spec.gains[i], u[static_cast<Eigen::Index>(i)])));
+    v.emplace_back(spec.gains[i].key,
+                   fmt(to_value(spec.gains[i], u[static_cast<Eigen::Index>(i)])));
   }
   return v;
 }
@@ -176,16 +177,20 @@ struct Runner {
         summaries.push_back(base + ".json");
       }
     }
-    const std::vector<int> status = run_jobs(list, jobs, [&](std::size_t done, std::size_t, int) {
-      if (progress) progress(done, list.size());
-    }, journal);
+    const std::vector<int> status = run_jobs(
+        list, jobs,
+        [&](std::size_t done, std::size_t, int) {
+          if (progress) progress(done, list.size());
+        },
+        journal);
     if (std::find(status.begin(), status.end(), kJobNotRun) != status.end()) interrupted = true;
     std::vector<std::vector<EpisodeResult>> out(candidate_sets.size());
     std::size_t k = 0;
     for (std::size_t c = 0; c < candidate_sets.size(); ++c) {
       for (const Episode& e : episodes) {
         EpisodeResult r = read_episode_result(e, status[k], summaries[k], target_apex_m);
-        r.command = shell_line(episode_argv(exe, config_file, duration_s, e, candidate_sets[c], data_dir));
+        r.command =
+            shell_line(episode_argv(exe, config_file, duration_s, e, candidate_sets[c], data_dir));
         out[c].push_back(std::move(r));
         ++k;
       }
@@ -206,13 +211,15 @@ double episode_cost(const EpisodeResult& r, double duration_s, double target_ape
                     const TuneObjective& o) {
   const double survived = r.success ? duration_s : std::clamp(r.time_to_end_s, 0.0, duration_s);
   const double survival = r.end_reason == "error" ? 1.0 : 1.0 - survived / duration_s;
-  const double axis = std::isfinite(r.lateral_rms_m) ? std::min(1.0, r.lateral_rms_m / o.axis_scale_m) : 1.0;
+  const double axis =
+      std::isfinite(r.lateral_rms_m) ? std::min(1.0, r.lateral_rms_m / o.axis_scale_m) : 1.0;
   const double apex_bad = std::abs(r.apex_mean_m - target_apex_m) + r.apex_std_m;
   const double apex = std::isfinite(apex_bad) ? std::min(1.0, apex_bad / target_apex_m) : 1.0;
   return o.survival * survival + o.axis * axis + o.apex * apex;
 }
 
-std::string gains_fragment(const std::string& header, const std::string& base, const Values& values) {
+std::string gains_fragment(const std::string& header, const std::string& base,
+                           const Values& values) {
   // Nested by key path; keys sharing a prefix are grouped in first-seen order.
   std::vector<std::pair<std::vector<std::string>, std::string>> keys;
   for (const auto& [k, v] : values) {
@@ -228,7 +235,8 @@ std::string gains_fragment(const std::string& header, const std::string& base, c
   for (const auto& [parts, v] : keys) {
     std::string prefix;
     for (std::size_t i = 0; i + 1 < parts.size(); ++i) prefix += parts[i] + ".";
-    if (std::find(first_seen.begin(), first_seen.end(), prefix) == first_seen.end()) first_seen.push_back(prefix);
+    if (std::find(first_seen.begin(), first_seen.end(), prefix) == first_seen.end())
+      first_seen.push_back(prefix);
   }
   std::stable_sort(keys.begin(), keys.end(), [&](const auto& a, const auto& b) {
     auto rank = [&](const std::vector<std::string>& parts) {
@@ -243,7 +251,8 @@ std::string gains_fragment(const std::string& header, const std::string& base, c
   std::vector<std::string> open;
   for (const auto& [parts, v] : keys) {
     std::size_t common = 0;
-    while (common < open.size() && common + 1 < parts.size() && open[common] == parts[common]) ++common;
+    while (common < open.size() && common + 1 < parts.size() && open[common] == parts[common])
+      ++common;
     open.resize(common);
     for (std::size_t i = common; i + 1 < parts.size(); ++i) {
       out += std::string(2 * i, ' ') + parts[i] + ":\n";
@@ -266,14 +275,16 @@ TuneSpec load_tune(const std::string& file, const cfg::DeploymentRegistry& deplo
   const cfg::Origin campaign_at = m.where("campaign");
   const fs::path campaign_path = fs::path(file).parent_path() / campaign;
   if (!fs::exists(campaign_path)) {
-    cfg::fail(campaign_at, "campaign", "expected a campaign file, got " + campaign + " (no such file)");
+    cfg::fail(campaign_at, "campaign",
+              "expected a campaign file, got " + campaign + " (no such file)");
   }
   spec.campaign = load_campaign(campaign_path.string());
   m.optional("seed", spec.seed, cfg::kNonNegative);
   read_episodes(m, "train", spec.train);
   read_episodes(m, "validate", spec.validate);
   // The campaign's own fixed overrides (its `set:`) hold for every episode, before the plant's.
-  spec.train.sets.insert(spec.train.sets.begin(), spec.campaign.sets.begin(), spec.campaign.sets.end());
+  spec.train.sets.insert(spec.train.sets.begin(), spec.campaign.sets.begin(),
+                         spec.campaign.sets.end());
   spec.validate.sets.insert(spec.validate.sets.begin(), spec.campaign.sets.begin(),
                             spec.campaign.sets.end());
   m.section("cmaes", [&](Map& c) {
@@ -301,12 +312,14 @@ TuneSpec load_tune(const std::string& file, const cfg::DeploymentRegistry& deplo
     TuneGain g;
     g.key = entry.key.find('.') == std::string::npos ? "law." + entry.key : entry.key;
     const std::string path = "gains." + entry.key;
-    if (!seen.insert(g.key).second) cfg::fail(entry.value.origin, path, "expected each gain once, got " + g.key + " twice");
+    if (!seen.insert(g.key).second)
+      cfg::fail(entry.value.origin, path, "expected each gain once, got " + g.key + " twice");
     if (g.key.rfind("law.", 0) != 0 && g.key.rfind("estimator.", 0) != 0) {
       cfg::fail(entry.value.origin, path, "expected a gain of law or estimator, got " + g.key);
     }
     if (entry.value.kind != Tree::Kind::kMap) {
-      cfg::fail(entry.value.origin, path, "expected {bounds: [lo, hi], start: x}, got " + cfg::describe(entry.value));
+      cfg::fail(entry.value.origin, path,
+                "expected {bounds: [lo, hi], start: x}, got " + cfg::describe(entry.value));
     }
     Map gm(entry.value, path);
     const Tree* bounds = gm.take("bounds", Presence::kRequired);
@@ -319,24 +332,30 @@ TuneSpec load_tune(const std::string& file, const cfg::DeploymentRegistry& deplo
     cfg::convert(b[1], path + ".bounds[1]", g.hi, cfg::kAnyValue);
     if (!(g.lo < g.hi)) {
       cfg::fail(bounds->origin, path + ".bounds",
-                "expected [lo, hi] with lo < hi, got [" + cfg::number_text(g.lo) + ", " + cfg::number_text(g.hi) + "]");
+                "expected [lo, hi] with lo < hi, got [" + cfg::number_text(g.lo) + ", " +
+                    cfg::number_text(g.hi) + "]");
     }
     if (g.start < g.lo || g.start > g.hi) {
       cfg::fail(gm.where("start"), path + ".start",
-                "expected a number in the bounds [" + cfg::number_text(g.lo) + ", " + cfg::number_text(g.hi) +
-                    "], got " + cfg::number_text(g.start));
+                "expected a number in the bounds [" + cfg::number_text(g.lo) + ", " +
+                    cfg::number_text(g.hi) + "], got " + cfg::number_text(g.start));
     }
-    if (scale != "linear" && scale != "log") cfg::fail(gm.where("scale"), path + ".scale", "expected linear or log, got " + scale);
+    if (scale != "linear" && scale != "log")
+      cfg::fail(gm.where("scale"), path + ".scale", "expected linear or log, got " + scale);
     g.log_scale = scale == "log";
     if (g.log_scale && !(g.lo > 0.0)) {
-      cfg::fail(bounds->origin, path + ".bounds", "expected lo > 0 for scale: log, got " + cfg::number_text(g.lo));
+      cfg::fail(bounds->origin, path + ".bounds",
+                "expected lo > 0 for scale: log, got " + cfg::number_text(g.lo));
     }
     // The gain must be a numeric key of the config, and both bounds must load.
     for (double v : {g.lo, g.hi, g.start}) {
       try {
-        (void)cfg::load_config(spec.campaign.config_file, {g.key + "=" + fmt(v)}, deployments, load);
+        (void)cfg::load_config(spec.campaign.config_file, {g.key + "=" + fmt(v)}, deployments,
+                               load);
       } catch (const cfg::ConfigError& e) {
-        cfg::fail(entry.value.origin, path, std::string("not a tunable gain of ") + spec.campaign.config_file + ": " + e.what());
+        cfg::fail(
+            entry.value.origin, path,
+            std::string("not a tunable gain of ") + spec.campaign.config_file + ": " + e.what());
       }
     }
     spec.gains.push_back(g);
@@ -346,24 +365,26 @@ TuneSpec load_tune(const std::string& file, const cfg::DeploymentRegistry& deplo
   const auto& v = spec.validate;
   if (t.first < v.first + v.episodes && v.first < t.first + t.episodes) {
     cfg::fail(m.where("validate"), "validate",
-              "expected held-out episodes disjoint from train's [" + std::to_string(t.first) + ", " +
-                  std::to_string(t.first + t.episodes) + "), got [" + std::to_string(v.first) + ", " +
-                  std::to_string(v.first + v.episodes) + ")");
+              "expected held-out episodes disjoint from train's [" + std::to_string(t.first) +
+                  ", " + std::to_string(t.first + t.episodes) + "), got [" +
+                  std::to_string(v.first) + ", " + std::to_string(v.first + v.episodes) + ")");
   }
   std::set<std::uint64_t> train_seeds;
-  for (std::uint64_t i = t.first; i < t.first + t.episodes; ++i) train_seeds.insert(draw_episode(spec.campaign, i, 0, 0).seed);
+  for (std::uint64_t i = t.first; i < t.first + t.episodes; ++i)
+    train_seeds.insert(draw_episode(spec.campaign, i, 0, 0).seed);
   for (std::uint64_t i = v.first; i < v.first + v.episodes; ++i) {
     if (train_seeds.count(draw_episode(spec.campaign, i, 0, 0).seed) != 0) {
-      cfg::fail(m.where("validate"), "validate", "expected held-out seeds disjoint from train's, got episode " +
-                                                     std::to_string(i) + "'s seed in both");
+      cfg::fail(m.where("validate"), "validate",
+                "expected held-out seeds disjoint from train's, got episode " + std::to_string(i) +
+                    "'s seed in both");
     }
   }
   for (const TuneEpisodes* e : {&spec.train, &spec.validate}) {
     try {
       (void)cfg::load_config(spec.campaign.config_file, e->sets, deployments, load);
     } catch (const cfg::ConfigError& err) {
-      cfg::fail(m.where(e == &spec.train ? "train" : "validate"), e == &spec.train ? "train.sets" : "validate.sets",
-                err.what());
+      cfg::fail(m.where(e == &spec.train ? "train" : "validate"),
+                e == &spec.train ? "train.sets" : "validate.sets", err.what());
     }
   }
   return spec;
@@ -389,11 +410,12 @@ std::string hex(double v) {
 }
 
 std::string state_text(const TuneState& t) {
-  std::string out = "# juggler tune: the search after generation " + std::to_string(t.generation) +
-                    " (juggler tune FILE --resume DIR continues from here)\ngeneration=" +
-                    std::to_string(t.generation) + "\nevaluations=" + std::to_string(t.evaluations) +
-                    "\nepisodes_done=" + std::to_string(t.episodes_done) + "\nbest_cost=" + hex(t.best_cost) +
-                    "\nstart_cost=" + hex(t.start_cost) + "\nelapsed_s=" + hex(t.elapsed_s) + "\n";
+  std::string out =
+      "# juggler tune: the search after generation " + std::to_string(t.generation) +
+      " (juggler tune FILE --resume DIR continues from here)\ngeneration=" +
+      std::to_string(t.generation) + "\nevaluations=" + std::to_string(t.evaluations) +
+      "\nepisodes_done=" + std::to_string(t.episodes_done) + "\nbest_cost=" + hex(t.best_cost) +
+      "\nstart_cost=" + hex(t.start_cost) + "\nelapsed_s=" + hex(t.elapsed_s) + "\n";
   for (const auto& [k, v] : t.best) out += "best." + k + "=" + v + "\n";
   return out + t.cmaes;
 }
@@ -446,16 +468,20 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   cli.add_option("file", file, "tune file (cfg/tune/*.yaml)")->required();
   cli.add_option("--out", out_dir, "output directory (default out/tune-NAME)");
   cli.add_option("--resume", resume_dir,
-                 "resume the interrupted tune whose --out was DIR from its last generation (same file and options)");
-  cli.add_option("--generations", generations_opt, "CMA-ES generations (default: the file's)")->check(CLI::PositiveNumber);
-  cli.add_option("--population", population_opt, "CMA-ES population (default: the file's)")->check(CLI::Range(2, 1000));
+                 "resume the interrupted tune whose --out was DIR from its last generation (same "
+                 "file and options)");
+  cli.add_option("--generations", generations_opt, "CMA-ES generations (default: the file's)")
+      ->check(CLI::PositiveNumber);
+  cli.add_option("--population", population_opt, "CMA-ES population (default: the file's)")
+      ->check(CLI::Range(2, 1000));
   cli.add_option("--seed", seed_opt, "CMA-ES seed (default: the file's)");
   add_jobs_option(cli, jobs);
   add_episode_data_dir_option(cli, data_dir);
   add_quiet_flag(cli, quiet);
   if (const auto status = parse_command_line(cli, argc, argv, "juggler tune")) return *status;
   if (!resume_dir.empty() && !out_dir.empty() && out_dir != resume_dir) {
-    std::fprintf(stderr, "juggler tune: --resume DIR writes into DIR; drop --out %s\n", out_dir.c_str());
+    std::fprintf(stderr, "juggler tune: --resume DIR writes into DIR; drop --out %s\n",
+                 out_dir.c_str());
     return kExitUsage;
   }
   const bool resume = !resume_dir.empty();
@@ -477,14 +503,19 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   const std::string resume_line = resume_command(argc, argv, out_dir);
   const std::string exe = self_exe();
   // What makes the search and its episodes: a resume must match it line for line.
-  const std::string key = "kind=tune\nbinary=" + exe + "\ntune=" + file + "\ntune_digest=" + digest(read_text(file)) +
-                          "\ncampaign=" + spec.campaign.file + "\ncampaign_digest=" + digest(read_text(spec.campaign.file)) +
-                          "\nconfig=" + spec.campaign.config_file + "\nconfig_digest=" +
-                          config_digest(spec.campaign.config_file) + "\ngenerations=" + std::to_string(spec.generations) +
-                          "\npopulation=" + std::to_string(spec.population) + "\nseed=" + std::to_string(spec.seed) +
-                          "\ndata_dir=" + data_dir + "\n";
+  const std::string key = "kind=tune\nbinary=" + exe + "\ntune=" + file +
+                          "\ntune_digest=" + digest(read_text(file)) +
+                          "\ncampaign=" + spec.campaign.file +
+                          "\ncampaign_digest=" + digest(read_text(spec.campaign.file)) +
+                          "\nconfig=" + spec.campaign.config_file +
+                          "\nconfig_digest=" + config_digest(spec.campaign.config_file) +
+                          "\ngenerations=" + std::to_string(spec.generations) +
+                          "\npopulation=" + std::to_string(spec.population) +
+                          "\nseed=" + std::to_string(spec.seed) + "\ndata_dir=" + data_dir + "\n";
   if (resume) {
-    if (const auto status = load_or_usage_error([&] { check_resume_key("juggler tune", out_dir, key); })) return *status;
+    if (const auto status =
+            load_or_usage_error([&] { check_resume_key("juggler tune", out_dir, key); }))
+      return *status;
   }
   const std::string work = out_dir + "/episodes";
   fs::create_directories(work);
@@ -506,38 +537,49 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   const bool tty = !quiet && isatty(STDERR_FILENO) != 0;
   const auto t0 = Clock::now();
   double elapsed_before = 0.0;  // in the runs this one resumes
-  auto elapsed = [&] { return elapsed_before + std::chrono::duration<double>(Clock::now() - t0).count(); };
+  auto elapsed = [&] {
+    return elapsed_before + std::chrono::duration<double>(Clock::now() - t0).count();
+  };
 
   Eigen::VectorXd x0(static_cast<Eigen::Index>(spec.gains.size()));
-  for (std::size_t i = 0; i < spec.gains.size(); ++i) x0[static_cast<Eigen::Index>(i)] = to_unit(spec.gains[i], spec.gains[i].start);
+  for (std::size_t i = 0; i < spec.gains.size(); ++i)
+    x0[static_cast<Eigen::Index>(i)] = to_unit(spec.gains[i], spec.gains[i].start);
   Cmaes es(x0, spec.sigma0, spec.population, spec.seed);
   const std::size_t per_gen = static_cast<std::size_t>(es.population()) * train.size();
-  const std::size_t total_episodes = train.size() + per_gen * static_cast<std::size_t>(spec.generations);
+  const std::size_t total_episodes =
+      train.size() + per_gen * static_cast<std::size_t>(spec.generations);
 
   // Fragments: the tuned gains, and the start (so the start configuration loads alone too).
   std::error_code ec;
-  const std::string base_rel = fs::relative(spec.campaign.config_file, fs::absolute(out_dir), ec).string();
+  const std::string base_rel =
+      fs::relative(spec.campaign.config_file, fs::absolute(out_dir), ec).string();
   // Relative when the output sits near the config (out/ of the checkout), else absolute.
   const bool near = !ec && !base_rel.empty() && base_rel.rfind("../../../", 0) != 0;
   const std::string base_path = near ? base_rel : spec.campaign.config_file;
 
   const std::string progress_file = out_dir + "/progress.csv", state_file = out_dir + "/state.txt";
-  std::string progress_csv = "generation,evaluations,episodes,best_cost,generation_best,generation_median,sigma,elapsed_s";
+  std::string progress_csv =
+      "generation,evaluations,episodes,best_cost,generation_best,generation_median,sigma,elapsed_s";
   for (const TuneGain& g : spec.gains) progress_csv += "," + g.key;
   progress_csv += "\n";
   std::size_t episodes_done = 0, evaluations = 0;
   auto live = [&](const std::string& what) {
     return [&, what](std::size_t done, std::size_t total) {
       if (!tty) return;
-      std::fprintf(stderr, "\r  tune %s: %s, episode %zu/%zu   ", spec.name.c_str(), what.c_str(), done, total);
+      std::fprintf(stderr, "\r  tune %s: %s, episode %zu/%zu   ", spec.name.c_str(), what.c_str(),
+                   done, total);
     };
   };
   const InterruptGuard interrupts("juggler tune");
   int done_generations = -1;  // the last generation whose state is written
   auto interrupted = [&](const std::string& where) {
     if (tty) std::fputc('\n', stderr);
-    std::fprintf(stderr, "juggler tune: interrupted in %s: its finished episodes are kept, the search as of %s in %s; resume with: %s\n",
-                 where.c_str(), done_generations < 0 ? "its start" : ("generation " + std::to_string(done_generations)).c_str(),
+    std::fprintf(stderr,
+                 "juggler tune: interrupted in %s: its finished episodes are kept, the search as "
+                 "of %s in %s; resume with: %s\n",
+                 where.c_str(),
+                 done_generations < 0 ? "its start"
+                                      : ("generation " + std::to_string(done_generations)).c_str(),
                  done_generations < 0 ? out_dir.c_str() : state_file.c_str(), resume_line.c_str());
     return kExitInterrupted;
   };
@@ -547,41 +589,49 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   double best_cost = 0.0, start_cost = 0.0;
   Values best = start_values;
   auto log_generation = [&](int gen, double gen_best, double gen_median) {
-    progress_csv += std::to_string(gen) + "," + std::to_string(evaluations) + "," + std::to_string(episodes_done) + "," +
-                    fmt(best_cost) + "," + fmt(gen_best) + "," + fmt(gen_median) + "," + fmt(es.sigma()) + "," +
-                    fmt(elapsed(), "%.1f");
+    progress_csv += std::to_string(gen) + "," + std::to_string(evaluations) + "," +
+                    std::to_string(episodes_done) + "," + fmt(best_cost) + "," + fmt(gen_best) +
+                    "," + fmt(gen_median) + "," + fmt(es.sigma()) + "," + fmt(elapsed(), "%.1f");
     for (const auto& [k, v] : best) progress_csv += "," + v;
     progress_csv += "\n";
     // Each generation: the progress, the best gains so far and the whole search state, the state
     // last (a resume starts from the generation it names).
     write_whole(progress_file, progress_csv);
     write_whole(out_dir + "/best.yaml",
-                gains_fragment("# The best gains of `juggler tune " + file + "` (" + spec.name + ") after generation " +
-                                   std::to_string(gen) + " of " + std::to_string(spec.generations) + ": training objective " +
+                gains_fragment("# The best gains of `juggler tune " + file + "` (" + spec.name +
+                                   ") after generation " + std::to_string(gen) + " of " +
+                                   std::to_string(spec.generations) + ": training objective " +
                                    fmt(best_cost, "%.4f") + ".\n",
                                base_path, best));
-    write_whole(state_file, state_text({gen, evaluations, episodes_done, best_cost, start_cost, elapsed(), best, es.state()}));
+    write_whole(state_file, state_text({gen, evaluations, episodes_done, best_cost, start_cost,
+                                        elapsed(), best, es.state()}));
     done_generations = gen;
     if (quiet) return;
-    const double eta = elapsed() / static_cast<double>(episodes_done) * static_cast<double>(total_episodes - episodes_done);
-    std::fprintf(stderr, "%s  tune %s: generation %d/%d, %zu evaluations (%zu episodes), best %.4f (this generation %.4f), "
+    const double eta = elapsed() / static_cast<double>(episodes_done) *
+                       static_cast<double>(total_episodes - episodes_done);
+    std::fprintf(stderr,
+                 "%s  tune %s: generation %d/%d, %zu evaluations (%zu episodes), best %.4f (this "
+                 "generation %.4f), "
                  "sigma %.3f, elapsed %s, search ETA %s\n    best: %s\n",
-                 tty ? "\r" : "", spec.name.c_str(), gen, spec.generations, evaluations, episodes_done, best_cost, gen_best,
-                 es.sigma(), duration_text(elapsed()).c_str(), duration_text(eta).c_str(), values_text(best).c_str());
+                 tty ? "\r" : "", spec.name.c_str(), gen, spec.generations, evaluations,
+                 episodes_done, best_cost, gen_best, es.sigma(), duration_text(elapsed()).c_str(),
+                 duration_text(eta).c_str(), values_text(best).c_str());
   };
 
   int first_generation = 1;
   if (resume && fs::exists(state_file)) {
-    // From the last generation written: the optimiser exactly as it was, the progress rows up to it.
+    // From the last generation written: the optimiser exactly as it was, the progress rows up to
+    // it.
     try {
       const TuneState t = parse_state(state_file, spec);
       es.restore(t.cmaes);
       std::istringstream in(read_text(progress_file));
       std::string kept, line;
-      for (int row = 0; row < t.generation + 2 && std::getline(in, line); ++row) kept += line + "\n";
+      for (int row = 0; row < t.generation + 2 && std::getline(in, line); ++row)
+        kept += line + "\n";
       if (std::count(kept.begin(), kept.end(), '\n') != t.generation + 2) {
-        throw std::runtime_error(progress_file + " has fewer rows than " + state_file + "'s generation " +
-                                 std::to_string(t.generation));
+        throw std::runtime_error(progress_file + " has fewer rows than " + state_file +
+                                 "'s generation " + std::to_string(t.generation));
       }
       progress_csv = kept;
       first_generation = t.generation + 1;
@@ -597,15 +647,18 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
       return kExitFault;
     }
     if (!quiet) {
-      std::fprintf(stderr, "juggler tune: resuming %s after generation %d of %d\n", out_dir.c_str(), done_generations,
-                   spec.generations);
+      std::fprintf(stderr, "juggler tune: resuming %s after generation %d of %d\n", out_dir.c_str(),
+                   done_generations, spec.generations);
     }
   } else {
-    // The start, evaluated like a candidate: the tuned gains must beat it on training to replace it.
-    const auto start_rows = runner.run(train, spec.train.duration_s, {sets_of(spec.train.sets, start_values)}, "g000",
-                                       live("start point"));
+    // The start, evaluated like a candidate: the tuned gains must beat it on training to replace
+    // it.
+    const auto start_rows =
+        runner.run(train, spec.train.duration_s, {sets_of(spec.train.sets, start_values)}, "g000",
+                   live("start point"));
     if (runner.interrupted) return interrupted("the start point's evaluation");
-    start_cost = best_cost = figures_of(start_rows[0], spec.train.duration_s, target, spec.objective).cost;
+    start_cost = best_cost =
+        figures_of(start_rows[0], spec.train.duration_s, target, spec.objective).cost;
     episodes_done += train.size();
     ++evaluations;
     log_generation(0, best_cost, best_cost);
@@ -621,7 +674,8 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
     }
     char tag[16];
     std::snprintf(tag, sizeof tag, "g%03d", gen);
-    const std::string what = "generation " + std::to_string(gen) + "/" + std::to_string(spec.generations);
+    const std::string what =
+        "generation " + std::to_string(gen) + "/" + std::to_string(spec.generations);
     const auto rows = runner.run(train, spec.train.duration_s, sets, tag, live(what));
     if (runner.interrupted) return interrupted(what);
     std::vector<double> costs;
@@ -641,13 +695,15 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   write_text(progress_file, progress_csv);
   const double search_s = elapsed();
 
-  const std::string header = "# Written by `juggler tune " + file + "` (" + spec.name + ", seed " + std::to_string(spec.seed) +
-                             ", " + std::to_string(spec.generations) + " generations of " +
-                             std::to_string(es.population()) + "): training objective " + fmt(best_cost, "%.4f") +
-                             ".\n# Chain it with `base:` or load it as it is (`juggler --config FILE`).\n";
+  const std::string header =
+      "# Written by `juggler tune " + file + "` (" + spec.name + ", seed " +
+      std::to_string(spec.seed) + ", " + std::to_string(spec.generations) + " generations of " +
+      std::to_string(es.population()) + "): training objective " + fmt(best_cost, "%.4f") +
+      ".\n# Chain it with `base:` or load it as it is (`juggler --config FILE`).\n";
   write_text(out_dir + "/tuned.yaml", gains_fragment(header, base_path, best));
-  write_text(out_dir + "/start.yaml",
-             gains_fragment("# The start point of `juggler tune " + file + "` (" + spec.name + ").\n", base_path, start_values));
+  write_text(out_dir + "/start.yaml", gains_fragment("# The start point of `juggler tune " + file +
+                                                         "` (" + spec.name + ").\n",
+                                                     base_path, start_values));
 
   // Validation on the held-out episodes with the validation plant: start, tuned, and the
   // config's own gains when they differ from the start.
@@ -657,40 +713,52 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   std::vector<std::pair<std::string, Values>> rows_to_run{{"start", start_values}, {"tuned", best}};
   bool shipped_differs = false;
   for (std::size_t i = 0; i < shipped.size(); ++i) {
-    if (shipped[i].second.empty() || std::abs(std::stod(shipped[i].second) - spec.gains[i].start) > 1e-12) shipped_differs = true;
+    if (shipped[i].second.empty() ||
+        std::abs(std::stod(shipped[i].second) - spec.gains[i].start) > 1e-12)
+      shipped_differs = true;
   }
   if (shipped_differs) rows_to_run.emplace_back("shipped", shipped);
   std::vector<std::vector<std::string>> vsets;
-  for (const auto& [label, values] : rows_to_run) vsets.push_back(sets_of(spec.validate.sets, values));
+  for (const auto& [label, values] : rows_to_run)
+    vsets.push_back(sets_of(spec.validate.sets, values));
   if (!quiet) {
-    std::fprintf(stderr, "  tune %s: validating %zu configurations on %zu held-out episodes of %g s\n", spec.name.c_str(),
-                 rows_to_run.size(), held_out.size(), spec.validate.duration_s);
+    std::fprintf(stderr,
+                 "  tune %s: validating %zu configurations on %zu held-out episodes of %g s\n",
+                 spec.name.c_str(), rows_to_run.size(), held_out.size(), spec.validate.duration_s);
   }
-  const auto vrows = runner.run(held_out, spec.validate.duration_s, vsets, "validate", live("validation"));
+  const auto vrows =
+      runner.run(held_out, spec.validate.duration_s, vsets, "validate", live("validation"));
   if (runner.interrupted) return interrupted("validation");
   if (tty) std::fputc('\n', stderr);
   const double total_s = elapsed();
 
-  std::string csv = "configuration,episodes,successes,success_rate,wilson_lo,wilson_hi,survival_mean_s,lateral_rms_median_m,"
-                    "apex_error_median_m,objective";
+  std::string csv =
+      "configuration,episodes,successes,success_rate,wilson_lo,wilson_hi,survival_mean_s,lateral_"
+      "rms_median_m,"
+      "apex_error_median_m,objective";
   for (const TuneGain& g : spec.gains) csv += "," + g.key;
   csv += "\n";
   std::string md = "# Tuning " + spec.name + "\n\n";
-  md += "`juggler tune " + file + "`: " + std::to_string(spec.gains.size()) + " gains, CMA-ES seed " + std::to_string(spec.seed) +
-        ", population " + std::to_string(es.population()) + ", " + std::to_string(spec.generations) + " generations, " +
-        std::to_string(evaluations) + " evaluations of " + std::to_string(train.size()) + " training episodes (" +
-        fmt(spec.train.duration_s) + " s each";
+  md += "`juggler tune " + file + "`: " + std::to_string(spec.gains.size()) +
+        " gains, CMA-ES seed " + std::to_string(spec.seed) + ", population " +
+        std::to_string(es.population()) + ", " + std::to_string(spec.generations) +
+        " generations, " + std::to_string(evaluations) + " evaluations of " +
+        std::to_string(train.size()) + " training episodes (" + fmt(spec.train.duration_s) +
+        " s each";
   for (const std::string& s : spec.train.sets) md += ", " + s;
-  md += ") in " + duration_text(search_s) + "; validation in " + duration_text(total_s - search_s) + " with " +
-        std::to_string(jobs) + " jobs.\n\n";
-  md += "Training objective: start " + fmt(start_cost, "%.4f") +
-        ", tuned " + fmt(best_cost, "%.4f") + " (lower is better).\n\n";
+  md += ") in " + duration_text(search_s) + "; validation in " + duration_text(total_s - search_s) +
+        " with " + std::to_string(jobs) + " jobs.\n\n";
+  md += "Training objective: start " + fmt(start_cost, "%.4f") + ", tuned " +
+        fmt(best_cost, "%.4f") + " (lower is better).\n\n";
   md += "Held-out episodes " + std::to_string(spec.validate.first) + "-" +
-        std::to_string(spec.validate.first + spec.validate.episodes - 1) + " of campaign " + spec.campaign.name + ", " +
-        fmt(spec.validate.duration_s) + " s each";
+        std::to_string(spec.validate.first + spec.validate.episodes - 1) + " of campaign " +
+        spec.campaign.name + ", " + fmt(spec.validate.duration_s) + " s each";
   for (const std::string& s : spec.validate.sets) md += ", " + s;
-  if (spec.validate.sets.empty()) md += ", the full plant of " + fs::path(spec.campaign.config_file).filename().string();
-  md += ":\n\n| configuration | success | Wilson 95 % | survival mean (s) | lateral RMS median (m) | apex error median (m) | objective |";
+  if (spec.validate.sets.empty())
+    md += ", the full plant of " + fs::path(spec.campaign.config_file).filename().string();
+  md +=
+      ":\n\n| configuration | success | Wilson 95 % | survival mean (s) | lateral RMS median (m) | "
+      "apex error median (m) | objective |";
   for (const TuneGain& g : spec.gains) md += " " + g.key.substr(g.key.rfind('.') + 1) + " |";
   md += "\n| --- | --- | --- | --- | --- | --- | --- |";
   for (std::size_t i = 0; i < spec.gains.size(); ++i) md += " --- |";
@@ -700,29 +768,35 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
     double lo = 0.0, hi = 0.0;
     wilson_interval(f.ok, f.n, 1.96, lo, hi);
     const double rate = f.n > 0 ? static_cast<double>(f.ok) / static_cast<double>(f.n) : 0.0;
-    csv += rows_to_run[c].first + "," + std::to_string(f.n) + "," + std::to_string(f.ok) + "," + fmt(rate) + "," + fmt(lo) + "," +
-           fmt(hi) + "," + fmt(f.survival_mean_s) + "," + fmt(f.lateral_median_m) + "," + fmt(f.apex_error_median_m) + "," +
-           fmt(f.cost);
+    csv += rows_to_run[c].first + "," + std::to_string(f.n) + "," + std::to_string(f.ok) + "," +
+           fmt(rate) + "," + fmt(lo) + "," + fmt(hi) + "," + fmt(f.survival_mean_s) + "," +
+           fmt(f.lateral_median_m) + "," + fmt(f.apex_error_median_m) + "," + fmt(f.cost);
     for (const auto& [k, v] : rows_to_run[c].second) csv += "," + v;
     csv += "\n";
     char buf[256];
-    std::snprintf(buf, sizeof buf, "| %s | %llu/%llu = %.1f %% | %.1f-%.1f %% | %.2f | %s | %s | %.4f |", rows_to_run[c].first.c_str(),
-                  static_cast<unsigned long long>(f.ok), static_cast<unsigned long long>(f.n), 100.0 * rate, 100.0 * lo,
-                  100.0 * hi, f.survival_mean_s, fmt(f.lateral_median_m, "%.4f").c_str(),
+    std::snprintf(buf, sizeof buf,
+                  "| %s | %llu/%llu = %.1f %% | %.1f-%.1f %% | %.2f | %s | %s | %.4f |",
+                  rows_to_run[c].first.c_str(), static_cast<unsigned long long>(f.ok),
+                  static_cast<unsigned long long>(f.n), 100.0 * rate, 100.0 * lo, 100.0 * hi,
+                  f.survival_mean_s, fmt(f.lateral_median_m, "%.4f").c_str(),
                   fmt(f.apex_error_median_m, "%.4f").c_str(), f.cost);
     md += buf;
     for (const auto& [k, v] : rows_to_run[c].second) md += " " + v + " |";
     md += "\n";
     fs::create_directories(out_dir + "/validate-" + rows_to_run[c].first);
-    write_text(out_dir + "/validate-" + rows_to_run[c].first + "/episodes.csv", episodes_csv(vrows[c]));
+    write_text(out_dir + "/validate-" + rows_to_run[c].first + "/episodes.csv",
+               episodes_csv(vrows[c]));
   }
-  md += "\nThe tuned gains: `tuned.yaml`; per-episode tables with replay commands: `validate-*/episodes.csv`; the search: "
-        "`progress.csv`.\n";
+  md +=
+      "\nThe tuned gains: `tuned.yaml`; per-episode tables with replay commands: "
+      "`validate-*/episodes.csv`; the search: "
+      "`progress.csv`.\n";
   write_text(out_dir + "/validation.csv", csv);
   write_text(out_dir + "/validation.md", md);
   std::printf("%s", md.c_str());
-  std::printf("tune %s: wrote %s/tuned.yaml, validation.md, validation.csv, progress.csv (%s in all)\n", spec.name.c_str(),
-              out_dir.c_str(), duration_text(total_s).c_str());
+  std::printf(
+      "tune %s: wrote %s/tuned.yaml, validation.md, validation.csv, progress.csv (%s in all)\n",
+      spec.name.c_str(), out_dir.c_str(), duration_text(total_s).c_str());
   return 0;
 }
 

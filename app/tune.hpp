@@ -48,7 +48,7 @@ struct TuneObjective {
 struct TuneSpec {
   std::string file;
   std::string name;
-  CampaignSpec campaign;  ///< the draws (its episodes, seed, duration_s are not used: see below)
+  CampaignSpec campaign;   ///< the draws (its episodes, seed, duration_s are not used: see below)
   std::uint64_t seed = 1;  ///< CMA-ES's
   TuneEpisodes train;
   TuneEpisodes validate;  ///< held out: their seeds are disjoint from train's
@@ -61,7 +61,8 @@ struct TuneSpec {
 
 /// Reads a tune file; `deployments` checks every gain against the campaign's config.
 /// Throws cfg::ConfigError (`FILE:LINE: KEY: ...`).
-[[nodiscard]] TuneSpec load_tune(const std::string& file, const cfg::DeploymentRegistry& deployments,
+[[nodiscard]] TuneSpec load_tune(const std::string& file,
+                                 const cfg::DeploymentRegistry& deployments,
                                  const std::string& data_dir);
 
 /// J_e above for one episode run for `duration_s` against the apex target `target_apex_m`.
@@ -69,8 +70,9 @@ struct TuneSpec {
                                   const TuneObjective& objective);
 
 /// Gains as a YAML fragment: `base: BASE` then the keys nested (law: Kp: ...), values as given.
-[[nodiscard]] std::string gains_fragment(const std::string& header, const std::string& base,
-                                         const std::vector<std::pair<std::string, std::string>>& values);
+[[nodiscard]] std::string gains_fragment(
+    const std::string& header, const std::string& base,
+    const std::vector<std::pair<std::string, std::string>>& values);
 
 /// `juggler tune ...` (argv[0] is "tune"). Returns the exit status.
 int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments);

@@ -4,7 +4,8 @@
 // intact), their ratios, and where a cycle's wall time goes: the plant's step, the core step
 // (estimator, law, IK, limits, supervisor) and the rest (the executive's own work around them:
 // the monitor, the record; the camera's sampling and delivery).
-// Run: taskset -c 1 build/release/bin/closed_loop_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only
+// Run: taskset -c 1 build/release/bin/closed_loop_bench --benchmark_repetitions=3
+// --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 
 #include <time.h>

@@ -1,12 +1,13 @@
 // One full core step, and its parts, on the default iiwa 7 set-up, while juggling.
-// Run: build/release/bin/core_step_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only
+// Run: build/release/bin/core_step_bench --benchmark_repetitions=10
+// --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 
 #include "fake_hal.hpp"
-#include "shipped_model.hpp"  // tests/support
 #include "juggler/core/executive.hpp"
+#include "shipped_model.hpp"  // tests/support
 
 namespace juggler::core {
 namespace {
@@ -73,7 +74,8 @@ BENCHMARK(BM_IkSolve);
 
 void BM_Law(benchmark::State& st) {
   LawParams p;
-  LawInput in{{0.9, 0.02, 0.8}, {0.05, 0.0, -2.0}, {0.88, 0.0, 0.2}, Vec3::UnitZ(), Vec3::Zero(), 0.2};
+  LawInput in{{0.9, 0.02, 0.8}, {0.05, 0.0, -2.0}, {0.88, 0.0, 0.2},
+              Vec3::UnitZ(),    Vec3::Zero(),      0.2};
   for (auto _ : st) {
     in.ball_position_m.z() += 1e-9;
     benchmark::DoNotOptimize(paddle_twist(p, in, BallModel{}));

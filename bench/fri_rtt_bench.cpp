@@ -15,16 +15,16 @@
 // thread answering both couples them: a late FRI answer delays the next echo, and vice versa.)
 // Both round trips are timed the same way, on the robot side: from the clock read just before the
 // datagram is sent to the kernel's receive stamp (SO_TIMESTAMPNS) of the answer, the definition
-// FriServer::answer_latency() uses. Both go through the same fixed-bin LatencyHistogram (1 us bins),
-// so both medians and p99s are bin upper edges. Only the FRI session's COMMANDING_ACTIVE part is
-// counted: the UDP pings start when the session gets there, and the FRI answers before that are
-// taken out of the server's histogram (histogram at entry subtracted from the final one).
-// Both sides count only answers back within one period (FRI: before the next monitoring message,
-// the server's on-time rule; UDP: before the next ping); the rest is reported as "> 1 period".
-// The server's quality thresholds are relaxed so that a loaded machine does not end commanding:
-// this measures the round trip in COMMANDING_ACTIVE with full-size answers, not the quality model.
-// The difference between the two columns is the FRI work on the client side (drain, decode,
-// session rules, encode) and the larger send on the robot side; the kernel path is the same.
+// FriServer::answer_latency() uses. Both go through the same fixed-bin LatencyHistogram (1 us
+// bins), so both medians and p99s are bin upper edges. Only the FRI session's COMMANDING_ACTIVE
+// part is counted: the UDP pings start when the session gets there, and the FRI answers before that
+// are taken out of the server's histogram (histogram at entry subtracted from the final one). Both
+// sides count only answers back within one period (FRI: before the next monitoring message, the
+// server's on-time rule; UDP: before the next ping); the rest is reported as "> 1 period". The
+// server's quality thresholds are relaxed so that a loaded machine does not end commanding: this
+// measures the round trip in COMMANDING_ACTIVE with full-size answers, not the quality model. The
+// difference between the two columns is the FRI work on the client side (drain, decode, session
+// rules, encode) and the larger send on the robot side; the kernel path is the same.
 #include <pthread.h>
 #include <sched.h>
 
@@ -57,10 +57,10 @@ using juggler::fri::FriClientParams;
 using juggler::fri::FriServer;
 using juggler::fri::FriServerParams;
 using juggler::fri::Joints;
-using juggler::hal::LatencyHistogram;
 using juggler::fri::Session;
 using juggler::fri::SteadyClock;
 using juggler::fri::UdpSocket;
+using juggler::hal::LatencyHistogram;
 namespace hal = juggler::hal;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -113,7 +113,8 @@ std::vector<hal::Nanos> samples_of(const LatencyHistogram& h) {
 }
 
 /// Multiset difference of two ascending sample lists (`all` contains `part`).
-std::vector<hal::Nanos> minus(const std::vector<hal::Nanos>& all, const std::vector<hal::Nanos>& part) {
+std::vector<hal::Nanos> minus(const std::vector<hal::Nanos>& all,
+                              const std::vector<hal::Nanos>& part) {
   std::vector<hal::Nanos> out;
   out.reserve(all.size());
   std::set_difference(all.begin(), all.end(), part.begin(), part.end(), std::back_inserter(out));
@@ -149,7 +150,8 @@ int main(int argc, char** argv) {
   CLI::App cli{"FRI round trip vs plain UDP ping-pong of the same sizes, interleaved, on loopback"};
   cli.add_option("--duration-s", duration_s, "measured time in COMMANDING_ACTIVE (s)")
       ->check(CLI::Range(1.0, 3600.0));
-  cli.add_option("--period-ms", period_ms, "FRI send period (ms); the UDP ping runs at the same rate")
+  cli.add_option("--period-ms", period_ms,
+                 "FRI send period (ms); the UDP ping runs at the same rate")
       ->check(CLI::Range(1, 100));
   cli.add_flag("--no-pin", no_pin, "leave the threads to the scheduler (no CPU affinity)");
   CLI11_PARSE(cli, argc, argv);
@@ -246,7 +248,8 @@ int main(int argc, char** argv) {
   std::uint64_t udp_lost = 0, udp_late = 0;
   std::uint64_t fri_missing_at_entry = 0, left_at_entry = 0;
   std::int64_t active_from = -1;
-  const std::int64_t give_up = 10'000 / static_cast<std::int64_t>(period_ms);  // 10 s to reach ACTIVE
+  const std::int64_t give_up =
+      10'000 / static_cast<std::int64_t>(period_ms);  // 10 s to reach ACTIVE
 
   hal::Nanos t_ns = clock.now() + period_ns;
   for (std::int64_t k = 0;; ++k, t_ns += period_ns) {
@@ -298,9 +301,8 @@ int main(int argc, char** argv) {
     ++ping_seq;
     std::memcpy(ping_tx.data(), &ping_seq, 4);
     ping_sent_ns = clock.now();
-    ping_outstanding =
-        ping.send_to(std::span<const std::uint8_t>(ping_tx.data(), ping_bytes), echo_ep) ==
-        UdpSocket::Io::kOk;
+    ping_outstanding = ping.send_to(std::span<const std::uint8_t>(ping_tx.data(), ping_bytes),
+                                    echo_ep) == UdpSocket::Io::kOk;
   }
   server.poll_answers();
   stop = true;
@@ -311,33 +313,39 @@ int main(int argc, char** argv) {
   const auto udp = summarize(samples_of(udp_hist));
   const auto& sc = server.counters();
   const auto& cc = client.counters();
-  std::printf("FRI round trip vs plain UDP ping-pong on loopback, interleaved every %.1f ms, %u ms "
-              "period, %.0f s, %s\n",
-              period_ms * 0.5, period_ms, duration_s,
-              no_pin || n_cpus < 2 ? "threads not pinned" : "client and echo on the last CPU, robot on CPU 0");
-  std::printf("datagrams: monitoring %zu-%zu B (robot -> client), command %zu-%zu B (client -> robot); "
-              "UDP ping %zu B, echo %zu B\n",
-              tap.monitor_min, tap.monitor_max, tap.command_min, tap.command_max, ping_bytes,
-              echo_bytes.load());
+  std::printf(
+      "FRI round trip vs plain UDP ping-pong on loopback, interleaved every %.1f ms, %u ms "
+      "period, %.0f s, %s\n",
+      period_ms * 0.5, period_ms, duration_s,
+      no_pin || n_cpus < 2 ? "threads not pinned"
+                           : "client and echo on the last CPU, robot on CPU 0");
+  std::printf(
+      "datagrams: monitoring %zu-%zu B (robot -> client), command %zu-%zu B (client -> robot); "
+      "UDP ping %zu B, echo %zu B\n",
+      tap.monitor_min, tap.monitor_max, tap.command_min, tap.command_max, ping_bytes,
+      echo_bytes.load());
   const auto fri_beyond = static_cast<unsigned long long>(sc.missing - fri_missing_at_entry);
-  std::printf("%-26s %9s %9s %9s %9s %9s %12s\n", "", "p50 (us)", "p90 (us)", "p99 (us)", "max (us)",
-              "samples", "> 1 period");
-  std::printf("%-26s %9.0f %9.0f %9.0f %9.0f %9zu %12llu\n", "UDP ping-pong", udp.p50_us, udp.p90_us,
-              udp.p99_us, udp.max_us, udp.n, static_cast<unsigned long long>(udp_lost));
+  std::printf("%-26s %9s %9s %9s %9s %9s %12s\n", "", "p50 (us)", "p90 (us)", "p99 (us)",
+              "max (us)", "samples", "> 1 period");
+  std::printf("%-26s %9.0f %9.0f %9.0f %9.0f %9zu %12llu\n", "UDP ping-pong", udp.p50_us,
+              udp.p90_us, udp.p99_us, udp.max_us, udp.n, static_cast<unsigned long long>(udp_lost));
   std::printf("%-26s %9.0f %9.0f %9.0f %9.0f %9zu %12llu\n", "FRI server <-> client", fri.p50_us,
               fri.p90_us, fri.p99_us, fri.max_us, fri.n, fri_beyond);
   std::printf("%-26s %9.2f %9s %9.2f\n", "ratio FRI / UDP", fri.p50_us / udp.p50_us, "",
               fri.p99_us / udp.p99_us);
   std::printf("client receive-to-send (whole run): p50 %.0f us, p99 %.0f us, max %.0f us\n",
               hal::to_micros(client.round_trip().median_ns()),
-              hal::to_micros(client.round_trip().p99_ns()), hal::to_micros(client.round_trip().max_ns()));
-  std::printf("FRI answers after the next message %llu, commanding left %llu; UDP echoes after the "
-              "next ping %llu\n",
-              static_cast<unsigned long long>(sc.late),
-              static_cast<unsigned long long>(sc.commanding_left - left_at_entry),
-              static_cast<unsigned long long>(udp_late));
+              hal::to_micros(client.round_trip().p99_ns()),
+              hal::to_micros(client.round_trip().max_ns()));
+  std::printf(
+      "FRI answers after the next message %llu, commanding left %llu; UDP echoes after the "
+      "next ping %llu\n",
+      static_cast<unsigned long long>(sc.late),
+      static_cast<unsigned long long>(sc.commanding_left - left_at_entry),
+      static_cast<unsigned long long>(udp_late));
   std::printf("client: delivered %llu, answers %llu, stale %llu, rejected %llu\n",
-              static_cast<unsigned long long>(cc.delivered), static_cast<unsigned long long>(cc.answers),
+              static_cast<unsigned long long>(cc.delivered),
+              static_cast<unsigned long long>(cc.answers),
               static_cast<unsigned long long>(cc.stale),
               static_cast<unsigned long long>(cc.rejected.total()));
   return fri.n > 0 && udp.n > 0 ? 0 : 1;

@@ -21,6 +21,7 @@ packages=(
   slurm-wlm munge              # the campaign's Slurm array-job test (tests/integration/slurm_campaign_test.sh)
   python3 python3-yaml protobuf-compiler chromium libjs-three   # the hostile suite: PyYAML, protoc (tests/hil)
   nanopb libnanopb-dev python3-protobuf clang libclang-rt-14-dev  # drivers/fri; fuzz preset
+  clang-format                 # tests/format_check.sh (ctest Format.ClangFormat)
   cyclonedds-dev cyclonedds-tools
   qemu-system-x86 busybox-static can-utils kmod xz-utils  # the VM runner (tests/vm/vm-run.sh): SocketCAN inside qemu
   libmujoco-dev                # sim_backend: the second physics engine (sim.engine: mujoco)

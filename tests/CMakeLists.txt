@@ -26,6 +26,11 @@ function(juggler_label_gtest target)
 endfunction()
 
 add_subdirectory(unit)
+# The code's format (.clang-format, Debian's clang-format 14).
+find_program(JUGGLER_CLANG_FORMAT NAMES clang-format-14 clang-format REQUIRED)
+add_test(NAME Format.ClangFormat
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh ${JUGGLER_CLANG_FORMAT} ${PROJECT_SOURCE_DIR})
+set_tests_properties(Format.ClangFormat PROPERTIES LABELS unit)
 if(JUGGLER_BUILD_PROGRAMS)  # process-level tests need the programs
   add_subdirectory(integration)
   add_subdirectory(fuzz)

@@ -81,8 +81,8 @@ class BallFaults {
   hal::Vec3 stuck_position_{};
   bool backwards_done_ = false;
   bool restarted_ = false;
-  std::uint32_t seq_base_ = 0;      // subtracted from the sequence after the restart
-  hal::Nanos stamp_base_ns_ = 0;    // subtracted from the stamps after the restart
+  std::uint32_t seq_base_ = 0;    // subtracted from the sequence after the restart
+  hal::Nanos stamp_base_ns_ = 0;  // subtracted from the stamps after the restart
   bool have_last_ = false;
   hal::Nanos last_stamp_ns_ = 0;
   BallFaultStats stats_;

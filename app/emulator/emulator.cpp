@@ -14,23 +14,23 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
-#include <vector>
 #include <thread>
+#include <vector>
 
 #include "emulator/ball_faults.hpp"
 #include "emulator/fri_tap.hpp"
 #include "emulator/quality_fault.hpp"
 #include "emulator/rt_pacer.hpp"
 #include "emulator/world.hpp"
-#include "json.hpp"
-#include "juggler/hal/fields.hpp"
 #include "interrupts.hpp"
-#include "realtime.hpp"
+#include "json.hpp"
 #include "juggler/can/ball_publisher.hpp"
 #include "juggler/dds/ball_publisher.hpp"
 #include "juggler/fri/fri_server.hpp"
 #include "juggler/fri/send_period.hpp"
 #include "juggler/fri/steady_clock.hpp"
+#include "juggler/hal/fields.hpp"
+#include "realtime.hpp"
 
 namespace juggler::emu {
 
@@ -229,7 +229,8 @@ class EmulatorRun {
                  v.acceleration ? "acceleration" : "", v.velocity_ratio, v.velocity_joint,
                  v.acceleration_ratio, v.acceleration_joint,
                  v.position ? (std::string(", A") + std::to_string(v.position_joint) +
-                               " beyond its position limit").c_str()
+                               " beyond its position limit")
+                                  .c_str()
                             : "");
   }
 
@@ -241,7 +242,8 @@ class EmulatorRun {
     if (session_ == fri::Session::kCommandingActive) {
       for (int j = 0; j < 7; ++j) {
         const auto k = static_cast<std::size_t>(j);
-        span_moved_ = std::max(span_moved_, std::abs(server_.commanded_position()[k] - span_start_[k]));
+        span_moved_ =
+            std::max(span_moved_, std::abs(server_.commanded_position()[k] - span_start_[k]));
       }
     }
     if (now_session != session_) {
@@ -302,7 +304,8 @@ class EmulatorRun {
         ball_low_since_ns_ = -1;
         sum_.ball_served_s.push_back(t);
         sum_.plant_hits_at_last_serve = world_.plant().truth().hits;
-        if (!options_.quiet) std::fprintf(stderr, "juggler-emulator: t %8.3f s  ball served again\n", t);
+        if (!options_.quiet)
+          std::fprintf(stderr, "juggler-emulator: t %8.3f s  ball served again\n", t);
       }
     }
     const std::uint64_t hits_before = world_.plant().truth().hits;
@@ -322,8 +325,8 @@ class EmulatorRun {
   // The tracker: camera samples due now, through the ball faults, onto CLOCK_MONOTONIC (plant
   // time p corresponds to start + period + p + the missed periods so far).
   void publish_ball() {
-    const hal::Nanos plant_to_mono = start_ns_ + period_ns_ +
-                                     static_cast<hal::Nanos>(pacer_.stats().missed) * period_ns_;
+    const hal::Nanos plant_to_mono =
+        start_ns_ + period_ns_ + static_cast<hal::Nanos>(pacer_.stats().missed) * period_ns_;
     const int n = world_.poll_ball(balls_);
     for (int i = 0; i < n; ++i) {
       hal::BallObservation obs = balls_[static_cast<std::size_t>(i)];
@@ -348,8 +351,8 @@ class EmulatorRun {
     }
     can::TrackerSample sample;
     for (int k = 0; k < 3; ++k) sample.position_m[k] = obs.position_m[static_cast<std::size_t>(k)];
-    sample.age_ns =
-        clock_.now() - (obs.capture_stamp_ns + ball_faults_.tracker_clock_offset_ns() + plant_to_mono);
+    sample.age_ns = clock_.now() -
+                    (obs.capture_stamp_ns + ball_faults_.tracker_clock_offset_ns() + plant_to_mono);
     sample.sigma_m = static_cast<double>(obs.sigma_m);
     sample.quality_pct = 100;
     count_publish(can_publisher_->publish(sample));
@@ -378,9 +381,12 @@ class EmulatorRun {
     sum.run_time_s = hal::to_seconds(stop_ns - start_ns_);
     sum.periods = ps.periods;
     sum.missed_periods = ps.missed;
-    sum.wake_late_mean_us = ps.periods > 0 ? static_cast<double>(ps.late_sum_ns) * 1e-3 / static_cast<double>(ps.periods) : 0.0;
+    sum.wake_late_mean_us = ps.periods > 0 ? static_cast<double>(ps.late_sum_ns) * 1e-3 /
+                                                 static_cast<double>(ps.periods)
+                                           : 0.0;
     sum.wake_late_max_us = static_cast<double>(ps.late_max_ns) * 1e-3;
-    sum.commanding_active_s = sum.time_in_session_s[static_cast<int>(fri::Session::kCommandingActive)];
+    sum.commanding_active_s =
+        sum.time_in_session_s[static_cast<int>(fri::Session::kCommandingActive)];
     sum.final_session = name(session_);
     if (session_ == fri::Session::kCommandingActive) sum.open_span_moved_rad = span_moved_;
     sum.final_quality = name(quality_);
@@ -501,9 +507,8 @@ std::string to_text(const EmulatorSummary& s) {
     << 100.0 * s.axis_delta_peak_acceleration_ratio << " % (A"
     << s.axis_delta_peak_acceleration_joint << ") of the limits (slack " << s.axis_delta_slack
     << "); " << s.held_periods << " held periods\n"
-    << "  plant joint speed     peak " << 100.0 * s.max_joint_velocity_ratio
-    << " % of its limit (A" << s.max_joint_velocity_joint << "), engine " << s.plant_engine
-    << "\n"
+    << "  plant joint speed     peak " << 100.0 * s.max_joint_velocity_ratio << " % of its limit (A"
+    << s.max_joint_velocity_joint << "), engine " << s.plant_engine << "\n"
     << "  final session         " << s.final_session << ", quality " << s.final_quality << "\n"
     << "  time in quality       POOR " << s.time_in_quality_s[0] << " s, FAIR "
     << s.time_in_quality_s[1] << " s, GOOD " << s.time_in_quality_s[2] << " s, EXCELLENT "
@@ -515,10 +520,12 @@ std::string to_text(const EmulatorSummary& s) {
     << "\n";
   for (const auto& [key, v] : s.counters) {
     if (v != 0.0) {
-      o << "  " << key << std::string(key.size() < 36 ? 36 - key.size() : 1, ' ') << figure(v) << "\n";
+      o << "  " << key << std::string(key.size() < 36 ? 36 - key.size() : 1, ' ') << figure(v)
+        << "\n";
     }
   }
-  o << "  session changes       " << s.events.size() << (s.interrupted ? " (stopped by a signal)" : "") << "\n";
+  o << "  session changes       " << s.events.size()
+    << (s.interrupted ? " (stopped by a signal)" : "") << "\n";
   return o.str();
 }
 
@@ -562,7 +569,8 @@ std::string to_json(const EmulatorSummary& s) {
   j["interrupted"] = s.interrupted;
   j["hit_times_s"] = numbers(s.hit_times_s);
   j["axis_delta_peak_velocity_ratio_by_joint"] = numbers(s.axis_delta_peak_velocity_ratio_by_joint);
-  j["axis_delta_peak_acceleration_ratio_by_joint"] = numbers(s.axis_delta_peak_acceleration_ratio_by_joint);
+  j["axis_delta_peak_acceleration_ratio_by_joint"] =
+      numbers(s.axis_delta_peak_acceleration_ratio_by_joint);
   Json stops = Json::array();
   for (const AxisDeltaStop& d : s.axis_delta_stops) {
     stops.push_back({{"t_s", json_number(d.t_s)},

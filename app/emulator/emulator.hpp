@@ -13,16 +13,16 @@
 namespace juggler::emu {
 
 struct EmulatorOptions {
-  double duration_s = 0.0;   ///< 0: until SIGINT or SIGTERM
-  bool quiet = false;        ///< no session events on stderr
+  double duration_s = 0.0;  ///< 0: until SIGINT or SIGTERM
+  bool quiet = false;       ///< no session events on stderr
 };
 
 /// A session state change as the emulator saw it.
 struct SessionEvent {
-  double t_s;           ///< seconds into the run
-  double monotonic_s;   ///< CLOCK_MONOTONIC (s), to compare with other processes
+  double t_s;          ///< seconds into the run
+  double monotonic_s;  ///< CLOCK_MONOTONIC (s), to compare with other processes
   std::string from, to;
-  std::string quality;  ///< the quality at the change
+  std::string quality;                             ///< the quality at the change
   double miss = 0.0, latency = 0.0, jitter = 0.0;  ///< the window's statistics then (fractions)
   int consecutive_misses = 0;
   /// Leaving COMMANDING_ACTIVE: the largest joint displacement of the interpolator from where
@@ -32,29 +32,29 @@ struct SessionEvent {
 
 /// One "illegal axis delta" safety stop: the verdict on the answer that fired it.
 struct AxisDeltaStop {
-  double t_s = 0.0;              ///< seconds into the run (the period it was seen in)
+  double t_s = 0.0;  ///< seconds into the run (the period it was seen in)
   bool position = false, velocity = false, acceleration = false;  ///< which limits it broke
-  double velocity_ratio = 0.0;   ///< the worst joint's |A - p_k| / T / qd_max
-  int velocity_joint = 0;        ///< 1-7
+  double velocity_ratio = 0.0;      ///< the worst joint's |A - p_k| / T / qd_max
+  int velocity_joint = 0;           ///< 1-7
   double acceleration_ratio = 0.0;  ///< the worst joint's |A - 2 p_k + p_{k-1}| / T^2 / qdd_max
   int acceleration_joint = 0;
-  int position_joint = 0;        ///< 1-7 when `position` (0 otherwise)
+  int position_joint = 0;  ///< 1-7 when `position` (0 otherwise)
 };
 
 struct EmulatorSummary {
-  double run_time_s = 0.0;                 ///< wall time of the loop
-  std::uint64_t periods = 0;               ///< send periods served
-  std::uint64_t missed_periods = 0;        ///< deadlines the loop was a whole period late for
+  double run_time_s = 0.0;           ///< wall time of the loop
+  std::uint64_t periods = 0;         ///< send periods served
+  std::uint64_t missed_periods = 0;  ///< deadlines the loop was a whole period late for
   double wake_late_mean_us = 0.0, wake_late_max_us = 0.0;
-  double time_in_session_s[5] = {};        ///< by fri::Session
-  double time_in_quality_s[4] = {};        ///< by fri::Quality
+  double time_in_session_s[5] = {};  ///< by fri::Session
+  double time_in_quality_s[4] = {};  ///< by fri::Quality
   double commanding_active_s = 0.0;
-  double first_commanding_active_s = -1.0; ///< run time of the first entry (-1: never)
-  double ball_released_s = -1.0;          ///< the first release; -1: never
-  std::vector<double> ball_releases_s;     ///< every release: one per COMMANDING_ACTIVE session
-  std::vector<double> ball_served_s;       ///< run times the ball was put back in (reserve)
+  double first_commanding_active_s = -1.0;  ///< run time of the first entry (-1: never)
+  double ball_released_s = -1.0;            ///< the first release; -1: never
+  std::vector<double> ball_releases_s;      ///< every release: one per COMMANDING_ACTIVE session
+  std::vector<double> ball_served_s;        ///< run times the ball was put back in (reserve)
   std::uint64_t plant_hits_at_last_serve = 0;
-  std::vector<double> hit_times_s;         ///< run time of every paddle impact in the plant
+  std::vector<double> hit_times_s;  ///< run time of every paddle impact in the plant
   /// The open COMMANDING_ACTIVE span at the end (-1: none): as SessionEvent::moved_rad.
   double open_span_moved_rad = -1.0;
   std::string final_session, final_quality;
@@ -72,7 +72,7 @@ struct EmulatorSummary {
   int axis_delta_peak_acceleration_joint = 0;
   std::array<double, 7> axis_delta_peak_velocity_ratio_by_joint{};
   std::array<double, 7> axis_delta_peak_acceleration_ratio_by_joint{};
-  double axis_delta_slack = 1.0;           ///< `fri.delta_slack` of the run
+  double axis_delta_slack = 1.0;  ///< `fri.delta_slack` of the run
   /// COMMANDING_ACTIVE periods with no answer applied (the robot held): counted, never judged.
   std::uint64_t held_periods = 0;
   /// The plant's own joint speed, the largest |qdot_i| / limit_i over the run's periods (after
@@ -84,7 +84,8 @@ struct EmulatorSummary {
 };
 
 /// Runs until the duration or a signal. Throws std::runtime_error for start-up failures.
-[[nodiscard]] EmulatorSummary run_emulator(const EmulatorConfig& config, const EmulatorOptions& options);
+[[nodiscard]] EmulatorSummary run_emulator(const EmulatorConfig& config,
+                                           const EmulatorOptions& options);
 
 [[nodiscard]] std::string to_text(const EmulatorSummary& s);
 [[nodiscard]] std::string to_json(const EmulatorSummary& s);

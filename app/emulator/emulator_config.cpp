@@ -119,8 +119,8 @@ void read_fri(Map& m, fri::FriServerParams& p) {
   read_port(m, "port", p.local_port, Presence::kOptional);
   m.optional("client_address", p.client_address);
   read_port(m, "client_port", p.client_port, Presence::kOptional);
-  for (const auto& [key, addr] : {std::pair{"address", &p.local_address},
-                                  std::pair{"client_address", &p.client_address}}) {
+  for (const auto& [key, addr] :
+       {std::pair{"address", &p.local_address}, std::pair{"client_address", &p.client_address}}) {
     try {
       (void)fri::make_endpoint(*addr, 0);
     } catch (const std::exception&) {
@@ -151,20 +151,23 @@ EmulatorConfig load_emulator_config(const std::string& path,
   Map top(root, "");
   top.required("seed", c.seed, kNonNegative);
   top.section("robot", [&](Map& m) {
-    if (const Tree* model = m.take("model", Presence::kRequired)) read_robot(*model, path, data_dir, c);
+    if (const Tree* model = m.take("model", Presence::kRequired))
+      read_robot(*model, path, data_dir, c);
   });
   top.section("run", [&](Map& m) {
     m.optional("duration_s", c.duration_s, kNonNegative);
     m.optional("poll_interval_s", c.poll_interval_s, closed(1e-5, 0.01));
     m.optional("ball_release_after_s", c.ball_release_after_s, closed(-1.0, 1e6));
-    m.optional("ball_release_home_tolerance_rad", c.ball_release_home_tolerance_rad, closed(-1.0, 3.2));
+    m.optional("ball_release_home_tolerance_rad", c.ball_release_home_tolerance_rad,
+               closed(-1.0, 3.2));
     m.optional("reserve_ball_after_s", c.reserve_ball_after_s, closed(0.0, 1e6));
     m.optional("keep_cpus_awake", c.keep_cpus_awake);
     m.optional("reserve_below_m", c.reserve_below_m, closed(-100.0, 100.0));
   });
   top.section("realtime", [&](Map& m) {
     using Mode = cfg::RealtimeSettings::Mode;
-    m.choice("mode", c.realtime.mode, {{"off", Mode::kOff}, {"try", Mode::kTry}, {"enforce", Mode::kEnforce}},
+    m.choice("mode", c.realtime.mode,
+             {{"off", Mode::kOff}, {"try", Mode::kTry}, {"enforce", Mode::kEnforce}},
              Presence::kOptional);
     m.optional("priority", c.realtime.priority, closed(1, 99));
     m.optional("cpu", c.realtime.cpu, closed(-1, 1023));
@@ -185,7 +188,8 @@ EmulatorConfig load_emulator_config(const std::string& path,
   c.world.scenario.seed = c.seed;
   top.section("fri", [&](Map& m) { read_fri(m, c.fri); });
   top.choice("ball_transport", c.ball_transport,
-             {{"dds", hil::BallTransport::kDds}, {"can", hil::BallTransport::kCan}}, Presence::kOptional);
+             {{"dds", hil::BallTransport::kDds}, {"can", hil::BallTransport::kCan}},
+             Presence::kOptional);
   top.section("dds", [&](Map& m) {
     m.optional("enabled", c.dds_enabled);
     hil::read_dds_section(m, path, data_dir, c.dds);

@@ -10,9 +10,9 @@
 #include "emulator/link_faults.hpp"
 #include "emulator/quality_fault.hpp"
 #include "juggler/can/params.hpp"
+#include "juggler/cfg/config.hpp"
 #include "juggler/core/robot_model.hpp"
 #include "juggler/dds/params.hpp"
-#include "juggler/cfg/config.hpp"
 #include "juggler/fri/fri_server.hpp"
 #include "juggler/hil/hil_config.hpp"
 #include "juggler/sim/sim_config.hpp"
@@ -21,11 +21,11 @@ namespace juggler::emu {
 
 struct EmulatorConfig {
   std::string file;
-  std::uint64_t seed = 1;           ///< `seed`: camera noise and dropouts, fault draws
-  std::string robot_model;          ///< `robot.model` as written
+  std::uint64_t seed = 1;   ///< `seed`: camera noise and dropouts, fault draws
+  std::string robot_model;  ///< `robot.model` as written
   std::string robot_model_file;
   core::RobotModel robot;
-  double duration_s = 0.0;          ///< `run.duration_s`; 0: until SIGINT or SIGTERM
+  double duration_s = 0.0;  ///< `run.duration_s`; 0: until SIGINT or SIGTERM
   /// `run.poll_interval_s`: between send periods the loop looks for answers this often, so the
   /// answer latency the quality model sees is measured to about this (plus the wake-up latency).
   double poll_interval_s = 0.0001;
@@ -49,21 +49,21 @@ struct EmulatorConfig {
   /// default.
   bool keep_cpus_awake = false;
   double reserve_below_m = 0.3;
-  sim::SimSettings world;           ///< `sim:` as in cfg/sim.yaml; `period_s` is the FRI send period
-  fri::FriServerParams fri;         ///< `fri:`; the joint limits come from the robot model
-  bool dds_enabled = true;          ///< `dds.enabled`
-  dds::DdsParams dds;               ///< `dds:` (the publisher's side)
+  sim::SimSettings world;    ///< `sim:` as in cfg/sim.yaml; `period_s` is the FRI send period
+  fri::FriServerParams fri;  ///< `fri:`; the joint limits come from the robot model
+  bool dds_enabled = true;   ///< `dds.enabled`
+  dds::DdsParams dds;        ///< `dds:` (the publisher's side)
   /// `ball_transport`: the tracker publishes over DDS (`dds:`, default) or CAN (`can:`).
   hil::BallTransport ball_transport = hil::BallTransport::kDds;
-  can::CanPublisherParams can;      ///< `can:` (interface, id_base, tracker_id)
-  LinkFaultParams fri_to_client;    ///< `faults.fri.to_client`
-  JunkParams fri_junk;              ///< `faults.fri.to_client.junk_probability`
-  LinkFaultParams fri_to_robot;     ///< `faults.fri.to_robot` (loss, bursts, outage, corruption)
+  can::CanPublisherParams can;    ///< `can:` (interface, id_base, tracker_id)
+  LinkFaultParams fri_to_client;  ///< `faults.fri.to_client`
+  JunkParams fri_junk;            ///< `faults.fri.to_client.junk_probability`
+  LinkFaultParams fri_to_robot;   ///< `faults.fri.to_robot` (loss, bursts, outage, corruption)
   /// `faults.fri.fair_at_s`, `faults.fri.fair_s`: the quality reads FAIR (at most) for a window;
   /// `faults.fri.command_at_fair` (in `fri`, FriServerParams::command_at_fair) keeps commanding.
   QualityFaultParams fri_quality;
-  BallFaultParams ball_faults;      ///< `faults.ball`
-  cfg::RealtimeSettings realtime;   ///< `realtime:`, the keys of the juggler's (README)
+  BallFaultParams ball_faults;     ///< `faults.ball`
+  cfg::RealtimeSettings realtime;  ///< `realtime:`, the keys of the juggler's (README)
 };
 
 /// Loads `path` (with `base:`), applies `key.path=value` overrides, validates everything and

@@ -31,10 +31,14 @@ const char* to_string(JunkKind k) noexcept {
 
 FriTap::FriTap(const LinkFaultParams& to_client, const LinkFaultParams& to_robot,
                std::uint64_t seed, const hal::Clock& clock, JunkParams junk)
-    : to_client_(to_client, seed * 2 + 1), to_robot_(in_place_only(to_robot), seed * 2 + 2),
-      clock_(clock), junk_(junk), junk_rng_(seed * 2 + 3) {
+    : to_client_(to_client, seed * 2 + 1),
+      to_robot_(in_place_only(to_robot), seed * 2 + 2),
+      clock_(clock),
+      junk_(junk),
+      junk_rng_(seed * 2 + 3) {
   if (!(junk.probability >= 0.0 && junk.probability <= 1.0)) {
-    throw std::invalid_argument("faults.fri.to_client.junk_probability: expected a number in [0, 1]");
+    throw std::invalid_argument(
+        "faults.fri.to_client.junk_probability: expected a number in [0, 1]");
   }
 }
 
@@ -59,9 +63,7 @@ void FriTap::send_junk(std::span<const std::uint8_t> genuine) noexcept {
       if (wrong_source_.send_to(out, to) == fri::UdpSocket::Io::kOk) ++junk_sent_[0];
       return;
     }
-    case JunkKind::kTruncated:
-      out = out.first(1 + junk_rng_.below(n > 1 ? n - 1 : 1));
-      break;
+    case JunkKind::kTruncated: out = out.first(1 + junk_rng_.below(n > 1 ? n - 1 : 1)); break;
     case JunkKind::kOversized:
       std::fill(junk_buf_.begin() + static_cast<std::ptrdiff_t>(n), junk_buf_.end(), 0);
       out = std::span<const std::uint8_t>(junk_buf_.data(), junk_buf_.size());
@@ -74,7 +76,8 @@ void FriTap::send_junk(std::span<const std::uint8_t> genuine) noexcept {
       const std::size_t head = fri::frame_header_bytes(server_->framing());
       const std::size_t span = n > head + 8 ? 8 : (n > head ? n - head : 1);
       for (int k = 0; k < 3; ++k) {
-        junk_buf_[head + junk_rng_.below(span)] ^= static_cast<std::uint8_t>(1 + junk_rng_.below(255));
+        junk_buf_[head + junk_rng_.below(span)] ^=
+            static_cast<std::uint8_t>(1 + junk_rng_.below(255));
       }
       break;
     }
@@ -86,7 +89,8 @@ void FriTap::send_junk(std::span<const std::uint8_t> genuine) noexcept {
       const std::size_t message = n - head - fri::frame_trailer_bytes(f);
       if (message < 4 || junk_buf_[head] != 0x0A || junk_buf_[head + 2] != 0x08) return;
       junk_buf_[head + 3] ^= 0x01;
-      const std::size_t size = fri::frame(f, std::span<std::uint8_t>(junk_buf_.data(), junk_buf_.size()), message);
+      const std::size_t size =
+          fri::frame(f, std::span<std::uint8_t>(junk_buf_.data(), junk_buf_.size()), message);
       if (size == 0) return;
       out = std::span<const std::uint8_t>(junk_buf_.data(), size);
       break;

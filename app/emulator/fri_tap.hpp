@@ -20,14 +20,20 @@ namespace juggler::emu {
 /// in the config are seconds into the run.
 /// Bad datagrams sent to the client besides the genuine ones (robot -> client), to prove they are
 /// dropped and counted, never acted on. Each time `probability` fires after a monitoring message
-/// goes out in COMMANDING_ACTIVE, one more datagram follows it, the kinds in turn: from a wrong source (another port
-/// of the controller's address), truncated (a random prefix), oversized (the message padded to
-/// 1600 bytes, over FRI's 1500), corrupted (random bytes XORed), with a wrong message identifier
-/// (re-framed, so only the identifier is wrong).
+/// goes out in COMMANDING_ACTIVE, one more datagram follows it, the kinds in turn: from a wrong
+/// source (another port of the controller's address), truncated (a random prefix), oversized (the
+/// message padded to 1600 bytes, over FRI's 1500), corrupted (random bytes XORed), with a wrong
+/// message identifier (re-framed, so only the identifier is wrong).
 struct JunkParams {
   double probability = 0.0;
 };
-enum class JunkKind : std::uint8_t { kWrongSource, kTruncated, kOversized, kCorrupted, kWrongIdentifier };
+enum class JunkKind : std::uint8_t {
+  kWrongSource,
+  kTruncated,
+  kOversized,
+  kCorrupted,
+  kWrongIdentifier
+};
 inline constexpr std::size_t kJunkKinds = 5;
 [[nodiscard]] const char* to_string(JunkKind k) noexcept;
 
@@ -58,7 +64,9 @@ class FriTap final : public fri::WireTap {
     return junk_sent_;
   }
 
-  [[nodiscard]] const LinkFaultStats& to_client_stats() const noexcept { return to_client_.stats(); }
+  [[nodiscard]] const LinkFaultStats& to_client_stats() const noexcept {
+    return to_client_.stats();
+  }
   [[nodiscard]] const LinkFaultStats& to_robot_stats() const noexcept { return to_robot_.stats(); }
   [[nodiscard]] std::uint64_t send_failures() const noexcept { return send_failures_; }
 

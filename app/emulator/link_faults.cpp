@@ -23,7 +23,8 @@ void validate(const LinkFaultParams& p) {
   check(p.jitter_s >= 0.0 && p.jitter_s <= 10.0, "jitter_s", "a jitter in [0, 10] s");
   check(prob(p.duplicate_probability), "duplicate_probability", "a probability in [0, 1]");
   check(prob(p.reorder_probability), "reorder_probability", "a probability in [0, 1]");
-  check(p.reorder_hold_s >= 0.0 && p.reorder_hold_s <= 10.0, "reorder_hold_s", "a time in [0, 10] s");
+  check(p.reorder_hold_s >= 0.0 && p.reorder_hold_s <= 10.0, "reorder_hold_s",
+        "a time in [0, 10] s");
   check(prob(p.corrupt_probability), "corrupt_probability", "a probability in [0, 1]");
   check(p.corrupt_bytes >= 1 && p.corrupt_bytes <= 1500, "corrupt_bytes", "a count in [1, 1500]");
   check(p.outage_s >= 0.0 && p.outage_s <= 1e6, "outage_s", "a duration >= 0 s");
@@ -36,7 +37,8 @@ LinkImpairment::LinkImpairment(const LinkFaultParams& params, std::uint64_t seed
   transparent_ = params.drop_probability == 0.0 && params.burst_probability == 0.0 &&
                  params.delay_s == 0.0 && params.jitter_s == 0.0 &&
                  params.duplicate_probability == 0.0 && params.reorder_probability == 0.0 &&
-                 params.corrupt_probability == 0.0 && !(params.outage_at_s >= 0.0 && params.outage_s > 0.0);
+                 params.corrupt_probability == 0.0 &&
+                 !(params.outage_at_s >= 0.0 && params.outage_s > 0.0);
   if (params.outage_at_s >= 0.0 && params.outage_s > 0.0) {
     outage_from_ns_ = hal::to_nanos(params.outage_at_s);
     outage_to_ns_ = outage_from_ns_ + hal::to_nanos(params.outage_s);
@@ -80,7 +82,8 @@ void LinkImpairment::enqueue(std::span<const std::uint8_t> datagram, hal::Nanos 
     ++stats_.dropped_overflow;
     return;
   }
-  const auto free_slot = std::find_if(slots_.begin(), slots_.end(), [](const Slot& s) { return !s.used; });
+  const auto free_slot =
+      std::find_if(slots_.begin(), slots_.end(), [](const Slot& s) { return !s.used; });
   Slot& s = *free_slot;
   s.used = true;
   s.release_ns = release_ns;

@@ -54,26 +54,27 @@ void validate(const LinkFaultParams& p);
 
 struct LinkFaultStats {
   std::uint64_t submitted = 0;
-  std::uint64_t delivered = 0;       ///< handed to the sink by release (duplicates included)
-  std::uint64_t dropped_random = 0;  ///< lost in the good state
-  std::uint64_t dropped_burst = 0;   ///< lost in a burst
-  std::uint64_t bursts = 0;          ///< bursts begun
-  std::uint64_t dropped_outage = 0;  ///< lost to the outage (at submit or at release)
-  std::uint64_t dropped_overflow = 0;///< lost because the queue was full
+  std::uint64_t delivered = 0;         ///< handed to the sink by release (duplicates included)
+  std::uint64_t dropped_random = 0;    ///< lost in the good state
+  std::uint64_t dropped_burst = 0;     ///< lost in a burst
+  std::uint64_t bursts = 0;            ///< bursts begun
+  std::uint64_t dropped_outage = 0;    ///< lost to the outage (at submit or at release)
+  std::uint64_t dropped_overflow = 0;  ///< lost because the queue was full
   std::uint64_t duplicated = 0;
-  std::uint64_t reordered = 0;       ///< held back on purpose
+  std::uint64_t reordered = 0;  ///< held back on purpose
   std::uint64_t corrupted = 0;
-  std::uint64_t delayed = 0;         ///< released with any added delay
+  std::uint64_t delayed = 0;  ///< released with any added delay
 };
 
 /// The fields the emulator's summary reports (`fault_to_client_*`, `fault_to_robot_*`), in its
 /// order, as `f(name, value)`; `submitted` and `delivered` are diagnostics, not in it.
 template <class F>
 void for_each_field(const LinkFaultStats& s, F&& f) {
-  hal::named_fields<"dropped_random dropped_burst bursts dropped_outage dropped_overflow duplicated "
-                    "reordered corrupted delayed">(
-      f, s.dropped_random, s.dropped_burst, s.bursts, s.dropped_outage, s.dropped_overflow,
-      s.duplicated, s.reordered, s.corrupted, s.delayed);
+  hal::named_fields<
+      "dropped_random dropped_burst bursts dropped_outage dropped_overflow duplicated "
+      "reordered corrupted delayed">(f, s.dropped_random, s.dropped_burst, s.bursts,
+                                     s.dropped_outage, s.dropped_overflow, s.duplicated,
+                                     s.reordered, s.corrupted, s.delayed);
 }
 
 class LinkImpairment {
@@ -150,7 +151,8 @@ class LinkImpairment {
   void corrupt_bytes(std::span<std::uint8_t> bytes) noexcept;
   [[nodiscard]] bool in_outage(hal::Nanos t_ns) const noexcept;
   [[nodiscard]] std::size_t earliest() const noexcept;
-  void enqueue(std::span<const std::uint8_t> datagram, hal::Nanos release_ns, bool corrupt) noexcept;
+  void enqueue(std::span<const std::uint8_t> datagram, hal::Nanos release_ns,
+               bool corrupt) noexcept;
 
   LinkFaultParams params_;
   Random rng_;

@@ -1,8 +1,8 @@
 #pragma once
 // The injected quality fault of the FRI link (`faults.fri.fair_at_s`, `faults.fri.fair_s`): for a
 // window of the run the robot reports quality FAIR (at most: a POOR link stays POOR). Whether the
-// robot keeps commanding at FAIR is FriServerParams::command_at_fair (`faults.fri.command_at_fair`).
-// Pure: time comes in as an argument.
+// robot keeps commanding at FAIR is FriServerParams::command_at_fair
+// (`faults.fri.command_at_fair`). Pure: time comes in as an argument.
 #include "juggler/hal/types.hpp"
 
 namespace juggler::emu {

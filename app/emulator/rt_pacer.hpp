@@ -15,10 +15,10 @@ namespace juggler::emu {
 void sleep_until_ns(hal::Nanos t_ns) noexcept;
 
 struct PacerStats {
-  std::uint64_t periods = 0;      ///< deadlines woken for
-  std::uint64_t missed = 0;       ///< deadlines skipped because the loop was a period or more late
-  hal::Nanos late_max_ns = 0;     ///< worst wake-up after its deadline
-  hal::Nanos late_sum_ns = 0;     ///< for the mean
+  std::uint64_t periods = 0;   ///< deadlines woken for
+  std::uint64_t missed = 0;    ///< deadlines skipped because the loop was a period or more late
+  hal::Nanos late_max_ns = 0;  ///< worst wake-up after its deadline
+  hal::Nanos late_sum_ns = 0;  ///< for the mean
 };
 
 class RealTimePacer {

@@ -29,7 +29,9 @@ class World {
   }
 
   /// Camera samples due at the current plant time (oldest first); capture stamps in plant time.
-  [[nodiscard]] int poll_ball(std::span<hal::BallObservation> out) noexcept { return camera_.poll(out); }
+  [[nodiscard]] int poll_ball(std::span<hal::BallObservation> out) noexcept {
+    return camera_.poll(out);
+  }
 
   [[nodiscard]] const sim::Plant& plant() const noexcept { return plant_; }
   [[nodiscard]] const sim::CameraStats& camera_stats() const noexcept { return camera_.stats(); }

@@ -31,15 +31,15 @@ void read_robot_model(const Tree& value, const std::string& config_file, Config&
   convert(value, "robot.model", cfg.robot_model);
   const std::string& name = cfg.robot_model;
   const fs::path dir =
-      fs::path(value.origin.file == kOverrideFile ? config_file : value.origin.file)
-          .parent_path();
+      fs::path(value.origin.file == kOverrideFile ? config_file : value.origin.file).parent_path();
   const bool is_path = name.find('/') != std::string::npos || name.ends_with(".yaml");
   std::vector<fs::path> candidates;
   if (is_path) {
     candidates = {dir / name};
   } else {
     candidates = {dir / "robots" / (name + ".yaml"), dir / ".." / "robots" / (name + ".yaml")};
-    if (!cfg.data_dir.empty()) candidates.push_back(fs::path(cfg.data_dir) / "robots" / (name + ".yaml"));
+    if (!cfg.data_dir.empty())
+      candidates.push_back(fs::path(cfg.data_dir) / "robots" / (name + ".yaml"));
   }
   const auto found = std::ranges::find_if(candidates, [](const fs::path& p) {
     std::error_code ec;
@@ -48,15 +48,14 @@ void read_robot_model(const Tree& value, const std::string& config_file, Config&
   if (found == candidates.end()) {
     if (is_path) {
       fail(value.origin, "robot.model",
-                   "expected a readable model file, got " + name + " (no file " +
-                       candidates.front().lexically_normal().string() + ")");
+           "expected a readable model file, got " + name + " (no file " +
+               candidates.front().lexically_normal().string() + ")");
     }
     const std::string models = shipped_models(cfg.data_dir);
     if (models.empty()) {
       fail(value.origin, "robot.model",
            "expected a model file path (no data directory with robots/ was found: --data-dir, $" +
-               std::string(kDataDirEnv) + " or <bindir>/../share/juggler), got " +
-               describe(value));
+               std::string(kDataDirEnv) + " or <bindir>/../share/juggler), got " + describe(value));
     }
     fail(value.origin, "robot.model",
          "expected one of " + models + "or a model file path, got " + describe(value));
@@ -106,8 +105,7 @@ void read_law(Map& m, core::LawParams& p) {
   m.optional("max_tilt_rad", p.max_tilt_rad,
              {.lo = 0.0, .hi = std::numbers::pi / 2, .lo_open = true, .hi_open = true});
   m.optional("intercept", p.intercept);
-  m.optional("intercept_radius_m", p.intercept_radius_m,
-             {.lo = 0.0, .hi = 1.0, .lo_open = true});
+  m.optional("intercept_radius_m", p.intercept_radius_m, {.lo = 0.0, .hi = 1.0, .lo_open = true});
   m.optional("intercept_min_time_s", p.intercept_min_time_s,
              {.lo = 0.0, .hi = 1.0, .lo_open = true});
   m.optional("intercept_descent", p.intercept_descent, up_to(5.0));
@@ -128,8 +126,8 @@ void read_ik(Map& m, core::IkParams& p) {
   m.optional("acceleration_scale", p.acceleration_scale, kFraction);
   if (p.damping > p.damping_max) {
     fail(m.where("damping"), "ik.damping",
-                 "expected at most ik.damping_max (" + number_text(p.damping_max) +
-                     "), got " + number_text(p.damping));
+         "expected at most ik.damping_max (" + number_text(p.damping_max) + "), got " +
+             number_text(p.damping));
   }
 }
 
@@ -257,9 +255,8 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
   for (const std::string& name : deployments.names()) {
     if (name != cfg.deployment) (void)top.take(name, Presence::kOptional);
   }
-  top.section(cfg.deployment, [&](Map& m) {
-    cfg.backend = deployments.find(cfg.deployment)->read(m, cfg);
-  });
+  top.section(cfg.deployment,
+              [&](Map& m) { cfg.backend = deployments.find(cfg.deployment)->read(m, cfg); });
   top.done();
   if (cfg.backend == nullptr) {
     throw std::logic_error("deployment " + cfg.deployment + ": its reader returned nothing");

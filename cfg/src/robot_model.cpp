@@ -8,7 +8,6 @@
 namespace juggler::cfg {
 namespace {
 
-
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
 void read_inertial(Map& m, core::Inertial& body) {
@@ -19,9 +18,8 @@ void read_inertial(Map& m, core::Inertial& body) {
   const core::Vec3& I = body.principal_inertia_kgm2;
   if (I.x() + I.y() < I.z() || I.y() + I.z() < I.x() || I.z() + I.x() < I.y()) {
     fail(m.where("inertia_kgm2"), m.path_of("inertia_kgm2"),
-                 "expected principal moments with each at most the sum of the other two, got [" +
-                     number_text(I.x()) + ", " + number_text(I.y()) + ", " + number_text(I.z()) +
-                     "]");
+         "expected principal moments with each at most the sum of the other two, got [" +
+             number_text(I.x()) + ", " + number_text(I.y()) + ", " + number_text(I.z()) + "]");
   }
 }
 
@@ -34,7 +32,7 @@ void read_joint(Map& m, core::Joint& joint) {
   m.required("axis", joint.axis, closed(-1.0, 1.0));
   if (std::abs(joint.axis.norm() - 1.0) > 1e-6) {
     fail(m.where("axis"), m.path_of("axis"),
-                 "expected a unit vector, got one of length " + number_text(joint.axis.norm()));
+         "expected a unit vector, got one of length " + number_text(joint.axis.norm()));
   }
   double limit_deg = 0.0;
   m.required("position_limit_deg", limit_deg, up_to(180.0));
@@ -87,9 +85,8 @@ core::RobotModel load_robot_model(const std::string& model_file) {
     const core::Joint& joint = model.joints[static_cast<std::size_t>(i)];
     if (model.q_home_rad[i] < joint.q_min_rad || model.q_home_rad[i] > joint.q_max_rad) {
       fail(m.where("home_q_rad"), "home_q_rad[" + std::to_string(i) + "]",
-                   "expected a number inside the joint's limits [" + number_text(joint.q_min_rad) +
-                       ", " + number_text(joint.q_max_rad) + "], got " +
-                       number_text(model.q_home_rad[i]));
+           "expected a number inside the joint's limits [" + number_text(joint.q_min_rad) + ", " +
+               number_text(joint.q_max_rad) + "], got " + number_text(model.q_home_rad[i]));
     }
   }
   return model;

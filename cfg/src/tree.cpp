@@ -93,8 +93,7 @@ Tree to_tree(const YAML::Node& node, Origin origin, const std::string& path, boo
         tree.entries.push_back({key, to_tree(entry.second, at, key_path, track_lines)});
       }
       break;
-    default:
-      break;
+    default: break;
   }
   return tree;
 }
@@ -178,15 +177,12 @@ void fail(const Origin& at, std::string_view key, std::string_view message) {
 
 std::string describe(const Tree& value) {
   switch (value.kind) {
-    case Kind::kNull:
-      return "null";
+    case Kind::kNull: return "null";
     case Kind::kList:
       return "a list of " + std::to_string(value.items.size()) +
              (value.items.size() == 1 ? " item" : " items");
-    case Kind::kMap:
-      return "a map";
-    case Kind::kScalar:
-      break;
+    case Kind::kMap: return "a map";
+    case Kind::kScalar: break;
   }
   if (value.quoted) return "the string \"" + value.text + "\"";
   return value.text.empty() ? "an empty value" : value.text;
@@ -304,7 +300,8 @@ void convert(const Tree& value, const std::string& key, std::string& out) {
 }
 
 void convert(const Tree& value, const std::string& key, bool& out, const Range& /*range*/) {
-  if (value.kind == Kind::kScalar && !value.quoted && (value.text == "true" || value.text == "false")) {
+  if (value.kind == Kind::kScalar && !value.quoted &&
+      (value.text == "true" || value.text == "false")) {
     out = value.text == "true";
     return;
   }

@@ -29,7 +29,7 @@ namespace {
 std::atomic<std::uint64_t> g_count{0};
 std::atomic<std::uint64_t> g_exempt{0};
 std::atomic<bool> g_hooked{false};
-thread_local int t_depth = 0;   // constant-initialised: safe to read from inside malloc
+thread_local int t_depth = 0;  // constant-initialised: safe to read from inside malloc
 thread_local int t_exempt = 0;
 inline void note() noexcept {
   if (t_depth <= 0) return;
@@ -47,10 +47,22 @@ F* opaque(F* f) noexcept {
 }
 void probe(Allocator a) noexcept {
   switch (a) {
-    case Allocator::kMalloc: g_sink = opaque(&::malloc)(64); std::free(g_sink); break;
-    case Allocator::kCalloc: g_sink = opaque(&::calloc)(4, 16); std::free(g_sink); break;
-    case Allocator::kRealloc: g_sink = opaque(&::realloc)(nullptr, 64); std::free(g_sink); break;
-    case Allocator::kMemalign: g_sink = opaque(&::memalign)(64, 64); std::free(g_sink); break;
+    case Allocator::kMalloc:
+      g_sink = opaque(&::malloc)(64);
+      std::free(g_sink);
+      break;
+    case Allocator::kCalloc:
+      g_sink = opaque(&::calloc)(4, 16);
+      std::free(g_sink);
+      break;
+    case Allocator::kRealloc:
+      g_sink = opaque(&::realloc)(nullptr, 64);
+      std::free(g_sink);
+      break;
+    case Allocator::kMemalign:
+      g_sink = opaque(&::memalign)(64, 64);
+      std::free(g_sink);
+      break;
     case Allocator::kAlignedAlloc:
       g_sink = opaque(&::aligned_alloc)(64, 64);
       std::free(g_sink);
@@ -61,8 +73,14 @@ void probe(Allocator a) noexcept {
       std::free(p);
       break;
     }
-    case Allocator::kValloc: g_sink = opaque(&::valloc)(64); std::free(g_sink); break;
-    case Allocator::kPvalloc: g_sink = opaque(&::pvalloc)(64); std::free(g_sink); break;
+    case Allocator::kValloc:
+      g_sink = opaque(&::valloc)(64);
+      std::free(g_sink);
+      break;
+    case Allocator::kPvalloc:
+      g_sink = opaque(&::pvalloc)(64);
+      std::free(g_sink);
+      break;
     case Allocator::kNew:
       g_sink = ::operator new(64);
       ::operator delete(g_sink);
@@ -76,8 +94,8 @@ void probe(Allocator a) noexcept {
       ::operator delete(g_sink);
       break;
     case Allocator::kNewAligned:
-      g_sink = ::operator new(64, std::align_val_t{128});
-      ::operator delete(g_sink, std::align_val_t{128});
+      g_sink = ::operator new (64, std::align_val_t{128});
+      ::operator delete (g_sink, std::align_val_t{128});
       break;
     case Allocator::kNewArrayAligned:
       g_sink = ::operator new[](64, std::align_val_t{128});
@@ -143,8 +161,9 @@ bool self_test() noexcept {
 
 #if defined(JUGGLER_ASAN)
 // Declared here: GCC 12 ships the runtime but not <sanitizer/allocator_interface.h>.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 namespace {
 void on_malloc(const volatile void*, std::size_t) { juggler::core::alloc::note(); }
 void on_free(const volatile void*) {}

@@ -218,8 +218,8 @@ bool BallEstimator::free_flight(const Samples& s, const Face& face, hal::Nanos n
   const double u2 = ((pc - pb) / h2 - face.v_mps).dot(face.n);
   const double near_m = std::max(std::abs(u1), std::abs(u2)) * T + kNearFaceMargin_m;
   for (const hal::BallObservation& z : s.z) {
-    const Vec3 rel = z.position_m.map() - face.point_m -
-                     face.v_mps * hal::to_seconds(z.capture_stamp_ns - now);
+    const Vec3 rel =
+        z.position_m.map() - face.point_m - face.v_mps * hal::to_seconds(z.capture_stamp_ns - now);
     const double d = rel.dot(face.n) - params_.ball_radius_m;
     const Vec3 lateral = rel - rel.dot(face.n) * face.n;
     if (std::abs(d) < near_m && lateral.norm() <= face.reach_m) return false;
@@ -282,11 +282,10 @@ unsigned BallEstimator::breaks(const hal::BallObservation& z, hal::Nanos now) co
 bool BallEstimator::chain(const hal::BallObservation& z, unsigned why, const Face& face,
                           hal::Nanos now) noexcept {
   const hal::BallObservation* prev = restart_.n > 0 ? &restart_.z[restart_.n - 1] : nullptr;
-  const bool consistent = prev != nullptr && why == restart_why_ &&
-                          z.capture_stamp_ns > prev->capture_stamp_ns &&
-                          z.capture_stamp_ns - prev->capture_stamp_ns <=
-                              hal::to_nanos(params_.lost_after_s) &&
-                          z.seq - prev->seq - 1U < kSeqFarBack;  // seq increasing
+  const bool consistent =
+      prev != nullptr && why == restart_why_ && z.capture_stamp_ns > prev->capture_stamp_ns &&
+      z.capture_stamp_ns - prev->capture_stamp_ns <= hal::to_nanos(params_.lost_after_s) &&
+      z.seq - prev->seq - 1U < kSeqFarBack;  // seq increasing
   if (!consistent) {
     restart_.n = 0;
     restart_count_ = 0;

@@ -20,7 +20,8 @@ std::int64_t steady_ns() noexcept {
 }  // namespace
 
 Executive::Executive(const RobotModel& model, const ExecutiveParams& params, hal::Arm& arm,
-                     hal::BallSource& ball, const hal::Clock& clock, hal::TelemetrySink* sink) noexcept
+                     hal::BallSource& ball, const hal::Clock& clock,
+                     hal::TelemetrySink* sink) noexcept
     : params_(params),
       period_s_(hal::to_seconds(arm.period())),
       model_(model),
@@ -174,18 +175,15 @@ bool Executive::compute(const hal::ArmState& state,
   Vec7 qd_des = Vec7::Zero();
   PaddleTwist twist;
   switch (mode) {
-    case Mode::kConnecting:
-      break;
+    case Mode::kConnecting: break;
     case Mode::kHoming:
     case Mode::kWaitingForBall:
-    case Mode::kBallLost:
-      qd_des = homing_velocity();
-      break;
+    case Mode::kBallLost: qd_des = homing_velocity(); break;
     case Mode::kJuggling: {
       const bool new_frame = estimate_.last_observation_stamp != held_.last_observation_stamp;
       if (!params_.law.input_hold || new_frame) held_ = estimate_;  // else: the frame's, held
-      const LawInput law_in{held_.position_m, held_.velocity_mps, paddle_p, paddle_n, paddle_v,
-                            paddle_home_z_};
+      const LawInput law_in{held_.position_m, held_.velocity_mps, paddle_p,
+                            paddle_n,         paddle_v,           paddle_home_z_};
       ball_model_.restitution = estimator_.restitution();  // the online estimate, or the prior
       ball_model_.drag_per_m = estimator_.drag_per_m();    // likewise
       twist = paddle_twist(params_.law, law_in, ball_model_);
@@ -197,8 +195,7 @@ bool Executive::compute(const hal::ArmState& state,
       break;
     }
     case Mode::kHold:
-    case Mode::kStop:
-      break;  // brake to rest within the limits, from the last command sent
+    case Mode::kStop: break;  // brake to rest within the limits, from the last command sent
   }
 
   LimitedCommand limited;
@@ -311,7 +308,8 @@ CycleOutcome Executive::cycle() noexcept {
   const std::int64_t t0 = steady_ns();
   hal::ArmCommand cmd;
   const bool have = compute(
-      state_, std::span<const hal::BallObservation>(observations_.data(), static_cast<std::size_t>(n)),
+      state_,
+      std::span<const hal::BallObservation>(observations_.data(), static_cast<std::size_t>(n)),
       cmd);
   record_.compute_ns = steady_ns() - t0;
   if (have && arm_.send(cmd) == hal::Status::kRejected) supervisor_.raise(Fault::kCommandRejected);

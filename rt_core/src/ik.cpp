@@ -78,7 +78,7 @@ double JointLimiter::braking_speed(double room, double qdd_max, double dt_s) noe
   const double d = qdd_max * dt_s;
   const double unit = dt_s * d;  // f(n d) = unit * n (n+1) / 2
   double n = std::floor((std::sqrt(1.0 + 8.0 * room / unit) - 1.0) / 2.0);
-  if (n > 0.0 && unit * n * (n + 1.0) / 2.0 > room) n -= 1.0;       // rounding, either way
+  if (n > 0.0 && unit * n * (n + 1.0) / 2.0 > room) n -= 1.0;  // rounding, either way
   if (unit * (n + 1.0) * (n + 2.0) / 2.0 <= room) n += 1.0;
   const double v = room / (dt_s * (n + 1.0)) + d * n / 2.0;
   return v * (1.0 - 1e-12);  // stay a hair inside: the monitor re-checks with its own arithmetic

@@ -130,9 +130,9 @@ PaddleTwist paddle_twist(const LawParams& p, const LawInput& in, const BallModel
   double vz_intercept = 0.0;
   if (regulated && p.intercept && vzb < 0.0) {
     // The mirror follows the ball; a ball falling far from the paddle needs it to be met instead.
-    const law::Landing land = law::landing(in.ball_position_m, in.ball_velocity_mps,
-                                           in.paddle_position_m.z() + ball.radius_m,
-                                           ball.gravity_mps2);
+    const law::Landing land =
+        law::landing(in.ball_position_m, in.ball_velocity_mps,
+                     in.paddle_position_m.z() + ball.radius_m, ball.gravity_mps2);
     const law::Intercept go =
         law::intercept(land, pp, p.intercept_radius_m, p.intercept_min_time_s);
     v_xy = (1.0 - go.weight) * v_xy + go.weight * go.velocity_mps;

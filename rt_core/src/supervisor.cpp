@@ -77,8 +77,7 @@ Mode Supervisor::update(const SupervisorInputs& in, double hold_duration_s,
       // hold duration is up if braking was quick).
       if (end_requested_ && !faults_.any() && at_rest_s_ >= in.end_settle_s) mode_ = Mode::kStop;
       break;
-    case Mode::kStop:
-      break;
+    case Mode::kStop: break;
   }
   return mode_;
 }

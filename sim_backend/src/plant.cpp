@@ -48,13 +48,15 @@ const char* to_string(PlantFault f) noexcept {
   return "unknown";
 }
 
-ServoLaw ServoLaw::from(const core::RobotModel& model, const PlantParams& p, double period_s) noexcept {
+ServoLaw ServoLaw::from(const core::RobotModel& model, const PlantParams& p,
+                        double period_s) noexcept {
   ServoLaw law;
   const double w = 2.0 * kPi * p.servo_bandwidth_hz;
   law.kp = w * w;
   law.kd = 2.0 * p.servo_damping_ratio * w;
   for (std::size_t j = 0; j < kArmJoints; ++j) law.tau_max[j] = model.joints[j].tau_max_Nm;
-  law.ticks_per_period = std::max(1, static_cast<int>(std::ceil(period_s * p.servo_rate_hz - 1e-9)));
+  law.ticks_per_period =
+      std::max(1, static_cast<int>(std::ceil(period_s * p.servo_rate_hz - 1e-9)));
   return law;
 }
 
@@ -82,7 +84,8 @@ RelativeContact relative_contact(const Eigen::Vector3d& ball_p, const Eigen::Vec
                                  double ball_radius_m, const core::Paddle& paddle) noexcept {
   RelativeContact out;
   const Eigen::Vector3d centre_P = W_T_paddle.inverse() * ball_p;
-  out.disk = sphere_disk_contact(centre_P, ball_radius_m, paddle.radius_m, 0.5 * paddle.thickness_m);
+  out.disk =
+      sphere_disk_contact(centre_P, ball_radius_m, paddle.radius_m, 0.5 * paddle.thickness_m);
   const Eigen::Vector3d n_W = W_T_paddle.linear() * out.disk.normal_P;
   const Eigen::Vector3d point_W = W_T_paddle * out.disk.point_P;
   const Eigen::Vector3d v_point = paddle_v + paddle_w.cross(point_W - W_T_paddle.translation());
@@ -93,7 +96,8 @@ RelativeContact relative_contact(const Eigen::Vector3d& ball_p, const Eigen::Vec
 Eigen::Matrix3d inertia_about_origin(double m, const Eigen::Vector3d& c, const Eigen::Matrix3d& R,
                                      const Eigen::Vector3d& I_c) noexcept {
   const Eigen::Matrix3d rotated = R * I_c.asDiagonal() * R.transpose();
-  const Eigen::Matrix3d shift = m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+  const Eigen::Matrix3d shift =
+      m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
   const Eigen::Matrix3d I = rotated + shift;
   return 0.5 * (I + I.transpose());
 }
@@ -103,9 +107,9 @@ LumpedLink link_mass_properties(const core::RobotModel& model, std::size_t j) no
   LumpedLink out;
   out.mass_kg = joint.link.mass_kg;
   out.com_m = joint.link.com_m;
-  out.inertia_origin_kgm2 = inertia_about_origin(joint.link.mass_kg, joint.link.com_m,
-                                                 Eigen::Matrix3d::Identity(),
-                                                 joint.link.principal_inertia_kgm2);
+  out.inertia_origin_kgm2 =
+      inertia_about_origin(joint.link.mass_kg, joint.link.com_m, Eigen::Matrix3d::Identity(),
+                           joint.link.principal_inertia_kgm2);
   if (j == kArmJoints - 1) {
     // The paddle disk, welded to link 7, lumped into it.
     const core::Paddle& paddle = model.paddle;
@@ -126,8 +130,9 @@ void check_plant_inputs(const core::RobotModel& model, const Scenario& scenario)
   for (std::size_t j = 0; j < kArmJoints; ++j) {
     const core::Joint& joint = model.joints[j];
     if (!(joint.link.mass_kg > 0.0) || !(joint.tau_max_Nm > 0.0) || joint.axis.norm() < 1e-9) {
-      throw std::invalid_argument("sim::Plant: joint A" + std::to_string(j + 1) +
-                                  " needs a positive link mass, a positive torque limit and an axis");
+      throw std::invalid_argument(
+          "sim::Plant: joint A" + std::to_string(j + 1) +
+          " needs a positive link mass, a positive torque limit and an axis");
     }
   }
   const PlantParams& pp = scenario.plant;
@@ -144,8 +149,9 @@ void check_plant_inputs(const core::RobotModel& model, const Scenario& scenario)
   }
   if (!std::isfinite(pp.floor_z_m) ||
       !(scenario.ball.start_position_m.z() - scenario.ball.radius_m >= pp.floor_z_m)) {
-    throw std::invalid_argument("sim::Plant: the ball must start above the floor (sim.plant.floor_z_m " +
-                                std::to_string(pp.floor_z_m) + " m)");
+    throw std::invalid_argument(
+        "sim::Plant: the ball must start above the floor (sim.plant.floor_z_m " +
+        std::to_string(pp.floor_z_m) + " m)");
   }
 }
 

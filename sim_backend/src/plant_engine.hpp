@@ -43,7 +43,8 @@ struct ServoLaw {
   int ticks_per_period = 1;
 
   /// From the scenario's bandwidth, damping ratio and rate and the model's torque limits.
-  static ServoLaw from(const core::RobotModel& model, const PlantParams& p, double period_s) noexcept;
+  static ServoLaw from(const core::RobotModel& model, const PlantParams& p,
+                       double period_s) noexcept;
 
   /// Desired acceleration of joint `j` at `t_s` for position `q` and velocity `u`.
   [[nodiscard]] double acceleration(const ServoSegment& seg, std::size_t j, double t_s, double q,
@@ -90,16 +91,13 @@ class HitTracker {
 /// shared geometry (contact.hpp): penetration and the approach speed of the ball toward the
 /// paddle's contact point along the normal (> 0 closing). Any thread; no allocation.
 struct RelativeContact {
-  DiskContact disk;             ///< in the paddle frame
+  DiskContact disk;  ///< in the paddle frame
   double approach_speed_mps = 0.0;
 };
-[[nodiscard]] RelativeContact relative_contact(const Eigen::Vector3d& ball_p,
-                                               const Eigen::Vector3d& ball_v,
-                                               const Eigen::Isometry3d& W_T_paddle,
-                                               const Eigen::Vector3d& paddle_v,
-                                               const Eigen::Vector3d& paddle_w,
-                                               double ball_radius_m,
-                                               const core::Paddle& paddle) noexcept;
+[[nodiscard]] RelativeContact relative_contact(
+    const Eigen::Vector3d& ball_p, const Eigen::Vector3d& ball_v,
+    const Eigen::Isometry3d& W_T_paddle, const Eigen::Vector3d& paddle_v,
+    const Eigen::Vector3d& paddle_w, double ball_radius_m, const core::Paddle& paddle) noexcept;
 
 /// The state an engine hands back after a step.
 struct EngineOutputs {
@@ -175,7 +173,8 @@ struct LumpedLink {
   Eigen::Vector3d com_m = Eigen::Vector3d::Zero();
   Eigen::Matrix3d inertia_origin_kgm2 = Eigen::Matrix3d::Zero();
 };
-[[nodiscard]] LumpedLink link_mass_properties(const core::RobotModel& model, std::size_t j) noexcept;
+[[nodiscard]] LumpedLink link_mass_properties(const core::RobotModel& model,
+                                              std::size_t j) noexcept;
 
 /// Throws std::invalid_argument unless every joint has a positive link mass and torque limit
 /// and an axis, and the ball and plant parameters are usable.

@@ -14,9 +14,7 @@ SimCamera::SimCamera(const CameraParams& params, std::uint64_t seed, const hal::
   }
 }
 
-double SimCamera::uniform() noexcept {
-  return static_cast<double>(rng_() >> 11) * 0x1.0p-53;
-}
+double SimCamera::uniform() noexcept { return static_cast<double>(rng_() >> 11) * 0x1.0p-53; }
 
 double SimCamera::gaussian() noexcept {
   // Box-Muller written out (not std::normal_distribution) so the stream is the same with every

@@ -42,7 +42,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!in.get(setup)) return 0;
   AssemblerParams p;
   p.tracker_count = 1 + setup[0] % kMaxTrackers;
-  for (std::size_t i = 0; i < p.tracker_count; ++i) p.tracker_ids[i] = static_cast<std::uint32_t>((i * 5 + setup[1]) % 16);
+  for (std::size_t i = 0; i < p.tracker_count; ++i)
+    p.tracker_ids[i] = static_cast<std::uint32_t>((i * 5 + setup[1]) % 16);
   // Distinct ids: 5 is coprime to 16, so i*5 + c mod 16 never repeats for i < 8.
   p.max_counter_jump = 1 + setup[2] % 8;
   p.min_quality_pct = static_cast<std::uint8_t>(1 + setup[3] % 100);
@@ -59,7 +60,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::uint8_t kind = 0;
     std::uint16_t advance_us = 0;
     Frame f;
-    if (!in.get(kind) || !in.get(advance_us) || !in.get(f.id) || !in.get(f.dlc) || !in.get(f.data)) break;
+    if (!in.get(kind) || !in.get(advance_us) || !in.get(f.id) || !in.get(f.dlc) || !in.get(f.data))
+      break;
     now += static_cast<Nanos>(advance_us) * 1000;
     if ((kind & 3) == 0) {  // mostly well-formed ids and CRCs, so the sample rules are reached
       f.id = (f.id % 2 == 0 ? position_id(p.id_base, p.tracker_ids[f.data[7] % p.tracker_count])
@@ -80,7 +82,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::uint32_t t = s.tracker_id;
     require(t < 16 && a.tracker(t) != nullptr);
     for (std::size_t k = 0; k < 3; ++k) {
-      require(std::isfinite(s.obs.position_m[k]) && std::abs(s.obs.position_m[k]) <= p.max_abs_position_m);
+      require(std::isfinite(s.obs.position_m[k]) &&
+              std::abs(s.obs.position_m[k]) <= p.max_abs_position_m);
     }
     require(s.obs.sigma_m > 0.0f && static_cast<double>(s.obs.sigma_m) <= p.max_sigma_m + 1e-9);
     require(s.age_at_send_ns >= 0 && s.age_at_send_ns <= p.max_age_ns);

@@ -18,7 +18,8 @@ namespace {
 
 void write(const std::string& path, const std::vector<std::uint8_t>& bytes) {
   std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
 }
 
 std::vector<std::uint8_t> framed(Framing f, const std::vector<std::uint8_t>& message) {
@@ -34,7 +35,10 @@ std::vector<std::uint8_t> framed(Framing f, const std::vector<std::uint8_t>& mes
 std::vector<std::uint8_t> packed_monitor() {
   std::vector<std::uint8_t> b;
   auto varint = [&](std::uint64_t v) {
-    while (v >= 0x80) { b.push_back(static_cast<std::uint8_t>(v | 0x80)); v >>= 7; }
+    while (v >= 0x80) {
+      b.push_back(static_cast<std::uint8_t>(v | 0x80));
+      v >>= 7;
+    }
     b.push_back(static_cast<std::uint8_t>(v));
   };
   // header
@@ -42,11 +46,18 @@ std::vector<std::uint8_t> packed_monitor() {
   {
     std::vector<std::uint8_t> save;
     save.swap(b);
-    varint(0x08); varint(kMonitorMessageId); varint(0x10); varint(3); varint(0x18); varint(2);
+    varint(0x08);
+    varint(kMonitorMessageId);
+    varint(0x10);
+    varint(3);
+    varint(0x18);
+    varint(2);
     h.swap(b);
     b.swap(save);
   }
-  b.push_back(0x0A); varint(h.size()); b.insert(b.end(), h.begin(), h.end());
+  b.push_back(0x0A);
+  varint(h.size());
+  b.insert(b.end(), h.begin(), h.end());
   // monitorData { measuredJointPosition { value packed } }
   std::vector<std::uint8_t> jv = {0x0A, 56};
   for (int i = 0; i < 7; ++i) {
@@ -57,10 +68,14 @@ std::vector<std::uint8_t> packed_monitor() {
   }
   std::vector<std::uint8_t> md = {0x0A, static_cast<std::uint8_t>(jv.size())};
   md.insert(md.end(), jv.begin(), jv.end());
-  b.push_back(0x1A); varint(md.size()); b.insert(b.end(), md.begin(), md.end());
+  b.push_back(0x1A);
+  varint(md.size());
+  b.insert(b.end(), md.begin(), md.end());
   // connectionInfo { sessionState 4, quality 3 }
   const std::vector<std::uint8_t> ci = {0x08, 4, 0x10, 3};
-  b.push_back(0x22); varint(ci.size()); b.insert(b.end(), ci.begin(), ci.end());
+  b.push_back(0x22);
+  varint(ci.size());
+  b.insert(b.end(), ci.begin(), ci.end());
   return b;
 }
 
@@ -93,7 +108,8 @@ int main(int argc, char** argv) {
     const EncodeResult r = encode_monitor(m, buf);
     buf.resize(r.size);
     write(root + "/fri_monitor/session" + std::to_string(s), buf);
-    write(root + "/fri_monitor/session" + std::to_string(s) + "_fri2", framed(Framing::kFri2LengthCrc, buf));
+    write(root + "/fri_monitor/session" + std::to_string(s) + "_fri2",
+          framed(Framing::kFri2LengthCrc, buf));
     n += 2;
   }
   write(root + "/fri_monitor/packed", packed_monitor());
@@ -104,7 +120,8 @@ int main(int argc, char** argv) {
   c.reflected_seq = 104;
   std::vector<std::uint8_t> buf(kMaxDatagramBytes);
   EncodeResult r = encode_command(c, buf);
-  write(root + "/fri_command/header_only", std::vector<std::uint8_t>(buf.begin(), buf.begin() + static_cast<long>(r.size)));
+  write(root + "/fri_command/header_only",
+        std::vector<std::uint8_t>(buf.begin(), buf.begin() + static_cast<long>(r.size)));
   c.has_joint_position = true;
   for (std::size_t i = 0; i < 7; ++i) c.q[i] = -0.2 * static_cast<double>(i);
   r = encode_command(c, buf);
@@ -113,7 +130,8 @@ int main(int argc, char** argv) {
   write(root + "/fri_command/position_fri2", framed(Framing::kFri2LengthCrc, pos));
   c.has_joint_torque = true;
   r = encode_command(c, buf);
-  write(root + "/fri_command/position_torque", std::vector<std::uint8_t>(buf.begin(), buf.begin() + static_cast<long>(r.size)));
+  write(root + "/fri_command/position_torque",
+        std::vector<std::uint8_t>(buf.begin(), buf.begin() + static_cast<long>(r.size)));
   n += 4;
   std::printf("wrote %d seeds\n", n);
   return 0;

@@ -9,9 +9,9 @@
 #include <tuple>
 #include <vector>
 
+#include "deployments.hpp"
 #include "juggler/cfg/config.hpp"
 #include "juggler/core/alloc_guard.hpp"
-#include "deployments.hpp"
 #include "run.hpp"
 
 namespace juggler::app {
@@ -53,7 +53,7 @@ TEST_P(ClosedLoop, JugglesSixtySecondsInsideTheLimits) {
   RecordProperty("lateral_rms_mm", static_cast<int>(s.lateral_rms_m * 1000.0));
   EXPECT_FALSE(s.dropped) << "dropped at " << s.time_to_drop_s << " s";
   EXPECT_NEAR(s.sim_time_s, 60.0, 0.01);
-  EXPECT_EQ(s.limit_violations, 0u);  // the command-stream monitor's count
+  EXPECT_EQ(s.limit_violations, 0u);                   // the command-stream monitor's count
   EXPECT_GE(s.extra.at("monitor_checked"), 59'000.0);  // ... over every command sent
   // Counted over whole cycles (await_state to record). Simbody's own are apart and many; MuJoCo
   // is not exempt: the whole simulated cycle, plant included, allocates nothing.
@@ -86,7 +86,8 @@ INSTANTIATE_TEST_SUITE_P(
                           Case{"near_left_high", "cfg/sim.yaml", start("[0.70, -0.20, 1.2]")},
                           Case{"far_right_low", "cfg/sim.yaml", start("[1.10, -0.25, 0.9]")},
                           Case{"centre_left", "cfg/sim.yaml", start("[0.88, 0.30, 1.1]")},
-                          Case{"iiwa14_centre", "cfg/sim.yaml",
+                          Case{"iiwa14_centre",
+                               "cfg/sim.yaml",
                                {"robot.model=iiwa14", "sim.ball.start_position=[0.88, 0.0, 1.0]"}},
                           Case{"paper_scenario", "cfg/scenarios/paper.yaml", {}}),
         ::testing::ValuesIn(kEngines)),
@@ -138,7 +139,8 @@ struct UnknownBall {
 
 void PrintTo(const UnknownBall& c, std::ostream* os) { *os << c.name; }
 
-class ClosedLoopUnknownBall : public ::testing::TestWithParam<std::tuple<UnknownBall, const char*>> {};
+class ClosedLoopUnknownBall
+    : public ::testing::TestWithParam<std::tuple<UnknownBall, const char*>> {};
 
 TEST_P(ClosedLoopUnknownBall, ApexWithinFivePercentOnlyWithTheOnlineRestitution) {
   const UnknownBall& c = std::get<0>(GetParam());
@@ -238,10 +240,10 @@ TEST_P(ClosedLoopUnknownDrag, TennisBallDragEstimatedAndApexCloser) {
   RecordProperty("drag_estimate_x10000", static_cast<int>(online.drag_per_m * 10000.0));
   RecordProperty("apex_error_online_um", static_cast<int>(online.apex_error_m * 1e6));
   RecordProperty("apex_error_configured_um", static_cast<int>(configured.apex_error_m * 1e6));
-  std::printf("[ measured ] plant k %.4f /m, estimate %.4f /m; apex error %.1f mm online, %.1f mm "
-              "with the configured drag\n",
-              plant_k, online.drag_per_m, 1000.0 * online.apex_error_m,
-              1000.0 * configured.apex_error_m);
+  std::printf(
+      "[ measured ] plant k %.4f /m, estimate %.4f /m; apex error %.1f mm online, %.1f mm "
+      "with the configured drag\n",
+      plant_k, online.drag_per_m, 1000.0 * online.apex_error_m, 1000.0 * configured.apex_error_m);
   EXPECT_EQ(online.summary.extra.at("estimator_drag_online"), 1.0);
   EXPECT_GE(online.summary.extra.at("estimator_drag_measured"), 30.0);
   // Measured 0.0171 (3 % off). One flight's k has a standard error of about 0.04 /m here, the

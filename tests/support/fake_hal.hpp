@@ -16,7 +16,8 @@ class FakeClock final : public hal::Clock {
 /// Follows each command exactly, one period later. Knobs turn faults on.
 class FakeArm final : public hal::Arm {
  public:
-  FakeArm(FakeClock& clock, hal::Nanos period, const hal::Vec7& q0) : clock_(clock), period_(period) {
+  FakeArm(FakeClock& clock, hal::Nanos period, const hal::Vec7& q0)
+      : clock_(clock), period_(period) {
     state_ = {};
     state_.q_rad = q0;
     state_.q_commanded_rad = q0;
@@ -73,8 +74,8 @@ class FakeArm final : public hal::Arm {
   int timeouts = 0;  ///< this many timeouts in a row
   bool nan_next = false;
   double lag_rad = 0.0;
-  int hold_next = 0;             ///< this many answers are not applied (the robot holds)
-  std::uint32_t skip_seq = 0;    ///< the next state's counter jumps by this many more
+  int hold_next = 0;           ///< this many answers are not applied (the robot holds)
+  std::uint32_t skip_seq = 0;  ///< the next state's counter jumps by this many more
   hal::SessionState session = hal::SessionState::kCommandingActive;
   hal::SafetyState safety = hal::SafetyState::kNormal;
   long sent = 0;

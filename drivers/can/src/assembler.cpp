@@ -35,7 +35,8 @@ std::uint64_t AssemblerCounters::rejected() const noexcept {
 }
 
 const char* invalid_params(const AssemblerParams& p) noexcept {
-  if (!valid_id_base(p.id_base)) return "id_base must be even and leave room for 16 trackers below 0x800";
+  if (!valid_id_base(p.id_base))
+    return "id_base must be even and leave room for 16 trackers below 0x800";
   if (p.tracker_count == 0 || p.tracker_count > kMaxTrackers) return "between 1 and 8 tracker ids";
   for (std::size_t i = 0; i < p.tracker_count; ++i) {
     if (p.tracker_ids[i] > kMaxTrackerId) return "tracker ids must be 0..15";
@@ -52,7 +53,8 @@ const char* invalid_params(const AssemblerParams& p) noexcept {
 
 SampleAssembler::SampleAssembler(const AssemblerParams& params) noexcept : params_(params) {
   if (params_.tracker_count > kMaxTrackers) params_.tracker_count = kMaxTrackers;
-  for (std::size_t i = 0; i < params_.tracker_count; ++i) tracks_[i].tracker_id = params_.tracker_ids[i];
+  for (std::size_t i = 0; i < params_.tracker_count; ++i)
+    tracks_[i].tracker_id = params_.tracker_ids[i];
 }
 
 const TrackerState* SampleAssembler::tracker(std::uint32_t tracker_id) const noexcept {
@@ -160,7 +162,8 @@ Verdict SampleAssembler::complete(TrackerState& t, const Frame& status, Nanos re
   t.silent = false;
 
   bool position_available = true;
-  for (std::int16_t p : r.position) position_available = position_available && p != kPositionNotAvailable;
+  for (std::int16_t p : r.position)
+    position_available = position_available && p != kPositionNotAvailable;
   if (r.quality > kMaxQualityPct || r.age == kU16NotAvailable) return Verdict::kBadValue;
   if (r.quality == 0) return Verdict::kNoBall;
   if (!position_available || r.sigma == 0 || r.sigma == kU16NotAvailable) return Verdict::kBadValue;
@@ -179,7 +182,8 @@ Verdict SampleAssembler::complete(TrackerState& t, const Frame& status, Nanos re
   // Capture on the HAL clock: the BallPos frame's kernel receive time less the age the tracker
   // stamped (the bus's own delay, one frame time, stays in: docs/protocol.md).
   s.obs.capture_stamp_ns = pos_receive_ns - s.age_at_send_ns;
-  if (t.accepted_any && s.obs.capture_stamp_ns <= t.last_capture_ns) return Verdict::kStampBackwards;
+  if (t.accepted_any && s.obs.capture_stamp_ns <= t.last_capture_ns)
+    return Verdict::kStampBackwards;
 
   s.obs.seq = t.seq;
   s.tracker_id = t.tracker_id;

@@ -6,7 +6,8 @@ namespace juggler::can {
 
 CanBallPublisher::CanBallPublisher(const CanPublisherParams& params) : params_(params) {
   if (!valid_id_base(params_.id_base)) {
-    throw std::runtime_error("can: id_base must be even and leave room for 16 trackers below 0x800");
+    throw std::runtime_error(
+        "can: id_base must be even and leave room for 16 trackers below 0x800");
   }
   if (params_.tracker_id > kMaxTrackerId) throw std::runtime_error("can: tracker_id must be 0..15");
 }
@@ -27,7 +28,8 @@ bool CanBallPublisher::publish(TrackerSample sample) noexcept {
   sample.counter = counter_++;
   Frame pos, status;
   encode(sample, params_.id_base, pos, status);
-  const bool ok = socket_.write(pos) == CanSocket::Io::kOk && socket_.write(status) == CanSocket::Io::kOk;
+  const bool ok =
+      socket_.write(pos) == CanSocket::Io::kOk && socket_.write(status) == CanSocket::Io::kOk;
   if (ok) {
     ++published_;
   } else {

@@ -59,7 +59,8 @@ hal::Nanos hal_minus_realtime(const hal::Clock& clock) noexcept {
     const hal::Nanos b = clock.now();
     if (b - a < best_window) {
       best_window = b - a;
-      offset = a + (b - a) / 2 - (static_cast<hal::Nanos>(rt.tv_sec) * hal::kNanosPerSecond + rt.tv_nsec);
+      offset = a + (b - a) / 2 -
+               (static_cast<hal::Nanos>(rt.tv_sec) * hal::kNanosPerSecond + rt.tv_nsec);
     }
   }
   return offset;
@@ -132,7 +133,8 @@ int CanBallSource::poll(std::span<hal::BallObservation> out) noexcept {
   return drain(out.size(), [&out](int written, const CanSample& s) {
     // Oldest first across trackers: insert by capture time (a handful per poll).
     int k = written;
-    while (k > 0 && out[static_cast<std::size_t>(k - 1)].capture_stamp_ns > s.obs.capture_stamp_ns) {
+    while (k > 0 &&
+           out[static_cast<std::size_t>(k - 1)].capture_stamp_ns > s.obs.capture_stamp_ns) {
       out[static_cast<std::size_t>(k)] = out[static_cast<std::size_t>(k - 1)];
       --k;
     }
@@ -143,7 +145,8 @@ int CanBallSource::poll(std::span<hal::BallObservation> out) noexcept {
 int CanBallSource::poll_samples(std::span<CanSample> out) noexcept {
   return drain(out.size(), [&out](int written, const CanSample& s) {
     int k = written;
-    while (k > 0 && out[static_cast<std::size_t>(k - 1)].obs.capture_stamp_ns > s.obs.capture_stamp_ns) {
+    while (k > 0 &&
+           out[static_cast<std::size_t>(k - 1)].obs.capture_stamp_ns > s.obs.capture_stamp_ns) {
       out[static_cast<std::size_t>(k)] = out[static_cast<std::size_t>(k - 1)];
       --k;
     }

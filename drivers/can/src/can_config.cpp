@@ -1,8 +1,8 @@
 // The `can:` section schemas (docs/can.md lists every key).
 #include "juggler/can/can_config.hpp"
 
-#include <charconv>
 #include <net/if.h>
+#include <charconv>
 
 namespace juggler::can {
 namespace {
@@ -31,13 +31,15 @@ void read_id_base(Map& m, std::uint32_t& out) {
   if (ok) {
     const bool hex = text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X');
     const char* begin = text.data() + (hex ? 2 : 0);
-    const auto [end, error] = std::from_chars(begin, text.data() + text.size(), value, hex ? 16 : 10);
+    const auto [end, error] =
+        std::from_chars(begin, text.data() + text.size(), value, hex ? 16 : 10);
     ok = error == std::errc() && end == text.data() + text.size() && value <= 0x7FF;
   }
   if (!ok || !valid_id_base(static_cast<std::uint32_t>(value))) {
     cfg::fail(v->origin, key,
               "expected an even 11-bit CAN id (decimal or 0x...) at most 0x7E0, so that the 32 "
-              "ids of trackers 0..15 fit, got " + cfg::describe(*v));
+              "ids of trackers 0..15 fit, got " +
+                  cfg::describe(*v));
   }
   out = static_cast<std::uint32_t>(value);
 }
@@ -50,16 +52,20 @@ void read_can_section(Map& m, CanParams& p) {
   read_id_base(m, c.id_base);
   if (const cfg::Tree* list = m.take("trackers", Presence::kOptional)) {
     const std::string key = m.path_of("trackers");
-    if (list->kind != cfg::Tree::Kind::kList || list->items.empty() || list->items.size() > kMaxTrackers) {
-      cfg::fail(list->origin, key, "expected a list of 1 to 8 tracker ids (0..15), got " + cfg::describe(*list));
+    if (list->kind != cfg::Tree::Kind::kList || list->items.empty() ||
+        list->items.size() > kMaxTrackers) {
+      cfg::fail(list->origin, key,
+                "expected a list of 1 to 8 tracker ids (0..15), got " + cfg::describe(*list));
     }
     c.tracker_count = list->items.size();
     for (std::size_t i = 0; i < list->items.size(); ++i) {
       int id = 0;
-      cfg::convert(list->items[i], key + "[" + std::to_string(i) + "]", id, closed(0, kMaxTrackerId));
+      cfg::convert(list->items[i], key + "[" + std::to_string(i) + "]", id,
+                   closed(0, kMaxTrackerId));
       for (std::size_t j = 0; j < i; ++j) {
         if (c.tracker_ids[j] == static_cast<std::uint32_t>(id)) {
-          cfg::fail(list->items[i].origin, key, "expected distinct tracker ids, got " + std::to_string(id) + " twice");
+          cfg::fail(list->items[i].origin, key,
+                    "expected distinct tracker ids, got " + std::to_string(id) + " twice");
         }
       }
       c.tracker_ids[i] = static_cast<std::uint32_t>(id);

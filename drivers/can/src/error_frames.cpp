@@ -31,7 +31,8 @@ CanFaultBits decode_error_frame(const Frame& f) noexcept {
     const std::uint8_t ctrl = f.dlc >= 2 ? f.data[1] : 0;
     if ((ctrl & (err::kCtrlRxPassive | err::kCtrlTxPassive)) != 0) set(CanFault::kErrorPassive);
     if ((ctrl & (err::kCtrlRxWarning | err::kCtrlTxWarning)) != 0) set(CanFault::kErrorWarning);
-    if ((ctrl & (err::kCtrlRxOverflow | err::kCtrlTxOverflow)) != 0) set(CanFault::kControllerOverflow);
+    if ((ctrl & (err::kCtrlRxOverflow | err::kCtrlTxOverflow)) != 0)
+      set(CanFault::kControllerOverflow);
     if ((ctrl & err::kCtrlActive) != 0) set(CanFault::kErrorActive);
   }
   return bits;

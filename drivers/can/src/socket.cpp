@@ -29,7 +29,8 @@ namespace {
 // The interface's state through an ordinary socket, so that the messages are the same on a
 // kernel without AF_CAN.
 void check_interface(const std::string& interface) {
-  if (interface.empty() || interface.size() >= IFNAMSIZ || ::if_nametoindex(interface.c_str()) == 0) {
+  if (interface.empty() || interface.size() >= IFNAMSIZ ||
+      ::if_nametoindex(interface.c_str()) == 0) {
     fail(interface, "no such interface");
   }
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
@@ -122,7 +123,8 @@ CanSocket::Io CanSocket::read(Frame& frame, timespec& kernel_stamp, timespec& re
   kernel_stamp = timespec{};
   for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
     if (c->cmsg_level != SOL_SOCKET) continue;
-    if (c->cmsg_type == SCM_TIMESTAMPNS) std::memcpy(&kernel_stamp, CMSG_DATA(c), sizeof kernel_stamp);
+    if (c->cmsg_type == SCM_TIMESTAMPNS)
+      std::memcpy(&kernel_stamp, CMSG_DATA(c), sizeof kernel_stamp);
     if (c->cmsg_type == SO_RXQ_OVFL) std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
   }
   if (static_cast<std::size_t>(n) != sizeof cf) {  // not a classic frame (FD frames are off)

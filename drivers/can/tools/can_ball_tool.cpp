@@ -64,9 +64,11 @@ std::uint64_t g_poll_allocations = 0;
 void print_summary(const can::CanBallSource& src, std::uint64_t printed, double seconds) {
   const can::AssemblerCounters& c = src.counters();
   const can::SourceCounters& s = src.source_counters();
-  std::printf("{\"summary\": true, \"samples\": %llu, \"seconds\": %.3f, \"frames\": %llu, \"rejected\": %llu",
-              static_cast<unsigned long long>(printed), seconds,
-              static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.rejected()));
+  std::printf(
+      "{\"summary\": true, \"samples\": %llu, \"seconds\": %.3f, \"frames\": %llu, \"rejected\": "
+      "%llu",
+      static_cast<unsigned long long>(printed), seconds, static_cast<unsigned long long>(c.frames),
+      static_cast<unsigned long long>(c.rejected()));
   std::printf(", \"verdicts\": {");
   for (std::size_t i = 0; i < can::kVerdictCount; ++i) {
     std::printf("%s\"%s\": %llu", i ? ", " : "", can::to_string(static_cast<Verdict>(i)),
@@ -77,12 +79,15 @@ void print_summary(const can::CanBallSource& src, std::uint64_t printed, double 
     std::printf("%s\"%s\": %llu", i ? ", " : "", can::to_string(static_cast<can::CanFault>(i)),
                 static_cast<unsigned long long>(s.faults[i]));
   }
-  std::printf("}, \"error_frames\": %llu, \"bus_off\": %s, \"kernel_dropped\": %llu, \"read_errors\": %llu",
-              static_cast<unsigned long long>(s.error_frames), src.bus_off() ? "true" : "false",
-              static_cast<unsigned long long>(s.kernel_dropped), static_cast<unsigned long long>(s.read_errors));
-  std::printf(", \"lost_samples\": %llu, \"resyncs\": %llu, \"silent_timeouts\": %llu, \"silent\": [",
-              static_cast<unsigned long long>(c.lost_samples), static_cast<unsigned long long>(c.resyncs),
-              static_cast<unsigned long long>(c.silent_timeouts));
+  std::printf(
+      "}, \"error_frames\": %llu, \"bus_off\": %s, \"kernel_dropped\": %llu, \"read_errors\": %llu",
+      static_cast<unsigned long long>(s.error_frames), src.bus_off() ? "true" : "false",
+      static_cast<unsigned long long>(s.kernel_dropped),
+      static_cast<unsigned long long>(s.read_errors));
+  std::printf(
+      ", \"lost_samples\": %llu, \"resyncs\": %llu, \"silent_timeouts\": %llu, \"silent\": [",
+      static_cast<unsigned long long>(c.lost_samples), static_cast<unsigned long long>(c.resyncs),
+      static_cast<unsigned long long>(c.silent_timeouts));
   bool first = true;
   for (const can::TrackerState& t : src.assembler().trackers()) {
     if (!t.silent) continue;
@@ -127,13 +132,14 @@ int listen(can::CanParams params, std::uint64_t count, double seconds) {
     }
     for (int i = 0; i < n && (count == 0 || printed < count); ++i) {
       const can::CanSample& s = buf[static_cast<std::size_t>(i)];
-      std::printf("{\"tracker_id\": %u, \"counter\": %u, \"seq\": %u, \"position_m\": [%.4f, %.4f, %.4f], "
-                  "\"sigma_m\": %.5f, \"quality_pct\": %u, \"age_at_send_s\": %.5f, "
-                  "\"capture_ns\": %lld, \"receive_ns\": %lld}\n",
-                  s.tracker_id, s.counter, s.obs.seq, s.obs.position_m[0], s.obs.position_m[1],
-                  s.obs.position_m[2], static_cast<double>(s.obs.sigma_m), s.quality_pct,
-                  hal::to_seconds(s.age_at_send_ns), static_cast<long long>(s.obs.capture_stamp_ns),
-                  static_cast<long long>(s.receive_ns));
+      std::printf(
+          "{\"tracker_id\": %u, \"counter\": %u, \"seq\": %u, \"position_m\": [%.4f, %.4f, %.4f], "
+          "\"sigma_m\": %.5f, \"quality_pct\": %u, \"age_at_send_s\": %.5f, "
+          "\"capture_ns\": %lld, \"receive_ns\": %lld}\n",
+          s.tracker_id, s.counter, s.obs.seq, s.obs.position_m[0], s.obs.position_m[1],
+          s.obs.position_m[2], static_cast<double>(s.obs.sigma_m), s.quality_pct,
+          hal::to_seconds(s.age_at_send_ns), static_cast<long long>(s.obs.capture_stamp_ns),
+          static_cast<long long>(s.receive_ns));
       ++printed;
     }
     std::fflush(stdout);
@@ -159,9 +165,11 @@ int send(const can::CanPublisherParams& params, can::TrackerSample sample, const
     next += period;
     std::this_thread::sleep_until(next);
   }
-  std::printf("{\"summary\": true, \"sent\": %llu, \"failed\": %llu, \"tracker_id\": %u, \"id_base\": %u}\n",
-              static_cast<unsigned long long>(pub.published()), static_cast<unsigned long long>(pub.failed()),
-              params.tracker_id, params.id_base);
+  std::printf(
+      "{\"summary\": true, \"sent\": %llu, \"failed\": %llu, \"tracker_id\": %u, \"id_base\": "
+      "%u}\n",
+      static_cast<unsigned long long>(pub.published()),
+      static_cast<unsigned long long>(pub.failed()), params.tracker_id, params.id_base);
   return pub.failed() == 0 && k == count ? 0 : 1;
 }
 
@@ -178,7 +186,8 @@ int main(int argc, char** argv) {
   double listen_seconds = 0, silent_s = 0.1, max_age_s = 0.1, pair_s = 0.1, max_abs_m = 3.0;
   int min_quality = 1;
   bool no_filter = false;
-  CLI::App* l = app.add_subcommand("listen", "print each decoded sample (JSON lines), then the counters");
+  CLI::App* l =
+      app.add_subcommand("listen", "print each decoded sample (JSON lines), then the counters");
   l->add_option("--interface", interface, "CAN interface")->required();
   l->add_option("--count", listen_count, "stop after N samples (0: no limit)");
   l->add_option("--seconds", listen_seconds, "stop after S seconds (0: until Ctrl-C)");
@@ -189,7 +198,8 @@ int main(int argc, char** argv) {
   l->add_option("--max-age-s", max_age_s, "older samples are stale");
   l->add_option("--pair-window-s", pair_s, "the longest a BallPos waits for its BallStatus");
   l->add_option("--max-abs-position-m", max_abs_m, "workspace box (default 3.0)");
-  l->add_option("--min-quality-pct", min_quality, "lower quality is rejected (default 1)")->check(CLI::Range(1, 100));
+  l->add_option("--min-quality-pct", min_quality, "lower quality is rejected (default 1)")
+      ->check(CLI::Range(1, 100));
 
   can::CanPublisherParams pp;
   std::string position_text, step_text = "0,0,0";
@@ -201,11 +211,13 @@ int main(int argc, char** argv) {
   s->add_option("--position", position_text, "X,Y,Z in metres")->required();
   s->add_option("--tracker-id", pp.tracker_id, "tracker id 0..15 (default 1)");
   s->add_option("--count", send_count, "samples to send (default 1)");
-  s->add_option("--rate-hz", rate_hz, "samples per second (default 200)")->check(CLI::PositiveNumber);
+  s->add_option("--rate-hz", rate_hz, "samples per second (default 200)")
+      ->check(CLI::PositiveNumber);
   s->add_option("--step-m", step_text, "DX,DY,DZ added per sample (default 0,0,0)");
   s->add_option("--sigma-m", sigma_m, "sigma sent (default 0.0015)");
   s->add_option("--age-s", age_s, "age at send (default 0.01)");
-  s->add_option("--quality-pct", quality, "quality sent, 0..100 (default 100)")->check(CLI::Range(0, 100));
+  s->add_option("--quality-pct", quality, "quality sent, 0..100 (default 100)")
+      ->check(CLI::Range(0, 100));
   s->add_option("--id-base", id_base_text, "the protocol's base id (default 0x300)");
   CLI11_PARSE(app, argc, argv);
 
@@ -213,7 +225,8 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   std::uint32_t id_base = 0;
   if (!parse_id(id_base_text, id_base) || !can::valid_id_base(id_base)) {
-    std::fprintf(stderr, "juggler-can-ball: --id-base: expected an even 11-bit id at most 0x7E0, got %s\n",
+    std::fprintf(stderr,
+                 "juggler-can-ball: --id-base: expected an even 11-bit id at most 0x7E0, got %s\n",
                  id_base_text.c_str());
     return 64;
   }
@@ -243,11 +256,13 @@ int main(int argc, char** argv) {
     can::TrackerSample sample;
     double step[3] = {0, 0, 0};
     if (!parse_vec3(position_text, sample.position_m)) {
-      std::fprintf(stderr, "juggler-can-ball: --position: expected X,Y,Z, got %s\n", position_text.c_str());
+      std::fprintf(stderr, "juggler-can-ball: --position: expected X,Y,Z, got %s\n",
+                   position_text.c_str());
       return 64;
     }
     if (!parse_vec3(step_text, step)) {
-      std::fprintf(stderr, "juggler-can-ball: --step-m: expected DX,DY,DZ, got %s\n", step_text.c_str());
+      std::fprintf(stderr, "juggler-can-ball: --step-m: expected DX,DY,DZ, got %s\n",
+                   step_text.c_str());
       return 64;
     }
     pp.interface = interface;

@@ -4,8 +4,8 @@
 
 #include <stdexcept>
 
-#include "juggler/dds/wire/ball.h"
 #include "domain.hpp"
+#include "juggler/dds/wire/ball.h"
 
 namespace juggler::dds {
 

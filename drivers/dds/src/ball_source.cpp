@@ -5,8 +5,8 @@
 #include <ctime>
 #include <stdexcept>
 
-#include "juggler/dds/wire/ball.h"
 #include "domain.hpp"
+#include "juggler/dds/wire/ball.h"
 
 namespace juggler::dds {
 
@@ -59,8 +59,8 @@ void DdsBallSource::configure() {
     dds_delete_qos(qos);
     detail::check(reader_, "dds_create_reader (ball)");
     waitset_ = detail::check(dds_create_waitset(participant_), "dds_create_waitset");
-    const dds_entity_t cond = detail::check(
-        dds_create_readcondition(reader_, kUnreadMask), "dds_create_readcondition");
+    const dds_entity_t cond =
+        detail::check(dds_create_readcondition(reader_, kUnreadMask), "dds_create_readcondition");
     detail::check(dds_waitset_attach(waitset_, cond, 0), "dds_waitset_attach");
   } catch (...) {
     teardown();
@@ -110,13 +110,17 @@ int DdsBallSource::poll(std::span<hal::BallObservation> out) noexcept {
         continue;
       }
       const juggler_dds_wire_BallObservation& w = buffers_->samples[i];
-      const RawBallSample raw{w.tracker_id, w.capture_ns, w.seq,
-                              {w.position_m[0], w.position_m[1], w.position_m[2]}, w.sigma_m};
+      const RawBallSample raw{w.tracker_id,
+                              w.capture_ns,
+                              w.seq,
+                              {w.position_m[0], w.position_m[1], w.position_m[2]},
+                              w.sigma_m};
       hal::BallObservation obs{};
       if (accepted(filter_.process(raw, receive_ns, obs))) {
         // Oldest first across trackers: insert by capture time (the batch is small).
         int k = written++;
-        while (k > 0 && out[static_cast<std::size_t>(k - 1)].capture_stamp_ns > obs.capture_stamp_ns) {
+        while (k > 0 &&
+               out[static_cast<std::size_t>(k - 1)].capture_stamp_ns > obs.capture_stamp_ns) {
           out[static_cast<std::size_t>(k)] = out[static_cast<std::size_t>(k - 1)];
           --k;
         }

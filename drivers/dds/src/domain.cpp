@@ -19,8 +19,8 @@ namespace {
 struct Entry {
   dds_entity_t handle = 0;
   int users = 0;
-  std::string xml;        ///< what it was created from (the interface put in)
-  std::string selected;   ///< Cyclone's "selected interfaces" list
+  std::string xml;       ///< what it was created from (the interface put in)
+  std::string selected;  ///< Cyclone's "selected interfaces" list
 };
 std::mutex g_mutex;
 std::map<std::uint32_t, Entry>& domains() {
@@ -40,7 +40,7 @@ constexpr const char* kTraceConfig =
     "<CycloneDDS><Domain Id=\"any\"><Tracing><Category>config</Category>"
     "<OutputFile>/dev/null</OutputFile></Tracing></Domain></CycloneDDS>";
 std::mutex g_sink_mutex;
-std::string g_selected;                        // guarded by g_sink_mutex
+std::string g_selected;                                  // guarded by g_sink_mutex
 std::vector<std::pair<std::string, std::string>> g_log;  // (whole line, text); g_sink_mutex
 
 std::string_view without_newline(std::string_view s) {
@@ -107,8 +107,8 @@ void acquire_domain(const DdsParams& params) {
     if (it->second.xml != xml) {
       throw std::runtime_error("dds: domain " + std::to_string(params.domain_id) +
                                " is already open in this process with another Cyclone config "
-                               "or interface than " + params.config_path + " on " +
-                               params.network_interface);
+                               "or interface than " +
+                               params.config_path + " on " + params.network_interface);
     }
     ++it->second.users;
     return;
@@ -150,10 +150,11 @@ void open_topic(const DdsParams& params, const dds_topic_descriptor* type, const
                 const char* what, TopicEndpoint& out) {
   acquire_domain(params);
   out.domain_held = true;
-  out.participant = check(dds_create_participant(params.domain_id, nullptr, nullptr),
-                          "dds_create_participant");
+  out.participant =
+      check(dds_create_participant(params.domain_id, nullptr, nullptr), "dds_create_participant");
   const std::string call = std::string("dds_create_topic (") + what + ")";
-  out.topic = check(dds_create_topic(out.participant, type, name.c_str(), nullptr, nullptr), call.c_str());
+  out.topic =
+      check(dds_create_topic(out.participant, type, name.c_str(), nullptr, nullptr), call.c_str());
 }
 
 void close_topic(std::uint32_t domain_id, TopicEndpoint& e) noexcept {

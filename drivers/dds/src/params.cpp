@@ -40,9 +40,11 @@ DdsParams read_dds_params(const YAML::Node& node, DdsParams p) {
   if (!node || node.IsNull()) return p;
   if (!node.IsMap()) throw std::runtime_error("dds: must be a mapping");
   static const std::set<std::string> kKeys = {
-      "domain", "config", "interface", "ball_topic", "state_topic", "state_rate_hz", "reader_depth",
-      "tracker_id", "tracker_ids", "max_age_s", "future_tolerance_s", "max_abs_position_m", "max_sigma_m",
-      "restart_min_jump", "restart_gap_s", "tracker_clock", "max_drift_ppm"};
+      "domain",       "config",           "interface",          "ball_topic",
+      "state_topic",  "state_rate_hz",    "reader_depth",       "tracker_id",
+      "tracker_ids",  "max_age_s",        "future_tolerance_s", "max_abs_position_m",
+      "max_sigma_m",  "restart_min_jump", "restart_gap_s",      "tracker_clock",
+      "max_drift_ppm"};
   for (const auto& kv : node) {
     const auto key = kv.first.as<std::string>();
     if (kKeys.count(key) == 0) bad(key, "unknown key");
@@ -55,7 +57,8 @@ DdsParams read_dds_params(const YAML::Node& node, DdsParams p) {
   if (node["config"]) p.config_path = get<std::string>(node, "config");
   if (node["interface"]) {
     p.network_interface = get<std::string>(node, "interface");
-    if (!valid_interface_name(p.network_interface)) bad("interface", "not a network interface name");
+    if (!valid_interface_name(p.network_interface))
+      bad("interface", "not a network interface name");
   }
   if (node["ball_topic"]) p.ball_topic = get<std::string>(node, "ball_topic");
   if (node["state_topic"]) p.state_topic = get<std::string>(node, "state_topic");
@@ -108,7 +111,8 @@ DdsParams read_dds_params(const YAML::Node& node, DdsParams p) {
   }
   if (node["max_sigma_m"]) {
     c.max_sigma_m = get<double>(node, "max_sigma_m");
-    if (!(c.max_sigma_m > 0.0) || !std::isfinite(c.max_sigma_m)) bad("max_sigma_m", "must be positive");
+    if (!(c.max_sigma_m > 0.0) || !std::isfinite(c.max_sigma_m))
+      bad("max_sigma_m", "must be positive");
   }
   if (node["restart_min_jump"]) {
     const auto d = get<long long>(node, "restart_min_jump");
@@ -117,9 +121,12 @@ DdsParams read_dds_params(const YAML::Node& node, DdsParams p) {
   }
   if (node["tracker_clock"]) {
     const auto v = get<std::string>(node, "tracker_clock");
-    if (v == "same_as_hal") c.clock = TrackerClock::kSameAsHal;
-    else if (v == "estimate") c.clock = TrackerClock::kEstimate;
-    else bad("tracker_clock", "must be same_as_hal or estimate");
+    if (v == "same_as_hal")
+      c.clock = TrackerClock::kSameAsHal;
+    else if (v == "estimate")
+      c.clock = TrackerClock::kEstimate;
+    else
+      bad("tracker_clock", "must be same_as_hal or estimate");
   }
   if (node["max_drift_ppm"]) {
     c.max_drift_ppm = get<double>(node, "max_drift_ppm");

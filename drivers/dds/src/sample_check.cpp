@@ -28,14 +28,14 @@ namespace {
 // Saturating arithmetic: stamps come from the wire and may be anything.
 Nanos sat_sub(Nanos a, Nanos b) noexcept {
   Nanos r;
-  if (__builtin_sub_overflow(a, b, &r)) return b < 0 ? std::numeric_limits<Nanos>::max()
-                                                     : std::numeric_limits<Nanos>::min();
+  if (__builtin_sub_overflow(a, b, &r))
+    return b < 0 ? std::numeric_limits<Nanos>::max() : std::numeric_limits<Nanos>::min();
   return r;
 }
 Nanos sat_add(Nanos a, Nanos b) noexcept {
   Nanos r;
-  if (__builtin_add_overflow(a, b, &r)) return b > 0 ? std::numeric_limits<Nanos>::max()
-                                                     : std::numeric_limits<Nanos>::min();
+  if (__builtin_add_overflow(a, b, &r))
+    return b > 0 ? std::numeric_limits<Nanos>::max() : std::numeric_limits<Nanos>::min();
   return r;
 }
 }  // namespace
@@ -57,7 +57,9 @@ void ClockMapper::observe(Nanos capture_ns, Nanos receive_ns, double max_drift_p
   if (receive_ns > last_receive_ns) last_receive_ns = receive_ns;
 }
 
-Nanos ClockMapper::to_hal(Nanos capture_ns) const noexcept { return sat_add(capture_ns, offset_ns); }
+Nanos ClockMapper::to_hal(Nanos capture_ns) const noexcept {
+  return sat_add(capture_ns, offset_ns);
+}
 
 double ClockMapper::drift_ppm() const noexcept {
   const Nanos span = last_receive_ns - first_receive_ns;
@@ -101,8 +103,10 @@ CheckResult check_sample(const TrackState& track, const RawBallSample& s, Nanos 
     if (step < 0) {
       const std::uint32_t back = track.last_seq - s.seq;
       const Nanos quiet = sat_sub(receive_ns, track.last_accept_receive_ns);
-      if (back < p.restart_min_jump && quiet < p.restart_gap_ns) return reject(Verdict::kOutOfOrder);
-      // The tracker started over: forget its sequence and clock and let the estimator re-initialise.
+      if (back < p.restart_min_jump && quiet < p.restart_gap_ns)
+        return reject(Verdict::kOutOfOrder);
+      // The tracker started over: forget its sequence and clock and let the estimator
+      // re-initialise.
       r.verdict = Verdict::kRestart;
       r.restart = true;
       next = TrackState{};
@@ -182,7 +186,8 @@ Verdict SampleFilter::process(const RawBallSample& sample, Nanos receive_ns,
   const int i = params_.tracker_ids.index_of(sample.tracker_id);
   static const TrackState kUnseen{};
   TrackState* slot = i >= 0 ? &tracks_[static_cast<std::size_t>(i)] : nullptr;
-  const CheckResult r = check_sample(slot != nullptr ? *slot : kUnseen, sample, receive_ns, params_);
+  const CheckResult r =
+      check_sample(slot != nullptr ? *slot : kUnseen, sample, receive_ns, params_);
   const Verdict v = r.verdict;
   if (r.restart) ++counters_.restarts;
   if (slot != nullptr && updates_track(v)) {

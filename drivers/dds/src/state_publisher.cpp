@@ -28,7 +28,8 @@ void DdsStatePublisher::configure() {
     dds_delete_qos(qos);
     detail::check(writer_, "dds_create_writer (state)");
     juggler_dds_wire_JugglerState key{};
-    dds_instance_handle_t ih = 0;  // keyless: one instance; registering it saves the write path's lookup
+    dds_instance_handle_t ih =
+        0;  // keyless: one instance; registering it saves the write path's lookup
     detail::check(dds_register_instance(writer_, &ih, &key), "dds_register_instance (state)");
   } catch (...) {
     shutdown();

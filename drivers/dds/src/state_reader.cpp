@@ -28,8 +28,8 @@ void DdsStateReader::configure() {
     dds_delete_qos(qos);
     detail::check(reader_, "dds_create_reader (state)");
     waitset_ = detail::check(dds_create_waitset(endpoint_.participant), "dds_create_waitset");
-    const dds_entity_t cond = detail::check(
-        dds_create_readcondition(reader_, DDS_ANY_STATE), "dds_create_readcondition");
+    const dds_entity_t cond =
+        detail::check(dds_create_readcondition(reader_, DDS_ANY_STATE), "dds_create_readcondition");
     detail::check(dds_waitset_attach(waitset_, cond, 0), "dds_waitset_attach");
   } catch (...) {
     shutdown();

@@ -89,7 +89,8 @@ int main(int argc, char** argv) {
   app.add_option("--domain", params.domain_id, "DDS domain");
   app.add_option("--config", params.config_path, "Cyclone XML (with ${JUGGLER_DDS_INTERFACE})");
   app.add_option("--interface", params.network_interface, "network interface put into the XML");
-  app.add_option("--tracker", params.tracker_id, "tracker id (pub: written as; sub: the one accepted)");
+  app.add_option("--tracker", params.tracker_id,
+                 "tracker id (pub: written as; sub: the one accepted)");
   app.add_option("--count", count, "samples to publish (pub)");
   app.add_option("--period-us", period_us, "publishing period (pub)");
   app.add_option("--clock-offset-s", clock_offset_s, "added to the capture stamps (pub)");
@@ -168,8 +169,11 @@ int main(int argc, char** argv) {
           const int n = src.poll(buf);
           for (int i = 0; i < n; ++i) {
             const BallObservation& o = buf[i];
-            echoed += pub.publish(RawBallSample{0, o.capture_stamp_ns, o.seq,
-                                                {o.position_m[0], o.position_m[1], o.position_m[2]}, o.sigma_m});
+            echoed += pub.publish(RawBallSample{0,
+                                                o.capture_stamp_ns,
+                                                o.seq,
+                                                {o.position_m[0], o.position_m[1], o.position_m[2]},
+                                                o.sigma_m});
           }
         }
         std::printf("echoed %llu\n", static_cast<unsigned long long>(echoed));

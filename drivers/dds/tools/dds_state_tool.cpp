@@ -121,7 +121,8 @@ int watch(const DdsParams& params, std::uint64_t count, double duration_s, doubl
       silent_reported_s = 0.0;
     }
   }
-  std::fprintf(stderr, "juggler-dds-state: %llu samples\n", static_cast<unsigned long long>(received));
+  std::fprintf(stderr, "juggler-dds-state: %llu samples\n",
+               static_cast<unsigned long long>(received));
   return received > 0 ? 0 : 1;
 }
 
@@ -132,8 +133,9 @@ int main(int argc, char** argv) {
   CLI::App app{"juggler-dds-state: the juggler's state on its DDS topic (hil.dds.state_topic)"};
   app.require_subcommand(1);
   CLI::App* w = app.add_subcommand(
-      "watch", "print one line per state sample: time, seq, mode, estimator health, ball estimate, "
-               "paddle, hits, observations, faults; and a line when nothing arrives");
+      "watch",
+      "print one line per state sample: time, seq, mode, estimator health, ball estimate, "
+      "paddle, hits, observations, faults; and a line when nothing arrives");
   DdsParams params;
   params.config_path = default_config();
   std::uint64_t count = 0;
@@ -147,7 +149,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   w->add_option("--topic", params.state_topic, "state topic (hil.dds.state_topic)")
       ->capture_default_str();
-  w->add_option("--count", count, "stop after this many samples (0: no limit)")->capture_default_str();
+  w->add_option("--count", count, "stop after this many samples (0: no limit)")
+      ->capture_default_str();
   w->add_option("--duration-s", duration_s, "stop after this long (0: until Ctrl-C)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();

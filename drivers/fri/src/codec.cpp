@@ -6,9 +6,9 @@
 #include <cstring>
 #include <type_traits>
 
-#include "fri.pb.h"
 #include <pb_decode.h>
 #include <pb_encode.h>
+#include "fri.pb.h"
 
 namespace juggler::fri {
 namespace {
@@ -268,7 +268,8 @@ Reject decode_monitor(std::span<const std::uint8_t> bytes, MonitorMsg& m,
   }
   const int n = expected_joints;
   for (const auto& [present, sink] :
-       {std::pair{md.has_measuredJointPosition, &q_sink}, std::pair{md.has_measuredTorque, &tau_sink},
+       {std::pair{md.has_measuredJointPosition, &q_sink},
+        std::pair{md.has_measuredTorque, &tau_sink},
         std::pair{md.has_commandedJointPosition, &qc_sink},
         std::pair{md.has_commandedTorque, &tauc_sink}, std::pair{md.has_externalTorque, &ext_sink},
         std::pair{pb.has_ipoData && pb.ipoData.has_jointPosition, &ipo_sink}}) {
@@ -339,7 +340,8 @@ Reject decode_monitor(std::span<const std::uint8_t> bytes, MonitorMsg& m,
   m.has_tracking_performance = false;
   if (pb.has_ipoData) {
     const auto& ipo = pb.ipoData;
-    if ((ipo.has_clientCommandMode && !enum_in(ipo.clientCommandMode, fri_ClientCommandMode_TORQUE)) ||
+    if ((ipo.has_clientCommandMode &&
+         !enum_in(ipo.clientCommandMode, fri_ClientCommandMode_TORQUE)) ||
         (ipo.has_overlayType && !enum_in(ipo.overlayType, fri_OverlayType_CARTESIAN))) {
       return Reject::kBadEnum;
     }
@@ -373,7 +375,8 @@ Reject decode_command(std::span<const std::uint8_t> bytes, CommandMsg& c,
   const bool has_q = pb.has_commandData && pb.commandData.has_jointPosition;
   const bool has_tau = pb.has_commandData && pb.commandData.has_jointTorque;
   if (const Reject r = check_vector(has_q, q_sink, expected_joints); r != Reject::kNone) return r;
-  if (const Reject r = check_vector(has_tau, tau_sink, expected_joints); r != Reject::kNone) return r;
+  if (const Reject r = check_vector(has_tau, tau_sink, expected_joints); r != Reject::kNone)
+    return r;
 
   c.seq = pb.header.sequenceCounter;
   c.reflected_seq = pb.header.reflectedSequenceCounter;

@@ -108,13 +108,15 @@ void FriClient::configure() {
   }
   const hal::Nanos period_ns = send_period_ns(params_.send_period_s);
   if (period_ns == 0) {
-    throw std::runtime_error("fri: send_period_s must be a whole number of milliseconds in 1-100 ms, got " +
-                             std::to_string(params_.send_period_s) + " s");
+    throw std::runtime_error(
+        "fri: send_period_s must be a whole number of milliseconds in 1-100 ms, got " +
+        std::to_string(params_.send_period_s) + " s");
   }
   period_ns_ = period_ns;
   if (params_.controller_port == 0) {
     throw std::runtime_error(
-        "fri: controller_port must be the controller's FRI port (not 0): only that endpoint is heard "
+        "fri: controller_port must be the controller's FRI port (not 0): only that endpoint is "
+        "heard "
         "and answered");
   }
   if (!(params_.velocity_scale > 0.0 && params_.velocity_scale <= 1.0) ||
@@ -150,7 +152,8 @@ void FriClient::configure() {
   }
   wire_ = hal::StreamMonitor(limits, hal::to_seconds(period_ns_));
   // A forward jump of more than a second of periods is not a lost stretch of messages.
-  max_jump_ = static_cast<std::uint32_t>(std::max<hal::Nanos>(1, hal::kNanosPerSecond / period_ns_));
+  max_jump_ =
+      static_cast<std::uint32_t>(std::max<hal::Nanos>(1, hal::kNanosPerSecond / period_ns_));
   controller_ = make_endpoint(params_.controller_address, params_.controller_port);
   // A kernel receive stamp older than a few periods (or from the future) is not an age this
   // link can have: discarded (the datagram counts as received now) and counted.
@@ -204,20 +207,22 @@ void FriClient::wait_for_controller() {
   std::string instead;
   const auto add = [&instead](std::uint64_t n, const std::string& what) {
     if (n == 0) return;
-    instead += (instead.empty() ? "" : ", ") + std::to_string(n) + (n == 1 ? " datagram " : " datagrams ") + what;
+    instead += (instead.empty() ? "" : ", ") + std::to_string(n) +
+               (n == 1 ? " datagram " : " datagrams ") + what;
   };
   const auto since = [&](Reject r) { return counters_.rejected[r] - before[r]; };
   add(since(Reject::kWrongSource), "from " + to_string(last_wrong_source_) +
-                                      " (not the configured controller address and port)");
+                                       " (not the configured controller address and port)");
   for (std::size_t r = 1; r < kRejectCount; ++r) {
     const auto reason = static_cast<Reject>(r);
     if (reason == Reject::kWrongSource) continue;
     add(since(reason), std::string("from the controller rejected: ") + to_string(reason));
   }
-  if (instead.empty() && counters_.received > 0) instead = "only duplicates or out-of-sequence messages";
-  throw std::runtime_error("fri: no monitoring message from the controller at " + expected + " in " +
-                           seconds_text(params_.connect_timeout_s) + " s on " +
-                           listening + "; arrived instead: " + (instead.empty() ? "nothing" : instead));
+  if (instead.empty() && counters_.received > 0)
+    instead = "only duplicates or out-of-sequence messages";
+  throw std::runtime_error("fri: no monitoring message from the controller at " + expected +
+                           " in " + seconds_text(params_.connect_timeout_s) + " s on " + listening +
+                           "; arrived instead: " + (instead.empty() ? "nothing" : instead));
 }
 
 void FriClient::deactivate() { active_ = false; }
@@ -236,7 +241,8 @@ bool FriClient::any_fault() const noexcept {
 }
 
 bool FriClient::silenced() const noexcept {
-  return fault_latched(ClientFault::kPeriodMismatch) || fault_latched(ClientFault::kImplausibleState);
+  return fault_latched(ClientFault::kPeriodMismatch) ||
+         fault_latched(ClientFault::kImplausibleState);
 }
 
 void FriClient::rearm() noexcept {
@@ -274,7 +280,8 @@ void FriClient::accept(const MonitorMsg& m, hal::Nanos receive_ns) noexcept {
       if (prev_known && intervals_filled_ < kPeriodWindow) {
         intervals_[static_cast<std::size_t>(intervals_filled_++)] = receive_ns - newest_receive_ns_;
       }
-      if (prev_known && m.has_stamp && newest_.has_stamp && stamp_intervals_filled_ < kPeriodWindow) {
+      if (prev_known && m.has_stamp && newest_.has_stamp &&
+          stamp_intervals_filled_ < kPeriodWindow) {
         const auto stamp_of = [](const MonitorMsg& x) {
           return static_cast<hal::Nanos>(x.stamp_sec) * hal::kNanosPerSecond + x.stamp_nanosec;
         };
@@ -337,7 +344,8 @@ void FriClient::check_plausible(const MonitorMsg& m, const Joints& p1, const Joi
   const int n = params_.n_joints;
   const double T = hal::to_seconds(period_ns_);
   // Robot time since the last delivered state (periods by the sequence counter).
-  const double dt = have_last_ ? T * static_cast<double>(static_cast<std::uint32_t>(m.seq - last_.seq)) : 0.0;
+  const double dt =
+      have_last_ ? T * static_cast<double>(static_cast<std::uint32_t>(m.seq - last_.seq)) : 0.0;
   auto flag = [&](int joint, double value, double change, bool ipo) {
     ++counters_.implausible;
     if (implausible_joint_ < 0) {
@@ -364,8 +372,8 @@ void FriClient::check_plausible(const MonitorMsg& m, const Joints& p1, const Joi
     const double q = m.q_measured[j];
     if (q < lo - kMeasuredBeyondLimit_rad || q > hi + kMeasuredBeyondLimit_rad) {
       flag(i, q, 0.0, false);
-    } else if (have_last_ &&
-               std::abs(q - last_.q_measured[j]) > kMeasuredSpeedFactor * v * dt + kMeasuredTolerance_rad) {
+    } else if (have_last_ && std::abs(q - last_.q_measured[j]) >
+                                 kMeasuredSpeedFactor * v * dt + kMeasuredTolerance_rad) {
       flag(i, q, q - last_.q_measured[j], false);
     }
   }
@@ -487,7 +495,8 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
   copy_joints(out.q_commanded_rad, p1, true, n);
   copy_joints(out.q_commanded_prev_rad, p0, true, n);
   out.session = to_hal(m.session);
-  if (active_now && last_receive_ns_ < guard_until_ns_) out.session = hal::SessionState::kCommandingWait;
+  if (active_now && last_receive_ns_ < guard_until_ns_)
+    out.session = hal::SessionState::kCommandingWait;
   out.quality = to_hal(m.quality);
   out.safety = m.has_safety ? to_hal(m.safety) : hal::SafetyState::kNormal;
   if ((any_fault() || inhibited_) && out.safety == hal::SafetyState::kNormal) {
@@ -504,8 +513,8 @@ bool FriClient::transmit(const CommandMsg& c) noexcept {
     return false;
   }
   const std::size_t size = frame(params_.framing, tx_, enc.size);
-  if (size == 0 ||
-      socket_.send_to(std::span<const std::uint8_t>(tx_.data(), size), controller_) != UdpSocket::Io::kOk) {
+  if (size == 0 || socket_.send_to(std::span<const std::uint8_t>(tx_.data(), size), controller_) !=
+                       UdpSocket::Io::kOk) {
     ++counters_.send_errors;
     return false;
   }
@@ -527,7 +536,8 @@ hal::Status FriClient::send(const hal::ArmCommand& cmd) noexcept {
   if (!finite) raise(ClientFault::kNonFiniteCommand);
 
   last_answered_ = true;
-  if (m.session == Session::kIdle) return seq_ok && finite ? hal::Status::kOk : hal::Status::kRejected;
+  if (m.session == Session::kIdle)
+    return seq_ok && finite ? hal::Status::kOk : hal::Status::kRejected;
   if (silenced()) {
     // The robot's period or position cannot be trusted: command nothing; it holds by itself.
     ++counters_.silent;
@@ -590,10 +600,11 @@ std::vector<std::string> FriClient::fault_lines() const {
   if (fault_latched(ClientFault::kPeriodMismatch)) {
     const double configured_ms = hal::to_millis(period_ns_);
     if (reported_multiplier_ != 1) {
-      std::snprintf(buf, sizeof buf,
-                    "fri: the controller uses receive multiplier %u (a robot period of %u x %u ms), "
-                    "which this client does not support: commanding refused, the client answers nothing",
-                    reported_multiplier_, reported_multiplier_, reported_period_ms_);
+      std::snprintf(
+          buf, sizeof buf,
+          "fri: the controller uses receive multiplier %u (a robot period of %u x %u ms), "
+          "which this client does not support: commanding refused, the client answers nothing",
+          reported_multiplier_, reported_multiplier_, reported_period_ms_);
       lines.emplace_back(buf);
     } else {
       char measured[160] = "";
@@ -603,21 +614,23 @@ std::vector<std::string> FriClient::fault_lines() const {
                       "its stamps (lower quartile)",
                       hal::to_millis(measured_period_ns_), hal::to_millis(stamped_period_ns_));
       }
-      std::snprintf(buf, sizeof buf,
-                    "fri: send period mismatch: the controller's is %u ms (its sendPeriod field)%s, the "
-                    "configured one (fri.send_period_s) is %.0f ms: commanding refused, the client "
-                    "answers nothing",
-                    reported_period_ms_, measured, configured_ms);
+      std::snprintf(
+          buf, sizeof buf,
+          "fri: send period mismatch: the controller's is %u ms (its sendPeriod field)%s, the "
+          "configured one (fri.send_period_s) is %.0f ms: commanding refused, the client "
+          "answers nothing",
+          reported_period_ms_, measured, configured_ms);
       lines.emplace_back(buf);
     }
   }
   if (fault_latched(ClientFault::kImplausibleState) && implausible_joint_ >= 0) {
     const auto j = static_cast<std::size_t>(implausible_joint_);
-    std::snprintf(buf, sizeof buf,
-                  "fri: the controller reported an implausible %s position on A%d: %.6f rad (limits "
-                  "%.4f..%.4f, change %.6f rad): never commanded back, the client answers nothing",
-                  implausible_ipo_ ? "interpolator" : "measured", implausible_joint_ + 1,
-                  implausible_value_, params_.q_min_rad[j], params_.q_max_rad[j], implausible_change_);
+    std::snprintf(
+        buf, sizeof buf,
+        "fri: the controller reported an implausible %s position on A%d: %.6f rad (limits "
+        "%.4f..%.4f, change %.6f rad): never commanded back, the client answers nothing",
+        implausible_ipo_ ? "interpolator" : "measured", implausible_joint_ + 1, implausible_value_,
+        params_.q_min_rad[j], params_.q_max_rad[j], implausible_change_);
     lines.emplace_back(buf);
   }
   return lines;

@@ -326,7 +326,8 @@ AxisDeltaVerdict FriServer::judge_axis_delta(const Joints& q, Joints& v_ratio,
       v.acceleration_ratio = a_ratio[j];
       v.acceleration_joint = i + 1;
     }
-    if (qd > params_.qd_max_rad_s[j] * slack * (1.0 + kAxisDeltaRelative) + kAxisDeltaVelocity_rad_s) {
+    if (qd >
+        params_.qd_max_rad_s[j] * slack * (1.0 + kAxisDeltaRelative) + kAxisDeltaVelocity_rad_s) {
       v.velocity = true;
     }
     if (qdd > params_.qdd_max_rad_s2[j] * slack * (1.0 + kAxisDeltaRelative) +

@@ -38,7 +38,8 @@ hal::Nanos TimeSync::update(hal::Nanos robot_ns, hal::Nanos receive_ns) noexcept
       base_robot_ns_ = robot_ns;
       base_offset_ns_ = offset_ns_;
     }
-    const hal::Nanos mapped = robot_ns + offset_ns_ < receive_ns ? robot_ns + offset_ns_ : receive_ns;
+    const hal::Nanos mapped =
+        robot_ns + offset_ns_ < receive_ns ? robot_ns + offset_ns_ : receive_ns;
     last_delay_ns_ = receive_ns - mapped;
     return mapped;
   }
@@ -57,7 +58,8 @@ hal::Nanos TimeSync::update(hal::Nanos robot_ns, hal::Nanos receive_ns) noexcept
     // The robot's clock was re-set: re-base on the run's fastest message.
     ++steps_;
     adopt(robot_ns, receive_ns, run_min_);
-    const hal::Nanos mapped = robot_ns + offset_ns_ < receive_ns ? robot_ns + offset_ns_ : receive_ns;
+    const hal::Nanos mapped =
+        robot_ns + offset_ns_ < receive_ns ? robot_ns + offset_ns_ : receive_ns;
     last_delay_ns_ = receive_ns - mapped;
     return mapped;
   }

@@ -2,14 +2,12 @@
 
 #include "juggler/hal/fields.hpp"
 
-
 namespace juggler::hil {
 namespace {
 
 std::unique_ptr<hal::Deployment> make(const std::string& name, const cfg::Config& config) {
   return std::make_unique<HilDeployment>(name, cfg::backend_settings<HilSettings>(config));
 }
-
 
 // The CAN source's figures (docs/can.md, "Counters"): every verdict, every fault, the rest.
 void can_statistics(const can::CanBallSource& b, hal::Figures& s) {
@@ -29,8 +27,7 @@ void can_statistics(const can::CanBallSource& b, hal::Figures& s) {
 }  // namespace
 
 HilDeployment::HilDeployment(std::string name, const HilSettings& settings)
-    : name_(std::move(name)),
-      arm_(settings.fri, clock_) {
+    : name_(std::move(name)), arm_(settings.fri, clock_) {
   if (settings.ball_transport == BallTransport::kCan) {
     can_ball_ = std::make_unique<can::CanBallSource>(settings.can, clock_);
     ball_ = can_ball_.get();
@@ -63,7 +60,8 @@ std::vector<std::pair<std::string, double>> HilDeployment::statistics() const {
   s.emplace_back("fri_round_trip_max_us", hal::to_micros(rt.max_ns()));
   // What the robot did and what the client put on the wire in its place (docs/command-limits.md).
   hal::append_fields(s, "fri_", c);
-  hal::append_fields_of(s, "fri_wire_", [&](auto&& f) { hal::for_each_wire_field(arm_.wire_counters(), f); });
+  hal::append_fields_of(s, "fri_wire_",
+                        [&](auto&& f) { hal::for_each_wire_field(arm_.wire_counters(), f); });
   s.emplace_back("fri_time_sync_backwards", static_cast<double>(arm_.time_sync().backwards()));
   s.emplace_back("fri_time_sync_outliers", static_cast<double>(arm_.time_sync().outliers()));
   s.emplace_back("fri_time_sync_steps", static_cast<double>(arm_.time_sync().steps()));

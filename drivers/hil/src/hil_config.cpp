@@ -67,7 +67,8 @@ void check_interface(Map& m, const dds::DdsParams& p) {
   if (!dds::valid_interface_name(p.network_interface)) {
     cfg::fail(m.where("interface"), m.path_of("interface"),
               "expected a network interface name (1-15 characters, no spaces, '/', quotes, '<', "
-              "'>' or '&'), got '" + p.network_interface + "'");
+              "'>' or '&'), got '" +
+                  p.network_interface + "'");
   }
   std::ifstream in(p.config_path);
   if (!in) return;  // the default XML, not found from here: configure() names it
@@ -110,9 +111,11 @@ void read_dds_section(Map& m, const std::string& config_file, const std::string&
     std::string name;
     cfg::convert(*xml, m.path_of("config"), name);
     const fs::path dir =
-        fs::path(xml->origin.file == cfg::kOverrideFile ? config_file : xml->origin.file).parent_path();
+        fs::path(xml->origin.file == cfg::kOverrideFile ? config_file : xml->origin.file)
+            .parent_path();
     std::vector<fs::path> candidates{fs::path(name).is_absolute() ? fs::path(name) : dir / name};
-    if (!data_dir.empty() && !fs::path(name).is_absolute()) candidates.push_back(fs::path(data_dir) / name);
+    if (!data_dir.empty() && !fs::path(name).is_absolute())
+      candidates.push_back(fs::path(data_dir) / name);
     bool found = false;
     for (const fs::path& c : candidates) {
       std::error_code ec;
@@ -132,8 +135,10 @@ void read_dds_section(Map& m, const std::string& config_file, const std::string&
   check_interface(m, p);
   m.optional("ball_topic", p.ball_topic);
   m.optional("state_topic", p.state_topic);
-  for (const auto& [key, topic] : {std::pair{"ball_topic", &p.ball_topic}, std::pair{"state_topic", &p.state_topic}}) {
-    if (topic->empty()) cfg::fail(m.where(key), m.path_of(key), "expected a topic name, got an empty string");
+  for (const auto& [key, topic] :
+       {std::pair{"ball_topic", &p.ball_topic}, std::pair{"state_topic", &p.state_topic}}) {
+    if (topic->empty())
+      cfg::fail(m.where(key), m.path_of(key), "expected a topic name, got an empty string");
   }
   if (side == DdsSide::kReader) m.optional("state_rate_hz", p.state_rate_hz);
   int depth = static_cast<int>(p.reader_depth);
@@ -160,9 +165,10 @@ void read_dds_section(Map& m, const std::string& config_file, const std::string&
   double gap_s = hal::to_seconds(p.check.restart_gap_ns);
   m.optional("restart_gap_s", gap_s, up_to(1000.0));
   p.check.restart_gap_ns = hal::to_nanos(gap_s);
-  m.choice("tracker_clock", p.check.clock,
-           {{"same_as_hal", dds::TrackerClock::kSameAsHal}, {"estimate", dds::TrackerClock::kEstimate}},
-           Presence::kOptional);
+  m.choice(
+      "tracker_clock", p.check.clock,
+      {{"same_as_hal", dds::TrackerClock::kSameAsHal}, {"estimate", dds::TrackerClock::kEstimate}},
+      Presence::kOptional);
   m.optional("max_drift_ppm", p.check.max_drift_ppm, closed(0.0, 1e5));
 }
 
@@ -192,7 +198,8 @@ void read_fri_client_section(Map& m, fri::FriClientParams& p) {
   if (const cfg::Tree* trip = m.take("tau_external_trip_Nm", Presence::kOptional)) {
     Eigen::Matrix<double, core::kJoints, 1> v;
     cfg::convert(*trip, m.path_of("tau_external_trip_Nm"), v, kPositive);
-    for (int i = 0; i < core::kJoints; ++i) p.tau_external_trip_Nm[static_cast<std::size_t>(i)] = v[i];
+    for (int i = 0; i < core::kJoints; ++i)
+      p.tau_external_trip_Nm[static_cast<std::size_t>(i)] = v[i];
   }
 }
 
@@ -245,8 +252,9 @@ cfg::DeploymentEntry section_entry(const char* name) {
     const auto& s = cfg::backend_settings<HilSettings>(config);
     const bool can = s.ball_transport == BallTransport::kCan;
     std::vector<std::string> warnings;
-    const std::string w = can ? missing_interface_warning(section + ".can.interface", s.can.interface)
-                              : missing_interface_warning(section + ".dds.interface", s.dds.network_interface);
+    const std::string w =
+        can ? missing_interface_warning(section + ".can.interface", s.can.interface)
+            : missing_interface_warning(section + ".dds.interface", s.dds.network_interface);
     if (!w.empty()) warnings.push_back(w);
     return warnings;
   };

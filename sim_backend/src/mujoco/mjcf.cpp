@@ -1,11 +1,11 @@
 #include "mjcf.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <mutex>
-#include <cctype>
 #include <sstream>
 
 #include "../plant_engine.hpp"
@@ -23,7 +23,9 @@ std::string num(double v) {
   return buf;
 }
 
-std::string vec(const Eigen::Vector3d& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
+std::string vec(const Eigen::Vector3d& v) {
+  return num(v.x()) + " " + num(v.y()) + " " + num(v.z());
+}
 
 std::string quat(const Eigen::Matrix3d& R) {
   const Eigen::Quaterniond q(R);
@@ -49,12 +51,15 @@ const std::string kEngineKey = "sim.engine";
 const std::string kBallKey = "sim.ball";
 const std::string kContactKey = "sim.ball.restitution";
 
-std::string link_key(std::size_t j) { return "robot.model (joint " + joint_name(j) + " and its link)"; }
+std::string link_key(std::size_t j) {
+  return "robot.model (joint " + joint_name(j) + " and its link)";
+}
 
 }  // namespace
 
 std::string joint_name(std::size_t i) {
-  std::string name = std::to_string(i + 1);  // (not "A" + ...: GCC 12's -Wrestrict misfires on that)
+  std::string name =
+      std::to_string(i + 1);  // (not "A" + ...: GCC 12's -Wrestrict misfires on that)
   name.insert(name.begin(), 'A');
   return name;
 }
@@ -74,17 +79,20 @@ Mjcf generate(const core::RobotModel& model, const Scenario& scenario, double ti
   w.line(0, "<mujoco model=\"juggler-" + model.name + "\">", kEngineKey);
   // Inertias are given, never inferred from geoms; an inertia that breaks the triangle
   // inequality is an error, not silently "balanced".
-  w.line(1, "<compiler angle=\"radian\" inertiafromgeom=\"false\" balanceinertia=\"false\"/>", kEngineKey);
+  w.line(1, "<compiler angle=\"radian\" inertiafromgeom=\"false\" balanceinertia=\"false\"/>",
+         kEngineKey);
   // Euler: semi-implicit, the one integrator that lets the servo torque be computed from the
   // state between mj_step1 and mj_step2. One frictionless contact: the Newton solver settles it
   // in one or two iterations.
-  w.line(1, "<option timestep=\"" + num(timestep_s) + "\" gravity=\"0 0 " + num(-kGravity_mps2) +
-                "\" integrator=\"Euler\" solver=\"Newton\" iterations=\"50\" tolerance=\"1e-12\" "
-                "mpr_tolerance=\"1e-12\" mpr_iterations=\"200\" "
-                "jacobian=\"dense\">",
+  w.line(1,
+         "<option timestep=\"" + num(timestep_s) + "\" gravity=\"0 0 " + num(-kGravity_mps2) +
+             "\" integrator=\"Euler\" solver=\"Newton\" iterations=\"50\" tolerance=\"1e-12\" "
+             "mpr_tolerance=\"1e-12\" mpr_iterations=\"200\" "
+             "jacobian=\"dense\">",
          kEngineKey);
-  w.line(2, "<flag equality=\"disable\" frictionloss=\"disable\" passive=\"disable\" "
-            "actuation=\"disable\" clampctrl=\"disable\" sensor=\"disable\"/>",
+  w.line(2,
+         "<flag equality=\"disable\" frictionloss=\"disable\" passive=\"disable\" "
+         "actuation=\"disable\" clampctrl=\"disable\" sensor=\"disable\"/>",
          kEngineKey);
   w.line(1, "</option>", kEngineKey);
   w.line(1, "<size njmax=\"32\" nconmax=\"8\"/>", kEngineKey);
@@ -99,32 +107,37 @@ Mjcf generate(const core::RobotModel& model, const Scenario& scenario, double ti
     const Eigen::Matrix3d I_c =
         link.inertia_origin_kgm2 -
         link.mass_kg * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
-    w.line(depth, "<body name=\"" + joint_name(j) + "\" pos=\"" + vec(joint.origin_xyz_m) +
-                      "\" quat=\"" + quat(core::rpy_to_matrix(joint.origin_rpy_rad)) + "\">",
+    w.line(depth,
+           "<body name=\"" + joint_name(j) + "\" pos=\"" + vec(joint.origin_xyz_m) + "\" quat=\"" +
+               quat(core::rpy_to_matrix(joint.origin_rpy_rad)) + "\">",
            key);
     const double armature = scenario.plant.armature ? joint.armature_kgm2 : 0.0;
-    w.line(depth + 1, "<joint name=\"" + joint_name(j) + "\" type=\"hinge\" axis=\"" +
-                          vec(joint.axis.normalized()) + "\" limited=\"true\" range=\"" +
-                          num(joint.q_min_rad) + " " + num(joint.q_max_rad) + "\" armature=\"" +
-                          num(armature) + "\"/>",
+    w.line(depth + 1,
+           "<joint name=\"" + joint_name(j) + "\" type=\"hinge\" axis=\"" +
+               vec(joint.axis.normalized()) + "\" limited=\"true\" range=\"" +
+               num(joint.q_min_rad) + " " + num(joint.q_max_rad) + "\" armature=\"" +
+               num(armature) + "\"/>",
            key);
-    w.line(depth + 1, "<inertial pos=\"" + vec(c) + "\" mass=\"" + num(link.mass_kg) +
-                          "\" fullinertia=\"" + num(I_c(0, 0)) + " " + num(I_c(1, 1)) + " " +
-                          num(I_c(2, 2)) + " " + num(I_c(0, 1)) + " " + num(I_c(0, 2)) + " " +
-                          num(I_c(1, 2)) + "\"/>",
+    w.line(depth + 1,
+           "<inertial pos=\"" + vec(c) + "\" mass=\"" + num(link.mass_kg) + "\" fullinertia=\"" +
+               num(I_c(0, 0)) + " " + num(I_c(1, 1)) + " " + num(I_c(2, 2)) + " " + num(I_c(0, 1)) +
+               " " + num(I_c(0, 2)) + " " + num(I_c(1, 2)) + "\"/>",
            key);
     ++depth;
   }
   const core::Paddle& paddle = model.paddle;
   const std::string paddle_pose = "pos=\"" + vec(paddle.L7_T_paddle.translation()) + "\" quat=\"" +
                                   quat(paddle.L7_T_paddle.linear()) + "\"";
-  w.line(depth, "<site name=\"" + std::string(kPaddleSite) + "\" " + paddle_pose + "/>", "robot.model (paddle)");
-  // Its mass and inertia are in link 7's inertial above; the geom is for contact only.
-  w.line(depth, "<geom name=\"paddle\" type=\"cylinder\" size=\"" + num(paddle.radius_m) + " " +
-                    num(0.5 * paddle.thickness_m) + "\" " + paddle_pose +
-                    " contype=\"0\" conaffinity=\"0\"/>",
+  w.line(depth, "<site name=\"" + std::string(kPaddleSite) + "\" " + paddle_pose + "/>",
          "robot.model (paddle)");
-  for (std::size_t j = 0; j < kArmJoints; ++j) w.line(--depth, "</body>", link_key(kArmJoints - 1 - j));
+  // Its mass and inertia are in link 7's inertial above; the geom is for contact only.
+  w.line(depth,
+         "<geom name=\"paddle\" type=\"cylinder\" size=\"" + num(paddle.radius_m) + " " +
+             num(0.5 * paddle.thickness_m) + "\" " + paddle_pose +
+             " contype=\"0\" conaffinity=\"0\"/>",
+         "robot.model (paddle)");
+  for (std::size_t j = 0; j < kArmJoints; ++j)
+    w.line(--depth, "</body>", link_key(kArmJoints - 1 - j));
 
   // The ball on three slide joints: frictionless contact through its centre and drag never spin
   // it (as the Simbody plant's translation-only body).
@@ -132,24 +145,30 @@ Mjcf generate(const core::RobotModel& model, const Scenario& scenario, double ti
   const double I_ball = 0.4 * b.mass_kg * b.radius_m * b.radius_m;
   w.line(2, "<body name=\"" + std::string(kBallBody) + "\">", kBallKey);
   for (int axis = 0; axis < 3; ++axis) {
-    w.line(3, "<joint name=\"" + std::string(kBallJoints[axis]) + "\" type=\"slide\" axis=\"" +
-                  std::string(axis == 0 ? "1 0 0" : axis == 1 ? "0 1 0" : "0 0 1") +
-                  "\" limited=\"false\"/>",
+    w.line(3,
+           "<joint name=\"" + std::string(kBallJoints[axis]) + "\" type=\"slide\" axis=\"" +
+               std::string(axis == 0   ? "1 0 0"
+                           : axis == 1 ? "0 1 0"
+                                       : "0 0 1") +
+               "\" limited=\"false\"/>",
            kBallKey);
   }
-  w.line(3, "<inertial pos=\"0 0 0\" mass=\"" + num(b.mass_kg) + "\" diaginertia=\"" + num(I_ball) +
-                " " + num(I_ball) + " " + num(I_ball) + "\"/>",
+  w.line(3,
+         "<inertial pos=\"0 0 0\" mass=\"" + num(b.mass_kg) + "\" diaginertia=\"" + num(I_ball) +
+             " " + num(I_ball) + " " + num(I_ball) + "\"/>",
          kBallKey);
-  w.line(3, "<geom name=\"ball\" type=\"sphere\" size=\"" + num(b.radius_m) +
-                "\" contype=\"0\" conaffinity=\"0\"/>",
+  w.line(3,
+         "<geom name=\"ball\" type=\"sphere\" size=\"" + num(b.radius_m) +
+             "\" contype=\"0\" conaffinity=\"0\"/>",
          kBallKey);
   w.line(2, "</body>", kBallKey);
   w.line(1, "</worldbody>", kEngineKey);
   w.line(1, "<contact>", kContactKey);
-  w.line(2, "<pair name=\"ball_paddle\" geom1=\"ball\" geom2=\"paddle\" condim=\"1\" margin=\"0\" "
-            "gap=\"0\" solref=\"" + num(-contact.stiffness_per_kg) + " " +
-                num(-contact.damping_per_kg) + "\" solimp=\"" + num(contact.impedance) + " " +
-                num(contact.impedance) + " 0.001 0.5 2\"/>",
+  w.line(2,
+         "<pair name=\"ball_paddle\" geom1=\"ball\" geom2=\"paddle\" condim=\"1\" margin=\"0\" "
+         "gap=\"0\" solref=\"" +
+             num(-contact.stiffness_per_kg) + " " + num(-contact.damping_per_kg) + "\" solimp=\"" +
+             num(contact.impedance) + " " + num(contact.impedance) + " 0.001 0.5 2\"/>",
          kContactKey);
   w.line(1, "</contact>", kContactKey);
   w.line(0, "</mujoco>", kEngineKey);
@@ -160,7 +179,8 @@ Mjcf generate(const core::RobotModel& model, const Scenario& scenario, double ti
   for (std::size_t i = 0; i < w.line_keys().size(); ++i) {
     out.element_keys.emplace_back("line " + std::to_string(i + 1), w.line_keys()[i]);
   }
-  for (std::size_t j = 0; j < kArmJoints; ++j) out.element_keys.emplace_back(joint_name(j), link_key(j));
+  for (std::size_t j = 0; j < kArmJoints; ++j)
+    out.element_keys.emplace_back(joint_name(j), link_key(j));
   out.element_keys.emplace_back("paddle", "robot.model (paddle)");
   out.element_keys.emplace_back("ball", kBallKey);
   for (const char* name : kBallJoints) out.element_keys.emplace_back(name, kBallKey);

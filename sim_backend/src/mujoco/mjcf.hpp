@@ -56,9 +56,10 @@ inline constexpr const char* kBallJoints[3] = {"ball_x", "ball_y", "ball_z"};
 class Rejected : public std::runtime_error {
  public:
   Rejected(std::string key, const std::string& message)
-      : std::runtime_error(key + ": MuJoCo rejects the model generated for sim.engine mujoco: " +
-                           message),
-        key_(std::move(key)), message_(message) {}
+      : std::runtime_error(
+            key + ": MuJoCo rejects the model generated for sim.engine mujoco: " + message),
+        key_(std::move(key)),
+        message_(message) {}
   [[nodiscard]] const std::string& key() const noexcept { return key_; }
   [[nodiscard]] const std::string& message() const noexcept { return message_; }
 

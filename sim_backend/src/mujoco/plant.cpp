@@ -47,7 +47,8 @@ constexpr std::array<WarningFault, mjNWARNING> kWarningFaults{{
 
 int id_of(const mjModel* m, int type, const char* name) {
   const int id = mj_name2id(m, type, name);
-  if (id < 0) throw std::logic_error(std::string("sim::Plant: the generated MuJoCo model lacks ") + name);
+  if (id < 0)
+    throw std::logic_error(std::string("sim::Plant: the generated MuJoCo model lacks ") + name);
   return id;
 }
 
@@ -56,7 +57,8 @@ class MujocoEngine final : public PlantEngine {
   MujocoEngine(const core::RobotModel& model, const Scenario& scenario, double period_s,
                const core::Vec7& q_initial_rad);
 
-  PlantFault advance(const ServoSegment& seg, double period_s, const char*& detail) noexcept override;
+  PlantFault advance(const ServoSegment& seg, double period_s,
+                     const char*& detail) noexcept override;
   void reset_ball(const Eigen::Vector3d& p, const Eigen::Vector3d& v) override;
   void read(EngineOutputs& out) const noexcept override;
   [[nodiscard]] PlantStats stats() const noexcept override { return stats_; }
@@ -107,8 +109,8 @@ class MujocoEngine final : public PlantEngine {
   PlantStats stats_;
 };
 
-MujocoEngine::MujocoEngine(const core::RobotModel& model, const Scenario& scenario,
-                           double period_s, const core::Vec7& q_initial_rad)
+MujocoEngine::MujocoEngine(const core::RobotModel& model, const Scenario& scenario, double period_s,
+                           const core::Vec7& q_initial_rad)
     : PlantEngine(scenario.plant.hit_debounce_s),
       law_(ServoLaw::from(model, scenario.plant, period_s)),
       paddle_(model.paddle) {
@@ -189,24 +191,24 @@ void MujocoEngine::apply_drag() noexcept {
   const Eigen::Vector3d f = -drag_nspm_ * v.norm() * v;
   mjtNum* xfrc = d->xfrc_applied + 6 * ball_body_;
   for (int i = 0; i < 3; ++i) {
-    xfrc[i] = f[i];      // force at the ball's centre of mass, world frame
-    xfrc[3 + i] = 0.0;   // no torque
+    xfrc[i] = f[i];     // force at the ball's centre of mass, world frame
+    xfrc[3 + i] = 0.0;  // no torque
   }
 }
 
 RelativeContact MujocoEngine::contact_now() const noexcept {
   EngineOutputs o;
   read(o);
-  return relative_contact(o.ball_p, o.ball_v, o.W_T_paddle, o.paddle_v, o.paddle_w,
-                          ball_radius_m_, paddle_);
+  return relative_contact(o.ball_p, o.ball_v, o.W_T_paddle, o.paddle_v, o.paddle_w, ball_radius_m_,
+                          paddle_);
 }
 
 double MujocoEngine::closing_speed_bound(double approach_speed_mps) const noexcept {
   double paddle_v[6];  // (angular, linear)
   mj_objectVelocity(model_.get(), data_.get(), mjOBJ_SITE, paddle_site_, paddle_v, 0);
   // The nearest point can change as the paddle turns: its rim moves by at most |w| (R + r).
-  const double turning = Eigen::Map<const Eigen::Vector3d>(paddle_v).norm() *
-                         (paddle_.radius_m + ball_radius_m_);
+  const double turning =
+      Eigen::Map<const Eigen::Vector3d>(paddle_v).norm() * (paddle_.radius_m + ball_radius_m_);
   return std::max(0.0, approach_speed_mps) + turning + kClosingMargin_mps;
 }
 
@@ -372,7 +374,8 @@ mujoco::DataPtr MujocoEngine::scratch_data(const core::Vec7& q) const {
   return scratch;
 }
 
-Eigen::Matrix<double, core::kJoints, core::kJoints> MujocoEngine::mass_matrix(const core::Vec7& q) const {
+Eigen::Matrix<double, core::kJoints, core::kJoints> MujocoEngine::mass_matrix(
+    const core::Vec7& q) const {
   const mjModel* m = model_.get();
   const mujoco::DataPtr d = scratch_data(q);
   std::vector<mjtNum> full(static_cast<std::size_t>(m->nv * m->nv));

@@ -217,7 +217,10 @@ class BallForces final : public SimTK::Force::Custom::Implementation {
  public:
   BallForces(const ContactGeometry& geometry, double drag_nspm, double stiffness_npm,
              double damping_nspm, const Armature* armature)
-      : geo_(geometry), drag_nspm_(drag_nspm), k_(stiffness_npm), c_(damping_nspm),
+      : geo_(geometry),
+        drag_nspm_(drag_nspm),
+        k_(stiffness_npm),
+        c_(damping_nspm),
         armature_(armature) {}
 
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& bodyForces,
@@ -260,7 +263,8 @@ class SimbodyEngine final : public PlantEngine {
   SimbodyEngine(const core::RobotModel& model, const Scenario& scenario, double period_s,
                 const core::Vec7& q_initial_rad);
 
-  PlantFault advance(const ServoSegment& seg, double period_s, const char*& detail) noexcept override;
+  PlantFault advance(const ServoSegment& seg, double period_s,
+                     const char*& detail) noexcept override;
   void reset_ball(const Eigen::Vector3d& p, const Eigen::Vector3d& v) override;
   void read(EngineOutputs& out) const noexcept override;
   [[nodiscard]] PlantStats stats() const noexcept override;
@@ -342,7 +346,8 @@ SimbodyEngine::SimbodyEngine(const core::RobotModel& model, const Scenario& scen
   const double k = scenario.plant.contact_stiffness_npm;
   contact_params_.stiffness_npm = k;
   contact_params_.damping_ratio = damping_ratio_for_restitution(b.restitution);
-  const double c = 2.0 * contact_params_.damping_ratio * std::sqrt(k * b.mass_kg);  // the paddle side is ~inf mass
+  const double c = 2.0 * contact_params_.damping_ratio *
+                   std::sqrt(k * b.mass_kg);           // the paddle side is ~inf mass
   const double drag_nspm = drag_per_m(b) * b.mass_kg;  // F = -drag_nspm |v| v
   std::array<double, kN> armature_kgm2{};
   bool any_armature = false;
@@ -394,7 +399,8 @@ void SimbodyEngine::track_contact(const SimTK::State& s) {
   system.realize(s, SimTK::Stage::Velocity);
   SimTK::Transform X_GP;
   const DiskContact c = contact.evaluate(s, X_GP);
-  hits.sample(s.getTime(), c.penetration_m, contact.approach_speed(s, c, X_GP), c.penetration_m > 0.0);
+  hits.sample(s.getTime(), c.penetration_m, contact.approach_speed(s, c, X_GP),
+              c.penetration_m > 0.0);
 }
 
 PlantFault SimbodyEngine::advance(const ServoSegment& seg, double period_s,
@@ -423,7 +429,8 @@ PlantFault SimbodyEngine::advance(const ServoSegment& seg, double period_s,
   return PlantFault::kNone;
 }
 
-void SimbodyEngine::reset_ball(const Eigen::Vector3d& position_m, const Eigen::Vector3d& velocity_mps) {
+void SimbodyEngine::reset_ball(const Eigen::Vector3d& position_m,
+                               const Eigen::Vector3d& velocity_mps) {
   SimTK::State s = integ->getState();
   ball.setQ(s, to_simtk(position_m));
   ball.setU(s, to_simtk(velocity_mps));
@@ -489,7 +496,8 @@ SimTK::State SimbodyEngine::scratch_state(const core::Vec7& q) const {
   return s;
 }
 
-Eigen::Matrix<double, core::kJoints, core::kJoints> SimbodyEngine::mass_matrix(const core::Vec7& q) const {
+Eigen::Matrix<double, core::kJoints, core::kJoints> SimbodyEngine::mass_matrix(
+    const core::Vec7& q) const {
   const SimTK::State s = scratch_state(q);
   SimTK::Matrix M;
   matter.calcM(s, M);
@@ -506,8 +514,8 @@ Eigen::Matrix<double, core::kJoints, core::kJoints> SimbodyEngine::mass_matrix(c
 core::Vec7 SimbodyEngine::holding_torque(const core::Vec7& q) const {
   const SimTK::State s = scratch_state(q);
   SimTK::Vector no_mobility_forces, udot(s.getNU(), 0.0), residual;
-  matter.calcResidualForceIgnoringConstraints(s, no_mobility_forces, gravity.getBodyForces(s),
-                                              udot, residual);
+  matter.calcResidualForceIgnoringConstraints(s, no_mobility_forces, gravity.getBodyForces(s), udot,
+                                              residual);
   core::Vec7 out;
   for (std::size_t j = 0; j < kN; ++j) out[static_cast<int>(j)] = residual[u_index[j]];
   return out;

@@ -12,7 +12,9 @@
 namespace juggler::app {
 namespace {
 
-double shifted_sphere(const Eigen::VectorXd& x, const Eigen::VectorXd& centre) { return (x - centre).squaredNorm(); }
+double shifted_sphere(const Eigen::VectorXd& x, const Eigen::VectorXd& centre) {
+  return (x - centre).squaredNorm();
+}
 
 // Rosenbrock's valley with its minimum (1, 1) moved to (0.7, 0.6) and shrunk into the box.
 double rosenbrock(const Eigen::VectorXd& u) {
@@ -37,7 +39,8 @@ TEST(Cmaes, ConvergesOnAShiftedSphereWithinTheBudget) {
   centre << 0.8, 0.2, 0.65, 0.3, 0.55, 0.9;
   Cmaes es(Eigen::VectorXd::Constant(6, 0.1), 0.3, 0, 7);
   EXPECT_EQ(es.population(), 9);  // 4 + floor(3 ln 6)
-  const int used = minimise(es, [&](const Eigen::VectorXd& x) { return shifted_sphere(x, centre); }, 3000, 1e-10);
+  const int used = minimise(
+      es, [&](const Eigen::VectorXd& x) { return shifted_sphere(x, centre); }, 3000, 1e-10);
   EXPECT_LE(es.best_cost(), 1e-10) << "after " << used << " evaluations";
   EXPECT_LT((es.best_x() - centre).norm(), 1e-4);
   EXPECT_LT((es.mean() - centre).norm(), 1e-3);

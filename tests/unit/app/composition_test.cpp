@@ -34,7 +34,8 @@ const std::string kSimYaml = JUGGLER_SOURCE_DIR "/cfg/sim.yaml";
 
 fs::path scratch_dir() {
   const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::temp_directory_path() / "juggler_app_tests" / std::to_string(::getpid()) /
+  const fs::path dir = fs::temp_directory_path() / "juggler_app_tests" /
+                       std::to_string(::getpid()) /
                        (std::string(test->test_suite_name()) + "." + test->name());
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -48,8 +49,9 @@ std::string write(const fs::path& file, const std::string& text) {
 
 // ---- A tiny backend registered only here: the test rig ------------------------------------------
 // `rig: {fail_at: configure|consumers|period|activate|never}` (consumers: its telemetry consumers
-// cannot be opened, as a DDS state writer might fail; period: its arm reports no send period); its arm is the test FakeArm (follows commands
-// exactly), its ball the scripted FakeBall, its clock the fake clock. No ground truth.
+// cannot be opened, as a DDS state writer might fail; period: its arm reports no send period); its
+// arm is the test FakeArm (follows commands exactly), its ball the scripted FakeBall, its clock the
+// fake clock. No ground truth.
 
 struct RigSettings final : cfg::BackendSettings {
   std::string fail_at = "never";
@@ -117,8 +119,10 @@ cfg::DeploymentRegistry registry_with_rig() {
                 [](cfg::Map& section, const cfg::Config&) {
                   auto s = std::make_shared<RigSettings>();
                   section.choice("fail_at", s->fail_at,
-                                 {{"configure", "configure"}, {"consumers", "consumers"},
-                                  {"period", "period"}, {"activate", "activate"},
+                                 {{"configure", "configure"},
+                                  {"consumers", "consumers"},
+                                  {"period", "period"},
+                                  {"activate", "activate"},
                                   {"never", "never"}},
                                  cfg::Presence::kOptional);
                   return std::shared_ptr<const cfg::BackendSettings>(s);
@@ -147,7 +151,8 @@ CliResult run_cli(std::vector<std::string> args, const cfg::DeploymentRegistry& 
   return {status, ::testing::internal::GetCapturedStderr()};
 }
 
-// ---- Tests ----------------------------------------------------------------------------------------
+// ---- Tests
+// ----------------------------------------------------------------------------------------
 
 TEST(Composition, UnknownDeploymentIsOneLineConfigErrorAtItsKey) {
   const fs::path dir = scratch_dir();
@@ -165,13 +170,18 @@ TEST(Composition, RegistryPicksTheBackendAndItsSectionIsValidated) {
   EXPECT_EQ(registry.names(), (std::vector<std::string>{"hil", "lab", "rig", "sim"}));
   const fs::path dir = scratch_dir();
   // The sim section inherited from sim.yaml may stay; only the chosen deployment's is read.
-  const std::string file = write(dir / "rig.yaml", "base: " + kSimYaml +
-                                                       "\ndeployment: rig\nrig:\n  fail_at: sometimes\n");
+  const std::string file = write(
+      dir / "rig.yaml", "base: " + kSimYaml + "\ndeployment: rig\nrig:\n  fail_at: sometimes\n");
   const CliResult r = run_cli({"--check-config", file}, registry);
   EXPECT_EQ(r.status, kExitUsage);
-  EXPECT_EQ(r.err, file + ":4: rig.fail_at: expected one of configure, consumers, period, activate, never, got sometimes\n");
+  EXPECT_EQ(r.err, file +
+                       ":4: rig.fail_at: expected one of configure, consumers, period, activate, "
+                       "never, got sometimes\n");
   EXPECT_THROW(
-      { cfg::DeploymentRegistry twice = registry_with_rig(); twice.add(sim::deployment_entry()); },
+      {
+        cfg::DeploymentRegistry twice = registry_with_rig();
+        twice.add(sim::deployment_entry());
+      },
       std::invalid_argument);
 }
 
@@ -182,17 +192,18 @@ TEST(Composition, LifecycleFailureIsOneLineNamingTheBackendAndExitsTwo) {
   for (const std::string step : {"configure", "consumers", "activate"}) {
     SCOPED_TRACE(step);
     g_rig = {};
-    const std::string file = write(dir / "rig.yaml", "base: " + kSimYaml +
-                                                         "\ndeployment: rig\nrig: {fail_at: " +
-                                                         step + "}\n");
+    const std::string file =
+        write(dir / "rig.yaml",
+              "base: " + kSimYaml + "\ndeployment: rig\nrig: {fail_at: " + step + "}\n");
     const CliResult r = run_cli({"--config", file, "--quiet"}, registry);
     EXPECT_EQ(r.status, kExitFault);
     const std::string expected =
         step == "configure"
             ? "juggler: rig: configure failed: no controller answers at 192.0.2.1:30200 (timed "
               "out after 1 s)\n"
-        : step == "consumers" ? "juggler: rig: configure failed: dds_create_writer (state): Error\n"
-                              : "juggler: rig: activate failed: the controller refused commanding\n";
+        : step == "consumers"
+            ? "juggler: rig: configure failed: dds_create_writer (state): Error\n"
+            : "juggler: rig: activate failed: the controller refused commanding\n";
     EXPECT_EQ(r.err, expected);
     EXPECT_EQ(g_rig.activated, 0);
     EXPECT_GE(g_rig.deactivated, 1);  // what was brought up is brought down
@@ -207,8 +218,8 @@ TEST(Composition, EveryFailureAfterConfigureDeactivatesWhatWasConfigured) {
   const fs::path dir = scratch_dir();
   // The arm reports no send period: refused after configure.
   g_rig = {};
-  const std::string no_period = write(dir / "period.yaml", "base: " + kSimYaml +
-                                                               "\ndeployment: rig\nrig: {fail_at: period}\n");
+  const std::string no_period = write(
+      dir / "period.yaml", "base: " + kSimYaml + "\ndeployment: rig\nrig: {fail_at: period}\n");
   const CliResult r = run_cli({"--config", no_period, "--quiet"}, registry);
   EXPECT_EQ(r.status, kExitFault);
   EXPECT_EQ(r.err, "juggler: rig: configure failed: the arm reports no send period\n");
@@ -217,7 +228,8 @@ TEST(Composition, EveryFailureAfterConfigureDeactivatesWhatWasConfigured) {
   g_rig = {};
   const std::string file = write(dir / "rig.yaml", "base: " + kSimYaml + "\ndeployment: rig\n");
   const std::string not_a_dir = write(dir / "plain-file", "x");
-  const CliResult logged = run_cli({"--config", file, "--quiet", "--log", not_a_dir + "/log"}, registry);
+  const CliResult logged =
+      run_cli({"--config", file, "--quiet", "--log", not_a_dir + "/log"}, registry);
   EXPECT_EQ(logged.status, kExitFault);
   EXPECT_NE(logged.err.find("cannot create log directory"), std::string::npos) << logged.err;
   EXPECT_EQ(rig_calls(), (std::vector<int>{1, 0, 1}));
@@ -231,8 +243,7 @@ TEST(Composition, WithoutGroundTruthTheRunIsScoredFromTheEstimate) {
   const cfg::DeploymentRegistry registry = registry_with_rig();
   const fs::path dir = scratch_dir();
   g_rig = {};
-  const std::string file =
-      write(dir / "rig.yaml", "base: " + kSimYaml + "\ndeployment: rig\n");
+  const std::string file = write(dir / "rig.yaml", "base: " + kSimYaml + "\ndeployment: rig\n");
   const cfg::Config config = cfg::load_config(file, {}, registry);
   RunOptions options;
   options.duration_s = 3.0;
@@ -246,9 +257,9 @@ TEST(Composition, WithoutGroundTruthTheRunIsScoredFromTheEstimate) {
   EXPECT_FALSE(r.summary.scored_from_truth);
   EXPECT_NE(to_text(r.summary).find("scored from the estimate"), std::string::npos);
   EXPECT_NE(to_json(r.summary).find("\"scored_from\": \"estimate\""), std::string::npos);
-  EXPECT_NEAR(r.summary.sim_time_s, 3.0, 0.002);       // the run's length is the HAL clock's
-  EXPECT_GT(r.summary.hits, 0U);                       // the estimator's impacts
-  EXPECT_EQ(r.summary.extra.at("rig_figure"), 42.0);   // the backend's own statistics
+  EXPECT_NEAR(r.summary.sim_time_s, 3.0, 0.002);      // the run's length is the HAL clock's
+  EXPECT_GT(r.summary.hits, 0U);                      // the estimator's impacts
+  EXPECT_EQ(r.summary.extra.at("rig_figure"), 42.0);  // the backend's own statistics
   EXPECT_EQ(r.summary.extra.at("telemetry_dropped"), 0.0);
   // The CSV has no true ball: those columns are nan.
   std::ifstream csv(dir / "log" / "telemetry.csv");
@@ -282,7 +293,8 @@ TEST(Composition, RealtimeTryWarnsAndRunsEnforceRefusesWithOneLine) {
       dir / "enforce.yaml", base + "realtime: {mode: enforce, cpu: 1023, lock_memory: false}\n");
   const CliResult refused = run_cli({"--config", enforce_file, "--quiet"}, registry);
   EXPECT_EQ(refused.status, kExitFault);
-  EXPECT_EQ(refused.err, "juggler: realtime: cannot pin the loop thread to CPU 1023: Invalid argument\n");
+  EXPECT_EQ(refused.err,
+            "juggler: realtime: cannot pin the loop thread to CPU 1023: Invalid argument\n");
   EXPECT_EQ(g_rig.configured, 1);
   EXPECT_EQ(g_rig.activated, 0);
   EXPECT_GE(g_rig.deactivated, 1);

@@ -24,8 +24,9 @@ class Replay : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("juggler_replay_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+           ("juggler_replay_test_" +
+            std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     three_ = (dir_ / "three.min.js").string();
@@ -71,8 +72,10 @@ class Replay : public ::testing::Test {
       }
       for (int j = 0; j < 7; ++j) csv << 0.1 * j + t << ',';
       csv << (i >= 1800 ? 256 : 0) << ',' << hits << ',';
-      if (i % 5 == 0) csv << 0.88 << ',' << 0.0 << ',' << 1.0 - t * 0.1 << '\n';
-      else csv << "nan,nan,nan\n";
+      if (i % 5 == 0)
+        csv << 0.88 << ',' << 0.0 << ',' << 1.0 - t * 0.1 << '\n';
+      else
+        csv << "nan,nan,nan\n";
     }
   }
 
@@ -83,7 +86,8 @@ class Replay : public ::testing::Test {
     return ss.str();
   }
   // The numbers of the JSON array that follows `key` in the page.
-  [[nodiscard]] static std::vector<double> array_after(const std::string& text, const std::string& key) {
+  [[nodiscard]] static std::vector<double> array_after(const std::string& text,
+                                                       const std::string& key) {
     std::vector<double> out;
     std::size_t at = text.find(key);
     if (at == std::string::npos) return out;
@@ -91,7 +95,8 @@ class Replay : public ::testing::Test {
     const std::size_t end = text.find(']', at);
     std::stringstream ss(text.substr(at, end - at));
     std::string item;
-    while (std::getline(ss, item, ',')) out.push_back(item == "null" ? std::nan("") : std::stod(item));
+    while (std::getline(ss, item, ','))
+      out.push_back(item == "null" ? std::nan("") : std::stod(item));
     return out;
   }
 
@@ -131,10 +136,12 @@ TEST_F(Replay, DecimatesToSixtyHertzAndKeepsEveryEventAtItsCycle) {
   ASSERT_GT(t.size(), 100u);
   EXPECT_LE(t.size(), 2u * 60u + 2u + 6u);
   auto has = [&](double v) {
-    for (const double x : t) if (std::abs(x - v) < 1e-9) return true;
+    for (const double x : t)
+      if (std::abs(x - v) < 1e-9) return true;
     return false;
   };
-  for (const double event : {0.0, 0.301, 0.5, 1.234, 1.5, 1.8, 2.0}) EXPECT_TRUE(has(event)) << event;
+  for (const double event : {0.0, 0.301, 0.5, 1.234, 1.5, 1.8, 2.0})
+    EXPECT_TRUE(has(event)) << event;
   for (std::size_t i = 1; i < t.size(); ++i) {
     EXPECT_GT(t[i], t[i - 1]);
     EXPECT_LE(t[i] - t[i - 1], 1.0 / 60.0 + 0.001);

@@ -11,11 +11,11 @@
 
 #include "campaign.hpp"
 #include "exit_codes.hpp"
-#include "metrics.hpp"
 #include "juggler/core/estimator.hpp"
 #include "juggler/fri/fri_client.hpp"
 #include "juggler/fri/fri_server.hpp"
 #include "juggler/hal/fields.hpp"
+#include "metrics.hpp"
 
 namespace juggler::app {
 namespace {
@@ -34,7 +34,9 @@ Summary some_summary() {
   s.apex_height_mean_m = 0.49;
   s.limit_violations = 3;
   s.faults = {{"arm_timeout", 0}, {"tracking_error", 2}};
-  s.extra = {{"estimator_accepted", 5000.0}, {"estimator_restitution", 0.8125}, {"nan_figure", std::nan("")}};
+  s.extra = {{"estimator_accepted", 5000.0},
+             {"estimator_restitution", 0.8125},
+             {"nan_figure", std::nan("")}};
   s.final_mode = "STOP";
   s.interrupted = true;
   return s;
@@ -103,7 +105,8 @@ TEST(SummaryJson, ACampaignReadsTheEpisodeFromTheSummaryAndAnUnreadableOneIsAnEr
   EXPECT_EQ(b.end_reason, "error");
   EXPECT_FALSE(b.success);
   EXPECT_TRUE(std::isnan(b.sim_time_s));
-  EXPECT_EQ(read_episode_result(e, kExitOk, (dir / "absent.json").string(), 0.5).end_reason, "error");
+  EXPECT_EQ(read_episode_result(e, kExitOk, (dir / "absent.json").string(), 0.5).end_reason,
+            "error");
   std::filesystem::remove_all(dir);
 }
 
@@ -122,7 +125,8 @@ TEST(SummaryFields, ACounterStructFlattensUnderItsPrefixInItsOwnOrder) {
   EXPECT_EQ(f.size(), 20u + fri::kRejectCount - 1);  // every reason but kNone
   bool wrong_source = false;
   for (const auto& [name, v] : f) {
-    if (name == std::string("fri_rejected_") + fri::to_string(fri::Reject::kWrongSource)) wrong_source = v == 1.0;
+    if (name == std::string("fri_rejected_") + fri::to_string(fri::Reject::kWrongSource))
+      wrong_source = v == 1.0;
   }
   EXPECT_TRUE(wrong_source);
 }
@@ -136,8 +140,9 @@ TEST(SummaryFields, TheClientsAndTheEstimatorsNamesAreTheSummarysNames) {
   hal::append_fields(f, "fri_", c);
   EXPECT_EQ(f[0], (std::pair<std::string, double>{"fri_states_received", 5.0}));
   EXPECT_EQ(f[4], (std::pair<std::string, double>{"fri_answers_missed", 1.0}));
-  EXPECT_EQ(f.back().first, std::string("fri_fault_") +
-                                fri::to_string(static_cast<fri::ClientFault>(fri::kClientFaultCount - 1)));
+  EXPECT_EQ(f.back().first,
+            std::string("fri_fault_") +
+                fri::to_string(static_cast<fri::ClientFault>(fri::kClientFaultCount - 1)));
   core::EstimatorCounters e;
   e.accepted = 9;
   e.track_restarts = 2;

@@ -91,8 +91,8 @@ TEST(TelemetryLog, OnAMonotonicClockCountsTFromTheRunStartAndKeepsTheStamp) {
   const hal::Nanos start = 530'970'000'000;  // a machine up for 530.97 s
   {
     TelemetryLog log(dir.string(), iiwa7(), 0.88, 0.0, 0.001, true);
-    log.consume(row_at(start, start + 1'000'000, core::Mode::kHoming,
-                       core::EstimatorHealth::kNoTrack));
+    log.consume(
+        row_at(start, start + 1'000'000, core::Mode::kHoming, core::EstimatorHealth::kNoTrack));
     log.consume(row_at(start, start + 2'500'000'000, core::Mode::kJuggling,
                        core::EstimatorHealth::kTracking));
     log.finish();
@@ -139,8 +139,8 @@ TEST(TelemetryLog, WritesEveryModeAndHealthByName) {
     EXPECT_EQ(csv.rows[k].at("mode"), core::to_string(static_cast<core::Mode>(k)));
     healths.insert(csv.rows[k].at("health"));
   }
-  EXPECT_EQ(healths, (std::set<std::string>{"NO_TRACK", "TRACKING", "COASTING", "LOST",
-                                            "REACQUIRING"}));
+  EXPECT_EQ(healths,
+            (std::set<std::string>{"NO_TRACK", "TRACKING", "COASTING", "LOST", "REACQUIRING"}));
   EXPECT_EQ(csv.rows.back().at("mode"), "STOP");
 }
 

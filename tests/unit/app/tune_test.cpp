@@ -24,7 +24,8 @@ EpisodeResult juggled(double lateral_m, double apex_mean_m, double apex_std_m) {
 TEST(TuneObjective, AddsSurvivalAxisAndApexTermsWithTheirWeights) {
   const TuneObjective o{.survival = 1.0, .axis = 0.5, .apex = 0.25, .axis_scale_m = 0.05};
   // Juggled to the end, 1 cm off the axis, apex 0.45 m (std 0.02) for 0.5 m.
-  EXPECT_NEAR(episode_cost(juggled(0.01, 0.45, 0.02), 20.0, 0.5, o), 0.5 * 0.2 + 0.25 * 0.07 / 0.5, 1e-12);
+  EXPECT_NEAR(episode_cost(juggled(0.01, 0.45, 0.02), 20.0, 0.5, o), 0.5 * 0.2 + 0.25 * 0.07 / 0.5,
+              1e-12);
   // Perfect: no cost.
   EXPECT_NEAR(episode_cost(juggled(0.0, 0.5, 0.0), 20.0, 0.5, o), 0.0, 1e-12);
   // Dropped after 5 of 20 s before any figure: survival 0.75, the missing figures count as 1.
@@ -45,10 +46,12 @@ TEST(TuneObjective, AddsSurvivalAxisAndApexTermsWithTheirWeights) {
 }
 
 TEST(TuneFragment, NestsTheKeysUnderTheirSectionsAfterTheBase) {
-  const std::string text = gains_fragment("# header\n", "../../cfg/sim.yaml",
-                                          {{"law.Kp", "4.2"}, {"estimator.restitution", "0.8"}, {"law.Kv", "1.1"}});
+  const std::string text =
+      gains_fragment("# header\n", "../../cfg/sim.yaml",
+                     {{"law.Kp", "4.2"}, {"estimator.restitution", "0.8"}, {"law.Kv", "1.1"}});
   EXPECT_EQ(text,
-            "# header\nbase: ../../cfg/sim.yaml\nlaw:\n  Kp: 4.2\n  Kv: 1.1\nestimator:\n  restitution: 0.8\n");
+            "# header\nbase: ../../cfg/sim.yaml\nlaw:\n  Kp: 4.2\n  Kv: 1.1\nestimator:\n  "
+            "restitution: 0.8\n");
 }
 
 }  // namespace

@@ -20,8 +20,8 @@ constexpr double kHome_m = 0.2;
 constexpr double kPeriod_s = 0.001;
 
 MetricsRecorder recorder() {
-  return MetricsRecorder(testing::shipped_model("iiwa7"), kPeriod_s, 0.88, 0.0, kHome_m, 10.0,
-                         1000, 0.5);
+  return MetricsRecorder(testing::shipped_model("iiwa7"), kPeriod_s, 0.88, 0.0, kHome_m, 10.0, 1000,
+                         0.5);
 }
 
 // Bounces of apex `apex_m` above the home height every 2 sqrt(2 h / g), from t0 to t1; returns
@@ -120,7 +120,9 @@ TEST(MeasuredJointSpeed, DifferentiatesOverTheStatesOwnStamps) {
   constexpr std::int64_t kPeriodNs = 1'000'000;
   StampedJointSpeed speed(1e-3);
   const core::Vec7 v = (core::Vec7() << 1.0, -0.5, 0.25, 2.0, 0.0, -1.5, 0.75).finished();
-  auto q_at = [&](std::int64_t stamp_ns) { return core::Vec7(v * (1e-9 * static_cast<double>(stamp_ns))); };
+  auto q_at = [&](std::int64_t stamp_ns) {
+    return core::Vec7(v * (1e-9 * static_cast<double>(stamp_ns)));
+  };
   EXPECT_TRUE(speed.update(0, q_at(0)).isZero()) << "one state: no speed yet";
   EXPECT_TRUE(speed.update(kPeriodNs, q_at(kPeriodNs)).isApprox(v, 1e-9));
   // One period missed: the next state is two periods on.
@@ -162,7 +164,8 @@ TEST(Campaign, UnknownKeyAndBadRangeFailWithFileAndLine) {
     (void)load_campaign(f1);
     FAIL() << "accepted an unknown key";
   } catch (const cfg::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(f1 + ":6: draw.start_radius"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(f1 + ":6: draw.start_radius"), std::string::npos)
+        << e.what();
   }
   const std::string f2 = write_campaign("bad2.yaml",
                                         "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\n"
@@ -171,14 +174,16 @@ TEST(Campaign, UnknownKeyAndBadRangeFailWithFileAndLine) {
     (void)load_campaign(f2);
     FAIL() << "accepted lo > hi";
   } catch (const cfg::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(f2 + ":6: draw.restitution"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(f2 + ":6: draw.restitution"), std::string::npos)
+        << e.what();
   }
 }
 
 // A `set:` entry that writes what a draw writes is refused at its line, whatever the spelling:
 // the key itself, a section holding it, or the seed (each episode's is drawn).
 TEST(Campaign, ASetOfADrawnKeyIsRefusedAtItsLine) {
-  const std::string head = "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\nset:\n  - law.mode=paper\n";
+  const std::string head =
+      "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\nset:\n  - law.mode=paper\n";
   const std::string draw = "draw:\n  restitution: [0.5, 0.9]\n  start_radius_m: [0.0, 0.1]\n";
   const struct {
     const char* file;
@@ -189,7 +194,8 @@ TEST(Campaign, ASetOfADrawnKeyIsRefusedAtItsLine) {
        "set[1]: expected a key the episodes do not draw, got sim.ball.restitution=0.5 (draw: sets "
        "sim.ball.restitution per episode; drop one of the two)"},
       {"set_section.yaml", "'sim.ball={restitution: 0.5}'",
-       "set[1]: expected a key the episodes do not draw, got sim.ball={restitution: 0.5} (draw: sets "
+       "set[1]: expected a key the episodes do not draw, got sim.ball={restitution: 0.5} (draw: "
+       "sets "
        "sim.ball.start_position per episode"},
       {"set_seed.yaml", "seed=3",
        "set[1]: expected a key the episodes do not draw, got seed=3 (each episode's seed is drawn "
@@ -201,7 +207,8 @@ TEST(Campaign, ASetOfADrawnKeyIsRefusedAtItsLine) {
       (void)load_campaign(file);
       ADD_FAILURE() << "accepted set: " << c.set;
     } catch (const cfg::ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(file + ":7: " + c.message), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(file + ":7: " + c.message), std::string::npos)
+          << e.what();
     }
   }
   // A key no draw writes stays allowed, also beside a drawn one in the same section.
@@ -213,24 +220,27 @@ TEST(Campaign, ASetOfADrawnKeyIsRefusedAtItsLine) {
 // What `juggler campaign` validates before running is what each episode's command line runs:
 // the same overrides in the same order (the draws, then `set:`), each key written once.
 TEST(Campaign, EpisodeCommandRunsTheOverridesTheCheckValidated) {
-  const CampaignSpec spec = load_campaign(write_campaign(
-      "set_order.yaml", "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\n"
-                        "set:\n  - sim.ball.mass_kg=0.1\n  - law.mode=paper\n"
-                        "draw:\n  restitution: [0.5, 0.9]\n  camera_noise_m: 0.001\n"));
+  const CampaignSpec spec =
+      load_campaign(write_campaign("set_order.yaml",
+                                   "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\n"
+                                   "set:\n  - sim.ball.mass_kg=0.1\n  - law.mode=paper\n"
+                                   "draw:\n  restitution: [0.5, 0.9]\n  camera_noise_m: 0.001\n"));
   const Episode e = draw_episode(spec, 2, 0.88, 0.0);
   ASSERT_EQ(e.sets.size(), 2u);
   const std::vector<std::string> checked = episode_overrides(e, spec.sets);
   EXPECT_EQ(checked, (std::vector<std::string>{"sim.ball.restitution=" + e.sets[0].second,
                                                "sim.camera.noise_m=0.001", "sim.ball.mass_kg=0.1",
                                                "law.mode=paper"}));
-  const std::vector<std::string> argv = episode_argv("juggler", spec.config_file, 3.0, e, spec.sets, "");
+  const std::vector<std::string> argv =
+      episode_argv("juggler", spec.config_file, 3.0, e, spec.sets, "");
   std::vector<std::string> run;
   for (std::size_t i = 0; i + 1 < argv.size(); ++i) {
     if (argv[i] == "--set") run.push_back(argv[i + 1]);
   }
   EXPECT_EQ(run, checked);
   std::set<std::string> keys;
-  for (const std::string& kv : run) EXPECT_TRUE(keys.insert(kv.substr(0, kv.find('='))).second) << kv;
+  for (const std::string& kv : run)
+    EXPECT_TRUE(keys.insert(kv.substr(0, kv.find('='))).second) << kv;
 }
 
 TEST(Campaign, DrawsDependOnSeedAndIndexOnlyAndStayInRange) {

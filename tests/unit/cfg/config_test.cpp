@@ -7,11 +7,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <optional>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -102,7 +102,8 @@ TEST(CfgShipped, SimYamlHoldsTheDefaultDeployment) {
   // Sections not written keep the structs' defaults.
   EXPECT_DOUBLE_EQ(c.ik.velocity_scale, core::IkParams{}.velocity_scale);
   EXPECT_DOUBLE_EQ(c.supervisor.hold_duration_s, core::SupervisorParams{}.hold_duration_s);
-  EXPECT_DOUBLE_EQ(sim_of(c).scenario.plant.servo_bandwidth_hz, sim::PlantParams{}.servo_bandwidth_hz);
+  EXPECT_DOUBLE_EQ(sim_of(c).scenario.plant.servo_bandwidth_hz,
+                   sim::PlantParams{}.servo_bandwidth_hz);
   EXPECT_EQ(c.realtime.mode, RealtimeSettings::Mode::kOff);
 }
 
@@ -287,21 +288,20 @@ TEST(CfgRobotModel, RejectsBrokenModelFiles) {
 }
 
 TEST(CfgOverride, AppliesYamlValuesOverTheFile) {
-  const Config c = load(
-      source("cfg/sim.yaml"), {"law.center=[0.9,0]", "sim.camera.rate_hz=50", "law.mode=paper",
-                               "seed=7", "law.Kp=1", "law.Kp=2", "sim.ball={radius_m: 0.03}"});
+  const Config c =
+      load(source("cfg/sim.yaml"), {"law.center=[0.9,0]", "sim.camera.rate_hz=50", "law.mode=paper",
+                                    "seed=7", "law.Kp=1", "law.Kp=2", "sim.ball={radius_m: 0.03}"});
   EXPECT_EQ(c.law.center, Eigen::Vector2d(0.9, 0.0));
   EXPECT_DOUBLE_EQ(sim_of(c).scenario.camera.rate_hz, 50.0);
   EXPECT_EQ(c.law.mode, core::LawMode::kPaper);
   EXPECT_EQ(sim_of(c).scenario.seed, 7U);
-  EXPECT_DOUBLE_EQ(c.law.Kp, 2.0);                    // the later override wins
+  EXPECT_DOUBLE_EQ(c.law.Kp, 2.0);                            // the later override wins
   EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.radius_m, 0.03);   // a map merges key by key ...
   EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.mass_kg, 0.0027);  // ... keeping the file's other keys
 }
 
 TEST(CfgOverride, ResolvesModelPathsFromTheMainConfig) {
-  const Config c =
-      load(source("cfg/scenarios/paper.yaml"), {"robot.model=../robots/iiwa14.yaml"});
+  const Config c = load(source("cfg/scenarios/paper.yaml"), {"robot.model=../robots/iiwa14.yaml"});
   EXPECT_EQ(c.robot_model_file, source("cfg/robots/iiwa14.yaml"));
 }
 
@@ -322,8 +322,7 @@ TEST(CfgOverride, IsValidatedLikeTheFile) {
   };
   for (const auto& [assignment_text, expected] : cases) {
     const std::string assignment = assignment_text;
-    const std::string error =
-        error_of([&] { (void)load(source("cfg/sim.yaml"), {assignment}); });
+    const std::string error = error_of([&] { (void)load(source("cfg/sim.yaml"), {assignment}); });
     EXPECT_EQ(error.rfind(expected, 0), 0U) << assignment << " gave: " << error;
     EXPECT_EQ(error.find('\n'), std::string::npos) << error;
   }
@@ -381,20 +380,20 @@ TEST(CfgEstimator, OnlineDragIsOnByDefaultAndItsBoundsAreValidated) {
     EXPECT_NE(error.find(expected), std::string::npos) << overrides[0] << " gave: " << error;
     EXPECT_EQ(error.find('\n'), std::string::npos) << error;
   }
-  EXPECT_NO_THROW((void)load(source("cfg/sim.yaml"), {"estimator.drag_max=0.1",
-                                                      "estimator.drag_online=false"}));
+  EXPECT_NO_THROW((void)load(source("cfg/sim.yaml"),
+                             {"estimator.drag_max=0.1", "estimator.drag_online=false"}));
 }
 
 TEST(CfgBase, ChainsResolvingEachBaseFromItsOwnFile) {
   const fs::path dir = scratch_dir();
-  write(dir / "lab" / "middle.yaml",
-        "base: " + source("cfg/sim.yaml") +
-            "\nsim:\n  ball:\n    start_position: [1.0, 0.0, 1.5]\n"
-            "law:\n  Kp: 3.0\n");
+  write(dir / "lab" / "middle.yaml", "base: " + source("cfg/sim.yaml") +
+                                         "\nsim:\n  ball:\n    start_position: [1.0, 0.0, 1.5]\n"
+                                         "law:\n  Kp: 3.0\n");
   const std::string top = write(dir / "top.yaml", "base: lab/middle.yaml\nlaw:\n  Kv: 2.0\n");
   const Config c = load(top);
   EXPECT_EQ(c.file, top);
-  EXPECT_EQ(sim_of(c).scenario.ball.start_position_m, Eigen::Vector3d(1.0, 0.0, 1.5));  // lists replace
+  EXPECT_EQ(sim_of(c).scenario.ball.start_position_m,
+            Eigen::Vector3d(1.0, 0.0, 1.5));  // lists replace
   EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.radius_m, 0.02);
   EXPECT_DOUBLE_EQ(c.law.Kp, 3.0);
   EXPECT_DOUBLE_EQ(c.law.Kv, 2.0);
@@ -477,8 +476,9 @@ TEST(CfgDataDir, ConfiguredDirectoryWinsOverEnvironmentAndBinary) {
                   (dir / "nope").string() + " (no such directory)");
   }
   const ScopedEnv bad_env(kDataDirEnv, (dir / "nope").c_str());
-  EXPECT_EQ(error_of([&] { (void)resolve_data_dir(""); }).rfind("$JUGGLER_DATA_DIR:0: data_dir: ", 0),
-            0U);
+  EXPECT_EQ(
+      error_of([&] { (void)resolve_data_dir(""); }).rfind("$JUGGLER_DATA_DIR:0: data_dir: ", 0),
+      0U);
 }
 
 TEST(CfgDataDir, BareRobotNamesResolveInTheDataDirectory) {

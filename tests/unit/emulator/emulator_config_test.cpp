@@ -27,11 +27,11 @@ TEST(EmulatorConfig, ShipsTheAxisDeltaCheckWithoutSlackAndNoFairFault) {
 }
 
 TEST(EmulatorConfig, TheFairFaultAndTheSlackAreSetByOverrides) {
-  const EmulatorConfig c = load_emulator_config(
-      kConfig,
-      {"faults.fri.command_at_fair=true", "faults.fri.fair_at_s=3", "faults.fri.fair_s=0.5",
-       "fri.delta_slack=1.5"},
-      kDataDir);
+  const EmulatorConfig c =
+      load_emulator_config(kConfig,
+                           {"faults.fri.command_at_fair=true", "faults.fri.fair_at_s=3",
+                            "faults.fri.fair_s=0.5", "fri.delta_slack=1.5"},
+                           kDataDir);
   EXPECT_TRUE(c.fri.command_at_fair);
   EXPECT_EQ(c.fri_quality.fair_at_s, 3.0);
   EXPECT_EQ(c.fri_quality.fair_s, 0.5);
@@ -70,8 +70,9 @@ TEST(EmulatorConfig, APeriodFriCannotSendIsRefusedWithItsKey) {
     FAIL() << "accepted sim.period_s=0.003";
   } catch (const std::exception& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("sim.period_s: expected an FRI send period of 0.001, 0.002, 0.005 or 0.01 s"),
-              std::string::npos)
+    EXPECT_NE(
+        what.find("sim.period_s: expected an FRI send period of 0.001, 0.002, 0.005 or 0.01 s"),
+        std::string::npos)
         << what;
   }
 }

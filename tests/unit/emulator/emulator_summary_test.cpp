@@ -17,7 +17,9 @@ TEST(EmulatorSummary, JsonHoldsEveryCounterInOrderAndTheFiguresAsWritten) {
   s.periods = 2500;
   s.first_commanding_active_s = -1.0;  // never
   s.ball_releases_s = {0.5, 1.75};
-  s.counters = {{"fri_sent", 2500.0}, {"fri_answers", 2499.0}, {"ball_height_m", 0.123456789123},
+  s.counters = {{"fri_sent", 2500.0},
+                {"fri_answers", 2499.0},
+                {"ball_height_m", 0.123456789123},
                 {"camera_dropouts", std::nan("")}};
   s.axis_delta_stops.push_back({1.5, false, true, false, 1.25, 4, 0.5, 2, 0});
   s.events.push_back({0.1, 100.1, "IDLE", "MONITORING_WAIT", "EXCELLENT", 0.0, 0.0, 0.0, 0, 0.0});
@@ -31,7 +33,7 @@ TEST(EmulatorSummary, JsonHoldsEveryCounterInOrderAndTheFiguresAsWritten) {
   ASSERT_EQ(c.size(), 4u);
   EXPECT_EQ(c.begin().key(), "fri_sent");
   EXPECT_EQ(c["fri_answers"], 2499);
-  EXPECT_EQ(c["ball_height_m"], 0.123456789);  // nine significant digits
+  EXPECT_EQ(c["ball_height_m"], 0.123456789);   // nine significant digits
   EXPECT_TRUE(c["camera_dropouts"].is_null());  // not "nan": the file stays JSON
   EXPECT_EQ(j["axis_delta_stops"][0]["velocity_joint"], 4);
   EXPECT_EQ(j["axis_delta_stops"][0]["velocity"], true);

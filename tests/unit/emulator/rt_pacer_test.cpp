@@ -18,8 +18,8 @@ TEST(RealTimePacer, NeverRunsFasterThanRealTime) {
   for (int k = 1; k <= 50; ++k) {
     const hal::Nanos deadline = pacer.wait();
     EXPECT_GT(deadline, last);
-    EXPECT_EQ((deadline - t0) % kPeriodNs, 0);   // always on the schedule
-    EXPECT_GE(monotonic_now_ns(), deadline);      // woke at or after it
+    EXPECT_EQ((deadline - t0) % kPeriodNs, 0);  // always on the schedule
+    EXPECT_GE(monotonic_now_ns(), deadline);    // woke at or after it
     last = deadline;
   }
   const PacerStats& s = pacer.stats();

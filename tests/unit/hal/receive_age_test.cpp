@@ -18,7 +18,7 @@ TEST(StampAge, AnAgeInsideTheBoundIsTheDifferenceOfTheTwoReadings) {
   const StampAge a = stamp_age(kNow - 3 * kMs, kNow, 4 * kMs);
   EXPECT_FALSE(a.discarded);
   EXPECT_EQ(a.age_ns, 3 * kMs);
-  EXPECT_EQ(stamp_age(kNow, kNow, 4 * kMs).age_ns, 0);          // received this very moment
+  EXPECT_EQ(stamp_age(kNow, kNow, 4 * kMs).age_ns, 0);  // received this very moment
   EXPECT_FALSE(stamp_age(kNow, kNow, 4 * kMs).discarded);
   EXPECT_EQ(stamp_age(kNow - 4 * kMs, kNow, 4 * kMs).age_ns, 4 * kMs);  // the bound itself
 }

@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "fake_hal.hpp"  // tests/support
-#include "shipped_model.hpp"  // tests/support
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/core/executive.hpp"
+#include "shipped_model.hpp"  // tests/support
 
 #if defined(__SANITIZE_ADDRESS__)
 // Under ASan the sanitizer's allocator stands in for the guard's interposers; by default it aborts
@@ -52,9 +52,9 @@ TEST(AllocGuard, AlignedAllocatorsFollowPosixOnABadAlignment) {
   void* p = reinterpret_cast<void*>(0x1);
   void* (*volatile aligned)(std::size_t, std::size_t) = ::aligned_alloc;
   int (*volatile posix)(void**, std::size_t, std::size_t) = ::posix_memalign;
-  EXPECT_EQ(posix(&p, 3, 64), EINVAL);          // not a power of two
+  EXPECT_EQ(posix(&p, 3, 64), EINVAL);                  // not a power of two
   EXPECT_EQ(posix(&p, sizeof(void*) / 2, 64), EINVAL);  // not a multiple of sizeof(void*)
-  EXPECT_EQ(p, reinterpret_cast<void*>(0x1));   // left alone on failure
+  EXPECT_EQ(p, reinterpret_cast<void*>(0x1));           // left alone on failure
   ASSERT_EQ(posix(&p, 64, 64), 0);
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % 64, 0u);
   std::free(p);

@@ -8,11 +8,11 @@
 #include <random>
 #include <vector>
 
-#include "fake_hal.hpp"       // tests/support
-#include "shipped_model.hpp"  // tests/support
+#include "fake_hal.hpp"  // tests/support
 #include "juggler/core/executive.hpp"
 #include "juggler/core/ik.hpp"
 #include "juggler/core/monitor.hpp"
+#include "shipped_model.hpp"  // tests/support
 
 namespace juggler::core {
 namespace {
@@ -158,7 +158,7 @@ TEST(JointLimiter, VelocityOutsideTheBrakingBoxBrakesAtTheLimitAndFlagsTheOverru
     qd = out.qd_rad_s;
   }
   EXPECT_TRUE(overrun);
-  EXPECT_NEAR(qd[1], 0.0, 1e-12);  // it did stop, at the acceleration limit
+  EXPECT_NEAR(qd[1], 0.0, 1e-12);          // it did stop, at the acceleration limit
   EXPECT_LT(q[1], m.joints[1].q_max_rad);  // the margin gave, not the hard limit
 }
 
@@ -200,9 +200,12 @@ TEST(CommandStream, LimiterAndMonitorHoldEveryInequalityOverHundredThousandRando
         const Joint& j = m.joints[static_cast<std::size_t>(i)];
         const double r = u(rng);
         // A third of the joints start within 5 mrad of a limit or up to 5 mrad beyond the margin.
-        if (r < 0.17) q[i] = j.q_max_rad - p.position_margin_rad + (u(rng) - 0.5) * 0.01;
-        else if (r < 0.34) q[i] = j.q_min_rad + p.position_margin_rad + (u(rng) - 0.5) * 0.01;
-        else q[i] = j.q_min_rad + (j.q_max_rad - j.q_min_rad) * (0.1 + 0.8 * u(rng));
+        if (r < 0.17)
+          q[i] = j.q_max_rad - p.position_margin_rad + (u(rng) - 0.5) * 0.01;
+        else if (r < 0.34)
+          q[i] = j.q_min_rad + p.position_margin_rad + (u(rng) - 0.5) * 0.01;
+        else
+          q[i] = j.q_min_rad + (j.q_max_rad - j.q_min_rad) * (0.1 + 0.8 * u(rng));
       }
       qd.setZero();
       monitor.reset(q);
@@ -212,12 +215,15 @@ TEST(CommandStream, LimiterAndMonitorHoldEveryInequalityOverHundredThousandRando
     Vec7 qd_des = Vec7::Zero();
     bool braking = false;
     for (int k = 0; k < 100'000; ++k) {
-      if (k % 5000 == 4999 && qd.cwiseAbs().maxCoeff() == 0.0) new_start();  // a new episode, at rest
+      if (k % 5000 == 4999 && qd.cwiseAbs().maxCoeff() == 0.0)
+        new_start();        // a new episode, at rest
       if (u(rng) < 0.02) {  // a new task command
         for (int i = 0; i < kJoints; ++i) qd_des[i] = (u(rng) - 0.5) * 20.0;
         const double r = u(rng);
-        if (r < 0.05) qd_des[static_cast<int>(u(rng) * kJoints)] = kNaN;
-        else if (r < 0.10) qd_des[static_cast<int>(u(rng) * kJoints)] = -kInf;
+        if (r < 0.05)
+          qd_des[static_cast<int>(u(rng) * kJoints)] = kNaN;
+        else if (r < 0.10)
+          qd_des[static_cast<int>(u(rng) * kJoints)] = -kInf;
       }
       if (u(rng) < 0.001) braking = !braking;  // a fault's fallback: brake to rest
       const LimitedCommand out = lim.apply(q, qd, braking ? Vec7::Zero() : qd_des, T);
@@ -382,9 +388,12 @@ TEST(Executive, EveryPathKeepsTheStreamInsideTheLimitsOverHundredThousandCyclesA
       for (int i = 0; i < kJoints; ++i) {
         const Joint& j = m.joints[static_cast<std::size_t>(i)];
         const double r = u(rng);
-        if (r < 0.15) start[i] = j.q_max_rad - ik.position_margin_rad + (u(rng) - 0.3) * 0.02;
-        else if (r < 0.3) start[i] = j.q_min_rad + ik.position_margin_rad + (u(rng) - 0.7) * 0.02;
-        else start[i] = m.q_home_rad[i] + (u(rng) - 0.5) * 1.0;
+        if (r < 0.15)
+          start[i] = j.q_max_rad - ik.position_margin_rad + (u(rng) - 0.3) * 0.02;
+        else if (r < 0.3)
+          start[i] = j.q_min_rad + ik.position_margin_rad + (u(rng) - 0.7) * 0.02;
+        else
+          start[i] = m.q_home_rad[i] + (u(rng) - 0.5) * 1.0;
         if (nan_law) start[i] = m.q_home_rad[i] + (u(rng) - 0.5) * 0.02;  // juggles soon
         start[i] = std::clamp(start[i], j.q_min_rad, j.q_max_rad);
       }
@@ -404,12 +413,18 @@ TEST(Executive, EveryPathKeepsTheStreamInsideTheLimitsOverHundredThousandCyclesA
       const int length = 500 + static_cast<int>(u(rng) * 4000);
       for (int k = 0; k < length; ++k, ++cycles) {
         const double r = u(rng);
-        if (r < 0.0005) arm.nan_next = true;
-        else if (r < 0.0008) arm.timeout_next = true;
-        else if (r < 0.0010) arm.timeouts = static_cast<int>(0.1 / T);  // an outage: arm timeout
-        else if (r < 0.0012) arm.session = hal::SessionState::kMonitoringReady;
-        else if (r < 0.0014) arm.safety = hal::SafetyState::kSafetyStop;
-        else if (r < 0.0016) arm.noise.setConstant(0.3);  // tracking error
+        if (r < 0.0005)
+          arm.nan_next = true;
+        else if (r < 0.0008)
+          arm.timeout_next = true;
+        else if (r < 0.0010)
+          arm.timeouts = static_cast<int>(0.1 / T);  // an outage: arm timeout
+        else if (r < 0.0012)
+          arm.session = hal::SessionState::kMonitoringReady;
+        else if (r < 0.0014)
+          arm.safety = hal::SafetyState::kSafetyStop;
+        else if (r < 0.0016)
+          arm.noise.setConstant(0.3);  // tracking error
         const long sent_before = arm.sent;
         (void)exec.cycle();
         // Judged per robot period, as the robot applies it: every cycle is one period; a period

@@ -72,9 +72,9 @@ std::vector<Sample> plant_flight(double duration_s, double drop_height_m, bool a
     Vec7 q = model.q_home_rad;
     if (arm_moves) {
       const double t = hal::to_seconds(s.t) + kPeriod_s;
-      q[3] += 0.06 * std::sin(2 * kPi * 1.3 * t);         // elbow: paddle up and down
-      q[5] += 0.04 * std::sin(2 * kPi * 0.9 * t + 0.5);   // wrist: paddle pitch
-      q[4] += 0.03 * std::sin(2 * kPi * 0.7 * t);         // paddle roll
+      q[3] += 0.06 * std::sin(2 * kPi * 1.3 * t);        // elbow: paddle up and down
+      q[5] += 0.04 * std::sin(2 * kPi * 0.9 * t + 0.5);  // wrist: paddle pitch
+      q[4] += 0.03 * std::sin(2 * kPi * 0.7 * t);        // paddle roll
     }
     plant.set_command(q);
     if (!plant.step()) ADD_FAILURE() << "plant fault " << sim::to_string(plant.fault());
@@ -179,7 +179,7 @@ TEST(BallEstimatorPlant, BouncesOnTheMovingArmsPaddle) {
   report("plant_impact_cycles", e.impact_cycles);
   report("plant_impact_cycles_wrong", e.impact_cycles_wrong);
   // Measured on this estimator (the report lines); the bounds are 1.5 x those.
-  EXPECT_GE(e.impacts, 45);  // 55 measured
+  EXPECT_GE(e.impacts, 45);              // 55 measured
   EXPECT_LE(e.impact_cycles_wrong, 39);  // 26 measured
   EXPECT_LT(e.p_rms(), 1.5 * 0.00138);
   EXPECT_LT(e.v_rms(), 1.5 * 0.0467);

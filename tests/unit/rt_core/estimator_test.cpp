@@ -563,7 +563,7 @@ TEST(BallEstimator, UpdateAllocatesNothingOnAnyPath) {
     const Nanos t = z.capture_stamp_ns;
     if (t == 100 * kMs) z.position_m.map().x() += 0.3;
     if (t == 150 * kMs) z.sigma_m = std::numeric_limits<float>::quiet_NaN();
-    if (t == 200 * kMs) z.seq -= 1;  // duplicate seq
+    if (t == 200 * kMs) z.seq -= 1;                     // duplicate seq
     if (t == 250 * kMs) z.capture_stamp_ns -= 8 * kMs;  // older than the last fused
     if (t >= 400 * kMs) z.position_m.map().y() += 0.3;
     return t < 600 * kMs;

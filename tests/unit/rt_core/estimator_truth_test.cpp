@@ -228,8 +228,8 @@ struct Cycle {
   Nanos now;
   Vec3 p_true, v_true;
   BallEstimate est;
-  double drag_per_m = 0.0;        ///< the drag estimate in use after the cycle
-  double drag_last_per_m = 0.0;   ///< the latest flight's measurement
+  double drag_per_m = 0.0;       ///< the drag estimate in use after the cycle
+  double drag_last_per_m = 0.0;  ///< the latest flight's measurement
   std::uint32_t drag_measured = 0;
 };
 
@@ -582,7 +582,7 @@ TEST(BallEstimatorTruth, NoTrackStartsFromSamplesAcrossAnImpact) {
   }
   report("across_impact_worst_velocity_error_mps", worst);
   report("across_impact_latest_track_start_after_impact_s", hal::to_seconds(latest_start));
-  EXPECT_LT(worst, 1.5 * 0.462);  // measured 0.462
+  EXPECT_LT(worst, 1.5 * 0.462);      // measured 0.462
   EXPECT_LE(latest_start, 60 * kMs);  // measured 40 ms
 }
 
@@ -638,8 +638,8 @@ TEST(BallEstimatorRestitution, FindsBallsUnlikeThePrior) {
     double e, hit_speed_mps;
   };
   for (const Case& c : {Case{"e070", 0.70, 0.45}, Case{"e092", 0.92, 0.12}}) {
-    const Measured m = estimate_restitution(juggle(12.0, c.hit_speed_mps, constant(c.e)),
-                                            sim_params(), c.e, 3);
+    const Measured m =
+        estimate_restitution(juggle(12.0, c.hit_speed_mps, constant(c.e)), sim_params(), c.e, 3);
     report(std::string("restitution_") + c.name + "_worst_error", m.worst_error);
     report(std::string("restitution_") + c.name + "_fewest_measured", m.fewest_measured);
     EXPECT_LT(m.worst_error, 0.02) << c.name;
@@ -683,8 +683,7 @@ TEST(BallEstimatorRestitution, IgnoresOutlierBouncesAndSamples) {
 
 TEST(BallEstimatorRestitution, FollowsABallWhoseRestitutionChanges) {
   constexpr std::size_t kSwitch = 12;  // impacts 0..11 at 0.85, then 0.70
-  const Flight f =
-      juggle(20.0, 0.4, [](std::size_t i) { return i < kSwitch ? 0.85 : 0.70; });
+  const Flight f = juggle(20.0, 0.4, [](std::size_t i) { return i < kSwitch ? 0.85 : 0.70; });
   std::size_t worst_lag = 0;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     Flight g = f;
@@ -777,10 +776,8 @@ struct DragCase {
   double k_per_m;
   double hit_speed_mps;  // flights of about 0.5 m with this ball
 };
-constexpr DragCase kDragBalls[] = {{"k0", 0.0, 0.25},
-                                   {"k0017", 0.017, 0.28},
-                                   {"k0131", 0.1312, 0.35},
-                                   {"k03", 0.3, 0.45}};
+constexpr DragCase kDragBalls[] = {
+    {"k0", 0.0, 0.25}, {"k0017", 0.017, 0.28}, {"k0131", 0.1312, 0.35}, {"k03", 0.3, 0.45}};
 
 struct DragBounds {
   double bias, rms, final_error;

@@ -5,8 +5,8 @@
 #include <functional>
 
 #include "fake_hal.hpp"  // tests/support
-#include "shipped_model.hpp"  // tests/support
 #include "juggler/core/executive.hpp"
+#include "shipped_model.hpp"  // tests/support
 
 namespace juggler::core {
 namespace {
@@ -33,7 +33,8 @@ struct Rig {
     exec.activate();
   }
   // Runs until `done` or `max_cycles`, checking every command; returns the cycles run.
-  int run(int max_cycles, const std::function<bool()>& done = [] { return false; }) {
+  int run(
+      int max_cycles, const std::function<bool()>& done = [] { return false; }) {
     const JointLimiter& lim = exec.limiter();
     for (int k = 0; k < max_cycles; ++k) {
       const std::uint64_t timeouts_before = exec.timeouts();
@@ -47,9 +48,9 @@ struct Rig {
       EXPECT_TRUE(q.allFinite());
       EXPECT_TRUE(lim.inside_position_limits(q));
       EXPECT_TRUE((qd.cwiseAbs().array() <= lim.velocity_limits().array() + 1e-9).all());
-      EXPECT_TRUE(((qd - qd_prev).cwiseAbs().array() <=
-                   lim.acceleration_limits().array() * kDt + 1e-9)
-                      .all())
+      EXPECT_TRUE(
+          ((qd - qd_prev).cwiseAbs().array() <= lim.acceleration_limits().array() * kDt + 1e-9)
+              .all())
           << "cycle " << k;
       qd_prev = qd;
       if (done()) return k + 1;
@@ -187,7 +188,7 @@ TEST(Executive, ArmSilenceBeyondTheTimeoutStopsAtOnce) {
   EXPECT_EQ(out, CycleOutcome::kStopped);
   EXPECT_EQ(rig.exec.mode(), Mode::kStop);
   EXPECT_EQ(rig.count(Fault::kArmTimeout), 1u);
-  EXPECT_LE(cycles, ms + 2);  // within the timeout and a cycle
+  EXPECT_LE(cycles, ms + 2);                    // within the timeout and a cycle
   EXPECT_EQ(rig.arm.last.q_rad.map(), q_last);  // nothing was sent meanwhile
 }
 
@@ -202,9 +203,9 @@ TEST(Executive, AHeldPeriodRestartsFromTheRobotsPositionAtRest) {
   ASSERT_GT(rig.exec.last_record().qd_cmd_rad_s.map().cwiseAbs().maxCoeff(), 0.1);
   const Vec7 p = rig.arm.last.q_rad.map();  // applied: where the robot stands now
   rig.arm.hold_next = 1;
-  (void)rig.exec.cycle();               // this answer is not applied: the robot holds at p
+  (void)rig.exec.cycle();  // this answer is not applied: the robot holds at p
   const Vec7 not_applied = rig.arm.last.q_rad.map();
-  (void)rig.exec.cycle();               // the state shows the hold
+  (void)rig.exec.cycle();  // the state shows the hold
   const Vec7 next = rig.arm.last.q_rad.map();
   const double T = kDt;
   const JointLimiter& lim = rig.exec.limiter();
@@ -253,7 +254,8 @@ TEST(Executive, AnImplausibleRobotHistoryIsNotAdoptedAndHolds) {
   s.q_commanded_rad[2] += 0.5;
   ASSERT_TRUE(exec.compute(s, {}, cmd));
   EXPECT_TRUE(exec.faults().has(Fault::kImplausibleState));
-  EXPECT_LT(std::abs(cmd.q_rad[2] - rig.model.q_home_rad[2]), 1e-6) << "not continued from the report";
+  EXPECT_LT(std::abs(cmd.q_rad[2] - rig.model.q_home_rad[2]), 1e-6)
+      << "not continued from the report";
 }
 
 TEST(Executive, AnOrderlyEndBrakesToRestHoldsTheSettleTimeThenStops) {
@@ -271,7 +273,8 @@ TEST(Executive, AnOrderlyEndBrakesToRestHoldsTheSettleTimeThenStops) {
   while (out == CycleOutcome::kRunning && cycles < 5000) {
     out = rig.exec.cycle();
     const Vec7 qd = rig.exec.last_record().qd_cmd_rad_s.map();
-    EXPECT_TRUE(((qd - prev).cwiseAbs().array() <= lim.acceleration_limits().array() * kDt + 1e-9).all())
+    EXPECT_TRUE(
+        ((qd - prev).cwiseAbs().array() <= lim.acceleration_limits().array() * kDt + 1e-9).all())
         << "cycle " << cycles;
     at_rest = qd.cwiseAbs().maxCoeff() < 1e-9 ? at_rest + 1 : 0;
     prev = qd;

@@ -6,8 +6,8 @@
 
 #include <random>
 
-#include "shipped_model.hpp"  // tests/support
 #include "juggler/core/ik.hpp"
+#include "shipped_model.hpp"  // tests/support
 
 namespace juggler::core {
 namespace {

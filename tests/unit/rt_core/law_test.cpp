@@ -40,8 +40,8 @@ TEST(Law, Eq2BowlIsOneMinusCosine) {
 
 TEST(Law, Eq3TiltTargetPointsTowardTheAxis) {
   const Vec2 theta = law::eq3_tilt_target(0.5, {0.2, -0.1});  // (theta_x, theta_y)
-  EXPECT_NEAR(theta.y(), -0.049792364815885844, kTol);  // +x offset: pitch negative
-  EXPECT_NEAR(theta.x(), -0.024973980226327738, kTol);  // -y offset: roll negative
+  EXPECT_NEAR(theta.y(), -0.049792364815885844, kTol);        // +x offset: pitch negative
+  EXPECT_NEAR(theta.x(), -0.024973980226327738, kTol);        // -y offset: roll negative
   const Vec2 on_axis = law::eq3_tilt_target(0.5, {0.0, 0.0});
   EXPECT_EQ(on_axis.x(), 0.0);
   EXPECT_EQ(on_axis.y(), 0.0);
@@ -80,8 +80,8 @@ TEST(Law, TiltRateIsProportional) {
 
 TEST(Law, TiltOfNormalInvertsTheTiltConvention) {
   const double tx = 0.1, ty = -0.2;
-  const Vec3 n = (Eigen::AngleAxisd(ty, Vec3::UnitY()) * Eigen::AngleAxisd(tx, Vec3::UnitX())) *
-                 Vec3::UnitZ();
+  const Vec3 n =
+      (Eigen::AngleAxisd(ty, Vec3::UnitY()) * Eigen::AngleAxisd(tx, Vec3::UnitX())) * Vec3::UnitZ();
   const Vec2 t = law::tilt_of_normal(n);
   EXPECT_NEAR(t.x(), tx, 1e-12);
   EXPECT_NEAR(t.y(), ty, 1e-12);
@@ -170,9 +170,8 @@ TEST(PaddleTwist, RegulatedModeMeetsABallFallingFarFromThePaddle) {
   EXPECT_NEAR(t.task[0], 0.4 / time_s, 1e-9);
   EXPECT_NEAR(t.task[1], 0.0, 1e-12);
   p.intercept = false;
-  EXPECT_NEAR(paddle_twist(p, in, ball).task[0], law::eq1_xy_implicit(5.0, 1.0, {1.28, 0.0},
-                                                                         {0.88, 0.0}, Vec2::Zero()).x(),
-              1e-12);
+  EXPECT_NEAR(paddle_twist(p, in, ball).task[0],
+              law::eq1_xy_implicit(5.0, 1.0, {1.28, 0.0}, {0.88, 0.0}, Vec2::Zero()).x(), 1e-12);
   p.intercept = true;
   p.mode = LawMode::kPaper;  // the paper's law stays as written
   EXPECT_NEAR(paddle_twist(p, in, ball).task[0], 5.0 * 0.4, 1e-12);

@@ -7,9 +7,9 @@
 namespace juggler::sim {
 namespace {
 
-constexpr double kR = 0.02;    // ball
-constexpr double kD = 0.175;   // disk radius
-constexpr double kH = 0.005;   // half thickness
+constexpr double kR = 0.02;   // ball
+constexpr double kD = 0.175;  // disk radius
+constexpr double kH = 0.005;  // half thickness
 
 TEST(SphereDiskContact, AboveTheFaceUsesTheFaceNormal) {
   const DiskContact c = sphere_disk_contact({0.05, -0.03, kH + kR - 0.001}, kR, kD, kH);

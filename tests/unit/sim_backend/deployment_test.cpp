@@ -70,12 +70,14 @@ TEST(SimDeployment, AMujocoWarningStopsTheArmAndIsNamed) {
   const std::string why = lines[0];
   std::printf("[ failure ] %s (after %d cycles, mode %s)\n", why.c_str(), cycles,
               core::to_string(exec.mode()));
-  EXPECT_EQ(why.rfind("sim: plant fault bad_acceleration at 1.500 s (mujoco engine): ", 0), 0u) << why;
+  EXPECT_EQ(why.rfind("sim: plant fault bad_acceleration at 1.500 s (mujoco engine): ", 0), 0u)
+      << why;
   EXPECT_NE(why.find("reset its data"), std::string::npos) << why;
 }
 
 TEST(SimDeployment, AModelMujocoRejectsIsAConfigErrorNamingTheKey) {
-  const std::string fixture = JUGGLER_SOURCE_DIR "/tests/unit/sim_backend/fixtures/mujoco_rejects_model.yaml";
+  const std::string fixture =
+      JUGGLER_SOURCE_DIR "/tests/unit/sim_backend/fixtures/mujoco_rejects_model.yaml";
   const cfg::DeploymentRegistry r = registry();
   std::string error;
   try {

@@ -38,16 +38,27 @@ void expect_core_matches_engine(const std::string& robot, Engine engine) {
     worst_J = std::max(worst_J, dJ);
     ASSERT_LT(dp, 1e-9) << robot << " config " << n;
     ASSERT_LT(dR, 1e-9) << robot << " config " << n;
-    ASSERT_LT(dJ, 1e-9) << robot << " config " << n << "\ncore\n" << mine.J << "\n" << to_string(engine) << "\n" << ref.J;
+    ASSERT_LT(dJ, 1e-9) << robot << " config " << n << "\ncore\n"
+                        << mine.J << "\n"
+                        << to_string(engine) << "\n"
+                        << ref.J;
   }
-  std::printf("[ %s %s ] worst |dp| %.2e m, |dR| %.2e, |dJ| %.2e over 1000 configs\n", robot.c_str(),
-              to_string(engine), worst_p, worst_R, worst_J);
+  std::printf("[ %s %s ] worst |dp| %.2e m, |dR| %.2e, |dJ| %.2e over 1000 configs\n",
+              robot.c_str(), to_string(engine), worst_p, worst_R, worst_J);
 }
 
-TEST(SimKinematics, CoreMatchesSimbodyIiwa7) { expect_core_matches_engine("iiwa7", Engine::kSimbody); }
-TEST(SimKinematics, CoreMatchesSimbodyIiwa14) { expect_core_matches_engine("iiwa14", Engine::kSimbody); }
-TEST(SimKinematics, CoreMatchesMujocoIiwa7) { expect_core_matches_engine("iiwa7", Engine::kMujoco); }
-TEST(SimKinematics, CoreMatchesMujocoIiwa14) { expect_core_matches_engine("iiwa14", Engine::kMujoco); }
+TEST(SimKinematics, CoreMatchesSimbodyIiwa7) {
+  expect_core_matches_engine("iiwa7", Engine::kSimbody);
+}
+TEST(SimKinematics, CoreMatchesSimbodyIiwa14) {
+  expect_core_matches_engine("iiwa14", Engine::kSimbody);
+}
+TEST(SimKinematics, CoreMatchesMujocoIiwa7) {
+  expect_core_matches_engine("iiwa7", Engine::kMujoco);
+}
+TEST(SimKinematics, CoreMatchesMujocoIiwa14) {
+  expect_core_matches_engine("iiwa14", Engine::kMujoco);
+}
 
 class HomePose : public ::testing::TestWithParam<Engine> {};
 
@@ -72,7 +83,9 @@ TEST_P(HomePose, PutsIiwa7PaddleAtPaperStartFaceUp) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Engines, HomePose, ::testing::Values(Engine::kSimbody, Engine::kMujoco),
-                         [](const ::testing::TestParamInfo<Engine>& p) { return std::string(to_string(p.param)); });
+                         [](const ::testing::TestParamInfo<Engine>& p) {
+                           return std::string(to_string(p.param));
+                         });
 
 }  // namespace
 }  // namespace juggler::sim
@@ -106,17 +119,23 @@ void expect_engines_agree_on_the_dynamics(const std::string& robot) {
     worst_g = std::max(worst_g, (ga - gb).cwiseAbs().maxCoeff());
     largest_g = std::max(largest_g, ga.cwiseAbs().maxCoeff());
     ASSERT_LT((Ma - Mb).cwiseAbs().maxCoeff(), 1e-9) << robot << " config " << n << "\nsimbody\n"
-                                                     << Ma << "\nmujoco\n" << Mb;
+                                                     << Ma << "\nmujoco\n"
+                                                     << Mb;
     ASSERT_LT((ga - gb).cwiseAbs().maxCoeff(), 1e-9) << robot << " config " << n;
   }
-  std::printf("[ %s ] simbody vs mujoco over 200 configs: worst |dM| %.2e kg m^2, |dg| %.2e N m "
-              "(holding torques up to %.1f N m)\n",
-              robot.c_str(), worst_M, worst_g, largest_g);
+  std::printf(
+      "[ %s ] simbody vs mujoco over 200 configs: worst |dM| %.2e kg m^2, |dg| %.2e N m "
+      "(holding torques up to %.1f N m)\n",
+      robot.c_str(), worst_M, worst_g, largest_g);
   EXPECT_GT(largest_g, 10.0);  // the comparison is not of zeros
 }
 
-TEST(SimDynamics, EnginesAgreeOnMassMatrixAndGravityIiwa7) { expect_engines_agree_on_the_dynamics("iiwa7"); }
-TEST(SimDynamics, EnginesAgreeOnMassMatrixAndGravityIiwa14) { expect_engines_agree_on_the_dynamics("iiwa14"); }
+TEST(SimDynamics, EnginesAgreeOnMassMatrixAndGravityIiwa7) {
+  expect_engines_agree_on_the_dynamics("iiwa7");
+}
+TEST(SimDynamics, EnginesAgreeOnMassMatrixAndGravityIiwa14) {
+  expect_engines_agree_on_the_dynamics("iiwa14");
+}
 
 }  // namespace
 }  // namespace juggler::sim

@@ -73,9 +73,9 @@ class EnginePlant : public ::testing::TestWithParam<Variant> {
 };
 
 struct Bounce {
-  double v_in = 0.0;   // ball speed at first touch (world frame)
-  double v_out = 0.0;  // ball speed at release (world frame)
-  double rel_in = 0.0;   // normal speed relative to the paddle, as the plant measured it
+  double v_in = 0.0;    // ball speed at first touch (world frame)
+  double v_out = 0.0;   // ball speed at release (world frame)
+  double rel_in = 0.0;  // normal speed relative to the paddle, as the plant measured it
   double rel_out = 0.0;
   double paddle_recoil_mps = 0.0;  // largest paddle speed after the hit
   double max_penetration_m = 0.0;
@@ -90,7 +90,8 @@ Bounce drop(Scenario sc, double restitution, double v_impact) {
   sc.ball.restitution = restitution;
   const Eigen::Vector3d c = paddle_centre_at_home();
   const double touch_z = c.z() + 0.5 * iiwa7().paddle.thickness_m + sc.ball.radius_m;
-  sc.ball.start_position_m = Eigen::Vector3d(c.x() + 0.01, c.y() - 0.02, touch_z + v_impact * v_impact / (2 * kG));
+  sc.ball.start_position_m =
+      Eigen::Vector3d(c.x() + 0.01, c.y() - 0.02, touch_z + v_impact * v_impact / (2 * kG));
   Plant plant(iiwa7(), sc, kPeriod, iiwa7().q_home_rad);
   Bounce b;
   double gap_pre = 0.0, vz_pre = 0.0;
@@ -125,10 +126,11 @@ TEST_P(EnginePlant, RestitutionMatchesConfigAcrossImpactSpeeds) {
       const Bounce b = drop(scenario(), e, v);
       const double relative = b.rel_out / b.rel_in;
       const double world = b.v_out / b.v_in;
-      std::printf("[ restitution %s ] e %.2f impact %.3f m/s: relative %.4f (%.3f -> %.3f m/s), "
-                  "ball only %.4f, paddle recoil %.3f m/s, max penetration %.2f mm\n",
-                  name(GetParam()), e, b.v_in, relative, b.rel_in, b.rel_out, world,
-                  b.paddle_recoil_mps, b.max_penetration_m * 1e3);
+      std::printf(
+          "[ restitution %s ] e %.2f impact %.3f m/s: relative %.4f (%.3f -> %.3f m/s), "
+          "ball only %.4f, paddle recoil %.3f m/s, max penetration %.2f mm\n",
+          name(GetParam()), e, b.v_in, relative, b.rel_in, b.rel_out, world, b.paddle_recoil_mps,
+          b.max_penetration_m * 1e3);
       EXPECT_NEAR(b.v_in, v, 0.01);
       // The configured restitution is that of the contact: relative to the paddle, which
       // recoils (the wrist is light), so the ball alone comes back a little slower.
@@ -226,9 +228,10 @@ TEST_P(EnginePlant, FreeFallMatchesAnalyticQuadraticDrag) {
     // First-order Euler (MuJoCo at its 1 ms step): the position trails by at most g h t / 2.
     worst_z_bound = std::max(worst_z_bound, 0.5 * kG * kPeriod * t);
   }
-  std::printf("[ drag %s ] vt %.3f m/s; after 2 s v %.4f m/s (vacuum %.4f); worst |dz| %.2e m, "
-              "|dv| %.2e m/s\n",
-              name(GetParam()), vt, plant.truth().ball_velocity_mps.z(), -kG * 2.0, worst_z, worst_v);
+  std::printf(
+      "[ drag %s ] vt %.3f m/s; after 2 s v %.4f m/s (vacuum %.4f); worst |dz| %.2e m, "
+      "|dv| %.2e m/s\n",
+      name(GetParam()), vt, plant.truth().ball_velocity_mps.z(), -kG * 2.0, worst_z, worst_v);
   if (mujoco()) {
     EXPECT_LT(worst_z, worst_z_bound);
     // Euler's velocity error is at most h / 2 times the acceleration's whole change (< g).
@@ -271,9 +274,10 @@ TEST_P(EnginePlant, HoldsHomeThroughBallImpacts) {
       worst_joint = j;
     }
   }
-  std::printf("[ servo hold %s ] max deviation over 3 s with %llu impacts from 1 m: %.2e rad (A%d)\n",
-              name(GetParam()), static_cast<unsigned long long>(plant.truth().hits), drift,
-              worst_joint + 1);
+  std::printf(
+      "[ servo hold %s ] max deviation over 3 s with %llu impacts from 1 m: %.2e rad (A%d)\n",
+      name(GetParam()), static_cast<unsigned long long>(plant.truth().hits), drift,
+      worst_joint + 1);
   EXPECT_GE(plant.truth().hits, 3u);
   // An off-centre hit spins the light wrist a little (its armature, 0.1 kg m^2, limits it).
   EXPECT_LT(drift, 3e-3);
@@ -303,8 +307,9 @@ TEST_P(EnginePlant, ArmatureFromTheModelFileStiffensTheArmAgainstImpacts) {
   }
   const double with = peak_speed_after_a_heavy_impact(iiwa7(), scenario());
   const double without = peak_speed_after_a_heavy_impact(bare, scenario());
-  std::printf("[ armature %s ] peak joint speed after a 145 g impact: %.3f rad/s with, %.3f without\n",
-              name(GetParam()), with, without);
+  std::printf(
+      "[ armature %s ] peak joint speed after a 145 g impact: %.3f rad/s with, %.3f without\n",
+      name(GetParam()), with, without);
   EXPECT_LT(with, 0.5 * without);
 }
 
@@ -358,8 +363,10 @@ TEST_P(EnginePlant, ASaturatedDriveAcceleratesItsRotorToo) {
   double tau_without = 0.0;
   const double with = speed_after_step(iiwa7(), tau_with);
   const double without = speed_after_step(bare, tau_without);
-  std::printf("[ armature %s ] A7 speed 5 ms into a saturating step: %.3f rad/s with, %.3f without "
-              "(drive torque %.1f / %.1f N m)\n", name(GetParam()), with, without, tau_with, tau_without);
+  std::printf(
+      "[ armature %s ] A7 speed 5 ms into a saturating step: %.3f rad/s with, %.3f without "
+      "(drive torque %.1f / %.1f N m)\n",
+      name(GetParam()), with, without, tau_with, tau_without);
   EXPECT_NEAR(std::abs(tau_with), iiwa7().joints[6].tau_max_Nm, 1e-9);
   EXPECT_GT(with, 0.0);
   EXPECT_LT(with, 0.3 * without);
@@ -374,7 +381,8 @@ TEST_P(EnginePlant, RejectsABadPeriodOrModel) {
 
 void expect_within_torque_limits(const Plant& plant) {
   for (int i = 0; i < core::kJoints; ++i) {
-    ASSERT_LE(std::abs(plant.tau()[i]), iiwa7().joints[static_cast<std::size_t>(i)].tau_max_Nm + 1e-9)
+    ASSERT_LE(std::abs(plant.tau()[i]),
+              iiwa7().joints[static_cast<std::size_t>(i)].tau_max_Nm + 1e-9)
         << "joint " << i;
   }
 }
@@ -391,12 +399,14 @@ TEST_P(EnginePlant, ServoSettlesAfterAStepWithinTorqueLimits) {
     step(plant);
     expect_within_torque_limits(plant);
     for (int i = 0; i < core::kJoints; ++i) {
-      saturated |= std::abs(plant.tau()[i]) >= iiwa7().joints[static_cast<std::size_t>(i)].tau_max_Nm - 1e-9;
+      saturated |=
+          std::abs(plant.tau()[i]) >= iiwa7().joints[static_cast<std::size_t>(i)].tau_max_Nm - 1e-9;
     }
   }
   const double err = (plant.q() - target).cwiseAbs().maxCoeff();
-  std::printf("[ servo step %s ] 0.1 rad on every joint: error after 0.5 s %.2e rad (saturated: %s)\n",
-              name(GetParam()), err, saturated ? "yes" : "no");
+  std::printf(
+      "[ servo step %s ] 0.1 rad on every joint: error after 0.5 s %.2e rad (saturated: %s)\n",
+      name(GetParam()), err, saturated ? "yes" : "no");
   EXPECT_TRUE(saturated);  // a step is a torque-limited move, as on the real arm
   EXPECT_LT(err, 1e-4);
 }
@@ -433,7 +443,8 @@ TEST_P(EnginePlant, LongerPeriodsKeepAOneKilohertzServo) {
   double worst = 0.0;
   for (int n = 1; n <= 400; ++n) {
     const double t = n * kLong;
-    const core::Vec7 cmd = iiwa7().q_home_rad + core::Vec7::Constant(0.25 * (1 - std::cos(2 * kPi * t)));
+    const core::Vec7 cmd =
+        iiwa7().q_home_rad + core::Vec7::Constant(0.25 * (1 - std::cos(2 * kPi * t)));
     plant.set_command(cmd);
     step(plant);
     EXPECT_EQ(plant.time_ns(), n * 5'000'000);
@@ -505,21 +516,24 @@ TEST_P(EnginePlant, SameInputsGiveABitIdenticalTrajectory) {
 
 TEST_P(EnginePlant, StepTimeIsReported) {
   const BusyRun r = busy_run(3000, GetParam());
-  std::printf("[ step time %s ] %.1f us CPU (%.1f us wall) per 1 ms step over 3 s with motion and "
-              "%llu bounces; %.2f internal steps (%.2f attempted, %.2f evaluations) per period; "
-              "%llu allocations\n",
-              name(GetParam()), r.cpu_us_per_step, r.us_per_step,
-              static_cast<unsigned long long>(r.hits),
-              static_cast<double>(r.stats.internal_steps) / static_cast<double>(r.stats.steps),
-              static_cast<double>(r.stats.attempted_steps) / static_cast<double>(r.stats.steps),
-              static_cast<double>(r.stats.realizations) / static_cast<double>(r.stats.steps),
-              static_cast<unsigned long long>(r.allocations));
+  std::printf(
+      "[ step time %s ] %.1f us CPU (%.1f us wall) per 1 ms step over 3 s with motion and "
+      "%llu bounces; %.2f internal steps (%.2f attempted, %.2f evaluations) per period; "
+      "%llu allocations\n",
+      name(GetParam()), r.cpu_us_per_step, r.us_per_step, static_cast<unsigned long long>(r.hits),
+      static_cast<double>(r.stats.internal_steps) / static_cast<double>(r.stats.steps),
+      static_cast<double>(r.stats.attempted_steps) / static_cast<double>(r.stats.steps),
+      static_cast<double>(r.stats.realizations) / static_cast<double>(r.stats.steps),
+      static_cast<unsigned long long>(r.allocations));
   EXPECT_GE(r.hits, 5u);
-  EXPECT_GT(r.cpu_us_per_step, 0.0);  // measured and reported; speed is bench/'s business, not a test's
+  EXPECT_GT(r.cpu_us_per_step,
+            0.0);  // measured and reported; speed is bench/'s business, not a test's
 }
 
 INSTANTIATE_TEST_SUITE_P(Engines, EnginePlant, ::testing::Values(kSimbodyRk2, kMujoco),
-                         [](const ::testing::TestParamInfo<Variant>& p) { return std::string(name(p.param)); });
+                         [](const ::testing::TestParamInfo<Variant>& p) {
+                           return std::string(name(p.param));
+                         });
 
 // Simbody's other integrator (RK3) gives the same contact, at about a third more time per step.
 TEST(SimbodyPlant, Rk3RestitutionMatchesConfigAcrossImpactSpeeds) {
@@ -576,9 +590,9 @@ TEST(MujocoPlant, AWarningEndsThePlantWithANamedFault) {
   EXPECT_NE(std::string(plant.fault_detail()).find("reset its data"), std::string::npos);
   EXPECT_EQ(plant.fault_time_ns(), 51'000'000);
   EXPECT_EQ(plant.time_ns(), 50'000'000);  // the failed step did not count
-  EXPECT_EQ(plant.q(), q_before);           // not MuJoCo's reset pose (all zeros)
+  EXPECT_EQ(plant.q(), q_before);          // not MuJoCo's reset pose (all zeros)
   EXPECT_TRUE(plant.q().allFinite());
-  EXPECT_FALSE(plant.step());               // latched
+  EXPECT_FALSE(plant.step());  // latched
   EXPECT_EQ(plant.time_ns(), 50'000'000);
 }
 
@@ -591,7 +605,8 @@ TEST(SimbodyPlant, ANonFiniteStateEndsThePlantWithANamedFault) {
   plant.set_command(q);
   EXPECT_FALSE(plant.step());
   std::printf("[ simbody NaN ] fault %s: %s\n", to_string(plant.fault()), plant.fault_detail());
-  EXPECT_TRUE(plant.fault() == PlantFault::kNonFiniteState || plant.fault() == PlantFault::kEngineError);
+  EXPECT_TRUE(plant.fault() == PlantFault::kNonFiniteState ||
+              plant.fault() == PlantFault::kEngineError);
   EXPECT_FALSE(plant.step());
   EXPECT_TRUE(plant.q().allFinite());
 }
@@ -599,9 +614,10 @@ TEST(SimbodyPlant, ANonFiniteStateEndsThePlantWithANamedFault) {
 TEST(Plant, RefusesANonFiniteBall) {
   for (const Variant& v : {kSimbodyRk2, kMujoco}) {
     Plant plant(iiwa7(), scenario_for(v), kPeriod, iiwa7().q_home_rad);
-    EXPECT_THROW(plant.reset_ball(Eigen::Vector3d(0.9, 0.0, 1.0),
-                                  Eigen::Vector3d(0.0, 0.0, std::numeric_limits<double>::quiet_NaN())),
-                 std::invalid_argument);
+    EXPECT_THROW(
+        plant.reset_ball(Eigen::Vector3d(0.9, 0.0, 1.0),
+                         Eigen::Vector3d(0.0, 0.0, std::numeric_limits<double>::quiet_NaN())),
+        std::invalid_argument);
     step(plant);
   }
 }

@@ -27,7 +27,8 @@ class BackendSettings {
 };
 
 /// `realtime:` how the loop thread runs outside simulated time (after libfranka's
-/// enforce/ignore). In `sim` it is ignored: the loop is an ordinary thread running as fast as it can.
+/// enforce/ignore). In `sim` it is ignored: the loop is an ordinary thread running as fast as it
+/// can.
 struct RealtimeSettings {
   enum class Mode : std::uint8_t {
     kOff,     ///< an ordinary thread (the default)
@@ -48,8 +49,8 @@ struct Config {
   std::string robot_model;         ///< `robot.model` as written (name or path)
   std::string robot_model_file;    ///< the model file it resolved to
   core::RobotModel robot;
-  std::uint64_t seed = 1;          ///< `seed`: seeds whatever the backend randomises
-  double duration_s = 60.0;        ///< `control.duration_s`; `--duration` overrides
+  std::uint64_t seed = 1;    ///< `seed`: seeds whatever the backend randomises
+  double duration_s = 60.0;  ///< `control.duration_s`; `--duration` overrides
   core::LawParams law;
   core::IkParams ik;
   core::EstimatorParams estimator;

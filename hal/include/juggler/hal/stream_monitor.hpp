@@ -19,8 +19,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "juggler/hal/vec.hpp"
 #include "juggler/hal/fields.hpp"
+#include "juggler/hal/vec.hpp"
 
 namespace juggler::hal {
 
@@ -47,10 +47,10 @@ struct StreamCounters {
   std::uint64_t velocity = 0;
   std::uint64_t acceleration = 0;
   std::uint64_t non_finite = 0;
-  std::uint64_t resets = 0;      ///< history restarts at rest (activation, CONNECTING)
-  std::uint64_t rebased = 0;     ///< histories replaced by the robot's that differed from ours
-  std::uint64_t braked = 0;      ///< braking steps sent in place of a command (a driver's holds)
-  std::uint64_t unchecked = 0;   ///< commands recorded unchecked (session not commanding)
+  std::uint64_t resets = 0;     ///< history restarts at rest (activation, CONNECTING)
+  std::uint64_t rebased = 0;    ///< histories replaced by the robot's that differed from ours
+  std::uint64_t braked = 0;     ///< braking steps sent in place of a command (a driver's holds)
+  std::uint64_t unchecked = 0;  ///< commands recorded unchecked (session not commanding)
 };
 
 /// The counters two summaries report (not for the loop): what the checks found (the core's
@@ -63,7 +63,8 @@ void for_each_check_field(const StreamCounters& c, F&& f) {
 }
 template <class F>
 void for_each_wire_field(const StreamCounters& c, F&& f) {
-  named_fields<"checked violations braked rebased">(f, c.checked, c.violations, c.braked, c.rebased);
+  named_fields<"checked violations braked rebased">(f, c.checked, c.violations, c.braked,
+                                                    c.rebased);
 }
 
 class StreamMonitor {

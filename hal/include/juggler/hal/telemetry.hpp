@@ -20,15 +20,15 @@ struct CycleRecord {
   Vec7 qd_cmd_rad_s;          ///< commanded joint velocity (rad/s)
   Vec3 paddle_position_m;     ///< paddle centre at the measured joints (m)
   Vec3 paddle_normal;
-  Vec3 ball_position_m;       ///< estimate at `stamp_ns` (m); meaningless while health is kNoTrack
-  Vec3 ball_velocity_mps;     ///< estimate at `stamp_ns` (m/s); zero while health is kNoTrack
-  Vec3 observation_m;         ///< newest ball observation received this cycle (m); NaN if none
-  Vec<5> task;                ///< the law's paddle twist (m/s, rad/s)
-  double l_effective;         ///< the law's mirror gain l used this cycle (m/s; the paper's name)
-  std::int64_t compute_ns;    ///< wall time of estimator + law + IK + limits + supervisor
-  std::uint32_t impacts;      ///< impacts the estimator predicted so far
-  std::uint32_t faults;       ///< latched fault bits
-  double restitution;         ///< the estimator's ball restitution (online estimate or prior)
+  Vec3 ball_position_m;     ///< estimate at `stamp_ns` (m); meaningless while health is kNoTrack
+  Vec3 ball_velocity_mps;   ///< estimate at `stamp_ns` (m/s); zero while health is kNoTrack
+  Vec3 observation_m;       ///< newest ball observation received this cycle (m); NaN if none
+  Vec<5> task;              ///< the law's paddle twist (m/s, rad/s)
+  double l_effective;       ///< the law's mirror gain l used this cycle (m/s; the paper's name)
+  std::int64_t compute_ns;  ///< wall time of estimator + law + IK + limits + supervisor
+  std::uint32_t impacts;    ///< impacts the estimator predicted so far
+  std::uint32_t faults;     ///< latched fault bits
+  double restitution;       ///< the estimator's ball restitution (online estimate or prior)
 };
 static_assert(std::is_trivially_copyable_v<CycleRecord>);
 

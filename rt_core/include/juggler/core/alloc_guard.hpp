@@ -45,8 +45,20 @@ class Exempt {
 
 /// The allocators the guard must see, one self-test probe each.
 enum class Allocator : std::uint8_t {
-  kMalloc, kCalloc, kRealloc, kMemalign, kAlignedAlloc, kPosixMemalign, kValloc, kPvalloc,
-  kNew, kNewArray, kNewNothrow, kNewAligned, kNewArrayAligned, kCount,
+  kMalloc,
+  kCalloc,
+  kRealloc,
+  kMemalign,
+  kAlignedAlloc,
+  kPosixMemalign,
+  kValloc,
+  kPvalloc,
+  kNew,
+  kNewArray,
+  kNewNothrow,
+  kNewAligned,
+  kNewArrayAligned,
+  kCount,
 };
 inline constexpr std::size_t kAllocators = static_cast<std::size_t>(Allocator::kCount);
 [[nodiscard]] const char* to_string(Allocator a) noexcept;

@@ -61,12 +61,12 @@ struct EstimatorCounters {
   /// Fused, or taken as a track's first sample (the outliers a re-initialisation starts from
   /// stay counted as outliers).
   std::uint32_t accepted = 0;
-  std::uint32_t rejected_outlier = 0;       ///< failed the Mahalanobis gate (`gate_chi2`)
+  std::uint32_t rejected_outlier = 0;  ///< failed the Mahalanobis gate (`gate_chi2`)
   /// Older than the last accepted, after `now`, or its seq jumped back (see the file comment);
   /// the samples of a restart chain stay counted here, except the one that confirms the restart.
   std::uint32_t rejected_out_of_order = 0;
-  std::uint32_t rejected_duplicate = 0;     ///< same stamp or same seq as the last accepted
-  std::uint32_t rejected_non_finite = 0;    ///< non-finite position or sigma, or sigma < 0
+  std::uint32_t rejected_duplicate = 0;   ///< same stamp or same seq as the last accepted
+  std::uint32_t rejected_non_finite = 0;  ///< non-finite position or sigma, or sigma < 0
   std::uint32_t impacts = 0;  ///< paddle impacts predicted, each counted once when first seen
   /// Tracks started after the first: after `reinit_after_rejections` consecutive outliers
   /// (from the latest of them), with fresh samples after the track was lost, or after a track
@@ -80,9 +80,10 @@ struct EstimatorCounters {
 /// The duplicate and non-finite rejections are diagnostics, not in it.
 template <class F>
 void for_each_field(const EstimatorCounters& c, F&& f) {
-  hal::named_fields<"accepted rejected_outlier rejected_out_of_order impacts reinitialisations "
-                    "track_restarts">(f, c.accepted, c.rejected_outlier, c.rejected_out_of_order,
-                                      c.impacts, c.reinitialisations, c.track_restarts);
+  hal::named_fields<
+      "accepted rejected_outlier rejected_out_of_order impacts reinitialisations "
+      "track_restarts">(f, c.accepted, c.rejected_outlier, c.rejected_out_of_order, c.impacts,
+                        c.reinitialisations, c.track_restarts);
 }
 
 class BallEstimator {
@@ -108,7 +109,9 @@ class BallEstimator {
   [[nodiscard]] const RestitutionEstimate& restitution_estimate() const noexcept {
     return restitution_.estimate();
   }
-  [[nodiscard]] const RestitutionLearner& restitution_learner() const noexcept { return restitution_; }
+  [[nodiscard]] const RestitutionLearner& restitution_learner() const noexcept {
+    return restitution_;
+  }
   /// The drag k (1/m) the flight model uses now (the prior while offline or unmeasured).
   [[nodiscard]] double drag_per_m() const noexcept { return drag_.estimate().value_per_m; }
   [[nodiscard]] const DragEstimate& drag_estimate() const noexcept { return drag_.estimate(); }
@@ -130,8 +133,8 @@ class BallEstimator {
   struct Contacts {
     static constexpr int kMax = 4;
     hal::Nanos t[kMax];
-    Vec3 v_in_mps[kMax];   // ball velocity just before the contact
-    Vec3 normal[kMax];     // the face normal and velocity the contact was predicted with
+    Vec3 v_in_mps[kMax];  // ball velocity just before the contact
+    Vec3 normal[kMax];    // the face normal and velocity the contact was predicted with
     Vec3 paddle_v_mps[kMax];
     int n = 0;
   };
@@ -155,8 +158,7 @@ class BallEstimator {
              hal::Nanos now) noexcept;
   /// Starts a track if the three candidate samples allow it (see the file comment).
   void try_start(const Face& face, hal::Nanos now) noexcept;
-  [[nodiscard]] bool free_flight(const Samples& s, const Face& face,
-                                 hal::Nanos now) const noexcept;
+  [[nodiscard]] bool free_flight(const Samples& s, const Face& face, hal::Nanos now) const noexcept;
   void start_track(const Samples& s) noexcept;
   void accept(const hal::BallObservation& z, hal::Nanos now) noexcept;
   void note_impacts(const Contacts& c) noexcept;

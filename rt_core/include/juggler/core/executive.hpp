@@ -15,8 +15,8 @@
 #include "juggler/core/monitor.hpp"
 #include "juggler/core/params.hpp"
 #include "juggler/core/supervisor.hpp"
-#include "juggler/hal/telemetry.hpp"
 #include "juggler/hal/interfaces.hpp"
+#include "juggler/hal/telemetry.hpp"
 
 namespace juggler::core {
 
@@ -84,7 +84,9 @@ class Executive {
   /// States further apart than the arm timeout (the `state_gap` fault).
   [[nodiscard]] std::uint64_t state_gaps() const noexcept { return state_gaps_; }
   /// Commanding cycles whose history was re-based on the robot's (it held a period).
-  [[nodiscard]] std::uint64_t periods_rebased() const noexcept { return monitor_.counters().rebased; }
+  [[nodiscard]] std::uint64_t periods_rebased() const noexcept {
+    return monitor_.counters().rebased;
+  }
 
   /// An orderly end (the run's duration, SIGINT, SIGTERM): the supervisor brakes to rest in HOLD
   /// without a fault, holds the settle time, then STOP; `cycle()` returns kStopped then.
@@ -112,17 +114,18 @@ class Executive {
 
   std::array<hal::BallObservation, 64> observations_{};
   hal::ArmState state_{};
-  Vec7 q_cmd_ = Vec7::Zero();   // the last command sent
-  Vec7 q_cmd_prev_ = Vec7::Zero();  // the command before it (the robot's history when re-based)
-  Vec7 qd_cmd_ = Vec7::Zero();  // its velocity, (q[k] - q[k-1]) / T
-  bool have_command_ = false;   // q_cmd_ holds a command (or the robot's position at rest)
+  Vec7 q_cmd_ = Vec7::Zero();        // the last command sent
+  Vec7 q_cmd_prev_ = Vec7::Zero();   // the command before it (the robot's history when re-based)
+  Vec7 qd_cmd_ = Vec7::Zero();       // its velocity, (q[k] - q[k-1]) / T
+  bool have_command_ = false;        // q_cmd_ holds a command (or the robot's position at rest)
   hal::Nanos last_state_stamp_ = 0;  // HAL-clock time the last state arrived
   std::uint32_t last_seq_ = 0;
   bool have_state_ = false;
   std::uint64_t state_gaps_ = 0;
   hal::Nanos silent_ns_ = 0;  // time waited for the arm in vain since its last state
   BallEstimate estimate_{};
-  BallEstimate held_{};  // what the law sees (`LawParams::input_hold`: the estimate at the last frame)
+  BallEstimate
+      held_{};  // what the law sees (`LawParams::input_hold`: the estimate at the last frame)
   hal::CycleRecord record_{};
   double paddle_home_z_ = 0.0;
   std::uint64_t limited_cycles_ = 0;

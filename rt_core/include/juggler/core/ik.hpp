@@ -40,8 +40,8 @@ enum LimitFlags : std::uint8_t {
 };
 
 struct LimitedCommand {
-  Vec7 q_rad;      ///< next joint position command q[k]
-  Vec7 qd_rad_s;   ///< (q[k] - q[k-1]) / T
+  Vec7 q_rad;     ///< next joint position command q[k]
+  Vec7 qd_rad_s;  ///< (q[k] - q[k-1]) / T
   std::uint8_t flags = kLimitNone;
 };
 
@@ -78,9 +78,9 @@ class JointLimiter {
   [[nodiscard]] const Vec7& upper_band() const noexcept { return q_hi_; }
 
  private:
-  Vec7 q_min_, q_max_;        // hard limits
-  Vec7 q_lo_, q_hi_;          // with the margin
-  Vec7 qd_max_, qdd_max_;     // scaled by the params' fractions
+  Vec7 q_min_, q_max_;     // hard limits
+  Vec7 q_lo_, q_hi_;       // with the margin
+  Vec7 qd_max_, qdd_max_;  // scaled by the params' fractions
 };
 
 }  // namespace juggler::core

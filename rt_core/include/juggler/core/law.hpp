@@ -1,7 +1,7 @@
 #pragma once
 // The juggle law of Beveridge & Shubert, "Robotic Juggling" (MIT 6.881): each equation a small pure
-// function named after the paper, and `paddle_twist`, which composes them into the paddle's 5-D task
-// velocity. The paper's frame: robot base, z up; the paddle frame coincides with it at home.
+// function named after the paper, and `paddle_twist`, which composes them into the paddle's 5-D
+// task velocity. The paper's frame: robot base, z up; the paddle frame coincides with it at home.
 #include <Eigen/Core>
 
 #include "juggler/core/params.hpp"
@@ -98,7 +98,7 @@ struct PaddleTwist {
 /// The ball as the law's apex regulation models it (`LawMode::kRegulated` only).
 struct BallModel {
   double gravity_mps2 = 9.81;
-  double drag_per_m = 0.0;   ///< k in a = -k |v| v
+  double drag_per_m = 0.0;  ///< k in a = -k |v| v
   double restitution = 0.85;
   double radius_m = 0.02;
 };

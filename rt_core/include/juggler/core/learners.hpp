@@ -35,10 +35,10 @@ struct MedianWindow {
 
 /// An impact as the filter predicted it, in the cycle it was first seen.
 struct PredictedImpact {
-  hal::Nanos t = 0;                   ///< contact time (HAL clock)
-  Vec3 v_in_mps = Vec3::Zero();       ///< ball velocity just before it
-  Vec3 normal = Vec3::UnitZ();        ///< the paddle face's normal
-  Vec3 paddle_v_mps = Vec3::Zero();   ///< the paddle's velocity
+  hal::Nanos t = 0;                  ///< contact time (HAL clock)
+  Vec3 v_in_mps = Vec3::Zero();      ///< ball velocity just before it
+  Vec3 normal = Vec3::UnitZ();       ///< the paddle face's normal
+  Vec3 paddle_v_mps = Vec3::Zero();  ///< the paddle's velocity
 };
 
 /// The online restitution estimate.
@@ -98,8 +98,8 @@ struct DragEstimate {
 };
 
 struct DragCounters {
-  std::uint32_t measured = 0;         ///< flights whose drag entered the estimate
-  std::uint32_t rejected = 0;         ///< measured outside [drag_min, drag_max]
+  std::uint32_t measured = 0;  ///< flights whose drag entered the estimate
+  std::uint32_t rejected = 0;  ///< measured outside [drag_min, drag_max]
   /// Flights not measured: too few samples, too short, a singular fit, the track lost or restarted.
   std::uint32_t flights_skipped = 0;
 };
@@ -107,7 +107,8 @@ struct DragCounters {
 /// The fields the run summary reports (`estimator_drag_*`), as `f(name, value)`.
 template <class F>
 void for_each_field(const DragCounters& c, F&& f) {
-  hal::named_fields<"measured rejected flights_skipped">(f, c.measured, c.rejected, c.flights_skipped);
+  hal::named_fields<"measured rejected flights_skipped">(f, c.measured, c.rejected,
+                                                         c.flights_skipped);
 }
 
 /// Each flight between two predicted impacts is one measurement of k, fitted to the flight's
@@ -124,7 +125,8 @@ class DragLearner {
   /// After the filter fused a sample: the filter's state `x` at the sample's time `t`, the
   /// sample's height and its sigma. Ends the flight once the next contact is passed (the fit:
   /// about 14 us for a 0.5 s flight at 100 Hz, once per flight), keeps the sample if in flight.
-  void on_fused(hal::Nanos t, const BallState& x, double z_m, double sigma_m, double gravity_mps2) noexcept;
+  void on_fused(hal::Nanos t, const BallState& x, double z_m, double sigma_m,
+                double gravity_mps2) noexcept;
   /// The track was lost or restarted: the flight being collected is not measured.
   void drop() noexcept;
 

@@ -8,7 +8,8 @@
 // further out than q[k-1]), |q[k] - q[k-1]| / T <= qd_max, |q[k] - 2 q[k-1] + q[k-2]| / T^2 <=
 // qdd_max, every value finite. The limits are rebuilt here from the model and the params, not
 // taken from the limiter. A command that fails is replaced by the braking step (each joint's
-// velocity taken toward zero by at most qdd_max T), which is what is sent; the violation is counted.
+// velocity taken toward zero by at most qdd_max T), which is what is sent; the violation is
+// counted.
 //
 // The history is what the robot did: while the session takes commands, the executive re-bases it
 // every cycle on the robot's reported commanded positions of its last two periods, so a period the
@@ -32,7 +33,8 @@ enum MonitorViolation : std::uint8_t {
 using MonitorCounters = hal::StreamCounters;
 
 /// The stream limits of `model` with `params`' margin and scales (the band, qd_max, qdd_max).
-[[nodiscard]] hal::StreamLimits stream_limits(const RobotModel& model, const IkParams& params) noexcept;
+[[nodiscard]] hal::StreamLimits stream_limits(const RobotModel& model,
+                                              const IkParams& params) noexcept;
 
 class CommandMonitor {
  public:

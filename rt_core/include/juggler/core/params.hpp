@@ -15,23 +15,23 @@ enum class LawMode : std::uint8_t {
 /// The paper's constants (names as in the paper) and what `kRegulated` adds.
 struct LawParams {
   LawMode mode = LawMode::kRegulated;
-  double Kp = 5.0;       ///< eq. (1) xy position gain (1/s)
-  double Kv = 1.0;       ///< eq. (1) xy velocity gain
-  double l = 1.8;        ///< eq. (1) z log-mirror gain (m/s)
-  double s = 2.0;        ///< cap on the paddle z speed (m/s)
-  double c = 0.5;        ///< eq. (2) bowl curvature
-  double K_theta = 5.0;  ///< tilt-rate gain (1/s)
-  double r = 0.5;        ///< Algorithm 1 alpha numerator
-  double m = 10.0;       ///< Algorithm 1 alpha slope (s/m)
+  double Kp = 5.0;                    ///< eq. (1) xy position gain (1/s)
+  double Kv = 1.0;                    ///< eq. (1) xy velocity gain
+  double l = 1.8;                     ///< eq. (1) z log-mirror gain (m/s)
+  double s = 2.0;                     ///< cap on the paddle z speed (m/s)
+  double c = 0.5;                     ///< eq. (2) bowl curvature
+  double K_theta = 5.0;               ///< tilt-rate gain (1/s)
+  double r = 0.5;                     ///< Algorithm 1 alpha numerator
+  double m = 10.0;                    ///< Algorithm 1 alpha slope (s/m)
   Eigen::Vector2d center{0.88, 0.0};  ///< the juggling axis in the base frame (m)
   // --- kRegulated only ---
-  double apex_height_m = 0.5;   ///< target ball apex above the paddle's home height (m)
-  double Kz = 4.0;              ///< paddle-height hold gain toward the home height (1/s)
-  double K_tilt_v = 0.05;       ///< lateral-velocity term in the tilt target (rad s/m)
-  double max_tilt_rad = 0.35;   ///< clamp on the tilt target
-  bool intercept = true;        ///< steer the paddle to the falling ball's landing point
-  double intercept_radius_m = 0.05;   ///< predicted miss where the intercept starts (full at 2x)
-  double intercept_min_time_s = 0.05; ///< floor on the intercept's time to go (s)
+  double apex_height_m = 0.5;          ///< target ball apex above the paddle's home height (m)
+  double Kz = 4.0;                     ///< paddle-height hold gain toward the home height (1/s)
+  double K_tilt_v = 0.05;              ///< lateral-velocity term in the tilt target (rad s/m)
+  double max_tilt_rad = 0.35;          ///< clamp on the tilt target
+  bool intercept = true;               ///< steer the paddle to the falling ball's landing point
+  double intercept_radius_m = 0.05;    ///< predicted miss where the intercept starts (full at 2x)
+  double intercept_min_time_s = 0.05;  ///< floor on the intercept's time to go (s)
   /// Descent per unit of the intercept's speed toward the base (retreating is elbow-bound)
   double intercept_descent = 1.0;
   // --- both modes ---
@@ -43,7 +43,7 @@ struct LawParams {
 
 /// How the differential IK solves the task.
 enum class IkMode : std::uint8_t {
-  kDamped,         ///< damped least squares with a nullspace pull toward home (the default)
+  kDamped,  ///< damped least squares with a nullspace pull toward home (the default)
   /// J5^T (J5 J5^T)^-1: the plain pseudo-inverse of the paper's code, no damping, no nullspace
   /// term. Non-finite at a singularity (the executive then brakes and holds).
   kPseudoInverse,
@@ -52,44 +52,44 @@ enum class IkMode : std::uint8_t {
 /// Differential IK and joint limits.
 struct IkParams {
   IkMode mode = IkMode::kDamped;
-  double damping = 0.02;            ///< damped least squares lambda at full manipulability
-  double damping_max = 0.2;         ///< lambda near a singularity
-  double manipulability_min = 0.005;  ///< below this, damping ramps up to damping_max
-  double K_null = 2.0;              ///< nullspace pull toward the home pose (1/s)
+  double damping = 0.02;                   ///< damped least squares lambda at full manipulability
+  double damping_max = 0.2;                ///< lambda near a singularity
+  double manipulability_min = 0.005;       ///< below this, damping ramps up to damping_max
+  double K_null = 2.0;                     ///< nullspace pull toward the home pose (1/s)
   double position_margin_rad = 0.0349066;  ///< stay this far (2 deg) inside the position limits
-  double velocity_scale = 0.95;     ///< use this fraction of each joint velocity limit
-  double acceleration_scale = 1.0;  ///< use this fraction of each joint acceleration limit
+  double velocity_scale = 0.95;            ///< use this fraction of each joint velocity limit
+  double acceleration_scale = 1.0;         ///< use this fraction of each joint acceleration limit
 };
 
 /// Ball estimator (Kalman filter with gravity and quadratic drag).
 struct EstimatorParams {
   double gravity_mps2 = 9.81;
-  double drag_per_m = 0.0;          ///< k in a_drag = -k |v| v (1/m): the prior
+  double drag_per_m = 0.0;  ///< k in a_drag = -k |v| v (1/m): the prior
   /// Estimate k online from the flights between impacts (see estimator.hpp) and use the estimate
   /// in the filter, the restitution measurement and the law's apex regulation; false:
   /// `drag_per_m` throughout.
   bool drag_online = true;
-  int drag_window = 63;             ///< estimate from the last this many measured flights (1..127)
+  int drag_window = 63;  ///< estimate from the last this many measured flights (1..127)
   /// A flight measured outside [min, max] (1/m) is rejected. One flight's k is noisy (0.02 to
   /// 0.15 /m, estimator.hpp), so the bounds are wide and the minimum below 0: bounds that cut
   /// into the noise would bias the estimate. The estimate in use is never below 0.
   double drag_min = -0.5;
   double drag_max = 1.0;
-  double restitution = 0.85;        ///< ball-paddle restitution assumed at an impact (the prior)
+  double restitution = 0.85;  ///< ball-paddle restitution assumed at an impact (the prior)
   /// Estimate the restitution online from the bounces (see estimator.hpp) and use the estimate
   /// in the impact map and for the law's apex regulation; false: `restitution` throughout.
   bool restitution_online = true;
-  int restitution_window = 9;       ///< median over the last this many measured bounces (1..31)
-  double restitution_min = 0.3;     ///< a bounce measured outside [min, max] is rejected
+  int restitution_window = 9;    ///< median over the last this many measured bounces (1..31)
+  double restitution_min = 0.3;  ///< a bounce measured outside [min, max] is rejected
   double restitution_max = 1.0;
   double ball_radius_m = 0.02;
-  double process_accel_sigma = 0.5;  ///< white acceleration noise per sample gap (m/s^2)
-  double min_sigma_m = 2e-4;        ///< floor on an observation's sigma
-  double gate_chi2 = 16.27;         ///< Mahalanobis gate (3 dof, 99.9 %)
-  double lost_after_s = 0.25;       ///< no accepted observation for this long: lost
-  int reinit_after_rejections = 4;  ///< consecutive gated samples before a re-initialisation
+  double process_accel_sigma = 0.5;    ///< white acceleration noise per sample gap (m/s^2)
+  double min_sigma_m = 2e-4;           ///< floor on an observation's sigma
+  double gate_chi2 = 16.27;            ///< Mahalanobis gate (3 dof, 99.9 %)
+  double lost_after_s = 0.25;          ///< no accepted observation for this long: lost
+  int reinit_after_rejections = 4;     ///< consecutive gated samples before a re-initialisation
   double impact_velocity_sigma = 0.2;  ///< velocity uncertainty added at a predicted impact (m/s)
-  double init_max_gap_s = 0.06;     ///< longest gap between the three samples a track starts from
+  double init_max_gap_s = 0.06;  ///< longest gap between the three samples a track starts from
   /// Consecutive consistent samples older than the last accepted (or after `now`) that confirm a
   /// tracker restart or clock step (2 suffice when the seq restarted too).
   int restart_after_regressions = 3;
@@ -97,18 +97,18 @@ struct EstimatorParams {
 
 /// Supervisor and homing.
 struct SupervisorParams {
-  double homing_speed_scale = 0.25;    ///< homing uses this fraction of each velocity limit
+  double homing_speed_scale = 0.25;  ///< homing uses this fraction of each velocity limit
   double homing_tolerance_rad = 0.005;
-  double ball_lost_timeout_s = 0.25;   ///< estimator lost this long in JUGGLING: BALL_LOST
-  double hold_duration_s = 0.5;        ///< HOLD ramps to rest over this, then STOP
-  double max_tracking_error_rad = 0.2; ///< |q_measured - q_commanded| beyond this is a fault
-  double arm_timeout_s = 0.05;         ///< no state for this long: fault
+  double ball_lost_timeout_s = 0.25;    ///< estimator lost this long in JUGGLING: BALL_LOST
+  double hold_duration_s = 0.5;         ///< HOLD ramps to rest over this, then STOP
+  double max_tracking_error_rad = 0.2;  ///< |q_measured - q_commanded| beyond this is a fault
+  double arm_timeout_s = 0.05;          ///< no state for this long: fault
   /// Two states further apart than this (our clock and the robot's periods both): the robot held
   /// that long (our process, or the link, stalled): the state_gap fault, HOLD.
   double max_state_gap_s = 0.05;
-  double end_settle_s = 0.2;           ///< an orderly end holds at rest this long before STOP
-  double drop_height_m = 0.5;          ///< ball this far below the paddle's home height: dropped
-  double drop_radius_m = 0.8;          ///< ball this far from the axis: dropped
+  double end_settle_s = 0.2;   ///< an orderly end holds at rest this long before STOP
+  double drop_height_m = 0.5;  ///< ball this far below the paddle's home height: dropped
+  double drop_radius_m = 0.8;  ///< ball this far from the axis: dropped
 };
 
 }  // namespace juggler::core

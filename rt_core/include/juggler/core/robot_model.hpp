@@ -18,7 +18,7 @@ using Mat3 = Eigen::Matrix3d;
 /// Mass properties of one rigid body, in that body's frame.
 struct Inertial {
   double mass_kg = 0.0;
-  Vec3 com_m = Vec3::Zero();                ///< centre of mass in the body frame (m)
+  Vec3 com_m = Vec3::Zero();                   ///< centre of mass in the body frame (m)
   Vec3 principal_inertia_kgm2 = Vec3::Zero();  ///< Ixx, Iyy, Izz about the COM, body axes
 };
 
@@ -35,7 +35,7 @@ struct Joint {
   /// Reflected rotor inertia about the joint axis (kg m^2): gear ratio squared times the motor
   /// rotor's inertia; the plant adds it to the joint's own mass-matrix term (docs/armature.md).
   double armature_kgm2 = 0.0;
-  Inertial link;                ///< the child link
+  Inertial link;  ///< the child link
 };
 
 /// The flat round paddle welded to link 7.

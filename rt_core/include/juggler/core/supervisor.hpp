@@ -24,18 +24,18 @@ inline constexpr std::size_t kModeKinds = static_cast<std::size_t>(Mode::kStop) 
 [[nodiscard]] const char* to_string(Mode m) noexcept;
 
 enum class Fault : std::uint8_t {
-  kArmTimeout,        ///< no state from the arm within its deadline
-  kArmError,          ///< the arm backend reported a transport error
-  kSessionLost,       ///< the robot left COMMANDING_ACTIVE while we were commanding
-  kSafetyStop,        ///< the robot reported a safety or emergency stop
-  kCommandRejected,   ///< the arm refused a command (e.g. a sequence mismatch)
-  kNonFiniteState,    ///< the arm's state held a NaN or infinity
-  kNonFiniteCommand,  ///< the law, IK or limiter produced a NaN or infinity (the arm brakes)
+  kArmTimeout,            ///< no state from the arm within its deadline
+  kArmError,              ///< the arm backend reported a transport error
+  kSessionLost,           ///< the robot left COMMANDING_ACTIVE while we were commanding
+  kSafetyStop,            ///< the robot reported a safety or emergency stop
+  kCommandRejected,       ///< the arm refused a command (e.g. a sequence mismatch)
+  kNonFiniteState,        ///< the arm's state held a NaN or infinity
+  kNonFiniteCommand,      ///< the law, IK or limiter produced a NaN or infinity (the arm brakes)
   kCommandOutsideLimits,  ///< a command outside a joint limit reached the last check
-  kTrackingError,     ///< measured joints too far from the commanded ones
-  kBallSourceError,   ///< the ball tracker reported a transport error
-  kNonFiniteEstimate, ///< the ball estimator produced a NaN or infinity
-  kLimitOverrun,      ///< a joint could not brake for its position band in time (the margin gave)
+  kTrackingError,         ///< measured joints too far from the commanded ones
+  kBallSourceError,       ///< the ball tracker reported a transport error
+  kNonFiniteEstimate,     ///< the ball estimator produced a NaN or infinity
+  kLimitOverrun,  ///< a joint could not brake for its position band in time (the margin gave)
   kCommandStreamViolation,  ///< the monitor caught a command outside a limit (and replaced it)
   /// Two states further apart than `supervisor.max_state_gap_s` (our own clock and the robot's
   /// periods): the loop or the link stalled while the robot held. The history restarts from the
@@ -79,7 +79,7 @@ struct SupervisorInputs {
   bool ball_dropped = false;       ///< below the drop height or outside the drop radius
   bool at_rest = false;            ///< the command's joint velocity is zero
   double dt_s = 0.0;
-  double end_settle_s = 0.2;       ///< an orderly end holds at rest this long before STOP
+  double end_settle_s = 0.2;  ///< an orderly end holds at rest this long before STOP
 };
 
 class Supervisor {
@@ -97,7 +97,8 @@ class Supervisor {
   void request_end() noexcept { end_requested_ = true; }
   [[nodiscard]] bool end_requested() const noexcept { return end_requested_; }
   /// Advances the mode machine by one cycle and returns the mode to act in.
-  Mode update(const SupervisorInputs& in, double hold_duration_s, double ball_lost_timeout_s) noexcept;
+  Mode update(const SupervisorInputs& in, double hold_duration_s,
+              double ball_lost_timeout_s) noexcept;
 
   [[nodiscard]] Mode mode() const noexcept { return mode_; }
   [[nodiscard]] const FaultSet& faults() const noexcept { return faults_; }

@@ -8,7 +8,7 @@ namespace juggler::sim {
 /// Geometry of a sphere against a solid disk (a short cylinder), in the disk frame P:
 /// origin at the disk centre (mid-plane), z the face normal, faces at z = +-half_thickness.
 struct DiskContact {
-  double penetration_m = 0.0;                     ///< > 0 when overlapping; else minus the gap
+  double penetration_m = 0.0;  ///< > 0 when overlapping; else minus the gap
   Eigen::Vector3d normal_P = Eigen::Vector3d::UnitZ();  ///< unit, from the disk toward the ball
   Eigen::Vector3d point_P = Eigen::Vector3d::Zero();    ///< closest point of the disk (P)
 };

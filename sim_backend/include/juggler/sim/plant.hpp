@@ -25,7 +25,7 @@ struct Truth {
   Eigen::Vector3d ball_position_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d ball_velocity_mps = Eigen::Vector3d::Zero();
   Eigen::Isometry3d W_T_paddle = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d paddle_velocity_mps = Eigen::Vector3d::Zero();   ///< of the paddle origin
+  Eigen::Vector3d paddle_velocity_mps = Eigen::Vector3d::Zero();  ///< of the paddle origin
   Eigen::Vector3d paddle_angular_velocity_rad_s = Eigen::Vector3d::Zero();
   /// Ball penetration into the paddle at the current time (m); negative = the gap.
   double penetration_m = 0.0;
@@ -50,7 +50,7 @@ struct PlantStats {
   /// it: should stay 0). Simbody: 0.
   std::uint64_t contact_ticks = 0;
   std::uint64_t coarse_contact_ticks = 0;
-  std::int64_t step_wall_ns = 0;      ///< monotonic-clock time spent inside `step` (ns)
+  std::int64_t step_wall_ns = 0;  ///< monotonic-clock time spent inside `step` (ns)
 };
 
 /// Why a plant stopped. Once raised, it latches: `step` does nothing more.
@@ -117,7 +117,9 @@ class Plant {
   [[nodiscard]] Engine engine() const noexcept { return engine_kind_; }
   /// Whether `step` allocates (Simbody: yes, inside its integrator; MuJoCo: no).
   [[nodiscard]] bool allocates_in_step() const noexcept;
-  [[nodiscard]] hal::Nanos time_ns() const noexcept { return static_cast<hal::Nanos>(steps_) * period_ns_; }
+  [[nodiscard]] hal::Nanos time_ns() const noexcept {
+    return static_cast<hal::Nanos>(steps_) * period_ns_;
+  }
   [[nodiscard]] hal::Nanos period_ns() const noexcept { return period_ns_; }
   [[nodiscard]] const core::Vec7& q() const noexcept { return q_; }
   [[nodiscard]] const core::Vec7& qdot() const noexcept { return qdot_; }
@@ -128,7 +130,9 @@ class Plant {
   [[nodiscard]] PlantStats stats() const noexcept;
   [[nodiscard]] ContactParams contact_params() const noexcept;
   /// The contact damping ratio derived from the configured restitution.
-  [[nodiscard]] double contact_damping_ratio() const noexcept { return contact_params().damping_ratio; }
+  [[nodiscard]] double contact_damping_ratio() const noexcept {
+    return contact_params().damping_ratio;
+  }
 
   /// The latched fault (kNone while the plant runs), the plant time it was raised at (ns), and a
   /// one-line explanation (static text; "" while none).

@@ -14,15 +14,15 @@ struct BallParams {
   /// Coefficient of restitution of a ball-paddle impact (rebound / impact normal speed, 0..1).
   /// The contact damping is derived from it, so it holds for every impact speed.
   double restitution = 0.85;
-  double drag_coefficient = 0.47;   ///< dimensionless Cd of the sphere; 0 turns drag off
+  double drag_coefficient = 0.47;  ///< dimensionless Cd of the sphere; 0 turns drag off
   double air_density_kgpm3 = 1.2;
 };
 
 struct CameraParams {
   /// Capture rate (Hz). Captures happen at plant step times, so at most one per plant period.
   double rate_hz = 200.0;
-  double latency_s = 0.010;          ///< capture to delivery (s); 0 delivers in the same cycle
-  double noise_m = 0.0015;           ///< one-sigma Gaussian noise per axis
+  double latency_s = 0.010;  ///< capture to delivery (s); 0 delivers in the same cycle
+  double noise_m = 0.0015;   ///< one-sigma Gaussian noise per axis
   double dropout_probability = 0.01;
 };
 

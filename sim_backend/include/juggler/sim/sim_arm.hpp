@@ -11,17 +11,18 @@ namespace juggler::sim {
 
 /// Counters of the arm's side of the protocol.
 struct ArmStats {
-  std::uint64_t states = 0;             ///< states handed out
-  std::uint64_t commands = 0;           ///< commands accepted
-  std::uint64_t rejected_seq = 0;       ///< commands whose reflected_seq was not the last state's
-  std::uint64_t rejected_nonfinite = 0; ///< commands with a NaN or infinite joint position
-  std::uint64_t held = 0;               ///< periods stepped with no new command (previous held)
+  std::uint64_t states = 0;              ///< states handed out
+  std::uint64_t commands = 0;            ///< commands accepted
+  std::uint64_t rejected_seq = 0;        ///< commands whose reflected_seq was not the last state's
+  std::uint64_t rejected_nonfinite = 0;  ///< commands with a NaN or infinite joint position
+  std::uint64_t held = 0;                ///< periods stepped with no new command (previous held)
 };
 
 /// The fields the run summary reports (`sim_arm_*`), as `f(name, value)`; not for the loop.
 template <class F>
 void for_each_field(const ArmStats& c, F&& f) {
-  hal::named_fields<"commands_rejected periods_held">(f, c.rejected_seq + c.rejected_nonfinite, c.held);
+  hal::named_fields<"commands_rejected periods_held">(f, c.rejected_seq + c.rejected_nonfinite,
+                                                      c.held);
 }
 
 class SimArm final : public hal::Arm {

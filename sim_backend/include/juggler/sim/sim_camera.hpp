@@ -8,18 +8,18 @@
 #include <random>
 #include <span>
 
-#include "juggler/hal/interfaces.hpp"
 #include "juggler/hal/fields.hpp"
+#include "juggler/hal/interfaces.hpp"
 #include "juggler/sim/scenario.hpp"
 
 namespace juggler::sim {
 
 /// Counters of what the camera did, for tests and telemetry.
 struct CameraStats {
-  std::uint64_t captures = 0;   ///< nominal capture times reached (delivered + dropped)
-  std::uint64_t dropped = 0;    ///< samples lost on purpose (dropout)
-  std::uint64_t overflowed = 0; ///< samples lost because nobody polled (queue full; oldest lost)
-  std::uint64_t delivered = 0;  ///< samples handed out by poll
+  std::uint64_t captures = 0;    ///< nominal capture times reached (delivered + dropped)
+  std::uint64_t dropped = 0;     ///< samples lost on purpose (dropout)
+  std::uint64_t overflowed = 0;  ///< samples lost because nobody polled (queue full; oldest lost)
+  std::uint64_t delivered = 0;   ///< samples handed out by poll
 };
 
 /// The fields the summaries report (`sim_camera_*`, the emulator's `camera_*`), as `f(name,
@@ -68,7 +68,7 @@ class SimCamera final : public hal::BallSource {
   std::uint64_t next_capture_index_ = 0;  // k of the next nominal capture time k / rate
   std::uint32_t seq_ = 0;                 // last sequence number used
   std::array<InFlight, kCapacity> ring_{};
-  std::size_t head_ = 0;   // oldest
+  std::size_t head_ = 0;  // oldest
   std::size_t count_ = 0;
   CameraStats stats_;
 };

@@ -13,8 +13,9 @@ inline constexpr const char* kDeploymentName = "sim";
 
 /// The validated `sim:` section.
 struct SimSettings final : cfg::BackendSettings {
-  double period_s = 0.001;  ///< `sim.period_s`: the simulated arm's send period, which paces the loop
-  Scenario scenario;        ///< `sim.ball`, `sim.plant`, `sim.camera`; `seed` from the common config
+  double period_s =
+      0.001;          ///< `sim.period_s`: the simulated arm's send period, which paces the loop
+  Scenario scenario;  ///< `sim.ball`, `sim.plant`, `sim.camera`; `seed` from the common config
 };
 
 /// Reads the keys of a `sim:` section (`section` is that map) into `out`; `seed` is copied into

@@ -18,8 +18,15 @@ constexpr Nanos kMs = 1'000'000;
 
 // A frame from the layout by hand: the CRC computed bit by bit here, independent of the encoder.
 std::uint8_t reference_crc(std::uint32_t id, const std::array<std::uint8_t, 8>& d) {
-  std::uint8_t bytes[9] = {static_cast<std::uint8_t>(id & 0xFF), static_cast<std::uint8_t>(id >> 8),
-                           d[1], d[2], d[3], d[4], d[5], d[6], d[7]};
+  std::uint8_t bytes[9] = {static_cast<std::uint8_t>(id & 0xFF),
+                           static_cast<std::uint8_t>(id >> 8),
+                           d[1],
+                           d[2],
+                           d[3],
+                           d[4],
+                           d[5],
+                           d[6],
+                           d[7]};
   unsigned crc = 0xFF;
   for (std::uint8_t b : bytes) {
     for (int i = 7; i >= 0; --i) {
@@ -30,24 +37,36 @@ std::uint8_t reference_crc(std::uint32_t id, const std::array<std::uint8_t, 8>& 
   return static_cast<std::uint8_t>(crc ^ 0xFF);
 }
 
-Frame pos_frame(std::uint32_t tracker, std::uint8_t counter, std::int16_t x, std::int16_t y, std::int16_t z) {
+Frame pos_frame(std::uint32_t tracker, std::uint8_t counter, std::int16_t x, std::int16_t y,
+                std::int16_t z) {
   Frame f;
   f.id = 0x300 + 2 * tracker;
   f.dlc = 8;
-  f.data = {0, counter, static_cast<std::uint8_t>(x & 0xFF), static_cast<std::uint8_t>((x >> 8) & 0xFF),
-            static_cast<std::uint8_t>(y & 0xFF), static_cast<std::uint8_t>((y >> 8) & 0xFF),
-            static_cast<std::uint8_t>(z & 0xFF), static_cast<std::uint8_t>((z >> 8) & 0xFF)};
+  f.data = {0,
+            counter,
+            static_cast<std::uint8_t>(x & 0xFF),
+            static_cast<std::uint8_t>((x >> 8) & 0xFF),
+            static_cast<std::uint8_t>(y & 0xFF),
+            static_cast<std::uint8_t>((y >> 8) & 0xFF),
+            static_cast<std::uint8_t>(z & 0xFF),
+            static_cast<std::uint8_t>((z >> 8) & 0xFF)};
   f.data[0] = reference_crc(f.id, f.data);
   return f;
 }
 
-Frame status_frame(std::uint32_t tracker, std::uint8_t counter, std::uint16_t age, std::uint16_t sigma,
-                   std::uint8_t quality) {
+Frame status_frame(std::uint32_t tracker, std::uint8_t counter, std::uint16_t age,
+                   std::uint16_t sigma, std::uint8_t quality) {
   Frame f;
   f.id = 0x301 + 2 * tracker;
   f.dlc = 8;
-  f.data = {0, counter, static_cast<std::uint8_t>(age & 0xFF), static_cast<std::uint8_t>(age >> 8),
-            static_cast<std::uint8_t>(sigma & 0xFF), static_cast<std::uint8_t>(sigma >> 8), quality, 0};
+  f.data = {0,
+            counter,
+            static_cast<std::uint8_t>(age & 0xFF),
+            static_cast<std::uint8_t>(age >> 8),
+            static_cast<std::uint8_t>(sigma & 0xFF),
+            static_cast<std::uint8_t>(sigma >> 8),
+            quality,
+            0};
   f.data[0] = reference_crc(f.id, f.data);
   return f;
 }
@@ -82,9 +101,9 @@ TEST(CanCodec, EncodesTheDocumentedLayout) {
 
 TEST(CanCodec, SendsNotAvailableForWhatTheWireCannotCarry) {
   TrackerSample s;
-  s.position_m[0] = 3.3;      // beyond +-3.2767 m
+  s.position_m[0] = 3.3;  // beyond +-3.2767 m
   s.position_m[1] = std::nan("");
-  s.age_ns = 700 * kMs;       // beyond 655.34 ms
+  s.age_ns = 700 * kMs;  // beyond 655.34 ms
   s.sigma_m = 0.0;
   s.quality_pct = 180;
   Frame p, st;
@@ -112,8 +131,8 @@ struct Rig {
     p.tracker_count = 2;
     return p;
   }
-  Verdict pair(std::uint32_t t, std::uint8_t c, Nanos rx, std::uint16_t age = 1000, std::uint16_t sigma = 150,
-               std::uint8_t q = 100, std::int16_t x = 8800) {
+  Verdict pair(std::uint32_t t, std::uint8_t c, Nanos rx, std::uint16_t age = 1000,
+               std::uint16_t sigma = 150, std::uint8_t q = 100, std::int16_t x = 8800) {
     EXPECT_EQ(a.process(pos_frame(t, c, x, 0, 10000), rx, out), Verdict::kPending);
     return a.process(status_frame(t, c, age, sigma, q), rx + 200'000, out);
   }
@@ -172,34 +191,35 @@ TEST(CanAssembler, RejectsEveryBadFrameKindAndCountsIt) {
   EXPECT_EQ(r.a.counters().count(Verdict::kPartial), 3u);
   EXPECT_EQ(r.a.process(status_frame(1, 13, 1000, 150, 100), 14 * kMs, r.out), Verdict::kAccepted);
   EXPECT_EQ(r.pair(1, 13, 20 * kMs), Verdict::kRepeatedCounter);
-  EXPECT_EQ(r.pair(1, 14, 25 * kMs, 0xFFFF), Verdict::kBadValue);              // age n/a
-  EXPECT_EQ(r.pair(1, 15, 30 * kMs, 1000, 0), Verdict::kBadValue);             // sigma n/a
-  EXPECT_EQ(r.pair(1, 16, 35 * kMs, 1000, 150, 101), Verdict::kBadValue);      // quality > 100
+  EXPECT_EQ(r.pair(1, 14, 25 * kMs, 0xFFFF), Verdict::kBadValue);          // age n/a
+  EXPECT_EQ(r.pair(1, 15, 30 * kMs, 1000, 0), Verdict::kBadValue);         // sigma n/a
+  EXPECT_EQ(r.pair(1, 16, 35 * kMs, 1000, 150, 101), Verdict::kBadValue);  // quality > 100
   EXPECT_EQ(r.pair(1, 17, 40 * kMs, 1000, 150, 100, kPositionNotAvailable), Verdict::kBadValue);
   EXPECT_EQ(r.pair(1, 18, 45 * kMs, 1000, 150, 0), Verdict::kNoBall);
-  EXPECT_EQ(r.pair(1, 19, 50 * kMs, 1000, 60000), Verdict::kImplausible);      // sigma 0.6 m
+  EXPECT_EQ(r.pair(1, 19, 50 * kMs, 1000, 60000), Verdict::kImplausible);            // sigma 0.6 m
   EXPECT_EQ(r.pair(1, 20, 55 * kMs, 1000, 150, 100, 31000), Verdict::kImplausible);  // x 3.1 m
-  EXPECT_EQ(r.pair(1, 21, 60 * kMs, 20000), Verdict::kStale);                  // 200 ms old
-  EXPECT_EQ(r.pair(1, 22, 61 * kMs, 5800), Verdict::kStampBackwards);  // captured at 3 ms, before 4 ms
-  EXPECT_EQ(r.pair(1, 40, 65 * kMs), Verdict::kSkippedCounter);                // jump 18 > 4
-  EXPECT_EQ(r.pair(1, 41, 70 * kMs), Verdict::kAccepted);                      // in sequence again
+  EXPECT_EQ(r.pair(1, 21, 60 * kMs, 20000), Verdict::kStale);                        // 200 ms old
+  EXPECT_EQ(r.pair(1, 22, 61 * kMs, 5800),
+            Verdict::kStampBackwards);                           // captured at 3 ms, before 4 ms
+  EXPECT_EQ(r.pair(1, 40, 65 * kMs), Verdict::kSkippedCounter);  // jump 18 > 4
+  EXPECT_EQ(r.pair(1, 41, 70 * kMs), Verdict::kAccepted);        // in sequence again
   r.a.note_bad_receive_stamp();
   const AssemblerCounters& c = r.a.counters();
-  for (Verdict v : {Verdict::kUnknownId, Verdict::kWrongDlc, Verdict::kBadCrc, Verdict::kRepeatedCounter,
-                    Verdict::kSkippedCounter, Verdict::kStale, Verdict::kStampBackwards,
-                    Verdict::kBadReceiveStamp, Verdict::kNoBall}) {
+  for (Verdict v : {Verdict::kUnknownId, Verdict::kWrongDlc, Verdict::kBadCrc,
+                    Verdict::kRepeatedCounter, Verdict::kSkippedCounter, Verdict::kStale,
+                    Verdict::kStampBackwards, Verdict::kBadReceiveStamp, Verdict::kNoBall}) {
     EXPECT_GE(c.count(v), 1u) << to_string(v);
   }
   EXPECT_EQ(c.count(Verdict::kUnknownId), 3u);
   EXPECT_EQ(c.count(Verdict::kBadValue), 4u);
   EXPECT_EQ(c.count(Verdict::kImplausible), 2u);
   EXPECT_EQ(c.count(Verdict::kAccepted), 3u);
-  EXPECT_EQ(c.rejected(), c.count(Verdict::kUnknownId) + c.count(Verdict::kWrongDlc) +
-                              c.count(Verdict::kBadCrc) + c.count(Verdict::kPartial) +
-                              c.count(Verdict::kRepeatedCounter) + c.count(Verdict::kSkippedCounter) +
-                              c.count(Verdict::kBadValue) + c.count(Verdict::kImplausible) +
-                              c.count(Verdict::kStale) + c.count(Verdict::kStampBackwards) +
-                              c.count(Verdict::kBadReceiveStamp));
+  EXPECT_EQ(c.rejected(),
+            c.count(Verdict::kUnknownId) + c.count(Verdict::kWrongDlc) + c.count(Verdict::kBadCrc) +
+                c.count(Verdict::kPartial) + c.count(Verdict::kRepeatedCounter) +
+                c.count(Verdict::kSkippedCounter) + c.count(Verdict::kBadValue) +
+                c.count(Verdict::kImplausible) + c.count(Verdict::kStale) +
+                c.count(Verdict::kStampBackwards) + c.count(Verdict::kBadReceiveStamp));
 }
 
 TEST(CanAssembler, LowQualityIsRejectedAboveTheNoBallHeartbeat) {
@@ -233,7 +253,7 @@ TEST(CanAssembler, ASilentTrackerTimesOutOnceAndResyncsOnItsNextSample) {
   EXPECT_TRUE(r.a.tracker(1)->silent);
   EXPECT_TRUE(r.a.tracker(3)->silent);
   r.a.check_silence(300 * kMs);
-  EXPECT_EQ(r.a.counters().silent_timeouts, 2u);  // once per onset, not per poll
+  EXPECT_EQ(r.a.counters().silent_timeouts, 2u);            // once per onset, not per poll
   ASSERT_EQ(r.pair(1, 90, 310 * kMs), Verdict::kAccepted);  // any counter after silence
   EXPECT_FALSE(r.a.tracker(1)->silent);
   EXPECT_TRUE(r.a.tracker(3)->silent);
@@ -292,20 +312,26 @@ TEST(CanErrorFrames, DecodeIntoTheDocumentedFaults) {
     f.data[1] = ctrl;
     return f;
   };
-  EXPECT_EQ(decode_error_frame(frame(err::kBusOff, 0)), 1u << static_cast<unsigned>(CanFault::kBusOff));
+  EXPECT_EQ(decode_error_frame(frame(err::kBusOff, 0)),
+            1u << static_cast<unsigned>(CanFault::kBusOff));
   const CanFaultBits passive = decode_error_frame(frame(err::kController, err::kCtrlRxPassive));
   EXPECT_TRUE(has(passive, CanFault::kErrorPassive));
   EXPECT_FALSE(has(passive, CanFault::kBusOff));
-  EXPECT_TRUE(has(decode_error_frame(frame(err::kController, err::kCtrlTxWarning)), CanFault::kErrorWarning));
-  EXPECT_TRUE(has(decode_error_frame(frame(err::kController, err::kCtrlRxOverflow)), CanFault::kControllerOverflow));
-  EXPECT_TRUE(has(decode_error_frame(frame(err::kController, err::kCtrlActive)), CanFault::kErrorActive));
+  EXPECT_TRUE(has(decode_error_frame(frame(err::kController, err::kCtrlTxWarning)),
+                  CanFault::kErrorWarning));
+  EXPECT_TRUE(has(decode_error_frame(frame(err::kController, err::kCtrlRxOverflow)),
+                  CanFault::kControllerOverflow));
+  EXPECT_TRUE(
+      has(decode_error_frame(frame(err::kController, err::kCtrlActive)), CanFault::kErrorActive));
   EXPECT_TRUE(has(decode_error_frame(frame(err::kRestarted, 0)), CanFault::kRestarted));
   for (std::uint32_t cls : {err::kProtocol, err::kBusError, err::kNoAck, err::kTransceiver,
                             err::kLostArbitration, err::kTxTimeout}) {
-    EXPECT_EQ(decode_error_frame(frame(cls, 0)), 1u << static_cast<unsigned>(CanFault::kBusError)) << cls;
+    EXPECT_EQ(decode_error_frame(frame(cls, 0)), 1u << static_cast<unsigned>(CanFault::kBusError))
+        << cls;
   }
   // Controller status is read only when the class says so; a data frame reports nothing.
-  EXPECT_EQ(decode_error_frame(frame(err::kBusOff, err::kCtrlRxPassive)), 1u << static_cast<unsigned>(CanFault::kBusOff));
+  EXPECT_EQ(decode_error_frame(frame(err::kBusOff, err::kCtrlRxPassive)),
+            1u << static_cast<unsigned>(CanFault::kBusOff));
   Frame data = frame(0, err::kCtrlRxPassive);
   data.id = 0x302;
   EXPECT_EQ(decode_error_frame(data), 0u);
@@ -315,9 +341,10 @@ TEST(CanReceiveAge, IsTheRealtimeDifferenceBoundedByTheCallersMaximum) {
   const timespec stamp{100, 900'000'000};
   EXPECT_EQ(receive_age(stamp, timespec{101, 100'000'000}, 1'000'000'000).age_ns, 200'000'000);
   EXPECT_TRUE(receive_age(stamp, timespec{101, 100'000'000}, 1'000'000'000).valid);
-  EXPECT_FALSE(receive_age(stamp, timespec{100, 800'000'000}, 1'000'000'000).valid);  // clock stepped back
-  EXPECT_FALSE(receive_age(stamp, timespec{102, 0}, 1'000'000'000).valid);            // beyond the maximum
-  EXPECT_FALSE(receive_age(timespec{0, 0}, timespec{102, 0}, 1'000'000'000).valid);   // no stamp
+  EXPECT_FALSE(
+      receive_age(stamp, timespec{100, 800'000'000}, 1'000'000'000).valid);  // clock stepped back
+  EXPECT_FALSE(receive_age(stamp, timespec{102, 0}, 1'000'000'000).valid);   // beyond the maximum
+  EXPECT_FALSE(receive_age(timespec{0, 0}, timespec{102, 0}, 1'000'000'000).valid);  // no stamp
 }
 
 }  // namespace

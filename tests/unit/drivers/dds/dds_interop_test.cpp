@@ -63,13 +63,15 @@ TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
     }
   };
   // Until the publisher has finished (it exits ~100 ms after its last sample).
-  ASSERT_TRUE(eventually([&] {
-    drain();
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) != pid) return false;
-    exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return true;
-  }, 30.0));
+  ASSERT_TRUE(eventually(
+      [&] {
+        drain();
+        int status = 0;
+        if (waitpid(pid, &status, WNOHANG) != pid) return false;
+        exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        return true;
+      },
+      30.0));
   drain();
   EXPECT_EQ(exit_code, 0);
   // Best effort over loopback: allow a few losses on a loaded machine, never disorder.
@@ -77,8 +79,9 @@ TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
   // was slow and took them in batches) or after a clock step; a few lost at most.
   const SampleCounters& c = source.counters();
   EXPECT_EQ(got.size(), c.count(Verdict::kAccepted));
-  EXPECT_GE(c.count(Verdict::kAccepted) + c.count(Verdict::kClockSync) + c.count(Verdict::kClockStep),
-            190u);
+  EXPECT_GE(
+      c.count(Verdict::kAccepted) + c.count(Verdict::kClockSync) + c.count(Verdict::kClockStep),
+      190u);
   EXPECT_GE(got.size(), 100u);
   EXPECT_GE(c.count(Verdict::kClockSync), 8u);
   for (std::size_t i = 1; i < got.size(); ++i) {
@@ -102,27 +105,29 @@ TEST(DdsInterop, PollOfSamplesFromAnotherProcessAllocatesNothing) {
   MonotonicClock clock;
   DdsBallSource source(p, clock);
   source.configure();
-  const pid_t pid = spawn({JUGGLER_DDS_BALL_TOOL, "pub", "--config", p.config_path, "--topic",
-                           p.ball_topic, "--count", "1500", "--period-us", "1000", "--tracker", "9",
-                           "--timeout-s", "20"});
+  const pid_t pid =
+      spawn({JUGGLER_DDS_BALL_TOOL, "pub", "--config", p.config_path, "--topic", p.ball_topic,
+             "--count", "1500", "--period-us", "1000", "--tracker", "9", "--timeout-s", "20"});
   ASSERT_GT(pid, 0);
   hal::BallObservation buf[16];
   std::uint64_t allocations = 0;
   std::size_t taken = 0;
-  ASSERT_TRUE(eventually([&] {
-    const std::uint64_t before = core::alloc::count();
-    int n;
-    {
-      core::alloc::Scope scope;
-      n = source.poll(buf);
-    }
-    // Before the fix, one 2056-byte magazine of Cyclone's serdata pool at the 258th sample taken,
-    // and one more when the publisher went away.
-    allocations += core::alloc::count() - before;
-    taken += static_cast<std::size_t>(n > 0 ? n : 0);
-    int status = 0;
-    return waitpid(pid, &status, WNOHANG) == pid;
-  }, 30.0));
+  ASSERT_TRUE(eventually(
+      [&] {
+        const std::uint64_t before = core::alloc::count();
+        int n;
+        {
+          core::alloc::Scope scope;
+          n = source.poll(buf);
+        }
+        // Before the fix, one 2056-byte magazine of Cyclone's serdata pool at the 258th sample
+        // taken, and one more when the publisher went away.
+        allocations += core::alloc::count() - before;
+        taken += static_cast<std::size_t>(n > 0 ? n : 0);
+        int status = 0;
+        return waitpid(pid, &status, WNOHANG) == pid;
+      },
+      30.0));
   EXPECT_GE(taken, 1000u);
   EXPECT_EQ(allocations, 0u);
 }

@@ -14,8 +14,8 @@
 #include <fstream>
 #include <limits>
 #include <span>
-#include <string>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "juggler/core/alloc_guard.hpp"
@@ -52,13 +52,15 @@ struct Pair {
     EXPECT_TRUE(publisher.publish(s));
     hal::BallObservation buf[8];
     int n_total = 0;
-    eventually([&] {
-      const int n = source.poll(buf);
-      EXPECT_GE(n, 0);
-      for (int i = 0; i < n; ++i) got.push_back(buf[i]);
-      n_total += n;
-      return processed() > before;
-    }, 5.0);
+    eventually(
+        [&] {
+          const int n = source.poll(buf);
+          EXPECT_GE(n, 0);
+          for (int i = 0; i < n; ++i) got.push_back(buf[i]);
+          n_total += n;
+          return processed() > before;
+        },
+        5.0);
     return n_total;
   }
   std::uint64_t processed() const {
@@ -76,7 +78,7 @@ TEST(DdsBallSource, DeliversPublishedSamplesInOrderMappedOntoTheHalClock) {
   DdsParams p = loopback_params("deliver");
   p.tracker_id = 3;
   p.check.tracker_ids.ids[0] = 3;  // the reader accepts it
-  Pair pair(p);  // kEstimate: the tracker's clock is foreign
+  Pair pair(p);                    // kEstimate: the tracker's clock is foreign
   const Nanos tracker_ahead_ns = 1234 * hal::kNanosPerSecond;  // the tracker's clock, not ours
   std::vector<Nanos> true_capture;
   std::vector<hal::BallObservation> got;
@@ -121,18 +123,18 @@ TEST(DdsBallSource, RejectsAndCountsBadSamplesArrivingOverDds) {
   std::vector<hal::BallObservation> got;
   for (std::uint32_t k = 0; k < 10; ++k) pair.send_and_poll(ball(k, pair.clock.now()), got);
   ASSERT_EQ(got.size(), 10u);
-  pair.send_and_poll(ball(9, pair.clock.now()), got);                // duplicate
-  pair.send_and_poll(ball(5, pair.clock.now()), got);                // out of order
+  pair.send_and_poll(ball(9, pair.clock.now()), got);  // duplicate
+  pair.send_and_poll(ball(5, pair.clock.now()), got);  // out of order
   RawBallSample nan = ball(10, pair.clock.now());
   nan.position_m[0] = std::numeric_limits<double>::quiet_NaN();
-  pair.send_and_poll(nan, got);                                      // non-finite
+  pair.send_and_poll(nan, got);  // non-finite
   RawBallSample far = ball(11, pair.clock.now());
   far.position_m[2] = 50.0;
-  pair.send_and_poll(far, got);                                      // implausible
+  pair.send_and_poll(far, got);  // implausible
   // Stale: 300 ms old, yet newer than the last accepted sample (else it is a backwards stamp).
   std::this_thread::sleep_for(std::chrono::milliseconds(350));
   pair.send_and_poll(ball(12, pair.clock.now() - 300 * kMs), got);
-  pair.send_and_poll(ball(13, pair.clock.now()), got);               // good again
+  pair.send_and_poll(ball(13, pair.clock.now()), got);  // good again
   const SampleCounters& c = pair.source.counters();
   EXPECT_EQ(got.size(), 11u);
   EXPECT_EQ(got.back().seq, 13u);
@@ -156,11 +158,13 @@ TEST(DdsBallSource, DetectsATrackerRestartAndPassesItOn) {
   std::vector<hal::BallObservation> got;
   hal::BallObservation buf[16];
   auto drain = [&](std::size_t want) {
-    return eventually([&] {
-      const int n = source.poll(buf);
-      for (int i = 0; i < n; ++i) got.push_back(buf[i]);
-      return got.size() >= want;
-    }, 5.0);
+    return eventually(
+        [&] {
+          const int n = source.poll(buf);
+          for (int i = 0; i < n; ++i) got.push_back(buf[i]);
+          return got.size() >= want;
+        },
+        5.0);
   };
   {
     DdsBallPublisher first(p);
@@ -192,9 +196,9 @@ TEST(DdsBallSource, RejectsAndCountsAForeignPublisherOnTheSameTopicAndAcceptsThe
   p.check.clock = TrackerClock::kSameAsHal;  // every good sample passes at once
   ASSERT_EQ(p.check.tracker_ids.count, 1u);  // the default: tracker 1 alone
   ASSERT_EQ(p.check.tracker_ids.ids[0], 1u);
-  Pair pair(p);                              // the configured tracker, id 1
+  Pair pair(p);  // the configured tracker, id 1
   DdsParams foreign_params = p;
-  foreign_params.tracker_id = 99;            // same domain, same topic, another id
+  foreign_params.tracker_id = 99;  // same domain, same topic, another id
   DdsBallPublisher foreign(foreign_params);
   foreign.configure();
   ASSERT_TRUE(eventually([&] { return foreign.matched_readers() >= 1; }));
@@ -202,11 +206,13 @@ TEST(DdsBallSource, RejectsAndCountsAForeignPublisherOnTheSameTopicAndAcceptsThe
   std::vector<hal::BallObservation> got;
   hal::BallObservation buf[8];
   auto drain_until = [&](std::uint64_t processed) {
-    return eventually([&] {
-      const int n = pair.source.poll(buf);
-      for (int i = 0; i < n; ++i) got.push_back(buf[i]);
-      return pair.processed() >= processed;
-    }, 5.0);
+    return eventually(
+        [&] {
+          const int n = pair.source.poll(buf);
+          for (int i = 0; i < n; ++i) got.push_back(buf[i]);
+          return pair.processed() >= processed;
+        },
+        5.0);
   };
   // Interleaved: the foreign one mimics the configured one's sequence numbers, with current
   // stamps and a ball somewhere else.
@@ -233,23 +239,25 @@ TEST(DdsBallSource, RejectsAndCountsAForeignPublisherOnTheSameTopicAndAcceptsThe
 TEST(DdsBallSource, PollAllocatesNothing) {
   ASSERT_TRUE(core::alloc::hooked());
   ASSERT_TRUE(core::alloc::self_test());  // the guard counts, so a 0 below is not vacuous
-  Pair pair(loopback_params("alloc"));  // estimated clock: the mapping runs too
+  Pair pair(loopback_params("alloc"));    // estimated clock: the mapping runs too
   hal::BallObservation buf[8];
   std::size_t received = 0;
   std::uint64_t polls = 0;
   const std::uint64_t before = core::alloc::count();
   for (std::uint32_t k = 0; k < 300; ++k) {
     ASSERT_TRUE(pair.publisher.publish(ball(k, pair.clock.now())));
-    const bool ok = eventually([&] {
-      int n;
-      {
-        core::alloc::Scope scope;  // only poll() is counted; the publisher is another party
-        n = pair.source.poll(buf);
-      }
-      ++polls;
-      received += static_cast<std::size_t>(n > 0 ? n : 0);
-      return pair.processed() == k + 1;
-    }, 5.0);
+    const bool ok = eventually(
+        [&] {
+          int n;
+          {
+            core::alloc::Scope scope;  // only poll() is counted; the publisher is another party
+            n = pair.source.poll(buf);
+          }
+          ++polls;
+          received += static_cast<std::size_t>(n > 0 ? n : 0);
+          return pair.processed() == k + 1;
+        },
+        5.0);
     ASSERT_TRUE(ok) << k;
   }
   // Empty polls too.
@@ -344,8 +352,8 @@ TEST(DdsBallSource, RefusesAnXmlThatMakesCycloneBindAnotherInterface) {
   const std::string xml_path = ::testing::TempDir() + "juggler_dds_wrong_interface.xml";
   {
     std::ofstream xml(xml_path);
-    xml << "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\""
-        << other << "\"/></Interfaces></General><Discovery><Tag>${JUGGLER_DDS_INTERFACE}</Tag>"
+    xml << "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"" << other
+        << "\"/></Interfaces></General><Discovery><Tag>${JUGGLER_DDS_INTERFACE}</Tag>"
         << "</Discovery></Domain></CycloneDDS>\n";
   }
   DdsParams p = loopback_params("wrongif");
@@ -402,7 +410,8 @@ TEST(DdsStatePublisher, PublishesTheTelemetryAtItsRateAndTheRunsLastCycle) {
   publisher.configure();
   DdsStateReader reader(p);
   reader.configure();
-  ASSERT_TRUE(eventually([&] { return publisher.matched_readers() >= 1 && reader.matched_writers() >= 1; }));
+  ASSERT_TRUE(eventually(
+      [&] { return publisher.matched_readers() >= 1 && reader.matched_writers() >= 1; }));
 
   hal::TelemetryRow row{};
   for (std::uint32_t k = 0; k < 1000; ++k) {
@@ -417,11 +426,13 @@ TEST(DdsStatePublisher, PublishesTheTelemetryAtItsRateAndTheRunsLastCycle) {
 
   std::vector<StateSample> got;
   StateSample batch[16];
-  ASSERT_TRUE(eventually([&] {
-    const int n = reader.take(batch);
-    if (n > 0) got.insert(got.end(), batch, batch + n);
-    return got.size() >= 51;
-  }, 5.0));
+  ASSERT_TRUE(eventually(
+      [&] {
+        const int n = reader.take(batch);
+        if (n > 0) got.insert(got.end(), batch, batch + n);
+        return got.size() >= 51;
+      },
+      5.0));
   ASSERT_EQ(got.size(), 51u);
   for (std::size_t i = 0; i < 50; ++i) {
     EXPECT_EQ(got[i].seq, 20 * i);
@@ -480,12 +491,14 @@ TEST(DdsStatePublisher, RoundTripsACycleRecord) {
   void* ptrs[4] = {&samples[0], &samples[1], &samples[2], &samples[3]};
   dds_sample_info_t infos[4];
   int got = 0;
-  ASSERT_TRUE(eventually([&] {
-    const dds_return_t n = dds_take(reader, ptrs + got, infos, 4 - static_cast<size_t>(got),
-                                    4 - static_cast<uint32_t>(got));
-    if (n > 0) got += n;
-    return got >= 3;
-  }, 5.0));
+  ASSERT_TRUE(eventually(
+      [&] {
+        const dds_return_t n = dds_take(reader, ptrs + got, infos, 4 - static_cast<size_t>(got),
+                                        4 - static_cast<uint32_t>(got));
+        if (n > 0) got += n;
+        return got >= 3;
+      },
+      5.0));
   for (int k = 0; k < 3; ++k) {
     const auto& s = samples[k];
     EXPECT_EQ(s.seq, 42u + static_cast<std::uint32_t>(k));
@@ -535,10 +548,10 @@ TEST(DdsParams, ReadsTrackerIdsAndRefusesBadOnes) {
   EXPECT_EQ(p.check.tracker_ids.ids[2], 4000000000u);
   EXPECT_EQ(read_dds_params(YAML::Node()).check.tracker_ids.count, 1u);  // default [1]
   EXPECT_EQ(read_dds_params(YAML::Node()).check.tracker_ids.ids[0], 1u);
-  for (const char* bad : {"tracker_ids: []\n", "tracker_ids: 3\n", "tracker_ids: [1, 1]\n",
-                          "tracker_ids: [-1]\n", "tracker_ids: [1,2,3,4,5,6,7,8,9]\n",
-                          "interface: \"\"\n", "interface: \"a b\"\n",
-                          "interface: averyveryverylongname\n"}) {
+  for (const char* bad :
+       {"tracker_ids: []\n", "tracker_ids: 3\n", "tracker_ids: [1, 1]\n", "tracker_ids: [-1]\n",
+        "tracker_ids: [1,2,3,4,5,6,7,8,9]\n", "interface: \"\"\n", "interface: \"a b\"\n",
+        "interface: averyveryverylongname\n"}) {
     EXPECT_THROW((void)read_dds_params(YAML::Load(bad)), std::runtime_error) << bad;
   }
 }
@@ -565,7 +578,8 @@ TEST(DdsParams, RefusesAnXmlWithoutThePlaceholderNamingTheFile) {
     // Spelt in a comment only: the juggler would have nowhere to put the interface.
     xml << "<!-- the interface goes in ${JUGGLER_DDS_INTERFACE} -->\n"
         << "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface "
-           "name=\"${JUGGLER_DDS_INTERFACE:-eth0}\"/></Interfaces></General></Domain></CycloneDDS>\n";
+           "name=\"${JUGGLER_DDS_INTERFACE:-eth0}\"/></Interfaces></General></Domain></"
+           "CycloneDDS>\n";
   }
   DdsParams p = loopback_params("noplaceholder");
   p.config_path = xml_path;
@@ -573,8 +587,9 @@ TEST(DdsParams, RefusesAnXmlWithoutThePlaceholderNamingTheFile) {
     (void)load_cyclone_config(p);
     FAIL() << "should throw";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "dds.config: " + xml_path +
-                                         " has no ${JUGGLER_DDS_INTERFACE} to put the interface lo in");
+    EXPECT_EQ(
+        std::string(e.what()),
+        "dds.config: " + xml_path + " has no ${JUGGLER_DDS_INTERFACE} to put the interface lo in");
   }
   std::remove(xml_path.c_str());
   EXPECT_TRUE(has_interface_placeholder("<a n=\"${JUGGLER_DDS_INTERFACE}\"/>"));

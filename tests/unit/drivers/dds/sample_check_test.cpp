@@ -220,7 +220,8 @@ TEST(ClockMapping, MapsAForeignClockByItsOffsetAndFlagsADelayedSampleStale) {
   for (int k = 0; k < 100; ++k) {
     const Nanos hal_capture = 1000 * kMs + k * 10 * kMs;
     const Nanos rx = hal_capture + latency[k % 5];
-    const Verdict v = f.process(sample(static_cast<std::uint32_t>(k), hal_capture + tracker_minus_hal), rx, obs);
+    const Verdict v =
+        f.process(sample(static_cast<std::uint32_t>(k), hal_capture + tracker_minus_hal), rx, obs);
     if (k < 8) {  // held back while the clock locks (clock_sync_samples)
       ASSERT_EQ(v, Verdict::kClockSync) << k;
       continue;
@@ -257,9 +258,10 @@ TEST(ClockMapping, FollowsDriftInBothDirections) {
     // 60 s at 100 Hz; the tracker's clock runs at (1 - drift) of the HAL rate, 60 us latency.
     for (int k = 0; k < 6000; ++k) {
       const Nanos hal_capture = 1000 * kMs + k * 10 * kMs;
-      const auto tracker = static_cast<Nanos>(static_cast<double>(hal_capture) * (1.0 - drift_ppm * 1e-6));
-      ASSERT_TRUE(updates_track(f.process(sample(static_cast<std::uint32_t>(k), tracker),
-                                          hal_capture + 60'000, obs)));
+      const auto tracker =
+          static_cast<Nanos>(static_cast<double>(hal_capture) * (1.0 - drift_ppm * 1e-6));
+      ASSERT_TRUE(updates_track(
+          f.process(sample(static_cast<std::uint32_t>(k), tracker), hal_capture + 60'000, obs)));
       if (k > 100) worst = std::max(worst, std::abs(obs.capture_stamp_ns - (hal_capture + 60'000)));
     }
     // Slow tracker clock: the estimate climbs at up to 200 ppm, so it stays within one step
@@ -281,7 +283,8 @@ TEST(ClockMapping, ARestartRelocksTheClock) {
   EXPECT_EQ(f.process(sample(0, 0), 3000 * kMs, obs), Verdict::kClockSync);
   EXPECT_EQ(f.counters().restarts, 1u);
   for (std::uint32_t k = 1; k < 8; ++k) {
-    EXPECT_EQ(f.process(sample(k, k * 10 * kMs), 3000 * kMs + k * 10 * kMs, obs), Verdict::kClockSync);
+    EXPECT_EQ(f.process(sample(k, k * 10 * kMs), 3000 * kMs + k * 10 * kMs, obs),
+              Verdict::kClockSync);
   }
   EXPECT_EQ(f.process(sample(8, 80 * kMs), 3080 * kMs, obs), Verdict::kAccepted);
   EXPECT_EQ(obs.capture_stamp_ns, 3080 * kMs);

@@ -13,7 +13,8 @@ namespace juggler::dds::testing {
 
 inline std::string unique_topic(const std::string& what) {
   static int counter = 0;
-  return "juggler/test/" + what + "/" + std::to_string(::getpid()) + "/" + std::to_string(++counter);
+  return "juggler/test/" + what + "/" + std::to_string(::getpid()) + "/" +
+         std::to_string(++counter);
 }
 
 inline DdsParams loopback_params(const std::string& what) {

@@ -20,9 +20,9 @@ TEST(SendPeriod, SecondsAreWholeMillisecondsOnTheHalClockOrZero) {
   EXPECT_EQ(send_period_ns(0.001), 1'000'000);
   EXPECT_EQ(send_period_ns(0.005), 5'000'000);
   EXPECT_EQ(send_period_ns(0.1), 100'000'000);
-  EXPECT_EQ(send_period_ns(0.0015), 0);   // not whole milliseconds
-  EXPECT_EQ(send_period_ns(0.0005), 0);   // below 1 ms
-  EXPECT_EQ(send_period_ns(0.2), 0);      // above 100 ms
+  EXPECT_EQ(send_period_ns(0.0015), 0);  // not whole milliseconds
+  EXPECT_EQ(send_period_ns(0.0005), 0);  // below 1 ms
+  EXPECT_EQ(send_period_ns(0.2), 0);     // above 100 ms
   EXPECT_EQ(send_period_ns(std::nan("")), 0);
 }
 

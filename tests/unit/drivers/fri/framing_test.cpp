@@ -51,7 +51,7 @@ TEST(LatencyHistogram, ReportsMedianP99AndMaxFromBins) {
   hal::LatencyHistogram h;
   EXPECT_EQ(h.median_ns(), 0);
   for (int i = 1; i <= 100; ++i) h.add(i * 1'000);  // 1..100 us
-  h.add(5'000'000);                                // one 5 ms outlier
+  h.add(5'000'000);                                 // one 5 ms outlier
   EXPECT_EQ(h.count(), 101u);
   EXPECT_EQ(h.median_ns(), 52'000);  // bin [51, 52) us, upper edge
   EXPECT_EQ(h.p99_ns(), 101'000);

@@ -153,7 +153,8 @@ TEST_F(FriClientTest, AnswersInterpolatorPositionInCommandingWait) {
 TEST_F(FriClientTest, AppliesCommandsOnlyInCommandingActive) {
   start();
   ctl.expect("ready", make_monitor(1, Session::kMonitoringReady), command(kTarget), no_position);
-  ctl.expect("wait", make_monitor(2, Session::kCommandingWait), command(kTarget), position_is(kHome));
+  ctl.expect("wait", make_monitor(2, Session::kCommandingWait), command(kTarget),
+             position_is(kHome));
   ctl.expect("active", make_monitor(3, Session::kCommandingActive), command(kTarget),
              position_is(kTarget));
   ctl.run(*client, clock);
@@ -181,7 +182,7 @@ TEST_F(FriClientTest, RefusesACommandBeyondTheBandAndBrakesInstead) {
   // at rest, so it holds), and wire_violation latches.
   start();
   Joints wild = kHome;
-  wild[0] = 3.5;   // beyond +170 deg
+  wild[0] = 3.5;  // beyond +170 deg
   ctl.expect("active", active(1, kHome), command(wild), position_is(kHome));
   ctl.expect("latched: brakes", active(2, kHome), command(kTarget), position_is(kHome));
   ctl.run(*client, clock);
@@ -274,15 +275,18 @@ TEST_F(FriClientTest, EveryClientHoldBrakesWithinTheAccelerationLimitNeverAnInst
 TEST_F(FriClientTest, EntersHoldWhenCommandsExpire) {
   start([](FriClientParams& p) { p.command_expiry_s = 1.0; });
   const Joints later = offset(kHome, 0.02);
-  ctl.expect("fresh", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
-  ctl.expect("expired: the loop answers 1.5 s after the state",
-             make_monitor(2, Session::kCommandingActive, Quality::kExcellent, kTarget),
-             [&](const hal::ArmState& s) {
-               clock.jump(1.5);
-               return hal::ArmCommand{s.seq, to_vec(later)};
-             },
+  ctl.expect("fresh", make_monitor(1, Session::kCommandingActive), command(kTarget),
              position_is(kTarget));
-  ctl.expect("fresh again", make_monitor(3, Session::kCommandingActive, Quality::kExcellent, kTarget),
+  ctl.expect(
+      "expired: the loop answers 1.5 s after the state",
+      make_monitor(2, Session::kCommandingActive, Quality::kExcellent, kTarget),
+      [&](const hal::ArmState& s) {
+        clock.jump(1.5);
+        return hal::ArmCommand{s.seq, to_vec(later)};
+      },
+      position_is(kTarget));
+  ctl.expect("fresh again",
+             make_monitor(3, Session::kCommandingActive, Quality::kExcellent, kTarget),
              command(later), position_is(later));
   ctl.run(*client, clock);
   EXPECT_EQ(client->counters().expired_holds, 1u);
@@ -293,11 +297,14 @@ TEST_F(FriClientTest, DoesNotMoveAfterReentryUntilRearmed) {
   start();
   const Joints reentry_ipo = offset(kHome, 0.05);
   const Joints moved = offset(kHome, 0.06);
-  ctl.expect("active", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
-  ctl.expect("dropped out", make_monitor(2, Session::kMonitoringReady), command(kTarget), no_position);
+  ctl.expect("active", make_monitor(1, Session::kCommandingActive), command(kTarget),
+             position_is(kTarget));
+  ctl.expect("dropped out", make_monitor(2, Session::kMonitoringReady), command(kTarget),
+             no_position);
   ctl.expect("re-entered", make_monitor(3, Session::kCommandingActive, Quality::kGood, reentry_ipo),
              command(moved), position_is(reentry_ipo));
-  ctl.expect("still inhibited", make_monitor(4, Session::kCommandingActive, Quality::kGood, reentry_ipo),
+  ctl.expect("still inhibited",
+             make_monitor(4, Session::kCommandingActive, Quality::kGood, reentry_ipo),
              command(moved), position_is(reentry_ipo));
   ctl.run(*client, clock);
   EXPECT_TRUE(client->inhibited());
@@ -305,12 +312,14 @@ TEST_F(FriClientTest, DoesNotMoveAfterReentryUntilRearmed) {
   EXPECT_EQ(client->counters().faults[static_cast<std::size_t>(ClientFault::kSessionLost)], 1u);
   EXPECT_EQ(client->counters().inhibit_holds, 2u);
 
-  ctl.expect("re-armed on purpose", make_monitor(5, Session::kCommandingActive, Quality::kGood, reentry_ipo),
-             [&](const hal::ArmState& s) {
-               client->rearm();
-               return hal::ArmCommand{s.seq, to_vec(moved)};
-             },
-             position_is(moved));
+  ctl.expect(
+      "re-armed on purpose",
+      make_monitor(5, Session::kCommandingActive, Quality::kGood, reentry_ipo),
+      [&](const hal::ArmState& s) {
+        client->rearm();
+        return hal::ArmCommand{s.seq, to_vec(moved)};
+      },
+      position_is(moved));
   ctl.expect("normal again", make_monitor(6, Session::kCommandingActive, Quality::kGood, moved),
              command(moved), position_is(moved));
   ctl.run(*client, clock);
@@ -324,7 +333,8 @@ TEST_F(FriClientTest, TripsOnExternalTorqueAndHolds) {
   bump.tau_external[5] = -12.5;  // A6 trips at 12 N m
   MonitorMsg calm = active(3, kTarget);
   calm.tau_external[5] = 11.0;
-  ctl.expect("normal", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.expect("normal", make_monitor(1, Session::kCommandingActive), command(kTarget),
+             position_is(kTarget));
   ctl.expect("bump", bump, command(offset(kHome, 0.03)), position_is(kTarget));
   ctl.expect("calm but latched", calm, command(offset(kHome, 0.03)), position_is(kTarget));
   ctl.run(*client, clock);
@@ -333,19 +343,21 @@ TEST_F(FriClientTest, TripsOnExternalTorqueAndHolds) {
   EXPECT_EQ(ctl.last_state.safety, hal::SafetyState::kSafetyStop);
   MonitorMsg calm2 = calm;
   calm2.seq = 4;
-  ctl.expect("rearmed", calm2,
-             [&](const hal::ArmState& s) {
-               client->rearm();
-               return hal::ArmCommand{s.seq, to_vec(offset(kHome, 0.011))};
-             },
-             position_is(offset(kHome, 0.011)));
+  ctl.expect(
+      "rearmed", calm2,
+      [&](const hal::ArmState& s) {
+        client->rearm();
+        return hal::ArmCommand{s.seq, to_vec(offset(kHome, 0.011))};
+      },
+      position_is(offset(kHome, 0.011)));
   ctl.run(*client, clock);
   EXPECT_FALSE(client->fault_latched(ClientFault::kExternalTorque));
 }
 
 TEST_F(FriClientTest, QualityBelowGoodWhileCommandingIsAFault) {
   start();
-  ctl.expect("excellent", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.expect("excellent", make_monitor(1, Session::kCommandingActive), command(kTarget),
+             position_is(kTarget));
   ctl.expect("fair", active(2, kTarget, Quality::kFair), command(offset(kHome, 0.02)),
              position_is(kTarget));
   ctl.run(*client, clock);
@@ -358,7 +370,8 @@ TEST_F(FriClientTest, RobotSafetyStopWhileCommandingIsAFault) {
   start();
   MonitorMsg stop = active(2, kTarget);
   stop.safety = Safety::kStopLevel0;
-  ctl.expect("normal", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.expect("normal", make_monitor(1, Session::kCommandingActive), command(kTarget),
+             position_is(kTarget));
   ctl.expect("stop 0", stop, command(offset(kHome, 0.02)), position_is(kTarget));
   ctl.run(*client, clock);
   EXPECT_TRUE(client->fault_latched(ClientFault::kRobotSafety));
@@ -367,10 +380,14 @@ TEST_F(FriClientTest, RobotSafetyStopWhileCommandingIsAFault) {
 
 TEST_F(FriClientTest, RejectsWrongReflectedSeqAndNonFiniteCommandsWithABrakingStep) {
   start();
-  ctl.expect("normal", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
-  ctl.expect("wrong seq", active(2, kTarget),
-             [](const hal::ArmState& s) { return hal::ArmCommand{s.seq + 1, to_vec(offset(kHome, 0.5))}; },
+  ctl.expect("normal", make_monitor(1, Session::kCommandingActive), command(kTarget),
              position_is(kTarget));
+  ctl.expect(
+      "wrong seq", active(2, kTarget),
+      [](const hal::ArmState& s) {
+        return hal::ArmCommand{s.seq + 1, to_vec(offset(kHome, 0.5))};
+      },
+      position_is(kTarget));
   ctl.run(*client, clock);
   EXPECT_EQ(ctl.last_send, hal::Status::kRejected);
   EXPECT_EQ(client->counters().wrong_reflected_seq, 1u);
@@ -386,7 +403,8 @@ TEST_F(FriClientTest, RejectsWrongReflectedSeqAndNonFiniteCommandsWithABrakingSt
 
 TEST_F(FriClientTest, DeactivatedClientBrakesFromTheRobotsHistory) {
   start();
-  ctl.expect("active", make_monitor(1, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.expect("active", make_monitor(1, Session::kCommandingActive), command(kTarget),
+             position_is(kTarget));
   ctl.run(*client, clock);
   client->deactivate();
   ctl.expect("deactivated", active(2, kTarget), command(kHome), position_is(kTarget));
@@ -422,7 +440,8 @@ TEST_F(FriClientTest, DropsMalformedDatagramsAndCountsThemByReason) {
   MonitorMsg six = make_monitor(1, Session::kCommandingActive);
   six.n_joints = 6;
   auto six_joints = ctl.bytes_of(six);
-  for (const auto* b : {&truncated, &oversized, &wrong_id, &corrupt, &six_joints}) ctl.send_bytes(*b);
+  for (const auto* b : {&truncated, &oversized, &wrong_id, &corrupt, &six_joints})
+    ctl.send_bytes(*b);
   hal::ArmState s{};
   EXPECT_EQ(client->await_state(s, clock.now() + 30'000'000), hal::Status::kTimeout);
   const RejectCounters& r = client->counters().rejected;
@@ -432,7 +451,8 @@ TEST_F(FriClientTest, DropsMalformedDatagramsAndCountsThemByReason) {
   EXPECT_EQ(r[Reject::kParseError], 2u) << "truncated and corrupt";
   EXPECT_EQ(r.total(), 5u);
   EXPECT_EQ(client->counters().delivered, 0u);
-  ctl.expect("a good one", make_monitor(2, Session::kCommandingActive), command(kTarget), position_is(kTarget));
+  ctl.expect("a good one", make_monitor(2, Session::kCommandingActive), command(kTarget),
+             position_is(kTarget));
   ctl.run(*client, clock);
 }
 
@@ -470,12 +490,13 @@ TEST_F(FriClientTest, TimesOutAtTheDeadlineWithoutAState) {
 TEST_F(FriClientTest, CountsLateAnswersAndMeasuresRoundTrip) {
   start();
   ctl.expect("prompt", make_monitor(1, Session::kMonitoringReady), nullptr, no_position);
-  ctl.expect("late: 20 ms after a 5 ms period", make_monitor(2, Session::kMonitoringReady),
-             [&](const hal::ArmState& s) {
-               clock.jump(0.020);
-               return hal::ArmCommand{s.seq, s.q_rad};
-             },
-             no_position);
+  ctl.expect(
+      "late: 20 ms after a 5 ms period", make_monitor(2, Session::kMonitoringReady),
+      [&](const hal::ArmState& s) {
+        clock.jump(0.020);
+        return hal::ArmCommand{s.seq, s.q_rad};
+      },
+      no_position);
   ctl.run(*client, clock);
   EXPECT_EQ(client->counters().late, 1u);
   EXPECT_EQ(client->round_trip().count(), 2u);
@@ -484,7 +505,8 @@ TEST_F(FriClientTest, CountsLateAnswersAndMeasuresRoundTrip) {
   ctl.send(make_monitor(3, Session::kMonitoringReady));
   hal::ArmState s{};
   ASSERT_EQ(client->await_state(s, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
-  ctl.expect("after a missed answer", make_monitor(4, Session::kMonitoringReady), nullptr, no_position);
+  ctl.expect("after a missed answer", make_monitor(4, Session::kMonitoringReady), nullptr,
+             no_position);
   ctl.run(*client, clock);
   EXPECT_EQ(client->counters().missed, 1u);
 }
@@ -552,12 +574,14 @@ TEST_F(FriClientTest, FollowsASequenceJumpOnlyAfterARunOfConsecutiveMessages) {
   ctl.expect("genuine goes on", make_monitor(11, Session::kMonitoringReady), nullptr, no_position);
   ctl.run(*client, clock);
   EXPECT_EQ(client->counters().sequence_jumps, 1u);
-  for (std::uint32_t s = 50000; s < 50004; ++s) ctl.send(make_monitor(s, Session::kMonitoringReady));
-  ctl.expect("still the genuine", make_monitor(12, Session::kMonitoringReady), nullptr, no_position);
+  for (std::uint32_t s = 50000; s < 50004; ++s)
+    ctl.send(make_monitor(s, Session::kMonitoringReady));
+  ctl.expect("still the genuine", make_monitor(12, Session::kMonitoringReady), nullptr,
+             no_position);
   ctl.run(*client, clock);
   EXPECT_EQ(client->counters().sequence_jumps, 5u);
-  ctl.expect("the fifth of a run: followed", make_monitor(50004, Session::kMonitoringReady), nullptr,
-             no_position);
+  ctl.expect("the fifth of a run: followed", make_monitor(50004, Session::kMonitoringReady),
+             nullptr, no_position);
   ctl.run(*client, clock);
   EXPECT_EQ(client->counters().resyncs, 1u);
 }
@@ -602,9 +626,9 @@ TEST_F(FriClientTest, AnImplausibleInterpolatorPositionIsNeverEchoed) {
   // the client falls silent.
   start(iiwa_limits);
   ctl.expect("wait", make_monitor(1, Session::kCommandingWait), nullptr, position_is(kHome));
-  ctl.expect_silence("jumped 0.5 rad in one period",
-                     make_monitor(2, Session::kCommandingWait, Quality::kExcellent, offset(kHome, 0.5)),
-                     nullptr);
+  ctl.expect_silence(
+      "jumped 0.5 rad in one period",
+      make_monitor(2, Session::kCommandingWait, Quality::kExcellent, offset(kHome, 0.5)), nullptr);
   ctl.expect_silence("and after", make_monitor(3, Session::kCommandingWait), nullptr);
   ctl.run(*client, clock);
   EXPECT_TRUE(client->fault_latched(ClientFault::kImplausibleState));
@@ -617,8 +641,8 @@ TEST_F(FriClientTest, AnInterpolatorPositionBeyondTheLimitsIsNeverEchoed) {
   start(iiwa_limits);
   Joints beyond = kHome;
   beyond[1] = 121.0 * kDeg;  // A2's limit is 120 deg
-  ctl.expect_silence("beyond", make_monitor(1, Session::kCommandingWait, Quality::kExcellent, beyond),
-                     nullptr);
+  ctl.expect_silence(
+      "beyond", make_monitor(1, Session::kCommandingWait, Quality::kExcellent, beyond), nullptr);
   ctl.run(*client, clock);
   EXPECT_TRUE(client->fault_latched(ClientFault::kImplausibleState));
   EXPECT_EQ(client->counters().implausible, 1u);
@@ -650,7 +674,8 @@ TEST_F(FriClientConnect, ActivateWaitsForTheControllersFirstMessage) {
   });
   const auto t0 = std::chrono::steady_clock::now();
   client.activate();
-  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   robot.join();
   EXPECT_GE(waited, 0.15);
   hal::ArmState s{};
@@ -675,7 +700,8 @@ TEST_F(FriClientConnect, TimeoutNamesWhatArrivedInstead) {
     const std::string e = activate_error(*silent);
     EXPECT_NE(e.find("no monitoring message from the controller at 127.0.0.1:" +
                      std::to_string(ctl.port()) + " in 0.3 s on 127.0.0.1:"),
-              std::string::npos) << e;
+              std::string::npos)
+        << e;
     EXPECT_NE(e.find("arrived instead: nothing"), std::string::npos) << e;
   }
   {
@@ -701,7 +727,8 @@ TEST_F(FriClientConnect, TimeoutNamesWhatArrivedInstead) {
     robot.join();
     EXPECT_NE(e.find("3 datagrams from 127.0.0.1:" + std::to_string(other.local().port) +
                      " (not the configured controller address and port)"),
-              std::string::npos) << e;
+              std::string::npos)
+        << e;
     EXPECT_NE(e.find("1 datagram from the controller rejected: "), std::string::npos) << e;
   }
 }

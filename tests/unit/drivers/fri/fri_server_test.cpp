@@ -7,9 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <cstdio>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -23,12 +23,12 @@
 namespace juggler::fri {
 namespace {
 
-using testing::kHome;
-using testing::offset;
-using testing::to_vec;
-using testing::LockStep;
 using testing::client_params;
+using testing::kHome;
+using testing::LockStep;
+using testing::offset;
 using testing::server_params;
+using testing::to_vec;
 
 TEST(FriServerParams, ASendPeriodThatIsNotWholeMillisecondsIsRejectedAtOpen) {
   SteadyClock clock;
@@ -115,7 +115,8 @@ TEST_F(LockStep, LeavesCommandingWhenAnswersStopAndHoldsPosition) {
             true);
   // At the latest after answer_timeout_s of silence at the fixture's 2 ms period; the window's
   // miss fraction may drop the quality below GOOD a little earlier.
-  const int timeout_periods = static_cast<int>(std::lround(FriServerParams{}.answer_timeout_s / 0.002));
+  const int timeout_periods =
+      static_cast<int>(std::lround(FriServerParams{}.answer_timeout_s / 0.002));
   EXPECT_LE(periods, timeout_periods + 1);
   EXPECT_EQ(server->counters().left_on_timeout + server->counters().left_on_quality, 1u);
   EXPECT_EQ(server->commanded_position(), held);
@@ -184,8 +185,9 @@ TEST_F(LockStep, DropsAnswersFromWrongSourceAndMalformedOnes) {
   std::array<std::uint8_t, 256> buf{};
   const EncodeResult r = encode_command(c, buf);
   ASSERT_EQ(r.status, EncodeStatus::kOk);
-  ASSERT_EQ(intruder.send_to(std::span<const std::uint8_t>(buf.data(), r.size), server->local_endpoint()),
-            UdpSocket::Io::kOk);
+  ASSERT_EQ(
+      intruder.send_to(std::span<const std::uint8_t>(buf.data(), r.size), server->local_endpoint()),
+      UdpSocket::Io::kOk);
   EXPECT_EQ(server->poll_answers(), 0);
   EXPECT_EQ(server->counters().rejected[Reject::kWrongSource], 1u);
 }
@@ -278,8 +280,9 @@ class StrictRobot : public ::testing::Test {
     const EncodeResult r = encode_command(c, region);
     ASSERT_EQ(r.status, EncodeStatus::kOk);
     const std::size_t size = frame(Framing::kFri1Bare, buf, r.size);
-    ASSERT_EQ(socket.send_to(std::span<const std::uint8_t>(buf.data(), size), server->local_endpoint()),
-              UdpSocket::Io::kOk);
+    ASSERT_EQ(
+        socket.send_to(std::span<const std::uint8_t>(buf.data(), size), server->local_endpoint()),
+        UdpSocket::Io::kOk);
     server->poll_answers();
   }
   /// Echoes the interpolator until the server is in COMMANDING_ACTIVE; returns the first message
@@ -435,7 +438,7 @@ TEST_F(StrictRobot, ADoubleStepAfterALateAnswerIsCaught) {
   EXPECT_EQ(server->counters().illegal_axis_delta, 1u);
   const AxisDeltaVerdict& v = server->last_illegal_axis_delta();
   EXPECT_TRUE(v.acceleration);
-  EXPECT_NEAR(v.velocity_ratio, 0.5, 1e-6);                        // twice homing speed
+  EXPECT_NEAR(v.velocity_ratio, 0.5, 1e-6);                              // twice homing speed
   EXPECT_NEAR(v.acceleration_ratio, 2.0 * kHoming1 / kT / kAmax, 1e-6);  // 42.8x a_max
   EXPECT_NE(server->session(), Session::kCommandingActive);
 }
@@ -483,7 +486,8 @@ TEST_F(StrictRobot, ASlackForExperimentsWidensTheLimits) {
   q[0] += 1.4 * kAmax * kT * kT;
   answer(m, q);
   EXPECT_EQ(server->counters().illegal_axis_delta, 0u);
-  EXPECT_NEAR(server->axis_delta_peaks().acceleration_ratio[0], 1.4, 1e-6) << "ratios stay against the limits";
+  EXPECT_NEAR(server->axis_delta_peaks().acceleration_ratio[0], 1.4, 1e-6)
+      << "ratios stay against the limits";
   m = *send();
   q[0] += 1.4 * kAmax * kT * kT + 1.6 * kAmax * kT * kT;  // velocity kept, 1.6 a_max more
   answer(m, q);
@@ -649,11 +653,15 @@ TEST(FriClientServer, ThreadedSessionReachesCommandingActiveAtARealPeriod) {
   EXPECT_GE(server.counters().on_time, 20u);
   EXPECT_GE(client.round_trip().count(), 20u);
   // For the record (not asserted): loopback timing on this machine.
-  std::printf("client receive->send us: median %.1f p99 %.1f max %.1f; server send->answer us: "
-              "median %.1f p99 %.1f max %.1f\n",
-              hal::to_seconds(client.round_trip().median_ns()) * 1e6, hal::to_seconds(client.round_trip().p99_ns()) * 1e6,
-              hal::to_seconds(client.round_trip().max_ns()) * 1e6, hal::to_seconds(server.answer_latency().median_ns()) * 1e6,
-              hal::to_seconds(server.answer_latency().p99_ns()) * 1e6, hal::to_seconds(server.answer_latency().max_ns()) * 1e6);
+  std::printf(
+      "client receive->send us: median %.1f p99 %.1f max %.1f; server send->answer us: "
+      "median %.1f p99 %.1f max %.1f\n",
+      hal::to_seconds(client.round_trip().median_ns()) * 1e6,
+      hal::to_seconds(client.round_trip().p99_ns()) * 1e6,
+      hal::to_seconds(client.round_trip().max_ns()) * 1e6,
+      hal::to_seconds(server.answer_latency().median_ns()) * 1e6,
+      hal::to_seconds(server.answer_latency().p99_ns()) * 1e6,
+      hal::to_seconds(server.answer_latency().max_ns()) * 1e6);
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ inline FriClientParams client_params(std::uint16_t server_port, std::uint32_t pe
   p.send_period_s = period_ms * 1e-3;
   p.startup_guard_s = 0.0;
   p.command_expiry_s = 10.0;
-  p.connect_timeout_s = 0.0;  // the scripted peer sends only after activate()
+  p.connect_timeout_s = 0.0;       // the scripted peer sends only after activate()
   p.check_arrival_period = false;  // lock-step periods are not paced in real time
   const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
   for (std::size_t i = 0; i < 7; ++i) {
@@ -78,7 +78,8 @@ class LockStep : public ::testing::Test {
 
   /// One robot period. `answer` false: the client does not answer this one.
   /// Returns the state the client delivered (session as the client reports it).
-  hal::ArmState period(const std::function<Joints(const hal::ArmState&)>& loop, bool answer = true) {
+  hal::ArmState period(const std::function<Joints(const hal::ArmState&)>& loop,
+                       bool answer = true) {
     server->poll_answers();
     RobotSnapshot snap;
     snap.q = server->commanded_position();  // a perfect servo
@@ -95,7 +96,8 @@ class LockStep : public ::testing::Test {
     return s;
   }
   /// Runs periods until the server reaches `target` (at most `max` periods); returns how many.
-  int run_until(Session target, int max, const std::function<Joints(const hal::ArmState&)>& loop = nullptr) {
+  int run_until(Session target, int max,
+                const std::function<Joints(const hal::ArmState&)>& loop = nullptr) {
     for (int k = 1; k <= max; ++k) {
       period(loop);
       if (server->session() == target) return k;

@@ -32,8 +32,8 @@ class JumpClock final : public hal::Clock {
 inline const Joints kHome = {0.0, 1.0472, 0.0, -1.5708, 0.0, -1.0472, 0.0};
 
 /// A complete monitoring message as a Sunrise controller sends it.
-inline MonitorMsg make_monitor(std::uint32_t seq, Session session, Quality quality = Quality::kExcellent,
-                               const Joints& ipo = kHome) {
+inline MonitorMsg make_monitor(std::uint32_t seq, Session session,
+                               Quality quality = Quality::kExcellent, const Joints& ipo = kHome) {
   MonitorMsg m;
   m.seq = seq;
   m.reflected_seq = seq == 0 ? 0 : seq - 1;
@@ -85,7 +85,8 @@ class ScriptedController {
 
   ScriptedController() { socket_.open(make_endpoint("127.0.0.1", 0)); }
   ~ScriptedController() {
-    EXPECT_TRUE(steps_.empty()) << steps_.size() << " unconsumed step(s), first: " << steps_.front().what;
+    EXPECT_TRUE(steps_.empty()) << steps_.size()
+                                << " unconsumed step(s), first: " << steps_.front().what;
     EXPECT_FALSE(receive(0).has_value()) << "the client sent a datagram no step expected";
   }
 
@@ -152,7 +153,8 @@ class ScriptedController {
     bool truncated = false;
     hal::Nanos age_ns = 0;
     if (timeout_ns > 0) (void)socket_.wait_readable(timeout_ns);
-    if (socket_.receive(buf, size, from, truncated, age_ns) != UdpSocket::Io::kOk) return std::nullopt;
+    if (socket_.receive(buf, size, from, truncated, age_ns) != UdpSocket::Io::kOk)
+      return std::nullopt;
     CommandMsg c;
     const Reject r = decode_command(std::span<const std::uint8_t>(buf.data(), size), c);
     EXPECT_EQ(r, Reject::kNone) << to_string(r);

@@ -33,8 +33,10 @@ std::vector<Msg> stream(int n, double drift, double mean_extra_us, unsigned seed
   std::vector<Msg> out;
   for (int k = 0; k < n; ++k) {
     const hal::Nanos robot = 1'000'000'000 + static_cast<hal::Nanos>(k) * kPeriod;
-    const auto true_host = static_cast<hal::Nanos>(static_cast<double>(robot) * (1 + drift)) + offset;
-    out.push_back({robot, true_host, true_host + min_delay + static_cast<hal::Nanos>(extra_us(rng) * 1e3)});
+    const auto true_host =
+        static_cast<hal::Nanos>(static_cast<double>(robot) * (1 + drift)) + offset;
+    out.push_back(
+        {robot, true_host, true_host + min_delay + static_cast<hal::Nanos>(extra_us(rng) * 1e3)});
   }
   return out;
 }
@@ -113,8 +115,8 @@ TEST(TimeSync, OneStampASecondAheadOrBehindMovesTheMappedStampsByLessThanAPeriod
   const auto clean = stream(6'000, 50e-6, 100.0, 3);
   for (const hal::Nanos spike : {hal::kNanosPerSecond, -hal::kNanosPerSecond}) {
     TimeSync sync;
-    const auto [ref, got] =
-        with_and_without(clean, 4'000, 1, [&](std::size_t, hal::Nanos t) { return t + spike; }, sync);
+    const auto [ref, got] = with_and_without(
+        clean, 4'000, 1, [&](std::size_t, hal::Nanos t) { return t + spike; }, sync);
     expect_within_a_period(ref, got, 4'000, 4'001);
     EXPECT_EQ(sync.outliers(), 1u) << spike;
     EXPECT_EQ(sync.steps(), 0u);
@@ -148,8 +150,8 @@ TEST(TimeSync, AdoptsAGenuineClockStepWithinTheConfirmingMessages) {
   const std::size_t confirm = params.step_confirm_messages;
   // The controller's clock re-set an hour forward, an hour back, and 5 ms back (its stamps go
   // backwards for five messages, then forward again, 5 ms behind).
-  for (const hal::Nanos step : {3600 * hal::kNanosPerSecond, -3600 * hal::kNanosPerSecond,
-                                -5 * kMs}) {
+  for (const hal::Nanos step :
+       {3600 * hal::kNanosPerSecond, -3600 * hal::kNanosPerSecond, -5 * kMs}) {
     auto msgs = stream(8'000, 50e-6, 100.0, 13);
     const std::size_t at = 4'000;
     for (std::size_t k = at; k < msgs.size(); ++k) msgs[k].robot += step;

@@ -54,7 +54,7 @@ TEST(UdpSocket, ReportsHowLongADatagramWaitedFromTheKernelStamp) {
 
 TEST(UdpSocket, DiscardsAndCountsAStampOlderThanTheBound) {
   Loopback link;
-  link.rx.set_max_stamp_age(5 * kMs);  // a caller's few periods
+  link.rx.set_max_stamp_age(5 * kMs);        // a caller's few periods
   EXPECT_EQ(link.send_wait_receive(20), 0);  // 20 ms > 5 ms: taken as received now
   EXPECT_EQ(link.rx.discarded_stamps(), 1u);
   link.rx.set_max_stamp_age(hal::kNanosPerSecond);

@@ -97,9 +97,7 @@ struct Judge {
   Vec7 lo_, hi_, v_, a_, p1_, p2_;
 };
 
-hal::Nanos stamp_of(std::uint32_t seq, double T) {
-  return hal::to_nanos(1.0 + seq * T);
-}
+hal::Nanos stamp_of(std::uint32_t seq, double T) { return hal::to_nanos(1.0 + seq * T); }
 
 TEST(FriWire, ExecutiveAndClientKeepEveryRobotPeriodInsideTheLimitsOverHundredThousandCycles) {
   const RobotModel m = juggler::testing::shipped_model("iiwa7");
@@ -124,9 +122,12 @@ TEST(FriWire, ExecutiveAndClientKeepEveryRobotPeriodInsideTheLimitsOverHundredTh
       for (int i = 0; i < core::kJoints; ++i) {
         const core::Joint& j = m.joints[static_cast<std::size_t>(i)];
         const double r = u(rng);
-        if (r < 0.1) start[i] = j.q_max_rad - params.ik.position_margin_rad + (u(rng) - 0.3) * 0.02;
-        else if (r < 0.2) start[i] = j.q_min_rad + params.ik.position_margin_rad + (u(rng) - 0.7) * 0.02;
-        else start[i] = m.q_home_rad[i] + (u(rng) - 0.5) * (r < 0.6 ? 0.02 : 1.0);
+        if (r < 0.1)
+          start[i] = j.q_max_rad - params.ik.position_margin_rad + (u(rng) - 0.3) * 0.02;
+        else if (r < 0.2)
+          start[i] = j.q_min_rad + params.ik.position_margin_rad + (u(rng) - 0.7) * 0.02;
+        else
+          start[i] = m.q_home_rad[i] + (u(rng) - 0.5) * (r < 0.6 ? 0.02 : 1.0);
         start[i] = std::clamp(start[i], j.q_min_rad, j.q_max_rad);
       }
 
@@ -158,14 +159,14 @@ TEST(FriWire, ExecutiveAndClientKeepEveryRobotPeriodInsideTheLimitsOverHundredTh
       exec.activate();
 
       Judge judge(m, params.ik, T);
-      Vec7 p = start;        // the robot's interpolator position this period
+      Vec7 p = start;  // the robot's interpolator position this period
       judge.start(p);
       Session session = Session::kCommandingWait;
       int wait_ok = 0;
       Quality quality = Quality::kExcellent;
       Safety safety = Safety::kNormal;
-      int down = 0;          // periods left out of commanding (a session drop)
-      int stall = 0;         // periods the client does not run (its process stalled)
+      int down = 0;   // periods left out of commanding (a session drop)
+      int stall = 0;  // periods the client does not run (its process stalled)
       std::uint32_t seq = 0;
       const int length = 2000 + static_cast<int>(u(rng) * 6000);
       std::array<std::uint8_t, kMaxDatagramBytes + 1> buf{};
@@ -173,9 +174,12 @@ TEST(FriWire, ExecutiveAndClientKeepEveryRobotPeriodInsideTheLimitsOverHundredTh
         ++seq;
         const double r = u(rng);
         if (session == Session::kCommandingActive) {
-          if (r < 0.0002) quality = Quality::kFair;
-          else if (r < 0.0004) safety = Safety::kStopLevel1;
-          else if (r < 0.0006) down = 5 + static_cast<int>(u(rng) * 50);
+          if (r < 0.0002)
+            quality = Quality::kFair;
+          else if (r < 0.0004)
+            safety = Safety::kStopLevel1;
+          else if (r < 0.0006)
+            down = 5 + static_cast<int>(u(rng) * 50);
         }
         if (u(rng) < 0.003) stall = 1 + static_cast<int>(u(rng) * (u(rng) < 0.5 ? 3 : 60));
         const bool lose = u(rng) < 0.02;
@@ -223,7 +227,8 @@ TEST(FriWire, ExecutiveAndClientKeepEveryRobotPeriodInsideTheLimitsOverHundredTh
           hal::Nanos age = 0;
           if (robot.receive(buf, size, from, truncated, age) != UdpSocket::Io::kOk) break;
           CommandMsg c;
-          ASSERT_EQ(decode_command(std::span<const std::uint8_t>(buf.data(), size), c), Reject::kNone);
+          ASSERT_EQ(decode_command(std::span<const std::uint8_t>(buf.data(), size), c),
+                    Reject::kNone);
           if (c.reflected_seq == seq && c.has_joint_position) {
             applied_now = true;
             answer = c.q;
@@ -235,7 +240,8 @@ TEST(FriWire, ExecutiveAndClientKeepEveryRobotPeriodInsideTheLimitsOverHundredTh
         }
         if (sent_session == Session::kCommandingWait && applied_now) {
           bool consistent = true;
-          for (std::size_t i = 0; i < 7; ++i) consistent &= std::abs(answer[i] - p[static_cast<int>(i)]) < 1e-6;
+          for (std::size_t i = 0; i < 7; ++i)
+            consistent &= std::abs(answer[i] - p[static_cast<int>(i)]) < 1e-6;
           wait_ok = consistent ? wait_ok + 1 : 0;
           if (wait_ok >= 20) session = Session::kCommandingActive;
           applied_now = false;  // nothing moves in COMMANDING_WAIT
@@ -268,15 +274,16 @@ TEST(FriWire, ExecutiveAndClientKeepEveryRobotPeriodInsideTheLimitsOverHundredTh
     EXPECT_GT(stalls, 1000u);
     EXPECT_GT(wire_braked, 100u);
     EXPECT_GT(rebased, 1000u);
-    std::printf("T %u ms: %llu cycles in %llu episodes, %llu applied, %llu held (%llu lost, %llu late, "
-                "%llu stalled, %llu duplicated), %llu braking steps by the client, %llu re-based, "
-                "peak acceleration %.3f of a_max\n",
-                period_ms, static_cast<unsigned long long>(cycles),
-                static_cast<unsigned long long>(episodes), static_cast<unsigned long long>(applied),
-                static_cast<unsigned long long>(held), static_cast<unsigned long long>(lost),
-                static_cast<unsigned long long>(late), static_cast<unsigned long long>(stalls),
-                static_cast<unsigned long long>(dup), static_cast<unsigned long long>(wire_braked),
-                static_cast<unsigned long long>(rebased), peak);
+    std::printf(
+        "T %u ms: %llu cycles in %llu episodes, %llu applied, %llu held (%llu lost, %llu late, "
+        "%llu stalled, %llu duplicated), %llu braking steps by the client, %llu re-based, "
+        "peak acceleration %.3f of a_max\n",
+        period_ms, static_cast<unsigned long long>(cycles),
+        static_cast<unsigned long long>(episodes), static_cast<unsigned long long>(applied),
+        static_cast<unsigned long long>(held), static_cast<unsigned long long>(lost),
+        static_cast<unsigned long long>(late), static_cast<unsigned long long>(stalls),
+        static_cast<unsigned long long>(dup), static_cast<unsigned long long>(wire_braked),
+        static_cast<unsigned long long>(rebased), peak);
   }
 }
 

@@ -19,7 +19,9 @@ class Wire {
     bytes.push_back(static_cast<std::uint8_t>(v));
     return *this;
   }
-  Wire& tag(std::uint32_t field, std::uint32_t wire_type) { return varint((field << 3) | wire_type); }
+  Wire& tag(std::uint32_t field, std::uint32_t wire_type) {
+    return varint((field << 3) | wire_type);
+  }
   Wire& u(std::uint32_t field, std::uint64_t v) { return tag(field, 0).varint(v); }
   Wire& d(std::uint32_t field, double v) {
     tag(field, 1);

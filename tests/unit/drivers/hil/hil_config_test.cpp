@@ -48,7 +48,8 @@ TEST(HilStateRate, IsOffWithTheBallOverCanUnlessAsked) {
   EXPECT_EQ(state_rate("hil-vcan.yaml"), 0.0);
   EXPECT_EQ(state_rate("lab-can.yaml"), 0.0);
   EXPECT_EQ(state_rate("hil-vcan.yaml", {"hil.dds.state_rate_hz=50"}), 50.0);
-  EXPECT_EQ(state_rate("hil-dds.yaml", {"hil.ball_transport=can", "hil.dds.state_rate_hz=20"}), 20.0);
+  EXPECT_EQ(state_rate("hil-dds.yaml", {"hil.ball_transport=can", "hil.dds.state_rate_hz=20"}),
+            20.0);
 }
 
 TEST(HilStateRate, RefusesABadRateInOneLine) {
@@ -62,8 +63,11 @@ TEST(HilStateRate, RefusesABadRateInOneLine) {
     EXPECT_EQ(e.find('\n'), std::string::npos) << e;
   }
   // The control rate is the FRI send period's: 500 Hz at 2 ms.
-  const std::string e = error_of("hil-dds.yaml", {"hil.fri.send_period_s=0.002", "hil.dds.state_rate_hz=600"});
-  EXPECT_NE(e.find("hil.dds.state_rate_hz: expected 0 (off) or a rate in [0.1, 500] Hz"), std::string::npos) << e;
+  const std::string e =
+      error_of("hil-dds.yaml", {"hil.fri.send_period_s=0.002", "hil.dds.state_rate_hz=600"});
+  EXPECT_NE(e.find("hil.dds.state_rate_hz: expected 0 (off) or a rate in [0.1, 500] Hz"),
+            std::string::npos)
+      << e;
   const std::string text = error_of("hil-dds.yaml", {"hil.dds.state_rate_hz=fast"});
   EXPECT_NE(text.find("hil.dds.state_rate_hz: expected a number"), std::string::npos) << text;
 }

@@ -19,25 +19,25 @@ namespace juggler::can {
 /// What became of one frame. Frame-level rules first (id, DLC, CRC), then, when a frame completes
 /// a sample, the sample's rules in this order. Each value has its own counter.
 enum class Verdict : std::uint8_t {
-  kAccepted,          ///< completed a sample that passed every check
-  kPending,           ///< a good BallPos frame, waiting for its BallStatus
-  kNoBall,            ///< a good sample with quality 0: the tracker is alive and sees no ball
-  kUnknownId,         ///< not a configured tracker's id (also any 29-bit or remote frame)
-  kWrongDlc,          ///< DLC other than 8
-  kBadCrc,            ///< CRC-8 mismatch
-  kPartial,           ///< half a sample: a BallStatus without its BallPos (same counter, within
-                      ///< pair_window), or a BallPos whose BallStatus never came (counted when
-                      ///< the next BallPos replaces it or it is older than pair_window)
-  kRepeatedCounter,   ///< same counter as the tracker's previous sample
-  kSkippedCounter,    ///< counter jumped by more than max_counter_jump: rejected, and the
-                      ///< tracker's sequence restarts from it (the next in sequence passes)
-  kBadValue,          ///< a field "not available" or out of its encoding (quality > 100, sigma 0)
-  kLowQuality,        ///< quality (1..100) below min_quality_pct
-  kImplausible,       ///< outside the workspace box or sigma above max_sigma_m
-  kStale,             ///< older than max_age when received (age at send above max_age)
-  kStampBackwards,    ///< capture time not after the tracker's previous accepted sample's
-  kBadReceiveStamp,   ///< the kernel's receive stamp gave no age in [0, 1 s] (none, or the
-                      ///< realtime clock stepped): the frame's time is unknown, so it is dropped
+  kAccepted,         ///< completed a sample that passed every check
+  kPending,          ///< a good BallPos frame, waiting for its BallStatus
+  kNoBall,           ///< a good sample with quality 0: the tracker is alive and sees no ball
+  kUnknownId,        ///< not a configured tracker's id (also any 29-bit or remote frame)
+  kWrongDlc,         ///< DLC other than 8
+  kBadCrc,           ///< CRC-8 mismatch
+  kPartial,          ///< half a sample: a BallStatus without its BallPos (same counter, within
+                     ///< pair_window), or a BallPos whose BallStatus never came (counted when
+                     ///< the next BallPos replaces it or it is older than pair_window)
+  kRepeatedCounter,  ///< same counter as the tracker's previous sample
+  kSkippedCounter,   ///< counter jumped by more than max_counter_jump: rejected, and the
+                     ///< tracker's sequence restarts from it (the next in sequence passes)
+  kBadValue,         ///< a field "not available" or out of its encoding (quality > 100, sigma 0)
+  kLowQuality,       ///< quality (1..100) below min_quality_pct
+  kImplausible,      ///< outside the workspace box or sigma above max_sigma_m
+  kStale,            ///< older than max_age when received (age at send above max_age)
+  kStampBackwards,   ///< capture time not after the tracker's previous accepted sample's
+  kBadReceiveStamp,  ///< the kernel's receive stamp gave no age in [0, 1 s] (none, or the
+                     ///< realtime clock stepped): the frame's time is unknown, so it is dropped
   kCount,
 };
 inline constexpr std::size_t kVerdictCount = static_cast<std::size_t>(Verdict::kCount);
@@ -54,12 +54,12 @@ struct AssemblerParams {
   /// The tracker ids listened to (0..15), at most kMaxTrackers, no repeats.
   std::array<std::uint32_t, kMaxTrackers> tracker_ids{1};
   std::size_t tracker_count = 1;
-  Nanos max_age_ns = 100'000'000;         ///< stale beyond this age at receipt (100 ms)
+  Nanos max_age_ns = 100'000'000;  ///< stale beyond this age at receipt (100 ms)
   /// The longest a BallPos waits for its BallStatus (100 ms); older, it is a partial sample.
   Nanos pair_window_ns = 100'000'000;
-  double max_abs_position_m = 3.0;        ///< workspace box: |x|, |y|, |z| at most this (m)
-  double max_sigma_m = 0.5;               ///< a sigma above this is not a measurement (m)
-  std::uint8_t min_quality_pct = 1;       ///< samples below are rejected (kLowQuality); 0 is no ball
+  double max_abs_position_m = 3.0;   ///< workspace box: |x|, |y|, |z| at most this (m)
+  double max_sigma_m = 0.5;          ///< a sigma above this is not a measurement (m)
+  std::uint8_t min_quality_pct = 1;  ///< samples below are rejected (kLowQuality); 0 is no ball
   /// A counter step of 2..this loses step-1 samples (counted) and passes; a bigger one is rejected.
   std::uint32_t max_counter_jump = 4;
   /// A tracker without a good frame pair for this long is silent (counted once per onset); its
@@ -69,26 +69,26 @@ struct AssemblerParams {
 
 /// A checked sample with what the wire said about it.
 struct CanSample {
-  hal::BallObservation obs;   ///< capture stamp on the HAL clock, seq = the unwrapped counter
+  hal::BallObservation obs;  ///< capture stamp on the HAL clock, seq = the unwrapped counter
   std::uint32_t tracker_id;
   std::uint8_t counter;
   std::uint8_t quality_pct;
-  Nanos age_at_send_ns;       ///< as the tracker sent it
-  Nanos receive_ns;           ///< HAL time the kernel received its BallPos frame
+  Nanos age_at_send_ns;  ///< as the tracker sent it
+  Nanos receive_ns;      ///< HAL time the kernel received its BallPos frame
 };
 
 /// What the assembler remembers of one configured tracker.
 struct TrackerState {
   std::uint32_t tracker_id = 0;
-  bool pending = false;            ///< a BallPos waits for its BallStatus
+  bool pending = false;  ///< a BallPos waits for its BallStatus
   Frame pending_frame{};
   Nanos pending_receive_ns = 0;
-  bool sequenced = false;          ///< a counter to compare the next sample's with
+  bool sequenced = false;  ///< a counter to compare the next sample's with
   std::uint8_t last_counter = 0;
-  std::uint32_t seq = 0;           ///< unwrapped counter of the last good pair
+  std::uint32_t seq = 0;  ///< unwrapped counter of the last good pair
   bool accepted_any = false;
-  Nanos last_capture_ns = 0;       ///< of the last accepted sample
-  Nanos last_good_ns = 0;          ///< receive time of the last good frame pair
+  Nanos last_capture_ns = 0;  ///< of the last accepted sample
+  Nanos last_good_ns = 0;     ///< receive time of the last good frame pair
   bool silent = false;
 };
 
@@ -110,9 +110,10 @@ struct AssemblerCounters {
 /// as `to_string` names it), then the assembler's own. Not for the loop.
 template <class F>
 void for_each_field(const AssemblerCounters& c, F&& f) {
-  for (std::size_t v = 0; v < kVerdictCount; ++v) f(to_string(static_cast<Verdict>(v)), c.by_verdict[v]);
+  for (std::size_t v = 0; v < kVerdictCount; ++v)
+    f(to_string(static_cast<Verdict>(v)), c.by_verdict[v]);
   hal::named_fields<"frames lost_samples resyncs silent_timeouts">(f, c.frames, c.lost_samples,
-                                                                  c.resyncs, c.silent_timeouts);
+                                                                   c.resyncs, c.silent_timeouts);
 }
 
 class SampleAssembler {

@@ -20,7 +20,7 @@ namespace juggler::can {
 struct SourceCounters {
   std::array<std::uint64_t, kCanFaultCount> faults{};  ///< error frames by fault (one frame may
                                                        ///< report several)
-  std::uint64_t error_frames = 0;    ///< error frames received
+  std::uint64_t error_frames = 0;                      ///< error frames received
   std::uint64_t kernel_dropped = 0;  ///< frames the kernel dropped for a full receive buffer
   std::uint64_t read_errors = 0;     ///< recvmsg failures (ENETDOWN: the interface went down)
   int last_errno = 0;
@@ -38,7 +38,7 @@ void for_each_field(const SourceCounters& c, F&& f) {
     f(std::string("fault_") + to_string(static_cast<CanFault>(k)), c.faults[k]);
   }
   hal::named_fields<"error_frames kernel_dropped read_errors">(f, c.error_frames, c.kernel_dropped,
-                                                             c.read_errors);
+                                                               c.read_errors);
 }
 
 /// Reads the configured trackers' frames from a CAN_RAW socket (kernel filters for their ids

@@ -35,9 +35,9 @@ inline constexpr std::uint32_t kDefaultIdBase = 0x300;
 inline constexpr std::uint32_t kMaxTrackerId = 15;
 inline constexpr std::uint8_t kDlc = 8;
 
-inline constexpr double kPositionLsbM = 1e-4;   ///< 0.1 mm per bit
-inline constexpr double kSigmaLsbM = 1e-5;      ///< 10 um per bit
-inline constexpr Nanos kAgeLsbNs = 10'000;      ///< 10 us per bit
+inline constexpr double kPositionLsbM = 1e-4;  ///< 0.1 mm per bit
+inline constexpr double kSigmaLsbM = 1e-5;     ///< 10 um per bit
+inline constexpr Nanos kAgeLsbNs = 10'000;     ///< 10 us per bit
 inline constexpr std::int16_t kPositionNotAvailable = -32768;
 inline constexpr std::uint16_t kU16NotAvailable = 0xFFFF;
 inline constexpr double kMaxAbsPositionM = 32767 * kPositionLsbM;  ///< 3.2767 m
@@ -56,12 +56,15 @@ struct Frame {
 /// CRC-8/SAE-J1850 of `n` bytes (init 0xFF, xor-out 0xFF).
 [[nodiscard]] std::uint8_t crc8_sae_j1850(const std::uint8_t* bytes, std::size_t n) noexcept;
 /// The protocol's CRC of one frame: over the 11-bit id (low byte, high byte), then data[1..7].
-[[nodiscard]] std::uint8_t frame_crc(std::uint32_t id11, const std::array<std::uint8_t, 8>& data) noexcept;
+[[nodiscard]] std::uint8_t frame_crc(std::uint32_t id11,
+                                     const std::array<std::uint8_t, 8>& data) noexcept;
 
-[[nodiscard]] constexpr std::uint32_t position_id(std::uint32_t id_base, std::uint32_t tracker) noexcept {
+[[nodiscard]] constexpr std::uint32_t position_id(std::uint32_t id_base,
+                                                  std::uint32_t tracker) noexcept {
   return id_base + 2 * tracker;
 }
-[[nodiscard]] constexpr std::uint32_t status_id(std::uint32_t id_base, std::uint32_t tracker) noexcept {
+[[nodiscard]] constexpr std::uint32_t status_id(std::uint32_t id_base,
+                                                std::uint32_t tracker) noexcept {
   return id_base + 2 * tracker + 1;
 }
 /// True when `id_base` leaves room for every tracker id (0..15) below 0x800.

@@ -21,7 +21,7 @@ struct CanParams {
 struct CanPublisherParams {
   std::string interface = "vcan0";
   std::uint32_t id_base = kDefaultIdBase;
-  std::uint32_t tracker_id = 1;     ///< 0..15: the ids it sends on
+  std::uint32_t tracker_id = 1;  ///< 0..15: the ids it sends on
 };
 
 }  // namespace juggler::can

@@ -20,10 +20,11 @@ struct ReceiveAge {
 [[nodiscard]] constexpr ReceiveAge receive_age(const timespec& kernel_stamp_realtime,
                                                const timespec& realtime_now,
                                                hal::Nanos max_age_ns) noexcept {
-  const hal::Nanos age =
-      (static_cast<hal::Nanos>(realtime_now.tv_sec) - static_cast<hal::Nanos>(kernel_stamp_realtime.tv_sec)) *
-          hal::kNanosPerSecond +
-      (static_cast<hal::Nanos>(realtime_now.tv_nsec) - static_cast<hal::Nanos>(kernel_stamp_realtime.tv_nsec));
+  const hal::Nanos age = (static_cast<hal::Nanos>(realtime_now.tv_sec) -
+                          static_cast<hal::Nanos>(kernel_stamp_realtime.tv_sec)) *
+                             hal::kNanosPerSecond +
+                         (static_cast<hal::Nanos>(realtime_now.tv_nsec) -
+                          static_cast<hal::Nanos>(kernel_stamp_realtime.tv_nsec));
   if (kernel_stamp_realtime.tv_sec == 0 && kernel_stamp_realtime.tv_nsec == 0) return {};
   if (age < 0 || age > max_age_ns) return {};
   return {true, age};

@@ -23,8 +23,8 @@ class CanSocket {
     /// Receive filters: exactly these 11-bit ids (data frames only). Empty with `filter` set:
     /// receive no data frame at all (a sender-only socket).
     std::span<const std::uint32_t> ids;
-    bool filter = true;        ///< false: every data frame on the bus
-    bool error_frames = false; ///< CAN_RAW_ERR_FILTER with every error class
+    bool filter = true;         ///< false: every data frame on the bus
+    bool error_frames = false;  ///< CAN_RAW_ERR_FILTER with every error class
   };
 
   /// Checks the interface and opens the socket. Throws std::runtime_error, exactly:

@@ -20,7 +20,7 @@ namespace juggler::dds {
 inline constexpr std::string_view kInterfacePlaceholder = "${JUGGLER_DDS_INTERFACE}";
 
 struct DdsParams {
-  std::uint32_t domain_id = 0;                 ///< DDS domain (0..232)
+  std::uint32_t domain_id = 0;  ///< DDS domain (0..232)
   /// Cyclone XML configuration file (required: it is where the interface goes). A relative path
   /// is taken relative to the process's working directory; the composition root resolves it
   /// against the data directory before handing it over.

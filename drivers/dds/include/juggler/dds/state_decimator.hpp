@@ -18,8 +18,9 @@ namespace juggler::dds {
 class StateDecimator {
  public:
   explicit StateDecimator(double rate_hz) noexcept
-      : period_ns_(rate_hz > 0.0 ? static_cast<hal::Nanos>(std::llround(std::min(1e9 / rate_hz, 1e18)))
-                                 : 0) {}
+      : period_ns_(rate_hz > 0.0
+                       ? static_cast<hal::Nanos>(std::llround(std::min(1e9 / rate_hz, 1e18)))
+                       : 0) {}
 
   /// True if the cycle stamped `stamp_ns` is to be published.
   [[nodiscard]] bool take(hal::Nanos stamp_ns) noexcept {

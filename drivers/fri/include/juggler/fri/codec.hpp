@@ -47,17 +47,17 @@ enum class OverlayType : std::uint8_t { kNone = 0, kJoint = 1, kCartesian = 2 };
 /// Why a datagram was rejected. `kNone` means accepted. One counter per reason (RejectCounters).
 enum class Reject : std::uint8_t {
   kNone = 0,
-  kTooShort,          ///< empty, or shorter than the framing needs
-  kTooLong,           ///< more than kMaxDatagramBytes
-  kFraming,           ///< framing layer: length or CRC mismatch (FRI 2.x)
-  kParseError,        ///< not a valid protobuf message of this type (wire type, truncation, ...)
-  kWrongIdentifier,   ///< messageIdentifier is not the expected one
-  kMissingField,      ///< a required field (schema or what we need) is absent
-  kWrongJointCount,   ///< a joint vector or numberOfJoints differs from the expected count
-  kNonFinite,         ///< a NaN or infinite value
-  kBadEnum,           ///< an enum value outside the known range
-  kFieldOverflow,     ///< a string, IO list or transformation list larger than the schema bound
-  kWrongSource,       ///< (client/server) from an address other than the configured peer
+  kTooShort,         ///< empty, or shorter than the framing needs
+  kTooLong,          ///< more than kMaxDatagramBytes
+  kFraming,          ///< framing layer: length or CRC mismatch (FRI 2.x)
+  kParseError,       ///< not a valid protobuf message of this type (wire type, truncation, ...)
+  kWrongIdentifier,  ///< messageIdentifier is not the expected one
+  kMissingField,     ///< a required field (schema or what we need) is absent
+  kWrongJointCount,  ///< a joint vector or numberOfJoints differs from the expected count
+  kNonFinite,        ///< a NaN or infinite value
+  kBadEnum,          ///< an enum value outside the known range
+  kFieldOverflow,    ///< a string, IO list or transformation list larger than the schema bound
+  kWrongSource,      ///< (client/server) from an address other than the configured peer
   kCount,
 };
 inline constexpr std::size_t kRejectCount = static_cast<std::size_t>(Reject::kCount);
@@ -93,7 +93,7 @@ struct MonitorMsg {
   std::uint32_t reflected_seq = 0;  ///< header.reflectedSequenceCounter
 
   bool has_robot_info = false;
-  int n_joints = kMaxJoints;        ///< robotInfo.numberOfJoints (on decode: expected count)
+  int n_joints = kMaxJoints;  ///< robotInfo.numberOfJoints (on decode: expected count)
   bool has_safety = false;
   Safety safety = Safety::kNormal;
   bool has_operation_mode = false;
@@ -107,7 +107,8 @@ struct MonitorMsg {
   Session session = Session::kIdle;
   Quality quality = Quality::kPoor;
   bool has_send_period = false;
-  std::uint32_t send_period_ms = 0;  ///< FRI's sendPeriod, in the wire's unit (whole ms; send_period.hpp)
+  std::uint32_t send_period_ms =
+      0;  ///< FRI's sendPeriod, in the wire's unit (whole ms; send_period.hpp)
   bool has_receive_multiplier = false;
   std::uint32_t receive_multiplier = 0;
 
@@ -127,7 +128,7 @@ struct MonitorMsg {
 
   bool has_ipo = false;  ///< ipoData present
   bool has_ipo_q = false;
-  Joints ipo_q{};        ///< the interpolator's joint position
+  Joints ipo_q{};  ///< the interpolator's joint position
   bool has_client_command_mode = false;
   ClientCommandMode client_command_mode = ClientCommandMode::kNone;
   bool has_overlay_type = false;
@@ -142,15 +143,15 @@ struct CommandMsg {
   std::uint32_t reflected_seq = 0;  ///< echoes the monitoring message's sequenceCounter
   int n_joints = kMaxJoints;
   bool has_joint_position = false;
-  Joints q{};                       ///< commandData.jointPosition (rad)
+  Joints q{};  ///< commandData.jointPosition (rad)
   bool has_joint_torque = false;
-  Joints tau{};                     ///< commandData.jointTorque (N m)
+  Joints tau{};  ///< commandData.jointTorque (N m)
 };
 
 enum class EncodeStatus : std::uint8_t {
   kOk,
   kBufferTooSmall,
-  kNonFinite,    ///< refused: a NaN or infinite value would have left
+  kNonFinite,  ///< refused: a NaN or infinite value would have left
   kBadJointCount,
   kError,
 };
@@ -163,10 +164,12 @@ struct EncodeResult {
 
 /// Writes `msg` as an FRIMonitoringMessage into `out`. Fields without their `has_` flag are left
 /// out (header, connection info and measured position always written). Joint values unpacked.
-[[nodiscard]] EncodeResult encode_monitor(const MonitorMsg& msg, std::span<std::uint8_t> out) noexcept;
+[[nodiscard]] EncodeResult encode_monitor(const MonitorMsg& msg,
+                                          std::span<std::uint8_t> out) noexcept;
 
 /// Writes `msg` as an FRICommandMessage into `out`. Joint values unpacked. Non-finite refused.
-[[nodiscard]] EncodeResult encode_command(const CommandMsg& msg, std::span<std::uint8_t> out) noexcept;
+[[nodiscard]] EncodeResult encode_command(const CommandMsg& msg,
+                                          std::span<std::uint8_t> out) noexcept;
 
 /// Reads an FRIMonitoringMessage. Checks: size, protobuf validity and required fields,
 /// identifier kMonitorMessageId, that connectionInfo and measuredJointPosition are present, every

@@ -36,7 +36,8 @@ struct Unframed {
 [[nodiscard]] Unframed unframe(Framing f, std::span<const std::uint8_t> datagram) noexcept;
 
 /// The region of `datagram` the codec should encode the message into.
-[[nodiscard]] std::span<std::uint8_t> message_region(Framing f, std::span<std::uint8_t> datagram) noexcept;
+[[nodiscard]] std::span<std::uint8_t> message_region(Framing f,
+                                                     std::span<std::uint8_t> datagram) noexcept;
 
 /// Completes a datagram whose message (`message_bytes` long) was encoded into message_region().
 /// Returns the datagram's size, 0 if it does not fit.

@@ -37,8 +37,8 @@
 #include "juggler/fri/framing.hpp"
 #include "juggler/fri/time_sync.hpp"
 #include "juggler/fri/udp.hpp"
-#include "juggler/hal/interfaces.hpp"
 #include "juggler/hal/fields.hpp"
+#include "juggler/hal/interfaces.hpp"
 #include "juggler/hal/latency_histogram.hpp"
 #include "juggler/hal/stream_monitor.hpp"
 
@@ -46,27 +46,27 @@ namespace juggler::fri {
 
 struct FriClientParams {
   std::string local_address = "0.0.0.0";
-  std::uint16_t local_port = 30200;         ///< 0: ephemeral (tests)
+  std::uint16_t local_port = 30200;  ///< 0: ephemeral (tests)
   std::string controller_address = "127.0.0.1";
-  std::uint16_t controller_port = 30200;    ///< required, non-zero: only this endpoint is heard
+  std::uint16_t controller_port = 30200;  ///< required, non-zero: only this endpoint is heard
   int n_joints = kMaxJoints;
-  double send_period_s = 0.005;             ///< must be the controller's sendPeriod (whole ms)
+  double send_period_s = 0.005;  ///< must be the controller's sendPeriod (whole ms)
   Framing framing = Framing::kFri1Bare;
   /// activate() waits this long for the controller's first valid monitoring message (the juggler
   /// is often started before the robot side), then fails naming what arrived instead. 0: no wait.
   double connect_timeout_s = 10.0;
 
   // drake-iiwa-driver's rules.
-  double startup_guard_s = 0.25;            ///< after the first entry into COMMANDING_ACTIVE
+  double startup_guard_s = 0.25;  ///< after the first entry into COMMANDING_ACTIVE
   /// The wire monitor's position band: the joint limits minus this. Never wider than the core's
   /// position margin (the config refuses it), so a command the core accepts is never refused here.
   double clamp_margin_rad = 1.0 * 3.14159265358979323846 / 180.0;
-  double command_expiry_s = 0.05;           ///< a command older than this (vs its state) brakes
-  Joints q_min_rad{};                       ///< the joints' position limits (required)
+  double command_expiry_s = 0.05;  ///< a command older than this (vs its state) brakes
+  Joints q_min_rad{};              ///< the joints' position limits (required)
   Joints q_max_rad{};
-  Joints qd_max_rad_s{};                    ///< the joints' velocity limits (required)
-  Joints qdd_max_rad_s2{};                  ///< the joints' acceleration limits (required)
-  double velocity_scale = 0.95;             ///< the wire monitor's fractions of those (the core's)
+  Joints qd_max_rad_s{};         ///< the joints' velocity limits (required)
+  Joints qdd_max_rad_s2{};       ///< the joints' acceleration limits (required)
+  double velocity_scale = 0.95;  ///< the wire monitor's fractions of those (the core's)
   double acceleration_scale = 1.0;
   Joints tau_external_trip_Nm{60, 60, 60, 30, 12, 12, 6};
   TimeSyncParams time_sync{};
@@ -78,42 +78,42 @@ struct FriClientParams {
 
 /// The client's own faults; each latches until rearm() and has a counter.
 enum class ClientFault : std::uint8_t {
-  kExternalTorque,   ///< |tau_external| above the trip threshold on some joint
-  kQualityLow,       ///< connection quality below GOOD while commanding
-  kSessionLost,      ///< the controller left COMMANDING_ACTIVE while we were commanding
-  kRobotSafety,      ///< the controller reports a safety stop while commanding
-  kNonFiniteCommand, ///< the loop handed us a NaN or infinity
-  kPeriodMismatch,   ///< the controller's send period is not the configured one: silent
-  kImplausibleState, ///< a reported position the robot cannot have: silent, never echoed
-  kWireViolation,    ///< the wire monitor refused a loop command (replaced by the braking step)
+  kExternalTorque,    ///< |tau_external| above the trip threshold on some joint
+  kQualityLow,        ///< connection quality below GOOD while commanding
+  kSessionLost,       ///< the controller left COMMANDING_ACTIVE while we were commanding
+  kRobotSafety,       ///< the controller reports a safety stop while commanding
+  kNonFiniteCommand,  ///< the loop handed us a NaN or infinity
+  kPeriodMismatch,    ///< the controller's send period is not the configured one: silent
+  kImplausibleState,  ///< a reported position the robot cannot have: silent, never echoed
+  kWireViolation,     ///< the wire monitor refused a loop command (replaced by the braking step)
   kCount,
 };
 inline constexpr std::size_t kClientFaultCount = static_cast<std::size_t>(ClientFault::kCount);
 [[nodiscard]] const char* to_string(ClientFault f) noexcept;
 
 struct FriClientCounters {
-  RejectCounters rejected;            ///< datagrams dropped, by reason (incl. kWrongSource)
-  std::uint64_t received = 0;         ///< valid monitoring messages
+  RejectCounters rejected;                    ///< datagrams dropped, by reason (incl. kWrongSource)
+  std::uint64_t received = 0;                 ///< valid monitoring messages
   std::uint64_t discarded_at_activation = 0;  ///< backlog since configure(), dropped by activate()
-  std::uint64_t delivered = 0;        ///< states handed to the loop
-  std::uint64_t duplicate = 0;        ///< same sequence counter as one already received
-  std::uint64_t reordered = 0;        ///< older than the newest received (arrived late)
-  std::uint64_t stale = 0;            ///< superseded by a newer one in the same drain (unanswered)
-  std::uint64_t sequence_jumps = 0;   ///< off the sequence by more than the bound: not followed
-  std::uint64_t resyncs = 0;          ///< a run of consecutive messages confirmed a new sequence
-  std::uint64_t answers = 0;          ///< command messages sent
-  std::uint64_t late = 0;             ///< answers sent more than one period after their state arrived
-  std::uint64_t missed = 0;           ///< states received but never answered
+  std::uint64_t delivered = 0;                ///< states handed to the loop
+  std::uint64_t duplicate = 0;                ///< same sequence counter as one already received
+  std::uint64_t reordered = 0;                ///< older than the newest received (arrived late)
+  std::uint64_t stale = 0;           ///< superseded by a newer one in the same drain (unanswered)
+  std::uint64_t sequence_jumps = 0;  ///< off the sequence by more than the bound: not followed
+  std::uint64_t resyncs = 0;         ///< a run of consecutive messages confirmed a new sequence
+  std::uint64_t answers = 0;         ///< command messages sent
+  std::uint64_t late = 0;    ///< answers sent more than one period after their state arrived
+  std::uint64_t missed = 0;  ///< states received but never answered
   /// Answers sent after the next monitoring message had already arrived: the robot drops them.
   std::uint64_t superseded = 0;
   /// Commanding states in which the robot had not applied our last answer as sent (it held).
   std::uint64_t robot_held = 0;
   std::uint64_t wrong_reflected_seq = 0;  ///< send() for a state that is not the last delivered
-  std::uint64_t guard_holds = 0;      ///< answers braked by the start-up guard
-  std::uint64_t expired_holds = 0;    ///< answers braked because the command expired
-  std::uint64_t inhibit_holds = 0;    ///< answers braked by the re-entry inhibit or deactivation
-  std::uint64_t fault_holds = 0;      ///< answers braked because a client fault is latched
-  std::uint64_t silent = 0;           ///< states left unanswered on purpose (period, implausible)
+  std::uint64_t guard_holds = 0;          ///< answers braked by the start-up guard
+  std::uint64_t expired_holds = 0;        ///< answers braked because the command expired
+  std::uint64_t inhibit_holds = 0;  ///< answers braked by the re-entry inhibit or deactivation
+  std::uint64_t fault_holds = 0;    ///< answers braked because a client fault is latched
+  std::uint64_t silent = 0;         ///< states left unanswered on purpose (period, implausible)
   std::uint64_t send_errors = 0;
   std::uint64_t receive_errors = 0;
   std::uint64_t period_mismatch = 0;  ///< messages whose sendPeriod differs from the configured one
@@ -195,7 +195,9 @@ class FriClient final : public hal::Arm {
 
   [[nodiscard]] const FriClientCounters& counters() const noexcept { return counters_; }
   /// The wire monitor: what left the socket in COMMANDING_ACTIVE, judged per robot period.
-  [[nodiscard]] const hal::StreamCounters& wire_counters() const noexcept { return wire_.counters(); }
+  [[nodiscard]] const hal::StreamCounters& wire_counters() const noexcept {
+    return wire_.counters();
+  }
   /// Receive-to-send latency of each answer.
   [[nodiscard]] const hal::LatencyHistogram& round_trip() const noexcept { return round_trip_; }
   [[nodiscard]] const TimeSync& time_sync() const noexcept { return sync_; }
@@ -206,7 +208,9 @@ class FriClient final : public hal::Arm {
   /// The bound local endpoint (the chosen port when local_port is 0).
   [[nodiscard]] Endpoint local_endpoint() const noexcept { return socket_.local(); }
   /// Kernel receive stamps discarded as older than kMaxStampAgePeriods (or negative).
-  [[nodiscard]] std::uint64_t discarded_stamps() const noexcept { return socket_.discarded_stamps(); }
+  [[nodiscard]] std::uint64_t discarded_stamps() const noexcept {
+    return socket_.discarded_stamps();
+  }
   /// The last monitoring message delivered (diagnostics).
   [[nodiscard]] const MonitorMsg& last_message() const noexcept { return last_; }
   /// One line per latched fault that needs more than its name (the periods of a mismatch, the
@@ -241,13 +245,13 @@ class FriClient final : public hal::Arm {
   hal::Nanos newest_receive_ns_ = 0;
   bool have_newest_ = false;
   bool newest_delivered_ = true;
-  Joints newest_prev_position_{};   // robot position reported in message newest_.seq - 1
+  Joints newest_prev_position_{};  // robot position reported in message newest_.seq - 1
   bool newest_prev_known_ = false;
   MonitorMsg last_{};
   hal::Nanos last_receive_ns_ = 0;
   bool have_last_ = false;
   bool last_answered_ = true;
-  Joints last_position_{};          // robot position of last_ (interpolator, else fallbacks)
+  Joints last_position_{};  // robot position of last_ (interpolator, else fallbacks)
 
   // The last answer that carried a position in COMMANDING_ACTIVE.
   Joints answered_q_{};
@@ -268,7 +272,7 @@ class FriClient final : public hal::Arm {
   int stamp_intervals_filled_ = 0;
   hal::Nanos measured_period_ns_ = 0;  // the last window's figures, for the fault's line
   hal::Nanos stamped_period_ns_ = 0;
-  int arrival_off_windows_ = 0;        // consecutive windows off the configured period
+  int arrival_off_windows_ = 0;  // consecutive windows off the configured period
   int stamp_off_windows_ = 0;
   std::uint32_t reported_period_ms_ = 0;
   std::uint32_t reported_multiplier_ = 1;
@@ -281,7 +285,7 @@ class FriClient final : public hal::Arm {
 
   // Session tracking and rules.
   Session prev_session_ = Session::kIdle;
-  bool was_commanding_ = false;     // entered COMMANDING_ACTIVE before (since configure)
+  bool was_commanding_ = false;  // entered COMMANDING_ACTIVE before (since configure)
   bool inhibited_ = false;
   hal::Nanos guard_until_ns_ = 0;
   std::array<bool, kClientFaultCount> latched_{};

@@ -31,10 +31,10 @@
 
 #include "juggler/fri/codec.hpp"
 #include "juggler/fri/framing.hpp"
-#include "juggler/hal/latency_histogram.hpp"
 #include "juggler/fri/udp.hpp"
-#include "juggler/hal/interfaces.hpp"
 #include "juggler/hal/fields.hpp"
+#include "juggler/hal/interfaces.hpp"
+#include "juggler/hal/latency_histogram.hpp"
 
 namespace juggler::fri {
 
@@ -43,8 +43,8 @@ namespace juggler::fri {
 /// latency of the on-time answers, `jitter` = their 90th percentile minus the median, both as
 /// fractions of the send period. A level is reached when all three are at or below its bounds.
 struct QualityThresholds {
-  int window = 200;                  ///< periods
-  int min_samples = 20;              ///< periods before anything above POOR
+  int window = 200;      ///< periods
+  int min_samples = 20;  ///< periods before anything above POOR
   double excellent_miss = 0.02, excellent_latency = 0.3, excellent_jitter = 0.15;
   /// GOOD tolerates 30 % misses over the window: 5 % random loss each way plus a loaded client's
   /// own misses is about 12 % (σ 2.3 % over 200 periods), so a lossy but live link stays GOOD;
@@ -64,7 +64,7 @@ inline constexpr QualityThresholds kDefaultQualityThresholds{};
 
 struct FriServerParams {
   std::string local_address = "127.0.0.1";
-  std::uint16_t local_port = 30200;     ///< the controller's own port (0: ephemeral, tests)
+  std::uint16_t local_port = 30200;  ///< the controller's own port (0: ephemeral, tests)
   std::string client_address = "127.0.0.1";
   std::uint16_t client_port = 30200;
   int n_joints = kMaxJoints;
@@ -107,14 +107,14 @@ inline constexpr double kAxisDeltaAcceleration_rad_s2 = 1e-6;
 /// One answer as the axis-delta check saw it: the worst joint's finite differences against the
 /// interpolator of the two previous robot periods, as fractions of the (unslacked) limits.
 struct AxisDeltaVerdict {
-  bool position = false;       ///< some joint outside [q_min, q_max]
-  bool velocity = false;       ///< some joint over qd_max * delta_slack
-  bool acceleration = false;   ///< some joint over qdd_max * delta_slack
+  bool position = false;            ///< some joint outside [q_min, q_max]
+  bool velocity = false;            ///< some joint over qd_max * delta_slack
+  bool acceleration = false;        ///< some joint over qdd_max * delta_slack
   double velocity_ratio = 0.0;      ///< max over joints of |A - p_k| / T / qd_max
   int velocity_joint = 0;           ///< 1-7: the joint of that maximum (0: none moved)
   double acceleration_ratio = 0.0;  ///< max over joints of |A - 2 p_k + p_{k-1}| / T^2 / qdd_max
   int acceleration_joint = 0;
-  int position_joint = 0;           ///< 1-7: the first joint outside its limits (0: none)
+  int position_joint = 0;  ///< 1-7: the first joint outside its limits (0: none)
   [[nodiscard]] bool ok() const noexcept { return !position && !velocity && !acceleration; }
 };
 
@@ -127,9 +127,9 @@ struct AxisDeltaPeaks {
 
 /// What the emulated robot measures this period.
 struct RobotSnapshot {
-  Joints q{};             ///< measured joint positions (rad)
-  Joints tau{};           ///< measured torques (N m)
-  Joints tau_external{};  ///< estimated external torques (N m)
+  Joints q{};               ///< measured joint positions (rad)
+  Joints tau{};             ///< measured torques (N m)
+  Joints tau_external{};    ///< estimated external torques (N m)
   hal::Nanos stamp_ns = 0;  ///< robot time of the sample (sent as sec + nanosec)
 };
 
@@ -145,18 +145,18 @@ class WireTap {
 };
 
 struct FriServerCounters {
-  RejectCounters rejected;              ///< answers dropped, by reason (incl. kWrongSource)
-  std::uint64_t sent = 0;               ///< monitoring messages sent (after the tap)
+  RejectCounters rejected;  ///< answers dropped, by reason (incl. kWrongSource)
+  std::uint64_t sent = 0;   ///< monitoring messages sent (after the tap)
   std::uint64_t send_errors = 0;
-  std::uint64_t answers = 0;            ///< valid answers
-  std::uint64_t on_time = 0;            ///< answers to the newest message before the next went out
-  std::uint64_t late = 0;               ///< answers to an older message
-  std::uint64_t missing = 0;            ///< periods that ended without a valid answer
-  std::uint64_t duplicate = 0;          ///< a second answer to the same message
-  std::uint64_t unknown_seq = 0;        ///< reflected counter never sent (or too old)
-  std::uint64_t inconsistent_wait = 0;  ///< COMMANDING_WAIT answers away from the interpolator
-  std::uint64_t no_position = 0;        ///< commanding answers without a joint position
-  std::uint64_t illegal_axis_delta = 0; ///< safety stops
+  std::uint64_t answers = 0;             ///< valid answers
+  std::uint64_t on_time = 0;             ///< answers to the newest message before the next went out
+  std::uint64_t late = 0;                ///< answers to an older message
+  std::uint64_t missing = 0;             ///< periods that ended without a valid answer
+  std::uint64_t duplicate = 0;           ///< a second answer to the same message
+  std::uint64_t unknown_seq = 0;         ///< reflected counter never sent (or too old)
+  std::uint64_t inconsistent_wait = 0;   ///< COMMANDING_WAIT answers away from the interpolator
+  std::uint64_t no_position = 0;         ///< commanding answers without a joint position
+  std::uint64_t illegal_axis_delta = 0;  ///< safety stops
   std::uint64_t illegal_axis_delta_position = 0;      ///< of those, with a joint beyond its limits
   std::uint64_t illegal_axis_delta_velocity = 0;      ///< with a joint over its velocity limit
   std::uint64_t illegal_axis_delta_acceleration = 0;  ///< with a joint over its acceleration limit
@@ -165,7 +165,7 @@ struct FriServerCounters {
   /// position): the robot held its interpolator. Counted, never judged.
   std::uint64_t held_periods = 0;
   std::uint64_t commanding_entered = 0;
-  std::uint64_t commanding_left = 0;    ///< for any reason
+  std::uint64_t commanding_left = 0;  ///< for any reason
   std::uint64_t left_on_timeout = 0;
   std::uint64_t left_on_quality = 0;
 };
@@ -183,8 +183,8 @@ void for_each_field(const FriServerCounters& c, F&& f) {
       f, c.sent, c.answers, c.on_time, c.late, c.missing, c.duplicate, c.unknown_seq,
       c.inconsistent_wait, c.no_position, c.illegal_axis_delta, c.illegal_axis_delta_position,
       c.illegal_axis_delta_velocity, c.illegal_axis_delta_acceleration, c.axis_delta_judged,
-      c.held_periods, c.commanding_entered, c.commanding_left, c.left_on_timeout,
-      c.left_on_quality, c.send_errors);
+      c.held_periods, c.commanding_entered, c.commanding_left, c.left_on_timeout, c.left_on_quality,
+      c.send_errors);
   for_each_rejected_field(c.rejected, f);
 }
 
@@ -231,7 +231,9 @@ class FriServer {
   /// The worst ratios of the axis-delta check over the run, per joint.
   [[nodiscard]] const AxisDeltaPeaks& axis_delta_peaks() const noexcept { return peaks_; }
   /// The verdict on the answer that last fired the safety stop (all zero: none fired).
-  [[nodiscard]] const AxisDeltaVerdict& last_illegal_axis_delta() const noexcept { return last_stop_; }
+  [[nodiscard]] const AxisDeltaVerdict& last_illegal_axis_delta() const noexcept {
+    return last_stop_;
+  }
   [[nodiscard]] Endpoint local_endpoint() const noexcept { return socket_.local(); }
   /// Where the monitoring messages go (after open()).
   [[nodiscard]] Endpoint client_endpoint() const noexcept { return client_; }
@@ -272,10 +274,10 @@ class FriServer {
   Safety safety_ = Safety::kNormal;
   int wait_consistent_ = 0;
   int periods_without_answer_ = 0;
-  int poor_after_periods_ = 1;          // the two silences in whole periods (open())
+  int poor_after_periods_ = 1;  // the two silences in whole periods (open())
   int timeout_periods_ = 1;
 
-  std::uint32_t seq_ = 0;               // the next message's counter
+  std::uint32_t seq_ = 0;  // the next message's counter
   std::uint32_t last_sent_seq_ = 0;
   hal::Nanos last_sent_ns_ = 0;
   bool have_sent_ = false;
@@ -288,8 +290,8 @@ class FriServer {
   // before (shifted at every send, whatever the tap does with the datagram).
   Joints ipo_reported_{};
   Joints ipo_before_{};
-  bool applied_current_ = false;        // an answer to the newest message was applied
-  bool commanding_enabled_ = false;     // overlay running (auto start or start_commanding)
+  bool applied_current_ = false;     // an answer to the newest message was applied
+  bool commanding_enabled_ = false;  // overlay running (auto start or start_commanding)
   Quality quality_ceiling_ = Quality::kExcellent;
   AxisDeltaPeaks peaks_{};
   AxisDeltaVerdict last_stop_{};

@@ -59,7 +59,9 @@ class TimeSync {
   hal::Nanos update(hal::Nanos robot_ns, hal::Nanos receive_ns) noexcept;
 
   /// Maps a robot stamp with the current estimate (no update).
-  [[nodiscard]] hal::Nanos to_host(hal::Nanos robot_ns) const noexcept { return robot_ns + offset_ns_; }
+  [[nodiscard]] hal::Nanos to_host(hal::Nanos robot_ns) const noexcept {
+    return robot_ns + offset_ns_;
+  }
   [[nodiscard]] bool valid() const noexcept { return have_; }
   [[nodiscard]] hal::Nanos offset_ns() const noexcept { return offset_ns_; }
   /// Estimated drift of the host clock against the robot's (s per s); 0 until one baseline passed.
@@ -80,9 +82,9 @@ class TimeSync {
   TimeSyncParams params_;
   bool have_ = false;
   hal::Nanos offset_ns_ = 0;
-  hal::Nanos last_robot_ns_ = 0;     ///< of the last consistent message
-  hal::Nanos last_receive_ns_ = 0;   ///< of the last consistent message
-  hal::Nanos last_delay_ns_ = 0;     ///< its receive time minus its mapped stamp (>= 0)
+  hal::Nanos last_robot_ns_ = 0;    ///< of the last consistent message
+  hal::Nanos last_receive_ns_ = 0;  ///< of the last consistent message
+  hal::Nanos last_delay_ns_ = 0;    ///< its receive time minus its mapped stamp (>= 0)
   hal::Nanos base_robot_ns_ = 0;
   hal::Nanos base_offset_ns_ = 0;
   double drift_ = 0.0;
@@ -91,8 +93,8 @@ class TimeSync {
   std::uint64_t steps_ = 0;
   // The current run of outliers that agree with each other: a clock step in the making.
   std::uint32_t run_count_ = 0;
-  bool run_high_ = false;            ///< the run began with a robot stamp going backwards
-  hal::Nanos run_min_ = 0;           ///< lowest sample of the run: its candidate offset
+  bool run_high_ = false;   ///< the run began with a robot stamp going backwards
+  hal::Nanos run_min_ = 0;  ///< lowest sample of the run: its candidate offset
   hal::Nanos run_last_robot_ns_ = 0;
 };
 

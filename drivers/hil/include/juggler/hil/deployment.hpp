@@ -1,7 +1,7 @@
 #pragma once
 // The `hil` and `lab` deployments' factory: the FRI client as the arm, the ball source over DDS or
-// CAN (`ball_transport`), the steady clock (CLOCK_MONOTONIC). hil talks to juggler-emulator, lab to a real Sunrise
-// controller; the code is the same, only the config differs.
+// CAN (`ball_transport`), the steady clock (CLOCK_MONOTONIC). hil talks to juggler-emulator, lab to
+// a real Sunrise controller; the code is the same, only the config differs.
 #include <memory>
 #include <string>
 

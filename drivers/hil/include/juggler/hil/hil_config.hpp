@@ -11,7 +11,8 @@
 //           restart_min_jump, restart_gap_s, tracker_clock, max_drift_ppm}
 //                              (the ball with ball_transport: dds; the state with either transport:
 //                               state_rate_hz defaults to 50 with dds, to 0 (off) with can)
-//     can: {interface, id_base, trackers, max_age_s, pair_window_s, max_abs_position_m, max_sigma_m,
+//     can: {interface, id_base, trackers, max_age_s, pair_window_s, max_abs_position_m,
+//     max_sigma_m,
 //           min_quality_pct, max_counter_jump, silent_timeout_s, kernel_filter, error_frames}
 //                                                               (ball_transport: can; docs/can.md)
 // The joint limits of the client's clamp come from the robot model. Start-up only; throws
@@ -51,7 +52,8 @@ enum class DdsSide : std::uint8_t { kReader, kPublisher };
 /// the file that wrote it, then to `data_dir`; it must exist and, when it can be read here, hold
 /// the interface placeholder (dds::kInterfacePlaceholder) outside comments; `interface` must be
 /// a valid interface name (whether it exists on this machine is configure()'s check, since a
-/// config is often checked elsewhere; `--check-config` only warns: missing_interface_warning). The default side is the emulator's.
+/// config is often checked elsewhere; `--check-config` only warns: missing_interface_warning). The
+/// default side is the emulator's.
 void read_dds_section(cfg::Map& m, const std::string& config_file, const std::string& data_dir,
                       dds::DdsParams& out, DdsSide side = DdsSide::kPublisher);
 
@@ -63,7 +65,8 @@ void read_section(cfg::Map& section, const cfg::Config& common, HilSettings& out
 
 /// "KEY: network interface NAME does not exist on this machine ..." when `if_nametoindex` does
 /// not know `name`; empty when it exists. For `--check-config`'s warnings (configure fails on it).
-[[nodiscard]] std::string missing_interface_warning(const std::string& key, const std::string& name);
+[[nodiscard]] std::string missing_interface_warning(const std::string& key,
+                                                    const std::string& name);
 
 /// The registry's entries with their readers and machine warnings (no factory): config checks.
 [[nodiscard]] cfg::DeploymentEntry hil_section_entry();
