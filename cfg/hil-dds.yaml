@@ -37,7 +37,6 @@ hil:
     config: dds/loopback.xml   # Cyclone XML, relative to this file
     interface: lo
     ball_topic: juggler/ball
-    # The live state on state_topic (juggler/state) is published at state_rate_hz, default 50 Hz
-    # (0: off); `juggler-dds-state watch` prints it. Not set here: cfg/hil-vcan.yaml bases on this
-    # file, and with the ball over CAN the default is off.
+    # The live state on state_topic (juggler/state) is published at state_rate_hz (default 0:
+    # off); `--set hil.dds.state_rate_hz=50` and `juggler-dds-state watch` print it live.
     tracker_clock: same_as_hal # the emulator stamps captures with CLOCK_MONOTONIC, like our HAL clock

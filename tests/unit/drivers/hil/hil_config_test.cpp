@@ -36,9 +36,9 @@ std::string error_of(const std::string& file, const std::vector<std::string>& se
   return "";
 }
 
-TEST(HilStateRate, Is50HzByDefaultWithTheBallOverDds) {
-  EXPECT_EQ(state_rate("hil-dds.yaml"), 50.0);
-  EXPECT_EQ(state_rate("lab.yaml"), 50.0);
+TEST(HilStateRate, IsOffByDefaultWithTheBallOverDds) {
+  EXPECT_EQ(state_rate("hil-dds.yaml"), 0.0);
+  EXPECT_EQ(state_rate("lab.yaml"), 0.0);
   EXPECT_EQ(state_rate("hil-dds.yaml", {"hil.dds.state_rate_hz=0"}), 0.0);
   EXPECT_EQ(state_rate("hil-dds.yaml", {"hil.dds.state_rate_hz=1000"}), 1000.0);
   EXPECT_EQ(state_rate("hil-dds.yaml", {"hil.dds.state_rate_hz=12.5"}), 12.5);

@@ -31,8 +31,9 @@ struct DdsParams {
   std::string ball_topic = "juggler/ball";
   std::string state_topic = "juggler/state";
   /// Rate at which the juggler publishes its state on `state_topic` (Hz), decimating the
-  /// cycles; 0: not published (DdsStatePublisher).
-  double state_rate_hz = 50.0;
+  /// cycles; 0 (the default): not published (DdsStatePublisher). Opt-in: with it on, the hil
+  /// label lost a session to a 50 ms stall of the loop more often (docs/notes.md).
+  double state_rate_hz = 0.0;
   /// Reader history per tracker (keep-last depth): samples held between two polls.
   std::uint32_t reader_depth = 32;
   /// Tracker id this publisher writes as (DdsBallPublisher only).
