@@ -254,6 +254,8 @@ void FriClient::rearm() noexcept {
 void FriClient::accept(const MonitorMsg& m, hal::Nanos receive_ns) noexcept {
   ++counters_.received;
   bool prev_known = false;
+  const MonitorMsg* prev = nullptr;  // the message this one follows in sequence, if known
+  std::uint32_t periods = 0;
   if (have_newest_) {
     const std::int64_t ahead = static_cast<std::int32_t>(m.seq - newest_.seq);
     const auto bound = static_cast<std::int64_t>(max_jump_);
@@ -276,6 +278,8 @@ void FriClient::accept(const MonitorMsg& m, hal::Nanos receive_ns) noexcept {
       ++counters_.reordered;
       return;
     } else {
+      prev = &newest_;
+      periods = static_cast<std::uint32_t>(ahead);
       prev_known = ahead == 1;
       if (prev_known && intervals_filled_ < kPeriodWindow) {
         intervals_[static_cast<std::size_t>(intervals_filled_++)] = receive_ns - newest_receive_ns_;
@@ -293,8 +297,11 @@ void FriClient::accept(const MonitorMsg& m, hal::Nanos receive_ns) noexcept {
       ++counters_.stale;
       ++counters_.missed;
     }
-    if (prev_known) newest_prev_position_ = robot_position(newest_);
   }
+  // Every message in sequence is judged, not only the one delivered: a single implausible report
+  // superseded before the loop read it (two messages in one drain) must fault all the same.
+  check_plausible(m, prev, periods);
+  if (prev_known) newest_prev_position_ = robot_position(newest_);
   newest_ = m;
   newest_receive_ns_ = receive_ns;
   newest_prev_known_ = prev_known;
@@ -340,14 +347,14 @@ void FriClient::check_period(const MonitorMsg& m) noexcept {
         kStampTolerance, stamp_off_windows_, 1);
 }
 
-void FriClient::check_plausible(const MonitorMsg& m, const Joints& p1, const Joints& p0) noexcept {
+void FriClient::check_plausible(const MonitorMsg& m, const MonitorMsg* prev,
+                                std::uint32_t periods) noexcept {
   const int n = params_.n_joints;
   const double T = hal::to_seconds(period_ns_);
-  // Robot time since the last delivered state (periods by the sequence counter).
-  const double dt =
-      have_last_ ? T * static_cast<double>(static_cast<std::uint32_t>(m.seq - last_.seq)) : 0.0;
+  const double dt = T * static_cast<double>(periods);  // robot time since `prev`
+  bool implausible = false;
   auto flag = [&](int joint, double value, double change, bool ipo) {
-    ++counters_.implausible;
+    implausible = true;
     if (implausible_joint_ < 0) {
       implausible_joint_ = joint;
       implausible_value_ = value;
@@ -356,27 +363,27 @@ void FriClient::check_plausible(const MonitorMsg& m, const Joints& p1, const Joi
     }
     raise(ClientFault::kImplausibleState);
   };
+  const Joints& p1 = robot_position(m);
   for (int i = 0; i < n; ++i) {
     const auto j = static_cast<std::size_t>(i);
     const double lo = params_.q_min_rad[j], hi = params_.q_max_rad[j], v = params_.qd_max_rad_s[j];
     if (m.has_ipo_q) {
       if (p1[j] < lo - kPlausibleTolerance_rad || p1[j] > hi + kPlausibleTolerance_rad) {
         flag(i, p1[j], 0.0, true);
-      } else if (std::abs(p1[j] - p0[j]) > v * T + kPlausibleTolerance_rad) {
-        flag(i, p1[j], p1[j] - p0[j], true);
-      } else if (have_last_ && last_.has_ipo_q &&
-                 std::abs(p1[j] - last_position_[j]) > v * dt + kPlausibleTolerance_rad) {
-        flag(i, p1[j], p1[j] - last_position_[j], true);
+      } else if (prev != nullptr) {
+        const double change = p1[j] - robot_position(*prev)[j];
+        if (std::abs(change) > v * dt + kPlausibleTolerance_rad) flag(i, p1[j], change, true);
       }
     }
     const double q = m.q_measured[j];
     if (q < lo - kMeasuredBeyondLimit_rad || q > hi + kMeasuredBeyondLimit_rad) {
       flag(i, q, 0.0, false);
-    } else if (have_last_ && std::abs(q - last_.q_measured[j]) >
-                                 kMeasuredSpeedFactor * v * dt + kMeasuredTolerance_rad) {
-      flag(i, q, q - last_.q_measured[j], false);
+    } else if (prev != nullptr && std::abs(q - prev->q_measured[j]) >
+                                      kMeasuredSpeedFactor * v * dt + kMeasuredTolerance_rad) {
+      flag(i, q, q - prev->q_measured[j], false);
     }
   }
+  if (implausible) ++counters_.implausible;  // states, not joints
 }
 
 bool FriClient::drain() noexcept {
@@ -439,7 +446,6 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
   const bool active_now = m.session == Session::kCommandingActive;
 
   check_period(m);
-  check_plausible(m, p1, p0);
   if (have_answered_) {
     // Our last answer with a position: did the robot apply it as sent?
     if (m.seq != answered_seq_ + 1 || p1 != answered_q_) ++counters_.robot_held;
@@ -449,7 +455,6 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
 
   last_ = newest_;
   last_receive_ns_ = newest_receive_ns_;
-  last_position_ = p1;
   newest_delivered_ = true;
   have_last_ = true;
   last_answered_ = false;

@@ -637,6 +637,25 @@ TEST_F(FriClientTest, AnImplausibleInterpolatorPositionIsNeverEchoed) {
   EXPECT_NE(lines[0].find("A1"), std::string::npos) << lines[0];
 }
 
+TEST_F(FriClientTest, AnImplausibleReportSupersededBeforeTheLoopReadItStillFaults) {
+  // Only the delivered (newest) message was judged: one implausible report followed by a
+  // plausible one in the same drain (a late loop, a controller catching up) went unseen, and
+  // fri_fault_implausible_state said 0 (a hostile-controller run in CI). Every message is judged.
+  start(iiwa_limits);
+  ctl.expect("active", make_monitor(1, Session::kCommandingActive), nullptr, position_is(kHome));
+  ctl.run(*client, clock);
+  ctl.send(make_monitor(2, Session::kCommandingActive, Quality::kExcellent, offset(kHome, 0.5)));
+  ctl.send(make_monitor(3, Session::kCommandingActive));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // both queued before the read
+  hal::ArmState s{};
+  ASSERT_EQ(client->await_state(s, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
+  EXPECT_EQ(s.seq, 3u) << "the newest is delivered";
+  EXPECT_TRUE(client->fault_latched(ClientFault::kImplausibleState));
+  EXPECT_EQ(client->counters().implausible, 2u) << "the jump there and the jump back";
+  EXPECT_EQ(client->send(hal::ArmCommand{s.seq, s.q_commanded_rad}), hal::Status::kRejected);
+  EXPECT_FALSE(ctl.receive(20'000'000).has_value()) << "silent";
+}
+
 TEST_F(FriClientTest, AnInterpolatorPositionBeyondTheLimitsIsNeverEchoed) {
   start(iiwa_limits);
   Joints beyond = kHome;

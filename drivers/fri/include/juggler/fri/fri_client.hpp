@@ -225,7 +225,10 @@ class FriClient final : public hal::Arm {
   void wait_for_controller();
   void accept(const MonitorMsg& m, hal::Nanos receive_ns) noexcept;
   void check_period(const MonitorMsg& m) noexcept;
-  void check_plausible(const MonitorMsg& m, const Joints& p1, const Joints& p0) noexcept;
+  /// Faults a message whose positions the joints cannot have: beyond the limits, or further from
+  /// `prev` (the message it follows, `periods` robot periods later; none after a resync) than the
+  /// velocity limits allow.
+  void check_plausible(const MonitorMsg& m, const MonitorMsg* prev, std::uint32_t periods) noexcept;
   void raise(ClientFault f) noexcept;
   [[nodiscard]] bool any_fault() const noexcept;
   [[nodiscard]] bool silenced() const noexcept;
@@ -251,7 +254,6 @@ class FriClient final : public hal::Arm {
   hal::Nanos last_receive_ns_ = 0;
   bool have_last_ = false;
   bool last_answered_ = true;
-  Joints last_position_{};  // robot position of last_ (interpolator, else fallbacks)
 
   // The last answer that carried a position in COMMANDING_ACTIVE.
   Joints answered_q_{};
