@@ -38,7 +38,10 @@ MIN_SETTLE_S = 0.02      # "holds for a settle time": at least this long at rest
 # must ride through) makes a run unjudgeable; it is repeated, at most ATTEMPTS times in all.
 SENTINEL_THRESHOLD_S = 0.005
 MACHINE_STALL_S = 0.03
-ATTEMPTS = int(os.environ.get("HOSTILE_ATTEMPTS", "3"))
+# Five: a clean-clone CI run once saw stalls of 34-60 ms in three attempts in a row of one case
+# (foreign_tracker_2ms), and a stretch of them passes; a pause lets it pass before the next.
+ATTEMPTS = int(os.environ.get("HOSTILE_ATTEMPTS", "5"))
+ATTEMPT_PAUSE_S = 1.0
 
 
 class Failure(Exception):
@@ -350,6 +353,8 @@ def standard_run(ctx, tag, start_q, faults=(), duration_s=4.0, sets=(), foreign=
         what = ", ".join(f"CPU {c} {1000 * d:.0f} ms" for c, _, d in run.machine_stalls)
         print(f"  attempt {attempt}: the machine stalled during the run ({what}, stall_sentinel.py): "
               f"not judged{'; running it again' if attempt < ATTEMPTS else ''}")
+        if attempt < ATTEMPTS:
+            time.sleep(ATTEMPT_PAUSE_S)
     require(not run.machine_stalls, f"the machine stalled in all {ATTEMPTS} attempts: the client "
                                     "could not be judged")
     longest = max((x[2] for x in seen if x[1] + x[2] >= t_begin and x[1] <= run.jug_end), default=0.0)
