@@ -204,6 +204,7 @@ void for_each_field(S& s, F&& f) {
   f("lateral_samples", s.lateral_samples);
   f("max_measured_joint_velocity_ratio", s.max_measured_joint_velocity_ratio);
   f("", flattened(s.extra));
+  f("", flattened(s.names));
   f("interrupted", s.interrupted);
   f("final_mode", s.final_mode);
 }
@@ -227,6 +228,9 @@ struct JsonWriter {
   }
   void operator()(const char*, Flattened<const std::map<std::string, double>> extra) {
     for (const auto& [key, v] : extra.map) j[key] = json_number(v);
+  }
+  void operator()(const char*, Flattened<const std::map<std::string, std::string>> names) {
+    for (const auto& [key, v] : names.map) j[key] = v.empty() ? Json(nullptr) : Json(v);
   }
 };
 
@@ -272,6 +276,7 @@ struct JsonReader {
     }
   }
   void operator()(const char*, Flattened<std::map<std::string, double>>) {}  // after the rest
+  void operator()(const char*, Flattened<std::map<std::string, std::string>>) {}
 };
 
 }  // namespace
@@ -290,10 +295,11 @@ Summary summary_from_json(const std::string& text) {
     JsonReader reader{j, {}};
     for_each_field(s, reader);
     for (const auto& [key, v] : j.items()) {
-      if (v.is_number() &&
-          std::find(reader.known.begin(), reader.known.end(), key) == reader.known.end()) {
-        s.extra[key] = v.get<double>();
+      if (std::find(reader.known.begin(), reader.known.end(), key) != reader.known.end()) {
+        continue;
       }
+      if (v.is_number()) s.extra[key] = v.get<double>();
+      if (v.is_string()) s.names[key] = v.get<std::string>();
     }
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(std::string("not a run summary: ") + e.what());
@@ -406,6 +412,33 @@ std::string to_text(const Summary& s) {
     }
     out +=
         "  FRI datagrams rejected: " + (rejected.empty() ? std::string("none") : rejected) + "\n";
+  }
+  if (const auto policy = s.names.find("realtime_policy"); policy != s.names.end()) {
+    const auto mode = s.names.find("realtime_mode");
+    std::snprintf(buf, sizeof buf, "  real time (%s): %s priority %.0f, CPU %s, memory %s\n",
+                  mode == s.names.end() ? "?" : mode->second.c_str(), policy->second.c_str(),
+                  figure("realtime_priority"),
+                  figure("realtime_cpu") >= 0.0
+                      ? std::to_string(static_cast<int>(figure("realtime_cpu"))).c_str()
+                      : "not pinned",
+                  figure("realtime_memory_locked") > 0.0 ? "locked" : "not locked");
+    out += buf;
+  }
+  if (s.extra.count("loop_wake_median_us") > 0) {
+    std::snprintf(
+        buf, sizeof buf,
+        "  loop: wake-up %.0f/%.0f/%.0f us, busy %.0f/%.0f/%.0f us, answer "
+        "%.0f/%.0f/%.0f us (median/p99/max from the state's arrival); %.0f of %.0f "
+        "answers missed the period\n",
+        figure("loop_wake_median_us"), figure("loop_wake_p99_us"), figure("loop_wake_max_us"),
+        figure("loop_busy_median_us"), figure("loop_busy_p99_us"), figure("loop_busy_max_us"),
+        figure("loop_answer_median_us"), figure("loop_answer_p99_us"), figure("loop_answer_max_us"),
+        figure("loop_answers_missed_period"), figure("loop_timed_cycles"));
+    out += buf;
+  }
+  if (const auto file = s.names.find("flight_recorder_file");
+      file != s.names.end() && !file->second.empty()) {
+    out += "  flight recorder: " + file->second + "\n";
   }
   if (s.extra.count("ball_sample_age_median_us") > 0) {
     std::snprintf(buf, sizeof buf,

@@ -96,6 +96,8 @@ struct Summary {
   std::uint64_t plant_heap_allocations = 0;     ///< the sim plant's own, counted apart
   std::map<std::string, std::uint64_t> faults;  ///< count by fault kind (all kinds listed)
   std::map<std::string, double> extra;          ///< further figures (estimator counters, ...)
+  /// Further named figures (`realtime_policy`, `flight_recorder_file`, ...); "" is JSON null.
+  std::map<std::string, std::string> names;
   std::string final_mode;
   bool interrupted = false;  ///< ended early by SIGINT / SIGTERM
 };

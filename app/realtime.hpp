@@ -22,6 +22,20 @@ namespace juggler::app {
 /// loop waits for them. Returns one line per thread that could not be changed.
 [[nodiscard]] std::vector<std::string> make_other_threads_realtime(int priority);
 
+/// What the real-time set-up applied to the loop thread (the summary's `realtime_*`).
+struct RealtimeApplied {
+  const char* policy = "SCHED_OTHER";  ///< the thread's scheduling policy while the loop ran
+  int priority = 0;                    ///< its SCHED_FIFO priority (0: not FIFO)
+  int cpu = -1;                        ///< the CPU it was pinned to (-1: not pinned)
+  bool memory_locked = false;          ///< mlockall succeeded (and the stack was pre-faulted)
+};
+
+/// The one-line refusals, each saying how to grant what is missing (docs/deployment.md,
+/// "Real-time set-up"). `error` is the call's errno. Exposed for tests.
+[[nodiscard]] std::string fifo_refusal(int priority, int error);
+[[nodiscard]] std::string memlock_refusal(int error);
+[[nodiscard]] std::string pin_refusal(int cpu, int error);
+
 class RealtimeScope {
  public:
   explicit RealtimeScope(const cfg::RealtimeSettings& settings);
@@ -32,6 +46,8 @@ class RealtimeScope {
   [[nodiscard]] const std::vector<std::string>& warnings() const noexcept { return warnings_; }
   /// True when the thread runs SCHED_FIFO now.
   [[nodiscard]] bool fifo() const noexcept { return fifo_; }
+  /// What is applied now.
+  [[nodiscard]] RealtimeApplied applied() const noexcept;
 
  private:
   void failed(const cfg::RealtimeSettings& settings, const std::string& what);
@@ -39,6 +55,7 @@ class RealtimeScope {
 
   std::vector<std::string> warnings_;
   bool fifo_ = false, pinned_ = false, locked_ = false;
+  int priority_ = 0, cpu_ = -1;
   int old_policy_ = 0;
   int old_priority_ = 0;
   std::vector<unsigned char> old_affinity_;  // a cpu_set_t's bytes
@@ -54,6 +71,7 @@ class LoopRealtime {
   /// minus 40 (make_other_threads_realtime), a line per thread that could not be changed.
   void promote_helper_threads() const;
   [[nodiscard]] bool fifo() const noexcept { return scope_.fifo(); }
+  [[nodiscard]] RealtimeApplied applied() const noexcept { return scope_.applied(); }
 
  private:
   RealtimeScope scope_;

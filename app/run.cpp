@@ -3,15 +3,18 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <memory>
 #include <optional>
 
+#include "flight_recorder.hpp"
 #include "interrupts.hpp"
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/core/executive.hpp"
 #include "juggler/hal/fields.hpp"
+#include "loop_timing.hpp"
 #include "realtime.hpp"
 #include "replay.hpp"
 #include "telemetry.hpp"
@@ -187,12 +190,43 @@ class Progress {
   double next_line_s_ = kProgressSimNoTty_s;
 };
 
+// A loop cycle as the flight recorder keeps it: the cycle's record, or, when the arm was silent
+// (no state, nothing sent), the mode and faults after it at the HAL clock's time, every measured
+// and commanded value nan.
+hal::TelemetryRow flight_row(const core::Executive& executive, bool arrived, hal::Nanos now_ns,
+                             hal::Nanos run_start_ns, const hal::GroundTruthView* truth) noexcept {
+  hal::TelemetryRow row{};
+  row.cycle = executive.last_record();
+  if (!arrived) {
+    hal::CycleRecord& c = row.cycle;
+    const double nan = std::nan("");
+    c.stamp_ns = now_ns;
+    c.mode = static_cast<std::uint8_t>(executive.mode());
+    c.faults = executive.faults().latched;
+    c.limit_flags = 0;
+    c.observations = 0;
+    for (hal::Vec7* v : {&c.q_rad, &c.q_cmd_rad, &c.qd_cmd_rad_s}) v->map().setConstant(nan);
+    for (hal::Vec3* v :
+         {&c.paddle_position_m, &c.ball_position_m, &c.ball_velocity_mps, &c.observation_m}) {
+      v->map().setConstant(nan);
+    }
+    c.compute_ns = 0;
+    c.wake_ns = c.busy_ns = c.answer_ns = -1;
+  }
+  row.run_start_ns = run_start_ns;
+  row.has_truth = truth != nullptr;
+  if (truth != nullptr) truth->read(row.truth);
+  return row;
+}
+
 // What the loop needs and what it leaves: how it ended, and the cost figures of its cycles.
 struct Loop {
   core::Executive& executive;
   const hal::Clock& clock;
   TelemetryPipeline& telemetry;
   MetricsRecorder& metrics;
+  FlightRecorder* recorder;  // null: none (no --log, no recorder.dir)
+  LoopTiming* timing;        // null: not timed (simulated time)
   const hal::GroundTruthView* truth;
   double period_s;
   hal::Nanos duration_ns;
@@ -241,8 +275,16 @@ LoopEnd run_loop(const Loop& loop, Progress& progress) {
       end.end_overran = true;
       break;
     }
+    const std::uint64_t records_before = loop.telemetry.recorded();
     end.outcome = executive.cycle();
     t_start = loop.telemetry.run_start();  // moved back to the first state if it was older
+    const bool arrived = loop.telemetry.recorded() != records_before;
+    if (arrived && loop.timing != nullptr) loop.timing->add(executive.last_record());
+    if (loop.recorder != nullptr) {
+      core::alloc::Scope counted;  // the recorder's part of the cycle counts as the loop's
+      loop.recorder->record(flight_row(executive, arrived, clock.now(), t_start, loop.truth),
+                            arrived);
+    }
     if (end.outcome != core::CycleOutcome::kRunning) break;
     if (end.ending) continue;  // braking to the end: scored up to the end request only
     const MetricSample s = sample_of(
@@ -260,6 +302,31 @@ LoopEnd run_loop(const Loop& loop, Progress& progress) {
 }
 
 // ---- summary and exit status ------------------------------------------------------------------
+
+// What the real-time set-up applied, the loop's timing (real-time arm) and the flight recorder.
+void add_loop_figures(Summary& sum, const cfg::Config& config, const RealtimeApplied& rt,
+                      const LoopTiming* timing, const FlightRecorder* recorder) {
+  using Mode = cfg::RealtimeSettings::Mode;
+  const Mode mode = config.realtime.mode;
+  sum.names["realtime_mode"] = mode == Mode::kOff ? "off" : mode == Mode::kTry ? "try" : "enforce";
+  sum.names["realtime_policy"] = rt.policy;
+  sum.extra["realtime_priority"] = rt.priority;
+  sum.extra["realtime_cpu"] = rt.cpu;
+  sum.extra["realtime_memory_locked"] = rt.memory_locked ? 1.0 : 0.0;
+  if (timing != nullptr) {
+    for (const auto& [key, value] : timing->figures()) sum.extra[key] = value;
+  }
+  sum.names["flight_recorder_file"] = recorder != nullptr ? recorder->file() : "";
+  if (recorder != nullptr) {
+    sum.extra["flight_recorder_cycles"] = static_cast<double>(recorder->cycles());
+    sum.extra["flight_recorder_dumps"] = static_cast<double>(recorder->dumps());
+    sum.extra["flight_recorder_dump_failures"] = static_cast<double>(recorder->dump_failures());
+    sum.extra["flight_recorder_triggers"] = static_cast<double>(recorder->triggers());
+    sum.extra["flight_recorder_triggers_dropped"] =
+        static_cast<double>(recorder->triggers_dropped());
+    sum.extra["flight_recorder_rows_lost"] = static_cast<double>(recorder->rows_lost());
+  }
+}
 
 Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end,
                   const core::Executive& executive, const hal::Deployment& deployment,
@@ -422,6 +489,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   const double period_s = hal::to_seconds(lifecycle.period_ns());
   const core::ExecutiveParams params = cfg::executive_params(config);  // period: the arm's
 
+  DumpSignalScope dump_signal;  // SIGUSR1: a flight-recorder dump, never the default (an exit)
   // Telemetry leaves the loop through the sink into a ring, drained by an ordinary thread.
   TelemetryPipeline telemetry(deployment.ground_truth(), deployment.simulated_time()
                                                              ? TelemetryMode::kLossless
@@ -441,7 +509,19 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   MetricsRecorder metrics(robot, period_s, config.law.center.x(), config.law.center.y(),
                           executive.paddle_home_z(), kSettle_s, cycles, config.law.apex_height_m);
 
+  // The flight recorder: dumps go to recorder.dir, else the --log directory, else nowhere.
+  const std::string recorder_dir =
+      !config.recorder.dir.empty() ? config.recorder.dir : options.log_dir;
+  std::optional<FlightRecorder> recorder;
+  std::optional<LoopTiming> timing;
+  if (!deployment.simulated_time()) timing.emplace(lifecycle.period_ns());
+
   // Ordinary threads first: threads started under the real-time scope would inherit it.
+  if (!recorder_dir.empty()) {
+    recorder.emplace(static_cast<std::size_t>(config.recorder.cycles), recorder_dir, robot,
+                     config.law.center.x(), config.law.center.y(), period_s,
+                     !deployment.simulated_time());
+  }
   telemetry.start();
   // Real-time to the end: the reason and the exit follow a stop promptly even on a loaded machine.
   std::optional<LoopRealtime> realtime;
@@ -456,6 +536,8 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
       deployment.clock(),
       telemetry,
       metrics,
+      recorder ? &*recorder : nullptr,
+      timing ? &*timing : nullptr,
       deployment.ground_truth(),
       period_s,
       hal::to_nanos(options.duration_s),
@@ -470,10 +552,19 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   // Still real-time while the deployment and telemetry shut down.
   const std::string deactivate_error = lifecycle.deactivate();
   telemetry.stop();
+  if (recorder) recorder->stop();  // the dumps still queued (the end's STOP) are written
 
   RunResult result;
   result.summary =
       summarise(metrics, end, executive, deployment, telemetry, realtime && realtime->fifo());
+  add_loop_figures(result.summary, config, realtime ? realtime->applied() : RealtimeApplied{},
+                   timing ? &*timing : nullptr, recorder ? &*recorder : nullptr);
+  if (DumpSignalScope::count() > 0 && !recorder) {
+    std::fprintf(stderr,
+                 "juggler: flight recorder: %d SIGUSR1 ignored (no --log directory or "
+                 "recorder.dir to dump to)\n",
+                 DumpSignalScope::count());
+  }
   const bool replay_written = report_telemetry(telemetry, log ? &*log : nullptr, options, config,
                                                executive.paddle_home_z(), period_s);
   result.exit_status =

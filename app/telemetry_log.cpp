@@ -14,38 +14,27 @@
 
 namespace juggler::app {
 
-TelemetryLog::TelemetryLog(const std::string& dir, const core::RobotModel& model, double axis_x_m,
-                           double axis_y_m, double period_s, bool monotonic_stamp)
+TelemetryCsv::TelemetryCsv(const core::RobotModel& model, double axis_x_m, double axis_y_m,
+                           double period_s, bool monotonic_stamp)
     : model_(model),
       axis_x_m_(axis_x_m),
       axis_y_m_(axis_y_m),
       monotonic_stamp_(monotonic_stamp),
-      joint_speed_(period_s) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create log directory " + dir + ": " + ec.message());
-  csv_path_ = (std::filesystem::path(dir) / "telemetry.csv").string();
-  file_ = std::fopen(csv_path_.c_str(), "w");
-  if (file_ == nullptr) {
-    throw std::runtime_error("cannot write " + csv_path_ + ": " + std::strerror(errno));
-  }
-  std::fputs(monotonic_stamp_ ? "t_s,stamp_s," : "t_s,", file_);
+      joint_speed_(period_s) {}
+
+void TelemetryCsv::write_header(std::FILE* file) const {
+  std::fputs(monotonic_stamp_ ? "t_s,stamp_s," : "t_s,", file);
   std::fputs(
       "mode,health,ball_x,ball_y,ball_z,est_x,est_y,est_z,est_vz,paddle_x,paddle_y,paddle_z,"
       "lateral_m,hits,qd_ratio_cmd,qd_ratio_measured,limit_flags,l_eff,core_step_ns",
-      file_);
-  for (int i = 1; i <= 7; ++i) std::fprintf(file_, ",q%d", i);
-  for (int i = 1; i <= 7; ++i) std::fprintf(file_, ",q_cmd%d", i);
-  std::fputs(",faults,est_impacts,obs_x,obs_y,obs_z", file_);  // obs_*: nan when none arrived
-  std::fputs(",est_restitution", file_);
-  std::fputc('\n', file_);
+      file);
+  for (int i = 1; i <= 7; ++i) std::fprintf(file, ",q%d", i);
+  for (int i = 1; i <= 7; ++i) std::fprintf(file, ",q_cmd%d", i);
+  std::fputs(",faults,est_impacts,obs_x,obs_y,obs_z", file);  // obs_*: nan when none arrived
+  std::fputs(",est_restitution", file);
 }
 
-TelemetryLog::~TelemetryLog() {
-  if (file_ != nullptr) std::fclose(file_);
-}
-
-double TelemetryLog::max_ratio(const hal::Vec7& qd) const noexcept {
+double TelemetryCsv::max_ratio(const hal::Vec7& qd) const noexcept {
   double r = 0.0;
   for (std::size_t i = 0; i < model_.joints.size(); ++i) {
     r = std::max(r, std::abs(qd[i]) / model_.joints[i].qd_max_rad_s);
@@ -53,8 +42,7 @@ double TelemetryLog::max_ratio(const hal::Vec7& qd) const noexcept {
   return r;
 }
 
-void TelemetryLog::consume(const hal::TelemetryRow& r) {
-  if (file_ == nullptr) return;
+void TelemetryCsv::write_row(std::FILE* file, const hal::TelemetryRow& r) {
   const hal::CycleRecord& c = r.cycle;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   hal::Vec3 ball_true{{nan, nan, nan}};
@@ -79,9 +67,9 @@ void TelemetryLog::consume(const hal::TelemetryRow& r) {
   const double qd_ratio_measured = max_ratio(qd_measured);
   // Every float with 12 significant digits, so the command stream can be re-checked from the
   // file (q_cmd against the limits, paddle position against the kinematics).
-  std::fprintf(file_, "%.12g,", hal::to_seconds(c.stamp_ns - r.run_start_ns));
-  if (monotonic_stamp_) std::fprintf(file_, "%.12g,", hal::to_seconds(c.stamp_ns));
-  std::fprintf(file_,
+  std::fprintf(file, "%.12g,", hal::to_seconds(c.stamp_ns - r.run_start_ns));
+  if (monotonic_stamp_) std::fprintf(file, "%.12g,", hal::to_seconds(c.stamp_ns));
+  std::fprintf(file,
                "%s,%s,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,"
                "%llu,%.12g,%.12g,%u,%.12g,%lld",
                core::to_string(static_cast<core::Mode>(c.mode)),
@@ -90,12 +78,36 @@ void TelemetryLog::consume(const hal::TelemetryRow& r) {
                c.paddle_position_m[1], c.paddle_position_m[2], lateral_m,
                static_cast<unsigned long long>(hits), qd_ratio_cmd, qd_ratio_measured,
                c.limit_flags, c.l_effective, static_cast<long long>(c.compute_ns));
-  for (int i = 0; i < 7; ++i) std::fprintf(file_, ",%.12g", c.q_rad[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 7; ++i) std::fprintf(file, ",%.12g", c.q_rad[static_cast<std::size_t>(i)]);
   for (int i = 0; i < 7; ++i)
-    std::fprintf(file_, ",%.12g", c.q_cmd_rad[static_cast<std::size_t>(i)]);
-  std::fprintf(file_, ",%u,%u,%.12g,%.12g,%.12g", c.faults, c.impacts, c.observation_m[0],
+    std::fprintf(file, ",%.12g", c.q_cmd_rad[static_cast<std::size_t>(i)]);
+  std::fprintf(file, ",%u,%u,%.12g,%.12g,%.12g", c.faults, c.impacts, c.observation_m[0],
                c.observation_m[1], c.observation_m[2]);
-  std::fprintf(file_, ",%.12g", c.restitution);
+  std::fprintf(file, ",%.12g", c.restitution);
+}
+
+TelemetryLog::TelemetryLog(const std::string& dir, const core::RobotModel& model, double axis_x_m,
+                           double axis_y_m, double period_s, bool monotonic_stamp)
+    : csv_(model, axis_x_m, axis_y_m, period_s, monotonic_stamp) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create log directory " + dir + ": " + ec.message());
+  csv_path_ = (std::filesystem::path(dir) / "telemetry.csv").string();
+  file_ = std::fopen(csv_path_.c_str(), "w");
+  if (file_ == nullptr) {
+    throw std::runtime_error("cannot write " + csv_path_ + ": " + std::strerror(errno));
+  }
+  csv_.write_header(file_);
+  std::fputc('\n', file_);
+}
+
+TelemetryLog::~TelemetryLog() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+void TelemetryLog::consume(const hal::TelemetryRow& r) {
+  if (file_ == nullptr) return;
+  csv_.write_row(file_, r);
   std::fputc('\n', file_);
   ++written_;
 }

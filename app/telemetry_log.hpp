@@ -11,6 +11,30 @@
 
 namespace juggler::app {
 
+/// The telemetry CSV's columns (the README's "telemetry.csv" table), written to any file: the
+/// header and one row per cycle, each without its line end so a writer may add columns. Keeps the
+/// state the measured joint speed needs (rows must come oldest first). Not for the loop thread.
+class TelemetryCsv {
+ public:
+  /// `monotonic_stamp`: the HAL clock is the machine's monotonic clock, so its stamp gets the
+  /// `stamp_s` column.
+  TelemetryCsv(const core::RobotModel& model, double axis_x_m, double axis_y_m, double period_s,
+               bool monotonic_stamp);
+  void write_header(std::FILE* file) const;
+  void write_row(std::FILE* file, const hal::TelemetryRow& row);
+  /// True once a row carried the world's truth.
+  [[nodiscard]] bool had_truth() const noexcept { return had_truth_; }
+
+ private:
+  [[nodiscard]] double max_ratio(const hal::Vec7& qd) const noexcept;
+
+  core::RobotModel model_;
+  double axis_x_m_, axis_y_m_;
+  bool monotonic_stamp_;
+  bool had_truth_ = false;
+  StampedJointSpeed joint_speed_;  // the measured joints' speed without ground truth
+};
+
 /// DIR/telemetry.csv, one row per cycle; every column is in the README's "telemetry.csv" table.
 /// `t_s` is the time into the run (the summary's origin) in every deployment; with a monotonic
 /// stamp (`hil`, `lab`) a second column, `stamp_s`, holds the state's stamp on the machine's
@@ -41,20 +65,14 @@ class TelemetryLog final : public hal::TelemetryConsumer {
   /// Rows written (read after the pipeline stopped).
   [[nodiscard]] std::uint64_t rows() const noexcept { return written_; }
   /// True when the rows carried the world's truth.
-  [[nodiscard]] bool had_truth() const noexcept { return had_truth_; }
+  [[nodiscard]] bool had_truth() const noexcept { return csv_.had_truth(); }
   [[nodiscard]] const std::string& csv_path() const noexcept { return csv_path_; }
 
  private:
-  [[nodiscard]] double max_ratio(const hal::Vec7& qd) const noexcept;
-
-  core::RobotModel model_;
-  double axis_x_m_, axis_y_m_;
-  bool monotonic_stamp_;
+  TelemetryCsv csv_;
   std::string csv_path_;
   std::FILE* file_ = nullptr;
   std::uint64_t written_ = 0;
-  bool had_truth_ = false;
-  StampedJointSpeed joint_speed_;  // the measured joints' speed without ground truth
 };
 
 /// Writes DIR/juggle.png (ball and paddle height, lateral distance from the axis, joint speed as

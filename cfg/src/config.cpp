@@ -241,6 +241,10 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
     m.optional("cpu", cfg.realtime.cpu, closed(-1, 1023));
     m.optional("lock_memory", cfg.realtime.lock_memory);
   });
+  top.section("recorder", [&](Map& m) {
+    m.optional("cycles", cfg.recorder.cycles, closed(1, 20000));
+    m.optional("dir", cfg.recorder.dir);
+  });
   // Sections that moved into the sim section when backends came to own their sections.
   for (const auto& [old_key, new_keys] :
        {std::pair{"scenario", "sim.ball and sim.plant"}, std::pair{"camera", "sim.camera"}}) {

@@ -312,7 +312,12 @@ CycleOutcome Executive::cycle() noexcept {
       std::span<const hal::BallObservation>(observations_.data(), static_cast<std::size_t>(n)),
       cmd);
   record_.compute_ns = steady_ns() - t0;
+  // The loop's own timing from the state's arrival (measured, never decided on).
+  const bool arrival_known = state_.receive_ns > 0;
+  record_.wake_ns = arrival_known ? arrived_ns - state_.receive_ns : -1;
+  record_.busy_ns = clock_.now() - arrived_ns;
   if (have && arm_.send(cmd) == hal::Status::kRejected) supervisor_.raise(Fault::kCommandRejected);
+  record_.answer_ns = arrival_known ? clock_.now() - state_.receive_ns : -1;
   if (sink_ != nullptr && have) sink_->record(record_);
   return supervisor_.mode() == Mode::kStop ? CycleOutcome::kStopped : CycleOutcome::kRunning;
 }

@@ -63,6 +63,7 @@ hal::Status SimArm::send(const hal::ArmCommand& cmd) noexcept {
 void SimArm::fill(hal::ArmState& out) const noexcept {
   out.stamp_ns = plant_.time_ns();
   out.seq = seq_;
+  out.receive_ns = out.stamp_ns;  // lock-step: it "arrives" as the plant reaches it
   out.q_rad.map() = plant_.q();
   out.tau_measured_Nm.map() = plant_.tau();
   out.tau_external_Nm = hal::Vec7::zero();

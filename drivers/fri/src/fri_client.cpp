@@ -494,6 +494,7 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
 
   out.stamp_ns = stamp;
   out.seq = m.seq;
+  out.receive_ns = last_receive_ns_;
   copy_joints(out.q_rad, m.q_measured, true, n);
   copy_joints(out.tau_measured_Nm, m.tau_measured, m.has_tau_measured, n);
   copy_joints(out.tau_external_Nm, m.tau_external, m.has_tau_external, n);

@@ -41,6 +41,13 @@ struct RealtimeSettings {
   bool lock_memory = true;  ///< mlockall(MCL_CURRENT | MCL_FUTURE) and a pre-faulted stack
 };
 
+/// `recorder:` the flight recorder: the loop's last cycles, dumped to a CSV file on a fault, on
+/// STOP and on SIGUSR1 (README, "The flight recorder").
+struct RecorderSettings {
+  int cycles = 2000;  ///< cycles kept, [1, 20000]
+  std::string dir;    ///< where dumps go; empty: the `--log` directory (neither: no recorder)
+};
+
 struct Config {
   std::string file;                ///< the config file as given
   std::string deployment = "sim";  ///< `deployment:`, one of the registered deployments
@@ -56,6 +63,7 @@ struct Config {
   core::EstimatorParams estimator;
   core::SupervisorParams supervisor;
   RealtimeSettings realtime;
+  RecorderSettings recorder;
   /// The deployment's section as its backend read it (never null after load_config).
   std::shared_ptr<const BackendSettings> backend;
 };

@@ -29,6 +29,11 @@ struct CycleRecord {
   std::uint32_t impacts;    ///< impacts the estimator predicted so far
   std::uint32_t faults;     ///< latched fault bits
   double restitution;       ///< the estimator's ball restitution (online estimate or prior)
+  // The loop's timing on the HAL clock (monotonic outside simulation, so 0 in `sim`), from the
+  // state's arrival (`ArmState::receive_ns`); -1 when its arrival is unknown (ns).
+  std::int64_t wake_ns;    ///< arrival to `Arm::await_state`'s return (the wake-up latency)
+  std::int64_t busy_ns;    ///< `await_state`'s return to the `send` call (ball poll + core step)
+  std::int64_t answer_ns;  ///< arrival to `send`'s return (the answer's age as it left)
 };
 static_assert(std::is_trivially_copyable_v<CycleRecord>);
 

@@ -51,8 +51,11 @@ enum class SafetyState : std::uint8_t { kNormal, kSafetyStop, kEmergencyStop };
 
 /// One state message from the arm. Positions in rad, torques in N m, joint order A1..A7.
 struct ArmState {
-  Nanos stamp_ns;        ///< HAL-clock time the state was sampled
-  std::uint32_t seq;     ///< the robot's sequence counter; echo it in `ArmCommand`
+  Nanos stamp_ns;     ///< HAL-clock time the state was sampled
+  std::uint32_t seq;  ///< the robot's sequence counter; echo it in `ArmCommand`
+  /// HAL-clock time the state arrived on this machine (FRI: the kernel's receive stamp), for the
+  /// loop's timing only; `stamp_ns` in simulation; 0: unknown. (ns)
+  Nanos receive_ns;
   Vec7 q_rad;            ///< measured joint positions (rad)
   Vec7 tau_measured_Nm;  ///< measured joint torques (N m)
   Vec7 tau_external_Nm;  ///< estimated external torques (N m)
