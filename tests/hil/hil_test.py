@@ -66,8 +66,8 @@ class Run:
         time.sleep(0.3)
         check(self.emu.poll() is None, f"the emulator did not start: {self.tail('emulator.err')}")
 
-    def start_juggler(self, duration_s, extra=(), args_extra=()):
-        args = [self.juggler, "--config", os.path.join(self.src, "cfg/hil-dds.yaml"),
+    def start_juggler(self, duration_s, extra=(), args_extra=(), prefix=()):
+        args = list(prefix) + [self.juggler, "--config", os.path.join(self.src, "cfg/hil-dds.yaml"),
                 "--duration", str(duration_s), "--quiet",
                 "--summary", os.path.join(self.work, "juggler.json"),
                 "--set", f"hil.fri.local_port={CLIENT_PORT}",
@@ -780,6 +780,135 @@ def case_live_state(run):
     check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
 
 
+def read_flight_recorder(path):
+    """A flight-recorder dump's rows (csv.DictReader), checked to be contiguous loop cycles."""
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    check(rows, f"{path} has no rows")
+    cycles = [int(r["cycle"]) for r in rows]
+    check(all(b == a + 1 for a, b in zip(cycles, cycles[1:])),
+          f"{path}: the cycles are not contiguous ({cycles[:3]} ... {cycles[-3:]})")
+    return rows
+
+
+def case_flight_recorder(run):
+    # Issue 18, item 3: with --log the loop's last recorder.cycles (2000) cycles are dumped, off
+    # the loop, on SIGUSR1 and on a fault. The emulator is killed with the arm commanded at rest:
+    # the dump the summary names ends at the fault (arm_timeout, after 40 ms of silence), its rows
+    # contiguous cycles, the silent ones last, the last state received just before the kill.
+    log = os.path.join(run.work, "log")
+    run.start_emulator(NO_BALL)
+    run.start_juggler(30, args_extra=["--log", log])
+    time.sleep(2.5)
+    check(run.jug.poll() is None, f"the juggler ended early: {run.tail('juggler.err')}")
+    run.jug.send_signal(signal.SIGUSR1)
+    on_signal = os.path.join(log, "flight-recorder-1-sigusr1.csv")
+    deadline = time.monotonic() + 3.0
+    while not os.path.exists(on_signal) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)  # written, and the loop well past it
+    check(run.jug.poll() is None, "the juggler ended on SIGUSR1")
+    killed = time.monotonic()
+    run.emu.send_signal(signal.SIGKILL)
+    rc = run.wait_juggler(10)
+    run.emu.wait()
+    jug = run.summary("juggler")
+    err = open(os.path.join(run.work, "juggler.err")).read()
+    check(rc == 2, f"juggler exit status {rc} (expected 2)")
+    check(os.path.exists(on_signal), f"no dump on SIGUSR1 in {sorted(os.listdir(log))}")
+    signal_rows = read_flight_recorder(on_signal)
+    check(len(signal_rows) == 2000, f"the SIGUSR1 dump has {len(signal_rows)} rows (expected 2000)")
+    check(all(r["new_fault"] == "none" for r in signal_rows), "a fault in the SIGUSR1 dump")
+    path = jug.get("flight_recorder_file")
+    print(f"  juggler exit {rc}; faults {({k: v for k, v in jug['faults'].items() if v})}; dumps "
+          f"{jug.get('flight_recorder_dumps')} {sorted(os.listdir(log))}; summary names {path}; "
+          f"rt_heap_allocations {jug['rt_heap_allocations']}")
+    check(path and os.path.basename(path).endswith("-fault.csv") and os.path.exists(path),
+          f"flight_recorder_file is {path!r}")
+    check(f"flight recorder: 2000 cycles up to cycle" in err and path in err,
+          f"no line naming the dump on stderr: {err.strip()}")
+    rows = read_flight_recorder(path)
+    last = rows[-1]
+    faults = {k for k, v in jug["faults"].items() if v}
+    named = set(last["new_fault"].split("|"))
+    print(f"  {len(rows)} rows, cycles {rows[0]['cycle']}..{last['cycle']}; last row: mode "
+          f"{last['mode']}, state {last['state']}, fault {last['fault']}, new_fault "
+          f"{last['new_fault']}")
+    check(len(rows) == 2000, f"{len(rows)} rows (expected recorder.cycles = 2000)")
+    check(named <= faults and "arm_timeout" in named, f"the last row names {named}, faults {faults}")
+    check(last["fault"] == last["new_fault"], f"faults latched before: {last['fault']}")
+    check(all(r["new_fault"] == "none" and r["fault"] == "none" for r in rows[:-1]),
+          "a fault before the dump's last row")
+    # The cycles just before it: the arm silent since the kill, and before that states arriving
+    # every cycle, the last one just before the kill (stamp_s is CLOCK_MONOTONIC, as here).
+    states = [r["state"] for r in rows]
+    silent = len(states) - 1 - max(i for i, x in enumerate(states) if x == "1")
+    received = [r for r in rows if r["state"] == "1"]
+    last_state_s = float(received[-1]["stamp_s"])
+    print(f"  the last state {1000 * (killed - last_state_s):.1f} ms before the kill, then "
+          f"{silent} silent cycles to the fault; {len(received)} cycles with a state")
+    check(1 <= silent <= 60, f"{silent} silent cycles before the fault")
+    check(all(x == "1" for x in states[:-silent - 1]) and rows[-silent - 1]["state"] == "1",
+          "a silent cycle before the kill")
+    check(killed - 0.1 < last_state_s <= killed + 0.01,
+          f"the last state at {last_state_s} s, the kill at {killed} s")
+    check(all(r["mode"] in MODES for r in rows), "a mode that is not one")
+    check(jug["rt_heap_allocations"] == 0, f"{jug['rt_heap_allocations']} heap allocations in the loop")
+    check(jug.get("flight_recorder_rows_lost") == 0, "rows lost from a dump")
+
+
+def case_realtime(run):
+    # Issue 18, item 2: realtime.mode enforce refuses, with one line saying how to grant it and
+    # exit 2, under setpriv without CAP_SYS_NICE and with RLIMIT_RTPRIO 0; `off` runs so; with
+    # the privileges (root) the summary reports SCHED_FIFO at the configured priority and CPU.
+    unprivileged = ["setpriv", "--inh-caps=-sys_nice", "--bounding-set=-sys_nice",
+                    "prlimit", "--rtprio=0", "--"]
+    check(os.geteuid() == 0, "needs root for the privileged run (CAP_SYS_NICE)")
+    run.start_juggler(3, ["realtime.mode=enforce", "realtime.priority=70"], prefix=unprivileged)
+    rc = run.wait_juggler(10)
+    err = run.tail("juggler.err").strip()
+    print(f"  enforce without the privileges: exit {rc}, stderr {err!r}")
+    check(rc == 2, f"exit status {rc} (expected 2)")
+    check(len(err.splitlines()) == 1 and err.startswith(
+        "juggler: realtime: cannot set SCHED_FIFO priority 70: Operation not permitted "
+        "(CAP_SYS_NICE not held, RLIMIT_RTPRIO 0); grant one: RLIMIT_RTPRIO >= 70"),
+        f"not the documented line: {err!r}")
+    run.start_emulator()
+    runs = {}
+    cpu = max(os.sched_getaffinity(0))
+    for name, prefix, sets in (
+            ("off", unprivileged, ["realtime.mode=off"]),
+            ("enforce", (), ["realtime.mode=enforce", "realtime.priority=70", f"realtime.cpu={cpu}"])):
+        run.start_juggler(3, sets, prefix=prefix)
+        rc = run.wait_juggler(25)
+        jug = run.summary("juggler")
+        runs[name] = (rc, jug)
+        print(f"  {name}: exit {rc}, {jug.get('realtime_policy')} priority "
+              f"{jug.get('realtime_priority')} CPU {jug.get('realtime_cpu')} memory locked "
+              f"{jug.get('realtime_memory_locked')}; wake-up {jug.get('loop_wake_median_us')}/"
+              f"{jug.get('loop_wake_p99_us')}/{jug.get('loop_wake_max_us')} us, answer "
+              f"{jug.get('loop_answer_median_us')}/{jug.get('loop_answer_p99_us')}/"
+              f"{jug.get('loop_answer_max_us')} us, {jug.get('loop_answers_missed_period')} of "
+              f"{jug.get('loop_timed_cycles')} missed the period; faults "
+              f"{sum(jug['faults'].values())}")
+        check(rc in (0, 1) and sum(jug["faults"].values()) == 0,
+              f"{name}: exit {rc}, faults {jug['faults']}: {run.tail('juggler.err')}")
+        check(jug["loop_timed_cycles"] >= 1000 and jug["loop_answer_median_us"] > 0,
+              f"{name}: no loop timing")
+    emu_rc = run.stop_emulator()
+    off, enforce = runs["off"][1], runs["enforce"][1]
+    check(off["realtime_mode"] == "off" and off["realtime_policy"] == "SCHED_OTHER" and
+          off["realtime_priority"] == 0 and off["realtime_cpu"] == -1 and
+          off["realtime_memory_locked"] == 0 and off["realtime_fifo"] == 0,
+          f"off applied something: {off['realtime_policy']}")
+    check(enforce["realtime_mode"] == "enforce" and enforce["realtime_policy"] == "SCHED_FIFO" and
+          enforce["realtime_priority"] == 70 and enforce["realtime_cpu"] == cpu and
+          enforce["realtime_memory_locked"] == 1 and enforce["realtime_fifo"] == 1,
+          f"enforce: {enforce['realtime_policy']} {enforce['realtime_priority']} "
+          f"CPU {enforce['realtime_cpu']}")
+    check(emu_rc == 0, f"emulator exit status {emu_rc}")
+
+
 CASES = {
     "connect_timeout": case_connect_timeout,
     "telemetry": case_telemetry,
@@ -797,6 +926,8 @@ CASES = {
     "kill_emulator": case_kill_emulator,
     "ball_outage": case_ball_outage,
     "live_state": case_live_state,
+    "flight_recorder": case_flight_recorder,
+    "realtime": case_realtime,
 }
 
 

@@ -239,6 +239,42 @@ TEST(Composition, EveryFailureAfterConfigureDeactivatesWhatWasConfigured) {
   EXPECT_EQ(rig_calls(), (std::vector<int>{1, 1, 1}));
 }
 
+TEST(Composition, TheFlightRecorderDumpsTheEndsStopIntoTheLogDirectory) {
+  const cfg::DeploymentRegistry registry = registry_with_rig();
+  const fs::path dir = scratch_dir();
+  g_rig = {};
+  const std::string file =
+      write(dir / "rig.yaml", "base: " + kSimYaml + "\ndeployment: rig\nrecorder: {cycles: 50}\n");
+  const cfg::Config config = cfg::load_config(file, {}, registry);
+  RunOptions options;
+  options.duration_s = 0.3;
+  options.progress = false;
+  options.log_dir = (dir / "log").string();
+  const RunResult r = run(config, registry, options);
+  // A real-time arm's orderly end brakes, holds and reaches STOP: one dump, named.
+  const fs::path dump = dir / "log" / "flight-recorder-1-stop.csv";
+  EXPECT_EQ(r.summary.names.at("flight_recorder_file"), dump.string());
+  EXPECT_EQ(r.summary.extra.at("flight_recorder_dumps"), 1.0);
+  EXPECT_EQ(r.summary.extra.at("flight_recorder_cycles"), 50.0);
+  EXPECT_EQ(r.summary.rt_heap_allocations, 0U);
+  EXPECT_EQ(r.summary.names.at("realtime_policy"), "SCHED_OTHER");  // realtime.mode off
+  EXPECT_EQ(r.summary.names.at("realtime_mode"), "off");
+  std::ifstream in(dump);
+  std::string header, line, last;
+  std::getline(in, header);
+  int rows = 0;
+  while (std::getline(in, line)) {
+    last = line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 50);
+  EXPECT_NE(last.find(",STOP,"), std::string::npos) << last;
+  // Summarised in JSON, read back as it was written.
+  const Summary back = summary_from_json(to_json(r.summary));
+  EXPECT_EQ(back.names.at("flight_recorder_file"), dump.string());
+  EXPECT_EQ(back.names.at("realtime_policy"), "SCHED_OTHER");
+}
+
 TEST(Composition, WithoutGroundTruthTheRunIsScoredFromTheEstimate) {
   const cfg::DeploymentRegistry registry = registry_with_rig();
   const fs::path dir = scratch_dir();
@@ -293,8 +329,19 @@ TEST(Composition, RealtimeTryWarnsAndRunsEnforceRefusesWithOneLine) {
       dir / "enforce.yaml", base + "realtime: {mode: enforce, cpu: 1023, lock_memory: false}\n");
   const CliResult refused = run_cli({"--config", enforce_file, "--quiet"}, registry);
   EXPECT_EQ(refused.status, kExitFault);
-  EXPECT_EQ(refused.err,
-            "juggler: realtime: cannot pin the loop thread to CPU 1023: Invalid argument\n");
+  // One line, saying how to grant what is missing (docs/deployment.md, "Real-time set-up").
+  EXPECT_EQ(refused.err.rfind(
+                "juggler: realtime: cannot pin the loop thread to CPU 1023: Invalid argument "
+                "(CPUs on-line ",
+                0),
+            0U)
+      << refused.err;
+  EXPECT_NE(refused.err.find("; set realtime.cpu to an on-line CPU this process's cpuset "
+                             "allows, or allow CPU 1023 (taskset -c, CPUAffinity= in the systemd "
+                             "unit, the cgroup's cpuset.cpus)\n"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1);
   EXPECT_EQ(g_rig.configured, 1);
   EXPECT_EQ(g_rig.activated, 0);
   EXPECT_GE(g_rig.deactivated, 1);
