@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +23,7 @@
 #include "fake_hal.hpp"
 #include "juggler/cfg/config.hpp"
 #include "juggler/sim/deployment.hpp"
+#include "realtime.hpp"
 #include "run.hpp"
 #include "telemetry.hpp"
 
@@ -237,6 +239,28 @@ TEST(Composition, EveryFailureAfterConfigureDeactivatesWhatWasConfigured) {
   g_rig = {};
   EXPECT_EQ(run_cli({"--config", file, "--quiet", "--duration", "0.2"}, registry).status, kExitOk);
   EXPECT_EQ(rig_calls(), (std::vector<int>{1, 1, 1}));
+}
+
+TEST(Realtime, EachRefusalIsOneLineSayingHowToGrantIt) {
+  const std::string fifo = fifo_refusal(90, EPERM);
+  EXPECT_EQ(
+      fifo.rfind("cannot set SCHED_FIFO priority 90: Operation not permitted (CAP_SYS_NICE ", 0),
+      0U)
+      << fifo;
+  for (const char* how : {"RLIMIT_RTPRIO", "realtime.mode: off"}) {
+    EXPECT_NE(fifo.find(how), std::string::npos) << how << ": " << fifo;
+  }
+  const std::string memlock = memlock_refusal(ENOMEM);
+  EXPECT_EQ(
+      memlock.rfind("cannot lock memory (mlockall): Cannot allocate memory (CAP_IPC_LOCK ", 0), 0U)
+      << memlock;
+  for (const char* how : {"RLIMIT_MEMLOCK", "ulimit -l unlimited", "LimitMEMLOCK=infinity",
+                          "setcap cap_ipc_lock+ep", "realtime.lock_memory: false"}) {
+    EXPECT_NE(memlock.find(how), std::string::npos) << how << ": " << memlock;
+  }
+  for (const std::string& line : {fifo, memlock, pin_refusal(4000, EINVAL)}) {
+    EXPECT_EQ(line.find('\n'), std::string::npos) << line;
+  }
 }
 
 TEST(Composition, TheFlightRecorderDumpsTheEndsStopIntoTheLogDirectory) {
