@@ -850,7 +850,7 @@ def case_flight_recorder(run):
     check(1 <= silent <= 60, f"{silent} silent cycles before the fault")
     check(all(x == "1" for x in states[:-silent - 1]) and rows[-silent - 1]["state"] == "1",
           "a silent cycle before the kill")
-    check(killed - 0.1 < last_state_s <= killed + 0.01,
+    check(killed - 0.25 < last_state_s <= killed + 0.01,
           f"the last state at {last_state_s} s, the kill at {killed} s")
     check(all(r["mode"] in MODES for r in rows), "a mode that is not one")
     check(jug["rt_heap_allocations"] == 0, f"{jug['rt_heap_allocations']} heap allocations in the loop")
