@@ -192,7 +192,9 @@ DumpSignalScope::DumpSignalScope() {
   (void)::sigaction(SIGUSR1, &action, nullptr);
 }
 
-DumpSignalScope::~DumpSignalScope() { std::signal(SIGUSR1, SIG_DFL); }
+// Ignored from here on, not the default action: a SIGUSR1 that comes as a run ends (while its
+// summary and files are written) must not end the process.
+DumpSignalScope::~DumpSignalScope() { std::signal(SIGUSR1, SIG_IGN); }
 
 int DumpSignalScope::count() noexcept { return g_dump_signals.load(std::memory_order_relaxed); }
 

@@ -97,7 +97,8 @@ class FlightRecorder {
 };
 
 /// While alive, SIGUSR1 is counted (from zero) instead of ending the process; the flight
-/// recorder dumps on it. One at a time per process.
+/// recorder dumps on it. Afterwards it is ignored (a run's end must not die of one). One at a
+/// time per process.
 class DumpSignalScope {
  public:
   DumpSignalScope();
