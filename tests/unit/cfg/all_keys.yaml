@@ -66,3 +66,6 @@ realtime:
   priority: 80
   cpu: 1
   lock_memory: false
+recorder:
+  cycles: 500
+  dir: /tmp/juggler-recorder

@@ -105,6 +105,8 @@ TEST(CfgShipped, SimYamlHoldsTheDefaultDeployment) {
   EXPECT_DOUBLE_EQ(sim_of(c).scenario.plant.servo_bandwidth_hz,
                    sim::PlantParams{}.servo_bandwidth_hz);
   EXPECT_EQ(c.realtime.mode, RealtimeSettings::Mode::kOff);
+  EXPECT_EQ(c.recorder.cycles, 2000);
+  EXPECT_EQ(c.recorder.dir, "");
 }
 
 TEST(CfgShipped, PaperScenarioChangesOnlyWhatItWrites) {
@@ -189,6 +191,8 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_EQ(c.realtime.priority, 80);
   EXPECT_EQ(c.realtime.cpu, 1);
   EXPECT_FALSE(c.realtime.lock_memory);
+  EXPECT_EQ(c.recorder.cycles, 500);
+  EXPECT_EQ(c.recorder.dir, "/tmp/juggler-recorder");
 }
 
 TEST(CfgRobotModel, Iiwa7LimitsAreConvertedToRadians) {

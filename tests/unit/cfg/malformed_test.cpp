@@ -82,6 +82,7 @@ const Malformed kCases[] = {
      "expected an integer in [1, 99], got 100"},
     {"not_a_bool.yaml", "", 4, "realtime.lock_memory",
      "expected true or false, got the string \"yes\""},
+    {"recorder_cycles.yaml", "", 4, "recorder.cycles", "expected an integer in [1, 20000], got 0"},
 };
 
 void PrintTo(const Malformed& c, std::ostream* out) { *out << c.fixture; }
