@@ -157,10 +157,6 @@ struct Choice {  // a bool written as one of two names
   const char* yes;
   const char* no;
 };
-template <class M>
-struct Flattened {  // a map's entries as top-level fields
-  M& map;
-};
 template <class T>
 NullUnless<T> null_unless(T& value, bool present) {
   return {value, present};
@@ -169,9 +165,14 @@ template <class B>
 Choice<B> choice(B& value, const char* yes, const char* no) {
   return {value, yes, no};
 }
-template <class M>
-Flattened<M> flattened(M& map) {
-  return {map};
+template <class E, class N>
+struct FlattenedFigures {  // the numbers' and the names' entries as top-level fields, by name
+  E& numbers;
+  N& names;
+};
+template <class E, class N>
+FlattenedFigures<E, N> flattened(E& numbers, N& names) {
+  return {numbers, names};
 }
 
 template <class S, class F>
@@ -203,8 +204,7 @@ void for_each_field(S& s, F&& f) {
   f("apex_samples", s.apex_samples);
   f("lateral_samples", s.lateral_samples);
   f("max_measured_joint_velocity_ratio", s.max_measured_joint_velocity_ratio);
-  f("", flattened(s.extra));
-  f("", flattened(s.names));
+  f("", flattened(s.extra, s.names));
   f("interrupted", s.interrupted);
   f("final_mode", s.final_mode);
 }
@@ -226,11 +226,21 @@ struct JsonWriter {
     j[key] = Json::object();
     for (const auto& [kind, n] : faults) j[key][kind] = n;
   }
-  void operator()(const char*, Flattened<const std::map<std::string, double>> extra) {
-    for (const auto& [key, v] : extra.map) j[key] = json_number(v);
-  }
-  void operator()(const char*, Flattened<const std::map<std::string, std::string>> names) {
-    for (const auto& [key, v] : names.map) j[key] = v.empty() ? Json(nullptr) : Json(v);
+  void operator()(const char*, FlattenedFigures<const std::map<std::string, double>,
+                                                const std::map<std::string, std::string>>
+                                   figures) {
+    // Merged in name order (the JSON keeps insertion order); a name "" is null.
+    auto n = figures.numbers.begin();
+    auto t = figures.names.begin();
+    while (n != figures.numbers.end() || t != figures.names.end()) {
+      if (t == figures.names.end() || (n != figures.numbers.end() && n->first < t->first)) {
+        j[n->first] = json_number(n->second);
+        ++n;
+      } else {
+        j[t->first] = t->second.empty() ? Json(nullptr) : Json(t->second);
+        ++t;
+      }
+    }
   }
 };
 
@@ -275,8 +285,10 @@ struct JsonReader {
       for (const auto& [kind, n] : x->items()) faults[kind] = n.get<std::uint64_t>();
     }
   }
-  void operator()(const char*, Flattened<std::map<std::string, double>>) {}  // after the rest
-  void operator()(const char*, Flattened<std::map<std::string, std::string>>) {}
+  void operator()(
+      const char*,
+      FlattenedFigures<std::map<std::string, double>, std::map<std::string, std::string>>) {
+  }  // after the rest
 };
 
 }  // namespace
@@ -413,7 +425,8 @@ std::string to_text(const Summary& s) {
     out +=
         "  FRI datagrams rejected: " + (rejected.empty() ? std::string("none") : rejected) + "\n";
   }
-  if (const auto policy = s.names.find("realtime_policy"); policy != s.names.end()) {
+  const auto policy = s.names.find("realtime_policy");
+  if (!s.simulated_time && policy != s.names.end()) {  // ignored in simulated time
     const auto mode = s.names.find("realtime_mode");
     std::snprintf(buf, sizeof buf, "  real time (%s): %s priority %.0f, CPU %s, memory %s\n",
                   mode == s.names.end() ? "?" : mode->second.c_str(), policy->second.c_str(),

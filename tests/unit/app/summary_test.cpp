@@ -5,7 +5,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -76,6 +78,27 @@ TEST(SummaryJson, WritesNullsWholeNumbersAndTheFieldsInTheReadmeOrder) {
   const nlohmann::ordered_json j = nlohmann::ordered_json::parse(text);
   EXPECT_EQ(j.begin().key(), "deployment");
   EXPECT_EQ((--j.end()).key(), "final_mode");
+}
+
+TEST(SummaryJson, NamedFiguresAreStringsAmongTheNumbersByNameAndReadBack) {
+  Summary s = some_summary();
+  s.extra = {{"a_number", 1.0}, {"c_number", 2.0}};
+  s.names = {{"b_name", "SCHED_FIFO"}, {"d_none", ""}};
+  const std::string text = to_json(s);
+  const nlohmann::ordered_json j = nlohmann::ordered_json::parse(text);
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : j.items()) {
+    if (key == "a_number" || key == "b_name" || key == "c_number" || key == "d_none") {
+      keys.push_back(key);
+    }
+  }
+  EXPECT_EQ(keys, (std::vector<std::string>{"a_number", "b_name", "c_number", "d_none"}));
+  EXPECT_EQ(j["b_name"], "SCHED_FIFO");
+  EXPECT_TRUE(j["d_none"].is_null());  // no name: null
+  const Summary back = summary_from_json(text);
+  EXPECT_EQ(back.names, (std::map<std::string, std::string>{{"b_name", "SCHED_FIFO"}}));
+  EXPECT_EQ(back.extra.at("c_number"), 2.0);
+  EXPECT_EQ(back.extra.count("b_name"), 0U);
 }
 
 TEST(SummaryJson, TextThatIsNotASummaryIsRefused) {
