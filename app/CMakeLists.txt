@@ -1,11 +1,11 @@
-# Composition roots: the `juggler` controller and `juggler-emulator` (emulator/).
-# juggler_app_core is the deployment-neutral part (run loop, lifecycle, telemetry, metrics, the
-# command line); juggler_app adds the registry of the deployments `juggler` runs.
-add_library(juggler_app_core STATIC campaign.cpp cmaes.cpp cli.cpp cli_common.cpp csv.cpp interrupts.cpp tune.cpp metrics.cpp realtime.cpp run.cpp telemetry.cpp
-  telemetry_log.cpp)
+# The composition root of `juggler`. juggler_app_core is the deployment-neutral part (run loop,
+# lifecycle, telemetry, metrics, the command line); juggler_app adds the registry of the
+# deployments `juggler` runs.
+add_library(juggler_app_core STATIC campaign.cpp cmaes.cpp cli.cpp tune.cpp metrics.cpp run.cpp
+  telemetry.cpp telemetry_log.cpp)
 target_include_directories(juggler_app_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(juggler_app_core PUBLIC juggler_core juggler_cfg Threads::Threads Eigen3::Eigen
-  PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json juggler_warnings)
+target_link_libraries(juggler_app_core PUBLIC juggler_core juggler_cfg juggler_common juggler_platform
+  Threads::Threads Eigen3::Eigen PRIVATE CLI11::CLI11 juggler_warnings)
 
 add_library(juggler_app STATIC deployments.cpp)
 target_link_libraries(juggler_app PUBLIC juggler_app_core juggler_sim juggler_hil PRIVATE juggler_warnings)
@@ -24,4 +24,3 @@ target_link_libraries(juggler_app_core PRIVATE yaml-cpp)
 add_executable(juggler juggler_main.cpp)
 target_link_libraries(juggler PRIVATE juggler_app juggler_warnings)
 install(TARGETS juggler RUNTIME DESTINATION bin)
-add_subdirectory(emulator)

@@ -24,8 +24,8 @@
 #include <stdexcept>
 
 #include "cli.hpp"
-#include "csv.hpp"
 #include "juggler/cfg/tree.hpp"
+#include "juggler/common/csv.hpp"
 #include "run.hpp"
 
 namespace juggler::app {
@@ -175,7 +175,7 @@ int merge_main(int argc, char** argv) {
       ->required();
   cli.add_option("shards", shards, "shard directories (juggler campaign --shard K/N --out ...)")
       ->required();
-  if (const auto status = parse_command_line(cli, argc, argv, "juggler campaign merge"))
+  if (const auto status = common::parse_command_line(cli, argc, argv, "juggler campaign merge"))
     return *status;
   try {
     std::vector<EpisodeResult> rows;
@@ -213,7 +213,7 @@ int merge_main(int argc, char** argv) {
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler %s\n", e.what());
-    return kExitFault;
+    return common::kExitFault;
   }
 }
 
@@ -512,7 +512,7 @@ class PoolSignals {
   for (const std::string& s : job.argv) cargv.push_back(const_cast<char*>(s.c_str()));
   cargv.push_back(nullptr);
   execv(cargv[0], cargv.data());
-  _exit(kExitExecFailed);
+  _exit(common::kExitExecFailed);
 }
 
 }  // namespace
@@ -646,7 +646,7 @@ std::vector<int> run_jobs(const std::vector<EpisodeJob>& jobs_list, unsigned job
     const bool killed = WIFSIGNALED(st) && stopped.count(pid) > 0;
     const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
     // An interrupted episode is no result: it ran short of its duration.
-    if (killed || (WIFEXITED(st) && code == kExitInterrupted)) continue;
+    if (killed || (WIFEXITED(st) && code == common::kExitInterrupted)) continue;
     status[index] = code;
     if (journal != nullptr && !jobs_list[index].key.empty())
       journal->record(jobs_list[index].key, code);
@@ -764,8 +764,8 @@ EpisodeResult read_episode_result(const Episode& e, int exit_status,
   r.end_reason = !sum                                  ? "error"
                  : sum->end_reason == EndReason::kNone ? "none"
                                                        : to_string(sum->end_reason);
-  if (r.exit_status == kExitFault && r.end_reason == "none") r.end_reason = "fault";
-  r.success = r.exit_status == kExitOk && r.end_reason == "none";
+  if (r.exit_status == common::kExitFault && r.end_reason == "none") r.end_reason = "fault";
+  r.success = r.exit_status == common::kExitOk && r.end_reason == "none";
   if (!sum) {
     r.sim_time_s = r.time_to_end_s = r.lateral_rms_m = r.apex_mean_m = r.apex_std_m =
         r.apex_error_m = r.restitution_estimate = std::nan("");
@@ -802,13 +802,14 @@ std::string episodes_csv(const std::vector<EpisodeResult>& rows) {
         if (k == key) value = v;
       }
       out += ',';
-      out += csv_field(value);  // (not "," + ...: GCC 12's -Wrestrict misfires on that at -O3)
+      out +=
+          common::csv_field(value);  // (not "," + ...: GCC 12's -Wrestrict misfires on that at -O3)
     }
     out += "," + std::to_string(r.exit_status) + "," + (r.success ? "1" : "0") + "," +
            r.end_reason + "," + fmt(r.sim_time_s) + "," + fmt(r.time_to_end_s) + "," +
            std::to_string(r.hits) + "," + fmt(r.lateral_rms_m) + "," + fmt(r.apex_mean_m) + "," +
-           fmt(r.apex_error_m) + "," + fmt(r.restitution_estimate) + "," + csv_field(r.command) +
-           "\n";
+           fmt(r.apex_error_m) + "," + fmt(r.restitution_estimate) + "," +
+           common::csv_field(r.command) + "\n";
   }
   return out;
 }
@@ -824,7 +825,7 @@ std::vector<EpisodeResult> parse_episodes_csv(const std::string& text, const std
     ++line_no;
     if (line_no == 1) continue;  // the header
     if (line.empty()) continue;
-    const std::vector<std::string> f = split_csv_line(line);
+    const std::vector<std::string> f = common::split_csv_line(line);
     if (f.size() != expected) {
       throw std::runtime_error(file + ":" + std::to_string(line_no) + ": expected " +
                                std::to_string(expected) + " fields, got " +
@@ -961,14 +962,14 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   std::string file, out_dir, shard_text, data_dir, resume_dir;
   std::optional<std::uint64_t> episodes_opt;
   std::optional<double> duration_opt;
-  unsigned jobs = default_jobs();
+  unsigned jobs = common::default_jobs();
   bool quiet = false;
   cli.add_option("file", file, "campaign file (cfg/campaigns/*.yaml)")->required();
   cli.add_option("--episodes", episodes_opt, "episodes (default: the file's)")
       ->check(CLI::PositiveNumber);
   cli.add_option("--duration", duration_opt, "simulated seconds per episode (default: the file's)")
       ->check(CLI::PositiveNumber);
-  add_jobs_option(cli, jobs);
+  common::add_jobs_option(cli, jobs);
   cli.add_option(
       "--shard", shard_text,
       "run shard K of N (episodes i with i % N == K-1); default from SLURM_ARRAY_TASK_ID/COUNT");
@@ -976,13 +977,14 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   cli.add_option("--resume", resume_dir,
                  "resume the interrupted campaign whose --out was DIR: run only the episodes it "
                  "lacks (same file and options)");
-  add_episode_data_dir_option(cli, data_dir);
-  add_quiet_flag(cli, quiet);
-  if (const auto status = parse_command_line(cli, argc, argv, "juggler campaign")) return *status;
+  common::add_episode_data_dir_option(cli, data_dir);
+  common::add_quiet_flag(cli, quiet);
+  if (const auto status = common::parse_command_line(cli, argc, argv, "juggler campaign"))
+    return *status;
   if (!resume_dir.empty() && !out_dir.empty() && out_dir != resume_dir) {
     std::fprintf(stderr, "juggler campaign: --resume DIR writes into DIR; drop --out %s\n",
                  out_dir.c_str());
-    return kExitUsage;
+    return common::kExitUsage;
   }
   const bool resume = !resume_dir.empty();
   if (resume) out_dir = resume_dir;
@@ -1000,13 +1002,13 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
   if (!shard_text.empty() && !parse_shard(shard_text, shard_k, shard_n)) {
     std::fprintf(stderr, "juggler campaign: --shard: expected K/N with 1 <= K <= N, got %s\n",
                  shard_text.c_str());
-    return kExitUsage;
+    return common::kExitUsage;
   }
 
   CampaignSpec spec;
   cfg::Config base;
   std::vector<Episode> all;
-  if (const auto status = load_or_usage_error([&] {
+  if (const auto status = common::load_or_usage_error([&] {
         spec = load_campaign(file);
         if (episodes_opt) spec.episodes = *episodes_opt;
         if (duration_opt) spec.duration_s = *duration_opt;
@@ -1051,8 +1053,8 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
       "\nduration_s=" + duration + "\nshard=" + std::to_string(shard_k) + "/" +
       std::to_string(shard_n) + "\ndata_dir=" + data_dir + "\n";
   if (resume) {
-    if (const auto status =
-            load_or_usage_error([&] { check_resume_key("juggler campaign", out_dir, key); })) {
+    if (const auto status = common::load_or_usage_error(
+            [&] { check_resume_key("juggler campaign", out_dir, key); })) {
       return *status;
     }
   }
@@ -1132,7 +1134,7 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
                  "juggler campaign: interrupted: %zu of %zu episodes finished, kept in "
                  "%s/episodes.csv; resume with: %s\n",
                  rows.size(), all.size(), out_dir.c_str(), resume_line.c_str());
-    return kExitInterrupted;
+    return common::kExitInterrupted;
   }
   std::printf(
       "campaign %s: %zu of %zu episodes juggling to the end; wrote %s/episodes.csv and "

@@ -27,7 +27,7 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
       return subcommand(argc - 1, argv + 1, deployments);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "juggler %s: %s\n", name.c_str(), e.what());
-      return kExitFault;
+      return common::kExitFault;
     }
   }
   CLI::App cli{"juggler: KUKA LBR iiwa paddle-juggling controller (see README.md)"};
@@ -56,14 +56,14 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
             return {};
           },
           "> 0"));
-  add_seed_option(cli, seed);
-  add_set_option(cli, overrides);
-  add_summary_option(cli, summary_file);
+  common::add_seed_option(cli, seed);
+  common::add_set_option(cli, overrides);
+  common::add_summary_option(cli, summary_file);
   cli.add_option("--log", log_dir, "write CSV telemetry and a PNG plot into this directory");
   cli.add_option("--data-dir", data_dir,
                  "data directory (robot models ...); default $JUGGLER_DATA_DIR, else "
                  "<bindir>/../share/juggler");
-  add_quiet_flag(cli, quiet);
+  common::add_quiet_flag(cli, quiet);
   config_opt->excludes(check_opt);
   std::string replay_dir, replay_config;
   CLI::App* replay = cli.add_subcommand(
@@ -72,7 +72,7 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   replay->add_option("--config", replay_config,
                      "take the robot and the axis from this config "
                      "instead of DIR/run.json");
-  if (const auto status = parse_command_line(cli, argc, argv, "juggler", [&] {
+  if (const auto status = common::parse_command_line(cli, argc, argv, "juggler", [&] {
         if (config_file.empty() && check_file.empty() && !replay->parsed()) {
           throw CLI::RequiredError("--config or --check-config");
         }
@@ -83,7 +83,7 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   if (replay->parsed()) return replay_command(replay_dir, replay_config, deployments);
 
   cfg::Config config;
-  if (const auto status = load_or_usage_error([&] {
+  if (const auto status = common::load_or_usage_error([&] {
         std::vector<std::string> all = overrides;
         if (seed) all.push_back("seed=" + std::to_string(*seed));
         cfg::LoadOptions load;
@@ -115,13 +115,13 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
     const RunResult result = run(config, deployments, options);
     std::cout << to_text(result.summary);
     if (!summary_file.empty() &&
-        !write_file_or_report(summary_file, to_json(result.summary), "juggler")) {
-      return kExitFault;
+        !common::write_file_or_report(summary_file, to_json(result.summary), "juggler")) {
+      return common::kExitFault;
     }
     return result.exit_status;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler: %s\n", e.what());
-    return kExitFault;
+    return common::kExitFault;
   }
 }
 

@@ -6,7 +6,7 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "json.hpp"
+#include "juggler/common/json.hpp"
 
 namespace juggler::app {
 namespace {
@@ -209,55 +209,55 @@ void for_each_field(S& s, F&& f) {
 }
 
 struct JsonWriter {
-  Json& j;
+  common::Json& j;
   void operator()(const char* key, const std::string& v) { j[key] = v; }
   void operator()(const char* key, bool v) { j[key] = v; }
-  void operator()(const char* key, double v) { j[key] = json_number(v); }
+  void operator()(const char* key, double v) { j[key] = common::json_number(v); }
   void operator()(const char* key, std::uint64_t v) { j[key] = v; }
   void operator()(const char* key, NullUnless<const double> v) {
-    j[key] = v.present ? json_number(v.value) : Json(nullptr);
+    j[key] = v.present ? common::json_number(v.value) : common::Json(nullptr);
   }
   void operator()(const char* key, Choice<const bool> v) { j[key] = v.value ? v.yes : v.no; }
   void operator()(const char* key, EndReason v) {
-    j[key] = v == EndReason::kNone ? Json(nullptr) : Json(to_string(v));
+    j[key] = v == EndReason::kNone ? common::Json(nullptr) : common::Json(to_string(v));
   }
   void operator()(const char* key, const std::map<std::string, std::uint64_t>& faults) {
-    j[key] = Json::object();
+    j[key] = common::Json::object();
     for (const auto& [kind, n] : faults) j[key][kind] = n;
   }
   void operator()(const char*, Flattened<const std::map<std::string, double>> extra) {
-    for (const auto& [key, v] : extra.map) j[key] = json_number(v);
+    for (const auto& [key, v] : extra.map) j[key] = common::json_number(v);
   }
 };
 
 // Reads what JsonWriter wrote; a field absent or null keeps its default.
 struct JsonReader {
-  const Json& j;
+  const common::Json& j;
   std::vector<std::string> known;  // the fields read so far (the rest are `extra`)
-  const Json* field(const char* key) {
+  const common::Json* field(const char* key) {
     known.emplace_back(key);
     const auto it = j.find(key);
     return it == j.end() || it->is_null() ? nullptr : &*it;
   }
   void operator()(const char* key, std::string& v) {
-    if (const Json* x = field(key)) v = x->get<std::string>();
+    if (const common::Json* x = field(key)) v = x->get<std::string>();
   }
   void operator()(const char* key, bool& v) {
-    if (const Json* x = field(key)) v = x->get<bool>();
+    if (const common::Json* x = field(key)) v = x->get<bool>();
   }
   void operator()(const char* key, double& v) {
-    if (const Json* x = field(key)) v = x->get<double>();
+    if (const common::Json* x = field(key)) v = x->get<double>();
   }
   void operator()(const char* key, std::uint64_t& v) {
-    if (const Json* x = field(key)) v = x->get<std::uint64_t>();
+    if (const common::Json* x = field(key)) v = x->get<std::uint64_t>();
   }
   void operator()(const char* key, NullUnless<double> v) { (*this)(key, v.value); }
   void operator()(const char* key, Choice<bool> v) {
-    if (const Json* x = field(key)) v.value = x->get<std::string>() == v.yes;
+    if (const common::Json* x = field(key)) v.value = x->get<std::string>() == v.yes;
   }
   void operator()(const char* key, EndReason& v) {
     v = EndReason::kNone;
-    const Json* x = field(key);
+    const common::Json* x = field(key);
     if (x == nullptr) return;
     const std::string name = x->get<std::string>();
     for (EndReason r :
@@ -267,7 +267,7 @@ struct JsonReader {
     if (v == EndReason::kNone) throw std::runtime_error("unknown end_reason \"" + name + "\"");
   }
   void operator()(const char* key, std::map<std::string, std::uint64_t>& faults) {
-    if (const Json* x = field(key)) {
+    if (const common::Json* x = field(key)) {
       for (const auto& [kind, n] : x->items()) faults[kind] = n.get<std::uint64_t>();
     }
   }
@@ -277,7 +277,7 @@ struct JsonReader {
 }  // namespace
 
 std::string to_json(const Summary& s) {
-  Json j = Json::object();
+  common::Json j = common::Json::object();
   for_each_field(s, JsonWriter{j});
   return j.dump(2) + "\n";
 }
@@ -285,7 +285,7 @@ std::string to_json(const Summary& s) {
 Summary summary_from_json(const std::string& text) {
   Summary s;
   try {
-    const Json j = Json::parse(text);
+    const common::Json j = common::Json::parse(text);
     if (!j.is_object()) throw std::runtime_error("not a JSON object");
     JsonReader reader{j, {}};
     for_each_field(s, reader);

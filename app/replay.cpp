@@ -12,8 +12,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "csv.hpp"
-#include "exit_codes.hpp"
+#include "juggler/common/csv.hpp"
+#include "juggler/common/exit_codes.hpp"
 #include "juggler/core/estimator.hpp"
 #include "juggler/core/kinematics.hpp"
 #include "juggler/core/supervisor.hpp"
@@ -152,7 +152,7 @@ class CsvColumns {
  public:
   explicit CsvColumns(const std::string& header) {
     int i = 0;
-    for (const std::string& name : split_csv_line(header)) index_[name] = i++;
+    for (const std::string& name : common::split_csv_line(header)) index_[name] = i++;
   }
   [[nodiscard]] int find(const std::string& name) const {
     const auto it = index_.find(name);
@@ -385,9 +385,9 @@ ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) 
   };
   while (std::getline(csv, line)) {
     if (line.empty()) continue;
-    split_csv_line(line, fields);
+    common::split_csv_line(line, fields);
     row.clear();
-    for (const std::string& text : fields) row.push_back(csv_number(text));
+    for (const std::string& text : fields) row.push_back(common::csv_number(text));
     decode_name<core::Mode>(fields, c_mode, core::kModeKinds, row);
     decode_name<core::EstimatorHealth>(fields, c_health, core::kEstimatorHealthKinds, row);
     t = at(row, c_t);
@@ -535,7 +535,7 @@ int replay_command(const std::string& dir, const std::string& config_file,
     }
   } catch (const cfg::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    return kExitUsage;
+    return common::kExitUsage;
   }
   try {
     report(config_file.empty() ? write_replay_page(dir, read_run_json(dir))
@@ -543,7 +543,7 @@ int replay_command(const std::string& dir, const std::string& config_file,
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler: replay page not written: %s\n", e.what());
-    return kExitFault;
+    return common::kExitFault;
   }
 }
 

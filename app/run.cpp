@@ -8,11 +8,11 @@
 #include <memory>
 #include <optional>
 
-#include "interrupts.hpp"
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/core/executive.hpp"
 #include "juggler/hal/fields.hpp"
-#include "realtime.hpp"
+#include "juggler/platform/interrupts.hpp"
+#include "juggler/platform/realtime.hpp"
 #include "replay.hpp"
 #include "telemetry.hpp"
 #include "telemetry_log.hpp"
@@ -113,7 +113,7 @@ class DeploymentLifecycle {
 
 // The loop thread's real-time set-up (outside simulated time: there the loop is an ordinary
 // thread); a failure to apply it is one line.
-void enter_realtime(std::optional<LoopRealtime>& realtime, const cfg::Config& config) {
+void enter_realtime(std::optional<platform::LoopRealtime>& realtime, const cfg::Config& config) {
   try {
     realtime.emplace(config.realtime, "juggler");
   } catch (const std::exception& e) {
@@ -225,7 +225,7 @@ LoopEnd run_loop(const Loop& loop, Progress& progress) {
   StampedJointSpeed joint_speed(loop.period_s);  // the measured joints' speed (no ground truth)
   hal::Nanos end_requested_ns = 0;
   while (true) {
-    const int interrupts = InterruptScope::count();
+    const int interrupts = platform::InterruptScope::count();
     if (loop.brakes_at_end && interrupts >= 2) {
       end.aborted = true;  // the operator's second Ctrl-C: stop answering now
       break;
@@ -276,7 +276,7 @@ Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end,
   }
   sum.final_mode =
       end.ending && !executive.faults().any() ? end.mode_at_end : core::to_string(executive.mode());
-  sum.interrupted = InterruptScope::count() > 0;
+  sum.interrupted = platform::InterruptScope::count() > 0;
   hal::Figures figures;
   hal::append_fields_of(figures, "monitor_", [&](auto&& f) {
     hal::for_each_check_field(executive.monitor().counters(), f);
@@ -340,17 +340,17 @@ bool report_telemetry(const TelemetryPipeline& telemetry, const TelemetryLog* lo
   return write_replay(options.log_dir, config, period_s);
 }
 
-// The exit status (app/exit_codes.hpp), with its one-line reasons on stderr; a run that never saw
+// The exit status (juggler/common/exit_codes.hpp), with its one-line reasons on stderr; a run that never saw
 // a ball gets its verdict here (`sum`'s end reason).
 int exit_status_of(Summary& sum, const LoopEnd& end, const core::Executive& executive,
                    const hal::Deployment& deployment, const std::string& deactivate_error,
                    bool replay_written) {
-  int status = kExitOk;
+  int status = common::kExitOk;
   const bool faulted = executive.faults().any() ||
                        (end.outcome == core::CycleOutcome::kStopped && !end.ending) ||
                        end.end_overran;
   if (faulted) {
-    status = kExitFault;
+    status = common::kExitFault;
     // One line for the operator: which faults stopped the arm, in the order of their kinds.
     std::string reason;
     for (std::size_t k = 0; k < core::kFaultKinds; ++k) {
@@ -376,13 +376,13 @@ int exit_status_of(Summary& sum, const LoopEnd& end, const core::Executive& exec
     // A run that reached its end without one ball sample: a verdict, with where it looked.
     sum.end_reason = EndReason::kNoBall;
     sum.time_to_end_s = sum.sim_time_s;
-    status = kExitDropped;
+    status = common::kExitDropped;
     std::fprintf(stderr, "juggler: no ball: not one sample accepted in %.1f s from %s\n",
                  sum.sim_time_s, deployment.ball_source_description().c_str());
   } else if (sum.end_reason != EndReason::kNone) {
-    status = kExitDropped;  // a verdict: a drop, a carry or a stall
+    status = common::kExitDropped;  // a verdict: a drop, a carry or a stall
   } else if (sum.interrupted) {
-    status = kExitInterrupted;
+    status = common::kExitInterrupted;
   }
   if (end.aborted) {
     std::fprintf(stderr,
@@ -391,9 +391,9 @@ int exit_status_of(Summary& sum, const LoopEnd& end, const core::Executive& exec
   }
   if (!deactivate_error.empty()) {
     std::fprintf(stderr, "juggler: %s\n", deactivate_error.c_str());
-    if (status == kExitOk) status = kExitFault;
+    if (status == common::kExitOk) status = common::kExitFault;
   }
-  if (!replay_written && status == kExitOk) status = kExitFault;
+  if (!replay_written && status == common::kExitOk) status = common::kExitFault;
   return status;
 }
 
@@ -444,7 +444,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   // Ordinary threads first: threads started under the real-time scope would inherit it.
   telemetry.start();
   // Real-time to the end: the reason and the exit follow a stop promptly even on a loaded machine.
-  std::optional<LoopRealtime> realtime;
+  std::optional<platform::LoopRealtime> realtime;
   if (!deployment.simulated_time()) enter_realtime(realtime, config);
   lifecycle.activate();
   // Every helper thread exists now (the deployment's, the telemetry drain): real-time, below the
@@ -463,7 +463,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
       params.supervisor.hold_duration_s + params.supervisor.end_settle_s + kEndMargin_s};
   LoopEnd end;
   {
-    InterruptScope interrupts;
+    platform::InterruptScope interrupts;
     Progress progress(options.progress, options.duration_s);
     end = run_loop(loop, progress);
   }

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "exit_codes.hpp"
 #include "juggler/cfg/config.hpp"
+#include "juggler/common/exit_codes.hpp"
 #include "juggler/hal/deployment.hpp"
 #include "metrics.hpp"
 
@@ -24,7 +24,7 @@ struct RunOptions {
 
 struct RunResult {
   Summary summary;
-  int exit_status = kExitOk;
+  int exit_status = common::kExitOk;
 };
 
 /// A backend that could not be built or failed a lifecycle step. `what()` is one line naming the

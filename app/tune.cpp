@@ -463,7 +463,7 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   std::string file, out_dir, data_dir, resume_dir;
   std::optional<int> generations_opt, population_opt;
   std::optional<std::uint64_t> seed_opt;
-  unsigned jobs = default_jobs();
+  unsigned jobs = common::default_jobs();
   bool quiet = false;
   cli.add_option("file", file, "tune file (cfg/tune/*.yaml)")->required();
   cli.add_option("--out", out_dir, "output directory (default out/tune-NAME)");
@@ -475,20 +475,21 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   cli.add_option("--population", population_opt, "CMA-ES population (default: the file's)")
       ->check(CLI::Range(2, 1000));
   cli.add_option("--seed", seed_opt, "CMA-ES seed (default: the file's)");
-  add_jobs_option(cli, jobs);
-  add_episode_data_dir_option(cli, data_dir);
-  add_quiet_flag(cli, quiet);
-  if (const auto status = parse_command_line(cli, argc, argv, "juggler tune")) return *status;
+  common::add_jobs_option(cli, jobs);
+  common::add_episode_data_dir_option(cli, data_dir);
+  common::add_quiet_flag(cli, quiet);
+  if (const auto status = common::parse_command_line(cli, argc, argv, "juggler tune"))
+    return *status;
   if (!resume_dir.empty() && !out_dir.empty() && out_dir != resume_dir) {
     std::fprintf(stderr, "juggler tune: --resume DIR writes into DIR; drop --out %s\n",
                  out_dir.c_str());
-    return kExitUsage;
+    return common::kExitUsage;
   }
   const bool resume = !resume_dir.empty();
   if (resume) out_dir = resume_dir;
   TuneSpec spec;
   cfg::Config base;
-  if (const auto status = load_or_usage_error([&] {
+  if (const auto status = common::load_or_usage_error([&] {
         spec = load_tune(file, deployments, data_dir);
         if (generations_opt) spec.generations = *generations_opt;
         if (population_opt) spec.population = *population_opt;
@@ -514,7 +515,7 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
                           "\nseed=" + std::to_string(spec.seed) + "\ndata_dir=" + data_dir + "\n";
   if (resume) {
     if (const auto status =
-            load_or_usage_error([&] { check_resume_key("juggler tune", out_dir, key); }))
+            common::load_or_usage_error([&] { check_resume_key("juggler tune", out_dir, key); }))
       return *status;
   }
   const std::string work = out_dir + "/episodes";
@@ -581,7 +582,7 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
                  done_generations < 0 ? "its start"
                                       : ("generation " + std::to_string(done_generations)).c_str(),
                  done_generations < 0 ? out_dir.c_str() : state_file.c_str(), resume_line.c_str());
-    return kExitInterrupted;
+    return common::kExitInterrupted;
   };
 
   Values start_values;
@@ -644,7 +645,7 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
       elapsed_before = t.elapsed_s;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "juggler tune: --resume %s: %s\n", out_dir.c_str(), e.what());
-      return kExitFault;
+      return common::kExitFault;
     }
     if (!quiet) {
       std::fprintf(stderr, "juggler tune: resuming %s after generation %d of %d\n", out_dir.c_str(),

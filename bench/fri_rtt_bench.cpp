@@ -45,9 +45,9 @@
 #include "juggler/fri/fri_client.hpp"
 #include "juggler/fri/fri_server.hpp"
 #include "juggler/fri/send_period.hpp"
-#include "juggler/fri/steady_clock.hpp"
 #include "juggler/fri/udp.hpp"
 #include "juggler/hal/latency_histogram.hpp"
+#include "juggler/platform/monotonic_clock.hpp"
 
 namespace {
 
@@ -58,9 +58,9 @@ using juggler::fri::FriServer;
 using juggler::fri::FriServerParams;
 using juggler::fri::Joints;
 using juggler::fri::Session;
-using juggler::fri::SteadyClock;
 using juggler::fri::UdpSocket;
 using juggler::hal::LatencyHistogram;
+using juggler::platform::MonotonicClock;
 namespace hal = juggler::hal;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
   cli.add_flag("--no-pin", no_pin, "leave the threads to the scheduler (no CPU affinity)");
   CLI11_PARSE(cli, argc, argv);
 
-  SteadyClock clock;
+  MonotonicClock clock;
   FriClientParams cp;
   cp.local_address = "127.0.0.1";
   cp.local_port = 0;

@@ -10,7 +10,7 @@ add_library(juggler_can STATIC src/socket.cpp src/ball_source.cpp src/ball_publi
 target_link_libraries(juggler_can PUBLIC juggler_can_codec juggler_hal PRIVATE juggler_warnings)
 
 add_executable(juggler-can-ball tools/can_ball_tool.cpp)
-target_link_libraries(juggler-can-ball PRIVATE juggler_can juggler_core CLI11::CLI11 juggler_warnings)
+target_link_libraries(juggler-can-ball PRIVATE juggler_can juggler_clock juggler_core CLI11::CLI11 juggler_warnings)
 install(TARGETS juggler-can-ball RUNTIME DESTINATION bin)
 
 # The `can:` section readers (hil/lab and the emulator), on the cfg tree reader.

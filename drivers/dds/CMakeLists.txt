@@ -35,7 +35,7 @@ add_library(juggler_dds STATIC
   src/state_reader.cpp
 )
 target_include_directories(juggler_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(juggler_dds PUBLIC juggler_hal juggler_dds_types PRIVATE yaml-cpp juggler_warnings)
+target_link_libraries(juggler_dds PUBLIC juggler_hal juggler_clock juggler_dds_types PRIVATE yaml-cpp juggler_warnings)
 
 # The pure sample check alone (no DDS), for the fuzzer.
 add_library(juggler_dds_check STATIC src/sample_check.cpp)

@@ -32,5 +32,5 @@ add_library(juggler_fri STATIC
   src/udp.cpp)
 target_include_directories(juggler_fri PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(juggler_fri
-  PUBLIC juggler_hal
+  PUBLIC juggler_hal juggler_clock
   PRIVATE juggler_fri_proto juggler_warnings)

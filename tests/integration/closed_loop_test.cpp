@@ -70,7 +70,7 @@ TEST_P(ClosedLoop, JugglesSixtySecondsInsideTheLimits) {
   EXPECT_LE(s.lateral_rms_m, 0.05);
   EXPECT_GT(s.lateral_samples, 50u);  // it really juggled after the first 10 s
   EXPECT_GT(s.apex_samples, 50u);
-  EXPECT_EQ(r.exit_status, kExitOk);
+  EXPECT_EQ(r.exit_status, common::kExitOk);
   for (const auto& [kind, n] : s.faults) EXPECT_EQ(n, 0u) << kind;
 }
 
@@ -164,7 +164,7 @@ TEST_P(ClosedLoopUnknownBall, ApexWithinFivePercentOnlyWithTheOnlineRestitution)
                  static_cast<int>(s.extra.at("estimator_restitution") * 1000.0));
   ASSERT_FALSE(s.dropped) << "dropped at " << s.time_to_drop_s << " s";
   ASSERT_GT(s.apex_samples, 15u);
-  EXPECT_EQ(r.exit_status, kExitOk);
+  EXPECT_EQ(r.exit_status, common::kExitOk);
   EXPECT_EQ(s.rt_heap_allocations, 0u);
   if (c.online) {
     EXPECT_NEAR(s.apex_height_mean_m, target_m, 0.05 * target_m);
@@ -222,7 +222,7 @@ DragRun run_tennis_ball(const char* engine, bool drag_online) {
   const Summary& s = r.summary;
   std::printf("%s", to_text(s).c_str());
   EXPECT_FALSE(s.dropped) << "dropped at " << s.time_to_drop_s << " s";
-  EXPECT_EQ(r.exit_status, kExitOk);
+  EXPECT_EQ(r.exit_status, common::kExitOk);
   EXPECT_EQ(s.rt_heap_allocations, 0u);
   EXPECT_GT(s.apex_samples, 15u);
   out.apex_error_m = std::abs(s.apex_height_mean_m - config.law.apex_height_m);

@@ -25,6 +25,7 @@
 #include "juggler/can/ball_publisher.hpp"
 #include "juggler/can/ball_source.hpp"
 #include "juggler/core/alloc_guard.hpp"
+#include "juggler/platform/monotonic_clock.hpp"
 
 namespace {
 
@@ -33,11 +34,6 @@ using can::Verdict;
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
-
-class MonotonicClock final : public hal::Clock {
- public:
-  [[nodiscard]] hal::Nanos now() const noexcept override { return can::monotonic_ns(); }
-};
 
 bool parse_vec3(const std::string& text, double out[3]) {
   double v[3];
@@ -103,7 +99,7 @@ void print_summary(const can::CanBallSource& src, std::uint64_t printed, double 
 }
 
 int listen(can::CanParams params, std::uint64_t count, double seconds) {
-  MonotonicClock clock;
+  platform::MonotonicClock clock;
   can::CanBallSource src(params, clock);
   src.configure();
   src.activate();

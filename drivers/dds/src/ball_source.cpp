@@ -26,12 +26,6 @@ struct DdsBallSource::Buffers {
   dds_sample_info_t infos[kTakeBatch];
 };
 
-Nanos MonotonicClock::now() const noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<Nanos>(ts.tv_sec) * hal::kNanosPerSecond + ts.tv_nsec;
-}
-
 DdsBallSource::DdsBallSource(const DdsParams& params, const hal::Clock& clock)
     : params_(params), clock_(clock), filter_(params.check) {}
 

@@ -21,6 +21,7 @@
 
 #include "juggler/dds/ball_publisher.hpp"
 #include "juggler/dds/ball_source.hpp"
+#include "juggler/platform/monotonic_clock.hpp"
 
 namespace {
 
@@ -29,11 +30,12 @@ namespace hal = juggler::hal;
 using juggler::dds::DdsBallPublisher;
 using juggler::dds::DdsBallSource;
 using juggler::dds::DdsParams;
-using juggler::dds::MonotonicClock;
+
 using juggler::dds::RawBallSample;
 using juggler::dds::Verdict;
 using juggler::hal::BallObservation;
 using juggler::hal::Nanos;
+using juggler::platform::MonotonicClock;
 
 constexpr Nanos kSecond = hal::kNanosPerSecond;
 

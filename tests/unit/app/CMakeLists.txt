@@ -7,4 +7,4 @@ juggler_add_gtest(juggler_tune_tests SOURCES tune_test.cpp LIBS juggler_app_core
 juggler_add_gtest(juggler_telemetry_log_tests SOURCES telemetry_log_test.cpp LIBS juggler_app)
 juggler_add_gtest(juggler_summary_tests SOURCES summary_test.cpp LIBS juggler_app)
 target_link_libraries(juggler_summary_tests PRIVATE nlohmann_json::nlohmann_json)
-juggler_add_gtest(juggler_csv_tests SOURCES csv_test.cpp LIBS juggler_app_core)
+juggler_add_gtest(juggler_csv_tests SOURCES csv_test.cpp LIBS juggler_common)

@@ -158,11 +158,11 @@ TEST(Composition, UnknownDeploymentIsOneLineConfigErrorAtItsKey) {
   const fs::path dir = scratch_dir();
   const std::string file = write(dir / "moon.yaml", "base: " + kSimYaml + "\n\ndeployment: moon\n");
   const CliResult r = run_cli({"--config", file}, standard_deployments());
-  EXPECT_EQ(r.status, kExitUsage);
+  EXPECT_EQ(r.status, common::kExitUsage);
   EXPECT_EQ(r.err, file + ":3: deployment: expected one of hil, lab, sim, got moon\n");
   // lab is registered, so a lab config without its section fails at the section's required keys.
   const std::string lab = write(dir / "lab.yaml", "base: " + kSimYaml + "\ndeployment: lab\n");
-  EXPECT_EQ(run_cli({"--check-config", lab}, standard_deployments()).status, kExitUsage);
+  EXPECT_EQ(run_cli({"--check-config", lab}, standard_deployments()).status, common::kExitUsage);
 }
 
 TEST(Composition, RegistryPicksTheBackendAndItsSectionIsValidated) {
@@ -173,7 +173,7 @@ TEST(Composition, RegistryPicksTheBackendAndItsSectionIsValidated) {
   const std::string file = write(
       dir / "rig.yaml", "base: " + kSimYaml + "\ndeployment: rig\nrig:\n  fail_at: sometimes\n");
   const CliResult r = run_cli({"--check-config", file}, registry);
-  EXPECT_EQ(r.status, kExitUsage);
+  EXPECT_EQ(r.status, common::kExitUsage);
   EXPECT_EQ(r.err, file +
                        ":4: rig.fail_at: expected one of configure, consumers, period, activate, "
                        "never, got sometimes\n");
@@ -196,7 +196,7 @@ TEST(Composition, LifecycleFailureIsOneLineNamingTheBackendAndExitsTwo) {
         write(dir / "rig.yaml",
               "base: " + kSimYaml + "\ndeployment: rig\nrig: {fail_at: " + step + "}\n");
     const CliResult r = run_cli({"--config", file, "--quiet"}, registry);
-    EXPECT_EQ(r.status, kExitFault);
+    EXPECT_EQ(r.status, common::kExitFault);
     const std::string expected =
         step == "configure"
             ? "juggler: rig: configure failed: no controller answers at 192.0.2.1:30200 (timed "
@@ -221,7 +221,7 @@ TEST(Composition, EveryFailureAfterConfigureDeactivatesWhatWasConfigured) {
   const std::string no_period = write(
       dir / "period.yaml", "base: " + kSimYaml + "\ndeployment: rig\nrig: {fail_at: period}\n");
   const CliResult r = run_cli({"--config", no_period, "--quiet"}, registry);
-  EXPECT_EQ(r.status, kExitFault);
+  EXPECT_EQ(r.status, common::kExitFault);
   EXPECT_EQ(r.err, "juggler: rig: configure failed: the arm reports no send period\n");
   EXPECT_EQ(rig_calls(), (std::vector<int>{1, 0, 1}));
   // The telemetry log cannot be opened (its directory would be inside a file): after configure.
@@ -230,12 +230,13 @@ TEST(Composition, EveryFailureAfterConfigureDeactivatesWhatWasConfigured) {
   const std::string not_a_dir = write(dir / "plain-file", "x");
   const CliResult logged =
       run_cli({"--config", file, "--quiet", "--log", not_a_dir + "/log"}, registry);
-  EXPECT_EQ(logged.status, kExitFault);
+  EXPECT_EQ(logged.status, common::kExitFault);
   EXPECT_NE(logged.err.find("cannot create log directory"), std::string::npos) << logged.err;
   EXPECT_EQ(rig_calls(), (std::vector<int>{1, 0, 1}));
   // An orderly run deactivates once, not again on the way out.
   g_rig = {};
-  EXPECT_EQ(run_cli({"--config", file, "--quiet", "--duration", "0.2"}, registry).status, kExitOk);
+  EXPECT_EQ(run_cli({"--config", file, "--quiet", "--duration", "0.2"}, registry).status,
+            common::kExitOk);
   EXPECT_EQ(rig_calls(), (std::vector<int>{1, 1, 1}));
 }
 
@@ -277,7 +278,7 @@ TEST(Composition, RealtimeTryWarnsAndRunsEnforceRefusesWithOneLine) {
   const std::string try_file = write(
       dir / "try.yaml", base + "realtime: {mode: try, priority: 1, cpu: 0, lock_memory: false}\n");
   const CliResult tried = run_cli({"--config", try_file, "--quiet", "--duration", "0.2"}, registry);
-  EXPECT_EQ(tried.status, kExitOk) << tried.err;
+  EXPECT_EQ(tried.status, common::kExitOk) << tried.err;
   std::istringstream lines(tried.err);
   for (std::string line; std::getline(lines, line);) {
     EXPECT_EQ(line.rfind("juggler: realtime: cannot ", 0), 0U) << line;
@@ -292,7 +293,7 @@ TEST(Composition, RealtimeTryWarnsAndRunsEnforceRefusesWithOneLine) {
   const std::string enforce_file = write(
       dir / "enforce.yaml", base + "realtime: {mode: enforce, cpu: 1023, lock_memory: false}\n");
   const CliResult refused = run_cli({"--config", enforce_file, "--quiet"}, registry);
-  EXPECT_EQ(refused.status, kExitFault);
+  EXPECT_EQ(refused.status, common::kExitFault);
   EXPECT_EQ(refused.err,
             "juggler: realtime: cannot pin the loop thread to CPU 1023: Invalid argument\n");
   EXPECT_EQ(g_rig.configured, 1);

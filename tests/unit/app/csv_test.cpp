@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "csv.hpp"
+#include "juggler/common/csv.hpp"
 
 namespace juggler::app {
 namespace {
@@ -14,27 +14,28 @@ using Fields = std::vector<std::string>;
 
 TEST(Csv, AFieldWithACommaAQuoteOrANewlineIsQuotedAndSplitsBack) {
   const std::string command = "juggler --set 'law.center=[0.8, 0.1]' --note \"a\"";
-  EXPECT_EQ(csv_field("plain"), "plain");
-  EXPECT_EQ(csv_field("a,b"), "\"a,b\"");
-  EXPECT_EQ(csv_field("say \"hi\""), "\"say \"\"hi\"\"\"");
-  const std::string line = "1," + csv_field(command) + ",," + csv_field("two\nlines");
-  EXPECT_EQ(split_csv_line(line), (Fields{"1", command, "", "two\nlines"}));
+  EXPECT_EQ(common::csv_field("plain"), "plain");
+  EXPECT_EQ(common::csv_field("a,b"), "\"a,b\"");
+  EXPECT_EQ(common::csv_field("say \"hi\""), "\"say \"\"hi\"\"\"");
+  const std::string line =
+      "1," + common::csv_field(command) + ",," + common::csv_field("two\nlines");
+  EXPECT_EQ(common::split_csv_line(line), (Fields{"1", command, "", "two\nlines"}));
 }
 
 TEST(Csv, ALinesCarriageReturnIsNotPartOfItsLastField) {
-  EXPECT_EQ(split_csv_line("t_s,q1\r"), (Fields{"t_s", "q1"}));
-  EXPECT_EQ(split_csv_line(""), (Fields{""}));
+  EXPECT_EQ(common::split_csv_line("t_s,q1\r"), (Fields{"t_s", "q1"}));
+  EXPECT_EQ(common::split_csv_line(""), (Fields{""}));
   std::vector<std::string> reused{"stale"};
-  split_csv_line("a,b", reused);
+  common::split_csv_line("a,b", reused);
   EXPECT_EQ(reused, (Fields{"a", "b"}));
 }
 
 TEST(Csv, ANumberIsNanUnlessTheWholeFieldIsOne) {
-  EXPECT_EQ(csv_number("0.25"), 0.25);
-  EXPECT_EQ(csv_number("-3e-3"), -3e-3);
-  EXPECT_TRUE(std::isnan(csv_number("")));
-  EXPECT_TRUE(std::isnan(csv_number("JUGGLING")));
-  EXPECT_TRUE(std::isnan(csv_number("1.5 m")));
+  EXPECT_EQ(common::csv_number("0.25"), 0.25);
+  EXPECT_EQ(common::csv_number("-3e-3"), -3e-3);
+  EXPECT_TRUE(std::isnan(common::csv_number("")));
+  EXPECT_TRUE(std::isnan(common::csv_number("JUGGLING")));
+  EXPECT_TRUE(std::isnan(common::csv_number("1.5 m")));
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-# tests for the emulator's own parts (app/emulator)
+# tests for the emulator's own parts (emulator/)
 juggler_add_gtest(juggler_emulator_tests
   SOURCES
     link_faults_test.cpp

@@ -10,6 +10,7 @@
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/dds/ball_publisher.hpp"
 #include "juggler/dds/ball_source.hpp"
+#include "juggler/platform/monotonic_clock.hpp"
 #include "support.hpp"
 
 extern char** environ;
@@ -42,7 +43,7 @@ TEST(DdsInterop, ReaderGetsSamplesFromAnotherProcessOnItsOwnClock) {
   p.check.max_age_ns = 2 * hal::kNanosPerSecond;
   p.reader_depth = 512;
   p.check.tracker_ids.ids[0] = 9;  // the tool publishes as tracker 9
-  MonotonicClock clock;
+  platform::MonotonicClock clock;
   DdsBallSource source(p, clock);  // kEstimate: the tool stamps 77 s ahead of our clock
   source.configure();
   const Nanos started = clock.now();
@@ -102,7 +103,7 @@ TEST(DdsInterop, PollOfSamplesFromAnotherProcessAllocatesNothing) {
   p.check.max_age_ns = 2 * hal::kNanosPerSecond;
   p.reader_depth = 512;
   p.check.tracker_ids.ids[0] = 9;
-  MonotonicClock clock;
+  platform::MonotonicClock clock;
   DdsBallSource source(p, clock);
   source.configure();
   const pid_t pid =
@@ -142,7 +143,7 @@ TEST(DdsInterop, PublisherReachesAReaderInAnotherProcess) {
   ASSERT_TRUE(eventually([&] { return publisher.matched_readers() >= 1; }, 20.0));
   // Matched here does not yet mean matched there (best effort drops what the reader cannot place).
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  MonotonicClock clock;
+  platform::MonotonicClock clock;
   // More than the reader expects, paced, so a few losses, or samples held back while its clock
   // re-locks after a stall on a loaded machine, do not matter.
   for (std::uint32_t k = 0; k < 330; ++k) {

@@ -25,6 +25,7 @@
 #include "juggler/dds/state_publisher.hpp"
 #include "juggler/dds/state_reader.hpp"
 #include "juggler/dds/wire/juggler_state.h"
+#include "juggler/platform/monotonic_clock.hpp"
 #include "support.hpp"
 
 namespace juggler::dds {
@@ -69,7 +70,7 @@ struct Pair {
     return n;
   }
   DdsParams params;
-  MonotonicClock clock;
+  platform::MonotonicClock clock;
   DdsBallSource source;
   DdsBallPublisher publisher;
 };
@@ -152,7 +153,7 @@ TEST(DdsBallSource, DetectsATrackerRestartAndPassesItOn) {
   // The tracker stamps with our clock: every sample passes at once, the restart itself included
   // (with an estimated clock, samples written back to back may be held for clock sync or step).
   p.check.clock = TrackerClock::kSameAsHal;
-  MonotonicClock clock;
+  platform::MonotonicClock clock;
   DdsBallSource source(p, clock);
   source.configure();
   std::vector<hal::BallObservation> got;
@@ -290,7 +291,7 @@ TEST(DdsBallPublisher, PublishAllocatesNothingOnceTheInstanceIsRegistered) {
 }
 
 TEST(DdsBallSource, PollBeforeConfigureIsATransportFault) {
-  MonotonicClock clock;
+  platform::MonotonicClock clock;
   DdsBallSource source(loopback_params("unconfigured"), clock);
   hal::BallObservation buf[2];
   EXPECT_EQ(source.poll(buf), -1);
@@ -299,7 +300,7 @@ TEST(DdsBallSource, PollBeforeConfigureIsATransportFault) {
 TEST(DdsBallSource, BindsTheConfiguredInterfaceAsCycloneReportsIt) {
   DdsParams p = loopback_params("bound");
   p.domain_id = 41;  // a domain of this test alone, so this configure creates it
-  MonotonicClock clock;
+  platform::MonotonicClock clock;
   DdsBallSource source(p, clock);
   source.configure();
   const std::string selected = selected_interfaces(41);
@@ -312,7 +313,7 @@ TEST(DdsBallSource, BindsTheConfiguredInterfaceAsCycloneReportsIt) {
 TEST(DdsBallSource, ConfigureFailsWithOneLineNamingAnInterfaceThisMachineLacks) {
   DdsParams p = loopback_params("nosuch");
   p.network_interface = "nosuch0";
-  MonotonicClock clock;
+  platform::MonotonicClock clock;
   DdsBallSource source(p, clock);
   try {
     source.configure();
@@ -360,7 +361,7 @@ TEST(DdsBallSource, RefusesAnXmlThatMakesCycloneBindAnotherInterface) {
   p.domain_id = 42;
   p.config_path = xml_path;
   p.network_interface = "lo";
-  MonotonicClock clock;
+  platform::MonotonicClock clock;
   DdsBallSource source(p, clock);
   try {
     source.configure();
@@ -377,7 +378,7 @@ TEST(DdsBallSource, RefusesAnXmlThatMakesCycloneBindAnotherInterface) {
 TEST(DdsBallSource, RefusesASecondUserOfADomainWithAnotherConfig) {
   DdsParams first = loopback_params("twice");
   first.domain_id = 43;
-  MonotonicClock clock;
+  platform::MonotonicClock clock;
   DdsBallSource a(first, clock);
   a.configure();
   DdsParams second = first;
@@ -391,7 +392,7 @@ TEST(DdsBallSource, RefusesASecondUserOfADomainWithAnotherConfig) {
 TEST(DdsBallSource, ConfigureFailsWithAMessageForAMissingXml) {
   DdsParams p = loopback_params("noxml");
   p.config_path = "/nonexistent/cyclone.xml";
-  MonotonicClock clock;
+  platform::MonotonicClock clock;
   DdsBallSource source(p, clock);
   try {
     source.configure();

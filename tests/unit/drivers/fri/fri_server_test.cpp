@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "juggler/fri/fri_client.hpp"
-#include "juggler/fri/steady_clock.hpp"
+#include "juggler/platform/monotonic_clock.hpp"
 #include "lockstep.hpp"
 #include "scripted_controller.hpp"
 
@@ -31,7 +31,7 @@ using testing::server_params;
 using testing::to_vec;
 
 TEST(FriServerParams, ASendPeriodThatIsNotWholeMillisecondsIsRejectedAtOpen) {
-  SteadyClock clock;
+  platform::MonotonicClock clock;
   FriServerParams p = server_params(1);
   p.send_period_s = 0.0015;
   FriServer server(p, clock);
@@ -298,7 +298,7 @@ class StrictRobot : public ::testing::Test {
     return {};
   }
 
-  SteadyClock clock;
+  platform::MonotonicClock clock;
   UdpSocket socket;
   std::unique_ptr<FriServer> server;
   std::uint32_t client_seq = 0;
@@ -609,7 +609,7 @@ TEST_F(StrictRobot, CommandingIsNotEnteredAtFairEvenWhenKeptThere) {
 
 // The server on its own thread at a real 10 ms period, the client in this thread's loop.
 TEST(FriClientServer, ThreadedSessionReachesCommandingActiveAtARealPeriod) {
-  SteadyClock clock;
+  platform::MonotonicClock clock;
   FriServerParams sp = server_params(10);
   FriServer server(sp, clock);
   server.open(kHome);

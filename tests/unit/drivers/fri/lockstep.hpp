@@ -8,7 +8,7 @@
 
 #include "juggler/fri/fri_client.hpp"
 #include "juggler/fri/fri_server.hpp"
-#include "juggler/fri/steady_clock.hpp"
+#include "juggler/platform/monotonic_clock.hpp"
 #include "scripted_controller.hpp"
 
 namespace juggler::fri::testing {
@@ -105,7 +105,7 @@ class LockStep : public ::testing::Test {
     return -1;
   }
 
-  SteadyClock clock;
+  platform::MonotonicClock clock;
   std::unique_ptr<FriServer> server;
   std::unique_ptr<FriClient> client;
   int ticks = 0;

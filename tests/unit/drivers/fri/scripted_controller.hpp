@@ -13,8 +13,8 @@
 
 #include "juggler/fri/codec.hpp"
 #include "juggler/fri/fri_client.hpp"
-#include "juggler/fri/steady_clock.hpp"
 #include "juggler/fri/udp.hpp"
+#include "juggler/platform/monotonic_clock.hpp"
 
 namespace juggler::fri::testing {
 
@@ -25,7 +25,7 @@ class JumpClock final : public hal::Clock {
   void jump(double seconds) noexcept { jump_ns_ += hal::to_nanos(seconds); }
 
  private:
-  SteadyClock steady_;
+  platform::MonotonicClock steady_;
   hal::Nanos jump_ns_ = 0;
 };
 

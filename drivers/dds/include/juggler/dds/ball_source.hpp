@@ -65,10 +65,4 @@ class DdsBallSource final : public hal::BallSource {
   Buffers* buffers_ = nullptr;
 };
 
-/// A HAL clock on CLOCK_MONOTONIC, the HAL clock of `hil` and `lab` (any thread).
-class MonotonicClock final : public hal::Clock {
- public:
-  [[nodiscard]] Nanos now() const noexcept override;
-};
-
 }  // namespace juggler::dds

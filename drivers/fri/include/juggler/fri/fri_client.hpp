@@ -155,7 +155,7 @@ class FriClient final : public hal::Arm {
   /// Kernel receive stamps older than this many periods are discarded (UdpSocket).
   static constexpr int kMaxStampAgePeriods = 4;
 
-  /// `clock` must outlive the client and advance in real time (SteadyClock in hil and lab).
+  /// `clock` must outlive the client and advance in real time (MonotonicClock in hil and lab).
   FriClient(FriClientParams params, const hal::Clock& clock);
 
   /// Opens and binds the socket. Throws std::runtime_error (bad address, port 0 for the

@@ -9,9 +9,9 @@
 #include "juggler/dds/ball_source.hpp"
 #include "juggler/dds/state_publisher.hpp"
 #include "juggler/fri/fri_client.hpp"
-#include "juggler/fri/steady_clock.hpp"
 #include "juggler/hal/deployment.hpp"
 #include "juggler/hil/hil_config.hpp"
+#include "juggler/platform/monotonic_clock.hpp"
 
 namespace juggler::hil {
 
@@ -46,7 +46,7 @@ class HilDeployment final : public hal::Deployment {
 
  private:
   std::string name_;
-  fri::SteadyClock clock_;
+  platform::MonotonicClock clock_;
   fri::FriClient arm_;
   std::unique_ptr<dds::DdsBallSource> dds_ball_;
   std::unique_ptr<can::CanBallSource> can_ball_;

@@ -1,12 +1,14 @@
 #pragma once
-// The HAL clock for the hil and lab deployments: CLOCK_MONOTONIC in nanoseconds.
+// The HAL clock of the hil and lab deployments and of the tools beside them: CLOCK_MONOTONIC in
+// nanoseconds, the clock of the kernel's receive stamps (SO_TIMESTAMPNS) and of the trackers'
+// capture stamps.
 #include <ctime>
 
 #include "juggler/hal/interfaces.hpp"
 
-namespace juggler::fri {
+namespace juggler::platform {
 
-class SteadyClock final : public hal::Clock {
+class MonotonicClock final : public hal::Clock {
  public:
   /// CLOCK_MONOTONIC (ns). Any thread; never blocks or allocates.
   [[nodiscard]] hal::Nanos now() const noexcept override {
@@ -16,4 +18,4 @@ class SteadyClock final : public hal::Clock {
   }
 };
 
-}  // namespace juggler::fri
+}  // namespace juggler::platform

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace juggler::app {
+namespace juggler::common {
 
 using Json = nlohmann::ordered_json;
 
@@ -30,4 +30,4 @@ using Json = nlohmann::ordered_json;
   return j.is_number() ? j.get<double>() : std::nan("");
 }
 
-}  // namespace juggler::app
+}  // namespace juggler::common

@@ -1,9 +1,9 @@
-#include "csv.hpp"
+#include "juggler/common/csv.hpp"
 
 #include <cmath>
 #include <cstdlib>
 
-namespace juggler::app {
+namespace juggler::common {
 
 std::string csv_field(std::string_view s) {
   if (s.find_first_of(",\"\n") == std::string_view::npos) return std::string(s);
@@ -56,4 +56,4 @@ double csv_number(const std::string& field) {
   return end != begin && *end == '\0' ? v : std::nan("");
 }
 
-}  // namespace juggler::app
+}  // namespace juggler::common

@@ -1,5 +1,4 @@
-// What the command lines share (cli.hpp). Its own translation unit, apart from juggler_main
-// (cli.cpp), so that juggler-emulator links these and not the whole of `juggler`.
+// What the programs' command lines share (juggler/common/cli.hpp).
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -8,10 +7,10 @@
 #include <string>
 #include <thread>
 
-#include "cli.hpp"
 #include "juggler/cfg/tree.hpp"
+#include "juggler/common/cli.hpp"
 
-namespace juggler::app {
+namespace juggler::common {
 
 CLI::Option* add_set_option(CLI::App& cli, std::vector<std::string>& overrides) {
   return cli
@@ -97,4 +96,4 @@ bool write_file_or_report(const std::string& file, const std::string& text, cons
   return true;
 }
 
-}  // namespace juggler::app
+}  // namespace juggler::common

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "cli.hpp"
 #include "emulator/emulator.hpp"
 #include "emulator/emulator_config.hpp"
 #include "juggler/cfg/config.hpp"
+#include "juggler/common/cli.hpp"
 #include "juggler/fri/send_period.hpp"
 
 int main(int argc, char** argv) {
@@ -26,19 +26,19 @@ int main(int argc, char** argv) {
   bool quiet = false;
   auto* config_opt =
       cli.add_option("--config", config_file, "config file (YAML), e.g. cfg/emulator.yaml");
-  app::add_set_option(cli, overrides);
+  common::add_set_option(cli, overrides);
   cli.add_option("--duration", duration,
                  "seconds to run (default run.duration_s; 0: until stopped)")
       ->check(CLI::NonNegativeNumber);
-  app::add_seed_option(cli, seed);
-  app::add_summary_option(cli, summary_file);
+  common::add_seed_option(cli, seed);
+  common::add_summary_option(cli, summary_file);
   cli.add_option("--data-dir", data_dir, "directory of the shipped data (robots/, dds/)");
   // As juggler's: `--check-config FILE`; or, bare, the file --config names.
   auto* check_opt = cli.add_option("--check-config", check_file,
                                    "validate a config file (bare: --config's) and exit")
                         ->expected(0, 1);
-  app::add_quiet_flag(cli, quiet, "no start-up line and no session events on stderr");
-  if (const auto status = app::parse_command_line(cli, argc, argv, "juggler-emulator", [&] {
+  common::add_quiet_flag(cli, quiet, "no start-up line and no session events on stderr");
+  if (const auto status = common::parse_command_line(cli, argc, argv, "juggler-emulator", [&] {
         if (config_opt->count() == 0 && check_file.empty()) {
           throw CLI::RequiredError("--config or --check-config FILE");
         }
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   if (!check_file.empty()) config_file = check_file;
 
   emu::EmulatorConfig config;
-  if (const auto status = app::load_or_usage_error([&] {
+  if (const auto status = common::load_or_usage_error([&] {
         if (seed) overrides.push_back("seed=" + std::to_string(*seed));
         config = emu::load_emulator_config(config_file, overrides, cfg::resolve_data_dir(data_dir));
       })) {
@@ -105,18 +105,18 @@ int main(int argc, char** argv) {
     const emu::EmulatorSummary summary = emu::run_emulator(config, options);
     std::cout << emu::to_text(summary) << std::flush;
     if (!summary_file.empty() &&
-        !app::write_file_or_report(summary_file, emu::to_json(summary), "juggler-emulator")) {
-      return app::kEmuFailure;
+        !common::write_file_or_report(summary_file, emu::to_json(summary), "juggler-emulator")) {
+      return common::kEmuFailure;
     }
     if (summary.illegal_axis_delta > 0) {
       std::fprintf(stderr,
                    "juggler-emulator: the illegal-axis-delta safety stop fired %llu times\n",
                    static_cast<unsigned long long>(summary.illegal_axis_delta));
-      return app::kEmuSafetyStop;
+      return common::kEmuSafetyStop;
     }
-    return app::kEmuOk;
+    return common::kEmuOk;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "juggler-emulator: %s\n", e.what());
-    return app::kEmuFailure;
+    return common::kEmuFailure;
   }
 }

@@ -1,4 +1,4 @@
-#include "realtime.hpp"
+#include "juggler/platform/realtime.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -14,7 +14,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-namespace juggler::app {
+namespace juggler::platform {
 namespace {
 
 constexpr std::size_t kPrefaultStackBytes = 512 * 1024;
@@ -137,4 +137,4 @@ void LoopRealtime::promote_helper_threads() const {
   }
 }
 
-}  // namespace juggler::app
+}  // namespace juggler::platform

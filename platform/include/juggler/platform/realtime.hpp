@@ -6,7 +6,7 @@
 
 #include "juggler/cfg/config.hpp"
 
-namespace juggler::app {
+namespace juggler::platform {
 
 /// Applies `settings` to the calling thread (the loop thread) for its lifetime, and restores the
 /// previous scheduling policy, CPU affinity and memory locking when destroyed. Threads created
@@ -61,4 +61,4 @@ class LoopRealtime {
   int helper_priority_;
 };
 
-}  // namespace juggler::app
+}  // namespace juggler::platform

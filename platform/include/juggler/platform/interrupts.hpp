@@ -2,7 +2,7 @@
 // SIGINT and SIGTERM, as both programs' loops take them: counted, never acted on in the handler.
 #include <atomic>
 
-namespace juggler::app {
+namespace juggler::platform {
 
 /// While alive, SIGINT and SIGTERM are counted (from zero) instead of ending the process; the loop
 /// reads `count()` at its cycle boundary. Restores the default actions when destroyed or by
@@ -23,4 +23,4 @@ class InterruptScope {
   bool installed_ = true;
 };
 
-}  // namespace juggler::app
+}  // namespace juggler::platform

@@ -1,8 +1,8 @@
-#include "interrupts.hpp"
+#include "juggler/platform/interrupts.hpp"
 
 #include <csignal>
 
-namespace juggler::app {
+namespace juggler::platform {
 namespace {
 
 std::atomic<int> g_interrupts{0};
@@ -26,4 +26,4 @@ void InterruptScope::restore() noexcept {
   installed_ = false;
 }
 
-}  // namespace juggler::app
+}  // namespace juggler::platform

@@ -5,11 +5,12 @@ add_library(juggler_emu_faults STATIC
   link_faults.cpp
   rt_pacer.cpp
 )
-target_include_directories(juggler_emu_faults PUBLIC ${PROJECT_SOURCE_DIR}/app)
+# Included as "emulator/...".
+target_include_directories(juggler_emu_faults PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(juggler_emu_faults PUBLIC juggler_hal PRIVATE juggler_warnings)
 
-# The program needs the drivers, the hil section readers and the composition root's public cfg
-# tree reader and sim section.
+# The program needs the drivers, the hil section readers, the sim section, the platform (real-time
+# set-up, interrupts) and what the programs share (command line, JSON, exit statuses).
 if(TARGET juggler_fri AND TARGET juggler_dds AND TARGET juggler_can AND TARGET juggler_hil_config
    AND TARGET juggler_sim_config)
   add_library(juggler_emu STATIC
@@ -19,10 +20,10 @@ if(TARGET juggler_fri AND TARGET juggler_dds AND TARGET juggler_can AND TARGET j
     world.cpp
   )
   target_link_libraries(juggler_emu PUBLIC juggler_emu_faults juggler_core juggler_sim juggler_sim_config
-    juggler_cfg juggler_fri juggler_dds juggler_can juggler_hil_config juggler_app_core Threads::Threads
-    PRIVATE juggler_can_config nlohmann_json::nlohmann_json juggler_warnings)
+    juggler_cfg juggler_fri juggler_dds juggler_can juggler_hil_config juggler_common juggler_platform
+    Threads::Threads PRIVATE juggler_can_config juggler_warnings)
 
-  add_executable(juggler-emulator ${PROJECT_SOURCE_DIR}/app/emulator_main.cpp)
+  add_executable(juggler-emulator main.cpp)
   target_link_libraries(juggler-emulator PRIVATE juggler_emu CLI11::CLI11 juggler_warnings)
 endif()
 if(TARGET juggler-emulator)

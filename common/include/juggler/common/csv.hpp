@@ -5,7 +5,7 @@
 #include <string_view>
 #include <vector>
 
-namespace juggler::app {
+namespace juggler::common {
 
 /// `s` as one CSV field: as it is, or quoted (quotes doubled) when it holds a comma, a quote or a
 /// newline.
@@ -19,4 +19,4 @@ void split_csv_line(std::string_view line, std::vector<std::string>& out);
 /// A field as a number: NaN when it is empty or not a number as a whole.
 [[nodiscard]] double csv_number(const std::string& field);
 
-}  // namespace juggler::app
+}  // namespace juggler::common

@@ -1,8 +1,8 @@
 #pragma once
-// The exit statuses of every program built from app/ (`juggler` and its subcommands, and
+// The exit statuses of the programs (`juggler` and its subcommands, and
 // `juggler-emulator`): the one place they are defined (README "Exit status").
 
-namespace juggler::app {
+namespace juggler::common {
 
 /// `juggler` (a run) and its subcommands (campaign, tune, replay).
 enum ExitStatus : int {
@@ -21,4 +21,4 @@ enum EmulatorExit : int {
   kEmuSafetyStop = 3,  ///< the "illegal axis delta" stop fired at least once
 };
 
-}  // namespace juggler::app
+}  // namespace juggler::common

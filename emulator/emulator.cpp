@@ -22,15 +22,15 @@
 #include "emulator/quality_fault.hpp"
 #include "emulator/rt_pacer.hpp"
 #include "emulator/world.hpp"
-#include "interrupts.hpp"
-#include "json.hpp"
 #include "juggler/can/ball_publisher.hpp"
+#include "juggler/common/json.hpp"
 #include "juggler/dds/ball_publisher.hpp"
 #include "juggler/fri/fri_server.hpp"
 #include "juggler/fri/send_period.hpp"
-#include "juggler/fri/steady_clock.hpp"
 #include "juggler/hal/fields.hpp"
-#include "realtime.hpp"
+#include "juggler/platform/interrupts.hpp"
+#include "juggler/platform/monotonic_clock.hpp"
+#include "juggler/platform/realtime.hpp"
 
 namespace juggler::emu {
 
@@ -136,12 +136,12 @@ class EmulatorRun {
   EmulatorSummary run() {
     // The loop thread runs real-time from here (DDS's threads, created above, stay ordinary, then
     // go below the loop).
-    std::optional<app::LoopRealtime> realtime;
+    std::optional<platform::LoopRealtime> realtime;
     realtime.emplace(config_.realtime, "juggler-emulator");
     realtime->promote_helper_threads();
     std::optional<CpuWaker> waker;  // after the promotion above: the spinners stay SCHED_IDLE
     if (config_.keep_cpus_awake) waker.emplace();
-    app::InterruptScope interrupts;
+    platform::InterruptScope interrupts;
 
     start_ns_ = pacer_.start();
     tap_.attach(server_, start_ns_);
@@ -150,7 +150,7 @@ class EmulatorRun {
     bool failed = false;
     for (;;) {
       const hal::Nanos deadline = pacer_.next_deadline_ns();
-      if (app::InterruptScope::count() > 0) {
+      if (platform::InterruptScope::count() > 0) {
         sum_.interrupted = true;
         break;
       }
@@ -436,7 +436,7 @@ class EmulatorRun {
   const double period_s_;
   const hal::Nanos poll_ns_;
   const hal::Nanos end_ns_;  // < 0: until a signal
-  fri::SteadyClock clock_;
+  platform::MonotonicClock clock_;
   World world_;
   fri::FriServer server_;
   FriTap tap_;
@@ -530,38 +530,39 @@ std::string to_text(const EmulatorSummary& s) {
 }
 
 std::string to_json(const EmulatorSummary& s) {
-  using app::Json;
-  using app::json_number;
+  using common::Json;
+  using common::json_number;
   const auto numbers = [](const auto& values) {
-    Json a = Json::array();
-    for (double v : values) a.push_back(json_number(v));
+    common::Json a = common::Json::array();
+    for (double v : values) a.push_back(common::json_number(v));
     return a;
   };
   const auto by_name = [](const char* const* names, const double* values, int n) {
-    Json o = Json::object();
-    for (int i = 0; i < n; ++i) o[names[i]] = json_number(values[i]);
+    common::Json o = common::Json::object();
+    for (int i = 0; i < n; ++i) o[names[i]] = common::json_number(values[i]);
     return o;
   };
-  Json j = Json::object();
-  j["run_time_s"] = json_number(s.run_time_s);
+  common::Json j = common::Json::object();
+  j["run_time_s"] = common::json_number(s.run_time_s);
   j["periods"] = s.periods;
   j["missed_periods"] = s.missed_periods;
-  j["wake_late_mean_us"] = json_number(s.wake_late_mean_us);
-  j["wake_late_max_us"] = json_number(s.wake_late_max_us);
-  j["commanding_active_s"] = json_number(s.commanding_active_s);
-  j["first_commanding_active_s"] = json_number(s.first_commanding_active_s);
-  j["ball_released_s"] = json_number(s.ball_released_s);
+  j["wake_late_mean_us"] = common::json_number(s.wake_late_mean_us);
+  j["wake_late_max_us"] = common::json_number(s.wake_late_max_us);
+  j["commanding_active_s"] = common::json_number(s.commanding_active_s);
+  j["first_commanding_active_s"] = common::json_number(s.first_commanding_active_s);
+  j["ball_released_s"] = common::json_number(s.ball_released_s);
   j["balls_released"] = s.ball_releases_s.size();
   j["plant_hits_at_last_serve"] = s.plant_hits_at_last_serve;
-  j["open_span_moved_rad"] = json_number(s.open_span_moved_rad);
+  j["open_span_moved_rad"] = common::json_number(s.open_span_moved_rad);
   j["illegal_axis_delta"] = s.illegal_axis_delta;
-  j["axis_delta_peak_velocity_ratio"] = json_number(s.axis_delta_peak_velocity_ratio);
+  j["axis_delta_peak_velocity_ratio"] = common::json_number(s.axis_delta_peak_velocity_ratio);
   j["axis_delta_peak_velocity_joint"] = s.axis_delta_peak_velocity_joint;
-  j["axis_delta_peak_acceleration_ratio"] = json_number(s.axis_delta_peak_acceleration_ratio);
+  j["axis_delta_peak_acceleration_ratio"] =
+      common::json_number(s.axis_delta_peak_acceleration_ratio);
   j["axis_delta_peak_acceleration_joint"] = s.axis_delta_peak_acceleration_joint;
-  j["axis_delta_slack"] = json_number(s.axis_delta_slack);
+  j["axis_delta_slack"] = common::json_number(s.axis_delta_slack);
   j["held_periods"] = s.held_periods;
-  j["max_joint_velocity_ratio"] = json_number(s.max_joint_velocity_ratio);
+  j["max_joint_velocity_ratio"] = common::json_number(s.max_joint_velocity_ratio);
   j["max_joint_velocity_joint"] = s.max_joint_velocity_joint;
   j["plant_engine"] = s.plant_engine;
   j["final_session"] = s.final_session;
@@ -571,15 +572,15 @@ std::string to_json(const EmulatorSummary& s) {
   j["axis_delta_peak_velocity_ratio_by_joint"] = numbers(s.axis_delta_peak_velocity_ratio_by_joint);
   j["axis_delta_peak_acceleration_ratio_by_joint"] =
       numbers(s.axis_delta_peak_acceleration_ratio_by_joint);
-  Json stops = Json::array();
+  common::Json stops = common::Json::array();
   for (const AxisDeltaStop& d : s.axis_delta_stops) {
-    stops.push_back({{"t_s", json_number(d.t_s)},
+    stops.push_back({{"t_s", common::json_number(d.t_s)},
                      {"position", d.position},
                      {"velocity", d.velocity},
                      {"acceleration", d.acceleration},
-                     {"velocity_ratio", json_number(d.velocity_ratio)},
+                     {"velocity_ratio", common::json_number(d.velocity_ratio)},
                      {"velocity_joint", d.velocity_joint},
-                     {"acceleration_ratio", json_number(d.acceleration_ratio)},
+                     {"acceleration_ratio", common::json_number(d.acceleration_ratio)},
                      {"acceleration_joint", d.acceleration_joint},
                      {"position_joint", d.position_joint}});
   }
@@ -588,21 +589,21 @@ std::string to_json(const EmulatorSummary& s) {
   j["ball_served_s"] = numbers(s.ball_served_s);
   j["time_in_session_s"] = by_name(kSessionNames, s.time_in_session_s, 5);
   j["time_in_quality_s"] = by_name(kQualityNames, s.time_in_quality_s, 4);
-  Json counters = Json::object();
-  for (const auto& [key, v] : s.counters) counters[key] = json_number(v);
+  common::Json counters = common::Json::object();
+  for (const auto& [key, v] : s.counters) counters[key] = common::json_number(v);
   j["counters"] = std::move(counters);
-  Json events = Json::array();
+  common::Json events = common::Json::array();
   for (const SessionEvent& e : s.events) {
-    events.push_back({{"t_s", json_number(e.t_s)},
-                      {"monotonic_s", json_number(e.monotonic_s)},
+    events.push_back({{"t_s", common::json_number(e.t_s)},
+                      {"monotonic_s", common::json_number(e.monotonic_s)},
                       {"from", e.from},
                       {"to", e.to},
                       {"quality", e.quality},
-                      {"miss", json_number(e.miss)},
-                      {"latency", json_number(e.latency)},
-                      {"jitter", json_number(e.jitter)},
+                      {"miss", common::json_number(e.miss)},
+                      {"latency", common::json_number(e.latency)},
+                      {"jitter", common::json_number(e.jitter)},
                       {"consecutive_misses", e.consecutive_misses},
-                      {"moved_rad", json_number(e.moved_rad)}});
+                      {"moved_rad", common::json_number(e.moved_rad)}});
   }
   j["events"] = std::move(events);
   return j.dump(2) + "\n";
