@@ -1,25 +1,19 @@
-# The composition root of `juggler`. juggler_app_core is the deployment-neutral part (run loop,
-# lifecycle, telemetry, metrics, the command line); juggler_app adds the registry of the
-# deployments `juggler` runs.
-add_library(juggler_app_core STATIC campaign.cpp cmaes.cpp cli.cpp tune.cpp metrics.cpp run.cpp
-  telemetry.cpp telemetry_log.cpp)
+# The composition root of `juggler`. juggler_summary is what a run reports (the summary, its JSON,
+# the scores), read back by the episode library; juggler_app_core is the deployment-neutral part
+# (run loop, lifecycle, telemetry, the command line with its subcommands campaign, tune and
+# replay); juggler_app adds the registry of the deployments `juggler` runs.
+add_library(juggler_summary STATIC metrics.cpp)
+target_include_directories(juggler_summary PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(juggler_summary PUBLIC juggler_core juggler_common PRIVATE juggler_warnings)
+
+add_library(juggler_app_core STATIC cli.cpp run.cpp telemetry.cpp telemetry_log.cpp)
 target_include_directories(juggler_app_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(juggler_app_core PUBLIC juggler_core juggler_cfg juggler_common juggler_platform
-  Threads::Threads Eigen3::Eigen PRIVATE CLI11::CLI11 juggler_warnings)
+target_link_libraries(juggler_app_core PUBLIC juggler_summary juggler_core juggler_cfg juggler_common
+  juggler_platform juggler_episodes juggler_tune juggler_replay Threads::Threads Eigen3::Eigen
+  PRIVATE CLI11::CLI11 juggler_warnings)
 
 add_library(juggler_app STATIC deployments.cpp)
 target_link_libraries(juggler_app PUBLIC juggler_app_core juggler_sim juggler_hil PRIVATE juggler_warnings)
-
-# The 3D replay page (replay.html): the page's template is compiled into the binary.
-add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/replay_page.cpp
-  COMMAND ${CMAKE_COMMAND} -DPAGE=${CMAKE_CURRENT_SOURCE_DIR}/replay_page.html
-          -DTEMPLATE=${CMAKE_CURRENT_SOURCE_DIR}/replay_page.cpp.in
-          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/replay_page.cpp
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_replay_page.cmake
-  DEPENDS replay_page.html replay_page.cpp.in embed_replay_page.cmake
-  COMMENT "Embedding the replay page")
-target_sources(juggler_app_core PRIVATE replay.cpp ${CMAKE_CURRENT_BINARY_DIR}/replay_page.cpp)
-target_link_libraries(juggler_app_core PRIVATE yaml-cpp)
 
 add_executable(juggler juggler_main.cpp)
 target_link_libraries(juggler PRIVATE juggler_app juggler_warnings)

@@ -11,17 +11,18 @@
 #include <string>
 #include <vector>
 
-#include "campaign.hpp"
-#include "replay.hpp"
+#include "juggler/episodes/campaign.hpp"
+#include "juggler/replay/replay.hpp"
+#include "juggler/tune/tune.hpp"
 #include "run.hpp"
-#include "tune.hpp"
 
 namespace juggler::app {
 
 int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments) {
   using Subcommand = int (*)(int, char**, const cfg::DeploymentRegistry&);
   for (const auto& [name, subcommand] :
-       {std::pair<std::string, Subcommand>{"campaign", campaign_main}, {"tune", tune_main}}) {
+       {std::pair<std::string, Subcommand>{"campaign", episodes::campaign_main},
+        {"tune", tune::tune_main}}) {
     if (argc <= 1 || argv[1] != name) continue;
     try {
       return subcommand(argc - 1, argv + 1, deployments);
@@ -80,7 +81,7 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
     return *status;
   }
 
-  if (replay->parsed()) return replay_command(replay_dir, replay_config, deployments);
+  if (replay->parsed()) return replay::replay_command(replay_dir, replay_config, deployments);
 
   cfg::Config config;
   if (const auto status = common::load_or_usage_error([&] {

@@ -13,7 +13,7 @@
 #include "juggler/hal/fields.hpp"
 #include "juggler/platform/interrupts.hpp"
 #include "juggler/platform/realtime.hpp"
-#include "replay.hpp"
+#include "juggler/replay/replay.hpp"
 #include "telemetry.hpp"
 #include "telemetry_log.hpp"
 
@@ -337,11 +337,11 @@ bool report_telemetry(const TelemetryPipeline& telemetry, const TelemetryLog* lo
                  one_line(e.what()).c_str(), static_cast<unsigned long long>(log->rows()),
                  log->csv_path().c_str());
   }
-  return write_replay(options.log_dir, config, period_s);
+  return replay::write_replay(options.log_dir, config, period_s);
 }
 
-// The exit status (juggler/common/exit_codes.hpp), with its one-line reasons on stderr; a run that never saw
-// a ball gets its verdict here (`sum`'s end reason).
+// The exit status (juggler/common/exit_codes.hpp), with its one-line reasons on stderr; a run that
+// never saw a ball gets its verdict here (`sum`'s end reason).
 int exit_status_of(Summary& sum, const LoopEnd& end, const core::Executive& executive,
                    const hal::Deployment& deployment, const std::string& deactivate_error,
                    bool replay_written) {

@@ -9,9 +9,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "campaign.hpp"
 #include "juggler/common/exit_codes.hpp"
 #include "juggler/core/estimator.hpp"
+#include "juggler/episodes/draws.hpp"
+#include "juggler/episodes/pool.hpp"
+#include "juggler/episodes/resume.hpp"
+#include "juggler/episodes/spec.hpp"
+#include "juggler/episodes/stats.hpp"
+#include "juggler/episodes/table.hpp"
 #include "juggler/fri/fri_client.hpp"
 #include "juggler/fri/fri_server.hpp"
 #include "juggler/hal/fields.hpp"
@@ -92,8 +97,9 @@ TEST(SummaryJson, ACampaignReadsTheEpisodeFromTheSummaryAndAnUnreadableOneIsAnEr
   const std::string good = (dir / "good.json").string(), bad = (dir / "bad.json").string();
   std::ofstream(good) << to_json(s);
   std::ofstream(bad) << "{\"hits\": 3, \"end_reason\": ";  // a write cut short
-  const Episode e{};
-  const EpisodeResult r = read_episode_result(e, common::kExitDropped, good, 0.5);
+  const episodes::Episode e{};
+  const episodes::EpisodeResult r =
+      episodes::read_episode_result(e, common::kExitDropped, good, 0.5);
   EXPECT_EQ(r.end_reason, "stalled");
   EXPECT_EQ(r.hits, 17u);
   EXPECT_EQ(r.time_to_end_s, 11.25);
@@ -101,11 +107,12 @@ TEST(SummaryJson, ACampaignReadsTheEpisodeFromTheSummaryAndAnUnreadableOneIsAnEr
   EXPECT_NEAR(r.apex_error_m, 0.01, 1e-12);
   EXPECT_TRUE(std::isnan(r.lateral_rms_m));  // no lateral samples
   EXPECT_EQ(r.restitution_estimate, 0.8125);
-  const EpisodeResult b = read_episode_result(e, common::kExitOk, bad, 0.5);
+  const episodes::EpisodeResult b = episodes::read_episode_result(e, common::kExitOk, bad, 0.5);
   EXPECT_EQ(b.end_reason, "error");
   EXPECT_FALSE(b.success);
   EXPECT_TRUE(std::isnan(b.sim_time_s));
-  EXPECT_EQ(read_episode_result(e, common::kExitOk, (dir / "absent.json").string(), 0.5).end_reason,
+  EXPECT_EQ(episodes::read_episode_result(e, common::kExitOk, (dir / "absent.json").string(), 0.5)
+                .end_reason,
             "error");
   std::filesystem::remove_all(dir);
 }

@@ -1,4 +1,4 @@
-#include "tune.hpp"
+#include "juggler/tune/tune.hpp"
 
 #include <unistd.h>
 #include <CLI/CLI.hpp>
@@ -14,12 +14,17 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "cli.hpp"
-#include "cmaes.hpp"
 #include "juggler/cfg/tree.hpp"
-#include "run.hpp"
+#include "juggler/common/cli.hpp"
+#include "juggler/common/exit_codes.hpp"
+#include "juggler/common/files.hpp"
+#include "juggler/episodes/fmt.hpp"
+#include "juggler/episodes/pool.hpp"
+#include "juggler/episodes/resume.hpp"
+#include "juggler/episodes/stats.hpp"
+#include "juggler/tune/cmaes.hpp"
 
-namespace juggler::app {
+namespace juggler::tune {
 namespace {
 
 namespace fs = std::filesystem;
@@ -28,12 +33,7 @@ using cfg::Presence;
 using cfg::Tree;
 using Clock = std::chrono::steady_clock;
 
-std::string fmt(double v, const char* format = "%.6g") {
-  if (!std::isfinite(v)) return "nan";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
+using episodes::fmt;
 
 std::string duration_text(double s) {
   char buf[32];
@@ -119,11 +119,11 @@ double median(std::vector<double> v) {
   return v.size() % 2 == 1 ? v[k] : 0.5 * (v[k - 1] + v[k]);
 }
 
-Figures figures_of(const std::vector<EpisodeResult>& rows, double duration_s, double target_apex_m,
-                   const TuneObjective& objective) {
+Figures figures_of(const std::vector<episodes::EpisodeResult>& rows, double duration_s,
+                   double target_apex_m, const TuneObjective& objective) {
   Figures f;
   std::vector<double> lateral, apex;
-  for (const EpisodeResult& r : rows) {
+  for (const episodes::EpisodeResult& r : rows) {
     ++f.n;
     if (r.success) ++f.ok;
     f.cost += episode_cost(r, duration_s, target_apex_m, objective);
@@ -148,24 +148,25 @@ struct Runner {
   std::string exe, config_file, data_dir, dir;
   double target_apex_m = 0.5;
   unsigned jobs = 1;
-  EpisodeJournal* journal = nullptr;
+  episodes::EpisodeJournal* journal = nullptr;
   mutable bool interrupted = false;
 
-  std::vector<std::vector<EpisodeResult>> run(
-      const std::vector<Episode>& episodes, double duration_s,
+  std::vector<std::vector<episodes::EpisodeResult>> run(
+      const std::vector<episodes::Episode>& episodes, double duration_s,
       const std::vector<std::vector<std::string>>& candidate_sets, const std::string& tag,
       const std::function<void(std::size_t, std::size_t)>& progress) const {
-    std::vector<EpisodeJob> list;
+    std::vector<episodes::EpisodeJob> list;
     std::vector<std::string> summaries;
     for (std::size_t c = 0; c < candidate_sets.size(); ++c) {
-      for (const Episode& e : episodes) {
+      for (const episodes::Episode& e : episodes) {
         char buf[64];
         std::snprintf(buf, sizeof buf, "/%s-c%02zu-e%06llu", tag.c_str(), c,
                       static_cast<unsigned long long>(e.index));
         const std::string base = dir + buf;
-        EpisodeJob job;
-        job.argv = episode_argv(exe, config_file, duration_s, e, candidate_sets[c], data_dir);
-        job.key = std::string(buf + 1) + " " + shell_line(job.argv);
+        episodes::EpisodeJob job;
+        job.argv =
+            episodes::episode_argv(exe, config_file, duration_s, e, candidate_sets[c], data_dir);
+        job.key = std::string(buf + 1) + " " + episodes::shell_line(job.argv);
         job.argv.insert(job.argv.end(), {"--summary", base + ".json", "--quiet"});
         job.log_file = base + ".log";
         job.result_file = base + ".json";
@@ -177,20 +178,22 @@ struct Runner {
         summaries.push_back(base + ".json");
       }
     }
-    const std::vector<int> status = run_jobs(
+    const std::vector<int> status = episodes::run_jobs(
         list, jobs,
         [&](std::size_t done, std::size_t, int) {
           if (progress) progress(done, list.size());
         },
         journal);
-    if (std::find(status.begin(), status.end(), kJobNotRun) != status.end()) interrupted = true;
-    std::vector<std::vector<EpisodeResult>> out(candidate_sets.size());
+    if (std::find(status.begin(), status.end(), episodes::kJobNotRun) != status.end())
+      interrupted = true;
+    std::vector<std::vector<episodes::EpisodeResult>> out(candidate_sets.size());
     std::size_t k = 0;
     for (std::size_t c = 0; c < candidate_sets.size(); ++c) {
-      for (const Episode& e : episodes) {
-        EpisodeResult r = read_episode_result(e, status[k], summaries[k], target_apex_m);
-        r.command =
-            shell_line(episode_argv(exe, config_file, duration_s, e, candidate_sets[c], data_dir));
+      for (const episodes::Episode& e : episodes) {
+        episodes::EpisodeResult r =
+            episodes::read_episode_result(e, status[k], summaries[k], target_apex_m);
+        r.command = episodes::shell_line(
+            episodes::episode_argv(exe, config_file, duration_s, e, candidate_sets[c], data_dir));
         out[c].push_back(std::move(r));
         ++k;
       }
@@ -207,7 +210,7 @@ std::string values_text(const Values& v) {
 
 }  // namespace
 
-double episode_cost(const EpisodeResult& r, double duration_s, double target_apex_m,
+double episode_cost(const episodes::EpisodeResult& r, double duration_s, double target_apex_m,
                     const TuneObjective& o) {
   const double survived = r.success ? duration_s : std::clamp(r.time_to_end_s, 0.0, duration_s);
   const double survival = r.end_reason == "error" ? 1.0 : 1.0 - survived / duration_s;
@@ -278,7 +281,7 @@ TuneSpec load_tune(const std::string& file, const cfg::DeploymentRegistry& deplo
     cfg::fail(campaign_at, "campaign",
               "expected a campaign file, got " + campaign + " (no such file)");
   }
-  spec.campaign = load_campaign(campaign_path.string());
+  spec.campaign = episodes::load_campaign(campaign_path.string());
   m.optional("seed", spec.seed, cfg::kNonNegative);
   read_episodes(m, "train", spec.train);
   read_episodes(m, "validate", spec.validate);
@@ -371,9 +374,9 @@ TuneSpec load_tune(const std::string& file, const cfg::DeploymentRegistry& deplo
   }
   std::set<std::uint64_t> train_seeds;
   for (std::uint64_t i = t.first; i < t.first + t.episodes; ++i)
-    train_seeds.insert(draw_episode(spec.campaign, i, 0, 0).seed);
+    train_seeds.insert(episodes::draw_episode(spec.campaign, i, 0, 0).seed);
   for (std::uint64_t i = v.first; i < v.first + v.episodes; ++i) {
-    if (train_seeds.count(draw_episode(spec.campaign, i, 0, 0).seed) != 0) {
+    if (train_seeds.count(episodes::draw_episode(spec.campaign, i, 0, 0).seed) != 0) {
       cfg::fail(m.where("validate"), "validate",
                 "expected held-out seeds disjoint from train's, got episode " + std::to_string(i) +
                     "'s seed in both");
@@ -422,7 +425,7 @@ std::string state_text(const TuneState& t) {
 
 // Throws std::runtime_error naming the file and what is wrong.
 TuneState parse_state(const std::string& file, const TuneSpec& spec) {
-  const std::string text = read_text(file);
+  const std::string text = common::read_text(file);
   std::map<std::string, std::string> lines;
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) {
@@ -452,7 +455,7 @@ TuneState parse_state(const std::string& file, const TuneSpec& spec) {
 
 // `text` into `file` through a temporary and a rename: a kill never leaves half a file.
 void write_whole(const std::string& file, const std::string& text) {
-  write_text(file + ".tmp", text);
+  common::write_text(file + ".tmp", text);
   fs::rename(file + ".tmp", file);
 }
 
@@ -501,40 +504,42 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
     return *status;
   }
   if (out_dir.empty()) out_dir = "out/tune-" + spec.name;
-  const std::string resume_line = resume_command(argc, argv, out_dir);
-  const std::string exe = self_exe();
+  const std::string resume_line = episodes::resume_command(argc, argv, out_dir);
+  const std::string exe = episodes::self_exe();
   // What makes the search and its episodes: a resume must match it line for line.
-  const std::string key = "kind=tune\nbinary=" + exe + "\ntune=" + file +
-                          "\ntune_digest=" + digest(read_text(file)) +
-                          "\ncampaign=" + spec.campaign.file +
-                          "\ncampaign_digest=" + digest(read_text(spec.campaign.file)) +
-                          "\nconfig=" + spec.campaign.config_file +
-                          "\nconfig_digest=" + config_digest(spec.campaign.config_file) +
-                          "\ngenerations=" + std::to_string(spec.generations) +
-                          "\npopulation=" + std::to_string(spec.population) +
-                          "\nseed=" + std::to_string(spec.seed) + "\ndata_dir=" + data_dir + "\n";
+  const std::string key =
+      "kind=tune\nbinary=" + exe + "\ntune=" + file +
+      "\ntune_digest=" + episodes::digest(common::read_text(file)) +
+      "\ncampaign=" + spec.campaign.file +
+      "\ncampaign_digest=" + episodes::digest(common::read_text(spec.campaign.file)) +
+      "\nconfig=" + spec.campaign.config_file +
+      "\nconfig_digest=" + episodes::config_digest(spec.campaign.config_file) +
+      "\ngenerations=" + std::to_string(spec.generations) +
+      "\npopulation=" + std::to_string(spec.population) + "\nseed=" + std::to_string(spec.seed) +
+      "\ndata_dir=" + data_dir + "\n";
   if (resume) {
-    if (const auto status =
-            common::load_or_usage_error([&] { check_resume_key("juggler tune", out_dir, key); }))
+    if (const auto status = common::load_or_usage_error(
+            [&] { episodes::check_resume_key("juggler tune", out_dir, key); }))
       return *status;
   }
   const std::string work = out_dir + "/episodes";
   fs::create_directories(work);
-  if (!resume) write_resume_key(out_dir, key);
-  EpisodeJournal journal(out_dir + "/finished.txt", resume);
+  if (!resume) episodes::write_resume_key(out_dir, key);
+  episodes::EpisodeJournal journal(out_dir + "/finished.txt", resume);
   const double target = base.law.apex_height_m;
   Runner runner{exe, spec.campaign.config_file, data_dir, work, target, jobs, &journal};
   auto episodes_of = [&](const TuneEpisodes& set) {
-    std::vector<Episode> v;
+    std::vector<episodes::Episode> v;
     for (std::uint64_t i = set.first; i < set.first + set.episodes; ++i) {
-      const CampaignSpec& c = spec.campaign;
-      v.push_back(draw_episode(c, i, c.has_start_center ? c.start_center_x_m : base.law.center.x(),
-                               c.has_start_center ? c.start_center_y_m : base.law.center.y()));
+      const episodes::CampaignSpec& c = spec.campaign;
+      v.push_back(episodes::draw_episode(
+          c, i, c.has_start_center ? c.start_center_x_m : base.law.center.x(),
+          c.has_start_center ? c.start_center_y_m : base.law.center.y()));
     }
     return v;
   };
-  const std::vector<Episode> train = episodes_of(spec.train);
-  const std::vector<Episode> held_out = episodes_of(spec.validate);
+  const std::vector<episodes::Episode> train = episodes_of(spec.train);
+  const std::vector<episodes::Episode> held_out = episodes_of(spec.validate);
   const bool tty = !quiet && isatty(STDERR_FILENO) != 0;
   const auto t0 = Clock::now();
   double elapsed_before = 0.0;  // in the runs this one resumes
@@ -571,7 +576,7 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
                    done, total);
     };
   };
-  const InterruptGuard interrupts("juggler tune");
+  const episodes::InterruptGuard interrupts("juggler tune");
   int done_generations = -1;  // the last generation whose state is written
   auto interrupted = [&](const std::string& where) {
     if (tty) std::fputc('\n', stderr);
@@ -626,7 +631,7 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
     try {
       const TuneState t = parse_state(state_file, spec);
       es.restore(t.cmaes);
-      std::istringstream in(read_text(progress_file));
+      std::istringstream in(common::read_text(progress_file));
       std::string kept, line;
       for (int row = 0; row < t.generation + 2 && std::getline(in, line); ++row)
         kept += line + "\n";
@@ -693,7 +698,7 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
     std::vector<double> sorted = costs;
     log_generation(gen, *std::min_element(costs.begin(), costs.end()), median(sorted));
   }
-  write_text(progress_file, progress_csv);
+  common::write_text(progress_file, progress_csv);
   const double search_s = elapsed();
 
   const std::string header =
@@ -701,10 +706,10 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
       std::to_string(spec.seed) + ", " + std::to_string(spec.generations) + " generations of " +
       std::to_string(es.population()) + "): training objective " + fmt(best_cost, "%.4f") +
       ".\n# Chain it with `base:` or load it as it is (`juggler --config FILE`).\n";
-  write_text(out_dir + "/tuned.yaml", gains_fragment(header, base_path, best));
-  write_text(out_dir + "/start.yaml", gains_fragment("# The start point of `juggler tune " + file +
-                                                         "` (" + spec.name + ").\n",
-                                                     base_path, start_values));
+  common::write_text(out_dir + "/tuned.yaml", gains_fragment(header, base_path, best));
+  common::write_text(out_dir + "/start.yaml", gains_fragment("# The start point of `juggler tune " +
+                                                                 file + "` (" + spec.name + ").\n",
+                                                             base_path, start_values));
 
   // Validation on the held-out episodes with the validation plant: start, tuned, and the
   // config's own gains when they differ from the start.
@@ -767,7 +772,7 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   for (std::size_t c = 0; c < rows_to_run.size(); ++c) {
     const Figures f = figures_of(vrows[c], spec.validate.duration_s, target, spec.objective);
     double lo = 0.0, hi = 0.0;
-    wilson_interval(f.ok, f.n, 1.96, lo, hi);
+    episodes::wilson_interval(f.ok, f.n, 1.96, lo, hi);
     const double rate = f.n > 0 ? static_cast<double>(f.ok) / static_cast<double>(f.n) : 0.0;
     csv += rows_to_run[c].first + "," + std::to_string(f.n) + "," + std::to_string(f.ok) + "," +
            fmt(rate) + "," + fmt(lo) + "," + fmt(hi) + "," + fmt(f.survival_mean_s) + "," +
@@ -785,15 +790,15 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
     for (const auto& [k, v] : rows_to_run[c].second) md += " " + v + " |";
     md += "\n";
     fs::create_directories(out_dir + "/validate-" + rows_to_run[c].first);
-    write_text(out_dir + "/validate-" + rows_to_run[c].first + "/episodes.csv",
-               episodes_csv(vrows[c]));
+    common::write_text(out_dir + "/validate-" + rows_to_run[c].first + "/episodes.csv",
+                       episodes::episodes_csv(vrows[c]));
   }
   md +=
       "\nThe tuned gains: `tuned.yaml`; per-episode tables with replay commands: "
       "`validate-*/episodes.csv`; the search: "
       "`progress.csv`.\n";
-  write_text(out_dir + "/validation.csv", csv);
-  write_text(out_dir + "/validation.md", md);
+  common::write_text(out_dir + "/validation.csv", csv);
+  common::write_text(out_dir + "/validation.md", md);
   std::printf("%s", md.c_str());
   std::printf(
       "tune %s: wrote %s/tuned.yaml, validation.md, validation.csv, progress.csv (%s in all)\n",
@@ -801,4 +806,4 @@ int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments)
   return 0;
 }
 
-}  // namespace juggler::app
+}  // namespace juggler::tune

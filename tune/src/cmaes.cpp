@@ -1,4 +1,4 @@
-#include "cmaes.hpp"
+#include "juggler/tune/cmaes.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace juggler::app {
+namespace juggler::tune {
 namespace {
 
 // Mirrors v into [0, 1] (a point 0.1 beyond a face lands 0.1 inside it).
@@ -182,9 +182,9 @@ void Cmaes::tell(const std::vector<double>& costs) {
   decompose();
 }
 
-}  // namespace juggler::app
+}  // namespace juggler::tune
 
-namespace juggler::app {
+namespace juggler::tune {
 
 std::string Cmaes::state() const {
   if (asked_) throw std::logic_error("cmaes: state() between ask() and tell()");
@@ -265,4 +265,4 @@ void Cmaes::restore(const std::string& text) {
   asked_ = false;
 }
 
-}  // namespace juggler::app
+}  // namespace juggler::tune

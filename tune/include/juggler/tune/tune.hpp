@@ -3,16 +3,17 @@
 // the objective of the paper's section IV-C (survival time, distance from the axis) plus apex
 // regularity, then validates the start and the tuned gains on held-out episodes on the full
 // plant (README "Tuning", docs/tuning.md "Automatic tuning"). The episodes run as child
-// processes of `juggler`, as the campaign's do (campaign.hpp's run_jobs).
+// processes of `juggler`, as the campaign's do (campaign.hpp's episodes::run_jobs).
 // Not real-time code: everything here allocates and throws.
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "campaign.hpp"
 #include "juggler/cfg/config.hpp"
+#include "juggler/episodes/spec.hpp"
+#include "juggler/episodes/table.hpp"
 
-namespace juggler::app {
+namespace juggler::tune {
 
 /// One gain to tune: a numeric config key, its bounds and its start.
 struct TuneGain {
@@ -48,7 +49,8 @@ struct TuneObjective {
 struct TuneSpec {
   std::string file;
   std::string name;
-  CampaignSpec campaign;   ///< the draws (its episodes, seed, duration_s are not used: see below)
+  episodes::CampaignSpec
+      campaign;            ///< the draws (its episodes, seed, duration_s are not used: see below)
   std::uint64_t seed = 1;  ///< CMA-ES's
   TuneEpisodes train;
   TuneEpisodes validate;  ///< held out: their seeds are disjoint from train's
@@ -66,8 +68,8 @@ struct TuneSpec {
                                  const std::string& data_dir);
 
 /// J_e above for one episode run for `duration_s` against the apex target `target_apex_m`.
-[[nodiscard]] double episode_cost(const EpisodeResult& r, double duration_s, double target_apex_m,
-                                  const TuneObjective& objective);
+[[nodiscard]] double episode_cost(const episodes::EpisodeResult& r, double duration_s,
+                                  double target_apex_m, const TuneObjective& objective);
 
 /// Gains as a YAML fragment: `base: BASE` then the keys nested (law: Kp: ...), values as given.
 [[nodiscard]] std::string gains_fragment(
@@ -77,4 +79,4 @@ struct TuneSpec {
 /// `juggler tune ...` (argv[0] is "tune"). Returns the exit status.
 int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments);
 
-}  // namespace juggler::app
+}  // namespace juggler::tune

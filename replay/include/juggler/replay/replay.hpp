@@ -11,7 +11,7 @@
 #include "juggler/cfg/config.hpp"
 #include "juggler/core/robot_model.hpp"
 
-namespace juggler::app {
+namespace juggler::replay {
 
 /// What the page needs besides the telemetry. Kept in DIR/run.json so that `juggler replay DIR`
 /// rebuilds the page without the config or the model file (either may have changed since).
@@ -70,4 +70,4 @@ ReplayStats write_replay(const std::string& dir, const ReplayScene& scene);
 /// ReplayError.
 ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene);
 
-}  // namespace juggler::app
+}  // namespace juggler::replay

@@ -12,7 +12,7 @@
 
 #include <Eigen/Dense>
 
-namespace juggler::app {
+namespace juggler::tune {
 
 class Cmaes {
  public:
@@ -69,4 +69,4 @@ class Cmaes {
   double spare_ = 0.0;
 };
 
-}  // namespace juggler::app
+}  // namespace juggler::tune

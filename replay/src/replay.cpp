@@ -1,4 +1,4 @@
-#include "replay.hpp"
+#include "juggler/replay/replay.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -18,7 +18,7 @@
 #include "juggler/core/kinematics.hpp"
 #include "juggler/core/supervisor.hpp"
 
-namespace juggler::app {
+namespace juggler::replay {
 
 // The page's HTML, CSS and JavaScript: app/replay_page.html, embedded at build time.
 extern const char* const kReplayPageTemplate;
@@ -547,4 +547,4 @@ int replay_command(const std::string& dir, const std::string& config_file,
   }
 }
 
-}  // namespace juggler::app
+}  // namespace juggler::replay

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "cmaes.hpp"
+#include "juggler/tune/cmaes.hpp"
 
 namespace juggler::app {
 namespace {
@@ -23,7 +23,7 @@ double rosenbrock(const Eigen::VectorXd& u) {
 }
 
 template <class F>
-int minimise(Cmaes& es, F&& f, int max_evaluations, double target) {
+int minimise(tune::Cmaes& es, F&& f, int max_evaluations, double target) {
   int evaluations = 0;
   while (evaluations < max_evaluations && es.best_cost() > target) {
     std::vector<double> costs;
@@ -37,7 +37,7 @@ int minimise(Cmaes& es, F&& f, int max_evaluations, double target) {
 TEST(Cmaes, ConvergesOnAShiftedSphereWithinTheBudget) {
   Eigen::VectorXd centre(6);
   centre << 0.8, 0.2, 0.65, 0.3, 0.55, 0.9;
-  Cmaes es(Eigen::VectorXd::Constant(6, 0.1), 0.3, 0, 7);
+  tune::Cmaes es(Eigen::VectorXd::Constant(6, 0.1), 0.3, 0, 7);
   EXPECT_EQ(es.population(), 9);  // 4 + floor(3 ln 6)
   const int used = minimise(
       es, [&](const Eigen::VectorXd& x) { return shifted_sphere(x, centre); }, 3000, 1e-10);
@@ -47,7 +47,7 @@ TEST(Cmaes, ConvergesOnAShiftedSphereWithinTheBudget) {
 }
 
 TEST(Cmaes, FollowsRosenbrocksValleyToItsMinimum) {
-  Cmaes es(Eigen::Vector2d(0.2, 0.2), 0.2, 0, 3);
+  tune::Cmaes es(Eigen::Vector2d(0.2, 0.2), 0.2, 0, 3);
   const int used = minimise(es, rosenbrock, 4000, 1e-8);
   EXPECT_LE(es.best_cost(), 1e-8) << "after " << used << " evaluations";
   EXPECT_NEAR(es.best_x()[0], 0.7, 1e-3);
@@ -58,7 +58,7 @@ TEST(Cmaes, KeepsEveryPointInsideTheBoxAndFindsAMinimumOnItsFace) {
   // The unconstrained minimum (1.4, 0.5, -0.3) lies outside the box: the best point in it is
   // (1, 0.5, 0).
   Eigen::Vector3d centre(1.4, 0.5, -0.3);
-  Cmaes es(Eigen::Vector3d::Constant(0.5), 0.5, 12, 11);
+  tune::Cmaes es(Eigen::Vector3d::Constant(0.5), 0.5, 12, 11);
   for (int g = 0; g < 120; ++g) {
     std::vector<double> costs;
     for (const Eigen::VectorXd& x : es.ask()) {
@@ -75,7 +75,7 @@ TEST(Cmaes, KeepsEveryPointInsideTheBoxAndFindsAMinimumOnItsFace) {
 
 TEST(Cmaes, IsAFunctionOfItsSeed) {
   auto run = [](std::uint64_t seed) {
-    Cmaes es(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 6, seed);
+    tune::Cmaes es(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 6, seed);
     std::vector<double> trace;
     for (int g = 0; g < 15; ++g) {
       std::vector<double> costs;
@@ -92,11 +92,11 @@ TEST(Cmaes, IsAFunctionOfItsSeed) {
 }
 
 TEST(Cmaes, RefusesAMismatchedOrNonFiniteTell) {
-  Cmaes es(Eigen::Vector2d(0.5, 0.5), 0.3, 4, 1);
+  tune::Cmaes es(Eigen::Vector2d(0.5, 0.5), 0.3, 4, 1);
   (void)es.ask();
   EXPECT_THROW(es.tell({1.0, 2.0}), std::invalid_argument);
   EXPECT_THROW(es.tell({1.0, 2.0, NAN, 3.0}), std::invalid_argument);
-  EXPECT_THROW(Cmaes(Eigen::VectorXd(0), 0.3, 4, 1), std::invalid_argument);
+  EXPECT_THROW(tune::Cmaes(Eigen::VectorXd(0), 0.3, 4, 1), std::invalid_argument);
 }
 
 // A tune resumed after an interruption continues from the state it wrote (README "Tuning the
@@ -104,7 +104,7 @@ TEST(Cmaes, RefusesAMismatchedOrNonFiniteTell) {
 // population (3 x 5 normals a generation) leaves a Box-Muller spare in every other state.
 TEST(Cmaes, ContinuesBitForBitFromItsSavedState) {
   const Eigen::Vector3d centre(0.7, 0.2, 0.4);
-  auto generations = [&](Cmaes& es, int count, std::vector<double>& trace) {
+  auto generations = [&](tune::Cmaes& es, int count, std::vector<double>& trace) {
     for (int g = 0; g < count; ++g) {
       std::vector<double> costs;
       for (const Eigen::VectorXd& x : es.ask()) {
@@ -115,14 +115,14 @@ TEST(Cmaes, ContinuesBitForBitFromItsSavedState) {
     }
   };
   std::vector<double> whole, resumed;
-  Cmaes uninterrupted(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
+  tune::Cmaes uninterrupted(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
   generations(uninterrupted, 20, whole);
   for (int stop_after : {7, 8}) {
     resumed.clear();
-    Cmaes first(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
+    tune::Cmaes first(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
     generations(first, stop_after, resumed);
     const std::string saved = first.state();
-    Cmaes second(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
+    tune::Cmaes second(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
     second.restore(saved);
     EXPECT_EQ(second.state(), saved);
     generations(second, 20 - stop_after, resumed);
@@ -133,16 +133,16 @@ TEST(Cmaes, ContinuesBitForBitFromItsSavedState) {
 }
 
 TEST(Cmaes, RefusesAStateThatDoesNotFit) {
-  Cmaes es(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
+  tune::Cmaes es(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
   (void)es.ask();
   EXPECT_THROW((void)es.state(), std::logic_error);  // between ask and tell
   es.tell({1.0, 2.0, 3.0, 4.0, 5.0});
   const std::string saved = es.state();
-  Cmaes other_dimension(Eigen::Vector2d(0.3, 0.6), 0.3, 5, 9);
+  tune::Cmaes other_dimension(Eigen::Vector2d(0.3, 0.6), 0.3, 5, 9);
   EXPECT_THROW(other_dimension.restore(saved), std::invalid_argument);
-  Cmaes other_population(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 6, 9);
+  tune::Cmaes other_population(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 6, 9);
   EXPECT_THROW(other_population.restore(saved), std::invalid_argument);
-  Cmaes same(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
+  tune::Cmaes same(Eigen::Vector3d(0.3, 0.6, 0.5), 0.3, 5, 9);
   const std::string before = same.state();
   EXPECT_THROW(same.restore(saved.substr(0, saved.find("cmaes.rng="))), std::invalid_argument);
   std::string bad = saved;

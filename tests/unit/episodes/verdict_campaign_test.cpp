@@ -9,7 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "campaign.hpp"
+#include "juggler/episodes/draws.hpp"
+#include "juggler/episodes/pool.hpp"
+#include "juggler/episodes/resume.hpp"
+#include "juggler/episodes/spec.hpp"
+#include "juggler/episodes/stats.hpp"
+#include "juggler/episodes/table.hpp"
 #include "metrics.hpp"
 #include "shipped_model.hpp"
 
@@ -137,8 +142,8 @@ TEST(MeasuredJointSpeed, DifferentiatesOverTheStatesOwnStamps) {
 
 TEST(Campaign, ShippedCampaignFilesLoad) {
   for (const char* name : {"paper-starts", "realistic-sensing", "unknown-ball", "hard"}) {
-    const CampaignSpec spec =
-        load_campaign(std::string(JUGGLER_SOURCE_DIR) + "/cfg/campaigns/" + name + ".yaml");
+    const episodes::CampaignSpec spec = episodes::load_campaign(std::string(JUGGLER_SOURCE_DIR) +
+                                                                "/cfg/campaigns/" + name + ".yaml");
     EXPECT_EQ(spec.name, name);
     EXPECT_EQ(spec.episodes, 200u);
     EXPECT_TRUE(std::filesystem::exists(spec.config_file)) << spec.config_file;
@@ -150,7 +155,7 @@ TEST(Campaign, EveryShippedCampaignFileLoads) {
   for (const auto& entry : std::filesystem::recursive_directory_iterator(
            std::string(JUGGLER_SOURCE_DIR) + "/cfg/campaigns")) {
     if (entry.path().extension() != ".yaml") continue;
-    EXPECT_NO_THROW((void)load_campaign(entry.path().string())) << entry.path();
+    EXPECT_NO_THROW((void)episodes::load_campaign(entry.path().string())) << entry.path();
     ++files;
   }
   EXPECT_GE(files, 10u);
@@ -161,7 +166,7 @@ TEST(Campaign, UnknownKeyAndBadRangeFailWithFileAndLine) {
                                         "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\n"
                                         "draw:\n  start_radius: [0, 1]\n");
   try {
-    (void)load_campaign(f1);
+    (void)episodes::load_campaign(f1);
     FAIL() << "accepted an unknown key";
   } catch (const cfg::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find(f1 + ":6: draw.start_radius"), std::string::npos)
@@ -171,7 +176,7 @@ TEST(Campaign, UnknownKeyAndBadRangeFailWithFileAndLine) {
                                         "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\n"
                                         "draw:\n  restitution: [0.9, 0.5]\n");
   try {
-    (void)load_campaign(f2);
+    (void)episodes::load_campaign(f2);
     FAIL() << "accepted lo > hi";
   } catch (const cfg::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find(f2 + ":6: draw.restitution"), std::string::npos)
@@ -204,7 +209,7 @@ TEST(Campaign, ASetOfADrawnKeyIsRefusedAtItsLine) {
   for (const auto& c : cases) {
     const std::string file = write_campaign(c.file, head + "  - " + c.set + "\n" + draw);
     try {
-      (void)load_campaign(file);
+      (void)episodes::load_campaign(file);
       ADD_FAILURE() << "accepted set: " << c.set;
     } catch (const cfg::ConfigError& e) {
       EXPECT_NE(std::string(e.what()).find(file + ":7: " + c.message), std::string::npos)
@@ -212,27 +217,27 @@ TEST(Campaign, ASetOfADrawnKeyIsRefusedAtItsLine) {
     }
   }
   // A key no draw writes stays allowed, also beside a drawn one in the same section.
-  const CampaignSpec ok =
-      load_campaign(write_campaign("set_ok.yaml", head + "  - sim.ball.mass_kg=0.1\n" + draw));
+  const episodes::CampaignSpec ok = episodes::load_campaign(
+      write_campaign("set_ok.yaml", head + "  - sim.ball.mass_kg=0.1\n" + draw));
   EXPECT_EQ(ok.sets, (std::vector<std::string>{"law.mode=paper", "sim.ball.mass_kg=0.1"}));
 }
 
 // What `juggler campaign` validates before running is what each episode's command line runs:
 // the same overrides in the same order (the draws, then `set:`), each key written once.
 TEST(Campaign, EpisodeCommandRunsTheOverridesTheCheckValidated) {
-  const CampaignSpec spec =
-      load_campaign(write_campaign("set_order.yaml",
-                                   "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\n"
-                                   "set:\n  - sim.ball.mass_kg=0.1\n  - law.mode=paper\n"
-                                   "draw:\n  restitution: [0.5, 0.9]\n  camera_noise_m: 0.001\n"));
-  const Episode e = draw_episode(spec, 2, 0.88, 0.0);
+  const episodes::CampaignSpec spec = episodes::load_campaign(
+      write_campaign("set_order.yaml",
+                     "name: x\nconfig: sim.yaml\nepisodes: 3\nseed: 1\n"
+                     "set:\n  - sim.ball.mass_kg=0.1\n  - law.mode=paper\n"
+                     "draw:\n  restitution: [0.5, 0.9]\n  camera_noise_m: 0.001\n"));
+  const episodes::Episode e = episodes::draw_episode(spec, 2, 0.88, 0.0);
   ASSERT_EQ(e.sets.size(), 2u);
-  const std::vector<std::string> checked = episode_overrides(e, spec.sets);
+  const std::vector<std::string> checked = episodes::episode_overrides(e, spec.sets);
   EXPECT_EQ(checked, (std::vector<std::string>{"sim.ball.restitution=" + e.sets[0].second,
                                                "sim.camera.noise_m=0.001", "sim.ball.mass_kg=0.1",
                                                "law.mode=paper"}));
   const std::vector<std::string> argv =
-      episode_argv("juggler", spec.config_file, 3.0, e, spec.sets, "");
+      episodes::episode_argv("juggler", spec.config_file, 3.0, e, spec.sets, "");
   std::vector<std::string> run;
   for (std::size_t i = 0; i + 1 < argv.size(); ++i) {
     if (argv[i] == "--set") run.push_back(argv[i + 1]);
@@ -244,11 +249,11 @@ TEST(Campaign, EpisodeCommandRunsTheOverridesTheCheckValidated) {
 }
 
 TEST(Campaign, DrawsDependOnSeedAndIndexOnlyAndStayInRange) {
-  const CampaignSpec spec =
-      load_campaign(std::string(JUGGLER_SOURCE_DIR) + "/cfg/campaigns/hard.yaml");
+  const episodes::CampaignSpec spec =
+      episodes::load_campaign(std::string(JUGGLER_SOURCE_DIR) + "/cfg/campaigns/hard.yaml");
   for (std::uint64_t i = 0; i < 50; ++i) {
-    const Episode a = draw_episode(spec, i, 0.88, 0.0);
-    const Episode b = draw_episode(spec, i, 0.88, 0.0);
+    const episodes::Episode a = episodes::draw_episode(spec, i, 0.88, 0.0);
+    const episodes::Episode b = episodes::draw_episode(spec, i, 0.88, 0.0);
     EXPECT_EQ(a.seed, b.seed);
     EXPECT_EQ(a.sets, b.sets);
     for (const auto& [k, v] : a.sets) {
@@ -258,11 +263,12 @@ TEST(Campaign, DrawsDependOnSeedAndIndexOnlyAndStayInRange) {
       }
     }
   }
-  EXPECT_NE(draw_episode(spec, 0, 0.88, 0.0).sets, draw_episode(spec, 1, 0.88, 0.0).sets);
+  EXPECT_NE(episodes::draw_episode(spec, 0, 0.88, 0.0).sets,
+            episodes::draw_episode(spec, 1, 0.88, 0.0).sets);
 }
 
 TEST(Campaign, TableRoundTripsByteForByte) {
-  EpisodeResult r;
+  episodes::EpisodeResult r;
   r.episode.index = 3;
   r.episode.seed = 12345;
   r.episode.sets = {{"sim.ball.start_position", "[1,0.1,1]"}, {"sim.ball.restitution", "0.7"}};
@@ -275,16 +281,16 @@ TEST(Campaign, TableRoundTripsByteForByte) {
   r.apex_mean_m = std::nan("");
   r.apex_error_m = std::nan("");
   r.command = "juggler --config sim.yaml --set 'sim.ball.start_position=[1,0.1,1]'";
-  const std::string text = episodes_csv({r});
-  EXPECT_EQ(episodes_csv(parse_episodes_csv(text, "t.csv")), text);
+  const std::string text = episodes::episodes_csv({r});
+  EXPECT_EQ(episodes::episodes_csv(episodes::parse_episodes_csv(text, "t.csv")), text);
 }
 
 TEST(Campaign, WilsonIntervalMatchesHandComputedValues) {
   double lo = 0.0, hi = 0.0;
-  wilson_interval(198, 200, 1.96, lo, hi);  // p = 0.99
+  episodes::wilson_interval(198, 200, 1.96, lo, hi);  // p = 0.99
   EXPECT_NEAR(lo, 0.9643, 1e-3);
   EXPECT_NEAR(hi, 0.9973, 1e-3);
-  wilson_interval(0, 10, 1.96, lo, hi);
+  episodes::wilson_interval(0, 10, 1.96, lo, hi);
   EXPECT_NEAR(lo, 0.0, 1e-12);
   EXPECT_NEAR(hi, 0.2775, 1e-3);
 }

@@ -1,6 +1,6 @@
 // The replay page's data: run.json round trip, 60 Hz decimation with every impact and mode change
 // kept at its exact cycle, telemetry without ground truth, a missing three.js.
-#include "replay.hpp"
+#include "juggler/replay/replay.hpp"
 
 #include "deployments.hpp"
 
@@ -32,7 +32,7 @@ class Replay : public ::testing::Test {
     three_ = (dir_ / "three.min.js").string();
     std::ofstream(three_) << "var THREE = {};";
     setenv("JUGGLER_THREE_JS", three_.c_str(), 1);
-    scene_ = replay_scene(
+    scene_ = replay::replay_scene(
         cfg::load_config(JUGGLER_SOURCE_DIR "/cfg/sim.yaml", {}, standard_deployments()), 0.001);
   }
   void TearDown() override {
@@ -102,13 +102,13 @@ class Replay : public ::testing::Test {
 
   fs::path dir_;
   std::string three_;
-  ReplayScene scene_;
+  replay::ReplayScene scene_;
 };
 
 TEST_F(Replay, RunJsonGivesBackTheChainExactly) {
   write_csv(true);
-  write_replay(dir_.string(), scene_);
-  const ReplayScene back = read_run_json(dir_.string());
+  replay::write_replay(dir_.string(), scene_);
+  const replay::ReplayScene back = replay::read_run_json(dir_.string());
   EXPECT_EQ(back.robot.name, scene_.robot.name);
   for (std::size_t i = 0; i < 7; ++i) {
     EXPECT_EQ(back.robot.joints[i].origin_xyz_m, scene_.robot.joints[i].origin_xyz_m);
@@ -126,7 +126,7 @@ TEST_F(Replay, RunJsonGivesBackTheChainExactly) {
 
 TEST_F(Replay, DecimatesToSixtyHertzAndKeepsEveryEventAtItsCycle) {
   write_csv(true);
-  const ReplayStats s = write_replay(dir_.string(), scene_);
+  const replay::ReplayStats s = replay::write_replay(dir_.string(), scene_);
   EXPECT_EQ(s.rows, 2001u);
   EXPECT_EQ(s.impacts, 4u);
   EXPECT_EQ(s.observations, 401u);
@@ -158,7 +158,7 @@ TEST_F(Replay, DecimatesToSixtyHertzAndKeepsEveryEventAtItsCycle) {
 
 TEST_F(Replay, ReadsTheIntegerModesAndZeroEstimatesOfOlderFiles) {
   write_csv(true, false);
-  const ReplayStats s = write_replay(dir_.string(), scene_);
+  const replay::ReplayStats s = replay::write_replay(dir_.string(), scene_);
   EXPECT_EQ(s.impacts, 4u);
   const std::string text = page();
   EXPECT_NE(text.find("\"mode\":[[0,2],[0.301,3]]"), std::string::npos);
@@ -168,7 +168,7 @@ TEST_F(Replay, ReadsTheIntegerModesAndZeroEstimatesOfOlderFiles) {
 
 TEST_F(Replay, WithoutGroundTruthTheBallIsTheEstimate) {
   write_csv(false);
-  const ReplayStats s = write_replay(dir_.string(), scene_);
+  const replay::ReplayStats s = replay::write_replay(dir_.string(), scene_);
   EXPECT_FALSE(s.ground_truth);
   EXPECT_EQ(s.impacts, 4u);  // from the estimator's counter
   const std::string text = page();
@@ -183,9 +183,9 @@ TEST_F(Replay, MissingThreeJsIsOneLineAndRunJsonIsStillWritten) {
   write_csv(true);
   setenv("JUGGLER_THREE_JS", (dir_ / "absent.js").c_str(), 1);
   try {
-    write_replay(dir_.string(), scene_);
+    replay::write_replay(dir_.string(), scene_);
     FAIL() << "no error";
-  } catch (const ReplayError& e) {
+  } catch (const replay::ReplayError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("libjs-three"), std::string::npos) << what;
     EXPECT_EQ(what.find('\n'), std::string::npos);
