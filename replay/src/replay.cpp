@@ -310,157 +310,182 @@ ReplayStats write_replay(const std::string& dir, const ReplayScene& scene) {
   return write_replay_page(dir, scene);
 }
 
-ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) {
-  const std::string csv_path = (std::filesystem::path(dir) / "telemetry.csv").string();
+namespace {
+
+// three.js as the page inlines it. Throws ReplayError.
+std::string three_js_source() {
   const std::string three_path = three_js_path();
   if (!std::filesystem::exists(three_path)) {
     throw ReplayError(three_path + ": not found; the replay page inlines three.js from it " +
                       "(install Debian's libjs-three, or set JUGGLER_THREE_JS)");
   }
-  const std::string three = read_all(three_path, "three.js");
+  std::string three = read_all(three_path, "three.js");
   if (three.find("</script") != std::string::npos) {
     throw ReplayError(three_path + ": contains `</script`, cannot be inlined");
   }
+  return three;
+}
 
-  std::ifstream csv(csv_path);
-  if (!csv) throw ReplayError(csv_path + ": cannot read the telemetry");
-  std::string line;
-  if (!std::getline(csv, line)) throw ReplayError(csv_path + ": empty");
-  const CsvColumns cols(line);
-  const int c_t = cols.find("t_s");
-  int c_q[core::kJoints];
-  for (int i = 0; i < core::kJoints; ++i) {
-    std::string name = "q";
-    name += static_cast<char>('1' + i);
-    c_q[i] = cols.find(name);
-  }
-  if (c_t < 0) throw ReplayError(csv_path + ": no t_s column");
-  for (const int c : c_q) {
-    if (c < 0) throw ReplayError(csv_path + ": needs the joint columns q1..q7");
-  }
-  const int c_mode = cols.find("mode");
-  const int c_health = cols.find("health");
-  const int c_hits = cols.find("hits");            // the plant's counter: simulation only
-  const int c_impacts = cols.find("est_impacts");  // the estimator's: every deployment
-  const int c_faults = cols.find("faults");
-  const Channel3 c_ball = channel3(cols, "ball");
-  const Channel3 c_est = channel3(cols, "est");
-  const Channel3 c_obs = channel3(cols, "obs");
+// `[t,value]` appended to an event list.
+void event(std::string& list, double t, double value) {
+  Frames::sep(list);
+  list += '[';
+  num(list, t, 10);
+  list += ',';
+  num(list, value);
+  list += ']';
+}
 
-  Frames f;
-  std::vector<double> row, prev;
-  std::vector<std::string> fields;
-  std::uint64_t rows = 0;
-  double next_t = -1e300;
-  double last_obs[3] = {std::nan(""), std::nan(""), std::nan("")};
-  const double frame_dt = 1.0 / kFrameRate_hz;
-  double t = 0.0;
-  bool have_prev = false;
-  bool prev_kept = false;
-  // The counter that marks impacts: the plant's in simulation, the estimator's otherwise.
-  const bool truth_hits = c_hits >= 0;
-  auto emit = [&](const std::vector<double>& r) {
-    Frames::sep(f.t);
-    num(f.t, at(r, c_t), 10);
+// The telemetry's rows as the page's frames: one on a 60 Hz grid (the first row at or after
+// each grid time), plus every row with an event (an impact, a mode or fault change), plus the
+// run's last cycle; every new observation; the events themselves.
+class FrameReader {
+ public:
+  FrameReader(const std::string& csv_path, const std::string& header)
+      : csv_path_(csv_path), cols_(header) {
+    c_t_ = cols_.find("t_s");
     for (int i = 0; i < core::kJoints; ++i) {
-      Frames::sep(f.q);
-      num(f.q, at(r, c_q[i]), 8);
+      std::string name = "q";
+      name += static_cast<char>('1' + i);
+      c_q_[i] = cols_.find(name);
     }
-    f.add3(f.ball, r, c_ball, 7);
-    // No track: the estimate is nan (older files: zeros), shown as none.
-    if (at(r, c_health) == static_cast<double>(core::EstimatorHealth::kNoTrack)) {
-      Frames::sep(f.est);
-      f.est += "null,null,null";
-    } else {
-      f.add3(f.est, r, c_est, 7);
+    if (c_t_ < 0) throw ReplayError(csv_path + ": no t_s column");
+    for (const int c : c_q_) {
+      if (c < 0) throw ReplayError(csv_path + ": needs the joint columns q1..q7");
     }
-    Frames::sep(f.mode);
-    num(f.mode, at(r, c_mode));
-    Frames::sep(f.hits);
-    num(f.hits, at(r, truth_hits ? c_hits : c_impacts));
-    Frames::sep(f.faults);
-    num(f.faults, at(r, c_faults));
-    if (finite3(r, c_ball)) f.any_truth = true;
-    ++f.n;
-  };
-  while (std::getline(csv, line)) {
-    if (line.empty()) continue;
-    common::split_csv_line(line, fields);
-    row.clear();
-    for (const std::string& text : fields) row.push_back(common::csv_number(text));
-    decode_name<core::Mode>(fields, c_mode, core::kModeKinds, row);
-    decode_name<core::EstimatorHealth>(fields, c_health, core::kEstimatorHealthKinds, row);
-    t = at(row, c_t);
-    if (!std::isfinite(t)) continue;
-    ++rows;
-    bool keep = t >= next_t;
-    if (have_prev) {
-      const double counter = at(row, truth_hits ? c_hits : c_impacts);
-      const double counter_prev = at(prev, truth_hits ? c_hits : c_impacts);
-      if (std::isfinite(counter) && std::isfinite(counter_prev) && counter > counter_prev) {
-        keep = true;  // an impact: its cycle is always a frame
-        for (double k = counter_prev; k < counter; k += 1.0) {
-          Frames::sep(f.ev_impact);
-          num(f.ev_impact, t, 10);
-          ++f.impacts;
-        }
-      }
-      const double m = at(row, c_mode), m_prev = at(prev, c_mode);
-      if (std::isfinite(m) && m != m_prev) {
-        keep = true;
-        Frames::sep(f.ev_mode);
-        f.ev_mode += '[';
-        num(f.ev_mode, t, 10);
-        f.ev_mode += ',';
-        num(f.ev_mode, m);
-        f.ev_mode += ']';
-      }
-      const double fl = at(row, c_faults), fl_prev = at(prev, c_faults);
-      if (std::isfinite(fl) && fl != fl_prev) {
-        keep = true;
-        Frames::sep(f.ev_fault);
-        f.ev_fault += '[';
-        num(f.ev_fault, t, 10);
-        f.ev_fault += ',';
-        num(f.ev_fault, fl);
-        f.ev_fault += ']';
-      }
-    } else {
-      const double m = at(row, c_mode);
-      if (std::isfinite(m)) {
-        f.ev_mode += '[';
-        num(f.ev_mode, t, 10);
-        f.ev_mode += ',';
-        num(f.ev_mode, m);
-        f.ev_mode += ']';
-      }
-    }
-    if (finite3(row, c_obs)) {
-      const double o[3] = {at(row, c_obs.x), at(row, c_obs.y), at(row, c_obs.z)};
-      if (o[0] != last_obs[0] || o[1] != last_obs[1] || o[2] != last_obs[2]) {
-        Frames::sep(f.obs_t);
-        num(f.obs_t, t, 10);
-        f.add3(f.obs_p, row, c_obs, 7);
-        ++f.obs;
-        for (int k = 0; k < 3; ++k) last_obs[k] = o[k];
-      }
-    }
-    if (keep) {
-      emit(row);
-      // Frames fall on a 60 Hz grid (the first row at or after each grid time); the extra
-      // frames for events do not shift it; a gap in the telemetry restarts it.
-      if (t >= next_t) {
-        next_t = have_prev ? next_t + frame_dt : t + frame_dt;
-        if (next_t <= t) next_t = t + frame_dt;
-      }
-    }
-    prev_kept = keep;
-    prev.swap(row);
-    have_prev = true;
+    c_mode_ = cols_.find("mode");
+    c_health_ = cols_.find("health");
+    // The counter that marks impacts: the plant's in simulation, the estimator's otherwise.
+    const int c_hits = cols_.find("hits");
+    truth_hits_ = c_hits >= 0;
+    c_counter_ = truth_hits_ ? c_hits : cols_.find("est_impacts");
+    c_faults_ = cols_.find("faults");
+    c_ball_ = channel3(cols_, "ball");
+    c_est_ = channel3(cols_, "est");
+    c_obs_ = channel3(cols_, "obs");
   }
-  if (rows == 0) throw ReplayError(csv_path + ": no rows");
-  if (!prev_kept) emit(prev);  // the run's last cycle is always a frame
 
+  /// One line of the CSV after the header.
+  void add(const std::string& line) {
+    common::split_csv_line(line, fields_);
+    row_.clear();
+    for (const std::string& text : fields_) row_.push_back(common::csv_number(text));
+    decode_name<core::Mode>(fields_, c_mode_, core::kModeKinds, row_);
+    decode_name<core::EstimatorHealth>(fields_, c_health_, core::kEstimatorHealthKinds, row_);
+    const double t = at(row_, c_t_);
+    if (!std::isfinite(t)) return;
+    ++rows_;
+    bool keep = t >= next_t_;
+    if (have_prev_) {
+      keep = events(t) || keep;
+    } else if (std::isfinite(at(row_, c_mode_))) {
+      event(f_.ev_mode, t, at(row_, c_mode_));
+    }
+    observation(t);
+    if (keep) {
+      emit(row_);
+      // The extra frames for events do not shift the grid; a gap in the telemetry restarts it.
+      if (t >= next_t_) {
+        next_t_ = have_prev_ ? next_t_ + kFrameDt_s : t + kFrameDt_s;
+        if (next_t_ <= t) next_t_ = t + kFrameDt_s;
+      }
+    }
+    prev_kept_ = keep;
+    prev_.swap(row_);
+    have_prev_ = true;
+  }
+
+  /// The frames, the run's last cycle among them. Throws ReplayError for a file without rows.
+  const Frames& finish() {
+    if (rows_ == 0) throw ReplayError(csv_path_ + ": no rows");
+    if (!prev_kept_) emit(prev_);
+    return f_;
+  }
+  [[nodiscard]] std::uint64_t rows() const { return rows_; }
+  [[nodiscard]] bool truth_hits() const { return truth_hits_; }
+
+ private:
+  static constexpr double kFrameDt_s = 1.0 / kFrameRate_hz;
+
+  // The events between the previous row and this one; true when there was one.
+  bool events(double t) {
+    bool any = false;
+    const double counter = at(row_, c_counter_), counter_prev = at(prev_, c_counter_);
+    if (std::isfinite(counter) && std::isfinite(counter_prev) && counter > counter_prev) {
+      any = true;  // an impact: its cycle is always a frame
+      for (double k = counter_prev; k < counter; k += 1.0) {
+        Frames::sep(f_.ev_impact);
+        num(f_.ev_impact, t, 10);
+        ++f_.impacts;
+      }
+    }
+    const double m = at(row_, c_mode_), m_prev = at(prev_, c_mode_);
+    if (std::isfinite(m) && m != m_prev) {
+      any = true;
+      event(f_.ev_mode, t, m);
+    }
+    const double fl = at(row_, c_faults_), fl_prev = at(prev_, c_faults_);
+    if (std::isfinite(fl) && fl != fl_prev) {
+      any = true;
+      event(f_.ev_fault, t, fl);
+    }
+    return any;
+  }
+
+  void observation(double t) {
+    if (!finite3(row_, c_obs_)) return;
+    const double o[3] = {at(row_, c_obs_.x), at(row_, c_obs_.y), at(row_, c_obs_.z)};
+    if (o[0] == last_obs_[0] && o[1] == last_obs_[1] && o[2] == last_obs_[2]) return;
+    Frames::sep(f_.obs_t);
+    num(f_.obs_t, t, 10);
+    f_.add3(f_.obs_p, row_, c_obs_, 7);
+    ++f_.obs;
+    for (int k = 0; k < 3; ++k) last_obs_[k] = o[k];
+  }
+
+  void emit(const std::vector<double>& r) {
+    Frames::sep(f_.t);
+    num(f_.t, at(r, c_t_), 10);
+    for (int i = 0; i < core::kJoints; ++i) {
+      Frames::sep(f_.q);
+      num(f_.q, at(r, c_q_[i]), 8);
+    }
+    f_.add3(f_.ball, r, c_ball_, 7);
+    // No track: the estimate is nan (older files: zeros), shown as none.
+    if (at(r, c_health_) == static_cast<double>(core::EstimatorHealth::kNoTrack)) {
+      Frames::sep(f_.est);
+      f_.est += "null,null,null";
+    } else {
+      f_.add3(f_.est, r, c_est_, 7);
+    }
+    Frames::sep(f_.mode);
+    num(f_.mode, at(r, c_mode_));
+    Frames::sep(f_.hits);
+    num(f_.hits, at(r, c_counter_));
+    Frames::sep(f_.faults);
+    num(f_.faults, at(r, c_faults_));
+    if (finite3(r, c_ball_)) f_.any_truth = true;
+    ++f_.n;
+  }
+
+  const std::string csv_path_;
+  const CsvColumns cols_;
+  int c_t_ = -1, c_q_[core::kJoints] = {}, c_mode_ = -1, c_health_ = -1, c_counter_ = -1,
+      c_faults_ = -1;
+  bool truth_hits_ = false;
+  Channel3 c_ball_{}, c_est_{}, c_obs_{};
+  Frames f_;
+  std::vector<double> row_, prev_;
+  std::vector<std::string> fields_;
+  std::uint64_t rows_ = 0;
+  double next_t_ = -1e300;
+  double last_obs_[3] = {std::nan(""), std::nan(""), std::nan("")};
+  bool have_prev_ = false, prev_kept_ = false;
+};
+
+// The page's data: the scene, the frames, the observations and the events, as JSON.
+std::string page_data(const ReplayScene& scene, const std::string& csv_path, const Frames& f,
+                      bool truth_hits) {
   std::string data = "{\"scene\":" + scene_json(scene);
   data += ",\n\"source\":";
   str(data, csv_path);
@@ -475,7 +500,11 @@ ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) 
           "],\n\"faults\":[" + f.faults + "]},\n\"obs\":{\"t\":[" + f.obs_t + "],\n\"p\":[" +
           f.obs_p + "]},\n\"events\":{\"mode\":[" + f.ev_mode + "],\"fault\":[" + f.ev_fault +
           "],\n\"impact\":[" + f.ev_impact + "]}}";
+  return data;
+}
 
+// The template with three.js and the data in their slots.
+std::string fill_page(const std::string& three, const std::string& data) {
   std::string page(kReplayPageTemplate);
   const std::size_t three_at = page.find(kThreeSlot);
   if (three_at == std::string::npos)
@@ -484,11 +513,29 @@ ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) 
   const std::size_t data_at = page.find(kDataSlot);
   if (data_at == std::string::npos) throw ReplayError("replay page template lacks its data slot");
   page.replace(data_at, kDataSlot.size(), data);
+  return page;
+}
+
+}  // namespace
+
+ReplayStats write_replay_page(const std::string& dir, const ReplayScene& scene) {
+  const std::string csv_path = (std::filesystem::path(dir) / "telemetry.csv").string();
+  const std::string three = three_js_source();
+  std::ifstream csv(csv_path);
+  if (!csv) throw ReplayError(csv_path + ": cannot read the telemetry");
+  std::string line;
+  if (!std::getline(csv, line)) throw ReplayError(csv_path + ": empty");
+  FrameReader reader(csv_path, line);
+  while (std::getline(csv, line)) {
+    if (!line.empty()) reader.add(line);
+  }
+  const Frames& f = reader.finish();
+  const std::string page = fill_page(three, page_data(scene, csv_path, f, reader.truth_hits()));
 
   ReplayStats stats;
   stats.page = (std::filesystem::path(dir) / "replay.html").string();
   write_all(stats.page, page);
-  stats.rows = rows;
+  stats.rows = reader.rows();
   stats.frames = f.n;
   stats.impacts = f.impacts;
   stats.observations = f.obs;

@@ -461,349 +461,439 @@ void write_whole(const std::string& file, const std::string& text) {
 
 }  // namespace
 
-int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments) {
-  CLI::App cli{"juggler tune: tune the law's gains with CMA-ES over campaign episodes (README)"};
+namespace {
+
+// The command line of `juggler tune`.
+struct TuneOptions {
   std::string file, out_dir, data_dir, resume_dir;
-  std::optional<int> generations_opt, population_opt;
-  std::optional<std::uint64_t> seed_opt;
+  std::optional<int> generations, population;
+  std::optional<std::uint64_t> seed;
   unsigned jobs = common::default_jobs();
   bool quiet = false;
-  cli.add_option("file", file, "tune file (cfg/tune/*.yaml)")->required();
-  cli.add_option("--out", out_dir, "output directory (default out/tune-NAME)");
-  cli.add_option("--resume", resume_dir,
+  [[nodiscard]] bool resume() const { return !resume_dir.empty(); }
+};
+
+// Nothing when the tune goes on, else its exit status.
+std::optional<int> parse_tune_options(int argc, char** argv, TuneOptions& o) {
+  CLI::App cli{"juggler tune: tune the law's gains with CMA-ES over campaign episodes (README)"};
+  cli.add_option("file", o.file, "tune file (cfg/tune/*.yaml)")->required();
+  cli.add_option("--out", o.out_dir, "output directory (default out/tune-NAME)");
+  cli.add_option("--resume", o.resume_dir,
                  "resume the interrupted tune whose --out was DIR from its last generation (same "
                  "file and options)");
-  cli.add_option("--generations", generations_opt, "CMA-ES generations (default: the file's)")
+  cli.add_option("--generations", o.generations, "CMA-ES generations (default: the file's)")
       ->check(CLI::PositiveNumber);
-  cli.add_option("--population", population_opt, "CMA-ES population (default: the file's)")
+  cli.add_option("--population", o.population, "CMA-ES population (default: the file's)")
       ->check(CLI::Range(2, 1000));
-  cli.add_option("--seed", seed_opt, "CMA-ES seed (default: the file's)");
-  common::add_jobs_option(cli, jobs);
-  common::add_episode_data_dir_option(cli, data_dir);
-  common::add_quiet_flag(cli, quiet);
+  cli.add_option("--seed", o.seed, "CMA-ES seed (default: the file's)");
+  common::add_jobs_option(cli, o.jobs);
+  common::add_episode_data_dir_option(cli, o.data_dir);
+  common::add_quiet_flag(cli, o.quiet);
   if (const auto status = common::parse_command_line(cli, argc, argv, "juggler tune"))
-    return *status;
-  if (!resume_dir.empty() && !out_dir.empty() && out_dir != resume_dir) {
+    return status;
+  if (o.resume() && !o.out_dir.empty() && o.out_dir != o.resume_dir) {
     std::fprintf(stderr, "juggler tune: --resume DIR writes into DIR; drop --out %s\n",
-                 out_dir.c_str());
+                 o.out_dir.c_str());
     return common::kExitUsage;
   }
-  const bool resume = !resume_dir.empty();
-  if (resume) out_dir = resume_dir;
+  if (o.resume()) o.out_dir = o.resume_dir;
+  return std::nullopt;
+}
+
+// One tune, in the order it runs: the start point (or the state a resume starts from), the
+// generations, the gains' fragments, the validation on held-out episodes and its report. Each
+// step that runs episodes returns the exit status when it was interrupted.
+class TuneRun {
+ public:
+  TuneRun(const TuneSpec& spec, const cfg::Config& base, const TuneOptions& o,
+          const std::string& resume_line, const std::string& exe)
+      : spec_(spec),
+        o_(o),
+        resume_line_(resume_line),
+        target_(base.law.apex_height_m),
+        journal_(o.out_dir + "/finished.txt", o.resume()),
+        runner_{exe,        spec.campaign.config_file,
+                o.data_dir, o.out_dir + "/episodes",
+                target_,    o.jobs,
+                &journal_},
+        train_(episodes_of(base, spec.train)),
+        held_out_(episodes_of(base, spec.validate)),
+        tty_(!o.quiet && isatty(STDERR_FILENO) != 0),
+        t0_(Clock::now()),
+        es_(start_point(spec), spec.sigma0, spec.population, spec.seed),
+        per_gen_(static_cast<std::size_t>(es_.population()) * train_.size()),
+        total_episodes_(train_.size() + per_gen_ * static_cast<std::size_t>(spec.generations)),
+        base_path_(fragment_base_path(spec, o.out_dir)),
+        progress_file_(o.out_dir + "/progress.csv"),
+        state_file_(o.out_dir + "/state.txt") {
+    progress_csv_ =
+        "generation,evaluations,episodes,best_cost,generation_best,generation_median,sigma,"
+        "elapsed_s";
+    for (const TuneGain& g : spec_.gains) progress_csv_ += "," + g.key;
+    progress_csv_ += "\n";
+    for (const TuneGain& g : spec_.gains) start_values_.emplace_back(g.key, fmt(g.start));
+    best_ = start_values_;
+  }
+
+  /// The start point evaluated like a candidate, or a resume's state restored.
+  std::optional<int> start() {
+    if (o_.resume() && fs::exists(state_file_)) return restore();
+    // The tuned gains must beat the start on training to replace it.
+    const auto start_rows =
+        runner_.run(train_, spec_.train.duration_s, {sets_of(spec_.train.sets, start_values_)},
+                    "g000", live("start point"));
+    if (runner_.interrupted) return interrupted("the start point's evaluation");
+    start_cost_ = best_cost_ =
+        figures_of(start_rows[0], spec_.train.duration_s, target_, spec_.objective).cost;
+    episodes_done_ += train_.size();
+    ++evaluations_;
+    log_generation(0, best_cost_, best_cost_);
+    return std::nullopt;
+  }
+
+  /// The generations after the start (or the resumed one).
+  std::optional<int> search() {
+    for (int gen = done_generations_ + 1; gen <= spec_.generations; ++gen) {
+      const std::vector<Eigen::VectorXd>& points = es_.ask();
+      std::vector<Values> candidates;
+      std::vector<std::vector<std::string>> sets;
+      for (const Eigen::VectorXd& u : points) {
+        candidates.push_back(values_of(spec_, u));
+        sets.push_back(sets_of(spec_.train.sets, candidates.back()));
+      }
+      char tag[16];
+      std::snprintf(tag, sizeof tag, "g%03d", gen);
+      const std::string what =
+          "generation " + std::to_string(gen) + "/" + std::to_string(spec_.generations);
+      const auto rows = runner_.run(train_, spec_.train.duration_s, sets, tag, live(what));
+      if (runner_.interrupted) return interrupted(what);
+      std::vector<double> costs;
+      for (std::size_t c = 0; c < rows.size(); ++c) {
+        costs.push_back(figures_of(rows[c], spec_.train.duration_s, target_, spec_.objective).cost);
+        if (costs.back() < best_cost_) {
+          best_cost_ = costs.back();
+          best_ = candidates[c];
+        }
+      }
+      es_.tell(costs);
+      evaluations_ += rows.size();
+      episodes_done_ += per_gen_;
+      log_generation(gen, *std::min_element(costs.begin(), costs.end()), median(costs));
+    }
+    common::write_text(progress_file_, progress_csv_);
+    search_s_ = elapsed();
+    return std::nullopt;
+  }
+
+  /// tuned.yaml and start.yaml.
+  void write_fragments() const {
+    const std::string header =
+        "# Written by `juggler tune " + o_.file + "` (" + spec_.name + ", seed " +
+        std::to_string(spec_.seed) + ", " + std::to_string(spec_.generations) + " generations of " +
+        std::to_string(es_.population()) + "): training objective " + fmt(best_cost_, "%.4f") +
+        ".\n# Chain it with `base:` or load it as it is (`juggler "
+        "--config FILE`).\n";
+    common::write_text(o_.out_dir + "/tuned.yaml", gains_fragment(header, base_path_, best_));
+    common::write_text(o_.out_dir + "/start.yaml",
+                       gains_fragment("# The start point of `juggler tune " + o_.file + "` (" +
+                                          spec_.name + ").\n",
+                                      base_path_, start_values_));
+  }
+
+  /// The held-out episodes with the validation plant: start, tuned, and the config's own gains
+  /// when they differ from the start.
+  std::optional<int> validate() {
+    Values shipped;
+    const Tree config_tree = cfg::load_with_base(spec_.campaign.config_file);
+    for (const TuneGain& g : spec_.gains)
+      shipped.emplace_back(g.key, scalar_at(config_tree, g.key));
+    validated_ = {{"start", start_values_}, {"tuned", best_}};
+    bool shipped_differs = false;
+    for (std::size_t i = 0; i < shipped.size(); ++i) {
+      if (shipped[i].second.empty() ||
+          std::abs(std::stod(shipped[i].second) - spec_.gains[i].start) > 1e-12)
+        shipped_differs = true;
+    }
+    if (shipped_differs) validated_.emplace_back("shipped", shipped);
+    std::vector<std::vector<std::string>> vsets;
+    for (const auto& [label, values] : validated_)
+      vsets.push_back(sets_of(spec_.validate.sets, values));
+    if (!o_.quiet) {
+      std::fprintf(
+          stderr, "  tune %s: validating %zu configurations on %zu held-out episodes of %g s\n",
+          spec_.name.c_str(), validated_.size(), held_out_.size(), spec_.validate.duration_s);
+    }
+    validation_rows_ =
+        runner_.run(held_out_, spec_.validate.duration_s, vsets, "validate", live("validation"));
+    if (runner_.interrupted) return interrupted("validation");
+    if (tty_) std::fputc('\n', stderr);
+    return std::nullopt;
+  }
+
+  /// validation.csv, validation.md (also printed) and each configuration's episode table.
+  void report() const {
+    const double total_s = elapsed();
+    std::string csv =
+        "configuration,episodes,successes,success_rate,wilson_lo,wilson_hi,survival_mean_s,"
+        "lateral_rms_median_m,apex_error_median_m,objective";
+    for (const TuneGain& g : spec_.gains) csv += "," + g.key;
+    csv += "\n";
+    std::string md = report_header(total_s);
+    for (std::size_t c = 0; c < validated_.size(); ++c) {
+      const auto& [label, values] = validated_[c];
+      const Figures f =
+          figures_of(validation_rows_[c], spec_.validate.duration_s, target_, spec_.objective);
+      double lo = 0.0, hi = 0.0;
+      episodes::wilson_interval(f.ok, f.n, 1.96, lo, hi);
+      const double rate = f.n > 0 ? static_cast<double>(f.ok) / static_cast<double>(f.n) : 0.0;
+      csv += label + "," + std::to_string(f.n) + "," + std::to_string(f.ok) + "," + fmt(rate) +
+             "," + fmt(lo) + "," + fmt(hi) + "," + fmt(f.survival_mean_s) + "," +
+             fmt(f.lateral_median_m) + "," + fmt(f.apex_error_median_m) + "," + fmt(f.cost);
+      for (const auto& [k, v] : values) csv += "," + v;
+      csv += "\n";
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "| %s | %llu/%llu = %.1f %% | %.1f-%.1f %% | %.2f | %s | %s | %.4f |",
+                    label.c_str(), static_cast<unsigned long long>(f.ok),
+                    static_cast<unsigned long long>(f.n), 100.0 * rate, 100.0 * lo, 100.0 * hi,
+                    f.survival_mean_s, fmt(f.lateral_median_m, "%.4f").c_str(),
+                    fmt(f.apex_error_median_m, "%.4f").c_str(), f.cost);
+      md += buf;
+      for (const auto& [k, v] : values) md += " " + v + " |";
+      md += "\n";
+      fs::create_directories(o_.out_dir + "/validate-" + label);
+      common::write_text(o_.out_dir + "/validate-" + label + "/episodes.csv",
+                         episodes::episodes_csv(validation_rows_[c]));
+    }
+    md +=
+        "\nThe tuned gains: `tuned.yaml`; per-episode tables with replay commands: "
+        "`validate-*/episodes.csv`; the search: "
+        "`progress.csv`.\n";
+    common::write_text(o_.out_dir + "/validation.csv", csv);
+    common::write_text(o_.out_dir + "/validation.md", md);
+    std::printf("%s", md.c_str());
+    std::printf(
+        "tune %s: wrote %s/tuned.yaml, validation.md, validation.csv, progress.csv (%s in all)\n",
+        spec_.name.c_str(), o_.out_dir.c_str(), duration_text(total_s).c_str());
+  }
+
+ private:
+  std::vector<episodes::Episode> episodes_of(const cfg::Config& base,
+                                             const TuneEpisodes& set) const {
+    std::vector<episodes::Episode> v;
+    const episodes::CampaignSpec& c = spec_.campaign;
+    for (std::uint64_t i = set.first; i < set.first + set.episodes; ++i) {
+      v.push_back(episodes::draw_episode(
+          c, i, c.has_start_center ? c.start_center_x_m : base.law.center.x(),
+          c.has_start_center ? c.start_center_y_m : base.law.center.y()));
+    }
+    return v;
+  }
+
+  static Eigen::VectorXd start_point(const TuneSpec& spec) {
+    Eigen::VectorXd x0(static_cast<Eigen::Index>(spec.gains.size()));
+    for (std::size_t i = 0; i < spec.gains.size(); ++i)
+      x0[static_cast<Eigen::Index>(i)] = to_unit(spec.gains[i], spec.gains[i].start);
+    return x0;
+  }
+
+  // The fragments' `base:`: relative when the output sits near the config (out/ of the
+  // checkout), else absolute, so the start configuration loads alone too.
+  static std::string fragment_base_path(const TuneSpec& spec, const std::string& out_dir) {
+    std::error_code ec;
+    const std::string rel =
+        fs::relative(spec.campaign.config_file, fs::absolute(out_dir), ec).string();
+    const bool near = !ec && !rel.empty() && rel.rfind("../../../", 0) != 0;
+    return near ? rel : spec.campaign.config_file;
+  }
+
+  double elapsed() const {
+    return elapsed_before_ + std::chrono::duration<double>(Clock::now() - t0_).count();
+  }
+
+  std::function<void(std::size_t, std::size_t)> live(const std::string& what) const {
+    return [this, what](std::size_t done, std::size_t total) {
+      if (!tty_) return;
+      std::fprintf(stderr, "\r  tune %s: %s, episode %zu/%zu   ", spec_.name.c_str(), what.c_str(),
+                   done, total);
+    };
+  }
+
+  int interrupted(const std::string& where) const {
+    if (tty_) std::fputc('\n', stderr);
+    std::fprintf(
+        stderr,
+        "juggler tune: interrupted in %s: its finished episodes are kept, the search as of %s in "
+        "%s; resume with: %s\n",
+        where.c_str(),
+        done_generations_ < 0 ? "its start"
+                              : ("generation " + std::to_string(done_generations_)).c_str(),
+        done_generations_ < 0 ? o_.out_dir.c_str() : state_file_.c_str(), resume_line_.c_str());
+    return common::kExitInterrupted;
+  }
+
+  // Each generation: the progress, the best gains so far and the whole search state, the state
+  // last (a resume starts from the generation it names).
+  void log_generation(int gen, double gen_best, double gen_median) {
+    progress_csv_ += std::to_string(gen) + "," + std::to_string(evaluations_) + "," +
+                     std::to_string(episodes_done_) + "," + fmt(best_cost_) + "," + fmt(gen_best) +
+                     "," + fmt(gen_median) + "," + fmt(es_.sigma()) + "," + fmt(elapsed(), "%.1f");
+    for (const auto& [k, v] : best_) progress_csv_ += "," + v;
+    progress_csv_ += "\n";
+    write_whole(progress_file_, progress_csv_);
+    write_whole(o_.out_dir + "/best.yaml",
+                gains_fragment("# The best gains of `juggler tune " + o_.file + "` (" + spec_.name +
+                                   ") after generation " + std::to_string(gen) + " of " +
+                                   std::to_string(spec_.generations) + ": training objective " +
+                                   fmt(best_cost_, "%.4f") + ".\n",
+                               base_path_, best_));
+    write_whole(state_file_, state_text({gen, evaluations_, episodes_done_, best_cost_, start_cost_,
+                                         elapsed(), best_, es_.state()}));
+    done_generations_ = gen;
+    if (o_.quiet) return;
+    const double eta = elapsed() / static_cast<double>(episodes_done_) *
+                       static_cast<double>(total_episodes_ - episodes_done_);
+    std::fprintf(stderr,
+                 "%s  tune %s: generation %d/%d, %zu evaluations (%zu episodes), best %.4f (this "
+                 "generation %.4f), "
+                 "sigma %.3f, elapsed %s, search ETA %s\n    best: %s\n",
+                 tty_ ? "\r" : "", spec_.name.c_str(), gen, spec_.generations, evaluations_,
+                 episodes_done_, best_cost_, gen_best, es_.sigma(),
+                 duration_text(elapsed()).c_str(), duration_text(eta).c_str(),
+                 values_text(best_).c_str());
+  }
+
+  // From the last generation written: the optimiser exactly as it was, the progress rows up to
+  // it.
+  std::optional<int> restore() {
+    try {
+      const TuneState t = parse_state(state_file_, spec_);
+      es_.restore(t.cmaes);
+      std::istringstream in(common::read_text(progress_file_));
+      std::string kept, line;
+      for (int row = 0; row < t.generation + 2 && std::getline(in, line); ++row)
+        kept += line + "\n";
+      if (std::count(kept.begin(), kept.end(), '\n') != t.generation + 2) {
+        throw std::runtime_error(progress_file_ + " has fewer rows than " + state_file_ +
+                                 "'s generation " + std::to_string(t.generation));
+      }
+      progress_csv_ = kept;
+      done_generations_ = t.generation;
+      evaluations_ = t.evaluations;
+      episodes_done_ = t.episodes_done;
+      best_cost_ = t.best_cost;
+      start_cost_ = t.start_cost;
+      best_ = t.best;
+      elapsed_before_ = t.elapsed_s;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "juggler tune: --resume %s: %s\n", o_.out_dir.c_str(), e.what());
+      return common::kExitFault;
+    }
+    if (!o_.quiet) {
+      std::fprintf(stderr, "juggler tune: resuming %s after generation %d of %d\n",
+                   o_.out_dir.c_str(), done_generations_, spec_.generations);
+    }
+    return std::nullopt;
+  }
+
+  std::string report_header(double total_s) const {
+    std::string md = "# Tuning " + spec_.name + "\n\n";
+    md += "`juggler tune " + o_.file + "`: " + std::to_string(spec_.gains.size()) +
+          " gains, CMA-ES seed " + std::to_string(spec_.seed) + ", population " +
+          std::to_string(es_.population()) + ", " + std::to_string(spec_.generations) +
+          " generations, " + std::to_string(evaluations_) + " evaluations of " +
+          std::to_string(train_.size()) + " training episodes (" + fmt(spec_.train.duration_s) +
+          " s each";
+    for (const std::string& s : spec_.train.sets) md += ", " + s;
+    md += ") in " + duration_text(search_s_) + "; validation in " +
+          duration_text(total_s - search_s_) + " with " + std::to_string(o_.jobs) + " jobs.\n\n";
+    md += "Training objective: start " + fmt(start_cost_, "%.4f") + ", tuned " +
+          fmt(best_cost_, "%.4f") + " (lower is better).\n\n";
+    md += "Held-out episodes " + std::to_string(spec_.validate.first) + "-" +
+          std::to_string(spec_.validate.first + spec_.validate.episodes - 1) + " of campaign " +
+          spec_.campaign.name + ", " + fmt(spec_.validate.duration_s) + " s each";
+    for (const std::string& s : spec_.validate.sets) md += ", " + s;
+    if (spec_.validate.sets.empty())
+      md += ", the full plant of " + fs::path(spec_.campaign.config_file).filename().string();
+    md +=
+        ":\n\n| configuration | success | Wilson 95 % | survival mean (s) | lateral RMS median "
+        "(m) | apex error median (m) | objective |";
+    for (const TuneGain& g : spec_.gains) md += " " + g.key.substr(g.key.rfind('.') + 1) + " |";
+    md += "\n| --- | --- | --- | --- | --- | --- | --- |";
+    for (std::size_t i = 0; i < spec_.gains.size(); ++i) md += " --- |";
+    md += "\n";
+    return md;
+  }
+
+  const TuneSpec& spec_;
+  const TuneOptions& o_;
+  const std::string resume_line_;
+  const double target_;
+  episodes::EpisodeJournal journal_;
+  Runner runner_;
+  const std::vector<episodes::Episode> train_, held_out_;
+  const bool tty_;
+  const Clock::time_point t0_;
+  double elapsed_before_ = 0.0;  // in the runs this one resumes
+  Cmaes es_;
+  const std::size_t per_gen_, total_episodes_;
+  const std::string base_path_, progress_file_, state_file_;
+  std::string progress_csv_;
+  std::size_t episodes_done_ = 0, evaluations_ = 0;
+  int done_generations_ = -1;  // the last generation whose state is written
+  Values start_values_, best_;
+  double best_cost_ = 0.0, start_cost_ = 0.0, search_s_ = 0.0;
+  std::vector<std::pair<std::string, Values>> validated_;
+  std::vector<std::vector<episodes::EpisodeResult>> validation_rows_;
+};
+
+}  // namespace
+
+int tune_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments) {
+  TuneOptions o;
+  if (const auto status = parse_tune_options(argc, argv, o)) return *status;
   TuneSpec spec;
   cfg::Config base;
   if (const auto status = common::load_or_usage_error([&] {
-        spec = load_tune(file, deployments, data_dir);
-        if (generations_opt) spec.generations = *generations_opt;
-        if (population_opt) spec.population = *population_opt;
-        if (seed_opt) spec.seed = *seed_opt;
+        spec = load_tune(o.file, deployments, o.data_dir);
+        if (o.generations) spec.generations = *o.generations;
+        if (o.population) spec.population = *o.population;
+        if (o.seed) spec.seed = *o.seed;
         cfg::LoadOptions load;
-        load.data_dir = data_dir;
+        load.data_dir = o.data_dir;
         base = cfg::load_config(spec.campaign.config_file, spec.campaign.sets, deployments, load);
       })) {
     return *status;
   }
-  if (out_dir.empty()) out_dir = "out/tune-" + spec.name;
-  const std::string resume_line = episodes::resume_command(argc, argv, out_dir);
+  if (o.out_dir.empty()) o.out_dir = "out/tune-" + spec.name;
+  const std::string resume_line = episodes::resume_command(argc, argv, o.out_dir);
   const std::string exe = episodes::self_exe();
   // What makes the search and its episodes: a resume must match it line for line.
   const std::string key =
-      "kind=tune\nbinary=" + exe + "\ntune=" + file +
-      "\ntune_digest=" + episodes::digest(common::read_text(file)) +
+      "kind=tune\nbinary=" + exe + "\ntune=" + o.file +
+      "\ntune_digest=" + episodes::digest(common::read_text(o.file)) +
       "\ncampaign=" + spec.campaign.file +
       "\ncampaign_digest=" + episodes::digest(common::read_text(spec.campaign.file)) +
       "\nconfig=" + spec.campaign.config_file +
       "\nconfig_digest=" + episodes::config_digest(spec.campaign.config_file) +
       "\ngenerations=" + std::to_string(spec.generations) +
       "\npopulation=" + std::to_string(spec.population) + "\nseed=" + std::to_string(spec.seed) +
-      "\ndata_dir=" + data_dir + "\n";
-  if (resume) {
+      "\ndata_dir=" + o.data_dir + "\n";
+  if (o.resume()) {
     if (const auto status = common::load_or_usage_error(
-            [&] { episodes::check_resume_key("juggler tune", out_dir, key); }))
+            [&] { episodes::check_resume_key("juggler tune", o.out_dir, key); }))
       return *status;
   }
-  const std::string work = out_dir + "/episodes";
-  fs::create_directories(work);
-  if (!resume) episodes::write_resume_key(out_dir, key);
-  episodes::EpisodeJournal journal(out_dir + "/finished.txt", resume);
-  const double target = base.law.apex_height_m;
-  Runner runner{exe, spec.campaign.config_file, data_dir, work, target, jobs, &journal};
-  auto episodes_of = [&](const TuneEpisodes& set) {
-    std::vector<episodes::Episode> v;
-    for (std::uint64_t i = set.first; i < set.first + set.episodes; ++i) {
-      const episodes::CampaignSpec& c = spec.campaign;
-      v.push_back(episodes::draw_episode(
-          c, i, c.has_start_center ? c.start_center_x_m : base.law.center.x(),
-          c.has_start_center ? c.start_center_y_m : base.law.center.y()));
-    }
-    return v;
-  };
-  const std::vector<episodes::Episode> train = episodes_of(spec.train);
-  const std::vector<episodes::Episode> held_out = episodes_of(spec.validate);
-  const bool tty = !quiet && isatty(STDERR_FILENO) != 0;
-  const auto t0 = Clock::now();
-  double elapsed_before = 0.0;  // in the runs this one resumes
-  auto elapsed = [&] {
-    return elapsed_before + std::chrono::duration<double>(Clock::now() - t0).count();
-  };
-
-  Eigen::VectorXd x0(static_cast<Eigen::Index>(spec.gains.size()));
-  for (std::size_t i = 0; i < spec.gains.size(); ++i)
-    x0[static_cast<Eigen::Index>(i)] = to_unit(spec.gains[i], spec.gains[i].start);
-  Cmaes es(x0, spec.sigma0, spec.population, spec.seed);
-  const std::size_t per_gen = static_cast<std::size_t>(es.population()) * train.size();
-  const std::size_t total_episodes =
-      train.size() + per_gen * static_cast<std::size_t>(spec.generations);
-
-  // Fragments: the tuned gains, and the start (so the start configuration loads alone too).
-  std::error_code ec;
-  const std::string base_rel =
-      fs::relative(spec.campaign.config_file, fs::absolute(out_dir), ec).string();
-  // Relative when the output sits near the config (out/ of the checkout), else absolute.
-  const bool near = !ec && !base_rel.empty() && base_rel.rfind("../../../", 0) != 0;
-  const std::string base_path = near ? base_rel : spec.campaign.config_file;
-
-  const std::string progress_file = out_dir + "/progress.csv", state_file = out_dir + "/state.txt";
-  std::string progress_csv =
-      "generation,evaluations,episodes,best_cost,generation_best,generation_median,sigma,elapsed_s";
-  for (const TuneGain& g : spec.gains) progress_csv += "," + g.key;
-  progress_csv += "\n";
-  std::size_t episodes_done = 0, evaluations = 0;
-  auto live = [&](const std::string& what) {
-    return [&, what](std::size_t done, std::size_t total) {
-      if (!tty) return;
-      std::fprintf(stderr, "\r  tune %s: %s, episode %zu/%zu   ", spec.name.c_str(), what.c_str(),
-                   done, total);
-    };
-  };
+  fs::create_directories(o.out_dir + "/episodes");
+  if (!o.resume()) episodes::write_resume_key(o.out_dir, key);
   const episodes::InterruptGuard interrupts("juggler tune");
-  int done_generations = -1;  // the last generation whose state is written
-  auto interrupted = [&](const std::string& where) {
-    if (tty) std::fputc('\n', stderr);
-    std::fprintf(stderr,
-                 "juggler tune: interrupted in %s: its finished episodes are kept, the search as "
-                 "of %s in %s; resume with: %s\n",
-                 where.c_str(),
-                 done_generations < 0 ? "its start"
-                                      : ("generation " + std::to_string(done_generations)).c_str(),
-                 done_generations < 0 ? out_dir.c_str() : state_file.c_str(), resume_line.c_str());
-    return common::kExitInterrupted;
-  };
-
-  Values start_values;
-  for (const TuneGain& g : spec.gains) start_values.emplace_back(g.key, fmt(g.start));
-  double best_cost = 0.0, start_cost = 0.0;
-  Values best = start_values;
-  auto log_generation = [&](int gen, double gen_best, double gen_median) {
-    progress_csv += std::to_string(gen) + "," + std::to_string(evaluations) + "," +
-                    std::to_string(episodes_done) + "," + fmt(best_cost) + "," + fmt(gen_best) +
-                    "," + fmt(gen_median) + "," + fmt(es.sigma()) + "," + fmt(elapsed(), "%.1f");
-    for (const auto& [k, v] : best) progress_csv += "," + v;
-    progress_csv += "\n";
-    // Each generation: the progress, the best gains so far and the whole search state, the state
-    // last (a resume starts from the generation it names).
-    write_whole(progress_file, progress_csv);
-    write_whole(out_dir + "/best.yaml",
-                gains_fragment("# The best gains of `juggler tune " + file + "` (" + spec.name +
-                                   ") after generation " + std::to_string(gen) + " of " +
-                                   std::to_string(spec.generations) + ": training objective " +
-                                   fmt(best_cost, "%.4f") + ".\n",
-                               base_path, best));
-    write_whole(state_file, state_text({gen, evaluations, episodes_done, best_cost, start_cost,
-                                        elapsed(), best, es.state()}));
-    done_generations = gen;
-    if (quiet) return;
-    const double eta = elapsed() / static_cast<double>(episodes_done) *
-                       static_cast<double>(total_episodes - episodes_done);
-    std::fprintf(stderr,
-                 "%s  tune %s: generation %d/%d, %zu evaluations (%zu episodes), best %.4f (this "
-                 "generation %.4f), "
-                 "sigma %.3f, elapsed %s, search ETA %s\n    best: %s\n",
-                 tty ? "\r" : "", spec.name.c_str(), gen, spec.generations, evaluations,
-                 episodes_done, best_cost, gen_best, es.sigma(), duration_text(elapsed()).c_str(),
-                 duration_text(eta).c_str(), values_text(best).c_str());
-  };
-
-  int first_generation = 1;
-  if (resume && fs::exists(state_file)) {
-    // From the last generation written: the optimiser exactly as it was, the progress rows up to
-    // it.
-    try {
-      const TuneState t = parse_state(state_file, spec);
-      es.restore(t.cmaes);
-      std::istringstream in(common::read_text(progress_file));
-      std::string kept, line;
-      for (int row = 0; row < t.generation + 2 && std::getline(in, line); ++row)
-        kept += line + "\n";
-      if (std::count(kept.begin(), kept.end(), '\n') != t.generation + 2) {
-        throw std::runtime_error(progress_file + " has fewer rows than " + state_file +
-                                 "'s generation " + std::to_string(t.generation));
-      }
-      progress_csv = kept;
-      first_generation = t.generation + 1;
-      done_generations = t.generation;
-      evaluations = t.evaluations;
-      episodes_done = t.episodes_done;
-      best_cost = t.best_cost;
-      start_cost = t.start_cost;
-      best = t.best;
-      elapsed_before = t.elapsed_s;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "juggler tune: --resume %s: %s\n", out_dir.c_str(), e.what());
-      return common::kExitFault;
-    }
-    if (!quiet) {
-      std::fprintf(stderr, "juggler tune: resuming %s after generation %d of %d\n", out_dir.c_str(),
-                   done_generations, spec.generations);
-    }
-  } else {
-    // The start, evaluated like a candidate: the tuned gains must beat it on training to replace
-    // it.
-    const auto start_rows =
-        runner.run(train, spec.train.duration_s, {sets_of(spec.train.sets, start_values)}, "g000",
-                   live("start point"));
-    if (runner.interrupted) return interrupted("the start point's evaluation");
-    start_cost = best_cost =
-        figures_of(start_rows[0], spec.train.duration_s, target, spec.objective).cost;
-    episodes_done += train.size();
-    ++evaluations;
-    log_generation(0, best_cost, best_cost);
-  }
-
-  for (int gen = first_generation; gen <= spec.generations; ++gen) {
-    const std::vector<Eigen::VectorXd>& points = es.ask();
-    std::vector<Values> candidates;
-    std::vector<std::vector<std::string>> sets;
-    for (const Eigen::VectorXd& u : points) {
-      candidates.push_back(values_of(spec, u));
-      sets.push_back(sets_of(spec.train.sets, candidates.back()));
-    }
-    char tag[16];
-    std::snprintf(tag, sizeof tag, "g%03d", gen);
-    const std::string what =
-        "generation " + std::to_string(gen) + "/" + std::to_string(spec.generations);
-    const auto rows = runner.run(train, spec.train.duration_s, sets, tag, live(what));
-    if (runner.interrupted) return interrupted(what);
-    std::vector<double> costs;
-    for (std::size_t c = 0; c < rows.size(); ++c) {
-      costs.push_back(figures_of(rows[c], spec.train.duration_s, target, spec.objective).cost);
-      if (costs.back() < best_cost) {
-        best_cost = costs.back();
-        best = candidates[c];
-      }
-    }
-    es.tell(costs);
-    evaluations += rows.size();
-    episodes_done += per_gen;
-    std::vector<double> sorted = costs;
-    log_generation(gen, *std::min_element(costs.begin(), costs.end()), median(sorted));
-  }
-  common::write_text(progress_file, progress_csv);
-  const double search_s = elapsed();
-
-  const std::string header =
-      "# Written by `juggler tune " + file + "` (" + spec.name + ", seed " +
-      std::to_string(spec.seed) + ", " + std::to_string(spec.generations) + " generations of " +
-      std::to_string(es.population()) + "): training objective " + fmt(best_cost, "%.4f") +
-      ".\n# Chain it with `base:` or load it as it is (`juggler --config FILE`).\n";
-  common::write_text(out_dir + "/tuned.yaml", gains_fragment(header, base_path, best));
-  common::write_text(out_dir + "/start.yaml", gains_fragment("# The start point of `juggler tune " +
-                                                                 file + "` (" + spec.name + ").\n",
-                                                             base_path, start_values));
-
-  // Validation on the held-out episodes with the validation plant: start, tuned, and the
-  // config's own gains when they differ from the start.
-  Values shipped;
-  const Tree config_tree = cfg::load_with_base(spec.campaign.config_file);
-  for (const TuneGain& g : spec.gains) shipped.emplace_back(g.key, scalar_at(config_tree, g.key));
-  std::vector<std::pair<std::string, Values>> rows_to_run{{"start", start_values}, {"tuned", best}};
-  bool shipped_differs = false;
-  for (std::size_t i = 0; i < shipped.size(); ++i) {
-    if (shipped[i].second.empty() ||
-        std::abs(std::stod(shipped[i].second) - spec.gains[i].start) > 1e-12)
-      shipped_differs = true;
-  }
-  if (shipped_differs) rows_to_run.emplace_back("shipped", shipped);
-  std::vector<std::vector<std::string>> vsets;
-  for (const auto& [label, values] : rows_to_run)
-    vsets.push_back(sets_of(spec.validate.sets, values));
-  if (!quiet) {
-    std::fprintf(stderr,
-                 "  tune %s: validating %zu configurations on %zu held-out episodes of %g s\n",
-                 spec.name.c_str(), rows_to_run.size(), held_out.size(), spec.validate.duration_s);
-  }
-  const auto vrows =
-      runner.run(held_out, spec.validate.duration_s, vsets, "validate", live("validation"));
-  if (runner.interrupted) return interrupted("validation");
-  if (tty) std::fputc('\n', stderr);
-  const double total_s = elapsed();
-
-  std::string csv =
-      "configuration,episodes,successes,success_rate,wilson_lo,wilson_hi,survival_mean_s,lateral_"
-      "rms_median_m,"
-      "apex_error_median_m,objective";
-  for (const TuneGain& g : spec.gains) csv += "," + g.key;
-  csv += "\n";
-  std::string md = "# Tuning " + spec.name + "\n\n";
-  md += "`juggler tune " + file + "`: " + std::to_string(spec.gains.size()) +
-        " gains, CMA-ES seed " + std::to_string(spec.seed) + ", population " +
-        std::to_string(es.population()) + ", " + std::to_string(spec.generations) +
-        " generations, " + std::to_string(evaluations) + " evaluations of " +
-        std::to_string(train.size()) + " training episodes (" + fmt(spec.train.duration_s) +
-        " s each";
-  for (const std::string& s : spec.train.sets) md += ", " + s;
-  md += ") in " + duration_text(search_s) + "; validation in " + duration_text(total_s - search_s) +
-        " with " + std::to_string(jobs) + " jobs.\n\n";
-  md += "Training objective: start " + fmt(start_cost, "%.4f") + ", tuned " +
-        fmt(best_cost, "%.4f") + " (lower is better).\n\n";
-  md += "Held-out episodes " + std::to_string(spec.validate.first) + "-" +
-        std::to_string(spec.validate.first + spec.validate.episodes - 1) + " of campaign " +
-        spec.campaign.name + ", " + fmt(spec.validate.duration_s) + " s each";
-  for (const std::string& s : spec.validate.sets) md += ", " + s;
-  if (spec.validate.sets.empty())
-    md += ", the full plant of " + fs::path(spec.campaign.config_file).filename().string();
-  md +=
-      ":\n\n| configuration | success | Wilson 95 % | survival mean (s) | lateral RMS median (m) | "
-      "apex error median (m) | objective |";
-  for (const TuneGain& g : spec.gains) md += " " + g.key.substr(g.key.rfind('.') + 1) + " |";
-  md += "\n| --- | --- | --- | --- | --- | --- | --- |";
-  for (std::size_t i = 0; i < spec.gains.size(); ++i) md += " --- |";
-  md += "\n";
-  for (std::size_t c = 0; c < rows_to_run.size(); ++c) {
-    const Figures f = figures_of(vrows[c], spec.validate.duration_s, target, spec.objective);
-    double lo = 0.0, hi = 0.0;
-    episodes::wilson_interval(f.ok, f.n, 1.96, lo, hi);
-    const double rate = f.n > 0 ? static_cast<double>(f.ok) / static_cast<double>(f.n) : 0.0;
-    csv += rows_to_run[c].first + "," + std::to_string(f.n) + "," + std::to_string(f.ok) + "," +
-           fmt(rate) + "," + fmt(lo) + "," + fmt(hi) + "," + fmt(f.survival_mean_s) + "," +
-           fmt(f.lateral_median_m) + "," + fmt(f.apex_error_median_m) + "," + fmt(f.cost);
-    for (const auto& [k, v] : rows_to_run[c].second) csv += "," + v;
-    csv += "\n";
-    char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "| %s | %llu/%llu = %.1f %% | %.1f-%.1f %% | %.2f | %s | %s | %.4f |",
-                  rows_to_run[c].first.c_str(), static_cast<unsigned long long>(f.ok),
-                  static_cast<unsigned long long>(f.n), 100.0 * rate, 100.0 * lo, 100.0 * hi,
-                  f.survival_mean_s, fmt(f.lateral_median_m, "%.4f").c_str(),
-                  fmt(f.apex_error_median_m, "%.4f").c_str(), f.cost);
-    md += buf;
-    for (const auto& [k, v] : rows_to_run[c].second) md += " " + v + " |";
-    md += "\n";
-    fs::create_directories(out_dir + "/validate-" + rows_to_run[c].first);
-    common::write_text(out_dir + "/validate-" + rows_to_run[c].first + "/episodes.csv",
-                       episodes::episodes_csv(vrows[c]));
-  }
-  md +=
-      "\nThe tuned gains: `tuned.yaml`; per-episode tables with replay commands: "
-      "`validate-*/episodes.csv`; the search: "
-      "`progress.csv`.\n";
-  common::write_text(out_dir + "/validation.csv", csv);
-  common::write_text(out_dir + "/validation.md", md);
-  std::printf("%s", md.c_str());
-  std::printf(
-      "tune %s: wrote %s/tuned.yaml, validation.md, validation.csv, progress.csv (%s in all)\n",
-      spec.name.c_str(), out_dir.c_str(), duration_text(total_s).c_str());
-  return 0;
+  TuneRun run(spec, base, o, resume_line, exe);
+  if (const auto status = run.start()) return *status;
+  if (const auto status = run.search()) return *status;
+  run.write_fragments();
+  if (const auto status = run.validate()) return *status;
+  run.report();
+  return common::kExitOk;
 }
 
 }  // namespace juggler::tune
