@@ -36,6 +36,7 @@ add_subdirectory(drivers)
 add_subdirectory(cfg)
 if(JUGGLER_BUILD_PROGRAMS)
   add_subdirectory(app)
+  add_subdirectory(packaging)  # /etc configs, the systemd unit, the docs, the Debian package
 endif()
 if(JUGGLER_BUILD_TESTS)
   enable_testing()

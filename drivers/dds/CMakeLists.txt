@@ -50,3 +50,4 @@ target_link_libraries(juggler-dds-ball PRIVATE juggler_dds CLI11::CLI11 juggler_
 add_executable(juggler-dds-state tools/dds_state_tool.cpp)
 target_link_libraries(juggler-dds-state PRIVATE juggler_dds juggler_cfg juggler_core CLI11::CLI11
   juggler_warnings)
+install(TARGETS juggler-dds-ball juggler-dds-state RUNTIME DESTINATION bin)
