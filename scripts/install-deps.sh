@@ -25,6 +25,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   qemu-system-x86 busybox-static can-utils kmod xz-utils  # the VM runner (tests/vm/vm-run.sh): SocketCAN inside qemu
   libmujoco-dev                # sim_backend: the second physics engine (sim.engine: mujoco)
+  dpkg-dev debootstrap systemd  # the Debian package: dpkg-shlibdeps; its test's clean root; systemd-analyze
 )
 
 if [ "$(id -u)" -eq 0 ]; then

@@ -3,7 +3,9 @@
 # run every test in both (the two-process hardware-in-the-loop runs, label `hil`, in release only:
 # they run in real time and ASan slows both processes several times; the SocketCAN tests inside the
 # qemu VM, label `vm`, in release only, after the other release tests, the closed loop over vcan
-# among them; label `vm_closed_loop`, a Simbody measurement in the VM, is not run here), then the
+# among them; label `vm_closed_loop`, a Simbody measurement in the VM, is not run here; the Debian
+# package built, installed into a fresh Debian 12 root and run there, label `package`, in release
+# only: tests/package/deb_test.sh), then the
 # driver tests (label `driver`: FRI, DDS, the emulator's parts) under ThreadSanitizer (preset `tsan`, only their targets
 # built; suppressions in tests/tsan.supp, for Debian's uninstrumented libddsc only), then the
 # aarch64 cross build's unit tests under qemu-aarch64 (preset aarch64), then the
@@ -19,7 +21,7 @@ for preset in release asan; do
   cmake --build --preset "$preset" -j "$jobs"
   echo "=== $preset: test"
   if [ "$preset" = asan ]; then
-    ctest --preset "$preset" -j "$jobs" --timeout 900 -LE 'hil|vm'
+    ctest --preset "$preset" -j "$jobs" --timeout 900 -LE 'hil|vm|package'
   else
     ctest --preset "$preset" -j "$jobs" --timeout 900 -LE vm
     echo "=== $preset: the SocketCAN tests in the VM (label vm)"

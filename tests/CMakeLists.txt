@@ -36,4 +36,5 @@ if(JUGGLER_BUILD_PROGRAMS)  # process-level tests need the programs
   add_subdirectory(fuzz)
   add_subdirectory(hil)
   add_subdirectory(vm)
+  add_subdirectory(package)
 endif()
