@@ -14,9 +14,10 @@ set(JUGGLER_ETC_CONFIGS lab.yaml lab-can.yaml hil-dds.yaml hil-vcan.yaml)
 configure_file(install_deployment.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/install_deployment.cmake @ONLY)
 install(SCRIPT ${CMAKE_CURRENT_BINARY_DIR}/install_deployment.cmake)
 
-# The docs: /usr/share/doc/juggler/ in the package (the unit's Documentation= names rt-pc.md).
+# The docs: /usr/share/doc/juggler/README.md and docs/ beside it, as in the source tree, so that
+# the README's docs/... references hold (the unit's Documentation= names docs/rt-pc.md).
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION share/doc/juggler)
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION share/doc/juggler
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION share/doc/juggler/docs
   FILES_MATCHING PATTERN "*.md" PATTERN "*.png")
 
 # The Debian package. Depends: the shared libraries' packages (dpkg-shlibdeps), and what it cannot
@@ -35,7 +36,7 @@ set(CPACK_DEBIAN_PACKAGE_DESCRIPTION  # below CPACK_PACKAGE_DESCRIPTION_SUMMARY'
 arm or juggler-emulator, with the ball over Cyclone DDS or SocketCAN. The package ships the\n\
 programs, the configs and robot models (/usr/share/juggler/), the lab and hil configs as\n\
 conffiles (/etc/juggler/), the systemd unit juggler@.service (never enabled by the package)\n\
-and the docs; /usr/share/doc/juggler/rt-pc.md sets up the real-time PC.")
+and the docs; /usr/share/doc/juggler/docs/rt-pc.md sets up the real-time PC.")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "gnuplot-nox | gnuplot, libjs-three")

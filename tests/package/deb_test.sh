@@ -5,7 +5,8 @@
 # from the Debian archive this machine's apt uses); there, from the installed files alone and with
 # no environment set, `--check-config` passes for every installed config, a 5 s simulated juggle
 # with --log writes the CSV, the plot and the replay page; then, with systemd added to the root,
-# `systemd-analyze verify` accepts the unit's instances and none is enabled.
+# `systemd-analyze verify` accepts the unit's instances and none is enabled; an edited conffile
+# survives reinstalling and removing the package.
 # Needs root and the network to the archive; skipped (77) without root. About 3-5 minutes.
 # usage: deb_test.sh BUILD_DIR WORK_DIR
 set -euo pipefail
@@ -63,7 +64,7 @@ done
 for f in /usr/bin/juggler /usr/bin/juggler-emulator /usr/bin/juggler-dds-state /usr/bin/juggler-dds-ball \
          /usr/bin/juggler-can-ball /usr/share/juggler/sim.yaml /usr/share/juggler/robots/iiwa14.yaml \
          /usr/share/juggler/robots/iiwa7.yaml /usr/share/juggler/dds/network.xml \
-         /usr/share/doc/juggler/README.md /usr/share/doc/juggler/rt-pc.md \
+         /usr/share/doc/juggler/README.md /usr/share/doc/juggler/docs/rt-pc.md \
          /lib/systemd/system/juggler@.service /etc/juggler/lab.yaml; do
   grep -qx "$f" "$work/files.txt" || fail "the package lacks $f"
 done
@@ -80,6 +81,8 @@ sources=$(apt-get indextargets --format '$(SITE) $(RELEASE) $(COMPONENT)' 'Creat
             'Architecture: amd64' | awk '$2 ~ /^bookworm(-updates|-security)?$/' | sort -u)
 mirror=$(awk '$2 == "bookworm" { print $1; exit }' <<< "$sources")
 [ -n "$mirror" ] || fail "no bookworm archive in this machine's apt sources"
+eval "$(apt-config shell proxy Acquire::http::Proxy)"  # the host's apt proxy, if it has one
+if [ -n "${proxy:-}" ]; then export http_proxy=$proxy; fi
 say "debootstrap --variant=minbase bookworm from $mirror"
 start=$SECONDS
 if ! debootstrap --variant=minbase bookworm "$root" "$mirror" > "$work/debootstrap.log" 2>&1; then
@@ -91,6 +94,7 @@ fi
 say "root made in $((SECONDS - start)) s"
 awk '{ print "deb", $1, $2, $3 }' <<< "$sources" > "$root/etc/apt/sources.list"
 cp /etc/resolv.conf "$root/etc/resolv.conf" 2>/dev/null || true
+if [ -n "${proxy:-}" ]; then echo "Acquire::http::Proxy \"$proxy\";" > "$root/etc/apt/apt.conf.d/90proxy"; fi
 echo force-unsafe-io > "$root/etc/dpkg/dpkg.cfg.d/unsafe-io"  # a throw-away root: no fsync
 mount -t proc proc "$root/proc"
 
@@ -154,6 +158,16 @@ fi
 grep -q "^ExecStart=/usr/bin/juggler --config /etc/juggler/%i.yaml --log /var/log/juggler/%i" \
   "$root/lib/systemd/system/juggler@.service" || fail "ExecStart does not run /etc/juggler/%i.yaml with --log"
 say "systemd-analyze verify of juggler@{$(cd "$root/etc/juggler" && ls *.yaml | sed 's/\.yaml$//' | paste -sd,)}.service: ok; none enabled"
+
+# --- 7. conffiles: an edit survives reinstalling the package, and removing it (until a purge)
+cp "$deb" "$root/tmp/"
+echo "# edited on this PC" >> "$root/etc/juggler/lab.yaml"
+in_root dpkg -i "/tmp/$(basename "$deb")" > "$work/dpkg.log" 2>&1 </dev/null || { cat "$work/dpkg.log" >&2; fail "dpkg -i again"; }
+tail -1 "$root/etc/juggler/lab.yaml" | grep -qx "# edited on this PC" || fail "reinstalling replaced the edited /etc/juggler/lab.yaml"
+in_root dpkg --remove juggler >> "$work/dpkg.log" 2>&1 || { cat "$work/dpkg.log" >&2; fail "dpkg --remove juggler"; }
+[ ! -e "$root/usr/bin/juggler" ] || fail "dpkg --remove left /usr/bin/juggler"
+tail -1 "$root/etc/juggler/lab.yaml" | grep -qx "# edited on this PC" || fail "dpkg --remove took the edited /etc/juggler/lab.yaml"
+say "conffiles: an edited /etc/juggler/lab.yaml survives reinstalling and removing the package"
 
 unmount_all
 remove_root
