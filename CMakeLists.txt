@@ -50,3 +50,7 @@ endif()
 if(JUGGLER_BUILD_BENCH AND JUGGLER_BUILD_PROGRAMS)
   add_subdirectory(bench)
 endif()
+# The deployment on the real-time PC: the /etc configs, the systemd unit, the docs, the Debian package.
+if(JUGGLER_BUILD_PROGRAMS)
+  add_subdirectory(packaging)
+endif()
