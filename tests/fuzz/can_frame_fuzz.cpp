@@ -7,32 +7,18 @@
 // Each record is also encoded back through the encoder and must decode to the same fields.
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 
 #include "juggler/can/assembler.hpp"
 #include "juggler/can/codec.hpp"
 #include "juggler/can/error_frames.hpp"
 
+#include "fuzz_input.hpp"
+
 namespace {
 
+using juggler::fuzz::Reader;
+using juggler::fuzz::require;
 using namespace juggler::can;
-
-struct Reader {
-  const std::uint8_t* p;
-  std::size_t n;
-  template <typename T>
-  bool get(T& out) {
-    if (n < sizeof(T)) return false;
-    std::memcpy(&out, p, sizeof(T));
-    p += sizeof(T);
-    n -= sizeof(T);
-    return true;
-  }
-};
-
-void require(bool ok) {
-  if (!ok) __builtin_trap();
-}
 
 }  // namespace
 

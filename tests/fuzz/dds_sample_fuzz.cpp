@@ -8,10 +8,11 @@
 // check_sample is pure (same input, same output).
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <map>
 
 #include "juggler/dds/sample_check.hpp"
+
+#include "fuzz_input.hpp"
 
 namespace {
 
@@ -21,24 +22,9 @@ using juggler::dds::SampleCheckParams;
 using juggler::dds::SampleFilter;
 using juggler::dds::TrackerClock;
 using juggler::dds::Verdict;
+using juggler::fuzz::Reader;
+using juggler::fuzz::require;
 using juggler::hal::Nanos;
-
-struct Reader {
-  const std::uint8_t* p;
-  std::size_t n;
-  template <typename T>
-  bool get(T& out) {
-    if (n < sizeof(T)) return false;
-    std::memcpy(&out, p, sizeof(T));
-    p += sizeof(T);
-    n -= sizeof(T);
-    return true;
-  }
-};
-
-void require(bool ok) {
-  if (!ok) __builtin_trap();
-}
 
 struct Last {
   std::uint32_t seq;

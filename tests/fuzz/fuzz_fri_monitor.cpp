@@ -10,16 +10,17 @@
 #include "juggler/fri/codec.hpp"
 #include "juggler/fri/framing.hpp"
 
+#include "fri_fuzz.hpp"
+#include "fuzz_input.hpp"
+
 using namespace juggler::fri;
 
 namespace {
 
-void check(bool ok) {
-  if (!ok) __builtin_trap();
-}
+using juggler::fuzz::require;
 
 void check_finite(const Joints& j) {
-  for (const double v : j) check(std::isfinite(v));
+  for (const double v : j) require(std::isfinite(v));
 }
 
 void one(Framing framing, std::span<const std::uint8_t> datagram) {
@@ -27,8 +28,8 @@ void one(Framing framing, std::span<const std::uint8_t> datagram) {
   if (u.reject != Reject::kNone) return;
   MonitorMsg m;
   if (decode_monitor(u.message, m) != Reject::kNone) return;
-  check(m.has_connection_info && m.has_q_measured);
-  check(static_cast<int>(m.session) <= 4 && static_cast<int>(m.quality) <= 3);
+  require(m.has_connection_info && m.has_q_measured);
+  require(static_cast<int>(m.session) <= 4 && static_cast<int>(m.quality) <= 3);
   check_finite(m.q_measured);
   if (m.has_tau_external) check_finite(m.tau_external);
   if (m.has_ipo_q) check_finite(m.ipo_q);
@@ -36,18 +37,15 @@ void one(Framing framing, std::span<const std::uint8_t> datagram) {
   std::uint8_t buf[kMaxDatagramBytes];
   m.has_robot_info = m.has_robot_info || m.n_drive_states > 0;
   const EncodeResult r = encode_monitor(m, buf);
-  check(r.status == EncodeStatus::kOk);
+  require(r.status == EncodeStatus::kOk);
   MonitorMsg back;
-  check(decode_monitor(std::span<const std::uint8_t>(buf, r.size), back) == Reject::kNone);
-  check(back.seq == m.seq && back.session == m.session && back.q_measured == m.q_measured);
-  check(back.has_ipo_q == m.has_ipo_q && (!m.has_ipo_q || back.ipo_q == m.ipo_q));
+  require(decode_monitor(std::span<const std::uint8_t>(buf, r.size), back) == Reject::kNone);
+  require(back.seq == m.seq && back.session == m.session && back.q_measured == m.q_measured);
+  require(back.has_ipo_q == m.has_ipo_q && (!m.has_ipo_q || back.ipo_q == m.ipo_q));
 }
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::span<const std::uint8_t> datagram(data, size);
-  one(Framing::kFri1Bare, datagram);
-  one(Framing::kFri2LengthCrc, datagram);
-  return 0;
+  return juggler::fuzz::each_framing(data, size, one);
 }
