@@ -310,20 +310,26 @@ TEST(DdsBallSource, BindsTheConfiguredInterfaceAsCycloneReportsIt) {
   EXPECT_EQ(selected_interfaces(41), "");
 }
 
+/// What configure() threw, one line; a test failure (and "") if it did not throw.
+std::string configure_error(DdsBallSource& source) {
+  try {
+    source.configure();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "configure() should throw";
+  return "";
+}
+
 TEST(DdsBallSource, ConfigureFailsWithOneLineNamingAnInterfaceThisMachineLacks) {
   DdsParams p = loopback_params("nosuch");
   p.network_interface = "nosuch0";
   platform::MonotonicClock clock;
   DdsBallSource source(p, clock);
-  try {
-    source.configure();
-    FAIL() << "configure() should throw";
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind("dds.interface: no network interface nosuch0 on this machine", 0), 0u)
-        << what;
-    EXPECT_EQ(what.find('\n'), std::string::npos);
-  }
+  const std::string what = configure_error(source);
+  EXPECT_EQ(what.rfind("dds.interface: no network interface nosuch0 on this machine", 0), 0u)
+      << what;
+  EXPECT_EQ(what.find('\n'), std::string::npos);
   EXPECT_EQ(source.poll(std::span<hal::BallObservation>{}), -1);  // nothing was opened
 }
 
@@ -363,14 +369,9 @@ TEST(DdsBallSource, RefusesAnXmlThatMakesCycloneBindAnotherInterface) {
   p.network_interface = "lo";
   platform::MonotonicClock clock;
   DdsBallSource source(p, clock);
-  try {
-    source.configure();
-    FAIL() << "configure() should throw";
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind("dds: Cyclone bound " + other + " (index ", 0), 0u) << what;
-    EXPECT_NE(what.find("not the configured interface lo"), std::string::npos) << what;
-  }
+  const std::string what = configure_error(source);
+  EXPECT_EQ(what.rfind("dds: Cyclone bound " + other + " (index ", 0), 0u) << what;
+  EXPECT_NE(what.find("not the configured interface lo"), std::string::npos) << what;
   EXPECT_EQ(selected_interfaces(42), "");  // the domain was not kept
   std::remove(xml_path.c_str());
 }
@@ -394,12 +395,7 @@ TEST(DdsBallSource, ConfigureFailsWithAMessageForAMissingXml) {
   p.config_path = "/nonexistent/cyclone.xml";
   platform::MonotonicClock clock;
   DdsBallSource source(p, clock);
-  try {
-    source.configure();
-    FAIL() << "configure() should throw";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/cyclone.xml"), std::string::npos);
-  }
+  EXPECT_NE(configure_error(source).find("/nonexistent/cyclone.xml"), std::string::npos);
 }
 
 TEST(DdsStatePublisher, PublishesTheTelemetryAtItsRateAndTheRunsLastCycle) {
