@@ -15,28 +15,15 @@ DdsBallPublisher::~DdsBallPublisher() { shutdown(); }
 void DdsBallPublisher::configure() {
   shutdown();
   try {
-    detail::acquire_domain(params_);
-    domain_held_ = true;
-    participant_ = detail::check(dds_create_participant(params_.domain_id, nullptr, nullptr),
-                                 "dds_create_participant");
-    topic_ = detail::check(dds_create_topic(participant_, &juggler_dds_wire_BallObservation_desc,
-                                            params_.ball_topic.c_str(), nullptr, nullptr),
-                           "dds_create_topic (ball)");
-    dds_qos_t* qos = dds_create_qos();
-    dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
-    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
-    dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
-    // The writer must not dispose the instance when it goes: the reader would see an invalid
-    // sample per tracker shutdown, which is noise (unregistering alone is enough).
-    dds_qset_writer_data_lifecycle(qos, false);
-    writer_ = dds_create_writer(participant_, topic_, qos, nullptr);
-    dds_delete_qos(qos);
-    detail::check(writer_, "dds_create_writer (ball)");
+    detail::open_topic(params_, &juggler_dds_wire_BallObservation_desc, params_.ball_topic, "ball",
+                       endpoint_);
+    // Best effort, keep last 1. The writer must not dispose the instance when it goes: the reader
+    // would see an invalid sample per tracker shutdown, which is noise (unregistering alone is
+    // enough).
+    writer_ = detail::create_writer(endpoint_, {.dispose_unregistered = false}, "ball");
     juggler_dds_wire_BallObservation key{};
     key.tracker_id = params_.tracker_id;
-    dds_instance_handle_t ih = 0;
-    detail::check(dds_register_instance(writer_, &ih, &key), "dds_register_instance (ball)");
-    instance_ = ih;
+    instance_ = detail::register_instance(writer_, &key, "ball");
   } catch (...) {
     shutdown();
     throw;
@@ -44,11 +31,9 @@ void DdsBallPublisher::configure() {
 }
 
 void DdsBallPublisher::shutdown() noexcept {
-  if (participant_ > 0) dds_delete(participant_);
-  participant_ = topic_ = writer_ = 0;
+  detail::close_topic(params_.domain_id, endpoint_);
+  writer_ = 0;
   instance_ = 0;
-  if (domain_held_) detail::release_domain(params_.domain_id);
-  domain_held_ = false;
 }
 
 bool DdsBallPublisher::publish(RawBallSample s) noexcept {

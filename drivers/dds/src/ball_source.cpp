@@ -38,24 +38,11 @@ void DdsBallSource::configure() {
   for (std::size_t i = 0; i < kTakeBatch; ++i) buffers_->ptrs[i] = &buffers_->samples[i];
   filter_ = SampleFilter(params_.check);
   try {
-    detail::acquire_domain(params_);
-    domain_held_ = true;
-    participant_ = detail::check(dds_create_participant(params_.domain_id, nullptr, nullptr),
-                                 "dds_create_participant");
-    topic_ = detail::check(dds_create_topic(participant_, &juggler_dds_wire_BallObservation_desc,
-                                            params_.ball_topic.c_str(), nullptr, nullptr),
-                           "dds_create_topic (ball)");
-    dds_qos_t* qos = dds_create_qos();
-    dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
-    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, static_cast<int32_t>(params_.reader_depth));
-    dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
-    reader_ = dds_create_reader(participant_, topic_, qos, nullptr);
-    dds_delete_qos(qos);
-    detail::check(reader_, "dds_create_reader (ball)");
-    waitset_ = detail::check(dds_create_waitset(participant_), "dds_create_waitset");
-    const dds_entity_t cond =
-        detail::check(dds_create_readcondition(reader_, kUnreadMask), "dds_create_readcondition");
-    detail::check(dds_waitset_attach(waitset_, cond, 0), "dds_waitset_attach");
+    detail::open_topic(params_, &juggler_dds_wire_BallObservation_desc, params_.ball_topic, "ball",
+                       endpoint_);
+    reader_ = detail::create_reader(
+        endpoint_, {.keep_last = static_cast<std::int32_t>(params_.reader_depth)}, "ball");
+    waitset_ = detail::open_waitset(endpoint_, reader_, kUnreadMask);
   } catch (...) {
     teardown();
     throw;
@@ -65,10 +52,8 @@ void DdsBallSource::configure() {
 void DdsBallSource::deactivate() { teardown(); }
 
 void DdsBallSource::teardown() noexcept {
-  if (participant_ > 0) dds_delete(participant_);
-  participant_ = topic_ = reader_ = waitset_ = 0;
-  if (domain_held_) detail::release_domain(params_.domain_id);
-  domain_held_ = false;
+  detail::close_topic(params_.domain_id, endpoint_);
+  reader_ = waitset_ = 0;
   delete buffers_;
   buffers_ = nullptr;
 }

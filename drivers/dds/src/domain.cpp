@@ -157,6 +157,49 @@ void open_topic(const DdsParams& params, const dds_topic_descriptor* type, const
       check(dds_create_topic(out.participant, type, name.c_str(), nullptr, nullptr), call.c_str());
 }
 
+namespace {
+
+dds_qos_t* make_qos(const EndpointQos& q) {
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, q.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+                       q.reliable ? q.max_blocking_ns : 0);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.keep_last);
+  dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+  return qos;
+}
+
+}  // namespace
+
+std::int32_t create_writer(const TopicEndpoint& e, const EndpointQos& q, const char* what) {
+  dds_qos_t* qos = make_qos(q);
+  if (!q.dispose_unregistered) dds_qset_writer_data_lifecycle(qos, false);
+  const dds_entity_t writer = dds_create_writer(e.participant, e.topic, qos, nullptr);
+  dds_delete_qos(qos);
+  return check(writer, (std::string("dds_create_writer (") + what + ")").c_str());
+}
+
+std::int32_t create_reader(const TopicEndpoint& e, const EndpointQos& q, const char* what) {
+  dds_qos_t* qos = make_qos(q);
+  const dds_entity_t reader = dds_create_reader(e.participant, e.topic, qos, nullptr);
+  dds_delete_qos(qos);
+  return check(reader, (std::string("dds_create_reader (") + what + ")").c_str());
+}
+
+std::uint64_t register_instance(std::int32_t writer, const void* key, const char* what) {
+  dds_instance_handle_t ih = 0;
+  check(dds_register_instance(writer, &ih, key),
+        (std::string("dds_register_instance (") + what + ")").c_str());
+  return ih;
+}
+
+std::int32_t open_waitset(const TopicEndpoint& e, std::int32_t reader, std::uint32_t mask) {
+  const dds_entity_t waitset = check(dds_create_waitset(e.participant), "dds_create_waitset");
+  const dds_entity_t cond =
+      check(dds_create_readcondition(reader, mask), "dds_create_readcondition");
+  check(dds_waitset_attach(waitset, cond, 0), "dds_waitset_attach");
+  return waitset;
+}
+
 void close_topic(std::uint32_t domain_id, TopicEndpoint& e) noexcept {
   if (e.participant > 0) dds_delete(e.participant);
   if (e.domain_held) release_domain(domain_id);

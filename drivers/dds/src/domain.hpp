@@ -28,6 +28,24 @@ std::int32_t check(std::int32_t rc, const char* what);
 /// then hold a part, which close_topic undoes.
 void open_topic(const DdsParams& params, const dds_topic_descriptor* type, const std::string& name,
                 const char* what, TopicEndpoint& out);
+/// The QoS of one reader or writer here; always volatile (a sample published before a reader
+/// matched is not seen).
+struct EndpointQos {
+  bool reliable = false;             ///< best effort otherwise
+  std::int64_t max_blocking_ns = 0;  ///< reliable only: how long a write may wait for room
+  std::int32_t keep_last = 1;        ///< history depth
+  bool dispose_unregistered = true;  ///< writer only: dispose an instance when it is unregistered
+};
+/// A writer (reader) of `e`'s topic with `qos`. Throws std::runtime_error naming the call and
+/// `what` (the topic's role) on failure.
+std::int32_t create_writer(const TopicEndpoint& e, const EndpointQos& qos, const char* what);
+std::int32_t create_reader(const TopicEndpoint& e, const EndpointQos& qos, const char* what);
+/// Registers the instance of `key` (a sample of the writer's type) with `writer`, so that its
+/// writes skip the instance lookup; returns the dds_instance_handle_t. Throws like create_writer.
+std::uint64_t register_instance(std::int32_t writer, const void* key, const char* what);
+/// A waitset in `e`'s participant that wakes when `reader` holds a sample matching `mask` (a
+/// read condition's sample, view and instance states). Throws std::runtime_error naming the call.
+std::int32_t open_waitset(const TopicEndpoint& e, std::int32_t reader, std::uint32_t mask);
 /// Deletes the participant (and everything in it) and releases the domain; idempotent.
 void close_topic(std::uint32_t domain_id, TopicEndpoint& e) noexcept;
 

@@ -18,19 +18,12 @@ void DdsStatePublisher::configure() {
   try {
     detail::open_topic(params_, &juggler_dds_wire_JugglerState_desc, params_.state_topic, "state",
                        endpoint_);
-    dds_qos_t* qos = dds_create_qos();
     // Reliable so a monitor sees every cycle it can; max_blocking_time 0 so a slow reader makes a
     // write fail (counted) instead of stalling the telemetry thread.
-    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, 0);
-    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 64);
-    dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
-    writer_ = dds_create_writer(endpoint_.participant, endpoint_.topic, qos, nullptr);
-    dds_delete_qos(qos);
-    detail::check(writer_, "dds_create_writer (state)");
-    juggler_dds_wire_JugglerState key{};
-    dds_instance_handle_t ih =
-        0;  // keyless: one instance; registering it saves the write path's lookup
-    detail::check(dds_register_instance(writer_, &ih, &key), "dds_register_instance (state)");
+    writer_ = detail::create_writer(
+        endpoint_, {.reliable = true, .max_blocking_ns = 0, .keep_last = 64}, "state");
+    const juggler_dds_wire_JugglerState key{};  // keyless: one instance
+    (void)detail::register_instance(writer_, &key, "state");
   } catch (...) {
     shutdown();
     throw;

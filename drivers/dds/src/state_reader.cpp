@@ -20,17 +20,10 @@ void DdsStateReader::configure() {
   try {
     detail::open_topic(params_, &juggler_dds_wire_JugglerState_desc, params_.state_topic, "state",
                        endpoint_);
-    dds_qos_t* qos = dds_create_qos();
-    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
-    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 256);
-    dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
-    reader_ = dds_create_reader(endpoint_.participant, endpoint_.topic, qos, nullptr);
-    dds_delete_qos(qos);
-    detail::check(reader_, "dds_create_reader (state)");
-    waitset_ = detail::check(dds_create_waitset(endpoint_.participant), "dds_create_waitset");
-    const dds_entity_t cond =
-        detail::check(dds_create_readcondition(reader_, DDS_ANY_STATE), "dds_create_readcondition");
-    detail::check(dds_waitset_attach(waitset_, cond, 0), "dds_waitset_attach");
+    reader_ = detail::create_reader(
+        endpoint_, {.reliable = true, .max_blocking_ns = DDS_MSECS(100), .keep_last = 256},
+        "state");
+    waitset_ = detail::open_waitset(endpoint_, reader_, DDS_ANY_STATE);
   } catch (...) {
     shutdown();
     throw;

@@ -2,6 +2,7 @@
 // The tracker side of the ball topic: what the emulator (or a real tracker's bridge) publishes.
 #include <cstdint>
 
+#include "juggler/dds/domain.hpp"
 #include "juggler/dds/params.hpp"
 #include "juggler/dds/sample_check.hpp"
 
@@ -33,11 +34,9 @@ class DdsBallPublisher {
 
  private:
   DdsParams params_;
-  std::int32_t participant_ = 0;
-  std::int32_t topic_ = 0;
+  TopicEndpoint endpoint_;
   std::int32_t writer_ = 0;
   std::uint64_t instance_ = 0;  // dds_instance_handle_t
-  bool domain_held_ = false;
   std::uint64_t published_ = 0;
   std::uint64_t failed_ = 0;
 };

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "juggler/dds/domain.hpp"
 #include "juggler/dds/params.hpp"
 #include "juggler/dds/sample_check.hpp"
 #include "juggler/hal/interfaces.hpp"
@@ -55,11 +56,9 @@ class DdsBallSource final : public hal::BallSource {
   DdsParams params_;
   const hal::Clock& clock_;
   SampleFilter filter_;
-  std::int32_t participant_ = 0;  // dds_entity_t
-  std::int32_t topic_ = 0;
-  std::int32_t reader_ = 0;
+  TopicEndpoint endpoint_;
+  std::int32_t reader_ = 0;  // dds_entity_t
   std::int32_t waitset_ = 0;
-  bool domain_held_ = false;
   // Preallocated take buffers; their types are opaque here (see ball_source.cpp).
   struct Buffers;
   Buffers* buffers_ = nullptr;
