@@ -15,35 +15,16 @@ namespace juggler::fri {
 namespace {
 
 using testing::JumpClock;
+using testing::kDeg;
 using testing::kHome;
 using testing::make_monitor;
 using testing::offset;
 using testing::ScriptedController;
 using testing::to_vec;
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
 FriClientParams test_params(std::uint16_t controller_port) {
-  FriClientParams p;
-  p.local_address = "127.0.0.1";
-  p.local_port = 0;
-  p.controller_address = "127.0.0.1";
-  p.controller_port = controller_port;
-  p.send_period_s = 0.005;
-  // Rules not under test get values no scheduling hiccup reaches; their own tests set them.
-  p.startup_guard_s = 0.0;
-  p.command_expiry_s = 10.0;
-  p.connect_timeout_s = 0.0;  // the scripted peer sends only after activate()
-  const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
-  for (std::size_t i = 0; i < 7; ++i) {
-    p.q_min_rad[i] = -lim[i] * kDeg;
-    p.q_max_rad[i] = lim[i] * kDeg;
-    // Wire limits no rule test reaches (a scripted robot jumps 0.01 rad per message); the wire
-    // monitor's own tests use the iiwa 7's (iiwa_limits below).
-    p.qd_max_rad_s[i] = 1e3;
-    p.qdd_max_rad_s2[i] = 1e7;
-  }
-  return p;
+  // The wire monitor's own tests use the iiwa 7's velocity limits (iiwa_limits below).
+  return testing::loopback_client_params(controller_port, 0.005);
 }
 
 /// The iiwa 7's velocity limits and 10 rad/s^2, the core's fractions (0.95, 1.0).

@@ -13,8 +13,6 @@
 
 namespace juggler::fri::testing {
 
-inline constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
 inline FriServerParams server_params(std::uint32_t period_ms) {
   FriServerParams p;
   p.local_address = "127.0.0.1";
@@ -34,25 +32,10 @@ inline FriServerParams server_params(std::uint32_t period_ms) {
 }
 
 inline FriClientParams client_params(std::uint16_t server_port, std::uint32_t period_ms) {
-  FriClientParams p;
-  p.local_address = "127.0.0.1";
-  p.local_port = 0;
-  p.controller_address = "127.0.0.1";
-  p.controller_port = server_port;
-  p.send_period_s = period_ms * 1e-3;
-  p.startup_guard_s = 0.0;
-  p.command_expiry_s = 10.0;
-  p.connect_timeout_s = 0.0;       // the scripted peer sends only after activate()
+  // The server's check is what these tests are about: the client's own wire monitor gets limits
+  // no test command reaches, so what a test sends is what the server judges.
+  FriClientParams p = loopback_client_params(server_port, period_ms * 1e-3);
   p.check_arrival_period = false;  // lock-step periods are not paced in real time
-  const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
-  for (std::size_t i = 0; i < 7; ++i) {
-    p.q_min_rad[i] = -lim[i] * kDeg;
-    p.q_max_rad[i] = lim[i] * kDeg;
-    // The server's check is what these tests are about: the client's own wire monitor gets limits
-    // no test command reaches, so what a test sends is what the server judges.
-    p.qd_max_rad_s[i] = 1e3;
-    p.qdd_max_rad_s2[i] = 1e7;
-  }
   return p;
 }
 

@@ -29,6 +29,32 @@ class JumpClock final : public hal::Clock {
   hal::Nanos jump_ns_ = 0;
 };
 
+inline constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+/// A client on an ephemeral loopback port sending to `controller_port` every `send_period_s`,
+/// with the iiwa 7's position limits. Rules not under test get values no scheduling hiccup
+/// reaches (their own tests set them): no start-up guard, commands expire after 10 s, and wire
+/// limits no scripted robot reaches (it jumps 0.01 rad per message).
+inline FriClientParams loopback_client_params(std::uint16_t controller_port, double send_period_s) {
+  FriClientParams p;
+  p.local_address = "127.0.0.1";
+  p.local_port = 0;
+  p.controller_address = "127.0.0.1";
+  p.controller_port = controller_port;
+  p.send_period_s = send_period_s;
+  p.startup_guard_s = 0.0;
+  p.command_expiry_s = 10.0;
+  p.connect_timeout_s = 0.0;  // the scripted peer sends only after activate()
+  const double lim[7] = {170, 120, 170, 120, 170, 120, 175};
+  for (std::size_t i = 0; i < 7; ++i) {
+    p.q_min_rad[i] = -lim[i] * kDeg;
+    p.q_max_rad[i] = lim[i] * kDeg;
+    p.qd_max_rad_s[i] = 1e3;
+    p.qdd_max_rad_s2[i] = 1e7;
+  }
+  return p;
+}
+
 inline const Joints kHome = {0.0, 1.0472, 0.0, -1.5708, 0.0, -1.0472, 0.0};
 
 /// A complete monitoring message as a Sunrise controller sends it.
