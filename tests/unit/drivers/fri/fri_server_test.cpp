@@ -217,6 +217,22 @@ TEST_F(LockStep, WireTapSeesAndCanDropOutgoingDatagrams) {
 // FriClient), so what reaches the server is exactly what each test writes. Lock-step in one
 // thread: the server sends, the script answers (or not), the server takes the answer.
 
+/// A client's joint-1 stream: accelerates at `accel` up to `cruise` (rad/s), one step per answer.
+struct Stream {
+  double q = 0.0, v = 0.0;
+  double accel = 0.5 * 10.0, cruise = 0.25 * 98.0 * testing::kDeg;
+  double next(double T) {
+    v = std::min(v + accel * T, cruise);
+    q += v * T;
+    return q;
+  }
+  Joints command(const Joints& base) const {
+    Joints out = base;
+    out[0] = q;
+    return out;
+  }
+};
+
 class StrictRobot : public ::testing::Test {
  protected:
   static constexpr double kT = 0.002;    // the fixture's send period (s)
@@ -297,28 +313,22 @@ class StrictRobot : public ::testing::Test {
     ADD_FAILURE() << "never reached COMMANDING_ACTIVE";
     return {};
   }
+  /// Answers `n` messages, from `m` on, with the stream's next step each (the other joints at
+  /// `base`); returns the last message received.
+  MonitorMsg follow(MonitorMsg m, Stream& s, const Joints& base, int n) {
+    for (int k = 0; k < n; ++k) {
+      s.next(kT);
+      answer(m, s.command(base));
+      m = *send();
+    }
+    return m;
+  }
 
   platform::MonotonicClock clock;
   UdpSocket socket;
   std::unique_ptr<FriServer> server;
   std::uint32_t client_seq = 0;
   int ticks = 0;
-};
-
-/// A client's joint-1 stream: accelerates at `accel` up to `cruise` (rad/s), one step per answer.
-struct Stream {
-  double q = 0.0, v = 0.0;
-  double accel = 0.5 * 10.0, cruise = 0.25 * 98.0 * testing::kDeg;
-  double next(double T) {
-    v = std::min(v + accel * T, cruise);
-    q += v * T;
-    return q;
-  }
-  Joints command(const Joints& base) const {
-    Joints out = base;
-    out[0] = q;
-    return out;
-  }
 };
 
 /// Drops the `drop_at`-th outgoing monitoring message (1-based), passes everything else.
@@ -334,11 +344,7 @@ TEST_F(StrictRobot, AClientContinuingItsTrajectoryAfterALostMessageIsStopped) {
   MonitorMsg m = enter_commanding();
   const Joints base = m.ipo_q;
   Stream s{base[0]};
-  for (int k = 0; k < 100; ++k) {  // up to homing speed (43 periods), then cruising
-    s.next(kT);
-    answer(m, s.command(base));
-    m = *send();
-  }
+  m = follow(m, s, base, 100);  // up to homing speed (43 periods), then cruising
   ASSERT_EQ(server->counters().illegal_axis_delta, 0u);
   ASSERT_NEAR(s.v, kHoming1, 1e-12);
   EXPECT_NEAR(server->axis_delta_peaks().acceleration_ratio[0], 0.5, 1e-6);
@@ -377,11 +383,7 @@ TEST_F(StrictRobot, AClientThatRestartsFromTheReportedPositionAtRestIsNotStopped
   MonitorMsg m = enter_commanding();
   const Joints base = m.ipo_q;
   Stream s{base[0]};
-  for (int k = 0; k < 100; ++k) {
-    s.next(kT);
-    answer(m, s.command(base));
-    m = *send();
-  }
+  m = follow(m, s, base, 100);
   s.next(kT);
   answer(m, s.command(base));
   std::uint32_t last_seq = m.seq;
@@ -418,11 +420,7 @@ TEST_F(StrictRobot, ADoubleStepAfterALateAnswerIsCaught) {
   MonitorMsg m = enter_commanding();
   const Joints base = m.ipo_q;
   Stream s{base[0]};
-  for (int k = 0; k < 100; ++k) {
-    s.next(kT);
-    answer(m, s.command(base));
-    m = *send();
-  }
+  m = follow(m, s, base, 100);
   // The answer to this message leaves after the next message went out: the robot drops it as
   // late and holds; the client's next answer continues its stream, two steps from the held
   // position.
