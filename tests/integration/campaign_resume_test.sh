@@ -6,23 +6,10 @@
 # kept); --resume refuses a directory written by another campaign. Six 3 s episodes; ~15 s.
 # usage: campaign_resume_test.sh JUGGLER SOURCE_DIR WORK_DIR
 set -u
-juggler=$1; src=$2; work=$3
-rm -rf "$work"; mkdir -p "$work"
-fail=0
-campaign() {  # campaign FILE SEED
-  cat > "$1" <<YAML
-name: resume-test
-config: $src/cfg/sim.yaml
-episodes: 6
-seed: $2
-duration_s: 3
-draw:
-  start_radius_m: [0.0, 0.3]
-  start_height_m: [0.9, 1.1]
-  restitution: [0.8, 0.9]
-YAML
-}
-campaign "$work/c.yaml" 11
+juggler=$1; src=$2
+. "$(dirname "$0")/lib.sh"
+start_work "$3"
+write_campaign "$work/c.yaml" resume-test 11
 "$juggler" campaign "$work/c.yaml" --out "$work/whole" --jobs 2 --quiet > /dev/null 2>&1 \
   || { echo "FAIL the uninterrupted campaign"; fail=1; }
 
@@ -106,7 +93,7 @@ check_refused "another episode count" "--resume $work/sigint: written with episo
   "$work/c.yaml" --episodes 8 --resume "$work/sigint"
 check_refused "another duration" "written with duration_s=3, this command has duration_s=2" \
   "$work/c.yaml" --duration 2 --resume "$work/sigint"
-campaign "$work/other.yaml" 12
+write_campaign "$work/other.yaml" resume-test 12
 cp "$work/other.yaml" "$work/c2.yaml"
 check_refused "another campaign file" "written with campaign=$work/c.yaml, this command has campaign=$work/c2.yaml" \
   "$work/c2.yaml" --resume "$work/sigint"

@@ -4,20 +4,10 @@
 # `set:` of a drawn key) is one FILE:LINE error. Six 3 s episodes on 2 workers.
 # usage: campaign_test.sh JUGGLER SOURCE_DIR WORK_DIR
 set -u
-juggler=$1; src=$2; work=$3
-rm -rf "$work"; mkdir -p "$work"
-fail=0
-cat > "$work/c.yaml" <<YAML
-name: cli-test
-config: $src/cfg/sim.yaml
-episodes: 6
-seed: 11
-duration_s: 3
-draw:
-  start_radius_m: [0.0, 0.3]
-  start_height_m: [0.9, 1.1]
-  restitution: [0.8, 0.9]
-YAML
+juggler=$1; src=$2
+. "$(dirname "$0")/lib.sh"
+start_work "$3"
+write_campaign "$work/c.yaml" cli-test 11
 "$juggler" campaign "$work/c.yaml" --out "$work/local" --jobs 2 > "$work/local.txt" 2>&1
 st=$?
 [ $st -eq 0 ] || { echo "FAIL campaign exit $st"; cat "$work/local.txt"; fail=1; }

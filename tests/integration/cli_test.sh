@@ -2,12 +2,9 @@
 # The `juggler` binary as a user runs it: summary JSON fields, CSV and plot, exit statuses.
 # usage: cli_test.sh JUGGLER SOURCE_DIR WORK_DIR
 set -u
-juggler=$1; src=$2; work=$3
-rm -rf "$work"; mkdir -p "$work"
-fail=0
-check() {  # check NAME EXPECTED_STATUS ACTUAL_STATUS
-  if [ "$2" != "$3" ]; then echo "FAIL $1: exit $3, expected $2"; fail=1; else echo "ok   $1"; fi
-}
+juggler=$1; src=$2
+. "$(dirname "$0")/lib.sh"
+start_work "$3"
 
 "$juggler" --config "$src/cfg/sim.yaml" --duration 3 --quiet --summary "$work/s.json" --log "$work/log" > "$work/out.txt" 2> "$work/err.txt"
 check "short run exits 0" 0 $?

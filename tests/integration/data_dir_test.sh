@@ -3,12 +3,10 @@
 # or in --data-dir, never through the source tree.
 # usage: data_dir_test.sh BUILD_DIR SOURCE_DIR WORK_DIR
 set -u
-build=$1; src=$2; work=$3
-rm -rf "$work"; mkdir -p "$work/cfgs" "$work/bare/bin"
-fail=0
-check() {  # check NAME EXPECTED_STATUS ACTUAL_STATUS
-  if [ "$2" != "$3" ]; then echo "FAIL $1: exit $3, expected $2"; fail=1; else echo "ok   $1"; fi
-}
+build=$1; src=$2
+. "$(dirname "$0")/lib.sh"
+start_work "$3"
+mkdir -p "$work/cfgs" "$work/bare/bin"
 
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log" 2>&1
 check "cmake --install" 0 $?

@@ -4,12 +4,9 @@
 # and a text summary that says "never" for what never happened and prints counters as whole numbers.
 # usage: emulator_cli_test.sh EMULATOR SOURCE_DIR WORK_DIR
 set -u
-emulator=$1; src=$2; work=$3
-rm -rf "$work"; mkdir -p "$work"
-fail=0
-check() {  # check NAME EXPECTED_STATUS ACTUAL_STATUS
-  if [ "$2" != "$3" ]; then echo "FAIL $1: exit $3, expected $2"; fail=1; else echo "ok   $1"; fi
-}
+emulator=$1; src=$2
+. "$(dirname "$0")/lib.sh"
+start_work "$3"
 
 "$emulator" --check-config "$src/cfg/emulator.yaml" > "$work/check.txt" 2>&1
 check "--check-config FILE: exit 0" 0 $?

@@ -10,9 +10,9 @@
 # about 40 s on two cores.
 # usage: tune_resume_test.sh JUGGLER SOURCE_DIR WORK_DIR
 set -u
-juggler=$1; src=$2; work=$3
-rm -rf "$work"; mkdir -p "$work"
-fail=0
+juggler=$1; src=$2
+. "$(dirname "$0")/lib.sh"
+start_work "$3"
 cat > "$work/t.yaml" <<YAML
 name: resume-test
 campaign: $src/cfg/campaigns/paper-starts.yaml
