@@ -23,6 +23,7 @@
 #include "juggler/cfg/config.hpp"
 #include "juggler/sim/deployment.hpp"
 #include "run.hpp"
+#include "scratch_dir.hpp"
 #include "telemetry.hpp"
 
 namespace juggler::app {
@@ -32,20 +33,9 @@ namespace fs = std::filesystem;
 
 const std::string kSimYaml = JUGGLER_SOURCE_DIR "/cfg/sim.yaml";
 
-fs::path scratch_dir() {
-  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::temp_directory_path() / "juggler_app_tests" /
-                       std::to_string(::getpid()) /
-                       (std::string(test->test_suite_name()) + "." + test->name());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using juggler::testing::write;
 
-std::string write(const fs::path& file, const std::string& text) {
-  std::ofstream(file) << text;
-  return file.string();
-}
+fs::path scratch_dir() { return juggler::testing::scratch_dir("juggler_app_tests"); }
 
 // ---- A tiny backend registered only here: the test rig ------------------------------------------
 // `rig: {fail_at: configure|consumers|period|activate|never}` (consumers: its telemetry consumers

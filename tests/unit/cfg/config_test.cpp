@@ -1,6 +1,7 @@
 // The shipped configs and robot models load with the values they write; `--set` overrides and
 // `base:` merging work and are validated like the files.
 #include "juggler/cfg/config.hpp"
+#include "scratch_dir.hpp"
 #include "sim_registry.hpp"
 
 #include <gtest/gtest.h>
@@ -42,21 +43,9 @@ std::string error_of(Load&& load) {
 }
 
 // A fresh directory for one test's files.
-fs::path scratch_dir() {
-  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::temp_directory_path() / "juggler_cfg_tests" /
-                       std::to_string(::getpid()) /
-                       (std::string(test->test_suite_name()) + "." + test->name());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch_dir() { return juggler::testing::scratch_dir("juggler_cfg_tests"); }
 
-std::string write(const fs::path& file, const std::string& text) {
-  fs::create_directories(file.parent_path());
-  std::ofstream(file) << text;
-  return file.string();
-}
+using juggler::testing::write;
 
 TEST(CfgShipped, SimYamlHoldsTheDefaultDeployment) {
   const Config c = load(source("cfg/sim.yaml"));
