@@ -3,6 +3,7 @@
 // from the layout in docs/protocol.md, not only through the encoder.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstring>
 
 #include "juggler/can/assembler.hpp"
@@ -37,38 +38,31 @@ std::uint8_t reference_crc(std::uint32_t id, const std::array<std::uint8_t, 8>& 
   return static_cast<std::uint8_t>(crc ^ 0xFF);
 }
 
-Frame pos_frame(std::uint32_t tracker, std::uint8_t counter, std::int16_t x, std::int16_t y,
-                std::int16_t z) {
+std::uint8_t lo(std::uint16_t v) { return static_cast<std::uint8_t>(v & 0xFF); }
+std::uint8_t hi(std::uint16_t v) { return static_cast<std::uint8_t>(v >> 8); }
+
+/// An 8-byte frame `id`: the CRC, `counter`, then bytes 2..7 of the payload.
+Frame crc_frame(std::uint32_t id, std::uint8_t counter, std::array<std::uint8_t, 6> rest) {
   Frame f;
-  f.id = 0x300 + 2 * tracker;
+  f.id = id;
   f.dlc = 8;
-  f.data = {0,
-            counter,
-            static_cast<std::uint8_t>(x & 0xFF),
-            static_cast<std::uint8_t>((x >> 8) & 0xFF),
-            static_cast<std::uint8_t>(y & 0xFF),
-            static_cast<std::uint8_t>((y >> 8) & 0xFF),
-            static_cast<std::uint8_t>(z & 0xFF),
-            static_cast<std::uint8_t>((z >> 8) & 0xFF)};
+  f.data[1] = counter;
+  for (std::size_t i = 0; i < rest.size(); ++i) f.data[2 + i] = rest[i];
   f.data[0] = reference_crc(f.id, f.data);
   return f;
 }
 
+Frame pos_frame(std::uint32_t tracker, std::uint8_t counter, std::int16_t x, std::int16_t y,
+                std::int16_t z) {
+  const auto u = [](std::int16_t v) { return static_cast<std::uint16_t>(v); };
+  return crc_frame(0x300 + 2 * tracker, counter,
+                   {lo(u(x)), hi(u(x)), lo(u(y)), hi(u(y)), lo(u(z)), hi(u(z))});
+}
+
 Frame status_frame(std::uint32_t tracker, std::uint8_t counter, std::uint16_t age,
                    std::uint16_t sigma, std::uint8_t quality) {
-  Frame f;
-  f.id = 0x301 + 2 * tracker;
-  f.dlc = 8;
-  f.data = {0,
-            counter,
-            static_cast<std::uint8_t>(age & 0xFF),
-            static_cast<std::uint8_t>(age >> 8),
-            static_cast<std::uint8_t>(sigma & 0xFF),
-            static_cast<std::uint8_t>(sigma >> 8),
-            quality,
-            0};
-  f.data[0] = reference_crc(f.id, f.data);
-  return f;
+  return crc_frame(0x301 + 2 * tracker, counter,
+                   {lo(age), hi(age), lo(sigma), hi(sigma), quality, 0});
 }
 
 TEST(CanCrc, IsSaeJ1850WithItsCheckValue) {
