@@ -35,7 +35,7 @@ add_library(juggler_dds STATIC
   src/state_reader.cpp
 )
 target_include_directories(juggler_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(juggler_dds PUBLIC juggler_hal juggler_dds_types PRIVATE yaml-cpp juggler_warnings)
+target_link_libraries(juggler_dds PUBLIC juggler_hal juggler_clock juggler_dds_types PRIVATE yaml-cpp juggler_warnings)
 
 # The pure sample check alone (no DDS), for the fuzzer.
 add_library(juggler_dds_check STATIC src/sample_check.cpp)
@@ -50,3 +50,4 @@ target_link_libraries(juggler-dds-ball PRIVATE juggler_dds CLI11::CLI11 juggler_
 add_executable(juggler-dds-state tools/dds_state_tool.cpp)
 target_link_libraries(juggler-dds-state PRIVATE juggler_dds juggler_cfg juggler_core CLI11::CLI11
   juggler_warnings)
+install(TARGETS juggler-dds-ball juggler-dds-state RUNTIME DESTINATION bin)

@@ -22,9 +22,10 @@
 #include "deployments.hpp"
 #include "fake_hal.hpp"
 #include "juggler/cfg/config.hpp"
+#include "juggler/platform/realtime.hpp"
 #include "juggler/sim/deployment.hpp"
-#include "realtime.hpp"
 #include "run.hpp"
+#include "scratch_dir.hpp"
 #include "telemetry.hpp"
 
 namespace juggler::app {
@@ -34,20 +35,9 @@ namespace fs = std::filesystem;
 
 const std::string kSimYaml = JUGGLER_SOURCE_DIR "/cfg/sim.yaml";
 
-fs::path scratch_dir() {
-  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::temp_directory_path() / "juggler_app_tests" /
-                       std::to_string(::getpid()) /
-                       (std::string(test->test_suite_name()) + "." + test->name());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using juggler::testing::write;
 
-std::string write(const fs::path& file, const std::string& text) {
-  std::ofstream(file) << text;
-  return file.string();
-}
+fs::path scratch_dir() { return juggler::testing::scratch_dir("juggler_app_tests"); }
 
 // ---- A tiny backend registered only here: the test rig ------------------------------------------
 // `rig: {fail_at: configure|consumers|period|activate|never}` (consumers: its telemetry consumers
@@ -160,11 +150,11 @@ TEST(Composition, UnknownDeploymentIsOneLineConfigErrorAtItsKey) {
   const fs::path dir = scratch_dir();
   const std::string file = write(dir / "moon.yaml", "base: " + kSimYaml + "\n\ndeployment: moon\n");
   const CliResult r = run_cli({"--config", file}, standard_deployments());
-  EXPECT_EQ(r.status, kExitUsage);
+  EXPECT_EQ(r.status, common::kExitUsage);
   EXPECT_EQ(r.err, file + ":3: deployment: expected one of hil, lab, sim, got moon\n");
   // lab is registered, so a lab config without its section fails at the section's required keys.
   const std::string lab = write(dir / "lab.yaml", "base: " + kSimYaml + "\ndeployment: lab\n");
-  EXPECT_EQ(run_cli({"--check-config", lab}, standard_deployments()).status, kExitUsage);
+  EXPECT_EQ(run_cli({"--check-config", lab}, standard_deployments()).status, common::kExitUsage);
 }
 
 TEST(Composition, RegistryPicksTheBackendAndItsSectionIsValidated) {
@@ -175,7 +165,7 @@ TEST(Composition, RegistryPicksTheBackendAndItsSectionIsValidated) {
   const std::string file = write(
       dir / "rig.yaml", "base: " + kSimYaml + "\ndeployment: rig\nrig:\n  fail_at: sometimes\n");
   const CliResult r = run_cli({"--check-config", file}, registry);
-  EXPECT_EQ(r.status, kExitUsage);
+  EXPECT_EQ(r.status, common::kExitUsage);
   EXPECT_EQ(r.err, file +
                        ":4: rig.fail_at: expected one of configure, consumers, period, activate, "
                        "never, got sometimes\n");
@@ -198,7 +188,7 @@ TEST(Composition, LifecycleFailureIsOneLineNamingTheBackendAndExitsTwo) {
         write(dir / "rig.yaml",
               "base: " + kSimYaml + "\ndeployment: rig\nrig: {fail_at: " + step + "}\n");
     const CliResult r = run_cli({"--config", file, "--quiet"}, registry);
-    EXPECT_EQ(r.status, kExitFault);
+    EXPECT_EQ(r.status, common::kExitFault);
     const std::string expected =
         step == "configure"
             ? "juggler: rig: configure failed: no controller answers at 192.0.2.1:30200 (timed "
@@ -223,7 +213,7 @@ TEST(Composition, EveryFailureAfterConfigureDeactivatesWhatWasConfigured) {
   const std::string no_period = write(
       dir / "period.yaml", "base: " + kSimYaml + "\ndeployment: rig\nrig: {fail_at: period}\n");
   const CliResult r = run_cli({"--config", no_period, "--quiet"}, registry);
-  EXPECT_EQ(r.status, kExitFault);
+  EXPECT_EQ(r.status, common::kExitFault);
   EXPECT_EQ(r.err, "juggler: rig: configure failed: the arm reports no send period\n");
   EXPECT_EQ(rig_calls(), (std::vector<int>{1, 0, 1}));
   // The telemetry log cannot be opened (its directory would be inside a file): after configure.
@@ -232,17 +222,18 @@ TEST(Composition, EveryFailureAfterConfigureDeactivatesWhatWasConfigured) {
   const std::string not_a_dir = write(dir / "plain-file", "x");
   const CliResult logged =
       run_cli({"--config", file, "--quiet", "--log", not_a_dir + "/log"}, registry);
-  EXPECT_EQ(logged.status, kExitFault);
+  EXPECT_EQ(logged.status, common::kExitFault);
   EXPECT_NE(logged.err.find("cannot create log directory"), std::string::npos) << logged.err;
   EXPECT_EQ(rig_calls(), (std::vector<int>{1, 0, 1}));
   // An orderly run deactivates once, not again on the way out.
   g_rig = {};
-  EXPECT_EQ(run_cli({"--config", file, "--quiet", "--duration", "0.2"}, registry).status, kExitOk);
+  EXPECT_EQ(run_cli({"--config", file, "--quiet", "--duration", "0.2"}, registry).status,
+            common::kExitOk);
   EXPECT_EQ(rig_calls(), (std::vector<int>{1, 1, 1}));
 }
 
 TEST(Realtime, EachRefusalIsOneLineSayingHowToGrantIt) {
-  const std::string fifo = fifo_refusal(90, EPERM);
+  const std::string fifo = platform::fifo_refusal(90, EPERM);
   EXPECT_EQ(
       fifo.rfind("cannot set SCHED_FIFO priority 90: Operation not permitted (CAP_SYS_NICE ", 0),
       0U)
@@ -250,7 +241,7 @@ TEST(Realtime, EachRefusalIsOneLineSayingHowToGrantIt) {
   for (const char* how : {"RLIMIT_RTPRIO", "realtime.mode: off"}) {
     EXPECT_NE(fifo.find(how), std::string::npos) << how << ": " << fifo;
   }
-  const std::string memlock = memlock_refusal(ENOMEM);
+  const std::string memlock = platform::memlock_refusal(ENOMEM);
   EXPECT_EQ(
       memlock.rfind("cannot lock memory (mlockall): Cannot allocate memory (CAP_IPC_LOCK ", 0), 0U)
       << memlock;
@@ -258,7 +249,7 @@ TEST(Realtime, EachRefusalIsOneLineSayingHowToGrantIt) {
                           "setcap cap_ipc_lock+ep", "realtime.lock_memory: false"}) {
     EXPECT_NE(memlock.find(how), std::string::npos) << how << ": " << memlock;
   }
-  for (const std::string& line : {fifo, memlock, pin_refusal(4000, EINVAL)}) {
+  for (const std::string& line : {fifo, memlock, platform::pin_refusal(4000, EINVAL)}) {
     EXPECT_EQ(line.find('\n'), std::string::npos) << line;
   }
 }
@@ -337,7 +328,7 @@ TEST(Composition, RealtimeTryWarnsAndRunsEnforceRefusesWithOneLine) {
   const std::string try_file = write(
       dir / "try.yaml", base + "realtime: {mode: try, priority: 1, cpu: 0, lock_memory: false}\n");
   const CliResult tried = run_cli({"--config", try_file, "--quiet", "--duration", "0.2"}, registry);
-  EXPECT_EQ(tried.status, kExitOk) << tried.err;
+  EXPECT_EQ(tried.status, common::kExitOk) << tried.err;
   std::istringstream lines(tried.err);
   for (std::string line; std::getline(lines, line);) {
     EXPECT_EQ(line.rfind("juggler: realtime: cannot ", 0), 0U) << line;
@@ -352,7 +343,7 @@ TEST(Composition, RealtimeTryWarnsAndRunsEnforceRefusesWithOneLine) {
   const std::string enforce_file = write(
       dir / "enforce.yaml", base + "realtime: {mode: enforce, cpu: 1023, lock_memory: false}\n");
   const CliResult refused = run_cli({"--config", enforce_file, "--quiet"}, registry);
-  EXPECT_EQ(refused.status, kExitFault);
+  EXPECT_EQ(refused.status, common::kExitFault);
   // One line, saying how to grant what is missing (docs/deployment.md, "Real-time set-up").
   EXPECT_EQ(refused.err.rfind(
                 "juggler: realtime: cannot pin the loop thread to CPU 1023: Invalid argument "

@@ -22,7 +22,7 @@ using test_support::row_at;
 
 constexpr hal::Nanos kPeriod = 1'000'000;
 
-fs::path scratch_dir() { return test_support::scratch_dir("juggler_flight_recorder_tests"); }
+fs::path scratch_dir() { return juggler::testing::scratch_dir("juggler_flight_recorder_tests"); }
 
 hal::TelemetryRow cycle_row(std::uint64_t k, core::Mode mode = core::Mode::kJuggling,
                             std::uint32_t faults = 0) {

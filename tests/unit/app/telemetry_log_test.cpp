@@ -30,7 +30,7 @@ using test_support::read_csv;
 using test_support::row_at;
 
 std::filesystem::path scratch_dir() {
-  return test_support::scratch_dir("juggler_telemetry_log_tests");
+  return juggler::testing::scratch_dir("juggler_telemetry_log_tests");
 }
 namespace fs = std::filesystem;
 

@@ -16,20 +16,11 @@
 #include "juggler/core/estimator.hpp"
 #include "juggler/core/supervisor.hpp"
 #include "juggler/hal/deployment.hpp"
+#include "scratch_dir.hpp"
 
 namespace juggler::app::test_support {
 
 namespace fs = std::filesystem;
-
-// A fresh directory for the running test, under `suite`.
-inline fs::path scratch_dir(const char* suite) {
-  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir =
-      fs::temp_directory_path() / suite / std::to_string(::getpid()) / test->name();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 inline std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
