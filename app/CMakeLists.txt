@@ -6,7 +6,8 @@ add_library(juggler_summary STATIC metrics.cpp)
 target_include_directories(juggler_summary PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_summary PUBLIC juggler_core juggler_common PRIVATE juggler_warnings)
 
-add_library(juggler_app_core STATIC cli.cpp run.cpp telemetry.cpp telemetry_log.cpp)
+add_library(juggler_app_core STATIC cli.cpp run.cpp telemetry.cpp telemetry_log.cpp
+  flight_recorder.cpp)
 target_include_directories(juggler_app_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_app_core PUBLIC juggler_summary juggler_core juggler_cfg juggler_common
   juggler_platform juggler_episodes juggler_tune juggler_replay Threads::Threads Eigen3::Eigen

@@ -157,10 +157,6 @@ struct Choice {  // a bool written as one of two names
   const char* yes;
   const char* no;
 };
-template <class M>
-struct Flattened {  // a map's entries as top-level fields
-  M& map;
-};
 template <class T>
 NullUnless<T> null_unless(T& value, bool present) {
   return {value, present};
@@ -169,9 +165,14 @@ template <class B>
 Choice<B> choice(B& value, const char* yes, const char* no) {
   return {value, yes, no};
 }
-template <class M>
-Flattened<M> flattened(M& map) {
-  return {map};
+template <class E, class N>
+struct FlattenedFigures {  // the numbers' and the names' entries as top-level fields, by name
+  E& numbers;
+  N& names;
+};
+template <class E, class N>
+FlattenedFigures<E, N> flattened(E& numbers, N& names) {
+  return {numbers, names};
 }
 
 template <class S, class F>
@@ -203,7 +204,7 @@ void for_each_field(S& s, F&& f) {
   f("apex_samples", s.apex_samples);
   f("lateral_samples", s.lateral_samples);
   f("max_measured_joint_velocity_ratio", s.max_measured_joint_velocity_ratio);
-  f("", flattened(s.extra));
+  f("", flattened(s.extra, s.names));
   f("interrupted", s.interrupted);
   f("final_mode", s.final_mode);
 }
@@ -225,8 +226,21 @@ struct JsonWriter {
     j[key] = common::Json::object();
     for (const auto& [kind, n] : faults) j[key][kind] = n;
   }
-  void operator()(const char*, Flattened<const std::map<std::string, double>> extra) {
-    for (const auto& [key, v] : extra.map) j[key] = common::json_number(v);
+  void operator()(const char*, FlattenedFigures<const std::map<std::string, double>,
+                                                const std::map<std::string, std::string>>
+                                   figures) {
+    // Merged in name order (the JSON keeps insertion order); a name "" is null.
+    auto n = figures.numbers.begin();
+    auto t = figures.names.begin();
+    while (n != figures.numbers.end() || t != figures.names.end()) {
+      if (t == figures.names.end() || (n != figures.numbers.end() && n->first < t->first)) {
+        j[n->first] = common::json_number(n->second);
+        ++n;
+      } else {
+        j[t->first] = t->second.empty() ? common::Json(nullptr) : common::Json(t->second);
+        ++t;
+      }
+    }
   }
 };
 
@@ -271,7 +285,10 @@ struct JsonReader {
       for (const auto& [kind, n] : x->items()) faults[kind] = n.get<std::uint64_t>();
     }
   }
-  void operator()(const char*, Flattened<std::map<std::string, double>>) {}  // after the rest
+  void operator()(
+      const char*,
+      FlattenedFigures<std::map<std::string, double>, std::map<std::string, std::string>>) {
+  }  // after the rest
 };
 
 }  // namespace
@@ -290,10 +307,11 @@ Summary summary_from_json(const std::string& text) {
     JsonReader reader{j, {}};
     for_each_field(s, reader);
     for (const auto& [key, v] : j.items()) {
-      if (v.is_number() &&
-          std::find(reader.known.begin(), reader.known.end(), key) == reader.known.end()) {
-        s.extra[key] = v.get<double>();
+      if (std::find(reader.known.begin(), reader.known.end(), key) != reader.known.end()) {
+        continue;
       }
+      if (v.is_number()) s.extra[key] = v.get<double>();
+      if (v.is_string()) s.names[key] = v.get<std::string>();
     }
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(std::string("not a run summary: ") + e.what());
@@ -406,6 +424,34 @@ std::string to_text(const Summary& s) {
     }
     out +=
         "  FRI datagrams rejected: " + (rejected.empty() ? std::string("none") : rejected) + "\n";
+  }
+  const auto policy = s.names.find("realtime_policy");
+  if (!s.simulated_time && policy != s.names.end()) {  // ignored in simulated time
+    const auto mode = s.names.find("realtime_mode");
+    std::snprintf(buf, sizeof buf, "  real time (%s): %s priority %.0f, CPU %s, memory %s\n",
+                  mode == s.names.end() ? "?" : mode->second.c_str(), policy->second.c_str(),
+                  figure("realtime_priority"),
+                  figure("realtime_cpu") >= 0.0
+                      ? std::to_string(static_cast<int>(figure("realtime_cpu"))).c_str()
+                      : "not pinned",
+                  figure("realtime_memory_locked") > 0.0 ? "locked" : "not locked");
+    out += buf;
+  }
+  if (s.extra.count("loop_wake_median_us") > 0) {
+    std::snprintf(
+        buf, sizeof buf,
+        "  loop: wake-up %.0f/%.0f/%.0f us, busy %.0f/%.0f/%.0f us, answer "
+        "%.0f/%.0f/%.0f us (median/p99/max from the state's arrival); %.0f of %.0f "
+        "answers missed the period\n",
+        figure("loop_wake_median_us"), figure("loop_wake_p99_us"), figure("loop_wake_max_us"),
+        figure("loop_busy_median_us"), figure("loop_busy_p99_us"), figure("loop_busy_max_us"),
+        figure("loop_answer_median_us"), figure("loop_answer_p99_us"), figure("loop_answer_max_us"),
+        figure("loop_answers_missed_period"), figure("loop_timed_cycles"));
+    out += buf;
+  }
+  if (const auto file = s.names.find("flight_recorder_file");
+      file != s.names.end() && !file->second.empty()) {
+    out += "  flight recorder: " + file->second + "\n";
   }
   if (s.extra.count("ball_sample_age_median_us") > 0) {
     std::snprintf(buf, sizeof buf,

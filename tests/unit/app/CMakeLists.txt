@@ -1,6 +1,7 @@
 # tests for app (the composition root)
 juggler_add_gtest(juggler_app_tests SOURCES composition_test.cpp LIBS juggler_app)
 juggler_add_gtest(juggler_telemetry_log_tests SOURCES telemetry_log_test.cpp LIBS juggler_app)
+juggler_add_gtest(juggler_flight_recorder_tests SOURCES flight_recorder_test.cpp LIBS juggler_app)
 juggler_add_gtest(juggler_summary_tests SOURCES summary_test.cpp LIBS juggler_app)
 target_link_libraries(juggler_summary_tests PRIVATE nlohmann_json::nlohmann_json)
 juggler_add_gtest(juggler_csv_tests SOURCES csv_test.cpp LIBS juggler_common)
