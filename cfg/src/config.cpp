@@ -158,6 +158,32 @@ void read_estimator(Map& m, core::EstimatorParams& p) {
   m.optional("restart_after_regressions", p.restart_after_regressions, closed(2, 1000));
 }
 
+// `control.mode` and what the mode reads: the speed override (its default depends on the mode)
+// and home's distance, tolerance and settle time.
+void read_mode(Map& m, core::ModeParams& p) {
+  m.choice("mode", p.mode,
+           {{kRunModeNames[0], core::RunMode::kJuggle},
+            {kRunModeNames[1], core::RunMode::kHold},
+            {kRunModeNames[2], core::RunMode::kHome}},
+           Presence::kOptional);
+  p.speed_override = default_speed_override(p.mode);
+  m.optional("speed_override", p.speed_override, kFraction);
+  // One distance for every joint, or one per joint.
+  const std::string key = "home_max_start_distance_rad";
+  if (const Tree* value = m.take(key, Presence::kOptional)) {
+    constexpr Range kDistance{.lo = 0.0, .hi = 2.0 * std::numbers::pi, .lo_open = true};
+    if (value->kind == Tree::Kind::kList) {
+      convert(*value, m.path_of(key), p.home_max_start_distance_rad, kDistance);
+    } else {
+      double d = 0.0;
+      convert(*value, m.path_of(key), d, kDistance);
+      p.home_max_start_distance_rad.setConstant(d);
+    }
+  }
+  m.optional("home_tolerance_rad", p.home_tolerance_rad, up_to(0.1));
+  m.optional("home_settle_s", p.home_settle_s, closed(0.0, 10.0));
+}
+
 void read_supervisor(Map& m, core::SupervisorParams& p) {
   m.optional("homing_speed_scale", p.homing_speed_scale, kFraction);
   m.optional("homing_tolerance_rad", p.homing_tolerance_rad, up_to(0.1));
@@ -172,6 +198,14 @@ void read_supervisor(Map& m, core::SupervisorParams& p) {
 }
 
 }  // namespace
+
+const char* to_string(core::RunMode mode) noexcept {
+  return kRunModeNames[static_cast<std::size_t>(mode)];
+}
+
+double default_speed_override(core::RunMode mode) noexcept {
+  return mode == core::RunMode::kHome ? 0.1 : 1.0;
+}
 
 void DeploymentRegistry::add(DeploymentEntry entry) {
   if (entry.name.empty() || !entry.read) {
@@ -227,6 +261,7 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
            "sim.period_s for sim), got it under control");
     }
     m.optional("duration_s", cfg.duration_s, kPositive);
+    read_mode(m, cfg.mode);
   });
   top.section("law", [&](Map& m) { read_law(m, cfg.law); });
   top.section("ik", [&](Map& m) { read_ik(m, cfg.ik); });

@@ -17,18 +17,25 @@ std::int64_t steady_ns() noexcept {
       .count();
 }
 
+// The speed override scales the limits the limiter plans with and the monitor checks against.
+ExecutiveParams with_speed_override(ExecutiveParams p) noexcept {
+  p.ik.velocity_scale *= p.mode.speed_override;
+  p.ik.acceleration_scale *= p.mode.speed_override;
+  return p;
+}
+
 }  // namespace
 
 Executive::Executive(const RobotModel& model, const ExecutiveParams& params, hal::Arm& arm,
                      hal::BallSource& ball, const hal::Clock& clock,
                      hal::TelemetrySink* sink) noexcept
-    : params_(params),
+    : params_(with_speed_override(params)),
       period_s_(hal::to_seconds(arm.period())),
       model_(model),
       kinematics_(model_),
-      ik_(model_, params.ik),
-      limiter_(model_, params.ik),
-      monitor_(model_, params.ik, period_s_),
+      ik_(model_, params_.ik),
+      limiter_(model_, params_.ik),
+      monitor_(model_, params_.ik, period_s_),
       estimator_(params.estimator),
       ball_model_{params.estimator.gravity_mps2, params.estimator.drag_per_m,
                   params.estimator.restitution, params.estimator.ball_radius_m},
@@ -46,7 +53,12 @@ void Executive::activate() noexcept {
   monitor_ = CommandMonitor(model_, params_.ik, period_s_);
   estimator_.reset();
   held_ = BallEstimate{};
-  supervisor_.reset();
+  supervisor_.reset(params_.mode.mode);
+  q_start_.setConstant(std::numeric_limits<double>::quiet_NaN());
+  operation_mode_ = hal::OperationMode::kUnknown;
+  settled_s_ = 0.0;
+  home_error_rad_ = std::numeric_limits<double>::infinity();
+  goal_reached_ = false;
   have_command_ = false;
   q_cmd_.setZero();
   qd_cmd_.setZero();
@@ -73,19 +85,45 @@ bool Executive::plausible_robot_history(const Vec7& q1, const Vec7& q0) const no
   return true;
 }
 
-Vec7 Executive::homing_velocity() const noexcept {
+Vec7 Executive::homing_velocity(const Vec7& target, double speed_scale) const noexcept {
   // A straight line in joint space: every joint arrives together, at a speed that respects the
   // homing fraction of the velocity limits and can still brake within the acceleration limits.
-  const Vec7 e = model_.q_home_rad - q_cmd_;
+  const Vec7 e = target - q_cmd_;
   double gain = kHomingGain;
   for (int i = 0; i < kJoints; ++i) {
     const double ei = std::abs(e[i]);
     if (ei < 1e-12) continue;
-    const double v = params_.supervisor.homing_speed_scale * limiter_.velocity_limits()[i];
+    const double v = speed_scale * limiter_.velocity_limits()[i];
     const double a = 0.5 * limiter_.acceleration_limits()[i];
     gain = std::min({gain, v / ei, std::sqrt(2.0 * a / ei)});
   }
   return gain * e;
+}
+
+void Executive::check_run_mode(const hal::ArmState& state, Mode before, const Vec7& q) noexcept {
+  const ModeParams& mp = params_.mode;
+  const FaultSet& faults = supervisor_.faults();
+  // The controller caps the speed in its test modes: a juggle there would only fault later.
+  const bool test_mode = state.operation_mode == hal::OperationMode::kT1 ||
+                         state.operation_mode == hal::OperationMode::kT2;
+  if (mp.mode == RunMode::kJuggle && test_mode && !faults.has(Fault::kTestOperationMode)) {
+    supervisor_.raise(Fault::kTestOperationMode);
+  }
+  if (mp.mode != RunMode::kHome) return;
+  // Judged on every state before commanding begins, so the refusal comes before any motion.
+  if (before == Mode::kConnecting && !faults.has(Fault::kHomeStartTooFar) &&
+      ((q_start_ - model_.q_home_rad).cwiseAbs().array() > mp.home_max_start_distance_rad.array())
+          .any()) {
+    supervisor_.raise(Fault::kHomeStartTooFar);
+  }
+  home_error_rad_ = std::max((q - model_.q_home_rad).cwiseAbs().maxCoeff(),
+                             (q_cmd_ - model_.q_home_rad).cwiseAbs().maxCoeff());
+  if (before != Mode::kAtHome || faults.any()) {
+    settled_s_ = 0.0;
+    return;
+  }
+  settled_s_ = home_error_rad_ <= mp.home_tolerance_rad ? settled_s_ + period_s_ : 0.0;
+  if (settled_s_ >= mp.home_settle_s) goal_reached_ = true;
 }
 
 LimitedCommand Executive::brake() const noexcept {
@@ -135,9 +173,13 @@ bool Executive::compute(const hal::ArmState& state,
     }
   }
   if (!q_finite) q = q_cmd_;  // kinematics from the last command; the supervisor is holding
+  operation_mode_ = state.operation_mode;
+  if (before == Mode::kConnecting) q_start_ = q_cmd_;  // the robot's own position, this state's
+  check_run_mode(state, before, q);
 
   const bool engaged = before == Mode::kHoming || before == Mode::kWaitingForBall ||
-                       before == Mode::kJuggling || before == Mode::kBallLost;
+                       before == Mode::kJuggling || before == Mode::kBallLost ||
+                       before == Mode::kStanding || before == Mode::kAtHome;
   if (state.safety != hal::SafetyState::kNormal) supervisor_.raise(Fault::kSafetyStop);
   if (engaged && !commanding) supervisor_.raise(Fault::kSessionLost);
   if (engaged && q_finite && (q - q_cmd_).cwiseAbs().maxCoeff() > sp.max_tracking_error_rad) {
@@ -161,7 +203,11 @@ bool Executive::compute(const hal::ArmState& state,
                                         estimate_.health == EstimatorHealth::kCoasting);
   SupervisorInputs in;
   in.commanding_active = commanding;
-  in.at_home = (model_.q_home_rad - q_cmd_).cwiseAbs().maxCoeff() < sp.homing_tolerance_rad;
+  const bool home_run = params_.mode.mode == RunMode::kHome;
+  const double home_tolerance_rad =
+      home_run ? std::min(sp.homing_tolerance_rad, params_.mode.home_tolerance_rad)
+               : sp.homing_tolerance_rad;
+  in.at_home = (model_.q_home_rad - q_cmd_).cwiseAbs().maxCoeff() < home_tolerance_rad;
   in.ball_tracked = estimate_finite && estimate_.health == EstimatorHealth::kTracking;
   in.ball_in_play = estimate_finite && estimate_.position_m.z() > paddle_p.z() &&
                     offset.norm() < sp.drop_radius_m;
@@ -178,7 +224,16 @@ bool Executive::compute(const hal::ArmState& state,
     case Mode::kConnecting: break;
     case Mode::kHoming:
     case Mode::kWaitingForBall:
-    case Mode::kBallLost: qd_des = homing_velocity(); break;
+    case Mode::kBallLost:
+    case Mode::kAtHome:
+      // `home` moves at the speed override alone (it scales the limiter's limits already).
+      qd_des = homing_velocity(model_.q_home_rad, home_run ? 1.0 : sp.homing_speed_scale);
+      break;
+    case Mode::kStanding:
+      // Toward the start, where the command already is: zero, so the command stays the start's
+      // position exactly.
+      qd_des = homing_velocity(q_start_, sp.homing_speed_scale);
+      break;
     case Mode::kJuggling: {
       const bool new_frame = estimate_.last_observation_stamp != held_.last_observation_stamp;
       if (!params_.law.input_hold || new_frame) held_ = estimate_;  // else: the frame's, held
@@ -240,6 +295,7 @@ bool Executive::compute(const hal::ArmState& state,
   record_.mode = static_cast<std::uint8_t>(supervisor_.mode());
   record_.health = static_cast<std::uint8_t>(estimate_.health);
   record_.limit_flags = limited.flags;
+  record_.operation_mode = static_cast<std::uint8_t>(state.operation_mode);
   record_.observations = static_cast<std::uint8_t>(std::min<std::size_t>(observations.size(), 255));
   record_.q_rad.map() = state.q_rad.map();
   record_.q_cmd_rad.map() = q_cmd_;

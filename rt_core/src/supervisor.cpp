@@ -11,6 +11,8 @@ const char* to_string(Mode m) noexcept {
     case Mode::kBallLost: return "BALL_LOST";
     case Mode::kHold: return "HOLD";
     case Mode::kStop: return "STOP";
+    case Mode::kStanding: return "STANDING";
+    case Mode::kAtHome: return "AT_HOME";
   }
   return "?";
 }
@@ -32,12 +34,17 @@ const char* to_string(Fault f) noexcept {
     case Fault::kCommandStreamViolation: return "command_stream_violation";
     case Fault::kStateGap: return "state_gap";
     case Fault::kImplausibleState: return "implausible_state";
+    case Fault::kTestOperationMode: return "test_operation_mode";
+    case Fault::kHomeStartTooFar: return "home_start_too_far";
     case Fault::kCount: break;
   }
   return "?";
 }
 
-void Supervisor::reset() noexcept { *this = Supervisor{}; }
+void Supervisor::reset(RunMode run_mode) noexcept {
+  *this = Supervisor{};
+  run_mode_ = run_mode;
+}
 
 Mode Supervisor::update(const SupervisorInputs& in, double hold_duration_s,
                         double ball_lost_timeout_s) noexcept {
@@ -48,11 +55,15 @@ Mode Supervisor::update(const SupervisorInputs& in, double hold_duration_s,
   }
   switch (mode_) {
     case Mode::kConnecting:
-      if (in.commanding_active) mode_ = Mode::kHoming;
+      if (in.commanding_active) {
+        mode_ = run_mode_ == RunMode::kHold ? Mode::kStanding : Mode::kHoming;
+      }
       break;
     case Mode::kHoming:
-      if (in.at_home) mode_ = Mode::kWaitingForBall;
+      if (in.at_home) mode_ = run_mode_ == RunMode::kHome ? Mode::kAtHome : Mode::kWaitingForBall;
       break;
+    case Mode::kStanding:
+    case Mode::kAtHome: break;  // until the run ends (request_end) or a fault
     case Mode::kWaitingForBall:
       if (in.ball_tracked && in.ball_in_play && !in.ball_dropped) {
         mode_ = Mode::kJuggling;

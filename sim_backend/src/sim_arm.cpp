@@ -71,6 +71,7 @@ void SimArm::fill(hal::ArmState& out) const noexcept {
   out.session = hal::SessionState::kCommandingActive;
   out.quality = hal::ConnectionQuality::kExcellent;
   out.safety = hal::SafetyState::kNormal;
+  out.operation_mode = hal::OperationMode::kAutomatic;  // no speed cap, as in AUT
 }
 
 }  // namespace juggler::sim

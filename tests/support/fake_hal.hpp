@@ -26,6 +26,7 @@ class FakeArm final : public hal::Arm {
     state_.session = hal::SessionState::kCommandingActive;
     state_.quality = hal::ConnectionQuality::kExcellent;
     state_.safety = hal::SafetyState::kNormal;
+    state_.operation_mode = hal::OperationMode::kAutomatic;
   }
   hal::Status await_state(hal::ArmState& out, hal::Nanos) noexcept override {
     clock_.t += period_;
@@ -49,6 +50,7 @@ class FakeArm final : public hal::Arm {
     state_.q_rad[0] += lag_rad;  // a servo that does not follow
     state_.session = session;
     state_.safety = safety;
+    state_.operation_mode = operation_mode;
     state_.q_commanded_prev_rad = position_before_;
     out = state_;
     if (nan_next) {
@@ -78,6 +80,7 @@ class FakeArm final : public hal::Arm {
   std::uint32_t skip_seq = 0;  ///< the next state's counter jumps by this many more
   hal::SessionState session = hal::SessionState::kCommandingActive;
   hal::SafetyState safety = hal::SafetyState::kNormal;
+  hal::OperationMode operation_mode = hal::OperationMode::kAutomatic;
   long sent = 0;
   hal::ArmCommand last{};
 

@@ -34,6 +34,15 @@ hal::ConnectionQuality to_hal(Quality q) noexcept {
   return hal::ConnectionQuality::kPoor;
 }
 
+hal::OperationMode to_hal(OperationMode m) noexcept {
+  switch (m) {
+    case OperationMode::kT1: return hal::OperationMode::kT1;
+    case OperationMode::kT2: return hal::OperationMode::kT2;
+    case OperationMode::kAutomatic: return hal::OperationMode::kAutomatic;
+  }
+  return hal::OperationMode::kUnknown;
+}
+
 hal::SafetyState to_hal(Safety s) noexcept {
   switch (s) {
     case Safety::kNormal: return hal::SafetyState::kNormal;
@@ -504,6 +513,8 @@ hal::Status FriClient::await_state(hal::ArmState& out, hal::Nanos deadline) noex
     out.session = hal::SessionState::kCommandingWait;
   out.quality = to_hal(m.quality);
   out.safety = m.has_safety ? to_hal(m.safety) : hal::SafetyState::kNormal;
+  out.operation_mode =
+      m.has_operation_mode ? to_hal(m.operation_mode) : hal::OperationMode::kUnknown;
   if ((any_fault() || inhibited_) && out.safety == hal::SafetyState::kNormal) {
     out.safety = hal::SafetyState::kSafetyStop;
   }

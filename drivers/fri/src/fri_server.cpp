@@ -201,7 +201,7 @@ hal::Status FriServer::send_monitor(const RobotSnapshot& snap) noexcept {
   m.has_safety = true;
   m.safety = safety_;
   m.has_operation_mode = true;
-  m.operation_mode = OperationMode::kAutomatic;
+  m.operation_mode = params_.operation_mode;
   m.n_drive_states = n;
   for (auto& d : m.drive_state) d = DriveState::kActive;
   m.has_control_mode = true;

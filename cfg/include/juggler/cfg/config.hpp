@@ -55,6 +55,9 @@ struct Config {
   core::IkParams ik;
   core::EstimatorParams estimator;
   core::SupervisorParams supervisor;
+  /// `control.mode` (juggle, hold, home; `juggler --mode` overrides), `control.speed_override`
+  /// (resolved: 0.1 for home, 1 otherwise, unless written) and home's keys.
+  core::ModeParams mode;
   RealtimeSettings realtime;
   /// The deployment's section as its backend read it (never null after load_config).
   std::shared_ptr<const BackendSettings> backend;
@@ -103,7 +106,7 @@ template <class Settings>
 /// The control core's share of a config. The period is not in it: it is the arm's
 /// (`hal::Arm::period()`), which the executive reads.
 [[nodiscard]] inline core::ExecutiveParams executive_params(const Config& c) {
-  return {c.law, c.ik, c.estimator, c.supervisor};
+  return {c.law, c.ik, c.estimator, c.supervisor, c.mode};
 }
 
 struct LoadOptions {
@@ -119,6 +122,12 @@ struct LoadOptions {
 [[nodiscard]] Config load_config(const std::string& path, const std::vector<std::string>& overrides,
                                  const DeploymentRegistry& deployments,
                                  const LoadOptions& options = {});
+
+/// The `control.mode` names, in the order errors list them, and the name of `mode`.
+inline constexpr const char* kRunModeNames[] = {"juggle", "hold", "home"};
+[[nodiscard]] const char* to_string(core::RunMode mode) noexcept;
+/// `control.speed_override` when the config does not set it: 0.1 for `home`, else 1.
+[[nodiscard]] double default_speed_override(core::RunMode mode) noexcept;
 
 /// Reads a robot model file (cfg/robots/*.yaml). Throws ConfigError.
 [[nodiscard]] core::RobotModel load_robot_model(const std::string& model_file);

@@ -9,16 +9,17 @@
 namespace juggler::hal {
 
 struct CycleRecord {
-  Nanos stamp_ns;             ///< the arm state's time on the HAL clock (ns)
-  std::uint32_t seq;          ///< the arm state's sequence counter
-  std::uint8_t mode;          ///< juggler::core::Mode (the CSV writes its name)
-  std::uint8_t health;        ///< juggler::core::EstimatorHealth (the CSV writes its name)
-  std::uint8_t limit_flags;   ///< juggler::core::LimitFlags of this command
-  std::uint8_t observations;  ///< ball observations received this cycle
-  Vec7 q_rad;                 ///< measured joints (rad)
-  Vec7 q_cmd_rad;             ///< commanded joints (rad)
-  Vec7 qd_cmd_rad_s;          ///< commanded joint velocity (rad/s)
-  Vec3 paddle_position_m;     ///< paddle centre at the measured joints (m)
+  Nanos stamp_ns;               ///< the arm state's time on the HAL clock (ns)
+  std::uint32_t seq;            ///< the arm state's sequence counter
+  std::uint8_t mode;            ///< juggler::core::Mode (the CSV writes its name)
+  std::uint8_t health;          ///< juggler::core::EstimatorHealth (the CSV writes its name)
+  std::uint8_t limit_flags;     ///< juggler::core::LimitFlags of this command
+  std::uint8_t observations;    ///< ball observations received this cycle
+  std::uint8_t operation_mode;  ///< hal::OperationMode the state reported (the CSV writes its name)
+  Vec7 q_rad;                   ///< measured joints (rad)
+  Vec7 q_cmd_rad;               ///< commanded joints (rad)
+  Vec7 qd_cmd_rad_s;            ///< commanded joint velocity (rad/s)
+  Vec3 paddle_position_m;       ///< paddle centre at the measured joints (m)
   Vec3 paddle_normal;
   Vec3 ball_position_m;     ///< estimate at `stamp_ns` (m); meaningless while health is kNoTrack
   Vec3 ball_velocity_mps;   ///< estimate at `stamp_ns` (m/s); zero while health is kNoTrack

@@ -49,6 +49,21 @@ enum class ConnectionQuality : std::uint8_t { kPoor, kFair, kGood, kExcellent };
 /// The robot's own safety state; anything but `kNormal` means the drives will not follow.
 enum class SafetyState : std::uint8_t { kNormal, kSafetyStop, kEmergencyStop };
 
+/// The controller's operation mode (KUKA's T1, T2, AUT; FRI's `operationMode`). T1 and T2 are
+/// the test modes, in which the controller caps the speed; `kUnknown`: not reported.
+enum class OperationMode : std::uint8_t { kUnknown, kT1, kT2, kAutomatic };
+
+/// "T1", "T2", "AUT" or "unknown".
+[[nodiscard]] constexpr const char* to_string(OperationMode m) noexcept {
+  switch (m) {
+    case OperationMode::kT1: return "T1";
+    case OperationMode::kT2: return "T2";
+    case OperationMode::kAutomatic: return "AUT";
+    case OperationMode::kUnknown: break;
+  }
+  return "unknown";
+}
+
 /// One state message from the arm. Positions in rad, torques in N m, joint order A1..A7.
 struct ArmState {
   Nanos stamp_ns;        ///< HAL-clock time the state was sampled
@@ -65,6 +80,7 @@ struct ArmState {
   SessionState session;
   ConnectionQuality quality;
   SafetyState safety;
+  OperationMode operation_mode;  ///< as the controller reports it (sim: kAutomatic)
 };
 
 /// One joint-position command, the answer to one `ArmState`.

@@ -6,6 +6,7 @@
 //
 // The period is the arm's (`Arm::period()`); nothing else holds a copy.
 #include <array>
+#include <limits>
 #include <span>
 
 #include "juggler/core/estimator.hpp"
@@ -25,6 +26,7 @@ struct ExecutiveParams {
   IkParams ik;
   EstimatorParams estimator;
   SupervisorParams supervisor;
+  ModeParams mode;  ///< the run mode (`control.mode`): juggle, hold or home
 };
 
 enum class CycleOutcome : std::uint8_t {
@@ -88,12 +90,33 @@ class Executive {
     return monitor_.counters().rebased;
   }
 
+  [[nodiscard]] RunMode run_mode() const noexcept { return params_.mode.mode; }
+  /// The run mode's parameters (the speed override as configured, before it scaled the limits).
+  [[nodiscard]] const ModeParams& mode_params() const noexcept { return params_.mode; }
+  /// The run mode's own end has come: `home` has stood at home, command and measured joints
+  /// within `ModeParams::home_tolerance_rad`, for `home_settle_s` (never in `juggle` or
+  /// `hold`). The caller then ends the run as at its duration (`request_end`).
+  [[nodiscard]] bool goal_reached() const noexcept { return goal_reached_; }
+  /// The robot's commanded position the run started from: while CONNECTING the newest state's
+  /// (what a `home` start is judged on), then the one of the first commanding state (what
+  /// `hold` commands). NaN before the first state.
+  [[nodiscard]] const Vec7& start_q() const noexcept { return q_start_; }
+  /// The operation mode the newest state reported (T1, T2, AUT; unknown before a state).
+  [[nodiscard]] hal::OperationMode operation_mode() const noexcept { return operation_mode_; }
+  /// The largest |q_measured - home| and |q_command - home| over the joints in the last cycle
+  /// (rad): how far `home` still is.
+  [[nodiscard]] double home_error_rad() const noexcept { return home_error_rad_; }
+
   /// An orderly end (the run's duration, SIGINT, SIGTERM): the supervisor brakes to rest in HOLD
   /// without a fault, holds the settle time, then STOP; `cycle()` returns kStopped then.
   void request_end() noexcept { supervisor_.request_end(); }
 
  private:
-  Vec7 homing_velocity() const noexcept;
+  /// A straight line in joint space to `target`, at `speed_scale` of the limiter's velocity
+  /// limits, braking within its acceleration limits.
+  Vec7 homing_velocity(const Vec7& target, double speed_scale) const noexcept;
+  /// The run mode's checks on a state: a refusal (a fault) and the end of `home`.
+  void check_run_mode(const hal::ArmState& state, Mode before, const Vec7& q) noexcept;
   [[nodiscard]] bool plausible_robot_history(const Vec7& q1, const Vec7& q0) const noexcept;
   LimitedCommand brake() const noexcept;
 
@@ -130,6 +153,11 @@ class Executive {
   double paddle_home_z_ = 0.0;
   std::uint64_t limited_cycles_ = 0;
   std::uint64_t timeouts_ = 0;
+  Vec7 q_start_ = Vec7::Constant(std::numeric_limits<double>::quiet_NaN());
+  hal::OperationMode operation_mode_ = hal::OperationMode::kUnknown;
+  double settled_s_ = 0.0;  // `home`: time at home within the tolerance
+  double home_error_rad_ = std::numeric_limits<double>::infinity();
+  bool goal_reached_ = false;
 };
 
 }  // namespace juggler::core

@@ -95,6 +95,30 @@ struct EstimatorParams {
   int restart_after_regressions = 3;
 };
 
+/// Which run the executive makes (`control.mode`, `juggler --mode`): a bring-up step or the juggle.
+enum class RunMode : std::uint8_t {
+  kJuggle,  ///< home, wait for the ball, juggle (the default)
+  /// Command, every cycle, the robot's own commanded (interpolator) position of the first
+  /// COMMANDING_ACTIVE state, held constant: no joint moves; the whole command path runs.
+  kHold,
+  /// Move to the model's home pose at `speed_override`, hold there, end once settled.
+  kHome,
+};
+
+/// The run mode and what it needs (`control.*`, README).
+struct ModeParams {
+  RunMode mode = RunMode::kJuggle;
+  /// Factor in (0, 1] on the limiter's (and the monitor's) velocity and acceleration limits, in
+  /// every mode (the config defaults it to 0.1 for `home`, 1 otherwise).
+  double speed_override = 1.0;
+  /// `home` refuses a start farther than this from home on any joint (rad). No collision check.
+  Eigen::Matrix<double, 7, 1> home_max_start_distance_rad =
+      Eigen::Matrix<double, 7, 1>::Constant(0.6);
+  /// `home` is at home when the command and the measured joints are this close, every joint.
+  double home_tolerance_rad = 1e-3;
+  double home_settle_s = 0.5;  ///< ... for this long: the run's goal is reached
+};
+
 /// Supervisor and homing.
 struct SupervisorParams {
   double homing_speed_scale = 0.25;  ///< homing uses this fraction of each velocity limit

@@ -1,13 +1,17 @@
 #pragma once
 // The supervisor: the core's mode machine and its latched, counted faults.
 //
-//   CONNECTING -> HOMING -> WAITING_FOR_BALL -> JUGGLING <-> BALL_LOST
+//   juggle: CONNECTING -> HOMING -> WAITING_FOR_BALL -> JUGGLING <-> BALL_LOST
+//   hold:   CONNECTING -> STANDING (the position at the first commanding state, held)
+//   home:   CONNECTING -> HOMING -> AT_HOME (held there; the run ends once settled)
 //   any fault -> HOLD (decelerate to rest) -> STOP (frozen; only a restart leaves it)
 //   an orderly end (request_end) -> HOLD without a fault -> STOP once at rest for a settle time
 //   arm silent past its timeout -> STOP (nothing can be sent, so nothing to brake)
 #include <array>
 #include <cstddef>
 #include <cstdint>
+
+#include "juggler/core/params.hpp"
 
 namespace juggler::core {
 
@@ -19,8 +23,11 @@ enum class Mode : std::uint8_t {
   kBallLost,
   kHold,
   kStop,
+  // The bring-up modes (RunMode), after the others so that the juggle's numbers stay.
+  kStanding,  ///< hold: commanding the robot's position at the first commanding state
+  kAtHome,    ///< home: arrived, holding the home pose
 };
-inline constexpr std::size_t kModeKinds = static_cast<std::size_t>(Mode::kStop) + 1;
+inline constexpr std::size_t kModeKinds = static_cast<std::size_t>(Mode::kAtHome) + 1;
 [[nodiscard]] const char* to_string(Mode m) noexcept;
 
 enum class Fault : std::uint8_t {
@@ -44,6 +51,11 @@ enum class Fault : std::uint8_t {
   /// The robot reported a commanded position outside the joint limits or one that moved faster
   /// than the joint can: not adopted as the history; HOLD.
   kImplausibleState,
+  /// `juggle` with the controller in T1 or T2 (it caps the speed there): refused; HOLD.
+  kTestOperationMode,
+  /// `home` from a start farther from home than `control.home_max_start_distance_rad` on some
+  /// joint: refused before any motion; HOLD.
+  kHomeStartTooFar,
   kCount,
 };
 inline constexpr std::size_t kFaultKinds = static_cast<std::size_t>(Fault::kCount);
@@ -86,7 +98,8 @@ class Supervisor {
  public:
   Supervisor() noexcept = default;
 
-  void reset() noexcept;
+  /// Back to CONNECTING, no faults, for a run of `run_mode`.
+  void reset(RunMode run_mode = RunMode::kJuggle) noexcept;
   /// Records a fault; the next `update` moves to HOLD. Any thread that owns the loop.
   void raise(Fault f) noexcept { faults_.raise(f); }
   /// The arm has been silent past its timeout: nothing can be sent, so nothing is left to brake
@@ -101,12 +114,14 @@ class Supervisor {
               double ball_lost_timeout_s) noexcept;
 
   [[nodiscard]] Mode mode() const noexcept { return mode_; }
+  [[nodiscard]] RunMode run_mode() const noexcept { return run_mode_; }
   [[nodiscard]] const FaultSet& faults() const noexcept { return faults_; }
   /// Times the ball has been lost in play.
   [[nodiscard]] std::uint32_t balls_lost() const noexcept { return balls_lost_; }
 
  private:
   Mode mode_ = Mode::kConnecting;
+  RunMode run_mode_ = RunMode::kJuggle;
   FaultSet faults_;
   double in_hold_s_ = 0.0;
   double at_rest_s_ = 0.0;

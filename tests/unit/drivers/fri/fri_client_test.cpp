@@ -162,6 +162,27 @@ TEST_F(FriClientTest, AppliesCommandsOnlyInCommandingActive) {
   EXPECT_EQ(ctl.last_state.safety, hal::SafetyState::kNormal);
 }
 
+TEST_F(FriClientTest, ReportsTheControllersOperationMode) {
+  // T1, T2, AUT as the controller sends them (field 6 of robotInfo), unknown when it sends none.
+  start();
+  std::uint32_t seq = 1;
+  for (const auto& [wire, mode] :
+       {std::pair{OperationMode::kT1, hal::OperationMode::kT1},
+        std::pair{OperationMode::kT2, hal::OperationMode::kT2},
+        std::pair{OperationMode::kAutomatic, hal::OperationMode::kAutomatic}}) {
+    MonitorMsg m = make_monitor(seq++, Session::kMonitoringReady);
+    m.operation_mode = wire;
+    ctl.expect("reported", m, command(kTarget), no_position);
+    ctl.run(*client, clock);
+    EXPECT_EQ(ctl.last_state.operation_mode, mode) << hal::to_string(mode);
+  }
+  MonitorMsg none = make_monitor(seq, Session::kMonitoringReady);
+  none.has_operation_mode = false;
+  ctl.expect("not reported", none, command(kTarget), no_position);
+  ctl.run(*client, clock);
+  EXPECT_EQ(ctl.last_state.operation_mode, hal::OperationMode::kUnknown);
+}
+
 TEST_F(FriClientTest, HoldsInterpolatorPositionDuringStartupGuard) {
   start([](FriClientParams& p) { p.startup_guard_s = 2.0; });
   ctl.expect("first entry", make_monitor(1, Session::kCommandingActive), command(kTarget),

@@ -95,6 +95,8 @@ struct FriServerParams {
   /// and on the answer timeout). A KUKA controller stops commanding below GOOD, so without this
   /// a client's own FAIR reaction never runs. Entering commanding still needs GOOD.
   bool command_at_fair = false;
+  /// The operation mode every monitoring message reports (the emulator's `fri.operation_mode`).
+  OperationMode operation_mode = OperationMode::kAutomatic;
 };
 
 /// Rounding allowances of the axis-delta check (as rt_core's command monitor): positions near
