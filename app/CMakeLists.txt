@@ -1,7 +1,7 @@
 # Composition roots: the `juggler` controller and `juggler-emulator` (emulator/).
 # juggler_app_core is the deployment-neutral part (run loop, lifecycle, telemetry, metrics, the
 # command line); juggler_app adds the registry of the deployments `juggler` runs.
-add_library(juggler_app_core STATIC campaign.cpp cmaes.cpp cli.cpp cli_common.cpp csv.cpp interrupts.cpp tune.cpp metrics.cpp realtime.cpp run.cpp telemetry.cpp
+add_library(juggler_app_core STATIC campaign.cpp cmaes.cpp cli.cpp cli_common.cpp csv.cpp interrupts.cpp tune.cpp metrics.cpp modes.cpp realtime.cpp run.cpp telemetry.cpp
   telemetry_log.cpp)
 target_include_directories(juggler_app_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_app_core PUBLIC juggler_core juggler_cfg Threads::Threads Eigen3::Eigen

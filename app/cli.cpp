@@ -56,6 +56,17 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
             return {};
           },
           "> 0"));
+  std::optional<std::string> run_mode;
+  cli.add_option("--mode", run_mode,
+                 "juggle | hold | home: the run (over control.mode; default juggle; README)")
+      ->check(CLI::Validator(
+          [](const std::string& text) -> std::string {
+            for (const char* name : cfg::kRunModeNames) {
+              if (text == name) return {};
+            }
+            return "expected one of juggle, hold, home, got " + text;
+          },
+          "MODE"));
   add_seed_option(cli, seed);
   add_set_option(cli, overrides);
   add_summary_option(cli, summary_file);
@@ -86,6 +97,7 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   if (const auto status = load_or_usage_error([&] {
         std::vector<std::string> all = overrides;
         if (seed) all.push_back("seed=" + std::to_string(*seed));
+        if (run_mode) all.push_back("control.mode=" + *run_mode);
         cfg::LoadOptions load;
         load.data_dir = data_dir;
         config =

@@ -113,6 +113,7 @@ const char* to_string(EndReason r) noexcept {
     case EndReason::kCarried: return "carried";
     case EndReason::kStalled: return "stalled";
     case EndReason::kNoBall: return "no_ball";
+    case EndReason::kHomeNotReached: return "home_not_reached";
   }
   return "none";
 }
@@ -177,6 +178,8 @@ Flattened<M> flattened(M& map) {
 template <class S, class F>
 void for_each_field(S& s, F&& f) {
   f("deployment", s.deployment);
+  f("run_mode", s.run_mode);
+  f("operation_mode", s.operation_mode);
   f("scored_from", choice(s.scored_from_truth, "ground_truth", "estimate"));
   f("sim_time_s", s.sim_time_s);
   f("wall_time_s", s.wall_time_s);
@@ -260,8 +263,8 @@ struct JsonReader {
     const Json* x = field(key);
     if (x == nullptr) return;
     const std::string name = x->get<std::string>();
-    for (EndReason r :
-         {EndReason::kDropped, EndReason::kCarried, EndReason::kStalled, EndReason::kNoBall}) {
+    for (EndReason r : {EndReason::kDropped, EndReason::kCarried, EndReason::kStalled,
+                        EndReason::kNoBall, EndReason::kHomeNotReached}) {
       if (name == to_string(r)) v = r;
     }
     if (v == EndReason::kNone) throw std::runtime_error("unknown end_reason \"" + name + "\"");
@@ -308,20 +311,27 @@ std::string to_text(const Summary& s) {
   std::string out;
   // The headline says what happened; "held" only for a run that juggled to its end.
   const bool ended = s.end_reason != EndReason::kNone && s.end_reason != EndReason::kNoBall;
-  const char* verdict = faults > 0                            ? "STOPPED on a fault"
-                        : s.end_reason == EndReason::kDropped ? "DROPPED"
-                        : s.end_reason == EndReason::kCarried ? "CARRIED (not juggling)"
-                        : s.end_reason == EndReason::kStalled ? "STALLED (not juggling)"
-                        : s.end_reason == EndReason::kNoBall  ? "NO BALL seen"
-                        : s.interrupted && s.hits == 0        ? "Interrupted; not juggling yet"
-                        : s.interrupted                       ? "Interrupted; juggling held"
-                                                              : "Juggling held";
+  const bool hold = s.run_mode == "hold", home = s.run_mode == "home";
+  const char* verdict = faults > 0                                   ? "STOPPED on a fault"
+                        : hold && s.interrupted                      ? "Interrupted; held still"
+                        : hold                                       ? "Held still"
+                        : s.end_reason == EndReason::kHomeNotReached ? "HOME NOT REACHED"
+                        : home && s.interrupted                      ? "Interrupted; not at home"
+                        : home                                       ? "At home"
+                        : s.end_reason == EndReason::kDropped        ? "DROPPED"
+                        : s.end_reason == EndReason::kCarried        ? "CARRIED (not juggling)"
+                        : s.end_reason == EndReason::kStalled        ? "STALLED (not juggling)"
+                        : s.end_reason == EndReason::kNoBall         ? "NO BALL seen"
+                        : s.interrupted && s.hits == 0 ? "Interrupted; not juggling yet"
+                        : s.interrupted                ? "Interrupted; juggling held"
+                                                       : "Juggling held";
   std::snprintf(buf, sizeof buf,
                 "%s after %.1f s %s (%.1f s wall, %.1fx real time), final mode %s\n", verdict,
                 ended && faults == 0 ? s.time_to_end_s : s.sim_time_s,
                 s.simulated_time ? "simulated" : "on the arm's clock", s.wall_time_s,
                 s.real_time_factor, s.final_mode.c_str());
   out += buf;
+  out += "  run mode " + s.run_mode + "; controller operation mode " + s.operation_mode + "\n";
   std::snprintf(buf, sizeof buf,
                 "  end reason %s; longest contact %.3f s (limit %.2f s); lowest flight rise after "
                 "10 s %.3f m (limit %.0f %% of the target apex)\n",

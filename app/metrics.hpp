@@ -52,6 +52,7 @@ enum class EndReason : std::uint8_t {
   kCarried,  ///< one contact lasted longer than kMaxContact_s: the ball rests on / rides the paddle
   kStalled,  ///< a flight after the settle time rose less than half the target apex (a dribble)
   kNoBall,   ///< the run reached its end without a single ball sample accepted (never in sim)
+  kHomeNotReached,  ///< `home`: the run reached its duration before the arm settled at home
 };
 [[nodiscard]] const char* to_string(EndReason r) noexcept;
 
@@ -66,6 +67,8 @@ inline constexpr double kMinApexFraction = 0.5;
 
 struct Summary {
   std::string deployment = "sim";
+  std::string run_mode = "juggle";         ///< `control.mode`: juggle, hold or home
+  std::string operation_mode = "unknown";  ///< the controller's, last reported: T1, T2, AUT
   /// True: the ball and hit figures come from the world's ground truth (simulation). False: from
   /// the ball estimator (no ground truth in `hil` / `lab`), labelled so in the summary.
   bool scored_from_truth = true;

@@ -12,6 +12,7 @@
 #include "juggler/core/alloc_guard.hpp"
 #include "juggler/core/executive.hpp"
 #include "juggler/hal/fields.hpp"
+#include "modes.hpp"
 #include "realtime.hpp"
 #include "replay.hpp"
 #include "telemetry.hpp"
@@ -230,7 +231,9 @@ LoopEnd run_loop(const Loop& loop, Progress& progress) {
       end.aborted = true;  // the operator's second Ctrl-C: stop answering now
       break;
     }
-    if (!end.ending && (clock.now() - t_start >= loop.duration_ns || interrupts >= 1)) {
+    // The run mode's own end (home reached) ends the run as its duration does.
+    if (!end.ending && (clock.now() - t_start >= loop.duration_ns || interrupts >= 1 ||
+                        executive.goal_reached())) {
       if (!loop.brakes_at_end) break;
       end.ending = true;
       end.mode_at_end = core::to_string(executive.mode());
@@ -249,7 +252,8 @@ LoopEnd run_loop(const Loop& loop, Progress& progress) {
         executive.last_record(), hal::to_seconds(clock.now() - t_start), loop.truth, joint_speed);
     const bool dropped = loop.metrics.add(s);
     progress.update(s, loop.metrics, executive.mode());
-    if (dropped && !loop.brakes_at_end) break;  // the verdict is reported; a real arm goes on
+    // The verdict is reported; a real arm goes on. Only a juggle plays the ball.
+    if (dropped && !loop.brakes_at_end && executive.run_mode() == core::RunMode::kJuggle) break;
   }
   end.end_braking_s = end.ending ? hal::to_seconds(clock.now() - end_requested_ns) : 0.0;
   end.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -310,6 +314,7 @@ Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end,
   sum.extra["telemetry_recorded"] = static_cast<double>(telemetry.recorded());
   sum.extra["telemetry_dropped"] = static_cast<double>(telemetry.dropped());
   for (const auto& [key, value] : deployment.statistics()) sum.extra[key] = value;
+  report_run_mode(sum, executive);
   return sum;
 }
 
@@ -343,8 +348,8 @@ bool report_telemetry(const TelemetryPipeline& telemetry, const TelemetryLog* lo
 // The exit status (app/exit_codes.hpp), with its one-line reasons on stderr; a run that never saw
 // a ball gets its verdict here (`sum`'s end reason).
 int exit_status_of(Summary& sum, const LoopEnd& end, const core::Executive& executive,
-                   const hal::Deployment& deployment, const std::string& deactivate_error,
-                   bool replay_written) {
+                   const core::RobotModel& robot, const hal::Deployment& deployment,
+                   const std::string& deactivate_error, bool replay_written) {
   int status = kExitOk;
   const bool faulted = executive.faults().any() ||
                        (end.outcome == core::CycleOutcome::kStopped && !end.ending) ||
@@ -371,8 +376,14 @@ int exit_status_of(Summary& sum, const LoopEnd& end, const core::Executive& exec
     for (const std::string& line : deployment.fault_lines()) {
       std::fprintf(stderr, "juggler: %s\n", one_line(line).c_str());
     }
-  } else if (sum.end_reason == EndReason::kNone && !sum.interrupted &&
-             executive.estimator().counters().accepted == 0) {
+    for (const std::string& line : refusal_lines(executive, robot)) {
+      std::fprintf(stderr, "juggler: %s\n", line.c_str());
+    }
+  } else if (const auto not_home = home_not_reached(sum, executive)) {
+    status = kExitDropped;  // the mode's verdict
+    std::fprintf(stderr, "juggler: %s\n", not_home->c_str());
+  } else if (executive.run_mode() == core::RunMode::kJuggle && sum.end_reason == EndReason::kNone &&
+             !sum.interrupted && executive.estimator().counters().accepted == 0) {
     // A run that reached its end without one ball sample: a verdict, with where it looked.
     sum.end_reason = EndReason::kNoBall;
     sum.time_to_end_s = sum.sim_time_s;
@@ -422,6 +433,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   const double period_s = hal::to_seconds(lifecycle.period_ns());
   const core::ExecutiveParams params = cfg::executive_params(config);  // period: the arm's
 
+  OperationModeLog operation_mode_log(config.mode.mode);  // outlives the pipeline below
   // Telemetry leaves the loop through the sink into a ring, drained by an ordinary thread.
   TelemetryPipeline telemetry(deployment.ground_truth(), deployment.simulated_time()
                                                              ? TelemetryMode::kLossless
@@ -433,6 +445,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
     telemetry.add(*log);
   }
   for (hal::TelemetryConsumer* c : lifecycle.consumers()) telemetry.add(*c);
+  if (!deployment.simulated_time()) telemetry.add(operation_mode_log);  // not a simulation's
   for (hal::TelemetryConsumer* c : options.telemetry) telemetry.add(*c);
 
   core::Executive executive(robot, params, deployment.arm(), deployment.ball(), deployment.clock(),
@@ -476,8 +489,8 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
       summarise(metrics, end, executive, deployment, telemetry, realtime && realtime->fifo());
   const bool replay_written = report_telemetry(telemetry, log ? &*log : nullptr, options, config,
                                                executive.paddle_home_z(), period_s);
-  result.exit_status =
-      exit_status_of(result.summary, end, executive, deployment, deactivate_error, replay_written);
+  result.exit_status = exit_status_of(result.summary, end, executive, robot, deployment,
+                                      deactivate_error, replay_written);
   return result;
 }
 

@@ -38,6 +38,7 @@ TelemetryLog::TelemetryLog(const std::string& dir, const core::RobotModel& model
   for (int i = 1; i <= 7; ++i) std::fprintf(file_, ",q_cmd%d", i);
   std::fputs(",faults,est_impacts,obs_x,obs_y,obs_z", file_);  // obs_*: nan when none arrived
   std::fputs(",est_restitution", file_);
+  std::fputs(",operation_mode", file_);
   std::fputc('\n', file_);
 }
 
@@ -96,6 +97,7 @@ void TelemetryLog::consume(const hal::TelemetryRow& r) {
   std::fprintf(file_, ",%u,%u,%.12g,%.12g,%.12g", c.faults, c.impacts, c.observation_m[0],
                c.observation_m[1], c.observation_m[2]);
   std::fprintf(file_, ",%.12g", c.restitution);
+  std::fprintf(file_, ",%s", hal::to_string(static_cast<hal::OperationMode>(c.operation_mode)));
   std::fputc('\n', file_);
   ++written_;
 }

@@ -113,7 +113,7 @@ class EmulatorRun {
         period_s_(hal::to_seconds(period_ns_)),
         poll_ns_(hal::to_nanos(config.poll_interval_s)),
         end_ns_(options.duration_s > 0.0 ? hal::to_nanos(options.duration_s) : -1),
-        world_(config.robot, config.world.scenario, period_ns_),
+        world_(config.robot, config.world.scenario, period_ns_, config.start_q_rad),
         server_(config.fri, clock_),
         tap_(config.fri_to_client, config.fri_to_robot, config.seed, clock_, config.fri_junk),
         ball_faults_(config.ball_faults, config.seed * 31 + 7),
@@ -126,7 +126,7 @@ class EmulatorRun {
       publisher_ = std::make_unique<dds::DdsBallPublisher>(config.dds);
       publisher_->configure();
     }
-    server_.open(to_joints(config.robot.q_home_rad));
+    server_.open(to_joints(config.start_q_rad));
     ball_released_ = config.ball_release_after_s < 0.0;
     if (ball_released_) sum_.ball_released_s = 0.0;
     sum_.axis_delta_slack = config.fri.delta_slack;
@@ -312,6 +312,9 @@ class EmulatorRun {
     world_.step(to_vec(server_.commanded_position()));
     if (world_.plant().truth().hits > hits_before) sum_.hit_times_s.push_back(t);
     const core::Vec7& qdot = world_.plant().qdot();
+    sum_.plant_max_excursion_rad =
+        std::max(sum_.plant_max_excursion_rad,
+                 (world_.plant().q() - config_.start_q_rad).cwiseAbs().maxCoeff());
     for (int j = 0; j < 7; ++j) {
       const double ratio =
           std::abs(qdot[j]) / config_.robot.joints[static_cast<std::size_t>(j)].qd_max_rad_s;
@@ -427,6 +430,14 @@ class EmulatorRun {
     hal::append_fields(sum.counters, "camera_", world_.camera_stats());
     add("plant_hits", static_cast<double>(world_.plant().truth().hits));
     sum.plant_engine = sim::to_string(world_.plant().engine());
+    static constexpr const char* kOperationModeNames[] = {"T1", "T2", "AUT"};
+    sum.operation_mode = kOperationModeNames[static_cast<int>(config_.fri.operation_mode)];
+    const core::Vec7 q_end = world_.plant().q();
+    for (int j = 0; j < 7; ++j) {
+      sum.plant_start_q_rad[static_cast<std::size_t>(j)] = config_.start_q_rad[j];
+      sum.plant_final_q_rad[static_cast<std::size_t>(j)] = q_end[j];
+    }
+    sum.plant_final_home_error_rad = (q_end - config_.robot.q_home_rad).cwiseAbs().maxCoeff();
     add("ball_height_m", world_.plant().truth().ball_position_m.z());
   }
 
@@ -509,6 +520,9 @@ std::string to_text(const EmulatorSummary& s) {
     << "); " << s.held_periods << " held periods\n"
     << "  plant joint speed     peak " << 100.0 * s.max_joint_velocity_ratio << " % of its limit (A"
     << s.max_joint_velocity_joint << "), engine " << s.plant_engine << "\n"
+    << "  plant joints          moved at most " << s.plant_max_excursion_rad
+    << " rad from the start; " << s.plant_final_home_error_rad << " rad from home at the end\n"
+    << "  operation mode        " << s.operation_mode << "\n"
     << "  final session         " << s.final_session << ", quality " << s.final_quality << "\n"
     << "  time in quality       POOR " << s.time_in_quality_s[0] << " s, FAIR "
     << s.time_in_quality_s[1] << " s, GOOD " << s.time_in_quality_s[2] << " s, EXCELLENT "
@@ -564,6 +578,11 @@ std::string to_json(const EmulatorSummary& s) {
   j["max_joint_velocity_ratio"] = json_number(s.max_joint_velocity_ratio);
   j["max_joint_velocity_joint"] = s.max_joint_velocity_joint;
   j["plant_engine"] = s.plant_engine;
+  j["operation_mode"] = s.operation_mode;
+  j["plant_max_excursion_rad"] = json_number(s.plant_max_excursion_rad);
+  j["plant_final_home_error_rad"] = json_number(s.plant_final_home_error_rad);
+  j["plant_start_q_rad"] = numbers(s.plant_start_q_rad);
+  j["plant_final_q_rad"] = numbers(s.plant_final_q_rad);
   j["final_session"] = s.final_session;
   j["final_quality"] = s.final_quality;
   j["interrupted"] = s.interrupted;

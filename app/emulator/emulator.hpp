@@ -80,6 +80,14 @@ struct EmulatorSummary {
   double max_joint_velocity_ratio = 0.0;
   int max_joint_velocity_joint = 0;  ///< 1-7: the joint of that peak (0: none moved)
   std::string plant_engine;          ///< the physics engine of the plant (`sim.engine`)
+  std::string operation_mode;        ///< what the robot reports (`fri.operation_mode`)
+  /// The plant's own joints: where they started (`run.start_q_rad`), where they ended, the
+  /// largest |q_i(t) - q_i(start)| over the run's periods and joints, and the largest
+  /// |q_i(end) - home_i| (rad): what the arm did, whatever the client measured.
+  std::array<double, 7> plant_start_q_rad{};
+  std::array<double, 7> plant_final_q_rad{};
+  double plant_max_excursion_rad = 0.0;
+  double plant_final_home_error_rad = 0.0;
   bool interrupted = false;
 };
 

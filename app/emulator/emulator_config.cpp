@@ -135,7 +135,31 @@ void read_fri(Map& m, fri::FriServerParams& p) {
   m.optional("wait_tolerance_rad", p.wait_tolerance_rad, closed(0.0, 0.1));
   m.optional("answer_timeout_s", p.answer_timeout_s, closed(0.001, 10.0));
   m.optional("delta_slack", p.delta_slack, closed(1.0, 10.0));
+  m.choice("operation_mode", p.operation_mode,
+           {{"T1", fri::OperationMode::kT1},
+            {"T2", fri::OperationMode::kT2},
+            {"AUT", fri::OperationMode::kAutomatic}},
+           Presence::kOptional);
   m.section("quality", [&](Map& q) { read_quality(q, p.quality); });
+}
+
+// `run.start_q_rad`: 7 positions, each inside its joint's limits.
+void read_start_q(Map& m, const core::RobotModel& robot, core::Vec7& q) {
+  q = robot.q_home_rad;
+  const Tree* value = m.take("start_q_rad", Presence::kOptional);
+  if (value == nullptr) return;
+  const std::string key = m.path_of("start_q_rad");
+  cfg::convert(*value, key, q, cfg::kAnyValue);
+  for (std::size_t i = 0; i < static_cast<std::size_t>(core::kJoints); ++i) {
+    const core::Joint& j = robot.joints[i];
+    const auto k = static_cast<int>(i);
+    if (q[k] < j.q_min_rad || q[k] > j.q_max_rad) {
+      cfg::fail(value->items[i].origin, key + "[" + std::to_string(i) + "]",
+                "expected a position inside A" + std::to_string(i + 1) + "'s limits [" +
+                    cfg::number_text(j.q_min_rad) + ", " + cfg::number_text(j.q_max_rad) +
+                    "] rad, got " + cfg::number_text(q[k]));
+    }
+  }
 }
 
 }  // namespace
@@ -163,6 +187,7 @@ EmulatorConfig load_emulator_config(const std::string& path,
     m.optional("reserve_ball_after_s", c.reserve_ball_after_s, closed(0.0, 1e6));
     m.optional("keep_cpus_awake", c.keep_cpus_awake);
     m.optional("reserve_below_m", c.reserve_below_m, closed(-100.0, 100.0));
+    read_start_q(m, c.robot, c.start_q_rad);
   });
   top.section("realtime", [&](Map& m) {
     using Mode = cfg::RealtimeSettings::Mode;

@@ -49,6 +49,9 @@ struct EmulatorConfig {
   /// default.
   bool keep_cpus_awake = false;
   double reserve_below_m = 0.3;
+  /// `run.start_q_rad`: the plant's joint positions at the start, at rest (rad; default the
+  /// robot model's home), inside the joint limits.
+  core::Vec7 start_q_rad = core::Vec7::Zero();
   sim::SimSettings world;    ///< `sim:` as in cfg/sim.yaml; `period_s` is the FRI send period
   fri::FriServerParams fri;  ///< `fri:`; the joint limits come from the robot model
   bool dds_enabled = true;   ///< `dds.enabled`

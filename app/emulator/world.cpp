@@ -5,8 +5,9 @@
 
 namespace juggler::emu {
 
-World::World(const core::RobotModel& model, const sim::Scenario& scenario, hal::Nanos period_ns)
-    : plant_(model, scenario, hal::to_seconds(period_ns), model.q_home_rad),
+World::World(const core::RobotModel& model, const sim::Scenario& scenario, hal::Nanos period_ns,
+             const core::Vec7& q0_rad)
+    : plant_(model, scenario, hal::to_seconds(period_ns), q0_rad),
       camera_(scenario.camera, scenario.seed, clock_) {
   camera_.on_step(0, plant_.truth().ball_position_m);
 }

@@ -15,8 +15,9 @@ namespace juggler::emu {
 
 class World {
  public:
-  /// The arm starts at rest at `model.q_home_rad`. Start-up only: throws std::invalid_argument.
-  World(const core::RobotModel& model, const sim::Scenario& scenario, hal::Nanos period_ns);
+  /// The arm starts at rest at `q0_rad`. Start-up only: throws std::invalid_argument.
+  World(const core::RobotModel& model, const sim::Scenario& scenario, hal::Nanos period_ns,
+        const core::Vec7& q0_rad);
 
   /// Feeds `q_cmd_rad` to the joint servo, advances the plant one period and lets the camera
   /// sample. Throws std::runtime_error, naming the plant's fault, if the plant fails.

@@ -8,7 +8,8 @@
 if(TARGET juggler-emulator AND TARGET juggler)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   foreach(case juggle_1ms juggle_2ms juggle_1ms_mujoco loss_5_percent loss_0_3_percent outage_30ms outage_100ms kill_juggler
-               kill_emulator ball_outage bad_datagrams two_runs no_ball connect_timeout telemetry live_state)
+               kill_emulator ball_outage bad_datagrams two_runs no_ball connect_timeout telemetry live_state
+               mode_hold mode_home mode_t1 mode_home_too_far)
     add_test(NAME hil.${case}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/hil_test.py ${case}
               $<TARGET_FILE:juggler> $<TARGET_FILE:juggler-emulator> ${PROJECT_SOURCE_DIR}

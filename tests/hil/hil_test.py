@@ -780,6 +780,144 @@ def case_live_state(run):
     check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
 
 
+# ---- Bring-up modes (issue 18, item 1): hold, home, and the refusals, judged on the plant's own
+# figures (the emulator's summary: where its joints started and went, what it applied).
+
+HOME_Q = [0.0, 1.0471975511965976, 0.0, -1.5707963267948966, 0.0, -1.0471975511965976, 0.0]  # iiwa7
+
+
+def start_q(offsets):
+    return "run.start_q_rad=[" + ",".join(f"{h + d:.12g}" for h, d in zip(HOME_Q, offsets)) + "]"
+
+
+def report_mode(jug, emu, rc):
+    print(f"  juggler: exit {rc}, run_mode {jug.get('run_mode')}, operation_mode "
+          f"{jug.get('operation_mode')}, final mode {jug.get('final_mode')}, faults "
+          f"{ {k: v for k, v in jug['faults'].items() if v} }, sim_time_s {jug.get('sim_time_s')}")
+    print(f"  plant: started at {[round(q, 4) for q in emu['plant_start_q_rad']]}, moved at most "
+          f"{emu['plant_max_excursion_rad']:.3g} rad from there, ended {emu['plant_final_home_error_rad']:.3g} "
+          f"rad from home; peak joint speed {100 * emu['max_joint_velocity_ratio']:.2f} % (A"
+          f"{emu['max_joint_velocity_joint']}); operation mode {emu.get('operation_mode')}; "
+          f"illegal axis delta {emu['illegal_axis_delta']}; events "
+          f"{[(round(e['t_s'], 3), e['to'], e['moved_rad']) for e in emu['events']]}, open span "
+          f"moved {emu['open_span_moved_rad']}")
+
+
+def assert_interpolator_still(emu):
+    """Every answer the robot applied equals its interpolator position at the entry into
+    COMMANDING_ACTIVE: the interpolator never moved from it in any span."""
+    moved = [e["moved_rad"] for e in emu["events"] if e["from"] == "COMMANDING_ACTIVE"]
+    if emu["open_span_moved_rad"] >= 0:
+        moved.append(emu["open_span_moved_rad"])
+    check(moved and all(m == 0.0 for m in moved),
+          f"the robot's interpolator moved from its position at entry: {moved} rad")
+
+
+def case_mode_hold(run):
+    # `--mode hold` for 10 s from a pose away from home: every applied command is the position
+    # at entry, and the plant's joints move less than 1e-4 rad (no homing, no sag).
+    duration = 10
+    rc, emu_rc = juggle(run, duration, NO_BALL + [start_q([0.3, -0.3, 0.3, -0.3, 0.3, -0.3, 0.3])],
+                        jug_args=["--mode", "hold"])
+    jug, emu = run.summary("juggler"), run.summary("emulator")
+    report_mode(jug, emu, rc)
+    check(rc == 0, f"juggler exit status {rc} (expected 0): {run.tail('juggler.err')}")
+    check(jug["run_mode"] == "hold" and jug["operation_mode"] == "AUT",
+          f"run_mode {jug['run_mode']}, operation_mode {jug['operation_mode']}")
+    check(jug["final_mode"] == "STANDING", f"final mode {jug['final_mode']}")
+    check(emu["plant_max_excursion_rad"] < 1e-4,
+          f"the plant's joints moved {emu['plant_max_excursion_rad']:.3g} rad")
+    assert_interpolator_still(emu)
+    assert_commanding_throughout(run, emu, duration)
+    check(emu["illegal_axis_delta"] == 0, "the illegal-axis-delta stop fired")
+    check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
+    check(jug["limit_violations"] == 0, f"{jug['limit_violations']} limit violations")
+    check(jug["rt_heap_allocations"] == 0, f"{jug['rt_heap_allocations']} heap allocations in the loop")
+    check(emu_rc == 0, f"emulator exit status {emu_rc}")
+
+
+def case_mode_home(run):
+    # `--mode home` from 0.5 rad away on every joint at the default 10 % speed override: the
+    # plant reaches home within 1e-3 rad, its joints at most 12 % of their speed limit, and the
+    # juggler ends by itself (exit 0) once settled there.
+    budget = 40
+    rc, emu_rc = juggle(run, budget, NO_BALL + [start_q([0.5] * 7)], jug_args=["--mode", "home"])
+    jug, emu = run.summary("juggler"), run.summary("emulator")
+    report_mode(jug, emu, rc)
+    check(all(abs(q - h - 0.5) < 1e-6 for q, h in zip(emu["plant_start_q_rad"], HOME_Q)),
+          f"the plant did not start 0.5 rad from home: {emu['plant_start_q_rad']}")
+    check(rc == 0, f"juggler exit status {rc} (expected 0): {run.tail('juggler.err')}")
+    check(jug["run_mode"] == "home" and jug.get("home_reached") == 1,
+          f"run_mode {jug['run_mode']}, home_reached {jug.get('home_reached')}")
+    check(jug["sim_time_s"] < budget - 5, f"the run did not end by itself ({jug['sim_time_s']} s)")
+    check(emu["plant_final_home_error_rad"] <= 1e-3,
+          f"the plant ended {emu['plant_final_home_error_rad']:.3g} rad from home")
+    check(emu["max_joint_velocity_ratio"] <= 0.12,
+          f"the plant's joints reached {100 * emu['max_joint_velocity_ratio']:.1f} % of their limit")
+    check(emu["illegal_axis_delta"] == 0, "the illegal-axis-delta stop fired")
+    check(sum(jug["faults"].values()) == 0, f"faults: {jug['faults']}")
+    check(jug["rt_heap_allocations"] == 0, f"{jug['rt_heap_allocations']} heap allocations in the loop")
+    check(emu_rc == 0, f"emulator exit status {emu_rc}")
+
+
+def case_mode_t1(run):
+    # The controller in T1: `juggle` is refused with one line and exit 2, the arm never moves;
+    # `hold` then runs (exit 0) against the same controller.
+    run.start_emulator(NO_BALL + ["fri.operation_mode=T1"])
+    results = []
+    for args, duration in ((["--mode", "juggle"], 5), (["--mode", "hold"], 2)):
+        run.start_juggler(duration, (), args)
+        rc = run.wait_juggler(duration + 20)
+        jug = run.summary("juggler")
+        err = open(os.path.join(run.work, "juggler.err")).read()
+        print(f"  {args[1]}: exit {rc}, operation_mode {jug.get('operation_mode')}, final mode "
+              f"{jug.get('final_mode')}, sim_time_s {jug.get('sim_time_s')}, stderr {err.strip()!r}")
+        results.append((rc, jug, err))
+        time.sleep(0.5)
+    time.sleep(0.3)
+    emu_rc = run.stop_emulator()
+    emu = run.summary("emulator")
+    report_mode(results[1][1], emu, results[1][0])
+    (rc, jug, err), (hold_rc, hold, _) = results
+    check(rc == 2, f"juggle in T1: exit status {rc} (expected 2)")
+    check(jug["operation_mode"] == "T1", f"operation_mode {jug['operation_mode']}")
+    check(jug["faults"].get("test_operation_mode", 0) == 1, f"faults {jug['faults']}")
+    refusals = [l for l in err.splitlines() if "juggle refused" in l]
+    check(len(refusals) == 1 and refusals[0].startswith(
+        "juggler: juggle refused: the controller is in T1, where it caps the speed"),
+        f"no one-line refusal: {err.strip()!r}")
+    check(jug["sim_time_s"] < 2.0, f"the refusal took {jug['sim_time_s']} s")
+    check(hold_rc == 0 and hold["run_mode"] == "hold" and hold["operation_mode"] == "T1",
+          f"hold in T1: exit {hold_rc}, run_mode {hold['run_mode']}")
+    check(emu["operation_mode"] == "T1", f"the emulator reported {emu['operation_mode']}")
+    check(emu["plant_max_excursion_rad"] < 1e-4,
+          f"the plant's joints moved {emu['plant_max_excursion_rad']:.3g} rad")
+    assert_interpolator_still(emu)
+    check(emu["illegal_axis_delta"] == 0, "the illegal-axis-delta stop fired")
+    check(emu_rc == 0, f"emulator exit status {emu_rc}")
+
+
+def case_mode_home_too_far(run):
+    # `home` from 0.5 rad away with control.home_max_start_distance_rad 0.3: refused before any
+    # motion, one line naming the joints, exit 2.
+    rc, emu_rc = juggle(run, 5, NO_BALL + [start_q([0.5, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0])],
+                        ["control.home_max_start_distance_rad=0.3"], ["--mode", "home"])
+    jug, emu = run.summary("juggler"), run.summary("emulator")
+    err = open(os.path.join(run.work, "juggler.err")).read()
+    report_mode(jug, emu, rc)
+    print(f"  stderr {err.strip()!r}")
+    check(rc == 2, f"exit status {rc} (expected 2)")
+    check(jug["faults"].get("home_start_too_far", 0) == 1, f"faults {jug['faults']}")
+    refusals = [l for l in err.splitlines() if "home refused" in l]
+    check(len(refusals) == 1 and refusals[0].startswith(
+        "juggler: home refused: the start is too far from home on A1 0.500 rad (at most 0.300), "
+        "A3 0.500 rad (at most 0.300)"), f"no one-line refusal naming A1 and A3: {err.strip()!r}")
+    check(emu["plant_max_excursion_rad"] < 1e-4,
+          f"the plant's joints moved {emu['plant_max_excursion_rad']:.3g} rad")
+    assert_interpolator_still(emu)
+    check(emu_rc == 0, f"emulator exit status {emu_rc}")
+
+
 CASES = {
     "connect_timeout": case_connect_timeout,
     "telemetry": case_telemetry,
@@ -797,6 +935,10 @@ CASES = {
     "kill_emulator": case_kill_emulator,
     "ball_outage": case_ball_outage,
     "live_state": case_live_state,
+    "mode_hold": case_mode_hold,
+    "mode_home": case_mode_home,
+    "mode_t1": case_mode_t1,
+    "mode_home_too_far": case_mode_home_too_far,
 }
 
 

@@ -269,6 +269,46 @@ TEST(Composition, WithoutGroundTruthTheRunIsScoredFromTheEstimate) {
   EXPECT_NE(row.find(",nan,nan,nan,"), std::string::npos) << row;
 }
 
+TEST(Composition, HoldAndHomeRunInSimulationWithoutABallVerdict) {
+  const cfg::DeploymentRegistry registry = standard_deployments();
+  RunOptions options;
+  options.duration_s = 2.0;
+  options.progress = false;
+  const cfg::Config hold = cfg::load_config(kSimYaml, {"control.mode=hold"}, registry);
+  const RunResult h = run(hold, registry, options);
+  EXPECT_EQ(h.exit_status, kExitOk);
+  EXPECT_EQ(h.summary.run_mode, "hold");
+  EXPECT_EQ(h.summary.operation_mode, "AUT");
+  EXPECT_EQ(h.summary.final_mode, "STANDING");
+  EXPECT_EQ(h.summary.end_reason, EndReason::kNone);
+  EXPECT_FALSE(h.summary.dropped);
+  EXPECT_NEAR(h.summary.sim_time_s, 2.0, 0.002);  // the ball fell: no verdict ended the run
+  EXPECT_EQ(h.summary.rt_heap_allocations, 0U);
+  EXPECT_NE(to_text(h.summary).find("Held still after"), std::string::npos);
+  // The simulated arm starts at home: home ends once settled there, well before the duration.
+  const cfg::Config home = cfg::load_config(kSimYaml, {"control.mode=home"}, registry);
+  const RunResult m = run(home, registry, options);
+  EXPECT_EQ(m.exit_status, kExitOk);
+  EXPECT_EQ(m.summary.run_mode, "home");
+  EXPECT_EQ(m.summary.extra.at("home_reached"), 1.0);
+  EXPECT_LT(m.summary.sim_time_s, 1.0);
+  EXPECT_NE(to_json(m.summary).find("\"run_mode\": \"home\""), std::string::npos);
+}
+
+TEST(Composition, AHomeThatDoesNotSettleInTimeIsAVerdict) {
+  const cfg::DeploymentRegistry registry = standard_deployments();
+  RunOptions options;
+  options.duration_s = 1.0;
+  options.progress = false;
+  const cfg::Config config =
+      cfg::load_config(kSimYaml, {"control.mode=home", "control.home_settle_s=5"}, registry);
+  const RunResult r = run(config, registry, options);
+  EXPECT_EQ(r.exit_status, kExitDropped);
+  EXPECT_EQ(r.summary.end_reason, EndReason::kHomeNotReached);
+  EXPECT_EQ(r.summary.extra.at("home_reached"), 0.0);
+  EXPECT_NE(to_text(r.summary).find("HOME NOT REACHED"), std::string::npos);
+}
+
 TEST(Composition, RealtimeTryWarnsAndRunsEnforceRefusesWithOneLine) {
   const cfg::DeploymentRegistry registry = registry_with_rig();
   const fs::path dir = scratch_dir();
@@ -280,6 +320,7 @@ TEST(Composition, RealtimeTryWarnsAndRunsEnforceRefusesWithOneLine) {
   EXPECT_EQ(tried.status, kExitOk) << tried.err;
   std::istringstream lines(tried.err);
   for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("juggler: controller operation mode ", 0) == 0) continue;  // the log's line
     EXPECT_EQ(line.rfind("juggler: realtime: cannot ", 0), 0U) << line;
   }
   int policy = 0;

@@ -38,6 +38,8 @@ Summary some_summary() {
              {"estimator_restitution", 0.8125},
              {"nan_figure", std::nan("")}};
   s.final_mode = "STOP";
+  s.run_mode = "home";
+  s.operation_mode = "T1";
   s.interrupted = true;
   return s;
 }
@@ -63,6 +65,8 @@ TEST(SummaryJson, ReadsBackEveryFieldItWrote) {
   EXPECT_EQ(r.extra.at("estimator_restitution"), 0.8125);
   EXPECT_EQ(r.extra.count("nan_figure"), 0u);  // written as null: no figure
   EXPECT_EQ(r.final_mode, "STOP");
+  EXPECT_EQ(r.run_mode, "home");
+  EXPECT_EQ(r.operation_mode, "T1");
   EXPECT_TRUE(r.interrupted);
 }
 

@@ -3,6 +3,11 @@ base: ../../../cfg/sim.yaml
 deployment: sim
 control:
   duration_s: 12.5
+  mode: home
+  speed_override: 0.2
+  home_max_start_distance_rad: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]
+  home_tolerance_rad: 0.002
+  home_settle_s: 0.25
 law:
   mode: paper
   apex_height_m: 0.6

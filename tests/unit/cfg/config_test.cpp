@@ -131,9 +131,46 @@ TEST(CfgShipped, PaperScenarioChangesOnlyWhatItWrites) {
   EXPECT_EQ(sim_of(c).scenario.seed, sim_of(sim).scenario.seed);
 }
 
+TEST(CfgRunMode, DefaultsToJuggleAndTheOverrideDependsOnTheMode) {
+  const std::string sim = source("cfg/sim.yaml");
+  const Config juggle = load(sim);
+  EXPECT_EQ(juggle.mode.mode, core::RunMode::kJuggle);
+  EXPECT_DOUBLE_EQ(juggle.mode.speed_override, 1.0);
+  const Config hold = load(sim, {"control.mode=hold"});
+  EXPECT_EQ(hold.mode.mode, core::RunMode::kHold);
+  EXPECT_DOUBLE_EQ(hold.mode.speed_override, 1.0);
+  const Config home = load(sim, {"control.mode=home"});
+  EXPECT_EQ(home.mode.mode, core::RunMode::kHome);
+  EXPECT_DOUBLE_EQ(home.mode.speed_override, 0.1);
+  EXPECT_DOUBLE_EQ(
+      load(sim, {"control.mode=home", "control.speed_override=0.3"}).mode.speed_override, 0.3);
+  const Config one = load(sim, {"control.home_max_start_distance_rad=0.25"});
+  EXPECT_TRUE((one.mode.home_max_start_distance_rad.array() == 0.25).all());
+  EXPECT_EQ(executive_params(home).mode.mode, core::RunMode::kHome);
+}
+
+TEST(CfgRunMode, ABadModeOrOverrideIsOneLineNamingTheKey) {
+  const std::string sim = source("cfg/sim.yaml");
+  EXPECT_EQ(error_of([&] { (void)load(sim, {"control.mode=fly"}); }),
+            "--set:0: control.mode: expected one of juggle, hold, home, got fly");
+  EXPECT_EQ(error_of([&] { (void)load(sim, {"control.speed_override=1.5"}); }),
+            "--set:0: control.speed_override: expected a number in (0, 1], got 1.5");
+  EXPECT_EQ(error_of([&] { (void)load(sim, {"control.speed_override=0"}); }),
+            "--set:0: control.speed_override: expected a number in (0, 1], got 0");
+  EXPECT_NE(error_of([&] {
+              (void)load(sim, {"control.home_max_start_distance_rad=[1, 2]"});
+            }).find("control.home_max_start_distance_rad: expected a list of 7 numbers"),
+            std::string::npos);
+}
+
 TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   const Config c = load(source("tests/unit/cfg/all_keys.yaml"));
   EXPECT_DOUBLE_EQ(c.duration_s, 12.5);
+  EXPECT_EQ(c.mode.mode, core::RunMode::kHome);
+  EXPECT_DOUBLE_EQ(c.mode.speed_override, 0.2);
+  EXPECT_DOUBLE_EQ(c.mode.home_max_start_distance_rad[6], 0.7);
+  EXPECT_DOUBLE_EQ(c.mode.home_tolerance_rad, 0.002);
+  EXPECT_DOUBLE_EQ(c.mode.home_settle_s, 0.25);
   EXPECT_EQ(c.law.mode, core::LawMode::kPaper);
   EXPECT_DOUBLE_EQ(c.law.apex_height_m, 0.6);
   EXPECT_DOUBLE_EQ(c.law.Kz, 4.1);

@@ -26,6 +26,30 @@ TEST(EmulatorConfig, ShipsTheAxisDeltaCheckWithoutSlackAndNoFairFault) {
   }
 }
 
+TEST(EmulatorConfig, ThePlantStartsAtHomeInAutUnlessConfigured) {
+  const EmulatorConfig home = load_emulator_config(kConfig, {}, kDataDir);
+  EXPECT_EQ(home.start_q_rad, home.robot.q_home_rad);
+  EXPECT_EQ(home.fri.operation_mode, fri::OperationMode::kAutomatic);
+  const EmulatorConfig c = load_emulator_config(
+      kConfig, {"run.start_q_rad=[0.1, 1.0, 0.2, -1.5, 0.3, -1.0, 0.4]", "fri.operation_mode=T1"},
+      kDataDir);
+  EXPECT_EQ(c.start_q_rad[0], 0.1);
+  EXPECT_EQ(c.start_q_rad[6], 0.4);
+  EXPECT_EQ(c.fri.operation_mode, fri::OperationMode::kT1);
+}
+
+TEST(EmulatorConfig, AStartOutsideTheJointLimitsIsOneLineNamingTheJoint) {
+  std::string what;
+  try {
+    (void)load_emulator_config(kConfig, {"run.start_q_rad=[0, 1, 0, -2.5, 0, -1, 0]"}, kDataDir);
+  } catch (const std::exception& e) {
+    what = e.what();
+  }
+  EXPECT_EQ(what,
+            "--set:0: run.start_q_rad[3]: expected a position inside A4's limits [-2.0944, "
+            "2.0944] rad, got -2.5");
+}
+
 TEST(EmulatorConfig, TheFairFaultAndTheSlackAreSetByOverrides) {
   const EmulatorConfig c =
       load_emulator_config(kConfig,
