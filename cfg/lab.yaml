@@ -10,6 +10,10 @@ deployment: lab
 
 control:
   duration_s: 60
+  # A real arm is brought up one step at a time (README.md, "Bring-up modes"): hold first, then
+  # `--mode home` (slow, in T1 with the enabling switch in hand; it checks no collisions), then
+  # `--mode juggle` (AUT only). The command line's --mode overrides this.
+  mode: hold
 
 realtime:
   mode: enforce                     # the loop must get SCHED_FIFO and locked memory on the real arm

@@ -39,7 +39,7 @@ const char* health_name(std::uint8_t h) {
 }
 
 const char* mode_name(std::uint8_t m) {
-  return m <= static_cast<std::uint8_t>(juggler::core::Mode::kStop)
+  return m < juggler::core::kModeKinds
              ? juggler::core::to_string(static_cast<juggler::core::Mode>(m))
              : "?";
 }
