@@ -14,4 +14,3 @@ juggler_add_gtest(command_limits_test SOURCES command_limits_test.cpp LIBS juggl
 # Minutes under qemu-aarch64 (long simulated flights; 100,000 random cycles): not in its run.
 juggler_label_gtest(estimator_truth_test qemu_slow)
 juggler_label_gtest(command_limits_test qemu_slow)
-juggler_add_gtest(run_modes_test SOURCES run_modes_test.cpp LIBS juggler_core juggler_cfg)

@@ -86,4 +86,28 @@ TEST(Supervisor, HoldLastsAtLeastItsDuration) {
 }
 
 }  // namespace
+TEST(Supervisor, TheBringUpModesWalkTheirOwnPaths) {
+  SupervisorInputs in;
+  in.dt_s = 0.001;
+  Supervisor hold;
+  hold.reset(RunMode::kHold);
+  EXPECT_EQ(hold.update(in, 0.5, 0.25), Mode::kConnecting);
+  in.commanding_active = true;
+  EXPECT_EQ(hold.update(in, 0.5, 0.25), Mode::kStanding);
+  in.at_home = true;
+  in.ball_tracked = in.ball_in_play = true;
+  EXPECT_EQ(hold.update(in, 0.5, 0.25), Mode::kStanding);  // never homes, never juggles
+
+  Supervisor home;
+  home.reset(RunMode::kHome);
+  in.at_home = false;
+  EXPECT_EQ(home.update(in, 0.5, 0.25), Mode::kHoming);
+  in.at_home = true;
+  EXPECT_EQ(home.update(in, 0.5, 0.25), Mode::kAtHome);
+  EXPECT_EQ(home.update(in, 0.5, 0.25), Mode::kAtHome);  // never waits for a ball
+  home.request_end();
+  in.at_rest = true;
+  EXPECT_EQ(home.update(in, 0.5, 0.25), Mode::kHold);
+}
+
 }  // namespace juggler::core
