@@ -13,6 +13,7 @@ run:
   ball_release_after_s: 1.0    # one ball per session: held (unseen) until this long after each COMMANDING_ACTIVE entry
   ball_release_home_tolerance_rad: 0.02   # and until the arm stands at home (every joint within this, at rest); < 0: timer only
   keep_cpus_awake: false       # true: a SCHED_IDLE spinner per CPU (docs/protocol.md: on these VMs now it stalls both processes)
+  # start_q_rad: [0, 1.0472, 0, -1.5708, 0, -1.0472, 0]   # the plant's start (rad); default the model's home
 
 realtime:
   mode: try                    # off | try | enforce: SCHED_FIFO (+ mlockall), as the juggler's
@@ -54,6 +55,7 @@ fri:
   delta_slack: 1.0             # factor on the axis-delta check's velocity/acceleration limits
                                # (judged per robot period; 1: the limits, as a robot; > 1 only
                                # for experiments)
+  operation_mode: AUT          # what every monitoring message reports: AUT, T1 or T2 (juggle is refused in T1/T2)
   quality:                     # our quality model (KUKA's is not public): docs/protocol.md
     window: 200
     min_samples: 20

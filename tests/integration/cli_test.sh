@@ -60,6 +60,16 @@ done
 "$juggler" --config "$src/cfg/sim.yaml" --seed -3 --duration 1 > /dev/null 2> "$work/seed.txt"
 check "--seed -3: exit 64" 64 $?
 grep -q "must be a whole number >= 0, got -3" "$work/seed.txt" || { echo "FAIL --seed -3: $(cat "$work/seed.txt")"; fail=1; }
+"$juggler" --config "$src/cfg/sim.yaml" --mode fly --duration 1 > /dev/null 2> "$work/mode.txt"
+check "--mode fly: exit 64" 64 $?
+grep -q "^juggler: --mode: expected one of juggle, hold, home, got fly" "$work/mode.txt" ||
+  { echo "FAIL --mode fly: $(cat "$work/mode.txt")"; fail=1; }
+"$juggler" --config "$src/cfg/sim.yaml" --mode hold --duration 1 --quiet --summary "$work/hold.json" > "$work/hold.out" 2>&1
+check "--mode hold: exit 0" 0 $?
+grep -q '"run_mode": "hold"' "$work/hold.json" || { echo "FAIL --mode hold: no run_mode hold in the summary"; fail=1; }
+"$juggler" --config "$src/cfg/sim.yaml" --mode home --set control.mode=hold --duration 1 --quiet --summary "$work/home.json" > /dev/null 2>&1
+check "--mode home over control.mode=hold: exit 0" 0 $?
+grep -q '"run_mode": "home"' "$work/home.json" || { echo "FAIL --mode does not override control.mode"; fail=1; }
 "$juggler" campaign "$src/cfg/campaigns/hard.yaml" --jobs 0 > /dev/null 2> "$work/jobs.txt"
 check "campaign --jobs 0: exit 64" 64 $?
 grep -q "must be a whole number >= 1, got 0" "$work/jobs.txt" || { echo "FAIL --jobs 0: $(cat "$work/jobs.txt")"; fail=1; }
