@@ -28,8 +28,8 @@ void report_run_mode(Summary& sum, const core::Executive& executive) {
   }
 }
 
-std::vector<std::string> refusal_lines(const core::Executive& executive,
-                                       const core::RobotModel& model) {
+std::vector<std::string> refusal_lines(const core::Executive& executive) {
+  const core::RobotModel& model = executive.model();
   std::vector<std::string> lines;
   const core::FaultSet& faults = executive.faults();
   char buf[160];

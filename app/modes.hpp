@@ -32,8 +32,7 @@ void report_run_mode(Summary& sum, const core::Executive& executive);
 
 /// One line for each refusal the executive latched (juggle in T1 or T2, a home start too far),
 /// without the program's name; empty when none.
-[[nodiscard]] std::vector<std::string> refusal_lines(const core::Executive& executive,
-                                                     const core::RobotModel& model);
+[[nodiscard]] std::vector<std::string> refusal_lines(const core::Executive& executive);
 
 /// A `home` run that ended (its duration, not a fault or an interrupt) before its goal: sets the
 /// verdict (`home_not_reached`) and returns its line; nothing otherwise.

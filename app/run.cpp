@@ -348,8 +348,8 @@ bool report_telemetry(const TelemetryPipeline& telemetry, const TelemetryLog* lo
 // The exit status (app/exit_codes.hpp), with its one-line reasons on stderr; a run that never saw
 // a ball gets its verdict here (`sum`'s end reason).
 int exit_status_of(Summary& sum, const LoopEnd& end, const core::Executive& executive,
-                   const core::RobotModel& robot, const hal::Deployment& deployment,
-                   const std::string& deactivate_error, bool replay_written) {
+                   const hal::Deployment& deployment, const std::string& deactivate_error,
+                   bool replay_written) {
   int status = kExitOk;
   const bool faulted = executive.faults().any() ||
                        (end.outcome == core::CycleOutcome::kStopped && !end.ending) ||
@@ -376,7 +376,7 @@ int exit_status_of(Summary& sum, const LoopEnd& end, const core::Executive& exec
     for (const std::string& line : deployment.fault_lines()) {
       std::fprintf(stderr, "juggler: %s\n", one_line(line).c_str());
     }
-    for (const std::string& line : refusal_lines(executive, robot)) {
+    for (const std::string& line : refusal_lines(executive)) {
       std::fprintf(stderr, "juggler: %s\n", line.c_str());
     }
   } else if (const auto not_home = home_not_reached(sum, executive)) {
@@ -489,8 +489,8 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
       summarise(metrics, end, executive, deployment, telemetry, realtime && realtime->fifo());
   const bool replay_written = report_telemetry(telemetry, log ? &*log : nullptr, options, config,
                                                executive.paddle_home_z(), period_s);
-  result.exit_status = exit_status_of(result.summary, end, executive, robot, deployment,
-                                      deactivate_error, replay_written);
+  result.exit_status =
+      exit_status_of(result.summary, end, executive, deployment, deactivate_error, replay_written);
   return result;
 }
 

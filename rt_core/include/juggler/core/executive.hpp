@@ -75,6 +75,7 @@ class Executive {
     return monitor_.counters().violations;
   }
   [[nodiscard]] double period_s() const noexcept { return period_s_; }
+  [[nodiscard]] const RobotModel& model() const noexcept { return model_; }
   /// Tests only: swaps in another limiter (e.g. a deliberately broken one) while the monitor keeps
   /// the configured limits.
   void replace_limiter_for_test(const JointLimiter& limiter) noexcept { limiter_ = limiter; }
