@@ -120,7 +120,7 @@ TEST_F(FriClientTest, DropsTheBacklogQueuedBeforeActivation) {
   client->configure();
   ctl.connect(client->local_endpoint().port);
   for (std::uint32_t s = 1; s <= 5; ++s) ctl.send(make_monitor(s, Session::kMonitoringReady));
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // loopback delivery
+  std::this_thread::sleep_for(std::chrono::milliseconds(10));  // loopback delivery
   client->activate();
   EXPECT_EQ(client->counters().discarded_at_activation, 5u);
   ctl.expect("first after activation", make_monitor(6, Session::kMonitoringReady), nullptr,
@@ -479,6 +479,55 @@ TEST_F(FriClientTest, KeepsNewestStateAndCountsStaleDuplicateReordered) {
   EXPECT_EQ(client->counters().duplicate, 2u);
 }
 
+TEST_F(FriClientTest, ReportsTheKernelReceiveTimeOfTheDeliveredState) {
+  // The loop's wake-up latency (juggler-latency) is measured from this time: when the kernel
+  // received the datagram, not when the loop came to read it. On loopback the kernel receives
+  // within the sender's sendto. Each state is read 10 ms after it was sent, with a 50 ms period,
+  // so that however late the sleep ends the stamp stays within the kMaxStampAgePeriods it may be
+  // old before it is discarded as a clock step.
+  // Linux turns receive stamping on for the whole system from a work queue, some time after the
+  // first socket asks for it (net_enable_timestamp); until then a datagram is stamped when it is
+  // read. So the first states may carry the read time; within a few tries one must not.
+  start([](FriClientParams& p) { p.send_period_s = 0.05; });
+  const auto at_50ms = [](std::uint32_t seq) {
+    MonitorMsg m = make_monitor(seq, Session::kMonitoringReady);
+    m.send_period_ms = 50;
+    return m;
+  };
+  hal::ArmState s{};
+  EXPECT_EQ(client->last_receive_ns(), 0);
+  constexpr hal::Nanos kClockReadings = 1'000'000;  // realtime against monotonic, a loaded machine
+  bool stamped = false;
+  std::uint32_t seq = 0;
+  for (int attempt = 0; attempt < 20 && !stamped; ++attempt) {
+    const hal::Nanos before_send = clock.now();
+    ctl.send(at_50ms(++seq));
+    const hal::Nanos after_send = clock.now();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ASSERT_EQ(client->await_state(s, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
+    const hal::Nanos returned = clock.now();
+    EXPECT_GE(client->last_receive_ns(), before_send - kClockReadings);
+    stamped = returned - client->last_receive_ns() >= 9'000'000;
+    if (stamped) {
+      EXPECT_LE(client->last_receive_ns(), after_send + kClockReadings);
+    }
+    (void)client->send(hal::ArmCommand{s.seq, s.q_rad});
+    (void)ctl.receive(hal::kNanosPerSecond);
+  }
+  EXPECT_TRUE(stamped) << "every state carried the time it was read, not when it arrived";
+  EXPECT_EQ(client->discarded_stamps(), 0u);
+  // A timeout leaves it; a newer state moves it on.
+  const hal::Nanos last = client->last_receive_ns();
+  EXPECT_EQ(client->await_state(s, clock.now() + 10'000'000), hal::Status::kTimeout);
+  EXPECT_EQ(client->last_receive_ns(), last);
+  ctl.send(at_50ms(++seq));
+  ASSERT_EQ(client->await_state(s, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
+  EXPECT_GT(client->last_receive_ns(), last);
+  EXPECT_FALSE(client->fault_latched(ClientFault::kPeriodMismatch));
+  (void)client->send(hal::ArmCommand{s.seq, s.q_rad});
+  (void)ctl.receive(hal::kNanosPerSecond);
+}
+
 TEST_F(FriClientTest, TimesOutAtTheDeadlineWithoutAState) {
   start();
   hal::ArmState s{};
@@ -646,7 +695,7 @@ TEST_F(FriClientTest, AnImplausibleReportSupersededBeforeTheLoopReadItStillFault
   ctl.run(*client, clock);
   ctl.send(make_monitor(2, Session::kCommandingActive, Quality::kExcellent, offset(kHome, 0.5)));
   ctl.send(make_monitor(3, Session::kCommandingActive));
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // both queued before the read
+  std::this_thread::sleep_for(std::chrono::milliseconds(10));  // both queued before the read
   hal::ArmState s{};
   ASSERT_EQ(client->await_state(s, clock.now() + hal::kNanosPerSecond), hal::Status::kOk);
   EXPECT_EQ(s.seq, 3u) << "the newest is delivered";

@@ -213,6 +213,11 @@ class FriClient final : public hal::Arm {
   }
   /// The last monitoring message delivered (diagnostics).
   [[nodiscard]] const MonitorMsg& last_message() const noexcept { return last_; }
+  /// When the kernel received the last delivered state, on the HAL clock (ns): its SO_TIMESTAMPNS
+  /// stamp as an age (hal/receive_age.hpp) subtracted from the clock read after the receive, or
+  /// that reading itself when the stamp was discarded. With the clock read when await_state
+  /// returns, the loop's wake-up latency (juggler-latency). Loop thread; 0 before any state.
+  [[nodiscard]] hal::Nanos last_receive_ns() const noexcept { return last_receive_ns_; }
   /// One line per latched fault that needs more than its name (the periods of a mismatch, the
   /// joint and value of an implausible state). Not for the loop thread (allocates).
   [[nodiscard]] std::vector<std::string> fault_lines() const;
