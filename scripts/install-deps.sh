@@ -25,6 +25,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   qemu-system-x86 busybox-static can-utils kmod xz-utils  # the VM runner (tests/vm/vm-run.sh): SocketCAN inside qemu
   libmujoco-dev                # sim_backend: the second physics engine (sim.engine: mujoco)
+  rt-tests                     # cyclictest: the timer wake-up floor juggler-latency is compared with (bench/latency_vs_cyclictest.sh)
 )
 
 if [ "$(id -u)" -eq 0 ]; then

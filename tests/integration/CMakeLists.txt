@@ -78,3 +78,13 @@ add_test(NAME JugglerTune.InterruptedAndResumedEqualsUninterrupted
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_resume_test.sh $<TARGET_FILE:juggler> ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/tune_resume_work)
 set_tests_properties(JugglerTune.InterruptedAndResumedEqualsUninterrupted PROPERTIES LABELS integration TIMEOUT 300)
+
+# `juggler-latency` (issue 18, item 4): a 2 s run, its histogram, JSON and summary line, and its
+# bad arguments (exit 64). Real time (SCHED_FIFO when allowed), so alone; no performance bounds.
+if(TARGET juggler-latency)
+  add_test(NAME JugglerLatency.HistogramJsonAndBadArguments
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/latency_test.sh $<TARGET_FILE:juggler-latency>
+            ${CMAKE_CURRENT_BINARY_DIR}/latency_work)
+  set_tests_properties(JugglerLatency.HistogramJsonAndBadArguments PROPERTIES
+    LABELS integration RUN_SERIAL TRUE TIMEOUT 60)
+endif()
