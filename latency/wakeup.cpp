@@ -127,8 +127,8 @@ void send_monitoring(std::stop_token stop, fri::FriServer& server, const WakeupO
   }
 }
 
-/// The window: `expected` consecutive datagrams (or deadlines) after a warm-up, each latency in
-/// storage sized before the loop. Loop thread; no allocation after construction.
+/// The window: `expected` consecutive datagrams (or deadlines) after a warm-up, one sample per
+/// wake-up in storage sized before the loop. Loop thread; no allocation after construction.
 class Window {
  public:
   Window(WakeupResult& r, const WakeupOptions& o) : r_(r), period_ns_(o.period_ns) {
@@ -137,30 +137,30 @@ class Window {
     r_.latency_ns.resize(r_.expected);
     r_.index.resize(r_.expected);
   }
-  /// One delivery: `number` counts datagrams (the sequence counter) or deadlines; `superseded`:
-  /// never delivered itself, a newer one was (an overrun). Returns false once the window is
-  /// complete.
-  bool add(std::uint32_t number, hal::Nanos latency_ns, bool superseded = false) noexcept {
+  /// One wake-up: it served datagram `newest` (numbers count datagrams, the sequence counter, or
+  /// deadlines), `oldest` being the first one it should have woken for, from whose arrival
+  /// `latency_ns` runs; those from `oldest` up to before `newest` were superseded. Returns false
+  /// once the window is complete.
+  bool add(std::uint32_t oldest, std::uint32_t newest, hal::Nanos latency_ns) noexcept {
     if (warmup_ > 0) {
-      if (--warmup_ == 0) first_ = number + 1;
+      if (--warmup_ == 0) first_ = newest + 1;
       return true;
     }
-    const std::uint32_t k = number - first_;
+    const std::uint32_t k = oldest - first_;
     if (k >= r_.expected) return false;
     r_.latency_ns[filled_] = latency_ns;
     r_.index[filled_] = k;
     ++filled_;
-    if (superseded) {
-      ++r_.superseded;
-    } else if (latency_ns > period_ns_) {
-      ++r_.above_period;
-    }
-    return k + 1 < r_.expected;
+    const auto last =
+        static_cast<std::uint32_t>(std::min<std::uint64_t>(newest - first_, r_.expected - 1));
+    r_.superseded += last - k;
+    if (last == k && latency_ns > period_ns_) ++r_.above_period;
+    return last + 1 < r_.expected;
   }
   void finish() {
     r_.latency_ns.resize(filled_);
     r_.index.resize(filled_);
-    r_.never_delivered = r_.expected - filled_;
+    r_.never_delivered = r_.expected - filled_ - r_.superseded;
   }
 
  private:
@@ -173,9 +173,10 @@ class Window {
 
 // The juggler's path: FriClient::await_state with the executive's deadline (two periods), each
 // state answered (the interpolator's position: a hold). The latency is the clock at return minus
-// the kernel receive time of the state delivered. A state the client superseded (the next one
-// had arrived before the loop read it) is timed from its send to this same return: the loop was
-// at least that late for it, and leaving it out would hide exactly the worst wake-ups.
+// the kernel receive time of the state delivered; when the client superseded states (newer ones
+// had arrived before the loop read them), it runs from the send of the oldest of them instead:
+// the loop should have woken for that one (cyclictest likewise times a late wake-up from the
+// deadline it slept to and skips the ones that passed meanwhile).
 void loop_fri(fri::FriClient& client, Window& window, WakeupResult& r, hal::Nanos period_ns,
               hal::Nanos give_up_ns, const SenderOutcome& sender, const SendTimes& sent) {
   const fri::SteadyClock clock;
@@ -187,23 +188,19 @@ void loop_fri(fri::FriClient& client, Window& window, WakeupResult& r, hal::Nano
     const hal::Status arrived = client.await_state(state, clock.now() + 2 * period_ns);
     const hal::Nanos returned_ns = clock.now();
     if (arrived == hal::Status::kOk) {
+      const std::uint32_t gap = have_prev ? state.seq - prev_seq : 1;
+      const std::uint32_t oldest = gap > 1 && gap < SendTimes::kSize / 2 ? prev_seq + 1 : state.seq;
       // A stamp older than FriClient::kMaxStampAgePeriods is discarded (the client takes the
-      // datagram as received when read): such a state is timed from its send instead.
+      // datagram as received when read): such a state is timed from its send as well.
       const std::uint64_t discarded = client.discarded_stamps();
-      const hal::Nanos latency_ns =
-          returned_ns -
-          (discarded != discarded_before ? sent.load(state.seq) : client.last_receive_ns());
+      const hal::Nanos arrival_ns = oldest != state.seq || discarded != discarded_before
+                                        ? sent.load(oldest)
+                                        : client.last_receive_ns();
       discarded_before = discarded;
       (void)client.send(hal::ArmCommand{state.seq, state.q_commanded_rad});
-      const std::uint32_t gap = have_prev ? state.seq - prev_seq : 1;
-      if (gap > 1 && gap < SendTimes::kSize / 2) {
-        for (std::uint32_t k = prev_seq + 1; k != state.seq; ++k) {
-          if (!window.add(k, returned_ns - sent.load(k), true)) return;
-        }
-      }
       have_prev = true;
       prev_seq = state.seq;
-      if (!window.add(state.seq, latency_ns)) return;
+      if (!window.add(oldest, state.seq, returned_ns - arrival_ns)) return;
     } else if (arrived == hal::Status::kError) {
       throw std::runtime_error("fri: await_state failed");
     } else {
@@ -213,8 +210,8 @@ void loop_fri(fri::FriClient& client, Window& window, WakeupResult& r, hal::Nano
   }
 }
 
-// The bare socket: ppoll, then recvmsg of every datagram waiting, each measured from its own
-// kernel stamp. Datagrams are counted, not decoded.
+// The bare socket: ppoll, then recvmsg of every datagram waiting (counted, not decoded); the
+// latency runs from the kernel stamp of the first, the others were superseded.
 void loop_udp(fri::UdpSocket& socket, Window& window, WakeupResult& r, hal::Nanos period_ns,
               hal::Nanos give_up_ns, const SenderOutcome& sender) {
   const fri::SteadyClock clock;
@@ -222,6 +219,8 @@ void loop_udp(fri::UdpSocket& socket, Window& window, WakeupResult& r, hal::Nano
   std::uint32_t received = 0;
   for (;;) {
     if (socket.wait_readable(2 * period_ns)) {
+      const std::uint32_t oldest = received;
+      hal::Nanos arrival_ns = 0;
       for (;;) {
         std::size_t size = 0;
         fri::Endpoint from{};
@@ -230,7 +229,10 @@ void loop_udp(fri::UdpSocket& socket, Window& window, WakeupResult& r, hal::Nano
         const auto io = socket.receive(buf, size, from, truncated, age_ns);
         if (io == fri::UdpSocket::Io::kWouldBlock) break;
         if (io == fri::UdpSocket::Io::kError) throw std::runtime_error("udp: receive failed");
-        if (!window.add(received++, age_ns)) return;
+        if (received++ == oldest) arrival_ns = clock.now() - age_ns;
+      }
+      if (received != oldest && !window.add(oldest, received - 1, clock.now() - arrival_ns)) {
+        return;
       }
     } else {
       ++r.timeouts;
@@ -239,7 +241,8 @@ void loop_udp(fri::UdpSocket& socket, Window& window, WakeupResult& r, hal::Nano
   }
 }
 
-// cyclictest's measurement: an absolute clock_nanosleep to each deadline, the latency from it.
+// cyclictest's measurement: an absolute clock_nanosleep to each deadline, the latency from it;
+// deadlines that passed while the loop was late are skipped (never seen), as cyclictest does.
 void loop_timer(Window& window, hal::Nanos period_ns) {
   const fri::SteadyClock clock;
   emu::RealTimePacer pacer(period_ns);
@@ -248,7 +251,7 @@ void loop_timer(Window& window, hal::Nanos period_ns) {
     const hal::Nanos deadline = pacer.wait();
     const hal::Nanos latency_ns = clock.now() - deadline;
     const auto number = static_cast<std::uint32_t>((deadline - pacer.start_ns()) / period_ns);
-    if (!window.add(number, latency_ns)) return;
+    if (!window.add(number, number, latency_ns)) return;
   }
 }
 

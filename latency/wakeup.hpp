@@ -37,15 +37,17 @@ struct WakeupOptions {
 
 struct WakeupResult {
   std::uint64_t expected = 0;  ///< states the window holds: seconds / period
-  /// Wake-up latencies (ns) of the window's datagrams (deadlines), in order: of a state delivered,
-  /// from its kernel receive stamp to await_state's return; of one superseded (the next had
-  /// arrived before the loop read it), from the sender's clock right before its sendto to the
-  /// return of the await_state that delivered the newer one.
+  /// Wake-up latencies (ns), one per wake-up of the loop in the window, in order: from the kernel
+  /// receive stamp of the state delivered to await_state's return; when newer states had
+  /// arrived before the loop read it (superseded), from the sender's clock right before the
+  /// sendto of the oldest of them (the one the loop should have woken for). Timer path: from the
+  /// deadline slept to.
   std::vector<std::int64_t> latency_ns;
   /// Index into the window (sequence counter minus the first) of each sample.
   std::vector<std::uint32_t> index;
-  std::uint64_t above_period = 0;  ///< delivered with a latency above one period
-  std::uint64_t superseded = 0;    ///< superseded before the loop read it (a sample all the same)
+  /// Wake-ups for a single datagram (none superseded) more than a period after it arrived.
+  std::uint64_t above_period = 0;
+  std::uint64_t superseded = 0;  ///< datagrams superseded by a newer one before the loop read them
   /// Datagrams (deadlines) of the window with no sample: not there when the run ended (timer
   /// path: deadlines skipped because the loop woke a period late or more).
   std::uint64_t never_delivered = 0;
@@ -65,9 +67,9 @@ struct WakeupResult {
   std::size_t datagram_bytes = 0;  ///< size of the monitoring datagrams sent
 
   /// Datagrams (deadlines) of the window the loop did not serve in time: delivered more than a
-  /// period after they arrived, superseded before the loop read them (the sender keeps its
-  /// datagrams at least half a period apart, so the loop was at least that late: a period the
-  /// juggler would not have answered), or never seen.
+  /// period after they arrived, superseded by a newer one before the loop read them (the sender
+  /// keeps its datagrams at least half a period apart, so the loop was at least that late: a
+  /// period the juggler would not have answered), or never seen.
   [[nodiscard]] std::uint64_t overruns() const noexcept {
     return above_period + superseded + never_delivered;
   }

@@ -33,8 +33,8 @@ if not bad:
         bad.append('not 0 < min <= median <= p99 <= p99.9 <= max < 2 s: ' + json.dumps(j))
     if j['overruns'] != j['above_period'] + j['superseded'] + j['never_delivered']:
         bad.append('overruns is not those above a period, superseded and never seen')
-    if j['samples'] + j['never_delivered'] != j['expected_samples']:
-        bad.append('samples and those never seen are not the expected samples')
+    if j['samples'] + j['superseded'] + j['never_delivered'] != j['expected_samples']:
+        bad.append('samples (one per wake-up), superseded and never seen are not the expected')
     if not 100 <= j['datagram_bytes'] <= 1500:
         bad.append(f'datagram of {j["datagram_bytes"]} bytes is not a monitoring message')
 # The histogram: cyclictest's lines, one per us of the period, and its summary comments.
