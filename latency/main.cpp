@@ -8,12 +8,14 @@
 #include <exception>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "exit_codes.hpp"
+#include "juggler/hal/fields.hpp"
 #include "wakeup.hpp"
 
 namespace {
@@ -87,34 +89,19 @@ std::string policy_of(bool fifo, int priority, int cpu) {
 nlohmann::ordered_json json_of(const latency::WakeupResult& r, const latency::LatencyFigures& f,
                                const Options& o, int sender_cpu) {
   nlohmann::ordered_json j;
-  j["samples"] = f.samples;
-  j["min_us"] = f.min_us;
-  j["median_us"] = f.median_us;
-  j["p99_us"] = f.p99_us;
-  j["p999_us"] = f.p999_us;
-  j["max_us"] = f.max_us;
-  j["overruns"] = r.overruns();
-  j["mean_us"] = f.mean_us;
-  j["expected_samples"] = r.expected;
-  j["above_period"] = r.above_period;
-  j["stale"] = r.stale;
-  j["superseded"] = r.superseded;
-  j["never_delivered"] = r.never_delivered;
-  j["timeouts"] = r.timeouts;
-  j["discarded_stamps"] = r.discarded_stamps;
-  j["path"] = o.path;
-  j["period_us"] = o.period_us;
-  j["priority"] = o.priority;
-  j["cpu"] = o.cpu.value_or(-1);
-  j["sender_cpu"] = sender_cpu;
-  j["loop_fifo"] = r.loop_fifo;
-  j["sender_fifo"] = r.sender_fifo;
-  j["datagram_bytes"] = r.datagram_bytes;
-  j["sender_periods"] = r.sender_periods;
-  j["sender_skipped"] = r.sender_skipped;
-  j["sender_late_median_us"] = juggler::hal::to_micros(r.sender_late.median_ns());
-  j["sender_late_p999_us"] = juggler::hal::to_micros(r.sender_late.quantile_ns(0.999));
-  j["sender_late_max_us"] = juggler::hal::to_micros(r.sender_late.max_ns());
+  const auto put = [&j](std::string_view name, const auto& value) { j[std::string(name)] = value; };
+  using juggler::hal::to_micros;
+  juggler::hal::named_fields<
+      "samples min_us median_us p99_us p999_us max_us overruns mean_us expected_samples "
+      "above_period superseded never_delivered stale timeouts discarded_stamps path period_us "
+      "priority cpu sender_cpu loop_fifo sender_fifo datagram_bytes sender_periods sender_skipped "
+      "sender_late_median_us sender_late_p999_us sender_late_max_us">(
+      put, f.samples, f.min_us, f.median_us, f.p99_us, f.p999_us, f.max_us, r.overruns(), f.mean_us,
+      r.expected, r.above_period, r.superseded, r.never_delivered, r.stale, r.timeouts,
+      r.discarded_stamps, o.path, o.period_us, o.priority, o.cpu.value_or(-1), sender_cpu,
+      r.loop_fifo, r.sender_fifo, r.datagram_bytes, r.sender_periods, r.sender_skipped,
+      to_micros(r.sender_late.median_ns()), to_micros(r.sender_late.quantile_ns(0.999)),
+      to_micros(r.sender_late.max_ns()));
   return j;
 }
 
