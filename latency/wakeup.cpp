@@ -306,8 +306,10 @@ WakeupResult measure_wakeup(const WakeupOptions& o) {
     // promote_helper_threads is for the juggler's helpers, below the loop; not called here).
     const app::LoopRealtime realtime(o.loop, "juggler-latency");
     r.loop_fifo = realtime.fifo();
-    const hal::Nanos give_up_ns =
-        clock.now() + hal::to_nanos(o.seconds) + kWarmupNs + 10 * o.period_ns + hal::to_nanos(1.0);
+    // The window counts datagrams, and the sender skips a period it wakes late for: time enough
+    // for a loaded machine's skips, then the datagrams missing count as never seen.
+    const hal::Nanos give_up_ns = clock.now() + hal::to_nanos(1.5 * o.seconds) + kWarmupNs +
+                                  10 * o.period_ns + hal::to_nanos(1.0);
     switch (o.path) {
       case WakePath::kFri:
         client.activate();
