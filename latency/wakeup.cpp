@@ -127,57 +127,13 @@ void send_monitoring(std::stop_token stop, fri::FriServer& server, const WakeupO
   }
 }
 
-/// The window: `expected` consecutive datagrams (or deadlines) after a warm-up, one sample per
-/// wake-up in storage sized before the loop. Loop thread; no allocation after construction.
-class Window {
- public:
-  Window(WakeupResult& r, const WakeupOptions& o) : r_(r), period_ns_(o.period_ns) {
-    warmup_ = o.warmup_states >= 0 ? o.warmup_states
-                                   : std::max(10, static_cast<int>(kWarmupNs / o.period_ns));
-    r_.latency_ns.resize(r_.expected);
-    r_.index.resize(r_.expected);
-  }
-  /// One wake-up: it served datagram `newest` (numbers count datagrams, the sequence counter, or
-  /// deadlines), `oldest` being the first one it should have woken for, from whose arrival
-  /// `latency_ns` runs; those from `oldest` up to before `newest` were superseded. Returns false
-  /// once the window is complete.
-  bool add(std::uint32_t oldest, std::uint32_t newest, hal::Nanos latency_ns) noexcept {
-    if (warmup_ > 0) {
-      if (--warmup_ == 0) first_ = newest + 1;
-      return true;
-    }
-    const std::uint32_t k = oldest - first_;
-    if (k >= r_.expected) return false;
-    r_.latency_ns[filled_] = latency_ns;
-    r_.index[filled_] = k;
-    ++filled_;
-    const auto last =
-        static_cast<std::uint32_t>(std::min<std::uint64_t>(newest - first_, r_.expected - 1));
-    r_.superseded += last - k;
-    if (last == k && latency_ns > period_ns_) ++r_.above_period;
-    return last + 1 < r_.expected;
-  }
-  void finish() {
-    r_.latency_ns.resize(filled_);
-    r_.index.resize(filled_);
-    r_.never_delivered = r_.expected - filled_ - r_.superseded;
-  }
-
- private:
-  WakeupResult& r_;
-  hal::Nanos period_ns_;
-  int warmup_ = 0;
-  std::uint32_t first_ = 0;
-  std::size_t filled_ = 0;
-};
-
 // The juggler's path: FriClient::await_state with the executive's deadline (two periods), each
 // state answered (the interpolator's position: a hold). The latency is the clock at return minus
 // the kernel receive time of the state delivered; when the client superseded states (newer ones
 // had arrived before the loop read them), it runs from the send of the oldest of them instead:
 // the loop should have woken for that one (cyclictest likewise times a late wake-up from the
 // deadline it slept to and skips the ones that passed meanwhile).
-void loop_fri(fri::FriClient& client, Window& window, WakeupResult& r, hal::Nanos period_ns,
+void loop_fri(fri::FriClient& client, WakeupWindow& window, WakeupResult& r, hal::Nanos period_ns,
               hal::Nanos give_up_ns, const SenderOutcome& sender, const SendTimes& sent) {
   const fri::SteadyClock clock;
   hal::ArmState state{};
@@ -212,7 +168,7 @@ void loop_fri(fri::FriClient& client, Window& window, WakeupResult& r, hal::Nano
 
 // The bare socket: ppoll, then recvmsg of every datagram waiting (counted, not decoded); the
 // latency runs from the kernel stamp of the first, the others were superseded.
-void loop_udp(fri::UdpSocket& socket, Window& window, WakeupResult& r, hal::Nanos period_ns,
+void loop_udp(fri::UdpSocket& socket, WakeupWindow& window, WakeupResult& r, hal::Nanos period_ns,
               hal::Nanos give_up_ns, const SenderOutcome& sender) {
   const fri::SteadyClock clock;
   std::array<std::uint8_t, fri::kMaxDatagramBytes + 1> buf{};
@@ -243,7 +199,7 @@ void loop_udp(fri::UdpSocket& socket, Window& window, WakeupResult& r, hal::Nano
 
 // cyclictest's measurement: an absolute clock_nanosleep to each deadline, the latency from it;
 // deadlines that passed while the loop was late are skipped (never seen), as cyclictest does.
-void loop_timer(Window& window, hal::Nanos period_ns) {
+void loop_timer(WakeupWindow& window, hal::Nanos period_ns) {
   const fri::SteadyClock clock;
   emu::RealTimePacer pacer(period_ns);
   (void)pacer.start();
@@ -255,13 +211,47 @@ void loop_timer(Window& window, hal::Nanos period_ns) {
   }
 }
 
+/// The warm-up for the options: as given, or a quarter of a second's worth (at least 10).
+int warmup_of(const WakeupOptions& o) {
+  return o.warmup_states >= 0 ? o.warmup_states
+                              : std::max(10, static_cast<int>(kWarmupNs / o.period_ns));
+}
+
 }  // namespace
+
+WakeupWindow::WakeupWindow(WakeupResult& r, hal::Nanos period_ns, int warmup) noexcept
+    : r_(r), period_ns_(period_ns), warmup_(warmup) {}
+
+bool WakeupWindow::add(std::uint32_t oldest, std::uint32_t newest, hal::Nanos latency_ns) noexcept {
+  if (warmup_ > 0) {
+    if (--warmup_ == 0) first_ = newest + 1;
+    return true;
+  }
+  const std::uint32_t k = oldest - first_;
+  if (k >= r_.expected || filled_ >= r_.latency_ns.size()) return false;
+  r_.latency_ns[filled_] = latency_ns;
+  r_.index[filled_] = k;
+  ++filled_;
+  const auto last =
+      static_cast<std::uint32_t>(std::min<std::uint64_t>(newest - first_, r_.expected - 1));
+  r_.superseded += last - k;
+  if (last == k && latency_ns > period_ns_) ++r_.above_period;
+  return last + 1 < r_.expected;
+}
+
+void WakeupWindow::finish() {
+  r_.latency_ns.resize(filled_);
+  r_.index.resize(filled_);
+  r_.never_delivered = r_.expected - filled_ - r_.superseded;
+}
 
 WakeupResult measure_wakeup(const WakeupOptions& o) {
   WakeupResult r;
   const double periods = o.seconds * 1e9 / static_cast<double>(o.period_ns);
   r.expected = static_cast<std::uint64_t>(std::max(1.0, std::floor(periods + 0.5)));
-  Window window(r, o);  // the fixed storage the loop fills
+  r.latency_ns.resize(r.expected);  // the fixed storage the loop fills
+  r.index.resize(r.expected);
+  WakeupWindow window(r, o.period_ns, warmup_of(o));
 
   const fri::SteadyClock clock;
   fri::FriServerParams sp;

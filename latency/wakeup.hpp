@@ -75,6 +75,31 @@ struct WakeupResult {
   }
 };
 
+/// The measurement's window: `r.expected` consecutive datagrams (or deadlines) after a warm-up,
+/// one sample per wake-up of the loop written into `r.latency_ns` and `r.index`, which the caller
+/// sizes to `r.expected` before the loop (the loop allocates nothing). Loop thread.
+class WakeupWindow {
+ public:
+  /// `warmup`: wake-ups before the window opens (the one after the last opens it).
+  WakeupWindow(WakeupResult& r, hal::Nanos period_ns, int warmup) noexcept;
+  /// One wake-up: it served datagram `newest` (numbers count datagrams, the sequence counter, or
+  /// deadlines); `oldest` is the first one it should have woken for, from whose arrival
+  /// `latency_ns` runs, and those from `oldest` up to before `newest` were superseded (counted,
+  /// no sample). A sample above one period that superseded nothing counts in `above_period`.
+  /// Returns false once the window is complete (its last datagram served or passed).
+  bool add(std::uint32_t oldest, std::uint32_t newest, hal::Nanos latency_ns) noexcept;
+  /// After the loop: the storage cut to the samples taken, the datagrams neither sampled nor
+  /// superseded counted as never delivered.
+  void finish();
+
+ private:
+  WakeupResult& r_;
+  hal::Nanos period_ns_;
+  int warmup_;
+  std::uint32_t first_ = 0;
+  std::size_t filled_ = 0;
+};
+
 /// Runs the measurement on the calling thread (the loop) and a sender thread. Throws
 /// std::runtime_error (one line) when a socket cannot be opened or, in mode enforce, a real-time
 /// setting cannot be applied.
