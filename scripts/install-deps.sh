@@ -26,6 +26,7 @@ packages=(
   qemu-system-x86 busybox-static can-utils kmod xz-utils  # the VM runner (tests/vm/vm-run.sh): SocketCAN inside qemu
   libmujoco-dev                # sim_backend: the second physics engine (sim.engine: mujoco)
   dpkg-dev debootstrap systemd  # the Debian package: dpkg-shlibdeps; its test's clean root; systemd-analyze
+  rt-tests                     # cyclictest: the timer wake-up floor juggler-latency is compared with (bench/latency_vs_cyclictest.sh)
 )
 
 if [ "$(id -u)" -eq 0 ]; then

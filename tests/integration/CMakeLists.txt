@@ -67,3 +67,13 @@ juggler_script_test(JugglerCampaign.InterruptedAndResumedEqualsUninterrupted cam
   $<TARGET_FILE:juggler> campaign_resume_work TIMEOUT 300)
 juggler_script_test(JugglerTune.InterruptedAndResumedEqualsUninterrupted tune_resume_test.sh
   $<TARGET_FILE:juggler> tune_resume_work TIMEOUT 300)
+
+# `juggler-latency` (issue 18, item 4): a 2 s run, its histogram, JSON and summary line, and its
+# bad arguments (exit 64). Real time (SCHED_FIFO when allowed), so alone; no performance bounds.
+if(TARGET juggler-latency)
+  add_test(NAME JugglerLatency.HistogramJsonAndBadArguments
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/latency_test.sh $<TARGET_FILE:juggler-latency>
+            ${CMAKE_CURRENT_BINARY_DIR}/latency_work)
+  set_tests_properties(JugglerLatency.HistogramJsonAndBadArguments PROPERTIES
+    LABELS integration RUN_SERIAL TRUE TIMEOUT 60)
+endif()
