@@ -1073,20 +1073,58 @@ CASES = {
 }
 
 
+# A failed run during which the machine itself stalled judges the machine, not the juggler: this
+# VM stops its CPUs now and then (5-11 ms often, about 100 ms at times; tests/hil/README.md),
+# enough for the emulator to drop a 1 ms session on consecutive misses. Every run is watched by
+# stall_sentinel.py (one SCHED_FIFO 90 process per CPU, as in hostile_test.py); a failed run with
+# a stall of STALL_S or more is reported and run again, HIL_ATTEMPTS runs in all. A run that
+# passes is never repeated; a failure without a stall fails.
+ATTEMPTS = int(os.environ.get("HIL_ATTEMPTS", "3"))
+STALL_S = 0.005
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def machine_stalls(path):
+    try:
+        with open(path) as f:
+            return [x for x in json.load(f)["stalls"] if x[2] >= STALL_S]
+    except (OSError, ValueError, KeyError):
+        return []
+
+
 def main():
     case, juggler, emulator, src, work = sys.argv[1:6]
-    run = Run(juggler, emulator, src, work, case)
-    try:
-        CASES[case](run)
-    except Failure as e:
-        print(f"FAIL {case}: {e}")
+    for attempt in range(1, ATTEMPTS + 1):
+        run = Run(juggler, emulator, src, work, case if attempt == 1 else f"{case}.attempt{attempt}")
+        stalls_file = os.path.join(run.work, "stalls.json")
+        sentinel = subprocess.Popen([sys.executable, os.path.join(HERE, "stall_sentinel.py"),
+                                     stalls_file, str(STALL_S)])
+        failure = None
+        try:
+            CASES[case](run)
+        except Failure as e:
+            failure = e
+        finally:
+            run.cleanup()
+            sentinel.send_signal(signal.SIGTERM)
+            sentinel.wait(timeout=10)
+        if failure is None:
+            print(f"PASS {case}")
+            return 0
+        stalls = machine_stalls(stalls_file)
+        if stalls and attempt < ATTEMPTS:
+            what = ", ".join(f"CPU {c} {1000 * d:.0f} ms" for c, _, d in stalls[:4])
+            print(f"  attempt {attempt} not judged: the machine stalled during it ({what}, "
+                  f"stall_sentinel.py): {failure}; running it again")
+            time.sleep(1.0)
+            continue
+        print(f"FAIL {case}: {failure}")
+        if stalls:
+            print(f"  (the machine stalled in every attempt, the last: {len(stalls)} stalls)")
         print("--- emulator stderr\n" + run.tail("emulator.err"))
         print("--- juggler stderr\n" + run.tail("juggler.err"))
         return 1
-    finally:
-        run.cleanup()
-    print(f"PASS {case}")
-    return 0
+    return 1
 
 
 if __name__ == "__main__":
