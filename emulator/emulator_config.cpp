@@ -189,15 +189,7 @@ EmulatorConfig load_emulator_config(const std::string& path,
     m.optional("reserve_below_m", c.reserve_below_m, closed(-100.0, 100.0));
     read_start_q(m, c.robot, c.start_q_rad);
   });
-  top.section("realtime", [&](Map& m) {
-    using Mode = cfg::RealtimeSettings::Mode;
-    m.choice("mode", c.realtime.mode,
-             {{"off", Mode::kOff}, {"try", Mode::kTry}, {"enforce", Mode::kEnforce}},
-             Presence::kOptional);
-    m.optional("priority", c.realtime.priority, closed(1, 99));
-    m.optional("cpu", c.realtime.cpu, closed(-1, 1023));
-    m.optional("lock_memory", c.realtime.lock_memory);
-  });
+  top.section("realtime", [&](Map& m) { cfg::read_realtime(m, c.realtime); });
   top.section("sim", [&](Map& m) {
     sim::read_section(m, c.world);
     sim::check_engine_model(m, c.robot, c.world);

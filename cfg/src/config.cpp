@@ -228,6 +228,16 @@ std::vector<std::string> DeploymentRegistry::names() const {
   return out;
 }
 
+void read_realtime(Map& m, RealtimeSettings& out) {
+  using Mode = RealtimeSettings::Mode;
+  m.choice("mode", out.mode,
+           {{"off", Mode::kOff}, {"try", Mode::kTry}, {"enforce", Mode::kEnforce}},
+           Presence::kOptional);
+  m.optional("priority", out.priority, closed(1, 99));
+  m.optional("cpu", out.cpu, closed(-1, 1023));
+  m.optional("lock_memory", out.lock_memory);
+}
+
 Config load_config(const std::string& path, const std::vector<std::string>& overrides,
                    const DeploymentRegistry& deployments, const LoadOptions& options) {
   Tree root = load_with_base(path);
@@ -267,15 +277,7 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
   top.section("ik", [&](Map& m) { read_ik(m, cfg.ik); });
   top.section("estimator", [&](Map& m) { read_estimator(m, cfg.estimator); });
   top.section("supervisor", [&](Map& m) { read_supervisor(m, cfg.supervisor); });
-  top.section("realtime", [&](Map& m) {
-    using Mode = RealtimeSettings::Mode;
-    m.choice("mode", cfg.realtime.mode,
-             {{"off", Mode::kOff}, {"try", Mode::kTry}, {"enforce", Mode::kEnforce}},
-             Presence::kOptional);
-    m.optional("priority", cfg.realtime.priority, closed(1, 99));
-    m.optional("cpu", cfg.realtime.cpu, closed(-1, 1023));
-    m.optional("lock_memory", cfg.realtime.lock_memory);
-  });
+  top.section("realtime", [&](Map& m) { read_realtime(m, cfg.realtime); });
   top.section("recorder", [&](Map& m) {
     m.optional("cycles", cfg.recorder.cycles, closed(1, 20000));
     m.optional("dir", cfg.recorder.dir);

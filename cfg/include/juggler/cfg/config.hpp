@@ -41,6 +41,9 @@ struct RealtimeSettings {
   bool lock_memory = true;  ///< mlockall(MCL_CURRENT | MCL_FUTURE) and a pre-faulted stack
 };
 
+/// Reads a `realtime:` section into `out` (both programs' configs have one). Throws ConfigError.
+void read_realtime(Map& m, RealtimeSettings& out);
+
 /// `recorder:` the flight recorder: the loop's last cycles, dumped to a CSV file on a fault, on
 /// STOP and on SIGUSR1 (README, "The flight recorder").
 struct RecorderSettings {
