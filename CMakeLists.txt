@@ -30,6 +30,7 @@ target_compile_options(juggler_warnings INTERFACE -Wall -Wextra -Wpedantic -Wcon
 add_subdirectory(hal)
 add_subdirectory(platform)
 add_subdirectory(rt_core)
+add_subdirectory(posture)
 add_subdirectory(sim_backend)
 # The drivers' generated code (nanopb, idlc) is C.
 enable_language(C)

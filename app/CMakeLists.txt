@@ -10,7 +10,7 @@ add_library(juggler_app_core STATIC cli.cpp run.cpp telemetry.cpp telemetry_log.
   flight_recorder.cpp modes.cpp)
 target_include_directories(juggler_app_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(juggler_app_core PUBLIC juggler_summary juggler_core juggler_cfg juggler_common
-  juggler_platform juggler_episodes juggler_tune juggler_replay Threads::Threads Eigen3::Eigen
+  juggler_platform juggler_episodes juggler_tune juggler_replay juggler_posture_cli Threads::Threads Eigen3::Eigen
   PRIVATE CLI11::CLI11 juggler_warnings)
 
 add_library(juggler_app STATIC deployments.cpp)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "juggler/episodes/campaign.hpp"
+#include "juggler/posture/main.hpp"
 #include "juggler/replay/replay.hpp"
 #include "juggler/tune/tune.hpp"
 #include "run.hpp"
@@ -22,7 +23,8 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   using Subcommand = int (*)(int, char**, const cfg::DeploymentRegistry&);
   for (const auto& [name, subcommand] :
        {std::pair<std::string, Subcommand>{"campaign", episodes::campaign_main},
-        {"tune", tune::tune_main}}) {
+        {"tune", tune::tune_main},
+        {"posture", posture::posture_main}}) {
     if (argc <= 1 || argv[1] != name) continue;
     try {
       return subcommand(argc - 1, argv + 1, deployments);
@@ -32,12 +34,14 @@ int juggler_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
     }
   }
   CLI::App cli{"juggler: KUKA LBR iiwa paddle-juggling controller (see README.md)"};
-  // campaign and tune are dispatched above, before this parser: named here so --help shows them.
+  // campaign, tune and posture are dispatched above, before this parser: named here so --help shows
+  // them.
   cli.footer(
       "Subcommands (each with its own --help):\n"
       "  juggler replay DIR          rewrite DIR/replay.html from a --log directory\n"
       "  juggler campaign FILE       run a campaign of episodes (cfg/campaigns/*.yaml)\n"
-      "  juggler tune FILE           tune the law's gains with CMA-ES (cfg/tune/*.yaml)");
+      "  juggler tune FILE           tune the law's gains with CMA-ES (cfg/tune/*.yaml)\n"
+      "  juggler posture --config F  the posture with the most stroke acceleration");
   std::string config_file, check_file, summary_file, log_dir, data_dir;
   std::optional<double> duration;
   std::optional<std::uint64_t> seed;

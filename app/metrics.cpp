@@ -386,6 +386,14 @@ std::string to_text(const Summary& s) {
                 "  ball restitution %.3f (%s; %.0f bounces measured)\n");
   estimate_line("estimator_drag_per_m", "estimator_drag",
                 "  ball drag estimate %.4f /m (%s; %.0f flights measured)\n");
+  if (const auto a = s.extra.find("stroke_acceleration_capacity_mps2"); a != s.extra.end()) {
+    const auto floor = s.extra.find("restitution_floor");
+    std::snprintf(buf, sizeof buf,
+                  "  stroke capacity at the home posture %.2f m/s^2: restitution floor %.3f "
+                  "(docs/posture.md)\n",
+                  a->second, floor == s.extra.end() ? 0.0 : floor->second);
+    out += buf;
+  }
   if (s.lateral_samples > 0) {
     std::snprintf(
         buf, sizeof buf,

@@ -15,6 +15,7 @@
 #include "juggler/hal/fields.hpp"
 #include "juggler/platform/interrupts.hpp"
 #include "juggler/platform/realtime.hpp"
+#include "juggler/posture/posture.hpp"
 #include "juggler/replay/replay.hpp"
 #include "loop_timing.hpp"
 #include "modes.hpp"
@@ -332,6 +333,22 @@ void add_loop_figures(Summary& sum, const cfg::Config& config, const platform::R
   }
 }
 
+// What the operating posture lets the stroke do (docs/posture.md): the least vertical paddle
+// acceleration over the stroke at the home pose, with the rest of the task held, inside the joint
+// acceleration and torque limits, and the restitution below which no such stroke holds the apex.
+void add_posture_figures(Summary& sum, const cfg::Config& config) {
+  posture::SearchOptions options;
+  options.axis_m = config.law.center;
+  options.apex_m = config.law.apex_height_m;
+  options.capacity.gravity_mps2 = config.estimator.gravity_mps2;
+  const core::Kinematics kin(config.robot);
+  const posture::Candidate home =
+      posture::figures(config.robot, kin, config.robot.q_home_rad, options);
+  sum.extra["stroke_acceleration_capacity_mps2"] = home.a_mps2;
+  sum.extra["restitution_floor"] =
+      posture::restitution_floor(home.a_mps2, options.capacity.gravity_mps2);
+}
+
 Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end,
                   const core::Executive& executive, const hal::Deployment& deployment,
                   const TelemetryPipeline& telemetry, bool ran_fifo) {
@@ -573,6 +590,7 @@ RunResult run_deployment(const cfg::Config& config, hal::Deployment& deployment,
   add_loop_figures(result.summary, config,
                    realtime ? realtime->applied() : platform::RealtimeApplied{},
                    timing ? &*timing : nullptr, recorder ? &*recorder : nullptr);
+  add_posture_figures(result.summary, config);
   if (DumpSignalScope::count() > 0 && !recorder) {
     std::fprintf(stderr,
                  "juggler: flight recorder: %d SIGUSR1 ignored (no --log directory or "

@@ -4,7 +4,7 @@ file(GLOB JUGGLER_CFG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/
 add_library(juggler_cfg STATIC ${JUGGLER_CFG_SOURCES})
 target_include_directories(juggler_cfg PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(juggler_cfg PUBLIC juggler_core juggler_hal Eigen3::Eigen
-  PRIVATE yaml-cpp juggler_warnings)
+  PRIVATE juggler_posture yaml-cpp juggler_warnings)
 
 # The data files (configs, robot models, scenarios, DDS XML, ...) are found at run time beside
 # the binary: <bindir>/../share/juggler (README "Data files"). Copy them there in the build tree

@@ -2,6 +2,9 @@
 # state at 20 Hz in place of a camera. Everything else as in the default deployment.
 base: ../sim.yaml
 
+robot:
+  model: iiwa7-paper           # the paper's start pose as home, the limits it was measured with
+
 sim:
   ball:
     start_position: [1.05, 0.15, 1.0]   # in the robot base frame (m)

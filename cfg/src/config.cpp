@@ -1,5 +1,6 @@
 // The config schema: every key, whether it is required, and its range (README.md lists them).
 #include "juggler/cfg/config.hpp"
+#include "juggler/posture/posture.hpp"
 
 #include <algorithm>
 #include <filesystem>
@@ -112,7 +113,7 @@ void read_law(Map& m, core::LawParams& p) {
   m.optional("input_hold", p.input_hold);
 }
 
-void read_ik(Map& m, core::IkParams& p) {
+void read_ik(Map& m, core::IkParams& p, bool& stroke_synergy) {
   // damping > 0 keeps J J^T + damping^2 I positive definite at every pose: no singular solve.
   m.choice("mode", p.mode,
            {{"damped", core::IkMode::kDamped}, {"pseudo_inverse", core::IkMode::kPseudoInverse}},
@@ -121,6 +122,7 @@ void read_ik(Map& m, core::IkParams& p) {
   m.optional("damping_max", p.damping_max, kFraction);
   m.optional("manipulability_min", p.manipulability_min, up_to(1.0));
   m.optional("K_null", p.K_null, kNonNegative);
+  m.optional("stroke_synergy", stroke_synergy);
   m.optional("position_margin_rad", p.position_margin_rad, closed(0.0, 0.5));
   m.optional("velocity_scale", p.velocity_scale, kFraction);
   m.optional("acceleration_scale", p.acceleration_scale, kFraction);
@@ -274,7 +276,8 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
     read_mode(m, cfg.mode);
   });
   top.section("law", [&](Map& m) { read_law(m, cfg.law); });
-  top.section("ik", [&](Map& m) { read_ik(m, cfg.ik); });
+  bool stroke_synergy = true;
+  top.section("ik", [&](Map& m) { read_ik(m, cfg.ik, stroke_synergy); });
   top.section("estimator", [&](Map& m) { read_estimator(m, cfg.estimator); });
   top.section("supervisor", [&](Map& m) { read_supervisor(m, cfg.supervisor); });
   top.section("realtime", [&](Map& m) { read_realtime(m, cfg.realtime); });
@@ -299,6 +302,13 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
   top.section(cfg.deployment,
               [&](Map& m) { cfg.backend = deployments.find(cfg.deployment)->read(m, cfg); });
   top.done();
+  if (stroke_synergy && cfg.ik.mode == core::IkMode::kDamped) {
+    posture::SearchOptions o;
+    o.capacity.gravity_mps2 = cfg.estimator.gravity_mps2;
+    const posture::Capacity home = posture::vertical_capacity(
+        cfg.robot, core::Kinematics(cfg.robot), cfg.robot.q_home_rad, o.capacity);
+    if (home.feasible) cfg.ik.stroke_direction = home.direction;
+  }
   if (cfg.backend == nullptr) {
     throw std::logic_error("deployment " + cfg.deployment + ": its reader returned nothing");
   }

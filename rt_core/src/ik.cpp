@@ -48,7 +48,13 @@ Vec7 DifferentialIk::solve(const Vec5& task, const Jacobian& J, const Vec7& q_ra
     lambda2 += (1.0 - ratio * ratio) * params_.damping_max * params_.damping_max;
   }
   const Eigen::LDLT<Mat5> solver(JJt + lambda2 * Mat5::Identity());
-  const Vec7 qd_task = J5.transpose() * solver.solve(task);
+  Vec7 qd_task = J5.transpose() * solver.solve(task);
+  if (params_.stroke_direction.any()) {
+    // The vertical part along the synergy: its own task part removed, so what is added stays in
+    // the (damped) nullspace and the task is met as before.
+    const Vec7 along = params_.stroke_direction * task[2];
+    qd_task += along - J5.transpose() * solver.solve(J5 * along);
+  }
   const Vec7 qd_posture = params_.K_null * (q_home_ - q_rad);
   const Vec7 qd_null = qd_posture - J5.transpose() * solver.solve(J5 * qd_posture);
   return qd_task + qd_null;

@@ -25,7 +25,7 @@ grep -q "Juggling held" "$work/out.txt" || { echo "FAIL no human summary"; fail=
 check "a ball out of reach is a drop: exit 1" 1 $?
 grep -q '"dropped": true' "$work/drop.json" || { echo "FAIL drop not in summary"; fail=1; }
 
-"$juggler" --config "$src/cfg/sim.yaml" --duration 3 --quiet --set supervisor.max_tracking_error_rad=0.000001 --summary "$work/fault.json" > "$work/fault.txt" 2> /dev/null
+"$juggler" --config "$src/cfg/sim.yaml" --duration 3 --quiet --set supervisor.max_tracking_error_rad=0.000001 --set "sim.ball.start_position=[1.05, 0.15, 1.5]" --summary "$work/fault.json" > "$work/fault.txt" 2> /dev/null
 check "a fault ends in HOLD then STOP: exit 2" 2 $?
 head -n 1 "$work/fault.txt" | grep -q "^STOPPED on a fault after" ||
   { echo "FAIL the headline of a run stopped on a fault: $(head -n 1 "$work/fault.txt")"; fail=1; }

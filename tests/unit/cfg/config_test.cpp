@@ -101,7 +101,19 @@ TEST(CfgShipped, SimYamlHoldsTheDefaultDeployment) {
 TEST(CfgShipped, PaperScenarioChangesOnlyWhatItWrites) {
   const Config sim = load(source("cfg/sim.yaml"));
   const Config c = load(source("cfg/scenarios/paper.yaml"));
-  EXPECT_EQ(c.robot_model_file, source("cfg/robots/iiwa7.yaml"));
+  // The arm the paper reproduction was measured on: the paper's start pose as home, the iiwa 7's
+  // acceleration limits before issue 19; the rest as the shipped iiwa 7.
+  EXPECT_EQ(c.robot_model_file, source("cfg/scenarios/robots/iiwa7-paper.yaml"));
+  core::Vec7 paper_pose;
+  paper_pose << 0.0, std::numbers::pi / 3, 0.0, -std::numbers::pi / 2, 0.0, -std::numbers::pi / 3,
+      0.0;
+  EXPECT_TRUE(c.robot.q_home_rad.isApprox(paper_pose, 1e-15));
+  EXPECT_DOUBLE_EQ(c.robot.joints[1].qdd_max_rad_s2, 8.57);
+  for (std::size_t j = 0; j < c.robot.joints.size(); ++j) {
+    EXPECT_EQ(c.robot.joints[j].tau_max_Nm, sim.robot.joints[j].tau_max_Nm);
+    EXPECT_EQ(c.robot.joints[j].armature_kgm2, sim.robot.joints[j].armature_kgm2);
+    EXPECT_EQ(c.robot.joints[j].link.mass_kg, sim.robot.joints[j].link.mass_kg);
+  }
   EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.radius_m, 0.05);
   EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.mass_kg, 0.005);
   EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.drag_coefficient, 0.0);
@@ -233,8 +245,11 @@ TEST(CfgRobotModel, Iiwa7LimitsAreConvertedToRadians) {
     EXPECT_DOUBLE_EQ(m.joints[i].qd_max_rad_s, velocity_deg_s[i] * kDeg);
     EXPECT_EQ(m.joints[i].axis, core::Vec3::UnitZ());
   }
-  EXPECT_DOUBLE_EQ(m.joints[0].qdd_max_rad_s2, 8.57);  // already rad/s^2
-  EXPECT_DOUBLE_EQ(m.joints[6].qdd_max_rad_s2, 15.72);
+  // Already rad/s^2: per joint the lower of Drake's iiwa 14 and iiwa 7 figures (issue 19).
+  const double acceleration[] = {8.57, 5.44, 5.69, 11.01, 11.78, 13.76, 13.17};
+  for (std::size_t i = 0; i < m.joints.size(); ++i) {
+    EXPECT_DOUBLE_EQ(m.joints[i].qdd_max_rad_s2, acceleration[i]);
+  }
   EXPECT_DOUBLE_EQ(m.joints[0].tau_max_Nm, 176.0);
   EXPECT_EQ(m.joints[1].origin_xyz_m, core::Vec3(0.0, 0.0, 0.183));
   EXPECT_EQ(m.joints[1].origin_rpy_rad, core::Vec3(std::numbers::pi / 2, 0.0, -std::numbers::pi));
@@ -243,8 +258,10 @@ TEST(CfgRobotModel, Iiwa7LimitsAreConvertedToRadians) {
   EXPECT_EQ(m.joints[0].link.principal_inertia_kgm2, core::Vec3(0.0171, 0.0163, 0.006));
   EXPECT_DOUBLE_EQ(m.base.mass_kg, 3.863);
   EXPECT_DOUBLE_EQ(m.flange_offset_m, 0.045);
+  // The home pose `juggler posture --write` chose (docs/posture.md), to the digit as written.
   core::Vec7 home;
-  home << 0.0, std::numbers::pi / 3, 0.0, -std::numbers::pi / 2, 0.0, -std::numbers::pi / 3, 0.0;
+  home << 0.34940255036321005, 1.5272646184605081, 0.80782795526711904, -0.096922435029605694,
+      0.76323004410799644, -1.5520660259097911, -1.5472917454441575;
   EXPECT_TRUE(m.q_home_rad.isApprox(home, 1e-15));
 }
 
@@ -292,7 +309,7 @@ TEST(CfgRobotModel, RejectsBrokenModelFiles) {
       {"flange_offset_m: 0.045", "", -1, "flange_offset_m", "missing required key"},
       {"inertia_kgm2: [0.02, 0.02, 0.02]", "inertia_kgm2: [0.02, 0.02, 0.05]", 0,
        "base.inertia_kgm2", "at most the sum of the other two"},
-      {"home_q_rad: [0.0,", "home_q_rad: [3.0,", 0, "home_q_rad[0]", "inside the joint's limits"},
+      {"home_q_rad: [0.", "home_q_rad: [3.", 0, "home_q_rad[0]", "inside the joint's limits"},
       {"joints:\n", "joints:\n  - name: A0\n", 0, "joints",
        "expected a list of 7 joints, got a list of 8 items"},
   };

@@ -143,7 +143,7 @@ TEST(JointLimiter, VelocityOutsideTheBrakingBoxBrakesAtTheLimitAndFlagsTheOverru
   Vec7 q = m.q_home_rad;
   q[1] = m.joints[1].q_max_rad - p.position_margin_rad - 0.01;  // 10 mrad from the band's edge
   Vec7 qd = Vec7::Zero();
-  qd[1] = 0.8;  // needs about 0.035 rad to stop at 10 rad/s^2: more than the 0.01 left
+  qd[1] = 0.55;  // needs 0.028 rad to stop at A2's 5.44 rad/s^2: more than the 0.01 left
   StreamCheck check(m, p, T);
   check.start(q - qd * T);  // the history that produced this velocity
   check.add(q);

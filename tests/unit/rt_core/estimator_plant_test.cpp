@@ -38,12 +38,14 @@ struct Sample {
 /// Drops the ball from `drop_height_m` above the paddle centre, offset laterally, while the
 /// arm moves A4, A5 and A6 (paddle height, roll and pitch) sinusoidally about home.
 std::vector<Sample> plant_flight(double duration_s, double drop_height_m, bool arm_moves) {
-  // The arm without its joint armature, the plant these bounds were measured on. With the
-  // shipped armature seed 4's 0.5 m drop loses its track after the second impact (four
-  // post-impact samples in a row gated out, then a re-initialisation): docs/notes.md.
+  // The arm without its joint armature, at the paper's start pose: the plant these bounds were
+  // measured on. With the shipped armature seed 4's 0.5 m drop loses its track after the second
+  // impact (four post-impact samples in a row gated out, then a re-initialisation):
+  // docs/notes.md. The motions below move the paddle up and down and tilt it from that pose.
   static const RobotModel model = [] {
     RobotModel m = testing::shipped_model("iiwa7");
     for (auto& j : m.joints) j.armature_kgm2 = 0.0;
+    m.q_home_rad << 0.0, kPi / 3, 0.0, -kPi / 2, 0.0, -kPi / 3, 0.0;
     return m;
   }();
   sim::Scenario sc;  // the sim.yaml ball: 40 mm, 2.7 g, Cd 0.47, restitution 0.85

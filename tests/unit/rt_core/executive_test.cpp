@@ -436,7 +436,7 @@ TEST(RunModes, HomeWithAFullOverrideIsFasterThanAtTenPercent) {
 
 TEST(RunModes, HomeRefusesAStartTooFarBeforeAnyMotion) {
   Vec7 q0 = iiwa7().q_home_rad;
-  q0[1] += 0.7;  // the default limit is 0.6 rad
+  q0[1] -= 0.7;  // the default limit is 0.6 rad
   ModeRig rig(q0, params_for(RunMode::kHome, 0.1));
   rig.run_mode(3000);
   EXPECT_EQ(rig.count(Fault::kHomeStartTooFar), 1U);
@@ -448,7 +448,7 @@ TEST(RunModes, HomeRefusesAStartTooFarBeforeAnyMotion) {
 
 TEST(RunModes, HomeAcceptsAStartWithinAPerJointDistance) {
   Vec7 q0 = iiwa7().q_home_rad;
-  q0[1] += 0.7;
+  q0[1] -= 0.7;
   ExecutiveParams p = params_for(RunMode::kHome, 0.1);
   p.mode.home_max_start_distance_rad[1] = 0.8;
   ModeRig rig(q0, p);

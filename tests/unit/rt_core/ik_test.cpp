@@ -37,8 +37,15 @@ TEST(DifferentialIk, RealisesTheTaskAtHome) {
 // vertical paddle acceleration at home with the rest of the task (x, y, both tilts) held, each
 // joint within its acceleration limit, is 3.95 m/s^2 with the shoulder (A2) binding; a periodic
 // stroke so limited sustains a juggle only for a restitution e >= (2g - a) / (2g + a) = 0.665.
+// Measured at the paper's start pose with the model file's limits before issue 19 (Drake's iiwa 14
+// values); PostureCapacity.ReproducesTheOldHomeFigureWithTheBoxAlone solves the same program
+// exactly, and docs/posture.md has the figures at the posture and limits shipped now.
 TEST(DifferentialIk, TheVerticalAccelerationAtHomeBoundsTheRestitution) {
-  const RobotModel m = iiwa7();
+  RobotModel m = iiwa7();
+  const double old_limits[] = {8.57, 8.57, 8.74, 11.36, 12.23, 15.72, 15.72};
+  for (int j = 0; j < kJoints; ++j)
+    m.joints[static_cast<std::size_t>(j)].qdd_max_rad_s2 = old_limits[j];
+  m.q_home_rad << 0.0, 1.0471975511965976, 0.0, -1.5707963267948966, 0.0, -1.0471975511965976, 0.0;
   const Kinematics kin(m);
   PaddleKinematics pk;
   kin.paddle(m.q_home_rad, pk);

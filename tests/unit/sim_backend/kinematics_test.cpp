@@ -62,7 +62,7 @@ TEST(SimKinematics, CoreMatchesMujocoIiwa14) {
 
 class HomePose : public ::testing::TestWithParam<Engine> {};
 
-TEST_P(HomePose, PutsIiwa7PaddleAtPaperStartFaceUp) {
+TEST_P(HomePose, PutsIiwa7PaddleOverTheAxisFaceUp) {
   const core::RobotModel model = testing::shipped_model("iiwa7");
   Scenario scenario;
   scenario.engine = GetParam();
@@ -72,10 +72,9 @@ TEST_P(HomePose, PutsIiwa7PaddleAtPaperStartFaceUp) {
   const Eigen::Vector3d normal = T.linear().col(2);
   std::printf("[ iiwa7 home ] paddle centre (%.4f, %.4f, %.4f) m, normal (%.4f, %.4f, %.4f)\n",
               p.x(), p.y(), p.z(), normal.x(), normal.y(), normal.z());
-  EXPECT_LT((p - Eigen::Vector3d(0.876, 0.0, 0.194)).norm(), 0.005);
+  // The posture `juggler posture` chose (docs/posture.md): over the axis (0.88, 0), 0.348 m up.
+  EXPECT_LT((p - Eigen::Vector3d(0.880, 0.0, 0.348)).norm(), 0.001);
   EXPECT_GT(normal.z(), 0.9999);
-  // The flange points along +x at home: link-7 z is the paddle frame's x.
-  EXPECT_GT(T.linear().col(0).x(), 0.9999);
   // The plant's own truth agrees with the scratch-state computation and the core.
   core::PaddleKinematics mine;
   core::Kinematics(model).paddle(model.q_home_rad, mine);

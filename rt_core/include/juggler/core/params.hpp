@@ -52,10 +52,16 @@ enum class IkMode : std::uint8_t {
 /// Differential IK and joint limits.
 struct IkParams {
   IkMode mode = IkMode::kDamped;
-  double damping = 0.02;                   ///< damped least squares lambda at full manipulability
-  double damping_max = 0.2;                ///< lambda near a singularity
-  double manipulability_min = 0.005;       ///< below this, damping ramps up to damping_max
-  double K_null = 2.0;                     ///< nullspace pull toward the home pose (1/s)
+  double damping = 0.02;              ///< damped least squares lambda at full manipulability
+  double damping_max = 0.2;           ///< lambda near a singularity
+  double manipulability_min = 0.005;  ///< below this, damping ramps up to damping_max
+  double K_null = 2.0;                ///< nullspace pull toward the home pose (1/s)
+  /// The stroke synergy (docs/posture.md): the joint motion per m/s of vertical paddle speed, the
+  /// rest of the task held, that gives the home posture its most vertical acceleration (the
+  /// posture LP's optimum, computed by the config loader when `ik.stroke_synergy` is on). The
+  /// damped IK moves the task's vertical part along it instead of along the minimum-norm
+  /// solution, which meets the acceleration limits sooner. Zero: off.
+  Eigen::Matrix<double, 7, 1> stroke_direction = Eigen::Matrix<double, 7, 1>::Zero();
   double position_margin_rad = 0.0349066;  ///< stay this far (2 deg) inside the position limits
   double velocity_scale = 0.95;            ///< use this fraction of each joint velocity limit
   double acceleration_scale = 1.0;         ///< use this fraction of each joint acceleration limit

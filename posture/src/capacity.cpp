@@ -1,0 +1,230 @@
+#include "juggler/posture/capacity.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace juggler::posture {
+namespace {
+
+constexpr int kN = core::kJoints;
+
+/// Adds a body of `mass_kg` with its centre at `com_W` and inertia `I_W` about it (world axes),
+/// carried by joints 0..`link`, to M and to the holding torque.
+void add_body(const std::array<core::Vec3, kN>& axis_W, const std::array<core::Vec3, kN>& origin_W,
+              int link, double mass_kg, const core::Vec3& com_W, const core::Mat3& I_W,
+              double gravity_mps2, Dynamics& out) {
+  Eigen::Matrix<double, 3, kN> Jv = Eigen::Matrix<double, 3, kN>::Zero();
+  Eigen::Matrix<double, 3, kN> Jw = Eigen::Matrix<double, 3, kN>::Zero();
+  for (int j = 0; j <= link; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    Jv.col(j) = axis_W[k].cross(com_W - origin_W[k]);
+    Jw.col(j) = axis_W[k];
+  }
+  out.M += mass_kg * Jv.transpose() * Jv + Jw.transpose() * I_W * Jw;
+  out.holding_torque_Nm += Jv.transpose() * core::Vec3(0.0, 0.0, mass_kg * gravity_mps2);
+}
+
+/// "A<j+1> <kind>" (built char by char: GCC 12's -Wrestrict misfires on a concatenation).
+std::string row_name(int j, const char* kind) {
+  std::string name = "A";
+  name += static_cast<char>('1' + j);
+  name += ' ';
+  name += kind;
+  return name;
+}
+
+/// Task rows of the core's IK: paddle x, y, z and the tilts (angular x, y).
+Eigen::Matrix<double, 5, kN> task_rows(const core::Jacobian& J) { return J.topRows<5>(); }
+
+/// The tight rows of `A x <= b` at `x`, named.
+std::string tight_rows(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& x,
+                       const std::vector<std::string>& names) {
+  std::string out;
+  const Eigen::VectorXd slack = b - A * x;
+  for (Eigen::Index i = 0; i < slack.size(); ++i) {
+    if (slack[i] > 1e-7 * (1.0 + std::abs(b[i]))) continue;
+    const std::string& name = names[static_cast<std::size_t>(i)];
+    if (out.find(name) != std::string::npos) continue;
+    if (!out.empty()) out += ", ";
+    out += name;
+  }
+  return out;
+}
+
+}  // namespace
+
+Dynamics rigid_body_dynamics(const core::RobotModel& model, const core::Kinematics& kin,
+                             const Vec7& q_rad) {
+  constexpr double kGravity = 9.81;
+  std::array<core::Vec3, kN> axis_W{}, origin_W{};
+  std::array<Eigen::Isometry3d, kN> T{};
+  for (int j = 0; j < kN; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    T[k] = kin.link_pose(q_rad, j + 1);
+    axis_W[k] = T[k].linear() * model.joints[k].axis.normalized();
+    origin_W[k] = T[k].translation();
+  }
+  Dynamics out;
+  for (int j = 0; j < kN; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    const core::Inertial& link = model.joints[k].link;
+    const core::Mat3 R = T[k].linear();
+    add_body(axis_W, origin_W, j, link.mass_kg, T[k] * link.com_m,
+             R * link.principal_inertia_kgm2.asDiagonal() * R.transpose(), kGravity, out);
+  }
+  // The paddle disk, welded to link 7.
+  const core::Paddle& p = model.paddle;
+  const double r = p.radius_m, t = p.thickness_m, m = p.mass_kg;
+  const core::Vec3 I_disk(m * (3 * r * r + t * t) / 12.0, m * (3 * r * r + t * t) / 12.0,
+                          m * r * r / 2.0);
+  const Eigen::Isometry3d W_T_paddle = T[kN - 1] * p.L7_T_paddle;
+  const core::Mat3 R = W_T_paddle.linear();
+  add_body(axis_W, origin_W, kN - 1, m, W_T_paddle.translation(),
+           R * I_disk.asDiagonal() * R.transpose(), kGravity, out);
+  for (int j = 0; j < kN; ++j)
+    out.M(j, j) += model.joints[static_cast<std::size_t>(j)].armature_kgm2;
+  return out;
+}
+
+LpResult maximise(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+  // x = u - w, u, w >= 0; slacks s = b - A x >= 0 form the first basis (b >= 0).
+  const Eigen::Index m = A.rows(), n = A.cols(), cols = 2 * n + m;
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(m + 1, cols + 1);
+  T.block(0, 0, m, n) = A;
+  T.block(0, n, m, n) = -A;
+  T.block(0, 2 * n, m, m).setIdentity();
+  T.block(0, cols, m, 1) = b;
+  T.block(m, 0, 1, n) = -c.transpose();
+  T.block(m, n, 1, n) = c.transpose();
+  std::vector<Eigen::Index> basis(static_cast<std::size_t>(m));
+  for (Eigen::Index i = 0; i < m; ++i) basis[static_cast<std::size_t>(i)] = 2 * n + i;
+  constexpr double kEps = 1e-12;
+  LpResult out;
+  for (int iteration = 0; iteration < 10000; ++iteration) {
+    Eigen::Index enter = -1;
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      if (T(m, j) < -kEps) {
+        enter = j;  // Bland: the lowest index that improves
+        break;
+      }
+    }
+    if (enter < 0) break;
+    Eigen::Index leave = -1;
+    double best = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (T(i, enter) <= kEps) continue;
+      const double ratio = T(i, cols) / T(i, enter);
+      if (ratio < best - kEps ||
+          (ratio < best + kEps && leave >= 0 &&
+           basis[static_cast<std::size_t>(i)] < basis[static_cast<std::size_t>(leave)])) {
+        best = ratio;
+        leave = i;
+      }
+    }
+    if (leave < 0) return out;  // unbounded
+    T.row(leave) /= T(leave, enter);
+    for (Eigen::Index i = 0; i <= m; ++i) {
+      if (i != leave && T(i, enter) != 0.0) T.row(i) -= T(i, enter) * T.row(leave);
+    }
+    basis[static_cast<std::size_t>(leave)] = enter;
+  }
+  out.ok = true;
+  out.x = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const Eigen::Index j = basis[static_cast<std::size_t>(i)];
+    if (j < n) out.x[j] += T(i, cols);
+    if (j >= n && j < 2 * n) out.x[j - n] -= T(i, cols);
+  }
+  out.value = c.dot(out.x);
+  return out;
+}
+
+Capacity vertical_capacity(const core::RobotModel& model, const core::Kinematics& kin,
+                           const Vec7& q_rad, const CapacityOptions& options) {
+  core::PaddleKinematics pk;
+  kin.paddle(q_rad, pk);
+  const Eigen::Matrix<double, 5, kN> J5 = task_rows(pk.J);
+  Eigen::Matrix<double, 5, 1> unit_z;
+  unit_z << 0.0, 0.0, 1.0, 0.0, 0.0;
+  // Joint motions that move the paddle up at unit rate with the rest held: y0 + N z.
+  const Vec7 y0 = J5.transpose() * (J5 * J5.transpose()).ldlt().solve(unit_z);
+  const Eigen::MatrixXd N = Eigen::FullPivLU<Eigen::Matrix<double, 5, kN>>(J5).kernel();
+  const Eigen::Index k = N.cols();
+  Eigen::MatrixXd basis(kN, 1 + k);  // columns: the rate a, then the nullspace coordinates
+  basis.col(0) = y0;
+  basis.rightCols(k) = N;
+
+  const Dynamics dyn = rigid_body_dynamics(model, kin, q_rad);
+  const int rows = options.torque_rows ? 4 * kN : 2 * kN;
+  Eigen::MatrixXd A(rows, 1 + k);
+  Eigen::VectorXd b(rows);
+  Capacity out;
+  for (int j = 0; j < kN; ++j) {
+    const core::Joint& joint = model.joints[static_cast<std::size_t>(j)];
+    A.row(2 * j) = basis.row(j);
+    A.row(2 * j + 1) = -basis.row(j);
+    b[2 * j] = b[2 * j + 1] = joint.qdd_max_rad_s2;
+    if (!options.torque_rows) continue;
+    const double g = dyn.holding_torque_Nm[j];
+    if (std::abs(g) > joint.tau_max_Nm) return out;  // gravity alone exceeds the limit
+    const Eigen::RowVectorXd row = dyn.M.row(j) * basis;
+    A.row(2 * kN + 2 * j) = row;
+    A.row(2 * kN + 2 * j + 1) = -row;
+    b[2 * kN + 2 * j] = joint.tau_max_Nm - g;
+    b[2 * kN + 2 * j + 1] = joint.tau_max_Nm + g;
+  }
+  std::vector<std::string> row_names(static_cast<std::size_t>(rows));
+  for (int j = 0; j < kN; ++j) {
+    row_names[static_cast<std::size_t>(2 * j)] = row_names[static_cast<std::size_t>(2 * j + 1)] =
+        row_name(j, "qdd");
+    if (options.torque_rows) {
+      row_names[static_cast<std::size_t>(2 * kN + 2 * j)] =
+          row_names[static_cast<std::size_t>(2 * kN + 2 * j + 1)] = row_name(j, "tau");
+    }
+  }
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(1 + k);
+  c[0] = 1.0;
+  const LpResult up = maximise(c, A, b);
+  const LpResult down = maximise(-c, A, b);
+  if (!up.ok || !down.ok) return out;
+  out.feasible = true;
+  out.up_mps2 = up.value;
+  out.down_mps2 = down.value;
+  out.a_mps2 = std::min(up.value, down.value);
+  out.binding = up.value <= down.value ? tight_rows(A, b, up.x, row_names)
+                                       : tight_rows(A, b, down.x, row_names);
+  const LpResult& side = up.value <= down.value ? up : down;
+  out.direction = basis * side.x / side.x[0];
+
+  Vec7 limit;
+  for (int j = 0; j < kN; ++j) limit[j] = model.joints[static_cast<std::size_t>(j)].qdd_max_rad_s2;
+  out.minimum_norm_mps2 = 1.0 / (y0.array() / limit.array()).abs().maxCoeff();
+  const Eigen::Matrix<double, kN, kN> W = limit.array().square().matrix().asDiagonal();
+  const Vec7 yw = W * J5.transpose() * (J5 * W * J5.transpose()).ldlt().solve(unit_z);
+  out.limit_weighted_mps2 = 1.0 / (yw.array() / limit.array()).abs().maxCoeff();
+
+  // Speed: the same motions inside the joint speed box.
+  Eigen::MatrixXd Av(2 * kN, 1 + k);
+  Eigen::VectorXd bv(2 * kN);
+  for (int j = 0; j < kN; ++j) {
+    Av.row(2 * j) = basis.row(j);
+    Av.row(2 * j + 1) = -basis.row(j);
+    bv[2 * j] = bv[2 * j + 1] = model.joints[static_cast<std::size_t>(j)].qd_max_rad_s;
+  }
+  const LpResult v = maximise(c, Av, bv);
+  out.velocity_mps = v.ok ? v.value : 0.0;
+
+  const Eigen::Matrix<double, 1, kN> Jz = pk.J.row(2);
+  out.effective_mass_kg = 1.0 / (Jz * dyn.M.ldlt().solve(Jz.transpose()))(0, 0);
+  return out;
+}
+
+double restitution_floor(double a_mps2, double gravity_mps2) noexcept {
+  return (2.0 * gravity_mps2 - a_mps2) / (2.0 * gravity_mps2 + a_mps2);
+}
+
+}  // namespace juggler::posture

@@ -1,0 +1,195 @@
+// The posture tool: its dynamics against the plant's engine, its linear program, the home pose's
+// figure of docs/results.md, and that the search finds a posture worth moving to.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "juggler/cfg/config.hpp"
+#include "juggler/core/ik.hpp"
+#include "juggler/posture/posture.hpp"
+#include "juggler/sim/deployment.hpp"
+#include "juggler/sim/plant.hpp"
+#include "shipped_model.hpp"  // tests/support
+
+namespace juggler::posture {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// The iiwa 7 as the model file had it before issue 19: Drake's iiwa 14 acceleration limits and
+/// the paper's start pose as home.
+core::RobotModel iiwa7_as_before() {
+  core::RobotModel m = testing::shipped_model("iiwa7");
+  const double old_limits[] = {8.57, 8.57, 8.74, 11.36, 12.23, 15.72, 15.72};
+  for (int j = 0; j < core::kJoints; ++j)
+    m.joints[static_cast<std::size_t>(j)].qdd_max_rad_s2 = old_limits[j];
+  m.q_home_rad << 0.0, kPi / 3, 0.0, -kPi / 2, 0.0, -kPi / 3, 0.0;
+  return m;
+}
+
+TEST(PostureDynamics, AgreesWithThePlantEngine) {
+  const core::RobotModel model = testing::shipped_model("iiwa7");
+  const core::Kinematics kin(model);
+  const sim::Plant plant(model, sim::Scenario{}, 0.001, model.q_home_rad);
+  std::mt19937_64 rng(11);
+  for (int n = 0; n < 50; ++n) {
+    Vec7 q;
+    for (int i = 0; i < core::kJoints; ++i) {
+      const core::Joint& j = model.joints[static_cast<std::size_t>(i)];
+      q[i] = std::uniform_real_distribution<double>(j.q_min_rad, j.q_max_rad)(rng);
+    }
+    const Dynamics d = rigid_body_dynamics(model, kin, q);
+    ASSERT_LT((d.M - plant.engine_mass_matrix(q)).cwiseAbs().maxCoeff(), 1e-9) << "config " << n;
+    ASSERT_LT((d.holding_torque_Nm - plant.engine_holding_torque(q)).cwiseAbs().maxCoeff(), 1e-9)
+        << "config " << n;
+  }
+}
+
+TEST(PostureLp, SolvesASmallProgram) {
+  // max x + y subject to x + 2y <= 4, 3x + y <= 6, -x <= 1, -y <= 1: optimum (1.6, 1.2).
+  Eigen::MatrixXd A(4, 2);
+  A << 1, 2, 3, 1, -1, 0, 0, -1;
+  Eigen::VectorXd b(4);
+  b << 4, 6, 1, 1;
+  const LpResult r = maximise(Eigen::Vector2d(1, 1), A, b);
+  ASSERT_TRUE(r.ok);
+  EXPECT_NEAR(r.value, 2.8, 1e-12);
+  EXPECT_NEAR(r.x[0], 1.6, 1e-12);
+  EXPECT_NEAR(r.x[1], 1.2, 1e-12);
+  // Free variables: max -x subject to x >= -1 and x <= 3 reaches x = -1.
+  Eigen::MatrixXd B(2, 1);
+  B << -1, 1;
+  const LpResult s = maximise(Eigen::VectorXd::Constant(1, -1.0), B, Eigen::Vector2d(1, 3));
+  ASSERT_TRUE(s.ok);
+  EXPECT_NEAR(s.x[0], -1.0, 1e-12);
+  // Unbounded.
+  EXPECT_FALSE(maximise(Eigen::VectorXd::Constant(1, 1.0), Eigen::MatrixXd::Constant(1, 1, -1.0),
+                        Eigen::VectorXd::Constant(1, 1.0))
+                   .ok);
+}
+
+// docs/results.md's figure, as DifferentialIk.TheVerticalAccelerationAtHomeBoundsTheRestitution
+// computes it by a grid: at the paper's start pose, with the model's old limits and the torque
+// rows left out, a = 3.95 m/s^2, A2 binding.
+TEST(PostureCapacity, ReproducesTheOldHomeFigureWithTheBoxAlone) {
+  const core::RobotModel m = iiwa7_as_before();
+  const core::Kinematics kin(m);
+  CapacityOptions box;
+  box.torque_rows = false;
+  const Capacity c = vertical_capacity(m, kin, m.q_home_rad, box);
+  ASSERT_TRUE(c.feasible);
+  EXPECT_NEAR(c.a_mps2, 3.95, 0.01);
+  EXPECT_NEAR(c.up_mps2, c.down_mps2, 1e-9);  // no gravity in the box: symmetric
+  EXPECT_NE(c.binding.find("A2 qdd"), std::string::npos) << c.binding;
+  EXPECT_NEAR(restitution_floor(c.a_mps2), 0.665, 0.001);
+  // With the torque rows gravity makes it asymmetric and can only lower it.
+  const Capacity t = vertical_capacity(m, kin, m.q_home_rad);
+  ASSERT_TRUE(t.feasible);
+  EXPECT_LE(t.a_mps2, c.a_mps2 + 1e-9);
+}
+
+TEST(PostureCapacity, TheEffectiveVerticalMassAtTheOldHome) {
+  const core::RobotModel m = iiwa7_as_before();
+  const core::Kinematics kin(m);
+  const Capacity c = vertical_capacity(m, kin, m.q_home_rad);
+  // The issue's figure (0.83 kg) from the same model: the plant's give to a ball.
+  EXPECT_NEAR(c.effective_mass_kg, 0.83, 0.05);
+}
+
+TEST(PostureProject, PullsASeedOntoTheTask) {
+  const core::RobotModel m = testing::shipped_model("iiwa7");
+  const core::Kinematics kin(m);
+  Vec7 seed;
+  seed << 0.1, 1.2, 0.3, -1.4, 0.2, -0.6, 0.1;
+  const std::optional<Vec7> q = project(m, kin, seed, Eigen::Vector2d(0.88, 0.0), 0.3);
+  ASSERT_TRUE(q);
+  core::PaddleKinematics pk;
+  kin.paddle(*q, pk);
+  EXPECT_NEAR(pk.W_T_paddle.translation().x(), 0.88, 1e-9);
+  EXPECT_NEAR(pk.W_T_paddle.translation().y(), 0.0, 1e-9);
+  EXPECT_NEAR(pk.W_T_paddle.translation().z(), 0.3, 1e-9);
+  EXPECT_NEAR(pk.W_T_paddle.linear().col(2).z(), 1.0, 1e-9);  // face up
+}
+
+TEST(PostureFile, TheHomeLineAndItsCommentAreReplaced) {
+  const std::string text =
+      "name: x\n# paddle\npaddle: {}\n# old comment\n# second line\nhome_q_rad: [0, 0, 0, 0, 0, 0, "
+      "0]\n"
+      "# after\n";
+  Vec7 q;
+  q << 0.5, 1, 0, -1, 0, 0.25, 0;
+  const std::string out = with_home_pose(text, q, "new\ncomment");
+  EXPECT_EQ(out,
+            "name: x\n# paddle\npaddle: {}\n# new\n# comment\nhome_q_rad: [0.5, 1, 0, -1, 0, 0.25, "
+            "0]\n# after\n");
+  EXPECT_THROW((void)with_home_pose("name: x\n", q, ""), std::runtime_error);
+}
+
+// Acceptance 1 of issue 19: under the honest limits (the model file's) and with the torque rows,
+// the search finds a posture with at least twice the capacity of the paper's start pose, both
+// judged the same way (over the stroke, the joint margins, the capsules).
+TEST(PostureSearch, FindsAtLeastTwiceThePaperPosesCapacity) {
+  core::RobotModel m = testing::shipped_model("iiwa7");
+  const core::Kinematics kin(m);
+  SearchOptions o;
+  o.table = 3;
+  o.refine = 2;
+  Vec7 paper;
+  paper << 0.0, kPi / 3, 0.0, -kPi / 2, 0.0, -kPi / 3, 0.0;
+  const Candidate home = evaluate(m, kin, paper, o);
+  ASSERT_TRUE(home.rejected.empty()) << home.rejected;
+  const SearchResult r = search(m, o);
+  ASSERT_FALSE(r.best.empty());
+  EXPECT_GE(r.best.front().a_mps2, 2.0 * home.a_mps2)
+      << "home " << home.a_mps2 << ", best " << r.best.front().a_mps2;
+  EXPECT_TRUE(r.best.front().rejected.empty());
+}
+
+// The IK's stroke synergy (ik.stroke_synergy, on by default): at the home posture a vertical
+// paddle speed moves the joints along the LP's optimum, so the vertical acceleration the IK can
+// command before its first joint meets its acceleration limit is the posture's capacity, not the
+// minimum-norm solution's; the rest of the task stays held.
+TEST(PostureSynergy, TheIkReachesTheCapacityAndHoldsTheTask) {
+  const core::RobotModel m = testing::shipped_model("iiwa7");
+  const core::Kinematics kin(m);
+  const Capacity c = vertical_capacity(m, kin, m.q_home_rad);
+  ASSERT_TRUE(c.feasible);
+  core::PaddleKinematics pk;
+  kin.paddle(m.q_home_rad, pk);
+  Vec7 limit;
+  for (int j = 0; j < core::kJoints; ++j)
+    limit[j] = m.joints[static_cast<std::size_t>(j)].qdd_max_rad_s2;
+  core::Vec5 up;
+  up << 0.0, 0.0, 1.0, 0.0, 0.0;
+  core::IkParams plain;
+  core::IkParams synergy;
+  synergy.stroke_direction = c.direction;
+  const Vec7 qd_plain = core::DifferentialIk(m, plain).solve(up, pk.J, m.q_home_rad);
+  const Vec7 qd_synergy = core::DifferentialIk(m, synergy).solve(up, pk.J, m.q_home_rad);
+  const auto reach = [&](const Vec7& qd) {
+    return 1.0 / (qd.array() / limit.array()).abs().maxCoeff();
+  };
+  EXPECT_NEAR(reach(qd_plain), c.minimum_norm_mps2, 0.05 * c.minimum_norm_mps2);
+  EXPECT_NEAR(reach(qd_synergy), c.a_mps2, 0.02 * c.a_mps2);
+  EXPECT_GT(reach(qd_synergy), 1.5 * reach(qd_plain));
+  const Eigen::Matrix<double, 5, core::kJoints> J5 = pk.J.topRows<5>();
+  EXPECT_LT((J5 * qd_synergy - up).norm(), 2e-3);  // the damped IK's own error
+  EXPECT_LT((J5 * qd_synergy - up).norm(), 2.0 * (J5 * qd_plain - up).norm() + 1e-9);
+}
+
+TEST(PostureSynergy, TheConfigLoaderSetsItUnlessSwitchedOff) {
+  const std::string sim = std::string(JUGGLER_SOURCE_DIR) + "/cfg/sim.yaml";
+  cfg::DeploymentRegistry registry;
+  registry.add(sim::deployment_entry());
+  const cfg::Config on = cfg::load_config(sim, {}, registry);
+  const core::Kinematics kin(on.robot);
+  EXPECT_TRUE(on.ik.stroke_direction.isApprox(
+      vertical_capacity(on.robot, kin, on.robot.q_home_rad).direction, 1e-12));
+  EXPECT_TRUE(
+      cfg::load_config(sim, {"ik.stroke_synergy=false"}, registry).ik.stroke_direction.isZero());
+  EXPECT_TRUE(
+      cfg::load_config(sim, {"ik.mode=pseudo_inverse"}, registry).ik.stroke_direction.isZero());
+}
+
+}  // namespace
+}  // namespace juggler::posture
