@@ -386,6 +386,8 @@ std::string to_text(const Summary& s) {
                 "  ball restitution %.3f (%s; %.0f bounces measured)\n");
   estimate_line("estimator_drag_per_m", "estimator_drag",
                 "  ball drag estimate %.4f /m (%s; %.0f flights measured)\n");
+  estimate_line("estimator_ball_radius_m", "estimator_radius",
+                "  ball radius %.4f m (%s; %.0f bounces measured)\n");
   if (s.lateral_samples > 0) {
     std::snprintf(
         buf, sizeof buf,

@@ -356,6 +356,7 @@ Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end,
   hal::append_fields(figures, "estimator_", estimator.counters());
   hal::append_fields(figures, "estimator_restitution_", estimator.restitution_learner().counters());
   hal::append_fields(figures, "estimator_drag_", estimator.drag_learner().counters());
+  hal::append_fields(figures, "estimator_radius_", estimator.radius_learner().counters());
   for (const auto& [key, value] : figures) sum.extra[key] = value;
   sum.extra["periods_rebased"] = static_cast<double>(executive.periods_rebased());
   sum.extra["state_gaps"] = static_cast<double>(executive.state_gaps());
@@ -374,6 +375,9 @@ Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end,
   sum.extra["estimator_drag_per_m"] =
       de.value_per_m;  // what the flight model and the law used last
   sum.extra["estimator_drag_online"] = de.online ? 1.0 : 0.0;
+  const core::RadiusEstimate& ra = estimator.radius_estimate();
+  sum.extra["estimator_ball_radius_m"] = ra.value_m;  // what the impact prediction and law used
+  sum.extra["estimator_radius_online"] = ra.online ? 1.0 : 0.0;
   sum.extra["balls_lost"] = executive.supervisor().balls_lost();
   sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
   sum.extra["alloc_guard_active"] = core::alloc::hooked() ? 1.0 : 0.0;

@@ -148,6 +148,12 @@ void read_estimator(Map& m, core::EstimatorParams& p) {
   check_estimated_bounds(m, "drag_per_m", "drag_min", "drag_max", p.drag_per_m, p.drag_min,
                          p.drag_max, p.drag_online);
   m.optional("ball_radius_m", p.ball_radius_m, closed(0.005, 0.2));
+  m.optional("radius_online", p.radius_online);
+  m.optional("radius_window", p.radius_window, closed(1, 31));
+  m.optional("radius_min_m", p.radius_min_m, closed(0.0, 0.2));
+  m.optional("radius_max_m", p.radius_max_m, closed(0.005, 0.2));
+  check_estimated_bounds(m, "ball_radius_m", "radius_min_m", "radius_max_m", p.ball_radius_m,
+                         p.radius_min_m, p.radius_max_m, p.radius_online);
   m.optional("process_accel_sigma", p.process_accel_sigma, up_to(100.0));
   m.optional("min_sigma_m", p.min_sigma_m, up_to(0.1));
   m.optional("gate_chi2", p.gate_chi2, up_to(1000.0));

@@ -53,7 +53,7 @@ const char* to_string(EstimatorHealth h) noexcept {
 }
 
 BallEstimator::BallEstimator(const EstimatorParams& params) noexcept
-    : params_(params), restitution_(params), drag_(params) {}
+    : params_(params), restitution_(params), drag_(params), radius_(params) {}
 
 void BallEstimator::reset() noexcept { *this = BallEstimator(params_); }
 
@@ -100,7 +100,7 @@ void BallEstimator::propagate_covariance(Mat6& P, const Vec6& x, double h) const
 
 void BallEstimator::predict(Vec6& x, Mat6& P, hal::Nanos t0, hal::Nanos t1, const Face& face,
                             hal::Nanos now, Contacts& contacts) const noexcept {
-  const double r = params_.ball_radius_m;
+  const double r = ball_radius_m();
   const double t0_rel_s = hal::to_seconds(t0 - now);  // the paddle is extrapolated from `now`
   const double total_s = hal::to_seconds(t1 - t0);
   // Ball centre relative to the (moving) face, tau seconds after t0.
@@ -159,12 +159,14 @@ void BallEstimator::note_impacts(const Contacts& c) noexcept {
     ++counters_.impacts;
     restitution_.on_impact({c.t[i], c.v_in_mps[i], c.normal[i], c.paddle_v_mps[i]});
     drag_.on_impact(c.t[i]);
+    radius_.on_impact(c.t[i], params_.gravity_mps2, drag_per_m());
   }
 }
 
 void BallEstimator::cancel_learning() noexcept {
   restitution_.cancel();
   drag_.drop();
+  radius_.cancel();
 }
 
 void BallEstimator::Samples::push(const hal::BallObservation& s, hal::Nanos max_gap_ns) noexcept {
@@ -220,7 +222,7 @@ bool BallEstimator::free_flight(const Samples& s, const Face& face, hal::Nanos n
   for (const hal::BallObservation& z : s.z) {
     const Vec3 rel =
         z.position_m.map() - face.point_m - face.v_mps * hal::to_seconds(z.capture_stamp_ns - now);
-    const double d = rel.dot(face.n) - params_.ball_radius_m;
+    const double d = rel.dot(face.n) - ball_radius_m();
     const Vec3 lateral = rel - rel.dot(face.n) * face.n;
     if (std::abs(d) < near_m && lateral.norm() <= face.reach_m) return false;
   }
@@ -395,6 +397,7 @@ void BallEstimator::fuse(const hal::BallObservation& raw, const Face& face,
   if (!x.allFinite() || !P.allFinite()) {  // must never happen; start over from this sample
     tracking_ = false;
     drag_.drop();
+    radius_.cancel();
     candidates_.n = 0;
     candidates_.push(z, max_gap);
   } else {
@@ -407,6 +410,7 @@ void BallEstimator::fuse(const hal::BallObservation& raw, const Face& face,
     note_impacts(contacts);
     restitution_.on_fused(t_, x_, params_.gravity_mps2, drag_per_m());
     drag_.on_fused(t_, x_, z.position_m.map().z(), sigma_of(z), params_.gravity_mps2);
+    radius_.on_fused(t_, z.position_m.map(), sigma_of(z), params_.gravity_mps2, drag_per_m());
     consecutive_rejections_ = 0;
     candidates_.n = 0;
   }
@@ -433,7 +437,8 @@ void BallEstimator::update(std::span<const hal::BallObservation> observations,
   impact_this_cycle_ = false;
   const Vec3 n = paddle.normal.normalized();
   const Face face{paddle.position_m + paddle.half_thickness_m * n, n, paddle.velocity_mps,
-                  paddle.radius_m + params_.ball_radius_m, paddle.radius_m > 0.0 && n.norm() > 0.5};
+                  paddle.radius_m + ball_radius_m(), paddle.radius_m > 0.0 && n.norm() > 0.5};
+  if (face.present) radius_.on_paddle(now, face.point_m, face.n, face.v_mps);
 
   // Visit the batch in (capture_stamp_ns, index) order without sorting a copy.
   const std::size_t count = observations.size();

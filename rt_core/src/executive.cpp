@@ -241,6 +241,7 @@ bool Executive::compute(const hal::ArmState& state,
                             paddle_n,         paddle_v,           paddle_home_z_};
       ball_model_.restitution = estimator_.restitution();  // the online estimate, or the prior
       ball_model_.drag_per_m = estimator_.drag_per_m();    // likewise
+      ball_model_.radius_m = estimator_.ball_radius_m();   // likewise
       twist = paddle_twist(params_.law, law_in, ball_model_);
       if (twist.task.allFinite()) qd_des = ik_.solve(twist.task, pk.J, q);
       if (!twist.task.allFinite() || !qd_des.allFinite()) {

@@ -2,8 +2,8 @@
 // Ball state estimator: a Kalman filter on [p, v] with gravity and quadratic air drag, fed by the
 // tracker's timestamped positions, latency compensated to the cycle time, and predicting paddle
 // impacts (the velocity jump) instead of letting the filter smear them. How a track starts, how
-// tracker restarts and clock steps are recognised, and what the ball's restitution and drag
-// learners (learners.hpp) measure online: docs/estimator.md.
+// tracker restarts and clock steps are recognised, and what the ball's restitution, drag and
+// radius learners (learners.hpp) measure online: docs/estimator.md.
 #include <Eigen/Core>
 
 #include <cstddef>
@@ -116,6 +116,13 @@ class BallEstimator {
   [[nodiscard]] double drag_per_m() const noexcept { return drag_.estimate().value_per_m; }
   [[nodiscard]] const DragEstimate& drag_estimate() const noexcept { return drag_.estimate(); }
   [[nodiscard]] const DragLearner& drag_learner() const noexcept { return drag_; }
+  /// The ball radius (m) the impact prediction and the law use now: the ball centre's height
+  /// above the paddle face at contact (the prior while offline or unmeasured).
+  [[nodiscard]] double ball_radius_m() const noexcept { return radius_.estimate().value_m; }
+  [[nodiscard]] const RadiusEstimate& radius_estimate() const noexcept {
+    return radius_.estimate();
+  }
+  [[nodiscard]] const RadiusLearner& radius_learner() const noexcept { return radius_; }
 
  private:
   using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -220,6 +227,7 @@ class BallEstimator {
   // What is learned about the ball online (learners.hpp).
   RestitutionLearner restitution_;
   DragLearner drag_;
+  RadiusLearner radius_;
 };
 
 }  // namespace juggler::core

@@ -82,7 +82,16 @@ struct EstimatorParams {
   int restitution_window = 9;    ///< median over the last this many measured bounces (1..31)
   double restitution_min = 0.3;  ///< a bounce measured outside [min, max] is rejected
   double restitution_max = 1.0;
+  /// The ball's radius: the ball centre's height above the paddle face at contact, where the
+  /// impact is predicted and the law's apex regulation starts the climb (the prior).
   double ball_radius_m = 0.02;
+  /// Estimate the radius online from where each bounce's incoming and outgoing flights meet
+  /// (learners.hpp) and use the estimate in the impact prediction and the law; false:
+  /// `ball_radius_m` throughout.
+  bool radius_online = true;
+  int radius_window = 15;       ///< median over the last this many measured bounces (1..31)
+  double radius_min_m = 0.005;  ///< a bounce measured outside [min, max] (m) is rejected
+  double radius_max_m = 0.2;
   double process_accel_sigma = 0.5;    ///< white acceleration noise per sample gap (m/s^2)
   double min_sigma_m = 2e-4;           ///< floor on an observation's sigma
   double gate_chi2 = 16.27;            ///< Mahalanobis gate (3 dof, 99.9 %)
