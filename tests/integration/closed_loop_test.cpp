@@ -195,8 +195,10 @@ INSTANTIATE_TEST_SUITE_P(
 // A tennis ball (58 g, 33 mm: the plant's k is 0.0166 /m) while the estimator's model says a
 // table-tennis ball's drag (0.131 /m): the online drag estimate finds the ball's k, and the apex
 // after settling is closer to its target than with the configured drag alone. The estimator is
-// told the ball's radius: with the table-tennis radius (0.02 m) the apex is 13 mm high whatever
-// the drag (the law's contact height is a ball radius above the paddle; docs/tuning.md 1b).
+// told the ball's radius, its online estimate off: with the table-tennis radius (0.02 m) the apex
+// is 13 mm high whatever the drag (the law's contact height is a ball radius above the paddle;
+// docs/tuning.md 1b), and the online radius (ClosedLoopUnknownRadius) takes up most of what the
+// drag's error leaves.
 // 25 s each.
 struct DragRun {
   double apex_error_m = 0.0;
@@ -209,7 +211,7 @@ DragRun run_tennis_ball(const char* engine, bool drag_online) {
   const cfg::Config config = cfg::load_config(
       JUGGLER_SOURCE_DIR "/cfg/sim.yaml",
       on(engine, {"sim.ball.mass_kg=0.058", "sim.ball.radius_m=0.033", "sim.ball.restitution=0.8",
-                  "estimator.ball_radius_m=0.033",
+                  "estimator.ball_radius_m=0.033", "estimator.radius_online=false",
                   std::string("estimator.drag_online=") + (drag_online ? "true" : "false")}),
       deployments);
   EXPECT_NEAR(config.estimator.drag_per_m, 0.1312, 1e-4);
@@ -257,6 +259,60 @@ TEST_P(ClosedLoopUnknownDrag, TennisBallDragEstimatedAndApexCloser) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Engines, ClosedLoopUnknownDrag, ::testing::ValuesIn(kEngines),
+                         [](const ::testing::TestParamInfo<const char*>& p) {
+                           return std::string(p.param);
+                         });
+
+// A tennis ball (58 g, 33 mm) while the estimator's prior says a table-tennis ball's radius
+// (0.02 m): with the radius estimated online (the contact height, from where each bounce's
+// incoming and outgoing flights meet) the apex is within 10 mm of its target; with the prior
+// alone it is 15-18 mm high (the law starts the climb a ball radius above the paddle). 25 s each.
+class ClosedLoopUnknownRadius : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ClosedLoopUnknownRadius, TennisBallRadiusEstimatedAndApexWithinTenMillimetres) {
+  const cfg::DeploymentRegistry deployments = standard_deployments();
+  auto tennis = [&](bool radius_online) {
+    const cfg::Config config = cfg::load_config(
+        JUGGLER_SOURCE_DIR "/cfg/sim.yaml",
+        on(GetParam(),
+           {"sim.ball.mass_kg=0.058", "sim.ball.radius_m=0.033", "sim.ball.restitution=0.8",
+            std::string("estimator.radius_online=") + (radius_online ? "true" : "false")}),
+        deployments);
+    EXPECT_DOUBLE_EQ(config.estimator.ball_radius_m, 0.02);
+    RunOptions options;
+    options.duration_s = 25.0;
+    options.progress = false;
+    const RunResult r = run(config, deployments, options);
+    std::printf("%s", to_text(r.summary).c_str());
+    EXPECT_FALSE(r.summary.dropped) << "dropped at " << r.summary.time_to_drop_s << " s";
+    EXPECT_EQ(r.exit_status, common::kExitOk);
+    EXPECT_EQ(r.summary.rt_heap_allocations, 0u);
+    EXPECT_GT(r.summary.apex_samples, 15u);
+    return r.summary;
+  };
+  const Summary online = tennis(true);
+  const Summary prior = tennis(false);
+  const double error_online = online.apex_height_mean_m - 0.5;
+  const double error_prior = prior.apex_height_mean_m - 0.5;
+  const double radius = online.extra.at("estimator_ball_radius_m");
+  std::printf("[ measured ] radius estimate %.4f m; apex error %+.1f mm online, %+.1f mm prior\n",
+              radius, 1e3 * error_online, 1e3 * error_prior);
+  RecordProperty("radius_estimate_um", static_cast<int>(radius * 1e6));
+  RecordProperty("apex_error_online_um", static_cast<int>(error_online * 1e6));
+  RecordProperty("apex_error_prior_um", static_cast<int>(error_prior * 1e6));
+  EXPECT_EQ(online.extra.at("estimator_radius_online"), 1.0);
+  EXPECT_GE(online.extra.at("estimator_radius_measured"), 30.0);
+  // The contact height the flights give: the radius less the contact's give (measured 30 mm on
+  // Simbody).
+  EXPECT_GT(radius, 0.026);
+  EXPECT_LT(radius, 0.035);
+  EXPECT_LT(std::abs(error_online), 0.010);
+  EXPECT_GT(error_prior, 0.010);
+  EXPECT_EQ(prior.extra.at("estimator_ball_radius_m"), 0.02);
+  EXPECT_EQ(prior.extra.at("estimator_radius_measured"), 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Engines, ClosedLoopUnknownRadius, ::testing::ValuesIn(kEngines),
                          [](const ::testing::TestParamInfo<const char*>& p) {
                            return std::string(p.param);
                          });
