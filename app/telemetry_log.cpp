@@ -31,7 +31,7 @@ void TelemetryCsv::write_header(std::FILE* file) const {
   for (int i = 1; i <= 7; ++i) std::fprintf(file, ",q%d", i);
   for (int i = 1; i <= 7; ++i) std::fprintf(file, ",q_cmd%d", i);
   std::fputs(",faults,est_impacts,obs_x,obs_y,obs_z", file);  // obs_*: nan when none arrived
-  std::fputs(",est_restitution", file);
+  std::fputs(",est_restitution,est_ball_radius_m", file);
   std::fputs(",operation_mode", file);
 }
 
@@ -84,7 +84,7 @@ void TelemetryCsv::write_row(std::FILE* file, const hal::TelemetryRow& r) {
     std::fprintf(file, ",%.12g", c.q_cmd_rad[static_cast<std::size_t>(i)]);
   std::fprintf(file, ",%u,%u,%.12g,%.12g,%.12g", c.faults, c.impacts, c.observation_m[0],
                c.observation_m[1], c.observation_m[2]);
-  std::fprintf(file, ",%.12g", c.restitution);
+  std::fprintf(file, ",%.12g,%.12g", c.restitution, c.ball_radius_m);
   std::fprintf(file, ",%s", hal::to_string(static_cast<hal::OperationMode>(c.operation_mode)));
 }
 

@@ -312,6 +312,7 @@ bool Executive::compute(const hal::ArmState& state,
   record_.impacts = estimator_.counters().impacts;
   record_.faults = supervisor_.faults().latched;
   record_.restitution = estimator_.restitution();
+  record_.ball_radius_m = estimator_.ball_radius_m();
   return true;
 }
 

@@ -97,7 +97,7 @@ const char* const kSimHeader =
     "t_s,mode,health,ball_x,ball_y,ball_z,est_x,est_y,est_z,est_vz,paddle_x,paddle_y,paddle_z,"
     "lateral_m,hits,qd_ratio_cmd,qd_ratio_measured,limit_flags,l_eff,core_step_ns,"
     "q1,q2,q3,q4,q5,q6,q7,q_cmd1,q_cmd2,q_cmd3,q_cmd4,q_cmd5,q_cmd6,q_cmd7,"
-    "faults,est_impacts,obs_x,obs_y,obs_z,est_restitution,operation_mode";
+    "faults,est_impacts,obs_x,obs_y,obs_z,est_restitution,est_ball_radius_m,operation_mode";
 
 TEST(TelemetryLog, ASimRunStartsAtZeroWithNamesAndNoEstimateAsNan) {
   const fs::path dir = scratch_dir();

@@ -30,6 +30,7 @@ struct CycleRecord {
   std::uint32_t impacts;    ///< impacts the estimator predicted so far
   std::uint32_t faults;     ///< latched fault bits
   double restitution;       ///< the estimator's ball restitution (online estimate or prior)
+  double ball_radius_m;     ///< the estimator's ball radius (m; online estimate or prior)
   // The loop's timing on the HAL clock (monotonic outside simulation, so 0 in `sim`), from the
   // state's arrival (`ArmState::receive_ns`); -1 when its arrival is unknown (ns).
   std::int64_t wake_ns;    ///< arrival to `Arm::await_state`'s return (the wake-up latency)
