@@ -33,6 +33,7 @@ constexpr hal::Nanos kSideWindow_ns = 200'000'000;    // each side's samples spa
 constexpr int kMinSideSamples = 5;
 constexpr double kMinSideSpan_s = 0.04;
 constexpr hal::Nanos kMaxMeetShift_ns = 20'000'000;  // the flights meet this near the contact
+constexpr hal::Nanos kRefitShift_ns = 2'000'000;     // ... and are fitted again if beyond this
 constexpr hal::Nanos kFaceSpacing_ns = 900'000;      // paddle states kept at least this apart
 constexpr hal::Nanos kFacesAfter_ns = 30'000'000;    // kept this long after the contact
 constexpr hal::Nanos kFaceExtrapolation_ns = 2'000'000;
@@ -500,12 +501,16 @@ bool RadiusLearner::contact_height(hal::Nanos t_c, double g, double k, double& h
 
 void RadiusLearner::measure(double g, double k) noexcept {
   pending_ = false;
-  // Twice: the samples left out near the contact first as predicted, then as measured.
+  // The samples left out near the contact as predicted; if the flights meet elsewhere (the
+  // prediction uses the radius in use), once more with them left out near where they meet.
   double height_m = 0.0;
   hal::Nanos t_meet = 0, t_again = 0;
-  if (!contact_height(contact_, g, k, height_m, t_meet) ||
-      !contact_height(t_meet, g, k, height_m, t_again) ||
-      std::abs(t_again - t_meet) > kMaxMeetShift_ns / 4) {
+  bool ok = contact_height(contact_, g, k, height_m, t_meet);
+  if (ok && std::abs(t_meet - contact_) > kRefitShift_ns) {
+    ok = contact_height(t_meet, g, k, height_m, t_again) &&
+         std::abs(t_again - t_meet) <= kMaxMeetShift_ns / 4;
+  }
+  if (!ok) {
     ++counters_.bounces_skipped;
     return;
   }

@@ -2,7 +2,11 @@
 # What counts as juggling, on the real binary and plant: a carried tennis ball (the arm without
 # joint armature) and a dribble at a poor-sensing corner end the run like a drop (exit 1,
 # end_reason in the summary), and neither passes as juggling; the same tennis ball on the shipped
-# arm, whose restitution the estimator measures, is juggled.
+# arm, whose restitution the estimator measures, is juggled. The ball's restitution is 0.75: at
+# 0.7 (0.58 as the estimator measures it, under the home posture's floor of 0.665, issue 19) it
+# held only while the configured radius made the law aim 17 mm high and read the restitution low;
+# with the radius measured its flights sink to 0.42 m and it stalls (docs/results.md, "Issue 19:
+# the ball's radius online").
 # The same checks and bounds run against either engine (ENGINE: simbody, the default, or mujoco).
 # usage: verdict_test.sh JUGGLER SOURCE_DIR WORK_DIR [ENGINE]
 set -u
@@ -23,7 +27,7 @@ run() { "$juggler" --set sim.engine="$engine" "$@"; }
 echo "engine $engine"
 
 run --config "$src/cfg/sim.yaml" --duration 30 --quiet --summary "$work/tennis.json" \
-  --set sim.ball.mass_kg=0.058 --set sim.ball.radius_m=0.033 --set sim.ball.restitution=0.7 \
+  --set sim.ball.mass_kg=0.058 --set sim.ball.radius_m=0.033 --set sim.ball.restitution=0.75 \
   > "$work/tennis.txt" 2>&1
 st=$?
 # With the shipped armature and the online restitution estimate the tennis ball is juggled: the
@@ -47,7 +51,7 @@ awk -v r="$ratio" 'BEGIN { exit !(r < 1.5) }' && echo "ok   tennis ball with arm
 grep -v armature_kgm2 "$src/cfg/robots/iiwa7.yaml" > "$work/iiwa7-no-armature.yaml"
 run --config "$src/cfg/sim.yaml" --duration 30 --quiet --summary "$work/carry.json" \
   --set robot.model="$work/iiwa7-no-armature.yaml" \
-  --set sim.ball.mass_kg=0.058 --set sim.ball.radius_m=0.033 --set sim.ball.restitution=0.7 \
+  --set sim.ball.mass_kg=0.058 --set sim.ball.radius_m=0.033 --set sim.ball.restitution=0.75 \
   > "$work/carry.txt" 2>&1
 st=$?
 not_juggling "tennis-ball carry without armature" "$work/carry.json" $st

@@ -237,7 +237,7 @@ class RadiusLearner {
   /// A new impact predicted at `t`: the bounce still unmeasured is measured with what it has.
   void on_impact(hal::Nanos t, double gravity_mps2, double drag_per_m) noexcept;
   /// After the filter fused a sample at `t`: its position and sigma. Measures the bounce once
-  /// its outgoing flight has enough samples (about 20 us, once per bounce).
+  /// its outgoing flight has enough samples (12-42 us, once per bounce: docs/estimator.md).
   void on_fused(hal::Nanos t, const Vec3& p_m, double sigma_m, double gravity_mps2,
                 double drag_per_m) noexcept;
   /// The track was lost or restarted: the bounce being measured and the samples are forgotten.
