@@ -60,4 +60,5 @@ estimator:
   drag_online: true            # estimate it from the flights (docs/tuning.md 1b); false: the prior throughout
   restitution: 0.85            # the prior; the ball's own is measured from its bounces
   restitution_online: true     # estimate it online (docs/tuning.md); false: 0.85 throughout
-  ball_radius_m: 0.02          # (m)
+  ball_radius_m: 0.02          # the prior (m): the ball centre's height above the paddle face at contact
+  radius_online: true          # estimate it from the bounces (docs/tuning.md 1c); false: the prior throughout

@@ -414,6 +414,35 @@ TEST(CfgEstimator, OnlineDragIsOnByDefaultAndItsBoundsAreValidated) {
                              {"estimator.drag_max=0.1", "estimator.drag_online=false"}));
 }
 
+TEST(CfgEstimator, OnlineRadiusIsOnByDefaultAndItsBoundsAreValidated) {
+  const Config c = load(source("cfg/sim.yaml"));
+  EXPECT_TRUE(c.estimator.radius_online);
+  EXPECT_EQ(c.estimator.radius_window, 15);
+  EXPECT_DOUBLE_EQ(c.estimator.radius_min_m, 0.005);
+  EXPECT_DOUBLE_EQ(c.estimator.radius_max_m, 0.2);
+  const std::pair<std::vector<std::string>, const char*> cases[] = {
+      {{"estimator.radius_online=maybe"}, "--set:0: estimator.radius_online: expected"},
+      {{"estimator.radius_window=0"}, "--set:0: estimator.radius_window: expected"},
+      {{"estimator.radius_window=32"}, "--set:0: estimator.radius_window: expected"},
+      {{"estimator.radius_max_m=0.3"}, "--set:0: estimator.radius_max_m: expected"},
+      {{"estimator.radius_min_m=-0.01"}, "--set:0: estimator.radius_min_m: expected"},
+      {{"estimator.radius_min_m=0.05", "estimator.radius_max_m=0.04"},
+       "--set:0: estimator.radius_min_m: expected less than estimator.radius_max_m (0.04), got "
+       "0.05"},
+      // The prior must be a value the bounds allow (reported where sim.yaml writes it).
+      {{"estimator.radius_min_m=0.025"},
+       ": estimator.ball_radius_m: expected the prior inside [estimator.radius_min_m, "
+       "estimator.radius_max_m] = [0.025, 0.2], got 0.02"},
+  };
+  for (const auto& [overrides, expected] : cases) {
+    const std::string error = error_of([&] { (void)load(source("cfg/sim.yaml"), overrides); });
+    EXPECT_NE(error.find(expected), std::string::npos) << overrides[0] << " gave: " << error;
+    EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  }
+  EXPECT_NO_THROW((void)load(source("cfg/sim.yaml"),
+                             {"estimator.radius_min_m=0.025", "estimator.radius_online=false"}));
+}
+
 TEST(CfgBase, ChainsResolvingEachBaseFromItsOwnFile) {
   const fs::path dir = scratch_dir();
   write(dir / "lab" / "middle.yaml", "base: " + source("cfg/sim.yaml") +
