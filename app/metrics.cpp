@@ -386,6 +386,8 @@ std::string to_text(const Summary& s) {
                 "  ball restitution %.3f (%s; %.0f bounces measured)\n");
   estimate_line("estimator_drag_per_m", "estimator_drag",
                 "  ball drag estimate %.4f /m (%s; %.0f flights measured)\n");
+  estimate_line("estimator_ball_radius_m", "estimator_radius",
+                "  ball radius %.4f m (%s; %.0f bounces measured)\n");
   if (const auto a = s.extra.find("stroke_acceleration_capacity_mps2"); a != s.extra.end()) {
     const auto floor = s.extra.find("restitution_floor");
     std::snprintf(buf, sizeof buf,
