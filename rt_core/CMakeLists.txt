@@ -6,6 +6,7 @@ add_library(juggler_core STATIC
   src/kinematics.cpp
   src/estimator.cpp
   src/law.cpp
+  src/reach.cpp
   src/learners.cpp
   src/monitor.cpp
   src/supervisor.cpp

@@ -14,3 +14,4 @@ juggler_add_gtest(command_limits_test SOURCES command_limits_test.cpp LIBS juggl
 # Minutes under qemu-aarch64 (long simulated flights; 100,000 random cycles): not in its run.
 juggler_label_gtest(estimator_truth_test qemu_slow)
 juggler_label_gtest(command_limits_test qemu_slow)
+juggler_add_gtest(reach_test SOURCES reach_test.cpp LIBS juggler_core juggler_cfg)
