@@ -53,6 +53,9 @@ law:
   intercept_radius_m: 0.05     # predicted miss where the intercept starts, full at twice it (m)
   intercept_min_time_s: 0.05   # floor on the intercept's time to go (s)
   intercept_descent: 1.0       # paddle descent per unit of intercept speed toward the base
+  reach_aware: true            # keep the paddle centre inside its reach; meet a ball beyond it off-centre
+  reach_margin_m: 0.02         # the centre is held this far inside its reach from the base axis (m)
+  rim_offset_m: 0.1            # a ball landing beyond the centre's reach is aimed this far off-centre (m)
 
 # The ball estimator's model of the ball above.
 estimator:

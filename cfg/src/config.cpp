@@ -109,6 +109,9 @@ void read_law(Map& m, core::LawParams& p) {
   m.optional("intercept_min_time_s", p.intercept_min_time_s,
              {.lo = 0.0, .hi = 1.0, .lo_open = true});
   m.optional("intercept_descent", p.intercept_descent, up_to(5.0));
+  m.optional("reach_aware", p.reach_aware);
+  m.optional("reach_margin_m", p.reach_margin_m, closed(0.0, 0.5));
+  m.optional("rim_offset_m", p.rim_offset_m, closed(0.0, 0.5));
   m.optional("input_hold", p.input_hold);
 }
 

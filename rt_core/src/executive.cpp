@@ -9,7 +9,8 @@
 namespace juggler::core {
 namespace {
 
-constexpr double kHomingGain = 4.0;  // 1/s: the final exponential approach to the home pose
+constexpr double kHomingGain = 4.0;     // 1/s: the final exponential approach to the home pose
+constexpr double kLandingSigmas = 2.0;  // a ball is reachable with this margin (its sigmas)
 
 std::int64_t steady_ns() noexcept {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -43,9 +44,8 @@ Executive::Executive(const RobotModel& model, const ExecutiveParams& params, hal
       ball_(ball),
       clock_(clock),
       sink_(sink) {
-  PaddleKinematics home;
-  kinematics_.paddle(model_.q_home_rad, home);
-  paddle_home_z_ = home.W_T_paddle.translation().z();
+  reach_ = paddle_reach(model_);
+  paddle_home_z_ = reach_.home_z_m;
 }
 
 void Executive::activate() noexcept {
@@ -63,6 +63,12 @@ void Executive::activate() noexcept {
   q_cmd_.setZero();
   qd_cmd_.setZero();
   limited_cycles_ = 0;
+  unreachable_balls_ = 0;
+  unreachable_landing_m_ = 0.0;
+  ball_refused_ = false;
+  refused_ = false;
+  refusal_counted_ = false;
+  rim_cycles_ = 0;
   timeouts_ = 0;
   state_gaps_ = 0;
   silent_ns_ = 0;
@@ -124,6 +130,41 @@ void Executive::check_run_mode(const hal::ArmState& state, Mode before, const Ve
   }
   settled_s_ = home_error_rad_ <= mp.home_tolerance_rad ? settled_s_ + period_s_ : 0.0;
   if (settled_s_ >= mp.home_settle_s) goal_reached_ = true;
+}
+
+bool Executive::ball_reachable(Mode before, const Vec3& paddle_p) noexcept {
+  if (before != Mode::kWaitingForBall) return true;  // judged only on a ball about to be juggled
+  const bool tracked = estimate_.health == EstimatorHealth::kTracking &&
+                       estimate_.position_m.allFinite() && estimate_.velocity_mps.allFinite();
+  const bool gone =
+      estimate_.health == EstimatorHealth::kLost || estimate_.health == EstimatorHealth::kNoTrack;
+  law::Landing land;
+  if (tracked) {
+    land = law::landing(estimate_.position_m, estimate_.velocity_mps,
+                        paddle_p.z() + ball_model_.radius_m, ball_model_.gravity_mps2);
+  }
+  if (land.time_s > 0.0) {  // a ball above the paddle: judged on its predicted landing
+    // Reachable only when the landing is within the rim's reach by twice its uncertainty: a
+    // first estimate's velocity (a few frames) can move it by centimetres, so a ball near the
+    // rim waits for a settled estimate.
+    const double d = land.point_m.norm();
+    const double sigma_m = estimate_.position_sigma_m + estimate_.velocity_sigma_mps * land.time_s;
+    const bool refused = d + kLandingSigmas * sigma_m > reach_.rim_at(paddle_p.z());
+    if (refused) unreachable_landing_m_ = d;
+    if (refused && !refused_) refusal_counted_ = false;  // a new refusal
+    refused_ = refused;
+    return !refused_;
+  }
+  // At the paddle's height, or out of the tracker's view: a ball still refused is counted now,
+  // once, on its last prediction (a first estimate's passing refusal is not).
+  if ((tracked || gone) && refused_ && !refusal_counted_) {
+    ++unreachable_balls_;
+    refusal_counted_ = true;
+    ball_refused_ = true;
+  }
+  const bool reachable = !refused_;
+  if (gone) refused_ = false;  // the next ball is judged anew
+  return reachable;
 }
 
 LimitedCommand Executive::brake() const noexcept {
@@ -213,6 +254,7 @@ bool Executive::compute(const hal::ArmState& state,
                     offset.norm() < sp.drop_radius_m;
   in.ball_dropped = seen && (estimate_.position_m.z() < paddle_home_z_ - sp.drop_height_m ||
                              offset.norm() > sp.drop_radius_m);
+  in.ball_reachable = ball_reachable(before, paddle_p);
   in.at_rest = qd_cmd_.cwiseAbs().maxCoeff() < 1e-9;
   in.dt_s = dt;
   in.end_settle_s = sp.end_settle_s;
@@ -237,11 +279,13 @@ bool Executive::compute(const hal::ArmState& state,
     case Mode::kJuggling: {
       const bool new_frame = estimate_.last_observation_stamp != held_.last_observation_stamp;
       if (!params_.law.input_hold || new_frame) held_ = estimate_;  // else: the frame's, held
-      const LawInput law_in{held_.position_m, held_.velocity_mps, paddle_p,
-                            paddle_n,         paddle_v,           paddle_home_z_};
+      ball_refused_ = false;
+      const LawInput law_in{held_.position_m, held_.velocity_mps, paddle_p, paddle_n,
+                            paddle_v,         paddle_home_z_,     reach_};
       ball_model_.restitution = estimator_.restitution();  // the online estimate, or the prior
       ball_model_.drag_per_m = estimator_.drag_per_m();    // likewise
       twist = paddle_twist(params_.law, law_in, ball_model_);
+      if (twist.rim_intercept) ++rim_cycles_;
       if (twist.task.allFinite()) qd_des = ik_.solve(twist.task, pk.J, q);
       if (!twist.task.allFinite() || !qd_des.allFinite()) {
         supervisor_.raise(Fault::kNonFiniteCommand);  // brake this cycle; HOLD from the next

@@ -87,6 +87,32 @@ Intercept intercept(const Landing& land, const Vec2& p_paddle, double radius_m,
   return out;
 }
 
+Vec2 reach_aim(const Vec2& landing_m, double reach_m, double rim_offset_m) noexcept {
+  const double d = landing_m.norm();
+  if (d <= reach_m || d < 1e-9) return landing_m;
+  return landing_m * (std::max(std::min(d - rim_offset_m, reach_m), 0.0) / d);
+}
+
+Vec2 return_tilt(const Vec2& landing_m, const Vec2& center, double v_in, double v_out,
+                 double gravity_mps2) noexcept {
+  const Vec2 back = center - landing_m;
+  const double dist = back.norm();
+  if (dist < 1e-9 || v_out <= 1e-6 || v_in + v_out <= 1e-6) return Vec2::Zero();
+  const double u = dist * gravity_mps2 / (2.0 * v_out);
+  const double theta = std::atan(u / (v_in + v_out));
+  const Vec2 h = back / dist;
+  return tilt_of_normal(Vec3(std::sin(theta) * h.x(), std::sin(theta) * h.y(), std::cos(theta)));
+}
+
+Vec2 reach_guard(const Vec2& v_xy, const Vec2& p_paddle, double reach_m) noexcept {
+  const double r = p_paddle.norm();
+  if (r < 1e-9) return v_xy;
+  const Vec2 radial = p_paddle / r;
+  const double v_r = v_xy.dot(radial);
+  const double cap = kReachGain * (reach_m - r);
+  return v_r > cap ? Vec2(v_xy + (cap - v_r) * radial) : v_xy;
+}
+
 }  // namespace law
 
 double launch_speed_for_apex(double height_m, double gravity_mps2, double drag_per_m) noexcept {
@@ -98,16 +124,28 @@ double launch_speed_for_apex(double height_m, double gravity_mps2, double drag_p
 
 namespace {
 
-// The mirror gain that makes eq. (1)'s z term reach the paddle speed the apex target needs at the
-// coming impact: u = (v_out - e v_in) / (1 + e), reached when the ball arrives at v_in.
-double regulated_mirror_gain(const LawParams& p, const LawInput& in, const BallModel& ball) {
+// The ball's speed at the coming impact (v_in, down) and the one the apex target needs after it
+// (v_out, up).
+struct ImpactSpeeds {
+  double v_in = 0.0;
+  double v_out = 0.0;
+};
+ImpactSpeeds impact_speeds(const LawParams& p, const LawInput& in, const BallModel& ball) {
   const double z_hit = in.paddle_position_m.z() + ball.radius_m;
   const double drop = std::max(in.ball_position_m.z() - z_hit, 0.0);
   const double vz = in.ball_velocity_mps.z();
-  const double v_in = std::sqrt(vz * vz + 2.0 * ball.gravity_mps2 * drop);
+  ImpactSpeeds s;
+  s.v_in = std::sqrt(vz * vz + 2.0 * ball.gravity_mps2 * drop);
   // The ball's centre to `apex_height_m` above the paddle's home, as the run summary scores it.
   const double climb = in.paddle_home_z_m + p.apex_height_m - z_hit;
-  const double v_out = launch_speed_for_apex(climb, ball.gravity_mps2, ball.drag_per_m);
+  s.v_out = launch_speed_for_apex(climb, ball.gravity_mps2, ball.drag_per_m);
+  return s;
+}
+
+// The mirror gain that makes eq. (1)'s z term reach the paddle speed the apex target needs at the
+// coming impact: u = (v_out - e v_in) / (1 + e), reached when the ball arrives at v_in.
+double regulated_mirror_gain(const LawParams& p, const LawInput& in, const BallModel& ball) {
+  const auto [v_in, v_out] = impact_speeds(p, in, ball);
   const double u = (v_out - ball.restitution * v_in) / (1.0 + ball.restitution);
   const double ln = std::log(v_in + 1.0);
   if (ln < 1e-6) return 0.0;
@@ -128,13 +166,18 @@ PaddleTwist paddle_twist(const LawParams& p, const LawInput& in, const BallModel
   Vec2 v_xy = regulated ? law::eq1_xy_implicit(p.Kp, p.Kv, pb, pp, vb)
                         : law::eq1_xy(p.Kp, p.Kv, pb, pp, vb, in.paddle_velocity_mps.head<2>());
   double vz_intercept = 0.0;
+  // The centre's reach at the paddle's height, kept a margin inside (reach-aware only).
+  const bool reach_aware = regulated && p.reach_aware;
+  const double reach_m = in.reach.centre_at(in.paddle_position_m.z()) - p.reach_margin_m;
+  law::Landing land;
   if (regulated && p.intercept && vzb < 0.0) {
     // The mirror follows the ball; a ball falling far from the paddle needs it to be met instead.
-    const law::Landing land =
-        law::landing(in.ball_position_m, in.ball_velocity_mps,
-                     in.paddle_position_m.z() + ball.radius_m, ball.gravity_mps2);
-    const law::Intercept go =
-        law::intercept(land, pp, p.intercept_radius_m, p.intercept_min_time_s);
+    land = law::landing(in.ball_position_m, in.ball_velocity_mps,
+                        in.paddle_position_m.z() + ball.radius_m, ball.gravity_mps2);
+    out.rim_intercept = reach_aware && land.time_s > 0.0 && land.point_m.norm() > reach_m;
+    law::Landing aim = land;
+    if (out.rim_intercept) aim.point_m = law::reach_aim(land.point_m, reach_m, p.rim_offset_m);
+    const law::Intercept go = law::intercept(aim, pp, p.intercept_radius_m, p.intercept_min_time_s);
     v_xy = (1.0 - go.weight) * v_xy + go.weight * go.velocity_mps;
     // Toward the base (the base frame's origin) the elbow folds at its speed limit; going down
     // at the same time lets the shoulder share the motion, and the ball falls for longer.
@@ -142,6 +185,7 @@ PaddleTwist paddle_twist(const LawParams& p, const LawInput& in, const BallModel
     const double v_radial = r_m > 1e-6 ? go.velocity_mps.dot(pp) / r_m : 0.0;
     vz_intercept = go.weight * p.intercept_descent * std::min(v_radial, 0.0);
   }
+  if (reach_aware) v_xy = law::reach_guard(v_xy, pp, reach_m);
 
   out.l_effective = regulated ? regulated_mirror_gain(p, in, ball) : p.l;
   double vz = law::eq1_z(out.l_effective, vzb) * law::z_taper(offset) + vz_intercept;
@@ -153,6 +197,11 @@ PaddleTwist paddle_twist(const LawParams& p, const LawInput& in, const BallModel
   if (regulated) {
     // Lateral damping: tilt against the ball's xy velocity (roll pushes -y, pitch pushes +x).
     theta_des += p.K_tilt_v * Vec2(vb.y(), -vb.x());
+    if (out.rim_intercept) {
+      // Met off-centre beyond the centre's reach: tilted back to send the ball to the axis.
+      const auto [v_in, v_out] = impact_speeds(p, in, ball);
+      theta_des = law::return_tilt(land.point_m, p.center, v_in, v_out, ball.gravity_mps2);
+    }
     theta_des = theta_des.cwiseMax(-p.max_tilt_rad).cwiseMin(p.max_tilt_rad);
   }
   out.theta_des = theta_des;

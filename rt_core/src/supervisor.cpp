@@ -65,7 +65,7 @@ Mode Supervisor::update(const SupervisorInputs& in, double hold_duration_s,
     case Mode::kStanding:
     case Mode::kAtHome: break;  // until the run ends (request_end) or a fault
     case Mode::kWaitingForBall:
-      if (in.ball_tracked && in.ball_in_play && !in.ball_dropped) {
+      if (in.ball_tracked && in.ball_in_play && !in.ball_dropped && in.ball_reachable) {
         mode_ = Mode::kJuggling;
         untracked_s_ = 0.0;
       }

@@ -2,6 +2,7 @@
 // stay finite and inside the limits, and the bring-up modes (hold, home, their refusals).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 
 #include "fake_hal.hpp"  // tests/support
@@ -18,10 +19,10 @@ constexpr double kDt = 1e-3;
 RobotModel iiwa7() { return testing::shipped_model("iiwa7"); }
 
 struct Rig {
-  explicit Rig(const Vec7& q0, double ball_x = 0.9)
+  explicit Rig(const Vec7& q0, double ball_x = 0.9, double floor_z = 0.22)
       : model(iiwa7()),
         arm(clock, kPeriod, hal::Vec7::from(q0)),
-        ball(clock, ball_x, 0.02, 1.0, 0.22),
+        ball(clock, ball_x, 0.02, 1.0, floor_z),
         exec(model, params, arm, ball, clock, nullptr) {
     exec.activate();
   }
@@ -89,6 +90,36 @@ TEST(Executive, JugglesAFakeBallWithoutFaults) {
   rig.run(3000);
   EXPECT_EQ(rig.exec.mode(), Mode::kJuggling);
   EXPECT_FALSE(rig.exec.faults().any());
+}
+
+// A ball predicted to land beyond the paddle rim's reach from the base axis (the model's) is
+// refused: the arm stays at home, never juggling at it, and the refusal is counted once, when
+// the ball has fallen to the paddle's height. One inside the rim's reach is juggled.
+TEST(Executive, RefusesABallLandingBeyondTheRimsReachAndStaysHome) {
+  const double rim_m = paddle_reach(iiwa7()).rim_m();
+  {
+    Rig rig(iiwa7().q_home_rad, /*ball_x=*/rim_m + 0.03, /*floor_z=*/-1.0);
+    bool juggled = false;
+    rig.run(600, [&] {  // the ball falls past the paddle's height at 0.4 s
+      juggled = juggled || rig.exec.mode() == Mode::kJuggling;
+      return false;
+    });
+    EXPECT_FALSE(juggled);
+    EXPECT_EQ(rig.exec.mode(), Mode::kWaitingForBall);
+    EXPECT_LT(rig.exec.estimate().position_m.z(), rig.exec.paddle_home_z());  // it fell past
+    EXPECT_EQ(rig.exec.unreachable_balls(), 1u);
+    EXPECT_TRUE(rig.exec.ball_refused());
+    EXPECT_NEAR(rig.exec.unreachable_landing_m(), std::hypot(rim_m + 0.03, 0.02), 0.01);
+    EXPECT_LT((rig.arm.last.q_rad.map() - rig.model.q_home_rad).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_FALSE(rig.exec.faults().any());
+  }
+  {
+    Rig rig(iiwa7().q_home_rad, /*ball_x=*/rim_m - 0.05);
+    rig.run(900, [&] { return rig.exec.mode() == Mode::kJuggling; });
+    EXPECT_EQ(rig.exec.mode(), Mode::kJuggling);
+    EXPECT_EQ(rig.exec.unreachable_balls(), 0u);
+    EXPECT_FALSE(rig.exec.ball_refused());
+  }
 }
 
 // `law.input_hold` (the paper's 20 Hz state as a zero-order hold): the law sees the estimate of

@@ -192,5 +192,91 @@ TEST(PaddleTwist, RegulatedModeDescendsOnlyWhileInterceptingTowardTheBase) {
   EXPECT_NEAR(paddle_twist(p, in, ball).task[2], paddle_twist(flat, in, ball).task[2], 1e-12);
 }
 
+// The iiwa 7's reach at the paper's pose (tests/unit/rt_core/reach_test.cpp computes it from the
+// model): centre 1.116 m from the base axis at the paddle's home height 0.194 m, rim 1.291 m.
+PaddleReach paper_reach() {
+  PaddleReach r;
+  r.shoulder_z_m = 0.3405;
+  r.arm_m = 0.799;
+  r.wrist_out_m = 0.3305;
+  r.radius_m = 0.175;
+  r.home_z_m = 0.194;
+  return r;
+}
+
+TEST(Law, ReachAimMeetsABallBeyondTheCentresReachOffCentreInsideIt) {
+  EXPECT_EQ(law::reach_aim({1.0, 0.2}, 1.096, 0.1), Vec2(1.0, 0.2));  // inside: the landing
+  const Vec2 near = law::reach_aim({1.15, 0.0}, 1.096, 0.1);          // 0.1 m short of it
+  EXPECT_NEAR(near.x(), 1.05, 1e-12);
+  EXPECT_NEAR(near.y(), 0.0, 1e-12);
+  const Vec2 far = law::reach_aim({1.2 * 0.8, 1.2 * 0.6}, 1.096, 0.1);  // pulled in to the reach
+  EXPECT_NEAR(far.norm(), 1.096, 1e-12);
+  EXPECT_NEAR(far.y() / far.x(), 0.75, 1e-12);  // along the landing's own direction
+}
+
+TEST(Law, ReturnTiltTiltsTheNormalTowardTheAxis) {
+  // Landing 0.3 m beyond the axis in +x, at 4 m/s in and 3 m/s out: u = 0.3 g / 6 = 0.4905 m/s,
+  // tilt atan(u / 7) toward -x (a pitch, no roll).
+  const Vec2 t = law::return_tilt({1.18, 0.0}, {0.88, 0.0}, 4.0, 3.0, 9.81);
+  EXPECT_NEAR(t.x(), 0.0, 1e-12);
+  EXPECT_NEAR(t.y(), -std::atan(0.3 * 9.81 / 6.0 / 7.0), 1e-12);
+  const Vec2 side = law::return_tilt({0.88, 0.3}, {0.88, 0.0}, 4.0, 3.0, 9.81);  // a +y landing
+  EXPECT_GT(side.x(), 0.0);  // rolled: the normal toward -y
+  EXPECT_NEAR(side.y(), 0.0, 1e-12);
+}
+
+TEST(Law, ReachGuardNeverCommandsTheCentreOutwardBeyondItsReach) {
+  // Well inside: untouched; near the reach: outward speed capped at kReachGain times the room;
+  // outside: pulled back in; tangential motion kept.
+  EXPECT_EQ(law::reach_guard({0.5, 0.2}, {0.88, 0.0}, 1.096), Vec2(0.5, 0.2));
+  const Vec2 near = law::reach_guard({0.5, 0.2}, {1.076, 0.0}, 1.096);
+  EXPECT_NEAR(near.x(), law::kReachGain * 0.02, 1e-12);
+  EXPECT_NEAR(near.y(), 0.2, 1e-12);
+  EXPECT_LT(law::reach_guard({0.5, 0.0}, {1.106, 0.0}, 1.096).x(), 0.0);
+  EXPECT_EQ(law::reach_guard({-0.5, 0.0}, {1.106, 0.0}, 1.096), Vec2(-0.5, 0.0));  // inward: kept
+}
+
+// A ball falling to 1.2 m from the base axis, between the centre's reach (1.116 m) and the rim's
+// (1.291 m): the intercept aims the centre inside its reach, short of the ball, and the tilt
+// target sends the ball back toward the axis.
+TEST(PaddleTwist, ARimBandLandingIsMetInsideTheReachTiltedBackTowardTheAxis) {
+  LawParams p;
+  const BallModel ball{9.81, 0.0, 0.85, 0.02};
+  LawInput in = centred_input();
+  in.paddle_position_m = {0.88, 0.0, 0.194};
+  in.paddle_home_z_m = 0.194;
+  in.reach = paper_reach();
+  in.ball_position_m = {1.2, 0.0, 1.0};
+  in.ball_velocity_mps = {0.0, 0.0, -0.1};
+  const PaddleTwist t = paddle_twist(p, in, ball);
+  EXPECT_TRUE(t.rim_intercept);
+  const double reach_m = in.reach.centre_at(0.194) - p.reach_margin_m;
+  EXPECT_NEAR(reach_m, 1.116 - 0.02, 1e-3);
+  const double time_s = (-0.1 + std::sqrt(0.01 + 2.0 * 9.81 * (1.0 - 0.214))) / 9.81;
+  // The aim: 0.1 m short of the landing at 1.2 m, inside the reach: 1.1 m pulled in to 1.096 m.
+  EXPECT_NEAR(t.task[0], (reach_m - 0.88) / time_s, 1e-9);
+  EXPECT_LT(0.88 + t.task[0] * time_s, in.reach.centre_at(0.194));
+  EXPECT_NEAR(t.task[1], 0.0, 1e-12);
+  // Tilted back: the pitch target turns the normal toward the axis (-x), more than the bowl.
+  EXPECT_LT(t.theta_des.y(), -0.02);
+  EXPECT_NEAR(t.task[4], 5.0 * t.theta_des.y(), 1e-12);  // the paddle face up now
+  EXPECT_LT(t.theta_des.y(), law::limit_accel(law::eq3_tilt_target(0.5, {0.32, 0.0}), {0.32, 0.0},
+                                              Vec2::Zero(), 0.5, 10.0)
+                                 .y());
+  // The paddle already at its reach: nothing outward.
+  in.paddle_position_m.x() = reach_m;
+  EXPECT_LE(paddle_twist(p, in, ball).task[0], 1e-12);
+  // Inside the centre's reach the intercept aims at the landing, as before.
+  in.paddle_position_m.x() = 0.88;
+  in.ball_position_m.x() = 1.05;
+  EXPECT_FALSE(paddle_twist(p, in, ball).rim_intercept);
+  EXPECT_NEAR(paddle_twist(p, in, ball).task[0], 0.17 / time_s, 1e-9);
+  // Not reach-aware: the old intercept, under the ball wherever it lands.
+  p.reach_aware = false;
+  in.ball_position_m.x() = 1.2;
+  EXPECT_FALSE(paddle_twist(p, in, ball).rim_intercept);
+  EXPECT_NEAR(paddle_twist(p, in, ball).task[0], 0.32 / time_s, 1e-9);
+}
+
 }  // namespace
 }  // namespace juggler::core

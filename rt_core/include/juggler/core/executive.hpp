@@ -15,6 +15,7 @@
 #include "juggler/core/law.hpp"
 #include "juggler/core/monitor.hpp"
 #include "juggler/core/params.hpp"
+#include "juggler/core/reach.hpp"
 #include "juggler/core/supervisor.hpp"
 #include "juggler/hal/interfaces.hpp"
 #include "juggler/hal/telemetry.hpp"
@@ -81,6 +82,19 @@ class Executive {
   void replace_limiter_for_test(const JointLimiter& limiter) noexcept { limiter_ = limiter; }
   /// The paddle centre's height at the home pose (m).
   [[nodiscard]] double paddle_home_z() const noexcept { return paddle_home_z_; }
+  /// The paddle's reach from the base axis, from the robot model at start-up.
+  [[nodiscard]] const PaddleReach& reach() const noexcept { return reach_; }
+  /// Balls refused as unreachable: while waiting for a ball, a tracked ball whose predicted
+  /// landing point (at the paddle's height) lies beyond the paddle rim's reach (the arm stays at
+  /// home; it juggles the ball once a landing is within reach), counted when such a ball falls
+  /// to the paddle's height still refused.
+  [[nodiscard]] std::uint64_t unreachable_balls() const noexcept { return unreachable_balls_; }
+  /// The last refused ball's predicted landing distance from the base axis (m; 0 if none).
+  [[nodiscard]] double unreachable_landing_m() const noexcept { return unreachable_landing_m_; }
+  /// The last ball counted as unreachable was, and nothing was juggled since.
+  [[nodiscard]] bool ball_refused() const noexcept { return ball_refused_; }
+  /// Cycles of the juggle whose falling ball was met off-centre beyond the centre's reach.
+  [[nodiscard]] std::uint64_t rim_intercept_cycles() const noexcept { return rim_cycles_; }
   /// Cycles whose command left a limit flag set (velocity, acceleration or position scaling).
   [[nodiscard]] std::uint64_t limited_cycles() const noexcept { return limited_cycles_; }
   [[nodiscard]] std::uint64_t timeouts() const noexcept { return timeouts_; }
@@ -120,6 +134,9 @@ class Executive {
   void check_run_mode(const hal::ArmState& state, Mode before, const Vec7& q) noexcept;
   [[nodiscard]] bool plausible_robot_history(const Vec7& q1, const Vec7& q0) const noexcept;
   LimitedCommand brake() const noexcept;
+  /// While waiting for a ball: false for a tracked ball predicted to land beyond the paddle
+  /// rim's reach (counted, the landing distance kept); true otherwise.
+  [[nodiscard]] bool ball_reachable(Mode before, const Vec3& paddle_p) noexcept;
 
   ExecutiveParams params_;
   double period_s_;
@@ -152,6 +169,13 @@ class Executive {
       held_{};  // what the law sees (`LawParams::input_hold`: the estimate at the last frame)
   hal::CycleRecord record_{};
   double paddle_home_z_ = 0.0;
+  PaddleReach reach_{};
+  std::uint64_t unreachable_balls_ = 0;
+  double unreachable_landing_m_ = 0.0;
+  bool ball_refused_ = false;
+  bool refused_ = false;          // the ball now judged is refused
+  bool refusal_counted_ = false;  // ... and was counted (it reached the paddle's height)
+  std::uint64_t rim_cycles_ = 0;
   std::uint64_t limited_cycles_ = 0;
   std::uint64_t timeouts_ = 0;
   Vec7 q_start_ = Vec7::Constant(std::numeric_limits<double>::quiet_NaN());

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include "juggler/core/params.hpp"
+#include "juggler/core/reach.hpp"
 #include "juggler/core/robot_model.hpp"
 
 namespace juggler::core {
@@ -72,6 +73,25 @@ struct Intercept {
 [[nodiscard]] Intercept intercept(const Landing& land, const Vec2& p_paddle, double radius_m,
                                   double min_time_s) noexcept;
 
+/// Where the paddle centre aims for a ball landing at `landing_m` (xy, base frame) when the
+/// centre may go at most `reach_m` from the base axis: the landing point itself inside
+/// `reach_m`; beyond it, the point `rim_offset_m` short of it toward the base axis, pulled in to
+/// `reach_m` if still beyond, so the ball lands off-centre on the paddle's outer part.
+[[nodiscard]] Vec2 reach_aim(const Vec2& landing_m, double reach_m, double rim_offset_m) noexcept;
+
+/// The (roll, pitch) that sends a ball landing at `landing_m` back to `center`: the normal
+/// tilted toward the axis by atan(u / (v_in + v_out)), u = |center - landing| g / (2 v_out) the
+/// horizontal speed that covers the distance in the flight to the apex and back, the ball
+/// arriving at `v_in` and leaving at `v_out` along the normal (frictionless, small tilt).
+[[nodiscard]] Vec2 return_tilt(const Vec2& landing_m, const Vec2& center, double v_in, double v_out,
+                               double gravity_mps2) noexcept;
+
+/// Caps the outward radial part of the paddle's xy velocity `v_xy` at the paddle's xy position
+/// `p_paddle` so its centre settles at `reach_m` from the base axis, never beyond:
+/// v_radial <= kReachGain (reach_m - |p_paddle|) (pulls it back in when it is outside).
+inline constexpr double kReachGain = 10.0;  // 1/s
+[[nodiscard]] Vec2 reach_guard(const Vec2& v_xy, const Vec2& p_paddle, double reach_m) noexcept;
+
 /// The paddle's current (roll, pitch) = (theta_x, theta_y) from its face normal, independent of
 /// the free rotation about the normal: n = Ry(theta_y) Rx(theta_x) z.
 [[nodiscard]] Vec2 tilt_of_normal(const Vec3& normal) noexcept;
@@ -86,6 +106,7 @@ struct LawInput {
   Vec3 paddle_normal;        ///< unit face normal, world frame
   Vec3 paddle_velocity_mps;  ///< measured (paper mode) linear velocity of the paddle centre
   double paddle_home_z_m;    ///< the paddle's height at the home pose
+  PaddleReach reach{};       ///< the robot model's; the default reaches everywhere
 };
 
 /// The paddle's 5-D task velocity: linear (x, y, z) m/s and angular (x, y) rad/s, world frame.
@@ -93,6 +114,9 @@ struct PaddleTwist {
   Vec5 task = Vec5::Zero();
   Vec2 theta_des = Vec2::Zero();  ///< tilt target after Algorithm 1 (roll, pitch)
   double l_effective = 0.0;       ///< the mirror gain used this cycle
+  /// The falling ball's predicted landing is beyond the centre's reach: met off-centre
+  /// (reach-aware)
+  bool rim_intercept = false;
 };
 
 /// The ball as the law's apex regulation models it (`LawMode::kRegulated` only).

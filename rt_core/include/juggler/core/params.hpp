@@ -34,6 +34,13 @@ struct LawParams {
   double intercept_min_time_s = 0.05;  ///< floor on the intercept's time to go (s)
   /// Descent per unit of the intercept's speed toward the base (retreating is elbow-bound)
   double intercept_descent = 1.0;
+  /// Reach-aware (docs/tuning.md section 4b): the paddle centre's commanded motion stays inside
+  /// its reach from the base axis (the robot model's, `PaddleReach`), and a ball landing beyond it
+  /// but within the rim's is met off-centre, the paddle tilted to send it back to the axis.
+  bool reach_aware = true;
+  double reach_margin_m = 0.02;  ///< the centre is held this far inside its reach (m)
+  /// A ball landing beyond the centre's reach is aimed to land this far off-centre (m)
+  double rim_offset_m = 0.1;
   // --- both modes ---
   /// The law sees the ball estimate as it was at the last accepted camera frame, held until the
   /// next one (a zero-order hold, as the paper's 20 Hz ball state in Drake); false: the estimate

@@ -89,7 +89,10 @@ struct SupervisorInputs {
   bool ball_tracked = false;       ///< the estimator has a fresh, healthy track
   bool ball_in_play = false;       ///< the ball is above the paddle and within reach
   bool ball_dropped = false;       ///< below the drop height or outside the drop radius
-  bool at_rest = false;            ///< the command's joint velocity is zero
+  /// The ball's predicted landing is within the paddle rim's reach: a ball that is not is never
+  /// juggled at (WAITING_FOR_BALL waits on).
+  bool ball_reachable = true;
+  bool at_rest = false;  ///< the command's joint velocity is zero
   double dt_s = 0.0;
   double end_settle_s = 0.2;  ///< an orderly end holds at rest this long before STOP
 };
