@@ -114,6 +114,7 @@ const char* to_string(EndReason r) noexcept {
     case EndReason::kStalled: return "stalled";
     case EndReason::kNoBall: return "no_ball";
     case EndReason::kHomeNotReached: return "home_not_reached";
+    case EndReason::kUnreachable: return "unreachable";
   }
   return "none";
 }
@@ -278,7 +279,7 @@ struct JsonReader {
     if (x == nullptr) return;
     const std::string name = x->get<std::string>();
     for (EndReason r : {EndReason::kDropped, EndReason::kCarried, EndReason::kStalled,
-                        EndReason::kNoBall, EndReason::kHomeNotReached}) {
+                        EndReason::kNoBall, EndReason::kHomeNotReached, EndReason::kUnreachable}) {
       if (name == to_string(r)) v = r;
     }
     if (v == EndReason::kNone) throw std::runtime_error("unknown end_reason \"" + name + "\"");
@@ -334,15 +335,17 @@ std::string to_text(const Summary& s) {
                         : hold && s.interrupted                      ? "Interrupted; held still"
                         : hold                                       ? "Held still"
                         : s.end_reason == EndReason::kHomeNotReached ? "HOME NOT REACHED"
-                        : home && s.interrupted                      ? "Interrupted; not at home"
-                        : home                                       ? "At home"
-                        : s.end_reason == EndReason::kDropped        ? "DROPPED"
-                        : s.end_reason == EndReason::kCarried        ? "CARRIED (not juggling)"
-                        : s.end_reason == EndReason::kStalled        ? "STALLED (not juggling)"
-                        : s.end_reason == EndReason::kNoBall         ? "NO BALL seen"
-                        : s.interrupted && s.hits == 0 ? "Interrupted; not juggling yet"
-                        : s.interrupted                ? "Interrupted; juggling held"
-                                                       : "Juggling held";
+                        : s.end_reason == EndReason::kUnreachable
+                            ? "UNREACHABLE ball (not juggled at)"
+                        : home && s.interrupted               ? "Interrupted; not at home"
+                        : home                                ? "At home"
+                        : s.end_reason == EndReason::kDropped ? "DROPPED"
+                        : s.end_reason == EndReason::kCarried ? "CARRIED (not juggling)"
+                        : s.end_reason == EndReason::kStalled ? "STALLED (not juggling)"
+                        : s.end_reason == EndReason::kNoBall  ? "NO BALL seen"
+                        : s.interrupted && s.hits == 0        ? "Interrupted; not juggling yet"
+                        : s.interrupted                       ? "Interrupted; juggling held"
+                                                              : "Juggling held";
   std::snprintf(buf, sizeof buf,
                 "%s after %.1f s %s (%.1f s wall, %.1fx real time), final mode %s\n", verdict,
                 ended && faults == 0 ? s.time_to_end_s : s.sim_time_s,

@@ -53,6 +53,9 @@ enum class EndReason : std::uint8_t {
   kStalled,  ///< a flight after the settle time rose less than half the target apex (a dribble)
   kNoBall,   ///< the run reached its end without a single ball sample accepted (never in sim)
   kHomeNotReached,  ///< `home`: the run reached its duration before the arm settled at home
+  /// The ball was refused before any juggle: its predicted landing lay beyond the paddle rim's
+  /// reach from the base axis (the arm stayed at home), and it then fell (a drop, relabelled)
+  kUnreachable,
 };
 [[nodiscard]] const char* to_string(EndReason r) noexcept;
 

@@ -376,6 +376,10 @@ Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end,
   sum.extra["estimator_drag_online"] = de.online ? 1.0 : 0.0;
   sum.extra["balls_lost"] = executive.supervisor().balls_lost();
   sum.extra["limited_cycles"] = static_cast<double>(executive.limited_cycles());
+  sum.extra["reach_centre_m"] = executive.reach().centre_m();
+  sum.extra["reach_rim_m"] = executive.reach().rim_m();
+  sum.extra["unreachable_balls"] = static_cast<double>(executive.unreachable_balls());
+  sum.extra["rim_intercept_cycles"] = static_cast<double>(executive.rim_intercept_cycles());
   sum.extra["alloc_guard_active"] = core::alloc::hooked() ? 1.0 : 0.0;
   sum.extra["realtime_fifo"] = ran_fifo ? 1.0 : 0.0;
   sum.extra["telemetry_recorded"] = static_cast<double>(telemetry.recorded());
@@ -410,6 +414,18 @@ bool report_telemetry(const TelemetryPipeline& telemetry, const TelemetryLog* lo
                  log->csv_path().c_str());
   }
   return replay::write_replay(options.log_dir, config, period_s);
+}
+
+// The one line of a ball refused as unreachable.
+std::string unreachable_line(const core::Executive& executive) {
+  const core::PaddleReach& r = executive.reach();
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "unreachable ball: predicted to land %.3f m from the base axis, beyond the paddle "
+                "rim's reach of %.3f m (centre %.3f m + radius %.3f m at its home height %.3f m); "
+                "not juggled at",
+                executive.unreachable_landing_m(), r.rim_m(), r.centre_m(), r.radius_m, r.home_z_m);
+  return buf;
 }
 
 // The exit status (juggler/common/exit_codes.hpp), with its one-line reasons on stderr; a run that
@@ -459,6 +475,11 @@ int exit_status_of(Summary& sum, const LoopEnd& end, const core::Executive& exec
                  sum.sim_time_s, deployment.ball_source_description().c_str());
   } else if (sum.end_reason != EndReason::kNone) {
     status = common::kExitDropped;  // a verdict: a drop, a carry or a stall
+    if (sum.end_reason == EndReason::kDropped && executive.ball_refused()) {
+      // Never juggled at: the drop is the refusal's, not the law's.
+      sum.end_reason = EndReason::kUnreachable;
+      std::fprintf(stderr, "juggler: %s\n", unreachable_line(executive).c_str());
+    }
   } else if (sum.interrupted) {
     status = common::kExitInterrupted;
   }

@@ -2,7 +2,8 @@
 # What counts as juggling, on the real binary and plant: a carried tennis ball (the arm without
 # joint armature) and a dribble at a poor-sensing corner end the run like a drop (exit 1,
 # end_reason in the summary), and neither passes as juggling; the same tennis ball on the shipped
-# arm, whose restitution the estimator measures, is juggled.
+# arm, whose restitution the estimator measures, is juggled; a start beyond the paddle rim's reach
+# is refused as unreachable.
 # The same checks and bounds run against either engine (ENGINE: simbody, the default, or mujoco).
 # usage: verdict_test.sh JUGGLER SOURCE_DIR WORK_DIR [ENGINE]
 set -u
@@ -63,6 +64,19 @@ run --config "$src/cfg/sim.yaml" --duration 12 --quiet --summary "$work/ok.json"
 st=$?
 [ $st -eq 0 ] || { echo "FAIL default juggle: exit $st"; fail=1; }
 grep -q '"end_reason": null' "$work/ok.json" || { echo "FAIL default juggle has an end_reason"; fail=1; }
+
+# A start beyond the paddle rim's reach from the base axis (1.40 m: beyond it at any height of
+# the iiwa 7's paddle) is refused with one line and ends as unreachable, not as a drop.
+run --config "$src/cfg/sim.yaml" --duration 3 --quiet --summary "$work/far.json" \
+  --set 'sim.ball.start_position=[1.40,0.0,1.0]' > "$work/far.txt" 2> "$work/far.err"
+st=$?
+reason=$(field "$work/far.json" end_reason)
+if [ $st -eq 1 ] && [ "$reason" = unreachable ] && [ "$(grep -c 'unreachable ball: predicted to land 1.4' "$work/far.err")" = 1 ] \
+  && grep -q UNREACHABLE "$work/far.txt"; then
+  echo "ok   start beyond the rim's reach: refused, $(cat "$work/far.err" | grep unreachable)"
+else
+  echo "FAIL start beyond the rim's reach: exit $st, end_reason $reason"; cat "$work/far.err"; fail=1
+fi
 
 [ $fail -eq 0 ] && echo "verdict_test: all checks passed"
 exit $fail

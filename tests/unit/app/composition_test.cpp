@@ -22,6 +22,7 @@
 #include "deployments.hpp"
 #include "fake_hal.hpp"
 #include "juggler/cfg/config.hpp"
+#include "juggler/core/reach.hpp"
 #include "juggler/platform/realtime.hpp"
 #include "juggler/sim/deployment.hpp"
 #include "run.hpp"
@@ -358,6 +359,51 @@ TEST(Composition, AHomeThatDoesNotSettleInTimeIsAVerdict) {
   EXPECT_EQ(r.summary.end_reason, EndReason::kHomeNotReached);
   EXPECT_EQ(r.summary.extra.at("home_reached"), 0.0);
   EXPECT_NE(to_text(r.summary).find("HOME NOT REACHED"), std::string::npos);
+}
+
+// Issue 19, reach: a start predicted to land beyond the paddle rim's reach from the base axis
+// (from the model) is refused, the arm left at home, and ends as `unreachable`, not `dropped`;
+// one between the centre's reach and the rim's is met off-centre and juggled.
+std::string start_at(double r_m) {
+  return "sim.ball.start_position=[" + std::to_string(r_m) + ",0.0,1.0]";
+}
+
+TEST(Composition, AStartBeyondTheRimsReachIsRefusedAsUnreachable) {
+  const cfg::DeploymentRegistry registry = standard_deployments();
+  RunOptions options;
+  options.duration_s = 3.0;
+  options.progress = false;
+  const core::PaddleReach reach =
+      core::paddle_reach(cfg::load_config(kSimYaml, {}, registry).robot);
+  const cfg::Config config = cfg::load_config(kSimYaml, {start_at(reach.rim_m() + 0.05)}, registry);
+  const RunResult r = run(config, registry, options);
+  EXPECT_EQ(r.exit_status, common::kExitDropped);
+  EXPECT_EQ(r.summary.end_reason, EndReason::kUnreachable);
+  EXPECT_EQ(r.summary.hits, 0U);
+  EXPECT_LT(r.summary.sim_time_s, 1.0);  // ended when the ball fell past
+  EXPECT_EQ(r.summary.extra.at("unreachable_balls"), 1.0);
+  EXPECT_NEAR(r.summary.extra.at("reach_rim_m"), reach.rim_m(), 1e-9);
+  EXPECT_LT(r.summary.max_joint_velocity_ratio, 1e-6);  // the arm never moved toward it
+  EXPECT_NE(to_text(r.summary).find("UNREACHABLE"), std::string::npos);
+  EXPECT_NE(to_json(r.summary).find("\"end_reason\": \"unreachable\""), std::string::npos);
+  EXPECT_EQ(summary_from_json(to_json(r.summary)).end_reason, EndReason::kUnreachable);
+}
+
+TEST(Composition, ARimBandStartIsMetOffCentreAndJuggled) {
+  const cfg::DeploymentRegistry registry = standard_deployments();
+  RunOptions options;
+  options.duration_s = 4.0;
+  options.progress = false;
+  const core::PaddleReach reach =
+      core::paddle_reach(cfg::load_config(kSimYaml, {}, registry).robot);
+  const cfg::Config config =
+      cfg::load_config(kSimYaml, {start_at(reach.centre_m() + 0.04)}, registry);
+  const RunResult r = run(config, registry, options);
+  EXPECT_EQ(r.exit_status, common::kExitOk);
+  EXPECT_EQ(r.summary.end_reason, EndReason::kNone);
+  EXPECT_GE(r.summary.hits, 5U);
+  EXPECT_GT(r.summary.extra.at("rim_intercept_cycles"), 0.0);
+  EXPECT_EQ(r.summary.limit_violations, 0U);
 }
 
 TEST(Composition, RealtimeTryWarnsAndRunsEnforceRefusesWithOneLine) {
