@@ -15,6 +15,7 @@
 
 #include "juggler/common/cli.hpp"
 #include "juggler/common/files.hpp"
+#include "juggler/core/reach.hpp"
 #include "juggler/episodes/draws.hpp"
 #include "juggler/episodes/fmt.hpp"
 #include "juggler/episodes/pool.hpp"
@@ -32,11 +33,13 @@ struct Meta {
   std::string name;
   std::uint64_t episodes = 0;
   double target_apex_m = 0.5;
+  ReachBands reach;  ///< the paddle's reach from the robot model (0: unknown)
 };
 
 std::string meta_text(const Meta& m) {
   return "name=" + m.name + "\nepisodes=" + std::to_string(m.episodes) +
-         "\ntarget_apex_m=" + fmt(m.target_apex_m) + "\n";
+         "\ntarget_apex_m=" + fmt(m.target_apex_m) + "\nreach_centre_m=" + fmt(m.reach.centre_m) +
+         "\nreach_rim_m=" + fmt(m.reach.rim_m) + "\n";
 }
 
 Meta read_meta(const std::string& dir) {
@@ -50,6 +53,8 @@ Meta read_meta(const std::string& dir) {
     if (k == "name") m.name = v;
     if (k == "episodes") m.episodes = std::stoull(v);
     if (k == "target_apex_m") m.target_apex_m = std::stod(v);
+    if (k == "reach_centre_m") m.reach.centre_m = std::stod(v);
+    if (k == "reach_rim_m") m.reach.rim_m = std::stod(v);
   }
   return m;
 }
@@ -60,7 +65,8 @@ void write_tables(const std::string& dir, const Meta& meta, std::vector<EpisodeR
     return a.episode.index < b.episode.index;
   });
   common::write_text(dir + "/episodes.csv", episodes_csv(rows));
-  common::write_text(dir + "/summary.md", campaign_summary_md(meta.name, meta.target_apex_m, rows));
+  common::write_text(dir + "/summary.md",
+                     campaign_summary_md(meta.name, meta.target_apex_m, rows, meta.reach));
 }
 
 bool parse_shard(const std::string& text, std::uint64_t& k, std::uint64_t& n) {
@@ -381,7 +387,8 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
     r.command = commands[i];
     rows.push_back(std::move(r));
   }
-  Meta meta{spec.name, spec.episodes, base.law.apex_height_m};
+  const core::PaddleReach reach = core::paddle_reach(base.robot);
+  Meta meta{spec.name, spec.episodes, base.law.apex_height_m, {reach.centre_m(), reach.rim_m()}};
   common::write_text(out_dir + "/campaign.meta", meta_text(meta));
   write_tables(out_dir, meta, rows);
   if (rows.size() < shard.size()) {
@@ -396,10 +403,12 @@ int campaign_main(int argc, char** argv, const cfg::DeploymentRegistry& deployme
                  rows.size(), shard.size(), out_dir.c_str(), resume_line.c_str());
     return common::kExitInterrupted;
   }
+  std::size_t unreachable = 0;
+  for (const EpisodeResult& r : rows) unreachable += r.end_reason == "unreachable" ? 1 : 0;
   std::printf(
-      "campaign %s: %zu of %zu episodes juggling to the end; wrote %s/episodes.csv and "
-      "summary.md\n",
-      spec.name.c_str(), ok, rows.size(), out_dir.c_str());
+      "campaign %s: %zu of %zu episodes juggling to the end (%zu refused as unreachable); wrote "
+      "%s/episodes.csv and summary.md\n",
+      spec.name.c_str(), ok, rows.size(), unreachable, out_dir.c_str());
   return common::kExitOk;
 }
 

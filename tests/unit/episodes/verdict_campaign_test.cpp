@@ -295,5 +295,41 @@ TEST(Campaign, WilsonIntervalMatchesHandComputedValues) {
   EXPECT_NEAR(hi, 0.2775, 1e-3);
 }
 
+// Issue 19, reach: the summary counts a draw refused as unreachable apart from the law's
+// failures, and splits the starts by their distance from the base axis against the reach.
+TEST(Campaign, SummarySplitsByReachAndLeavesUnreachableDrawsOutOfTheRate) {
+  auto row = [](double x, bool ok, const char* reason) {
+    episodes::EpisodeResult r;
+    r.episode.sets = {{"sim.ball.start_position", "[" + std::to_string(x) + ", 0.1, 1]"}};
+    r.success = ok;
+    r.end_reason = reason;
+    r.time_to_end_s = 60.0;
+    return r;
+  };
+  const std::vector<episodes::EpisodeResult> rows = {
+      row(0.9, true, "none"),         row(1.0, true, "none"),     row(1.05, false, "dropped"),
+      row(1.15, true, "none"),        row(1.2, false, "dropped"), row(1.35, false, "unreachable"),
+      row(1.37, false, "unreachable")};
+  EXPECT_NEAR(episodes::start_distance_m(rows[0].episode), std::hypot(0.9, 0.1), 1e-6);
+  const std::string md = episodes::campaign_summary_md("t", 0.5, rows, {1.116, 1.291});
+  // Headline: 3 of the 5 not refused; all 7 beside it.
+  EXPECT_NE(md.find("Success (juggling to the end): 3 of 5 = 60.0 %"), std::string::npos) << md;
+  EXPECT_NE(md.find("2 predicted to land beyond the paddle rim's reach"), std::string::npos);
+  EXPECT_NE(md.find("over all 3 of 7"), std::string::npos);
+  EXPECT_NE(md.find("| inside the paddle centre's reach: 0-1.116 m | 3 | 2 of 3 = 66.7 %"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| beyond it, within the rim's: 1.116-1.291 m | 2 | 1 of 2 = 50.0 %"),
+            std::string::npos);
+  EXPECT_NE(md.find("| beyond the rim's reach: 1.291 m and over | 2 | - | 2 |"), std::string::npos);
+  EXPECT_NE(md.find("Success over the starts inside the centre's reach: 2 of 3"),
+            std::string::npos);
+  // The worst episodes are the law's: no unreachable draw among them.
+  EXPECT_EQ(md.find("| 0 | unreachable"), std::string::npos);
+  // Without a reach (or without drawn starts) no split.
+  EXPECT_EQ(episodes::campaign_summary_md("t", 0.5, rows).find("By the start's distance"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace juggler::app
