@@ -18,6 +18,9 @@ law:
   intercept_radius_m: 0.07
   intercept_min_time_s: 0.08
   intercept_descent: 0.5
+  reach_aware: false
+  reach_margin_m: 0.03
+  rim_offset_m: 0.08
 ik:
   damping: 0.03
   damping_max: 0.25

@@ -171,6 +171,9 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_DOUBLE_EQ(c.law.intercept_radius_m, 0.07);
   EXPECT_DOUBLE_EQ(c.law.intercept_min_time_s, 0.08);
   EXPECT_DOUBLE_EQ(c.law.intercept_descent, 0.5);
+  EXPECT_FALSE(c.law.reach_aware);
+  EXPECT_DOUBLE_EQ(c.law.reach_margin_m, 0.03);
+  EXPECT_DOUBLE_EQ(c.law.rim_offset_m, 0.08);
   EXPECT_DOUBLE_EQ(c.ik.damping, 0.03);
   EXPECT_DOUBLE_EQ(c.ik.damping_max, 0.25);
   EXPECT_DOUBLE_EQ(c.ik.manipulability_min, 0.006);
