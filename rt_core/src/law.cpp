@@ -167,8 +167,9 @@ PaddleTwist paddle_twist(const LawParams& p, const LawInput& in, const BallModel
                         : law::eq1_xy(p.Kp, p.Kv, pb, pp, vb, in.paddle_velocity_mps.head<2>());
   double vz_intercept = 0.0;
   // The centre's reach at the paddle's height, kept a margin inside (reach-aware only).
-  const bool reach_aware = regulated && p.reach_aware;
+  // (None at a height no face-up paddle reaches, which the kinematics never give: no guard then.)
   const double reach_m = in.reach.centre_at(in.paddle_position_m.z()) - p.reach_margin_m;
+  const bool reach_aware = regulated && p.reach_aware && reach_m > 0.0;
   law::Landing land;
   if (regulated && p.intercept && vzb < 0.0) {
     // The mirror follows the ball; a ball falling far from the paddle needs it to be met instead.
