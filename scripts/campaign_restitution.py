@@ -27,6 +27,7 @@ def main() -> int:
     ap.add_argument("episodes_csv")
     ap.add_argument("--bound", type=float, default=None)
     a = ap.parse_args()
+    rows = campaign_table.read_rows(a.episodes_csv, "restitution_estimate", "campaign_restitution")
     if a.bound is None:
         first = os.path.join(os.path.dirname(os.path.abspath(a.episodes_csv)), "episodes",
                              "000000.json")
@@ -37,7 +38,6 @@ def main() -> int:
             print(f"campaign_restitution: no restitution_floor in {first}: give --bound",
                   file=sys.stderr)
             return 64
-    rows = campaign_table.read_rows(a.episodes_csv, "restitution_estimate", "campaign_restitution")
     edges = sorted({0.0, a.bound, a.bound + 0.05, 0.6, 0.7, 0.8, math.inf})
     bands = [(lo, hi) for lo, hi in zip(edges, edges[1:]) if hi > lo]
     counts = {b: [0, 0] for b in bands}
