@@ -7,4 +7,4 @@ seed: 1                        # the campaign's seed: episode i's draws depend o
 duration_s: 60                 # simulated seconds per episode
 draw:                          # each a number (fixed) or [lo, hi] (uniform)
   start_radius_m: [0.0, 0.5]   # horizontal distance from law.center, uniform over the disk's area
-  start_height_m: [0.9, 1.2]   # start height in the base frame (m); the paddle is at 0.19 m
+  start_height_m: [0.9, 1.2]   # start height in the base frame (m); the paddle is at 0.35 m

@@ -912,7 +912,14 @@ def case_realtime(run):
 # ---- Bring-up modes (issue 18, item 1): hold, home, and the refusals, judged on the plant's own
 # figures (the emulator's summary: where its joints started and went, what it applied).
 
-HOME_Q = [0.0, 1.0471975511965976, 0.0, -1.5707963267948966, 0.0, -1.0471975511965976, 0.0]  # iiwa7
+def model_home_q(src):
+    """The iiwa 7 model file's home pose (`home_q_rad`): the pose the mode cases start from."""
+    with open(os.path.join(src, "cfg", "robots", "iiwa7.yaml")) as f:
+        m = re.search(r"^home_q_rad: \[([^]]*)\]", f.read(), re.M)
+    return [float(v) for v in m.group(1).split(",")]
+
+
+HOME_Q = model_home_q(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 
 
 def start_q(offsets):
