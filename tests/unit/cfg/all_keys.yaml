@@ -26,6 +26,7 @@ ik:
   damping_max: 0.25
   manipulability_min: 0.006
   K_null: 2.5
+  stroke_synergy: false
   position_margin_rad: 0.05
   velocity_scale: 0.9
   acceleration_scale: 0.8
