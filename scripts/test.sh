@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite: install what is missing, build the release and the ASan+UBSan presets,
 # run every test in both (the two-process hardware-in-the-loop runs, label `hil`, in release only:
-# they run in real time and ASan slows both processes several times; the SocketCAN tests inside the
+# they run in real time and ASan slows both processes several times; likewise the hostile FRI
+# controller's suite, label `hostile`, about 130 s under ASan, whose codec paths the FRI fuzzers
+# below cover under ASan+UBSan (kept out to hold the whole run under 50 minutes); the SocketCAN tests inside the
 # qemu VM, label `vm`, in release only, after the other release tests, the closed loop over vcan
 # among them; label `vm_closed_loop`, a Simbody measurement in the VM, is not run here; the Debian
 # package built, installed into a fresh Debian 12 root and run there, label `package`, in release
@@ -21,7 +23,7 @@ for preset in release asan; do
   cmake --build --preset "$preset" -j "$jobs"
   echo "=== $preset: test"
   if [ "$preset" = asan ]; then
-    ctest --preset "$preset" -j "$jobs" --timeout 900 -LE 'hil|vm|package'
+    ctest --preset "$preset" -j "$jobs" --timeout 900 -LE 'hil|vm|package|hostile'
   else
     ctest --preset "$preset" -j "$jobs" --timeout 900 -LE vm
     echo "=== $preset: the SocketCAN tests in the VM (label vm)"
