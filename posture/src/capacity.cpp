@@ -163,11 +163,17 @@ Capacity vertical_capacity(const core::RobotModel& model, const core::Kinematics
   Eigen::MatrixXd A(rows, 1 + k);
   Eigen::VectorXd b(rows);
   Capacity out;
+  Vec7 qdd_max, qd_max;
+  std::vector<std::string> row_names(static_cast<std::size_t>(rows));
   for (int j = 0; j < kN; ++j) {
-    const core::Joint& joint = model.joints[static_cast<std::size_t>(j)];
+    const auto i = static_cast<std::size_t>(j);
+    const core::Joint& joint = model.joints[i];
+    qdd_max[j] = joint.qdd_max_rad_s2;
+    qd_max[j] = joint.qd_max_rad_s;
     A.row(2 * j) = basis.row(j);
     A.row(2 * j + 1) = -basis.row(j);
-    b[2 * j] = b[2 * j + 1] = joint.qdd_max_rad_s2;
+    b[2 * j] = b[2 * j + 1] = qdd_max[j];
+    row_names[2 * i] = row_names[2 * i + 1] = row_name(j, "qdd");
     if (!options.torque_rows) continue;
     const double g = dyn.holding_torque_Nm[j];
     if (std::abs(g) > joint.tau_max_Nm) return out;  // gravity alone exceeds the limit
@@ -176,15 +182,7 @@ Capacity vertical_capacity(const core::RobotModel& model, const core::Kinematics
     A.row(2 * kN + 2 * j + 1) = -row;
     b[2 * kN + 2 * j] = joint.tau_max_Nm - g;
     b[2 * kN + 2 * j + 1] = joint.tau_max_Nm + g;
-  }
-  std::vector<std::string> row_names(static_cast<std::size_t>(rows));
-  for (int j = 0; j < kN; ++j) {
-    row_names[static_cast<std::size_t>(2 * j)] = row_names[static_cast<std::size_t>(2 * j + 1)] =
-        row_name(j, "qdd");
-    if (options.torque_rows) {
-      row_names[static_cast<std::size_t>(2 * kN + 2 * j)] =
-          row_names[static_cast<std::size_t>(2 * kN + 2 * j + 1)] = row_name(j, "tau");
-    }
+    row_names[2 * kN + 2 * i] = row_names[2 * kN + 2 * i + 1] = row_name(j, "tau");
   }
   Eigen::VectorXd c = Eigen::VectorXd::Zero(1 + k);
   c[0] = 1.0;
@@ -200,22 +198,14 @@ Capacity vertical_capacity(const core::RobotModel& model, const core::Kinematics
   const LpResult& side = up.value <= down.value ? up : down;
   out.direction = basis * side.x / side.x[0];
 
-  Vec7 limit;
-  for (int j = 0; j < kN; ++j) limit[j] = model.joints[static_cast<std::size_t>(j)].qdd_max_rad_s2;
-  out.minimum_norm_mps2 = 1.0 / (y0.array() / limit.array()).abs().maxCoeff();
-  const Eigen::Matrix<double, kN, kN> W = limit.array().square().matrix().asDiagonal();
+  out.minimum_norm_mps2 = 1.0 / (y0.array() / qdd_max.array()).abs().maxCoeff();
+  const Eigen::Matrix<double, kN, kN> W = qdd_max.array().square().matrix().asDiagonal();
   const Vec7 yw = W * J5.transpose() * (J5 * W * J5.transpose()).ldlt().solve(unit_z);
-  out.limit_weighted_mps2 = 1.0 / (yw.array() / limit.array()).abs().maxCoeff();
+  out.limit_weighted_mps2 = 1.0 / (yw.array() / qdd_max.array()).abs().maxCoeff();
 
-  // Speed: the same motions inside the joint speed box.
-  Eigen::MatrixXd Av(2 * kN, 1 + k);
-  Eigen::VectorXd bv(2 * kN);
-  for (int j = 0; j < kN; ++j) {
-    Av.row(2 * j) = basis.row(j);
-    Av.row(2 * j + 1) = -basis.row(j);
-    bv[2 * j] = bv[2 * j + 1] = model.joints[static_cast<std::size_t>(j)].qd_max_rad_s;
-  }
-  const LpResult v = maximise(c, Av, bv);
+  // Speed: the same motions (the box rows of A) inside the joint speed box.
+  const Eigen::VectorXd bv = qd_max.replicate(1, 2).transpose().reshaped();
+  const LpResult v = maximise(c, A.topRows(2 * kN), bv);
   out.velocity_mps = v.ok ? v.value : 0.0;
 
   const Eigen::Matrix<double, 1, kN> Jz = pk.J.row(2);
