@@ -126,6 +126,7 @@ void read_ik(Map& m, core::IkParams& p, bool& stroke_synergy) {
   m.optional("manipulability_min", p.manipulability_min, up_to(1.0));
   m.optional("K_null", p.K_null, kNonNegative);
   m.optional("stroke_synergy", stroke_synergy);
+  m.optional("saturation", p.saturation);
   m.optional("position_margin_rad", p.position_margin_rad, closed(0.0, 0.5));
   m.optional("velocity_scale", p.velocity_scale, kFraction);
   m.optional("acceleration_scale", p.acceleration_scale, kFraction);

@@ -148,8 +148,7 @@ Capacity vertical_capacity(const core::RobotModel& model, const core::Kinematics
   core::PaddleKinematics pk;
   kin.paddle(q_rad, pk);
   const Eigen::Matrix<double, 5, kN> J5 = task_rows(pk.J);
-  Eigen::Matrix<double, 5, 1> unit_z;
-  unit_z << 0.0, 0.0, 1.0, 0.0, 0.0;
+  const Eigen::Matrix<double, 5, 1> unit_z = options.task_direction.normalized();
   // Joint motions that move the paddle up at unit rate with the rest held: y0 + N z.
   const Vec7 y0 = J5.transpose() * (J5 * J5.transpose()).ldlt().solve(unit_z);
   const Eigen::MatrixXd N = Eigen::FullPivLU<Eigen::Matrix<double, 5, kN>>(J5).kernel();

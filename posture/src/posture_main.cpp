@@ -34,6 +34,9 @@ int posture_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
       ->check(CLI::Range(0.0, 45.0));
   cli.add_option("--height", options.min_height_m, "lowest paddle height (m)");
   cli.add_option("--max-height", options.max_height_m, "highest paddle height (m)");
+  cli.add_option("--min-inward", options.min_inward_mps2,
+                 "reject postures with less horizontal acceleration toward the base (m/s^2)")
+      ->check(CLI::NonNegativeNumber);
   cli.add_option("--rows", options.table, "rows of the table")->check(CLI::Range(1, 100));
   cli.add_flag("--write", write,
                "write the best posture into the robot model file as its home_q_rad");

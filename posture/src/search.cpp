@@ -189,6 +189,11 @@ Candidate figures(const core::RobotModel& model, const core::Kinematics& kin, co
     c.a_mps2 = std::min(c.a_mps2, at_end.a_mps2);
   }
   c.velocity_needed_mps = c.a_mps2 * T / 4.0;
+  CapacityOptions across = o.capacity;
+  const Eigen::Vector2d radial = c.paddle_m.head<2>().normalized();
+  across.task_direction << radial.x(), radial.y(), 0.0, 0.0, 0.0;
+  const Capacity inward = vertical_capacity(model, kin, q_rad, across);
+  c.inward_mps2 = inward.feasible ? inward.a_mps2 : 0.0;
   return c;
 }
 
@@ -213,6 +218,10 @@ Candidate evaluate(const core::RobotModel& model, const core::Kinematics& kin, c
   if (!c.rejected.empty()) return c;
   if (c.centre.velocity_mps < c.velocity_needed_mps) {
     c.rejected = "the joint speeds cannot reach the stroke's speed";
+    return c;
+  }
+  if (c.inward_mps2 < o.min_inward_mps2) {
+    c.rejected = "too little horizontal acceleration toward the base";
     return c;
   }
   for (const Vec7& end : ends) {
@@ -296,8 +305,8 @@ std::string format_table(const std::vector<Candidate>& rows, double gravity_mps2
   std::ostringstream s;
   s << "| # | A1..A7 (deg) | paddle x, y, z (m) | a (m/s^2) | binding | restitution floor | "
        "speed capacity / needed (m/s) | effective vertical mass (kg) | pinv / weighted pinv "
-       "(m/s^2) |\n"
-       "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+       "(m/s^2) | toward the base (m/s^2) |\n"
+       "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   char buf[512];
   int rank = 0;
   for (const Candidate& c : rows) {
@@ -308,11 +317,12 @@ std::string format_table(const std::vector<Candidate>& rows, double gravity_mps2
     }
     std::snprintf(
         buf, sizeof buf,
-        "| %d | %s | %.3f, %.3f, %.3f | %.2f | %s | %.3f | %.2f / %.2f | %.2f | %.2f / %.2f |\n",
+        "| %d | %s | %.3f, %.3f, %.3f | %.2f | %s | %.3f | %.2f / %.2f | %.2f | %.2f / %.2f | %.2f "
+        "|\n",
         ++rank, q.c_str(), c.paddle_m.x(), c.paddle_m.y(), c.paddle_m.z(), c.a_mps2,
         c.centre.binding.c_str(), restitution_floor(c.a_mps2, gravity_mps2), c.centre.velocity_mps,
         c.velocity_needed_mps, c.centre.effective_mass_kg, c.centre.minimum_norm_mps2,
-        c.centre.limit_weighted_mps2);
+        c.centre.limit_weighted_mps2, c.inward_mps2);
     s << buf;
   }
   return s.str();

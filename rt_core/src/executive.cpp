@@ -287,7 +287,18 @@ bool Executive::compute(const hal::ArmState& state,
       ball_model_.radius_m = estimator_.ball_radius_m();   // likewise
       twist = paddle_twist(params_.law, law_in, ball_model_);
       if (twist.rim_intercept) ++rim_cycles_;
-      if (twist.task.allFinite()) qd_des = ik_.solve(twist.task, pk.J, q);
+      if (twist.task.allFinite()) {
+        qd_des = ik_.solve(twist.task, pk.J, q);
+        // What the limiter will let each joint do this cycle, from the last command sent: its
+        // velocity box and its acceleration window. A joint the solve drives outside hands its
+        // share of the task to the others (`ik.saturation`).
+        Vec7 lo, hi;
+        limiter_.velocity_box(q_cmd_, dt, lo, hi);
+        const Vec7 dmax = limiter_.acceleration_limits() * dt;
+        hi = hi.cwiseMin(qd_cmd_ + dmax);
+        lo = lo.cwiseMax(qd_cmd_ - dmax).cwiseMin(hi);
+        qd_des = ik_.saturate(qd_des, pk.J, lo, hi);
+      }
       if (!twist.task.allFinite() || !qd_des.allFinite()) {
         supervisor_.raise(Fault::kNonFiniteCommand);  // brake this cycle; HOLD from the next
         qd_des.setZero();

@@ -27,6 +27,18 @@ constexpr double kOverrunTolerance = 1e-9;
 DifferentialIk::DifferentialIk(const RobotModel& model, const IkParams& params) noexcept
     : params_(params), q_home_(model.q_home_rad) {}
 
+template <typename Mat>
+double DifferentialIk::damping_squared(const Mat& JJt) const noexcept {
+  // Damping grows smoothly as the task Jacobian loses rank (Nakamura & Hanafusa's rule).
+  const double w = std::sqrt(std::max(JJt.determinant(), 0.0));
+  double lambda2 = params_.damping * params_.damping;
+  if (w < params_.manipulability_min) {
+    const double ratio = w / params_.manipulability_min;
+    lambda2 += (1.0 - ratio * ratio) * params_.damping_max * params_.damping_max;
+  }
+  return lambda2;
+}
+
 double DifferentialIk::manipulability(const Jacobian& J) noexcept {
   const Jacobian5 J5 = task_jacobian(J);
   return std::sqrt(std::max((J5 * J5.transpose()).determinant(), 0.0));
@@ -40,14 +52,7 @@ Vec7 DifferentialIk::solve(const Vec5& task, const Jacobian& J, const Vec7& q_ra
     if (!(std::abs(lu.determinant()) > 0.0)) return Vec7::Constant(std::nan(""));
     return J5.transpose() * lu.solve(task);
   }
-  // Damping grows smoothly as the task Jacobian loses rank (Nakamura & Hanafusa's rule).
-  const double w = std::sqrt(std::max(JJt.determinant(), 0.0));
-  double lambda2 = params_.damping * params_.damping;
-  if (w < params_.manipulability_min) {
-    const double ratio = w / params_.manipulability_min;
-    lambda2 += (1.0 - ratio * ratio) * params_.damping_max * params_.damping_max;
-  }
-  const Eigen::LDLT<Mat5> solver(JJt + lambda2 * Mat5::Identity());
+  const Eigen::LDLT<Mat5> solver(JJt + damping_squared(JJt) * Mat5::Identity());
   Vec7 qd_task = J5.transpose() * solver.solve(task);
   if (params_.stroke_direction.any()) {
     // The vertical part along the synergy: its own task part removed, so what is added stays in
@@ -58,6 +63,37 @@ Vec7 DifferentialIk::solve(const Vec5& task, const Jacobian& J, const Vec7& q_ra
   const Vec7 qd_posture = params_.K_null * (q_home_ - q_rad);
   const Vec7 qd_null = qd_posture - J5.transpose() * solver.solve(J5 * qd_posture);
   return qd_task + qd_null;
+}
+
+Vec7 DifferentialIk::saturate(const Vec7& qd, const Jacobian& J, const Vec7& lo,
+                              const Vec7& hi) const noexcept {
+  if (params_.mode != IkMode::kDamped || !params_.saturation || !qd.allFinite()) return qd;
+  const Jacobian5 J5 = task_jacobian(J);
+  Vec7 held = qd;  // qd with the held joints at their edge
+  Eigen::Matrix<double, kJoints, 1> free = Eigen::Matrix<double, kJoints, 1>::Ones();
+  Vec7 out = qd;
+  for (int pass = 0; pass < kJoints; ++pass) {
+    int worst = -1;
+    double excess = 0.0;
+    for (int i = 0; i < kJoints; ++i) {
+      if (free[i] == 0.0) continue;
+      const double e = std::max(out[i] - hi[i], lo[i] - out[i]);
+      if (e > excess) {
+        excess = e;
+        worst = i;
+      }
+    }
+    if (worst < 0) break;  // inside the box
+    held[worst] = std::clamp(out[worst], lo[worst], hi[worst]);
+    free[worst] = 0.0;
+    // The held joints' lost share of the task, from the solve's own qd (not the last pass's): the
+    // correction is the damped minimum-norm one over the joints still free.
+    const Jacobian5 JF = J5 * free.asDiagonal();
+    const Mat5 JJt = JF * JF.transpose();
+    const Eigen::LDLT<Mat5> solver(JJt + damping_squared(JJt) * Mat5::Identity());
+    out = held + JF.transpose() * solver.solve(J5 * (qd - held));
+  }
+  return out.allFinite() ? out : qd;
 }
 
 JointLimiter::JointLimiter(const RobotModel& model, const IkParams& params) noexcept {
@@ -74,6 +110,14 @@ JointLimiter::JointLimiter(const RobotModel& model, const IkParams& params) noex
 
 bool JointLimiter::inside_position_limits(const Vec7& q_rad) const noexcept {
   return (q_rad.array() >= q_min_.array()).all() && (q_rad.array() <= q_max_.array()).all();
+}
+
+void JointLimiter::velocity_box(const Vec7& q_prev, double dt_s, Vec7& lo,
+                                Vec7& hi) const noexcept {
+  for (int i = 0; i < kJoints; ++i) {
+    hi[i] = std::min(qd_max_[i], braking_speed(q_hi_[i] - q_prev[i], qdd_max_[i], dt_s));
+    lo[i] = -std::min(qd_max_[i], braking_speed(q_prev[i] - q_lo_[i], qdd_max_[i], dt_s));
+  }
 }
 
 double JointLimiter::braking_speed(double room, double qdd_max, double dt_s) noexcept {
@@ -99,13 +143,10 @@ LimitedCommand JointLimiter::apply(const Vec7& q_prev, const Vec7& qd_prev, cons
     out.flags |= kLimitNonFinite;
   }
 
-  // Per joint: the velocity box from the velocity limit and the discrete braking bound toward each
-  // side of the band (0 on a side the joint is already beyond: never further out), and the
-  // acceleration window around the last velocity.
+  // Per joint: the velocity box and the acceleration window around the last velocity.
   Vec7 lo, hi, acc_lo, acc_hi;
+  velocity_box(q_prev, dt_s, lo, hi);
   for (int i = 0; i < kJoints; ++i) {
-    hi[i] = std::min(qd_max_[i], braking_speed(q_hi_[i] - q_prev[i], qdd_max_[i], dt_s));
-    lo[i] = -std::min(qd_max_[i], braking_speed(q_prev[i] - q_lo_[i], qdd_max_[i], dt_s));
     const double dmax = qdd_max_[i] * dt_s;
     acc_lo[i] = qd_prev[i] - dmax;
     acc_hi[i] = qd_prev[i] + dmax;

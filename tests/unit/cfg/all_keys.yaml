@@ -27,6 +27,7 @@ ik:
   manipulability_min: 0.006
   K_null: 2.5
   stroke_synergy: false
+  saturation: false
   position_margin_rad: 0.05
   velocity_scale: 0.9
   acceleration_scale: 0.8

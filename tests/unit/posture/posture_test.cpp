@@ -145,6 +145,28 @@ TEST(PostureSearch, FindsAtLeastTwiceThePaperPosesCapacity) {
   EXPECT_TRUE(r.best.front().rejected.empty());
 }
 
+// The second figure (`inward_mps2`, `juggler posture --min-inward`): the horizontal paddle
+// acceleration toward the base, z and both tilts held, is the same program along another task
+// direction; a search that asks for more of it than the best stroke posture has picks another.
+TEST(PostureSearch, TheInwardFigureAndItsFloor) {
+  core::RobotModel m = testing::shipped_model("iiwa7");
+  const core::Kinematics kin(m);
+  SearchOptions o;
+  o.table = 1;
+  o.refine = 1;
+  const Candidate home = figures(m, kin, m.q_home_rad, o);
+  ASSERT_TRUE(home.rejected.empty()) << home.rejected;
+  EXPECT_GT(home.inward_mps2, 1.0);
+  CapacityOptions across = o.capacity;
+  across.task_direction << 1.0, 0.0, 0.0, 0.0, 0.0;  // the axis lies on +x: radial is x
+  EXPECT_NEAR(vertical_capacity(m, kin, m.q_home_rad, across).a_mps2, home.inward_mps2, 1e-9);
+  o.min_inward_mps2 = home.inward_mps2 + 0.5;
+  const SearchResult r = search(m, o);
+  ASSERT_FALSE(r.best.empty());
+  EXPECT_GE(r.best.front().inward_mps2, o.min_inward_mps2);
+  EXPECT_LT(r.best.front().a_mps2, home.a_mps2 + 1e-6);  // the stroke pays for it, if at all
+}
+
 // The IK's stroke synergy (ik.stroke_synergy, on by default): at the home posture a vertical
 // paddle speed moves the joints along the LP's optimum, so the vertical acceleration the IK can
 // command before its first joint meets its acceleration limit is the posture's capacity, not the

@@ -153,6 +153,95 @@ TEST(DifferentialIk, PseudoInverseIsExactMinimumNormAndUndamped) {
   EXPECT_FALSE(ik.solve(up, Jacobian::Zero(), qs).allFinite());  // rank 0: no solution
 }
 
+// The saturation step (ik.saturation): a joint the solve drives out of the limiter's box is held
+// at the edge, and the others carry its share, so the task is still met (7 joints, 5 task rows:
+// two can be held and the rest still spans the task) where the limiter alone would scale the
+// whole command, paddle included, down to what the held joint allows.
+TEST(DifferentialIk, SaturationHandsAHeldJointsShareToTheOthers) {
+  const RobotModel m = iiwa7();
+  const IkParams p;
+  ASSERT_TRUE(p.saturation);  // on by default
+  const DifferentialIk ik(m, p);
+  const Kinematics kin(m);
+  PaddleKinematics pk;
+  kin.paddle(m.q_home_rad, pk);
+  Vec5 task;
+  task << -0.6, 0.1, -0.4, 0.0, 0.0;  // toward the base and down, face up held
+  const Vec7 qd = ik.solve(task, pk.J, m.q_home_rad);
+  for (int held = 0; held < kJoints; ++held) {
+    if (std::abs(qd[held]) < 1e-3) continue;
+    // A box that admits only a fifth of this joint's speed, the others free.
+    Vec7 lo = Vec7::Constant(-10.0), hi = Vec7::Constant(10.0);
+    (qd[held] > 0 ? hi : lo)[held] = 0.2 * qd[held];
+    const Vec7 out = ik.saturate(qd, pk.J, lo, hi);
+    EXPECT_NEAR(out[held], 0.2 * qd[held], 1e-12) << "A" << held + 1;
+    // The task met as the solve met it, within the damping's give when one joint fewer carries
+    // it (at most 5 %; scaling the whole command into the box would lose 80 %).
+    const double lost = (rows5(pk.J) * (out - qd)).norm() / (rows5(pk.J) * qd).norm();
+    EXPECT_LT(lost, 0.05) << "A" << held + 1;
+    EXPECT_TRUE(((out.array() >= lo.array()) && (out.array() <= hi.array())).all());
+  }
+  // Inside the box: unchanged.
+  EXPECT_EQ(ik.saturate(qd, pk.J, Vec7::Constant(-10.0), Vec7::Constant(10.0)), qd);
+}
+
+TEST(DifferentialIk, SaturationOffOrInThePapersModeLeavesTheCommandAlone) {
+  const RobotModel m = iiwa7();
+  const Kinematics kin(m);
+  PaddleKinematics pk;
+  kin.paddle(m.q_home_rad, pk);
+  Vec7 qd;
+  qd << 0.5, -0.4, 0.3, 0.2, -0.1, 0.6, 0.0;
+  const Vec7 lo = Vec7::Constant(-0.1), hi = Vec7::Constant(0.1);
+  IkParams off;
+  off.saturation = false;
+  EXPECT_EQ(DifferentialIk(m, off).saturate(qd, pk.J, lo, hi), qd);
+  IkParams paper;
+  paper.mode = IkMode::kPseudoInverse;
+  EXPECT_EQ(DifferentialIk(m, paper).saturate(qd, pk.J, lo, hi), qd);
+}
+
+// When every joint is squeezed, what the free joints cannot carry stays for the limiter: the
+// result is finite, and a joint already held never leaves the box.
+TEST(DifferentialIk, SaturationWithTooFewJointsLeftStaysFiniteForTheLimiter) {
+  const RobotModel m = iiwa7();
+  const DifferentialIk ik(m, IkParams{});
+  const JointLimiter limiter(m, IkParams{});
+  const Kinematics kin(m);
+  PaddleKinematics pk;
+  kin.paddle(m.q_home_rad, pk);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Vec7 qd;
+    for (int i = 0; i < kJoints; ++i) qd[i] = u(rng);
+    const Vec7 lo = Vec7::Constant(-0.05 - 0.01 * (trial % 5)), hi = Vec7::Constant(0.05);
+    const Vec7 out = ik.saturate(qd, pk.J, lo, hi);
+    ASSERT_TRUE(out.allFinite());
+    const LimitedCommand c = limiter.apply(m.q_home_rad, Vec7::Zero(), out, 0.001);
+    EXPECT_TRUE(limiter.inside_position_limits(c.q_rad));
+  }
+}
+
+// The limiter's velocity box, which the saturation step is given, is the one `apply` scales into:
+// a command inside it passes the velocity stage unscaled.
+TEST(JointLimiter, VelocityBoxIsWhatApplyScalesInto) {
+  const RobotModel m = iiwa7();
+  const JointLimiter limiter(m, IkParams{});
+  Vec7 q = m.q_home_rad;
+  q[5] = limiter.lower_band()[5] + 0.01;  // A6 just inside its band: its braking bound binds
+  Vec7 lo, hi;
+  limiter.velocity_box(q, 0.001, lo, hi);
+  EXPECT_LT(-lo[5], 0.5 * limiter.velocity_limits()[5]);
+  EXPECT_NEAR(hi[0], limiter.velocity_limits()[0], 1e-12);
+  EXPECT_TRUE((lo.array() <= 0.0).all() && (hi.array() >= 0.0).all());
+  // At rest a one-step command is acceleration-limited; from the box's edge velocity it is not
+  // velocity-scaled.
+  const Vec7 edge = lo;
+  const LimitedCommand c = limiter.apply(q, edge, edge, 0.001);
+  EXPECT_EQ(c.flags & kLimitVelocity, 0);
+}
+
 TEST(JointLimiter, ScalesTheWholeVectorToTheVelocityLimit) {
   const RobotModel m = iiwa7();
   IkParams p;

@@ -39,6 +39,10 @@ struct LpResult {
 struct CapacityOptions {
   bool torque_rows = true;  ///< tau_min <= (M + A) qdd + g(q) <= tau_max; false: the box alone
   double gravity_mps2 = 9.81;
+  /// The task direction whose rate the program maximises, in [v_x v_y v_z w_x w_y], the rest of
+  /// the task held: the vertical stroke (the default), or e.g. a horizontal pull (`inward_mps2`).
+  Eigen::Matrix<double, 5, 1> task_direction =
+      (Eigen::Matrix<double, 5, 1>() << 0, 0, 1, 0, 0).finished();
 };
 
 /// One posture's capacity. `feasible` is false when gravity alone exceeds a torque limit.

@@ -24,6 +24,9 @@ struct SearchOptions {
   double table_z_m = 0.0;        ///< the surface the base stands on
   double clearance_m = 0.03;     ///< from the table, between links, around the ball's path
   double ball_radius_m = 0.033;  ///< the largest ball the path check keeps clear for
+  /// A posture whose `inward_mps2` is below this is rejected: the stroke's capacity is not all
+  /// the juggle needs, a start away from the axis needs the paddle to move across (m/s^2).
+  double min_inward_mps2 = 0.0;
   CapacityOptions capacity;
   int refine = 6;  ///< distinct best postures refined
   int table = 10;  ///< rows of the table
@@ -37,7 +40,11 @@ struct Candidate {
   double stroke_half_m = 0.0;                ///< the stroke's reach above and below (m)
   double a_mps2 = 0.0;               ///< the least capacity over the stroke's centre and both ends
   double velocity_needed_mps = 0.0;  ///< a T / 4, T the flight time to the apex and back
-  std::string rejected;              ///< why the posture is out ("" when admissible)
+  /// The horizontal paddle acceleration toward the base axis (z, the other horizontal direction
+  /// and both tilts held) at the posture: the smaller of in and out. What a ball that lands
+  /// between the axis and the base needs (paper-starts' inner starts).
+  double inward_mps2 = 0.0;
+  std::string rejected;  ///< why the posture is out ("" when admissible)
 };
 
 /// Pulls `q_seed` onto the task: the paddle centre at (x, y) and, if given, height z, face up.

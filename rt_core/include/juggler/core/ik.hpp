@@ -18,10 +18,23 @@ class DifferentialIk {
   /// No allocation. Always finite for finite inputs.
   [[nodiscard]] Vec7 solve(const Vec5& task, const Jacobian& J, const Vec7& q_rad) const noexcept;
 
+  /// The saturation step (`IkParams::saturation`, damped mode; otherwise `qd` unchanged): while a
+  /// joint of `qd` lies outside [`lo`, `hi`], the one furthest out is held at the edge it crossed
+  /// and the task motion its excess carried, J5 (qd - held), is given to the joints not held, by
+  /// the damped minimum-norm correction; at most one pass per joint. What the joints not held
+  /// cannot carry (too few left, a singular remainder) stays for the limiter to scale. Fixed
+  /// size, no allocation; finite for finite inputs.
+  [[nodiscard]] Vec7 saturate(const Vec7& qd, const Jacobian& J, const Vec7& lo,
+                              const Vec7& hi) const noexcept;
+
   /// sqrt(det(J5 J5^T)) of the 5-D task Jacobian; 0 at a singularity.
   [[nodiscard]] static double manipulability(const Jacobian& J) noexcept;
 
  private:
+  /// lambda^2 for the damped solve with J5 J5^T = `JJt` (Nakamura & Hanafusa's rule).
+  template <typename Mat>
+  [[nodiscard]] double damping_squared(const Mat& JJt) const noexcept;
+
   IkParams params_;
   Vec7 q_home_;
 };
@@ -64,6 +77,11 @@ class JointLimiter {
   /// A non-finite `qd_des` is treated as a request to brake (and flagged `kLimitNonFinite`).
   [[nodiscard]] LimitedCommand apply(const Vec7& q_prev, const Vec7& qd_prev, const Vec7& qd_des,
                                      double dt_s) const noexcept;
+
+  /// The velocity box the command from `q_prev` must lie in over `dt_s`: per joint, the velocity
+  /// limit and the discrete braking bound toward each side of the band (0 on a side the joint is
+  /// already beyond: never further out). It always holds 0. `apply` scales into it.
+  void velocity_box(const Vec7& q_prev, double dt_s, Vec7& lo, Vec7& hi) const noexcept;
 
   /// Largest speed toward a bound `room` away (>= 0) from which the discrete braking sequence at
   /// deceleration `qdd_max` and period `dt_s`, this step included, travels at most `room`.

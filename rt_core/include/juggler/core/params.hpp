@@ -69,6 +69,12 @@ struct IkParams {
   /// damped IK moves the task's vertical part along it instead of along the minimum-norm
   /// solution, which meets the acceleration limits sooner. Zero: off.
   Eigen::Matrix<double, 7, 1> stroke_direction = Eigen::Matrix<double, 7, 1>::Zero();
+  /// Saturation in the nullspace (docs/tuning.md, "the IK's saturation step"): a joint the solve
+  /// drives out of what the limiter allows it this cycle (its velocity limit, the speed it can
+  /// still brake from before its position band, its acceleration window) is held at that edge and
+  /// its share of the task moves to the other joints, instead of the limiter scaling the whole
+  /// command down for it. Damped mode only.
+  bool saturation = true;
   double position_margin_rad = 0.0349066;  ///< stay this far (2 deg) inside the position limits
   double velocity_scale = 0.95;            ///< use this fraction of each joint velocity limit
   double acceleration_scale = 1.0;         ///< use this fraction of each joint acceleration limit
