@@ -40,6 +40,56 @@ std::string row_name(int j, const char* kind) {
 /// Task rows of the core's IK: paddle x, y, z and the tilts (angular x, y).
 Eigen::Matrix<double, 5, kN> task_rows(const core::Jacobian& J) { return J.topRows<5>(); }
 
+/// Joint motions that move the paddle up at unit rate with the task rows `Jt` (x, y, z first)
+/// otherwise held: columns y0 (the minimum-norm one, the rate a's) then the nullspace N.
+Eigen::MatrixXd stroke_basis(const Eigen::Matrix<double, Eigen::Dynamic, kN>& Jt) {
+  const Eigen::VectorXd unit_z = Eigen::VectorXd::Unit(Jt.rows(), 2);
+  const Vec7 y0 = Jt.transpose() * (Jt * Jt.transpose()).ldlt().solve(unit_z);
+  const Eigen::MatrixXd N =
+      Eigen::FullPivLU<Eigen::Matrix<double, Eigen::Dynamic, kN>>(Jt).kernel();
+  Eigen::MatrixXd basis(kN, 1 + N.cols());
+  basis.col(0) = y0;
+  basis.rightCols(N.cols()) = N;
+  return basis;
+}
+
+/// The stroke's program over x = (a, z), qdd = basis x: A x <= b with the joint acceleration box
+/// (rows 0..2 kN - 1) and, if asked, the torque rows against gravity. `feasible` is false when
+/// gravity alone exceeds a torque limit.
+struct Program {
+  bool feasible = false;
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b;
+  std::vector<std::string> names;
+};
+Program stroke_program(const core::RobotModel& model, const Dynamics& dyn,
+                       const Eigen::MatrixXd& basis, bool torque_rows) {
+  const int rows = torque_rows ? 4 * kN : 2 * kN;
+  Program out;
+  out.A.resize(rows, basis.cols());
+  out.b.resize(rows);
+  out.names.resize(static_cast<std::size_t>(rows));
+  for (int j = 0; j < kN; ++j) {
+    const auto i = static_cast<std::size_t>(j);
+    const core::Joint& joint = model.joints[i];
+    out.A.row(2 * j) = basis.row(j);
+    out.A.row(2 * j + 1) = -basis.row(j);
+    out.b[2 * j] = out.b[2 * j + 1] = joint.qdd_max_rad_s2;
+    out.names[2 * i] = out.names[2 * i + 1] = row_name(j, "qdd");
+    if (!torque_rows) continue;
+    const double g = dyn.holding_torque_Nm[j];
+    if (std::abs(g) > joint.tau_max_Nm) return out;
+    const Eigen::RowVectorXd row = dyn.M.row(j) * basis;
+    out.A.row(2 * kN + 2 * j) = row;
+    out.A.row(2 * kN + 2 * j + 1) = -row;
+    out.b[2 * kN + 2 * j] = joint.tau_max_Nm - g;
+    out.b[2 * kN + 2 * j + 1] = joint.tau_max_Nm + g;
+    out.names[2 * kN + 2 * i] = out.names[2 * kN + 2 * i + 1] = row_name(j, "tau");
+  }
+  out.feasible = true;
+  return out;
+}
+
 /// The tight rows of `A x <= b` at `x`, named.
 std::string tight_rows(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& x,
                        const std::vector<std::string>& names) {
@@ -148,43 +198,34 @@ Capacity vertical_capacity(const core::RobotModel& model, const core::Kinematics
   core::PaddleKinematics pk;
   kin.paddle(q_rad, pk);
   const Eigen::Matrix<double, 5, kN> J5 = task_rows(pk.J);
-  Eigen::Matrix<double, 5, 1> unit_z;
-  unit_z << 0.0, 0.0, 1.0, 0.0, 0.0;
-  // Joint motions that move the paddle up at unit rate with the rest held: y0 + N z.
-  const Vec7 y0 = J5.transpose() * (J5 * J5.transpose()).ldlt().solve(unit_z);
-  const Eigen::MatrixXd N = Eigen::FullPivLU<Eigen::Matrix<double, 5, kN>>(J5).kernel();
-  const Eigen::Index k = N.cols();
-  Eigen::MatrixXd basis(kN, 1 + k);  // columns: the rate a, then the nullspace coordinates
-  basis.col(0) = y0;
-  basis.rightCols(k) = N;
-
+  const Eigen::MatrixXd held = stroke_basis(J5);
   const Dynamics dyn = rigid_body_dynamics(model, kin, q_rad);
-  const int rows = options.torque_rows ? 4 * kN : 2 * kN;
-  Eigen::MatrixXd A(rows, 1 + k);
-  Eigen::VectorXd b(rows);
   Capacity out;
-  Vec7 qdd_max, qd_max;
-  std::vector<std::string> row_names(static_cast<std::size_t>(rows));
-  for (int j = 0; j < kN; ++j) {
-    const auto i = static_cast<std::size_t>(j);
-    const core::Joint& joint = model.joints[i];
-    qdd_max[j] = joint.qdd_max_rad_s2;
-    qd_max[j] = joint.qd_max_rad_s;
-    A.row(2 * j) = basis.row(j);
-    A.row(2 * j + 1) = -basis.row(j);
-    b[2 * j] = b[2 * j + 1] = qdd_max[j];
-    row_names[2 * i] = row_names[2 * i + 1] = row_name(j, "qdd");
-    if (!options.torque_rows) continue;
-    const double g = dyn.holding_torque_Nm[j];
-    if (std::abs(g) > joint.tau_max_Nm) return out;  // gravity alone exceeds the limit
-    const Eigen::RowVectorXd row = dyn.M.row(j) * basis;
-    A.row(2 * kN + 2 * j) = row;
-    A.row(2 * kN + 2 * j + 1) = -row;
-    b[2 * kN + 2 * j] = joint.tau_max_Nm - g;
-    b[2 * kN + 2 * j + 1] = joint.tau_max_Nm + g;
-    row_names[2 * kN + 2 * i] = row_names[2 * kN + 2 * i + 1] = row_name(j, "tau");
+  const Program box_and_torque = stroke_program(model, dyn, held, options.torque_rows);
+  if (!box_and_torque.feasible) return out;  // gravity alone exceeds a torque limit
+
+  // The tilt lever: only x, y and z held, the tilt rows bounded by the cap (or left out).
+  const double cap = options.tilt_accel_max_rad_s2;
+  const bool tilts_free = cap > 0.0;
+  const Eigen::MatrixXd basis = tilts_free ? stroke_basis(J5.topRows<3>()) : held;
+  Program program =
+      tilts_free ? stroke_program(model, dyn, basis, options.torque_rows) : box_and_torque;
+  if (tilts_free && std::isfinite(cap)) {
+    const Eigen::MatrixXd tilt = pk.J.middleRows<2>(3) * basis;
+    const Eigen::Index rows = program.A.rows();
+    program.A.conservativeResize(rows + 4, Eigen::NoChange);
+    program.b.conservativeResize(rows + 4);
+    for (int axis = 0; axis < 2; ++axis) {
+      program.A.row(rows + 2 * axis) = tilt.row(axis);
+      program.A.row(rows + 2 * axis + 1) = -tilt.row(axis);
+      program.b[rows + 2 * axis] = program.b[rows + 2 * axis + 1] = cap;
+      const char* name = axis == 0 ? "tilt x acc" : "tilt y acc";
+      program.names.insert(program.names.end(), 2, name);
+    }
   }
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(1 + k);
+  const Eigen::MatrixXd& A = program.A;
+  const Eigen::VectorXd& b = program.b;
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(basis.cols());
   c[0] = 1.0;
   const LpResult up = maximise(c, A, b);
   const LpResult down = maximise(-c, A, b);
@@ -193,19 +234,30 @@ Capacity vertical_capacity(const core::RobotModel& model, const core::Kinematics
   out.up_mps2 = up.value;
   out.down_mps2 = down.value;
   out.a_mps2 = std::min(up.value, down.value);
-  out.binding = up.value <= down.value ? tight_rows(A, b, up.x, row_names)
-                                       : tight_rows(A, b, down.x, row_names);
+  out.binding = up.value <= down.value ? tight_rows(A, b, up.x, program.names)
+                                       : tight_rows(A, b, down.x, program.names);
   const LpResult& side = up.value <= down.value ? up : down;
   out.direction = basis * side.x / side.x[0];
+  out.tilt_direction = pk.J.middleRows<2>(3) * out.direction;
+  if (!tilts_free) out.tilt_direction.setZero();  // rounding
 
+  Vec7 qdd_max, qd_max;
+  for (int j = 0; j < kN; ++j) {
+    qdd_max[j] = model.joints[static_cast<std::size_t>(j)].qdd_max_rad_s2;
+    qd_max[j] = model.joints[static_cast<std::size_t>(j)].qd_max_rad_s;
+  }
+  const Vec7 y0 = held.col(0);
   out.minimum_norm_mps2 = 1.0 / (y0.array() / qdd_max.array()).abs().maxCoeff();
   const Eigen::Matrix<double, kN, kN> W = qdd_max.array().square().matrix().asDiagonal();
+  const Eigen::Matrix<double, 5, 1> unit_z = Eigen::Matrix<double, 5, 1>::Unit(2);
   const Vec7 yw = W * J5.transpose() * (J5 * W * J5.transpose()).ldlt().solve(unit_z);
   out.limit_weighted_mps2 = 1.0 / (yw.array() / qdd_max.array()).abs().maxCoeff();
 
-  // Speed: the same motions (the box rows of A) inside the joint speed box.
+  // Speed: the held task's motions (the box rows of its program) inside the joint speed box.
   const Eigen::VectorXd bv = qd_max.replicate(1, 2).transpose().reshaped();
-  const LpResult v = maximise(c, A.topRows(2 * kN), bv);
+  Eigen::VectorXd c_held = Eigen::VectorXd::Zero(held.cols());
+  c_held[0] = 1.0;
+  const LpResult v = maximise(c_held, box_and_torque.A.topRows(2 * kN), bv);
   out.velocity_mps = v.ok ? v.value : 0.0;
 
   const Eigen::Matrix<double, 1, kN> Jz = pk.J.row(2);

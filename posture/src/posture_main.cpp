@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "juggler/common/cli.hpp"
@@ -14,6 +15,24 @@
 #include "juggler/posture/posture.hpp"
 
 namespace juggler::posture {
+namespace {
+
+/// The home pose's capacity as the tilt cap grows (docs/posture.md, the tilt lever).
+void print_tilt_lever(const core::RobotModel& model, const core::Kinematics& kin,
+                      CapacityOptions capacity) {
+  std::printf(
+      "tilt lever at the home pose, the stroke's centre (x, y held, |tilt acceleration| <= C):\n");
+  for (const double cap : {0.0, 2.0, 5.0, 10.0, std::numeric_limits<double>::infinity()}) {
+    capacity.tilt_accel_max_rad_s2 = cap;
+    const Capacity c = vertical_capacity(model, kin, model.q_home_rad, capacity);
+    std::printf(
+        "  C = %4.0f rad/s^2: a = %5.2f m/s^2, floor %.3f, tilt per m/s (%.3f, %.3f) rad/s (%s)\n",
+        cap, c.a_mps2, restitution_floor(c.a_mps2, capacity.gravity_mps2), c.tilt_direction.x(),
+        c.tilt_direction.y(), c.binding.c_str());
+  }
+}
+
+}  // namespace
 
 int posture_main(int argc, char** argv, const cfg::DeploymentRegistry& deployments) {
   CLI::App cli{
@@ -35,6 +54,12 @@ int posture_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   cli.add_option("--height", options.min_height_m, "lowest paddle height (m)");
   cli.add_option("--max-height", options.max_height_m, "highest paddle height (m)");
   cli.add_option("--rows", options.table, "rows of the table")->check(CLI::Range(1, 100));
+  double tilt_accel_max = 0.0;
+  cli.add_option("--tilt-accel-max", tilt_accel_max,
+                 "the tilt lever: free the tilt rows, the paddle's tilt acceleration bounded by "
+                 "this (rad/s^2; inf: free; default 0, tilts held); also prints the home pose's "
+                 "capacity at 0, 2, 5, 10 and inf")
+      ->check(CLI::Range(0.0, std::numeric_limits<double>::infinity()));
   cli.add_flag("--write", write,
                "write the best posture into the robot model file as its home_q_rad");
   if (const auto status = common::parse_command_line(cli, argc, argv, "juggler posture")) {
@@ -53,6 +78,7 @@ int posture_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   options.apex_m = config.law.apex_height_m;
   options.capacity.torque_rows = !no_torque;
   options.capacity.gravity_mps2 = config.estimator.gravity_mps2;
+  options.capacity.tilt_accel_max_rad_s2 = tilt_accel_max;
   const core::RobotModel& model = config.robot;
   const core::Kinematics kin(model);
 
@@ -63,6 +89,7 @@ int posture_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   std::printf("home pose now:%s\n%s",
               home.rejected.empty() ? "" : (" (" + home.rejected + ")").c_str(),
               format_table({home}, options.capacity.gravity_mps2).c_str());
+  if (tilt_accel_max > 0.0) print_tilt_lever(model, kin, options.capacity);
   std::fprintf(stderr, "juggler posture: searching ...\n");
   const SearchResult result = search(model, options);
   std::printf("\n%zu seeds, %zu on the task, %zu admissible; the best:\n%s", result.seeds,

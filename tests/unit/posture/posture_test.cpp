@@ -2,6 +2,7 @@
 // figure of docs/results.md, and that the search finds a posture worth moving to.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "juggler/cfg/config.hpp"
@@ -94,6 +95,40 @@ TEST(PostureCapacity, TheEffectiveVerticalMassAtTheOldHome) {
   const Capacity c = vertical_capacity(m, kin, m.q_home_rad);
   // The issue's figure (0.83 kg) from the same model: the plant's give to a ball.
   EXPECT_NEAR(c.effective_mass_kg, 0.83, 0.05);
+}
+
+// The tilt lever's sizing (issue 19 point 3): freeing the tilt rows within a cap C on the
+// paddle's tilt acceleration. C = 0 is the held-tilt program; the free program tends to it as
+// C -> 0; a grows with C, unbounded C the most.
+TEST(PostureCapacity, TheTiltLeverGrowsWithItsCapFromTheHeldFigure) {
+  const core::RobotModel m = testing::shipped_model("iiwa7");
+  const core::Kinematics kin(m);
+  const Capacity held = vertical_capacity(m, kin, m.q_home_rad);
+  ASSERT_TRUE(held.feasible);
+  CapacityOptions o;
+  o.tilt_accel_max_rad_s2 = 0.0;
+  EXPECT_DOUBLE_EQ(vertical_capacity(m, kin, m.q_home_rad, o).a_mps2, held.a_mps2);
+  EXPECT_TRUE(held.tilt_direction.isZero());
+  o.tilt_accel_max_rad_s2 = 1e-9;  // the free program with a vanishing cap
+  EXPECT_NEAR(vertical_capacity(m, kin, m.q_home_rad, o).a_mps2, held.a_mps2, 1e-6);
+  double last = held.a_mps2;
+  for (const double cap : {0.5, 2.0, 5.0, 10.0, 20.0, std::numeric_limits<double>::infinity()}) {
+    o.tilt_accel_max_rad_s2 = cap;
+    const Capacity c = vertical_capacity(m, kin, m.q_home_rad, o);
+    ASSERT_TRUE(c.feasible) << cap;
+    EXPECT_GE(c.a_mps2, last - 1e-9) << cap;
+    // The optimum's tilt motion stays inside the cap and the rest of the task (x, y) is held.
+    core::PaddleKinematics pk;
+    kin.paddle(m.q_home_rad, pk);
+    const Eigen::Vector3d v = pk.J.topRows<3>() * c.direction;
+    EXPECT_NEAR(v.z(), 1.0, 1e-9);
+    EXPECT_NEAR(v.head<2>().norm(), 0.0, 1e-9);
+    EXPECT_LE(c.tilt_direction.cwiseAbs().maxCoeff() * c.a_mps2, cap * (1.0 + 1e-9)) << cap;
+    // The held speed figure does not move with the lever.
+    EXPECT_DOUBLE_EQ(c.velocity_mps, held.velocity_mps);
+    last = c.a_mps2;
+  }
+  EXPECT_GT(last, 1.5 * held.a_mps2);  // the free tilts: 13.2 against 7.4 m/s^2 at this home
 }
 
 TEST(PostureProject, PullsASeedOntoTheTask) {

@@ -39,6 +39,10 @@ struct LpResult {
 struct CapacityOptions {
   bool torque_rows = true;  ///< tau_min <= (M + A) qdd + g(q) <= tau_max; false: the box alone
   double gravity_mps2 = 9.81;
+  /// The tilt lever (docs/posture.md): 0 holds both tilts (the IK's task); > 0 frees the two tilt
+  /// rows, the paddle's angular acceleration about world x and y bounded by this (rad/s^2; +inf:
+  /// free). x and y stay held. The speed and pseudo-inverse figures keep the tilts held.
+  double tilt_accel_max_rad_s2 = 0.0;
 };
 
 /// One posture's capacity. `feasible` is false when gravity alone exceeds a torque limit.
@@ -51,6 +55,9 @@ struct Capacity {
   /// The joint motion of that side's optimum per unit vertical paddle rate, the rest of the task
   /// held ((rad/s) per (m/s), or (rad/s^2) per (m/s^2)): what the IK's stroke synergy follows.
   Vec7 direction = Vec7::Zero();
+  /// The paddle's angular rate about world (x, y) along `direction` per unit vertical rate
+  /// ((rad/s) per (m/s)): zero with the tilts held.
+  Eigen::Vector2d tilt_direction = Eigen::Vector2d::Zero();
   /// What a differential IK that solves the task by a pseudo-inverse realises at zero speed: the
   /// vertical acceleration at which its joint motion meets the first acceleration limit, for the
   /// plain (minimum-norm) pseudo-inverse and for one weighted by the acceleration limits squared.
