@@ -5,6 +5,7 @@ juggles 60 s, per arm set-up, beside the bound (2g - a) / (2g + a) the set-up's 
 (docs/posture.md). Each restitution runs SEEDS seeds; it "juggles" when every seed holds.
 
 usage: restitution_edge.py JUGGLER SOURCE_DIR [--seeds N] [--duration S] [--lo E] [--hi E] [--step E]
+                          [--only TEXT]
 """
 import argparse
 import json
@@ -18,6 +19,7 @@ SETUPS = [
     ("paper's start pose, honest limits", ["robot.model=scenarios/robots/iiwa7-paper-honest.yaml"]),
     ("power posture, honest limits, plain IK", ["ik.stroke_synergy=false"]),
     ("power posture, honest limits, stroke synergy (shipped)", []),
+    ("power posture, honest limits, stroke synergy and tilt lever", ["law.tilt_lever=true"]),
 ]
 
 
@@ -43,6 +45,7 @@ def main() -> int:
     ap.add_argument("--lo", type=float, default=0.40)
     ap.add_argument("--hi", type=float, default=0.80)
     ap.add_argument("--step", type=float, default=0.025)
+    ap.add_argument("--only", default="", help="only the set-ups whose name contains this")
     a = ap.parse_args()
     config = os.path.join(a.source_dir, "cfg", "sim.yaml")
     print("| arm set-up | bound (floor) | capacity a (m/s^2) | lowest restitution that juggles | "
@@ -50,6 +53,8 @@ def main() -> int:
     print("| --- | --- | --- | --- | --- |")
     with tempfile.TemporaryDirectory() as work:
         for name, sets in SETUPS:
+            if a.only not in name:
+                continue
             edge, below, floor, cap = None, None, None, None
             n = int(round((a.hi - a.lo) / a.step))
             for k in range(n, -1, -1):  # from the top down until one fails

@@ -114,6 +114,8 @@ void read_law(Map& m, core::LawParams& p) {
   m.optional("reach_margin_m", p.reach_margin_m, closed(0.0, 0.5));
   m.optional("rim_offset_m", p.rim_offset_m, closed(0.0, 0.5));
   m.optional("input_hold", p.input_hold);
+  m.optional("tilt_lever", p.tilt_lever);
+  m.optional("tilt_lever_accel_max_rad_s2", p.tilt_lever_accel_max_rad_s2, up_to(100.0));
 }
 
 void read_ik(Map& m, core::IkParams& p, bool& stroke_synergy) {
@@ -311,12 +313,16 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
   top.section(cfg.deployment,
               [&](Map& m) { cfg.backend = deployments.find(cfg.deployment)->read(m, cfg); });
   top.done();
-  if (stroke_synergy && cfg.ik.mode == core::IkMode::kDamped) {
+  if ((stroke_synergy || cfg.law.tilt_lever) && cfg.ik.mode == core::IkMode::kDamped) {
+    // The synergy's joint motion at the home pose; with the tilt lever, the one with the tilts
+    // free within the lever's cap, and the tilt it carries, which the law then lets happen.
     posture::SearchOptions o;
     o.capacity.gravity_mps2 = cfg.estimator.gravity_mps2;
+    if (cfg.law.tilt_lever) o.capacity.tilt_accel_max_rad_s2 = cfg.law.tilt_lever_accel_max_rad_s2;
     const posture::Capacity home = posture::vertical_capacity(
         cfg.robot, core::Kinematics(cfg.robot), cfg.robot.q_home_rad, o.capacity);
-    if (home.feasible) cfg.ik.stroke_direction = home.direction;
+    if (home.feasible && stroke_synergy) cfg.ik.stroke_direction = home.direction;
+    if (home.feasible && cfg.law.tilt_lever) cfg.law.tilt_lever_rate_per_mps = home.tilt_direction;
   }
   if (cfg.backend == nullptr) {
     throw std::logic_error("deployment " + cfg.deployment + ": its reader returned nothing");

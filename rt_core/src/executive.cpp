@@ -53,6 +53,7 @@ void Executive::activate() noexcept {
   monitor_ = CommandMonitor(model_, params_.ik, period_s_);
   estimator_.reset();
   held_ = BallEstimate{};
+  tilt_lever_ = TiltLever{};
   supervisor_.reset(params_.mode.mode);
   q_start_.setConstant(std::numeric_limits<double>::quiet_NaN());
   operation_mode_ = hal::OperationMode::kUnknown;
@@ -280,12 +281,14 @@ bool Executive::compute(const hal::ArmState& state,
       const bool new_frame = estimate_.last_observation_stamp != held_.last_observation_stamp;
       if (!params_.law.input_hold || new_frame) held_ = estimate_;  // else: the frame's, held
       ball_refused_ = false;
-      const LawInput law_in{held_.position_m, held_.velocity_mps, paddle_p, paddle_n,
-                            paddle_v,         paddle_home_z_,     reach_};
+      const LawInput law_in{held_.position_m, held_.velocity_mps, paddle_p,
+                            paddle_n,         paddle_v,           paddle_home_z_,
+                            reach_,           tilt_lever_,        dt};
       ball_model_.restitution = estimator_.restitution();  // the online estimate, or the prior
       ball_model_.drag_per_m = estimator_.drag_per_m();    // likewise
       ball_model_.radius_m = estimator_.ball_radius_m();   // likewise
       twist = paddle_twist(params_.law, law_in, ball_model_);
+      tilt_lever_ = twist.tilt_lever;
       if (twist.rim_intercept) ++rim_cycles_;
       if (twist.task.allFinite()) qd_des = ik_.solve(twist.task, pk.J, q);
       if (!twist.task.allFinite() || !qd_des.allFinite()) {

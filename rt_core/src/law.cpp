@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace juggler::core {
 namespace law {
@@ -58,6 +59,44 @@ Vec2 limit_accel(const Vec2& theta, const Vec2& offset, const Vec2& v_ball, doub
 
 Vec2 tilt_rate(double K_theta, const Vec2& theta_des, const Vec2& theta) noexcept {
   return K_theta * (theta_des - theta);
+}
+
+double rest_time(double deviation_rad, double rate_rad_s, double accel_rad_s2) noexcept {
+  // Bang-bang to the origin of the double integrator: full acceleration toward the switching
+  // curve d = -v |v| / (2a), then full braking along it.
+  const double d = deviation_rad, v = rate_rad_s, a = accel_rad_s2;
+  const double side = d + v * std::abs(v) / (2.0 * a) > 0.0 ? 1.0 : -1.0;
+  return (side * v + 2.0 * std::sqrt(std::max(side * d * a + 0.5 * v * v, 0.0))) / a;
+}
+
+double tilt_lever_rate(double deviation_rad, double rate_rad_s, double free_rate_rad_s,
+                       double time_to_go_s, double accel_max_rad_s2, double max_deviation_rad,
+                       double dt_s) noexcept {
+  const double step = accel_max_rad_s2 * dt_s;
+  const double window_lo = rate_rad_s - step, window_hi = rate_rad_s + step;
+  const double wanted = std::clamp(free_rate_rad_s, window_lo, window_hi);
+  if (!(time_to_go_s > 0.0) || !(dt_s > 0.0) || !(accel_max_rad_s2 > 0.0)) return wanted;
+  // Planned with half the cap, the other half the reserve for a tilt that fell behind: after
+  // this period at rate r the deviation must still come to rest on the target by the impact.
+  const double plan = 0.5 * accel_max_rad_s2;
+  const double after = std::max(time_to_go_s - dt_s, 0.0);
+  const auto admissible = [&](double r) {
+    const double d = deviation_rad + r * dt_s;
+    return std::abs(d) <= max_deviation_rad && rest_time(d, r, plan) <= after;
+  };
+  if (admissible(wanted)) return wanted;
+  // The way back: full braking toward the switching curve, inside the window.
+  const double d = deviation_rad;
+  const double v = rate_rad_s;
+  const double toward = d + v * std::abs(v) / (2.0 * plan) > 0.0 ? window_lo : window_hi;
+  if (!admissible(toward)) return toward;  // out of reach: the cap holds, the return is fastest
+  // The admissible rate nearest the wanted one on the way between them.
+  double ok = toward, bad = wanted;
+  for (int i = 0; i < 30; ++i) {
+    const double mid = 0.5 * (ok + bad);
+    (admissible(mid) ? ok : bad) = mid;
+  }
+  return ok;
 }
 
 Vec2 tilt_of_normal(const Vec3& normal) noexcept {
@@ -206,7 +245,27 @@ PaddleTwist paddle_twist(const LawParams& p, const LawInput& in, const BallModel
     theta_des = theta_des.cwiseMax(-p.max_tilt_rad).cwiseMin(p.max_tilt_rad);
   }
   out.theta_des = theta_des;
-  const Vec2 omega = law::tilt_rate(p.K_theta, theta_des, law::tilt_of_normal(in.paddle_normal));
+  Vec2 theta_ref = theta_des;
+  Vec2 omega_feed = Vec2::Zero();
+  if (regulated && p.tilt_lever && in.period_s > 0.0) {
+    // When the ball meets the paddle rising at vz (the landing at the paddle's height, seen from
+    // the paddle); none: the offset comes back as the cap allows.
+    const double t_go = law::landing(in.ball_position_m, in.ball_velocity_mps - Vec3(0.0, 0.0, vz),
+                                     in.paddle_position_m.z() + ball.radius_m, ball.gravity_mps2)
+                            .time_s;
+    // Free during the stroke (the ball falling): the tilt the lever's joint motion carries.
+    const Vec2 free = vzb < 0.0 ? Vec2(p.tilt_lever_rate_per_mps * vz) : Vec2::Zero();
+    for (int i = 0; i < 2; ++i) {
+      out.tilt_lever.rate_rad_s[i] =
+          law::tilt_lever_rate(in.tilt_lever.offset_rad[i], in.tilt_lever.rate_rad_s[i], free[i],
+                               t_go, p.tilt_lever_accel_max_rad_s2, p.max_tilt_rad, in.period_s);
+    }
+    out.tilt_lever.offset_rad = in.tilt_lever.offset_rad + out.tilt_lever.rate_rad_s * in.period_s;
+    theta_ref += out.tilt_lever.offset_rad;
+    omega_feed = out.tilt_lever.rate_rad_s;
+  }
+  const Vec2 omega =
+      law::tilt_rate(p.K_theta, theta_ref, law::tilt_of_normal(in.paddle_normal)) + omega_feed;
 
   out.task << v_xy, vz, omega;
   return out;

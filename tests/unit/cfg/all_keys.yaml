@@ -21,6 +21,8 @@ law:
   reach_aware: false
   reach_margin_m: 0.03
   rim_offset_m: 0.08
+  tilt_lever: true
+  tilt_lever_accel_max_rad_s2: 3.0
 ik:
   damping: 0.03
   damping_max: 0.25

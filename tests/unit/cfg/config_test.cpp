@@ -186,6 +186,9 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_FALSE(c.law.reach_aware);
   EXPECT_DOUBLE_EQ(c.law.reach_margin_m, 0.03);
   EXPECT_DOUBLE_EQ(c.law.rim_offset_m, 0.08);
+  EXPECT_TRUE(c.law.tilt_lever);
+  EXPECT_DOUBLE_EQ(c.law.tilt_lever_accel_max_rad_s2, 3.0);
+  EXPECT_FALSE(c.law.tilt_lever_rate_per_mps.isZero());  // the loader's, from the posture LP
   EXPECT_DOUBLE_EQ(c.ik.damping, 0.03);
   EXPECT_DOUBLE_EQ(c.ik.damping_max, 0.25);
   EXPECT_DOUBLE_EQ(c.ik.manipulability_min, 0.006);
@@ -370,6 +373,11 @@ TEST(CfgOverride, IsValidatedLikeTheFile) {
       {"robot.model=iiwa99",
        "--set:0: robot.model: expected one of iiwa14, iiwa7, or a model file"},
       {"seed=\"3\"", "--set:0: seed: expected an integer >= 0, got the string \"3\""},
+      {"law.tilt_lever=maybe", "--set:0: law.tilt_lever: expected true or false, got maybe"},
+      {"law.tilt_lever_accel_max_rad_s2=0",
+       "--set:0: law.tilt_lever_accel_max_rad_s2: expected a number in (0, 100], got 0"},
+      {"law.tilt_lever_accel_max_rad_s2=-5",
+       "--set:0: law.tilt_lever_accel_max_rad_s2: expected a number in (0, 100], got -5"},
   };
   for (const auto& [assignment_text, expected] : cases) {
     const std::string assignment = assignment_text;

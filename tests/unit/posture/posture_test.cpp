@@ -226,5 +226,26 @@ TEST(PostureSynergy, TheConfigLoaderSetsItUnlessSwitchedOff) {
       cfg::load_config(sim, {"ik.mode=pseudo_inverse"}, registry).ik.stroke_direction.isZero());
 }
 
+// With law.tilt_lever the loader moves the synergy to the LP's optimum with the tilts free
+// within the lever's cap and hands the law the tilt that motion carries; off (the default), the
+// law gets none.
+TEST(PostureSynergy, TheTiltLeverTakesTheFreeTiltMotion) {
+  const std::string sim = std::string(JUGGLER_SOURCE_DIR) + "/cfg/sim.yaml";
+  cfg::DeploymentRegistry registry;
+  registry.add(sim::deployment_entry());
+  const cfg::Config off = cfg::load_config(sim, {}, registry);
+  EXPECT_FALSE(off.law.tilt_lever);
+  EXPECT_TRUE(off.law.tilt_lever_rate_per_mps.isZero());
+  const cfg::Config on =
+      cfg::load_config(sim, {"law.tilt_lever=true", "law.tilt_lever_accel_max_rad_s2=5"}, registry);
+  const core::Kinematics kin(on.robot);
+  CapacityOptions o;
+  o.tilt_accel_max_rad_s2 = 5.0;
+  const Capacity free = vertical_capacity(on.robot, kin, on.robot.q_home_rad, o);
+  EXPECT_TRUE(on.ik.stroke_direction.isApprox(free.direction, 1e-12));
+  EXPECT_TRUE(on.law.tilt_lever_rate_per_mps.isApprox(free.tilt_direction, 1e-12));
+  EXPECT_GT(free.a_mps2, vertical_capacity(on.robot, kin, on.robot.q_home_rad).a_mps2);
+}
+
 }  // namespace
 }  // namespace juggler::posture

@@ -1,6 +1,7 @@
 // Each equation of the paper against values computed by hand (python's math module).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "juggler/core/law.hpp"
@@ -276,6 +277,104 @@ TEST(PaddleTwist, ARimBandLandingIsMetInsideTheReachTiltedBackTowardTheAxis) {
   in.ball_position_m.x() = 1.2;
   EXPECT_FALSE(paddle_twist(p, in, ball).rim_intercept);
   EXPECT_NEAR(paddle_twist(p, in, ball).task[0], 0.32 / time_s, 1e-9);
+}
+
+// The tilt lever: a tilt that follows the law's command exactly (the ideal IK), stepped every
+// dt until the impact. Returns the deviation at the impact; the largest tilt acceleration and the
+// largest deviation on the way come back through the pointers.
+double lever_flight(double free_rate, double t_go, double accel_max, double dt, double* peak_accel,
+                    double* peak_deviation, double deviation = 0.0, double rate = 0.0) {
+  *peak_accel = *peak_deviation = 0.0;
+  while (t_go > 0.0) {
+    const double r = law::tilt_lever_rate(deviation, rate, free_rate, t_go, accel_max, 0.35, dt);
+    *peak_accel = std::max(*peak_accel, std::abs(r - rate) / dt);
+    const double step = std::min(dt, t_go);  // the impact may fall inside a period
+    deviation += r * step;
+    rate = r;
+    t_go -= step;
+    *peak_deviation = std::max(*peak_deviation, std::abs(deviation));
+  }
+  return deviation;
+}
+
+TEST(Law, TiltLeverIsBackOnTargetAtTheImpactWithinTheCap) {
+  for (const double free_rate : {-0.8, -0.2, 0.3, 1.0}) {
+    for (const double accel_max : {2.0, 5.0, 10.0}) {
+      for (const double t_go : {0.05, 0.3, 0.62}) {
+        double peak_accel = 0.0, peak_deviation = 0.0;
+        const double end =
+            lever_flight(free_rate, t_go, accel_max, 0.001, &peak_accel, &peak_deviation);
+        EXPECT_NEAR(end, 0.0, 1e-4) << free_rate << " " << accel_max << " " << t_go;
+        EXPECT_LE(peak_accel, accel_max * (1.0 + 1e-9)) << free_rate << " " << accel_max;
+        // The tilt did leave its target: the lever was used, within the deviation bound.
+        if (t_go > 0.1) {
+          EXPECT_GT(peak_deviation, 0.005) << free_rate << " " << accel_max;
+        }
+        EXPECT_LE(peak_deviation, 0.35 + 1e-12);
+      }
+    }
+  }
+  // A longer period (the 5 ms of a slow arm) lands on target too.
+  double peak_accel = 0.0, peak_deviation = 0.0;
+  EXPECT_NEAR(lever_flight(0.5, 0.6, 5.0, 0.005, &peak_accel, &peak_deviation), 0.0, 1e-3);
+  EXPECT_LE(peak_accel, 5.0 * (1.0 + 1e-9));
+}
+
+TEST(Law, TiltLeverKeepsTheCapFromADeviationOutOfReach) {
+  // 0.2 rad off with 50 ms to go needs 160 rad/s^2: the cap holds, the return is as fast as it
+  // allows (toward the target, never away).
+  double peak_accel = 0.0, peak_deviation = 0.0;
+  const double end = lever_flight(0.0, 0.05, 5.0, 0.001, &peak_accel, &peak_deviation, 0.2);
+  EXPECT_LE(peak_accel, 5.0 * (1.0 + 1e-9));
+  EXPECT_NEAR(end, 0.2 - 0.5 * 5.0 * 0.05 * 0.05, 2e-4);  // less a discrete step
+  // With time enough the same deviation is cancelled exactly.
+  EXPECT_NEAR(lever_flight(0.0, 0.5, 5.0, 0.001, &peak_accel, &peak_deviation, 0.2), 0.0, 1e-4);
+  EXPECT_LE(peak_accel, 5.0 * (1.0 + 1e-9));
+  // No impact coming: the free rate, inside the acceleration window.
+  EXPECT_DOUBLE_EQ(law::tilt_lever_rate(0.1, 0.0, 1.0, 0.0, 5.0, 0.35, 0.001), 0.005);
+}
+
+TEST(PaddleTwist, TheTiltLeverOffsetsTheTiltReferenceAlongTheStroke) {
+  LawParams p;  // regulated
+  const BallModel ball{9.81, 0.0, 0.6, 0.02};
+  LawInput in = centred_input();
+  in.period_s = 0.001;
+  const PaddleTwist held = paddle_twist(p, in, ball);
+  p.tilt_lever = true;
+  p.tilt_lever_accel_max_rad_s2 = 5.0;
+  p.tilt_lever_rate_per_mps = {-0.5, 0.25};
+  // From rest on the target: the offset starts toward the stroke's tilt within the cap, and the
+  // law follows the offset reference (K_theta on it) and its rate.
+  const PaddleTwist start = paddle_twist(p, in, ball);
+  EXPECT_EQ(start.task.head<3>(), held.task.head<3>());
+  const double vz = held.task[2];
+  ASSERT_GT(vz, 0.1);
+  EXPECT_NEAR(start.tilt_lever.rate_rad_s.x(), -0.005, 1e-12);  // 5 rad/s^2 for 1 ms
+  EXPECT_NEAR(start.tilt_lever.rate_rad_s.y(), 0.005, 1e-12);
+  EXPECT_TRUE(start.tilt_lever.offset_rad.isApprox(start.tilt_lever.rate_rad_s * 0.001, 1e-12));
+  EXPECT_NEAR(start.task[3], 5.0 * start.tilt_lever.offset_rad.x() - 0.005, 1e-12);
+  // Already on the stroke's tilt rate with time to go: it stays free.
+  in.tilt_lever.rate_rad_s = Vec2(-0.5, 0.25) * vz;
+  const PaddleTwist free = paddle_twist(p, in, ball);
+  EXPECT_NEAR(free.tilt_lever.rate_rad_s.x(), -0.5 * vz, 1e-12);
+  EXPECT_NEAR(free.tilt_lever.rate_rad_s.y(), 0.25 * vz, 1e-12);
+  // The ball rising: nothing free, the offset brakes toward the target.
+  in.ball_velocity_mps.z() = 2.0;
+  const PaddleTwist rising = paddle_twist(p, in, ball);
+  EXPECT_NEAR(rising.tilt_lever.rate_rad_s.x(), -0.5 * vz + 0.005, 1e-12);
+  // Paper mode or no period: the tilts held as before, no plan.
+  for (const auto& change : {+[](LawParams&q, LawInput&) { q.mode = LawMode::kPaper; },
+                             +[](LawParams&, LawInput&i) { i.period_s = 0.0; }}) {
+    LawParams q = p;
+    LawInput i = centred_input();
+    i.period_s = 0.001;
+    change(q, i);
+    LawParams q_off = q;
+    q_off.tilt_lever = false;
+    const PaddleTwist t = paddle_twist(q, i, ball);
+    EXPECT_EQ(t.task, paddle_twist(q_off, i, ball).task);
+    EXPECT_TRUE(t.tilt_lever.offset_rad.isZero());
+  }
 }
 
 }  // namespace

@@ -176,6 +176,7 @@ class Executive {
   bool refused_ = false;          // the ball now judged is refused
   bool refusal_counted_ = false;  // ... and was counted (it reached the paddle's height)
   std::uint64_t rim_cycles_ = 0;
+  TiltLever tilt_lever_{};  // the tilt lever's planned offset (`LawParams::tilt_lever`)
   std::uint64_t limited_cycles_ = 0;
   std::uint64_t timeouts_ = 0;
   Vec7 q_start_ = Vec7::Constant(std::numeric_limits<double>::quiet_NaN());

@@ -92,11 +92,36 @@ struct Intercept {
 inline constexpr double kReachGain = 10.0;  // 1/s
 [[nodiscard]] Vec2 reach_guard(const Vec2& v_xy, const Vec2& p_paddle, double reach_m) noexcept;
 
+/// The shortest time (s) in which a tilt `deviation_rad` off its target and turning at
+/// `rate_rad_s` comes to rest on the target with |tilt acceleration| <= `accel_rad_s2` (> 0).
+[[nodiscard]] double rest_time(double deviation_rad, double rate_rad_s,
+                               double accel_rad_s2) noexcept;
+
+/// The tilt lever (docs/posture.md), one tilt axis: the rate (rad/s) of the tilt reference's
+/// offset for the next period `dt_s` when the offset is `deviation_rad`, turning at `rate_rad_s`,
+/// the stroke would like `free_rate_rad_s`, and the ball meets the paddle in `time_to_go_s`: the
+/// free rate, inside the acceleration window |rate - rate_rad_s| <= `accel_max_rad_s2` dt, and such
+/// that from one period on the deviation can still come to rest on the target by the impact with
+/// half that acceleration (the other half kept in reserve), |deviation| <= `max_deviation_rad`.
+/// When the free rate is not, the nearest rate that is on the way to the window's braking edge;
+/// from a state out of reach even so, the braking edge: the cap is never exceeded.
+[[nodiscard]] double tilt_lever_rate(double deviation_rad, double rate_rad_s,
+                                     double free_rate_rad_s, double time_to_go_s,
+                                     double accel_max_rad_s2, double max_deviation_rad,
+                                     double dt_s) noexcept;
+
 /// The paddle's current (roll, pitch) = (theta_x, theta_y) from its face normal, independent of
 /// the free rotation about the normal: n = Ry(theta_y) Rx(theta_x) z.
 [[nodiscard]] Vec2 tilt_of_normal(const Vec3& normal) noexcept;
 
 }  // namespace law
+
+/// The tilt lever's plan (`LawParams::tilt_lever`): the offset of the paddle's tilt reference from
+/// the law's target, (roll, pitch), and its rate. Zero without the lever.
+struct TiltLever {
+  Vec2 offset_rad = Vec2::Zero();
+  Vec2 rate_rad_s = Vec2::Zero();
+};
 
 /// What the law sees each cycle.
 struct LawInput {
@@ -107,6 +132,10 @@ struct LawInput {
   Vec3 paddle_velocity_mps;  ///< measured (paper mode) linear velocity of the paddle centre
   double paddle_home_z_m;    ///< the paddle's height at the home pose
   PaddleReach reach{};       ///< the robot model's; the default reaches everywhere
+  /// The tilt lever's plan as the last cycle left it (`PaddleTwist::tilt_lever`), and the control
+  /// period (s) it steps by; no lever at period 0.
+  TiltLever tilt_lever{};
+  double period_s = 0.0;
 };
 
 /// The paddle's 5-D task velocity: linear (x, y, z) m/s and angular (x, y) rad/s, world frame.
@@ -117,6 +146,7 @@ struct PaddleTwist {
   /// The falling ball's predicted landing is beyond the centre's reach: met off-centre
   /// (reach-aware)
   bool rim_intercept = false;
+  TiltLever tilt_lever{};  ///< the lever's plan one period on: the next cycle's input
 };
 
 /// The ball as the law's apex regulation models it (`LawMode::kRegulated` only).

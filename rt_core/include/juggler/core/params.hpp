@@ -41,6 +41,15 @@ struct LawParams {
   double reach_margin_m = 0.02;  ///< the centre is held this far inside its reach (m)
   /// A ball landing beyond the centre's reach is aimed to land this far off-centre (m)
   double rim_offset_m = 0.1;
+  /// The tilt lever (docs/posture.md): during the flight the tilt rate may follow the stroke's
+  /// cheapest joint motion with the tilts free (the posture LP with the tilt acceleration capped
+  /// at `tilt_lever_accel_max_rad_s2`), shaped so the paddle is back at its target tilt at the
+  /// predicted impact, the tilt acceleration never above the cap. Off: the tilts held.
+  bool tilt_lever = false;
+  double tilt_lever_accel_max_rad_s2 = 2.0;
+  /// The paddle's tilt rate about world (x, y) per m/s of vertical paddle speed along that
+  /// motion ((rad/s) per (m/s)); computed by the config loader when `tilt_lever` is on.
+  Eigen::Vector2d tilt_lever_rate_per_mps = Eigen::Vector2d::Zero();
   // --- both modes ---
   /// The law sees the ball estimate as it was at the last accepted camera frame, held until the
   /// next one (a zero-order hold, as the paper's 20 Hz ball state in Drake); false: the estimate
