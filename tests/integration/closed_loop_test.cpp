@@ -89,7 +89,11 @@ INSTANTIATE_TEST_SUITE_P(
                           Case{"iiwa14_centre",
                                "cfg/sim.yaml",
                                {"robot.model=iiwa14", "sim.ball.start_position=[0.88, 0.0, 1.0]"}},
-                          Case{"paper_scenario", "cfg/scenarios/paper.yaml", {}}),
+                          Case{"paper_scenario", "cfg/scenarios/paper.yaml", {}},
+                          Case{
+                              "tilt_lever_centre",  // off by default (docs/posture.md)
+                              "cfg/sim.yaml",
+                              {"law.tilt_lever=true", "sim.ball.start_position=[0.88, 0.0, 1.0]"}}),
         ::testing::ValuesIn(kEngines)),
     [](const ::testing::TestParamInfo<std::tuple<Case, const char*>>& p) {
       return std::string(std::get<0>(p.param).name) + "_" + std::get<1>(p.param);

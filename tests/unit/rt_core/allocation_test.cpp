@@ -80,12 +80,11 @@ TEST(AllocGuard, SeesAnAllocation) {
   EXPECT_EQ(alloc::count(), outside);
 }
 
-TEST(Executive, AllocatesNothingOverTenThousandCyclesIncludingFaultPaths) {
+void expect_no_allocation_over_twelve_thousand_cycles(const ExecutiveParams& params) {
   const RobotModel model = testing::shipped_model("iiwa7");
   testing::FakeClock clock;
   testing::FakeArm arm(clock, 1'000'000, hal::Vec7::from(model.q_home_rad));
   testing::FakeBall ball(clock, 0.9, 0.02, 1.0, 0.25);
-  ExecutiveParams params;
   Executive exec(model, params, arm, ball, clock, nullptr);
   exec.activate();
 
@@ -114,6 +113,17 @@ TEST(Executive, AllocatesNothingOverTenThousandCyclesIncludingFaultPaths) {
   EXPECT_EQ(exec.faults().count[static_cast<std::size_t>(Fault::kNonFiniteState)], 1u);
   EXPECT_EQ(exec.timeouts(), 1u);
   EXPECT_TRUE(arm.last.q_rad.map().allFinite());
+}
+
+TEST(Executive, AllocatesNothingOverTenThousandCyclesIncludingFaultPaths) {
+  expect_no_allocation_over_twelve_thousand_cycles(ExecutiveParams{});
+}
+
+TEST(Executive, AllocatesNothingWithTheTiltLever) {
+  ExecutiveParams params;
+  params.law.tilt_lever = true;
+  params.law.tilt_lever_rate_per_mps = {-0.24, -0.24};  // the home posture's at C = 2
+  expect_no_allocation_over_twelve_thousand_cycles(params);
 }
 
 }  // namespace
