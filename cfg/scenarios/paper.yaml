@@ -19,6 +19,13 @@ sim:
     noise_m: 0.0                 # (m)
     dropout_probability: 0.0
 
+# The IK as the paper's reproduction was measured with (docs/results.md, "The paper reproduced"):
+# no saturation step (docs/tuning.md). With it, the paper's law on this plant drops at 2.5 s
+# instead of 9.5 s from these starts: a joint at its speed limit no longer slows the others, and
+# the paper's law, which oscillates here, swings harder.
+ik:
+  saturation: false
+
 estimator:
   ball_radius_m: 0.05          # (m)
   drag_per_m: 0.0              # (1/m)

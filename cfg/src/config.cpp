@@ -129,6 +129,7 @@ void read_ik(Map& m, core::IkParams& p, bool& stroke_synergy) {
   m.optional("K_null", p.K_null, kNonNegative);
   m.optional("stroke_synergy", stroke_synergy);
   m.optional("saturation", p.saturation);
+  m.optional("saturation_horizon_s", p.saturation_horizon_s, closed(0.0, 1.0));
   m.optional("position_margin_rad", p.position_margin_rad, closed(0.0, 0.5));
   m.optional("velocity_scale", p.velocity_scale, kFraction);
   m.optional("acceleration_scale", p.acceleration_scale, kFraction);

@@ -297,9 +297,12 @@ bool Executive::compute(const hal::ArmState& state,
         // share of the task to the others (`ik.saturation`).
         Vec7 lo, hi;
         limiter_.velocity_box(q_cmd_, dt, lo, hi);
-        const Vec7 dmax = limiter_.acceleration_limits() * dt;
-        hi = hi.cwiseMin(qd_cmd_ + dmax);
-        lo = lo.cwiseMax(qd_cmd_ - dmax).cwiseMin(hi);
+        if (twist.intercept_weight > 0.0) {
+          const Vec7 dmax =
+              limiter_.acceleration_limits() * std::max(dt, params_.ik.saturation_horizon_s);
+          hi = hi.cwiseMin(qd_cmd_ + dmax);
+          lo = lo.cwiseMax(qd_cmd_ - dmax).cwiseMin(hi);
+        }
         qd_des = ik_.saturate(qd_des, pk.J, lo, hi);
       }
       if (!twist.task.allFinite() || !qd_des.allFinite()) {

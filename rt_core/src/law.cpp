@@ -219,6 +219,7 @@ PaddleTwist paddle_twist(const LawParams& p, const LawInput& in, const BallModel
     if (out.rim_intercept) aim.point_m = law::reach_aim(land.point_m, reach_m, p.rim_offset_m);
     const law::Intercept go = law::intercept(aim, pp, p.intercept_radius_m, p.intercept_min_time_s);
     v_xy = (1.0 - go.weight) * v_xy + go.weight * go.velocity_mps;
+    out.intercept_weight = go.weight;
     // Toward the base (the base frame's origin) the elbow folds at its speed limit; going down
     // at the same time lets the shoulder share the motion, and the ball falls for longer.
     const double r_m = pp.norm();

@@ -78,6 +78,33 @@ std::vector<std::string> start(const char* xyz) {
   return {std::string("sim.ball.start_position=") + xyz};
 }
 
+// The case above needs the saturation step: without it the limiter scales every joint down for
+// A2 and A3 at their acceleration limits and A6 at its band, and the paddle stops short.
+class SaturationStep : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SaturationStep, ABallFallingTowardTheBaseIsMetOnlyWithIt) {
+  const char* engine = GetParam();
+  const cfg::DeploymentRegistry deployments = standard_deployments();
+  RunOptions options;
+  options.duration_s = 3.0;
+  options.progress = false;
+  for (const bool saturation : {true, false}) {
+    std::vector<std::string> o = start("[0.48, -0.05, 1.0]");
+    o.push_back(std::string("ik.saturation=") + (saturation ? "true" : "false"));
+    const Summary s =
+        run(cfg::load_config(JUGGLER_SOURCE_DIR "/cfg/sim.yaml", on(engine, o), deployments),
+            deployments, options)
+            .summary;
+    EXPECT_EQ(s.dropped, !saturation) << "saturation " << saturation << ": " << to_text(s);
+    if (saturation) {
+      EXPECT_GE(s.hits, 4u);
+    }
+    EXPECT_EQ(s.limit_violations, 0u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BothEngines, SaturationStep, ::testing::ValuesIn(kEngines));
+
 INSTANTIATE_TEST_SUITE_P(
     DefaultScenario, ClosedLoop,
     ::testing::Combine(
@@ -86,6 +113,8 @@ INSTANTIATE_TEST_SUITE_P(
                           Case{"near_left_high", "cfg/sim.yaml", start("[0.70, -0.20, 1.2]")},
                           Case{"far_right_low", "cfg/sim.yaml", start("[1.10, -0.25, 0.9]")},
                           Case{"centre_left", "cfg/sim.yaml", start("[0.88, 0.30, 1.1]")},
+                          // 0.40 m toward the base: the IK's saturation step (docs/tuning.md).
+                          Case{"toward_base", "cfg/sim.yaml", start("[0.48, -0.05, 1.0]")},
                           Case{"iiwa14_centre",
                                "cfg/sim.yaml",
                                {"robot.model=iiwa14", "sim.ball.start_position=[0.88, 0.0, 1.0]"}},

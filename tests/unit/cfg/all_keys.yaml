@@ -30,6 +30,7 @@ ik:
   K_null: 2.5
   stroke_synergy: false
   saturation: false
+  saturation_horizon_s: 0.05
   position_margin_rad: 0.05
   velocity_scale: 0.9
   acceleration_scale: 0.8

@@ -195,6 +195,7 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_DOUBLE_EQ(c.ik.K_null, 2.5);
   EXPECT_TRUE(c.ik.stroke_direction.isZero());  // stroke_synergy: false
   EXPECT_FALSE(c.ik.saturation);
+  EXPECT_DOUBLE_EQ(c.ik.saturation_horizon_s, 0.05);
   EXPECT_DOUBLE_EQ(c.ik.position_margin_rad, 0.05);
   EXPECT_DOUBLE_EQ(c.ik.velocity_scale, 0.9);
   EXPECT_DOUBLE_EQ(c.ik.acceleration_scale, 0.8);

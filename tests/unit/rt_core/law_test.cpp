@@ -279,6 +279,28 @@ TEST(PaddleTwist, ARimBandLandingIsMetInsideTheReachTiltedBackTowardTheAxis) {
   EXPECT_NEAR(paddle_twist(p, in, ball).task[0], 0.32 / time_s, 1e-9);
 }
 
+// The intercept's weight, which the executive's saturation step reads: 1 for a ball falling far
+// from the paddle, 0 for one falling onto it, rising or in the paper's law.
+TEST(PaddleTwist, ReportsTheInterceptsWeight) {
+  LawParams p;
+  const BallModel ball{9.81, 0.0, 0.85, 0.02};
+  LawInput in = centred_input();
+  in.paddle_position_m = {0.88, 0.0, 0.35};
+  in.paddle_home_z_m = 0.35;
+  in.reach = paper_reach();
+  in.ball_velocity_mps = {0.0, 0.0, -0.1};
+  in.ball_position_m = {0.48, 0.0, 1.0};
+  EXPECT_DOUBLE_EQ(paddle_twist(p, in, ball).intercept_weight, 1.0);
+  in.ball_position_m = {0.88, 0.0, 1.0};
+  EXPECT_DOUBLE_EQ(paddle_twist(p, in, ball).intercept_weight, 0.0);
+  in.ball_position_m = {0.48, 0.0, 1.0};
+  in.ball_velocity_mps = {0.0, 0.0, 0.5};  // rising: no intercept
+  EXPECT_DOUBLE_EQ(paddle_twist(p, in, ball).intercept_weight, 0.0);
+  in.ball_velocity_mps = {0.0, 0.0, -0.1};
+  p.mode = LawMode::kPaper;
+  EXPECT_DOUBLE_EQ(paddle_twist(p, in, ball).intercept_weight, 0.0);
+}
+
 // The tilt lever: a tilt that follows the law's command exactly (the ideal IK), stepped every
 // dt until the impact. Returns the deviation at the impact; the largest tilt acceleration and the
 // largest deviation on the way come back through the pointers.

@@ -146,6 +146,9 @@ struct PaddleTwist {
   /// The falling ball's predicted landing is beyond the centre's reach: met off-centre
   /// (reach-aware)
   bool rim_intercept = false;
+  /// The intercept's weight this cycle (0 in the steady juggle, 1 for a ball falling far from
+  /// the paddle): the executive's saturation step lets the joints share the acceleration then.
+  double intercept_weight = 0.0;
   TiltLever tilt_lever{};  ///< the lever's plan one period on: the next cycle's input
 };
 

@@ -84,6 +84,11 @@ struct IkParams {
   /// its share of the task moves to the other joints, instead of the limiter scaling the whole
   /// command down for it. Damped mode only.
   bool saturation = true;
+  /// While the law intercepts a ball falling far from the paddle, the saturation step also holds
+  /// each joint to what its acceleration limit lets it reach within this horizon (s; at least one
+  /// period): the weak joints' share moves to the strong ones. Per period it chatters (joints
+  /// hop between the edges of one step's window); 20 ms is smooth (docs/tuning.md).
+  double saturation_horizon_s = 0.02;
   double position_margin_rad = 0.0349066;  ///< stay this far (2 deg) inside the position limits
   double velocity_scale = 0.95;            ///< use this fraction of each joint velocity limit
   double acceleration_scale = 1.0;         ///< use this fraction of each joint acceleration limit
