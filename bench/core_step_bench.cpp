@@ -3,7 +3,10 @@
 // --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 
 #include "fake_hal.hpp"
 #include "juggler/core/executive.hpp"
@@ -71,6 +74,35 @@ void BM_IkSolve(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_IkSolve);
+
+// The saturation step (docs/tuning.md) beside the solve it follows: inside the box (one check),
+// and with a box that holds `st.range(0)` joints at a fifth of the solve's speed (one 5x5
+// solve per held joint).
+void BM_IkSaturate(benchmark::State& st) {
+  const RobotModel model = iiwa7();
+  const Kinematics kin(model);
+  const DifferentialIk ik(model, IkParams{});
+  PaddleKinematics pk;
+  kin.paddle(model.q_home_rad, pk);
+  Vec5 task;
+  task << -0.6, 0.1, -0.4, 0.0, 0.0;
+  const Vec7 qd = ik.solve(task, pk.J, model.q_home_rad);
+  Vec7 lo = Vec7::Constant(-10.0), hi = Vec7::Constant(10.0);
+  // The joints the solve moves most, held first.
+  std::array<int, kJoints> order{0, 1, 2, 3, 4, 5, 6};
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return std::abs(qd[a]) > std::abs(qd[b]); });
+  for (int k = 0; k < st.range(0); ++k) {
+    const int j = order[static_cast<std::size_t>(k)];
+    (qd[j] > 0 ? hi : lo)[j] = 0.2 * qd[j];
+  }
+  Vec7 in = qd;
+  for (auto _ : st) {
+    in[6] += 1e-12;
+    benchmark::DoNotOptimize(ik.saturate(in, pk.J, lo, hi));
+  }
+}
+BENCHMARK(BM_IkSaturate)->Arg(0)->Arg(1)->Arg(3);
 
 void BM_Law(benchmark::State& st) {
   LawParams p;
