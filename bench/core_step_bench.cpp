@@ -60,12 +60,16 @@ void BM_Kinematics(benchmark::State& st) {
 }
 BENCHMARK(BM_Kinematics);
 
+PaddleKinematics paddle_at_home(const RobotModel& model) {
+  PaddleKinematics pk;
+  Kinematics(model).paddle(model.q_home_rad, pk);
+  return pk;
+}
+
 void BM_IkSolve(benchmark::State& st) {
   const RobotModel model = iiwa7();
-  const Kinematics kin(model);
   const DifferentialIk ik(model, IkParams{});
-  PaddleKinematics pk;
-  kin.paddle(model.q_home_rad, pk);
+  const PaddleKinematics pk = paddle_at_home(model);
   Vec5 task;
   task << 0.1, -0.1, 1.0, 0.2, -0.1;
   for (auto _ : st) {
@@ -80,10 +84,8 @@ BENCHMARK(BM_IkSolve);
 // solve per held joint).
 void BM_IkSaturate(benchmark::State& st) {
   const RobotModel model = iiwa7();
-  const Kinematics kin(model);
   const DifferentialIk ik(model, IkParams{});
-  PaddleKinematics pk;
-  kin.paddle(model.q_home_rad, pk);
+  const PaddleKinematics pk = paddle_at_home(model);
   Vec5 task;
   task << -0.6, 0.1, -0.4, 0.0, 0.0;
   const Vec7 qd = ik.solve(task, pk.J, model.q_home_rad);

@@ -69,8 +69,8 @@ Vec7 DifferentialIk::saturate(const Vec7& qd, const Jacobian& J, const Vec7& lo,
                               const Vec7& hi) const noexcept {
   if (params_.mode != IkMode::kDamped || !params_.saturation || !qd.allFinite()) return qd;
   const Jacobian5 J5 = task_jacobian(J);
-  Vec7 held = qd;  // qd with the held joints at their edge
-  Eigen::Matrix<double, kJoints, 1> free = Eigen::Matrix<double, kJoints, 1>::Ones();
+  Vec7 held = qd;            // qd with the held joints at their edge
+  Vec7 free = Vec7::Ones();  // 1: the joint may still move, 0: held
   Vec7 out = qd;
   for (int pass = 0; pass < kJoints; ++pass) {
     int worst = -1;
