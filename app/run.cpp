@@ -377,6 +377,7 @@ Summary summarise(const MetricsRecorder& metrics, const LoopEnd& end,
   for (const auto& [key, value] : figures) sum.extra[key] = value;
   sum.extra["periods_rebased"] = static_cast<double>(executive.periods_rebased());
   sum.extra["state_gaps"] = static_cast<double>(executive.state_gaps());
+  sum.extra["arm_wait_timeouts"] = static_cast<double>(executive.timeouts());
   if (!deployment.simulated_time()) {
     // How the run ended on the arm: braked to rest and held (the orderly end), aborted by a second
     // interrupt, or stopped by a fault (its own hold) or the arm's silence.

@@ -839,17 +839,29 @@ def case_flight_recorder(run):
     check(last["fault"] == last["new_fault"], f"faults latched before: {last['fault']}")
     check(all(r["new_fault"] == "none" and r["fault"] == "none" for r in rows[:-1]),
           "a fault before the dump's last row")
-    # The cycles just before it: the arm silent since the kill, and before that states arriving
-    # every cycle, the last one just before the kill (stamp_s is CLOCK_MONOTONIC, as here).
+    # The cycles just before it: the arm silent since the kill, and before that a state in every
+    # cycle but now and then one, the last state just before the kill (stamp_s is
+    # CLOCK_MONOTONIC, as here). The emulator is an ordinary process: on this loaded 2-core
+    # machine it misses a period now and then (one loop cycle in about 2000 waited its two
+    # periods in vain, 1 run in 5 on the idle machine). Such a cycle is a row with state 0, it
+    # is counted in the summary (arm_wait_timeouts), and one alone is far from the 40 ms
+    # arm_timeout; what must not be there is a run of them, or one the counter missed.
     states = [r["state"] for r in rows]
     silent = len(states) - 1 - max(i for i, x in enumerate(states) if x == "1")
     received = [r for r in rows if r["state"] == "1"]
     last_state_s = float(received[-1]["stamp_s"])
+    before = states[:-silent]
+    gaps = [i for i, x in enumerate(before) if x != "1"]
+    timeouts = jug.get("arm_wait_timeouts")
     print(f"  the last state {1000 * (killed - last_state_s):.1f} ms before the kill, then "
-          f"{silent} silent cycles to the fault; {len(received)} cycles with a state")
+          f"{silent} silent cycles to the fault; {len(received)} cycles with a state; "
+          f"{len(gaps)} silent before the kill (rows {gaps[:8]}); arm_wait_timeouts {timeouts}")
     check(1 <= silent <= 60, f"{silent} silent cycles before the fault")
-    check(all(x == "1" for x in states[:-silent - 1]) and rows[-silent - 1]["state"] == "1",
-          "a silent cycle before the kill")
+    check(all(i + 1 < len(before) and before[i + 1] == "1" for i in gaps),
+          f"two silent cycles in a row before the kill (rows {gaps})")
+    check(len(gaps) <= 10, f"{len(gaps)} silent cycles before the kill")
+    check(timeouts is not None and len(gaps) + silent <= timeouts,
+          f"{len(gaps) + silent} silent rows in the dump, arm_wait_timeouts {timeouts}")
     check(killed - 0.25 < last_state_s <= killed + 0.01,
           f"the last state at {last_state_s} s, the kill at {killed} s")
     check(all(r["mode"] in MODES for r in rows), "a mode that is not one")
