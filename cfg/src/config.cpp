@@ -118,7 +118,7 @@ void read_law(Map& m, core::LawParams& p) {
   m.optional("tilt_lever_accel_max_rad_s2", p.tilt_lever_accel_max_rad_s2, up_to(100.0));
 }
 
-void read_ik(Map& m, core::IkParams& p, bool& stroke_synergy) {
+void read_ik(Map& m, core::IkParams& p, bool& stroke_synergy, Origin& synergy_at) {
   // damping > 0 keeps J J^T + damping^2 I positive definite at every pose: no singular solve.
   m.choice("mode", p.mode,
            {{"damped", core::IkMode::kDamped}, {"pseudo_inverse", core::IkMode::kPseudoInverse}},
@@ -127,6 +127,7 @@ void read_ik(Map& m, core::IkParams& p, bool& stroke_synergy) {
   m.optional("damping_max", p.damping_max, kFraction);
   m.optional("manipulability_min", p.manipulability_min, up_to(1.0));
   m.optional("K_null", p.K_null, kNonNegative);
+  synergy_at = m.where("stroke_synergy");
   m.optional("stroke_synergy", stroke_synergy);
   m.optional("saturation", p.saturation);
   m.optional("saturation_horizon_s", p.saturation_horizon_s, closed(0.0, 1.0));
@@ -290,7 +291,8 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
   });
   top.section("law", [&](Map& m) { read_law(m, cfg.law); });
   bool stroke_synergy = true;
-  top.section("ik", [&](Map& m) { read_ik(m, cfg.ik, stroke_synergy); });
+  Origin synergy_at;
+  top.section("ik", [&](Map& m) { read_ik(m, cfg.ik, stroke_synergy, synergy_at); });
   top.section("estimator", [&](Map& m) { read_estimator(m, cfg.estimator); });
   top.section("supervisor", [&](Map& m) { read_supervisor(m, cfg.supervisor); });
   top.section("realtime", [&](Map& m) { read_realtime(m, cfg.realtime); });
@@ -323,8 +325,17 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
     if (cfg.law.tilt_lever) o.capacity.tilt_accel_max_rad_s2 = cfg.law.tilt_lever_accel_max_rad_s2;
     const posture::Capacity home = posture::vertical_capacity(
         cfg.robot, core::Kinematics(cfg.robot), cfg.robot.q_home_rad, o.capacity);
-    if (home.feasible && stroke_synergy) cfg.ik.stroke_direction = home.direction;
-    if (home.feasible && cfg.law.tilt_lever) cfg.law.tilt_lever_rate_per_mps = home.tilt_direction;
+    if (!home.feasible) {
+      // Never a silent fallback to the plain IK: the synergy (on by default) was asked for.
+      fail(synergy_at, stroke_synergy ? "ik.stroke_synergy" : "law.tilt_lever",
+           "expected a home pose at which the stroke's joint motion exists, got none: gravity "
+           "alone exceeds a joint's torque limit at " +
+               cfg.robot_model_file +
+               "'s home_q_rad (`juggler posture` finds one); ik.stroke_synergy: false and "
+               "law.tilt_lever: false run without it");
+    }
+    if (stroke_synergy) cfg.ik.stroke_direction = home.direction;
+    if (cfg.law.tilt_lever) cfg.law.tilt_lever_rate_per_mps = home.tilt_direction;
   }
   if (cfg.backend == nullptr) {
     throw std::logic_error("deployment " + cfg.deployment + ": its reader returned nothing");

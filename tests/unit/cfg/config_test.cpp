@@ -356,6 +356,28 @@ TEST(CfgOverride, AppliesYamlValuesOverTheFile) {
   EXPECT_DOUBLE_EQ(sim_of(c).scenario.ball.mass_kg, 0.0027);  // ... keeping the file's other keys
 }
 
+TEST(CfgIk, AStrokeSynergyWithNoSolutionAtHomeIsAnErrorNotASilentFallback) {
+  // A2 too weak to hold the arm at home: the stroke's LP has no solution there. The synergy is on
+  // by default, so the config fails, naming the key and the way out; with it off the config loads.
+  std::ifstream in(source("cfg/robots/iiwa7.yaml"));
+  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const std::size_t a2 = text.find("torque_limit_Nm: 176", text.find("name: A2"));
+  ASSERT_NE(a2, std::string::npos);
+  text.replace(a2, std::string_view("torque_limit_Nm: 176").size(), "torque_limit_Nm: 5");
+  const fs::path dir = scratch_dir();
+  const std::string model = write(dir / "weak.yaml", text);
+  const std::string error =
+      error_of([&] { (void)load(source("cfg/sim.yaml"), {"robot.model=" + model}); });
+  EXPECT_NE(error.find("ik.stroke_synergy: expected a home pose at which the stroke's joint "
+                       "motion exists, got none"),
+            std::string::npos)
+      << error;
+  EXPECT_NE(error.find("ik.stroke_synergy: false"), std::string::npos) << error;
+  const Config c =
+      load(source("cfg/sim.yaml"), {"robot.model=" + model, "ik.stroke_synergy=false"});
+  EXPECT_FALSE(c.ik.stroke_direction.any());
+}
+
 TEST(CfgOverride, ResolvesModelPathsFromTheMainConfig) {
   const Config c = load(source("cfg/scenarios/paper.yaml"), {"robot.model=../robots/iiwa14.yaml"});
   EXPECT_EQ(c.robot_model_file, source("cfg/robots/iiwa14.yaml"));
