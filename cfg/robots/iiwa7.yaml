@@ -100,3 +100,9 @@ paddle:
 # The home pose, written by `juggler posture --config cfg/sim.yaml --write`: paddle face up at
 # (0.880, -0.000, 0.348) m, vertical stroke capacity 7.42 m/s^2 (A2 qdd, A4 qdd, A7 qdd), docs/posture.md.
 home_q_rad: [0.34940255036321005, 1.5272646184605081, 0.80782795526711904, -0.096922435029605694, 0.76323004410799644, -1.5520660259097911, -1.5472917454441575]
+# The intercept posture, from `juggler posture --config cfg/sim.yaml --intercept 0.59,0,0.16`: face
+# up with the paddle centre at (0.59, 0, 0.16) m, the near part of the paddle under a ball landing
+# 0.46 m toward the base from the axis; reached from home in 0.381 s with every joint at its own
+# limits. While the law intercepts a ball falling toward the base, the IK's nullspace leans here
+# instead of home (ik.intercept_posture, docs/tuning.md).
+intercept_q_rad: [0.67557859882903326, 1.910237360708396, 1.182744657129523, 0.50483779903626314, 0.56024482711568591, -2.0572119441179759, -1.4359390642751058]

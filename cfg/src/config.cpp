@@ -113,6 +113,7 @@ void read_law(Map& m, core::LawParams& p) {
   m.optional("reach_aware", p.reach_aware);
   m.optional("reach_margin_m", p.reach_margin_m, closed(0.0, 0.5));
   m.optional("rim_offset_m", p.rim_offset_m, closed(0.0, 0.5));
+  m.optional("paddle_floor_m", p.paddle_floor_m, closed(-2.0, 2.0));
   m.optional("input_hold", p.input_hold);
   m.optional("tilt_lever", p.tilt_lever);
   m.optional("tilt_lever_accel_max_rad_s2", p.tilt_lever_accel_max_rad_s2, up_to(100.0));
@@ -131,6 +132,8 @@ void read_ik(Map& m, core::IkParams& p, bool& stroke_synergy, Origin& synergy_at
   m.optional("stroke_synergy", stroke_synergy);
   m.optional("saturation", p.saturation);
   m.optional("saturation_horizon_s", p.saturation_horizon_s, closed(0.0, 1.0));
+  m.optional("intercept_posture", p.intercept_posture);
+  m.optional("intercept_K_null", p.intercept_K_null, closed(0.0, 100.0));
   m.optional("position_margin_rad", p.position_margin_rad, closed(0.0, 0.5));
   m.optional("velocity_scale", p.velocity_scale, kFraction);
   m.optional("acceleration_scale", p.acceleration_scale, kFraction);

@@ -15,6 +15,10 @@
 #include "juggler/posture/posture.hpp"
 
 namespace juggler::posture {
+
+// `--intercept`: 2 deg inside the limits (the IK's position margin), 4000 starts.
+constexpr double kInterceptMarginRad = 0.0349066;
+constexpr int kInterceptSeeds = 4000;
 namespace {
 
 /// The home pose's capacity as the tilt cap grows (docs/posture.md, the tilt lever).
@@ -65,6 +69,13 @@ int posture_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
       ->check(CLI::Range(0.0, std::numeric_limits<double>::infinity()));
   cli.add_flag("--write", write,
                "write the best posture into the robot model file as its home_q_rad");
+  std::vector<double> intercept;
+  cli.add_option("--intercept", intercept,
+                 "X,Y,Z: instead of the search, the face-up posture with the paddle centre at "
+                 "(X, Y, Z) m that the arm reaches soonest from rest at home (each joint at its "
+                 "own limits), printed as the model file's intercept_q_rad line")
+      ->expected(3)
+      ->delimiter(',');
   if (const auto status = common::parse_command_line(cli, argc, argv, "juggler posture")) {
     return *status;
   }
@@ -85,6 +96,24 @@ int posture_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   const core::RobotModel& model = config.robot;
   const core::Kinematics kin(model);
 
+  if (!intercept.empty()) {
+    const std::optional<Arrival> a =
+        earliest_posture(model, kin, model.q_home_rad, {intercept[0], intercept[1]}, intercept[2],
+                         kInterceptMarginRad, kInterceptSeeds, 1);
+    if (!a) {
+      std::fprintf(stderr,
+                   "juggler posture: no face-up posture inside the margins at (%g, %g, %g) m\n",
+                   intercept[0], intercept[1], intercept[2]);
+      return common::kExitFault;
+    }
+    std::printf(
+        "reached from home in %.3f s at the latest joint's own limits; as the model "
+        "file's line:\nintercept_q_rad: [",
+        a->time_s);
+    for (int i = 0; i < core::kJoints; ++i) std::printf("%s%.17g", i ? ", " : "", a->q_rad[i]);
+    std::printf("]\n");
+    return common::kExitOk;
+  }
   const Candidate home = evaluate(model, kin, model.q_home_rad, options);
   std::printf("robot %s (%s), axis (%.3f, %.3f) m, apex %.3f m, %s\n", model.name.c_str(),
               config.robot_model_file.c_str(), options.axis_m.x(), options.axis_m.y(),

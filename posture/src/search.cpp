@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 
@@ -195,6 +196,39 @@ Candidate figures(const core::RobotModel& model, const core::Kinematics& kin, co
   const Capacity inward = vertical_capacity(model, kin, q_rad, across);
   c.inward_mps2 = inward.feasible ? inward.a_mps2 : 0.0;
   return c;
+}
+
+double earliest_time_s(double distance, double qd_max, double qdd_max) {
+  const double d = std::abs(distance);
+  if (!(qd_max > 0.0) || !(qdd_max > 0.0)) return d > 0.0 ? HUGE_VAL : 0.0;
+  // Accelerating all the way covers qd_max^2 / (2 qdd_max) before the speed limit.
+  if (d <= qd_max * qd_max / (2.0 * qdd_max)) return std::sqrt(2.0 * d / qdd_max);
+  return d / qd_max + qd_max / (2.0 * qdd_max);
+}
+
+std::optional<Arrival> earliest_posture(const core::RobotModel& model, const core::Kinematics& kin,
+                                        const Vec7& q_from, const Eigen::Vector2d& xy_m, double z_m,
+                                        double margin_rad, int seeds, std::uint64_t rng_seed) {
+  std::mt19937_64 rng(rng_seed);
+  std::uniform_real_distribution<double> spread(0.0, 1.5);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  std::optional<Arrival> best;
+  for (int s = 0; s < seeds; ++s) {
+    Vec7 seed = q_from;
+    if (s > 0) {
+      const double scale = spread(rng);
+      for (int i = 0; i < kN; ++i) seed[i] += scale * unit(rng);
+    }
+    const std::optional<Vec7> q = project(model, kin, seed, xy_m, z_m);
+    if (!q || !outside_margins(model, *q, margin_rad).empty()) continue;
+    double t = 0.0;
+    for (int i = 0; i < kN; ++i) {
+      const core::Joint& j = model.joints[static_cast<std::size_t>(i)];
+      t = std::max(t, earliest_time_s((*q)[i] - q_from[i], j.qd_max_rad_s, j.qdd_max_rad_s2));
+    }
+    if (!best || t < best->time_s) best = Arrival{*q, t};
+  }
+  return best;
 }
 
 Candidate evaluate(const core::RobotModel& model, const core::Kinematics& kin, const Vec7& q_rad,

@@ -11,6 +11,8 @@ namespace {
 
 constexpr double kHomingGain = 4.0;     // 1/s: the final exponential approach to the home pose
 constexpr double kLandingSigmas = 2.0;  // a ball is reachable with this margin (its sigmas)
+// A ball this much nearer the base axis than the paddle is met with the intercept posture.
+constexpr double kInterceptInwardM = 0.1;
 
 std::int64_t steady_ns() noexcept {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -291,7 +293,16 @@ bool Executive::compute(const hal::ArmState& state,
       tilt_lever_ = twist.tilt_lever;
       if (twist.rim_intercept) ++rim_cycles_;
       if (twist.task.allFinite()) {
-        qd_des = ik_.solve(twist.task, pk.J, q);
+        // A ball falling toward the base: the redundancy leans to the posture that reaches
+        // there soonest (the model's intercept posture), not to home, whose branch drives A6
+        // into its band on the way (docs/tuning.md).
+        const bool inward =
+            params_.ik.intercept_posture && model_.has_intercept_posture &&
+            params_.ik.mode == IkMode::kDamped && twist.intercept_weight > 0.0 &&
+            held_.position_m.head<2>().norm() < paddle_p.head<2>().norm() - kInterceptInwardM;
+        qd_des = inward ? ik_.solve(twist.task, pk.J, q, model_.q_intercept_rad,
+                                    params_.ik.intercept_K_null)
+                        : ik_.solve(twist.task, pk.J, q);
         // What the limiter will let each joint do this cycle, from the last command sent: its
         // velocity box and its acceleration window. A joint the solve drives outside hands its
         // share of the task to the others (`ik.saturation`).

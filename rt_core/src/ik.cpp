@@ -45,6 +45,11 @@ double DifferentialIk::manipulability(const Jacobian& J) noexcept {
 }
 
 Vec7 DifferentialIk::solve(const Vec5& task, const Jacobian& J, const Vec7& q_rad) const noexcept {
+  return solve(task, J, q_rad, q_home_, params_.K_null);
+}
+
+Vec7 DifferentialIk::solve(const Vec5& task, const Jacobian& J, const Vec7& q_rad,
+                           const Vec7& q_target, double K_null) const noexcept {
   const Jacobian5 J5 = task_jacobian(J);
   const Mat5 JJt = J5 * J5.transpose();
   if (params_.mode == IkMode::kPseudoInverse) {
@@ -60,7 +65,7 @@ Vec7 DifferentialIk::solve(const Vec5& task, const Jacobian& J, const Vec7& q_ra
     const Vec7 along = params_.stroke_direction * task[2];
     qd_task += along - J5.transpose() * solver.solve(J5 * along);
   }
-  const Vec7 qd_posture = params_.K_null * (q_home_ - q_rad);
+  const Vec7 qd_posture = K_null * (q_target - q_rad);
   const Vec7 qd_null = qd_posture - J5.transpose() * solver.solve(J5 * qd_posture);
   return qd_task + qd_null;
 }

@@ -232,6 +232,8 @@ PaddleTwist paddle_twist(const LawParams& p, const LawInput& in, const BallModel
   // The paper's paddle height is never regulated and drifts; hold it while the ball rises.
   if (regulated && vzb > 0.0) vz += p.Kz * (in.paddle_home_z_m - in.paddle_position_m.z());
   vz = law::z_cap(vz, p.s);
+  // Never down into the surface the base stands on (regulated only; the paper's law as written).
+  if (regulated) vz = std::max(vz, law::kReachGain * (p.paddle_floor_m - in.paddle_position_m.z()));
 
   Vec2 theta_des = law::limit_accel(law::eq3_tilt_target(p.c, offset), offset, vb, p.r, p.m);
   if (regulated) {

@@ -78,32 +78,48 @@ std::vector<std::string> start(const char* xyz) {
   return {std::string("sim.ball.start_position=") + xyz};
 }
 
-// The case above needs the saturation step: without it the limiter scales every joint down for
-// A2 and A3 at their acceleration limits and A6 at its band, and the paddle stops short.
-class SaturationStep : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(SaturationStep, ABallFallingTowardTheBaseIsMetOnlyWithIt) {
-  const char* engine = GetParam();
+// A ball released at `xyz` juggles (3 s, at least 4 hits) with the boolean config `key` on and
+// drops with it off; never a limit violation.
+void expect_met_only_with(const char* engine, const char* xyz, const std::string& key) {
   const cfg::DeploymentRegistry deployments = standard_deployments();
   RunOptions options;
   options.duration_s = 3.0;
   options.progress = false;
-  for (const bool saturation : {true, false}) {
-    std::vector<std::string> o = start("[0.48, -0.05, 1.0]");
-    o.push_back(std::string("ik.saturation=") + (saturation ? "true" : "false"));
+  for (const bool with : {true, false}) {
+    std::vector<std::string> o = start(xyz);
+    o.push_back(key + "=" + (with ? "true" : "false"));
     const Summary s =
         run(cfg::load_config(JUGGLER_SOURCE_DIR "/cfg/sim.yaml", on(engine, o), deployments),
             deployments, options)
             .summary;
-    EXPECT_EQ(s.dropped, !saturation) << "saturation " << saturation << ": " << to_text(s);
-    if (saturation) {
+    EXPECT_EQ(s.dropped, !with) << key << " " << with << ": " << to_text(s);
+    if (with) {
       EXPECT_GE(s.hits, 4u);
     }
     EXPECT_EQ(s.limit_violations, 0u);
   }
 }
 
+// The case above needs the saturation step: without it the limiter scales every joint down for
+// A2 and A3 at their acceleration limits and A6 at its band, and the paddle stops short.
+class SaturationStep : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SaturationStep, ABallFallingTowardTheBaseIsMetOnlyWithIt) {
+  expect_met_only_with(GetParam(), "[0.48, -0.05, 1.0]", "ik.saturation");
+}
+
 INSTANTIATE_TEST_SUITE_P(BothEngines, SaturationStep, ::testing::ValuesIn(kEngines));
+
+// 0.45 m toward the base, released 0.6 m above the paddle: from home's branch A6 reaches its band
+// and A1/A4 their speed limits, and the paddle arrives 0.2 m short; leaning the nullspace to the
+// model's intercept posture meets the ball (docs/tuning.md, `ik.intercept_posture`).
+class InterceptPosture : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(InterceptPosture, ABallFarTowardTheBaseIsMetOnlyWithIt) {
+  expect_met_only_with(GetParam(), "[0.43, -0.05, 0.95]", "ik.intercept_posture");
+}
+
+INSTANTIATE_TEST_SUITE_P(BothEngines, InterceptPosture, ::testing::ValuesIn(kEngines));
 
 INSTANTIATE_TEST_SUITE_P(
     DefaultScenario, ClosedLoop,
@@ -115,6 +131,8 @@ INSTANTIATE_TEST_SUITE_P(
                           Case{"centre_left", "cfg/sim.yaml", start("[0.88, 0.30, 1.1]")},
                           // 0.40 m toward the base: the IK's saturation step (docs/tuning.md).
                           Case{"toward_base", "cfg/sim.yaml", start("[0.48, -0.05, 1.0]")},
+                          // 0.45 m toward it: the intercept posture as well.
+                          Case{"far_toward_base", "cfg/sim.yaml", start("[0.43, -0.05, 0.95]")},
                           Case{"iiwa14_centre",
                                "cfg/sim.yaml",
                                {"robot.model=iiwa14", "sim.ball.start_position=[0.88, 0.0, 1.0]"}},

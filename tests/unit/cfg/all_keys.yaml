@@ -21,6 +21,7 @@ law:
   reach_aware: false
   reach_margin_m: 0.03
   rim_offset_m: 0.08
+  paddle_floor_m: 0.1
   tilt_lever: true
   tilt_lever_accel_max_rad_s2: 3.0
 ik:
@@ -31,6 +32,8 @@ ik:
   stroke_synergy: false
   saturation: false
   saturation_horizon_s: 0.05
+  intercept_posture: false
+  intercept_K_null: 15.0
   position_margin_rad: 0.05
   velocity_scale: 0.9
   acceleration_scale: 0.8

@@ -186,6 +186,7 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_FALSE(c.law.reach_aware);
   EXPECT_DOUBLE_EQ(c.law.reach_margin_m, 0.03);
   EXPECT_DOUBLE_EQ(c.law.rim_offset_m, 0.08);
+  EXPECT_DOUBLE_EQ(c.law.paddle_floor_m, 0.1);
   EXPECT_TRUE(c.law.tilt_lever);
   EXPECT_DOUBLE_EQ(c.law.tilt_lever_accel_max_rad_s2, 3.0);
   EXPECT_FALSE(c.law.tilt_lever_rate_per_mps.isZero());  // the loader's, from the posture LP
@@ -196,6 +197,8 @@ TEST(CfgShipped, EveryOptionalKeyLandsInItsField) {
   EXPECT_TRUE(c.ik.stroke_direction.isZero());  // stroke_synergy: false
   EXPECT_FALSE(c.ik.saturation);
   EXPECT_DOUBLE_EQ(c.ik.saturation_horizon_s, 0.05);
+  EXPECT_FALSE(c.ik.intercept_posture);
+  EXPECT_DOUBLE_EQ(c.ik.intercept_K_null, 15.0);
   EXPECT_DOUBLE_EQ(c.ik.position_margin_rad, 0.05);
   EXPECT_DOUBLE_EQ(c.ik.velocity_scale, 0.9);
   EXPECT_DOUBLE_EQ(c.ik.acceleration_scale, 0.8);
@@ -290,6 +293,8 @@ TEST(CfgRobotModel, PaddleMountIsTheFilesTransform) {
 TEST(CfgRobotModel, Iiwa14Loads) {
   const core::RobotModel m = load_robot_model(source("cfg/robots/iiwa14.yaml"));
   EXPECT_EQ(m.name, "iiwa14");
+  EXPECT_FALSE(m.has_intercept_posture);  // none written: the IK leans to home alone
+  EXPECT_TRUE(load_robot_model(source("cfg/robots/iiwa7.yaml")).has_intercept_posture);
   EXPECT_DOUBLE_EQ(m.joints[0].qd_max_rad_s, 85 * kDeg);
   EXPECT_DOUBLE_EQ(m.joints[0].tau_max_Nm, 320.0);
   EXPECT_EQ(m.joints[1].origin_xyz_m, core::Vec3(0.0, 0.0, 0.2025));
@@ -319,6 +324,8 @@ TEST(CfgRobotModel, RejectsBrokenModelFiles) {
       {"inertia_kgm2: [0.02, 0.02, 0.02]", "inertia_kgm2: [0.02, 0.02, 0.05]", 0,
        "base.inertia_kgm2", "at most the sum of the other two"},
       {"home_q_rad: [0.", "home_q_rad: [3.", 0, "home_q_rad[0]", "inside the joint's limits"},
+      {"intercept_q_rad: [0.", "intercept_q_rad: [3.", 0, "intercept_q_rad[0]",
+       "inside the joint's limits"},
       {"joints:\n", "joints:\n  - name: A0\n", 0, "joints",
        "expected a list of 7 joints, got a list of 8 items"},
   };

@@ -202,6 +202,33 @@ TEST(PostureSearch, TheInwardFigureAndItsFloor) {
   EXPECT_LT(r.best.front().a_mps2, home.a_mps2 + 1e-6);  // the stroke pays for it, if at all
 }
 
+TEST(PostureIntercept, TheEarliestTimeIsEachJointsBangAtItsLimits) {
+  EXPECT_DOUBLE_EQ(earliest_time_s(0.0, 2.0, 10.0), 0.0);
+  EXPECT_DOUBLE_EQ(earliest_time_s(-0.05, 2.0, 10.0), 0.1);  // accelerating all the way
+  EXPECT_DOUBLE_EQ(earliest_time_s(0.2, 2.0, 10.0), 0.2);    // reaches 2 rad/s just there
+  EXPECT_DOUBLE_EQ(earliest_time_s(1.2, 2.0, 10.0), 0.7);    // then 0.5 s at the limit
+}
+
+TEST(PostureIntercept, TheModelsInterceptPostureIsTheToolsAnswer) {
+  // cfg/robots/iiwa7.yaml's intercept_q_rad is what `juggler posture --intercept 0.59,0,0.16`
+  // printed: face up with the paddle centre there, inside the IK's margins, reached from home
+  // in 0.381 s at the slowest joint's limits, and the search finds it again.
+  const core::RobotModel m = testing::shipped_model("iiwa7");
+  const core::Kinematics kin(m);
+  ASSERT_TRUE(m.has_intercept_posture);
+  core::PaddleKinematics pk;
+  kin.paddle(m.q_intercept_rad, pk);
+  EXPECT_LT((pk.W_T_paddle.translation() - core::Vec3(0.59, 0.0, 0.16)).norm(), 1e-6);
+  EXPECT_GT(pk.W_T_paddle.linear().col(2).z(), 1.0 - 1e-9);
+  const std::optional<Arrival> a =
+      earliest_posture(m, kin, m.q_home_rad, {0.59, 0.0}, 0.16, 0.0349066, 4000, 1);
+  ASSERT_TRUE(a.has_value());
+  EXPECT_LT((a->q_rad - m.q_intercept_rad).norm(), 1e-6);
+  EXPECT_NEAR(a->time_s, 0.381, 0.0005);
+  // From home's own branch (no spread) the posture there is outside the margins: A6 past its band.
+  EXPECT_FALSE(earliest_posture(m, kin, m.q_home_rad, {0.59, 0.0}, 0.16, 0.0349066, 1, 1));
+}
+
 // The IK's stroke synergy (ik.stroke_synergy, on by default): at the home posture a vertical
 // paddle speed moves the joints along the LP's optimum, so the vertical acceleration the IK can
 // command before its first joint meets its acceleration limit is the posture's capacity, not the

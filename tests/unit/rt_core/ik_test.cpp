@@ -100,6 +100,27 @@ TEST(DifferentialIk, NullspaceMovesTowardHomeWithoutMovingThePaddle) {
   EXPECT_LT((q + 0.01 * qd - m.q_home_rad).norm(), (q - m.q_home_rad).norm());
 }
 
+TEST(DifferentialIk, TheNullspaceTargetAndGainAreTheCallers) {
+  // solve(task, J, q) is solve(task, J, q, home, K_null); another target moves the joints toward
+  // it, the task as before.
+  const RobotModel m = iiwa7();
+  const IkParams params;
+  const DifferentialIk ik(m, params);
+  const Kinematics kin(m);
+  const Vec7 q = m.q_home_rad;
+  PaddleKinematics pk;
+  kin.paddle(q, pk);
+  Vec5 task;
+  task << -0.5, 0.1, -0.2, 0.0, 0.0;
+  EXPECT_EQ(ik.solve(task, pk.J, q), ik.solve(task, pk.J, q, m.q_home_rad, params.K_null));
+  ASSERT_TRUE(m.has_intercept_posture);
+  const Vec7 toward = ik.solve(Vec5::Zero(), pk.J, q, m.q_intercept_rad, 20.0);
+  EXPECT_LT((rows5(pk.J) * toward).norm(), 1e-2 * toward.norm());  // self-motion only
+  EXPECT_LT((q + 0.001 * toward - m.q_intercept_rad).norm(), (q - m.q_intercept_rad).norm());
+  const Vec7 with = ik.solve(task, pk.J, q, m.q_intercept_rad, 20.0);
+  EXPECT_LT((rows5(pk.J) * with - task).norm(), 0.05 * task.norm());
+}
+
 TEST(DifferentialIk, StaysBoundedNearASingularity) {
   const RobotModel m = iiwa7();
   const DifferentialIk ik(m, IkParams{});

@@ -180,6 +180,7 @@ TEST(PaddleTwist, RegulatedModeMeetsABallFallingFarFromThePaddle) {
 
 TEST(PaddleTwist, RegulatedModeDescendsOnlyWhileInterceptingTowardTheBase) {
   LawParams p;
+  p.paddle_floor_m = -1.0;  // the paddle is 0.08 m above the default floor here: the floor's test
   const BallModel ball{9.81, 0.0, 0.85, 0.02};
   LawInput in = centred_input();
   in.ball_velocity_mps = {0.0, 0.0, -0.1};
@@ -281,6 +282,29 @@ TEST(PaddleTwist, ARimBandLandingIsMetInsideTheReachTiltedBackTowardTheAxis) {
 
 // The intercept's weight, which the executive's saturation step reads: 1 for a ball falling far
 // from the paddle, 0 for one falling onto it, rising or in the paper's law.
+TEST(PaddleTwist, ThePaddleNeverGoesDownIntoTheFloor) {
+  // A far ball toward the base asks for a fast descent (the intercept's); near the floor the
+  // downward speed is capped at kReachGain times the height left, and below it the paddle rises.
+  LawParams p;
+  const BallModel ball{9.81, 0.0, 0.85, 0.02};
+  LawInput in = centred_input();
+  in.paddle_home_z_m = 0.35;
+  in.reach = paper_reach();
+  in.ball_velocity_mps = {0.0, 0.0, -2.0};
+  in.ball_position_m = {0.40, 0.0, 0.8};
+  in.paddle_position_m = {0.70, 0.0, 0.35};
+  const double high = paddle_twist(p, in, ball).task[2];
+  EXPECT_LT(high, -0.5);  // the descent, well above the floor
+  in.paddle_position_m.z() = p.paddle_floor_m + 0.02;
+  EXPECT_NEAR(paddle_twist(p, in, ball).task[2], -law::kReachGain * 0.02, 1e-9);
+  in.paddle_position_m.z() = p.paddle_floor_m - 0.01;
+  EXPECT_NEAR(paddle_twist(p, in, ball).task[2], law::kReachGain * 0.01, 1e-9);
+  p.mode = LawMode::kPaper;  // the paper's law as written: no floor in it
+  LawParams no_floor = p;
+  no_floor.paddle_floor_m = -10.0;
+  EXPECT_EQ(paddle_twist(p, in, ball).task[2], paddle_twist(no_floor, in, ball).task[2]);
+}
+
 TEST(PaddleTwist, ReportsTheInterceptsWeight) {
   LawParams p;
   const BallModel ball{9.81, 0.0, 0.85, 0.02};

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -63,6 +64,24 @@ struct Candidate {
 /// Judges one posture (already on the task) as the search does.
 [[nodiscard]] Candidate evaluate(const core::RobotModel& model, const core::Kinematics& kin,
                                  const Vec7& q_rad, const SearchOptions& options);
+
+/// The earliest a joint moving from rest at its speed limit `qd_max` and acceleration limit
+/// `qdd_max` covers `distance` (either sign), arriving at any speed.
+[[nodiscard]] double earliest_time_s(double distance, double qd_max, double qdd_max);
+
+/// A posture the arm reaches soonest from rest at `q_from`: the paddle centre at (`xy_m`, `z_m`),
+/// face up, every joint `margin_rad` inside its position limits, and the time the slowest joint
+/// needs to get there at its own limits (earliest_time_s: a lower bound for any path to it).
+/// Sampled: `seeds` starts around `q_from` (normal, spread up to 1.5 rad, a fixed generator
+/// seeded by `rng_seed`), each pulled onto the task by project(). None when no start converges
+/// inside the margins.
+struct Arrival {
+  Vec7 q_rad = Vec7::Zero();
+  double time_s = 0.0;
+};
+[[nodiscard]] std::optional<Arrival> earliest_posture(
+    const core::RobotModel& model, const core::Kinematics& kin, const Vec7& q_from,
+    const Eigen::Vector2d& xy_m, double z_m, double margin_rad, int seeds, std::uint64_t rng_seed);
 
 struct SearchResult {
   std::vector<Candidate> best;  ///< admissible, distinct, best first (`options.table` rows)

@@ -17,6 +17,10 @@ class DifferentialIk {
   /// Joint velocities (rad/s) realising `task` at configuration `q_rad` with Jacobian `J`.
   /// No allocation. Always finite for finite inputs.
   [[nodiscard]] Vec7 solve(const Vec5& task, const Jacobian& J, const Vec7& q_rad) const noexcept;
+  /// The same with the nullspace leaning to `q_target` at `K_null` (1/s) instead of the model's
+  /// home at `IkParams::K_null` (the intercept posture, docs/tuning.md).
+  [[nodiscard]] Vec7 solve(const Vec5& task, const Jacobian& J, const Vec7& q_rad,
+                           const Vec7& q_target, double K_null) const noexcept;
 
   /// The saturation step (`IkParams::saturation`, damped mode; otherwise `qd` unchanged): while a
   /// joint of `qd` lies outside [`lo`, `hi`], the one furthest out is held at the edge it crossed

@@ -34,6 +34,10 @@ struct LawParams {
   double intercept_min_time_s = 0.05;  ///< floor on the intercept's time to go (s)
   /// Descent per unit of the intercept's speed toward the base (retreating is elbow-bound)
   double intercept_descent = 1.0;
+  /// The lowest the law takes the paddle centre, above the surface the base stands on (m): the
+  /// commanded downward speed is capped at kReachGain (z - floor), so the command settles there
+  /// (the arm, saturated, may overshoot it: a bound on the command only; docs/tuning.md)
+  double paddle_floor_m = 0.12;
   /// Reach-aware (docs/tuning.md section 4b): the paddle centre's commanded motion stays inside
   /// its reach from the base axis (the robot model's, `PaddleReach`), and a ball landing beyond it
   /// but within the rim's is met off-centre, the paddle tilted to send it back to the axis.
@@ -89,6 +93,11 @@ struct IkParams {
   /// period): the weak joints' share moves to the strong ones. Per period it chatters (joints
   /// hop between the edges of one step's window); 20 ms is smooth (docs/tuning.md).
   double saturation_horizon_s = 0.02;
+  /// While the law intercepts a ball landing more than kInterceptInwardM nearer the base than
+  /// the paddle, the nullspace leans to the model's intercept posture at this gain (1/s) instead
+  /// of home at K_null (damped mode; needs the model's intercept_q_rad; off: home always)
+  bool intercept_posture = true;
+  double intercept_K_null = 20.0;
   double position_margin_rad = 0.0349066;  ///< stay this far (2 deg) inside the position limits
   double velocity_scale = 0.95;            ///< use this fraction of each joint velocity limit
   double acceleration_scale = 1.0;         ///< use this fraction of each joint acceleration limit

@@ -55,6 +55,10 @@ struct RobotModel {
   double flange_offset_m = 0.045;  ///< flange beyond the link-7 origin along link-7 z (m)
   Paddle paddle;
   Vec7 q_home_rad = Vec7::Zero();  ///< the juggling home pose
+  /// The posture the IK's nullspace leans to while the law intercepts a ball falling toward the
+  /// base (`intercept_q_rad`, from `juggler posture --intercept`); none: home is the only target
+  bool has_intercept_posture = false;
+  Vec7 q_intercept_rad = Vec7::Zero();
 };
 
 /// Rotation of URDF roll-pitch-yaw: R = Rz(yaw) * Ry(pitch) * Rx(roll).
