@@ -91,3 +91,6 @@ paddle:
 # The home pose, written by `juggler posture --config cfg/sim.yaml --write`: paddle face up at
 # (0.880, -0.000, 0.348) m, vertical stroke capacity 7.42 m/s^2 (A2 qdd, A4 qdd, A7 qdd), docs/posture.md.
 home_q_rad: [0.34940255036321005, 1.5272646184605081, 0.80782795526711904, -0.096922435029605694, 0.76323004410799644, -1.5520660259097911, -1.5472917454441575]
+# The intercept posture, as cfg/robots/iiwa7.yaml's (the kinematics and limits are the same; the
+# armature does not enter the posture tool's timing).
+intercept_q_rad: [0.67557859882903326, 1.910237360708396, 1.182744657129523, 0.50483779903626314, 0.56024482711568591, -2.0572119441179759, -1.4359390642751058]
