@@ -80,23 +80,24 @@ core::RobotModel load_robot_model(const std::string& model_file) {
   m.required("flange_offset_m", model.flange_offset_m, closed(0.0, 0.5));
   m.section("paddle", [&](Map& paddle) { read_paddle(paddle, model.paddle); });
   m.required("home_q_rad", model.q_home_rad);
-  if (m.take("intercept_q_rad", Presence::kOptional) != nullptr) {
-    m.optional("intercept_q_rad", model.q_intercept_rad);
+  if (const Tree* v = m.take("intercept_q_rad", Presence::kOptional)) {
+    convert(*v, "intercept_q_rad", model.q_intercept_rad, kAnyValue);
     model.has_intercept_posture = true;
   }
   m.done();
-  for (int i = 0; i < core::kJoints; ++i) {
-    const core::Joint& joint = model.joints[static_cast<std::size_t>(i)];
-    for (const auto& [key, q] : {std::pair{"home_q_rad", &model.q_home_rad},
-                                 std::pair{"intercept_q_rad", &model.q_intercept_rad}}) {
-      if (q == &model.q_intercept_rad && !model.has_intercept_posture) continue;
-      if ((*q)[i] < joint.q_min_rad || (*q)[i] > joint.q_max_rad) {
+  // A pose the file gives: every joint inside its limits.
+  const auto check_inside = [&](const char* key, const core::Vec7& q) {
+    for (int i = 0; i < core::kJoints; ++i) {
+      const core::Joint& joint = model.joints[static_cast<std::size_t>(i)];
+      if (q[i] < joint.q_min_rad || q[i] > joint.q_max_rad) {
         fail(m.where(key), std::string(key) + "[" + std::to_string(i) + "]",
              "expected a number inside the joint's limits [" + number_text(joint.q_min_rad) + ", " +
-                 number_text(joint.q_max_rad) + "], got " + number_text((*q)[i]));
+                 number_text(joint.q_max_rad) + "], got " + number_text(q[i]));
       }
     }
-  }
+  };
+  check_inside("home_q_rad", model.q_home_rad);
+  if (model.has_intercept_posture) check_inside("intercept_q_rad", model.q_intercept_rad);
   return model;
 }
 

@@ -16,8 +16,7 @@
 
 namespace juggler::posture {
 
-// `--intercept`: 2 deg inside the limits (the IK's position margin), 4000 starts.
-constexpr double kInterceptMarginRad = 0.0349066;
+// `--intercept`: the starts sampled.
 constexpr int kInterceptSeeds = 4000;
 namespace {
 
@@ -99,7 +98,7 @@ int posture_main(int argc, char** argv, const cfg::DeploymentRegistry& deploymen
   if (!intercept.empty()) {
     const std::optional<Arrival> a =
         earliest_posture(model, kin, model.q_home_rad, {intercept[0], intercept[1]}, intercept[2],
-                         kInterceptMarginRad, kInterceptSeeds, 1);
+                         config.ik.position_margin_rad, kInterceptSeeds, 1);
     if (!a) {
       std::fprintf(stderr,
                    "juggler posture: no face-up posture inside the margins at (%g, %g, %g) m\n",

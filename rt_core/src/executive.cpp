@@ -298,7 +298,7 @@ bool Executive::compute(const hal::ArmState& state,
         // into its band on the way (docs/tuning.md).
         const bool inward =
             params_.ik.intercept_posture && model_.has_intercept_posture &&
-            params_.ik.mode == IkMode::kDamped && twist.intercept_weight > 0.0 &&
+            twist.intercept_weight > 0.0 &&
             held_.position_m.head<2>().norm() < paddle_p.head<2>().norm() - kInterceptInwardM;
         qd_des = inward ? ik_.solve(twist.task, pk.J, q, model_.q_intercept_rad,
                                     params_.ik.intercept_K_null)

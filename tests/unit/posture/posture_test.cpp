@@ -220,13 +220,14 @@ TEST(PostureIntercept, TheModelsInterceptPostureIsTheToolsAnswer) {
   kin.paddle(m.q_intercept_rad, pk);
   EXPECT_LT((pk.W_T_paddle.translation() - core::Vec3(0.59, 0.0, 0.16)).norm(), 1e-6);
   EXPECT_GT(pk.W_T_paddle.linear().col(2).z(), 1.0 - 1e-9);
+  const double margin = core::IkParams{}.position_margin_rad;  // what the tool uses
   const std::optional<Arrival> a =
-      earliest_posture(m, kin, m.q_home_rad, {0.59, 0.0}, 0.16, 0.0349066, 4000, 1);
+      earliest_posture(m, kin, m.q_home_rad, {0.59, 0.0}, 0.16, margin, 4000, 1);
   ASSERT_TRUE(a.has_value());
   EXPECT_LT((a->q_rad - m.q_intercept_rad).norm(), 1e-6);
   EXPECT_NEAR(a->time_s, 0.381, 0.0005);
   // From home's own branch (no spread) the posture there is outside the margins: A6 past its band.
-  EXPECT_FALSE(earliest_posture(m, kin, m.q_home_rad, {0.59, 0.0}, 0.16, 0.0349066, 1, 1));
+  EXPECT_FALSE(earliest_posture(m, kin, m.q_home_rad, {0.59, 0.0}, 0.16, margin, 1, 1));
 }
 
 // The IK's stroke synergy (ik.stroke_synergy, on by default): at the home posture a vertical
